@@ -1,0 +1,48 @@
+# Manifests of every data set (DESIGN "Data contracts"): synthetic scenes are rendered
+# here, real data sets are read where they lie.
+
+
+rule manifest:
+    input:
+        dataset_inputs,
+    output:
+        manifest="results/data/{dataset}/manifest.parquet",
+        bad="results/data/{dataset}/bad_inputs.parquet",
+    params:
+        dataset=lambda wc: DATASETS[wc.dataset],
+        synth=lambda wc: config.get("synth", {}) if DATASETS[wc.dataset]["kind"] == "synthetic" else {},
+        seed=config["seed"],
+        on_bad_input=config["on_bad_input"],
+    log:
+        "results/logs/manifest/{dataset}.log",
+    benchmark:
+        "results/benchmarks/manifest/{dataset}.tsv"
+    conda:
+        ENV
+    threads: 2
+    message:
+        "Building the manifest of data set {wildcards.dataset}"
+    script:
+        "../scripts/data_manifest.py"
+
+
+rule dataset_summary:
+    input:
+        expand("results/data/{dataset}/manifest.parquet", dataset=list(DATASETS)),
+    output:
+        "results/tables/datasets.parquet",
+    params:
+        missing=MISSING_DATASETS,
+    log:
+        "results/logs/dataset_summary/all.log",
+    benchmark:
+        "results/benchmarks/dataset_summary/all.tsv"
+    conda:
+        ENV
+    message:
+        "Summarizing the data sets"
+    script:
+        "../scripts/data_summary.py"
+
+
+REPORT_TABLES.append("results/tables/datasets.parquet")

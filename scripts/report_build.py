@@ -1,0 +1,27 @@
+"""Rule `report`: results/report/index.html (self-contained) and report.md."""
+
+from pathlib import Path
+
+import pandas as pd
+
+from skyline.io import atomic_path
+from skyline.report import collect, render
+from skyline.workflow import script_logging
+
+with script_logging(snakemake) as log:
+    out_md = Path(snakemake.output.md)
+    sections, missing = collect("results/tables", "results/figures",
+                                snakemake.input.tables, snakemake.input.figures)
+    skipped = []
+    for p in snakemake.input.bad:
+        df = pd.read_parquet(p)
+        if len(df):
+            df.insert(0, "dataset", Path(p).parent.name)
+            skipped.append(df)
+    skipped = pd.concat(skipped, ignore_index=True) if skipped else None
+    md, html = render(sections, missing, snakemake.params.title, skipped=skipped, md_dir=out_md.parent)
+    with atomic_path(out_md) as tmp:
+        tmp.write_text(md)
+    with atomic_path(snakemake.output.html) as tmp:
+        tmp.write_text(html)
+    log.info("report: %d sections, %d missing items", sum(map(len, sections.values())), len(missing))

@@ -1,0 +1,9 @@
+"""skyline: mountainous skyline detection and visual geo-localization.
+
+A reference implementation of Ahmad, "Machine Learning based Mountainous Skyline
+Detection and Visual Geo-Localization": edge-based and edge-less (DCSI) skyline
+detection with dynamic programming, their fusion, path verification, sky
+segmentation and camera orientation by PSO against a DEM.
+"""
+
+__version__ = "0.1.0"

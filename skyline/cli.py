@@ -1,0 +1,80 @@
+"""The ``skyline`` command: ``--version``, ``datasets`` and ``detect``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from . import __version__
+
+
+def _datasets(args):
+    import numpy as np
+
+    from .config import load_config
+    from .datasets import build_manifest
+    from .datasets.summary import summarize
+    from .errors import SkylineError
+    from .io import read_manifest
+    from .report import table_markdown
+
+    try:
+        config = load_config(args.config)
+    except SkylineError as exc:
+        print(f"skyline: {exc}", file=sys.stderr)
+        return 2
+    manifests, missing, pending = {}, {}, []
+    for d in config["datasets"]:
+        built = Path(args.results) / "data" / d["name"] / "manifest.parquet"
+        if built.exists():
+            manifests[d["name"]] = read_manifest(built)
+        elif d["kind"] == "synthetic":
+            pending.append((d["name"], d["n_images"]))
+        elif not Path(d["path"]).exists():
+            missing[d["name"]] = f"folder {d['path']} is absent"
+        else:
+            try:
+                manifests[d["name"]], _ = build_manifest(d, built.parent, seed=config["seed"],
+                                                         on_bad_input="skip")
+            except SkylineError as exc:
+                missing[d["name"]] = str(exc)
+    table = summarize(manifests, None, missing)
+    for name, n in pending:
+        table.loc[len(table)] = dict(dataset=name, status="synthetic, not yet rendered", images=n,
+                                     train=0, test=0, with_horizon=0, gt_coverage=np.nan,
+                                     gt_interpolated_columns=0, skipped=0, size="")
+    print(table_markdown(table))
+    return 0
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(
+        prog="skyline",
+        description="Mountainous skyline detection and visual geo-localization (Ahmad's thesis, reproduced).")
+    parser.add_argument("--version", action="version", version=f"skyline {__version__}")
+    sub = parser.add_subparsers(dest="command")
+    p = sub.add_parser("datasets", help="list the configured data sets, image counts and ground-truth coverage")
+    p.add_argument("--config", default="config.yaml", help="workflow config (default: config.yaml)")
+    p.add_argument("--results", default="results", help="results folder of the workflow (default: results)")
+    p.set_defaults(func=_datasets)
+    try:
+        from . import detect_cli
+    except ImportError:  # the detect command ships with skyline.detect_cli
+        detect_cli = None
+    if detect_cli is not None:
+        detect_cli.add_parser(sub)
+    return parser
+
+
+def main(argv=None):
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 0
+    return int(args.func(args) or 0)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

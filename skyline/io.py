@@ -1,0 +1,373 @@
+"""The Parquet data contracts of the pipeline (``../shared/DESIGN.md``, "Data contracts").
+
+Every tabular output is a Parquet file readable with plain ``pandas.read_parquet``. This
+module is the only code that knows the encodings; each writer checks its schema before
+writing and each reader checks it after reading, and every write is atomic (a temporary
+file in the same folder, renamed into place), so no half-written file is ever left.
+
+Schemas
+-------
+Manifest (``results/data/{dataset}/manifest.parquet``), one row per image:
+    image_id str, split str ("train" | "test"), path str (relative to the repository),
+    height int32, width int32, has_horizon bool, gt_rows list<float32> (one per column,
+    NaN where the column has no skyline), sky_mask_path str (nullable), lat, lon,
+    alt_m, yaw_deg, pitch_deg, roll_deg, fov_deg float64 (nullable camera pose),
+    source str, license str, gt_gaps int32 (columns whose truth was interpolated).
+    Adapters may add further columns (e.g. prior orientations of geo-localization
+    scenes).
+Rasters (MSEE maps, DCSIs, fused maps, segmentations), one row per image:
+    image_id str, height int32, width int32, dtype str (numpy dtype of the raster),
+    scale float64, offset float64, data binary (a lossless PNG). Integer and boolean
+    rasters are stored exactly (scale 1, offset 0); float rasters are quantized to
+    uint16 as ``value = offset + scale * q`` with ``q = 65535`` reserved for NaN, so the
+    quantization error is at most ``scale / 2`` (range / 131068).
+Paths, one row per image and method:
+    image_id str, method str, rows list<float32> (NaN where no skyline), start_col
+    int32, end_col int32, cost_mean float64, cost_std float64, seconds float64.
+    Stages may add columns (e.g. ``error`` or ``verdict``).
+Tables (``results/tables/{table}.parquet``): any frame of str / numeric / bool columns;
+    a column ``X_thesis`` holds the thesis's value for column ``X``. The title and the
+    thesis section are stored in the Parquet metadata (``read_table_meta``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from .errors import SchemaError
+
+__all__ = [
+    "atomic_path",
+    "MANIFEST_COLUMNS",
+    "RASTER_COLUMNS",
+    "PATH_COLUMNS",
+    "encode_raster",
+    "decode_raster",
+    "write_rasters",
+    "read_rasters",
+    "write_manifest",
+    "read_manifest",
+    "write_paths",
+    "read_paths",
+    "write_table",
+    "read_table",
+    "read_table_meta",
+]
+
+_NAN_CODE = 65535
+_MAX_CODE = 65534
+
+MANIFEST_COLUMNS = {
+    "image_id": "str",
+    "split": "str",
+    "path": "str",
+    "height": "int",
+    "width": "int",
+    "has_horizon": "bool",
+    "gt_rows": "list",
+}
+MANIFEST_OPTIONAL = {
+    "sky_mask_path": "str",
+    "lat": "float",
+    "lon": "float",
+    "alt_m": "float",
+    "yaw_deg": "float",
+    "pitch_deg": "float",
+    "roll_deg": "float",
+    "fov_deg": "float",
+    "source": "str",
+    "license": "str",
+    "gt_gaps": "int",
+}
+RASTER_COLUMNS = {
+    "image_id": "str",
+    "height": "int",
+    "width": "int",
+    "dtype": "str",
+    "scale": "float",
+    "offset": "float",
+    "data": "bytes",
+}
+PATH_COLUMNS = {
+    "image_id": "str",
+    "method": "str",
+    "rows": "list",
+    "start_col": "int",
+    "end_col": "int",
+    "cost_mean": "float",
+    "cost_std": "float",
+    "seconds": "float",
+}
+
+
+# --------------------------------------------------------------------------- atomic I/O
+@contextlib.contextmanager
+def atomic_path(path):
+    """Yield a temporary path beside ``path``; rename it to ``path`` only on success.
+
+    On any exception the temporary file is removed and ``path`` is left untouched, so a
+    failed write never leaves a half-written output behind.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+
+
+def _write_parquet(df, path, metadata=None):
+    table = pa.Table.from_pandas(df, preserve_index=False)
+    if metadata:
+        meta = dict(table.schema.metadata or {})
+        meta[b"skyline"] = json.dumps(metadata).encode()
+        table = table.replace_schema_metadata(meta)
+    with atomic_path(path) as tmp:
+        pq.write_table(table, tmp)
+
+
+# --------------------------------------------------------------------------- checking
+def _kind_ok(series, kind):
+    if kind == "str":
+        return series.map(lambda v: v is None or isinstance(v, str)).all()
+    if kind == "int":
+        return pd.api.types.is_integer_dtype(series)
+    if kind == "float":
+        return pd.api.types.is_numeric_dtype(series) and not pd.api.types.is_bool_dtype(series)
+    if kind == "bool":
+        return pd.api.types.is_bool_dtype(series)
+    if kind == "list":
+        return series.map(lambda v: isinstance(v, (list, np.ndarray))).all()
+    if kind == "bytes":
+        return series.map(lambda v: isinstance(v, (bytes, bytearray))).all()
+    raise AssertionError(kind)
+
+
+def _check(df, required, optional, what, source=""):
+    where = f"{source}: " if source else ""
+    if not isinstance(df, pd.DataFrame):
+        raise SchemaError(f"{where}{what} must be a pandas DataFrame, got {type(df).__name__}")
+    missing = [c for c in required if c not in df.columns]
+    if missing:
+        raise SchemaError(f"{where}{what} lacks required column(s) {missing}")
+    for col, kind in {**required, **optional}.items():
+        if col in df.columns and len(df) and not _kind_ok(df[col], kind):
+            raise SchemaError(f"{where}{what} column {col!r} must hold {kind} values")
+
+
+# --------------------------------------------------------------------------- rasters
+def encode_raster(raster):
+    """Encode one 2-D raster as ``(png_bytes, dtype, scale, offset)`` (lossless for ints)."""
+    raster = np.asarray(raster)
+    if raster.ndim != 2:
+        raise SchemaError(f"a raster must be 2-D, got shape {raster.shape}")
+    dtype = raster.dtype.name
+    scale, offset = 1.0, 0.0
+    if raster.dtype == np.bool_:
+        q = raster.astype(np.uint8)
+    elif raster.dtype in (np.uint8, np.uint16):
+        q = raster
+    elif np.issubdtype(raster.dtype, np.integer):
+        lo, hi = (int(raster.min()), int(raster.max())) if raster.size else (0, 0)
+        if hi - lo > 65535:
+            raise SchemaError(f"integer raster range {lo}..{hi} does not fit in 16 bits")
+        offset = float(lo)
+        q = (raster.astype(np.int64) - lo).astype(np.uint16)
+    elif np.issubdtype(raster.dtype, np.floating):
+        values = raster.astype(np.float64)
+        finite = np.isfinite(values)
+        if np.isinf(values).any():
+            raise SchemaError("float rasters must not contain infinities (use NaN for no data)")
+        if finite.any():
+            lo, hi = float(values[finite].min()), float(values[finite].max())
+        else:
+            lo, hi = 0.0, 0.0
+        offset = lo
+        scale = (hi - lo) / _MAX_CODE if hi > lo else 1.0
+        q = np.full(values.shape, _NAN_CODE, dtype=np.uint16)
+        q[finite] = np.rint((values[finite] - lo) / scale).astype(np.uint16)
+    else:
+        raise SchemaError(f"unsupported raster dtype {dtype}")
+    ok, buf = cv2.imencode(".png", np.ascontiguousarray(q), [cv2.IMWRITE_PNG_COMPRESSION, 3])
+    if not ok:
+        raise SchemaError("PNG encoding failed")
+    return buf.tobytes(), dtype, scale, offset
+
+
+def decode_raster(data, dtype, scale=1.0, offset=0.0):
+    """Inverse of :func:`encode_raster`."""
+    q = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_UNCHANGED)
+    if q is None:
+        raise SchemaError("raster data is not a PNG")
+    dtype = np.dtype(dtype)
+    if dtype == np.bool_:
+        return q.astype(bool)
+    if dtype in (np.uint8, np.uint16):
+        return q.astype(dtype)
+    if np.issubdtype(dtype, np.integer):
+        return (q.astype(np.int64) + int(offset)).astype(dtype)
+    out = offset + scale * q.astype(np.float64)
+    out[q == _NAN_CODE] = np.nan
+    return out.astype(dtype)
+
+
+def write_rasters(path, rasters, **metadata):
+    """Write ``{image_id: 2-D array}`` (or an iterable of pairs) as a raster Parquet file.
+
+    Schema: see the module docstring. ``metadata`` (JSON-serializable) is stored in the
+    Parquet metadata, e.g. the parameters that produced the rasters.
+    """
+    items = rasters.items() if isinstance(rasters, dict) else rasters
+    records = []
+    for image_id, raster in items:
+        data, dtype, scale, offset = encode_raster(raster)
+        h, w = np.asarray(raster).shape
+        records.append(dict(image_id=str(image_id), height=h, width=w, dtype=dtype,
+                            scale=scale, offset=offset, data=data))
+    df = pd.DataFrame.from_records(records, columns=list(RASTER_COLUMNS))
+    df = df.astype({"height": "int32", "width": "int32", "scale": "float64", "offset": "float64"})
+    _check(df, RASTER_COLUMNS, {}, "raster table")
+    _write_parquet(df, path, metadata or None)
+
+
+def read_rasters(path, image_ids=None):
+    """Read a raster Parquet file as ``{image_id: array}`` (optionally only ``image_ids``)."""
+    df = pd.read_parquet(path)
+    _check(df, RASTER_COLUMNS, {}, "raster table", path)
+    if image_ids is not None:
+        wanted = set(map(str, image_ids))
+        df = df[df["image_id"].isin(wanted)]
+    out = {}
+    for rec in df.itertuples(index=False):
+        raster = decode_raster(rec.data, rec.dtype, rec.scale, rec.offset)
+        if raster.shape != (rec.height, rec.width):
+            raise SchemaError(f"{path}: raster {rec.image_id} has shape {raster.shape}, "
+                              f"recorded {(rec.height, rec.width)}")
+        out[rec.image_id] = raster
+    return out
+
+
+def iter_rasters(path):
+    """Yield ``(image_id, array)`` one at a time (constant memory for large data sets)."""
+    pf = pq.ParquetFile(path)
+    for batch in pf.iter_batches(batch_size=16):
+        df = batch.to_pandas()
+        _check(df, RASTER_COLUMNS, {}, "raster table", path)
+        for rec in df.itertuples(index=False):
+            yield rec.image_id, decode_raster(rec.data, rec.dtype, rec.scale, rec.offset)
+
+
+# --------------------------------------------------------------------------- manifests
+def _float32_lists(values):
+    return [np.asarray(v, dtype=np.float32) for v in values]
+
+
+def write_manifest(df, path):
+    """Write a manifest (one row per image; schema in the module docstring)."""
+    _check(df, MANIFEST_COLUMNS, MANIFEST_OPTIONAL, "manifest")
+    df = df.copy()
+    if df["image_id"].duplicated().any():
+        dup = df.loc[df["image_id"].duplicated(), "image_id"].tolist()[:5]
+        raise SchemaError(f"manifest has duplicate image_id(s) {dup}")
+    bad_split = set(df["split"]) - {"train", "test"}
+    if bad_split:
+        raise SchemaError(f"manifest split must be 'train' or 'test', got {sorted(bad_split)}")
+    for rec in df.itertuples(index=False):
+        if len(rec.gt_rows) != rec.width:
+            raise SchemaError(f"manifest row {rec.image_id}: gt_rows has {len(rec.gt_rows)} "
+                              f"values for width {rec.width}")
+    df["gt_rows"] = _float32_lists(df["gt_rows"])
+    df = df.astype({"height": "int32", "width": "int32"})
+    if "gt_gaps" in df.columns:
+        df["gt_gaps"] = df["gt_gaps"].astype("int32")
+    schema_fields = []
+    for col in df.columns:
+        if col == "gt_rows":
+            schema_fields.append(pa.field(col, pa.list_(pa.float32())))
+        else:
+            schema_fields.append(pa.field(col, pa.Schema.from_pandas(df[[col]], preserve_index=False).field(col).type))
+    table = pa.Table.from_pandas(df, schema=pa.schema(schema_fields), preserve_index=False)
+    with atomic_path(path) as tmp:
+        pq.write_table(table, tmp)
+
+
+def read_manifest(path):
+    """Read a manifest; ``gt_rows`` come back as float32 arrays."""
+    df = pd.read_parquet(path)
+    _check(df, MANIFEST_COLUMNS, MANIFEST_OPTIONAL, "manifest", path)
+    df["gt_rows"] = _float32_lists(df["gt_rows"])
+    return df
+
+
+# --------------------------------------------------------------------------- paths
+def write_paths(df, path):
+    """Write skyline paths (one row per image and method; schema in the module docstring)."""
+    _check(df, PATH_COLUMNS, {}, "paths table")
+    df = df.copy()
+    df["rows"] = _float32_lists(df["rows"])
+    df = df.astype({"start_col": "int32", "end_col": "int32", "cost_mean": "float64",
+                    "cost_std": "float64", "seconds": "float64"})
+    fields = [pa.field(c, pa.list_(pa.float32())) if c == "rows"
+              else pa.Schema.from_pandas(df[[c]], preserve_index=False).field(c)
+              for c in df.columns]
+    table = pa.Table.from_pandas(df, schema=pa.schema(fields), preserve_index=False)
+    with atomic_path(path) as tmp:
+        pq.write_table(table, tmp)
+
+
+def read_paths(path):
+    """Read a paths table; ``rows`` come back as float32 arrays."""
+    df = pd.read_parquet(path)
+    _check(df, PATH_COLUMNS, {}, "paths table", path)
+    df["rows"] = _float32_lists(df["rows"])
+    return df
+
+
+# --------------------------------------------------------------------------- tables
+def write_table(df, path, title="", thesis_section="", notes=""):
+    """Write a result table; ``X_thesis`` columns hold the thesis's value for ``X``.
+
+    ``title``, ``thesis_section`` and ``notes`` go into the Parquet metadata, where the
+    report reads them.
+    """
+    if not isinstance(df, pd.DataFrame) or df.shape[1] == 0:
+        raise SchemaError("a table must be a non-empty pandas DataFrame")
+    if not all(isinstance(c, str) for c in df.columns) or df.columns.duplicated().any():
+        raise SchemaError(f"table columns must be unique strings, got {list(df.columns)}")
+    for col in df.columns:
+        s = df[col]
+        if not (pd.api.types.is_numeric_dtype(s) or pd.api.types.is_bool_dtype(s)
+                or s.map(lambda v: v is None or isinstance(v, str)).all()):
+            raise SchemaError(f"table column {col!r} must hold str, numeric or bool values")
+        if col.endswith("_thesis") and col[: -len("_thesis")] not in df.columns:
+            raise SchemaError(f"table column {col!r} has no measured column "
+                              f"{col[: -len('_thesis')]!r} beside it")
+    _write_parquet(df.reset_index(drop=True), path,
+                   {"title": title, "thesis_section": thesis_section, "notes": notes})
+
+
+def read_table(path):
+    """Read a result table as a plain DataFrame."""
+    return pd.read_parquet(path)
+
+
+def read_table_meta(path):
+    """The ``title`` / ``thesis_section`` / ``notes`` stored with a table."""
+    meta = pq.read_schema(path).metadata or {}
+    raw = meta.get(b"skyline")
+    return json.loads(raw) if raw else {"title": "", "thesis_section": "", "notes": ""}

@@ -1,0 +1,252 @@
+"""Assembly of the final report: every thesis table and figure, ours beside the thesis's.
+
+The report has a section per thesis chapter. Each table is read from
+``results/tables/*.parquet`` (its title and thesis section from the Parquet metadata);
+a column ``X_thesis`` is shown right after ``X``. Figures (PNG) are embedded in the HTML
+as data URIs so ``index.html`` is a single self-contained file. Whatever the thesis has
+but the run did not produce is listed as missing, by name.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import math
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from .io import read_table, read_table_meta
+
+CHAPTERS = {
+    "3": "Chapter 3 - Proposed approaches: edge-based and edge-less skyline detection",
+    "4": "Chapter 4 - Experimental analysis and fusion",
+    "5": "Chapter 5 - Non-horizon and partial horizon detection",
+    "6": "Chapter 6 - Sky segmentation: DCSI against semantic segmentation networks",
+    "7": "Chapter 7 - Visual geo-localization by PSO against a DEM",
+    "data": "Data sets",
+}
+
+
+@dataclass(frozen=True)
+class Item:
+    """A thesis table or figure the report expects."""
+
+    name: str      # e.g. "table_4_1" or "fig_3_1"
+    chapter: str
+    title: str
+
+
+THESIS_TABLES = [
+    Item("table_4_1", "4", "Importance of MSEE: average % edge reduction"),
+    Item("table_4_2", "4", "% FP and % FN errors for various features"),
+    Item("table_4_3", "4", "Edge-based approach: average absolute errors"),
+    Item("table_4_4", "4", "Edge-less approach: average absolute errors"),
+    Item("table_4_5", "4", "Edge-based (with classification) and edge-less approaches"),
+    Item("table_4_6", "4", "Fusion of edge-based (no classification) and edge-less information"),
+    Item("table_4_7", "4", "Verification accuracies of 1-D / 2-D Gaussian classifiers"),
+    Item("table_6_1", "6", "Segmentation formulations on the test set"),
+    Item("table_6_2", "6", "Segmentation improvement due to post-processing I"),
+    Item("table_6_3", "6", "Segmentation improvement due to post-processing II"),
+    Item("table_7_1", "7", "Vertical distance between true and projected skylines"),
+    Item("table_7_2", "7", "Alignment error of the orientation angles (degrees)"),
+]
+
+THESIS_FIGURES = [
+    Item("fig_3_1", "3", "Canny edges against MSEE edges"),
+    Item("fig_3_3", "3", "Horizon (red) and non-horizon (blue) training key points"),
+    Item("fig_3_6", "3", "Classified edges"),
+    Item("fig_3_7", "3", "Nodal costs"),
+    Item("fig_3_9", "3", "Edge-less detection: images, DCSI, mDCSI, detected skylines"),
+    Item("fig_4_1", "4", "Mean % FP and % FN per feature"),
+    Item("fig_4_2", "4", "SVM and CNN DCSIs"),
+    Item("fig_4_11", "4", "Fusion results"),
+    Item("fig_4_12", "4", "Error distribution on the Alpine data"),
+    Item("fig_5_1", "5", "Path cost statistics of horizon and no-horizon images"),
+    Item("fig_5_2", "5", "No-horizon detection examples"),
+    Item("fig_5_3", "5", "Partial horizons: column means of the mDCSI"),
+    Item("fig_5_4", "5", "Partial horizon detection examples"),
+    Item("fig_6_3", "6", "Visual comparison of segmentation methods"),
+    Item("fig_7_2", "7", "Rendered skyline over the DCSI after PSO"),
+]
+
+_NUM = re.compile(r"(\d+)_(\d+)")
+
+
+def _chapter_of(name, meta_section=""):
+    if meta_section:
+        head = str(meta_section).split(".")[0].strip()
+        if head in CHAPTERS:
+            return head
+    m = _NUM.search(name)
+    if m and m.group(1) in CHAPTERS:
+        return m.group(1)
+    return "data"
+
+
+def _figure_key(path):
+    """``fig_4_11`` for ``fig_4_11.png``, ``figure_4_11_examples.png``, ``fig4_11.png``."""
+    m = re.match(r"^(?:fig|figure)_?(\d+)_(\d+)(?!\d)", Path(path).stem)
+    return f"fig_{m.group(1)}_{m.group(2)}" if m else None
+
+
+def _fmt(v):
+    if isinstance(v, float):
+        if math.isnan(v):
+            return ""
+        if v != 0 and (abs(v) >= 1e5 or abs(v) < 1e-3):
+            return f"{v:.3g}"
+        return f"{v:.4g}" if abs(v) < 100 else f"{v:.1f}"
+    if isinstance(v, (list, tuple)):
+        return ", ".join(_fmt(x) for x in v)
+    return str(v)
+
+
+def ordered_columns(df):
+    """Columns with each ``X_thesis`` moved right after ``X``."""
+    cols = [c for c in df.columns if not c.endswith("_thesis")]
+    out = []
+    for c in cols:
+        out.append(c)
+        if f"{c}_thesis" in df.columns:
+            out.append(f"{c}_thesis")
+    out += [c for c in df.columns if c not in out]
+    return out
+
+
+def _header(c, df):
+    if c.endswith("_thesis"):
+        return f"{c[: -len('_thesis')]} (thesis)"
+    if f"{c}_thesis" in df.columns:
+        return f"{c} (ours)"
+    return c
+
+
+def table_markdown(df):
+    cols = ordered_columns(df)
+    lines = ["| " + " | ".join(_header(c, df) for c in cols) + " |",
+             "|" + "|".join("---" for _ in cols) + "|"]
+    for rec in df[cols].itertuples(index=False):
+        lines.append("| " + " | ".join(_fmt(v).replace("|", "/") for v in rec) + " |")
+    return "\n".join(lines)
+
+
+def table_html(df):
+    cols = ordered_columns(df)
+    head = "".join(f'<th class="{"thesis" if c.endswith("_thesis") else ""}">{html.escape(_header(c, df))}</th>'
+                   for c in cols)
+    body = []
+    for rec in df[cols].itertuples(index=False):
+        cells = "".join(f'<td class="{"thesis" if c.endswith("_thesis") else ""}">{html.escape(_fmt(v))}</td>'
+                        for c, v in zip(cols, rec))
+        body.append(f"<tr>{cells}</tr>")
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
+
+
+def collect(tables_dir, figures_dir, extra_tables=(), extra_figures=()):
+    """Find the produced tables and figures, grouped by chapter, and what is missing.
+
+    Returns ``(sections, missing)`` where ``sections`` maps chapter -> list of
+    ``("table", name, title, notes, df)`` / ``("figure", name, title, path)`` and
+    ``missing`` lists ``(chapter, name, title)`` of expected items not produced.
+    """
+    tables_dir, figures_dir = Path(tables_dir), Path(figures_dir)
+    table_paths = sorted(set(Path(p) for p in extra_tables) | set(tables_dir.glob("*.parquet")))
+    figure_paths = sorted(set(Path(p) for p in extra_figures) | set(figures_dir.glob("*.png")))
+    sections = {k: [] for k in CHAPTERS}
+    have_tables, have_figures = set(), set()
+    expected_titles = {i.name: i.title for i in THESIS_TABLES + THESIS_FIGURES}
+    for p in table_paths:
+        if not p.exists():
+            continue
+        meta = read_table_meta(p)
+        name = p.stem
+        have_tables.add(name)
+        chapter = _chapter_of(name, meta.get("thesis_section", ""))
+        title = meta.get("title") or expected_titles.get(name, name)
+        sections[chapter].append(("table", name, title, meta.get("notes", ""), read_table(p)))
+    for p in figure_paths:
+        if not p.exists():
+            continue
+        key = _figure_key(p)
+        if key:
+            have_figures.add(key)
+        chapter = _chapter_of(key or p.stem)
+        sections[chapter].append(("figure", p.stem, expected_titles.get(key, p.stem.replace("_", " ")), p))
+    missing = [(i.chapter, i.name, i.title) for i in THESIS_TABLES if i.name not in have_tables]
+    missing += [(i.chapter, i.name, i.title) for i in THESIS_FIGURES if i.name not in have_figures]
+    for items in sections.values():
+        items.sort(key=lambda it: (it[0] != "table", _sort_key(it[1])))
+    return sections, missing
+
+
+def _sort_key(name):
+    m = _NUM.search(name)
+    return (int(m.group(1)), int(m.group(2)), name) if m else (99, 99, name)
+
+
+def _data_uri(path):
+    return "data:image/png;base64," + base64.b64encode(Path(path).read_bytes()).decode()
+
+
+_CSS = """
+body{font-family:system-ui,sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}
+table{border-collapse:collapse;margin:0.5em 0 1.5em;font-size:0.9em}
+th,td{border:1px solid #ccc;padding:3px 8px;text-align:right}
+th{background:#f0f0f0} td:first-child,th:first-child{text-align:left}
+.thesis{background:#fff6e0;color:#555} img{max-width:100%;border:1px solid #ddd}
+.missing{color:#a00} .notes{color:#555;font-size:0.9em}
+"""
+
+
+def render(sections, missing, title, skipped=None, md_dir=None):
+    """The self-contained HTML report and its Markdown twin, as ``(markdown, html)``.
+
+    ``md_dir`` is the folder the Markdown file will live in (figure links are made
+    relative to it)."""
+    skipped = skipped if skipped is not None else pd.DataFrame(columns=["dataset", "path", "reason"])
+    md = [f"# {title}", "",
+          "Every table is recomputed by the pipeline; where the thesis gives a value it is "
+          "shown beside ours as `(thesis)`.", ""]
+    h = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
+         f"<style>{_CSS}</style></head><body><h1>{html.escape(title)}</h1>",
+         "<p>Every table is recomputed by the pipeline; where the thesis gives a value it is "
+         "shown beside ours, shaded, as <i>(thesis)</i>.</p>"]
+    order = ["data"] + [k for k in CHAPTERS if k != "data"]
+    for chapter in order:
+        items = sections.get(chapter, [])
+        miss = [m for m in missing if m[0] == chapter]
+        if not items and not miss:
+            continue
+        md += [f"## {CHAPTERS[chapter]}", ""]
+        h.append(f"<h2>{html.escape(CHAPTERS[chapter])}</h2>")
+        for it in items:
+            if it[0] == "table":
+                _, name, ttl, notes, df = it
+                md += [f"### {name}: {ttl}", ""]
+                if notes:
+                    md += [f"_{notes}_", ""]
+                md += [table_markdown(df), ""]
+                h.append(f"<h3>{html.escape(name)}: {html.escape(ttl)}</h3>")
+                if notes:
+                    h.append(f"<p class='notes'>{html.escape(notes)}</p>")
+                h.append(table_html(df))
+            else:
+                _, name, ttl, path = it
+                rel = Path(os.path.relpath(Path(path).resolve(), Path(md_dir).resolve())) if md_dir else Path(path)
+                md += [f"### {name}: {ttl}", "", f"![{name}]({rel.as_posix()})", ""]
+                h.append(f"<h3>{html.escape(name)}: {html.escape(ttl)}</h3>"
+                         f"<img alt='{html.escape(name)}' src='{_data_uri(path)}'>")
+        if miss:
+            md += ["**Not produced by this run:**", ""] + [f"- `{n}`: {t}" for _, n, t in miss] + [""]
+            h.append("<p class='missing'><b>Not produced by this run:</b></p><ul class='missing'>"
+                     + "".join(f"<li><code>{html.escape(n)}</code>: {html.escape(t)}</li>" for _, n, t in miss)
+                     + "</ul>")
+    if len(skipped):
+        md += ["## Skipped inputs", "", table_markdown(skipped), ""]
+        h.append("<h2>Skipped inputs</h2>" + table_html(skipped))
+    h.append("</body></html>")
+    return "\n".join(md), "\n".join(h)
