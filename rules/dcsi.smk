@@ -1,0 +1,1 @@
+# Stage rules: dcsi (see CONTRIBUTING.md).

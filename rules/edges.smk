@@ -1,0 +1,1 @@
+# Stage rules: edges (see CONTRIBUTING.md).

@@ -1,0 +1,1 @@
+# Stage rules: fusion (see CONTRIBUTING.md).

@@ -1,0 +1,1 @@
+# Stage rules: geoloc (see CONTRIBUTING.md).

@@ -1,0 +1,1 @@
+# Stage rules: segment (see CONTRIBUTING.md).

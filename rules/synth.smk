@@ -1,0 +1,1 @@
+# Stage rules: synth (see CONTRIBUTING.md).

@@ -1,0 +1,1 @@
+# Stage rules: verify (see CONTRIBUTING.md).
