@@ -27,10 +27,10 @@ def parse_info(path):
     lines = [ln for ln in text.splitlines() if ln.strip()]
     numbers = []
     for ln in lines:
-        found = _NUMBER.findall(ln)
-        # A first line that is the image name carries no numbers of the pose.
-        if found and len(found) * 2 >= len(ln.split()):
-            numbers.extend(float(v) for v in found)
+        tokens = ln.replace(",", " ").split()
+        # A line with any non-numeric token (the image name) carries no pose numbers.
+        if all(_NUMBER.fullmatch(t) for t in tokens):
+            numbers.extend(float(t) for t in tokens)
     if len(numbers) < 7:
         raise BadInputError(path, f"expected lat lon elevation yaw pitch roll fov, found {len(numbers)} numbers")
     lat, lon, alt, yaw, pitch, roll, fov = numbers[:7]
