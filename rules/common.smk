@@ -1,6 +1,7 @@
 # Shared helpers of every stage: config validation, the data sets, report registries.
 
 import os
+import re
 from pathlib import Path
 
 from skyline.config import validate_config
@@ -32,6 +33,54 @@ for _d in config["datasets"]:
 # Each stage appends the tables and figures the report shows.
 REPORT_TABLES = []
 REPORT_FIGURES = []
+
+
+SYNTHETIC = [n for n, d in DATASETS.items() if d["kind"] == "synthetic"]
+REAL = [n for n, d in DATASETS.items() if d["kind"] != "synthetic"]
+
+
+def _alternation(names):
+    # A regex that matches none of the names when the list is empty.
+    return "|".join(re.escape(n) for n in names) if names else "(?!x)x"
+
+
+def repo_path(path):
+    """A path from the config, relative to the working directory, or else to the
+    repository (so committed files such as data/dem/ are found when the workflow runs
+    with --directory elsewhere)."""
+    if os.path.isabs(path) or os.path.exists(path):
+        return path
+    candidate = os.path.join(workflow.basedir, path)
+    return candidate if os.path.exists(candidate) else path
+
+
+def _synth_with_resolved_paths(synth):
+    import copy
+
+    synth = copy.deepcopy(synth or {})
+    for preset in synth.get("presets", {}).values():
+        terrain = preset.get("terrain", {})
+        if "path" in terrain:
+            terrain["path"] = repo_path(terrain["path"])
+    return synth
+
+
+SYNTH = _synth_with_resolved_paths(config.get("synth"))
+
+
+def synth_inputs(wildcards):
+    """Files a synthetic data set is rendered from (the DEM tiles of its preset)."""
+    preset = SYNTH.get("presets", {}).get(DATASETS[wildcards.dataset]["preset"], {})
+    path = preset.get("terrain", {}).get("path")
+    return [path] if path else []
+
+
+def synth_params(wildcards):
+    """Only what the data set's rendering depends on: its preset and the image size (so
+    editing one preset re-renders only the data sets that use it)."""
+    name = DATASETS[wildcards.dataset]["preset"]
+    return {"height": SYNTH.get("height", 519), "width": SYNTH.get("width", 1388),
+            "presets": {name: SYNTH.get("presets", {}).get(name, {})}}
 
 
 def manifest_path(dataset):

@@ -1,5 +1,34 @@
 # Manifests of every data set (DESIGN "Data contracts"): synthetic scenes are rendered
-# here, real data sets are read where they lie.
+# here (images and masks are outputs, so a rerun replaces them whole), real data sets
+# are read where they lie.
+
+
+rule manifest_synthetic:
+    input:
+        synth_inputs,
+    output:
+        manifest="results/data/{dataset}/manifest.parquet",
+        bad="results/data/{dataset}/bad_inputs.parquet",
+        images=directory("results/data/{dataset}/images"),
+        masks=directory("results/data/{dataset}/masks"),
+    wildcard_constraints:
+        dataset=_alternation(SYNTHETIC),
+    params:
+        dataset=lambda wc: DATASETS[wc.dataset],
+        synth=synth_params,
+        seed=config["seed"],
+        on_bad_input=config["on_bad_input"],
+    log:
+        "results/logs/manifest_synthetic/{dataset}.log",
+    benchmark:
+        "results/benchmarks/manifest_synthetic/{dataset}.tsv"
+    conda:
+        ENV
+    threads: 2
+    message:
+        "Rendering the synthetic data set {wildcards.dataset}"
+    script:
+        "../scripts/data_manifest.py"
 
 
 rule manifest:
@@ -8,9 +37,11 @@ rule manifest:
     output:
         manifest="results/data/{dataset}/manifest.parquet",
         bad="results/data/{dataset}/bad_inputs.parquet",
+    wildcard_constraints:
+        dataset=_alternation(REAL),
     params:
         dataset=lambda wc: DATASETS[wc.dataset],
-        synth=lambda wc: config.get("synth", {}) if DATASETS[wc.dataset]["kind"] == "synthetic" else {},
+        synth={},
         seed=config["seed"],
         on_bad_input=config["on_bad_input"],
     log:
@@ -19,9 +50,8 @@ rule manifest:
         "results/benchmarks/manifest/{dataset}.tsv"
     conda:
         ENV
-    threads: 2
     message:
-        "Building the manifest of data set {wildcards.dataset}"
+        "Reading the manifest of data set {wildcards.dataset}"
     script:
         "../scripts/data_manifest.py"
 

@@ -1,0 +1,93 @@
+"""The Snakefile end to end on a tiny config (tests/data/tiny_config.yaml), within minutes."""
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+from skyline.io import read_manifest
+
+pytestmark = pytest.mark.workflow
+
+REPO = Path(__file__).resolve().parent.parent
+SNAKEMAKE = Path(sys.executable).with_name("snakemake")
+
+
+def _snakemake(workdir, *args, check=True):
+    cmd = [str(SNAKEMAKE), "-s", str(REPO / "Snakefile"), "-d", str(workdir),
+           "--configfile", str(REPO / "config.yaml"), str(workdir / "tiny.yaml"),
+           "--cores", "2", "--quiet", "rules", *args]
+    env = dict(os.environ, OMP_NUM_THREADS="1", PYTHONHASHSEED="0")
+    out = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=900)
+    if check and out.returncode != 0:
+        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{out.stdout[-4000:]}\n{out.stderr[-6000:]}")
+    return out
+
+
+def _planned_rules(workdir, *args):
+    out = _snakemake(workdir, "-n", *args)
+    text = out.stdout + out.stderr
+    m = re.search(r"job\s+count\n[- ]+\n(.*?)\ntotal", text, re.S)
+    if not m:
+        return {}
+    return {line.split()[0]: int(line.split()[1]) for line in m.group(1).strip().splitlines()}
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    workdir = tmp_path_factory.mktemp("wf")
+    tiny = yaml.safe_load((REPO / "tests" / "data" / "tiny_config.yaml").read_text())
+    (workdir / "tiny.yaml").write_text(yaml.safe_dump(tiny))
+    _snakemake(workdir)
+    return workdir
+
+
+def test_full_run_produces_report(tiny_run):
+    report = (tiny_run / "results" / "report" / "index.html").read_text()
+    assert "<table>" in report and "data:image/png;base64," in report
+    md = (tiny_run / "results" / "report" / "report.md").read_text()
+    assert "Data sets" in md
+    datasets = pd.read_parquet(tiny_run / "results" / "tables" / "datasets.parquet")
+    assert set(datasets["dataset"]) >= {"basalt", "web"}
+    m = read_manifest(tiny_run / "results" / "data" / "basalt" / "manifest.parquet")
+    assert (m["split"] == "train").sum() == 3
+    for rule_dir in (tiny_run / "results" / "logs").iterdir():
+        assert any(rule_dir.iterdir()), f"rule {rule_dir.name} wrote no log"
+
+
+def test_nothing_left_to_do_and_param_change_reruns_only_dependants(tiny_run):
+    assert _planned_rules(tiny_run) == {}
+    tiny = yaml.safe_load((tiny_run / "tiny.yaml").read_text())
+    tiny.setdefault("report", {})["title"] = "changed title"
+    (tiny_run / "tiny.yaml").write_text(yaml.safe_dump(tiny))
+    try:
+        assert _planned_rules(tiny_run) == {"report": 1, "all": 1}
+    finally:
+        tiny["report"]["title"] = "skyline tiny"
+        (tiny_run / "tiny.yaml").write_text(yaml.safe_dump(tiny))
+
+
+def test_same_seed_same_outputs(tiny_run, tmp_path):
+    """Rebuilding a manifest from the same config and seed gives identical bytes."""
+    target = "results/data/web/manifest.parquet"
+    before = (tiny_run / target).read_bytes()
+    images = sorted((tiny_run / "results" / "data" / "web" / "images").iterdir())
+    image_bytes = [p.read_bytes() for p in images]
+    _snakemake(tiny_run, "-f", target)
+    assert (tiny_run / target).read_bytes() == before
+    assert [p.read_bytes() for p in images] == image_bytes
+
+
+def test_typo_in_config_key_fails_with_its_name(tmp_path):
+    tiny = yaml.safe_load((REPO / "tests" / "data" / "tiny_config.yaml").read_text())
+    tiny["sed"] = 1
+    (tmp_path / "tiny.yaml").write_text(yaml.safe_dump(tiny))
+    out = _snakemake(tmp_path, "-n", check=False)
+    assert out.returncode != 0
+    assert "sed" in out.stdout + out.stderr and "unknown config key" in out.stdout + out.stderr
