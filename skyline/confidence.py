@@ -1,0 +1,188 @@
+"""Confidence, verdict and visible extent of one detected skyline (thesis 4.5.7, 5).
+
+A detector that always returns a path must also say when the path is wrong, when there
+is no horizon, and where a partial one starts and ends. :func:`assess` combines:
+
+* the **visible extent** of the horizon from the mDCSI's column profile (5.2,
+  :func:`skyline.partial.visible_extent`): when the path spans the whole width but the
+  score map shows a narrower extent, the extent is reported and the path statistics
+  are taken over it (from the path's ``node_costs``);
+* the **verification** of the path by a Gaussian classifier on the mean and standard
+  deviation of its nodal costs (eqs. 4.4 / 4.5, 4.5.7; :mod:`skyline.verify`). The
+  ``confidence`` is the posterior probability of the class ``"good"``;
+* the **verdict**: ``"no_horizon"`` when no path exists, or when the verifier has a
+  ``"no_horizon"`` class (trained on images without a horizon, 5.1) and that class has
+  the highest posterior; otherwise ``"horizon"`` when ``confidence >= threshold`` and
+  ``"unreliable"`` below it (a faulty path, 4.5.7; with a two-class verifier, the
+  thesis's, a missing horizon is reported as ``"unreliable"``: 5.1 classifies such paths
+  "faulty").
+
+Lower costs are better; a path cheaper than the typical good path is scored as the
+typical good path (:func:`skyline.verify.clip_below_class_mean`, ``clip=True``), so the
+broader faulty Gaussian cannot win in the cheap tail.
+
+Use from a detector (what :func:`verified_path` does)::
+
+    start, end = skyline.partial.visible_extent(mdcsi)          # or run the full width
+    res = skyline.dp.shortest_path(cost, start_col=start, end_col=end)
+    a = skyline.confidence.assess(mdcsi, res, verifier)
+    rows = skyline.confidence.apply_extent(res.rows, a)           # NaN outside the extent
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import partial as _partial
+from . import verify as _verify
+
+__all__ = ["Assessment", "VERDICTS", "assess", "apply_extent", "select_verifier", "verified_path"]
+
+VERDICTS = ("horizon", "no_horizon", "unreliable")
+
+#: The classifier of a verifier file that :func:`assess` uses when given a dict.
+DEFAULT_CLASSIFIER = "2d_mean_std"
+
+
+@dataclass(frozen=True)
+class Assessment:
+    """How far one detected skyline can be trusted.
+
+    ``confidence``: posterior probability in [0, 1] that the path is good (eq. 4.1 error
+    within the verifier's ``good_error_px``, 4.5.7), 0 when no path exists;
+    ``verdict``: one of ``VERDICTS``; ``start_col`` / ``end_col``: inclusive visible
+    extent of the skyline (``-1, -1`` for ``no_horizon``).
+    """
+
+    confidence: float
+    verdict: str
+    start_col: int
+    end_col: int
+
+    @property
+    def has_extent(self) -> bool:
+        return self.start_col >= 0
+
+
+def select_verifier(verifier, name=DEFAULT_CLASSIFIER):
+    """A :class:`skyline.verify.GaussianClassifier` from a classifier or a
+    ``{name: classifier}`` dict (as :func:`skyline.verify.load_classifiers` returns)."""
+    if isinstance(verifier, _verify.GaussianClassifier):
+        return verifier
+    if isinstance(verifier, dict):
+        if name in verifier:
+            return verifier[name]
+        if len(verifier) == 1:
+            return next(iter(verifier.values()))
+        raise KeyError(f"verifier has no classifier {name!r} (has {sorted(verifier)})")
+    raise TypeError(f"verifier must be a GaussianClassifier or a dict of them, got {type(verifier).__name__}")
+
+
+def _stats_over(result, start, end):
+    """Mean / std of the path's nodal costs over columns ``start..end`` (eqs. 4.4 / 4.5)."""
+    nc = getattr(result, "node_costs", None)
+    if nc is None:
+        return float(result.cost_mean), float(result.cost_std)
+    vals = np.asarray(nc, dtype=np.float64)[start:end + 1]
+    vals = vals[np.isfinite(vals)]
+    if vals.size == 0:
+        return float("nan"), float("nan")
+    return float(vals.mean()), float(vals.std())
+
+
+def assess(score, result, verifier, *, threshold=0.5, extent=True, window=3, rel_level=0.5,
+           min_contrast=0.25, snap="peak", clip=True, classifier=DEFAULT_CLASSIFIER):
+    """Confidence, verdict and visible extent of a detected skyline (module docstring).
+
+    Parameters
+    ----------
+    score : array (H, W)
+        The (m)DCSI the path was found on (higher = more horizon-like).
+    result : DPResult or Detection
+        Anything with ``cost_mean``, ``cost_std``, ``start_col``, ``end_col`` and
+        optionally ``node_costs`` (needed to narrow the statistics to the extent).
+    verifier : GaussianClassifier or dict
+        Classes ``"good"`` / ``"faulty"`` and optionally ``"no_horizon"``, on the
+        features ``cost_mean`` and / or ``cost_std``; trained on paths of the same method
+        (the cost scale differs between methods).
+    threshold : float
+        Minimum confidence of the ``horizon`` verdict (0.5: the Bayes decision).
+    extent : bool
+        Narrow a full-width path to the visible extent of ``score`` (5.2).
+    window, rel_level, min_contrast, snap
+        Parameters of :func:`skyline.partial.visible_extent`.
+    clip : bool
+        Score paths cheaper than the typical good one as the typical good one (ours).
+    """
+    clf = select_verifier(verifier, classifier)
+    score = np.asarray(score, dtype=np.float64)
+    w = score.shape[1]
+    mean, std = float(result.cost_mean), float(result.cost_std)
+    start, end = int(result.start_col), int(result.end_col)
+    if not (np.isfinite(mean) and np.isfinite(std)) or start < 0:
+        return Assessment(0.0, "no_horizon", -1, -1)
+    if extent and start == 0 and end == w - 1:
+        vs, ve = _partial.visible_extent(score, window, rel_level, min_contrast, snap)
+        if vs >= 0 and (vs, ve) != (start, end) and getattr(result, "node_costs", None) is not None:
+            m2, s2 = _stats_over(result, vs, ve)
+            if np.isfinite(m2):
+                start, end, mean, std = vs, ve, m2, s2
+    stats = {"cost_mean": mean, "cost_std": std}
+    x = np.array([[stats[f] for f in clf.features]])
+    if clip and _verify.GOOD in clf.classes:
+        x = _verify.clip_below_class_mean(clf, x)
+    proba = _verify.predict_proba(clf, x)[0]
+    confidence = float(proba[clf.classes.index(_verify.GOOD)]) if _verify.GOOD in clf.classes else 0.0
+    best = clf.classes[int(np.argmax(proba))]
+    if best == _verify.NO_HORIZON:
+        return Assessment(confidence, "no_horizon", -1, -1)
+    verdict = "horizon" if confidence >= float(threshold) else "unreliable"
+    return Assessment(confidence, verdict, start, end)
+
+
+def apply_extent(rows, assessment):
+    """``rows`` (float32 copy) with NaN outside the assessment's extent (all NaN for
+    ``no_horizon``)."""
+    out = np.array(rows, dtype=np.float32, copy=True)
+    if not assessment.has_extent:
+        out[:] = np.nan
+        return out
+    out[:assessment.start_col] = np.nan
+    out[assessment.end_col + 1:] = np.nan
+    return out
+
+
+def verified_path(score, cost, verifier, *, delta=1, link_weight=0.0, m=75, c=0.0, partial=True,
+                  window=3, rel_level=0.5, min_contrast=0.25, snap="peak", threshold=0.5, clip=True,
+                  classifier=DEFAULT_CLASSIFIER):
+    """The skyline of one image with its assessment: ``(DPResult, Assessment)``.
+
+    ``score``: the image's DCSI (or mDCSI); ``cost``: the nodal cost the DP runs on (e.g.
+    ``1 - S_+`` or a fused cost of eqs. 4.2 / 4.3, the method the verifier was trained
+    for). With ``partial`` the visible extent comes from the mDCSI (``m``, ``c``, eq.
+    3.13) of ``score`` (5.2) and the DP runs between its start and end columns;
+    otherwise over the full width. The returned result's ``rows`` are NaN outside the
+    assessed extent (all NaN for ``no_horizon``).
+    """
+    from dataclasses import replace
+
+    from .dcsi import mdcsi
+    from .dp import shortest_path
+
+    score = np.asarray(score, dtype=np.float64)
+    cost = np.asarray(cost, dtype=np.float64)
+    if cost.shape != score.shape:
+        raise ValueError(f"cost has shape {cost.shape}, score {score.shape}")
+    ms = mdcsi(score, m=m, c=c)
+    start, end = 0, score.shape[1] - 1
+    if partial:
+        vs, ve = _partial.visible_extent(ms, window, rel_level, min_contrast, snap)
+        if vs >= 0:
+            start, end = vs, ve
+    res = shortest_path(cost, delta=delta, link_weight=link_weight, start_col=start, end_col=end)
+    a = assess(ms, res, verifier, threshold=threshold, extent=partial, window=window,
+               rel_level=rel_level, min_contrast=min_contrast, snap=snap, clip=clip,
+               classifier=classifier)
+    return replace(res, rows=apply_extent(res.rows, a)), a
