@@ -1,1 +1,179 @@
-# Stage rules: segment (see CONTRIBUTING.md).
+# Stage rules: segment (thesis chapter 6, see CONTRIBUTING.md).
+# Sky segmentation by DCSI + DP, an ALE-style classifier + DP, an FCN-8s-style and a
+# SegNet-style network, all trained on the training split of `segment.train_dataset`
+# (read from its manifest) and tested on the test split of each present
+# `segment.test_datasets` set; scored raw and after post-processing I / II.
+
+SEG = config["segment"]
+SEG_TRAIN = SEG["train_dataset"]
+SEG_TEST = have(*SEG["test_datasets"])
+SEG_METHODS = list(SEG["methods"])
+SEG_NETS = [m for m in SEG_METHODS if m in ("fcn8s", "fcn16s", "fcn32s", "segnet")]
+SEG_MODEL_FILES = {"dcsi": "results/models/segment_dcsi.npz",
+                   "ale": "results/models/segment_ale.skops",
+                   **{n: f"results/models/segment_{n}.pt" for n in ("fcn8s", "fcn16s", "fcn32s", "segnet")}}
+
+
+def seg_settings(method):
+    """The config section of a method (the FCN variants share `segment.fcn`)."""
+    return SEG["fcn"] if method.startswith("fcn") else SEG[method]
+
+
+wildcard_constraints:
+    segnet_arch="fcn8s|fcn16s|fcn32s|segnet",
+    segmethod="dcsi|ale|fcn8s|fcn16s|fcn32s|segnet",
+
+
+rule segment_train_dcsi:
+    input:
+        manifest=manifest_path(SEG_TRAIN),
+    output:
+        model="results/models/segment_dcsi.npz",
+        card="results/models/segment_dcsi.card.parquet",
+    params:
+        dcsi=SEG["dcsi"],
+        train_dataset=SEG_TRAIN,
+        seed=config["seed"],
+    log:
+        "results/logs/segment_train_dcsi/all.log",
+    benchmark:
+        "results/benchmarks/segment_train_dcsi/all.tsv"
+    conda:
+        ENV
+    threads: 1
+    message:
+        "Training the chapter-6 DCSI SVM on the training split of {params.train_dataset}"
+    script:
+        "../scripts/segment_train_dcsi.py"
+
+
+rule segment_train_ale:
+    input:
+        manifest=manifest_path(SEG_TRAIN),
+    output:
+        model="results/models/segment_ale.skops",
+        card="results/models/segment_ale.card.parquet",
+    params:
+        ale=SEG["ale"],
+        train_dataset=SEG_TRAIN,
+        seed=config["seed"],
+    log:
+        "results/logs/segment_train_ale/all.log",
+    benchmark:
+        "results/benchmarks/segment_train_ale/all.tsv"
+    conda:
+        ENV
+    threads: 2
+    message:
+        "Training the ALE-style pixel classifier on the training split of {params.train_dataset}"
+    script:
+        "../scripts/segment_train_ale.py"
+
+
+rule segment_train_net:
+    input:
+        manifest=manifest_path(SEG_TRAIN),
+    output:
+        model="results/models/segment_{segnet_arch}.pt",
+        card="results/models/segment_{segnet_arch}.card.parquet",
+        curve=report("results/figures/segment_{segnet_arch}_training.png", category="Chapter 6"),
+    params:
+        net=lambda wc: seg_settings(wc.segnet_arch),
+        train_dataset=SEG_TRAIN,
+        seed=config["seed"],
+    log:
+        "results/logs/segment_train_net/{segnet_arch}.log",
+    benchmark:
+        "results/benchmarks/segment_train_net/{segnet_arch}.tsv"
+    conda:
+        ENV
+    threads: 2
+    message:
+        "Training the {wildcards.segnet_arch} network from scratch on {params.train_dataset}"
+    script:
+        "../scripts/segment_train_net.py"
+
+
+rule segment_predict:
+    input:
+        manifest=manifest_path("{dataset}"),
+        model=lambda wc: SEG_MODEL_FILES[wc.segmethod],
+    output:
+        masks="results/segment/{dataset}/{segmethod}.parquet",
+        paths="results/paths/{dataset}/segment_{segmethod}.parquet",
+    params:
+        method=lambda wc: wc.segmethod,
+        settings=lambda wc: seg_settings(wc.segmethod),
+        seed=config["seed"],
+    log:
+        "results/logs/segment_predict/{dataset}_{segmethod}.log",
+    benchmark:
+        "results/benchmarks/segment_predict/{dataset}_{segmethod}.tsv"
+    conda:
+        ENV
+    threads: 1
+    message:
+        "Segmenting the sky of the {wildcards.dataset} test images by {wildcards.segmethod}"
+    script:
+        "../scripts/segment_predict.py"
+
+
+rule segment_tables:
+    input:
+        manifests=[manifest_path(d) for d in SEG_TEST],
+        masks=expand("results/segment/{dataset}/{segmethod}.parquet", dataset=SEG_TEST,
+                     segmethod=SEG_METHODS),
+        paths=expand("results/paths/{dataset}/segment_{segmethod}.parquet", dataset=SEG_TEST,
+                     segmethod=SEG_METHODS),
+    output:
+        scores="results/segment/scores.parquet",
+        t61="results/tables/table_6_1.parquet",
+        t62="results/tables/table_6_2.parquet",
+        t63="results/tables/table_6_3.parquet",
+    params:
+        datasets=SEG_TEST,
+        methods=SEG_METHODS,
+        postprocessing=SEG["postprocessing"],
+        train_dataset=SEG_TRAIN,
+    log:
+        "results/logs/segment_tables/all.log",
+    benchmark:
+        "results/benchmarks/segment_tables/all.tsv"
+    conda:
+        ENV
+    threads: 1
+    message:
+        "Scoring the segmentations raw and post-processed: Tables 6.1, 6.2, 6.3"
+    script:
+        "../scripts/segment_tables.py"
+
+
+rule segment_figure:
+    input:
+        manifests=[manifest_path(d) for d in SEG_TEST],
+        masks=expand("results/segment/{dataset}/{segmethod}.parquet", dataset=SEG_TEST,
+                     segmethod=SEG_METHODS),
+    output:
+        figure=report("results/figures/figure_6_3.png", category="Chapter 6"),
+    params:
+        datasets=SEG_TEST,
+        methods=SEG_METHODS,
+        examples=SEG["figure_examples"],
+        seed=config["seed"],
+    log:
+        "results/logs/segment_figure/all.log",
+    benchmark:
+        "results/benchmarks/segment_figure/all.tsv"
+    conda:
+        ENV
+    threads: 1
+    message:
+        "Drawing the segmentation grid of Figure 6.3"
+    script:
+        "../scripts/segment_figure.py"
+
+
+REPORT_TABLES.extend(["results/tables/table_6_1.parquet", "results/tables/table_6_2.parquet",
+                      "results/tables/table_6_3.parquet"])
+REPORT_FIGURES.append("results/figures/figure_6_3.png")
+REPORT_FIGURES.extend(f"results/figures/segment_{n}_training.png" for n in SEG_NETS)

@@ -1,0 +1,84 @@
+"""Rule `segment_predict`: raw sky masks of a data set's test split by one method (thesis 6.2).
+
+Writes the masks (raster Parquet, bool, True = sky) and the skylines as a paths table
+(the DP path for dcsi / ale, the first non-sky row of the mask for the networks; a
+column that is all sky has NaN), with the seconds each image took.
+"""
+
+import os
+
+# OpenMP (scikit-learn, torch) must not spin more threads than the job was given
+os.environ.setdefault("OMP_NUM_THREADS", str(snakemake.threads))
+
+import time
+
+import numpy as np
+import pandas as pd
+import skops.io as sio
+import torch
+
+from skyline.dcsi import load_model
+from skyline.errors import BadInputError
+from skyline.image import load_image
+from skyline.io import read_manifest, write_paths, write_rasters
+from skyline.segment import ale, rows_from_sky
+from skyline.segment.dcsi_dp import segment_dcsi
+from skyline.segment.training import load_network, predict_sky
+from skyline.workflow import script_logging, threads
+
+# the only non-default type an ExtraTreesClassifier file holds
+ALE_TRUSTED = ["sklearn.tree._tree.Tree"]
+
+
+def _segmenter(method, model_path, settings, seed):
+    if method == "dcsi":
+        model, _ = load_model(model_path)
+        return lambda image: segment_dcsi(image, model, delta=settings["delta"],
+                                          link_weight=settings["link_weight"],
+                                          score_norm=settings["score_norm"])
+    if method == "ale":
+        untrusted = set(sio.get_untrusted_types(file=model_path)) - set(ALE_TRUSTED)
+        if untrusted:
+            raise BadInputError(model_path, f"unexpected types in the model file: {sorted(untrusted)}")
+        clf = sio.load(model_path, trusted=ALE_TRUSTED)
+        params = ale.ALEParams(**settings, seed=seed)
+        return lambda image: ale.segment_ale(clf, image, params)
+    if method in ("fcn8s", "fcn16s", "fcn32s", "segnet"):
+        net, blob = load_network(model_path)
+        width = blob["extra"].get("work_width")
+
+        def run(image):
+            sky = predict_sky(net, image, work_width=width)
+            return sky, rows_from_sky(sky)
+        return run
+    raise ValueError(f"unknown segmentation method {method!r}")
+
+
+with script_logging(snakemake) as log:
+    n = threads(snakemake)
+    torch.set_num_threads(n)
+    method = snakemake.params.method
+    manifest = read_manifest(snakemake.input.manifest)
+    test = manifest[manifest["split"] == "test"]
+    segment = _segmenter(method, snakemake.input.model, dict(snakemake.params.settings),
+                         int(snakemake.params.seed))
+    masks, recs = {}, []
+    for rec in test.itertuples(index=False):
+        image = load_image(rec.path)
+        t0 = time.perf_counter()
+        sky, rows = segment(image)
+        seconds = time.perf_counter() - t0
+        if sky.shape != image.shape[:2]:
+            raise AssertionError(f"{method} returned a {sky.shape} mask for a {image.shape[:2]} image")
+        masks[rec.image_id] = sky
+        w = sky.shape[1]
+        rows = np.where(np.asarray(rows) >= sky.shape[0], np.nan, rows).astype(np.float32)
+        recs.append(dict(image_id=rec.image_id, method=f"segment_{method}", rows=rows,
+                         start_col=0, end_col=w - 1, cost_mean=np.nan, cost_std=np.nan,
+                         seconds=seconds))
+    write_rasters(snakemake.output.masks, masks, method=method, convention="True = sky")
+    paths = pd.DataFrame.from_records(recs, columns=["image_id", "method", "rows", "start_col",
+                                                     "end_col", "cost_mean", "cost_std", "seconds"])
+    write_paths(paths, snakemake.output.paths)
+    log.info("%s on %s: %d images, %.3f s per image", method, snakemake.wildcards.dataset,
+             len(recs), float(paths["seconds"].mean()) if len(recs) else float("nan"))

@@ -1,0 +1,53 @@
+"""Rule `segment_train_ale`: the ALE-style pixel classifier on the training split (thesis 6.2.2)."""
+
+import os
+
+# OpenMP (scikit-learn, torch) must not spin more threads than the job was given
+os.environ.setdefault("OMP_NUM_THREADS", str(snakemake.threads))
+
+import json
+import time
+
+import pandas as pd
+import skops.io as sio
+
+from skyline.datasets.sky_mask import read_mask
+from skyline.image import load_image
+from skyline.io import atomic_path, read_manifest
+from skyline.segment import ale
+from skyline.segment.masks import truth_sky
+from skyline.workflow import script_logging, threads
+
+
+def _truth(rec, image):
+    path = getattr(rec, "sky_mask_path", None)
+    mask = read_mask(path, image.shape[:2]) if isinstance(path, str) and path else None
+    return truth_sky(rec.gt_rows, image.shape[0], bool(rec.has_horizon), mask)
+
+
+with script_logging(snakemake) as log:
+    threads(snakemake)
+    cfg = dict(snakemake.params.ale)
+    params = ale.ALEParams(**cfg, seed=int(snakemake.params.seed))
+    manifest = read_manifest(snakemake.input.manifest)
+    train = manifest[manifest["split"] == "train"]
+    if train.empty:
+        raise ValueError(f"{snakemake.input.manifest}: the training split is empty")
+    t0 = time.perf_counter()
+    images, skies = [], []
+    for rec in train.itertuples(index=False):
+        image = load_image(rec.path)
+        images.append(image)
+        skies.append(_truth(rec, image))
+    clf, info = ale.train_classifier(images, skies, params)
+    seconds = time.perf_counter() - t0
+    with atomic_path(snakemake.output.model) as tmp:
+        sio.dump(clf, tmp)
+    card = pd.DataFrame([{
+        "model": "segment_ale", "method": "ale", "train_dataset": snakemake.params.train_dataset,
+        "n_train_images": int(len(train)), **info, "seconds": seconds,
+        "params": json.dumps(cfg, sort_keys=True)}])
+    with atomic_path(snakemake.output.card) as tmp:
+        card.to_parquet(tmp, index=False)
+    log.info("ALE classifier: %d images, %d pixels, train accuracy %.3f, %.1f s", len(train),
+             info["n_samples"], info["train_accuracy"], seconds)
