@@ -1,1 +1,150 @@
-# Stage rules: geoloc (see CONTRIBUTING.md).
+# Stage rules: geoloc (see CONTRIBUTING.md). Visual geo-localization, thesis chapter 7:
+# camera orientation by PSO against the DEM, guided by the DCSI (7.1), on the geoloc
+# data set (photos rendered from real SRTM terrain at known poses, noisy priors; 7.2).
+# Tables 7.1 / 7.2 plus a summary, the convergence plot, Figure 7.2 and failures (7.5).
+
+GEOLOC = config["geoloc"]
+GEOLOC_DATASETS = have(*GEOLOC["datasets"])
+GEOLOC_SCORES = list(GEOLOC["scores"])
+
+
+def geoloc_solutions(dataset):
+    return [f"results/geoloc/{dataset}/{score}.parquet" for score in GEOLOC_SCORES]
+
+
+def geoloc_score_input(wc):
+    """The DCSI rasters for the thesis's fitness; the oracle band needs only the manifest."""
+    if wc.score.startswith("dcsi"):
+        return {"rasters": f"results/dcsi/{wc.dataset}/{GEOLOC['model']}.parquet"}
+    return {}
+
+
+rule geoloc_localize:
+    input:
+        unpack(geoloc_score_input),
+        manifest=lambda wc: manifest_path(wc.dataset),
+    output:
+        "results/geoloc/{dataset}/{score}.parquet",
+    wildcard_constraints:
+        score="dcsi|dcsi_contrast|oracle",
+    params:
+        score=lambda wc: wc.score,
+        model=GEOLOC["model"],
+        contrast_px=GEOLOC["contrast_px"],
+        oracle_sigma_px=GEOLOC["oracle_sigma_px"],
+        radius_m=GEOLOC["radius_m"],
+        max_distance_m=GEOLOC["max_distance_m"],
+        n_azimuths=GEOLOC["n_azimuths"],
+        refraction=GEOLOC["refraction"],
+        interpolation=GEOLOC["interpolation"],
+        resample=GEOLOC["resample"],
+        window_deg=GEOLOC["window_deg"],
+        pso=GEOLOC["pso"],
+        seed=config["seed"],
+    log:
+        "results/logs/geoloc_localize/{dataset}_{score}.log",
+    benchmark:
+        "results/benchmarks/geoloc_localize/{dataset}_{score}.tsv"
+    conda:
+        ENV
+    threads: 1
+    message:
+        "Orientation of every {wildcards.dataset} photo by PSO on the {wildcards.score} score (7.1)"
+    script:
+        "../scripts/geoloc_localize.py"
+
+
+rule geoloc_tables:
+    input:
+        solutions=[s for ds in GEOLOC_DATASETS for s in geoloc_solutions(ds)],
+    output:
+        table_7_1="results/tables/table_7_1.parquet",
+        table_7_2="results/tables/table_7_2.parquet",
+        summary="results/tables/table_7_summary.parquet",
+    params:
+        datasets=GEOLOC_DATASETS,
+        thresholds=GEOLOC["thresholds_deg"],
+    log:
+        "results/logs/geoloc_tables/all.log",
+    benchmark:
+        "results/benchmarks/geoloc_tables/all.tsv"
+    conda:
+        ENV
+    message:
+        "Tables 7.1 and 7.2: skyline distance and orientation errors of the PSO solutions"
+    script:
+        "../scripts/geoloc_tables.py"
+
+
+rule geoloc_figures:
+    input:
+        solutions=[s for ds in GEOLOC_DATASETS for s in geoloc_solutions(ds)],
+        manifests=[manifest_path(ds) for ds in GEOLOC_DATASETS],
+        rasters=[f"results/dcsi/{ds}/{GEOLOC['model']}.parquet" for ds in GEOLOC_DATASETS],
+    output:
+        figure_7_2=report("results/figures/fig_7_2_rendered_skyline.png", category="Chapter 7"),
+        convergence=report("results/figures/ch7_1_pso_convergence.png", category="Chapter 7"),
+        failures=report("results/figures/fig_7_5_failures.png", category="Chapter 7"),
+    params:
+        datasets=GEOLOC_DATASETS,
+        scores=GEOLOC_SCORES,
+        model=GEOLOC["model"],
+        n_examples=GEOLOC["figure_examples"],
+        n_failures=GEOLOC["failure_examples"],
+    log:
+        "results/logs/geoloc_figures/all.log",
+    benchmark:
+        "results/benchmarks/geoloc_figures/all.tsv"
+    conda:
+        ENV
+    message:
+        "Figure 7.2 (rendered skyline over the DCSI), PSO convergence and failures (7.5)"
+    script:
+        "../scripts/geoloc_figures.py"
+
+
+rule geoloc_ablation:
+    input:
+        manifest=lambda wc: manifest_path(wc.dataset),
+        rasters=lambda wc: f"results/dcsi/{wc.dataset}/{GEOLOC['model']}.parquet",
+    output:
+        "results/tables/table_7_search_{dataset}.parquet",
+    params:
+        model=GEOLOC["model"],
+        oracle_sigma_px=GEOLOC["oracle_sigma_px"],
+        radius_m=GEOLOC["radius_m"],
+        max_distance_m=GEOLOC["max_distance_m"],
+        n_azimuths=GEOLOC["n_azimuths"],
+        refraction=GEOLOC["refraction"],
+        interpolation=GEOLOC["interpolation"],
+        resample=GEOLOC["resample"],
+        window_deg=GEOLOC["window_deg"],
+        pso=GEOLOC["pso"],
+        ablation=GEOLOC["ablation"],
+        thresholds=GEOLOC["thresholds_deg"],
+        seed=config["seed"],
+    log:
+        "results/logs/geoloc_ablation/{dataset}.log",
+    benchmark:
+        "results/benchmarks/geoloc_ablation/{dataset}.tsv"
+    conda:
+        ENV
+    threads: 1
+    message:
+        "PSO search variants on {wildcards.dataset}: single swarm, restarts, yaw sweep (7.1.2)"
+    script:
+        "../scripts/geoloc_ablation.py"
+
+
+if GEOLOC_DATASETS:
+    REPORT_TABLES.extend([
+        "results/tables/table_7_1.parquet",
+        "results/tables/table_7_2.parquet",
+        "results/tables/table_7_summary.parquet",
+    ] + ([f"results/tables/table_7_search_{ds}.parquet" for ds in GEOLOC_DATASETS]
+         if GEOLOC["ablation"] else []))
+    REPORT_FIGURES.extend([
+        "results/figures/fig_7_2_rendered_skyline.png",
+        "results/figures/fig_7_5_failures.png",
+        "results/figures/ch7_1_pso_convergence.png",
+    ])

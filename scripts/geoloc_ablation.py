@@ -1,0 +1,69 @@
+"""Rule `geoloc_ablation`: is the thesis's single swarm enough, or are restarts or a
+coarse yaw/pitch sweep needed (7.1.2)? Every search variant of ``geoloc.ablation``
+(overrides of ``geoloc.pso``) runs on every photo, on the DCSI and on the oracle band,
+from the same panorama; one row per (score, variant): share of images with every angle
+within each threshold, share where the swarm reached the fitness of the true
+orientation, fitness evaluations and seconds per image.
+"""
+
+import numpy as np
+import pandas as pd
+
+from skyline import geoloc
+from skyline.dem import read_dem
+from skyline.io import read_manifest, read_rasters, write_table
+from skyline.workflow import script_logging
+
+with script_logging(snakemake) as log:
+    p = snakemake.params
+    man = read_manifest(snakemake.input.manifest)
+    dcsi = read_rasters(snakemake.input.rasters)
+    dems = {}
+
+    def dem_of(spec):
+        """Read, stitch (tiles separated by ';') and void-fill each DEM once."""
+        if spec not in dems:
+            dems[spec] = geoloc.prepared_dem(read_dem(s) for s in str(spec).split(";") if s)
+        return dems[spec]
+
+    variants = {name: {**p.pso, **(over or {})} for name, over in p.ablation.items()}
+    recs = []
+    for k, row in enumerate(man.itertuples(index=False)):
+        refraction = getattr(row, "refraction", None)
+        if refraction is None or not np.isfinite(refraction):
+            refraction = p.refraction
+        pano = geoloc.camera_panorama(dem_of(row.dem_path), row.lat, row.lon, row.alt_m,
+                                      radius_m=p.radius_m, max_distance_m=p.max_distance_m,
+                                      n_azimuths=p.n_azimuths, refraction=float(refraction),
+                                      interpolation=p.interpolation, resample=p.resample)
+        scores = {f"{p.model}-dcsi": dcsi[row.image_id].astype(np.float64),
+                  "oracle": geoloc.gaussian_band_score(np.asarray(row.gt_rows) - 0.5,
+                                                       row.height, p.oracle_sigma_px)}
+        truth = (row.yaw_deg, row.pitch_deg, row.roll_deg)
+        prior = (row.prior_yaw_deg, row.prior_pitch_deg, row.prior_roll_deg)
+        for method, score in scores.items():
+            for name, search in variants.items():
+                rec = geoloc.experiment_record(score, pano, row.fov_deg, prior, truth,
+                                               row.gt_rows, seed=int(p.seed) * 100_003 + k,
+                                               window_deg=tuple(p.window_deg), **search)
+                recs.append(dict(method=method, variant=name, max_err=rec["max_err"],
+                                 reached=rec["fitness"] >= rec["fitness_truth"] - 1e-9,
+                                 n_evaluations=rec["n_evaluations"], seconds=rec["seconds"]))
+    df = pd.DataFrame(recs)
+    out = []
+    for (method, name), g in df.groupby(["method", "variant"], sort=False):
+        r = {"method": method, "variant": name, "n_images": int(len(g))}
+        for t in p.thresholds:
+            r[f"all_within_{t:g}".replace(".", "_")] = float(np.mean(g["max_err"] <= t))
+        r.update(all_within_0_1=float(np.mean(g["max_err"] <= 0.1)),
+                 search_reached_truth=float(g["reached"].mean()),
+                 n_evaluations=float(g["n_evaluations"].mean()),
+                 seconds_search=float(g["seconds"].mean()))
+        out.append(r)
+    table = pd.DataFrame(out)
+    log.info("search variants:\n%s", table.to_string())
+    write_table(table, snakemake.output[0], title="PSO search variants: single swarm (thesis), "
+                "restarts, coarse yaw/pitch sweep", thesis_section="7.1.2",
+                notes="Each variant overrides geoloc.pso; all start from the same panorama "
+                      "and prior. search_reached_truth: the swarm's fitness is at least that "
+                      "of the true orientation.")

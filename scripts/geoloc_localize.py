@@ -1,0 +1,100 @@
+"""Rule `geoloc_localize`: camera orientation of every photo of a data set by PSO (thesis 7.1).
+
+For each manifest row (camera ``lat``/``lon``/``alt_m``/``fov_deg``, true
+``yaw_deg``/``pitch_deg``/``roll_deg``, sensor priors ``prior_*_deg`` and ``dem_path``):
+the panoramic horizon is rendered once from the DEM (7.1.3), then the swarm searches the
+window around the prior for the orientation whose rendered skyline has the highest mean
+score (eq. 7.1) on either the image's DCSI (``score = dcsi``, the thesis), the DCSI
+contrast across the skyline (``dcsi_contrast``, ours: :func:`skyline.geoloc.orientation_fitness`)
+or a Gaussian band around the true skyline (``score = oracle``: isolates the search from
+the classifier).
+
+Writes ``results/geoloc/{dataset}/{score}.parquet``, one row per image:
+    image_id str, method str, dataset str; yaw_deg, pitch_deg, roll_deg (estimate),
+    true_*_deg, prior_*_deg, yaw_err, pitch_err, roll_err (absolute, degrees), max_err,
+    prior_max_err float64; pixel_error (eq. 7.3 against the manifest's gt_rows),
+    render_floor_px (eq. 7.3 of the skyline rendered at the true pose), fitness,
+    fitness_truth (eq. 7.1 at the estimate / at the true pose), seconds (search),
+    seconds_panorama float64; n_evaluations int64; rows list<float32> (the PSO skyline);
+    history_fitness, history_yaw, history_pitch, history_roll list<float64> (best so far
+    after each iteration).
+"""
+
+import time
+
+import numpy as np
+import pandas as pd
+
+from skyline import geoloc
+from skyline.dem import read_dem
+from skyline.errors import BadInputError
+from skyline.io import atomic_path, read_manifest, read_rasters
+from skyline.workflow import script_logging
+
+REQUIRED = ["lat", "lon", "alt_m", "fov_deg", "yaw_deg", "pitch_deg", "roll_deg",
+            "prior_yaw_deg", "prior_pitch_deg", "prior_roll_deg", "dem_path"]
+
+with script_logging(snakemake) as log:
+    p = snakemake.params
+    manifest_file = snakemake.input.manifest
+    man = read_manifest(manifest_file)
+    missing = [c for c in REQUIRED if c not in man.columns]
+    if missing:
+        raise BadInputError(manifest_file, f"geo-localization needs manifest column(s) {missing}")
+    scores = read_rasters(snakemake.input.rasters) if p.score.startswith("dcsi") else None
+    method = {"dcsi": f"{p.model}-dcsi", "dcsi_contrast": f"{p.model}-dcsi-contrast",
+              "oracle": "oracle"}[p.score]
+    dataset = snakemake.wildcards.dataset
+    search = dict(window_deg=tuple(p.window_deg), **p.pso)
+    if p.score == "dcsi_contrast":
+        search.update(fitness="contrast", contrast_px=float(p.contrast_px))
+    dems = {}
+
+    def dem_of(spec):
+        """Read, stitch (tiles separated by ';') and void-fill each DEM once."""
+        if spec not in dems:
+            dems[spec] = geoloc.prepared_dem(read_dem(s) for s in str(spec).split(";") if s)
+        return dems[spec]
+
+    recs = []
+    for k, row in enumerate(man.itertuples(index=False)):
+        if scores is not None:
+            if row.image_id not in scores:
+                raise BadInputError(snakemake.input.rasters, f"no DCSI for image {row.image_id}")
+            score = scores[row.image_id].astype(np.float64)
+        else:
+            # gt_rows are first terrain rows: the continuous skyline lies half a row above
+            score = geoloc.gaussian_band_score(np.asarray(row.gt_rows) - 0.5, row.height,
+                                               p.oracle_sigma_px)
+        if score.shape != (row.height, row.width):
+            raise BadInputError(snakemake.input.get("rasters", manifest_file),
+                                f"score map of {row.image_id} is {score.shape}, the image "
+                                f"{(row.height, row.width)}")
+        t0 = time.perf_counter()
+        refraction = getattr(row, "refraction", None)
+        if refraction is None or not np.isfinite(refraction):
+            refraction = p.refraction
+        pano = geoloc.camera_panorama(dem_of(row.dem_path), row.lat, row.lon, row.alt_m,
+                                      radius_m=p.radius_m, max_distance_m=p.max_distance_m,
+                                      n_azimuths=p.n_azimuths, refraction=float(refraction),
+                                      interpolation=p.interpolation, resample=p.resample)
+        t_pano = time.perf_counter() - t0
+        truth = (row.yaw_deg, row.pitch_deg, row.roll_deg)
+        prior = (row.prior_yaw_deg, row.prior_pitch_deg, row.prior_roll_deg)
+        rec = geoloc.experiment_record(score, pano, row.fov_deg, prior, truth, row.gt_rows,
+                                       seed=int(p.seed) * 100_003 + k, **search)
+        rec.update(image_id=row.image_id, method=method, dataset=dataset, seconds_panorama=t_pano)
+        recs.append(rec)
+        log.info("%s %s: errors yaw %.3f pitch %.3f roll %.3f deg, %.2f px, %.2f s (+%.2f s panorama)",
+                 method, row.image_id, rec["yaw_err"], rec["pitch_err"], rec["roll_err"],
+                 rec["pixel_error"], rec["seconds"], t_pano)
+    if not recs:
+        raise BadInputError(manifest_file, "the manifest has no images to localize")
+    df = pd.DataFrame(recs)
+    first = ["image_id", "method", "dataset"]
+    df = df[first + [c for c in df.columns if c not in first]]
+    log.info("%s on %s: %d images, every angle within 1 deg: %.2f, mean pixel error %.2f",
+             method, dataset, len(df), float(np.mean(df["max_err"] <= 1.0)),
+             float(df["pixel_error"].mean()))
+    with atomic_path(snakemake.output[0]) as tmp:
+        df.to_parquet(tmp, index=False)

@@ -1,0 +1,45 @@
+"""Rule `geoloc_tables`: Table 7.1 (eq. 7.3 pixel distance between the PSO and the true
+skylines), Table 7.2 (absolute yaw / pitch / roll errors, degrees) and a summary (share of
+images with every angle within each threshold, seconds per image), each with the
+thesis's values in ``_thesis`` columns where the thesis gives them (rows of the DCSI
+score; the oracle rows are ours)."""
+
+import pandas as pd
+
+from skyline import geoloc
+from skyline.io import write_table
+from skyline.workflow import script_logging
+
+with script_logging(snakemake) as log:
+    p = snakemake.params
+    sol = pd.concat([pd.read_parquet(f) for f in snakemake.input.solutions], ignore_index=True)
+    thresholds = tuple(float(t) for t in p.thresholds)
+    t1, t2, ts = [], [], []
+    for ds, g in sol.groupby("dataset", sort=False):
+        for out, fn in ((t1, geoloc.table_7_1), (t2, lambda x: geoloc.table_7_2(x, thresholds)),
+                        (ts, lambda x: geoloc.summary_table(x, thresholds))):
+            t = fn(g)
+            t.insert(0, "dataset", ds)
+            out.append(t)
+    t1, t2, ts = (pd.concat(t, ignore_index=True) for t in (t1, t2, ts))
+    notes = ("The thesis's values sit beside eq. 7.1 on the DCSI (<model>-dcsi). "
+             "<model>-dcsi-contrast (ours) scores the DCSI on the skyline minus the DCSI "
+             "contrast_px rows below it. Oracle rows score a Gaussian band around the true "
+             "skyline instead of the DCSI: they measure the search alone. render_floor_px is eq. 7.3 for the skyline "
+             "rendered at the true pose (renderer and ground-truth rasterization alone).")
+    write_table(t1, snakemake.output.table_7_1, title="Absolute vertical distance between "
+                "ground truth and projected solution skylines (pixels, eq. 7.3)",
+                thesis_section="7.2.2", notes=notes)
+    write_table(t2, snakemake.output.table_7_2, title="Alignment error for orientation angles "
+                "in degrees", thesis_section="7.2.2",
+                notes="The thesis's X-, Y-, Z-angles are read as its orientation vector "
+                      "X = [yaw, pitch, roll] (7.1.3). within_* = share of images whose "
+                      "error of that angle is at most the threshold. " + notes)
+    write_table(ts, snakemake.output.summary, title="Geo-localization summary: images with "
+                "every angle within a threshold, seconds per image", thesis_section="7.2.2",
+                notes="seconds_search: projection + scoring + swarm; seconds_panorama: the "
+                      "horizon profile rendered once per camera position. "
+                      "search_reached_truth: share of images where the swarm's fitness is "
+                      "at least that of the true orientation (misses beyond that are the "
+                      "score map's, 7.2.3).")
+    log.info("summary:\n%s", ts.to_string())
