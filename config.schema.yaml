@@ -84,23 +84,434 @@ properties:
           then: {required: [preset, n_images]}
           else: {required: [path]}
   # section: synth
-  synth: {type: object}
+  synth:
+    type: object
+    additionalProperties: false
+    description: synthetic scenes (skyline/synth); keys left out of a preset take skyline.synth.DEFAULTS
+    properties:
+      height: {type: integer, minimum: 16, default: 519, description: image height (thesis 4.1)}
+      width: {type: integer, minimum: 16, default: 1388, description: image width (thesis 4.1)}
+      realism:
+        type: object
+        additionalProperties: false
+        properties:
+          n_images: {type: integer, minimum: 1, default: 12}
+          band_px: {type: integer, minimum: 1, default: 12}
+          gallery_per_dataset: {type: integer, minimum: 1, default: 3}
+      presets:
+        type: object
+        additionalProperties: {$ref: "#/properties/synth/$defs/preset"}
+    $defs:
+      num_or_range:
+        oneOf:
+          - {type: number}
+          - {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+      fraction_or_range:
+        oneOf:
+          - {type: number, minimum: 0, maximum: 1}
+          - {type: array, items: {type: number, minimum: 0, maximum: 1}, minItems: 2, maxItems: 2}
+      weights:
+        type: object
+        minProperties: 1
+        additionalProperties: {type: number, minimum: 0}
+      preset:
+        type: object
+        additionalProperties: false
+        properties:
+          name: {type: string, pattern: "^[A-Za-z0-9_-]+$", description: image id prefix}
+          kind: {enum: [normal, nohorizon, partial, geoloc]}
+          terrain:
+            type: object
+            additionalProperties: false
+            properties:
+              source: {enum: [procedural, dem]}
+              size: {type: integer, enum: [128, 256, 512, 1024, 2048]}
+              spacing_m: {type: [number, "null"], exclusiveMinimum: 0}
+              relief_m: {$ref: "#/properties/synth/$defs/num_or_range"}
+              base_m: {$ref: "#/properties/synth/$defs/num_or_range"}
+              ridged: {$ref: "#/properties/synth/$defs/fraction_or_range"}
+              roughness: {$ref: "#/properties/synth/$defs/fraction_or_range"}
+              warp: {$ref: "#/properties/synth/$defs/fraction_or_range"}
+              terraces: {$ref: "#/properties/synth/$defs/num_or_range"}
+              images_per_terrain: {type: integer, minimum: 1}
+              feature_m: {$ref: "#/properties/synth/$defs/num_or_range"}
+              path: {type: [string, "null"], description: "dem: SRTM .hgt or GeoTIFF (+ .tfw)"}
+              radius_m: {type: number, exclusiveMinimum: 0}
+              lat_range: {type: [array, "null"], items: {type: number}, minItems: 2, maxItems: 2}
+              lon_range: {type: [array, "null"], items: {type: number}, minItems: 2, maxItems: 2}
+          camera:
+            type: object
+            additionalProperties: false
+            properties:
+              height_m: {$ref: "#/properties/synth/$defs/num_or_range"}
+              fov_deg: {$ref: "#/properties/synth/$defs/num_or_range"}
+              roll_sigma_deg: {type: number, minimum: 0}
+              skyline_at: {$ref: "#/properties/synth/$defs/fraction_or_range"}
+              pitch_limit_deg: {type: number, minimum: 0, maximum: 89}
+              viewpoint: {type: array, items: {type: number, minimum: 0, maximum: 1}, minItems: 2, maxItems: 2}
+              openness: {type: number, minimum: 0}
+              nohorizon_margin_deg: {$ref: "#/properties/synth/$defs/num_or_range"}
+              partial_fraction: {type: array, items: {type: number, minimum: 0, maximum: 1}, minItems: 2, maxItems: 2}
+          prior_sigma_deg:
+            type: object
+            additionalProperties: false
+            properties:
+              yaw: {type: number, minimum: 0}
+              pitch: {type: number, minimum: 0}
+              roll: {type: number, minimum: 0}
+          biomes: {$ref: "#/properties/synth/$defs/weights"}
+          skies: {$ref: "#/properties/synth/$defs/weights"}
+          treeline: {$ref: "#/properties/synth/$defs/num_or_range"}
+          snowline: {$ref: "#/properties/synth/$defs/num_or_range"}
+          treeline_m: {$ref: "#/properties/synth/$defs/num_or_range"}
+          snowline_m: {$ref: "#/properties/synth/$defs/num_or_range"}
+          snow_slope: {$ref: "#/properties/synth/$defs/num_or_range"}
+          rock_slope: {$ref: "#/properties/synth/$defs/num_or_range"}
+          forest_density: {$ref: "#/properties/synth/$defs/fraction_or_range"}
+          tree_height_m: {$ref: "#/properties/synth/$defs/num_or_range"}
+          dryness: {$ref: "#/properties/synth/$defs/fraction_or_range"}
+          weather:
+            type: object
+            additionalProperties: false
+            properties:
+              cloud_prob: {type: number, minimum: 0, maximum: 1}
+              cloud_cover: {$ref: "#/properties/synth/$defs/fraction_or_range"}
+              cirrus_prob: {type: number, minimum: 0, maximum: 1}
+              ridge_cloud_prob: {type: number, minimum: 0, maximum: 1}
+              fog_prob: {type: number, minimum: 0, maximum: 1}
+              fog_density: {$ref: "#/properties/synth/$defs/num_or_range"}
+              visibility_km: {$ref: "#/properties/synth/$defs/num_or_range"}
+              sun_el_deg: {$ref: "#/properties/synth/$defs/num_or_range"}
+          camera_fx:
+            type: object
+            additionalProperties: false
+            properties:
+              strength: {type: number, minimum: 0, maximum: 2}
+          render:
+            type: object
+            additionalProperties: false
+            properties:
+              max_distance_m: {type: number, exclusiveMinimum: 0}
+              refraction: {type: number, minimum: 0, maximum: 1}
   # section: edges
+  edges:
+    type: object
+    additionalProperties: false
+    properties:
+      sigma: {type: number, exclusiveMinimum: 0}
+      high_min: {type: number, exclusiveMinimum: 0, maximum: 1}
+      high_max: {type: number, exclusiveMinimum: 0, maximum: 1}
+      high_step: {type: number, exclusiveMinimum: 0, maximum: 1}
+      low_ratio: {type: number, minimum: 0, exclusiveMaximum: 1}
+      k: {type: integer, minimum: 0}
+      msee_variant: {enum: [thesis, consecutive]}
+      baseline_sigma: {type: number, exclusiveMinimum: 0}
+      baseline_percent_not_edges: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      table_datasets: {type: array, items: {type: string}}
+      figure_dataset: {type: string}
   # section: sampling
+  sampling:
+    type: object
+    additionalProperties: false
+    properties:
+      n_pos: {type: integer, minimum: 1}
+      n_neg: {type: integer, minimum: 1}
+      margin: {type: number, minimum: 0}
   # section: features
+  features:
+    type: object
+    additionalProperties: false
+    properties:
+      descriptors:
+        type: array
+        minItems: 1
+        items: {enum: [sift, lbp, hog, sift-lbp, sift-hog, lbp-hog, sift-lbp-hog]}
   # section: dp
+  dp:
+    type: object
+    additionalProperties: false
+    properties:
+      delta: {type: integer, minimum: 0}
+      link_weight: {type: number, minimum: 0}
+      intra_stage: {type: boolean}
   # section: lie
+  lie:
+    type: object
+    additionalProperties: false
+    properties:
+      delta: {type: integer, minimum: 0}
+      tog: {type: integer, minimum: 0}
+      edge_cost: {type: number, minimum: 0}
+      dummy_cost: {type: number, minimum: 0}
+      fallback_cost: {type: number, exclusiveMinimum: 0}
+      canny_sigma: {type: number, exclusiveMinimum: 0}
+      canny_percent_not_edges: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
   # section: costs
+  costs:
+    type: object
+    additionalProperties: false
+    properties:
+      w1: {type: number, minimum: 0, maximum: 1}
+      w2: {type: number, minimum: 0, maximum: 1}
+      gradient_sigma: {type: number, exclusiveMinimum: 0}
+      tog: {type: integer, minimum: 0}
+      edge_cost: {type: number, minimum: 0}
+      dummy_cost: {type: number, minimum: 0}
+      table_datasets: {type: array, items: {type: string}}
+      failure_examples: {type: integer, minimum: 1}
   # section: edge_svm
+  edge_svm:
+    type: object
+    additionalProperties: false
+    properties:
+      train_dataset: {type: string}
+      descriptor: {enum: [sift, lbp, hog, sift-lbp, sift-hog, lbp-hog, sift-lbp-hog]}
+      C: {type: number, exclusiveMinimum: 0}
+      max_iter: {type: integer, minimum: 1}
+      cv_dataset: {type: string}
+      n_folds: {type: integer, minimum: 2}
+      eval_tolerance: {type: number, minimum: 0}
+      eval_max_neg: {type: integer, minimum: 1}
   # section: patches
+  patches:
+    type: object
+    additionalProperties: false
+    properties:
+      normalization: {enum: [global, minmax, zscore]}
   # section: svm
+  svm:
+    type: object
+    additionalProperties: false
+    properties:
+      C: {type: number, exclusiveMinimum: 0}
   # section: cnn
+  cnn:
+    type: object
+    additionalProperties: false
+    properties:
+      activation: {enum: [sigmoid, tanh, relu]}
+      epochs: {type: integer, minimum: 1}
+      batch_size: {type: integer, minimum: 1}
+      lr: {type: number, exclusiveMinimum: 0}
+      weight_decay: {type: number, minimum: 0}
+      max_patches: {type: integer, minimum: 0}
   # section: dcsi
+  dcsi:
+    type: object
+    additionalProperties: false
+    properties:
+      train_dataset: {type: string}
+      score_norm:
+        oneOf:
+          - {enum: [minmax, sigmoid]}
+          - type: object
+            additionalProperties: false
+            required: [svm, cnn]
+            properties:
+              svm: {enum: [minmax, sigmoid]}
+              cnn: {enum: [minmax, sigmoid]}
+      m: {type: integer, minimum: 1}
+      c: {type: number}
+      delta: {type: integer, minimum: 0}
+      link_weight: {type: number, minimum: 0}
+      table_datasets: {type: array, items: {type: string}}
+      figure_datasets: {type: array, items: {type: string}}
+      figure_images: {type: integer, minimum: 1}
+      table_4_4: {type: object, additionalProperties: {type: string}}
+      table_4_5: {type: object, additionalProperties: {type: string}}
   # section: fusion
+  fusion:
+    type: object
+    additionalProperties: false
+    properties:
+      classifiers:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [svm, cnn]}
+      kinds:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [canny, msee, gr]}
+      map: {enum: [dcsi, mdcsi]}
+      boost: {type: number, minimum: 0}
+      w2: {type: number, minimum: 0, maximum: 1}
+      canny: {type: object}
+      msee: {type: object}
+      gr: {type: object}
+      alps_dataset: {type: string}
+      figure_dataset: {type: string}
+      table_4_6: {type: object, additionalProperties: {type: string}}
   # section: detect
+  detect:
+    type: object
+    additionalProperties: false
+    properties:
+      train_sets:
+        type: array
+        minItems: 1
+        items: {type: string, pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]*(\\+[A-Za-z0-9][A-Za-z0-9_.-]*)*$"}
+      methods:
+        type: array
+        minItems: 1
+        items: {type: string, pattern: "^(svm|cnn)-(dcsi|mdcsi)(\\+(canny|msee|gr))?$"}
+      select_on: {type: array, items: {type: string}}
+      fallback_select: {type: string}
   # section: verify
+  verify:
+    type: object
+    additionalProperties: false
+    properties:
+      train_dataset: {type: string}
+      test_dataset: {type: string}
+      method: {type: string, pattern: "^(svm|cnn)-(dcsi|mdcsi)(\\+(canny|msee|gr))?$"}
+      good_error_px: {type: number, exclusiveMinimum: 0}
+      priors: {enum: [empirical, equal]}
+      covariance: {enum: [full, pooled]}
+      threshold: {type: number, minimum: 0, maximum: 1}
+      nohorizon_dataset: {type: string}
+      nohorizon_method: {type: string, pattern: "^(svm|cnn)-(dcsi|mdcsi)(\\+(canny|msee|gr))?$"}
+      nohorizon_reference: {type: string}
+      partial_dataset: {type: string}
+      partial_model: {enum: [svm, cnn]}
+      window: {type: integer, minimum: 1, description: odd}
+      rel_level: {type: number, minimum: 0, maximum: 1}
+      min_contrast: {type: number, minimum: 0}
+      snap: {enum: [peak, level]}
+      found_min_overlap: {type: number, minimum: 0, maximum: 1}
+      detect_methods:
+        type: array
+        uniqueItems: true
+        items: {type: string, pattern: "^(svm|cnn)-(dcsi|mdcsi)(\\+(canny|msee|gr))?$"}
+      figure_images: {type: integer, minimum: 1, maximum: 20}
   # section: segment
+  segment:
+    type: object
+    additionalProperties: false
+    properties:
+      train_dataset: {type: string}
+      test_datasets: {type: array, items: {type: string}}
+      methods:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [dcsi, ale, fcn8s, fcn16s, fcn32s, segnet]}
+      postprocessing:
+        type: object
+        additionalProperties: false
+        properties:
+          min_object_ratio: {type: number, minimum: 0, maximum: 1}
+          hole_connectivity: {enum: [4, 8]}
+          object_connectivity: {enum: [4, 8]}
+      dcsi:
+        type: object
+        additionalProperties: false
+        properties:
+          n_pos: {type: integer, minimum: 1}
+          n_neg: {type: integer, minimum: 1}
+          C: {type: number, exclusiveMinimum: 0}
+          normalization: {enum: [global, minmax, zscore]}
+          score_norm: {enum: [minmax, sigmoid]}
+          delta: {type: integer, minimum: 1}
+          link_weight: {type: number, minimum: 0}
+      ale:
+        type: object
+        additionalProperties: false
+        properties:
+          work_width: {type: integer, minimum: 16}
+          n_rectangles: {type: integer, minimum: 0}
+          rect_max_frac: {type: number, exclusiveMinimum: 0, maximum: 1}
+          samples_per_image: {type: integer, minimum: 2}
+          n_trees: {type: integer, minimum: 1}
+          max_depth: {type: integer, minimum: 1}
+          delta: {type: integer, minimum: 1}
+          link_weight: {type: number, minimum: 0}
+          grad_weight: {type: number, minimum: 0}
+      fcn:
+        type: object
+        additionalProperties: false
+        properties:
+          widths: {type: array, items: {type: integer, minimum: 1}, minItems: 5, maxItems: 5}
+          head: {type: integer, minimum: 1}
+          dropout: {type: number, minimum: 0, maximum: 0.95}
+          epochs: {type: integer, minimum: 1}
+          batch_size: {type: integer, minimum: 1}
+          learning_rate: {type: number, exclusiveMinimum: 0}
+          weight_decay: {type: number, minimum: 0}
+          val_fraction: {type: number, minimum: 0, maximum: 0.9}
+          work_width: {type: integer, minimum: 32}
+      segnet:
+        type: object
+        additionalProperties: false
+        properties:
+          widths: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
+          convs: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
+          epochs: {type: integer, minimum: 1}
+          batch_size: {type: integer, minimum: 1}
+          learning_rate: {type: number, exclusiveMinimum: 0}
+          weight_decay: {type: number, minimum: 0}
+          val_fraction: {type: number, minimum: 0, maximum: 0.9}
+          input_size: {type: array, items: {type: integer, minimum: 32}, minItems: 2, maxItems: 2}
+      figure_examples: {type: integer, minimum: 1, maximum: 30}
   # section: geoloc
+  geoloc:
+    type: object
+    additionalProperties: false
+    properties:
+      datasets: {type: array, items: {type: string}}
+      model: {enum: [svm, cnn]}
+      scores:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [dcsi, dcsi_contrast, oracle]}
+      contrast_px: {type: number, exclusiveMinimum: 0}
+      oracle_sigma_px: {type: number, exclusiveMinimum: 0}
+      radius_m: {type: number, exclusiveMinimum: 0}
+      max_distance_m: {type: number, exclusiveMinimum: 0}
+      n_azimuths: {type: integer, minimum: 360, maximum: 100000}
+      refraction: {type: number, minimum: 0, maximum: 1}
+      interpolation: {enum: [bilinear, triangle]}
+      resample: {type: boolean}
+      window_deg:
+        type: array
+        items: {type: number, minimum: 0, maximum: 180}
+        minItems: 3
+        maxItems: 3
+      pso:
+        type: object
+        additionalProperties: false
+        properties:
+          n_particles: {type: integer, minimum: 1}
+          n_iterations: {type: integer, minimum: 0}
+          inertia: {type: number, minimum: 0}
+          cognitive: {type: number, minimum: 0}
+          social: {type: number, minimum: 0}
+          max_velocity: {type: number, exclusiveMinimum: 0}
+          restarts: {type: integer, minimum: 1}
+          sweep_step_deg: {type: number, minimum: 0}
+          sweep_keep: {type: integer, minimum: 1}
+          patience: {type: integer, minimum: 0}
+          tol: {type: number, minimum: 0}
+      ablation:
+        type: object
+        description: search variant name -> overrides of geoloc.pso
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          properties:
+            n_particles: {type: integer, minimum: 1}
+            n_iterations: {type: integer, minimum: 0}
+            max_velocity: {type: number, exclusiveMinimum: 0}
+            restarts: {type: integer, minimum: 1}
+            sweep_step_deg: {type: number, minimum: 0}
+            sweep_keep: {type: integer, minimum: 1}
+            patience: {type: integer, minimum: 0}
+            tol: {type: number, minimum: 0}
+      thresholds_deg: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+      figure_examples: {type: integer, minimum: 1, maximum: 20}
+      failure_examples: {type: integer, minimum: 1, maximum: 20}
   report:
     type: object
     additionalProperties: false

@@ -55,28 +55,356 @@ datasets:
 # Stage sections follow. Each belongs to one stage (rules/<stage>.smk).
 
 # section: synth
-synth: {}
+# Synthetic scenes (skyline/synth, DESIGN "Data"): the embedded default data. Each preset
+# plays the role of one thesis data set (4.1, 5.1, 5.2, 7.2.1) at the thesis resolution
+# 519x1388 (4.1). Values [lo, hi] are drawn uniformly per scene; biomes / skies are
+# categorical weights; keys left out take skyline.synth.DEFAULTS (documented there).
+synth:
+  height: 519           # thesis 4.1: all images 519x1388
+  width: 1388
+  realism:              # realism report (rules/synth.smk, skyline.synth.realism)
+    n_images: 12        # images measured per data set
+    band_px: 12         # height of the sky / ground bands beside the skyline
+    gallery_per_dataset: 3
+  presets:
+    basalt:             # Basalt Hills role (4.1): one homogeneous arid hill region seen
+      name: basalt      # from a ground robot; the thesis trains on 9 of its 45 images
+      kind: normal
+      terrain: {source: procedural, size: 1024, spacing_m: 30.0, relief_m: [250.0, 500.0],
+                base_m: 1300.0, ridged: 0.4, roughness: 0.6, warp: 0.12, terraces: 0,
+                feature_m: 3000.0,
+                images_per_terrain: 1000}   # one region: every image on the same terrain
+      camera: {height_m: [0.8, 1.6], fov_deg: [55.0, 62.0], roll_sigma_deg: 1.0,
+               skyline_at: [0.25, 0.5], viewpoint: [0.2, 0.8], openness: 0.3}
+      biomes: {arid: 1}
+      skies: {clear: 3, pale: 2, hazy: 1}
+      treeline: [0.0, 0.15]
+      snowline: 5.0                  # no snow in the arid hills
+      rock_slope: [12.0, 20.0]       # dark basalt outcrops on moderate slopes
+      forest_density: [0.2, 0.4]
+      tree_height_m: [1.5, 3.0]      # sage brush and junipers, no forest
+      dryness: [0.5, 0.9]
+      weather: {cloud_prob: 0.4, cloud_cover: [0.05, 0.35], cirrus_prob: 0.3,
+                ridge_cloud_prob: 0.0, fog_prob: 0.0, visibility_km: [60.0, 150.0],
+                sun_el_deg: [20.0, 65.0]}
+      camera_fx: {strength: 0.5}
+    web:                # Web role (4.1): 80 diverse web photos, palettes and weather
+      name: web
+      kind: normal
+      terrain: {source: procedural, size: 1024, spacing_m: 40.0, relief_m: [300.0, 2500.0],
+                base_m: [200.0, 1200.0], ridged: [0.0, 0.9], roughness: [0.2, 0.8],
+                warp: [0.05, 0.25], terraces: 0, images_per_terrain: 8}
+      camera: {height_m: [1.6, 40.0], fov_deg: [40.0, 75.0], roll_sigma_deg: 1.5,
+               skyline_at: [0.15, 0.55], viewpoint: [0.4, 0.95]}
+      biomes: {alpine: 1, meadow: 1.5, arid: 1, autumn: 0.7, desert: 0.7}
+      skies: {clear: 3, deep: 1, pale: 2, hazy: 1, sunset: 0.6, overcast: 0.6}
+      treeline: [0.3, 1.0]
+      forest_density: [0.4, 1.0]
+      weather: {cloud_prob: 0.6, cloud_cover: [0.1, 0.6], cirrus_prob: 0.3,
+                ridge_cloud_prob: 0.15, fog_prob: 0.1, visibility_km: [20.0, 150.0],
+                sun_el_deg: [8.0, 60.0]}
+      camera_fx: {strength: 1.0}
+    alps:               # CH1 role (4.6, 6): snowy, layered, cloudy Alpine scenes
+      name: alps
+      kind: normal
+      terrain: {source: procedural, size: 1024, spacing_m: 45.0, relief_m: [2000.0, 3200.0],
+                base_m: [500.0, 900.0], ridged: [0.6, 0.95], roughness: [0.4, 0.8],
+                warp: [0.1, 0.25], terraces: 0, images_per_terrain: 8}
+      camera: {height_m: [1.6, 30.0], fov_deg: [40.0, 70.0], roll_sigma_deg: 1.5,
+               skyline_at: [0.15, 0.5], viewpoint: [0.35, 0.8]}
+      biomes: {alpine: 3, meadow: 1}
+      skies: {deep: 3, clear: 3, pale: 1, hazy: 0.5, overcast: 0.5}
+      treeline: [0.3, 0.5]
+      snowline: [0.3, 0.7]
+      snow_slope: [45.0, 62.0]
+      forest_density: [0.6, 1.0]
+      tree_height_m: [10.0, 25.0]
+      dryness: [0.0, 0.3]
+      weather: {cloud_prob: 0.7, cloud_cover: [0.1, 0.7], cirrus_prob: 0.3,
+                ridge_cloud_prob: 0.35, fog_prob: 0.3, visibility_km: [40.0, 200.0],
+                sun_el_deg: [15.0, 60.0]}
+      camera_fx: {strength: 0.9}
+    nohorizon:          # 5.1: no skyline in view (camera looking down into terrain, or fog)
+      name: nohorizon
+      kind: nohorizon
+      terrain: {source: procedural, size: 1024, spacing_m: 40.0, relief_m: [600.0, 2500.0],
+                base_m: [300.0, 900.0], ridged: [0.2, 0.9], roughness: [0.3, 0.7],
+                warp: [0.05, 0.2], terraces: 0, images_per_terrain: 8}
+      camera: {height_m: [1.6, 60.0], fov_deg: [40.0, 70.0], roll_sigma_deg: 2.0,
+               viewpoint: [0.5, 0.95], nohorizon_margin_deg: [1.0, 15.0]}
+      camera_fx: {strength: 0.9}
+    partial:            # 5.2: the skyline spans only part of the width (a near slope
+      name: partial     # rises above the top edge on one side; the thesis finds 35 of 40)
+      kind: partial
+      terrain: {source: procedural, size: 1024, spacing_m: 40.0, relief_m: [600.0, 2500.0],
+                base_m: [300.0, 900.0], ridged: [0.2, 0.9], roughness: [0.3, 0.7],
+                warp: [0.05, 0.2], terraces: 0, images_per_terrain: 8}
+      camera: {height_m: [1.6, 20.0], fov_deg: [45.0, 70.0], roll_sigma_deg: 1.5,
+               skyline_at: [0.2, 0.5], viewpoint: [0.3, 0.8], partial_fraction: [0.15, 0.7]}
+      camera_fx: {strength: 0.9}
+    geoloc:             # 7.2.1: photos from real SRTM terrain at known positions; the prior
+      name: geoloc      # orientation is the truth plus phone-sensor noise
+      kind: geoloc
+      terrain: {source: dem, path: data/dem/N36E137.hgt, radius_m: 40000.0,
+                lat_range: [36.2, 36.8], lon_range: [137.25, 137.75]}
+      camera: {height_m: 1.7, fov_deg: [45.0, 65.0], roll_sigma_deg: 1.5,
+               skyline_at: [0.2, 0.5], pitch_limit_deg: 15.0}
+      prior_sigma_deg: {yaw: 5.0, pitch: 2.0, roll: 2.0}
+      biomes: {japan: 1}
+      skies: {clear: 2, deep: 1, pale: 2, hazy: 1, overcast: 0.3}
+      treeline_m: [2300.0, 2600.0]   # Northern Japanese Alps: forest to ~2500 m
+      snowline_m: [2600.0, 4500.0]   # seasonal: from spring snow to snow-free summer
+      snow_slope: [35.0, 50.0]
+      rock_slope: [36.0, 44.0]       # steep but forested: rock only on the steepest faces
+      forest_density: [0.6, 1.0]
+      tree_height_m: [8.0, 20.0]
+      dryness: [0.0, 0.3]
+      weather: {cloud_prob: 0.6, cloud_cover: [0.1, 0.5], cirrus_prob: 0.3,
+                ridge_cloud_prob: 0.1, fog_prob: 0.2, visibility_km: [40.0, 150.0],
+                sun_el_deg: [15.0, 60.0]}
+      render: {max_distance_m: 40000.0, refraction: 0.13}
+      camera_fx: {strength: 0.8}
 
 # section: edges
+edges:                  # Canny with MATLAB semantics and MSEE (thesis 3.1.1, 4.2.1)
+  sigma: 2.0            # Canny sigma of the MSEE sweep (3.1.1: "sigma = 2 ... optimal")
+  high_min: 0.05        # high threshold swept 0.05 .. 0.95 (3.1.1)
+  high_max: 0.95
+  high_step: 0.05
+  low_ratio: 0.4        # low threshold = 0.4 x high (3.1.1)
+  k: 3                  # MSEE: an edge in more than k of the maps (eq. 3.1, k = 3)
+  msee_variant: thesis  # thesis: sum > k (eq. 3.1) | consecutive: k consecutive maps (3.1.1 text)
+  baseline_sigma: 1.4142135623730951  # "plain Canny" of Table 4.1: MATLAB edge(I, 'canny')
+  baseline_percent_not_edges: 0.7     #   defaults (sigma sqrt 2, automatic thresholds)
+  table_datasets: [basalt, web, web-dev10]   # Table 4.1 rows (absent sets are skipped)
+  figure_dataset: basalt                     # Figures 3.1, 3.3, 3.6
 # section: sampling
+sampling:               # training key points (3.1.2, 4.1)
+  n_pos: 343            # positives per training image, uniform along the truth (4.1)
+  n_neg: 343            # negatives per image, random non-horizon MSEE edges (4.1)
+  margin: 5             # negatives lie more than this many rows from the truth (6.2.1)
 # section: features
+features:               # descriptors on 16x16 windows (3.1.3), vlfeat definitions
+  descriptors: [sift, lbp, hog, sift-lbp, sift-hog, lbp-hog, sift-lbp-hog]  # Table 4.2 rows
 # section: dp
+dp:                     # multi-stage graph (2.1.1, 3.3.1)
+  delta: 1              # neighbourhood of a node in the next stage (3.5.3: delta = 1)
+  link_weight: 1.0      # link cost |i - k| (eq. 2.3)
+  intra_stage: false    # links within a stage (4.4.2 variant; the thesis runs without)
 # section: lie
+lie:                    # Lie et al. [3] baseline (2.1.1)
+  delta: 1              # as in Figure 2.1 (the thesis gives no other value)
+  tog: 4                # tolerance of gap, as in Figure 2.1
+  edge_cost: 1.0        # low cost l of an edge node (eq. 2.2)
+  dummy_cost: 10.0      # "high cost" of a gap-filling dummy node
+  fallback_cost: 1000000.0  # non-edge cost when no finite path exists (eq. 2.2 has infinity)
+  canny_sigma: 1.4142135623730951   # edge map: MATLAB edge(I, 'canny') defaults
+  canny_percent_not_edges: 0.7
 # section: costs
+costs:                  # nodal costs of the edge-based method (3.3), Table 4.3
+  w1: 0.5               # G_r weight (eq. 3.8, w1 = 0.5)
+  w2: 0.5               # scores + G_r weight (eq. 3.11, w2 = 0.5)
+  gradient_sigma: 2.0   # smoothing of the gradient Gamma (eq. 3.6), as the MSEE Canny
+  tog: 4                # gap filling on the classified edges (3.2.2), as Lie et al.
+  edge_cost: 1.0        # l on E_+ (eq. 3.4)
+  dummy_cost: 10.0
+  table_datasets: [basalt, web, web-dev10]   # Table 4.3 columns (basalt: test split)
+  failure_examples: 4   # Lie et al. failures shown (Figures 4.3 / 4.5)
 # section: edge_svm
+edge_svm:               # edge classifiers (3.1.3, 4.2.2)
+  train_dataset: basalt # the 9 Basalt Hills training images (4.1)
+  descriptor: sift-hog  # the chosen classifier (4.2.2: SIFT-HOG)
+  C: 1.0                # linear SVM on standardized features (MATLAB svmtrain defaults)
+  max_iter: 20000
+  cv_dataset: basalt    # 5-fold CV: 9 train / 36 test images per fold (4.2.2)
+  n_folds: 5
+  eval_tolerance: 2     # an MSEE pixel within 2 rows of the truth is a horizon edge
+  eval_max_neg: 1500    # non-horizon MSEE pixels evaluated per test image (random subset)
 
 # section: patches
+patches:                # 16x16 intensity patches of the edge-less classifiers (3.4.1)
+  normalization: global # "normalize pixel intensities between -1 and 1" (3.4.1): 2 g - 1;
+                        # variants minmax / zscore are per patch (SVM only)
 # section: svm
+svm:
+  C: 1.0                # linear SVM (3.4.1: "a linear kernel"); soft-margin constant
 # section: cnn
+cnn:                    # C(4@5x5)-S(2x2)-C(8@3x3)-S(2x2) of 3.4.1; training is ours
+  activation: sigmoid   # as in the CNN toolbox the thesis cites [27]
+  epochs: 40
+  batch_size: 64
+  lr: 0.01              # Adam
+  weight_decay: 0.0
+  max_patches: 10000    # ours, CPU budget: larger training sets are subsampled (seeded)
 # section: dcsi
+dcsi:
+  train_dataset: basalt # "only 9 images for training" of Basalt Hills (3.4.1, 4.1)
+  score_norm:           # scores "normalized in the interval [0, 1]" (3.5.1; how is not said):
+    svm: sigmoid        # Platt-scaled decision values (measured best on real photos)
+    cnn: minmax         # logits rescaled per image (the CNN's probabilities saturate)
+  m: 75                 # mDCSI keeps the m highest scores per column: 50-100 (3.5.2)
+  c: 0.0                # "a very low score c" for the other pixels (eq. 3.13)
+  delta: 1              # nodes i-1, i, i+1 of the next stage (3.5.3)
+  link_weight: 0.0      # 3.5.3 text: links "with zero costs"; eq. 3.15 writes |i-k| (= 1.0)
+  table_datasets: [basalt, web, web-dev10, alps5]   # columns of Tables 4.4-4.6 (when present)
+  figure_datasets: [web, web-dev10]                 # Figures 3.9 / 4.2
+  figure_images: 3
+  table_4_4:            # row label -> method (results/paths/{dataset}/{method}.parquet)
+    Lie et al. [3]: lie
+    G_r: gr
+    SVM-mDCSI: svm-mdcsi
+    CNN-mDCSI: cnn-mdcsi
+    SVM-DCSI: svm-dcsi
+    CNN-DCSI: cnn-dcsi
+  table_4_5:
+    SIFT+HOG Edges: cls_edges
+    SIFT+HOG Scores: cls_scores
+    SIFT+HOG Scores + G_r: cls_scores_gr
+    SVM-mDCSI: svm-mdcsi
+    CNN-mDCSI: cnn-mdcsi
 # section: fusion
+fusion:                 # fusion of DCSI and edges / gradients (4.5.5)
+  classifiers: [svm]    # SVM-DCSI + ... (Table 4.6); add cnn for the CNN variants
+  kinds: [canny, msee, gr]
+  map: dcsi             # fuse the full DCSI (Table 4.6); mdcsi: eq. 3.13 first
+  boost: 0.5            # b of eqs. 4.2 / 4.3: no value in the thesis; of 0.2 / 0.5 / 1.0, 0.5
+                        # was best or equal on web-dev10 (with link_weight 0)
+  w2: 0.5               # eq. 3.11 weight of the score against G_r (3.3.4)
+  canny: {}             # keyword arguments of skyline.edges.canny (MATLAB defaults, sigma 2)
+  msee: {}              # keyword arguments of skyline.edges.msee (eq. 3.1 defaults)
+  gr: {}                # keyword arguments of skyline.costs G_r (eq. 3.8, w1 = 0.5)
+  alps_dataset: alps    # Figure 4.12: error distribution on the CH1-role set (4.5.6)
+  figure_dataset: web   # Figure 4.11
+  table_4_6:
+    SIFT+HOG Edges: cls_edges
+    SVM-mDCSI: svm-mdcsi
+    SVM-DCSI+G_r: svm-dcsi+gr
+    SVM-DCSI+MSEE Edges: svm-dcsi+msee
+    SVM-DCSI+Canny Edges: svm-dcsi+canny
 # section: detect
+detect:                 # the shipped model of `skyline detect` (rule export_model)
+  train_sets: [basalt, basalt+alps]  # candidate training data ("+" joins training splits)
+  methods: [svm-dcsi, svm-mdcsi, cnn-dcsi, cnn-mdcsi, svm-dcsi+canny, svm-dcsi+msee,
+            cnn-dcsi+canny, cnn-dcsi+msee]
+  select_on: [web-dev10, alps5]      # real photos decide (mean error over their images)
+  fallback_select: web               # when no real photos are present
 
 # section: verify
+verify:                 # verification, no-horizon and partial horizons (thesis 4.5.7, 5)
+  train_dataset: web    # Gaussian classifiers trained on the Web set's paths (4.5.7)
+  test_dataset: alps    # ... and tested on the Switzerland (CH1-role) set: Table 4.7
+  method: svm-dcsi+canny  # the fusion paths verified in 4.5.7 ("cost follows from eq. 4.2")
+  good_error_px: 5.0    # good solution: eq. 4.1 error <= 5 px, faulty above (4.5.7)
+  priors: equal         # class priors (none in the thesis): equal (MATLAB classify's default) | empirical
+  covariance: full      # per-class covariances (quadratic) | pooled (one shared); not in the thesis
+  threshold: 0.5        # confidence of the `horizon` verdict (Bayes decision)
+  nohorizon_dataset: nohorizon   # 5.1: images without a horizon, all should be rejected
+  nohorizon_method: svm-mdcsi    # 5.1: "DCSIs ... based on the original edge-less approach"
+  nohorizon_reference: alps      # true-horizon images whose wrong rejections are counted
+  partial_dataset: partial       # 5.2 (the thesis finds 35 of 40)
+  partial_model: svm    # the classifier whose mDCSI gives the extent (5.2: edge-less)
+  window: 3             # 1x3 averaging of the mDCSI column means (5.2)
+  rel_level: 0.5        # ours (no value in 5.2): a local maximum counts from lo + 0.5 (hi - lo)
+  min_contrast: 0.25    # ours: a profile with (hi - lo) / hi below it spans the full width
+  snap: peak            # 5.2: end points at the local maxima | level (ours: walk out to the level)
+  found_min_overlap: 0.5  # ours: found = extent IoU >= 0.5 and error <= good_error_px on it
+  detect_methods: [svm-dcsi+canny, svm-mdcsi]  # 3-class verifiers (good / faulty / no_horizon) for `skyline detect`
+  figure_images: 3      # example rows of Figures 5.1 - 5.4
 
 # section: segment
+segment:                # sky segmentation: DCSI against FCN, SegNet and ALE (thesis 6)
+  train_dataset: alps   # CH1 role: every method trains on its training split (6.3.1)
+  test_datasets: [alps, alps5, web-dev10]  # test splits of these, when present (6.3.1)
+  methods: [dcsi, ale, fcn8s, fcn32s, segnet]  # Table 6.1 rows we can train (also: fcn16s)
+  postprocessing:
+    min_object_ratio: 0.5     # non-sky objects below 50% of the largest become sky (6.3.5)
+    hole_connectivity: 4      # holes: sky not 4-connected to the border (MATLAB imfill)
+    object_connectivity: 8    # non-sky objects: 8-connected (MATLAB bwconncomp)
+  dcsi:                       # edge-less method, trained on the training split (6.2.1)
+    n_pos: 343                # horizon key points per image (4.1)
+    n_neg: 343                # non-horizon key points per image, on edges (6.2.1)
+    C: 1.0                    # linear SVM (3.4.1)
+    normalization: global     # 16x16 patches in [-1, 1] (3.4.1)
+    score_norm: minmax        # DCSI scores in [0, 1] (3.5.1)
+    delta: 1                  # DP neighbourhood (3.5.3)
+    link_weight: 0.0          # as the dcsi stage: 3.5.3 "zero costs" (eq. 3.15: 1.0)
+  ale:                        # ALE-style after Saurer et al. (6.1.1, 6.2.2)
+    work_width: 200           # ours: images are classified at this width
+    n_rectangles: 200         # random context rectangles (6.2.2: 200)
+    rect_max_frac: 0.25       # ours: rectangle sizes / offsets, share of the image
+    samples_per_image: 1000   # ours: training pixels per image (half sky, half ground)
+    n_trees: 50               # ours: extremely randomized trees of the pixel classifier
+    max_depth: 16             # ours
+    delta: 10                 # ours: DP neighbourhood, working-resolution rows
+    link_weight: 0.5          # ours: smoothness cost per row of jump
+    grad_weight: 5.0          # ours: reward for a gradient orthogonal to the skyline
+  fcn:                        # FCN-8s/16s/32s-style, from scratch (6.1.2; no pretrained weights)
+    widths: [16, 32, 48, 64, 96]  # ours: VGG16 has 64, 128, 256, 512, 512
+    head: 128                 # ours: conv6/conv7 channels (VGG16: 4096)
+    dropout: 0.5              # dropout after conv6 / conv7 (6.1.2: 50%)
+    work_width: 256           # ours: images resized to this width, aspect kept (any size)
+    epochs: 20                # ours: CPU budget (the thesis fine-tuned in Caffe)
+    batch_size: 8
+    learning_rate: 0.002
+    weight_decay: 0.0001
+    val_fraction: 0.15
+  segnet:                     # SegNet-style encoder-decoder, from scratch (6.1.3)
+    widths: [16, 32, 64, 64]  # ours: VGG16 encoder has 64, 128, 256, 512, 512
+    convs: [2, 2, 3, 3]       # convolutions per module (VGG16: 2, 2, 3, 3, 3)
+    input_size: [120, 160]    # fixed (H, W) (6.2.4: 360x480, here scaled by 1/3)
+    epochs: 20                # ours: CPU budget (the thesis fine-tuned in Caffe)
+    batch_size: 8
+    learning_rate: 0.002
+    weight_decay: 0.0001
+    val_fraction: 0.15
+  figure_examples: 6          # rows of the Figure 6.3 grid
 
 # section: geoloc
+geoloc:                       # camera orientation by PSO against a DEM (thesis ch. 7)
+  datasets: [geoloc]          # data sets with camera poses, priors and dem_path (7.2.1)
+  model: svm                  # DCSI model (rules/dcsi.smk: svm | cnn); the thesis used the SVM (7.2.1)
+  scores: [dcsi, dcsi_contrast, oracle]
+                              # dcsi: eq. 7.1 on the DCSI (the thesis); dcsi_contrast (ours):
+                              #   DCSI on the skyline minus DCSI contrast_px rows below it
+                              #   (robust to classifiers that score the whole sky high);
+                              #   oracle: eq. 7.1 on a Gaussian band around the true skyline
+                              #   (the search alone, an upper bound)
+  contrast_px: 16.0           # measured on the 50 geoloc photos: 8 -> 0.86, 16 -> 0.89,
+                              #   24 -> 0.84 of images with every angle within 1 deg
+  oracle_sigma_px: 2.0        # width of the oracle band (rows)
+  radius_m: 40000             # half-width of the DEM patch around the GPS position (7.1.3)
+  max_distance_m: 40000       # farthest terrain on the skyline (as the geoloc photos' renderer,
+                              #   synth.presets.geoloc.render.max_distance_m)
+  n_azimuths: 7200            # panoramic profile samples (0.05 deg, below a pixel)
+  refraction: 0.13            # standard terrestrial refraction (0 = geometric curvature only);
+                              #   a manifest column `refraction` overrides it per image
+  interpolation: bilinear     # DEM surface between grid nodes: bilinear | triangle (mesh)
+  resample: true              # true: resample the DEM onto the local metric grid (skyline.dem,
+                              #   the photos' surface); false: march the DEM's own grid
+  window_deg: [15.0, 6.0, 6.0] # search window half-widths around the prior yaw, pitch, roll
+                              #   (7.1.2 gives no size; 3 sigma of the geoloc priors' noise)
+  pso:                        # 7.1.2 gives no constants: Clerc & Kennedy's constriction values
+    n_particles: 30
+    n_iterations: 100
+    inertia: 0.7298
+    cognitive: 1.49618
+    social: 1.49618
+    max_velocity: 0.2         # fraction of the window width per iteration
+    restarts: 3               # independent swarms, best kept. Measured on 23 geoloc poses at
+                              #   519x1388 (search alone, oracle band): 1 swarm 22/23 within
+                              #   0.1 deg, 3 swarms 23/23; the thesis's single swarm = 1
+    sweep_step_deg: 0.0       # > 0: seed the swarms from a coarse yaw/pitch grid; measured:
+                              #   no gain (22/23), so off
+    sweep_keep: 8
+    patience: 10              # stop a swarm after this many iterations without a gain above
+    tol: 1.0e-6               #   tol (0 = run every iteration); cuts ~45% of the evaluations
+  ablation:                   # search variants measured against each other (table_7_search_*):
+    thesis: {restarts: 1, patience: 0}                       # one swarm, every iteration
+    restarts: {}                                             # the default above
+    sweep: {restarts: 1, patience: 0, sweep_step_deg: 0.5}   # one swarm seeded by a sweep
+  thresholds_deg: [0.5, 1.0]  # shares of images with every angle within these errors
+  figure_examples: 3          # rows of Figure 7.2
+  failure_examples: 4         # rows of the failure figure (7.5)
 
 report:
   title: "skyline: reproduction of Ahmad, Machine Learning based Mountainous Skyline Detection and Visual Geo-Localization"

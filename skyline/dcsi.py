@@ -1,0 +1,309 @@
+"""Dense classification score images: DCSI and mDCSI (thesis 3.4, 3.5).
+
+A classifier trained on 16x16 normalized intensity patches (:mod:`skyline.patches`)
+scores *every* pixel; the score image ``S(i, j)`` in [0, 1] (higher = more horizon-like)
+is the DCSI (3.5.1), the mDCSI keeps the ``m`` highest scores per column (eq. 3.13), and
+a shortest path through ``1 - S`` (eqs. 3.12 / 3.14, link cost eq. 3.15) is the skyline.
+
+Fast exact paths (DESIGN.md, "Performance principles"), each tested equal to the
+per-patch reference (extract the patch, call the classifier) within 1e-5:
+
+* **Linear SVM** — ``d = w . x' + b`` on the normalized patch ``x'``. With the
+  ``"global"`` normalization ``x' = 2 x - 1`` this is one correlation of the padded grey
+  image with the 16x16 weight image: ``d = 2 (W * g) - sum(w) + b``. With ``"minmax"``
+  the per-patch range comes from running min / max filters over the same 16x16 window,
+  ``d = 2 (W * g - min sum(w)) / (max - min) - sum(w) + b``; with ``"zscore"`` two box
+  filters give the patch mean and standard deviation, ``d = (W * g - mean sum(w)) / std + b``.
+* **CNN** — the network of 3.4.1 run fully convolutionally with dilated layers
+  (:func:`skyline.cnn.dense_logits`).
+
+Border handling: every pixel gets a score; patches reaching outside the image see the
+image extended by edge replication (:func:`skyline.patches.pad`), identically in the
+reference and in the fast paths.
+
+Score normalization (3.5.1: "Classification scores are normalized in the interval
+[0, 1]", without saying how): ``score_norm="minmax"`` rescales the image's raw scores
+linearly to [0, 1]; ``"sigmoid"`` maps them through the logistic function (the CNN's
+output unit; Platt-scaled decision values for the SVM), which keeps scores comparable
+across images. Measured on the real web-dev10 photos with the basalt-trained models,
+the SVM is far more robust with ``"sigmoid"`` (one extreme decision value squeezes a
+min-max DCSI) while the CNN, whose probabilities saturate at 0 / 1, is better with
+``"minmax"`` of its logits; the config therefore chooses per classifier.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import logging
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from . import cnn as _cnn
+from .patches import (FLAT_EPS, NORMALIZATIONS, PATCH_SIZE, extract_patches, pad,
+                      patches_at_row, _gray)
+
+__all__ = [
+    "SVMModel",
+    "train_svm",
+    "decision_values",
+    "decision_reference",
+    "raw_to_score",
+    "dcsi",
+    "mdcsi",
+    "score_to_cost",
+    "detect_path",
+    "save_model",
+    "load_model",
+    "model_to_bytes",
+    "model_from_bytes",
+]
+
+log = logging.getLogger(__name__)
+
+
+# --------------------------------------------------------------------------- SVM
+@dataclass(frozen=True)
+class SVMModel:
+    """A linear SVM on normalized 16x16 patches (thesis 3.4.1, linear kernel).
+
+    ``coef`` (256,) row-major patch weights, ``intercept``; ``normalization`` of the
+    patches it was trained on; ``platt_a``, ``platt_b``: logistic calibration of the
+    decision values, ``P(horizon) = 1 / (1 + exp(-(a d + b)))``.
+    """
+
+    coef: np.ndarray
+    intercept: float
+    normalization: str = "global"
+    platt_a: float = 1.0
+    platt_b: float = 0.0
+    meta: dict = field(default_factory=dict, compare=False)
+
+    def decision(self, patches):
+        """Decision values of normalized patches ``(n, 256)`` (the per-patch classifier)."""
+        return np.asarray(patches, dtype=np.float64) @ self.coef + self.intercept
+
+    @property
+    def kind(self):
+        return "svm"
+
+
+def train_svm(patches, labels, *, C=1.0, normalization="global", seed=0, max_iter=5000):
+    """Train a linear SVM (thesis 3.4.1) on normalized patches; returns :class:`SVMModel`.
+
+    Uses scikit-learn's ``LinearSVC`` (hinge loss, L2 penalty, ``C``) followed by a Platt
+    fit (logistic regression of the labels on the decision values) for ``"sigmoid"``
+    scores.
+    """
+    from sklearn.linear_model import LogisticRegression
+    from sklearn.svm import LinearSVC
+
+    x = np.asarray(patches, dtype=np.float64)
+    y = np.asarray(labels, dtype=bool)
+    if x.ndim != 2 or x.shape[1] != PATCH_SIZE * PATCH_SIZE or len(x) != len(y):
+        raise ValueError("patches must be (n, 256) with one label each")
+    if len(np.unique(y)) < 2:
+        raise ValueError("training needs both horizon and non-horizon patches")
+    svc = LinearSVC(C=C, loss="hinge", dual=True, max_iter=max_iter, random_state=seed)
+    svc.fit(x, y)
+    d = svc.decision_function(x)
+    lr = LogisticRegression(C=1.0).fit(d[:, None], y)
+    acc = float(((d > 0) == y).mean())
+    return SVMModel(coef=svc.coef_[0].astype(np.float64).copy(),
+                    intercept=float(svc.intercept_[0]), normalization=normalization,
+                    platt_a=float(lr.coef_[0, 0]), platt_b=float(lr.intercept_[0]),
+                    meta={"train_accuracy": acc, "n_train": int(len(y)), "C": float(C)})
+
+
+def _svm_dense(gray, model):
+    """Fast path: decision values at every pixel by correlation + window filters."""
+    padded = pad(gray)
+    h, w = gray.shape
+    kernel = model.coef.reshape(PATCH_SIZE, PATCH_SIZE)
+    sw = float(model.coef.sum())
+    corr = cv2.filter2D(padded, cv2.CV_64F, kernel, anchor=(0, 0),
+                        borderType=cv2.BORDER_CONSTANT)[:h, :w]
+    if model.normalization == "global":
+        return 2.0 * corr - sw + model.intercept
+    window = np.ones((PATCH_SIZE, PATCH_SIZE), np.uint8)
+    if model.normalization == "minmax":
+        lo = cv2.erode(padded, window, anchor=(0, 0), borderType=cv2.BORDER_REPLICATE)[:h, :w]
+        hi = cv2.dilate(padded, window, anchor=(0, 0), borderType=cv2.BORDER_REPLICATE)[:h, :w]
+        rng = hi - lo
+        flat = rng <= FLAT_EPS
+        d = 2.0 * (corr - lo * sw) / np.where(flat, 1.0, rng) - sw + model.intercept
+    elif model.normalization == "zscore":
+        n = float(PATCH_SIZE * PATCH_SIZE)
+        s1 = cv2.boxFilter(padded, cv2.CV_64F, (PATCH_SIZE, PATCH_SIZE), anchor=(0, 0),
+                           normalize=False, borderType=cv2.BORDER_CONSTANT)[:h, :w]
+        s2 = cv2.boxFilter(padded * padded, cv2.CV_64F, (PATCH_SIZE, PATCH_SIZE), anchor=(0, 0),
+                           normalize=False, borderType=cv2.BORDER_CONSTANT)[:h, :w]
+        mean = s1 / n
+        std = np.sqrt(np.maximum(s2 / n - mean * mean, 0.0))
+        flat = std <= FLAT_EPS
+        d = (corr - mean * sw) / np.where(flat, 1.0, std) + model.intercept
+    else:
+        raise ValueError(f"normalization must be one of {NORMALIZATIONS}")
+    d[flat] = model.intercept  # a flat patch normalizes to zeros
+    return d
+
+
+# --------------------------------------------------------------------------- dispatch
+def _is_cnn(model):
+    return isinstance(model, _cnn.PatchCNN)
+
+
+def _normalization(model):
+    return "global" if _is_cnn(model) else model.normalization
+
+
+def decision_values(image, model):
+    """Raw classifier outputs at every pixel, by the fast path (SVM decision / CNN logit).
+
+    ``image``: any image (converted with ``to_gray``). Returns float64 ``(H, W)``.
+    """
+    gray = _gray(image)
+    if _is_cnn(model):
+        return _cnn.dense_logits(model, 2.0 * pad(gray) - 1.0)
+    return _svm_dense(gray, model)
+
+
+def decision_reference(image, model, points=None):
+    """Per-patch reference of :func:`decision_values` (thesis 3.5.1 literally).
+
+    For each pixel the 16x16 patch is extracted, normalized and fed to the classifier.
+    With ``points`` (int ``(n, 2)`` as ``(row, col)``) returns ``(n,)`` values there;
+    without, the full ``(H, W)`` image, one classifier call per image row.
+    """
+    gray = _gray(image)
+    norm = _normalization(model)
+
+    def classify(p):
+        return _cnn.patch_logits(model, p) if _is_cnn(model) else model.decision(p)
+
+    if points is not None:
+        return classify(extract_patches(gray, points, norm))
+    padded = pad(gray)
+    out = np.empty(gray.shape, dtype=np.float64)
+    for r in range(gray.shape[0]):
+        out[r] = classify(patches_at_row(padded, r, norm))
+    return out
+
+
+def raw_to_score(raw, model, score_norm="minmax"):
+    """Map raw classifier outputs to scores in [0, 1] (thesis 3.5.1; module docstring).
+
+    ``score_norm``: ``"minmax"``, ``"sigmoid"``, or a dict choosing one per classifier
+    (keys ``"svm"`` and ``"cnn"``).
+    """
+    raw = np.asarray(raw, dtype=np.float64)
+    if isinstance(score_norm, dict):  # per classifier, e.g. {"svm": "sigmoid", "cnn": "minmax"}
+        score_norm = score_norm["cnn" if _is_cnn(model) else "svm"]
+    if score_norm == "minmax":
+        lo, hi = float(np.min(raw)), float(np.max(raw))
+        if hi - lo <= 0:
+            return np.full(raw.shape, 0.5)
+        return (raw - lo) / (hi - lo)
+    if score_norm == "sigmoid":
+        z = raw if _is_cnn(model) else model.platt_a * raw + model.platt_b
+        return 0.5 * (1.0 + np.tanh(0.5 * z))  # = logistic(z), overflow-free
+    raise ValueError(f"score_norm must be 'minmax' or 'sigmoid', got {score_norm!r}")
+
+
+def dcsi(image, model, score_norm="minmax"):
+    """The DCSI ``S(i, j)`` in [0, 1] of an image (thesis 3.5.1), by the fast path."""
+    return raw_to_score(decision_values(image, model), model, score_norm)
+
+
+def mdcsi(score, m=75, c=0.0):
+    """The reduced DCSI ``S_+`` (thesis eq. 3.13): per column the ``m`` highest scores
+    are kept and every other pixel is set to the low score ``c``.
+
+    Ties at the m-th score are broken by row (the upper pixel wins), so exactly
+    ``min(m, H)`` pixels per column keep their score. Returns a new float64 array.
+    """
+    score = np.asarray(score, dtype=np.float64)
+    h = score.shape[0]
+    m = int(m)
+    if m >= h:
+        return score.copy()
+    if m <= 0:
+        return np.full(score.shape, float(c))
+    # stable sort on -score: among equal scores the smaller row comes first
+    order = np.argsort(-score, axis=0, kind="stable")[:m]
+    out = np.full(score.shape, float(c))
+    cols = np.broadcast_to(np.arange(score.shape[1]), order.shape)
+    out[order, cols] = score[order, cols]
+    return out
+
+
+def score_to_cost(score):
+    """Nodal cost of a score image (eqs. 3.12 / 3.14 with scores reversed, 3.3.3):
+    ``Psi = 1 - S``, so the shortest path maximizes the sum of classification scores."""
+    return 1.0 - np.asarray(score, dtype=np.float64)
+
+
+def detect_path(score, delta=1, link_weight=0.0):
+    """Shortest path through ``1 - score`` (thesis 3.5.3), returns :class:`skyline.dp.DPResult`.
+
+    ``delta = 1``: node ``i`` of column ``j`` links to rows ``i - 1, i, i + 1`` of column
+    ``j + 1``; source and sink links cost zero. Link cost ``link_weight * |i - k|``: the
+    thesis text of 3.5.3 says the links "are considered as edges with zero costs ... in
+    contrast to conventional approaches" (``link_weight = 0``, the default), while its
+    eq. 3.15 writes ``|i - k|`` (``link_weight = 1``, a variant; it flattens steep ridges
+    because one row of displacement costs as much as the whole score range).
+    """
+    from .dp import shortest_path
+
+    return shortest_path(score_to_cost(score), delta=delta, link_weight=link_weight)
+
+
+# --------------------------------------------------------------------------- model files
+def model_to_bytes(model, meta=None):
+    """Serialize an SVM (``.npz`` of plain arrays) or a CNN (torch ``state_dict``)."""
+    if _is_cnn(model):
+        return _cnn.to_bytes(model, meta)
+    buf = io.BytesIO()
+    header = json.dumps({"kind": "svm", "normalization": model.normalization,
+                         "meta": {**model.meta, **(meta or {})}})
+    np.savez(buf, coef=model.coef, intercept=np.float64(model.intercept),
+             platt=np.array([model.platt_a, model.platt_b]),
+             header=np.frombuffer(header.encode(), dtype=np.uint8))
+    return buf.getvalue()
+
+
+def model_from_bytes(data):
+    """Inverse of :func:`model_to_bytes`: ``(model, meta)``; never unpickles."""
+    if data[:2] == b"PK" and b"coef.npy" in data[:4096]:
+        with np.load(io.BytesIO(data), allow_pickle=False) as z:
+            header = json.loads(bytes(z["header"]).decode())
+            model = SVMModel(coef=z["coef"].astype(np.float64), intercept=float(z["intercept"]),
+                             normalization=header["normalization"],
+                             platt_a=float(z["platt"][0]), platt_b=float(z["platt"][1]),
+                             meta=header.get("meta", {}))
+        return model, model.meta
+    return _cnn.from_bytes(data)
+
+
+def save_model(model, path, meta=None):
+    """Write a model file (``.npz`` for the SVM, ``.pt`` state_dict for the CNN), atomically."""
+    from .io import atomic_path
+
+    with atomic_path(path) as tmp:
+        Path(tmp).write_bytes(model_to_bytes(model, meta))
+
+
+def load_model(path):
+    """Read a model written by :func:`save_model`: ``(model, meta)``."""
+    from .errors import BadInputError
+
+    path = Path(path)
+    if not path.is_file():
+        raise BadInputError(path, "model file does not exist")
+    try:
+        return model_from_bytes(path.read_bytes())
+    except Exception as exc:  # a corrupt model file gets a message naming it
+        raise BadInputError(path, f"not a skyline model file ({exc})") from exc

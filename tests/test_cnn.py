@@ -1,0 +1,65 @@
+"""The 3.4.1 CNN: fully convolutional DCSI equals the per-patch reference; seeded
+training; state_dict round trip with weights_only=True."""
+
+import numpy as np
+import pytest
+import torch
+
+from skyline import cnn, dcsi
+from skyline.metrics import mean_abs_error
+from skyline.patches import extract_patches
+
+from test_dcsi import keypoints, random_points, scene
+
+torch.set_num_threads(1)
+
+
+def test_architecture_matches_thesis():
+    net = cnn.PatchCNN()
+    assert net.conv1.out_channels == 4 and net.conv1.kernel_size == (5, 5)
+    assert net.conv2.out_channels == 8 and net.conv2.kernel_size == (3, 3)
+    assert net.fc.in_features == 8 * 2 * 2
+    assert net(torch.zeros(3, 1, 16, 16)).shape == (3,)
+
+
+@pytest.mark.parametrize("activation", ["sigmoid", "tanh"])
+def test_dense_equals_per_patch_reference(activation):
+    torch.manual_seed(5)
+    net = cnn.PatchCNN(activation=activation)
+    with torch.no_grad():  # larger weights than the init, so differences would show
+        for p in net.parameters():
+            p.mul_(3.0)
+    img, _ = scene(4, h=50, w=90)
+    rng = np.random.default_rng(2)
+    pts = random_points(rng, *img.shape)
+    dense = dcsi.decision_values(img, net)
+    ref = dcsi.decision_reference(img, net, pts)
+    assert np.ptp(ref) > 0.1
+    np.testing.assert_allclose(dense[pts[:, 0], pts[:, 1]], ref, atol=1e-5, rtol=0)
+    # banded evaluation (chunk_rows) gives the same answer
+    from skyline.patches import pad
+    banded = cnn.dense_logits(net, 2 * pad(img / 255.0) - 1, chunk_rows=7)
+    np.testing.assert_allclose(banded, dense, atol=1e-6)
+
+
+def test_training_is_seeded_and_detects_constructed_skyline(tmp_path):
+    img, gt = scene(10)
+    pts, labels = keypoints(gt, img.shape[0], n_neg=160)
+    x = extract_patches(img, pts)
+    a = cnn.train(x, labels, epochs=25, seed=3, threads=1)
+    b = cnn.train(x, labels, epochs=25, seed=3, threads=1)
+    for pa, pb in zip(a.model.parameters(), b.model.parameters()):
+        torch.testing.assert_close(pa, pb, rtol=0, atol=0)
+    assert a.train_accuracy > 0.95
+    test_img, test_gt = scene(11)
+    score = dcsi.dcsi(test_img, a.model, score_norm="sigmoid")
+    for s in (score, dcsi.mdcsi(score, m=10)):
+        assert mean_abs_error(dcsi.detect_path(s).rows, test_gt) <= 1.0
+    # state_dict round trip, weights_only loading
+    cnn.save(a.model, tmp_path / "c.pt", meta={"epochs": 25})
+    back, meta = dcsi.load_model(tmp_path / "c.pt")
+    assert meta == {"epochs": 25}
+    np.testing.assert_array_equal(dcsi.decision_values(test_img, back),
+                                  dcsi.decision_values(test_img, a.model))
+    state = torch.load(tmp_path / "c.pt", weights_only=True)
+    assert "conv1.weight" in state
