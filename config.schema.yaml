@@ -358,6 +358,9 @@ properties:
         items: {type: string, pattern: "^(svm|cnn)-(dcsi|mdcsi)(\\+(canny|msee|gr))?$"}
       select_on: {type: array, items: {type: string}}
       fallback_select: {type: string}
+      verifier_datasets: {type: array, minItems: 1, items: {type: string}}
+      verifier_splits: {type: array, minItems: 1, items: {enum: [train, test]}}
+      partial: {type: boolean}
   # section: verify
   verify:
     type: object

@@ -288,6 +288,12 @@ detect:                 # the shipped model of `skyline detect` (rule export_mod
             cnn-dcsi+canny, cnn-dcsi+msee]
   select_on: [web-dev10, alps5]      # real photos decide (mean error over their images)
   fallback_select: web               # when no real photos are present
+  # shipped verifiers (rule detect_verifiers; 4.5.7 / 5.1): one per method of `methods`,
+  # trained on the selected model's paths: good / faulty (eq. 4.1 error <= verify.good_error_px)
+  # on the images of verifier_splits of verifier_datasets, no_horizon on verify.nohorizon_dataset
+  verifier_datasets: [web, basalt]   # web: not in any training set; basalt: its test split
+  verifier_splits: [test]            # never the images the shipped model was trained on
+  partial: true                      # visible extent (5.2) before the DP, as skyline.detect does
 
 # section: verify
 verify:                 # verification, no-horizon and partial horizons (thesis 4.5.7, 5)

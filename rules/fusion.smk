@@ -122,10 +122,16 @@ if FUSION_ALPS:
 # The model shipped with `skyline detect`: every classifier of every candidate training
 # set, and every candidate method, is scored on the present `detect.select_on` data sets
 # (real photos; `detect.fallback_select` when none is present); the lowest mean error
-# wins. Run it explicitly (`snakemake --cores 2 export_model`): it rewrites
-# skyline/models/, which is committed with the package.
+# wins (rule select_model). The verifiers of the confidence / verdict (4.5.7, 5.1) are
+# trained on the selected model's paths (rules detect_verifier_paths, detect_verifiers).
+# Run it explicitly (`snakemake --cores 2 export_model`): it rewrites skyline/models/,
+# which is committed with the package.
 DETECT = config["detect"]
 DETECT_SELECT = have(*DETECT["select_on"]) or have(DETECT["fallback_select"])
+DETECT_SELECTED = {k: f"results/models/detect/{f}" for k, f in
+                   (("svm", "svm_patches.npz"), ("cnn", "cnn_patches.pt"), ("card", "model_card.json"))}
+DETECT_VERIFIER_DATASETS = have(*DETECT["verifier_datasets"])
+DETECT_NOHORIZON = have(config["verify"]["nohorizon_dataset"])
 
 
 def detect_model_files(trainset):
@@ -138,15 +144,13 @@ def detect_model_files(trainset):
 DETECT_CANDIDATES = [(t, k, f) for t in DETECT["train_sets"] for k, f in detect_model_files(t).items()]
 
 
-rule export_model:
+rule select_model:
     input:
         models=[f for _, _, f in DETECT_CANDIDATES],
         cards=[f.rsplit(".", 1)[0] + "_card.parquet" for _, _, f in DETECT_CANDIDATES],
         manifests=[manifest_path(ds) for ds in DETECT_SELECT],
     output:
-        svm="skyline/models/svm_patches.npz",
-        cnn="skyline/models/cnn_patches.pt",
-        card="skyline/models/model_card.json",
+        **DETECT_SELECTED,
         table="results/tables/detect_selection.parquet",
     params:
         candidates=[[t, k] for t, k, _ in DETECT_CANDIDATES],
@@ -155,13 +159,96 @@ rule export_model:
         dcsi=config["dcsi"],
         fusion=FUSION,
     log:
+        "results/logs/select_model/all.log",
+    benchmark:
+        "results/benchmarks/select_model/all.tsv"
+    conda:
+        ENV
+    threads: 2
+    message:
+        "Choosing the default `skyline detect` model (on {params.select_on})"
+    script:
+        "../scripts/fusion_export_model.py"
+
+
+# The selected model's paths, exactly as skyline.detect finds them (extent, DP, statistics)
+rule detect_verifier_paths:
+    input:
+        **DETECT_SELECTED,
+        manifest=lambda wc: manifest_path(wc.dataset),
+    output:
+        paths="results/models/detect/paths/{dataset}.parquet",
+    params:
+        dataset=lambda wc: wc.dataset,
+        methods=DETECT["methods"],
+        splits=lambda wc: ["test"] if wc.dataset in DETECT_NOHORIZON else DETECT["verifier_splits"],
+        partial=DETECT["partial"],
+    log:
+        "results/logs/detect_verifier_paths/{dataset}.log",
+    benchmark:
+        "results/benchmarks/detect_verifier_paths/{dataset}.tsv"
+    conda:
+        ENV
+    threads: 1
+    message:
+        "Paths of the selected `skyline detect` model on {wildcards.dataset} (for its verifiers)"
+    script:
+        "../scripts/fusion_detect_paths.py"
+
+
+rule detect_verifiers:
+    input:
+        paths=[f"results/models/detect/paths/{ds}.parquet" for ds in DETECT_VERIFIER_DATASETS],
+        manifests=[manifest_path(ds) for ds in DETECT_VERIFIER_DATASETS],
+        nohorizon=[f"results/models/detect/paths/{ds}.parquet" for ds in DETECT_NOHORIZON],
+    output:
+        model="results/models/detect/verifiers.npz",
+        card="results/tables/detect_verifiers.parquet",
+    params:
+        good_error_px=config["verify"]["good_error_px"],
+        priors=config["verify"]["priors"],
+        covariance=config["verify"]["covariance"],
+        seed=config["seed"],
+        methods=DETECT["methods"],
+        dataset="+".join(DETECT_VERIFIER_DATASETS),
+        nohorizon_dataset="+".join(DETECT_NOHORIZON),
+    log:
+        "results/logs/detect_verifiers/all.log",
+    benchmark:
+        "results/benchmarks/detect_verifiers/all.tsv"
+    conda:
+        ENV
+    message:
+        "Training the `skyline detect` verifiers (good / faulty / no_horizon, 4.5.7 / 5.1)"
+    script:
+        "../scripts/verify_detect_model.py"
+
+
+rule export_model:
+    input:
+        **DETECT_SELECTED,
+        verifiers="results/models/detect/verifiers.npz",
+        verifier_card="results/tables/detect_verifiers.parquet",
+        verifier_paths=[f"results/models/detect/paths/{ds}.parquet"
+                        for ds in DETECT_VERIFIER_DATASETS + DETECT_NOHORIZON],
+    output:
+        svm="skyline/models/svm_patches.npz",
+        cnn="skyline/models/cnn_patches.pt",
+        verifiers="skyline/models/verifiers.npz",
+        card="skyline/models/model_card.json",
+    params:
+        verifier_datasets=DETECT_VERIFIER_DATASETS,
+        verifier_splits=DETECT["verifier_splits"],
+        nohorizon_dataset=DETECT_NOHORIZON,
+        partial=DETECT["partial"],
+        threshold=config["verify"]["threshold"],
+    log:
         "results/logs/export_model/all.log",
     benchmark:
         "results/benchmarks/export_model/all.tsv"
     conda:
         ENV
-    threads: 2
     message:
-        "Exporting the default `skyline detect` model (chosen on {params.select_on})"
+        "Exporting the default `skyline detect` model and its verifiers into skyline/models/"
     script:
-        "../scripts/fusion_export_model.py"
+        "../scripts/fusion_export_shipped.py"

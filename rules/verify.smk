@@ -156,8 +156,10 @@ if _PA in DATASETS:
     REPORT_FIGURES.extend(["results/figures/figure_5_3.png", "results/figures/figure_5_4.png"])
 
 
-# Verifiers for `skyline detect`: good / faulty from the training set's paths, plus a
-# no_horizon class from the paths of the images without a horizon (5.1), per method.
+# Three-class verifiers (good / faulty from the training set's paths, plus a no_horizon
+# class from the paths of the images without a horizon, 5.1) for the pipeline's own
+# paths, per method. The verifiers shipped with `skyline detect` are trained on the
+# shipped model's paths instead (rule detect_verifiers, rules/fusion.smk).
 # Not part of the report: run `snakemake --cores 2 verify_detect_models`.
 rule verify_detect_model:
     input:

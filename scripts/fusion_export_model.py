@@ -1,10 +1,11 @@
-"""Rule `export_model`: the model shipped with `skyline detect` (skyline/models/).
+"""Rule `select_model`: the model shipped with `skyline detect` (results/models/detect/,
+copied into skyline/models/ with its verifiers by rule `export_model`).
 
 Every candidate (training set x classifier, and for each the candidate detection
 methods) is scored by the mean absolute error (eq. 4.1) over the images of each
 selection data set (real photos first); the candidate with the lowest average of the
 per-data-set mean errors wins. Its training set's SVM (``.npz``) and CNN (``state_dict``)
-are copied into the package and ``model_card.json`` records what they were trained on,
+are copied next to the card and ``model_card.json`` records what they were trained on,
 their parameters, the chosen method, every candidate's measured errors and the raw
 scores of each model on a fixed probe image (so a test can check that the shipped files
 reproduce them). The candidates' errors also go to

@@ -7,3 +7,12 @@ segmentation and camera orientation by PSO against a DEM.
 """
 
 __version__ = "0.1.0"
+
+
+def __getattr__(name):
+    # `skyline.detect(image)` without importing torch and the models at `import skyline`.
+    if name == "detect":
+        import importlib
+
+        return importlib.import_module(".detect", __name__)  # callable: see skyline.detect
+    raise AttributeError(f"module 'skyline' has no attribute {name!r}")

@@ -21,6 +21,14 @@ Lower costs are better; a path cheaper than the typical good path is scored as t
 typical good path (:func:`skyline.verify.clip_below_class_mean`, ``clip=True``), so the
 broader faulty Gaussian cannot win in the cheap tail.
 
+Gaussians of unequal spread also misjudge the expensive tail: far above every training
+path the broad good class can out-vote the narrow faulty one. A path whose (clipped)
+statistics are atypical of the good class, squared Mahalanobis distance ``D2`` to it
+beyond the ``typicality`` quantile (0.999) of the chi-square distribution with ``d``
+degrees of freedom, gets its confidence scaled by ``P(chi2_d >= D2) / (1 - typicality)``
+(ours, not in the thesis; continuous at the quantile, towards 0 far out), so it is
+reported ``unreliable``.
+
 Use from a detector (what :func:`verified_path` does)::
 
     start, end = skyline.partial.visible_extent(mdcsi)          # or run the full width
@@ -93,7 +101,7 @@ def _stats_over(result, start, end):
 
 
 def assess(score, result, verifier, *, threshold=0.5, extent=True, window=3, rel_level=0.5,
-           min_contrast=0.25, snap="peak", clip=True, classifier=DEFAULT_CLASSIFIER):
+           min_contrast=0.25, snap="peak", clip=True, classifier=DEFAULT_CLASSIFIER, typicality=0.999):
     """Confidence, verdict and visible extent of a detected skyline (module docstring).
 
     Parameters
@@ -115,6 +123,9 @@ def assess(score, result, verifier, *, threshold=0.5, extent=True, window=3, rel
         Parameters of :func:`skyline.partial.visible_extent`.
     clip : bool
         Score paths cheaper than the typical good one as the typical good one (ours).
+    typicality : float or None
+        Chi-square quantile of the good class beyond which the confidence shrinks
+        (module docstring; ours); None: the posterior alone.
     """
     clf = select_verifier(verifier, classifier)
     score = np.asarray(score, dtype=np.float64)
@@ -135,11 +146,26 @@ def assess(score, result, verifier, *, threshold=0.5, extent=True, window=3, rel
         x = _verify.clip_below_class_mean(clf, x)
     proba = _verify.predict_proba(clf, x)[0]
     confidence = float(proba[clf.classes.index(_verify.GOOD)]) if _verify.GOOD in clf.classes else 0.0
+    if typicality is not None and confidence > 0:
+        confidence *= _typicality_factor(clf, x[0], float(typicality))
     best = clf.classes[int(np.argmax(proba))]
     if best == _verify.NO_HORIZON:
         return Assessment(confidence, "no_horizon", -1, -1)
     verdict = "horizon" if confidence >= float(threshold) else "unreliable"
     return Assessment(confidence, verdict, start, end)
+
+
+def _typicality_factor(clf, x, level):
+    """``min(1, P(chi2_d >= D2) / (1 - level))`` for the squared Mahalanobis distance
+    ``D2`` of ``x`` to the good class (module docstring)."""
+    from scipy.stats import chi2
+
+    if not 0.0 < level < 1.0:
+        raise ValueError(f"typicality must be in (0, 1), got {level}")
+    g = clf.classes.index(_verify.GOOD)
+    dx = np.asarray(x, dtype=np.float64) - clf.means[g]
+    d2 = float(dx @ np.linalg.solve(clf.covariances[g], dx))
+    return float(min(1.0, chi2.sf(d2, df=len(dx)) / (1.0 - level)))
 
 
 def apply_extent(rows, assessment):

@@ -12,8 +12,30 @@ fusion, Table 4.6). ``"default"`` is the method recorded in the shipped model ca
 
 The result is a :class:`Detection`: per-column rows (float32, NaN where no skyline),
 the method, the path cost statistics of the DP (eqs. 4.4 / 4.5: mean and standard
-deviation of the nodal costs along the path, used by the verification of 4.5.7) and the
-seconds taken.
+deviation of the nodal costs along the path), the **visible extent**, the
+**confidence** and the **verdict** (:mod:`skyline.confidence`), and the seconds taken:
+
+1. the visible extent ``start_col..end_col`` comes from the column means of the mDCSI
+   (5.2, :func:`skyline.partial.visible_extent`; the whole width when no column stands
+   out) and the DP runs between those columns (``rows`` NaN outside them);
+2. the path statistics over the extent are judged by the shipped verifier of the method
+   (``skyline/models/verifiers.npz``, :data:`VERIFIERS`: 2-D Gaussians on (mean, std)
+   with the classes ``good`` / ``faulty`` / ``no_horizon``, 4.5.7 / 5.1, trained by the
+   workflow rule ``detect_verifiers`` on paths of the shipped model, see the model card):
+   ``confidence`` is the posterior of ``good``; the verdict is ``no_horizon`` (rows all
+   NaN, extent ``-1, -1``) when that class wins or no path exists, ``horizon`` when
+   ``confidence >= threshold`` (0.5) and ``unreliable`` otherwise
+   (:func:`skyline.confidence.assess`; statistics atypical of every good training path
+   lose confidence, see there). A score map without any contrast (a featureless image:
+   every patch scored alike) is ``no_horizon`` (ours).
+
+A shipped verifier only fits the cost scale of the shipped model and parameters. When
+there is none for the result (a method without a shipped verifier, ``model=`` given, or a
+parameter overridden), ``confidence`` is NaN and the verdict comes from the no-path check
+alone: ``no_horizon`` when the DP found no path, else ``horizon`` (unverified). Pass
+``verifier=`` (a :class:`skyline.verify.GaussianClassifier`, a dict of them or an
+``.npz`` of :func:`skyline.verify.save_classifiers`) to judge such results yourself, or
+``verifier=None`` to skip the verification.
 """
 
 from __future__ import annotations
@@ -21,21 +43,27 @@ from __future__ import annotations
 import functools
 import json
 import re
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from . import confidence as _confidence
 from . import dcsi as _dcsi
 from . import fusion as _fusion
+from . import partial as _partial
+from . import verify as _verify
 from .image import load_image, to_gray
 
 __all__ = ["Detection", "detect", "parse_method", "default_model", "model_card", "METHODS",
-           "MODELS_DIR", "probe_image", "PROBE_POINTS"]
+           "MODELS_DIR", "VERIFIERS", "shipped_verifiers", "probe_image", "PROBE_POINTS"]
 
 MODELS_DIR = Path(__file__).resolve().parent / "models"
 CARD = MODELS_DIR / "model_card.json"
+#: The shipped path verifiers: one classifier per method, keyed by the method name.
+VERIFIERS = MODELS_DIR / "verifiers.npz"
 _METHOD_RE = re.compile(r"^(svm|cnn)-(dcsi|mdcsi)(?:\+(canny|msee|gr))?$")
 METHODS = tuple(f"{c}-{m}{'+' + f if f else ''}" for c in ("svm", "cnn") for m in ("dcsi", "mdcsi")
                 for f in ("", "canny", "msee", "gr"))
@@ -59,10 +87,14 @@ def probe_image():
 class Detection:
     """A detected skyline.
 
-    ``rows`` float32 (W,): skyline row per column, NaN outside ``[start_col, end_col]``;
-    ``method``; ``cost_mean`` / ``cost_std``: nodal cost statistics along the path
-    (eqs. 4.4 / 4.5); ``total_cost``; ``start_col`` / ``end_col``; ``seconds``: wall
-    time of the detection (from the loaded image to the path).
+    ``rows`` float32 (W,): skyline row per column, NaN outside ``[start_col, end_col]``
+    (all NaN for the verdict ``no_horizon``); ``method``; ``cost_mean`` / ``cost_std``:
+    nodal cost statistics along the path over the extent (eqs. 4.4 / 4.5, what the
+    verifier judged); ``total_cost``; ``start_col`` / ``end_col``: inclusive visible
+    extent (``-1`` for ``no_horizon``); ``confidence``: posterior probability in [0, 1]
+    that the path is good (4.5.7), NaN when unverified; ``verdict``: ``"horizon"``,
+    ``"no_horizon"`` or ``"unreliable"``; ``seconds``: wall time of the detection (from
+    the loaded image to the verdict).
     """
 
     rows: np.ndarray
@@ -73,12 +105,16 @@ class Detection:
     start_col: int
     end_col: int
     seconds: float
+    confidence: float = float("nan")
+    verdict: str = "horizon"
 
     def as_record(self, image_id=""):
-        """One row of the Paths contract (``skyline.io.write_paths``)."""
+        """One row of the Paths contract (``skyline.io.write_paths``), plus
+        ``confidence`` and ``verdict``."""
         return dict(image_id=str(image_id), method=self.method, rows=self.rows,
                     start_col=self.start_col, end_col=self.end_col, cost_mean=self.cost_mean,
-                    cost_std=self.cost_std, seconds=self.seconds)
+                    cost_std=self.cost_std, seconds=self.seconds, confidence=self.confidence,
+                    verdict=self.verdict)
 
 
 def parse_method(method):
@@ -109,6 +145,41 @@ def default_model(kind="svm"):
     return model
 
 
+def shipped_verifiers():
+    """The shipped verifiers ``({method: GaussianClassifier}, meta)`` of
+    :data:`VERIFIERS` (``({}, {})`` when the file is absent); read without pickle."""
+    return _shipped_verifiers(VERIFIERS)
+
+
+@functools.lru_cache(maxsize=2)
+def _shipped_verifiers(path):
+    if not Path(path).is_file():
+        return {}, {}
+    return _verify.load_classifiers(path)
+
+
+def _verifier_for(verifier, method, shipped_setup):
+    """The classifier that judges a result of ``method`` (None: unverified)."""
+    if verifier is None:
+        return None
+    if isinstance(verifier, str) and verifier == "shipped":
+        if not shipped_setup:
+            return None
+        return shipped_verifiers()[0].get(method)
+    if isinstance(verifier, (str, Path)):
+        verifier, _ = _verify.load_classifiers(verifier)
+    if isinstance(verifier, dict) and method in verifier:
+        return verifier[method]
+    return _confidence.select_verifier(verifier)
+
+
+def _card_threshold():
+    try:
+        return float(model_card().get("verifiers", {}).get("threshold", 0.5))
+    except FileNotFoundError:
+        return 0.5
+
+
 def _defaults():
     try:
         return dict(model_card().get("parameters", {}))
@@ -117,7 +188,8 @@ def _defaults():
 
 
 def detect(image, method="default", model=None, *, score_norm=None, m=None, c=None,
-           boost=None, w2=None, delta=None, link_weight=None, edges=None, gr=None):
+           boost=None, w2=None, delta=None, link_weight=None, edges=None, gr=None,
+           verifier="shipped", partial=True, threshold=None, score=None):
     """Detect the skyline of ``image`` (array of any layout / dtype, or a file path).
 
     ``method``: see the module docstring. ``model``: an SVM / CNN model (default: the
@@ -126,7 +198,16 @@ def detect(image, method="default", model=None, *, score_norm=None, m=None, c=No
     4.2 / 4.3), ``w2`` (eq. 3.11), ``delta`` / ``link_weight`` (3.5.3, eq. 3.15).
     ``edges`` / ``gr``: precomputed edge map / G_r cost for the fusions (computed from the
     image with :mod:`skyline.edges` / :mod:`skyline.costs` when not given).
+    ``verifier``: ``"shipped"`` (the shipped verifier of the method, used only with the
+    shipped model and parameters), a classifier / dict / ``.npz`` path, or None (no
+    verification: confidence NaN). ``partial``: find the visible extent (5.2) and run
+    the DP between its columns; False: the whole width. ``threshold``: minimum
+    confidence of the ``horizon`` verdict (default: the shipped card's, else 0.5). ``score``: the precomputed DCSI of ``image``
+    with the method's model and ``score_norm`` (3.5.1; computed when not given).
     """
+    shipped_setup = (model is None and score_norm is None and m is None and c is None and boost is None
+                     and w2 is None and delta is None and link_weight is None and edges is None
+                     and gr is None and score is None)
     if isinstance(image, (str, Path)):
         image = load_image(image)
     t0 = time.perf_counter()
@@ -149,7 +230,7 @@ def detect(image, method="default", model=None, *, score_norm=None, m=None, c=No
     link_weight = float(p.get("link_weight", 0.0) if link_weight is None else link_weight)
 
     gray = to_gray(image)
-    score = _dcsi.dcsi(gray, model, score_norm)
+    score = _dcsi.dcsi(gray, model, score_norm) if score is None else np.asarray(score, np.float64)
     if kind == "mdcsi":
         score = _dcsi.mdcsi(score, m=m, c=c)
     if fusion is None:
@@ -161,7 +242,38 @@ def detect(image, method="default", model=None, *, score_norm=None, m=None, c=No
         cost = _fusion.boosted_cost(score, e, boost)
     from .dp import shortest_path
 
-    res = shortest_path(cost, delta=delta, link_weight=link_weight)
-    return Detection(rows=res.rows, method=method, cost_mean=res.cost_mean, cost_std=res.cost_std,
-                     total_cost=res.total_cost, start_col=res.start_col, end_col=res.end_col,
-                     seconds=time.perf_counter() - t0)
+    # visible extent from the mDCSI's column means (5.2); the DP runs between its columns
+    ms = score if kind == "mdcsi" else _dcsi.mdcsi(score, m=m, c=c)
+    start, end = 0, score.shape[1] - 1
+    if partial:
+        vs, ve = _partial.visible_extent(ms)
+        if vs >= 0:
+            start, end = vs, ve
+    res = shortest_path(cost, delta=delta, link_weight=link_weight, start_col=start, end_col=end)
+    clf = _verifier_for(verifier, method, shipped_setup)
+    if not np.ptp(score) > 1e-12:  # featureless: every patch scored alike, no horizon evidence
+        a = _confidence.Assessment(0.0 if clf is not None else float("nan"), "no_horizon", -1, -1)
+    elif clf is not None:
+        if threshold is None:
+            threshold = shipped_verifiers()[1].get("threshold", _card_threshold())
+        a = _confidence.assess(ms, res, clf, threshold=threshold, extent=False)
+    else:  # unverified: the no-path check alone
+        found = res.start_col >= 0 and np.isfinite(res.cost_mean)
+        a = _confidence.Assessment(float("nan"), "horizon" if found else "no_horizon",
+                                   res.start_col if found else -1, res.end_col if found else -1)
+    rows = _confidence.apply_extent(res.rows, a)
+    return Detection(rows=rows, method=method, cost_mean=res.cost_mean, cost_std=res.cost_std,
+                     total_cost=res.total_cost, start_col=a.start_col, end_col=a.end_col,
+                     seconds=time.perf_counter() - t0, confidence=a.confidence, verdict=a.verdict)
+
+
+class _CallableModule(type(sys.modules[__name__])):
+    """``skyline.detect`` is both this module and the function: once the submodule is
+    imported, the package attribute ``skyline.detect`` is the module, so the module
+    forwards calls to :func:`detect` and ``skyline.detect(image)`` always works."""
+
+    def __call__(self, *args, **kwargs):
+        return detect(*args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _CallableModule

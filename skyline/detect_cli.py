@@ -2,17 +2,22 @@
 
 ``skyline detect IMG... [--method M] [--out FILE.parquet|.csv|.json] [--overlay DIR]``
 
-For each image: the per-column skyline rows, the method, the DP path cost statistics and
-the seconds taken (:func:`skyline.detect.detect`, with the model shipped in
+For each image: the per-column skyline rows, the method, the DP path cost statistics,
+the visible extent, the confidence and the verdict, and the seconds taken
+(:func:`skyline.detect.detect`, with the model and the path verifiers shipped in
 ``skyline/models/``). Without ``--out`` a one-line summary per image is printed. A
 progress bar runs over many images. Exit status 0 when every image was processed; 1,
 with a message naming each file that could not be read, otherwise (the other images are
 still processed and written).
 
 Output files (one row per image): ``image_id`` (file stem), ``path``, ``method``,
-``rows`` (float, NaN where no skyline; a JSON list in CSV), ``start_col``, ``end_col``,
-``cost_mean``, ``cost_std``, ``seconds``, ``height``, ``width``. The Parquet file follows
-the paths contract of :mod:`skyline.io`.
+``rows`` (float, NaN outside the visible extent or where no skyline; a JSON list in CSV,
+``null`` for NaN in JSON), ``start_col`` / ``end_col`` (inclusive visible extent, thesis
+5.2; -1 for ``no_horizon``), ``cost_mean`` / ``cost_std`` (nodal costs along the path,
+eqs. 4.4 / 4.5), ``confidence`` (posterior probability in [0, 1] that the path is good,
+4.5.7; empty / ``null`` when no shipped verifier fits, e.g. with ``--model``),
+``verdict`` (``horizon``, ``no_horizon`` or ``unreliable``), ``seconds``, ``height``,
+``width``. The Parquet file follows the paths contract of :mod:`skyline.io`.
 """
 
 from __future__ import annotations
@@ -70,7 +75,8 @@ def _write(records, out):
 
     suffix = out.suffix.lower()
     df = pd.DataFrame(records, columns=["image_id", "path", "method", "rows", "start_col", "end_col",
-                                        "cost_mean", "cost_std", "seconds", "height", "width"])
+                                        "cost_mean", "cost_std", "confidence", "verdict", "seconds",
+                                        "height", "width"])
     if suffix == ".parquet":
         write_paths(df, out)
         return
@@ -78,7 +84,8 @@ def _write(records, out):
         return float(v) if np.isfinite(v) else None
 
     plain = [{**r, "rows": [finite(v) for v in r["rows"]], "cost_mean": finite(r["cost_mean"]),
-              "cost_std": finite(r["cost_std"])} for r in records]
+              "cost_std": finite(r["cost_std"]), "confidence": finite(r["confidence"])}
+             for r in records]
     with atomic_path(out) as tmp:
         if suffix == ".json":
             tmp.write_text(json.dumps(plain, indent=1, allow_nan=False))
@@ -127,9 +134,10 @@ def run(args):
             _overlay(image, det.rows, args.overlay / f"{path.stem}_skyline.png")
         if args.out is None:
             r = det.rows[np.isfinite(det.rows)]
-            tqdm.write(f"{path}: {det.method}, columns {det.start_col}-{det.end_col}, "
-                       f"mean row {r.mean() if r.size else float('nan'):.1f}, cost mean "
-                       f"{det.cost_mean:.4f} sd {det.cost_std:.4f}, {det.seconds:.3f} s")
+            tqdm.write(f"{path}: {det.verdict} (confidence {det.confidence:.2f}), {det.method}, "
+                       f"columns {det.start_col}-{det.end_col}, mean row "
+                       f"{r.mean() if r.size else float('nan'):.1f}, cost mean {det.cost_mean:.4f} "
+                       f"sd {det.cost_std:.4f}, {det.seconds:.3f} s")
     if args.out is not None and records:
         _write(records, args.out)
     if failed:

@@ -218,7 +218,10 @@ def _run_script(name, root, input, output, params):
     from pathlib import Path
     from types import SimpleNamespace
 
-    smk = SimpleNamespace(input=SimpleNamespace(**{k: str(root / v) for k, v in input.items()}),
+    def resolve(v):
+        return [str(root / x) for x in v] if isinstance(v, list) else str(root / v)
+
+    smk = SimpleNamespace(input=SimpleNamespace(**{k: resolve(v) for k, v in input.items()}),
                           output=SimpleNamespace(**{k: str(root / v) for k, v in output.items()}),
                           params=SimpleNamespace(**params), log=[str(root / f"{name}.log")],
                           rule=name, threads=1)
@@ -277,7 +280,18 @@ def test_verify_stage_scripts_on_tiny_inputs(tmp_path):
                 dict(model="d.npz", card="d_card.parquet"),
                 dict(common, dataset="web", nohorizon_dataset="nohorizon", method="svm-mdcsi"))
     det, meta = verify.load_classifiers(tmp_path / "d.npz")
-    assert det["2d_mean_std"].classes == ("faulty", "good", "no_horizon") and meta["method"] == "svm-mdcsi"
+    assert det["svm-mdcsi"].classes == ("faulty", "good", "no_horizon") and meta["method"] == "svm-mdcsi"
+    # the shipped verifiers' rule (detect_verifiers): lists of inputs, one classifier per method
+    _run_script("verify_detect_model", tmp_path,
+                dict(paths=["web_svm-mdcsi.parquet"], manifests=["web_manifest.parquet"],
+                     nohorizon=["nohorizon_svm-mdcsi.parquet"]),
+                dict(model="d2.npz", card="d2_card.parquet"),
+                dict(common, dataset="web", nohorizon_dataset="nohorizon", methods=["svm-mdcsi"]))
+    det2, meta2 = verify.load_classifiers(tmp_path / "d2.npz")
+    np.testing.assert_allclose(det2["svm-mdcsi"].means, det["svm-mdcsi"].means)
+    assert meta2["methods"] == ["svm-mdcsi"]
+    card = pd.read_parquet(tmp_path / "d2_card.parquet")
+    assert card.loc[0, "method"] == "svm-mdcsi" and card.loc[0, "cv5_accuracy"] > 50
     t = pd.read_parquet(tmp_path / "t52.parquet")
     assert t.loc[0, "found"] == 3 and t.loc[0, "found_pct_thesis"] == 87.5
     assert t.loc[0, "end_error_cols_mean"] <= 6 and t.loc[1, "end_error_cols_mean"] > t.loc[0, "end_error_cols_mean"]

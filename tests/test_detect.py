@@ -71,7 +71,7 @@ def test_cli_on_real_photo(shared_data, tmp_path):
     assert main(["detect", str(photo), "--out", str(out), "--overlay", str(tmp_path / "ov"),
                  "--quiet"]) == 0
     df = pd.read_parquet(out)
-    assert len(df) == 1 and df["image_id"][0] == "R_GImag0001"
+    assert len(df) == 1 and df["image_id"][0] == "R_GImag0001" and df["verdict"][0] == "horizon"
     assert len(df["rows"][0]) == df["width"][0] == 1388
     assert (tmp_path / "ov" / "R_GImag0001_skyline.png").is_file()
     # the truth of this photo: topmost pixel where the red-line copy differs
@@ -115,3 +115,93 @@ def test_any_layout_and_depth_gives_the_same_skyline(models):
         det = detect(variant, method="svm-dcsi+canny", model=models["svm"])
         np.testing.assert_allclose(det.rows, base.rows, atol=1.0)
     assert mean_abs_error(base.rows, gt) <= 1.0
+
+
+def clean_scene(h=100, w=260):
+    """A bigger analogue of :func:`probe_image`: bright sky over a ridge over textured ground."""
+    r, c = np.mgrid[0:h, 0:w].astype(np.float64)
+    ridge = 0.45 * h + h / 8 * np.sin(c / (w / 9.0))
+    sky = 0.8 + 0.05 * np.cos(c / 5.0) - 0.08 * r / h
+    ground = 0.35 + 0.1 * np.sin(1.3 * c + 0.7 * r) * np.cos(0.9 * r)
+    return (255 * np.where(r >= ridge, ground, sky)).astype(np.uint8), ridge[0]
+
+
+def test_shipped_verifiers_match_the_shipped_model():
+    from skyline.detect import VERIFIERS, shipped_verifiers
+
+    card = model_card()
+    verifiers, meta = shipped_verifiers()
+    default = card["parameters"]["method"]
+    assert VERIFIERS.is_file() and VERIFIERS.stat().st_size < 100_000
+    assert {default, "svm-dcsi+canny"} <= set(verifiers) == set(card["verifiers"]["methods"])
+    for clf in verifiers.values():
+        assert clf.classes == ("faulty", "good", "no_horizon") and clf.features == ("cost_mean", "cost_std")
+    assert card["verifiers"]["good_error_px"] == 5.0 and card["verifiers"]["nohorizon_datasets"]
+    assert card["verifiers"]["per_method"][default]["n_good"] > 0
+    with np.load(VERIFIERS, allow_pickle=False) as z:   # plain arrays only
+        assert all(z[k].dtype != object for k in z.files)
+
+
+def test_shipped_detect_on_a_clean_skyline_is_a_confident_horizon():
+    img, ridge = clean_scene()
+    det = detect(img)
+    assert det.verdict == "horizon" and det.confidence > 0.9
+    assert (det.start_col, det.end_col) == (0, img.shape[1] - 1)
+    assert mean_abs_error(det.rows, ridge) <= 2.0
+
+
+@pytest.mark.parametrize("kind", ["featureless", "all_ground"])
+def test_shipped_detect_rejects_images_without_a_horizon(kind):
+    img, _ = clean_scene()
+    if kind == "featureless":
+        img = np.full_like(img, 128)
+    else:
+        r, c = np.mgrid[0:img.shape[0], 0:img.shape[1]]
+        img = (255 * (0.35 + 0.1 * np.sin(1.3 * c + 0.7 * r) * np.cos(0.9 * r))).astype(np.uint8)
+    for method in ("default", "svm-dcsi+canny"):
+        det = detect(img, method=method)
+        assert det.verdict in ("no_horizon", "unreliable") and det.confidence < 0.5, (method, det)
+        if det.verdict == "no_horizon":
+            assert np.isnan(det.rows).all() and (det.start_col, det.end_col) == (-1, -1)
+
+
+def test_unverified_results_have_nan_confidence(models):
+    img, _ = scene(11)
+    det = detect(img, method="svm-dcsi+canny", model=models["svm"])   # not the shipped model
+    assert np.isnan(det.confidence) and det.verdict == "horizon"
+    shipped = detect(img, method="svm-dcsi+canny", verifier=None)
+    assert np.isnan(shipped.confidence) and shipped.verdict == "horizon"
+
+
+def test_cli_writes_confidence_verdict_and_extent(tmp_path, capsys):
+    img, _ = clean_scene()
+    good = tmp_path / "clean.png"
+    cv2.imwrite(str(good), img)
+    flat = tmp_path / "flat.png"
+    cv2.imwrite(str(flat), np.full_like(img, 128))
+    assert main(["detect", str(good), str(flat), "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "clean.png: horizon (confidence" in out and "flat.png: no_horizon" in out
+    for suffix in (".parquet", ".csv", ".json"):
+        path = tmp_path / f"res{suffix}"
+        assert main(["detect", str(good), str(flat), "--out", str(path), "--quiet"]) == 0
+        df = (pd.read_parquet(path) if suffix == ".parquet" else pd.read_csv(path) if suffix == ".csv"
+              else pd.DataFrame(json.loads(path.read_text())))
+        assert {"confidence", "verdict", "start_col", "end_col"} <= set(df.columns)
+        assert list(df["verdict"]) == ["horizon", "no_horizon"]
+        assert df["confidence"][0] > 0.9 and df["confidence"][1] == 0
+        assert list(df["start_col"]) == [0, -1] and list(df["end_col"]) == [img.shape[1] - 1, -1]
+
+
+def test_package_level_detect_is_callable_in_any_import_order():
+    import importlib
+
+    import skyline
+    import skyline.detect_cli  # imports the submodule first
+
+    importlib.reload(skyline)
+    img = probe_image()
+    a = skyline.detect(img, method="svm-dcsi")
+    b = detect(img, method="svm-dcsi")
+    np.testing.assert_array_equal(a.rows, b.rows)
+    assert skyline.detect.METHODS == METHODS
