@@ -73,10 +73,28 @@ THESIS_FIGURES = [
     Item("fig_7_2", "7", "Rendered skyline over the DCSI after PSO"),
 ]
 
+# Figures of our own (no thesis number): chapter by name prefix, and their titles.
+PREFIX_CHAPTERS = {"segment_": "6", "synth_": "data", "geoloc_": "7", "verify_": "5", "detect_": "4"}
+EXTRA_TITLES = {
+    "fig_4_3": "Failure examples of Lie et al. (4.4)",
+    "fig_4_5": "Failure examples of the edge-based nodal costs (4.4)",
+    "fig_4_7": "Verification: good and faulty paths in the (mean, std) plane with the decision boundaries",
+    "fig_7_5": "Geo-localization failures (7.5)",
+    "ch7_1_pso_convergence": "PSO convergence: best fitness per iteration",
+    "segment_fcn8s_training": "FCN-8s training curve (from scratch)",
+    "segment_fcn32s_training": "FCN-32s training curve (from scratch)",
+    "segment_fcn16s_training": "FCN-16s training curve (from scratch)",
+    "segment_segnet_training": "SegNet training curve (from scratch)",
+    "synth_gallery": "Synthetic presets beside the real photos",
+}
+
 _NUM = re.compile(r"(\d+)_(\d+)")
 
 
 def _chapter_of(name, meta_section=""):
+    for prefix, chapter in PREFIX_CHAPTERS.items():
+        if name.startswith(prefix):
+            return chapter
     if meta_section:
         head = str(meta_section).split(".")[0].strip()
         if head in CHAPTERS:
@@ -174,8 +192,10 @@ def collect(tables_dir, figures_dir, extra_tables=(), extra_figures=()):
         key = _figure_key(p)
         if key:
             have_figures.add(key)
-        chapter = _chapter_of(key or p.stem)
-        sections[chapter].append(("figure", p.stem, expected_titles.get(key, p.stem.replace("_", " ")), p))
+        chapter = _chapter_of(p.stem)
+        title = expected_titles.get(key) or EXTRA_TITLES.get(key) or EXTRA_TITLES.get(p.stem) \
+            or p.stem.replace("_", " ")
+        sections[chapter].append(("figure", p.stem, title, p))
     missing = [(i.chapter, i.name, i.title) for i in THESIS_TABLES if i.name not in have_tables]
     missing += [(i.chapter, i.name, i.title) for i in THESIS_FIGURES if i.name not in have_figures]
     for items in sections.values():

@@ -1,14 +1,31 @@
-# Overlay on config.yaml for the workflow test: tiny synthetic data sets, small images.
+# Overlay on config.yaml for the workflow test: tiny synthetic data sets, small images,
+# short trainings. Every stage runs; only sizes and iteration counts shrink.
 seed: 7
 datasets:
   - {name: basalt, kind: synthetic, preset: basalt, n_images: 6, split: {mode: random, n_train: 3}}
-  - {name: web, kind: synthetic, preset: web, n_images: 4, split: {mode: all_test}}
+  - {name: web, kind: synthetic, preset: web, n_images: 5, split: {mode: all_test}}
   - {name: alps, kind: synthetic, preset: alps, n_images: 6, split: {mode: random, n_train: 3}}
   - {name: nohorizon, kind: synthetic, preset: nohorizon, n_images: 3, split: {mode: all_test}}
   - {name: partial, kind: synthetic, preset: partial, n_images: 3, split: {mode: all_test}}
-  - {name: geoloc, kind: synthetic, preset: geoloc, n_images: 3, split: {mode: all_test}}
+  - {name: geoloc, kind: synthetic, preset: geoloc, n_images: 2, split: {mode: all_test}}
 synth:
-  height: 120
-  width: 320
+  height: 96
+  width: 256
+  realism: {n_images: 2, gallery_per_dataset: 1}
+edge_svm:
+  n_folds: 2
+  eval_max_neg: 200
+sampling: {n_pos: 60, n_neg: 60}
+cnn: {epochs: 2, max_patches: 1000}
+segment:
+  methods: [dcsi, ale, fcn8s, segnet]
+  ale: {n_rectangles: 20, samples_per_image: 200, n_trees: 5, max_depth: 8, work_width: 96}
+  fcn: {epochs: 1, work_width: 128}
+  segnet: {epochs: 1, input_size: [48, 64]}
+geoloc:
+  radius_m: 10000
+  max_distance_m: 10000
+  n_azimuths: 1800
+  pso: {n_particles: 10, n_iterations: 10, restarts: 1}
 report:
   title: skyline tiny
