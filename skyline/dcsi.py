@@ -36,13 +36,13 @@ from __future__ import annotations
 import io
 import json
 import logging
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import cv2
 import numpy as np
 
-from . import cnn as _cnn
 from .patches import (FLAT_EPS, NORMALIZATIONS, PATCH_SIZE, extract_patches, pad,
                       patches_at_row, _gray)
 
@@ -152,8 +152,17 @@ def _svm_dense(gray, model):
 
 
 # --------------------------------------------------------------------------- dispatch
+def _cnn():
+    # torch is imported only when a CNN is used: it costs ~2 s per process, and most
+    # jobs of the workflow need only the SVM.
+    from . import cnn
+
+    return cnn
+
+
 def _is_cnn(model):
-    return isinstance(model, _cnn.PatchCNN)
+    cnn = sys.modules.get(f"{__package__}.cnn")  # not imported -> model cannot be a CNN
+    return cnn is not None and isinstance(model, cnn.PatchCNN)
 
 
 def _normalization(model):
@@ -167,7 +176,7 @@ def decision_values(image, model):
     """
     gray = _gray(image)
     if _is_cnn(model):
-        return _cnn.dense_logits(model, 2.0 * pad(gray) - 1.0)
+        return _cnn().dense_logits(model, 2.0 * pad(gray) - 1.0)
     return _svm_dense(gray, model)
 
 
@@ -182,7 +191,7 @@ def decision_reference(image, model, points=None):
     norm = _normalization(model)
 
     def classify(p):
-        return _cnn.patch_logits(model, p) if _is_cnn(model) else model.decision(p)
+        return _cnn().patch_logits(model, p) if _is_cnn(model) else model.decision(p)
 
     if points is not None:
         return classify(extract_patches(gray, points, norm))
@@ -265,7 +274,7 @@ def detect_path(score, delta=1, link_weight=0.0):
 def model_to_bytes(model, meta=None):
     """Serialize an SVM (``.npz`` of plain arrays) or a CNN (torch ``state_dict``)."""
     if _is_cnn(model):
-        return _cnn.to_bytes(model, meta)
+        return _cnn().to_bytes(model, meta)
     buf = io.BytesIO()
     header = json.dumps({"kind": "svm", "normalization": model.normalization,
                          "meta": {**model.meta, **(meta or {})}})
@@ -285,7 +294,7 @@ def model_from_bytes(data):
                              platt_a=float(z["platt"][0]), platt_b=float(z["platt"][1]),
                              meta=header.get("meta", {}))
         return model, model.meta
-    return _cnn.from_bytes(data)
+    return _cnn().from_bytes(data)
 
 
 def save_model(model, path, meta=None):
