@@ -99,3 +99,70 @@ def dataset_inputs(wildcards):
 def have(*names):
     """The subset of data set ``names`` that is available."""
     return [n for n in names if n in DATASETS]
+
+
+# --- helpers of rules/dcsi.smk (functions live here, rules there) ---
+
+
+def dcsi_train_params(kind, trainset):
+    return dict(
+        kind=kind,
+        model=kind,
+        train_dataset=trainset,
+        normalization=config["patches"]["normalization"],
+        svm=config["svm"],
+        cnn=config["cnn"],
+        seed=config["seed"],
+    )
+
+
+def dcsi_train_inputs(trainset):
+    """Manifests and key points of the data sets of a training set ("basalt+alps")."""
+    names = trainset.split("+")
+    return dict(manifest=[manifest_path(ds) for ds in names],
+                keypoints=[f"results/samples/{ds}/keypoints.parquet" for ds in names])
+
+
+def dcsi_table_keys(rows):
+    """(data set, method) of every cell of a table whose rows map label -> method."""
+    return [(ds, m) for ds in DCSI_TABLE_DATASETS for m in rows.values()]
+
+
+# --- helpers of rules/fusion.smk (functions live here, rules there) ---
+
+
+def detect_model_files(trainset):
+    if trainset == DCSI_TRAIN:
+        return dict(DCSI_MODELS)
+    return {"svm": f"results/models/svm_patches_on_{trainset}.npz",
+            "cnn": f"results/models/cnn_patches_on_{trainset}.pt"}
+
+
+# --- helpers of rules/geoloc.smk (functions live here, rules there) ---
+
+
+def geoloc_solutions(dataset):
+    return [f"results/geoloc/{dataset}/{score}.parquet" for score in GEOLOC_SCORES]
+
+
+def geoloc_score_input(wc):
+    """The DCSI rasters for the thesis's fitness; the oracle band needs only the manifest."""
+    if wc.score.startswith("dcsi"):
+        return {"rasters": f"results/dcsi/{wc.dataset}/{GEOLOC['model']}.parquet"}
+    return {}
+
+
+# --- helpers of rules/segment.smk (functions live here, rules there) ---
+
+
+def seg_settings(method):
+    """The config section of a method (the FCN variants share `segment.fcn`)."""
+    return SEG["fcn"] if method.startswith("fcn") else SEG[method]
+
+
+# --- helpers of rules/verify.smk (functions live here, rules there) ---
+
+
+def verify_common_params():
+    return dict(good_error_px=VERIFY["good_error_px"], priors=VERIFY["priors"],
+                covariance=VERIFY["covariance"], seed=config["seed"])

@@ -6,25 +6,6 @@ DCSI_MODELS = {"svm": "results/models/svm_patches.npz", "cnn": "results/models/c
 DCSI_TRAIN = config["dcsi"]["train_dataset"]
 
 
-def dcsi_train_params(kind, trainset):
-    return dict(
-        kind=kind,
-        model=kind,
-        train_dataset=trainset,
-        normalization=config["patches"]["normalization"],
-        svm=config["svm"],
-        cnn=config["cnn"],
-        seed=config["seed"],
-    )
-
-
-def dcsi_train_inputs(trainset):
-    """Manifests and key points of the data sets of a training set ("basalt+alps")."""
-    names = trainset.split("+")
-    return dict(manifest=[manifest_path(ds) for ds in names],
-                keypoints=[f"results/samples/{ds}/keypoints.parquet" for ds in names])
-
-
 # The thesis's models (Tables 4.4-4.6): trained on DCSI_TRAIN. Variants trained on other
 # training sets ("results/models/svm_patches_on_basalt+alps.npz") are candidates for the
 # shipped model (rule export_model).
@@ -107,11 +88,6 @@ rule dcsi_maps:
 
 # Table columns: the data sets of the thesis and the real development sets when present.
 DCSI_TABLE_DATASETS = have(*config["dcsi"]["table_datasets"])
-
-
-def dcsi_table_keys(rows):
-    """(data set, method) of every cell of a table whose rows map label -> method."""
-    return [(ds, m) for ds in DCSI_TABLE_DATASETS for m in rows.values()]
 
 
 for _name, _rows in (("table_4_4", config["dcsi"]["table_4_4"]), ("table_4_5", config["dcsi"]["table_4_5"])):

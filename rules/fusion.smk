@@ -134,13 +134,6 @@ DETECT_VERIFIER_DATASETS = have(*DETECT["verifier_datasets"])
 DETECT_NOHORIZON = have(config["verify"]["nohorizon_dataset"])
 
 
-def detect_model_files(trainset):
-    if trainset == DCSI_TRAIN:
-        return dict(DCSI_MODELS)
-    return {"svm": f"results/models/svm_patches_on_{trainset}.npz",
-            "cnn": f"results/models/cnn_patches_on_{trainset}.pt"}
-
-
 DETECT_CANDIDATES = [(t, k, f) for t in DETECT["train_sets"] for k, f in detect_model_files(t).items()]
 
 

@@ -8,17 +8,6 @@ GEOLOC_DATASETS = have(*GEOLOC["datasets"])
 GEOLOC_SCORES = list(GEOLOC["scores"])
 
 
-def geoloc_solutions(dataset):
-    return [f"results/geoloc/{dataset}/{score}.parquet" for score in GEOLOC_SCORES]
-
-
-def geoloc_score_input(wc):
-    """The DCSI rasters for the thesis's fitness; the oracle band needs only the manifest."""
-    if wc.score.startswith("dcsi"):
-        return {"rasters": f"results/dcsi/{wc.dataset}/{GEOLOC['model']}.parquet"}
-    return {}
-
-
 rule geoloc_localize:
     input:
         unpack(geoloc_score_input),

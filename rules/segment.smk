@@ -14,11 +14,6 @@ SEG_MODEL_FILES = {"dcsi": "results/models/segment_dcsi.npz",
                    **{n: f"results/models/segment_{n}.pt" for n in ("fcn8s", "fcn16s", "fcn32s", "segnet")}}
 
 
-def seg_settings(method):
-    """The config section of a method (the FCN variants share `segment.fcn`)."""
-    return SEG["fcn"] if method.startswith("fcn") else SEG[method]
-
-
 wildcard_constraints:
     segnet_arch="fcn8s|fcn16s|fcn32s|segnet",
     segmethod="dcsi|ale|fcn8s|fcn16s|fcn32s|segnet",

@@ -7,11 +7,6 @@ VERIFY = config["verify"]
 VERIFY_METHOD_RE = r"(svm|cnn)-(dcsi|mdcsi)(\+(canny|msee|gr))?"
 
 
-def verify_common_params():
-    return dict(good_error_px=VERIFY["good_error_px"], priors=VERIFY["priors"],
-                covariance=VERIFY["covariance"], seed=config["seed"])
-
-
 # Classifiers of Table 4.7 (1-D on mu, 1-D on sigma, 2-D on both) trained on the paths
 # of one method on the training set (the Web set).
 rule verify_train:
