@@ -24,7 +24,7 @@ rule manifest_synthetic:
         "results/benchmarks/manifest_synthetic/{dataset}.tsv"
     conda:
         ENV
-    threads: 2
+    threads: 1  # numba kernels use both cores anyway; two data sets render side by side
     message:
         "Rendering the synthetic data set {wildcards.dataset}"
     script:
