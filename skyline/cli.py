@@ -44,6 +44,8 @@ def _datasets(args):
         table.loc[len(table)] = dict(dataset=name, status="synthetic, not yet rendered", images=n,
                                      train=0, test=0, with_horizon=0, gt_coverage=np.nan,
                                      gt_interpolated_columns=0, skipped=0, size="")
+    order = {d["name"]: i for i, d in enumerate(config["datasets"])}
+    table = table.sort_values("dataset", key=lambda c: c.map(order)).reset_index(drop=True)
     print(table_markdown(table))
     return 0
 
