@@ -76,7 +76,9 @@ def apply_camera(linear, fx):
     # tone curve with highlight shoulder and sRGB gamma, then contrast around mid-grey
     out = _tone_lut(np.clip(img, 0.0, 8.0))
     out = np.clip(0.5 + fx["contrast"] * (out - 0.5), 0, 1)
-    grey = out.mean(axis=-1, keepdims=True)
+    # (= out.mean(axis=-1, keepdims=True), bit for bit: the same summation order,
+    # and a float32 division by 3 rounds as the float64 one cast back to float32)
+    grey = (((out[..., 0] + out[..., 1]) + out[..., 2]) / 3)[..., None]
     out = np.clip(grey + fx.get("saturation", 1.0) * (out - grey), 0, 1)
     if fx["noise"] > 0:
         rng = np.random.default_rng(fx["noise_seed"])

@@ -253,9 +253,17 @@ def _field(terr, style, seed, cam=None):
         if terr.periodic:
             jj = (jj + w * terr.spacing / 2) % (w * terr.spacing) - w * terr.spacing / 2
             ii = (ii + h * terr.spacing / 2) % (h * terr.spacing) - h * terr.spacing / 2
-        r = np.hypot(jj[None, :], ii[:, None])
         clear = style.get("clearing_m", 250.0)
-        cover = cover * np.clip((r - clear) / clear, 0, 1).astype(np.float32)
+        # the factor clip((r - clear) / clear, 0, 1) is exactly 1 where r >= 2 clear:
+        # evaluate it only on the rows / columns within that radius (plus a margin)
+        lim = 2.0 * clear + 2.0 * terr.spacing
+        rows = np.nonzero(np.abs(ii) < lim)[0]
+        cols = np.nonzero(np.abs(jj) < lim)[0]
+        if len(rows) and len(cols):
+            r = np.hypot(jj[cols][None, :], ii[rows][:, None])
+            sub = np.ix_(rows, cols)
+            cover = cover.copy()
+            cover[sub] = cover[sub] * np.clip((r - clear) / clear, 0, 1).astype(np.float32)
     return HeightField(terr.elevation, terr.spacing, terr.x0, terr.y0, terr.periodic,
                        terr.outside, cover, style["tree_height"], 6.0, seed % 100000)
 

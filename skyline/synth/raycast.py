@@ -28,6 +28,7 @@ seen from a camera position, computed once, which candidate orientations only pr
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -248,6 +249,58 @@ def _tan_at(grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h, cell, seed,
     return (h - cz - curv * d * d) / d
 
 
+@numba.njit(cache=True, inline="always")
+def _tan_at2(grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h, cell, seed,
+             cx, cy, cz, sa, ca, d, curv):
+    """:func:`_tan_at` with the terrain and cover lookups sharing one cell index
+    computation (the same arithmetic, so bit-identical results)."""
+    x = cx + d * sa
+    y = cy + d * ca
+    h_, w_ = grid.shape
+    c = (x - gx0) * inv_s
+    r = (y - gy0) * inv_s
+    inside = True
+    if periodic:
+        c = c - w_ * math.floor(c / w_)
+        r = r - h_ * math.floor(r / h_)
+        c0 = int(c)
+        r0 = int(r)
+        if c0 >= w_:
+            c0 = w_ - 1
+        if r0 >= h_:
+            r0 = h_ - 1
+        c1 = c0 + 1 if c0 + 1 < w_ else 0
+        r1 = r0 + 1 if r0 + 1 < h_ else 0
+    else:
+        c0 = 0
+        r0 = 0
+        c1 = 0
+        r1 = 0
+        if c < 0.0 or r < 0.0 or c > w_ - 1 or r > h_ - 1:
+            inside = False
+        else:
+            c0 = int(c)
+            r0 = int(r)
+            if c0 > w_ - 2:
+                c0 = w_ - 2
+            if r0 > h_ - 2:
+                r0 = h_ - 2
+            c1 = c0 + 1
+            r1 = r0 + 1
+    h = outside
+    if inside:
+        fc = c - c0
+        fr = r - r0
+        h = ((1.0 - fr) * ((1.0 - fc) * grid[r0, c0] + fc * grid[r0, c1])
+             + fr * ((1.0 - fc) * grid[r1, c0] + fc * grid[r1, c1]))
+        if tree_h > 0.0:
+            cv = ((1.0 - fr) * ((1.0 - fc) * cover[r0, c0] + fc * cover[r0, c1])
+                  + fr * ((1.0 - fc) * cover[r1, c0] + fc * cover[r1, c1]))
+            if cv > 0.0:
+                h += _tree(x, y, cv, tree_h, cell, seed)
+    return (h - cz - curv * d * d) / d
+
+
 @numba.njit(cache=True, parallel=True)
 def _profiles(grid, cover, gx0, gy0, spacing, periodic, outside, tree_h, cell, seed,
               cx, cy, cz, azs, dists, curv):
@@ -265,6 +318,16 @@ def _profiles(grid, cover, gx0, gy0, spacing, periodic, outside, tree_h, cell, s
     # the stored samples (``far_ratio`` apart) alone, which may clip a sharp peak by
     # up to slope * far_ratio / 2 radians (the image and its ground truth are rendered
     # from the same samples, so they stay consistent exactly)
+    # early exit: once the running maximum reaches an upper bound of every later
+    # sample's tangent ((highest surface - cz) / d, decreasing in d; 0 when the camera
+    # is above every surface), the rest of the row is that maximum (exactly the values
+    # the full march would give, since no later sample can exceed it)
+    top = grid.max()
+    if not periodic and outside > top:
+        top = outside
+    hc = (top + tree_h + 1.0) - cz
+    if curv < 0.0:  # (no bound for a negative drop)
+        hc = np.inf
     for a in numba.prange(n_az):
         sa = math.sin(azs[a])
         ca = math.cos(azs[a])
@@ -299,27 +362,36 @@ def _profiles(grid, cover, gx0, gy0, spacing, periodic, outside, tree_h, cell, s
                 if dc > prev:
                     # the crossing, and the middle of the segment since the last sample
                     # (bilinear cells are quadratic along a ray: interior maxima)
-                    t = _tan_at(grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h,
+                    t = _tan_at2(grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h,
                                 cell, seed, cx, cy, cz, sa, ca, dc, curv)
                     if t > m:
                         m = t
                     if dc - prev > mid_len and dc < mid_max:
-                        t = _tan_at(grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h,
+                        t = _tan_at2(grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h,
                                     cell, seed, cx, cy, cz, sa, ca, 0.5 * (prev + dc), curv)
                         if t > m:
                             m = t
                     prev = dc
             if d - prev > mid_len and d < mid_max:
-                t = _tan_at(grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h, cell,
+                t = _tan_at2(grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h, cell,
                             seed, cx, cy, cz, sa, ca, 0.5 * (prev + d), curv)
                 if t > m:
                     m = t
-            t = _tan_at(grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h, cell,
+            t = _tan_at2(grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h, cell,
                         seed, cx, cy, cz, sa, ca, d, curv)
             if t > m:
                 m = t
             prev = d
             out[a, k] = m
+            if hc > 0.0:
+                if m >= hc / d:
+                    for kk in range(k + 1, n_d):
+                        out[a, kk] = m
+                    break
+            elif m >= 0.0:
+                for kk in range(k + 1, n_d):
+                    out[a, kk] = m
+                break
     return out
 
 
@@ -375,6 +447,14 @@ def sample_distances(spacing, max_distance, min_distance=0.5, near_ratio=0.02,
     ``far_ratio`` far away (there the grid-line crossings, which :func:`horizon_tangents`
     samples as well, are denser than these stored samples).
     """
+    # (cached: every cast and horizon query of a data set asks for the same samples;
+    # typed, so the arithmetic stays that of the argument types)
+    return _sample_distances(spacing, max_distance, min_distance, near_ratio,
+                             far_ratio).copy()
+
+
+@functools.lru_cache(maxsize=64, typed=True)
+def _sample_distances(spacing, max_distance, min_distance, near_ratio, far_ratio):
     d = [float(min_distance)]
     cap = spacing / 4.0
     while d[-1] < max_distance:
@@ -403,6 +483,26 @@ def horizon_tangents(field: HeightField, position, azimuths, max_distance=60_000
     return M, distances
 
 
+def _pixel_rays(camera: Camera):
+    """:func:`skyline.camera.pixel_rays` of all pixel centres, bit-identical (the same
+    matrix product on the same array; the norm summed in the same order), without
+    the meshgrid / stack / ``linalg.norm`` temporaries."""
+    h, w = camera.height, camera.width
+    f = camera.focal_px
+    cx, cy = camera.principal_point
+    d_cam = np.empty((h, w, 3), np.float64)
+    d_cam[..., 0] = ((np.arange(w, dtype=np.float64) - cx) / f)[None, :]
+    d_cam[..., 1] = ((np.arange(h, dtype=np.float64) - cy) / f)[:, None]
+    d_cam[..., 2] = 1.0
+    d = d_cam @ camera.R.T
+    s = d * d
+    n = s[..., 0] + s[..., 1]
+    n += s[..., 2]
+    np.sqrt(n, out=n)
+    d /= n[..., None]
+    return d
+
+
 def cast(field: HeightField, camera: Camera, max_distance=60_000.0, curvature=True,
          refraction=0.13, oversample=1.2):
     """Ray-cast every pixel of ``camera`` against ``field``; returns :class:`RayHits`.
@@ -410,7 +510,7 @@ def cast(field: HeightField, camera: Camera, max_distance=60_000.0, curvature=Tr
     Exact up to the sampling of the terrain profiles (module docstring): a pixel is
     terrain iff its elevation is at most the skyline elevation of its azimuth.
     """
-    rays = pixel_rays(camera)
+    rays = _pixel_rays(camera)
     az, el = ray_angles(rays)
     yaw = np.radians(camera.yaw_deg)
     rel = np.angle(np.exp(1j * (az - yaw)))  # wrapped to (-pi, pi]

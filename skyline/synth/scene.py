@@ -421,7 +421,7 @@ def render(field: HeightField, camera: Camera, style: dict, seed: int, shadows=N
     sun_az, sun_el = style["sun_az"], style["sun_el"]
     sun_dir = np.array([np.sin(sun_az) * np.cos(sun_el), np.cos(sun_az) * np.cos(sun_el),
                         np.sin(sun_el)], np.float32)
-    rays = (hits.rays if hits.rays is not None else pixel_rays(camera)).astype(np.float32)
+    rays = np.asarray(hits.rays if hits.rays is not None else pixel_rays(camera), np.float32)
     rays = rays.reshape(-1, 3)
     sky = style["sky"]
     img = np.zeros((h * w, 3), np.float32)
