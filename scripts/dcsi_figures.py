@@ -9,7 +9,7 @@ import numpy as np
 
 from skyline import dcsi
 from skyline.image import load_image, to_rgb8
-from skyline.io import atomic_path, read_manifest, read_paths, read_rasters
+from skyline.io import read_manifest, read_paths, read_rasters, write_figure
 from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
@@ -32,11 +32,6 @@ with script_logging(snakemake) as log:
     if not picks:
         raise ValueError("no test images to draw")
 
-    def save(fig, out):
-        with atomic_path(out) as tmp:
-            fig.savefig(tmp, format="png", dpi=110)
-        plt.close(fig)
-
     n = len(picks)
     fig, axes = plt.subplots(4, n, figsize=(3.2 * n, 6.4), squeeze=False)
     for j, (ds, image_id, path, s, _, rows) in enumerate(picks):
@@ -54,7 +49,7 @@ with script_logging(snakemake) as log:
         ax.set_xticks([]), ax.set_yticks([])
     fig.suptitle("Figure 3.9: edge-less skyline detection", fontsize=9)
     fig.tight_layout()
-    save(fig, snakemake.output.fig_3_9)
+    write_figure(fig, snakemake.output.fig_3_9)
 
     fig, axes = plt.subplots(n, 3, figsize=(9.6, 1.6 * n + 0.4), squeeze=False)
     for i, (ds, image_id, path, s, c, _) in enumerate(picks):
@@ -68,5 +63,5 @@ with script_logging(snakemake) as log:
         ax.set_xticks([]), ax.set_yticks([])
     fig.suptitle("Figure 4.2: comparison of the classifiers", fontsize=9)
     fig.tight_layout()
-    save(fig, snakemake.output.fig_4_2)
+    write_figure(fig, snakemake.output.fig_4_2)
     log.info("drew %d images", n)

@@ -14,15 +14,9 @@ import pandas as pd
 from skyline.costs import gradient_cost
 from skyline.edges import canny
 from skyline.image import load_image, to_rgb8
-from skyline.io import atomic_path, read_manifest, read_paths, read_rasters
+from skyline.io import read_manifest, read_paths, read_rasters, write_figure
 from skyline.workflow import script_logging
 
-
-def save(fig, out):
-    fig.tight_layout()
-    with atomic_path(out) as tmp:
-        fig.savefig(tmp, format="png", dpi=90)
-    plt.close(fig)
 
 
 def thick(mask):
@@ -62,7 +56,7 @@ with script_logging(snakemake) as log:
     show(axes[2], ~(plain & ~m), f"discarded by MSEE: {(plain & ~m).sum()}", "gray")
     show(axes[3], ~m, f"MSEE (eq. 3.1, k = {p.edges['k']}): {m.sum()} "
                       f"({100 * (1 - m.sum() / max(plain.sum(), 1)):.1f} % fewer)", "gray")
-    save(fig, out.fig_3_1)
+    write_figure(fig, out.fig_3_1, dpi=90, tight=True)
 
     # Figure 3.3: positive (red) and negative (blue) key points of a training image
     kp = pd.read_parquet(inp.keypoints)
@@ -74,7 +68,7 @@ with script_logging(snakemake) as log:
                                                           f"{(~k['label']).sum()} negative (blue) key points")
     ax.scatter(k.loc[k["label"], "col"], k.loc[k["label"], "row"], s=4, c="red")
     ax.scatter(k.loc[~k["label"], "col"], k.loc[~k["label"], "row"], s=4, c="blue")
-    save(fig, out.fig_3_3)
+    write_figure(fig, out.fig_3_3, dpi=90, tight=True)
 
     # Figure 3.6: image, MSEE, MSEE+ (classified)
     eplus = read_rasters(inp.eplus, [first_test])[first_test]
@@ -85,7 +79,7 @@ with script_logging(snakemake) as log:
     show(axes[0], to_rgb8(img), f"{first_test}: input image")
     show(axes[1], ~thick(m), f"MSEE: {m.sum()} edge pixels (drawn 3 px thick)", "gray")
     show(axes[2], ~thick(eplus), f"MSEE+ ({p.descriptor} classified horizon): {eplus.sum()}", "gray")
-    save(fig, out.fig_3_6)
+    write_figure(fig, out.fig_3_6, dpi=90, tight=True)
 
     # Figure 3.7: nodal costs G_r, classified scores S, S + G_r
     gr = gradient_cost(img, w1=p.costs["w1"], sigma=p.costs["gradient_sigma"])
@@ -95,7 +89,7 @@ with script_logging(snakemake) as log:
     show(axes[0], gr, "G_r (eq. 3.8), dark = low cost", "gray")
     show(axes[1], thick_cost(s_map), "classified edge scores S on MSEE+ (eq. 3.10), drawn 3 px thick", "gray")
     show(axes[2], thick_cost(mix), "S + G_r on MSEE+ (eq. 3.11)", "gray")
-    save(fig, out.fig_3_7)
+    write_figure(fig, out.fig_3_7, dpi=90, tight=True)
 
     # Figures 4.3 / 4.5: Lie et al. failures beside the edge-less skyline
     cands = []
@@ -129,5 +123,5 @@ with script_logging(snakemake) as log:
                 if rows is not None:
                     ax.plot(x, rows, color="red", lw=0.8)
         fig.suptitle(f"Lie et al. failures: {title}; green = truth, red = detected", fontsize=10)
-        save(fig, fig_out)
+        write_figure(fig, fig_out, dpi=90, tight=True)
     log.info("figures written")

@@ -29,13 +29,10 @@ with script_logging(snakemake) as log:
     variants = {name: {**p.pso, **(over or {})} for name, over in p.ablation.items()}
     recs = []
     for k, row in enumerate(man.itertuples(index=False)):
-        refraction = getattr(row, "refraction", None)
-        if refraction is None or not np.isfinite(refraction):
-            refraction = p.refraction
-        pano = geoloc.camera_panorama(dem_of(row.dem_path), row.lat, row.lon, row.alt_m,
-                                      radius_m=p.radius_m, max_distance_m=p.max_distance_m,
-                                      n_azimuths=p.n_azimuths, refraction=float(refraction),
-                                      interpolation=p.interpolation, resample=p.resample)
+        pano = geoloc.photo_panorama(row, dem_of(row.dem_path), refraction=p.refraction,
+                                     radius_m=p.radius_m, max_distance_m=p.max_distance_m,
+                                     n_azimuths=p.n_azimuths, interpolation=p.interpolation,
+                                     resample=p.resample)
         scores = {f"{p.model}-dcsi": dcsi[row.image_id].astype(np.float64),
                   "oracle": geoloc.gaussian_band_score(np.asarray(row.gt_rows) - 0.5,
                                                        row.height, p.oracle_sigma_px)}

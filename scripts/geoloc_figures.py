@@ -11,14 +11,9 @@ import pandas as pd
 
 from skyline import geoloc
 from skyline.image import load_image, to_rgb8
-from skyline.io import atomic_path, read_manifest, read_rasters
+from skyline.io import read_manifest, read_rasters, write_figure
 from skyline.workflow import script_logging
 
-
-def save(fig, out):
-    with atomic_path(out) as tmp:
-        fig.savefig(tmp, format="png", dpi=110)
-    plt.close(fig)
 
 
 with script_logging(snakemake) as log:
@@ -66,7 +61,7 @@ with script_logging(snakemake) as log:
     axes[0, 1].legend(fontsize=6, loc="lower right")
     fig.suptitle("Figure 7.2: rendered skyline (left) over the DCSI (right)", fontsize=9)
     fig.tight_layout()
-    save(fig, snakemake.output.figure_7_2)
+    write_figure(fig, snakemake.output.figure_7_2)
 
     # ---------------------------------------------------------------- failures (7.5)
     worst = main.iloc[::-1].head(int(p.n_failures))
@@ -90,7 +85,7 @@ with script_logging(snakemake) as log:
         axes[0, 1].legend(fontsize=6, loc="lower right")
     fig.suptitle("Failures (7.5): worst PSO solutions over their photos", fontsize=9)
     fig.tight_layout()
-    save(fig, snakemake.output.failures)
+    write_figure(fig, snakemake.output.failures)
 
     # ---------------------------------------------------------------- convergence
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.6))
@@ -125,5 +120,5 @@ with script_logging(snakemake) as log:
     a2.legend(fontsize=7)
     fig.suptitle("PSO convergence on the geo-localization photos", fontsize=9)
     fig.tight_layout()
-    save(fig, snakemake.output.convergence)
+    write_figure(fig, snakemake.output.convergence)
     log.info("figures written for %d solutions", len(sol))

@@ -71,13 +71,10 @@ with script_logging(snakemake) as log:
                                 f"score map of {row.image_id} is {score.shape}, the image "
                                 f"{(row.height, row.width)}")
         t0 = time.perf_counter()
-        refraction = getattr(row, "refraction", None)
-        if refraction is None or not np.isfinite(refraction):
-            refraction = p.refraction
-        pano = geoloc.camera_panorama(dem_of(row.dem_path), row.lat, row.lon, row.alt_m,
-                                      radius_m=p.radius_m, max_distance_m=p.max_distance_m,
-                                      n_azimuths=p.n_azimuths, refraction=float(refraction),
-                                      interpolation=p.interpolation, resample=p.resample)
+        pano = geoloc.photo_panorama(row, dem_of(row.dem_path), refraction=p.refraction,
+                                     radius_m=p.radius_m, max_distance_m=p.max_distance_m,
+                                     n_azimuths=p.n_azimuths, interpolation=p.interpolation,
+                                     resample=p.resample)
         t_pano = time.perf_counter() - t0
         truth = (row.yaw_deg, row.pitch_deg, row.roll_deg)
         prior = (row.prior_yaw_deg, row.prior_pitch_deg, row.prior_roll_deg)

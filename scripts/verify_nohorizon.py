@@ -17,7 +17,7 @@ import numpy as np
 
 from skyline import dcsi, verify
 from skyline.image import load_image, to_rgb8
-from skyline.io import atomic_path, read_manifest, read_paths, read_rasters, write_table
+from skyline.io import read_manifest, read_paths, read_rasters, write_table, write_figure
 from skyline.workflow import script_logging
 
 
@@ -70,11 +70,6 @@ with script_logging(snakemake) as log:
     path_ref = dict(zip(ref_man["image_id"], ref_man["path"]))
     m, c = p.dcsi["m"], p.dcsi["c"]
 
-    def save(fig, out):
-        with atomic_path(out) as tmp:
-            fig.savefig(tmp, format="png", dpi=110)
-        plt.close(fig)
-
     def show(ax, im, title=""):
         ax.imshow(im, cmap="gray", vmin=0, vmax=1) if im.ndim == 2 else ax.imshow(im)
         ax.set_xticks([]), ax.set_yticks([])
@@ -120,7 +115,7 @@ with script_logging(snakemake) as log:
     fig.suptitle("Figure 5.1: with a horizon (columns 1-3) and without (columns 4-6): image, DCSI, mDCSI; "
                  "below: their path cost statistics and the 2-D verifier's boundary (black)", fontsize=9)
     fig.tight_layout()
-    save(fig, snakemake.output.fig_5_1)
+    write_figure(fig, snakemake.output.fig_5_1)
 
     clf2 = clfs.get("2d_mean_std")
     nh_idx = nh.set_index("image_id")
@@ -143,4 +138,4 @@ with script_logging(snakemake) as log:
     fig.suptitle(f"Figure 5.2: images without a horizon and the paths DP found ({p.method}), "
                  "verified by the 2-D Gaussian", fontsize=9)
     fig.tight_layout()
-    save(fig, snakemake.output.fig_5_2)
+    write_figure(fig, snakemake.output.fig_5_2)

@@ -20,7 +20,7 @@ import pandas as pd
 
 from skyline import dcsi, partial
 from skyline.image import load_image, to_rgb8
-from skyline.io import atomic_path, iter_rasters, read_manifest, read_paths, write_paths, write_table
+from skyline.io import iter_rasters, read_manifest, read_paths, write_paths, write_table, write_figure
 from skyline.workflow import script_logging
 
 THESIS_FOUND, THESIS_N = 35, 40  # 5.2.1: "successfully find the partial horizon in 35 of them"
@@ -84,11 +84,6 @@ with script_logging(snakemake) as log:
                        f"{p.dcsi['m']}; smoothing 1x{p.window}; level {p.rel_level}; snap {p.snap}."))
 
     # ---------------------------------------------------------------- figures
-    def save(fig, out):
-        with atomic_path(out) as tmp:
-            fig.savefig(tmp, format="png", dpi=110)
-        plt.close(fig)
-
     def show(ax, im, title=""):
         ax.imshow(im, cmap="gray", vmin=0, vmax=1) if im.ndim == 2 else ax.imshow(im)
         ax.set_xticks([]), ax.set_yticks([])
@@ -137,10 +132,10 @@ with script_logging(snakemake) as log:
                 axes[1, 2].axvline(col, color="tab:green", lw=1, ls="--")
         fig.suptitle("Figure 5.3: start / end points of a partial horizon (green dashed: truth)", fontsize=9)
         fig.tight_layout()
-        save(fig, snakemake.output.fig_5_3)
+        write_figure(fig, snakemake.output.fig_5_3)
     else:
         fig = plt.figure()
-        save(fig, snakemake.output.fig_5_3)
+        write_figure(fig, snakemake.output.fig_5_3)
 
     fig, axes = plt.subplots(max(n, 1), 4, figsize=(11, 1.9 * max(n, 1) + 0.5), squeeze=False)
     for i, image_id in enumerate(picks):
@@ -160,4 +155,4 @@ with script_logging(snakemake) as log:
         axes[i, 3].plot(np.arange(len(rec["rows"])), rec["rows"], color="red", lw=0.9)
     fig.suptitle("Figure 5.4: partial horizon line detection (red bars: start / end points)", fontsize=9)
     fig.tight_layout()
-    save(fig, snakemake.output.fig_5_4)
+    write_figure(fig, snakemake.output.fig_5_4)

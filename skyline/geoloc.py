@@ -33,6 +33,7 @@ from .projection import ProfileProjector, pixel_rows, skyline_rows
 from .pso import PSOResult, pso_maximize, window_bounds
 
 __all__ = [
+    "photo_panorama",
     "skyline_fitness",
     "orientation_fitness",
     "coarse_sweep",
@@ -270,6 +271,17 @@ def camera_panorama(dem: DEM, lat, lon, alt_m, radius_m=40_000.0, n_azimuths=720
                            n_azimuths=n_azimuths, max_distance=max_distance_m,
                            refraction=refraction, interpolation=interpolation,
                            method=method)
+
+
+def photo_panorama(row, dem: DEM, refraction=0.0, **kwargs):
+    """:func:`camera_panorama` at a manifest row's GPS position (``lat``, ``lon``,
+    ``alt_m``). The row's own ``refraction`` (synthetic scenes record the one they were
+    rendered with) wins over ``refraction`` when it is finite; ``kwargs`` go to
+    :func:`camera_panorama`."""
+    own = getattr(row, "refraction", None)
+    if own is not None and np.isfinite(own):
+        refraction = own
+    return camera_panorama(dem, row.lat, row.lon, row.alt_m, refraction=float(refraction), **kwargs)
 
 
 def gaussian_band_score(gt_rows, height, sigma=2.0):

@@ -375,3 +375,15 @@ def read_table_meta(path):
     meta = pq.read_schema(path).metadata or {}
     raw = meta.get(b"skyline")
     return json.loads(raw) if raw else {"title": "", "thesis_section": "", "notes": ""}
+
+
+# --------------------------------------------------------------------------- figures
+def write_figure(fig, path, dpi=110, tight=False):
+    """Save a matplotlib figure as PNG atomically and close it (report figures)."""
+    import matplotlib.pyplot as plt
+
+    if tight:
+        fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=dpi)
+    plt.close(fig)
