@@ -26,7 +26,7 @@ properties:
           type: string
           pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]*$"
         kind:
-          enum: [synthetic, thesis-gt, sky-mask, csv, geopose3k]
+          enum: [synthetic, thesis-gt, sky-mask, ch1, csv, geopose3k]
         preset:
           type: string
           description: synthetic only; a key of synth.presets
@@ -58,6 +58,12 @@ properties:
           maximum: 65535
           default: 0
           description: mask value that means sky (CH1 / GeoPose3K use 0)
+        mask_threshold:
+          type: integer
+          minimum: 1
+          maximum: 255
+          default: 128
+          description: "ch1: mask values >= this are ground (CH1 masks: 0 = sky, 255 = ground)"
         source:
           type: string
         license:

@@ -51,6 +51,13 @@ datasets:
     path: ../shared/data/alps5
     optional: true
     split: {mode: all_test}
+  - name: ch1-dev       # 98 real CH1 photos (Baatz et al. 2012; thesis 4.1): sky masks, GPS,
+    kind: ch1           #   focal length. For the full CH1 download, point path at its folder
+    path: ../shared/data/ch1-dev
+    optional: true
+    split: {mode: all_test}   # real-data figures come from grouped cross-validation
+    source: CH1 (Baatz et al., ECCV 2012)
+    license: "CC BY-SA, Computer Vision and Geometry Group, ETH Zurich"
 
 # Stage sections follow. Each belongs to one stage (rules/<stage>.smk).
 

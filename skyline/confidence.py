@@ -46,7 +46,8 @@ import numpy as np
 from . import partial as _partial
 from . import verify as _verify
 
-__all__ = ["Assessment", "VERDICTS", "assess", "apply_extent", "select_verifier", "verified_path"]
+__all__ = ["Assessment", "VERDICTS", "assess", "apply_extent", "select_verifier", "verified_path",
+           "follows_border", "context_extent", "assess_context"]
 
 VERDICTS = ("horizon", "no_horizon", "unreliable")
 
@@ -212,3 +213,97 @@ def verified_path(score, cost, verifier, *, delta=1, link_weight=0.0, m=75, c=0.
                rel_level=rel_level, min_contrast=min_contrast, snap=snap, clip=clip,
                classifier=classifier)
     return replace(res, rows=apply_extent(res.rows, a)), a
+
+
+def follows_border(rows, height, tol=1.5, share=0.8):
+    """Whether a path runs along the image's top or bottom border over most of its extent.
+
+    Such a path is what the DP returns when the photo holds no sky (top border) or no
+    ground (bottom border): it is not a horizon (ours). ``tol``: rows from the border
+    that count as on it; ``share``: the share of the path's columns that must be on one
+    border.
+
+    Parameters
+    ----------
+    rows : ndarray (W,)
+        The path (NaN outside its extent).
+    height : int
+    tol : float
+    share : float
+
+    Returns
+    -------
+    bool
+    """
+    r = np.asarray(rows, dtype=np.float64)
+    r = r[np.isfinite(r)]
+    if r.size == 0:
+        return False
+    top = (r <= tol).mean()
+    bottom = (r >= float(height) - 1.0 - tol).mean()
+    return bool(max(top, bottom) >= share)
+
+
+def context_extent(evidence, min_run=0.05):
+    """Visible extent ``(start, end)`` from the context network's column evidence.
+
+    Only runs of columns *at the image's left or right edge* that the network finds all
+    sky or all ground, at least ``min_run`` of the width long, are cut (strong evidence:
+    a skyline that leaves the frame at a side); gaps inside the photo are bridged by the
+    path. ``(-1, -1)`` when no column has a skyline.
+    """
+    none = np.asarray(evidence.sky_col, bool) | np.asarray(evidence.ground_col, bool)
+    w = none.size
+    has = np.flatnonzero(~none)
+    if has.size == 0:
+        return -1, -1
+    start, end = int(has[0]), int(has[-1])
+    run = max(1, int(np.ceil(min_run * w)))
+    if start < run:
+        start = 0
+    if w - 1 - end < run:
+        end = w - 1
+    return start, end
+
+
+def assess_context(evidence, rows, height, *, threshold=0.5, no_horizon_share=0.9, min_run=0.05,
+                   agreement_floor=0.85, border_tol=1.5, border_share=0.8):
+    """Confidence, verdict and visible extent of a path from the context network (ours).
+
+    The extent is cut and ``no_horizon`` answered only on strong evidence, so that a
+    correct full-width skyline is never thrown away:
+
+    * ``no_horizon`` when at least ``no_horizon_share`` of the columns are all sky or all
+      ground to the network, or the path follows the top or bottom border
+      (:func:`follows_border`);
+    * the extent is cut only at runs at the image's sides (:func:`context_extent`);
+    * ``confidence`` is the mean agreement between the path and the network's
+      segmentation over the extent, mapped linearly from ``agreement_floor`` (0) to 1
+      (1); ``horizon`` when ``confidence >= threshold``, else ``unreliable``.
+
+    Parameters
+    ----------
+    evidence : ColumnEvidence
+        :func:`skyline.context.column_evidence` of the photo with ``rows``.
+    rows : ndarray (W,)
+        The full-width path.
+    height : int
+
+    Returns
+    -------
+    Assessment
+    """
+    rows = np.asarray(rows, dtype=np.float64)
+    none = np.asarray(evidence.sky_col, bool) | np.asarray(evidence.ground_col, bool)
+    if not np.isfinite(rows).any():
+        return Assessment(0.0, "no_horizon", -1, -1)
+    if none.mean() >= no_horizon_share or follows_border(rows, height, border_tol, border_share):
+        return Assessment(0.0, "no_horizon", -1, -1)
+    start, end = context_extent(evidence, min_run)
+    if start < 0:
+        return Assessment(0.0, "no_horizon", -1, -1)
+    agree = np.asarray(evidence.agreement, dtype=np.float64)[start:end + 1]
+    agree = agree[np.isfinite(agree)]
+    a = float(agree.mean()) if agree.size else 0.0
+    conf = float(np.clip((a - agreement_floor) / (1.0 - agreement_floor), 0.0, 1.0))
+    return Assessment(conf, "horizon" if conf >= threshold else "unreliable", start, end)

@@ -11,7 +11,7 @@ Manifest (``results/data/{dataset}/manifest.parquet``), one row per image:
     image_id str, split str ("train" | "test"), path str (relative to the repository),
     height int32, width int32, has_horizon bool, gt_rows list<float32> (one per column,
     NaN where the column has no skyline), sky_mask_path str (nullable), lat, lon,
-    alt_m, yaw_deg, pitch_deg, roll_deg, fov_deg float64 (nullable camera pose),
+    alt_m, yaw_deg, pitch_deg, roll_deg, fov_deg, focal_px float64 (nullable camera),
     source str, license str, gt_gaps int32 (columns whose truth was interpolated).
     Adapters may add further columns (e.g. prior orientations of geo-localization
     scenes).
@@ -85,6 +85,7 @@ MANIFEST_OPTIONAL = {
     "pitch_deg": "float",
     "roll_deg": "float",
     "fov_deg": "float",
+    "focal_px": "float",
     "source": "str",
     "license": "str",
     "gt_gaps": "int",

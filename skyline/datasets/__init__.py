@@ -7,6 +7,8 @@
   as a 1-pixel pure red line (:mod:`.thesis_gt`);
 - ``sky-mask``: a folder per photo with a sky mask, 0 = sky (CH1 / GeoPose3K style,
   :mod:`.sky_mask`);
+- ``ch1``: the native CH1 layout, ``NAME.png`` + ``NAME-mask.png`` + ``NAME.png.txt``
+  (focal length, latitude, longitude; :mod:`.ch1`);
 - ``csv``: photos plus one CSV of per-column rows (:mod:`.percolumn_csv`);
 - ``geopose3k``: GeoPose3K folders with ``info.txt`` camera data (:mod:`.geopose3k`).
 """

@@ -22,6 +22,8 @@ def _reader(kind):
         from . import thesis_gt as mod
     elif kind == "sky-mask":
         from . import sky_mask as mod
+    elif kind == "ch1":
+        from . import ch1 as mod
     elif kind == "csv":
         from . import percolumn_csv as mod
     elif kind == "geopose3k":

@@ -1,0 +1,437 @@
+"""Context-aware nodal costs: a small fully convolutional sky network (ours, beyond the thesis).
+
+A 16x16 patch cannot tell the bright top of a cloud from a snowy ridge; the whole image
+can. :class:`SkyContextNet` is a small encoder-decoder (U-Net style, with dilated
+convolutions and an image-level pooled feature at the bottom, so every output pixel sees
+the whole photo) that predicts the sky probability ``p_sky`` of every pixel of the photo
+downscaled to ``work_width`` columns. It is trained from scratch on real photos with sky
+masks (:func:`train_context_net`), with random crops, scales, flips and colour changes.
+
+Its use in the thesis's multi-stage graph (3.5.3) is a nodal cost. For a candidate
+skyline row ``r`` of column ``j`` the segmentation it implies (rows above ``r`` sky, rows
+from ``r`` ground) has the negative log-likelihood
+
+    S(r, j) = - sum_{i < r} log p_sky(i, j) - sum_{i >= r} log (1 - p_sky(i, j))
+
+(the column-split cost, as the ALE-style boundary cost of chapter 6,
+:func:`skyline.segment.ale.boundary_cost`). :func:`context_cost` turns it into a band
+cost in [0, 1], ``min(1, (S - min_r S) / tau)`` in units of work-resolution pixels: 0 at
+the network's best split, 1 where the split is ``tau`` nats worse. Added to the DCSI /
+edge fusion cost (4.5.5) it keeps the DP on the ridge the whole image supports, while
+the DCSI and edges place it to the pixel inside that band
+(:func:`skyline.detect.detect` with a method ``ctx+...``).
+
+The network's map also gives evidence for the verdict (:func:`column_evidence`): a
+column whose pixels are all sky (or all ground) to the network has no skyline.
+
+Models are saved as a ``state_dict`` with a JSON header (:func:`save` / :func:`load`,
+loaded with ``weights_only=True``).
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import time
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from .image import to_rgb8
+
+__all__ = ["SkyContextNet", "ContextTrainParams", "work_shape", "sky_probability",
+           "split_cost", "context_cost", "column_evidence", "train_context_net", "save",
+           "load", "to_bytes", "from_bytes"]
+
+_EPS = 1e-4
+_STRIDE = 16          # the network downsamples 4 times: inputs are padded to a multiple
+
+
+def _block(cin, cout, stride=1, dilation=1):
+    return nn.Sequential(
+        nn.Conv2d(cin, cout, 3, stride=stride, padding=dilation, dilation=dilation, bias=False),
+        nn.BatchNorm2d(cout), nn.ReLU(inplace=True))
+
+
+class SkyContextNet(nn.Module):
+    """Encoder-decoder sky segmenter: one sky logit per pixel of the input.
+
+    Parameters
+    ----------
+    widths : tuple of 5 int
+        Channels at strides 1, 2, 4, 8 and 16.
+    """
+
+    def __init__(self, widths=(12, 24, 32, 48, 64)):
+        super().__init__()
+        w = tuple(int(v) for v in widths)
+        if len(w) != 5:
+            raise ValueError(f"widths must have 5 entries, got {w}")
+        self.config = dict(widths=list(w))
+        self.enc0 = nn.Sequential(_block(3, w[0]), _block(w[0], w[0]))
+        self.enc1 = nn.Sequential(_block(w[0], w[1], 2), _block(w[1], w[1]))
+        self.enc2 = nn.Sequential(_block(w[1], w[2], 2), _block(w[2], w[2]))
+        self.enc3 = nn.Sequential(_block(w[2], w[3], 2), _block(w[3], w[3]))
+        self.enc4 = nn.Sequential(_block(w[3], w[4], 2), _block(w[4], w[4], dilation=2),
+                                  _block(w[4], w[4], dilation=4))
+        self.glob = nn.Linear(w[4], w[4])   # image-level context, added to every position
+        self.dec3 = _block(w[4] + w[3], w[3])
+        self.dec2 = _block(w[3] + w[2], w[2])
+        self.dec1 = _block(w[2] + w[1], w[1])
+        self.dec0 = _block(w[1] + w[0], w[0])
+        self.head = nn.Conv2d(w[0], 1, 1)
+
+    @staticmethod
+    def _up(x, ref):
+        return F.interpolate(x, size=ref.shape[-2:], mode="bilinear", align_corners=False)
+
+    def forward(self, x):
+        e0 = self.enc0(x)
+        e1 = self.enc1(e0)
+        e2 = self.enc2(e1)
+        e3 = self.enc3(e2)
+        e4 = self.enc4(e3)
+        e4 = e4 + torch.relu(self.glob(e4.mean(dim=(2, 3))))[:, :, None, None]
+        d = self.dec3(torch.cat([self._up(e4, e3), e3], 1))
+        d = self.dec2(torch.cat([self._up(d, e2), e2], 1))
+        d = self.dec1(torch.cat([self._up(d, e1), e1], 1))
+        d = self.dec0(torch.cat([self._up(d, e0), e0], 1))
+        return self.head(d)[:, 0]
+
+
+def work_shape(shape, work_width=320):
+    """``(h, w)`` a photo of ``shape`` is classified at: width ``work_width``, aspect kept
+    (at least 16 rows)."""
+    H, W = int(shape[0]), int(shape[1])
+    w = int(work_width)
+    h = max(16, int(round(H * w / float(W))))
+    return h, w
+
+
+def _normalize(rgb_float):
+    """Network input: RGB in [0, 1] -> roughly zero mean, unit spread."""
+    return (rgb_float - 0.45) / 0.25
+
+
+def _to_input(rgb_small):
+    x = torch.from_numpy(_normalize(rgb_small.astype(np.float32) / 255.0)).permute(2, 0, 1)[None]
+    h, w = x.shape[-2:]
+    ph, pw = (-h) % _STRIDE, (-w) % _STRIDE
+    if ph or pw:
+        x = F.pad(x, (0, pw, 0, ph), mode="replicate")
+    return x, h, w
+
+
+def sky_probability(image, model, work_width=320, full_size=True):
+    """``p_sky`` of every pixel of ``image``.
+
+    Parameters
+    ----------
+    image : ndarray
+        A photo of any layout and dtype (:func:`skyline.image.to_rgb8`).
+    model : SkyContextNet
+    work_width : int
+        The photo is resized to this width (aspect kept) before the network.
+    full_size : bool
+        True: the map is resized back bilinearly to the photo's size; False: the map at
+        the working size.
+
+    Returns
+    -------
+    p_sky : ndarray of float32, (H, W) or the working size
+    """
+    rgb = to_rgb8(image)
+    H, W = rgb.shape[:2]
+    h, w = work_shape((H, W), work_width)
+    small = cv2.resize(rgb, (w, h), interpolation=cv2.INTER_AREA)
+    x, h, w = _to_input(small)
+    model.eval()
+    with torch.no_grad():
+        p = torch.sigmoid(model(x))[0, :h, :w].numpy().astype(np.float32)
+    if full_size and p.shape != (H, W):
+        p = cv2.resize(p, (W, H), interpolation=cv2.INTER_LINEAR)
+    return p
+
+
+def split_cost(p_sky):
+    """Column-split negative log-likelihood ``S`` (H, W) of every candidate skyline row.
+
+    ``S[r, j] = -sum_{i<r} log p[i, j] - sum_{i>=r} log(1 - p[i, j])``: the cost of the
+    segmentation "rows above ``r`` sky, row ``r`` and below ground" of column ``j``.
+
+    Parameters
+    ----------
+    p_sky : ndarray (H, W)
+        Sky probabilities in [0, 1].
+
+    Returns
+    -------
+    S : ndarray of float64 (H, W)
+    """
+    p = np.clip(np.asarray(p_sky, dtype=np.float64), _EPS, 1.0 - _EPS)
+    ls = -np.log(p)
+    lg = -np.log1p(-p)
+    above = np.cumsum(ls, axis=0) - ls                 # sum_{i<r}
+    below = np.cumsum(lg[::-1], axis=0)[::-1]          # sum_{i>=r}
+    return above + below
+
+
+def context_cost(p_sky, tau=4.0, rows_per_unit=1.0):
+    """Band nodal cost in [0, 1] from the network's sky probabilities (module docstring).
+
+    Parameters
+    ----------
+    p_sky : ndarray (H, W)
+        Sky probabilities at the photo's size.
+    tau : float
+        Nats (in work-resolution pixels) above the column's best split at which the cost
+        reaches 1.
+    rows_per_unit : float
+        Photo rows per work-resolution row (``H / h``): the split cost of the upsampled
+        map is divided by it so that ``tau`` does not depend on the photo's size.
+
+    Returns
+    -------
+    cost : ndarray of float64 (H, W)
+        0 at each column's most likely split, rising to 1.
+    """
+    s = split_cost(p_sky) / float(rows_per_unit)
+    s -= s.min(axis=0, keepdims=True)
+    return np.minimum(1.0, s / float(tau))
+
+
+@dataclass(frozen=True)
+class ColumnEvidence:
+    """What the network says of each column: ``sky_col`` / ``ground_col`` True where the
+    column is all sky / all ground (no skyline in it), and the share of pixels on the
+    path's side that agree with the network (``agreement``, NaN without a path)."""
+
+    sky_col: np.ndarray
+    ground_col: np.ndarray
+    agreement: np.ndarray
+
+
+def column_evidence(p_sky, rows=None, level=0.5, share=0.97):
+    """Per-column evidence of the network for the verdict and the visible extent.
+
+    Parameters
+    ----------
+    p_sky : ndarray (H, W)
+    rows : ndarray (W,), optional
+        A skyline (NaN where none): ``agreement`` is the share of the column's pixels
+        whose network label (``p_sky > level``) agrees with the side of the path.
+    level : float
+        Sky above this probability.
+    share : float
+        A column is all sky (all ground) when at least this share of its pixels is.
+
+    Returns
+    -------
+    ColumnEvidence
+    """
+    p = np.asarray(p_sky, dtype=np.float64)
+    H, W = p.shape
+    sky = p > level
+    frac = sky.mean(axis=0)
+    agreement = np.full(W, np.nan)
+    if rows is not None:
+        r = np.asarray(rows, dtype=np.float64)
+        ok = np.isfinite(r)
+        ii = np.arange(H)[:, None]
+        above = ii < np.where(ok, r, 0)[None, :]
+        agreement = np.where(ok, (sky == above).mean(axis=0), np.nan)
+    return ColumnEvidence(sky_col=frac >= share, ground_col=frac <= 1.0 - share, agreement=agreement)
+
+
+# --------------------------------------------------------------------------- training
+@dataclass(frozen=True)
+class ContextTrainParams:
+    """Training of :class:`SkyContextNet` (all ours).
+
+    ``steps`` Adam steps of ``batch_size`` random crops of ``crop`` (h, w) pixels, taken
+    from the photo resized to a random width in ``work_widths`` (so the network sees the
+    scale of :func:`sky_probability` and some zoom); horizontal flips, brightness /
+    contrast / gamma / saturation changes, grey photos and blur at random.
+    """
+
+    work_width: int = 320
+    scale_range: tuple = (0.8, 1.25)
+    crop: tuple = (160, 256)
+    batch_size: int = 12
+    steps: int = 1500
+    learning_rate: float = 3e-3
+    weight_decay: float = 1e-4
+    widths: tuple = (12, 24, 32, 48, 64)
+    seed: int = 0
+    threads: int = 0
+    extra: dict = field(default_factory=dict)
+
+
+def _augment_colour(rgb, rng):
+    x = rgb.astype(np.float32) / 255.0
+    if rng.random() < 0.15:
+        x = np.repeat(x.mean(axis=2, keepdims=True), 3, axis=2)
+    else:
+        grey = x.mean(axis=2, keepdims=True)
+        x = grey + (x - grey) * rng.uniform(0.5, 1.5)
+    x = (x - 0.5) * rng.uniform(0.7, 1.3) + 0.5 + rng.uniform(-0.15, 0.15)
+    x = np.clip(x, 0.0, 1.0) ** rng.uniform(0.7, 1.4)
+    if rng.random() < 0.2:
+        k = int(rng.choice([3, 5]))
+        x = cv2.GaussianBlur(x, (k, k), 0)
+    if rng.random() < 0.2:
+        x = x + rng.normal(0.0, 0.02, x.shape).astype(np.float32)
+    return np.clip(x, 0.0, 1.0)
+
+
+def _sample(images, skies, valid, params, rng):
+    """One random training crop: ``(x (3, h, w), sky (h, w), weight (h, w))``."""
+    i = int(rng.integers(len(images)))
+    rgb, sky, ok = images[i], skies[i], valid[i]
+    H, W = rgb.shape[:2]
+    ww = int(round(params.work_width * rng.uniform(*params.scale_range)))
+    h, w = work_shape((H, W), ww)
+    small = cv2.resize(rgb, (w, h), interpolation=cv2.INTER_AREA)
+    s = cv2.resize(sky.astype(np.float32), (w, h), interpolation=cv2.INTER_AREA)
+    v = cv2.resize(ok.astype(np.float32), (w, h), interpolation=cv2.INTER_NEAREST)
+    ch, cw = params.crop
+    # pad photos smaller than the crop (replicate: a wide, short photo keeps its context)
+    if h < ch or w < cw:
+        ph, pw = max(0, ch - h), max(0, cw - w)
+        small = cv2.copyMakeBorder(small, 0, ph, 0, pw, cv2.BORDER_REPLICATE)
+        s = cv2.copyMakeBorder(s, 0, ph, 0, pw, cv2.BORDER_REPLICATE)
+        v = cv2.copyMakeBorder(v, 0, ph, 0, pw, cv2.BORDER_CONSTANT, value=0.0)
+        h, w = small.shape[:2]
+    r0 = int(rng.integers(0, h - ch + 1))
+    c0 = int(rng.integers(0, w - cw + 1))
+    small = small[r0:r0 + ch, c0:c0 + cw]
+    s = s[r0:r0 + ch, c0:c0 + cw]
+    v = v[r0:r0 + ch, c0:c0 + cw]
+    if rng.random() < 0.5:
+        small, s, v = small[:, ::-1], s[:, ::-1], v[:, ::-1]
+    x = _normalize(_augment_colour(small, rng)).transpose(2, 0, 1)
+    return np.ascontiguousarray(x), np.ascontiguousarray(s), np.ascontiguousarray(v)
+
+
+def train_context_net(images, skies, valid=None, params=ContextTrainParams(), log=None):
+    """Train a :class:`SkyContextNet` from photos and their sky masks.
+
+    Parameters
+    ----------
+    images : sequence of ndarray
+        Photos (any layout / dtype).
+    skies : sequence of ndarray of bool
+        Sky masks (True = sky), each of its photo's size.
+    valid : sequence of ndarray of bool, optional
+        Pixels with truth (False: ignored by the loss, e.g. columns without ground truth).
+    params : ContextTrainParams
+    log : callable, optional
+        Called with a progress dict every 100 steps.
+
+    Returns
+    -------
+    model : SkyContextNet
+    history : list of dict
+        Loss per 100 steps and seconds.
+    """
+    if len(images) == 0 or len(images) != len(skies):
+        raise ValueError("images and skies must be non-empty and of equal length")
+    rgbs = [to_rgb8(im) for im in images]
+    skies = [np.asarray(s, dtype=bool) for s in skies]
+    valid = [np.ones(s.shape, bool) for s in skies] if valid is None else [np.asarray(v, bool) for v in valid]
+    for k, (im, s, v) in enumerate(zip(rgbs, skies, valid)):
+        if s.shape != im.shape[:2] or v.shape != im.shape[:2]:
+            raise ValueError(f"image {k}: mask shape {s.shape} differs from the photo's {im.shape[:2]}")
+    # photos are shrunk once to the largest training width (resizing full photos per crop
+    # would cost more than the network's step)
+    top = int(np.ceil(params.work_width * params.scale_range[1]))
+    for k, im in enumerate(rgbs):
+        H, W = im.shape[:2]
+        if W > top:
+            h, w = work_shape((H, W), top)
+            rgbs[k] = cv2.resize(im, (w, h), interpolation=cv2.INTER_AREA)
+            skies[k] = cv2.resize(skies[k].astype(np.float32), (w, h), interpolation=cv2.INTER_AREA)
+            valid[k] = cv2.resize(valid[k].astype(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST) > 0
+    old_threads = torch.get_num_threads()
+    if params.threads:
+        torch.set_num_threads(int(params.threads))
+    rng = np.random.default_rng(int(params.seed))
+    torch.manual_seed(int(params.seed))
+    # channels-last convolutions train ~1.8x faster on the CPU than the default layout
+    model = SkyContextNet(params.widths).to(memory_format=torch.channels_last)
+    opt = torch.optim.AdamW(model.parameters(), lr=params.learning_rate, weight_decay=params.weight_decay)
+    sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=params.learning_rate, total_steps=int(params.steps),
+                                                pct_start=0.15)
+    history, running, t0 = [], 0.0, time.perf_counter()
+    try:
+        model.train()
+        for step in range(int(params.steps)):
+            batch = [_sample(rgbs, skies, valid, params, rng) for _ in range(int(params.batch_size))]
+            x = torch.from_numpy(np.stack([b[0] for b in batch])).contiguous(memory_format=torch.channels_last)
+            y = torch.from_numpy(np.stack([b[1] for b in batch]))
+            wt = torch.from_numpy(np.stack([b[2] for b in batch]))
+            logits = model(x)
+            loss = (F.binary_cross_entropy_with_logits(logits, y, reduction="none") * wt).sum() / wt.sum().clamp(min=1.0)
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            sched.step()
+            running += loss.item()
+            if (step + 1) % 100 == 0:
+                rec = dict(step=step + 1, loss=running / 100.0, seconds=time.perf_counter() - t0)
+                history.append(rec)
+                running = 0.0
+                if log:
+                    log(rec)
+    finally:
+        torch.set_num_threads(old_threads)
+    model = model.to(memory_format=torch.contiguous_format).eval()
+    return model, history
+
+
+# --------------------------------------------------------------------------- files
+def to_bytes(model, meta=None):
+    """Serialize ``model`` as a ``state_dict`` file whose header holds JSON ``meta``."""
+    buf = io.BytesIO()
+    state = {k: v.detach().clone() for k, v in model.state_dict().items()}
+    header = json.dumps({"kind": "sky-context-net", "config": model.config, "meta": meta or {}})
+    state["__header__"] = torch.tensor(list(header.encode()), dtype=torch.uint8)
+    torch.save(state, buf)
+    return buf.getvalue()
+
+
+def from_bytes(data, source="<bytes>"):
+    """Inverse of :func:`to_bytes`: ``(model, meta)``; loads with ``weights_only=True``."""
+    try:
+        state = torch.load(io.BytesIO(data), map_location="cpu", weights_only=True)
+        header = json.loads(bytes(state.pop("__header__").tolist()).decode())
+    except Exception as exc:  # noqa: BLE001 - any failure means: not a context-net file
+        raise ValueError(f"{source}: not a sky context network file ({type(exc).__name__})") from None
+    if header.get("kind") != "sky-context-net":
+        raise ValueError(f"{source}: not a sky context network file (header kind {header.get('kind')!r})")
+    model = SkyContextNet(**header["config"])
+    try:
+        model.load_state_dict(state)
+    except RuntimeError:
+        raise ValueError(f"{source}: weights do not fit a SkyContextNet{tuple(header['config']['widths'])}") from None
+    model.eval()
+    return model, header.get("meta", {})
+
+
+def save(model, path, meta=None):
+    """Write ``model`` to ``path`` atomically (see :func:`to_bytes`)."""
+    from .io import atomic_path
+
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(to_bytes(model, meta))
+
+
+def load(path):
+    """Read a model written by :func:`save`: ``(model, meta)``."""
+    from pathlib import Path
+
+    return from_bytes(Path(path).read_bytes(), source=str(path))
