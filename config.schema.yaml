@@ -346,7 +346,9 @@ properties:
       canny: {type: object}
       msee: {type: object}
       gr: {type: object}
-      alps_dataset: {type: string}
+      alps_dataset:
+        description: the CH1-role set of Figure 4.12; a list takes the first available
+        oneOf: [{type: string}, {type: array, minItems: 1, items: {type: string}}]
       figure_dataset: {type: string}
       table_4_6: {type: object, additionalProperties: {type: string}}
   # section: detect
@@ -373,7 +375,9 @@ properties:
     additionalProperties: false
     properties:
       train_dataset: {type: string}
-      test_dataset: {type: string}
+      test_dataset:
+        description: the CH1-role set of Table 4.7; a list takes the first available
+        oneOf: [{type: string}, {type: array, minItems: 1, items: {type: string}}]
       method: {type: string, pattern: "^(svm|cnn)-(dcsi|mdcsi)(\\+(canny|msee|gr))?$"}
       good_error_px: {type: number, exclusiveMinimum: 0}
       priors: {enum: [empirical, equal]}

@@ -280,7 +280,8 @@ fusion:                 # fusion of DCSI and edges / gradients (4.5.5)
   canny: {}             # keyword arguments of skyline.edges.canny (MATLAB defaults, sigma 2)
   msee: {}              # keyword arguments of skyline.edges.msee (eq. 3.1 defaults)
   gr: {}                # keyword arguments of skyline.costs G_r (eq. 3.8, w1 = 0.5)
-  alps_dataset: alps    # Figure 4.12: error distribution on the CH1-role set (4.5.6)
+  alps_dataset: [ch1-dev, alps]  # Figure 4.12: error distribution on CH1 (4.5.6): the real
+                        #   CH1 photos when present, else the synthetic CH1-role set
   figure_dataset: web   # Figure 4.11
   table_4_6:
     SIFT+HOG Edges: cls_edges
@@ -305,7 +306,8 @@ detect:                 # the shipped model of `skyline detect` (rule export_mod
 # section: verify
 verify:                 # verification, no-horizon and partial horizons (thesis 4.5.7, 5)
   train_dataset: web    # Gaussian classifiers trained on the Web set's paths (4.5.7)
-  test_dataset: alps    # ... and tested on the Switzerland (CH1-role) set: Table 4.7
+  test_dataset: [ch1-dev, alps]  # ... and tested on CH1 (the real photos when present, else the
+                        #   synthetic Switzerland role): Table 4.7
   method: svm-dcsi+canny  # the fusion paths verified in 4.5.7 ("cost follows from eq. 4.2")
   good_error_px: 5.0    # good solution: eq. 4.1 error <= 5 px, faulty above (4.5.7)
   priors: equal         # class priors (none in the thesis): equal (MATLAB classify's default) | empirical

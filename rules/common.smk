@@ -96,6 +96,11 @@ def dataset_inputs(wildcards):
     return sorted(str(p) for p in Path(d["path"]).rglob("*") if p.is_file())
 
 
+def as_list(value):
+    """A config value that may be one name or a list of names, as a list."""
+    return list(value) if isinstance(value, (list, tuple)) else [value]
+
+
 def have(*names):
     """The subset of data set ``names`` that is available."""
     return [n for n in names if n in DATASETS]

@@ -61,7 +61,7 @@ rule fusion_table_4_6:
 REPORT_TABLES.append("results/tables/table_4_6.parquet")
 
 FUSION_FIG_DATASET = have(FUSION["figure_dataset"], *config["dcsi"]["figure_datasets"])[:1]
-FUSION_ALPS = have(FUSION["alps_dataset"])
+FUSION_ALPS = have(*as_list(FUSION["alps_dataset"]))[:1]
 FUSION_BEST = FUSION["table_4_6"].get("SVM-DCSI+Canny Edges", "svm-dcsi+canny")
 
 

@@ -3,7 +3,9 @@
 # horizon (5.1, Figures 5.1 / 5.2), partial horizons (5.2, Figures 5.3 / 5.4), and the
 # verifiers of `skyline detect` (good / faulty / no_horizon).
 
-VERIFY = config["verify"]
+VERIFY = dict(config["verify"])
+# the Table 4.7 test set: the first available of a list (real CH1 before its synthetic role)
+VERIFY["test_dataset"] = (have(*as_list(VERIFY["test_dataset"])) or as_list(VERIFY["test_dataset"]))[0]
 VERIFY_METHOD_RE = r"(svm|cnn)-(dcsi|mdcsi)(\+(canny|msee|gr))?"
 
 

@@ -48,7 +48,7 @@ __all__ = ["SkyContextNet", "ContextTrainParams", "work_shape", "sky_probability
            "load", "to_bytes", "from_bytes"]
 
 _EPS = 1e-4
-_STRIDE = 16          # the network downsamples 4 times: inputs are padded to a multiple
+_STRIDE = 32          # the network downsamples 5 times: inputs are padded to a multiple
 
 
 def _block(cin, cout, stride=1, dilation=1):
@@ -60,10 +60,15 @@ def _block(cin, cout, stride=1, dilation=1):
 class SkyContextNet(nn.Module):
     """Encoder-decoder sky segmenter: one sky logit per pixel of the input.
 
+    The first convolution has stride 2 and the decoder stops at half the input
+    resolution (its logits are upsampled bilinearly): the band cost needs the right
+    ridge, not the exact pixel, which the DCSI and the edges give; this costs a third of
+    a full-resolution decoder.
+
     Parameters
     ----------
     widths : tuple of 5 int
-        Channels at strides 1, 2, 4, 8 and 16.
+        Channels at strides 2, 4, 8, 16 and 32.
     """
 
     def __init__(self, widths=(12, 24, 32, 48, 64)):
@@ -72,7 +77,7 @@ class SkyContextNet(nn.Module):
         if len(w) != 5:
             raise ValueError(f"widths must have 5 entries, got {w}")
         self.config = dict(widths=list(w))
-        self.enc0 = nn.Sequential(_block(3, w[0]), _block(w[0], w[0]))
+        self.enc0 = nn.Sequential(_block(3, w[0], 2), _block(w[0], w[0]))
         self.enc1 = nn.Sequential(_block(w[0], w[1], 2), _block(w[1], w[1]))
         self.enc2 = nn.Sequential(_block(w[1], w[2], 2), _block(w[2], w[2]))
         self.enc3 = nn.Sequential(_block(w[2], w[3], 2), _block(w[3], w[3]))
@@ -100,7 +105,7 @@ class SkyContextNet(nn.Module):
         d = self.dec2(torch.cat([self._up(d, e2), e2], 1))
         d = self.dec1(torch.cat([self._up(d, e1), e1], 1))
         d = self.dec0(torch.cat([self._up(d, e0), e0], 1))
-        return self.head(d)[:, 0]
+        return F.interpolate(self.head(d), size=x.shape[-2:], mode="bilinear", align_corners=False)[:, 0]
 
 
 def work_shape(shape, work_width=320):

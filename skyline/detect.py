@@ -7,7 +7,15 @@ Methods (``method=``), named as in the thesis tables (4.4 - 4.6)::
                                fusion = canny | msee | gr (4.5.5: eqs. 4.2 / 4.3 / 3.11)
 
 e.g. ``"svm-mdcsi"`` (edge-less, Table 4.4), ``"svm-dcsi+canny"`` (the thesis's best
-fusion, Table 4.6). ``"default"`` is the method recorded in the shipped model card
+fusion, Table 4.6).
+
+Context-aware methods (ours, beyond the thesis; :mod:`skyline.context`) put ``ctx+`` in
+front of a thesis method (``"ctx+svm-dcsi+canny"``) or of ``bnd+{canny,msee}`` (the
+context network's own boundary score fused with edges): the nodal cost is the base
+method's plus ``ctx_weight`` times the context band cost of the sky network run on the
+downscaled photo, the path runs over the whole width, and the verdict, confidence and
+extent come from the network's segmentation (:func:`skyline.confidence.assess_context`:
+the extent is cut, or ``no_horizon`` answered, only on strong evidence). ``"default"`` is the method recorded in the shipped model card
 (chosen by measured accuracy on real photos, see ``skyline/models/model_card.json``).
 
 The result is a :class:`Detection`: per-column rows (float32, NaN where no skyline),
@@ -57,7 +65,7 @@ from . import partial as _partial
 from . import verify as _verify
 from .image import load_image, to_gray
 
-__all__ = ["Detection", "detect", "parse_method", "default_model", "model_card", "METHODS",
+__all__ = ["Detection", "detect", "parse_method", "parse_context", "default_context_model", "boundary_score", "default_model", "model_card", "METHODS",
            "MODELS_DIR", "VERIFIERS", "shipped_verifiers", "probe_image", "PROBE_POINTS"]
 
 MODELS_DIR = Path(__file__).resolve().parent / "models"
@@ -65,8 +73,12 @@ CARD = MODELS_DIR / "model_card.json"
 #: The shipped path verifiers: one classifier per method, keyed by the method name.
 VERIFIERS = MODELS_DIR / "verifiers.npz"
 _METHOD_RE = re.compile(r"^(svm|cnn)-(dcsi|mdcsi)(?:\+(canny|msee|gr))?$")
-METHODS = tuple(f"{c}-{m}{'+' + f if f else ''}" for c in ("svm", "cnn") for m in ("dcsi", "mdcsi")
-                for f in ("", "canny", "msee", "gr"))
+THESIS_METHODS = tuple(f"{c}-{m}{'+' + f if f else ''}" for c in ("svm", "cnn") for m in ("dcsi", "mdcsi")
+                       for f in ("", "canny", "msee", "gr"))
+#: Context-aware methods (ours): ``ctx+`` a thesis method, or the network's boundary score
+#: fused with edges.
+CONTEXT_METHODS = ("ctx+bnd+canny", "ctx+bnd+msee") + tuple(f"ctx+{m}" for m in THESIS_METHODS)
+METHODS = THESIS_METHODS + CONTEXT_METHODS
 
 
 # pixels of :func:`probe_image` whose raw scores the model card records
@@ -187,9 +199,45 @@ def _defaults():
         return {}
 
 
+def parse_context(method):
+    """``"ctx+svm-dcsi+canny"`` -> ``(True, "svm-dcsi+canny")``; a thesis method ->
+    ``(False, method)``. Raises ValueError for an unknown method."""
+    method = str(method)
+    if method.startswith("ctx+"):
+        base = method[4:]
+        if base in ("bnd+canny", "bnd+msee"):
+            return True, base
+        parse_method(base)
+        return True, base
+    parse_method(method)
+    return False, method
+
+
+@functools.lru_cache(maxsize=1)
+def default_context_model():
+    """The shipped sky context network (:mod:`skyline.context`) and its metadata."""
+    from . import context as _context
+
+    entry = model_card()["models"].get("context")
+    if entry is None:
+        raise ValueError("no shipped context network (the model card lists "
+                         f"{sorted(model_card()['models'])})")
+    return _context.load(MODELS_DIR / entry["file"])
+
+
+def boundary_score(p_sky):
+    """The context network's own boundary score in [0, 1]: the drop of ``p_sky`` from one
+    row to the next, ``max(0, p[i-1] - p[i])``, divided by its column maximum (ours)."""
+    p = np.asarray(p_sky, dtype=np.float64)
+    d = np.zeros_like(p)
+    d[1:] = np.clip(p[:-1] - p[1:], 0.0, None)
+    return d / np.maximum(d.max(axis=0, keepdims=True), 1e-6)
+
+
 def detect(image, method="default", model=None, *, score_norm=None, m=None, c=None,
            boost=None, w2=None, delta=None, link_weight=None, edges=None, gr=None,
-           verifier="shipped", partial=True, threshold=None, score=None):
+           verifier="shipped", partial=True, threshold=None, score=None, context_model=None,
+           ctx_weight=None, ctx_tau=None):
     """Detect the skyline of ``image`` (array of any layout / dtype, or a file path).
 
     ``method``: see the module docstring. ``model``: an SVM / CNN model (default: the
@@ -202,8 +250,11 @@ def detect(image, method="default", model=None, *, score_norm=None, m=None, c=No
     shipped model and parameters), a classifier / dict / ``.npz`` path, or None (no
     verification: confidence NaN). ``partial``: find the visible extent (5.2) and run
     the DP between its columns; False: the whole width. ``threshold``: minimum
-    confidence of the ``horizon`` verdict (default: the shipped card's, else 0.5). ``score``: the precomputed DCSI of ``image``
-    with the method's model and ``score_norm`` (3.5.1; computed when not given).
+    confidence of the ``horizon`` verdict (default: the shipped card's, else 0.5).
+    ``score``: the precomputed DCSI of ``image`` with the method's model and
+    ``score_norm`` (3.5.1; computed when not given). ``context_model``: the sky network
+    of a ``ctx+`` method (default: the shipped one); ``ctx_weight`` / ``ctx_tau``: weight
+    and band width of its cost (:func:`skyline.context.context_cost`).
     """
     shipped_setup = (model is None and score_norm is None and m is None and c is None and boost is None
                      and w2 is None and delta is None and link_weight is None and edges is None
@@ -214,14 +265,20 @@ def detect(image, method="default", model=None, *, score_norm=None, m=None, c=No
     p = _defaults()
     if method == "default":
         method = p.get("method", "svm-dcsi+canny")
-        if model is not None:  # the shipped method, with the given model's classifier
+        if model is not None and not method.startswith("ctx+"):  # the shipped method, with the given model's classifier
             method = ("cnn" if _dcsi._is_cnn(model) else "svm") + method[3:]
+    use_ctx, base = parse_context(method)
+    if use_ctx:
+        return _detect_context(image, method, base, model, p, t0, score_norm=score_norm, boost=boost,
+                               delta=delta, link_weight=link_weight, edges=edges, threshold=threshold,
+                               score=score, context_model=context_model, ctx_weight=ctx_weight,
+                               ctx_tau=ctx_tau, verifier=verifier)
     clf, kind, fusion = parse_method(method)
     if model is not None and (clf == "cnn") != _dcsi._is_cnn(model):
         raise ValueError(f"method {method!r} needs a {clf} model")
     if model is None:
         model = default_model(clf)
-    score_norm = score_norm or p.get("score_norm", "minmax")
+    score_norm = score_norm or _score_norm(p, clf)
     m = int(p.get("m", 75) if m is None else m)
     c = float(p.get("c", 0.0) if c is None else c)
     boost = float(p.get("boost", 0.5) if boost is None else boost)
@@ -261,6 +318,73 @@ def detect(image, method="default", model=None, *, score_norm=None, m=None, c=No
         found = res.start_col >= 0 and np.isfinite(res.cost_mean)
         a = _confidence.Assessment(float("nan"), "horizon" if found else "no_horizon",
                                    res.start_col if found else -1, res.end_col if found else -1)
+    if a.verdict != "no_horizon" and _confidence.follows_border(res.rows, score.shape[0]):
+        # a path along the top or bottom border is not a horizon (ours)
+        a = _confidence.Assessment(0.0 if clf is not None else float("nan"), "no_horizon", -1, -1)
+    rows = _confidence.apply_extent(res.rows, a)
+    return Detection(rows=rows, method=method, cost_mean=res.cost_mean, cost_std=res.cost_std,
+                     total_cost=res.total_cost, start_col=a.start_col, end_col=a.end_col,
+                     seconds=time.perf_counter() - t0, confidence=a.confidence, verdict=a.verdict)
+
+
+def _score_norm(p, clf):
+    norm = p.get("score_norm", "minmax")
+    return norm.get(clf, "minmax") if isinstance(norm, dict) else norm
+
+
+def _detect_context(image, method, base, model, p, t0, *, score_norm, boost, delta, link_weight, edges,
+                    threshold, score, context_model, ctx_weight, ctx_tau, verifier):
+    """:func:`detect` for a ``ctx+`` method (see the module docstring)."""
+    import cv2
+
+    from . import context as _context
+    from .dp import shortest_path
+
+    cp = dict(p.get("context", {}))
+    net = context_model if context_model is not None else default_context_model()[0]
+    work_width = int(cp.get("work_width", 256))
+    weight = float(cp.get("weight", 1.0) if ctx_weight is None else ctx_weight)
+    tau = float(cp.get("tau", 4.0) if ctx_tau is None else ctx_tau)
+    boost = float(p.get("boost", 0.5) if boost is None else boost)
+    delta = int(p.get("delta", 1) if delta is None else delta)
+    link_weight = float(p.get("link_weight", 0.0) if link_weight is None else link_weight)
+
+    gray = to_gray(image)
+    H, W = gray.shape
+    p_small = _context.sky_probability(image, net, work_width, full_size=False)
+    p_sky = cv2.resize(p_small, (W, H), interpolation=cv2.INTER_LINEAR) if p_small.shape != (H, W) else p_small
+    band = _context.context_cost(p_sky, tau=tau, rows_per_unit=H / p_small.shape[0])
+    if base.startswith("bnd+"):
+        fusion = base[4:]
+        e = _fusion.edge_map(gray, fusion, p) if edges is None else edges
+        cost = _fusion.boosted_cost(boundary_score(p_sky), e, boost)
+    else:
+        clf, kind, fusion = parse_method(base)
+        if model is not None and (clf == "cnn") != _dcsi._is_cnn(model):
+            raise ValueError(f"method {method!r} needs a {clf} model")
+        model = default_model(clf) if model is None else model
+        if score is None:
+            score = _dcsi.dcsi(gray, model, score_norm or _score_norm(p, clf))
+        score = np.asarray(score, np.float64)
+        if kind == "mdcsi":
+            score = _dcsi.mdcsi(score, m=int(p.get("m", 75)), c=float(p.get("c", 0.0)))
+        if fusion is None:
+            cost = _dcsi.score_to_cost(score)
+        elif fusion == "gr":
+            cost = _fusion.gradient_fused_cost(score, _fusion.gr_map(gray, p), float(p.get("w2", 0.5)))
+        else:
+            e = _fusion.edge_map(gray, fusion, p) if edges is None else edges
+            cost = _fusion.boosted_cost(score, e, boost)
+    cost = cost + weight * band
+    res = shortest_path(cost, delta=delta, link_weight=link_weight)
+    ev = _context.column_evidence(p_sky, res.rows)
+    if verifier is None:
+        a = _confidence.Assessment(float("nan"), "horizon" if res.found else "no_horizon",
+                                   0 if res.found else -1, W - 1 if res.found else -1)
+    else:
+        kw = {k: cp[k] for k in ("no_horizon_share", "min_run", "agreement_floor") if k in cp}
+        thr = float(cp.get("threshold", 0.5) if threshold is None else threshold)
+        a = _confidence.assess_context(ev, res.rows, H, threshold=thr, **kw)
     rows = _confidence.apply_extent(res.rows, a)
     return Detection(rows=rows, method=method, cost_mean=res.cost_mean, cost_std=res.cost_std,
                      total_cost=res.total_cost, start_col=a.start_col, end_col=a.end_col,

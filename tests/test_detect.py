@@ -10,7 +10,7 @@ import torch
 
 from skyline import cnn, dcsi
 from skyline.cli import main
-from skyline.detect import (METHODS, PROBE_POINTS, default_model, detect, model_card,
+from skyline.detect import (METHODS, THESIS_METHODS, PROBE_POINTS, default_model, detect, model_card,
                             parse_method, probe_image)
 from skyline.metrics import mean_abs_error
 from skyline.patches import extract_patches
@@ -29,7 +29,7 @@ def models():
             "cnn": cnn.train(x, labels, epochs=25, seed=0, threads=1).model}
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", THESIS_METHODS)
 def test_every_method_detects_constructed_skyline(models, method):
     img, gt = scene(11)
     det = detect(img, method=method, model=models[parse_method(method)[0]],
