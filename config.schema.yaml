@@ -369,6 +369,36 @@ properties:
       verifier_datasets: {type: array, minItems: 1, items: {type: string}}
       verifier_splits: {type: array, minItems: 1, items: {enum: [train, test]}}
       partial: {type: boolean}
+  # section: context
+  context:
+    type: object
+    additionalProperties: false
+    description: context-aware detector (ours; skyline.context, rules/context.smk)
+    properties:
+      datasets: {type: array, items: {type: string}, description: real data sets to train and cross-validate on}
+      radius_m: {type: number, exclusiveMinimum: 0}
+      n_folds: {type: integer, minimum: 2}
+      method: {type: string, pattern: "^ctx\\+", description: "a ctx+ method of skyline.detect"}
+      weight: {type: number, minimum: 0}
+      tau: {type: number, exclusiveMinimum: 0}
+      threshold: {type: number, minimum: 0, maximum: 1}
+      agreement_floor: {type: number, minimum: 0, exclusiveMaximum: 1}
+      no_horizon_share: {type: number, exclusiveMinimum: 0, maximum: 1}
+      min_run: {type: number, minimum: 0, maximum: 1}
+      baseline: {type: string}
+      failure_examples: {type: integer, minimum: 1}
+      train:
+        type: object
+        additionalProperties: false
+        properties:
+          work_width: {type: integer, minimum: 32}
+          widths: {type: array, minItems: 5, maxItems: 5, items: {type: integer, minimum: 1}}
+          crop: {type: array, minItems: 2, maxItems: 2, items: {type: integer, minimum: 32}}
+          scale_range: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}}
+          batch_size: {type: integer, minimum: 1}
+          steps: {type: integer, minimum: 1}
+          learning_rate: {type: number, exclusiveMinimum: 0}
+          weight_decay: {type: number, minimum: 0}
   # section: verify
   verify:
     type: object

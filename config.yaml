@@ -303,6 +303,32 @@ detect:                 # the shipped model of `skyline detect` (rule export_mod
   verifier_splits: [test]            # never the images the shipped model was trained on
   partial: true                      # visible extent (5.2) before the DP, as skyline.detect does
 
+# section: context
+context:                # context-aware detector (ours, beyond the thesis; skyline.context):
+                        # a small sky network on the downscaled photo adds a band cost to the
+                        # DP, and gives the verdict and the extent (rules/context.smk)
+  datasets: [ch1-dev, web-dev10, alps5]  # real photos it is trained and cross-validated on
+  radius_m: 2000        # photos within this distance share a place group, so one fold
+  n_folds: 5            # grouped cross-validation: every real-photo figure comes from it
+  method: ctx+cnn-dcsi+msee   # the base cost: the shipped thesis default (4.5.5)
+  weight: 0.5           # weight of the band cost against the base cost
+  tau: 8.0              # nats (network pixels) above a column's best split at which the band cost is 1
+  threshold: 0.5        # confidence of the `horizon` verdict
+  agreement_floor: 0.85 # path / network agreement mapped to confidence 0 (1.0 -> 1)
+  no_horizon_share: 0.9 # no_horizon only when this share of columns is all sky or all ground
+  min_run: 0.05         # the extent is cut only at side runs of at least this share of the width
+  baseline: default     # the shipped thesis method the context method must beat to become the default
+  failure_examples: 6   # photos in the gallery of the worst real failures
+  train:                # SkyContextNet training (ours; from scratch on the CPU)
+    work_width: 256     # photos are classified at this width
+    widths: [16, 24, 32, 48, 64]
+    crop: [128, 192]
+    scale_range: [0.8, 1.25]
+    batch_size: 12
+    steps: 2000
+    learning_rate: 0.004
+    weight_decay: 0.0001
+
 # section: verify
 verify:                 # verification, no-horizon and partial horizons (thesis 4.5.7, 5)
   train_dataset: web    # Gaussian classifiers trained on the Web set's paths (4.5.7)

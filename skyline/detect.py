@@ -192,11 +192,34 @@ def _card_threshold():
         return 0.5
 
 
-def _defaults():
-    try:
-        return dict(model_card().get("parameters", {}))
-    except FileNotFoundError:
+#: The card of the shipped sky context network (rule ``export_context``): its training
+#: data, cross-validated figures, detection parameters and whether it won the default.
+CONTEXT_CARD = MODELS_DIR / "context_card.json"
+
+
+@functools.lru_cache(maxsize=1)
+def context_card():
+    """The shipped context network's card as a dict (``{}`` when there is none)."""
+    if not CONTEXT_CARD.is_file():
         return {}
+    return json.loads(CONTEXT_CARD.read_text())
+
+
+def _defaults():
+    """The shipped parameters: the thesis model card's, with the context card's
+    ``context`` parameters, and its method as the default when it won the grouped
+    cross-validation on real photos (``context_card()["default"]``)."""
+    try:
+        p = dict(model_card().get("parameters", {}))
+    except FileNotFoundError:
+        p = {}
+    cc = context_card()
+    if cc:
+        p["context"] = dict(cc.get("parameters", {}))
+        if cc.get("default"):
+            p["thesis_method"] = p.get("method")
+            p["method"] = cc["method"]
+    return p
 
 
 def parse_context(method):
@@ -218,11 +241,11 @@ def default_context_model():
     """The shipped sky context network (:mod:`skyline.context`) and its metadata."""
     from . import context as _context
 
-    entry = model_card()["models"].get("context")
-    if entry is None:
-        raise ValueError("no shipped context network (the model card lists "
-                         f"{sorted(model_card()['models'])})")
-    return _context.load(MODELS_DIR / entry["file"])
+    card = context_card()
+    if not card:
+        raise ValueError(f"no shipped context network ({CONTEXT_CARD} is missing; the workflow "
+                         "rule `export_context` writes it)")
+    return _context.load(MODELS_DIR / card["file"])
 
 
 def boundary_score(p_sky):
@@ -237,7 +260,7 @@ def boundary_score(p_sky):
 def detect(image, method="default", model=None, *, score_norm=None, m=None, c=None,
            boost=None, w2=None, delta=None, link_weight=None, edges=None, gr=None,
            verifier="shipped", partial=True, threshold=None, score=None, context_model=None,
-           ctx_weight=None, ctx_tau=None):
+           ctx_weight=None, ctx_tau=None, context_params=None):
     """Detect the skyline of ``image`` (array of any layout / dtype, or a file path).
 
     ``method``: see the module docstring. ``model``: an SVM / CNN model (default: the
@@ -254,7 +277,9 @@ def detect(image, method="default", model=None, *, score_norm=None, m=None, c=No
     ``score``: the precomputed DCSI of ``image`` with the method's model and
     ``score_norm`` (3.5.1; computed when not given). ``context_model``: the sky network
     of a ``ctx+`` method (default: the shipped one); ``ctx_weight`` / ``ctx_tau``: weight
-    and band width of its cost (:func:`skyline.context.context_cost`).
+    and band width of its cost (:func:`skyline.context.context_cost`); ``context_params``:
+    a dict overriding the shipped context parameters (``work_width``, ``weight``, ``tau``,
+    ``threshold``, ``agreement_floor``, ``no_horizon_share``, ``min_run``).
     """
     shipped_setup = (model is None and score_norm is None and m is None and c is None and boost is None
                      and w2 is None and delta is None and link_weight is None and edges is None
@@ -272,7 +297,7 @@ def detect(image, method="default", model=None, *, score_norm=None, m=None, c=No
         return _detect_context(image, method, base, model, p, t0, score_norm=score_norm, boost=boost,
                                delta=delta, link_weight=link_weight, edges=edges, threshold=threshold,
                                score=score, context_model=context_model, ctx_weight=ctx_weight,
-                               ctx_tau=ctx_tau, verifier=verifier)
+                               ctx_tau=ctx_tau, verifier=verifier, context_params=context_params)
     clf, kind, fusion = parse_method(method)
     if model is not None and (clf == "cnn") != _dcsi._is_cnn(model):
         raise ValueError(f"method {method!r} needs a {clf} model")
@@ -333,14 +358,14 @@ def _score_norm(p, clf):
 
 
 def _detect_context(image, method, base, model, p, t0, *, score_norm, boost, delta, link_weight, edges,
-                    threshold, score, context_model, ctx_weight, ctx_tau, verifier):
+                    threshold, score, context_model, ctx_weight, ctx_tau, verifier, context_params=None):
     """:func:`detect` for a ``ctx+`` method (see the module docstring)."""
     import cv2
 
     from . import context as _context
     from .dp import shortest_path
 
-    cp = dict(p.get("context", {}))
+    cp = {**p.get("context", {}), **(context_params or {})}
     net = context_model if context_model is not None else default_context_model()[0]
     work_width = int(cp.get("work_width", 256))
     weight = float(cp.get("weight", 1.0) if ctx_weight is None else ctx_weight)

@@ -80,6 +80,8 @@ EXTRA_TITLES = {
     "fig_4_5": "Failure examples of the edge-based nodal costs (4.4)",
     "fig_4_7": "Verification: good and faulty paths in the (mean, std) plane with the decision boundaries",
     "fig_7_5": "Geo-localization failures (7.5)",
+    "fig_4_13": "Real photos: the worst failures of the context-aware detector (grouped cross-validation)",
+    "fig_4_14": "Real photos: error distributions of the context-aware detector and the shipped thesis method",
     "ch7_1_pso_convergence": "PSO convergence: best fitness per iteration",
     "segment_fcn8s_training": "FCN-8s training curve (from scratch)",
     "segment_fcn32s_training": "FCN-32s training curve (from scratch)",

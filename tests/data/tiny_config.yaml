@@ -29,3 +29,8 @@ geoloc:
   pso: {n_particles: 10, n_iterations: 10, restarts: 1}
 report:
   title: skyline tiny
+context:
+  datasets: [alps, web]
+  n_folds: 2
+  failure_examples: 2
+  train: {steps: 10, batch_size: 2, crop: [48, 96], work_width: 128, widths: [4, 8, 8, 8, 8]}

@@ -1,0 +1,78 @@
+# Context-aware detection on real photos (ours, beyond the thesis; skyline.context):
+# grouped cross-validation of the sky context network on the real data sets (every
+# real-photo figure of the report comes from it), and the export of the shipped network.
+
+CONTEXT = config["context"]
+CONTEXT_SETS = [d for d in CONTEXT["datasets"] if d in DATASETS]
+
+
+def context_params():
+    """The detection parameters of the context method, from the config."""
+    return {k: CONTEXT[k] for k in ("weight", "tau", "threshold", "agreement_floor", "no_horizon_share",
+                                    "min_run")}
+
+
+if CONTEXT_SETS:
+
+    rule context_crossval:
+        input:
+            manifests=[manifest_path(ds) for ds in CONTEXT_SETS],
+        output:
+            records="results/context/crossval.parquet",
+            table="results/tables/table_context_cv.parquet",
+            figure=report("results/figures/fig_4_13_context_failures.png", category="Real photos",
+                          caption="../report/fig_4_13_context_failures.rst"),
+            errors=report("results/figures/fig_4_14_context_errors.png", category="Real photos",
+                          caption="../report/fig_4_14_context_errors.rst"),
+        params:
+            datasets=CONTEXT_SETS,
+            method=CONTEXT["method"],
+            baseline=CONTEXT["baseline"],
+            detect=context_params(),
+            train=CONTEXT["train"],
+            radius_m=CONTEXT["radius_m"],
+            n_folds=CONTEXT["n_folds"],
+            failure_examples=CONTEXT["failure_examples"],
+            seed=config["seed"],
+        log:
+            "results/logs/context_crossval/all.log",
+        benchmark:
+            "results/benchmarks/context_crossval/all.tsv"
+        conda:
+            ENV
+        threads: 2
+        message:
+            "Grouped cross-validation of {params.method} on the real photos of {params.datasets}"
+        script:
+            "../scripts/context_crossval.py"
+
+    REPORT_TABLES.append("results/tables/table_context_cv.parquet")
+    REPORT_FIGURES.append("results/figures/fig_4_13_context_failures.png")
+    REPORT_FIGURES.append("results/figures/fig_4_14_context_errors.png")
+
+    # Not part of `all`: it writes into the package (`snakemake --cores 2 export_context`).
+    rule export_context:
+        input:
+            manifests=[manifest_path(ds) for ds in CONTEXT_SETS],
+            table="results/tables/table_context_cv.parquet",
+        output:
+            net="skyline/models/context_net.pt",
+            card="skyline/models/context_card.json",
+        params:
+            datasets=CONTEXT_SETS,
+            method=CONTEXT["method"],
+            baseline=CONTEXT["baseline"],
+            detect=context_params(),
+            train=CONTEXT["train"],
+            seed=config["seed"],
+        log:
+            "results/logs/export_context/all.log",
+        benchmark:
+            "results/benchmarks/export_context/all.tsv"
+        conda:
+            ENV
+        threads: 2
+        message:
+            "Training the shipped sky context network on {params.datasets}"
+        script:
+            "../scripts/context_export.py"

@@ -1,0 +1,41 @@
+"""Rule `context_crossval`: grouped cross-validation of the context-aware detector on the
+real photos (skyline.crossval), beside the shipped thesis method on the same photos."""
+
+import torch
+
+from skyline import context, crossval
+from skyline.datasets.real import photo_set
+from skyline.datasets.split import group_folds
+from skyline.detect import model_card
+from skyline.io import read_manifest, write_figure, write_paths, write_table
+from skyline.workflow import script_logging, threads
+
+with script_logging(snakemake) as log:
+    p = snakemake.params
+    torch.set_num_threads(threads(snakemake, 2))
+    manifests = {ds: read_manifest(f) for ds, f in zip(p.datasets, snakemake.input.manifests)}
+    photos = photo_set(manifests, radius_m=p.radius_m)
+    folds = group_folds([ph.group for ph in photos], p.n_folds, seed=p.seed)
+    train = {k: tuple(v) if isinstance(v, list) else v for k, v in p.train.items()}
+    params = context.ContextTrainParams(**train, seed=p.seed)
+    baseline = model_card()["parameters"]["method"] if p.baseline == "default" else p.baseline
+    log.info("%d photos in %d place groups, %d folds; %s against %s", len(photos),
+             len({ph.group for ph in photos}), len(set(folds)), p.method, baseline)
+    records, _ = crossval.crossval(photos, folds, params, method=p.method,
+                                   detect_kwargs={"context_params": dict(p.detect, work_width=params.work_width)},
+                                   baseline=baseline, progress=log.info)
+    write_paths(records, snakemake.output.records)
+    table = crossval.summary_table(records)
+    write_table(table, snakemake.output.table, title="Real photos: grouped cross-validation",
+                thesis_section="4.5.6, 4.5.7 (ours: context-aware detection)",
+                notes=f"{p.method}: one network per fold, trained on the other folds (places within "
+                      f"{p.radius_m:g} m share a fold); {baseline}: the shipped thesis models (trained on "
+                      "synthetic scenes only). Errors by eq. 4.1; a rejected true horizon counts as "
+                      "half the image height.")
+    images = {ph.image_id: (ph.image, ph.gt_rows) for ph in photos}
+    write_figure(crossval.failure_gallery(records, images, p.method, p.failure_examples), snakemake.output.figure)
+    write_figure(crossval.error_figure(records), snakemake.output.errors)
+    for rec in table.itertuples(index=False):
+        log.info("%s %s: mean %.2f px, median %.2f, < 1.5 px %.0f%%, < 5 px %.0f%%, horizon %.0f%%, harmed %d",
+                 rec.dataset, rec.method, rec.mean_px, rec.median_px, 100 * rec.share_1_5px,
+                 100 * rec.share_5px, 100 * rec.horizon_share, rec.harmed)

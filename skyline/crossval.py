@@ -1,0 +1,265 @@
+"""Honest accuracy on real photos: cross-validation grouped by camera place.
+
+The context network (:mod:`skyline.context`) is trained on real photos, so its accuracy
+on real photos may only be measured on photos of places it never saw. :func:`crossval`
+splits the photos into folds of whole place groups
+(:func:`skyline.datasets.split.location_groups`: photos within ~2 km share a group;
+:func:`skyline.datasets.split.group_folds`), trains one network per fold on the other
+folds, and detects the skylines of the held-out fold with it. Per photo it records the
+path with the confidence layer (verdict, extent) and the full-width path without it, so
+that the harm of the confidence layer (photos made worse by it) is measured, and the
+verdicts on a sky-only and a ground-only crop of the photo (which must be
+``no_horizon``).
+
+:func:`summary_table` reduces the records to the figures of the model card and the
+report, per data set.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pandas as pd
+
+from . import context as _context
+from .metrics import mean_abs_error
+
+__all__ = ["crop_sky_ground", "crossval", "summary_table", "failure_gallery", "error_figure", "choose_default",
+           "HARM_TOLERANCE_PX"]
+
+#: A photo is harmed by the confidence layer when its error with verdict and extent is
+#: worse than the full-width path's by more than this (or a true horizon is rejected).
+HARM_TOLERANCE_PX = 0.5
+
+
+def crop_sky_ground(image, gt_rows, margin=3, min_rows=32):
+    """A sky-only and a ground-only crop of a photo with a horizon.
+
+    The sky crop is the band above the highest truth row (less ``margin``), the ground
+    crop the band below the lowest; a crop shorter than ``min_rows`` is None.
+
+    Returns
+    -------
+    sky, ground : ndarray or None
+    """
+    gt = np.asarray(gt_rows, dtype=np.float64)
+    if not np.isfinite(gt).any():
+        return None, None
+    h = image.shape[0]
+    top = int(np.floor(np.nanmin(gt))) - margin
+    bottom = int(np.ceil(np.nanmax(gt))) + margin + 1
+    sky = image[:top] if top >= min_rows else None
+    ground = image[bottom:] if h - bottom >= min_rows else None
+    return sky, ground
+
+
+def _record(p, fold, method, res, full, crops):
+    err = mean_abs_error(res.rows, p.gt_rows) if np.isfinite(res.rows).any() else float("nan")
+    return dict(dataset=p.dataset, image_id=p.image_id, group=int(p.group), fold=int(fold),
+                height=int(p.image.shape[0]), width=int(p.image.shape[1]), method=method,
+                rows=res.rows, start_col=int(res.start_col), end_col=int(res.end_col),
+                cost_mean=float(res.cost_mean), cost_std=float(res.cost_std),
+                confidence=float(res.confidence), verdict=res.verdict, error=float(err),
+                rows_full=full.rows, error_full=float(mean_abs_error(full.rows, p.gt_rows)),
+                seconds=float(res.seconds), crop_sky=crops[0], crop_ground=crops[1])
+
+
+def _evaluate(p, fold, method, detect_one):
+    """Records of one photo: the path with verdict and extent, the full-width path without
+    them, and the verdicts on its sky-only and ground-only crops."""
+    res = detect_one(p.image, verified=True)
+    full = detect_one(p.image, verified=False)
+    crops = tuple(detect_one(c, verified=True).verdict if c is not None else ""
+                  for c in crop_sky_ground(p.image, p.gt_rows))
+    return _record(p, fold, method, res, full, crops)
+
+
+def crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", detect_kwargs=None, baseline=None,
+             progress=None):
+    """Grouped cross-validation of a context-aware detector (module docstring).
+
+    Parameters
+    ----------
+    photos : list of skyline.datasets.real.RealPhoto
+    folds : ndarray of int
+        Fold of each photo (whole place groups per fold).
+    train_params : skyline.context.ContextTrainParams
+    method : str
+        A ``ctx+`` method of :func:`skyline.detect.detect`.
+    detect_kwargs : dict, optional
+        Further keywords of :func:`skyline.detect.detect` for ``method``.
+    baseline : str, optional
+        A thesis method with shipped models (trained on none of these photos) measured on
+        the same photos, with its shipped verifier and extent (5.2).
+    progress : callable, optional
+        Called with a message string.
+
+    Returns
+    -------
+    records : DataFrame
+        One row per photo and method: ``dataset``, ``image_id``, ``group``, ``fold``,
+        ``height``, ``width``, ``method``, ``rows`` (with extent), ``start_col``,
+        ``end_col``, ``cost_mean``, ``cost_std``, ``confidence``, ``verdict``, ``error``
+        (eq. 4.1 over the extent; NaN for ``no_horizon``), ``rows_full`` and
+        ``error_full`` (the full-width path without verification), ``seconds``,
+        ``crop_sky`` / ``crop_ground`` (the verdict on that crop; empty when the photo
+        has none).
+    nets : dict of int -> SkyContextNet
+        The network of each fold.
+    """
+    from .detect import detect
+
+    kw = dict(detect_kwargs or {})
+    folds = np.asarray(folds)
+    recs, nets = [], {}
+    for k in np.unique(folds):
+        train = [p for p, f in zip(photos, folds) if f != k]
+        test = [p for p, f in zip(photos, folds) if f == k]
+        if progress:
+            progress(f"fold {k}: training on {len(train)} photos, testing on {len(test)}")
+        t0 = time.perf_counter()
+        net, _ = _context.train_context_net([p.image for p in train], [p.sky for p in train],
+                                            [p.valid for p in train], train_params)
+        nets[int(k)] = net
+
+        def ctx_one(image, verified, net=net):
+            return detect(image, method, context_model=net, verifier="shipped" if verified else None, **kw)
+
+        for p in test:
+            recs.append(_evaluate(p, k, method, ctx_one))
+        if progress:
+            progress(f"fold {k}: done in {time.perf_counter() - t0:.0f} s")
+    if baseline:
+        def base_one(image, verified):
+            if verified:
+                return detect(image, baseline)
+            return detect(image, baseline, partial=False, verifier=None)
+
+        for p, k in zip(photos, folds):
+            recs.append(_evaluate(p, k, baseline, base_one))
+    return pd.DataFrame.from_records(recs), nets
+
+
+def summary_table(records):
+    """Per data set and method: the accuracy and verdict figures of grouped cross-validation.
+
+    Columns: ``dataset``, ``method``, ``n_images``, ``mean_px`` / ``median_px`` / ``share_1_5px`` /
+    ``share_5px`` (eq. 4.1 of the returned skyline, a rejected true horizon counted as
+    failed: error = half the image height), the same of the full-width path (``*_full``),
+    ``horizon_share`` (verdict ``horizon`` on these photos, all with a horizon),
+    ``harmed`` (photos made worse by verdict and extent, :data:`HARM_TOLERANCE_PX`),
+    ``nohorizon_crops`` (share of sky-only and ground-only crops answered ``no_horizon``)
+    and ``n_crops``.
+    """
+    rows = []
+    for (ds, method), g in records.groupby(["dataset", "method"], sort=True):
+        e = g["error"].to_numpy(dtype=np.float64)
+        # a true horizon answered no_horizon has failed: scored as an error of half the height
+        e_eff = np.where(np.isfinite(e), e, 0.5 * g["height"].to_numpy(dtype=np.float64))
+        ef = g["error_full"].to_numpy(dtype=np.float64)
+        harmed = (~np.isfinite(e)) | (e > ef + HARM_TOLERANCE_PX)
+        crops = pd.concat([g["crop_sky"], g["crop_ground"]])
+        crops = crops[crops != ""]
+        rows.append(dict(dataset=ds, method=method, n_images=int(len(g)),
+                         mean_px=float(np.mean(e_eff)), median_px=float(np.median(e_eff)),
+                         share_1_5px=float(np.mean(e_eff < 1.5)), share_5px=float(np.mean(e_eff < 5.0)),
+                         mean_px_full=float(np.mean(ef)), median_px_full=float(np.median(ef)),
+                         share_1_5px_full=float(np.mean(ef < 1.5)), share_5px_full=float(np.mean(ef < 5.0)),
+                         horizon_share=float(np.mean(g["verdict"] == "horizon")), harmed=int(harmed.sum()),
+                         nohorizon_crops=float(np.mean(crops == "no_horizon")) if len(crops) else float("nan"),
+                         n_crops=int(len(crops))))
+    return pd.DataFrame.from_records(rows)
+
+
+def failure_gallery(records, images, method, n=6):
+    """Figure: the ``n`` worst photos of ``method`` (by the error of the returned skyline;
+    a rejected horizon counts as worst), the truth in red and the detection in yellow.
+
+    Parameters
+    ----------
+    records : DataFrame
+        :func:`crossval` records.
+    images : dict of str -> (image, gt_rows)
+        The photos by ``image_id``.
+    method : str
+    n : int
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    from .image import to_rgb8
+
+    g = records[records["method"] == method].copy()
+    g["_rank"] = g["error"].fillna(np.inf)
+    g = g.sort_values(["_rank", "image_id"], ascending=[False, True]).head(int(n))
+    cols = 2
+    nrows = max(1, int(np.ceil(len(g) / cols)))
+    fig, axes = plt.subplots(nrows, cols, figsize=(11, 2.6 * nrows), squeeze=False)
+    for ax in axes.ravel():
+        ax.axis("off")
+    for ax, rec in zip(axes.ravel(), g.itertuples(index=False)):
+        image, gt = images[rec.image_id]
+        ax.imshow(to_rgb8(image))
+        x = np.arange(len(gt))
+        ax.plot(x, gt, color="red", lw=0.8)
+        ax.plot(x, np.asarray(rec.rows, dtype=float), color="yellow", lw=0.8)
+        err = "no_horizon" if not np.isfinite(rec.error) else f"{rec.error:.1f} px"
+        ax.set_title(f"{rec.dataset} / {rec.image_id}: {err}, {rec.verdict} ({rec.confidence:.2f})", fontsize=7)
+    fig.suptitle(f"Worst real photos of {method} (grouped cross-validation): truth red, detection yellow",
+                 fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def error_figure(records):
+    """Figure: the cumulative distribution of the per-photo error (eq. 4.1) of every
+    method, one panel per data set (a rejected horizon counts as an infinite error)."""
+    import matplotlib.pyplot as plt
+
+    sets = sorted(records["dataset"].unique())
+    fig, axes = plt.subplots(1, len(sets), figsize=(4.2 * len(sets), 3.2), squeeze=False)
+    for ax, ds in zip(axes[0], sets):
+        for method, g in records[records["dataset"] == ds].groupby("method", sort=True):
+            e = np.sort(g["error"].fillna(np.inf).to_numpy())
+            y = np.arange(1, len(e) + 1) / len(e)
+            ax.step(np.clip(e, 0.05, 1000), y, where="post", label=method)
+        for t in (1.5, 5.0):
+            ax.axvline(t, color="grey", lw=0.5, ls=":")
+        ax.set_xscale("log")
+        ax.set_xlim(0.05, 500)
+        ax.set_ylim(0, 1)
+        ax.set_xlabel("average absolute error (px, eq. 4.1)")
+        ax.set_title(f"{ds} ({len(g)} photos)", fontsize=9)
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("share of photos")
+    axes[0][-1].legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    return fig
+
+
+def choose_default(table, method):
+    """Whether ``method`` wins the default of ``skyline detect`` against the other method
+    of a :func:`summary_table`: a lower mean error (eq. 4.1, rejections counted) on every
+    data set, and no fewer photos within 5 px over all of them. Returns ``(won, reason)``."""
+    other = sorted(set(table["method"]) - {method})
+    if not other:
+        return False, "no baseline measured"
+    base = other[0]
+    a = table[table["method"] == method].set_index("dataset")
+    b = table[table["method"] == base].set_index("dataset")
+    sets = sorted(set(a.index) & set(b.index))
+    if not sets:
+        return False, "no data set measured with both methods"
+    worse = [ds for ds in sets if a.loc[ds, "mean_px"] > b.loc[ds, "mean_px"]]
+    n = a.loc[sets, "n_images"]
+    share_a = float((a.loc[sets, "share_5px"] * n).sum() / n.sum())
+    share_b = float((b.loc[sets, "share_5px"] * n).sum() / n.sum())
+    won = not worse and share_a >= share_b
+    why = (f"{method} against {base} on {', '.join(sets)}: mean error "
+           + ", ".join(f"{a.loc[ds, 'mean_px']:.2f} vs {b.loc[ds, 'mean_px']:.2f}" for ds in sets)
+           + f"; share < 5 px {share_a:.3f} vs {share_b:.3f}")
+    return won, why

@@ -1,0 +1,144 @@
+"""The context network, its band cost, and the context confidence layer."""
+
+import numpy as np
+import pytest
+import torch
+
+from skyline import confidence as conf
+from skyline import context as C
+from skyline.detect import boundary_score, detect, parse_context
+
+
+def _p_sky(rows, h, sharp=0.999):
+    """A constructed sky probability map: sky above ``rows`` per column."""
+    ii = np.arange(h)[:, None]
+    return np.where(ii < np.asarray(rows)[None, :], sharp, 1.0 - sharp)
+
+
+def test_split_cost_known_answer():
+    p = np.array([[0.9], [0.8], [0.3], [0.1]])
+    s = C.split_cost(p)[:, 0]
+    ls, lg = -np.log(p[:, 0]), -np.log(1 - p[:, 0])
+    want = [ls[:r].sum() + lg[r:].sum() for r in range(4)]
+    np.testing.assert_allclose(s, want)
+    assert np.argmin(s) == 2                                   # the split the map implies
+
+
+def test_context_cost_is_zero_on_the_implied_skyline():
+    rows = (20 + 8 * np.sin(np.arange(60) / 7)).round().astype(int)
+    p = _p_sky(rows, 50)
+    cost = C.context_cost(p, tau=4.0)
+    assert cost.shape == p.shape and cost.min() >= 0 and cost.max() <= 1
+    np.testing.assert_array_equal(np.argmin(cost, axis=0), rows)
+    assert (cost[rows + 3, np.arange(60)] == 1.0).all()       # 3 confident rows off: > tau nats
+    # the cost scales with the rows per network row, so tau does not depend on the photo size
+    half = C.context_cost(p, tau=4.0, rows_per_unit=4.0)
+    assert (half[rows + 1, np.arange(60)] < cost[rows + 1, np.arange(60)]).all()
+
+
+def test_column_evidence_and_extent():
+    rows = np.full(100, 30.0)
+    p = _p_sky(rows, 60)
+    p[:, :20] = 0.99                                           # left fifth all sky
+    ev = C.column_evidence(p, rows)
+    assert ev.sky_col[:20].all() and not ev.sky_col[20:].any() and not ev.ground_col.any()
+    np.testing.assert_allclose(ev.agreement[20:], 1.0)
+    assert conf.context_extent(ev, min_run=0.05) == (20, 99)
+    # a gap inside the photo is bridged, short runs at the sides are not cut
+    p2 = _p_sky(rows, 60)
+    p2[:, 50:60] = 0.99
+    p2[:, :3] = 0.99
+    ev2 = C.column_evidence(p2, rows)
+    assert conf.context_extent(ev2, min_run=0.05) == (0, 99)
+
+
+def test_follows_border():
+    assert conf.follows_border(np.zeros(50), 40)
+    assert conf.follows_border(np.full(50, 39.0), 40)
+    assert not conf.follows_border(np.full(50, 20.0), 40)
+    r = np.full(50, 20.0)
+    r[:30] = 0.0                                               # 60 % on the border: not most
+    assert not conf.follows_border(r, 40, share=0.8)
+    assert not conf.follows_border(np.full(50, np.nan), 40)
+
+
+def test_context_verdict_never_cuts_a_full_width_skyline():
+    """A constructed full-width scene: the verdict is horizon over the whole width, even
+    where the network is unsure in places."""
+    rng = np.random.default_rng(0)
+    h, w = 80, 200
+    rows = (35 + 10 * np.sin(np.arange(w) / 15)).round()
+    p = _p_sky(rows, h, 0.95)
+    p[:, :6] = 0.6                                             # unsure, not all sky
+    p += rng.normal(0, 0.05, p.shape)
+    p = np.clip(p, 0, 1)
+    a = conf.assess_context(C.column_evidence(p, rows), rows, h)
+    assert a.verdict == "horizon" and (a.start_col, a.end_col) == (0, w - 1)
+    assert a.confidence > 0.5
+    np.testing.assert_array_equal(conf.apply_extent(rows, a), rows.astype(np.float32))
+
+
+def test_context_verdict_no_horizon_on_strong_evidence():
+    h, w = 60, 100
+    sky = np.full((h, w), 0.99)
+    a = conf.assess_context(C.column_evidence(sky, np.full(w, 59.0)), np.full(w, 59.0), h)
+    assert a.verdict == "no_horizon" and a.start_col == -1
+    ground = np.full((h, w), 0.01)
+    a = conf.assess_context(C.column_evidence(ground, np.zeros(w)), np.zeros(w), h)
+    assert a.verdict == "no_horizon"
+    # a path along the top border is no horizon even if the network is unsure
+    unsure = np.full((h, w), 0.5)
+    a = conf.assess_context(C.column_evidence(unsure, np.zeros(w)), np.zeros(w), h)
+    assert a.verdict == "no_horizon"
+
+
+def test_boundary_score():
+    p = _p_sky(np.full(5, 3), 8)
+    b = boundary_score(p)
+    assert (np.argmax(b, axis=0) == 3).all() and b.max() == pytest.approx(1.0)
+
+
+def test_parse_context():
+    assert parse_context("ctx+svm-dcsi+canny") == (True, "svm-dcsi+canny")
+    assert parse_context("ctx+bnd+msee") == (True, "bnd+msee")
+    assert parse_context("svm-mdcsi") == (False, "svm-mdcsi")
+    with pytest.raises(ValueError, match="unknown method"):
+        parse_context("ctx+nope")
+
+
+def _scene(h=64, w=96, seed=0):
+    rng = np.random.default_rng(seed)
+    rows = (28 + 8 * np.sin(np.arange(w) / 9 + seed)).round().astype(int)
+    ii = np.arange(h)[:, None]
+    sky = ii < rows[None, :]
+    img = np.where(sky[..., None], [0.55, 0.7, 0.95], [0.3, 0.28, 0.2]) + rng.normal(0, 0.03, (h, w, 3))
+    return (np.clip(img, 0, 1) * 255).astype(np.uint8), sky, rows
+
+
+def test_training_learns_and_round_trips(tmp_path):
+    torch.manual_seed(0)
+    imgs, skies = zip(*[_scene(seed=s)[:2] for s in range(4)])
+    params = C.ContextTrainParams(work_width=96, crop=(48, 64), batch_size=4, steps=200,
+                                  widths=(4, 8, 8, 8, 8), threads=1, learning_rate=1e-2)
+    model, hist = C.train_context_net(imgs, skies, params=params)
+    assert hist[-1]["loss"] < hist[0]["loss"]
+    img, sky, rows = _scene(seed=9)
+    p = C.sky_probability(img, model, work_width=96)
+    assert p.shape == sky.shape and ((p > 0.5) == sky).mean() > 0.9
+    C.save(model, tmp_path / "net.pt", meta={"note": "test"})
+    back, meta = C.load(tmp_path / "net.pt")
+    assert meta == {"note": "test"}
+    np.testing.assert_array_equal(C.sky_probability(img, back, 96), p)
+    # the context method end to end with this network finds the constructed skyline
+    res = detect(img, "ctx+bnd+canny", context_model=back, ctx_weight=1.0)
+    assert res.verdict == "horizon" and np.nanmean(np.abs(res.rows - rows)) < 2.0
+
+
+def test_load_rejects_other_files(tmp_path):
+    bad = tmp_path / "x.pt"
+    bad.write_bytes(b"not a torch file")
+    with pytest.raises(ValueError, match="x.pt: not a sky context network"):
+        C.load(bad)
+    torch.save({"w": torch.zeros(2)}, tmp_path / "y.pt")
+    with pytest.raises(ValueError, match="y.pt: not a sky context network"):
+        C.load(tmp_path / "y.pt")
