@@ -381,6 +381,7 @@ properties:
       method: {type: string, pattern: "^ctx\\+", description: "a ctx+ method of skyline.detect"}
       weight: {type: number, minimum: 0}
       tau: {type: number, exclusiveMinimum: 0}
+      margin: {type: number, minimum: 0}
       threshold: {type: number, minimum: 0, maximum: 1}
       agreement_floor: {type: number, minimum: 0, exclusiveMaximum: 1}
       no_horizon_share: {type: number, exclusiveMinimum: 0, maximum: 1}

@@ -312,7 +312,10 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
   n_folds: 5            # grouped cross-validation: every real-photo figure comes from it
   method: ctx+cnn-dcsi+msee   # the base cost: the shipped thesis default (4.5.5)
   weight: 0.5           # weight of the band cost against the base cost
-  tau: 8.0              # nats (network pixels) above a column's best split at which the band cost is 1
+  tau: 8.0              # nats (network pixels) above margin at which the band cost is 1
+  margin: 8.0           # nats above a column's best split that cost nothing (the DCSI and edges
+                        #   place the skyline inside). weight / tau / margin / base method chosen
+                        #   on the out-of-fold maps of the largest fold (52 CH1 photos of one place)
   threshold: 0.5        # confidence of the `horizon` verdict
   agreement_floor: 0.85 # path / network agreement mapped to confidence 0 (1.0 -> 1)
   no_horizon_share: 0.9 # no_horizon only when this share of columns is all sky or all ground

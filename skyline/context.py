@@ -15,9 +15,9 @@ from ``r`` ground) has the negative log-likelihood
 
 (the column-split cost, as the ALE-style boundary cost of chapter 6,
 :func:`skyline.segment.ale.boundary_cost`). :func:`context_cost` turns it into a band
-cost in [0, 1], ``min(1, (S - min_r S) / tau)`` in units of work-resolution pixels: 0 at
+cost in [0, 1], ``clip((S - min_r S - margin) / tau, 0, 1)`` in units of work-resolution pixels: 0 at
 the network's best split, 1 where the split is ``tau`` nats worse. Added to the DCSI /
-edge fusion cost (4.5.5) it keeps the DP on the ridge the whole image supports, while
+edge fusion cost (4.5.5) it keeps the DP on the ridge the whole image supports (with a flat ``margin`` around the best split), while
 the DCSI and edges place it to the pixel inside that band
 (:func:`skyline.detect.detect` with a method ``ctx+...``).
 
@@ -185,7 +185,7 @@ def split_cost(p_sky):
     return above + below
 
 
-def context_cost(p_sky, tau=4.0, rows_per_unit=1.0):
+def context_cost(p_sky, tau=8.0, rows_per_unit=1.0, margin=0.0):
     """Band nodal cost in [0, 1] from the network's sky probabilities (module docstring).
 
     Parameters
@@ -198,15 +198,20 @@ def context_cost(p_sky, tau=4.0, rows_per_unit=1.0):
     rows_per_unit : float
         Photo rows per work-resolution row (``H / h``): the split cost of the upsampled
         map is divided by it so that ``tau`` does not depend on the photo's size.
+    margin : float
+        Nats above the best split that still cost 0: inside this band the base cost
+        (DCSI, edges) alone places the skyline, so the network's coarse localization does
+        not pull it off the exact edge.
 
     Returns
     -------
     cost : ndarray of float64 (H, W)
-        0 at each column's most likely split, rising to 1.
+        ``clip((S - min S - margin) / tau, 0, 1)``: 0 near each column's most likely
+        split, rising to 1.
     """
     s = split_cost(p_sky) / float(rows_per_unit)
     s -= s.min(axis=0, keepdims=True)
-    return np.minimum(1.0, s / float(tau))
+    return np.clip((s - float(margin)) / float(tau), 0.0, 1.0)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,52 @@
+"""Grouped cross-validation records, their summary, the default choice and the crops."""
+
+import numpy as np
+import pandas as pd
+
+from skyline.crossval import HARM_TOLERANCE_PX, choose_default, crop_sky_ground, summary_table
+
+
+def _records():
+    rows = []
+    for method, errs, full, verdicts in (
+            ("ctx", [0.5, 1.0, 3.0, np.nan], [0.5, 1.0, 2.0, 1.0], ["horizon", "horizon", "unreliable", "no_horizon"]),
+            ("base", [0.4, 8.0, 30.0, 2.0], [0.4, 8.0, 30.0, 2.0], ["horizon"] * 4)):
+        for i, (e, f, v) in enumerate(zip(errs, full, verdicts)):
+            rows.append(dict(dataset="d", method=method, image_id=f"i{i}", height=100, rows=np.zeros(5),
+                             error=e, error_full=f, verdict=v, crop_sky="no_horizon" if i < 2 else "",
+                             crop_ground="horizon" if i == 0 else ""))
+    return pd.DataFrame(rows)
+
+
+def test_summary_table_counts_harm_and_rejections():
+    t = summary_table(_records()).set_index("method")
+    ctx = t.loc["ctx"]
+    # the rejected horizon counts as half the height (50 px)
+    assert ctx.mean_px == np.mean([0.5, 1.0, 3.0, 50.0]) and ctx.share_5px == 0.75
+    assert ctx.mean_px_full == np.mean([0.5, 1.0, 2.0, 1.0])
+    # harm: 3.0 > 2.0 + tolerance, and the rejection
+    assert HARM_TOLERANCE_PX < 1.0 and ctx.harmed == 2
+    assert ctx.horizon_share == 0.5
+    assert ctx.nohorizon_crops == 2 / 3 and ctx.n_crops == 3
+    assert t.loc["base", "harmed"] == 0
+
+
+def test_choose_default():
+    t = summary_table(_records())
+    won, why = choose_default(t, "ctx")
+    assert not won and "base" in why         # mean 13.6 px against 10.1 px: the baseline keeps it
+    t2 = t.copy()
+    t2.loc[t2.method == "ctx", "mean_px"] = 1.0
+    assert choose_default(t2, "ctx")[0]
+    assert not choose_default(t[t.method == "ctx"], "ctx")[0]
+
+
+def test_crop_sky_ground():
+    img = np.zeros((100, 40, 3), np.uint8)
+    gt = np.full(40, 50.0)
+    gt[5] = 45.0
+    sky, ground = crop_sky_ground(img, gt, margin=3, min_rows=32)
+    assert sky.shape[0] == 42 and ground.shape[0] == 100 - 54
+    sky, ground = crop_sky_ground(img, np.full(40, 20.0), min_rows=32)
+    assert sky is None and ground is not None
+    assert crop_sky_ground(img, np.full(40, np.nan)) == (None, None)
