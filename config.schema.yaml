@@ -223,6 +223,7 @@ properties:
       n_pos: {type: integer, minimum: 1}
       n_neg: {type: integer, minimum: 1}
       margin: {type: number, minimum: 0}
+      flip: {type: boolean}
   # section: features
   features:
     type: object
@@ -382,6 +383,7 @@ properties:
       weight: {type: number, minimum: 0}
       tau: {type: number, exclusiveMinimum: 0}
       margin: {type: number, minimum: 0}
+      flip: {type: boolean}
       threshold: {type: number, minimum: 0, maximum: 1}
       agreement_floor: {type: number, minimum: 0, exclusiveMaximum: 1}
       no_horizon_share: {type: number, exclusiveMinimum: 0, maximum: 1}
@@ -395,6 +397,7 @@ properties:
           work_width: {type: integer, minimum: 32}
           widths: {type: array, minItems: 5, maxItems: 5, items: {type: integer, minimum: 1}}
           crop: {type: array, minItems: 2, maxItems: 2, items: {type: integer, minimum: 32}}
+          pure_share: {type: number, minimum: 0, maximum: 1}
           scale_range: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}}
           batch_size: {type: integer, minimum: 1}
           steps: {type: integer, minimum: 1}

@@ -316,6 +316,8 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
   margin: 8.0           # nats above a column's best split that cost nothing (the DCSI and edges
                         #   place the skyline inside). weight / tau / margin / base method chosen
                         #   on the out-of-fold maps of the largest fold (52 CH1 photos of one place)
+  flip: true            # average the network's map with that of the mirrored photo (+12 ms;
+                        #   largest fold: mean error 8.5 -> 8.0 px)
   threshold: 0.5        # confidence of the `horizon` verdict
   agreement_floor: 0.85 # path / network agreement mapped to confidence 0 (1.0 -> 1)
   no_horizon_share: 0.9 # no_horizon only when this share of columns is all sky or all ground
@@ -326,6 +328,7 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
     work_width: 256     # photos are classified at this width
     widths: [16, 24, 32, 48, 64]
     crop: [128, 192]
+    pure_share: 0.2     # share of crops without a horizon (all sky / all ground bands)
     scale_range: [0.8, 1.25]
     batch_size: 12
     steps: 2000

@@ -131,7 +131,7 @@ def _to_input(rgb_small):
     return x, h, w
 
 
-def sky_probability(image, model, work_width=320, full_size=True):
+def sky_probability(image, model, work_width=320, full_size=True, flip=False):
     """``p_sky`` of every pixel of ``image``.
 
     Parameters
@@ -144,6 +144,10 @@ def sky_probability(image, model, work_width=320, full_size=True):
     full_size : bool
         True: the map is resized back bilinearly to the photo's size; False: the map at
         the working size.
+    flip : bool
+        Also classify the mirrored photo and average the two maps (test-time
+        augmentation; measured on the largest cross-validation fold: mean error 8.5 ->
+        8.0 px).
 
     Returns
     -------
@@ -157,6 +161,10 @@ def sky_probability(image, model, work_width=320, full_size=True):
     model.eval()
     with torch.no_grad():
         p = torch.sigmoid(model(x))[0, :h, :w].numpy().astype(np.float32)
+        if flip:
+            xf, _, _ = _to_input(np.ascontiguousarray(small[:, ::-1]))
+            pf = torch.sigmoid(model(xf))[0, :h, :w].numpy().astype(np.float32)
+            p = 0.5 * (p + pf[:, ::-1])
     if full_size and p.shape != (H, W):
         p = cv2.resize(p, (W, H), interpolation=cv2.INTER_LINEAR)
     return p
@@ -265,10 +273,15 @@ class ContextTrainParams:
     ``steps`` Adam steps of ``batch_size`` random crops of ``crop`` (h, w) pixels, taken
     from the photo resized to a random width in ``work_widths`` (so the network sees the
     scale of :func:`sky_probability` and some zoom); horizontal flips, brightness /
-    contrast / gamma / saturation changes, grey photos and blur at random.
+    contrast / gamma / saturation changes, grey photos and blur at random. A share
+    ``pure_share`` of the crops is cut from the band of a photo above its highest or
+    below its lowest skyline row (all sky or all ground) and stretched to the crop size,
+    so that the network also learns photos without a horizon (5.1), as thin crops look
+    at the working width.
     """
 
     work_width: int = 320
+    pure_share: float = 0.2
     scale_range: tuple = (0.8, 1.25)
     crop: tuple = (160, 256)
     batch_size: int = 12
@@ -298,8 +311,45 @@ def _augment_colour(rgb, rng):
     return np.clip(x, 0.0, 1.0)
 
 
-def _sample(images, skies, valid, params, rng):
+def _pure_bands(sky, valid, margin=2, min_rows=8):
+    """Row ranges ``(kind, r0, r1)`` of a photo that are all sky (above its highest
+    skyline row) or all ground (below its lowest), at least ``min_rows`` tall."""
+    s = np.asarray(sky, dtype=np.float64) >= 0.5
+    cols = np.asarray(valid).any(axis=0)
+    if not cols.any():
+        return []
+    ground = ~s[:, cols]
+    first = np.where(ground.any(axis=0), np.argmax(ground, axis=0), s.shape[0])
+    top, bottom = int(first.min()) - margin, int(first.max()) + margin + 1
+    out = []
+    if top >= min_rows:
+        out.append((True, 0, top))
+    if s.shape[0] - bottom >= min_rows:
+        out.append((False, bottom, s.shape[0]))
+    return out
+
+
+def _sample_pure(images, bands, params, rng):
+    """A crop without a horizon: a band of all sky or all ground, stretched to the crop."""
+    i = int(rng.choice([k for k, b in enumerate(bands) if b]))
+    kind, r0, r1 = bands[i][int(rng.integers(len(bands[i])))]
+    rgb = images[i][r0:r1]
+    W = rgb.shape[1]
+    cw = int(rng.integers(max(8, W // 3), W + 1))
+    c0 = int(rng.integers(0, W - cw + 1))
+    ch, cwo = params.crop
+    small = cv2.resize(rgb[:, c0:c0 + cw], (cwo, ch), interpolation=cv2.INTER_AREA)
+    if rng.random() < 0.5:
+        small = small[:, ::-1]
+    x = _normalize(_augment_colour(small, rng)).transpose(2, 0, 1)
+    s = np.full((ch, cwo), 1.0 if kind else 0.0, dtype=np.float32)
+    return np.ascontiguousarray(x), s, np.ones((ch, cwo), dtype=np.float32)
+
+
+def _sample(images, skies, valid, params, rng, bands=None):
     """One random training crop: ``(x (3, h, w), sky (h, w), weight (h, w))``."""
+    if bands is not None and any(bands) and rng.random() < params.pure_share:
+        return _sample_pure(images, bands, params, rng)
     i = int(rng.integers(len(images)))
     rgb, sky, ok = images[i], skies[i], valid[i]
     H, W = rgb.shape[:2]
@@ -376,11 +426,12 @@ def train_context_net(images, skies, valid=None, params=ContextTrainParams(), lo
     opt = torch.optim.AdamW(model.parameters(), lr=params.learning_rate, weight_decay=params.weight_decay)
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=params.learning_rate, total_steps=int(params.steps),
                                                 pct_start=0.15)
+    bands = [_pure_bands(s, v) for s, v in zip(skies, valid)]
     history, running, t0 = [], 0.0, time.perf_counter()
     try:
         model.train()
         for step in range(int(params.steps)):
-            batch = [_sample(rgbs, skies, valid, params, rng) for _ in range(int(params.batch_size))]
+            batch = [_sample(rgbs, skies, valid, params, rng, bands) for _ in range(int(params.batch_size))]
             x = torch.from_numpy(np.stack([b[0] for b in batch])).contiguous(memory_format=torch.channels_last)
             y = torch.from_numpy(np.stack([b[1] for b in batch]))
             wt = torch.from_numpy(np.stack([b[2] for b in batch]))

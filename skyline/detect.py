@@ -279,7 +279,7 @@ def detect(image, method="default", model=None, *, score_norm=None, m=None, c=No
     of a ``ctx+`` method (default: the shipped one); ``ctx_weight`` / ``ctx_tau``: weight
     and band width of its cost (:func:`skyline.context.context_cost`); ``context_params``:
     a dict overriding the shipped context parameters (``work_width``, ``weight``, ``tau``,
-    ``margin``, ``threshold``, ``agreement_floor``, ``no_horizon_share``, ``min_run``).
+    ``margin``, ``flip``, ``threshold``, ``agreement_floor``, ``no_horizon_share``, ``min_run``).
     """
     shipped_setup = (model is None and score_norm is None and m is None and c is None and boost is None
                      and w2 is None and delta is None and link_weight is None and edges is None
@@ -376,7 +376,7 @@ def _detect_context(image, method, base, model, p, t0, *, score_norm, boost, del
 
     gray = to_gray(image)
     H, W = gray.shape
-    p_small = _context.sky_probability(image, net, work_width, full_size=False)
+    p_small = _context.sky_probability(image, net, work_width, full_size=False, flip=bool(cp.get("flip", False)))
     p_sky = cv2.resize(p_small, (W, H), interpolation=cv2.INTER_LINEAR) if p_small.shape != (H, W) else p_small
     band = _context.context_cost(p_sky, tau=tau, rows_per_unit=H / p_small.shape[0],
                                  margin=float(cp.get("margin", 0.0)))
