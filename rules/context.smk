@@ -50,10 +50,35 @@ if CONTEXT_SETS:
     REPORT_FIGURES.append("results/figures/fig_4_13_context_failures.png")
     REPORT_FIGURES.append("results/figures/fig_4_14_context_errors.png")
 
+    # The shipped network: trained on every real photo (runs beside the cross-validation)
+    rule context_net:
+        input:
+            manifests=[manifest_path(ds) for ds in CONTEXT_SETS],
+        output:
+            net="results/models/context/context_net.pt",
+            history="results/models/context/context_net_history.parquet",
+        params:
+            datasets=CONTEXT_SETS,
+            train=CONTEXT["train"],
+            seed=config["seed"],
+        log:
+            "results/logs/context_net/all.log",
+        benchmark:
+            "results/benchmarks/context_net/all.tsv"
+        conda:
+            ENV
+        threads: 2
+        message:
+            "Training the sky context network on every real photo of {params.datasets}"
+        script:
+            "../scripts/context_train.py"
+
     # Not part of `all`: it writes into the package (`snakemake --cores 2 export_context`).
     rule export_context:
         input:
             manifests=[manifest_path(ds) for ds in CONTEXT_SETS],
+            net="results/models/context/context_net.pt",
+            history="results/models/context/context_net_history.parquet",
             table="results/tables/table_context_cv.parquet",
         output:
             net="skyline/models/context_net.pt",
@@ -61,7 +86,6 @@ if CONTEXT_SETS:
         params:
             datasets=CONTEXT_SETS,
             method=CONTEXT["method"],
-            baseline=CONTEXT["baseline"],
             detect=context_params(),
             train=CONTEXT["train"],
             seed=config["seed"],
@@ -71,8 +95,7 @@ if CONTEXT_SETS:
             "results/benchmarks/export_context/all.tsv"
         conda:
             ENV
-        threads: 2
         message:
-            "Training the shipped sky context network on {params.datasets}"
+            "Exporting the sky context network and its card into skyline/models/"
         script:
             "../scripts/context_export.py"

@@ -1,0 +1,47 @@
+"""`skyline.detect` with the shipped sky context network (skipped when none is shipped)."""
+
+import numpy as np
+import pytest
+
+from skyline import detect as D
+from skyline.image import load_image
+from skyline.metrics import mean_abs_error
+
+pytestmark = pytest.mark.skipif(not D.CONTEXT_CARD.is_file(), reason="no shipped context network")
+
+
+def test_card_and_network_load():
+    card = D.context_card()
+    assert card["method"].startswith("ctx+") and card["crossval"]
+    net, meta = D.default_context_model()
+    assert set(meta["train_datasets"]) == set(card["train_datasets"])
+    # the card's default follows the cross-validated comparison it records
+    assert isinstance(card["default"], bool) and card["default_reason"]
+    method = D._defaults()["method"]
+    assert method == (card["method"] if card["default"] else D.model_card()["parameters"]["method"])
+
+
+def test_context_method_on_constructed_scene():
+    rng = np.random.default_rng(0)
+    h, w = 200, 400
+    rows = (90 + 25 * np.sin(np.arange(w) / 40)).round()
+    ii = np.arange(h)[:, None]
+    sky = ii < rows[None, :]
+    img = np.where(sky[..., None], [0.55, 0.7, 0.95], [0.25, 0.3, 0.2]) + rng.normal(0, 0.02, (h, w, 3))
+    img = (np.clip(img, 0, 1) * 255).astype(np.uint8)
+    res = D.detect(img, D.context_card()["method"])
+    assert res.verdict == "horizon" and (res.start_col, res.end_col) == (0, w - 1)
+    assert mean_abs_error(res.rows, rows) < 2.0
+    # a sky-only and a ground-only crop have no horizon
+    assert D.detect(img[:60], D.context_card()["method"]).verdict == "no_horizon"
+    assert D.detect(img[130:], D.context_card()["method"]).verdict == "no_horizon"
+
+
+def test_context_method_on_a_real_photo(shared_data):
+    from skyline.datasets.thesis_gt import read
+
+    rows, _ = read({"path": str(shared_data / "web-dev10")}, ".")
+    rec = rows[0]
+    res = D.detect(load_image(rec["path"]), D.context_card()["method"])
+    assert res.verdict == "horizon" and np.isfinite(res.rows).all()
+    assert mean_abs_error(res.rows, rec["gt_rows"]) < 5.0
