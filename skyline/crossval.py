@@ -243,8 +243,9 @@ def error_figure(records):
 
 def choose_default(table, method):
     """Whether ``method`` wins the default of ``skyline detect`` against the other method
-    of a :func:`summary_table`: a lower mean error (eq. 4.1, rejections counted) on every
-    data set, and no fewer photos within 5 px over all of them. Returns ``(won, reason)``."""
+    of a :func:`summary_table`, over all the real photos measured: a lower mean error
+    (eq. 4.1, rejected horizons counted, every photo weighted alike) and no fewer photos
+    within 5 px. The per-set figures are in the reason. Returns ``(won, reason)``."""
     other = sorted(set(table["method"]) - {method})
     if not other:
         return False, "no baseline measured"
@@ -254,12 +255,15 @@ def choose_default(table, method):
     sets = sorted(set(a.index) & set(b.index))
     if not sets:
         return False, "no data set measured with both methods"
-    worse = [ds for ds in sets if a.loc[ds, "mean_px"] > b.loc[ds, "mean_px"]]
-    n = a.loc[sets, "n_images"]
-    share_a = float((a.loc[sets, "share_5px"] * n).sum() / n.sum())
-    share_b = float((b.loc[sets, "share_5px"] * n).sum() / n.sum())
-    won = not worse and share_a >= share_b
-    why = (f"{method} against {base} on {', '.join(sets)}: mean error "
-           + ", ".join(f"{a.loc[ds, 'mean_px']:.2f} vs {b.loc[ds, 'mean_px']:.2f}" for ds in sets)
-           + f"; share < 5 px {share_a:.3f} vs {share_b:.3f}")
+    n = a.loc[sets, "n_images"].astype(float)
+
+    def pooled(t, col):
+        return float((t.loc[sets, col] * n).sum() / n.sum())
+
+    mean_a, mean_b = pooled(a, "mean_px"), pooled(b, "mean_px")
+    share_a, share_b = pooled(a, "share_5px"), pooled(b, "share_5px")
+    won = mean_a < mean_b and share_a >= share_b
+    why = (f"{method} against {base} over {int(n.sum())} photos of {', '.join(sets)}: mean error "
+           f"{mean_a:.2f} vs {mean_b:.2f} px, share < 5 px {share_a:.3f} vs {share_b:.3f}; per set "
+           + ", ".join(f"{ds} {a.loc[ds, 'mean_px']:.2f} vs {b.loc[ds, 'mean_px']:.2f} px" for ds in sets))
     return won, why

@@ -38,6 +38,13 @@ def test_choose_default():
     t2 = t.copy()
     t2.loc[t2.method == "ctx", "mean_px"] = 1.0
     assert choose_default(t2, "ctx")[0]
+    # pooled over the photos: a small set lost does not outvote a large set won
+    two = pd.concat([t2, t2.assign(dataset="e", n_images=1)])
+    two.loc[(two.dataset == "e") & (two.method == "ctx"), "mean_px"] = 20.0
+    assert choose_default(two, "ctx")[0]
+    t3 = t2.copy()
+    t3.loc[t3.method == "ctx", "share_5px"] = 0.25    # fewer photos within 5 px: no
+    assert not choose_default(t3, "ctx")[0]
     assert not choose_default(t[t.method == "ctx"], "ctx")[0]
 
 
