@@ -96,6 +96,12 @@ def dataset_inputs(wildcards):
     return sorted(str(p) for p in Path(d["path"]).rglob("*") if p.is_file())
 
 
+def context_params():
+    """The detection parameters of the context method (rules/context.smk), from the config."""
+    keys = ("weight", "tau", "margin", "flip", "threshold", "agreement_floor", "no_horizon_share", "min_run")
+    return {k: config["context"][k] for k in keys}
+
+
 def as_list(value):
     """A config value that may be one name or a list of names, as a list."""
     return list(value) if isinstance(value, (list, tuple)) else [value]

@@ -6,12 +6,6 @@ CONTEXT = config["context"]
 CONTEXT_SETS = [d for d in CONTEXT["datasets"] if d in DATASETS]
 
 
-def context_params():
-    """The detection parameters of the context method, from the config."""
-    return {k: CONTEXT[k] for k in ("weight", "tau", "margin", "flip", "threshold", "agreement_floor", "no_horizon_share",
-                                    "min_run")}
-
-
 if CONTEXT_SETS:
 
     rule context_crossval:
