@@ -14,10 +14,10 @@ if CONTEXT_SETS:
         output:
             records="results/context/crossval.parquet",
             table="results/tables/table_context_cv.parquet",
-            figure=report("results/figures/fig_4_13_context_failures.png", category="Real photos",
-                          caption="../report/fig_4_13_context_failures.rst"),
-            errors=report("results/figures/fig_4_14_context_errors.png", category="Real photos",
-                          caption="../report/fig_4_14_context_errors.rst"),
+            figure=report("results/figures/detect_real_failures.png", category="Real photos",
+                          caption="../report/detect_real_failures.rst"),
+            errors=report("results/figures/detect_real_errors.png", category="Real photos",
+                          caption="../report/detect_real_errors.rst"),
         params:
             datasets=CONTEXT_SETS,
             method=CONTEXT["method"],
@@ -41,8 +41,8 @@ if CONTEXT_SETS:
             "../scripts/context_crossval.py"
 
     REPORT_TABLES.append("results/tables/table_context_cv.parquet")
-    REPORT_FIGURES.append("results/figures/fig_4_13_context_failures.png")
-    REPORT_FIGURES.append("results/figures/fig_4_14_context_errors.png")
+    REPORT_FIGURES.append("results/figures/detect_real_failures.png")
+    REPORT_FIGURES.append("results/figures/detect_real_errors.png")
 
     # The shipped network: trained on every real photo (runs beside the cross-validation)
     rule context_net:

@@ -6,18 +6,16 @@ skyline.crossval.choose_default)."""
 import json
 import shutil
 
-import pandas as pd
-
 from skyline import context
 from skyline.crossval import choose_default
-from skyline.io import atomic_path
+from skyline.io import atomic_path, read_table
 from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params
     _, meta = context.load(snakemake.input.net)
-    history = pd.read_parquet(snakemake.input.history)
-    table = pd.read_parquet(snakemake.input.table)
+    history = read_table(snakemake.input.history)
+    table = read_table(snakemake.input.table)
     default, why = choose_default(table, p.method)
     card = {
         "file": snakemake.output.net.split("/")[-1],

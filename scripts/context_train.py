@@ -6,7 +6,7 @@ import torch
 
 from skyline import context
 from skyline.datasets.real import photo_set
-from skyline.io import atomic_path, read_manifest
+from skyline.io import read_manifest, write_table
 from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:
@@ -24,5 +24,6 @@ with script_logging(snakemake) as log:
                  meta={"train_datasets": list(p.datasets),
                        "train_images": {ds: sorted(ph.image_id for ph in photos if ph.dataset == ds)
                                         for ds in p.datasets}})
-    with atomic_path(snakemake.output.history) as tmp:
-        pd.DataFrame(history).drop(columns=["seconds"], errors="ignore").to_parquet(tmp)
+    # the loss curve without its timings, so the same seed gives the same bytes
+    write_table(pd.DataFrame(history).drop(columns=["seconds"]), snakemake.output.history,
+                title="Sky context network: training loss per 100 steps")

@@ -25,8 +25,6 @@ loading uses ``torch.load(weights_only=True)``: no pickle of arbitrary objects.
 
 from __future__ import annotations
 
-import io
-import json
 import logging
 import time
 from dataclasses import dataclass
@@ -177,19 +175,18 @@ def train(patches, labels, *, epochs=60, batch_size=64, lr=0.01, weight_decay=0.
 
 
 def to_bytes(model, meta=None):
-    """Serialize ``model`` as a torch ``state_dict`` file whose header holds JSON ``meta``."""
-    buf = io.BytesIO()
-    state = {k: v.detach().clone() for k, v in model.state_dict().items()}
-    header = json.dumps({"config": model.config, "meta": meta or {}})
-    state["__header__"] = torch.tensor(list(header.encode()), dtype=torch.uint8)
-    torch.save(state, buf)
-    return buf.getvalue()
+    """Serialize ``model`` as a torch ``state_dict`` file whose header holds JSON ``meta``
+    (:func:`skyline.io.state_dict_to_bytes`)."""
+    from .io import state_dict_to_bytes
+
+    return state_dict_to_bytes(model.state_dict(), {"config": model.config, "meta": meta or {}})
 
 
 def from_bytes(data):
     """Inverse of :func:`to_bytes`: ``(model, meta)``; loads with ``weights_only=True``."""
-    state = torch.load(io.BytesIO(data), map_location="cpu", weights_only=True)
-    header = json.loads(bytes(state.pop("__header__").tolist()).decode())
+    from .io import state_dict_from_bytes
+
+    state, header = state_dict_from_bytes(data)
     model = PatchCNN(**header["config"])
     model.load_state_dict(state)
     model.eval()

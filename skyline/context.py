@@ -30,8 +30,6 @@ loaded with ``weights_only=True``).
 
 from __future__ import annotations
 
-import io
-import json
 import time
 from dataclasses import dataclass, field
 
@@ -456,20 +454,20 @@ def train_context_net(images, skies, valid=None, params=ContextTrainParams(), lo
 
 # --------------------------------------------------------------------------- files
 def to_bytes(model, meta=None):
-    """Serialize ``model`` as a ``state_dict`` file whose header holds JSON ``meta``."""
-    buf = io.BytesIO()
-    state = {k: v.detach().clone() for k, v in model.state_dict().items()}
-    header = json.dumps({"kind": "sky-context-net", "config": model.config, "meta": meta or {}})
-    state["__header__"] = torch.tensor(list(header.encode()), dtype=torch.uint8)
-    torch.save(state, buf)
-    return buf.getvalue()
+    """Serialize ``model`` as a ``state_dict`` file whose header holds JSON ``meta``
+    (:func:`skyline.io.state_dict_to_bytes`)."""
+    from .io import state_dict_to_bytes
+
+    return state_dict_to_bytes(model.state_dict(), {"kind": "sky-context-net", "config": model.config,
+                                                    "meta": meta or {}})
 
 
 def from_bytes(data, source="<bytes>"):
     """Inverse of :func:`to_bytes`: ``(model, meta)``; loads with ``weights_only=True``."""
+    from .io import state_dict_from_bytes
+
     try:
-        state = torch.load(io.BytesIO(data), map_location="cpu", weights_only=True)
-        header = json.loads(bytes(state.pop("__header__").tolist()).decode())
+        state, header = state_dict_from_bytes(data)
     except Exception as exc:  # noqa: BLE001 - any failure means: not a context-net file
         raise ValueError(f"{source}: not a sky context network file ({type(exc).__name__})") from None
     if header.get("kind") != "sky-context-net":

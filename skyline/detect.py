@@ -298,30 +298,14 @@ def detect(image, method="default", model=None, *, score_norm=None, m=None, c=No
                                delta=delta, link_weight=link_weight, edges=edges, threshold=threshold,
                                score=score, context_model=context_model, ctx_weight=ctx_weight,
                                ctx_tau=ctx_tau, verifier=verifier, context_params=context_params)
-    clf, kind, fusion = parse_method(method)
-    if model is not None and (clf == "cnn") != _dcsi._is_cnn(model):
-        raise ValueError(f"method {method!r} needs a {clf} model")
-    if model is None:
-        model = default_model(clf)
-    score_norm = score_norm or _score_norm(p, clf)
+    _, kind, _ = parse_method(method)
     m = int(p.get("m", 75) if m is None else m)
     c = float(p.get("c", 0.0) if c is None else c)
-    boost = float(p.get("boost", 0.5) if boost is None else boost)
-    w2 = float(p.get("w2", 0.5) if w2 is None else w2)
     delta = int(p.get("delta", 1) if delta is None else delta)
     link_weight = float(p.get("link_weight", 0.0) if link_weight is None else link_weight)
 
-    gray = to_gray(image)
-    score = _dcsi.dcsi(gray, model, score_norm) if score is None else np.asarray(score, np.float64)
-    if kind == "mdcsi":
-        score = _dcsi.mdcsi(score, m=m, c=c)
-    if fusion is None:
-        cost = _dcsi.score_to_cost(score)
-    elif fusion == "gr":
-        cost = _fusion.gradient_fused_cost(score, _fusion.gr_map(gray, p) if gr is None else gr, w2)
-    else:
-        e = _fusion.edge_map(gray, fusion, p) if edges is None else edges
-        cost = _fusion.boosted_cost(score, e, boost)
+    score, cost = _thesis_cost(to_gray(image), method, model, p, score=score, score_norm=score_norm, m=m, c=c,
+                               boost=boost, w2=w2, edges=edges, gr=gr)
     from .dp import shortest_path
 
     # visible extent from the mDCSI's column means (5.2); the DP runs between its columns
@@ -352,6 +336,33 @@ def detect(image, method="default", model=None, *, score_norm=None, m=None, c=No
                      seconds=time.perf_counter() - t0, confidence=a.confidence, verdict=a.verdict)
 
 
+def _thesis_cost(gray, method, model, p, *, score=None, score_norm=None, m=None, c=None, boost=None, w2=None,
+                 edges=None, gr=None):
+    """Score map and DP nodal cost of thesis method ``method`` on ``gray``: the DCSI (3.5.1),
+    the mDCSI (eq. 3.13) for ``*-mdcsi``, then ``1 - S`` (eqs. 3.12 / 3.14) or the fusion
+    with edges / G_r (eqs. 4.2 / 4.3 / 3.11). Keywords left None take the shipped
+    parameters ``p``; ``score`` / ``edges`` / ``gr`` are used when given."""
+    clf, kind, fusion = parse_method(method)
+    if model is not None and (clf == "cnn") != _dcsi._is_cnn(model):
+        raise ValueError(f"method {method!r} needs a {clf} model")
+    if score is None:
+        model = default_model(clf) if model is None else model
+        score = _dcsi.dcsi(gray, model, score_norm or _score_norm(p, clf))
+    score = np.asarray(score, np.float64)
+    if kind == "mdcsi":
+        score = _dcsi.mdcsi(score, m=int(p.get("m", 75) if m is None else m),
+                            c=float(p.get("c", 0.0) if c is None else c))
+    if fusion is None:
+        cost = _dcsi.score_to_cost(score)
+    elif fusion == "gr":
+        cost = _fusion.gradient_fused_cost(score, _fusion.gr_map(gray, p) if gr is None else gr,
+                                           float(p.get("w2", 0.5) if w2 is None else w2))
+    else:
+        e = _fusion.edge_map(gray, fusion, p) if edges is None else edges
+        cost = _fusion.boosted_cost(score, e, float(p.get("boost", 0.5) if boost is None else boost))
+    return score, cost
+
+
 def _score_norm(p, clf):
     norm = p.get("score_norm", "minmax")
     return norm.get(clf, "minmax") if isinstance(norm, dict) else norm
@@ -370,7 +381,6 @@ def _detect_context(image, method, base, model, p, t0, *, score_norm, boost, del
     work_width = int(cp.get("work_width", 256))
     weight = float(cp.get("weight", 1.0) if ctx_weight is None else ctx_weight)
     tau = float(cp.get("tau", 4.0) if ctx_tau is None else ctx_tau)
-    boost = float(p.get("boost", 0.5) if boost is None else boost)
     delta = int(p.get("delta", 1) if delta is None else delta)
     link_weight = float(p.get("link_weight", 0.0) if link_weight is None else link_weight)
 
@@ -383,24 +393,9 @@ def _detect_context(image, method, base, model, p, t0, *, score_norm, boost, del
     if base.startswith("bnd+"):
         fusion = base[4:]
         e = _fusion.edge_map(gray, fusion, p) if edges is None else edges
-        cost = _fusion.boosted_cost(boundary_score(p_sky), e, boost)
+        cost = _fusion.boosted_cost(boundary_score(p_sky), e, float(p.get("boost", 0.5) if boost is None else boost))
     else:
-        clf, kind, fusion = parse_method(base)
-        if model is not None and (clf == "cnn") != _dcsi._is_cnn(model):
-            raise ValueError(f"method {method!r} needs a {clf} model")
-        model = default_model(clf) if model is None else model
-        if score is None:
-            score = _dcsi.dcsi(gray, model, score_norm or _score_norm(p, clf))
-        score = np.asarray(score, np.float64)
-        if kind == "mdcsi":
-            score = _dcsi.mdcsi(score, m=int(p.get("m", 75)), c=float(p.get("c", 0.0)))
-        if fusion is None:
-            cost = _dcsi.score_to_cost(score)
-        elif fusion == "gr":
-            cost = _fusion.gradient_fused_cost(score, _fusion.gr_map(gray, p), float(p.get("w2", 0.5)))
-        else:
-            e = _fusion.edge_map(gray, fusion, p) if edges is None else edges
-            cost = _fusion.boosted_cost(score, e, boost)
+        _, cost = _thesis_cost(gray, base, model, p, score=score, score_norm=score_norm, boost=boost, edges=edges)
     cost = cost + weight * band
     res = shortest_path(cost, delta=delta, link_weight=link_weight)
     ev = _context.column_evidence(p_sky, res.rows)

@@ -62,6 +62,8 @@ __all__ = [
     "write_table",
     "read_table",
     "read_table_meta",
+    "state_dict_to_bytes",
+    "state_dict_from_bytes",
 ]
 
 _NAN_CODE = 65535
@@ -134,6 +136,35 @@ def atomic_path(path):
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+# --------------------------------------------------------------------------- torch models
+def state_dict_to_bytes(state, header):
+    """A torch ``state_dict`` file (bytes) carrying the JSON ``header`` as a uint8 tensor
+    ``__header__``: loadable with ``torch.load(weights_only=True)``, no pickled objects."""
+    import io as _io
+    import json
+
+    import torch
+
+    state = {k: v.detach().clone() for k, v in state.items()}
+    state["__header__"] = torch.tensor(list(json.dumps(header).encode()), dtype=torch.uint8)
+    buf = _io.BytesIO()
+    torch.save(state, buf)
+    return buf.getvalue()
+
+
+def state_dict_from_bytes(data):
+    """Inverse of :func:`state_dict_to_bytes`: ``(state, header)``, read with
+    ``weights_only=True``."""
+    import io as _io
+    import json
+
+    import torch
+
+    state = torch.load(_io.BytesIO(data), map_location="cpu", weights_only=True)
+    header = json.loads(bytes(state.pop("__header__").tolist()).decode())
+    return state, header
 
 
 def _write_parquet(df, path, metadata=None):

@@ -64,7 +64,7 @@ def test_full_run_produces_report(tiny_run):
     assert set(cv["dataset"]) == {"alps", "web"} and cv["method"].nunique() == 2
     rec = pd.read_parquet(tiny_run / "results" / "context" / "crossval.parquet")
     assert set(rec["fold"]) == {0, 1} and rec.groupby("image_id")["fold"].nunique().max() == 1
-    assert "fig_4_13" in md or "context" in md
+    assert "detect_real_failures" in md or "context" in md
 
 
 def test_nothing_left_to_do_and_param_change_reruns_only_dependants(tiny_run):
