@@ -388,6 +388,7 @@ properties:
       agreement_floor: {type: number, minimum: 0, exclusiveMaximum: 1}
       no_horizon_share: {type: number, exclusiveMinimum: 0, maximum: 1}
       min_run: {type: number, minimum: 0, maximum: 1}
+      evidence_nats: {type: [number, "null"], exclusiveMinimum: 0, description: "fine evidence only within this many nats of the network's best split; null = whole photo"}
       baseline: {type: string}
       failure_examples: {type: integer, minimum: 1}
       train:

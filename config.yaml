@@ -322,6 +322,9 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
   agreement_floor: 0.85 # path / network agreement mapped to confidence 0 (1.0 -> 1)
   no_horizon_share: 0.9 # no_horizon only when this share of columns is all sky or all ground
   min_run: 0.05         # the extent is cut only at side runs of at least this share of the width
+  evidence_nats: 128   # the DCSI and MSEE are computed only within this many nats of the network's
+                        #   best split (skyline.context.evidence_region; null: the whole photo).
+                        #   Largest fold: mean 8.13 -> 8.20 px, ~30 % of the DCSI pixels
   baseline: default     # the shipped thesis method the context method must beat to become the default
   failure_examples: 6   # photos in the gallery of the worst real failures
   train:                # SkyContextNet training (ours; from scratch on the CPU)

@@ -98,8 +98,9 @@ def dataset_inputs(wildcards):
 
 def context_params():
     """The detection parameters of the context method (rules/context.smk), from the config."""
-    keys = ("weight", "tau", "margin", "flip", "threshold", "agreement_floor", "no_horizon_share", "min_run")
-    return {k: config["context"][k] for k in keys}
+    keys = ("weight", "tau", "margin", "flip", "threshold", "agreement_floor", "no_horizon_share", "min_run",
+            "evidence_nats")
+    return {k: config["context"].get(k) for k in keys}
 
 
 def as_list(value):

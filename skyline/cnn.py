@@ -73,9 +73,10 @@ class PatchCNN(nn.Module):
 
 
 def _pool_dilated(x, step):
-    """2x2 mean pooling with stride 1 whose taps are ``step`` apart."""
-    return 0.25 * (x[..., :-step, :-step] + x[..., step:, :-step]
-                   + x[..., :-step, step:] + x[..., step:, step:])
+    """2x2 mean pooling with stride 1 whose taps are ``step`` apart (as a sum: the 1/4 is
+    folded into the next layer's weights), separably: two additions instead of three."""
+    x = x[..., :-step, :] + x[..., step:, :]
+    return x[..., :-step] + x[..., step:]
 
 
 @torch.no_grad()
@@ -85,7 +86,9 @@ def dense_logits(model, padded, chunk_rows=256):
     ``padded``: ``(H + 15, W + 15)`` array of normalized intensities (global
     normalization). Returns float64 ``(H, W)``. Computed fully convolutionally with
     dilated layers (module docstring), in horizontal bands of ``chunk_rows`` output rows
-    to bound memory; exact, not an approximation.
+    to bound memory; exact, not an approximation. The feature maps are kept channels-last
+    (the layout in which torch's CPU convolutions of few channels are fastest) and the
+    pooling's 1/4 factors are folded into the weights of the layer after each pooling.
     """
     model.eval()
     padded = np.asarray(padded, dtype=np.float32)
@@ -93,13 +96,14 @@ def dense_logits(model, padded, chunk_rows=256):
     w = padded.shape[1] - PATCH_SIZE + 1
     if h <= 0 or w <= 0:
         raise ValueError("padded image is smaller than one patch")
-    fc_w = model.fc.weight.view(1, model.conv2.out_channels, model.final, model.final)
+    w2 = 0.25 * model.conv2.weight
+    fc_w = 0.25 * model.fc.weight.view(1, model.conv2.out_channels, model.final, model.final)
     out = np.empty((h, w), dtype=np.float64)
     for r0 in range(0, h, chunk_rows):
         r1 = min(h, r0 + chunk_rows)
         band = torch.from_numpy(np.ascontiguousarray(padded[r0:r1 + PATCH_SIZE - 1]))[None, None]
-        x = _pool_dilated(model.act(model.conv1(band)), 1)
-        x = _pool_dilated(model.act(F.conv2d(x, model.conv2.weight, model.conv2.bias, dilation=2)), 2)
+        x = _pool_dilated(model.act(model.conv1(band)), 1).contiguous(memory_format=torch.channels_last)
+        x = _pool_dilated(model.act(F.conv2d(x, w2, model.conv2.bias, dilation=2)), 2)
         x = F.conv2d(x, fc_w, model.fc.bias, dilation=4)
         out[r0:r1] = x[0, 0].double().numpy()
     return out

@@ -42,7 +42,7 @@ from torch import nn
 from .image import to_rgb8
 
 __all__ = ["SkyContextNet", "ContextTrainParams", "work_shape", "sky_probability",
-           "split_cost", "context_cost", "column_evidence", "train_context_net", "save",
+           "split_cost", "relative_split_cost", "band_cost", "context_cost", "evidence_region", "column_evidence", "train_context_net", "save",
            "load", "to_bytes", "from_bytes"]
 
 _EPS = 1e-4
@@ -191,6 +191,33 @@ def split_cost(p_sky):
     return above + below
 
 
+def relative_split_cost(p_sky, rows_per_unit=1.0):
+    """Column-split cost above each column's best split, in work-resolution nats.
+
+    Parameters
+    ----------
+    p_sky : ndarray (H, W)
+        Sky probabilities at the photo's size.
+    rows_per_unit : float
+        Photo rows per work-resolution row (``H / h``): the split cost of the upsampled
+        map is divided by it so that costs do not depend on the photo's size.
+
+    Returns
+    -------
+    s : ndarray of float64 (H, W)
+        ``(S - min_r S) / rows_per_unit`` (:func:`split_cost`), 0 at each column's most
+        likely split.
+    """
+    s = split_cost(p_sky) / float(rows_per_unit)
+    s -= s.min(axis=0, keepdims=True)
+    return s
+
+
+def band_cost(split, tau=8.0, margin=0.0):
+    """Band nodal cost ``clip((s - margin) / tau, 0, 1)`` of a :func:`relative_split_cost`."""
+    return np.clip((np.asarray(split, dtype=np.float64) - float(margin)) / float(tau), 0.0, 1.0)
+
+
 def context_cost(p_sky, tau=8.0, rows_per_unit=1.0, margin=0.0):
     """Band nodal cost in [0, 1] from the network's sky probabilities (module docstring).
 
@@ -215,9 +242,47 @@ def context_cost(p_sky, tau=8.0, rows_per_unit=1.0, margin=0.0):
         ``clip((S - min S - margin) / tau, 0, 1)``: 0 near each column's most likely
         split, rising to 1.
     """
-    s = split_cost(p_sky) / float(rows_per_unit)
-    s -= s.min(axis=0, keepdims=True)
-    return np.clip((s - float(margin)) / float(tau), 0.0, 1.0)
+    return band_cost(relative_split_cost(p_sky, rows_per_unit), tau, margin)
+
+
+def evidence_region(split, nats=64.0, block=64, pad=8):
+    """Where the fine evidence (DCSI, MSEE) is worth computing: a block-wise row hull.
+
+    Far from the network's best split the band cost is saturated (1) and the thesis
+    cost alone decides nothing there unless it is extreme, so the DCSI and the MSEE sweep
+    are computed only on the rows whose split cost is within ``nats`` of the best split
+    (``nats`` well above ``margin + tau``), widened to the row span of every ``block``
+    columns and by ``pad`` rows. Measured on the out-of-fold maps of the largest
+    cross-validation fold (52 CH1 photos): 18.5 % of the pixels, mean error 8.517 px
+    against 8.508 px with the full images, median 1.92 against 1.95 px.
+
+    Parameters
+    ----------
+    split : ndarray (H, W)
+        :func:`relative_split_cost`.
+    nats : float
+        Split cost (work-resolution nats above the best split) up to which rows count;
+        ``inf`` keeps the whole image.
+    block : int
+        Columns per block sharing one row span.
+    pad : int
+        Rows added above and below each span.
+
+    Returns
+    -------
+    region : ndarray of bool (H, W)
+    """
+    split = np.asarray(split)
+    H, W = split.shape
+    if not np.isfinite(nats):
+        return np.ones((H, W), dtype=bool)
+    inside = split < float(nats)
+    region = np.zeros((H, W), dtype=bool)
+    for c0 in range(0, W, int(block)):
+        rows = np.flatnonzero(inside[:, c0:c0 + int(block)].any(axis=1))
+        if rows.size:
+            region[max(0, rows[0] - int(pad)):rows[-1] + int(pad) + 1, c0:c0 + int(block)] = True
+    return region
 
 
 @dataclass(frozen=True)

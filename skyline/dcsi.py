@@ -49,6 +49,7 @@ from .patches import (FLAT_EPS, NORMALIZATIONS, PATCH_SIZE, extract_patches, pad
 __all__ = [
     "SVMModel",
     "train_svm",
+    "block_spans",
     "decision_values",
     "decision_reference",
     "raw_to_score",
@@ -169,15 +170,74 @@ def _normalization(model):
     return "global" if _is_cnn(model) else model.normalization
 
 
-def decision_values(image, model):
+def block_spans(region, block=64):
+    """Row span ``[r0, r1)`` of ``region`` in every ``block`` columns, int (n_blocks, 2)
+    (``(0, 0)`` for a block without any pixel of the region)."""
+    region = np.asarray(region, dtype=bool)
+    w = region.shape[1]
+    spans = np.zeros(((w + block - 1) // block, 2), dtype=np.int64)
+    for b, c0 in enumerate(range(0, w, block)):
+        rows = np.flatnonzero(region[:, c0:c0 + block].any(axis=1))
+        if rows.size:
+            spans[b] = rows[0], rows[-1] + 1
+    return spans
+
+
+def _windows(spans, block, width, slack=1.25):
+    """Rectangles ``(r0, r1, c0, c1)`` covering the block spans: neighbouring blocks are
+    merged while the merged rectangle is at most ``slack`` times their own area (one
+    larger convolution is cheaper than several small ones)."""
+    out = []
+    for b, (r0, r1) in enumerate(spans):
+        if r1 <= r0:
+            continue
+        c0, c1 = b * block, min(width, (b + 1) * block)
+        if out and out[-1][3] == c0:
+            q0, q1, p0, p1, area = out[-1]
+            m0, m1 = min(q0, r0), max(q1, r1)
+            if (m1 - m0) * (c1 - p0) <= slack * (area + (r1 - r0) * (c1 - c0)):
+                out[-1] = [m0, m1, p0, c1, area + (r1 - r0) * (c1 - c0)]
+                continue
+        out.append([int(r0), int(r1), c0, c1, (r1 - r0) * (c1 - c0)])
+    return [tuple(w[:4]) for w in out]
+
+
+def decision_values(image, model, region=None):
     """Raw classifier outputs at every pixel, by the fast path (SVM decision / CNN logit).
 
-    ``image``: any image (converted with ``to_gray``). Returns float64 ``(H, W)``.
+    Parameters
+    ----------
+    image : ndarray
+        Any image (converted with ``to_gray``).
+    model : SVMModel or skyline.cnn.PatchCNN
+    region : ndarray of bool (H, W), optional
+        Compute only these pixels (NaN elsewhere). The CNN is run on the row span of the
+        region in every 64 columns (:func:`block_spans`), each output pixel still seeing
+        its whole 16x16 patch of the image, so values inside the region equal those of
+        the full image exactly.
+
+    Returns
+    -------
+    ndarray of float64 (H, W)
     """
     gray = _gray(image)
-    if _is_cnn(model):
+    if region is not None:
+        region = np.asarray(region, dtype=bool)
+        if region.shape != gray.shape:
+            raise ValueError(f"region has shape {region.shape}, the image {gray.shape}")
+    if not _is_cnn(model):
+        out = _svm_dense(gray, model)  # one correlation: cheap enough for the full image
+    elif region is None:
         return _cnn().dense_logits(model, 2.0 * pad(gray) - 1.0)
-    return _svm_dense(gray, model)
+    else:
+        padded = 2.0 * pad(gray) - 1.0
+        out = np.full(gray.shape, np.nan)
+        for r0, r1, c0, c1 in _windows(block_spans(region, 64), 64, gray.shape[1]):
+            out[r0:r1, c0:c1] = _cnn().dense_logits(
+                model, padded[r0:r1 + PATCH_SIZE - 1, c0:c1 + PATCH_SIZE - 1])
+    if region is not None:
+        out[~region] = np.nan
+    return out
 
 
 def decision_reference(image, model, points=None):
@@ -211,20 +271,34 @@ def raw_to_score(raw, model, score_norm="minmax"):
     raw = np.asarray(raw, dtype=np.float64)
     if isinstance(score_norm, dict):  # per classifier, e.g. {"svm": "sigmoid", "cnn": "minmax"}
         score_norm = score_norm["cnn" if _is_cnn(model) else "svm"]
+    known = np.isfinite(raw)
+    if not known.any():
+        raise ValueError("no classifier output to normalize")
     if score_norm == "minmax":
-        lo, hi = float(np.min(raw)), float(np.max(raw))
+        values = raw if known.all() else raw[known]
+        lo, hi = float(np.min(values)), float(np.max(values))
         if hi - lo <= 0:
-            return np.full(raw.shape, 0.5)
-        return (raw - lo) / (hi - lo)
-    if score_norm == "sigmoid":
+            out = np.full(raw.shape, 0.5)
+        else:
+            out = (raw - lo) / (hi - lo)
+    elif score_norm == "sigmoid":
         z = raw if _is_cnn(model) else model.platt_a * raw + model.platt_b
-        return 0.5 * (1.0 + np.tanh(0.5 * z))  # = logistic(z), overflow-free
-    raise ValueError(f"score_norm must be 'minmax' or 'sigmoid', got {score_norm!r}")
+        out = 0.5 * (1.0 + np.tanh(0.5 * z))  # = logistic(z), overflow-free
+    else:
+        raise ValueError(f"score_norm must be 'minmax' or 'sigmoid', got {score_norm!r}")
+    if not known.all():
+        out[~known] = 0.0  # not computed (outside a region): no horizon evidence
+    return out
 
 
-def dcsi(image, model, score_norm="minmax"):
-    """The DCSI ``S(i, j)`` in [0, 1] of an image (thesis 3.5.1), by the fast path."""
-    return raw_to_score(decision_values(image, model), model, score_norm)
+def dcsi(image, model, score_norm="minmax", region=None):
+    """The DCSI ``S(i, j)`` in [0, 1] of an image (thesis 3.5.1), by the fast path.
+
+    ``region`` (bool (H, W), optional): compute the score only there
+    (:func:`decision_values`); ``"minmax"`` then normalizes over the region, and pixels
+    outside it score 0 (no horizon evidence).
+    """
+    return raw_to_score(decision_values(image, model, region), model, score_norm)
 
 
 def mdcsi(score, m=75, c=0.0):

@@ -279,7 +279,9 @@ def detect(image, method="default", model=None, *, score_norm=None, m=None, c=No
     of a ``ctx+`` method (default: the shipped one); ``ctx_weight`` / ``ctx_tau``: weight
     and band width of its cost (:func:`skyline.context.context_cost`); ``context_params``:
     a dict overriding the shipped context parameters (``work_width``, ``weight``, ``tau``,
-    ``margin``, ``flip``, ``threshold``, ``agreement_floor``, ``no_horizon_share``, ``min_run``).
+    ``margin``, ``flip``, ``threshold``, ``agreement_floor``, ``no_horizon_share``, ``min_run``,
+    ``evidence_nats``: the DCSI and edges are computed only within that many nats of the
+    network's best split, :func:`skyline.context.evidence_region`; None: the whole image).
     """
     shipped_setup = (model is None and score_norm is None and m is None and c is None and boost is None
                      and w2 is None and delta is None and link_weight is None and edges is None
@@ -388,13 +390,26 @@ def _detect_context(image, method, base, model, p, t0, *, score_norm, boost, del
     H, W = gray.shape
     p_small = _context.sky_probability(image, net, work_width, full_size=False, flip=bool(cp.get("flip", False)))
     p_sky = cv2.resize(p_small, (W, H), interpolation=cv2.INTER_LINEAR) if p_small.shape != (H, W) else p_small
-    band = _context.context_cost(p_sky, tau=tau, rows_per_unit=H / p_small.shape[0],
-                                 margin=float(cp.get("margin", 0.0)))
+    split = _context.relative_split_cost(p_sky, rows_per_unit=H / p_small.shape[0])
+    band = _context.band_cost(split, tau=tau, margin=float(cp.get("margin", 0.0)))
+    # the fine evidence only where the band leaves the decision to it (evidence_region)
+    nats = cp.get("evidence_nats")
+    region = None if nats is None else _context.evidence_region(split, float(nats))
+    if region is not None and region.all():
+        region = None
     if base.startswith("bnd+"):
         fusion = base[4:]
-        e = _fusion.edge_map(gray, fusion, p) if edges is None else edges
+        e = _fusion.edge_map(gray, fusion, p, region=region) if edges is None else edges
         cost = _fusion.boosted_cost(boundary_score(p_sky), e, float(p.get("boost", 0.5) if boost is None else boost))
     else:
+        clf, _, fusion = parse_method(base)
+        if score is None and region is not None:
+            if model is not None and (clf == "cnn") != _dcsi._is_cnn(model):
+                raise ValueError(f"method {method!r} needs a {clf} model")
+            score = _dcsi.dcsi(gray, default_model(clf) if model is None else model,
+                               score_norm or _score_norm(p, clf), region=region)
+        if edges is None and region is not None and fusion in ("canny", "msee"):
+            edges = _fusion.edge_map(gray, fusion, p, region=region)
         _, cost = _thesis_cost(gray, base, model, p, score=score, score_norm=score_norm, boost=boost, edges=edges)
     cost = cost + weight * band
     res = shortest_path(cost, delta=delta, link_weight=link_weight)

@@ -102,11 +102,13 @@ def _magnitude(dx, dy):
 
 
 @numba.njit(cache=True)
-def _local_maxima(dx, dy, mag):
+def _local_maxima(dx, dy, mag, region):
     h, w = mag.shape
     out = np.zeros((h, w), np.bool_)
     for r in range(1, h - 1):
         for c in range(1, w - 1):
+            if not region[r, c]:
+                continue
             ix = dx[r, c]
             iy = dy[r, c]
             m = mag[r, c]
@@ -142,19 +144,24 @@ def _local_maxima(dx, dy, mag):
     return out
 
 
-def local_maxima(dx, dy, mag):
+def local_maxima(dx, dy, mag, region=None):
     """Non-maximum suppression of MATLAB Canny (``cannyFindLocalMaxima``), bool (H, W).
 
     The gradient direction is put in one of four sectors; the magnitude is compared
     with the linear interpolation of the two neighbours on each side (sector 1, mostly
     horizontal gradients: ``(r, c+1)``/``(r-1, c+1)`` against ``(r, c-1)``/``(r+1,
     c-1)`` with weight ``|dy/dx|``; the others likewise). Border pixels are excluded.
-    Pixels with a zero gradient are never maxima (they fall in no sector).
+    Pixels with a zero gradient are never maxima (they fall in no sector). ``region``
+    (bool (H, W), optional): only its pixels are tested (the others are not maxima).
     """
     dx = np.ascontiguousarray(dx, dtype=np.float64)
     dy = np.ascontiguousarray(dy, dtype=np.float64)
     mag = np.ascontiguousarray(mag, dtype=np.float64)
-    return _local_maxima(dx, dy, mag)
+    if region is None:
+        region = np.ones(mag.shape, dtype=bool)
+    elif np.shape(region) != mag.shape:
+        raise ValueError(f"region has shape {np.shape(region)}, the image {mag.shape}")
+    return _local_maxima(dx, dy, mag, np.ascontiguousarray(region, dtype=bool))
 
 
 def hysteresis(mag, maxima, low, high):
@@ -206,12 +213,13 @@ class CannyStack:
     dy: np.ndarray
 
 
-def canny_stack(image, sigma=2.0):
-    """Smoothing, gradients and non-maximum suppression, computed once per image."""
+def canny_stack(image, sigma=2.0, region=None):
+    """Smoothing, gradients and non-maximum suppression, computed once per image
+    (the suppression only inside ``region`` when one is given)."""
     gray = to_gray(image)
     dx, dy = smoothed_gradient(gray, sigma)
     mag = _magnitude(dx, dy)
-    return CannyStack(mag, local_maxima(dx, dy, mag), dx, dy)
+    return CannyStack(mag, local_maxima(dx, dy, mag, region), dx, dy)
 
 
 @numba.njit(cache=True)
@@ -308,16 +316,19 @@ def _sweep_count(mag, maxima, lows, highs):
     return count.reshape(h, w)
 
 
-def canny_sweep(image, sigma=2.0, highs=THESIS_HIGH_THRESHOLDS, ratio=0.4, stack=None):
+def canny_sweep(image, sigma=2.0, highs=THESIS_HIGH_THRESHOLDS, ratio=0.4, stack=None, region=None):
     """Number of Canny maps of the sweep in which each pixel is an edge, uint8 (H, W).
 
     ``sum_n E_n`` of eq. 3.1, over the high thresholds ``highs`` with low ``ratio *
     high``. Smoothing, gradients and non-maximum suppression are computed once (pass a
     precomputed :class:`CannyStack` to reuse it); the hysteresis of all thresholds is
     done in one union-find pass (equal to :func:`hysteresis` at each threshold).
+    ``region`` (bool (H, W), optional): only local maxima inside it take part (edges
+    are the Canny edges of the image restricted to the region; the magnitude is still
+    normalized by the whole image's maximum, so thresholds mean the same).
     """
     if stack is None:
-        stack = canny_stack(image, sigma)
+        stack = canny_stack(image, sigma, region)
     highs = np.asarray([float(h) for h in highs], dtype=np.float64)
     if highs.size == 0:
         return np.zeros(stack.magnitude.shape, dtype=np.uint8)
@@ -327,7 +338,13 @@ def canny_sweep(image, sigma=2.0, highs=THESIS_HIGH_THRESHOLDS, ratio=0.4, stack
         raise ValueError(f"ratio must be >= 0, got {ratio}")
     lows = ratio * highs
     order = np.argsort(-highs, kind="stable")
-    return _sweep_count(np.ascontiguousarray(stack.magnitude), np.ascontiguousarray(stack.maxima),
+    maxima = stack.maxima
+    if region is not None:
+        region = np.asarray(region, dtype=bool)
+        if region.shape != maxima.shape:
+            raise ValueError(f"region has shape {region.shape}, the image {maxima.shape}")
+        maxima = maxima & region
+    return _sweep_count(np.ascontiguousarray(stack.magnitude), np.ascontiguousarray(maxima),
                         lows[order], highs[order])
 
 
@@ -346,6 +363,9 @@ def msee_from_count(count, k=3, variant="thesis"):
     raise ValueError(f"variant must be 'thesis' or 'consecutive', got {variant!r}")
 
 
-def msee(image, sigma=2.0, k=3, highs=THESIS_HIGH_THRESHOLDS, ratio=0.4, variant="thesis"):
-    """Maximally Stable Extremal Edges of an image (thesis eq. 3.1), bool (H, W)."""
-    return msee_from_count(canny_sweep(image, sigma, highs, ratio), k, variant)
+def msee(image, sigma=2.0, k=3, highs=THESIS_HIGH_THRESHOLDS, ratio=0.4, variant="thesis", region=None):
+    """Maximally Stable Extremal Edges of an image (thesis eq. 3.1), bool (H, W).
+
+    ``region``: restrict the sweep to these pixels (:func:`canny_sweep`).
+    """
+    return msee_from_count(canny_sweep(image, sigma, highs, ratio, region=region), k, variant)

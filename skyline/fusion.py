@@ -76,17 +76,19 @@ def fused_cost(kind, score, *, edges=None, gr=None, boost=0.5, w2=0.5):
     raise ValueError(f"fusion kind must be one of {FUSIONS}, got {kind!r}")
 
 
-def edge_map(gray, kind, params=None):
+def edge_map(gray, kind, params=None, region=None):
     """The edge map a fusion boosts: ``"canny"`` (MATLAB-style Canny, eq. 4.2) or
     ``"msee"`` (eq. 3.1, for eq. 4.3), from :mod:`skyline.edges`; ``params`` holds
-    keyword arguments of that function under the key ``kind``."""
+    keyword arguments of that function under the key ``kind``. ``region`` (bool (H, W)):
+    edges only there (the MSEE sweep is restricted to it, Canny edges are masked)."""
     from . import edges
 
     kw = dict((params or {}).get(kind, {}) or {})
     if kind == "canny":
-        return np.asarray(edges.canny(gray, **kw), dtype=bool)
+        e = np.asarray(edges.canny(gray, **kw), dtype=bool)
+        return e if region is None else e & np.asarray(region, dtype=bool)
     if kind == "msee":
-        return np.asarray(edges.msee(gray, **kw), dtype=bool)
+        return np.asarray(edges.msee(gray, **kw, region=region), dtype=bool)
     raise ValueError(f"edge fusion kind must be 'canny' or 'msee', got {kind!r}")
 
 

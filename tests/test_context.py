@@ -142,3 +142,35 @@ def test_load_rejects_other_files(tmp_path):
     torch.save({"w": torch.zeros(2)}, tmp_path / "y.pt")
     with pytest.raises(ValueError, match="y.pt: not a sky context network"):
         C.load(tmp_path / "y.pt")
+
+
+def test_evidence_region_is_the_block_hull_of_the_band():
+    h, w = 80, 150
+    split = np.abs(np.arange(h)[:, None] - np.full(w, 40.0)[None, :])  # 0 at row 40
+    split[:, 100:] = np.abs(np.arange(h)[:, None] - 10.0)              # best split at row 10 there
+    region = C.evidence_region(split, nats=5.0, block=64, pad=2)
+    # block 0 (cols 0-63): rows 36..44 -> 34..46; block 1 (64-127) mixes rows 40 and 10:
+    # 6..44 -> 4..46; block 2 (128-149): rows 6..14 -> 4..16
+    expect = np.zeros((h, w), bool)
+    expect[34:47, :64] = True
+    expect[4:47, 64:128] = True
+    expect[4:17, 128:] = True
+    np.testing.assert_array_equal(region, expect)
+    assert C.evidence_region(split, np.inf).all()
+    np.testing.assert_allclose(C.context_cost(_p_sky(np.full(w, 30), h), 8.0, 1.0, 2.0),
+                               C.band_cost(C.relative_split_cost(_p_sky(np.full(w, 30), h)), 8.0, 2.0))
+
+
+def test_restricted_edges_equal_full_ones_inside():
+    from skyline import edges
+
+    rng = np.random.default_rng(0)
+    img = (np.where(np.arange(60)[:, None] < 25 + 5 * np.sin(np.arange(120) / 9)[None, :], 200, 60)
+           + rng.normal(0, 8, (60, 120))).clip(0, 255).astype(np.uint8)
+    region = np.zeros(img.shape, bool)
+    region[10:45] = True
+    full = edges.canny_stack(img)
+    part = edges.canny_stack(img, region=region)
+    np.testing.assert_array_equal(part.maxima, full.maxima & region)
+    np.testing.assert_array_equal(edges.canny_sweep(img, region=np.ones_like(region)), edges.canny_sweep(img))
+    assert not edges.msee(img, region=region)[~region].any()

@@ -152,3 +152,43 @@ def test_svm_model_roundtrip(tmp_path):
     (tmp_path / "bad.npz").write_bytes(b"garbage")
     with pytest.raises(ValueError, match="bad.npz"):
         dcsi.load_model(tmp_path / "bad.npz")
+
+
+def test_region_values_equal_full_image():
+    """Inside a region the fast paths give exactly the full image's values (the CNN is run
+    on windows, each output pixel still sees its whole patch); NaN outside; the min-max
+    DCSI is normalized over the region and scores 0 outside."""
+    from skyline import cnn
+
+    img, _ = scene(5, h=70, w=200)
+    rng = np.random.default_rng(2)
+    region = np.zeros(img.shape, bool)
+    region[10:40, :70] = True
+    region[30:66, 70:150] = True
+    region[0:5, 190:] = True
+    net = cnn.PatchCNN()
+    svm = dcsi.SVMModel(coef=rng.normal(size=256), intercept=0.1)
+    for model in (net, svm):
+        full = dcsi.decision_values(img, model)
+        part = dcsi.decision_values(img, model, region)
+        np.testing.assert_allclose(part[region], full[region], atol=1e-5, rtol=0)
+        assert np.isnan(part[~region]).all()
+        s = dcsi.dcsi(img, model, "minmax", region=region)
+        assert s[region].min() == 0.0 and s[region].max() == 1.0 and (s[~region] == 0).all()
+    with pytest.raises(ValueError, match="region has shape"):
+        dcsi.decision_values(img, net, region[:, :10])
+
+
+def test_windows_cover_the_block_spans():
+    region = np.zeros((50, 300), bool)
+    region[10:20, :128] = True      # two blocks with one span: merged
+    region[0:50, 128:192] = True    # a tall block: its own window
+    region[5:8, 256:] = True
+    spans = dcsi.block_spans(region, 64)
+    np.testing.assert_array_equal(spans, [[10, 20], [10, 20], [0, 50], [0, 0], [5, 8]])
+    wins = dcsi._windows(spans, 64, 300)
+    assert wins == [(10, 20, 0, 128), (0, 50, 128, 192), (5, 8, 256, 300)]
+    covered = np.zeros_like(region)
+    for r0, r1, c0, c1 in wins:
+        covered[r0:r1, c0:c1] = True
+    assert covered[region].all()

@@ -35,6 +35,14 @@ def test_context_method_on_constructed_scene():
     # without the verification the path is the same, over the same full width
     raw = D.detect(img, D.context_card()["method"], verifier=None)
     np.testing.assert_array_equal(raw.rows, res.rows)
+    # the fine evidence restricted to the network's band finds the same skyline here,
+    # and an unbounded band is the full-image computation
+    full = D.detect(img, D.context_card()["method"], context_params={"evidence_nats": None})
+    assert mean_abs_error(full.rows, rows) < 2.0
+    inf = D.detect(img, D.context_card()["method"], context_params={"evidence_nats": float("inf")})
+    np.testing.assert_array_equal(inf.rows, full.rows)
+    narrow = D.detect(img, D.context_card()["method"], context_params={"evidence_nats": 16.0})
+    assert mean_abs_error(narrow.rows, rows) < 2.0
 
 
 def test_context_method_on_a_real_photo(shared_data):
