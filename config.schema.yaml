@@ -445,6 +445,20 @@ properties:
         minItems: 1
         uniqueItems: true
         items: {enum: [dcsi, ale, fcn8s, fcn16s, fcn32s, segnet]}
+      crossval:
+        type: object
+        additionalProperties: false
+        description: chapter 6 on real photos by grouped cross-validation (skyline.segment.crossval)
+        properties:
+          datasets: {type: array, items: {type: string}}
+          methods:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {enum: [dcsi, ale, fcn8s, fcn16s, fcn32s, segnet]}
+          n_folds: {type: integer, minimum: 2}
+          radius_m: {type: number, exclusiveMinimum: 0}
+        required: [datasets, methods, n_folds, radius_m]
       postprocessing:
         type: object
         additionalProperties: false

@@ -366,6 +366,11 @@ segment:                # sky segmentation: DCSI against FCN, SegNet and ALE (th
   train_dataset: alps   # CH1 role: every method trains on its training split (6.3.1)
   test_datasets: [alps, alps5, web-dev10]  # test splits of these, when present (6.3.1)
   methods: [dcsi, ale, fcn8s, fcn32s, segnet]  # Table 6.1 rows we can train (also: fcn16s)
+  crossval:                   # Tables 6.1 - 6.3 on real photos, trained on them (6.2: CH1)
+    datasets: [ch1-dev]       # real sets with sky masks (absent sets are skipped)
+    methods: [dcsi, ale, fcn8s, fcn32s, segnet]
+    n_folds: 5                # folds of whole camera places
+    radius_m: 2000            # photos within this distance share a place
   postprocessing:
     min_object_ratio: 0.5     # non-sky objects below 50% of the largest become sky (6.3.5)
     hole_connectivity: 4      # holes: sky not 4-connected to the border (MATLAB imfill)

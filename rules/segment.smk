@@ -172,3 +172,40 @@ REPORT_TABLES.extend(["results/tables/table_6_1.parquet", "results/tables/table_
                       "results/tables/table_6_3.parquet"])
 REPORT_FIGURES.append("results/figures/figure_6_3.png")
 REPORT_FIGURES.extend(f"results/figures/segment_{n}_training.png" for n in SEG_NETS)
+
+
+# Chapter 6 on real photos: every method trained fold by fold on the other folds' photos
+# (grouped by camera place) and scored on its own fold (skyline.segment.crossval).
+SEG_CV = SEG["crossval"]
+SEG_CV_SETS = have(*SEG_CV["datasets"])
+
+
+if SEG_CV_SETS:
+
+    rule segment_crossval:
+        input:
+            manifests=[manifest_path(ds) for ds in SEG_CV_SETS],
+        output:
+            scores="results/segment/crossval_scores.parquet",
+            table="results/tables/table_6_1_real.parquet",
+        params:
+            datasets=SEG_CV_SETS,
+            methods=SEG_CV["methods"],
+            settings={m: seg_settings(m) for m in SEG_CV["methods"]},
+            postprocessing=SEG["postprocessing"],
+            radius_m=SEG_CV["radius_m"],
+            n_folds=SEG_CV["n_folds"],
+            seed=config["seed"],
+        log:
+            "results/logs/segment_crossval/all.log",
+        benchmark:
+            "results/benchmarks/segment_crossval/all.tsv"
+        conda:
+            ENV
+        threads: 2
+        message:
+            "Tables 6.1 - 6.3 on the real photos of {params.datasets} by grouped cross-validation"
+        script:
+            "../scripts/segment_crossval.py"
+
+    REPORT_TABLES.append("results/tables/table_6_1_real.parquet")

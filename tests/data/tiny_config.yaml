@@ -22,6 +22,7 @@ segment:
   ale: {n_rectangles: 20, samples_per_image: 200, n_trees: 5, max_depth: 8, work_width: 96}
   fcn: {epochs: 1, work_width: 128}
   segnet: {epochs: 1, input_size: [48, 64]}
+  crossval: {datasets: [alps], methods: [dcsi, fcn8s], n_folds: 2, radius_m: 2000}
 geoloc:
   radius_m: 10000
   max_distance_m: 10000
