@@ -16,6 +16,7 @@ include: "rules/context.smk"
 include: "rules/segment.smk"
 include: "rules/geoloc.smk"
 include: "rules/report.smk"
+include: "rules/collection.smk"
 
 
 rule all:

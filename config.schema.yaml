@@ -14,6 +14,22 @@ properties:
   on_bad_input:
     enum: [error, skip]
     default: error
+  collection:
+    type: [string, "null"]
+    description: folder of photos for the target detect_collection (searched recursively)
+  collection_shard:
+    type: integer
+    minimum: 1
+    description: mean number of photos per collection shard (one job each)
+  collection_method:
+    type: string
+    pattern: "^(default|(ctx\\+)?(svm|cnn)-(dcsi|mdcsi)(\\+(canny|msee|gr))?|ctx\\+bnd\\+(canny|msee))$"
+    description: the skyline.detect method of detect_collection
+  collection_examples:
+    type: integer
+    minimum: 0
+    maximum: 40
+    description: least confident photos on the collection's contact sheet
   datasets:
     type: array
     minItems: 1

@@ -6,6 +6,14 @@
 seed: 0                 # master seed: same config + seed -> identical outputs
 on_bad_input: error     # error: stop naming the file | skip: skip it and list it in the report
 
+# Photo collections (ours; rules/collection.smk, not part of `all`):
+#   snakemake --cores 2 detect_collection --config collection=DIR collection_shard=K
+collection: null        # folder of photos, searched recursively (any image format)
+collection_shard: 200   # mean photos per shard, one job each (content-defined: adding
+                        #   photos reruns only the shards they join)
+collection_method: default  # skyline.detect method (default: the shipped default)
+collection_examples: 12 # least confident photos on the summary's contact sheet
+
 # Data sets (thesis 4.1). kind: synthetic (rendered, skyline/synth), thesis-gt (photo +
 # copy with the skyline drawn in red), sky-mask (0 = sky), csv (per-column rows),
 # geopose3k (folders with info.txt). optional: true skips a set whose path is absent.

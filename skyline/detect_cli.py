@@ -17,7 +17,7 @@ Output files (one row per image): ``image_id`` (file stem), ``path``, ``method``
 eqs. 4.4 / 4.5), ``confidence`` (posterior probability in [0, 1] that the path is good,
 4.5.7; empty / ``null`` when no shipped verifier fits, e.g. with ``--model``),
 ``verdict`` (``horizon``, ``no_horizon`` or ``unreliable``), ``seconds``, ``height``,
-``width``. The Parquet file follows the paths contract of :mod:`skyline.io`.
+``width``. The Parquet file follows the detections contract of :mod:`skyline.io`.
 """
 
 from __future__ import annotations
@@ -71,14 +71,12 @@ def _overlay(image, rows, path):
 def _write(records, out):
     import pandas as pd
 
-    from .io import atomic_path, write_paths
+    from .io import DETECT_COLUMNS, atomic_path, write_detections
 
     suffix = out.suffix.lower()
-    df = pd.DataFrame(records, columns=["image_id", "path", "method", "rows", "start_col", "end_col",
-                                        "cost_mean", "cost_std", "confidence", "verdict", "seconds",
-                                        "height", "width"])
+    df = pd.DataFrame(records, columns=list(DETECT_COLUMNS))
     if suffix == ".parquet":
-        write_paths(df, out)
+        write_detections(df, out)
         return
     def finite(v):
         return float(v) if np.isfinite(v) else None

@@ -25,6 +25,16 @@ Paths, one row per image and method:
     image_id str, method str, rows list<float32> (NaN where no skyline), start_col
     int32, end_col int32, cost_mean float64, cost_std float64, seconds float64.
     Stages may add columns (e.g. ``error`` or ``verdict``).
+Detections (``skyline detect --out FILE.parquet``), one row per photo: the Paths columns
+    plus path str (the photo file as given), confidence float64 (NaN when unverified),
+    verdict str (``horizon`` | ``no_horizon`` | ``unreliable``), height int32, width int32.
+Collection detections (``results/collection/detections.parquet``, rule
+    ``detect_collection``), one row per photo of the collection: the Detections columns
+    plus source_path str (the photo's path relative to the collection folder, POSIX
+    separators; ``image_id`` is the same without its suffix), shard str (the job that
+    detected it), truth_path str (nullable: the sky mask beside the photo, relative to
+    the collection folder) and error float64 (eq. 4.1 against that truth; NaN without
+    truth or without a detected skyline).
 Tables (``results/tables/{table}.parquet``): any frame of str / numeric / bool columns;
     a column ``X_thesis`` holds the thesis's value for column ``X``. The title and the
     thesis section are stored in the Parquet metadata (``read_table_meta``).
@@ -51,6 +61,8 @@ __all__ = [
     "MANIFEST_COLUMNS",
     "RASTER_COLUMNS",
     "PATH_COLUMNS",
+    "DETECT_COLUMNS",
+    "COLLECTION_COLUMNS",
     "encode_raster",
     "decode_raster",
     "write_rasters",
@@ -59,6 +71,10 @@ __all__ = [
     "read_manifest",
     "write_paths",
     "read_paths",
+    "write_detections",
+    "read_detections",
+    "write_collection",
+    "read_collection",
     "write_table",
     "read_table",
     "read_table_meta",
@@ -110,6 +126,29 @@ PATH_COLUMNS = {
     "cost_mean": "float",
     "cost_std": "float",
     "seconds": "float",
+}
+#: the columns of ``skyline detect --out``, in their order
+DETECT_COLUMNS = {
+    "image_id": "str",
+    "path": "str",
+    "method": "str",
+    "rows": "list",
+    "start_col": "int",
+    "end_col": "int",
+    "cost_mean": "float",
+    "cost_std": "float",
+    "confidence": "float",
+    "verdict": "str",
+    "seconds": "float",
+    "height": "int",
+    "width": "int",
+}
+COLLECTION_COLUMNS = {
+    **DETECT_COLUMNS,
+    "source_path": "str",
+    "shard": "str",
+    "truth_path": "str",
+    "error": "float",
 }
 
 
@@ -353,12 +392,21 @@ def read_manifest(path):
 # --------------------------------------------------------------------------- paths
 def write_paths(df, path):
     """Write skyline paths (one row per image and method; schema in the module docstring)."""
-    _check(df, PATH_COLUMNS, {}, "paths table")
+    _write_rows_table(df, path, PATH_COLUMNS, "paths table")
+
+
+def _write_rows_table(df, path, columns, what):
+    _check(df, columns, {}, what)
     df = df.copy()
     df["rows"] = _float32_lists(df["rows"])
     df = df.astype({"start_col": "int32", "end_col": "int32", "cost_mean": "float64",
                     "cost_std": "float64", "seconds": "float64"})
+    df = df.astype({c: {"int": "int32", "float": "float64"}[k] for c, k in columns.items()
+                    if c in df.columns and k in ("int", "float") and c not in PATH_COLUMNS})
+    # a nullable text column (e.g. truth_path) stays text when every value is missing
+    text = {c for c, k in columns.items() if k == "str" and c not in PATH_COLUMNS}
     fields = [pa.field(c, pa.list_(pa.float32())) if c == "rows"
+              else pa.field(c, pa.string()) if c in text
               else pa.Schema.from_pandas(df[[c]], preserve_index=False).field(c)
               for c in df.columns]
     table = pa.Table.from_pandas(df, schema=pa.schema(fields), preserve_index=False)
@@ -370,6 +418,32 @@ def read_paths(path):
     """Read a paths table; ``rows`` come back as float32 arrays."""
     df = pd.read_parquet(path)
     _check(df, PATH_COLUMNS, {}, "paths table", path)
+    df["rows"] = _float32_lists(df["rows"])
+    return df
+
+
+def write_detections(df, path):
+    """Write ``skyline detect`` results (one row per photo; schema in the module docstring)."""
+    _write_rows_table(df, path, DETECT_COLUMNS, "detections table")
+
+
+def read_detections(path):
+    """Read a detections table; ``rows`` come back as float32 arrays."""
+    df = pd.read_parquet(path)
+    _check(df, DETECT_COLUMNS, {}, "detections table", path)
+    df["rows"] = _float32_lists(df["rows"])
+    return df
+
+
+def write_collection(df, path):
+    """Write collection detections (one row per photo; schema in the module docstring)."""
+    _write_rows_table(df, path, COLLECTION_COLUMNS, "collection detections table")
+
+
+def read_collection(path):
+    """Read collection detections; ``rows`` come back as float32 arrays."""
+    df = pd.read_parquet(path)
+    _check(df, COLLECTION_COLUMNS, {}, "collection detections table", path)
     df["rows"] = _float32_lists(df["rows"])
     return df
 

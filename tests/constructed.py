@@ -22,3 +22,48 @@ def band_map(rng, cols=None, noise=0.3, sigma=1.5, h=H, w=W):
 def noise_map(rng, h=H, w=W):
     """No horizon: uniform noise, no band."""
     return rng.random((h, w))
+
+
+def ridge_photo(rng, h=128, w=320):
+    """A cheap constructed mountain photo: a sky gradient over a ridge line (random sines
+    and a smoothed random walk) over textured ground. Returns ``(rgb uint8 (h, w, 3),
+    mask uint8 (h, w): 0 = sky, 255 = ground, rows float (w,): the first ground row)``."""
+    j = np.arange(w)
+    walk = np.cumsum(rng.normal(0, 1.0, w))
+    walk = np.convolve(walk - walk.mean(), np.ones(9) / 9, mode="same")
+    ridge = h * rng.uniform(0.3, 0.55) + walk
+    for _ in range(3):
+        ridge = ridge + rng.uniform(2, 0.08 * h) * np.sin(j / w * 2 * np.pi * rng.uniform(0.5, 3) + rng.uniform(0, 6))
+    ridge = np.clip(ridge, 4, h - 5)
+    i = np.arange(h)[:, None]
+    ground = i >= np.ceil(ridge)[None, :]
+    sky_top, sky_low = rng.uniform(0.35, 0.6), rng.uniform(0.75, 0.95)
+    t = i / h
+    sky = np.stack([sky_top + (sky_low - sky_top) * t * 0.8, sky_top + (sky_low - sky_top) * t * 0.9,
+                    np.full_like(t, 0.95, dtype=float)], axis=-1) * np.ones((1, w, 1))
+    base = rng.uniform(0.15, 0.4, 3) * np.array([1.0, 1.1, 0.8])
+    tex = rng.normal(0, 0.05, (h, w, 1)) + 0.08 * (i / h)[..., None]
+    img = np.where(ground[..., None], np.clip(base + tex, 0, 1), sky + rng.normal(0, 0.01, (h, w, 3)))
+    rgb = np.clip(img * 255, 0, 255).round().astype(np.uint8)
+    mask = np.where(ground, 255, 0).astype(np.uint8)
+    rows = np.argmax(ground, axis=0).astype(np.float64)
+    return rgb, mask, rows
+
+
+def write_ridge_collection(folder, n, seed=0, h=128, w=320, start=0):
+    """Write ``n`` :func:`ridge_photo` photos in the CH1 layout (``NAME.png`` beside
+    ``NAME-mask.png``) into ``folder``, spread over sub-folders of 50 photos; returns
+    their paths relative to ``folder``. Photo ``k`` is the same for the same ``seed``."""
+    import cv2
+    from pathlib import Path
+
+    folder = Path(folder)
+    out = []
+    for k in range(start, start + n):
+        rgb, mask, _ = ridge_photo(np.random.default_rng([seed, k]), h, w)
+        rel = Path(f"part{k // 50:02d}") / f"ridge_{k:04d}.png"
+        (folder / rel.parent).mkdir(parents=True, exist_ok=True)
+        cv2.imwrite(str(folder / rel), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
+        cv2.imwrite(str(folder / rel.with_name(rel.stem + "-mask.png")), mask)
+        out.append(rel.as_posix())
+    return out

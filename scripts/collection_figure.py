@@ -1,0 +1,17 @@
+"""Rule `collection_figure`: confidence and error histograms of a collection and a contact
+sheet of its least confident photos (skyline.collection.summary_figure)."""
+
+from pathlib import Path
+
+from skyline.collection import least_confident, summary_figure
+from skyline.image import load_image
+from skyline.io import read_collection, read_table, write_figure
+from skyline.workflow import script_logging
+
+with script_logging(snakemake) as log:
+    detections = read_collection(snakemake.input.detections)
+    bad = read_table(snakemake.input.bad)
+    sheet = least_confident(detections, snakemake.params.examples)
+    images = {s: load_image(Path(snakemake.params.root) / s) for s in sheet["source_path"]}
+    write_figure(summary_figure(detections, images, n_bad=len(bad)), snakemake.output.figure)
+    log.info("summary of %d photos, %d least confident shown", len(detections), len(images))

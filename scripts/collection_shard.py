@@ -1,0 +1,20 @@
+"""Rule `collection_shard`: the skyline of every photo of one collection shard
+(skyline.datasets.collection.detect_photos); bad photos listed, never fatal."""
+
+import torch
+
+from skyline.datasets.collection import detect_photos
+from skyline.io import write_collection, write_table
+from skyline.workflow import script_logging, threads
+
+with script_logging(snakemake) as log:
+    p = snakemake.params
+    torch.set_num_threads(threads(snakemake, 2))
+    shard = snakemake.wildcards.shard
+    detections, bad = detect_photos(p.root, p.photos, method=p.method, shard=shard, progress=log.info)
+    for rec in bad.itertuples(index=False):
+        log.warning("cannot process %s: %s", rec.path, rec.reason)
+    write_collection(detections, snakemake.output.detections)
+    write_table(bad, snakemake.output.bad, title=f"Collection shard {shard}: photos not processed")
+    log.info("shard %s: %d photos detected, %d listed as bad, %.3f s per photo", shard,
+             len(detections), len(bad), detections["seconds"].mean() if len(detections) else float("nan"))
