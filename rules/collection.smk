@@ -36,6 +36,12 @@ def collection_shards():
     return shard_photos(photos, config["collection_shard"])
 
 
+# Set: list the folder now, so that an absent or empty one is one clear line (the
+# input functions below reuse the listing).
+if config.get("collection"):
+    collection_shards()
+
+
 def collection_shard_inputs(wildcards):
     """The photos of a shard and their truth masks (a changed file reruns its shard)."""
     root = config["collection"]

@@ -219,7 +219,9 @@ def _write_parquet(df, path, metadata=None):
 # --------------------------------------------------------------------------- checking
 def _kind_ok(series, kind):
     if kind == "str":
-        return series.map(lambda v: v is None or isinstance(v, str)).all()
+        # a missing value is None, or NaN in pandas' str dtype
+        return series.map(lambda v: v is None or isinstance(v, str)
+                          or (isinstance(v, float) and np.isnan(v))).all()
     if kind == "int":
         return pd.api.types.is_integer_dtype(series)
     if kind == "float":
