@@ -3,12 +3,12 @@
 # run through it with `snakemake --executor slurm --profile profiles/slurm`, and the
 # merged table compared with a local run of the same folder. Needs root and apt-get
 # (skipped with a message otherwise); the cluster is torn down on exit.
-#   bash .ci/slurm.sh [N_PHOTOS]    (default 300 photos of 128x320, shards of 50)
+#   bash .ci/slurm.sh [N_PHOTOS]    (default 300 photos of 128x320, shards of about 100)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 REPO=$PWD
 N=${1:-300}
-SHARD=${SLURM_CI_SHARD:-50}
+SHARD=${SLURM_CI_SHARD:-100}
 PY=${PYTHON:-$REPO/.venv/bin/python}
 SMK=$(dirname "$PY")/snakemake
 WORK=$(mktemp -d /tmp/skyline-slurm-ci.XXXXXX)

@@ -6,69 +6,44 @@
 # Shards are content-defined (skyline.collection): adding photos reruns only the shards
 # they join, then the merge and the figure. Bad photos are listed, never fatal.
 
-import functools
-import os
-
-from skyline.collection import shard_photos
-from skyline.datasets.collection import find_photos, truth_file
-from skyline.errors import BadInputError
+from skyline.datasets.collection import plan_collection, shard_files
+from skyline.errors import SkylineError
 
 COLLECTION_ENV = "../envs/skyline.yaml"
+COLLECTION_ROOT = config.get("collection") or ""
+
+# Listed once when the workflow is parsed (an absent or empty folder is one clear line);
+# without the key, asking for detect_collection says which key to set.
+COLLECTION_SHARDS = {}
+if COLLECTION_ROOT:
+    try:
+        COLLECTION_SHARDS = plan_collection(COLLECTION_ROOT, config["collection_shard"])
+    except SkylineError as _exc:
+        raise WorkflowError(f"config key 'collection': {_exc}") from None
 
 
 wildcard_constraints:
     shard="s[0-9a-f]{12}",
 
 
-@functools.cache
-def collection_shards():
-    """Shard name -> photo paths (relative to the folder), listed once per run."""
-    root = config.get("collection") or ""
-    if not root:
-        raise WorkflowError("config key 'collection' is not set: run "
-                            "`snakemake detect_collection --config collection=DIR`")
-    try:
-        photos = find_photos(root)
-    except BadInputError as exc:
-        raise WorkflowError(f"config key 'collection': {exc}") from None
-    if not photos:
-        raise WorkflowError(f"config key 'collection': no photos in {root}")
-    return shard_photos(photos, config["collection_shard"])
-
-
-# Set: list the folder now, so that an absent or empty one is one clear line (the
-# input functions below reuse the listing).
-if config.get("collection"):
-    collection_shards()
-
-
-def collection_shard_inputs(wildcards):
-    """The photos of a shard and their truth masks (a changed file reruns its shard)."""
-    root = config["collection"]
-    files = []
-    for photo in collection_shards()[wildcards.shard]:
-        files.append(os.path.join(root, photo))
-        truth = truth_file(root, photo)
-        if truth is not None:
-            files.append(os.path.join(root, truth))
-    return files
-
-
-def collection_shard_outputs(kind):
-    suffix = ".bad.parquet" if kind == "bad" else ".parquet"
-    return lambda wildcards: [f"results/collection/shards/{s}{suffix}" for s in collection_shards()]
+# The merge and the figure take seconds: on a cluster they run beside the scheduler
+# instead of waiting in the queue.
+localrules:
+    collection_merge,
+    collection_figure,
+    detect_collection,
 
 
 rule collection_shard:
     input:
-        collection_shard_inputs,
+        lambda wildcards: shard_files(COLLECTION_ROOT, COLLECTION_SHARDS[wildcards.shard]),
     output:
         detections="results/collection/shards/{shard}.parquet",
         bad="results/collection/shards/{shard}.bad.parquet",
     params:
         # the member list: a photo joining or leaving the shard reruns it
-        root=lambda wildcards: config["collection"],
-        photos=lambda wildcards: collection_shards()[wildcards.shard],
+        root=COLLECTION_ROOT,
+        photos=lambda wildcards: COLLECTION_SHARDS[wildcards.shard],
         method=config["collection_method"],
     log:
         "results/logs/collection_shard/{shard}.log",
@@ -78,9 +53,9 @@ rule collection_shard:
         COLLECTION_ENV
     threads: 2
     resources:
-        # measured: about 0.5 GB at 519x1388 photos; photos of 10+ MP take several GB
+        # measured: 0.5 GB with small photos, about 2.1 GB with a 5000x5000 photo
         mem_mb=4000,
-        runtime=lambda wildcards: 10 + len(collection_shards()[wildcards.shard]) // 20,
+        runtime=lambda wildcards: 10 + len(COLLECTION_SHARDS[wildcards.shard]) // 20,
     message:
         "Detecting the skyline in the photos of collection shard {wildcards.shard}"
     script:
@@ -89,13 +64,14 @@ rule collection_shard:
 
 rule collection_merge:
     input:
-        detections=collection_shard_outputs("detections"),
-        bad=collection_shard_outputs("bad"),
+        detections=lambda wildcards: [f"results/collection/shards/{s}.parquet"
+                                      for s in COLLECTION_SHARDS or plan_collection(COLLECTION_ROOT, 1)],
+        bad=lambda wildcards: [f"results/collection/shards/{s}.bad.parquet" for s in COLLECTION_SHARDS],
     output:
         detections="results/collection/detections.parquet",
         bad="results/collection/bad_inputs.parquet",
     params:
-        root=lambda wildcards: config["collection"],
+        root=COLLECTION_ROOT,
     log:
         "results/logs/collection_merge/all.log",
     benchmark:
@@ -119,7 +95,7 @@ rule collection_figure:
         figure=report("results/collection/summary.png", category="Collection",
                       caption="../report/collection_summary.rst"),
     params:
-        root=lambda wildcards: config["collection"],
+        root=COLLECTION_ROOT,
         examples=config["collection_examples"],
     log:
         "results/logs/collection_figure/all.log",
@@ -134,10 +110,6 @@ rule collection_figure:
         "Drawing the collection summary (confidence, error, least confident photos)"
     script:
         "../scripts/collection_figure.py"
-
-
-localrules:
-    detect_collection,
 
 
 rule detect_collection:

@@ -33,7 +33,7 @@ def ridge_photo(rng, h=128, w=320):
     walk = np.convolve(walk - walk.mean(), np.ones(9) / 9, mode="same")
     ridge = h * rng.uniform(0.3, 0.55) + walk
     for _ in range(3):
-        ridge = ridge + rng.uniform(2, 0.08 * h) * np.sin(j / w * 2 * np.pi * rng.uniform(0.5, 3) + rng.uniform(0, 6))
+        ridge = ridge + rng.uniform(1, max(2.0, 0.08 * h)) * np.sin(j / w * 2 * np.pi * rng.uniform(0.5, 3) + rng.uniform(0, 6))
     ridge = np.clip(ridge, 4, h - 5)
     i = np.arange(h)[:, None]
     ground = i >= np.ceil(ridge)[None, :]

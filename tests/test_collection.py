@@ -8,8 +8,8 @@ import pytest
 
 from constructed import ridge_photo, write_ridge_collection
 from skyline.collection import is_boundary, least_confident, shard_photos, summary_figure
-from skyline.datasets.collection import detect_photos, find_photos, truth_file
-from skyline.errors import BadInputError, SchemaError
+from skyline.datasets.collection import detect_photos, find_photos, plan_collection, shard_files, truth_file
+from skyline.errors import BadInputError, ConfigError, SchemaError
 from skyline.io import COLLECTION_COLUMNS, DETECT_COLUMNS, read_collection, write_collection
 
 
@@ -78,6 +78,21 @@ def test_find_photos_recursive_with_truth_layouts(tmp_path):
     assert truth_file(tmp_path, "sub/b.JPG") is None
     with pytest.raises(BadInputError, match="missing_folder"):
         find_photos(tmp_path / "missing_folder")
+
+
+def test_plan_collection_and_shard_files(tmp_path):
+    photos = write_ridge_collection(tmp_path, 6, h=16, w=32)
+    plan = plan_collection(tmp_path, 2)
+    assert plan == shard_photos(photos, 2)
+    first = next(iter(plan.values()))
+    files = shard_files(tmp_path, first)
+    assert files[0::2] == [str(tmp_path / p) for p in first]
+    assert files[1::2] == [str(tmp_path / (p[:-4] + "-mask.png")) for p in first]
+    with pytest.raises(ConfigError, match="'collection' is not set"):
+        plan_collection(None, 2)
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(BadInputError, match="no photos"):
+        plan_collection(tmp_path / "empty", 2)
 
 
 def test_detect_photos_scores_truth_and_lists_bad_photos(tmp_path):

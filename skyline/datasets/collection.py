@@ -20,13 +20,14 @@ from pathlib import Path, PurePosixPath
 import numpy as np
 import pandas as pd
 
-from ..errors import BadInputError, SkylineError
+from ..errors import BadInputError, ConfigError, SkylineError
 from ..image import load_image
 from ..metrics import mean_abs_error
 from .ch1 import mask_truth
 from .sky_mask import PHOTO_NAMES
 
-__all__ = ["PHOTO_SUFFIXES", "find_photos", "truth_file", "detect_photos", "BAD_COLUMNS"]
+__all__ = ["PHOTO_SUFFIXES", "find_photos", "truth_file", "plan_collection", "shard_files", "detect_photos",
+           "BAD_COLUMNS"]
 
 #: image formats OpenCV reads (what ``skyline detect`` accepts)
 PHOTO_SUFFIXES = (".png", ".jpg", ".jpeg", ".jpe", ".bmp", ".dib", ".tif", ".tiff", ".webp",
@@ -108,6 +109,40 @@ def find_photos(root):
             continue
         found.append(rel.as_posix())
     return sorted(r for r in found if not _is_truth(root, r))
+
+
+def plan_collection(root, size):
+    """The shards of the collection in folder ``root``: :func:`find_photos` split by
+    :func:`skyline.collection.shard_photos` into shards of about ``size`` photos.
+
+    Raises
+    ------
+    ConfigError
+        When ``root`` is not given (the config key ``collection``).
+    BadInputError
+        When ``root`` is not a folder or holds no photo.
+    """
+    from ..collection import shard_photos
+
+    if not root:
+        raise ConfigError("config key 'collection' is not set: run "
+                          "`snakemake detect_collection --config collection=DIR`")
+    photos = find_photos(root)
+    if not photos:
+        raise BadInputError(root, "no photos in the collection folder")
+    return shard_photos(photos, size)
+
+
+def shard_files(root, photos):
+    """The files a shard is detected from: its photos and their truth masks (paths joined
+    to ``root``), so that a changed file reruns its shard."""
+    files = []
+    for photo in photos:
+        files.append(str(Path(root) / photo))
+        truth = truth_file(root, photo)
+        if truth is not None:
+            files.append(str(Path(root) / truth))
+    return files
 
 
 def _record(det, photo, path, image, shard):
