@@ -400,7 +400,8 @@ def write_paths(df, path):
 def _write_rows_table(df, path, columns, what):
     _check(df, columns, {}, what)
     df = df.copy()
-    df["rows"] = _float32_lists(df["rows"])
+    # object dtype also when empty (a shard whose every photo was bad)
+    df["rows"] = pd.Series(_float32_lists(df["rows"]), index=df.index, dtype=object)
     df = df.astype({"start_col": "int32", "end_col": "int32", "cost_mean": "float64",
                     "cost_std": "float64", "seconds": "float64"})
     df = df.astype({c: {"int": "int32", "float": "float64"}[k] for c, k in columns.items()

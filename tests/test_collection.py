@@ -156,3 +156,18 @@ def test_least_confident_and_summary_figure():
     assert len(fig.axes) == 2 + 3
     assert "1 could not be processed" in fig.axes[0].get_title()
     assert "2 photos with truth" in fig.axes[1].get_title()
+
+
+def test_a_shard_of_bad_photos_only_writes_and_merges(tmp_path):
+    (tmp_path / "bad.png").write_bytes(b"")
+    det, bad = detect_photos(tmp_path, ["bad.png"])
+    assert len(det) == 0 and bad["reason"].tolist() == ["file is empty"]
+    write_collection(det, tmp_path / "empty.parquet")
+    empty = read_collection(tmp_path / "empty.parquet")
+    assert len(empty) == 0 and list(empty.columns) == list(COLLECTION_COLUMNS)
+    photos = write_ridge_collection(tmp_path / "ok", 1, h=32, w=64)
+    good, _ = detect_photos(tmp_path / "ok", photos)
+    merged = pd.concat([empty, good], ignore_index=True)
+    write_collection(merged, tmp_path / "merged.parquet")
+    back = read_collection(tmp_path / "merged.parquet")
+    assert back["source_path"].tolist() == photos and back["rows"][0].shape == (64,)
