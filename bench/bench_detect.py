@@ -49,23 +49,37 @@ def breakdown(paths, method):
     if use_ctx:
         net = default_context_model()[0]
         ww = int(p.get("context", {}).get("work_width", 256))
-        stages["context network"] = _best(lambda im: _context.sky_probability(im, net, ww), images)
+        stages["context network"] = _best(lambda im: _context.sky_probability(im, net, ww, full_size=False,
+                                                                          flip=True), images)
     fusion = base.split("+")[-1] if "+" in base else None
+    regions = [None] * len(grays)
+    nats = p.get("context", {}).get("evidence_nats") if use_ctx else None
+    if nats is not None:  # the fine evidence only inside the network's band (as detect does)
+        net = default_context_model()[0]
+        ww = int(p.get("context", {}).get("work_width", 256))
+        regions = []
+        for im, g in zip(images, grays):
+            ps = _context.sky_probability(im, net, ww, full_size=False, flip=True)
+            split = _context.relative_split_cost(cv2.resize(ps, g.shape[::-1]), g.shape[0] / ps.shape[0])
+            regions.append(_context.evidence_region(split, nats))
+        print(f"evidence region: {100 * np.mean([r.mean() for r in regions]):.0f} % of the pixels")
+    pairs = list(zip(grays, regions))
     if not base.startswith("bnd+"):
         clf, _, fusion = parse_method(base)
         model = default_model(clf)
         norm = p.get("score_norm", "minmax")
-        stages["DCSI"] = _best(lambda g: _dcsi.dcsi(g, model, norm), grays)
+        norm = norm.get(clf, "minmax") if isinstance(norm, dict) else norm
+        stages["DCSI"] = _best(lambda gr: _dcsi.dcsi(gr[0], model, norm, region=gr[1]), pairs)
     if fusion in ("canny", "msee"):
-        stages[f"edges ({fusion})"] = _best(lambda g: _fusion.edge_map(g, fusion, p), grays)
+        stages[f"edges ({fusion})"] = _best(lambda gr: _fusion.edge_map(gr[0], fusion, p, region=gr[1]), pairs)
     cost = np.random.default_rng(0).random(grays[0].shape)
     stages["DP"] = _best(lambda _: shortest_path(cost, 1, 0.0), paths[:3])
     if use_ctx:
         h, w = grays[0].shape
         ps = np.random.default_rng(0).random((h, w)).astype(np.float32)
         stages["band cost + verdict"] = _best(
-            lambda _: (_context.context_cost(cv2.resize(ps, (w, h)), 8.0), _context.column_evidence(ps, cost[0])),
-            paths[:3])
+            lambda _: (_context.band_cost(_context.relative_split_cost(cv2.resize(ps, (w, h))), 8.0),
+                       _context.column_evidence(ps, cost[0])), paths[:3])
     return stages
 
 
