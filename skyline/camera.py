@@ -30,10 +30,20 @@ Image
     length in pixels follows from the horizontal field of view:
     ``f = (width/2) / tan(fov_deg/2)``. A point in the camera frame projects to
     ``col = cx + f X/Z``, ``row = cy + f Y/Z``.
-Earth curvature
+Earth curvature and refraction (one model everywhere)
     Terrain at horizontal distance ``d`` appears lower by
     ``curvature_drop(d, refraction) = (1 - k) d^2 / (2 R)`` with ``R = 6371 km`` and
-    refraction coefficient ``k`` (0 = geometric; 0.13 = standard atmosphere).
+    refraction coefficient ``k``: the light ray bends down with radius ``R / k``, which is
+    the same as a straight ray over an earth of radius ``R / (1 - k)``. The default is
+    :data:`REFRACTION` ``= 0.13``, the standard terrestrial coefficient (Gauss's value,
+    used by surveyors; 0 = geometric curvature only). At 50 km this lowers terrain by
+    ``0.87 * 50000^2 / (2 * 6371000) = 170.7 m``, i.e. 0.196 degree.
+Camera height
+    A photo's camera stands :data:`EYE_HEIGHT_M` (1.7 m, a standing person's eyes, as in
+    the synthetic geoloc scenes) above the DEM at its GPS position unless told otherwise.
+Focal length
+    :func:`fov_from_focal` turns a focal length in pixels into the horizontal field of
+    view (CH1 gives focal lengths).
 """
 
 from __future__ import annotations
@@ -50,9 +60,16 @@ __all__ = [
     "pixel_rays",
     "ray_angles",
     "curvature_drop",
+    "fov_from_focal",
+    "REFRACTION",
+    "EYE_HEIGHT_M",
 ]
 
 EARTH_RADIUS_M = 6_371_000.0
+#: Standard terrestrial refraction coefficient, the one default of every renderer.
+REFRACTION = 0.13
+#: Default camera height above the ground (m): a standing person's eyes.
+EYE_HEIGHT_M = 1.7
 
 
 @dataclass(frozen=True)
@@ -180,10 +197,20 @@ def ray_angles(rays):
     return az, el
 
 
-def curvature_drop(distance_m, refraction=0.0):
+def curvature_drop(distance_m, refraction=REFRACTION):
     """Apparent drop (m) of terrain at horizontal distance ``distance_m`` due to the
     earth's curvature, reduced by atmospheric refraction coefficient ``refraction``:
     ``(1 - k) d^2 / (2 R)``. 0.13 is the standard terrestrial refraction coefficient.
     """
     d = np.asarray(distance_m, dtype=np.float64)
     return (1.0 - float(refraction)) * d * d / (2.0 * EARTH_RADIUS_M)
+
+
+def fov_from_focal(focal_px, width):
+    """Horizontal field of view (degrees) of a pinhole camera of focal length
+    ``focal_px`` pixels and image width ``width``: ``2 atan(width / (2 f))``, the inverse
+    of :attr:`Camera.focal_px`."""
+    f = float(focal_px)
+    if not f > 0:
+        raise ValueError(f"focal length must be positive, got {focal_px}")
+    return float(np.degrees(2.0 * np.arctan(0.5 * float(width) / f)))

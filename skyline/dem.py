@@ -14,10 +14,23 @@ metres; ``crs`` is then ``"projected"``).
 :class:`LocalDEM` is a regular east/north metre grid around an origin, the frame of
 :mod:`skyline.camera`: ``elevation[i, j]`` is at ``east = x[j]``, ``north = y[i]``, with
 ``x`` and ``y`` ascending (row 0 is the *southern* edge). For geographic DEMs the frame
-is a local tangent-plane (equirectangular) approximation around ``(lat0, lon0)``:
-``east = R cos(lat0) (lon - lon0)``, ``north = R (lat - lat0)`` (radians), accurate to
-well under a pixel of a skyline over tens of kilometres; curvature is handled by
-:func:`skyline.camera.curvature_drop`.
+is the **tangent plane of the WGS84 ellipsoid at the origin** ``(lat0, lon0)``: a point
+of the ellipsoid surface has the east/north coordinates of its ECEF position in the
+origin's local east-north-up (ENU) frame (:func:`latlon_to_local`; the inverse,
+:func:`local_to_latlon`, puts the point back on the ellipsoid below the tangent plane in
+closed form). So the bearing ``atan2(east, north)`` of a grid point *is* the azimuth a
+camera at the origin sees it under, and the horizontal distance ``hypot(east, north)`` is
+the one whose curvature drop :func:`skyline.camera.curvature_drop` models: straight lines
+of the grid are the camera's vertical planes at every distance (an equirectangular map
+bends them by 0.10 degree at 20 km and 0.42 degree at 80 km at 46.9 N). Terrain at
+height ``h`` stands on the ellipsoid normal of its own position, which leans away from
+the camera's vertical by ``d / R``: the point moves ``h d / R`` outward (4 m at 80 km for
+``h = 3000`` m) along its own bearing, so its azimuth is unchanged; we neglect the move.
+
+Tiles: :func:`tiles_for` names the 1x1 degree SRTM tiles a camera needs up to a
+distance, :func:`load_tiles` reads them from a folder of ``.hgt`` files or GeoTIFFs and
+stitches them (void-filling each tile on its own), and a missing tile is an error naming
+it (e.g. ``N46E008.hgt``), never flat ground.
 """
 
 from __future__ import annotations
@@ -30,7 +43,6 @@ import numba
 import numpy as np
 from scipy import ndimage
 
-from .camera import EARTH_RADIUS_M
 from .errors import BadInputError
 
 __all__ = [
@@ -45,9 +57,20 @@ __all__ = [
     "latlon_to_local",
     "local_to_latlon",
     "bilinear",
+    "tile_name",
+    "tiles_for",
+    "find_tiles",
+    "load_tiles",
+    "ground_height",
+    "WGS84_A",
+    "WGS84_F",
 ]
 
 HGT_VOID = -32768
+#: WGS84 semi-major axis (m) and flattening.
+WGS84_A = 6_378_137.0
+WGS84_F = 1.0 / 298.257223563
+_E2 = WGS84_F * (2.0 - WGS84_F)
 
 
 @dataclass(frozen=True)
@@ -320,25 +343,87 @@ def stitch(dems) -> DEM:
 
 
 # --------------------------------------------------------------------------- local frame
+def _degree_lengths(lat):
+    """Metres per degree of latitude and of longitude at ``lat`` on WGS84."""
+    la = np.radians(lat)
+    w = np.sqrt(1.0 - _E2 * np.sin(la) ** 2)
+    return (np.pi / 180.0 * WGS84_A * (1.0 - _E2) / w ** 3,
+            np.pi / 180.0 * WGS84_A * np.cos(la) / w)
+
+
+def _ecef(lat, lon):
+    """ECEF coordinates (m) of points on the WGS84 ellipsoid surface (height 0)."""
+    la, lo = np.radians(lat), np.radians(lon)
+    n = WGS84_A / np.sqrt(1.0 - _E2 * np.sin(la) ** 2)
+    return (n * np.cos(la) * np.cos(lo), n * np.cos(la) * np.sin(lo),
+            n * (1.0 - _E2) * np.sin(la))
+
+
+def _enu_axes(lat0, lon0):
+    """Unit east, north, up vectors (ECEF) at ``(lat0, lon0)``."""
+    la, lo = np.radians(lat0), np.radians(lon0)
+    e = np.array([-np.sin(lo), np.cos(lo), 0.0])
+    n = np.array([-np.sin(la) * np.cos(lo), -np.sin(la) * np.sin(lo), np.cos(la)])
+    u = np.array([np.cos(la) * np.cos(lo), np.cos(la) * np.sin(lo), np.sin(la)])
+    return e, n, u
+
+
 def latlon_to_local(lat, lon, lat0, lon0):
-    """East/north metres of ``(lat, lon)`` in the local frame around ``(lat0, lon0)``."""
-    k = np.pi / 180.0 * EARTH_RADIUS_M
-    east = (np.asarray(lon, np.float64) - lon0) * k * np.cos(np.radians(lat0))
-    north = (np.asarray(lat, np.float64) - lat0) * k
-    return east, north
+    """East/north metres of ``(lat, lon)`` in the tangent-plane frame at ``(lat0, lon0)``
+    (module docstring): the ENU east / north of the ellipsoid point, exact on WGS84."""
+    x, y, z = _ecef(np.asarray(lat, np.float64), np.asarray(lon, np.float64))
+    x0, y0, z0 = _ecef(float(lat0), float(lon0))
+    e, n, _ = _enu_axes(lat0, lon0)
+    dx, dy, dz = x - x0, y - y0, z - z0
+    return e[0] * dx + e[1] * dy + e[2] * dz, n[0] * dx + n[1] * dy + n[2] * dz
 
 
 def local_to_latlon(east, north, lat0, lon0):
-    """Inverse of :func:`latlon_to_local`."""
-    k = np.pi / 180.0 * EARTH_RADIUS_M
-    lat = lat0 + np.asarray(north, np.float64) / k
-    lon = lon0 + np.asarray(east, np.float64) / (k * np.cos(np.radians(lat0)))
+    """Inverse of :func:`latlon_to_local`: the ellipsoid point straight below (along the
+    origin's up axis) the tangent-plane point ``(east, north)``, in closed form (the
+    root of a quadratic), then its geodetic latitude / longitude."""
+    east = np.asarray(east, np.float64)
+    north = np.asarray(north, np.float64)
+    c = _ecef(float(lat0), float(lon0))
+    e, n, u = _enu_axes(lat0, lon0)
+    ax = c[0] + e[0] * east + n[0] * north
+    ay = c[1] + e[1] * east + n[1] * north
+    az = c[2] + e[2] * east + n[2] * north
+    b2 = (WGS84_A * (1.0 - WGS84_F)) ** 2
+    a2 = WGS84_A ** 2
+    # |A + t u| on the ellipsoid: alpha t^2 + beta t + gamma = 0, the root near 0
+    alpha = (u[0] ** 2 + u[1] ** 2) / a2 + u[2] ** 2 / b2
+    beta = 2.0 * ((ax * u[0] + ay * u[1]) / a2 + az * u[2] / b2)
+    gamma = (ax * ax + ay * ay) / a2 + az * az / b2 - 1.0
+    t = -2.0 * gamma / (beta + np.sqrt(beta * beta - 4.0 * alpha * gamma))
+    px, py, pz = ax + t * u[0], ay + t * u[1], az + t * u[2]
+    lat = np.degrees(np.arctan2(pz, (1.0 - _E2) * np.hypot(px, py)))
+    lon = np.degrees(np.arctan2(py, px))
     return lat, lon
+
+
+def _grid_indices(dem, coords, lat0, lon0, every=8):
+    """Fractional DEM ``(row, col)`` of the square tangent-plane grid ``coords x coords``.
+
+    :func:`local_to_latlon` runs on every ``every``-th node only and is interpolated
+    bilinearly in between: the map's curvature is ~1/R, so over 8 cells of 90 m the
+    interpolation is off by ~(720 m)^2 / (8 R) = 1 cm, for an eighth of the cost."""
+    n = coords.size
+    idx = np.unique(np.r_[np.arange(0, n, every), n - 1])
+    ce, cn = np.meshgrid(coords[idx], coords[idx])
+    lat, lon = local_to_latlon(ce, cn, lat0, lon0)
+    r_c = (lat - dem.y0) / dem.dy
+    c_c = (lon - dem.x0) / dem.dx
+    # fractional position of every fine node among the coarse ones
+    f = np.interp(np.arange(n), idx, np.arange(idx.size, dtype=np.float64))
+    fr, fc = np.meshgrid(f, f, indexing="ij")
+    return bilinear(r_c, fr, fc), bilinear(c_c, fr, fc)
 
 
 def local_dem(dem: DEM, lat0, lon0, radius_m=30_000.0, spacing_m=None, fill=True) -> LocalDEM:
     """Resample ``dem`` onto a square east/north grid of half-width ``radius_m`` around
-    ``(lat0, lon0)``. For a projected DEM (``crs == "projected"``, e.g. UTM) pass the
+    ``(lat0, lon0)``, in the WGS84 tangent-plane frame at that origin (module docstring:
+    grid lines through the origin are true bearings). For a projected DEM (``crs == "projected"``, e.g. UTM) pass the
     projected centre as ``lat0 = northing``, ``lon0 = easting``.
 
     ``spacing_m`` defaults to the DEM's own spacing. Voids are filled first
@@ -348,18 +433,146 @@ def local_dem(dem: DEM, lat0, lon0, radius_m=30_000.0, spacing_m=None, fill=True
     geographic = dem.crs == "EPSG:4326"
     if spacing_m is None:
         if geographic:
-            k = np.pi / 180.0 * EARTH_RADIUS_M
-            spacing_m = float(min(abs(dem.dy) * k, abs(dem.dx) * k * np.cos(np.radians(lat0))))
+            m_lat, n_lon = _degree_lengths(lat0)
+            spacing_m = float(min(abs(dem.dy) * m_lat, abs(dem.dx) * n_lon))
         else:
             spacing_m = float(min(abs(dem.dx), abs(dem.dy)))
     n = int(np.floor(radius_m / spacing_m))
     coords = np.arange(-n, n + 1, dtype=np.float64) * spacing_m
-    east, north = np.meshgrid(coords, coords)
     if geographic:
-        lat, lon = local_to_latlon(east, north, lat0, lon0)
-        r, c = (lat - dem.y0) / dem.dy, (lon - dem.x0) / dem.dx
+        r, c = _grid_indices(dem, coords, lat0, lon0)
     else:
+        east, north = np.meshgrid(coords, coords)
         r, c = (north + lat0 - dem.y0) / dem.dy, (east + lon0 - dem.x0) / dem.dx
     grid = bilinear(elev, r, c).astype(np.float32)
     return LocalDEM(grid, coords.copy(), coords.copy(), lat0=float(lat0), lon0=float(lon0),
                     source=dem.source)
+
+
+def ground_height(dem: DEM, lat, lon):
+    """DEM height (m) at ``(lat, lon)`` (bilinear); a position outside the DEM or on a void
+    raises :class:`~skyline.errors.BadInputError` naming the DEM."""
+    h = float(dem.elevation_at(lon, lat))
+    if not np.isfinite(h):
+        raise BadInputError(dem.source.split(";")[0] or "DEM",
+                            f"no elevation at lat {lat:.5f}, lon {lon:.5f} (outside the tiles or a void)")
+    return h
+
+
+# --------------------------------------------------------------------------- tiles
+def tile_name(lat, lon):
+    """SRTM name of the 1x1 degree tile holding ``(lat, lon)``: its south-west corner,
+    e.g. ``tile_name(46.5, 8.2) == "N46E008"``."""
+    la, lo = int(np.floor(lat)), int(np.floor(lon))
+    return f"{'N' if la >= 0 else 'S'}{abs(la):02d}{'E' if lo >= 0 else 'W'}{abs(lo):03d}"
+
+
+def _reach_box(lat, lon, radius_m):
+    """``(south, north, west, east)`` degrees of the square of half-width ``radius_m``
+    around ``(lat, lon)``: WGS84 lengths of a degree (longitude at the poleward edge),
+    plus one 3 arc-second cell."""
+    m_lat, _ = _degree_lengths(lat)
+    dlat = radius_m / m_lat + 1.0 / 1200
+    _, n_lon = _degree_lengths(min(abs(lat) + dlat, 89.9))
+    dlon = radius_m / n_lon + 1.0 / 1200
+    return lat - dlat, lat + dlat, lon - dlon, lon + dlon
+
+
+def tiles_for(lat, lon, radius_m):
+    """Names of the 1x1 degree tiles (:func:`tile_name`) touching the square of half-width
+    ``radius_m`` (m) around ``(lat, lon)`` -- the DEM's reach from a camera --, sorted
+    north to south, west to east."""
+    s, n, w, e = _reach_box(lat, lon, radius_m)
+    lats = range(int(np.floor(n)), int(np.floor(s)) - 1, -1)
+    lons = range(int(np.floor(w)), int(np.floor(e)) + 1)
+    return [tile_name(a + 0.5, ((b + 180) % 360) - 180 + 0.5) for a in lats for b in lons]
+
+
+def _geotiff_index(folder):
+    """``[(path, (west, south, east, north))]`` of the geographic GeoTIFFs in ``folder``."""
+    out = []
+    for path in sorted(Path(folder).iterdir()):
+        if path.suffix.lower() not in (".tif", ".tiff"):
+            continue
+        d = read_geotiff(path)
+        if d.crs != "EPSG:4326":
+            continue
+        h, w = d.shape
+        xs = (d.x0 - 0.5 * d.dx, d.x0 + (w - 0.5) * d.dx)
+        ys = (d.y0 - 0.5 * d.dy, d.y0 + (h - 0.5) * d.dy)
+        out.append((path, (min(xs), min(ys), max(xs), max(ys))))
+    return out
+
+
+def find_tiles(folder, lat, lon, radius_m):
+    """The DEM files of ``folder`` a camera at ``(lat, lon)`` needs up to ``radius_m``.
+
+    ``.hgt`` tiles are found by name (``N46E008.hgt``, any case, also with a suffix
+    after the name such as ``N46E008.SRTMGL3.hgt``); failing those, the geographic
+    GeoTIFFs whose extent overlaps a needed tile. Returns ``(paths, missing)``:
+    the files to read and the names (``N45E008.hgt``) of needed tiles no file covers.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise BadInputError(folder, "DEM folder does not exist")
+    hgt = {}
+    for path in sorted(folder.iterdir()):
+        if path.suffix.lower() == ".hgt":
+            m = _HGT_NAME.match(path.name.split(".")[0])
+            if m:
+                hgt.setdefault(path.name.split(".")[0].upper(), path)
+    tifs = None
+    bs, bn, bw, be = _reach_box(lat, lon, radius_m)
+    paths, missing = [], []
+    for name in tiles_for(lat, lon, radius_m):
+        if name in hgt:
+            paths.append(hgt[name])
+            continue
+        if tifs is None:
+            tifs = _geotiff_index(folder)
+        m = _HGT_NAME.match(name)
+        s = int(m.group(2)) * (1 if m.group(1) == "N" else -1)
+        w = int(m.group(4)) * (1 if m.group(3) == "E" else -1)
+        # covered when GeoTIFFs span the tile's part of the reach (their union, sampled
+        # on a 5x5 grid)
+        xs = np.linspace(max(w, bw), min(w + 1, be), 5)
+        ys = np.linspace(max(s, bs), min(s + 1, bn), 5)
+        pts = [(x, y) for x in xs for y in ys]
+        hit = [p for p, (x0, y0, x1, y1) in tifs
+               if x0 <= xs[-1] and x1 >= xs[0] and y0 <= ys[-1] and y1 >= ys[0]]
+        covered = all(any(x0 <= x <= x1 and y0 <= y <= y1 for p, (x0, y0, x1, y1) in tifs)
+                      for x, y in pts)
+        if hit and covered:
+            paths.extend(p for p in hit if p not in paths)
+        else:
+            missing.append(f"{name}.hgt")
+    return paths, missing
+
+
+def load_tiles(folder, lat, lon, radius_m, missing="error"):
+    """One DEM holding every tile a camera at ``(lat, lon)`` needs up to ``radius_m``
+    (:func:`find_tiles`), each void-filled (:func:`fill_voids`) on its own, then
+    :func:`stitch`-ed.
+
+    ``missing="error"`` (default) raises :class:`~skyline.errors.BadInputError` naming
+    the missing tile(s) (``N45E008.hgt``); ``missing="void"`` leaves them NaN -- no
+    terrain there, never flat ground -- and reads what exists. Returns the
+    :class:`DEM`; its ``source`` lists the files read.
+    """
+    if missing not in ("error", "void"):
+        raise ValueError(f"missing must be 'error' or 'void', got {missing!r}")
+    paths, absent = find_tiles(folder, lat, lon, radius_m)
+    if absent and missing == "error":
+        raise BadInputError(Path(folder) / absent[0],
+                            f"DEM tile missing (needed within {radius_m / 1000:g} km of "
+                            f"lat {lat:.4f}, lon {lon:.4f}; also missing: "
+                            f"{', '.join(absent[1:]) or 'none'})")
+    if not paths:
+        raise BadInputError(folder, f"no DEM tile covers lat {lat:.4f}, lon {lon:.4f}")
+    dems = []
+    for path in paths:
+        d = read_dem(path)
+        if d.has_voids:
+            d = DEM(fill_voids(d.elevation), d.x0, d.y0, d.dx, d.dy, d.crs, d.source)
+        dems.append(d)
+    return stitch(dems) if len(dems) > 1 else dems[0]

@@ -28,9 +28,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import render
-from .dem import DEM, fill_voids, local_dem, stitch
+from .camera import EYE_HEIGHT_M, REFRACTION
+from .dem import DEM, WGS84_A, WGS84_F, fill_voids, ground_height, local_dem, stitch
 from .projection import ProfileProjector, pixel_rows, skyline_rows
 from .pso import PSOResult, pso_maximize, window_bounds
+
+_E2 = WGS84_F * (2.0 - WGS84_F)
 
 __all__ = [
     "photo_panorama",
@@ -41,6 +44,7 @@ __all__ = [
     "localize",
     "angle_errors",
     "camera_panorama",
+    "camera_height",
     "native_patch",
     "prepared_dem",
     "gaussian_band_score",
@@ -218,20 +222,24 @@ def prepared_dem(dems):
 
 
 def native_patch(dem: DEM, lat, lon, radius_m):
-    """The DEM's own grid around ``(lat, lon)`` as ``(elevation, transform)`` in the
-    local metric frame of :mod:`skyline.dem` (camera at the origin), without resampling.
+    """The DEM's own grid around ``(lat, lon)`` as ``(elevation, transform)`` in an
+    equirectangular metre frame (camera at the origin), without resampling.
 
-    The frame is equirectangular (``east = R cos(lat0) (lon - lon0)``, ``north = R (lat -
-    lat0)``), an affine map of longitude and latitude, so a geographic grid stays a
-    regular grid in it: only the window of half-width ``radius_m`` is cut out (a view,
-    no copy). Projected DEMs (``crs == "projected"``) are cut the same way, with ``lat``
+    ``east = N cos(lat0) (lon - lon0)``, ``north = M (lat - lat0)`` (``M``, ``N`` the
+    WGS84 radii of curvature at the camera) is an affine map of longitude and latitude,
+    so a geographic grid stays a regular grid in it: only the window of half-width
+    ``radius_m`` is cut out (a view, no copy). It is exact at the camera but bends
+    bearings far from it (0.10 degree at 20 km, 0.42 degree at 80 km on diagonals at
+    46.9 N): use it for speed on short reaches only; :func:`camera_panorama`'s default
+    (``resample=True``, the tangent-plane frame of :mod:`skyline.dem`) has true
+    bearings. Projected DEMs (``crs == "projected"``) are cut the same way, with ``lat``
     / ``lon`` their northing / easting. Returns ``None`` when the window misses the DEM.
     """
-    from .camera import EARTH_RADIUS_M
-
     if dem.crs == "EPSG:4326":
-        k = np.pi / 180.0 * EARTH_RADIUS_M
-        sx, sy = k * np.cos(np.radians(lat)), k
+        la = np.radians(lat)
+        w = np.sqrt(1.0 - _E2 * np.sin(la) ** 2)
+        sy = np.pi / 180.0 * WGS84_A * (1.0 - _E2) / w ** 3
+        sx = np.pi / 180.0 * WGS84_A * np.cos(la) / w
         x0, y0 = (dem.x0 - lon) * sx, (dem.y0 - lat) * sy
         dx, dy = dem.dx * sx, dem.dy * sy
     else:
@@ -247,20 +255,25 @@ def native_patch(dem: DEM, lat, lon, radius_m):
 
 
 def camera_panorama(dem: DEM, lat, lon, alt_m, radius_m=40_000.0, n_azimuths=7200,
-                    refraction=0.0, spacing_m=None, interpolation="bilinear",
-                    max_distance_m=None, resample=True, method="exact"):
+                    refraction=REFRACTION, spacing_m=None, interpolation="bilinear",
+                    max_distance_m=None, resample=True, method="exact", min_distance_m=None):
     """Panoramic horizon profile seen from a GPS position (thesis 7.1.3).
 
     The restricted DEM patch ``P`` of 7.1.3 -- half-width ``radius_m`` around the camera
-    in the local metric frame of :mod:`skyline.dem` (camera at the origin) -- is marched
-    (:func:`skyline.render.panorama`) from height ``alt_m`` (same datum as the DEM) up
-    to ``max_distance_m`` (default: the patch's corners). ``dem`` must be stitched and
-    void-filled as needed. With ``resample`` (default) the patch is
-    :func:`skyline.dem.local_dem` resampled at ``spacing_m`` -- the surface the geoloc
-    photos were rendered from, which matters next to a camera standing 1.7 m above it;
-    otherwise the DEM's own grid (:func:`native_patch`: no interpolation loss, no copy,
-    about 2x faster). For a projected DEM pass the camera's northing / easting as
-    ``lat`` / ``lon``.
+    in the tangent-plane frame of :mod:`skyline.dem` (camera at the origin, true
+    bearings) -- is marched (:func:`skyline.render.panorama`) from height ``alt_m``
+    (same datum as the DEM) from ``min_distance_m`` (default: from the eye; ~300 m
+    ignores the one or two 90 m cells around a camera on a slope, which a coarse DEM
+    puts too high and which then hide the view) up to ``max_distance_m`` (default: the
+    patch's corners). Earth curvature and refraction: terrain at distance ``d`` drops
+    by ``(1 - k) d^2 / (2 R)`` (:func:`skyline.camera.curvature_drop`, ``k =
+    refraction``, default 0.13). ``dem`` must be stitched and void-filled as needed
+    (:func:`skyline.dem.load_tiles`); NaN cells are no terrain. With ``resample``
+    (default) the patch is :func:`skyline.dem.local_dem` resampled at ``spacing_m`` --
+    the surface the geoloc photos were rendered from, which matters next to a camera
+    standing 1.7 m above it; otherwise the DEM's own grid (:func:`native_patch`:
+    faster, but its bearings bend far from the camera). For a projected DEM pass the
+    camera's northing / easting as ``lat`` / ``lon``.
     """
     patch = None if resample else native_patch(dem, lat, lon, radius_m)
     if patch is None:
@@ -270,10 +283,17 @@ def camera_panorama(dem: DEM, lat, lon, alt_m, radius_m=40_000.0, n_azimuths=720
     return render.panorama(elevation, transform, (0.0, 0.0, float(alt_m)),
                            n_azimuths=n_azimuths, max_distance=max_distance_m,
                            refraction=refraction, interpolation=interpolation,
-                           method=method)
+                           method=method, min_distance=min_distance_m)
 
 
-def photo_panorama(row, dem: DEM, refraction=0.0, **kwargs):
+def camera_height(dem: DEM, lat, lon, eye_height_m=EYE_HEIGHT_M):
+    """Camera height above the DEM datum: the DEM's height at the GPS position plus
+    ``eye_height_m`` (default 1.7 m, :data:`skyline.camera.EYE_HEIGHT_M`); CH1 and most
+    phone photos give no usable altitude."""
+    return ground_height(dem, lat, lon) + float(eye_height_m)
+
+
+def photo_panorama(row, dem: DEM, refraction=REFRACTION, **kwargs):
     """:func:`camera_panorama` at a manifest row's GPS position (``lat``, ``lon``,
     ``alt_m``). The row's own ``refraction`` (synthetic scenes record the one they were
     rendered with) wins over ``refraction`` when it is finite; ``kwargs`` go to

@@ -20,8 +20,8 @@ Conventions
 * Elevation angle is in degrees above the viewpoint's horizontal plane.
 * Earth curvature and refraction: a point at horizontal distance ``d`` appears lowered
   by ``d**2 / (2 R) * (1 - k)`` (``R`` the earth radius, ``k`` the refraction
-  coefficient, 0 = none, 0.13 = standard atmosphere), the same formula as
-  :func:`skyline.camera.curvature_drop`.
+  coefficient, default :data:`skyline.camera.REFRACTION` = 0.13, the standard
+  atmosphere; 0 = geometric), the model of :func:`skyline.camera.curvature_drop`.
 
 Two implementations, which the tests require to agree within 0.1 degree:
 
@@ -45,6 +45,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .camera import EARTH_RADIUS_M, REFRACTION
+
 try:  # numba is a hard dependency of the fast path; keep import errors readable
     from numba import njit
 except ImportError:  # pragma: no cover
@@ -60,7 +62,6 @@ __all__ = [
     "horizon_elevation",
 ]
 
-EARTH_RADIUS_M = 6371000.0
 
 
 @dataclass(frozen=True)
@@ -325,7 +326,7 @@ if njit is not None:
 
 
 def panorama(elevation, transform, viewpoint, n_azimuths=3600, max_distance=None,
-             step=None, refraction=0.0, earth_radius=EARTH_RADIUS_M, min_distance=None,
+             step=None, refraction=REFRACTION, earth_radius=EARTH_RADIUS_M, min_distance=None,
              interpolation="bilinear", relative_step=0.002, method="exact"):
     """Horizon elevation angle for every azimuth by a height-field march (thesis 7.1.3).
 
@@ -340,7 +341,7 @@ def panorama(elevation, transform, viewpoint, n_azimuths=3600, max_distance=None
         default half the grid spacing. Near the eye the step is ``relative_step *
         distance`` (so the angular sampling error stays below ~0.1 degree even on
         45-degree slopes).
-    refraction : refraction coefficient ``k`` of the curvature drop (0 = none)
+    refraction : refraction coefficient ``k`` of the curvature drop (default 0.13; 0 = none)
     min_distance : nearest terrain considered; default ``step / 50`` (1/100 of the grid
         spacing)
     interpolation : ``"bilinear"`` (as :meth:`skyline.dem.LocalDEM.elevation_at`) or
@@ -387,7 +388,7 @@ def panorama(elevation, transform, viewpoint, n_azimuths=3600, max_distance=None
 
 
 # --------------------------------------------------------------------------- reference
-def terrain_mesh(elevation, transform, viewpoint, max_distance=None, refraction=0.0,
+def terrain_mesh(elevation, transform, viewpoint, max_distance=None, refraction=REFRACTION,
                  earth_radius=EARTH_RADIUS_M):
     """The terrain as triangles ``(vertices (n, 3) float32, triangles (m, 3) int32)``.
 
@@ -442,7 +443,7 @@ def _cast(scene, directions):
 
 
 def panorama_raycast(elevation, transform, viewpoint, n_azimuths=3600, max_distance=None,
-                     refraction=0.0, earth_radius=EARTH_RADIUS_M, tolerance_deg=1e-4,
+                     refraction=REFRACTION, earth_radius=EARTH_RADIUS_M, tolerance_deg=1e-4,
                      scene=None):
     """Reference horizon profile by ray casting against the terrain mesh (open3d).
 

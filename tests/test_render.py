@@ -136,7 +136,7 @@ def test_horizon_elevation_interpolates_and_wraps():
                                [0.5, 1.5, 0.0, 1.5])
 
 
-def test_native_patch_is_the_local_frame_of_the_dem(repo_root):
+def test_native_patch_approximates_the_tangent_frame(repo_root):
     from skyline import geoloc
     from skyline.dem import bilinear, local_dem, read_hgt
 
@@ -146,7 +146,9 @@ def test_native_patch_is_the_local_frame_of_the_dem(repo_root):
     elevation, (x0, dx, y0, dy) = geoloc.native_patch(dem, lat, lon, 3000.0)
     gx, gy = np.meshgrid(ldem.x, ldem.y)
     native = bilinear(elevation, (gy - y0) / dy, (gx - x0) / dx)
-    np.testing.assert_allclose(native, ldem.elevation, atol=0.01)
+    # the equirectangular cut agrees with the tangent-plane frame near the camera (within
+    # 3 km its grid points move < 1 m, here < 1 m of height on steep slopes)
+    np.testing.assert_allclose(native, ldem.elevation, atol=1.0)
     # both surfaces give the same far horizon
     kw = dict(n_azimuths=360, radius_m=3000.0, refraction=0.13)
     z = float(ldem.elevation_at(0.0, 0.0)) + 50.0
@@ -155,3 +157,22 @@ def test_native_patch_is_the_local_frame_of_the_dem(repo_root):
     far = (a.distance_m > 1500.0) & (b.distance_m > 1500.0)
     assert far.sum() > 30
     assert np.median(np.abs(a.elevation_deg - b.elevation_deg)[far]) < 0.05
+
+
+def test_curvature_and_refraction_by_hand():
+    # flat sea-level ground, a 500 m wall from 50.0 to 50.5 km north of the eye (1.7 m):
+    # its near top edge at exactly 50 km is the horizon. Drop (1 - k) d^2 / (2 R):
+    # k = 0.13: 0.87 * 5e4^2 / 12742000 = 170.695 m; k = 0: 196.202 m.
+    y = np.arange(0, 52_001, 100.0)
+    x = np.arange(-2_000, 2_001, 100.0)
+    z = np.where((y >= 50_000) & (y <= 50_500), 500.0, 0.0)[:, None] * np.ones(x.size)
+    tr = (x[0], 100.0, y[0], 100.0)
+    for k, drop in ((0.13, 170.695), (0.0, 196.202)):
+        kw = {} if k == 0.13 else {"refraction": 0.0}  # 0.13 is the default
+        pano = render.panorama(z, tr, (0.0, 0.0, 1.7), n_azimuths=360, **kw)
+        expected = np.degrees(np.arctan((500.0 - drop - 1.7) / 50_000.0))
+        assert abs(pano.elevation_deg[0] - expected) < 2e-4
+        assert abs(pano.distance_m[0] - 50_000.0) < 1.0
+    from skyline.camera import curvature_drop, fov_from_focal
+    assert abs(curvature_drop(50_000.0) - 170.695) < 1e-3
+    assert abs(fov_from_focal(1000.0, 1024) - 54.2249) < 1e-3  # 2 atan(0.512)
