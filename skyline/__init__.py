@@ -15,4 +15,8 @@ def __getattr__(name):
         import importlib
 
         return importlib.import_module(".detect", __name__)  # callable: see skyline.detect
+    if name == "localize":  # `skyline.localize(photo, lat, lon, ...)`, chapter 7
+        from .geolocate import localize
+
+        return localize
     raise AttributeError(f"module 'skyline' has no attribute {name!r}")

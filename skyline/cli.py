@@ -1,4 +1,4 @@
-"""The ``skyline`` command: ``--version``, ``datasets`` and ``detect``."""
+"""The ``skyline`` command: ``--version``, ``datasets``, ``detect`` and ``localize``."""
 
 from __future__ import annotations
 
@@ -66,6 +66,9 @@ def build_parser():
         detect_cli = None
     if detect_cli is not None:
         detect_cli.add_parser(sub)
+    from . import localize_cli
+
+    localize_cli.add_parser(sub)
     return parser
 
 

@@ -1,0 +1,489 @@
+"""Camera orientation of a real photo from its skyline and a DEM: ``skyline.localize``
+(thesis chapter 7 on anyone's photo).
+
+The thesis (7.1) searches yaw, pitch and roll with a particle swarm inside a window
+around the phone's sensor reading, scoring each candidate by the mean DCSI along the
+rendered skyline (eq. 7.1). A photo without a usable compass has no such window. Here
+the yaw search covers the full circle and is driven by the photo's *detected* skyline
+(:func:`skyline.detect.detect`):
+
+1. **Panorama** -- the terrain horizon around the GPS position, once
+   (:func:`skyline.geoloc.camera_panorama`: DEM tiles stitched around the camera by
+   :func:`skyline.dem.load_tiles`, WGS84 tangent-plane frame, earth curvature with
+   refraction ``k = 0.13``, terrain nearer than ``min_distance_m`` ignored).
+2. **Coarse search over the whole circle** (:func:`coarse_orientations`): the detected
+   skyline, subsampled to ~128 columns, is turned into (azimuth offset, elevation) pairs
+   for each pitch of a coarse grid; for every yaw of a fine grid (a few pixels apart)
+   the profile's elevation at those azimuths is compared with the photo's, the residual
+   is fitted robustly by an offset (the pitch's fine part) and a slope (the roll), and
+   the trimmed mean absolute residual is the cost. Compiled (numba), about 10^5 yaw x
+   pitch cells in a fraction of a second.
+3. **Refinement** (:func:`refine_orientation`): the best few distinct yaw basins are
+   polished by a Nelder-Mead search on the exact projected skyline
+   (:class:`skyline.projection.ProfileProjector`, eq. 7.2) minimizing the trimmed row
+   distance (:func:`trimmed_distance`) over the columns where both the photo and the DEM
+   have a skyline -- columns without terrain in the DEM (holes, beyond the tiles) do not
+   count (the thesis's future work, 8.2), and the trimming keeps a foreground object or
+   a wrong detection segment from pulling the answer (7.2.3).
+
+The answer carries the eq. 7.3 distance between the rendered and the detected skyline
+and a confidence: how much better the best basin is than the next distinct one
+(``1 - best / second``), times the share of the photo's skyline columns the DEM renders.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+from .camera import EYE_HEIGHT_M, REFRACTION, fov_from_focal
+from .projection import ProfileProjector
+
+__all__ = [
+    "PhotoLocalization",
+    "trimmed_distance",
+    "coarse_orientations",
+    "refine_orientation",
+    "orient_to_skyline",
+    "localize",
+    "RADIUS_M",
+    "MIN_DISTANCE_M",
+    "TRIM",
+]
+
+#: DEM reach around the camera (m): CH1 skylines lie up to ~80 km away.
+RADIUS_M = 80_000.0
+#: Terrain nearer than this is ignored (m): a coarse DEM cell next to a camera on a
+#: slope stands too high and hides the view (issue 13's feasibility check).
+MIN_DISTANCE_M = 300.0
+#: Share of the worst columns left out of the skyline distance.
+TRIM = 0.2
+
+
+@dataclass(frozen=True)
+class PhotoLocalization:
+    """Result of :func:`localize` / :func:`orient_to_skyline` for one photo.
+
+    ``yaw_deg`` / ``pitch_deg`` / ``roll_deg`` (:mod:`skyline.camera` conventions);
+    ``rows`` float32 (W,) the photo's skyline used (detected, NaN where none);
+    ``rendered_rows`` float32 (W,) the DEM skyline at the orientation (NaN where the DEM
+    shows no terrain; rows outside the image are kept); ``distance_px`` eq. 7.3 (mean
+    absolute row distance over the columns where both exist); ``trimmed_px`` the
+    trimmed distance the search minimized; ``coverage`` share of the photo's skyline
+    columns the DEM renders; ``confidence`` in [0, 1]; ``second_px`` the trimmed
+    distance of the best other yaw basin (NaN if none); ``seconds`` total wall time,
+    ``seconds_panorama`` / ``seconds_search`` / ``seconds_detect`` its parts;
+    ``n_evaluations`` exact projections in the refinement.
+    """
+
+    yaw_deg: float
+    pitch_deg: float
+    roll_deg: float
+    rows: np.ndarray
+    rendered_rows: np.ndarray
+    distance_px: float
+    trimmed_px: float
+    coverage: float
+    confidence: float
+    second_px: float = float("nan")
+    seconds: float = 0.0
+    seconds_panorama: float = 0.0
+    seconds_search: float = 0.0
+    seconds_detect: float = 0.0
+    n_evaluations: int = 0
+    fov_deg: float = float("nan")
+    alt_m: float = float("nan")
+    image_id: str = ""
+    candidates: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
+
+    @property
+    def orientation(self):
+        return np.array([self.yaw_deg, self.pitch_deg, self.roll_deg])
+
+    def as_record(self):
+        """One output row of ``skyline localize`` (see :mod:`skyline.localize_cli`)."""
+        return dict(image_id=self.image_id, yaw_deg=self.yaw_deg, pitch_deg=self.pitch_deg,
+                    roll_deg=self.roll_deg, rows=self.rows.astype(np.float32),
+                    rendered_rows=self.rendered_rows.astype(np.float32),
+                    distance_px=self.distance_px, confidence=self.confidence,
+                    seconds=self.seconds, trimmed_px=self.trimmed_px, coverage=self.coverage,
+                    fov_deg=self.fov_deg, alt_m=self.alt_m)
+
+
+# --------------------------------------------------------------------------- distance
+def trimmed_distance(rendered, observed, trim=TRIM, min_coverage=0.5):
+    """Trimmed mean absolute row distance between rendered and observed skylines.
+
+    Over the columns where both are finite, the ``trim`` share of largest distances is
+    left out and the rest averaged. Returns ``(distance (P,), coverage (P,))``, coverage
+    being the share of the observed columns the rendering reaches; a candidate covering
+    less than ``min_coverage`` gets ``inf``. ``rendered`` (W,) or (P, W).
+    """
+    r = np.atleast_2d(np.asarray(rendered, np.float64))
+    o = np.asarray(observed, np.float64)
+    n_obs = max(int(np.isfinite(o).sum()), 1)
+    d = np.abs(r - o[None, :])
+    ok = np.isfinite(d)
+    n = ok.sum(axis=1)
+    d = np.sort(np.where(ok, d, np.inf), axis=1)
+    keep = np.maximum(np.ceil((1.0 - float(trim)) * n).astype(np.int64), 1)
+    csum = np.cumsum(np.where(np.isfinite(d), d, 0.0), axis=1)
+    idx = np.clip(keep - 1, 0, d.shape[1] - 1)
+    dist = csum[np.arange(len(r)), idx] / keep
+    cov = n / n_obs
+    dist = np.where((n > 0) & (cov >= float(min_coverage)), dist, np.inf)
+    return dist, cov
+
+
+def _mean_abs(a, b):
+    d = np.abs(np.asarray(a, np.float64) - np.asarray(b, np.float64))
+    d = d[np.isfinite(d)]
+    return float(d.mean()) if d.size else float("nan")
+
+
+# --------------------------------------------------------------------------- coarse search
+@njit(cache=True, nogil=True)
+def _coarse_kernel(prof, n_az, az_off, el_obs, yaws_idx_f, trim, max_slope, min_valid):
+    """For every yaw (as a fractional profile index of the image centre) the robust
+    offset + slope fit of ``el_obs - profile(yaw + az_off)``; returns cost, offset,
+    slope per yaw (radians)."""
+    n_y = yaws_idx_f.size
+    k = az_off.size
+    cost = np.full(n_y, np.inf)
+    off = np.zeros(n_y)
+    slope = np.zeros(n_y)
+    res = np.empty(k)
+    xs = np.empty(k)
+    absr = np.empty(k)
+    for t in range(n_y):
+        m = 0
+        for q in range(k):
+            f = yaws_idx_f[t] + az_off[q]
+            f = f - math.floor(f / n_az) * n_az
+            i0 = int(f)
+            if i0 >= n_az:
+                i0 = 0
+            i1 = i0 + 1
+            if i1 >= n_az:
+                i1 = 0
+            u = f - i0
+            e0 = prof[i0]
+            e1 = prof[i1]
+            if e0 != e0 or e1 != e1:
+                continue
+            res[m] = el_obs[q] - (e0 * (1.0 - u) + e1 * u)
+            xs[m] = az_off[q]
+            m += 1
+        if m < min_valid:
+            continue
+        # least squares a + b x, then once more on the (1 - trim) best residuals
+        a = 0.0
+        b = 0.0
+        for it in range(2):
+            sx = 0.0
+            sy = 0.0
+            sxx = 0.0
+            sxy = 0.0
+            cnt = 0.0
+            if it == 0:
+                thr = np.inf
+            else:
+                for q in range(m):
+                    absr[q] = abs(res[q] - a - b * xs[q])
+                srt = np.sort(absr[:m])
+                thr = srt[max(int(math.ceil((1.0 - trim) * m)) - 1, 0)]
+            for q in range(m):
+                if it > 0 and abs(res[q] - a - b * xs[q]) > thr:
+                    continue
+                sx += xs[q]
+                sy += res[q]
+                sxx += xs[q] * xs[q]
+                sxy += xs[q] * res[q]
+                cnt += 1.0
+            den = cnt * sxx - sx * sx
+            if den > 1e-12:
+                b = (cnt * sxy - sx * sy) / den
+            else:
+                b = 0.0
+            if b > max_slope:
+                b = max_slope
+            elif b < -max_slope:
+                b = -max_slope
+            a = (sy - b * sx) / cnt
+        for q in range(m):
+            absr[q] = abs(res[q] - a - b * xs[q])
+        srt = np.sort(absr[:m])
+        keep = max(int(math.ceil((1.0 - trim) * m)), 1)
+        s = 0.0
+        for q in range(keep):
+            s += srt[q]
+        cost[t] = s / keep
+        off[t] = a
+        slope[t] = b
+    return cost, off, slope
+
+
+def _angles_of_pixels(cols, rows, height, width, fov_deg, pitch_deg):
+    """Azimuth offset from the yaw and elevation (radians) of pixels seen by a camera of
+    pitch ``pitch_deg`` and no roll (:mod:`skyline.camera` conventions)."""
+    f = 0.5 * width / math.tan(math.radians(fov_deg) / 2.0)
+    cx, cy = (width - 1) / 2.0, (height - 1) / 2.0
+    x = (np.asarray(cols, np.float64) - cx) / f
+    y = (np.asarray(rows, np.float64) - cy) / f
+    p = math.radians(pitch_deg)
+    fwd = y * math.sin(p) + math.cos(p)  # horizontal component along the yaw
+    up = math.sin(p) - y * math.cos(p)
+    return np.arctan2(x, fwd), np.arctan2(up, np.hypot(x, fwd))
+
+
+def coarse_orientations(pano, rows, height, width, fov_deg, yaw_range=None,
+                        pitch_range=(-30.0, 30.0), pitch_step_deg=4.0, yaw_step_deg=None,
+                        n_columns=96, trim=TRIM, max_roll_deg=10.0, keep=4,
+                        separation_deg=3.0):
+    """Best distinct yaw basins of the whole circle (or of ``yaw_range``) for a photo's
+    skyline ``rows`` (module docstring, step 2).
+
+    Returns ``(candidates (k, 3) yaw/pitch/roll degrees, costs (k,) pixels)``, best
+    first; basins are at least ``separation_deg`` of yaw apart. ``yaw_step_deg``
+    default: 3 pixels of the image (0.05 to 0.25 degree). Pitch comes from the pitch
+    grid plus the fitted offset, roll from the fitted slope (clipped to
+    ``max_roll_deg``).
+    """
+    rows = np.asarray(rows, np.float64)
+    cols = np.flatnonzero(np.isfinite(rows))
+    if cols.size < 8:
+        raise ValueError("the photo's skyline has fewer than 8 columns: nothing to align")
+    sel = cols[np.unique(np.linspace(0, cols.size - 1, min(int(n_columns), cols.size)).round().astype(int))]
+    f = 0.5 * width / math.tan(math.radians(fov_deg) / 2.0)
+    if yaw_step_deg is None:
+        yaw_step_deg = float(np.clip(math.degrees(3.0 / f), 0.05, 0.25))
+    if yaw_range is None:
+        yaws = np.arange(0.0, 360.0, yaw_step_deg)
+        circular = True
+    else:
+        yaws = np.arange(yaw_range[0], yaw_range[1] + 1e-9, yaw_step_deg)
+        circular = False
+    n_az = pano.azimuth_deg.size
+    step = 360.0 / n_az
+    prof = np.radians(pano.elevation_deg)
+    pitches = np.arange(pitch_range[0], pitch_range[1] + 1e-9, pitch_step_deg)
+    max_slope = math.tan(math.radians(max_roll_deg))
+    best = np.full(yaws.size, np.inf)
+    best_p = np.zeros(yaws.size)
+    best_r = np.zeros(yaws.size)
+    for p in pitches:
+        az_off, el = _angles_of_pixels(sel, rows[sel], height, width, fov_deg, p)
+        cost, off, slope = _coarse_kernel(prof, float(n_az), np.degrees(az_off) / step,
+                                          el, yaws / step, float(trim), max_slope,
+                                          max(8, sel.size // 2))
+        better = cost < best
+        best[better] = cost[better]
+        # the offset lifts the profile: the camera looks higher by it
+        best_p[better] = p + np.degrees(-off[better])
+        # a slope of the residual across the view is the roll (camera right side down
+        # = terrain on the right appears higher)
+        best_r[better] = np.degrees(np.arctan(slope[better]))
+    # pixels: angle x focal length
+    cost_px = best * f
+    order = np.argsort(cost_px, kind="stable")
+    picked = []
+    for t in order:
+        if not np.isfinite(cost_px[t]):
+            break
+        y = yaws[t]
+        if all(abs(((y - yaws[u]) + 180.0) % 360.0 - 180.0 if circular else y - yaws[u]) >= separation_deg
+               for u in picked):
+            picked.append(t)
+        if len(picked) >= keep:
+            break
+    cand = np.array([[yaws[t] % 360.0 if circular else yaws[t], best_p[t], best_r[t]] for t in picked])
+    return cand.reshape(-1, 3), cost_px[picked]
+
+
+# --------------------------------------------------------------------------- refinement
+def refine_orientation(projector, rows, start, trim=TRIM, step=(0.4, 0.4, 1.2), bounds=None,
+                       min_step=(0.002, 0.002, 0.01), max_iterations=60):
+    """Pattern search from ``start`` (yaw, pitch, roll) minimizing
+    :func:`trimmed_distance` of the exact projection
+    (:class:`skyline.projection.ProfileProjector`, eq. 7.2) to ``rows``.
+
+    Each iteration projects the 27 points ``x + {-s, 0, s}^3`` in one batch and moves to
+    the best; when the centre stays best the step halves, down to ``min_step``.
+    Deterministic; ``bounds`` ``(lower, upper)`` clip the search (a thesis window).
+    Returns ``(orientation (3,), trimmed distance, evaluations)``.
+    """
+    rows = np.asarray(rows, np.float64)
+    lo = hi = None
+    if bounds is not None:
+        lo, hi = (np.asarray(b, np.float64) for b in bounds)
+    offsets = np.stack(np.meshgrid([-1.0, 0.0, 1.0], [-1.0, 0.0, 1.0], [-1.0, 0.0, 1.0],
+                                   indexing="ij"), axis=-1).reshape(-1, 3)
+    centre = int(np.flatnonzero((offsets == 0).all(axis=1))[0])
+    x = np.asarray(start, np.float64).copy()
+    if lo is not None:
+        x = np.clip(x, lo, hi)
+    s = np.asarray(step, np.float64).copy()
+    s_min = np.asarray(min_step, np.float64)
+    best = np.inf
+    evals = 0
+    for _ in range(int(max_iterations)):
+        pts = x[None, :] + offsets * s[None, :]
+        if lo is not None:
+            pts = np.clip(pts, lo, hi)
+        d, _ = trimmed_distance(projector.rows(pts), rows, trim)
+        evals += len(pts)
+        k = int(np.argmin(d))
+        if d[k] < best - 1e-9 and k != centre:
+            x, best = pts[k].copy(), float(d[k])
+        else:
+            best = min(best, float(d[centre]))
+            s = s * 0.5
+            if np.all(s < s_min):
+                break
+    return x, best, evals
+
+
+def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg=None,
+                      pitch_range=(-30.0, 30.0), max_roll_deg=10.0, trim=TRIM, keep=4,
+                      image_id=""):
+    """Orientation at which the panorama's skyline best matches the photo's ``rows``.
+
+    Without ``prior`` the yaw search covers the full circle, pitch ``pitch_range``,
+    roll +-``max_roll_deg``. With ``prior`` (yaw, pitch, roll) and ``window_deg``
+    (half-widths, the thesis's search window of 7.1.2) the search stays in that window.
+    Returns a :class:`PhotoLocalization` (``seconds_search`` set; no panorama time).
+    """
+    t0 = time.perf_counter()
+    rows = np.asarray(rows, np.float64)
+    proj = ProfileProjector(pano, height, width, fov_deg)
+    bounds = None
+    if prior is not None:
+        prior = np.asarray(prior, np.float64)
+        win = np.broadcast_to(np.asarray(window_deg if window_deg is not None else (15.0, 6.0, 6.0),
+                                         np.float64), (3,))
+        bounds = (prior - win, prior + win)
+        cand, costs = coarse_orientations(
+            pano, rows, height, width, fov_deg, yaw_range=(prior[0] - win[0], prior[0] + win[0]),
+            pitch_range=(prior[1] - win[1], prior[1] + win[1]), trim=trim,
+            max_roll_deg=max(abs(prior[2]) + win[2], 1e-3), keep=keep)
+    else:
+        bounds = (np.array([-np.inf, pitch_range[0], -max_roll_deg]),
+                  np.array([np.inf, pitch_range[1], max_roll_deg]))
+        cand, costs = coarse_orientations(pano, rows, height, width, fov_deg,
+                                          pitch_range=pitch_range, trim=trim,
+                                          max_roll_deg=max_roll_deg, keep=keep)
+    if cand.shape[0] == 0:
+        raise ValueError("the DEM renders no skyline where the photo has one (no terrain "
+                         "in view for any yaw)")
+    refined, evals = [], 0
+    for c in cand:
+        x, d, n = refine_orientation(proj, rows, c, trim=trim, bounds=bounds)
+        refined.append((d, x))
+        evals += n
+    order = sorted(range(len(refined)), key=lambda i: refined[i][0])
+    best_d, best_x = refined[order[0]]
+    # the best other basin (refined candidates that fell into the best one do not count)
+    others = [refined[i][0] for i in order[1:]
+              if abs((refined[i][1][0] - best_x[0] + 180.0) % 360.0 - 180.0) >= 1.0]
+    second = others[0] if others else float("nan")
+    best_x = best_x.copy()
+    best_x[0] = best_x[0] % 360.0
+    rendered = proj.rows(best_x[None])[0].astype(np.float32)
+    _, cov = trimmed_distance(rendered, rows, trim)
+    cov = float(cov[0])
+    if np.isfinite(second) and second > 0:
+        uniq = float(np.clip(1.0 - best_d / second, 0.0, 1.0))
+    else:
+        uniq = 1.0 if np.isfinite(best_d) else 0.0
+    table = np.array([[refined[i][1][0] % 360.0, refined[i][1][1], refined[i][1][2], refined[i][0]]
+                      for i in order])
+    return PhotoLocalization(
+        yaw_deg=float(best_x[0]), pitch_deg=float(best_x[1]), roll_deg=float(best_x[2]),
+        rows=rows.astype(np.float32), rendered_rows=rendered,
+        distance_px=_mean_abs(rendered, rows), trimmed_px=float(best_d), coverage=cov,
+        confidence=uniq * min(cov, 1.0), second_px=float(second),
+        seconds_search=time.perf_counter() - t0, n_evaluations=int(evals),
+        fov_deg=float(fov_deg), image_id=str(image_id), candidates=table)
+
+
+# --------------------------------------------------------------------------- the photo
+def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=None,
+             height_m=EYE_HEIGHT_M, alt_m=None, prior=None, window_deg=(15.0, 6.0, 6.0),
+             rows=None, method="default", radius_m=RADIUS_M, min_distance_m=MIN_DISTANCE_M,
+             refraction=REFRACTION, n_azimuths=None, missing="error", trim=TRIM,
+             image_id=None):
+    """Camera orientation of a photo from its GPS position and the DEM (thesis ch. 7).
+
+    Parameters
+    ----------
+    image : (H, W[, C]) array or an image file path
+    lat, lon : camera position (degrees WGS84)
+    focal_px, fov_deg : the focal length in pixels or the horizontal field of view
+        (one of them; :func:`skyline.camera.fov_from_focal`)
+    dem_dir : folder of ``.hgt`` tiles or geographic GeoTIFFs (:func:`skyline.dem.load_tiles`
+        picks and stitches what the reach ``radius_m`` needs; a missing tile raises
+        :class:`~skyline.errors.BadInputError` naming it, or with ``missing="void"`` is
+        no terrain), or ``dem`` a ready :class:`skyline.dem.DEM`
+    height_m : camera height above the DEM's ground at the GPS position (default 1.7 m);
+        ``alt_m`` an absolute camera height instead
+    prior, window_deg : optional (yaw, pitch, roll) and the search window half-widths
+        around it (default (15, 6, 6) degrees); without ``prior`` the yaw search covers
+        the full circle (pitch +-30, roll +-10 degrees)
+    rows : the photo's skyline per column (default: :func:`skyline.detect.detect` with
+        ``method``)
+    radius_m, min_distance_m, refraction, n_azimuths : the panorama
+        (:func:`skyline.geoloc.camera_panorama`); ``n_azimuths`` default: one sample
+        per image pixel of azimuth, at least 7200
+    trim : share of worst columns left out of the distance
+
+    Returns
+    -------
+    PhotoLocalization
+    """
+    from . import geoloc
+    from .dem import load_tiles
+    from .image import load_image
+
+    t0 = time.perf_counter()
+    if isinstance(image, (str, Path)):
+        if image_id is None:
+            image_id = Path(image).stem
+        image = load_image(image)
+    image = np.asarray(image)
+    h, w = image.shape[:2]
+    if (focal_px is None) == (fov_deg is None):
+        raise ValueError("give exactly one of focal_px and fov_deg")
+    fov = fov_from_focal(focal_px, w) if focal_px is not None else float(fov_deg)
+    t_det = 0.0
+    if rows is None:
+        from .detect import detect
+
+        det = detect(image, method=method)
+        rows, t_det = det.rows, det.seconds
+    rows = np.asarray(rows, np.float64)
+    if rows.shape != (w,):
+        raise ValueError(f"rows have {rows.shape} entries, the image {w} columns")
+    t1 = time.perf_counter()
+    if dem is None:
+        if dem_dir is None:
+            raise ValueError("give dem_dir (a folder of DEM tiles) or dem")
+        dem = load_tiles(dem_dir, lat, lon, radius_m, missing=missing)
+    z = float(alt_m) if alt_m is not None else geoloc.camera_height(dem, lat, lon, height_m)
+    f = 0.5 * w / math.tan(math.radians(fov) / 2.0)
+    if n_azimuths is None:
+        n_azimuths = int(max(7200, min(36000, math.ceil(2.0 * math.pi * f))))
+    pano = geoloc.camera_panorama(dem, lat, lon, z, radius_m=radius_m, n_azimuths=n_azimuths,
+                                  refraction=refraction, min_distance_m=min_distance_m)
+    t_pano = time.perf_counter() - t1
+    res = orient_to_skyline(pano, rows, h, w, fov, prior=prior,
+                            window_deg=window_deg if prior is not None else None, trim=trim,
+                            image_id=image_id or "")
+    from dataclasses import replace
+
+    return replace(res, seconds=time.perf_counter() - t0, seconds_panorama=t_pano,
+                   seconds_detect=t_det, alt_m=z)

@@ -1,0 +1,147 @@
+"""Tests of ``skyline.localize`` (skyline.geolocate) and the ``skyline localize`` command on
+a constructed DEM whose skyline is rendered at a known orientation."""
+
+import json
+
+import numpy as np
+import pytest
+
+from skyline import geoloc, geolocate
+from skyline.camera import fov_from_focal
+from skyline.dem import latlon_to_local, load_tiles
+from skyline.errors import BadInputError
+from skyline.projection import skyline_rows
+
+LAT, LON = 46.5, 8.5
+H, W, FOCAL = 480, 640, 700.0
+
+
+def _write_tile(folder, n=601, seed=3):
+    """N46E008 (6 arc-second cells): low hills and a ring of Gaussian peaks 9 to 28 km
+    from (46.5 N, 8.5 E) at every bearing, 700 to 1800 m high."""
+    rng = np.random.default_rng(seed)
+    lat = 47.0 - np.arange(n)[:, None] / (n - 1)
+    lon = 8.0 + np.arange(n)[None, :] / (n - 1)
+    e, nn = latlon_to_local(lat, lon, LAT, LON)
+    z = 400.0 + 80.0 * np.sin(e / 1500.0) * np.cos(nn / 1900.0)
+    for _ in range(70):
+        az = rng.uniform(0, 2 * np.pi)
+        d = rng.uniform(9_000, 28_000)
+        h = rng.uniform(700, 1800)
+        s = rng.uniform(800, 3000)
+        z = z + h * np.exp(-((e - d * np.sin(az)) ** 2 + (nn - d * np.cos(az)) ** 2) / (2 * s * s))
+    np.asarray(np.round(z), dtype=">i2").tofile(folder / "N46E008.hgt")
+
+
+@pytest.fixture(scope="module")
+def tiles(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("dem")
+    _write_tile(folder)
+    return folder
+
+
+@pytest.fixture(scope="module")
+def pano(tiles):
+    dem = load_tiles(tiles, LAT, LON, 30_000)
+    z = geoloc.camera_height(dem, LAT, LON)
+    return dem, geoloc.camera_panorama(dem, LAT, LON, z, radius_m=30_000, n_azimuths=7200,
+                                       min_distance_m=geolocate.MIN_DISTANCE_M)
+
+
+def test_trimmed_distance_known_values():
+    obs = np.array([10.0, 10.0, 10.0, 10.0, 10.0, np.nan])
+    rend = np.array([[11.0, 9.0, 10.0, 10.0, 60.0, 10.0],     # one outlier, trimmed
+                     [np.nan, np.nan, np.nan, np.nan, 12.0, 1.0]])  # covers 1 of 5 columns
+    d, cov = geolocate.trimmed_distance(rend, obs, trim=0.2)
+    assert np.isclose(d[0], 0.5) and np.isclose(cov[0], 1.0)  # (1 + 1 + 0 + 0) / 4
+    assert np.isinf(d[1]) and np.isclose(cov[1], 0.2)
+    d, _ = geolocate.trimmed_distance(rend[0], obs, trim=0.0)
+    assert np.isclose(d[0], 10.4)
+
+
+@pytest.mark.parametrize("truth", [(37.0, 2.0, 0.0), (212.5, -6.0, 3.0), (301.3, 14.0, -2.0)])
+def test_full_circle_recovers_a_rendered_orientation(pano, truth):
+    dem, pan = pano
+    fov = fov_from_focal(FOCAL, W)
+    rows = skyline_rows(pan, truth, H, W, fov).astype(np.float64)
+    rows[(rows < 0) | (rows > H - 1)] = np.nan
+    assert np.isfinite(rows).mean() > 0.9
+    # as a detector would see it: whole pixels (the first terrain row), half a row up
+    obs = np.ceil(rows) - 0.5
+    res = geolocate.orient_to_skyline(pan, obs, H, W, fov)
+    err = np.abs((res.orientation - np.array(truth) + 180) % 360 - 180)
+    assert err.max() < 0.1, (res.orientation, truth)
+    assert res.distance_px < 1.0 and res.coverage > 0.99 and res.confidence > 0.3
+
+
+def test_window_search_and_localize_from_tiles(tiles, pano):
+    truth = (120.0, 4.0, 1.0)
+    _, pan = pano
+    fov = fov_from_focal(FOCAL, W)
+    rows = skyline_rows(pan, truth, H, W, fov).astype(np.float64)
+    rows[(rows < 0) | (rows > H - 1)] = np.nan
+    # a wrong-but-confident segment (a foreground object) on 10 % of the columns
+    rows[100:164] = 40.0
+    res = geolocate.localize(np.zeros((H, W), np.uint8), LAT, LON, focal_px=FOCAL,
+                             dem_dir=tiles, radius_m=30_000, rows=rows,
+                             prior=(125.0, 2.0, 0.0), window_deg=(15.0, 6.0, 6.0))
+    err = np.abs((res.orientation - np.array(truth) + 180) % 360 - 180)
+    assert err.max() < 0.1
+    assert 115.0 - 1e-9 <= res.yaw_deg <= 140.0 + 1e-9
+    assert np.isnan(res.rendered_rows).sum() == 0 and res.rendered_rows.shape == (W,)
+    assert res.seconds >= res.seconds_search > 0 and res.seconds_panorama > 0
+    # the camera stands 1.7 m above the DEM
+    assert abs(res.alt_m - 1.7 - load_tiles(tiles, LAT, LON, 1000).elevation_at(LON, LAT)) < 1e-6
+    with pytest.raises(ValueError, match="exactly one"):
+        geolocate.localize(np.zeros((H, W)), LAT, LON, dem_dir=tiles, rows=rows)
+
+
+def test_localize_names_a_missing_tile(tiles):
+    with pytest.raises(BadInputError, match="N46E007.hgt"):
+        geolocate.localize(np.zeros((H, W)), LAT, 8.05, fov_deg=50.0, dem_dir=tiles,
+                           radius_m=30_000, rows=np.full(W, 100.0))
+
+
+def _scene_image(rows):
+    """A two-tone photo: bright sky above the skyline ``rows``, dark ground below."""
+    i = np.arange(H)[:, None]
+    sky = i < rows[None, :]
+    img = np.zeros((H, W, 3), np.uint8)
+    img[sky] = (200, 215, 235)
+    img[~sky] = (60, 75, 50)
+    return img
+
+
+def test_cli_localize_writes_one_row_per_photo(tiles, pano, tmp_path):
+    cv2 = pytest.importorskip("cv2")
+    from skyline.cli import main
+
+    truth = (120.0, 8.0, 0.0)  # the skyline inside the photo, 90 rows of relief
+    _, pan = pano
+    fov = fov_from_focal(FOCAL, W)
+    rows = skyline_rows(pan, truth, H, W, fov).astype(np.float64)
+    path = tmp_path / "photo.png"
+    cv2.imwrite(str(path), _scene_image(rows)[..., ::-1])
+    out = tmp_path / "pose.json"
+    code = main(["localize", str(path), "--lat", str(LAT), "--lon", str(LON), "--focal-px",
+                 str(FOCAL), "--dem-dir", str(tiles), "--radius-km", "30", "--out", str(out),
+                 "--overlay", str(tmp_path / "ov"), "--quiet"])
+    assert code == 0
+    rec = json.loads(out.read_text())
+    assert len(rec) == 1 and rec[0]["image_id"] == "photo"
+    got = np.array([rec[0]["yaw_deg"], rec[0]["pitch_deg"], rec[0]["roll_deg"]])
+    assert np.abs((got - np.array(truth) + 180) % 360 - 180).max() < 0.1
+    assert len(rec[0]["rows"]) == W and len(rec[0]["rendered_rows"]) == W
+    assert rec[0]["distance_px"] < 2.0 and 0 <= rec[0]["confidence"] <= 1
+    assert (tmp_path / "ov" / "photo_localized.png").is_file()
+    # parquet too; a missing tile is one line naming it, exit status 1
+    pq = tmp_path / "pose.parquet"
+    assert main(["localize", str(path), "--lat", str(LAT), "--lon", str(LON), "--fov-deg",
+                 str(fov), "--dem-dir", str(tiles), "--radius-km", "30", "--out", str(pq),
+                 "--quiet"]) == 0
+    import pandas as pd
+    df = pd.read_parquet(pq)
+    assert list(df.columns[:9]) == ["image_id", "yaw_deg", "pitch_deg", "roll_deg", "rows",
+                                    "rendered_rows", "distance_px", "confidence", "seconds"]
+    assert main(["localize", str(path), "--lat", str(LAT), "--lon", "8.05", "--fov-deg", "50",
+                 "--dem-dir", str(tiles), "--radius-km", "30", "--quiet"]) == 1
