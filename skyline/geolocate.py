@@ -51,6 +51,7 @@ __all__ = [
     "refine_orientation",
     "orient_to_skyline",
     "localize",
+    "azimuth_samples",
     "RADIUS_M",
     "MIN_DISTANCE_M",
     "TRIM",
@@ -113,6 +114,12 @@ class PhotoLocalization:
                     distance_px=self.distance_px, confidence=self.confidence,
                     seconds=self.seconds, trimmed_px=self.trimmed_px, coverage=self.coverage,
                     fov_deg=self.fov_deg, alt_m=self.alt_m)
+
+
+def azimuth_samples(focal_px):
+    """Panorama samples over the circle for a focal length: one per image pixel of
+    azimuth (``2 pi f``), at least 7200 (0.05 degree), at most 36000."""
+    return int(max(7200, min(36000, math.ceil(2.0 * math.pi * float(focal_px)))))
 
 
 # --------------------------------------------------------------------------- distance
@@ -476,7 +483,7 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
     z = float(alt_m) if alt_m is not None else geoloc.camera_height(dem, lat, lon, height_m)
     f = 0.5 * w / math.tan(math.radians(fov) / 2.0)
     if n_azimuths is None:
-        n_azimuths = int(max(7200, min(36000, math.ceil(2.0 * math.pi * f))))
+        n_azimuths = azimuth_samples(f)
     pano = geoloc.camera_panorama(dem, lat, lon, z, radius_m=radius_m, n_azimuths=n_azimuths,
                                   refraction=refraction, min_distance_m=min_distance_m)
     t_pano = time.perf_counter() - t1
