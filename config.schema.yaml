@@ -574,6 +574,27 @@ properties:
       thresholds_deg: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
       figure_examples: {type: integer, minimum: 1, maximum: 20}
       failure_examples: {type: integer, minimum: 1, maximum: 20}
+      real:
+        type: object
+        additionalProperties: false
+        required: [datasets, dem_dir, radius_m, missing_tiles, min_distance_m, eye_height_m,
+                   trim, reference_max_px, prior_sigma_deg, thresholds_deg, figure_examples]
+        properties:
+          datasets: {type: array, items: {type: string}}
+          dem_dir: {type: string}
+          radius_m: {type: number, exclusiveMinimum: 0, maximum: 500000}
+          missing_tiles: {enum: [void, error]}
+          min_distance_m: {type: number, minimum: 0}
+          eye_height_m: {type: number, minimum: 0}
+          trim: {type: number, minimum: 0, maximum: 0.9}
+          reference_max_px: {type: number, exclusiveMinimum: 0}
+          prior_sigma_deg:
+            type: array
+            items: {type: number, minimum: 0}
+            minItems: 3
+            maxItems: 3
+          thresholds_deg: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+          figure_examples: {type: integer, minimum: 1, maximum: 20}
   report:
     type: object
     additionalProperties: false

@@ -460,6 +460,24 @@ geoloc:                       # camera orientation by PSO against a DEM (thesis 
   thresholds_deg: [0.5, 1.0]  # shares of images with every angle within these errors
   figure_examples: 3          # rows of Figure 7.2
   failure_examples: 4         # rows of the failure figure (7.5)
+  real:                       # chapter 7 on real photos (issue 13; rules geoloc_real*), when the
+                              #   data set and the tiles are present (like the other real sets)
+    datasets: [ch1-dev]       # photos with GPS and focal length; their detected skyline is the
+                              #   out-of-fold one of context_crossval (context.method)
+    dem_dir: ../shared/data/dem/alps  # SRTM3 tiles (.hgt) or geographic GeoTIFFs, picked by name
+    radius_m: 80000           # DEM reach around the camera (7.1.3's patch); CH1 skylines reach ~80 km
+    missing_tiles: void       # a needed tile absent: void = no terrain there (and the photo's
+                              #   reference is rejected as "terrain outside the tiles"), error = stop
+    min_distance_m: 300       # ignore terrain nearer than this: one or two 90 m cells next to a
+                              #   camera on a slope stand too high and hide the view
+    eye_height_m: 1.7         # camera above the DEM at the GPS position (CH1 gives no altitude)
+    trim: 0.2                 # share of worst columns left out of the skyline distance (7.2.3)
+    reference_max_px: 3.0     # keep a reference orientation when the truth skyline aligns with
+                              #   the DEM within this trimmed distance (and 80 % of its columns)
+    prior_sigma_deg: [5.0, 2.0, 2.0]  # sensor noise of the window search's prior (yaw, pitch,
+                              #   roll; as the synthetic geoloc set), searched in window_deg
+    thresholds_deg: [0.5, 1.0, 2.0]   # shares of reference photos within these angle errors
+    figure_examples: 6        # rows of the rendered-against-photographed figure
 
 report:
   title: "skyline: reproduction of Ahmad, Machine Learning based Mountainous Skyline Detection and Visual Geo-Localization"

@@ -137,3 +137,80 @@ if GEOLOC_DATASETS:
         "results/figures/fig_7_5_failures.png",
         "results/figures/ch7_1_pso_convergence.png",
     ])
+
+
+# Chapter 7 on real photos (issue 13): CH1 photos with GPS and focal length against the
+# Alpine SRTM tiles; reference orientations by aligning the sky mask's skyline with the
+# DEM, then the orientation from the photo's detected skyline (the out-of-fold result of
+# the grouped cross-validation, rules/context.smk) with no prior and in the thesis window.
+GEOLOC_REAL = GEOLOC.get("real") or {"datasets": [], "dem_dir": ""}
+GEOLOC_REAL_DATASETS = [ds for ds in have(*GEOLOC_REAL["datasets"]) if ds in CONTEXT_SETS] \
+    if os.path.isdir(repo_path(GEOLOC_REAL["dem_dir"])) else []
+
+
+if GEOLOC_REAL_DATASETS:
+
+    rule geoloc_real:
+        input:
+            manifest=lambda wc: manifest_path(wc.dataset),
+            crossval="results/context/crossval.parquet",
+            tiles=sorted(str(p) for p in Path(repo_path(GEOLOC_REAL["dem_dir"])).iterdir()
+                         if p.suffix.lower() in (".hgt", ".tif", ".tiff")),
+        output:
+            "results/geoloc_real/{dataset}/solutions.parquet",
+        wildcard_constraints:
+            dataset="|".join(re.escape(d) for d in GEOLOC_REAL_DATASETS),
+        params:
+            method=CONTEXT["method"],
+            dem_dir=repo_path(GEOLOC_REAL["dem_dir"]),
+            radius_m=GEOLOC_REAL["radius_m"],
+            min_distance_m=GEOLOC_REAL["min_distance_m"],
+            eye_height_m=GEOLOC_REAL["eye_height_m"],
+            missing_tiles=GEOLOC_REAL["missing_tiles"],
+            refraction=GEOLOC["refraction"],
+            trim=GEOLOC_REAL["trim"],
+            reference_max_px=GEOLOC_REAL["reference_max_px"],
+            window_deg=GEOLOC["window_deg"],
+            prior_sigma_deg=GEOLOC_REAL["prior_sigma_deg"],
+            seed=config["seed"],
+        log:
+            "results/logs/geoloc_real/{dataset}.log",
+        benchmark:
+            "results/benchmarks/geoloc_real/{dataset}.tsv"
+        conda:
+            ENV
+        threads: 1
+        message:
+            "Chapter 7 on the real {wildcards.dataset} photos: reference orientations, then localization from the photo"
+        script:
+            "../scripts/geoloc_real.py"
+
+    rule geoloc_real_report:
+        input:
+            solutions=[f"results/geoloc_real/{ds}/solutions.parquet" for ds in GEOLOC_REAL_DATASETS],
+            manifests=[manifest_path(ds) for ds in GEOLOC_REAL_DATASETS],
+        output:
+            table_7_1="results/tables/table_7_1_real.parquet",
+            table_7_2="results/tables/table_7_2_real.parquet",
+            summary="results/tables/table_7_real_summary.parquet",
+            figure=report("results/figures/geoloc_real.png", category="Chapter 7",
+                          caption="../report/geoloc_real.rst"),
+        params:
+            datasets=GEOLOC_REAL_DATASETS,
+            thresholds=GEOLOC_REAL["thresholds_deg"],
+            n_examples=GEOLOC_REAL["figure_examples"],
+        log:
+            "results/logs/geoloc_real_report/all.log",
+        benchmark:
+            "results/benchmarks/geoloc_real_report/all.tsv"
+        conda:
+            ENV
+        message:
+            "Tables 7.1 / 7.2 on real photos beside the thesis, and rendered against photographed skylines"
+        script:
+            "../scripts/geoloc_real_report.py"
+
+    REPORT_TABLES.extend(["results/tables/table_7_1_real.parquet",
+                          "results/tables/table_7_2_real.parquet",
+                          "results/tables/table_7_real_summary.parquet"])
+    REPORT_FIGURES.append("results/figures/geoloc_real.png")

@@ -55,6 +55,8 @@ __all__ = [
     "RADIUS_M",
     "MIN_DISTANCE_M",
     "TRIM",
+    "real_photo_record",
+    "real_tables",
 ]
 
 #: DEM reach around the camera (m): CH1 skylines lie up to ~80 km away.
@@ -494,3 +496,169 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
 
     return replace(res, seconds=time.perf_counter() - t0, seconds_panorama=t_pano,
                    seconds_detect=t_det, alt_m=z)
+
+
+# --------------------------------------------------------------------------- chapter 7 on real photos
+def _angle_err(a, b):
+    d = (np.asarray(a, np.float64) - np.asarray(b, np.float64) + 180.0) % 360.0 - 180.0
+    return np.abs(d)
+
+
+def _view_crosses(lat, lon, azimuths_deg, radius_m, tiles, step_m=1000.0):
+    """Whether any bearing of ``azimuths_deg`` passes over one of the tile names ``tiles``
+    (``N45E008.hgt``) within ``radius_m`` of the camera."""
+    from .dem import local_to_latlon, tile_name
+
+    names = {t.split(".")[0].upper() for t in tiles}
+    if not names:
+        return False
+    d = np.arange(step_m, radius_m + 1.0, step_m)
+    a = np.radians(np.asarray(azimuths_deg, np.float64))[:, None]
+    la, lo = local_to_latlon(d[None, :] * np.sin(a), d[None, :] * np.cos(a), lat, lon)
+    return any(tile_name(x, y) in names for x, y in zip(la.ravel(), lo.ravel()))
+
+
+def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, prior_noise,
+                      window_deg=(15.0, 6.0, 6.0), reference_max_px=3.0, trim=TRIM,
+                      missing_tiles=(), lat=None, lon=None, radius_m=RADIUS_M):
+    """Chapter 7 on one real photo (issue 13): reference orientation, then localization
+    from the photo alone.
+
+    1. **Reference** (the thesis aligned photo and DEM by hand, 7.2.1): the truth skyline
+       of the sky mask ``truth_rows`` (continuous rows: first ground row - 0.5) aligned
+       with the DEM skyline over the whole circle (:func:`orient_to_skyline`). It is kept
+       when its trimmed residual is at most ``reference_max_px`` and the DEM renders at
+       least 80 % of its columns; otherwise ``reason`` says why (a heuristic reading of
+       the evidence): ``"terrain outside the tiles"`` (the view's bearings cross a
+       tile of ``missing_tiles`` within ``radius_m`` of ``lat``, ``lon``),
+       ``"no terrain in view"`` (coverage below 80 %), ``"near terrain: DEM too coarse"``
+       (half the rendered skyline within 3 km: 90 m cells smooth cliffs and ridges a few
+       km away), else ``"skyline unlike the DEM"`` (foreground objects, clouds on the
+       ridge, a wrong GPS position).
+    2. **From the photo alone**: the ``detected_rows`` aligned (a) with no prior on
+       the orientation (full circle) and (b) in the thesis's window ``window_deg`` around
+       a prior = reference + ``prior_noise`` (sensor noise, 7.1.2).
+
+    Returns a flat dict: ``ref_{yaw,pitch,roll}_deg``, ``ref_px`` (trimmed), ``ref_mean_px``
+    (eq. 7.3), ``ref_coverage``, ``ref_confidence``, ``reference`` (bool), ``reason``; per
+    search ``s`` in (``full``, ``window``): ``{s}_{yaw,pitch,roll}_deg``, ``{s}_px``
+    (eq. 7.3 between its rendered skyline and the detected one), ``{s}_truth_px`` (eq.
+    7.3 against the truth skyline: Table 7.1), ``{s}_{yaw,pitch,roll}_err`` (against the
+    reference; NaN without one), ``{s}_max_err``, ``{s}_confidence``, ``{s}_seconds``,
+    ``{s}_rows`` (rendered skyline); ``detected`` (bool: the detector gave a skyline).
+    """
+    truth_rows = np.asarray(truth_rows, np.float64)
+    detected_rows = np.asarray(detected_rows, np.float64)
+    rec = {}
+    ref = orient_to_skyline(pano, truth_rows, height, width, fov_deg, trim=trim)
+    near = float(np.nan)
+    az = (ref.yaw_deg + np.degrees(np.arctan((np.arange(width) - (width - 1) / 2.0)
+                                             / (0.5 * width / math.tan(math.radians(fov_deg) / 2.0)))))
+    idx = np.round(np.mod(az, 360.0) / (360.0 / pano.azimuth_deg.size)).astype(int) % pano.azimuth_deg.size
+    dist = pano.distance_m[idx]
+    if np.isfinite(dist).any():
+        near = float(np.nanmedian(dist))
+    reason = ""
+    if not (ref.trimmed_px <= reference_max_px and ref.coverage >= 0.8):
+        if missing_tiles and lat is not None and _view_crosses(lat, lon, az[::16], radius_m,
+                                                               missing_tiles):
+            reason = "terrain outside the tiles"
+        elif ref.coverage < 0.8:
+            reason = "no terrain in view"
+        elif np.isfinite(near) and near < 3000.0:
+            reason = "near terrain: DEM too coarse"
+        else:
+            reason = "skyline unlike the DEM"
+    kept = reason == ""
+    rec.update(ref_yaw_deg=ref.yaw_deg, ref_pitch_deg=ref.pitch_deg, ref_roll_deg=ref.roll_deg,
+               ref_px=ref.trimmed_px, ref_mean_px=ref.distance_px, ref_coverage=ref.coverage,
+               ref_confidence=ref.confidence, ref_seconds=ref.seconds_search,
+               horizon_distance_m=near, reference=kept, reason=reason,
+               missing_tiles=";".join(missing_tiles), ref_rows=ref.rendered_rows)
+    detected = int(np.isfinite(detected_rows).sum()) >= 8
+    rec["detected"] = detected
+    prior = ref.orientation + np.asarray(prior_noise, np.float64)
+    rec.update(prior_yaw_deg=float(prior[0]), prior_pitch_deg=float(prior[1]),
+               prior_roll_deg=float(prior[2]))
+    for name, kw in (("full", {}), ("window", dict(prior=prior, window_deg=window_deg))):
+        if detected:
+            try:
+                res = orient_to_skyline(pano, detected_rows, height, width, fov_deg, trim=trim, **kw)
+            except ValueError:
+                res = None
+        else:
+            res = None
+        if res is None:
+            for k in ("yaw", "pitch", "roll"):
+                rec[f"{name}_{k}_deg"] = np.nan
+                rec[f"{name}_{k}_err"] = np.nan
+            rec.update({f"{name}_px": np.nan, f"{name}_truth_px": np.nan, f"{name}_max_err": np.nan,
+                        f"{name}_confidence": 0.0, f"{name}_seconds": 0.0,
+                        f"{name}_rows": np.full(width, np.nan, np.float32)})
+            continue
+        err = _angle_err(res.orientation, ref.orientation)
+        for k, key in enumerate(("yaw", "pitch", "roll")):
+            rec[f"{name}_{key}_deg"] = float(res.orientation[k])
+            rec[f"{name}_{key}_err"] = float(err[k]) if kept else np.nan
+        rec.update({f"{name}_px": res.distance_px,
+                    f"{name}_truth_px": _mean_abs(res.rendered_rows, truth_rows),
+                    f"{name}_max_err": float(err.max()) if kept else np.nan,
+                    f"{name}_confidence": res.confidence, f"{name}_seconds": res.seconds_search,
+                    f"{name}_rows": res.rendered_rows})
+    return rec
+
+
+def real_tables(solutions, thresholds=(0.5, 1.0, 2.0), good_px=(4.0, 6.0)):
+    """Tables 7.1 / 7.2 on real photos and a summary, from :func:`real_photo_record` rows
+    (with ``dataset``): returns ``(table_7_1, table_7_2, summary)`` DataFrames.
+
+    Table 7.1: eq. 7.3 between the rendered skyline at the found orientation and the
+    photo's truth skyline, over every photo (the search needs no reference) and over
+    the reference photos. Table 7.2: angle errors against the reference orientation
+    (reference photos only), shares within ``thresholds``. Summary: photos, references
+    kept and the rejection reasons, the issue's targets (median of the per-photo truth
+    distance, shares within ``good_px``), seconds per photo.
+    """
+    import pandas as pd
+
+    from .geoloc import THESIS_TABLE_7_1, THESIS_TABLE_7_2
+
+    t1, t2, ts = [], [], []
+    for ds, g in solutions.groupby("dataset", sort=False):
+        ref = g[g["reference"]]
+        for search in ("full", "window"):
+            for subset, h in (("all photos", g), ("reference photos", ref)):
+                e = h[f"{search}_truth_px"].astype(float)
+                t1.append({"dataset": ds, "search": search, "photos": subset, "n_images": int(e.notna().sum()),
+                           "mean": float(e.mean()), "mean_thesis": THESIS_TABLE_7_1["mean"],
+                           "std": float(e.std(ddof=0)), "std_thesis": THESIS_TABLE_7_1["std"],
+                           "median": float(e.median()),
+                           **{f"within_{t:g}px": float((e <= t).mean()) for t in good_px}})
+            for k in ("yaw", "pitch", "roll"):
+                e = ref[f"{search}_{k}_err"].astype(float)
+                rec = {"dataset": ds, "search": search, "angle": k, "n_images": int(e.notna().sum()),
+                       "thesis_angle": THESIS_TABLE_7_2[k][0],
+                       "mean": float(e.mean()), "mean_thesis": THESIS_TABLE_7_2[k][1],
+                       "std": float(e.std(ddof=0)), "std_thesis": THESIS_TABLE_7_2[k][2],
+                       "median": float(e.median())}
+                for t in thresholds:
+                    rec[f"within_{t:g}".replace(".", "_")] = float((e <= t).mean()) if len(e) else np.nan
+                t2.append(rec)
+            m = ref[f"{search}_max_err"].astype(float)
+            e = g[f"{search}_truth_px"].astype(float)
+            rec = {"dataset": ds, "search": search, "n_images": int(len(g)),
+                   "n_reference": int(len(ref)),
+                   "median_truth_px": float(e.median()), "median_truth_px_target": 4.0,
+                   "within_6px": float((e <= 6.0).mean()), "within_6px_target": 0.7}
+            for t in thresholds:
+                rec[f"all_angles_within_{t:g}".replace(".", "_")] = float((m <= t).mean()) if len(m) else np.nan
+            rec["seconds_search"] = float(g[f"{search}_seconds"].mean())
+            rec["seconds_panorama"] = float(g["seconds_panorama"].mean())
+            rec["seconds_per_photo"] = rec["seconds_search"] + rec["seconds_panorama"]
+            rec["detected"] = int(g["detected"].sum())
+            for reason, n in g.loc[~g["reference"], "reason"].value_counts().items():
+                rec[f"rejected: {reason}"] = int(n)
+            ts.append(rec)
+    ts = pd.DataFrame(ts)
+    ts = ts.fillna({c: 0 for c in ts.columns if c.startswith("rejected")})
+    return pd.DataFrame(t1), pd.DataFrame(t2), ts

@@ -1,0 +1,70 @@
+"""Rule `geoloc_real_report`: Tables 7.1 and 7.2 on real photos beside the thesis's values,
+a summary (references kept and why the others were rejected, the share of photos within
+4 / 6 px, seconds per photo) and a figure of rendered against photographed skylines
+(:func:`skyline.geolocate.real_tables`)."""
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from skyline import geolocate
+from skyline.image import load_image, to_rgb8
+from skyline.io import read_manifest, write_figure, write_table
+from skyline.workflow import script_logging
+
+with script_logging(snakemake) as log:
+    p = snakemake.params
+    sol = pd.concat([pd.read_parquet(f) for f in snakemake.input.solutions], ignore_index=True)
+    t1, t2, ts = geolocate.real_tables(sol, thresholds=tuple(float(t) for t in p.thresholds))
+    notes = ("full: no prior on the orientation (yaw over the whole circle); window: the "
+             "thesis's search window around the reference plus seeded sensor noise. The "
+             "photo's skyline is the out-of-fold detection of the grouped cross-validation. "
+             "Reference orientations: the truth skyline of the sky mask aligned with the "
+             "DEM skyline (the thesis aligned by hand, 7.2.1). The thesis ran on its own "
+             "CH1 photos with a DCSI fitness; these are other photos and another fitness.")
+    write_table(t1, snakemake.output.table_7_1, title="Real photos: absolute vertical distance "
+                "between the photo's truth skyline and the DEM skyline at the found "
+                "orientation (pixels, eq. 7.3)", thesis_section="7.2.2", notes=notes)
+    write_table(t2, snakemake.output.table_7_2, title="Real photos: orientation errors against "
+                "the reference orientation (degrees)", thesis_section="7.2.2",
+                notes="within_* = share of reference photos whose error of that angle is at "
+                      "most the threshold. " + notes)
+    write_table(ts, snakemake.output.summary, title="Real photos: chapter 7 summary (references "
+                "kept and rejected, targets, seconds per photo)", thesis_section="7.2.2",
+                notes="median_truth_px / within_6px: per-photo mean |rendered - truth| "
+                      "over the columns where both exist, over every photo (issue 13's "
+                      "targets: median <= 4 px, >= 70 % within 6 px). rejected: reasons "
+                      "read from the evidence (tiles missing in view, DEM coverage, horizon "
+                      "distance), a heuristic. " + notes)
+    log.info("summary:\n%s", ts.to_string())
+    # ------------------------------------------------------------ figure
+    mans = {ds: read_manifest(m).set_index("image_id")
+            for ds, m in zip(p.datasets, snakemake.input.manifests)}
+    ok = sol[np.isfinite(sol["full_truth_px"])].sort_values("full_truth_px", kind="stable")
+    n = min(int(p.n_examples), len(ok))
+    picks = np.unique(np.linspace(0, len(ok) - 1, n).round().astype(int)) if n else []
+    fig, axes = plt.subplots(max(len(picks), 1), 1, figsize=(7.5, 3.1 * max(len(picks), 1)),
+                             squeeze=False)
+    for r, i in enumerate(picks):
+        rec = ok.iloc[i]
+        m = mans[rec["dataset"]].loc[rec["image_id"]]
+        ax = axes[r, 0]
+        ax.imshow(to_rgb8(load_image(m["path"])))
+        cols = np.arange(int(m["width"]))
+        ax.plot(cols, rec["truth_rows"], color="lime", lw=1.0, label="photo (truth)")
+        ax.plot(cols, rec["detected_rows"], color="red", lw=0.8, ls="--", label="photo (detected)")
+        ax.plot(cols, rec["full_rows"], color="cyan", lw=1.0, label="DEM at the found orientation")
+        ax.set_xlim(0, int(m["width"]) - 1)
+        ax.set_ylim(int(m["height"]) - 1, 0)
+        ax.set_title(f"{rec['image_id']}: {rec['full_truth_px']:.1f} px to the truth, yaw "
+                     f"{rec['full_yaw_deg']:.1f} deg" + ("" if rec["reference"] else
+                                                         f" (no reference: {rec['reason']})"),
+                     fontsize=8)
+        ax.axis("off")
+    if len(picks):
+        axes[0, 0].legend(loc="lower left", fontsize=7)
+    write_figure(fig, snakemake.output.figure)
+    plt.close(fig)
