@@ -162,7 +162,7 @@ if GEOLOC_REAL_DATASETS:
             dataset="|".join(re.escape(d) for d in GEOLOC_REAL_DATASETS),
         params:
             method=CONTEXT["method"],
-            dem_dir=repo_path(GEOLOC_REAL["dem_dir"]),
+            dem_dir=lambda wc, input: os.path.dirname(input.tiles[0]),
             radius_m=GEOLOC_REAL["radius_m"],
             min_distance_m=GEOLOC_REAL["min_distance_m"],
             eye_height_m=GEOLOC_REAL["eye_height_m"],
