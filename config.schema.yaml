@@ -578,7 +578,7 @@ properties:
         type: object
         additionalProperties: false
         required: [datasets, dem_dir, radius_m, missing_tiles, min_distance_m, eye_height_m,
-                   trim, reference_max_px, prior_sigma_deg, thresholds_deg, figure_examples]
+                   trim, distortion, reference_max_px, prior_sigma_deg, thresholds_deg, figure_examples]
         properties:
           datasets: {type: array, items: {type: string}}
           dem_dir: {type: string}
@@ -587,6 +587,7 @@ properties:
           min_distance_m: {type: number, minimum: 0}
           eye_height_m: {type: number, minimum: 0}
           trim: {type: number, minimum: 0, maximum: 0.9}
+          distortion: {type: boolean}
           reference_max_px: {type: number, exclusiveMinimum: 0}
           prior_sigma_deg:
             type: array

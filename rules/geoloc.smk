@@ -169,6 +169,7 @@ if GEOLOC_REAL_DATASETS:
             missing_tiles=GEOLOC_REAL["missing_tiles"],
             refraction=GEOLOC["refraction"],
             trim=GEOLOC_REAL["trim"],
+            distortion=GEOLOC_REAL["distortion"],
             reference_max_px=GEOLOC_REAL["reference_max_px"],
             window_deg=GEOLOC["window_deg"],
             prior_sigma_deg=GEOLOC_REAL["prior_sigma_deg"],

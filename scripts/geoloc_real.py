@@ -69,7 +69,8 @@ with script_logging(snakemake) as log:
                                           window_deg=tuple(p.window_deg),
                                           reference_max_px=p.reference_max_px, trim=p.trim,
                                           missing_tiles=tuple(missing), lat=row.lat,
-                                          lon=row.lon, radius_m=p.radius_m)
+                                          lon=row.lon, radius_m=p.radius_m,
+                                          distortion=bool(p.distortion))
         rec.update(image_id=row.image_id, dataset=dataset,
                    group=str(cv.loc[row.image_id, "group"]) if row.image_id in cv.index else "",
                    lat=float(row.lat), lon=float(row.lon), fov_deg=fov, alt_m=z,

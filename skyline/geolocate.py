@@ -55,6 +55,9 @@ __all__ = [
     "RADIUS_M",
     "MIN_DISTANCE_M",
     "TRIM",
+    "DISTORTION_GRID",
+    "undistort_rows",
+    "distort_rows",
     "real_photo_record",
     "real_tables",
 ]
@@ -81,7 +84,8 @@ class PhotoLocalization:
     columns the DEM renders; ``confidence`` in [0, 1]; ``second_px`` the trimmed
     distance of the best other yaw basin (NaN if none); ``seconds`` total wall time,
     ``seconds_panorama`` / ``seconds_search`` / ``seconds_detect`` its parts;
-    ``n_evaluations`` exact projections in the refinement.
+    ``n_evaluations`` exact projections in the refinement; ``k1`` the radial lens
+    distortion found (0 without the ``distortion`` step, :func:`undistort_rows`).
     """
 
     yaw_deg: float
@@ -103,6 +107,7 @@ class PhotoLocalization:
     alt_m: float = float("nan")
     image_id: str = ""
     candidates: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
+    k1: float = 0.0
 
     @property
     def orientation(self):
@@ -115,7 +120,7 @@ class PhotoLocalization:
                     rendered_rows=self.rendered_rows.astype(np.float32),
                     distance_px=self.distance_px, confidence=self.confidence,
                     seconds=self.seconds, trimmed_px=self.trimmed_px, coverage=self.coverage,
-                    fov_deg=self.fov_deg, alt_m=self.alt_m)
+                    fov_deg=self.fov_deg, alt_m=self.alt_m, k1=self.k1)
 
 
 def azimuth_samples(focal_px):
@@ -357,15 +362,78 @@ def refine_orientation(projector, rows, start, trim=TRIM, step=(0.4, 0.4, 1.2), 
     return x, best, evals
 
 
+#: Radial distortion coefficients tried by :func:`orient_to_skyline` (division model).
+DISTORTION_GRID = (-0.2, -0.1, -0.05, 0.05, 0.1, 0.2)
+
+
+def undistort_rows(rows, height, width, fov_deg, k1):
+    """A skyline of a photo with radial lens distortion ``k1`` (division model: an
+    undistorted point is ``p_u = p_d / (1 + k1 |p_d|^2)`` in focal-length units about the
+    image centre) as the rows of the distortion-free pinhole image, on its integer
+    columns (NaN outside the span of the photo's skyline)."""
+    rows = np.asarray(rows, np.float64)
+    out = np.full(rows.shape, np.nan)
+    ok = np.isfinite(rows)
+    if k1 == 0.0 or ok.sum() < 2:
+        return rows.copy() if k1 == 0.0 else out
+    f = 0.5 * width / math.tan(math.radians(fov_deg) / 2.0)
+    cx, cy = (width - 1) / 2.0, (height - 1) / 2.0
+    x = (np.flatnonzero(ok) - cx) / f
+    y = (rows[ok] - cy) / f
+    s = 1.0 / (1.0 + k1 * (x * x + y * y))
+    xu, yu = x * s * f + cx, y * s * f + cy
+    # a run of NaN columns stays NaN: interpolate only across neighbouring columns
+    cols = np.arange(rows.size, dtype=np.float64)
+    o = np.argsort(xu, kind="stable")
+    inside = (cols >= xu.min()) & (cols <= xu.max())
+    out[inside] = np.interp(cols[inside], xu[o], yu[o])
+    gap = np.interp(cols[inside], xu[o][:-1], np.diff(xu[o])) if o.size > 1 else np.zeros(inside.sum())
+    out[np.flatnonzero(inside)[gap > 3.0]] = np.nan
+    return out
+
+
+def distort_rows(rows_u, height, width, fov_deg, k1):
+    """Inverse of :func:`undistort_rows`: pinhole rows -> the photo's rows with radial
+    distortion ``k1`` (the division model solved by fixed-point iteration)."""
+    rows_u = np.asarray(rows_u, np.float64)
+    if k1 == 0.0:
+        return rows_u.copy()
+    out = np.full(rows_u.shape, np.nan)
+    ok = np.isfinite(rows_u)
+    if ok.sum() < 2:
+        return out
+    f = 0.5 * width / math.tan(math.radians(fov_deg) / 2.0)
+    cx, cy = (width - 1) / 2.0, (height - 1) / 2.0
+    xu = (np.flatnonzero(ok) - cx) / f
+    yu = (rows_u[ok] - cy) / f
+    xd, yd = xu.copy(), yu.copy()
+    for _ in range(20):  # p_d = p_u (1 + k1 |p_d|^2)
+        g = 1.0 + k1 * (xd * xd + yd * yd)
+        xd, yd = xu * g, yu * g
+    xd, yd = xd * f + cx, yd * f + cy
+    cols = np.arange(rows_u.size, dtype=np.float64)
+    o = np.argsort(xd, kind="stable")
+    inside = (cols >= xd.min()) & (cols <= xd.max())
+    out[inside] = np.interp(cols[inside], xd[o], yd[o])
+    gap = np.interp(cols[inside], xd[o][:-1], np.diff(xd[o])) if o.size > 1 else np.zeros(inside.sum())
+    out[np.flatnonzero(inside)[gap > 3.0]] = np.nan
+    return out
+
+
 def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg=None,
                       pitch_range=(-30.0, 30.0), max_roll_deg=10.0, trim=TRIM, keep=4,
-                      image_id=""):
+                      image_id="", distortion=False):
     """Orientation at which the panorama's skyline best matches the photo's ``rows``.
 
     Without ``prior`` the yaw search covers the full circle, pitch ``pitch_range``,
     roll +-``max_roll_deg``. With ``prior`` (yaw, pitch, roll) and ``window_deg``
     (half-widths, the thesis's search window of 7.1.2) the search stays in that window.
-    Returns a :class:`PhotoLocalization` (``seconds_search`` set; no panorama time).
+    With ``distortion`` (ours) the found orientation is refined again for each radial
+    distortion ``k1`` of :data:`DISTORTION_GRID` (:func:`undistort_rows`: consumer
+    lenses bend a skyline by a few pixels at the image sides) and the best ``k1`` kept
+    (0 when none fits better); the rendered skyline is then given in the photo's
+    (distorted) pixels. Returns a :class:`PhotoLocalization` (``seconds_search`` set;
+    no panorama time).
     """
     t0 = time.perf_counter()
     rows = np.asarray(rows, np.float64)
@@ -401,8 +469,17 @@ def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg
               if abs((refined[i][1][0] - best_x[0] + 180.0) % 360.0 - 180.0) >= 1.0]
     second = others[0] if others else float("nan")
     best_x = best_x.copy()
+    k1 = 0.0
+    if distortion:
+        for k in DISTORTION_GRID:
+            u = undistort_rows(rows, height, width, fov_deg, k)
+            x, d, n = refine_orientation(proj, u, best_x, trim=trim, bounds=bounds,
+                                         step=(0.1, 0.1, 0.3))
+            evals += n
+            if d < best_d - 1e-6:
+                best_d, best_x, k1 = d, x.copy(), float(k)
     best_x[0] = best_x[0] % 360.0
-    rendered = proj.rows(best_x[None])[0].astype(np.float32)
+    rendered = distort_rows(proj.rows(best_x[None])[0], height, width, fov_deg, k1).astype(np.float32)
     _, cov = trimmed_distance(rendered, rows, trim)
     cov = float(cov[0])
     if np.isfinite(second) and second > 0:
@@ -417,7 +494,7 @@ def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg
         distance_px=_mean_abs(rendered, rows), trimmed_px=float(best_d), coverage=cov,
         confidence=uniq * min(cov, 1.0), second_px=float(second),
         seconds_search=time.perf_counter() - t0, n_evaluations=int(evals),
-        fov_deg=float(fov_deg), image_id=str(image_id), candidates=table)
+        fov_deg=float(fov_deg), image_id=str(image_id), candidates=table, k1=k1)
 
 
 # --------------------------------------------------------------------------- the photo
@@ -425,7 +502,7 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
              height_m=EYE_HEIGHT_M, alt_m=None, prior=None, window_deg=(15.0, 6.0, 6.0),
              rows=None, method="default", radius_m=RADIUS_M, min_distance_m=MIN_DISTANCE_M,
              refraction=REFRACTION, n_azimuths=None, missing="error", trim=TRIM,
-             image_id=None):
+             distortion=True, image_id=None):
     """Camera orientation of a photo from its GPS position and the DEM (thesis ch. 7).
 
     Parameters
@@ -449,6 +526,7 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
         (:func:`skyline.geoloc.camera_panorama`); ``n_azimuths`` default: one sample
         per image pixel of azimuth, at least 7200
     trim : share of worst columns left out of the distance
+    distortion : also fit a radial lens distortion (ours; :func:`orient_to_skyline`)
 
     Returns
     -------
@@ -491,7 +569,7 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
     t_pano = time.perf_counter() - t1
     res = orient_to_skyline(pano, rows, h, w, fov, prior=prior,
                             window_deg=window_deg if prior is not None else None, trim=trim,
-                            image_id=image_id or "")
+                            image_id=image_id or "", distortion=distortion)
     from dataclasses import replace
 
     return replace(res, seconds=time.perf_counter() - t0, seconds_panorama=t_pano,
@@ -520,7 +598,7 @@ def _view_crosses(lat, lon, azimuths_deg, radius_m, tiles, step_m=1000.0):
 
 def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, prior_noise,
                       window_deg=(15.0, 6.0, 6.0), reference_max_px=3.0, trim=TRIM,
-                      missing_tiles=(), lat=None, lon=None, radius_m=RADIUS_M):
+                      missing_tiles=(), lat=None, lon=None, radius_m=RADIUS_M, distortion=False):
     """Chapter 7 on one real photo (issue 13): reference orientation, then localization
     from the photo alone.
 
@@ -535,6 +613,8 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
        (half the rendered skyline within 3 km: 90 m cells smooth cliffs and ridges a few
        km away), else ``"skyline unlike the DEM"`` (foreground objects, clouds on the
        ridge, a wrong GPS position).
+    With ``distortion`` every alignment also fits a radial lens distortion
+    (:func:`orient_to_skyline`; ``ref_k1``, ``{s}_k1``).
     2. **From the photo alone**: the ``detected_rows`` aligned (a) with no prior on
        the orientation (full circle) and (b) in the thesis's window ``window_deg`` around
        a prior = reference + ``prior_noise`` (sensor noise, 7.1.2).
@@ -550,7 +630,7 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
     truth_rows = np.asarray(truth_rows, np.float64)
     detected_rows = np.asarray(detected_rows, np.float64)
     rec = {}
-    ref = orient_to_skyline(pano, truth_rows, height, width, fov_deg, trim=trim)
+    ref = orient_to_skyline(pano, truth_rows, height, width, fov_deg, trim=trim, distortion=distortion)
     near = float(np.nan)
     az = (ref.yaw_deg + np.degrees(np.arctan((np.arange(width) - (width - 1) / 2.0)
                                              / (0.5 * width / math.tan(math.radians(fov_deg) / 2.0)))))
@@ -572,7 +652,7 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
     kept = reason == ""
     rec.update(ref_yaw_deg=ref.yaw_deg, ref_pitch_deg=ref.pitch_deg, ref_roll_deg=ref.roll_deg,
                ref_px=ref.trimmed_px, ref_mean_px=ref.distance_px, ref_coverage=ref.coverage,
-               ref_confidence=ref.confidence, ref_seconds=ref.seconds_search,
+               ref_confidence=ref.confidence, ref_seconds=ref.seconds_search, ref_k1=ref.k1,
                horizon_distance_m=near, reference=kept, reason=reason,
                missing_tiles=";".join(missing_tiles), ref_rows=ref.rendered_rows)
     detected = int(np.isfinite(detected_rows).sum()) >= 8
@@ -583,7 +663,8 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
     for name, kw in (("full", {}), ("window", dict(prior=prior, window_deg=window_deg))):
         if detected:
             try:
-                res = orient_to_skyline(pano, detected_rows, height, width, fov_deg, trim=trim, **kw)
+                res = orient_to_skyline(pano, detected_rows, height, width, fov_deg, trim=trim,
+                                        distortion=distortion, **kw)
             except ValueError:
                 res = None
         else:
@@ -593,6 +674,7 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
                 rec[f"{name}_{k}_deg"] = np.nan
                 rec[f"{name}_{k}_err"] = np.nan
             rec.update({f"{name}_px": np.nan, f"{name}_truth_px": np.nan, f"{name}_max_err": np.nan,
+                        f"{name}_k1": np.nan,
                         f"{name}_confidence": 0.0, f"{name}_seconds": 0.0,
                         f"{name}_rows": np.full(width, np.nan, np.float32)})
             continue
@@ -604,6 +686,7 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
                     f"{name}_truth_px": _mean_abs(res.rendered_rows, truth_rows),
                     f"{name}_max_err": float(err.max()) if kept else np.nan,
                     f"{name}_confidence": res.confidence, f"{name}_seconds": res.seconds_search,
+                    f"{name}_k1": res.k1,
                     f"{name}_rows": res.rendered_rows})
     return rec
 

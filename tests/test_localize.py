@@ -145,3 +145,26 @@ def test_cli_localize_writes_one_row_per_photo(tiles, pano, tmp_path):
                                     "rendered_rows", "distance_px", "confidence", "seconds"]
     assert main(["localize", str(path), "--lat", str(LAT), "--lon", "8.05", "--fov-deg", "50",
                  "--dem-dir", str(tiles), "--radius-km", "30", "--quiet"]) == 1
+
+
+def test_lens_distortion_round_trip_and_recovery(pano):
+    rows = 200.0 + 30.0 * np.sin(np.arange(W) / 50.0)
+    u = geolocate.undistort_rows(rows, H, W, 50.0, 0.1)
+    # division model: points move towards the centre for k1 > 0 (the first column leaves)
+    assert np.isnan(u[0]) and abs(u[20] - rows[20]) > 1.0 and abs(u[W // 2] - rows[W // 2]) < 0.2
+    back = geolocate.distort_rows(u, H, W, 50.0, 0.1)
+    ok = np.isfinite(back)
+    assert ok.sum() >= W - 4 and np.abs(back[ok] - rows[ok]).max() < 0.01
+    # a photo through a lens with k1 = 0.1: the search finds the lens and the orientation
+    _, pan = pano
+    fov = fov_from_focal(FOCAL, W)
+    truth = (120.0, 4.0, 1.0)
+    pin = skyline_rows(pan, truth, H, W, fov).astype(np.float64)
+    photo = geolocate.distort_rows(pin, H, W, fov, 0.1)
+    plain = geolocate.orient_to_skyline(pan, photo, H, W, fov)
+    res = geolocate.orient_to_skyline(pan, photo, H, W, fov, distortion=True)
+    assert res.k1 == 0.1 and plain.k1 == 0.0
+    err = np.abs((res.orientation - np.array(truth) + 180) % 360 - 180)
+    assert err.max() < 0.1 and res.distance_px < 0.5 * plain.distance_px
+    # on a distortion-free skyline the lens stays 0
+    assert geolocate.orient_to_skyline(pan, pin, H, W, fov, distortion=True).k1 == 0.0
