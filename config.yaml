@@ -472,8 +472,10 @@ geoloc:                       # camera orientation by PSO against a DEM (thesis 
                               #   camera on a slope stand too high and hide the view
     eye_height_m: 1.7         # camera above the DEM at the GPS position (CH1 gives no altitude)
     trim: 0.2                 # share of worst columns left out of the skyline distance (7.2.3)
-    distortion: true          # ours: also fit a radial lens distortion k1 (division model) to
-                              #   every alignment; false = the thesis's pinhole camera
+    distortion: false         # true (ours): also fit a radial lens distortion k1 (division model)
+                              #   to every alignment. Measured on ch1-dev: median distance to the
+                              #   truth 4.97 -> 4.75 px, within 6 px 58 -> 57 %, references 66 -> 73,
+                              #   2x the search time: off, the thesis's pinhole camera
     reference_max_px: 3.0     # keep a reference orientation when the truth skyline aligns with
                               #   the DEM within this trimmed distance (and 80 % of its columns)
     prior_sigma_deg: [5.0, 2.0, 2.0]  # sensor noise of the window search's prior (yaw, pitch,

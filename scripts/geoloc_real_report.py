@@ -46,7 +46,7 @@ with script_logging(snakemake) as log:
     ok = sol[np.isfinite(sol["full_truth_px"])].sort_values("full_truth_px", kind="stable")
     n = min(int(p.n_examples), len(ok))
     picks = np.unique(np.linspace(0, len(ok) - 1, n).round().astype(int)) if n else []
-    fig, axes = plt.subplots(max(len(picks), 1), 1, figsize=(7.5, 3.1 * max(len(picks), 1)),
+    fig, axes = plt.subplots(max(len(picks), 1), 1, figsize=(6.0, 3.6 * max(len(picks), 1)),
                              squeeze=False)
     for r, i in enumerate(picks):
         rec = ok.iloc[i]
@@ -66,5 +66,4 @@ with script_logging(snakemake) as log:
         ax.axis("off")
     if len(picks):
         axes[0, 0].legend(loc="lower left", fontsize=7)
-    write_figure(fig, snakemake.output.figure)
-    plt.close(fig)
+    write_figure(fig, snakemake.output.figure, tight=True)

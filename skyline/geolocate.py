@@ -502,7 +502,7 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
              height_m=EYE_HEIGHT_M, alt_m=None, prior=None, window_deg=(15.0, 6.0, 6.0),
              rows=None, method="default", radius_m=RADIUS_M, min_distance_m=MIN_DISTANCE_M,
              refraction=REFRACTION, n_azimuths=None, missing="error", trim=TRIM,
-             distortion=True, image_id=None):
+             distortion=False, image_id=None):
     """Camera orientation of a photo from its GPS position and the DEM (thesis ch. 7).
 
     Parameters
@@ -526,7 +526,9 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
         (:func:`skyline.geoloc.camera_panorama`); ``n_azimuths`` default: one sample
         per image pixel of azimuth, at least 7200
     trim : share of worst columns left out of the distance
-    distortion : also fit a radial lens distortion (ours; :func:`orient_to_skyline`)
+    distortion : also fit a radial lens distortion (ours, off by default: on CH1 it
+        lowers the median distance to the truth 4.97 -> 4.75 px but not the share within
+        6 px, and costs 2x the search; :func:`orient_to_skyline`)
 
     Returns
     -------

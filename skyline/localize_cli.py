@@ -4,7 +4,7 @@ of photos against a DEM (thesis chapter 7, :func:`skyline.geolocate.localize`).
 ``skyline localize PHOTO... --lat LAT --lon LON (--focal-px F | --fov-deg A)
 --dem-dir DIR [--height-m 1.7 | --alt-m Z] [--prior YAW,PITCH,ROLL [--window 15,6,6]]
 [--radius-km 80] [--min-distance-m 300] [--missing-tiles error|void]
-[--no-lens-distortion] [--method M]
+[--lens-distortion] [--method M]
 [--out FILE.parquet|.csv|.json] [--overlay DIR]``
 
 All photos share the position and the intrinsics given (one camera place; run once per
@@ -23,7 +23,7 @@ the two over the columns where both exist), ``confidence`` (in [0, 1], see
 :mod:`skyline.geolocate`), ``seconds``, then ``trimmed_px`` (the trimmed distance the
 search minimized), ``coverage`` (share of the detected columns the DEM renders),
 ``fov_deg``, ``alt_m`` (camera height used), ``k1`` (radial lens distortion found,
-division model; 0 with ``--no-lens-distortion``), ``path``. Parquet keeps the row lists as
+division model; 0 without ``--lens-distortion``), ``path``. Parquet keeps the row lists as
 ``list<float32>``; CSV holds them as JSON lists, JSON with ``null`` for NaN. Without
 ``--out`` one summary line per photo is printed. ``--overlay DIR`` writes
 ``IMAGE_localized.png``: detected skyline in red, rendered DEM skyline in cyan.
@@ -88,8 +88,8 @@ def add_parser(subparsers):
                    help=f"ignore terrain nearer than this (default {MIN_DISTANCE_M:g} m)")
     p.add_argument("--missing-tiles", choices=("error", "void"), default="error",
                    help="a needed tile absent from --dem-dir: stop (default) or treat as no terrain")
-    p.add_argument("--no-lens-distortion", dest="distortion", action="store_false",
-                   help="do not fit a radial lens distortion (a pure pinhole camera, as the thesis)")
+    p.add_argument("--lens-distortion", dest="distortion", action="store_true",
+                   help="also fit a radial lens distortion k1 (ours; default: the thesis's pinhole camera)")
     p.add_argument("--method", default="default", help="skyline detection method (skyline detect --method)")
     p.add_argument("--out", type=Path, help="write the results to FILE.parquet, .csv or .json")
     p.add_argument("--overlay", type=Path, metavar="DIR",
