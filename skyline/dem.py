@@ -1,40 +1,46 @@
-"""Digital elevation models: SRTM ``.hgt`` and GeoTIFF reading, voids, stitching, and a
-local metric frame around a camera (thesis 7.1.3 and 7.2.1: the DEM patch ``P`` around
-the known GPS position, stitched from several slices where one does not cover the view).
+"""Digital elevation models: reading through rasterio / GDAL, voids, stitching, and a
+local metric frame around a camera through pyproj (thesis 7.1.3 and 7.2.1: the DEM patch
+``P`` around the known GPS position, stitched from several slices where one does not
+cover the view).
 
 Grids
 -----
-:class:`DEM` is a raster in its own coordinate reference system: ``elevation[i, j]``
-(float32 metres, NaN = void) is the value at the pixel *centre*
-``x = x0 + j * dx``, ``y = y0 + i * dy``. For SRTM tiles ``x`` is longitude and ``y``
-latitude in degrees (``crs = "EPSG:4326"``, ``dy < 0``: row 0 is the northern edge); for
-a GeoTIFF with a world file the coordinates are whatever the ``.tfw`` uses (e.g. UTM
-metres; ``crs`` is then ``"projected"``).
+:class:`DEM` is a raster on a regular WGS84 longitude / latitude grid
+(``crs = "EPSG:4326"``): ``elevation[i, j]`` (float32 metres, NaN = void) is the value at
+the pixel *centre* ``lon = x0 + j * dx``, ``lat = y0 + i * dy`` (``dy < 0``: row 0 is the
+northern edge). :func:`read_dem` reads any single-band raster GDAL reads (SRTM ``.hgt``
+and ``.hgt.zip``, GeoTIFF / COG in any CRS, VRT) and warps projected ones (e.g. UTM) onto
+such a grid. (A DEM built in memory may carry ``crs = "projected"`` with easting /
+northing metres; :func:`local_dem` then shifts it without reprojection.)
 
 :class:`LocalDEM` is a regular east/north metre grid around an origin, the frame of
 :mod:`skyline.camera`: ``elevation[i, j]`` is at ``east = x[j]``, ``north = y[i]``, with
 ``x`` and ``y`` ascending (row 0 is the *southern* edge). For geographic DEMs the frame
 is the **tangent plane of the WGS84 ellipsoid at the origin** ``(lat0, lon0)``: a point
 of the ellipsoid surface has the east/north coordinates of its ECEF position in the
-origin's local east-north-up (ENU) frame (:func:`latlon_to_local`; the inverse,
-:func:`local_to_latlon`, puts the point back on the ellipsoid below the tangent plane in
-closed form). So the bearing ``atan2(east, north)`` of a grid point *is* the azimuth a
-camera at the origin sees it under, and the horizontal distance ``hypot(east, north)`` is
-the one whose curvature drop :func:`skyline.camera.curvature_drop` models: straight lines
-of the grid are the camera's vertical planes at every distance (an equirectangular map
-bends them by 0.10 degree at 20 km and 0.42 degree at 80 km at 46.9 N). Terrain at
-height ``h`` stands on the ellipsoid normal of its own position, which leans away from
-the camera's vertical by ``d / R``: the point moves ``h d / R`` outward (4 m at 80 km for
-``h = 3000`` m) along its own bearing, so its azimuth is unchanged; we neglect the move.
+origin's local east-north-up (ENU) frame (:func:`latlon_to_local`, a pyproj pipeline
+``cart`` + ``topocentric``; the inverse, :func:`local_to_latlon`, puts the point back on
+the ellipsoid below the tangent plane). So the bearing ``atan2(east, north)`` of a grid
+point *is* the geodesic azimuth a camera at the origin sees it under (to 1e-6 degree at
+80 km against :meth:`pyproj.Geod.inv`), and the horizontal distance
+``hypot(east, north)`` is the one whose curvature drop
+:func:`skyline.camera.curvature_drop` models: straight lines of the grid are the
+camera's vertical planes at every distance (an equirectangular map bends them by 0.10
+degree at 20 km and 0.42 degree at 80 km at 46.9 N). Terrain at height ``h`` stands on
+the ellipsoid normal of its own position, which leans away from the camera's vertical by
+``d / R``: the point moves ``h d / R`` outward (4 m at 80 km for ``h = 3000`` m) along
+its own bearing, so its azimuth is unchanged; we neglect the move.
 
 Tiles: :func:`tiles_for` names the 1x1 degree SRTM tiles a camera needs up to a
-distance, :func:`load_tiles` reads them from a folder of ``.hgt`` files or GeoTIFFs and
-stitches them (void-filling each tile on its own), and a missing tile is an error naming
-it (e.g. ``N46E008.hgt``), never flat ground.
+distance, :func:`find_tiles` picks the files of a folder (``.hgt``, ``.hgt.zip``,
+GeoTIFF, VRT) that cover them by their extent, :func:`load_tiles` reads and stitches
+them (void-filling each file on its own), and a missing tile is an error naming it
+(e.g. ``N46E008.hgt``), never flat ground.
 """
 
 from __future__ import annotations
 
+import functools
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -48,9 +54,11 @@ from .errors import BadInputError
 __all__ = [
     "DEM",
     "LocalDEM",
-    "read_hgt",
-    "read_geotiff",
     "read_dem",
+    "read_hgt",
+    "write_geotiff",
+    "dem_extent",
+    "geod",
     "fill_voids",
     "stitch",
     "local_dem",
@@ -62,6 +70,7 @@ __all__ = [
     "find_tiles",
     "load_tiles",
     "ground_height",
+    "DEM_SUFFIXES",
     "WGS84_A",
     "WGS84_F",
 ]
@@ -165,116 +174,119 @@ def _bilinear_kernel(g, rows, cols):
 
 # --------------------------------------------------------------------------- readers
 _HGT_NAME = re.compile(r"^([NS])(\d{1,2})([EW])(\d{1,3})$", re.IGNORECASE)
+#: suffixes of the files :func:`find_tiles` looks at in a DEM folder
+DEM_SUFFIXES = (".hgt", ".hgt.zip", ".tif", ".tiff", ".vrt")
+GEOGRAPHIC = "EPSG:4326"
 
 
-def read_hgt(path) -> DEM:
-    """Read an SRTM ``.hgt`` tile (SRTM1 3601x3601 or SRTM3 1201x1201, big-endian int16,
-    -32768 = void -> NaN). The file name gives the south-west corner (``N36E137``).
-    """
-    path = Path(path)
-    if not path.is_file():
+def _dataset_name(path):
+    """The GDAL name of ``path``: GDAL's own virtual paths (``/vsizip/...``) and URLs
+    (``zip://``, ``https://``) pass unchanged; a local file must exist."""
+    s = str(path)
+    if s.startswith("/vsi") or "://" in s:
+        return s
+    if not Path(s).is_file():
         raise BadInputError(path, "file does not exist")
-    m = _HGT_NAME.match(path.stem.split(".")[0])
-    if not m:
-        raise BadInputError(path, "an SRTM tile name must look like N36E137.hgt")
-    size = path.stat().st_size
-    n = int(round(np.sqrt(size / 2)))
-    if n * n * 2 != size or n < 2:
-        raise BadInputError(path, f"{size} bytes is not a square int16 SRTM tile")
-    data = np.fromfile(path, dtype=">i2").reshape(n, n)
-    elev = data.astype(np.float32)
-    elev[data == HGT_VOID] = np.nan
-    lat = int(m.group(2)) * (1 if m.group(1).upper() == "N" else -1)
-    lon = int(m.group(4)) * (1 if m.group(3).upper() == "E" else -1)
-    step = 1.0 / (n - 1)
-    return DEM(elev, x0=float(lon), y0=float(lat + 1), dx=step, dy=-step,
-               crs="EPSG:4326", source=str(path))
+    return s
 
 
-def _read_world_file(path):
-    vals = []
-    for line in Path(path).read_text().split():
-        vals.append(float(line))
-    if len(vals) != 6:
-        raise BadInputError(path, f"a world file has 6 numbers, found {len(vals)}")
-    a, d, b, e, c, f = vals
-    if abs(d) > 1e-12 or abs(b) > 1e-12:
-        raise BadInputError(path, "rotated world files are not supported")
-    return a, e, c, f
-
-
-def read_geotiff(path, nodata=None) -> DEM:
-    """Read a single-band GeoTIFF DEM, georeferenced by its world file (``.tfw``, same
-    stem) or, failing that, by its ModelPixelScale / ModelTiepoint tags.
-
-    Void values (``nodata``, the GDAL_NODATA tag, SRTM's -32768, or 32767 as used by
-    several SRTM GeoTIFFs) become NaN.
-    """
-    import logging
-
-    import tifffile
-
-    logging.getLogger("tifffile").setLevel(logging.ERROR)  # it warns on int16 GDAL_NODATA 32767
-    path = Path(path)
-    if not path.is_file():
-        raise BadInputError(path, "file does not exist")
-    try:
-        with tifffile.TiffFile(path) as tif:
-            page = tif.pages[0]
-            data = page.asarray()
-            tags = {t.name: t.value for t in page.tags.values()}
-    except Exception as exc:  # noqa: BLE001 - any decoding failure is a bad input
-        raise BadInputError(path, f"not a readable GeoTIFF ({exc})") from exc
-    if data.ndim != 2:
-        data = np.asarray(data).squeeze()
-        if data.ndim != 2:
-            raise BadInputError(path, f"expected a single-band raster, got shape {data.shape}")
-    elev = data.astype(np.float32)
-    void_values = [HGT_VOID]
-    if np.issubdtype(data.dtype, np.integer) and data.dtype.itemsize == 2:
-        void_values.append(32767)
-    gdal_nodata = tags.get("GDAL_NODATA")
-    if gdal_nodata not in (None, ""):
-        try:
-            void_values.append(float(str(gdal_nodata).strip("\x00 ")))
-        except ValueError:
-            pass
-    if nodata is not None:
-        void_values.append(float(nodata))
-    for v in void_values:
-        elev[data == v] = np.nan
-    elev[~np.isfinite(elev)] = np.nan
-    tfw = None
-    for suffix in (".tfw", ".TFW", ".tifw", ".wld"):
-        cand = path.with_suffix(suffix)
-        if cand.is_file():
-            tfw = cand
-            break
-    if tfw is not None:
-        a, e, c, f = _read_world_file(tfw)
-        x0, y0, dx, dy = c, f, a, e  # the world file gives the centre of the upper-left pixel
-    elif "ModelPixelScaleTag" in tags and "ModelTiepointTag" in tags:
-        sx, sy = tags["ModelPixelScaleTag"][:2]
-        i, j, _, x, y, _ = tags["ModelTiepointTag"][:6]
-        dx, dy = float(sx), -float(sy)
-        # tie point refers to the pixel corner (PixelIsArea); shift to the centre
-        x0 = float(x) - i * dx + 0.5 * dx
-        y0 = float(y) - j * dy + 0.5 * dy
-    else:
-        raise BadInputError(path, "no world file (.tfw) and no GeoTIFF georeferencing tags")
-    geographic = abs(dx) < 0.1 and abs(x0) <= 360 and abs(y0) <= 90
-    return DEM(elev, x0=float(x0), y0=float(y0), dx=float(dx), dy=float(dy),
-               crs="EPSG:4326" if geographic else "projected", source=str(path))
+def _is_wgs84_geographic(crs):
+    return crs is not None and crs.is_geographic and crs.to_epsg() == 4326
 
 
 def read_dem(path) -> DEM:
-    """Read ``.hgt`` or GeoTIFF by suffix."""
-    suffix = Path(path).suffix.lower()
-    if suffix == ".hgt":
-        return read_hgt(path)
-    if suffix in (".tif", ".tiff"):
-        return read_geotiff(path)
-    raise BadInputError(path, "unsupported DEM format (expected .hgt, .tif or .tiff)")
+    """Read a single-band elevation raster in any format GDAL reads, through rasterio.
+
+    SRTM ``.hgt`` (SRTM1 / SRTM3; the name gives the tile) and ``.hgt.zip``, GeoTIFF and
+    Cloud-Optimized GeoTIFF in any coordinate reference system, VRT mosaics, and GDAL
+    virtual paths (``/vsizip/tiles.zip/N46E008.hgt``, ``zip://``). The raster's nodata
+    value (SRTM's -32768) and non-finite values become NaN voids (fill them with
+    :func:`fill_voids`). A raster in another CRS (e.g. UTM, EPSG:32632) is warped
+    bilinearly onto a regular WGS84 latitude / longitude grid
+    (:func:`rasterio.warp.calculate_default_transform` picks its spacing; cells outside
+    the source are voids), so every DEM is geographic (``crs == "EPSG:4326"``, the frame
+    of thesis 7.1.3's GPS positions). A raster without any CRS (a bare world file) is
+    taken as WGS84 when its extent is a longitude / latitude one, else refused.
+
+    Returns
+    -------
+    DEM with ``elevation`` float32 and ``(x0, y0)`` the centre of the north-west pixel.
+
+    Raises
+    ------
+    BadInputError naming the file: missing, unreadable, several bands, rotated without
+    a CRS, or projected without a CRS.
+    """
+    import rasterio
+    from rasterio.vrt import WarpedVRT
+    from rasterio.warp import Resampling
+
+    name = _dataset_name(path)
+    try:
+        with rasterio.open(name) as src:
+            if src.count != 1:
+                raise BadInputError(path, f"expected a single-band elevation raster, got {src.count} bands")
+            crs, transform, bounds = src.crs, src.transform, src.bounds
+            if crs is None:
+                # GDAL reads a .tfw but no CRS: accept it only where it can only be lon/lat
+                if not (abs(transform.a) < 0.1 and -180.5 <= bounds.left and bounds.right <= 360.5
+                        and -90.5 <= bounds.bottom and bounds.top <= 90.5):
+                    raise BadInputError(path, "the raster has no coordinate reference system "
+                                        "(add a .prj or set one with gdal_edit.py -a_srs)")
+            elif not _is_wgs84_geographic(crs) or not transform.is_rectilinear:
+                # tolerance 0: GDAL's default approximate transformer (0.125 px) shifts
+                # the warped grid by up to 4 m on 30 m cells, a 0.17 m height error on
+                # a 4 % slope
+                with WarpedVRT(src, crs="EPSG:4326", resampling=Resampling.bilinear,
+                               tolerance=0.0, nodata=np.nan, dtype="float32") as vrt:
+                    data, transform = vrt.read(1, masked=True), vrt.transform
+            if crs is None or (_is_wgs84_geographic(crs) and transform.is_rectilinear):
+                data = src.read(1, masked=True)
+    except rasterio.errors.RasterioIOError as exc:
+        raise BadInputError(path, f"not a raster GDAL can read ({exc})") from exc
+    elev = np.ma.filled(data.astype(np.float32), np.nan)
+    elev[~np.isfinite(elev)] = np.nan
+    if transform.e > 0:  # south-up rasters: flip to the north-up convention
+        elev = elev[::-1].copy()
+        transform = transform @ rasterio.Affine.translation(0, elev.shape[0]) @ rasterio.Affine.scale(1, -1)
+    return DEM(elev, x0=float(transform.c + 0.5 * transform.a),
+               y0=float(transform.f + 0.5 * transform.e), dx=float(transform.a),
+               dy=float(transform.e), crs=GEOGRAPHIC, source=str(path))
+
+
+def read_hgt(path) -> DEM:
+    """Read an SRTM tile (``.hgt`` or ``.hgt.zip``, SRTM1 3601x3601 or SRTM3 1201x1201)
+    with :func:`read_dem`, after checking the file is named as one (``N36E137.hgt``:
+    GDAL's SRTM driver takes the south-west corner from the name)."""
+    p = Path(path)
+    if not _HGT_NAME.match(p.name.split(".")[0]):
+        raise BadInputError(path, "an SRTM tile name must look like N36E137.hgt")
+    return read_dem(path)
+
+
+def _affine(x0, y0, dx, dy):
+    """GDAL's geotransform (pixel *corner* origin) of a grid whose first pixel centre is
+    ``(x0, y0)``."""
+    from affine import Affine
+
+    return Affine(dx, 0.0, x0 - 0.5 * dx, 0.0, dy, y0 - 0.5 * dy)
+
+
+def write_geotiff(dem: DEM, path, nodata=-32768.0):
+    """Write ``dem`` as a single-band float32 GeoTIFF (deflate-compressed, NaN voids
+    stored as ``nodata``) in its CRS, atomically: :func:`read_dem` reads it back
+    unchanged."""
+    import rasterio
+
+    from .io import atomic_path
+
+    elev = np.where(np.isnan(dem.elevation), np.float32(nodata), dem.elevation).astype(np.float32)
+    transform = _affine(dem.x0, dem.y0, dem.dx, dem.dy)
+    with atomic_path(path) as tmp:
+        with rasterio.open(tmp, "w", driver="GTiff", height=elev.shape[0], width=elev.shape[1],
+                           count=1, dtype="float32", crs=dem.crs, transform=transform,
+                           nodata=nodata, compress="deflate") as dst:
+            dst.write(elev, 1)
 
 
 # --------------------------------------------------------------------------- voids
@@ -343,63 +355,68 @@ def stitch(dems) -> DEM:
 
 
 # --------------------------------------------------------------------------- local frame
+_GEOD = None
+
+
+def geod():
+    """The WGS84 ellipsoid of :class:`pyproj.Geod` (geodesic azimuths and distances,
+    Karney's algorithm), built once."""
+    global _GEOD
+    if _GEOD is None:
+        from pyproj import Geod
+
+        _GEOD = Geod(ellps="WGS84")
+    return _GEOD
+
+
+@functools.lru_cache(maxsize=64)
+def _enu_transformer(lat0, lon0):
+    """pyproj pipeline geodetic (lon, lat degrees, h m) -> WGS84 ECEF (``proj=cart``) ->
+    east / north / up of the topocentric frame at ``(lat0, lon0, 0)``."""
+    from pyproj import Transformer
+
+    return Transformer.from_pipeline(
+        "+proj=pipeline +step +proj=unitconvert +xy_in=deg +xy_out=rad "
+        "+step +proj=cart +ellps=WGS84 "
+        f"+step +proj=topocentric +ellps=WGS84 +lat_0={lat0!r} +lon_0={lon0!r} +h_0=0")
+
+
 def _degree_lengths(lat):
-    """Metres per degree of latitude and of longitude at ``lat`` on WGS84."""
+    """Metres per degree of latitude and of longitude at ``lat`` on WGS84 (the meridian
+    and prime-vertical radii of curvature): the cell size of a geographic grid."""
     la = np.radians(lat)
     w = np.sqrt(1.0 - _E2 * np.sin(la) ** 2)
     return (np.pi / 180.0 * WGS84_A * (1.0 - _E2) / w ** 3,
             np.pi / 180.0 * WGS84_A * np.cos(la) / w)
 
 
-def _ecef(lat, lon):
-    """ECEF coordinates (m) of points on the WGS84 ellipsoid surface (height 0)."""
-    la, lo = np.radians(lat), np.radians(lon)
-    n = WGS84_A / np.sqrt(1.0 - _E2 * np.sin(la) ** 2)
-    return (n * np.cos(la) * np.cos(lo), n * np.cos(la) * np.sin(lo),
-            n * (1.0 - _E2) * np.sin(la))
-
-
-def _enu_axes(lat0, lon0):
-    """Unit east, north, up vectors (ECEF) at ``(lat0, lon0)``."""
-    la, lo = np.radians(lat0), np.radians(lon0)
-    e = np.array([-np.sin(lo), np.cos(lo), 0.0])
-    n = np.array([-np.sin(la) * np.cos(lo), -np.sin(la) * np.sin(lo), np.cos(la)])
-    u = np.array([np.cos(la) * np.cos(lo), np.cos(la) * np.sin(lo), np.sin(la)])
-    return e, n, u
-
-
 def latlon_to_local(lat, lon, lat0, lon0):
     """East/north metres of ``(lat, lon)`` in the tangent-plane frame at ``(lat0, lon0)``
-    (module docstring): the ENU east / north of the ellipsoid point, exact on WGS84."""
-    x, y, z = _ecef(np.asarray(lat, np.float64), np.asarray(lon, np.float64))
-    x0, y0, z0 = _ecef(float(lat0), float(lon0))
-    e, n, _ = _enu_axes(lat0, lon0)
-    dx, dy, dz = x - x0, y - y0, z - z0
-    return e[0] * dx + e[1] * dy + e[2] * dz, n[0] * dx + n[1] * dy + n[2] * dz
+    (module docstring): the ENU east / north of the ellipsoid point (pyproj ``cart`` +
+    ``topocentric``), exact on WGS84."""
+    lat, lon = np.broadcast_arrays(np.asarray(lat, np.float64), np.asarray(lon, np.float64))
+    e, n, _ = _enu_transformer(float(lat0), float(lon0)).transform(lon, lat, np.zeros(lat.shape))
+    return np.asarray(e, np.float64), np.asarray(n, np.float64)
 
 
 def local_to_latlon(east, north, lat0, lon0):
     """Inverse of :func:`latlon_to_local`: the ellipsoid point straight below (along the
-    origin's up axis) the tangent-plane point ``(east, north)``, in closed form (the
-    root of a quadratic), then its geodetic latitude / longitude."""
-    east = np.asarray(east, np.float64)
-    north = np.asarray(north, np.float64)
-    c = _ecef(float(lat0), float(lon0))
-    e, n, u = _enu_axes(lat0, lon0)
-    ax = c[0] + e[0] * east + n[0] * north
-    ay = c[1] + e[1] * east + n[1] * north
-    az = c[2] + e[2] * east + n[2] * north
-    b2 = (WGS84_A * (1.0 - WGS84_F)) ** 2
-    a2 = WGS84_A ** 2
-    # |A + t u| on the ellipsoid: alpha t^2 + beta t + gamma = 0, the root near 0
-    alpha = (u[0] ** 2 + u[1] ** 2) / a2 + u[2] ** 2 / b2
-    beta = 2.0 * ((ax * u[0] + ay * u[1]) / a2 + az * u[2] / b2)
-    gamma = (ax * ax + ay * ay) / a2 + az * az / b2 - 1.0
-    t = -2.0 * gamma / (beta + np.sqrt(beta * beta - 4.0 * alpha * gamma))
-    px, py, pz = ax + t * u[0], ay + t * u[1], az + t * u[2]
-    lat = np.degrees(np.arctan2(pz, (1.0 - _E2) * np.hypot(px, py)))
-    lon = np.degrees(np.arctan2(py, px))
-    return lat, lon
+    origin's up axis) the tangent-plane point ``(east, north)``, as geodetic latitude /
+    longitude.
+
+    The up coordinate of that point is found by Newton steps on its ellipsoidal height
+    (inverse pyproj pipeline), starting from the sphere's ``-(e^2 + n^2) / 2R``: the
+    height changes by ``cos(d / R)`` per metre of up, so two steps leave less than a
+    micrometre at 100 km."""
+    east, north = np.broadcast_arrays(np.asarray(east, np.float64), np.asarray(north, np.float64))
+    tr = _enu_transformer(float(lat0), float(lon0))
+    d2 = east * east + north * north
+    up = -d2 / (2.0 * WGS84_A)
+    cos_t = 1.0 - d2 / (2.0 * WGS84_A ** 2)
+    for _ in range(3):
+        lon, lat, h = tr.transform(east, north, up, direction="INVERSE")
+        up = up - np.asarray(h) / cos_t
+    return np.asarray(lat, np.float64), np.asarray(lon, np.float64)
 
 
 def _grid_indices(dem, coords, lat0, lon0, every=8):
@@ -469,13 +486,15 @@ def tile_name(lat, lon):
 
 def _reach_box(lat, lon, radius_m):
     """``(south, north, west, east)`` degrees of the square of half-width ``radius_m``
-    around ``(lat, lon)``: WGS84 lengths of a degree (longitude at the poleward edge),
+    around ``(lat, lon)``: the geodesics of ``radius_m`` due north / south
+    (:func:`geod`) and of ``radius_m`` east / west along the poleward edge's parallel,
     plus one 3 arc-second cell."""
-    m_lat, _ = _degree_lengths(lat)
-    dlat = radius_m / m_lat + 1.0 / 1200
-    _, n_lon = _degree_lengths(min(abs(lat) + dlat, 89.9))
+    g = geod()
+    _, north, _ = g.fwd(lon, lat, 0.0, radius_m)
+    _, south, _ = g.fwd(lon, lat, 180.0, radius_m)
+    _, n_lon = _degree_lengths(min(max(abs(north), abs(south)), 89.9))
     dlon = radius_m / n_lon + 1.0 / 1200
-    return lat - dlat, lat + dlat, lon - dlon, lon + dlon
+    return south - 1.0 / 1200, north + 1.0 / 1200, lon - dlon, lon + dlon
 
 
 def tiles_for(lat, lon, radius_m):
@@ -488,60 +507,59 @@ def tiles_for(lat, lon, radius_m):
     return [tile_name(a + 0.5, ((b + 180) % 360) - 180 + 0.5) for a in lats for b in lons]
 
 
-def _geotiff_index(folder):
-    """``[(path, (west, south, east, north))]`` of the geographic GeoTIFFs in ``folder``."""
-    out = []
-    for path in sorted(Path(folder).iterdir()):
-        if path.suffix.lower() not in (".tif", ".tiff"):
-            continue
-        d = read_geotiff(path)
-        if d.crs != "EPSG:4326":
-            continue
-        h, w = d.shape
-        xs = (d.x0 - 0.5 * d.dx, d.x0 + (w - 0.5) * d.dx)
-        ys = (d.y0 - 0.5 * d.dy, d.y0 + (h - 0.5) * d.dy)
-        out.append((path, (min(xs), min(ys), max(xs), max(ys))))
-    return out
+def _is_dem_file(path):
+    name = path.name.lower()
+    return path.is_file() and any(name.endswith(s) for s in DEM_SUFFIXES)
+
+
+def dem_extent(path):
+    """``(west, south, east, north)`` degrees WGS84 of the pixel *centres* of a DEM file
+    (the area it has values for), from its header alone (rasterio; a projected raster's
+    bounds are transformed with :func:`rasterio.warp.transform_bounds`)."""
+    import rasterio
+    from rasterio.warp import transform_bounds
+
+    try:
+        with rasterio.open(_dataset_name(path)) as src:
+            crs, t, (h, w) = src.crs, src.transform, src.shape
+    except rasterio.errors.RasterioIOError as exc:
+        raise BadInputError(path, f"not a raster GDAL can read ({exc})") from exc
+    xs = (t.c + 0.5 * t.a, t.c + (w - 0.5) * t.a)
+    ys = (t.f + 0.5 * t.e, t.f + (h - 0.5) * t.e)
+    box = (min(xs), min(ys), max(xs), max(ys))
+    if crs is not None and not _is_wgs84_geographic(crs):
+        box = transform_bounds(crs, "EPSG:4326", *box, densify_pts=21)
+    return tuple(float(v) for v in box)
 
 
 def find_tiles(folder, lat, lon, radius_m):
     """The DEM files of ``folder`` a camera at ``(lat, lon)`` needs up to ``radius_m``.
 
-    ``.hgt`` tiles are found by name (``N46E008.hgt``, any case, also with a suffix
-    after the name such as ``N46E008.SRTMGL3.hgt``); failing those, the geographic
-    GeoTIFFs whose extent overlaps a needed tile. Returns ``(paths, missing)``:
-    the files to read and the names (``N45E008.hgt``) of needed tiles no file covers.
+    Every raster of the folder (``.hgt``, ``.hgt.zip``, ``.tif`` / ``.tiff`` in any CRS,
+    ``.vrt``; :data:`DEM_SUFFIXES`) is placed by its extent (:func:`dem_extent`, read
+    from the header), not its name. The reach (:func:`tiles_for`) is cut into its 1x1
+    degree tiles; a tile is covered when the files' union holds a 5x5 grid of points
+    over its part of the reach. Returns ``(paths, missing)``: the files overlapping the
+    reach, and the SRTM names (``N45E008.hgt``) of the tiles no file covers.
     """
     folder = Path(folder)
     if not folder.is_dir():
         raise BadInputError(folder, "DEM folder does not exist")
-    hgt = {}
-    for path in sorted(folder.iterdir()):
-        if path.suffix.lower() == ".hgt":
-            m = _HGT_NAME.match(path.name.split(".")[0])
-            if m:
-                hgt.setdefault(path.name.split(".")[0].upper(), path)
-    tifs = None
+    index = [(p, dem_extent(p)) for p in sorted(folder.iterdir()) if _is_dem_file(p)]
     bs, bn, bw, be = _reach_box(lat, lon, radius_m)
     paths, missing = [], []
     for name in tiles_for(lat, lon, radius_m):
-        if name in hgt:
-            paths.append(hgt[name])
-            continue
-        if tifs is None:
-            tifs = _geotiff_index(folder)
         m = _HGT_NAME.match(name)
         s = int(m.group(2)) * (1 if m.group(1) == "N" else -1)
         w = int(m.group(4)) * (1 if m.group(3) == "E" else -1)
-        # covered when GeoTIFFs span the tile's part of the reach (their union, sampled
-        # on a 5x5 grid)
         xs = np.linspace(max(w, bw), min(w + 1, be), 5)
         ys = np.linspace(max(s, bs), min(s + 1, bn), 5)
-        pts = [(x, y) for x in xs for y in ys]
-        hit = [p for p, (x0, y0, x1, y1) in tifs
-               if x0 <= xs[-1] and x1 >= xs[0] and y0 <= ys[-1] and y1 >= ys[0]]
-        covered = all(any(x0 <= x <= x1 and y0 <= y <= y1 for p, (x0, y0, x1, y1) in tifs)
-                      for x, y in pts)
+        # files sharing more than an edge with the tile's part of the reach (an SRTM
+        # tile's last row and column repeat its neighbours' first ones)
+        hit = [p for p, (x0, y0, x1, y1) in index
+               if x0 < xs[-1] and x1 > xs[0] and y0 < ys[-1] and y1 > ys[0]]
+        covered = all(any(x0 <= x <= x1 and y0 <= y <= y1 for _, (x0, y0, x1, y1) in index)
+                      for x in xs for y in ys)
         if hit and covered:
             paths.extend(p for p in hit if p not in paths)
         else:
@@ -549,10 +567,34 @@ def find_tiles(folder, lat, lon, radius_m):
     return paths, missing
 
 
+def _on_grid(dem: DEM, ref: DEM) -> DEM:
+    """``dem`` resampled (bilinear, :func:`rasterio.warp.reproject`) onto the lattice of
+    ``ref`` (same spacing, pixel centres offset by whole cells), over ``dem``'s own
+    extent, so that :func:`stitch` can mosaic it with ``ref``."""
+    from rasterio.warp import Resampling, reproject
+
+    h, w = dem.shape
+    xe, ye = dem.x0 + (w - 1) * dem.dx, dem.y0 + (h - 1) * dem.dy
+    j0 = int(np.ceil((min(dem.x0, xe) - ref.x0) / ref.dx - 1e-9))
+    j1 = int(np.floor((max(dem.x0, xe) - ref.x0) / ref.dx + 1e-9))
+    i0 = int(np.ceil((max(dem.y0, ye) - ref.y0) / ref.dy - 1e-9))
+    i1 = int(np.floor((min(dem.y0, ye) - ref.y0) / ref.dy + 1e-9))
+    x0, y0 = ref.x0 + j0 * ref.dx, ref.y0 + i0 * ref.dy
+    out = np.full((i1 - i0 + 1, j1 - j0 + 1), np.nan, np.float32)
+    reproject(dem.elevation, out,
+              src_transform=_affine(dem.x0, dem.y0, dem.dx, dem.dy),
+              src_crs=dem.crs, src_nodata=np.nan,
+              dst_transform=_affine(x0, y0, ref.dx, ref.dy),
+              dst_crs=ref.crs, dst_nodata=np.nan, resampling=Resampling.bilinear)
+    return DEM(out, x0, y0, ref.dx, ref.dy, ref.crs, dem.source)
+
+
 def load_tiles(folder, lat, lon, radius_m, missing="error"):
-    """One DEM holding every tile a camera at ``(lat, lon)`` needs up to ``radius_m``
-    (:func:`find_tiles`), each void-filled (:func:`fill_voids`) on its own, then
-    :func:`stitch`-ed.
+    """One DEM holding every file a camera at ``(lat, lon)`` needs up to ``radius_m``
+    (:func:`find_tiles`), each read (:func:`read_dem`) and void-filled
+    (:func:`fill_voids`) on its own, then :func:`stitch`-ed; files on another grid
+    (another spacing, or a warped projected GeoTIFF) are first resampled onto the
+    finest one's lattice.
 
     ``missing="error"`` (default) raises :class:`~skyline.errors.BadInputError` naming
     the missing tile(s) (``N45E008.hgt``); ``missing="void"`` leaves them NaN -- no
@@ -564,7 +606,8 @@ def load_tiles(folder, lat, lon, radius_m, missing="error"):
     paths, absent = find_tiles(folder, lat, lon, radius_m)
     if absent and missing == "error":
         raise BadInputError(Path(folder) / absent[0],
-                            f"DEM tile missing (needed within {radius_m / 1000:g} km of "
+                            f"DEM tile missing (no .hgt / .hgt.zip / GeoTIFF / VRT in the "
+                            f"folder covers it; needed within {radius_m / 1000:g} km of "
                             f"lat {lat:.4f}, lon {lon:.4f}; also missing: "
                             f"{', '.join(absent[1:]) or 'none'})")
     if not paths:
@@ -575,4 +618,15 @@ def load_tiles(folder, lat, lon, radius_m, missing="error"):
         if d.has_voids:
             d = DEM(fill_voids(d.elevation), d.x0, d.y0, d.dx, d.dy, d.crs, d.source)
         dems.append(d)
-    return stitch(dems) if len(dems) > 1 else dems[0]
+    if len(dems) == 1:
+        return dems[0]
+    ref = min(dems, key=lambda d: abs(d.dx) * abs(d.dy))
+    dems = [d if _same_lattice(d, ref) else _on_grid(d, ref) for d in dems]
+    return stitch(dems)
+
+
+def _same_lattice(d: DEM, ref: DEM) -> bool:
+    if not (np.isclose(d.dx, ref.dx, rtol=1e-6) and np.isclose(d.dy, ref.dy, rtol=1e-6)):
+        return False
+    fj, fi = (d.x0 - ref.x0) / ref.dx, (d.y0 - ref.y0) / ref.dy
+    return abs(fj - round(fj)) < 1e-3 and abs(fi - round(fi)) < 1e-3

@@ -3,17 +3,29 @@
 import numpy as np
 import pytest
 
-from skyline.dem import (fill_voids, latlon_to_local, local_dem, local_to_latlon, read_dem,
-                         read_geotiff, read_hgt, stitch)
+from skyline.dem import (DEM, fill_voids, geod, latlon_to_local, local_dem, local_to_latlon,
+                         read_dem, read_hgt, stitch, write_geotiff)
 from skyline.errors import BadInputError
+
+rasterio = pytest.importorskip("rasterio")
 
 
 def _write_hgt(path, data):
     np.asarray(data, dtype=">i2").tofile(path)
 
 
+def _write_tile(path, data, south, west):
+    """A 1x1 degree geographic GeoTIFF tile laid out like SRTM (pixel centres on the
+    whole degrees, edge rows / columns shared with the neighbours): GDAL reads ``.hgt``
+    only in the real SRTM sizes, GeoTIFFs in any."""
+    n = data.shape[0]
+    step = 1.0 / (n - 1)
+    write_geotiff(DEM(np.asarray(data, np.float32), x0=float(west), y0=float(south + 1),
+                      dx=step, dy=-step), path)
+
+
 def test_read_hgt_with_voids(tmp_path):
-    n = 121
+    n = 1201  # SRTM3, a size GDAL's SRTM driver knows
     data = (np.arange(n * n).reshape(n, n) % 3000).astype(np.int16)
     data[10, 20] = -32768
     data[50:53, 60:64] = -32768
@@ -24,8 +36,8 @@ def test_read_hgt_with_voids(tmp_path):
     assert np.isnan(dem.elevation[10, 20]) and np.isnan(dem.elevation[51, 62])
     assert dem.elevation[0, 1] == data[0, 1]
     # north-west corner at (lat 37, lon 137); spacing 1/(n-1) degree
-    assert dem.x0 == 137.0 and dem.y0 == 37.0 and np.isclose(dem.dy, -1 / 120)
-    assert np.isclose(dem.elevation_at(137.0 + 5 / 120, 37.0 - 3 / 120), data[3, 5])
+    assert np.isclose(dem.x0, 137.0) and np.isclose(dem.y0, 37.0) and np.isclose(dem.dy, -1 / 1200)
+    assert np.isclose(dem.elevation_at(137.0 + 5 / 1200, 37.0 - 3 / 1200), data[3, 5])
     filled = fill_voids(dem.elevation)
     assert np.isfinite(filled).all()
     valid = np.isfinite(dem.elevation)
@@ -34,7 +46,24 @@ def test_read_hgt_with_voids(tmp_path):
     south = tmp_path / "S05W071.hgt"
     _write_hgt(south, data)
     d2 = read_hgt(south)
-    assert d2.x0 == -71.0 and d2.y0 == -4.0
+    assert np.isclose(d2.x0, -71.0) and np.isclose(d2.y0, -4.0)
+
+
+def test_read_zipped_hgt(tmp_path):
+    import zipfile
+
+    n = 1201
+    data = (np.arange(n * n).reshape(n, n) % 2500).astype(np.int16)
+    data[7, 9] = -32768
+    _write_hgt(tmp_path / "N46E008.hgt", data)
+    with zipfile.ZipFile(tmp_path / "N46E008.hgt.zip", "w", zipfile.ZIP_DEFLATED) as z:
+        z.write(tmp_path / "N46E008.hgt", "N46E008.hgt")
+    (tmp_path / "N46E008.hgt").unlink()
+    for name in (tmp_path / "N46E008.hgt.zip", f"/vsizip/{tmp_path}/N46E008.hgt.zip/N46E008.hgt"):
+        dem = read_dem(name)
+        assert dem.shape == (n, n) and np.isclose(dem.x0, 8.0) and np.isclose(dem.y0, 47.0)
+        assert np.isnan(dem.elevation[7, 9]) and dem.elevation[1200, 3] == data[1200, 3]
+    assert read_hgt(tmp_path / "N46E008.hgt.zip").shape == (n, n)
 
 
 def test_fill_voids_is_smooth_on_a_plane():
@@ -60,34 +89,93 @@ def test_bad_hgt_names_the_file(tmp_path):
         read_hgt(p)
 
 
-def test_geotiff_with_world_file(tmp_path):
-    tifffile = pytest.importorskip("tifffile")
-    data = np.arange(12 * 15, dtype=np.int16).reshape(12, 15)
-    data[4, 7] = 32767  # nodata of SRTM GeoTIFFs
-    path = tmp_path / "dem.tif"
-    tifffile.imwrite(path, data)
-    (tmp_path / "dem.tfw").write_text("30.0\n0.0\n0.0\n-30.0\n376000.0\n3807000.0\n")
-    dem = read_geotiff(path)
-    assert dem.crs == "projected"
-    assert (dem.x0, dem.y0, dem.dx, dem.dy) == (376000.0, 3807000.0, 30.0, -30.0)
-    assert np.isnan(dem.elevation[4, 7]) and dem.elevation[2, 3] == data[2, 3]
-    # coordinate of pixel (row 2, col 3) centre
-    assert np.isclose(dem.elevation_at(376000.0 + 90.0, 3807000.0 - 60.0), data[2, 3])
-    assert read_dem(path).shape == (12, 15)
-    # local frame of a projected DEM: origin at easting/northing (lon0/lat0)
+def _utm32_plane(e, n):
+    """The constructed terrain: a plane in UTM 32N metres."""
+    return 500.0 + 0.02 * (e - 430_000.0) + 0.03 * (n - 5_190_000.0)
+
+
+def test_projected_geotiff_is_warped_to_geographic(tmp_path):
+    from pyproj import Transformer
+    from rasterio.transform import from_origin
+
+    # 30 m cells of UTM 32N (EPSG:32632) around 46.85 N, 8.1 E, one void block
+    e0, n0, cell, size = 430_000.0, 5_200_000.0, 30.0, 400
+    e = e0 + cell * (np.arange(size) + 0.5)
+    n = n0 - cell * (np.arange(size) + 0.5)
+    z = _utm32_plane(e[None, :], n[:, None]).astype(np.float32)
+    z[100:120, 200:230] = -9999.0
+    path = tmp_path / "utm.tif"
+    with rasterio.open(path, "w", driver="GTiff", height=size, width=size, count=1,
+                       dtype="float32", crs="EPSG:32632", nodata=-9999.0,
+                       transform=from_origin(e0, n0, cell, cell)) as dst:
+        dst.write(z, 1)
+    dem = read_dem(path)
+    assert dem.crs == "EPSG:4326" and dem.dy < 0 < dem.dx
+    # geographic truth: the plane at the UTM position of each (lat, lon) probed
+    to_utm = Transformer.from_crs("EPSG:4326", "EPSG:32632", always_xy=True)
+    to_geo = Transformer.from_crs("EPSG:32632", "EPSG:4326", always_xy=True)
+    rng = np.random.default_rng(1)
+    pe, pn = rng.uniform(e0 + 300, e0 + size * cell - 300, 200), rng.uniform(n0 - size * cell + 300, n0 - 300, 200)
+    keep = ~((pn < n0 - 90 * cell) & (pn > n0 - 130 * cell) & (pe > e0 + 190 * cell) & (pe < e0 + 240 * cell))
+    lon, lat = to_geo.transform(pe[keep], pn[keep])
+    got = dem.elevation_at(lon, lat)
+    ue, un = to_utm.transform(lon, lat)
+    np.testing.assert_allclose(got, _utm32_plane(ue, un), atol=0.1)
+    # the nodata block stays a void after warping; the area around it is terrain
+    vlon, vlat = to_geo.transform(e0 + 215 * cell, n0 - 110 * cell)
+    assert np.isnan(dem.elevation_at(vlon, vlat))
+    assert np.isfinite(dem.elevation_at(*to_geo.transform(e0 + 215 * cell, n0 - 150 * cell)))
+
+
+def test_geotiff_nodata_is_void_and_round_trips(tmp_path):
+    data = np.arange(12 * 15, dtype=np.float32).reshape(12, 15)
+    data[4, 7] = np.nan
+    dem = DEM(data, x0=7.5, y0=46.5, dx=0.01, dy=-0.01)
+    write_geotiff(dem, tmp_path / "dem.tif")
+    with rasterio.open(tmp_path / "dem.tif") as src:
+        assert src.nodata == -32768 and src.read(1)[4, 7] == -32768
+    back = read_dem(tmp_path / "dem.tif")
+    assert (back.x0, back.y0, back.dx, back.dy) == pytest.approx((7.5, 46.5, 0.01, -0.01))
+    assert np.isnan(back.elevation[4, 7]) and back.elevation[2, 3] == data[2, 3]
+    assert np.isclose(back.elevation_at(7.53, 46.48), data[2, 3])
+    # a VRT over it reads the same
+    vrt = tmp_path / "dem.vrt"
+    vrt.write_text(f"""<VRTDataset rasterXSize="15" rasterYSize="12">
+  <SRS>EPSG:4326</SRS><GeoTransform>7.495, 0.01, 0, 46.505, 0, -0.01</GeoTransform>
+  <VRTRasterBand dataType="Float32" band="1"><NoDataValue>-32768</NoDataValue>
+    <SimpleSource><SourceFilename relativeToVRT="1">dem.tif</SourceFilename>
+      <SourceBand>1</SourceBand></SimpleSource></VRTRasterBand></VRTDataset>""")
+    v = read_dem(vrt)
+    np.testing.assert_array_equal(v.elevation, back.elevation)
+    # no CRS and metre coordinates: refused with the file named, nothing guessed
+    with rasterio.open(tmp_path / "bare.tif", "w", driver="GTiff", height=4, width=4, count=1,
+                       dtype="float32", transform=rasterio.Affine(30, 0, 376000, 0, -30, 3807000)) as dst:
+        dst.write(np.zeros((4, 4), np.float32), 1)
+    with pytest.raises(BadInputError, match="bare.tif: .*coordinate reference system"):
+        read_dem(tmp_path / "bare.tif")
+    with pytest.raises(BadInputError, match="two.tif: .*2 bands"):
+        with rasterio.open(tmp_path / "two.tif", "w", driver="GTiff", height=4, width=4, count=2,
+                           dtype="float32", crs="EPSG:4326",
+                           transform=rasterio.Affine(0.1, 0, 8, 0, -0.1, 46)) as dst:
+            dst.write(np.zeros((2, 4, 4), np.float32))
+        read_dem(tmp_path / "two.tif")
+
+
+def test_local_frame_of_a_projected_dem():
+    # an in-memory DEM in easting / northing metres: local_dem shifts it, no reprojection
+    data = np.arange(12 * 15, dtype=np.float32).reshape(12, 15)
+    dem = DEM(data, x0=376000.0, y0=3807000.0, dx=30.0, dy=-30.0, crs="projected")
     loc = local_dem(dem, lat0=3807000.0 - 150.0, lon0=376000.0 + 150.0, radius_m=120.0)
     assert np.isclose(loc.elevation_at(0.0, 0.0), data[5, 5])
 
 
 def test_stitch_neighbouring_tiles(tmp_path):
     n = 11
-    a = np.full((n, n), 100, np.int16)
-    b = np.full((n, n), 200, np.int16)
-    _write_hgt(tmp_path / "N36E137.hgt", a)
-    _write_hgt(tmp_path / "N36E138.hgt", b)
-    m = stitch([read_hgt(tmp_path / "N36E137.hgt"), read_hgt(tmp_path / "N36E138.hgt")])
+    _write_tile(tmp_path / "a.tif", np.full((n, n), 100, np.int16), 36, 137)
+    _write_tile(tmp_path / "b.tif", np.full((n, n), 200, np.int16), 36, 138)
+    m = stitch([read_dem(tmp_path / "a.tif"), read_dem(tmp_path / "b.tif")])
     assert m.shape == (n, 2 * n - 1)  # the shared edge column appears once
-    assert m.x0 == 137.0 and m.elevation[0, 0] == 100 and m.elevation[0, -1] == 200
+    assert np.isclose(m.x0, 137.0) and m.elevation[0, 0] == 100 and m.elevation[0, -1] == 200
 
 
 def test_local_frame_round_trip_and_resampling(tmp_path):
@@ -95,8 +183,8 @@ def test_local_frame_round_trip_and_resampling(tmp_path):
     lat = 37.0 - np.arange(n)[:, None] / (n - 1)
     lon = 137.0 + np.arange(n)[None, :] / (n - 1)
     data = (1000 + 2000 * (lat - 36) + 500 * (lon - 137)).astype(np.int16)
-    _write_hgt(tmp_path / "N36E137.hgt", data)
-    dem = read_hgt(tmp_path / "N36E137.hgt")
+    _write_tile(tmp_path / "N36E137.tif", data, 36, 137)
+    dem = read_dem(tmp_path / "N36E137.tif")
     e, nn = latlon_to_local(36.51, 137.52, 36.5, 137.5)
     # WGS84: meridian radius M and prime-vertical radius N at 36.5 N (+0.19 m: the
     # parallel of the target bends south of the camera's east axis)
@@ -124,33 +212,6 @@ def test_real_srtm_tile_in_repo():
     assert 3000 < np.nanmax(dem.elevation) < 3200  # Northern Japanese Alps
 
 
-def _vincenty_azimuth(lat1, lon1, lat2, lon2):
-    """Initial geodesic azimuth (degrees) on WGS84 by Vincenty's inverse formula: an
-    independent reference for the bearings of the tangent-plane frame."""
-    a, f = 6378137.0, 1 / 298.257223563
-    b = a * (1 - f)
-    u1, u2 = np.arctan((1 - f) * np.tan(np.radians(lat1))), np.arctan((1 - f) * np.tan(np.radians(lat2)))
-    lam0 = np.radians(lon2 - lon1)
-    lam = lam0
-    for _ in range(200):
-        sl, cl = np.sin(lam), np.cos(lam)
-        ss = np.hypot(np.cos(u2) * sl, np.cos(u1) * np.sin(u2) - np.sin(u1) * np.cos(u2) * cl)
-        cs = np.sin(u1) * np.sin(u2) + np.cos(u1) * np.cos(u2) * cl
-        sig = np.arctan2(ss, cs)
-        sa = np.cos(u1) * np.cos(u2) * sl / ss
-        c2a = 1 - sa ** 2
-        c2sm = cs - 2 * np.sin(u1) * np.sin(u2) / c2a
-        c = f / 16 * c2a * (4 + f * (4 - 3 * c2a))
-        new = lam0 + (1 - c) * f * sa * (sig + c * ss * (c2sm + c * cs * (-1 + 2 * c2sm ** 2)))
-        if abs(new - lam) < 1e-13:
-            lam = new
-            break
-        lam = new
-    del b
-    return np.degrees(np.arctan2(np.cos(u2) * np.sin(lam),
-                                 np.cos(u1) * np.sin(u2) - np.sin(u1) * np.cos(u2) * np.cos(lam)))
-
-
 def test_tangent_plane_frame_has_true_bearings():
     # the issue's case: 80 km diagonals at 46.9 N, where an equirectangular map bends
     # bearings by ~0.4 degree
@@ -158,8 +219,12 @@ def test_tangent_plane_frame_has_true_bearings():
     for az in (45.0, 135.0, 225.0, 315.0, 10.0):
         e, n = 80_000 * np.sin(np.radians(az)), 80_000 * np.cos(np.radians(az))
         lat, lon = local_to_latlon(e, n, lat0, lon0)
-        geodesic = _vincenty_azimuth(lat0, lon0, float(lat), float(lon))
-        assert abs((geodesic - az + 180) % 360 - 180) < 0.002
+        # the geodesic azimuth on WGS84 (Karney's algorithm, independent of the frame's
+        # ECEF / topocentric pipeline)
+        geodesic, _, dist = geod().inv(lon0, lat0, float(lon), float(lat))
+        assert abs((geodesic - az + 180) % 360 - 180) < 1e-5
+        # the tangent-plane distance is the chord's projection: 2.1 m short at 80 km
+        assert 2.0 < dist - 80_000 < 2.2
         ee, nn = latlon_to_local(lat, lon, lat0, lon0)
         assert abs(ee - e) < 1e-4 and abs(nn - n) < 1e-4
     # the old equirectangular frame would have been off by far more
@@ -184,7 +249,7 @@ def _corner_tiles(folder, n=241, skip=()):
             e, nn = latlon_to_local(lat, lon, 46.0, 8.0)
             d = np.hypot(e, nn)
             z = np.where((d >= 30_000) & (d <= 32_000), 2000, 0).astype(np.int16)
-            _write_hgt(folder / f"{name}.hgt", z)
+            _write_tile(folder / f"{name}.tif", z, la, lo)
 
 
 def test_tiles_across_a_corner_give_the_known_horizon(tmp_path):
@@ -196,7 +261,7 @@ def test_tiles_across_a_corner_give_the_known_horizon(tmp_path):
     assert tiles_for(46.5, 8.5, 20_000) == ["N46E008"]
     _corner_tiles(tmp_path)
     dem = load_tiles(tmp_path, 46.0, 8.0, 35_000)
-    assert dem.shape == (481, 481) and dem.x0 == 7.0 and dem.y0 == 47.0
+    assert dem.shape == (481, 481) and np.isclose(dem.x0, 7.0) and np.isclose(dem.y0, 47.0)
     pano = geoloc.camera_panorama(dem, 46.0, 8.0, 1.7, radius_m=35_000, n_azimuths=720)
     # the ring's near top edge at 30 km (up to one 463 m tile cell plus one 322 m cell of
     # the resampled grid farther): curvature and refraction drop (1 - 0.13) d^2 / (2 R)
@@ -223,17 +288,34 @@ def test_a_missing_tile_is_named(tmp_path):
         load_tiles(tmp_path / "nowhere", 46.0, 8.0, 1000)
 
 
-def test_geotiff_folder_covers_tiles(tmp_path):
-    tifffile = pytest.importorskip("tifffile")
-    from skyline.dem import load_tiles
+def test_folder_of_mixed_rasters_is_placed_by_extent(tmp_path):
+    from pyproj import Transformer
+    from rasterio.transform import from_origin
 
-    # one geographic GeoTIFF spanning 45.5-46.5 N, 7.5-8.5 E (pixel centres)
+    from skyline.dem import find_tiles, load_tiles
+
+    # one geographic GeoTIFF, named like nothing, spanning 45.5-46.5 N, 7.5-8.5 E
     n = 121
-    data = np.full((n, n), 700, np.int16)
-    tifffile.imwrite(tmp_path / "patch.tif", data)
     step = 1 / (n - 1)
-    (tmp_path / "patch.tfw").write_text(f"{step}\n0\n0\n{-step}\n7.5\n46.5\n")
+    write_geotiff(DEM(np.full((n, n), 700, np.float32), 7.5, 46.5, step, -step),
+                  tmp_path / "patch.tif")
     dem = load_tiles(tmp_path, 46.0, 8.0, 10_000)
     assert dem.elevation_at(8.0, 46.0) == 700
     with pytest.raises(BadInputError, match="N46E008.hgt"):
         load_tiles(tmp_path, 46.4, 8.4, 30_000)
+    # add a UTM 32N GeoTIFF (200 m cells) east of it, 46.2-46.8 N, 8.4-9.1 E: the reach
+    # from (46.5 N, 8.6 E) is covered by the two together, the UTM one warped onto the
+    # geographic grid of the finer one (the UTM one: 0.0022 degree)
+    to_utm = Transformer.from_crs("EPSG:4326", "EPSG:32632", always_xy=True)
+    e0, n1 = to_utm.transform(8.4, 46.8)
+    e1, n0 = to_utm.transform(9.1, 46.2)
+    cols, rows = int((e1 - e0) / 200), int((n1 - n0) / 200)
+    with rasterio.open(tmp_path / "utm.tif", "w", driver="GTiff", height=rows, width=cols, count=1,
+                       dtype="float32", crs="EPSG:32632", nodata=-9999.0,
+                       transform=from_origin(e0, n1, 200.0, 200.0)) as dst:
+        dst.write(np.full((rows, cols), 1500, np.float32), 1)
+    paths, missing = find_tiles(tmp_path, 46.45, 8.45, 5_000)
+    assert missing == [] and sorted(p.name for p in paths) == ["patch.tif", "utm.tif"]
+    dem = load_tiles(tmp_path, 46.45, 8.45, 5_000)
+    assert 0.002 < dem.dx < 0.0023 and abs(dem.elevation_at(8.0, 46.0) - 700) < 1e-3
+    assert abs(dem.elevation_at(8.8, 46.5) - 1500) < 1e-3

@@ -8,7 +8,7 @@ import pytest
 
 from skyline import geoloc, geolocate
 from skyline.camera import fov_from_focal
-from skyline.dem import latlon_to_local, load_tiles
+from skyline.dem import DEM, latlon_to_local, load_tiles, write_geotiff
 from skyline.errors import BadInputError
 from skyline.projection import skyline_rows
 
@@ -30,7 +30,9 @@ def _write_tile(folder, n=601, seed=3):
         h = rng.uniform(700, 1800)
         s = rng.uniform(800, 3000)
         z = z + h * np.exp(-((e - d * np.sin(az)) ** 2 + (nn - d * np.cos(az)) ** 2) / (2 * s * s))
-    np.asarray(np.round(z), dtype=">i2").tofile(folder / "N46E008.hgt")
+    # a GeoTIFF laid out like the SRTM tile (GDAL reads .hgt only in SRTM's own sizes)
+    step = 1.0 / (n - 1)
+    write_geotiff(DEM(np.round(z).astype(np.float32), 8.0, 47.0, step, -step), folder / "N46E008.tif")
 
 
 @pytest.fixture(scope="module")
