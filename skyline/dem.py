@@ -413,9 +413,10 @@ def local_to_latlon(east, north, lat0, lon0):
     d2 = east * east + north * north
     up = -d2 / (2.0 * WGS84_A)
     cos_t = 1.0 - d2 / (2.0 * WGS84_A ** 2)
-    for _ in range(3):
+    for _ in range(2):
         lon, lat, h = tr.transform(east, north, up, direction="INVERSE")
         up = up - np.asarray(h) / cos_t
+    lon, lat, _ = tr.transform(east, north, up, direction="INVERSE")
     return np.asarray(lat, np.float64), np.asarray(lon, np.float64)
 
 

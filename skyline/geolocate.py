@@ -511,7 +511,8 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
     lat, lon : camera position (degrees WGS84)
     focal_px, fov_deg : the focal length in pixels or the horizontal field of view
         (one of them; :func:`skyline.camera.fov_from_focal`)
-    dem_dir : folder of ``.hgt`` tiles or geographic GeoTIFFs (:func:`skyline.dem.load_tiles`
+    dem_dir : folder of DEM rasters (``.hgt``, ``.hgt.zip``, GeoTIFF in any CRS, VRT;
+        :func:`skyline.dem.load_tiles`
         picks and stitches what the reach ``radius_m`` needs; a missing tile raises
         :class:`~skyline.errors.BadInputError` naming it, or with ``missing="void"`` is
         no terrain), or ``dem`` a ready :class:`skyline.dem.DEM`

@@ -10,7 +10,8 @@ of photos against a DEM (thesis chapter 7, :func:`skyline.geolocate.localize`).
 All photos share the position and the intrinsics given (one camera place; run once per
 place otherwise). The skyline of each photo is detected with the shipped default model
 (``--method`` picks another), the DEM tiles around the position are read from
-``--dem-dir`` (``.hgt`` by name, or geographic GeoTIFFs) and stitched; a missing tile
+``--dem-dir`` (``.hgt``, ``.hgt.zip``, GeoTIFF in any CRS or VRT, placed by extent;
+:func:`skyline.dem.find_tiles`) and stitched; a missing tile
 stops with one line naming it (``N45E008.hgt``) unless ``--missing-tiles void``. Without
 ``--prior`` the yaw search covers the full circle.
 
@@ -73,7 +74,7 @@ def add_parser(subparsers):
     lens.add_argument("--focal-px", type=float, help="focal length in pixels")
     lens.add_argument("--fov-deg", type=float, help="horizontal field of view in degrees")
     p.add_argument("--dem-dir", type=Path, required=True,
-                   help="folder of SRTM .hgt tiles (or geographic GeoTIFFs)")
+                   help="folder of DEM rasters: SRTM .hgt / .hgt.zip, GeoTIFF (any CRS), VRT")
     height = p.add_mutually_exclusive_group()
     height.add_argument("--height-m", type=float, default=EYE_HEIGHT_M,
                         help=f"camera height above the DEM ground (default {EYE_HEIGHT_M} m)")
