@@ -96,7 +96,6 @@ def _utm32_plane(e, n):
 
 def test_projected_geotiff_is_warped_to_geographic(tmp_path):
     from pyproj import Transformer
-    from rasterio.transform import from_origin
 
     # 30 m cells of UTM 32N (EPSG:32632) around 46.85 N, 8.1 E, one void block
     e0, n0, cell, size = 430_000.0, 5_200_000.0, 30.0, 400
@@ -107,7 +106,7 @@ def test_projected_geotiff_is_warped_to_geographic(tmp_path):
     path = tmp_path / "utm.tif"
     with rasterio.open(path, "w", driver="GTiff", height=size, width=size, count=1,
                        dtype="float32", crs="EPSG:32632", nodata=-9999.0,
-                       transform=from_origin(e0, n0, cell, cell)) as dst:
+                       transform=rasterio.Affine(cell, 0, e0, 0, -cell, n0)) as dst:
         dst.write(z, 1)
     dem = read_dem(path)
     assert dem.crs == "EPSG:4326" and dem.dy < 0 < dem.dx
@@ -290,7 +289,6 @@ def test_a_missing_tile_is_named(tmp_path):
 
 def test_folder_of_mixed_rasters_is_placed_by_extent(tmp_path):
     from pyproj import Transformer
-    from rasterio.transform import from_origin
 
     from skyline.dem import find_tiles, load_tiles
 
@@ -312,7 +310,7 @@ def test_folder_of_mixed_rasters_is_placed_by_extent(tmp_path):
     cols, rows = int((e1 - e0) / 200), int((n1 - n0) / 200)
     with rasterio.open(tmp_path / "utm.tif", "w", driver="GTiff", height=rows, width=cols, count=1,
                        dtype="float32", crs="EPSG:32632", nodata=-9999.0,
-                       transform=from_origin(e0, n1, 200.0, 200.0)) as dst:
+                       transform=rasterio.Affine(200.0, 0, e0, 0, -200.0, n1)) as dst:
         dst.write(np.full((rows, cols), 1500, np.float32), 1)
     paths, missing = find_tiles(tmp_path, 46.45, 8.45, 5_000)
     assert missing == [] and sorted(p.name for p in paths) == ["patch.tif", "utm.tif"]
