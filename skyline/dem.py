@@ -516,9 +516,18 @@ def _is_dem_file(path):
 def dem_extent(path):
     """``(west, south, east, north)`` degrees WGS84 of the pixel *centres* of a DEM file
     (the area it has values for), from its header alone (rasterio; a projected raster's
-    bounds are transformed with :func:`rasterio.warp.transform_bounds`)."""
+    bounds are transformed with :func:`rasterio.warp.transform_bounds`). An SRTM tile
+    (``N46E008.hgt``, ``.hgt.zip``) is placed by its name without opening it, as GDAL's
+    SRTM driver does, so a folder of the world's 14,000 tiles is indexed at once."""
     import rasterio
     from rasterio.warp import transform_bounds
+
+    name = Path(path).name.lower()
+    m = _HGT_NAME.match(Path(path).name.split(".")[0])
+    if m and (name.endswith(".hgt") or name.endswith(".hgt.zip")):
+        s = int(m.group(2)) * (1 if m.group(1).upper() == "N" else -1)
+        w = int(m.group(4)) * (1 if m.group(3).upper() == "E" else -1)
+        return (float(w), float(s), float(w + 1), float(s + 1))
 
     try:
         with rasterio.open(_dataset_name(path)) as src:

@@ -587,16 +587,17 @@ def _angle_err(a, b):
 
 def _view_crosses(lat, lon, azimuths_deg, radius_m, tiles, step_m=1000.0):
     """Whether any bearing of ``azimuths_deg`` passes over one of the tile names ``tiles``
-    (``N45E008.hgt``) within ``radius_m`` of the camera."""
-    from .dem import local_to_latlon, tile_name
+    (``N45E008.hgt``) within ``radius_m`` of the camera: points every ``step_m`` along
+    the geodesics of those azimuths on WGS84 (:meth:`pyproj.Geod.fwd`)."""
+    from .dem import geod, tile_name
 
     names = {t.split(".")[0].upper() for t in tiles}
     if not names:
         return False
-    d = np.arange(step_m, radius_m + 1.0, step_m)
-    a = np.radians(np.asarray(azimuths_deg, np.float64))[:, None]
-    la, lo = local_to_latlon(d[None, :] * np.sin(a), d[None, :] * np.cos(a), lat, lon)
-    return any(tile_name(x, y) in names for x, y in zip(la.ravel(), lo.ravel()))
+    d, a = np.meshgrid(np.arange(step_m, radius_m + 1.0, step_m),
+                       np.asarray(azimuths_deg, np.float64))
+    lo, la, _ = geod().fwd(np.full(d.shape, float(lon)), np.full(d.shape, float(lat)), a, d)
+    return any(tile_name(x, y) in names for x, y in zip(np.ravel(la), np.ravel(lo)))
 
 
 def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, prior_noise,

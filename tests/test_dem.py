@@ -59,11 +59,23 @@ def test_read_zipped_hgt(tmp_path):
     with zipfile.ZipFile(tmp_path / "N46E008.hgt.zip", "w", zipfile.ZIP_DEFLATED) as z:
         z.write(tmp_path / "N46E008.hgt", "N46E008.hgt")
     (tmp_path / "N46E008.hgt").unlink()
-    for name in (tmp_path / "N46E008.hgt.zip", f"/vsizip/{tmp_path}/N46E008.hgt.zip/N46E008.hgt"):
+    for name in (tmp_path / "N46E008.hgt.zip", f"/vsizip/{tmp_path}/N46E008.hgt.zip/N46E008.hgt",
+                 f"zip://{tmp_path}/N46E008.hgt.zip!N46E008.hgt"):
         dem = read_dem(name)
         assert dem.shape == (n, n) and np.isclose(dem.x0, 8.0) and np.isclose(dem.y0, 47.0)
         assert np.isnan(dem.elevation[7, 9]) and dem.elevation[1200, 3] == data[1200, 3]
     assert read_hgt(tmp_path / "N46E008.hgt.zip").shape == (n, n)
+    # a folder of zipped tiles: found and read like .hgt
+    from skyline.dem import dem_extent, load_tiles
+
+    assert dem_extent(tmp_path / "N46E008.hgt.zip") == (8.0, 46.0, 9.0, 47.0)
+    d = load_tiles(tmp_path, 46.5, 8.5, 20_000)
+    assert d.shape == (n, n) and np.isfinite(d.elevation).all()  # the void filled
+    # a Cloud-Optimized GeoTIFF of it (tiled, with overviews) reads the same
+    import rasterio.shutil
+
+    rasterio.shutil.copy(tmp_path / "N46E008.hgt.zip", tmp_path / "cog.tif", driver="COG")
+    np.testing.assert_array_equal(read_dem(tmp_path / "cog.tif").elevation, dem.elevation)
 
 
 def test_fill_voids_is_smooth_on_a_plane():
