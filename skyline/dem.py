@@ -70,6 +70,7 @@ __all__ = [
     "find_tiles",
     "load_tiles",
     "ground_height",
+    "degree_lengths",
     "DEM_SUFFIXES",
     "WGS84_A",
     "WGS84_F",
@@ -381,7 +382,7 @@ def _enu_transformer(lat0, lon0):
         f"+step +proj=topocentric +ellps=WGS84 +lat_0={lat0!r} +lon_0={lon0!r} +h_0=0")
 
 
-def _degree_lengths(lat):
+def degree_lengths(lat):
     """Metres per degree of latitude and of longitude at ``lat`` on WGS84 (the meridian
     and prime-vertical radii of curvature): the cell size of a geographic grid."""
     la = np.radians(lat)
@@ -451,7 +452,7 @@ def local_dem(dem: DEM, lat0, lon0, radius_m=30_000.0, spacing_m=None, fill=True
     geographic = dem.crs == "EPSG:4326"
     if spacing_m is None:
         if geographic:
-            m_lat, n_lon = _degree_lengths(lat0)
+            m_lat, n_lon = degree_lengths(lat0)
             spacing_m = float(min(abs(dem.dy) * m_lat, abs(dem.dx) * n_lon))
         else:
             spacing_m = float(min(abs(dem.dx), abs(dem.dy)))
@@ -493,7 +494,7 @@ def _reach_box(lat, lon, radius_m):
     g = geod()
     _, north, _ = g.fwd(lon, lat, 0.0, radius_m)
     _, south, _ = g.fwd(lon, lat, 180.0, radius_m)
-    _, n_lon = _degree_lengths(min(max(abs(north), abs(south)), 89.9))
+    _, n_lon = degree_lengths(min(max(abs(north), abs(south)), 89.9))
     dlon = radius_m / n_lon + 1.0 / 1200
     return south - 1.0 / 1200, north + 1.0 / 1200, lon - dlon, lon + dlon
 

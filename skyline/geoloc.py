@@ -29,11 +29,9 @@ import numpy as np
 
 from . import render
 from .camera import EYE_HEIGHT_M, REFRACTION
-from .dem import DEM, WGS84_A, WGS84_F, fill_voids, ground_height, local_dem, stitch
+from .dem import DEM, degree_lengths, fill_voids, ground_height, local_dem, stitch
 from .projection import ProfileProjector, pixel_rows, skyline_rows
 from .pso import PSOResult, pso_maximize, window_bounds
-
-_E2 = WGS84_F * (2.0 - WGS84_F)
 
 __all__ = [
     "photo_panorama",
@@ -236,10 +234,7 @@ def native_patch(dem: DEM, lat, lon, radius_m):
     / ``lon`` their northing / easting. Returns ``None`` when the window misses the DEM.
     """
     if dem.crs == "EPSG:4326":
-        la = np.radians(lat)
-        w = np.sqrt(1.0 - _E2 * np.sin(la) ** 2)
-        sy = np.pi / 180.0 * WGS84_A * (1.0 - _E2) / w ** 3
-        sx = np.pi / 180.0 * WGS84_A * np.cos(la) / w
+        sy, sx = degree_lengths(lat)
         x0, y0 = (dem.x0 - lon) * sx, (dem.y0 - lat) * sy
         dx, dy = dem.dx * sx, dem.dy * sy
     else:

@@ -329,3 +329,17 @@ def test_folder_of_mixed_rasters_is_placed_by_extent(tmp_path):
     dem = load_tiles(tmp_path, 46.45, 8.45, 5_000)
     assert 0.002 < dem.dx < 0.0023 and abs(dem.elevation_at(8.0, 46.0) - 700) < 1e-3
     assert abs(dem.elevation_at(8.8, 46.5) - 1500) < 1e-3
+
+
+def test_degree_lengths_known_values():
+    from skyline.dem import degree_lengths
+
+    # WGS84 at 45 degrees: 78,846.84 m per degree of longitude; both lengths against
+    # short geodesics (Karney's algorithm) at 45 and 47 degrees
+    m_lat, n_lon = degree_lengths(45.0)
+    assert abs(n_lon - 78_846.84) < 0.01
+    for lat in (45.0, 47.0):
+        m_lat, n_lon = degree_lengths(lat)
+        _, _, d_lat = geod().inv(8.0, lat - 0.0005, 8.0, lat + 0.0005)
+        _, _, d_lon = geod().inv(7.9995, lat, 8.0005, lat)
+        assert abs(d_lat / 0.001 - m_lat) < 0.01 and abs(d_lon / 0.001 - n_lon) < 0.01
