@@ -472,7 +472,7 @@ geoloc:                       # camera orientation by PSO against a DEM (thesis 
                               #   data set and the tiles are present (like the other real sets)
     datasets: [ch1-dev]       # photos with GPS and focal length; their detected skyline is the
                               #   out-of-fold one of context_crossval (context.method)
-    dem_dir: ../shared/data/dem/alps  # SRTM3 tiles (.hgt) or geographic GeoTIFFs, picked by name
+    dem_dir: ../shared/data/dem/alps  # DEM rasters (.hgt, .hgt.zip, GeoTIFF any CRS, VRT), placed by extent
     radius_m: 80000           # DEM reach around the camera (7.1.3's patch); CH1 skylines reach ~80 km
     missing_tiles: void       # a needed tile absent: void = no terrain there (and the photo's
                               #   reference is rejected as "terrain outside the tiles"), error = stop

@@ -3,6 +3,8 @@
 # data set (photos rendered from real SRTM terrain at known poses, noisy priors; 7.2).
 # Tables 7.1 / 7.2 plus a summary, the convergence plot, Figure 7.2 and failures (7.5).
 
+from skyline.dem import DEM_SUFFIXES
+
 GEOLOC = config["geoloc"]
 GEOLOC_DATASETS = have(*GEOLOC["datasets"])
 GEOLOC_SCORES = list(GEOLOC["scores"])
@@ -154,8 +156,9 @@ if GEOLOC_REAL_DATASETS:
         input:
             manifest=lambda wc: manifest_path(wc.dataset),
             crossval="results/context/crossval.parquet",
+            # every raster skyline.dem.find_tiles considers (.hgt, .hgt.zip, GeoTIFF, VRT)
             tiles=sorted(str(p) for p in Path(repo_path(GEOLOC_REAL["dem_dir"])).iterdir()
-                         if p.suffix.lower() in (".hgt", ".tif", ".tiff")),
+                         if p.name.lower().endswith(DEM_SUFFIXES)),
         output:
             "results/geoloc_real/{dataset}/solutions.parquet",
         wildcard_constraints:
