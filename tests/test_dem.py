@@ -158,6 +158,21 @@ def test_geotiff_nodata_is_void_and_round_trips(tmp_path):
       <SourceBand>1</SourceBand></SimpleSource></VRTRasterBand></VRTDataset>""")
     v = read_dem(vrt)
     np.testing.assert_array_equal(v.elevation, back.elevation)
+    # a south-up raster (positive y step) of the same grid is flipped to north-up
+    with rasterio.open(tmp_path / "south_up.tif", "w", driver="GTiff", height=12, width=15,
+                       count=1, dtype="float32", crs="EPSG:4326", nodata=-32768,
+                       transform=rasterio.Affine(0.01, 0, 7.495, 0, 0.01, 46.385)) as dst:
+        dst.write(np.nan_to_num(data[::-1], nan=-32768), 1)
+    up = read_dem(tmp_path / "south_up.tif")
+    assert (up.x0, up.y0, up.dy) == pytest.approx((7.5, 46.5, -0.01))
+    np.testing.assert_array_equal(up.elevation, back.elevation)
+    # no CRS but a longitude / latitude extent (a bare world file): taken as WGS84
+    with rasterio.open(tmp_path / "bare_geo.tif", "w", driver="GTiff", height=12, width=15,
+                       count=1, dtype="float32",
+                       transform=rasterio.Affine(0.01, 0, 7.495, 0, -0.01, 46.505)) as dst:
+        dst.write(np.nan_to_num(data, nan=0.0), 1)
+    bare = read_dem(tmp_path / "bare_geo.tif")
+    assert bare.crs == "EPSG:4326" and bare.elevation[2, 3] == data[2, 3]
     # no CRS and metre coordinates: refused with the file named, nothing guessed
     with rasterio.open(tmp_path / "bare.tif", "w", driver="GTiff", height=4, width=4, count=1,
                        dtype="float32", transform=rasterio.Affine(30, 0, 376000, 0, -30, 3807000)) as dst:
