@@ -157,7 +157,7 @@ properties:
               terraces: {$ref: "#/properties/synth/$defs/num_or_range"}
               images_per_terrain: {type: integer, minimum: 1}
               feature_m: {$ref: "#/properties/synth/$defs/num_or_range"}
-              path: {type: [string, "null"], description: "dem: SRTM .hgt or GeoTIFF (+ .tfw)"}
+              path: {type: [string, "null"], description: "dem: any raster GDAL reads (SRTM .hgt / .hgt.zip, GeoTIFF in any CRS, VRT)"}
               radius_m: {type: number, exclusiveMinimum: 0}
               lat_range: {type: [array, "null"], items: {type: number}, minItems: 2, maxItems: 2}
               lon_range: {type: [array, "null"], items: {type: number}, minItems: 2, maxItems: 2}

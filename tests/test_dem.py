@@ -151,7 +151,7 @@ def test_geotiff_nodata_is_void_and_round_trips(tmp_path):
     assert np.isclose(back.elevation_at(7.53, 46.48), data[2, 3])
     # a VRT over it reads the same
     vrt = tmp_path / "dem.vrt"
-    vrt.write_text(f"""<VRTDataset rasterXSize="15" rasterYSize="12">
+    vrt.write_text("""<VRTDataset rasterXSize="15" rasterYSize="12">
   <SRS>EPSG:4326</SRS><GeoTransform>7.495, 0.01, 0, 46.505, 0, -0.01</GeoTransform>
   <VRTRasterBand dataType="Float32" band="1"><NoDataValue>-32768</NoDataValue>
     <SimpleSource><SourceFilename relativeToVRT="1">dem.tif</SourceFilename>
