@@ -71,8 +71,10 @@ def test_single_ridge_elevation_angle():
 
 def test_curvature_drop():
     # 10 km -> 7.85 m geometric; refraction 0.13 reduces it by 13 %
-    assert np.isclose(curvature_drop(10_000.0), 1e8 / (2 * 6_371_000.0))
-    assert np.isclose(curvature_drop(10_000.0, 0.13), 0.87 * curvature_drop(10_000.0))
+    geometric = curvature_drop(10_000.0, refraction=0.0)
+    assert np.isclose(geometric, 1e8 / (2 * 6_371_000.0))
+    assert np.isclose(curvature_drop(10_000.0, 0.13), 0.87 * geometric)
+    assert np.isclose(curvature_drop(10_000.0), 0.87 * geometric)  # the default k = 0.13
     assert curvature_drop(0.0) == 0.0
 
 

@@ -47,7 +47,7 @@ def test_single_ridge_elevation_angle(curvature):
                         outside=0.0)
     cam = Camera(96, 160, 50.0, yaw_deg=0.0, pitch_deg=0.0, z=200.0)
     hits = cast(field, cam, max_distance=8000.0, curvature=curvature, refraction=0.0)
-    drop = curvature_drop(3000.0) if curvature else 0.0
+    drop = curvature_drop(3000.0, refraction=0.0) if curvature else 0.0
     el = np.arctan((800.0 - 200.0 - drop) / 3000.0)
     expected_centre = cam.principal_point[1] - cam.focal_px * np.tan(el)
     rows = subpixel_skyline(hits.margin)
