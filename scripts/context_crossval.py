@@ -1,6 +1,7 @@
 """Rule `context_crossval`: grouped cross-validation of the context-aware detector on the
 real photos (skyline.crossval), beside the shipped thesis method on the same photos."""
 
+import pandas as pd
 import torch
 
 from skyline import context, crossval
@@ -24,13 +25,17 @@ with script_logging(snakemake) as log:
     records, _ = crossval.crossval(photos, folds, params, method=p.method,
                                    detect_kwargs={"context_params": dict(p.detect, work_width=params.work_width)},
                                    baseline=baseline, progress=log.info)
+    # the baseline again, judged by verifiers fitted to real paths of the other folds
+    real_verified, _ = crossval.verifier_crossval(photos, folds, baseline, progress=log.info)
+    records = pd.concat([records, real_verified], ignore_index=True)
     write_paths(records, snakemake.output.records)
     table = crossval.summary_table(records)
     write_table(table, snakemake.output.table, title="Real photos: grouped cross-validation",
                 thesis_section="4.5.6, 4.5.7 (ours: context-aware detection)",
                 notes=f"{p.method}: one network per fold, trained on the other folds (places within "
                       f"{p.radius_m:g} m share a fold); {baseline}: the shipped thesis models (trained on "
-                      "synthetic scenes only). Errors by eq. 4.1; a rejected true horizon counts as "
+                      "synthetic scenes only); '(real verifier)': the same paths judged by a 2-D Gaussian "
+                      "verifier (good / faulty / no_horizon) fitted to the real paths of the other folds. Errors by eq. 4.1; a rejected true horizon counts as "
                       "half the image height.")
     images = {ph.image_id: (ph.image, ph.gt_rows) for ph in photos}
     write_figure(crossval.failure_gallery(records, images, p.method, p.failure_examples), snakemake.output.figure)

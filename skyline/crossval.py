@@ -25,8 +25,8 @@ import pandas as pd
 from . import context as _context
 from .metrics import mean_abs_error
 
-__all__ = ["crop_sky_ground", "crossval", "summary_table", "failure_gallery", "error_figure", "choose_default",
-           "HARM_TOLERANCE_PX"]
+__all__ = ["crop_sky_ground", "crossval", "path_statistics", "fit_real_verifier", "verifier_crossval",
+           "summary_table", "failure_gallery", "error_figure", "choose_default", "HARM_TOLERANCE_PX"]
 
 #: A photo is harmed by the confidence layer when its error with verdict and extent is
 #: worse than the full-width path's by more than this (or a true horizon is rejected).
@@ -139,6 +139,94 @@ def crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", detect_kwa
         for p, k in zip(photos, folds):
             recs.append(_evaluate(p, k, baseline, base_one))
     return pd.DataFrame.from_records(recs), nets
+
+
+def path_statistics(photos, method, good_error_px=5.0):
+    """Path statistics of a thesis method on real photos and their horizon-less crops.
+
+    Each photo and each of its sky-only and ground-only crops (:func:`crop_sky_ground`) is
+    detected by ``method`` without verification (visible extent as shipped, 5.2); the
+    path's ``cost_mean`` / ``cost_std`` are the features of the thesis's verifiers
+    (4.5.7, 5.1).
+
+    Returns
+    -------
+    DataFrame
+        ``image_id``, ``group``, ``kind`` (``photo``, ``crop_sky``, ``crop_ground``),
+        ``cost_mean``, ``cost_std``, ``error`` (eq. 4.1, photos only), ``label``
+        (``good`` when the error is at most ``good_error_px``, else ``faulty``;
+        ``no_horizon`` for a crop).
+    """
+    from .detect import detect
+    from .verify import FAULTY, GOOD, NO_HORIZON
+
+    recs = []
+    for p in photos:
+        res = detect(p.image, method, verifier=None)
+        err = mean_abs_error(res.rows, p.gt_rows) if np.isfinite(res.rows).any() else float("inf")
+        recs.append(dict(image_id=p.image_id, group=int(p.group), kind="photo", cost_mean=float(res.cost_mean),
+                         cost_std=float(res.cost_std), error=float(err),
+                         label=GOOD if err <= good_error_px else FAULTY))
+        for kind, crop in zip(("crop_sky", "crop_ground"), crop_sky_ground(p.image, p.gt_rows)):
+            if crop is not None:
+                r = detect(crop, method, verifier=None)
+                recs.append(dict(image_id=p.image_id, group=int(p.group), kind=kind, cost_mean=float(r.cost_mean),
+                                 cost_std=float(r.cost_std), error=float("nan"), label=NO_HORIZON))
+    return pd.DataFrame.from_records(recs)
+
+
+def fit_real_verifier(stats, priors="equal", covariance="full"):
+    """A 2-D Gaussian verifier (4.5.7) with the classes ``good``, ``faulty`` and
+    ``no_horizon`` (5.1) fitted to :func:`path_statistics` of real photos."""
+    from .verify import FAULTY, FEATURES, GOOD, NO_HORIZON, fit_gaussian
+
+    ok = np.isfinite(stats[list(FEATURES)].to_numpy(dtype=np.float64)).all(axis=1)
+    s = stats[ok]
+    classes = tuple(c for c in (FAULTY, GOOD, NO_HORIZON) if (s["label"] == c).sum() >= 3)
+    if GOOD not in classes:
+        raise ValueError("too few good paths to fit a verifier")
+    s = s[s["label"].isin(classes)]
+    return fit_gaussian(s[list(FEATURES)].to_numpy(dtype=np.float64), s["label"].to_numpy(),
+                        features=FEATURES, classes=classes, priors=priors, covariance=covariance)
+
+
+def verifier_crossval(photos, folds, method, good_error_px=5.0, priors="equal", covariance="full",
+                      stats=None, progress=None):
+    """Grouped cross-validation of verifiers trained on real paths (ours; 4.5.7 on real data).
+
+    For each fold a verifier (:func:`fit_real_verifier`) is fitted to the path statistics
+    of the photos of the other folds and judges the photos of its own fold and their
+    crops with :func:`skyline.detect.detect` (verdict and extent as shipped).
+
+    Returns
+    -------
+    records : DataFrame
+        As :func:`crossval`'s, with ``method`` = ``"<method> (real verifier)"``.
+    stats : DataFrame
+        The :func:`path_statistics` used.
+    """
+    from .detect import detect
+
+    if stats is None:
+        stats = path_statistics(photos, method, good_error_px)
+    group_fold = {int(p.group): int(f) for p, f in zip(photos, folds)}
+    fold_of = stats["group"].map(group_fold).to_numpy()
+    name = f"{method} (real verifier)"
+    recs = []
+    for k in np.unique(np.asarray(folds)):
+        clf = fit_real_verifier(stats[fold_of != k], priors=priors, covariance=covariance)
+        if progress:
+            progress(f"fold {k}: verifier classes {clf.classes} from {int((fold_of != k).sum())} paths")
+
+        def one(image, verified, clf=clf):
+            if verified:
+                return detect(image, method, verifier={method: clf})
+            return detect(image, method, partial=False, verifier=None)
+
+        for p, f in zip(photos, folds):
+            if f == k:
+                recs.append(_evaluate(p, k, name, one))
+    return pd.DataFrame.from_records(recs), stats
 
 
 def summary_table(records):

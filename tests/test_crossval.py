@@ -3,6 +3,9 @@
 import numpy as np
 import pandas as pd
 
+import pytest
+
+from skyline import crossval
 from skyline.crossval import HARM_TOLERANCE_PX, choose_default, crop_sky_ground, summary_table
 
 
@@ -57,3 +60,23 @@ def test_crop_sky_ground():
     sky, ground = crop_sky_ground(img, np.full(40, 20.0), min_rows=32)
     assert sky is None and ground is not None
     assert crop_sky_ground(img, np.full(40, np.nan)) == (None, None)
+
+
+def test_fit_real_verifier_separates_its_classes():
+    from skyline import verify
+
+    rng = np.random.default_rng(0)
+    n = 40
+    stats = pd.DataFrame({
+        "cost_mean": np.r_[rng.normal(0.3, 0.02, n), rng.normal(0.6, 0.03, n), rng.normal(0.9, 0.02, n)],
+        "cost_std": np.r_[rng.normal(0.1, 0.01, n), rng.normal(0.25, 0.02, n), rng.normal(0.05, 0.01, n)],
+        "label": ["good"] * n + ["faulty"] * n + ["no_horizon"] * n})
+    clf = crossval.fit_real_verifier(stats)
+    assert set(clf.classes) == {"good", "faulty", "no_horizon"}
+    pred = verify.predict(clf, stats[["cost_mean", "cost_std"]].to_numpy())
+    assert (pred == stats["label"].to_numpy()).mean() > 0.95
+    # a class with fewer than 3 paths is left out; without good paths there is no verifier
+    few = stats[(stats["label"] != "no_horizon") | (np.arange(len(stats)) < 2 * n + 2)]
+    assert set(crossval.fit_real_verifier(few).classes) == {"good", "faulty"}
+    with pytest.raises(ValueError, match="too few good"):
+        crossval.fit_real_verifier(stats[stats["label"] != "good"])
