@@ -196,7 +196,8 @@ def verifier_crossval(photos, folds, method, good_error_px=5.0, priors="equal", 
 
     For each fold a verifier (:func:`fit_real_verifier`) is fitted to the path statistics
     of the photos of the other folds and judges the photos of its own fold and their
-    crops with :func:`skyline.detect.detect` (verdict and extent as shipped).
+    crops with :func:`skyline.detect.detect` (verdict and extent as shipped); a fold whose
+    training paths hold fewer than 3 good ones is left unverified.
 
     Returns
     -------
@@ -214,12 +215,18 @@ def verifier_crossval(photos, folds, method, good_error_px=5.0, priors="equal", 
     name = f"{method} (real verifier)"
     recs = []
     for k in np.unique(np.asarray(folds)):
-        clf = fit_real_verifier(stats[fold_of != k], priors=priors, covariance=covariance)
-        if progress:
-            progress(f"fold {k}: verifier classes {clf.classes} from {int((fold_of != k).sum())} paths")
+        try:
+            clf = fit_real_verifier(stats[fold_of != k], priors=priors, covariance=covariance)
+        except ValueError as exc:  # e.g. a tiny training set: this fold goes unverified
+            clf = None
+            if progress:
+                progress(f"fold {k}: no verifier ({exc}); unverified paths")
+        else:
+            if progress:
+                progress(f"fold {k}: verifier classes {clf.classes} from {int((fold_of != k).sum())} paths")
 
         def one(image, verified, clf=clf):
-            if verified:
+            if verified and clf is not None:
                 return detect(image, method, verifier={method: clf})
             return detect(image, method, partial=False, verifier=None)
 
