@@ -2,6 +2,21 @@
 # and Visual Geo-Localization", as a workflow. `snakemake --cores 2` runs everything and
 # writes results/report/index.html; see README.md.
 
+# A YAML syntax error in the workflow's config is reported with its file and line
+# (Snakemake's own message names neither). Files given with --configfile are parsed by
+# Snakemake before this line; `skyline datasets --config FILE` locates their errors.
+import os as _os
+
+from skyline.config import read_yaml as _read_yaml
+from skyline.errors import ConfigError as _ConfigError
+
+if _os.path.exists("config.yaml"):
+    try:
+        _read_yaml("config.yaml")
+    except _ConfigError as _exc:
+        raise WorkflowError(str(_exc)) from None
+
+
 configfile: "config.yaml"
 
 

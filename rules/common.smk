@@ -24,8 +24,13 @@ ENV = "../envs/skyline.yaml"
 # absent are left out (and listed in the report as missing).
 DATASETS = {}
 MISSING_DATASETS = {}
-for _d in config["datasets"]:
-    if _d["kind"] != "synthetic" and _d.get("optional", False) and not os.path.exists(_d["path"]):
+for _i, _d in enumerate(config["datasets"]):
+    if _d["kind"] != "synthetic" and not os.path.isdir(_d["path"]):
+        if not _d.get("optional", False):
+            # a required real data set must be there already at the dry run, not fail later
+            raise WorkflowError(f"config key 'datasets[{_i}].path': folder {_d['path']} of data set "
+                                f"{_d['name']!r} does not exist or is not a folder (set optional: "
+                                "true to skip the data set when it is absent)")
         MISSING_DATASETS[_d["name"]] = f"folder {_d['path']} is absent"
     else:
         DATASETS[_d["name"]] = _d

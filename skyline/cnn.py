@@ -191,8 +191,17 @@ def from_bytes(data):
     from .io import state_dict_from_bytes
 
     state, header = state_dict_from_bytes(data)
-    model = PatchCNN(**header["config"])
-    model.load_state_dict(state)
+    if header.get("kind") not in (None, "patch-cnn"):
+        raise ValueError(f"a {header['kind']} file, not a patch CNN")
+    config = header.get("config")
+    try:
+        model = PatchCNN(**config)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"header config {config!r} is not a PatchCNN ({exc})") from None
+    try:
+        model.load_state_dict(state)
+    except RuntimeError:
+        raise ValueError(f"weights {sorted(state)} do not fit a PatchCNN({config})") from None
     model.eval()
     return model, header.get("meta", {})
 

@@ -7,7 +7,7 @@ import yaml
 
 from .errors import ConfigError
 
-__all__ = ["load_config", "validate_config", "dataset_config"]
+__all__ = ["load_config", "read_yaml", "validate_config", "cross_field_problems", "dataset_config"]
 
 
 def _key_path(error):
@@ -54,10 +54,57 @@ def validate_config(config, schema_path):
             if d["kind"] == "synthetic" and presets is not None and d["preset"] not in presets:
                 messages.append(f"config key 'datasets[{i}].preset': {d['preset']!r} is not a "
                                 f"preset of synth.presets ({', '.join(sorted(presets))})")
+        messages += cross_field_problems(config)
     if messages:
         raise ConfigError("invalid configuration:\n  " + "\n  ".join(messages))
     _fill_defaults(config, schema)
     return config
+
+
+def _ranges(tree, key):
+    """``(key, [lo, hi])`` of every two-number list below ``tree`` (the ranges of the
+    synthetic presets)."""
+    if isinstance(tree, dict):
+        for k, v in tree.items():
+            yield from _ranges(v, f"{key}.{k}")
+    elif (isinstance(tree, list) and len(tree) == 2
+          and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in tree)):
+        yield key, tree
+
+
+def cross_field_problems(config):
+    """Problems the schema cannot see because they relate two keys, one line each naming
+    the keys: a Canny sweep whose lowest threshold is above its highest (3.1, an empty
+    sweep), a training split larger than its synthetic data set or without its size, a
+    list split without ids, a ``[lo, hi]`` range of a synthetic preset with ``lo > hi``,
+    an even verification window (5.2 needs a centre)."""
+    out = []
+    edges = config.get("edges") or {}
+    if "high_min" in edges and "high_max" in edges and edges["high_min"] > edges["high_max"]:
+        out.append(f"config keys 'edges.high_min' ({edges['high_min']}) and 'edges.high_max' "
+                   f"({edges['high_max']}): high_min must not exceed high_max (the Canny sweep "
+                   "would be empty)")
+    for i, d in enumerate(config.get("datasets") or []):
+        split = d.get("split") or {}
+        key = f"datasets[{i}].split"
+        if split.get("mode") == "random" and "n_train" not in split and "fraction" not in split:
+            out.append(f"config key '{key}': mode random needs n_train or fraction")
+        if split.get("mode") == "random" and "n_train" in split and "fraction" in split:
+            out.append(f"config key '{key}': give n_train or fraction, not both")
+        if split.get("mode") == "list" and not split.get("train_ids"):
+            out.append(f"config key '{key}.train_ids': mode list needs the ids of the training images")
+        if (d.get("kind") == "synthetic" and "n_train" in split and "n_images" in d
+                and split["n_train"] > d["n_images"]):
+            out.append(f"config key '{key}.n_train': {split['n_train']} exceeds "
+                       f"'datasets[{i}].n_images' ({d['n_images']}) of data set {d.get('name')!r}")
+    for name, preset in ((config.get("synth") or {}).get("presets") or {}).items():
+        for key, (lo, hi) in _ranges(preset, f"synth.presets.{name}"):
+            if lo > hi:
+                out.append(f"config key '{key}': range [{lo}, {hi}] has its low end above its high end")
+    window = (config.get("verify") or {}).get("window")
+    if isinstance(window, int) and window % 2 == 0:
+        out.append(f"config key 'verify.window': {window} must be odd")
+    return out
 
 
 def _fill_defaults(instance, schema):
@@ -74,13 +121,37 @@ def _fill_defaults(instance, schema):
                     _fill_defaults(item, sub["items"])
 
 
-def load_config(path, schema_path=None):
-    """Read and validate a YAML config file (schema beside it unless given)."""
+def read_yaml(path):
+    """The mapping in YAML file ``path``; a missing file, a syntax error (with its line
+    and column) or a document that is not a mapping raise :class:`ConfigError` naming the
+    file."""
     path = Path(path)
+    if path.is_dir():
+        raise ConfigError(f"{path}: is a folder, not a config file")
     if not path.is_file():
         raise ConfigError(f"{path}: config file does not exist")
-    config = yaml.safe_load(path.read_text()) or {}
-    schema_path = Path(schema_path) if schema_path else path.with_name("config.schema.yaml")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path}: cannot be read ({exc})") from None
+    try:
+        config = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f", line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        what = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise ConfigError(f"{path}{where}: YAML syntax error: {what}") from None
+    if config is None:
+        return {}
+    if not isinstance(config, dict):
+        raise ConfigError(f"{path}: a config must be a mapping of keys, got a {type(config).__name__}")
+    return config
+
+
+def load_config(path, schema_path=None):
+    """Read and validate a YAML config file (schema beside it unless given)."""
+    config = read_yaml(path)
+    schema_path = Path(schema_path) if schema_path else Path(path).with_name("config.schema.yaml")
     if not schema_path.is_file():
         schema_path = Path(__file__).resolve().parent.parent / "config.schema.yaml"
     return validate_config(config, schema_path)

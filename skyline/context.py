@@ -529,15 +529,20 @@ def to_bytes(model, meta=None):
 
 def from_bytes(data, source="<bytes>"):
     """Inverse of :func:`to_bytes`: ``(model, meta)``; loads with ``weights_only=True``."""
+    from .errors import SchemaError
     from .io import state_dict_from_bytes
 
     try:
         state, header = state_dict_from_bytes(data)
     except Exception as exc:  # noqa: BLE001 - any failure means: not a context-net file
-        raise ValueError(f"{source}: not a sky context network file ({type(exc).__name__})") from None
+        why = str(exc) if isinstance(exc, SchemaError) else type(exc).__name__
+        raise ValueError(f"{source}: not a sky context network file ({why})") from None
     if header.get("kind") != "sky-context-net":
         raise ValueError(f"{source}: not a sky context network file (header kind {header.get('kind')!r})")
-    model = SkyContextNet(**header["config"])
+    try:
+        model = SkyContextNet(**header["config"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ValueError(f"{source}: header config is not a SkyContextNet ({exc})") from None
     try:
         model.load_state_dict(state)
     except RuntimeError:

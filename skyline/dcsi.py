@@ -358,17 +358,65 @@ def model_to_bytes(model, meta=None):
     return buf.getvalue()
 
 
+def _npz_members(data):
+    """The member names of a zip archive (``.npz`` and torch files are both zips), or
+    None when ``data`` is not a zip archive."""
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(io.BytesIO(data)) as z:
+            return z.namelist()
+    except (zipfile.BadZipFile, ValueError, OSError):
+        return None
+
+
+SVM_KEYS = ("coef.npy", "intercept.npy", "platt.npy", "header.npy")
+
+
+def _svm_from_npz(data):
+    with np.load(io.BytesIO(data), allow_pickle=False) as z:
+        try:
+            header = json.loads(bytes(z["header"].astype(np.uint8)).decode())
+        except (ValueError, TypeError):
+            header = None
+        if not isinstance(header, dict) or header.get("kind", "svm") != "svm":
+            raise ValueError("the header is not the JSON object of an SVM model")
+        coef = np.asarray(z["coef"])
+        intercept, platt = np.asarray(z["intercept"]), np.asarray(z["platt"])
+    n = PATCH_SIZE * PATCH_SIZE
+    if coef.shape != (n,) or intercept.size != 1 or platt.shape != (2,):
+        raise ValueError(f"SVM arrays have shapes coef {coef.shape}, intercept {intercept.shape}, "
+                         f"platt {platt.shape}; expected ({n},), (), (2,) for {PATCH_SIZE}x{PATCH_SIZE} patches")
+    for name, a in (("coef", coef), ("intercept", intercept), ("platt", platt)):
+        if not np.issubdtype(a.dtype, np.number) or not np.isfinite(a).all():
+            raise ValueError(f"SVM array {name!r} is not all finite numbers")
+    if header.get("normalization") not in NORMALIZATIONS:
+        raise ValueError(f"SVM normalization {header.get('normalization')!r} is not one of {NORMALIZATIONS}")
+    model = SVMModel(coef=coef.astype(np.float64), intercept=float(intercept.reshape(())),
+                     normalization=header["normalization"], platt_a=float(platt[0]),
+                     platt_b=float(platt[1]), meta=header.get("meta", {}))
+    return model, model.meta
+
+
 def model_from_bytes(data):
-    """Inverse of :func:`model_to_bytes`: ``(model, meta)``; never unpickles."""
-    if data[:2] == b"PK" and b"coef.npy" in data[:4096]:
-        with np.load(io.BytesIO(data), allow_pickle=False) as z:
-            header = json.loads(bytes(z["header"]).decode())
-            model = SVMModel(coef=z["coef"].astype(np.float64), intercept=float(z["intercept"]),
-                             normalization=header["normalization"],
-                             platt_a=float(z["platt"][0]), platt_b=float(z["platt"][1]),
-                             meta=header.get("meta", {}))
-        return model, model.meta
-    return _cnn().from_bytes(data)
+    """Inverse of :func:`model_to_bytes`: ``(model, meta)``; never unpickles.
+
+    The kind is recognised by content, not by file name: an ``.npz`` with the SVM arrays
+    (shapes, finite values and header checked) or a torch ``state_dict`` of a patch CNN
+    (:func:`skyline.cnn.from_bytes`). Anything else raises ``ValueError`` saying why.
+    """
+    members = _npz_members(data)
+    if members is None:
+        raise ValueError("neither an .npz SVM nor a torch state_dict (not a zip archive)")
+    if any(m.endswith("/data.pkl") for m in members):
+        return _cnn().from_bytes(data)
+    if any(m.endswith(".npy") for m in members):
+        missing = [k[:-4] for k in SVM_KEYS if k not in members]
+        if missing:
+            raise ValueError(f".npz without the SVM array(s) {missing} "
+                             f"(has {sorted(m[:-4] for m in members)})")
+        return _svm_from_npz(data)
+    raise ValueError("a zip archive that is neither an .npz SVM nor a torch state_dict")
 
 
 def save_model(model, path, meta=None):
@@ -380,13 +428,23 @@ def save_model(model, path, meta=None):
 
 
 def load_model(path):
-    """Read a model written by :func:`save_model`: ``(model, meta)``."""
+    """Read a model written by :func:`save_model`: ``(model, meta)``.
+
+    A missing, unreadable or invalid file (wrong arrays or weights, NaN values, a
+    foreign header; see :func:`model_from_bytes`) raises ``BadInputError`` naming it.
+    """
     from .errors import BadInputError
 
     path = Path(path)
+    if path.is_dir():
+        raise BadInputError(path, "is a folder, not a model file")
     if not path.is_file():
         raise BadInputError(path, "model file does not exist")
     try:
-        return model_from_bytes(path.read_bytes())
-    except Exception as exc:  # a corrupt model file gets a message naming it
-        raise BadInputError(path, f"not a skyline model file ({exc})") from exc
+        data = path.read_bytes()
+    except OSError as exc:
+        raise BadInputError(path, f"cannot be read ({exc.strerror or exc})") from None
+    try:
+        return model_from_bytes(data)
+    except Exception as exc:  # noqa: BLE001 - a corrupt model file gets one line naming it
+        raise BadInputError(path, f"not a skyline model file ({exc})") from None

@@ -63,7 +63,7 @@ from . import dcsi as _dcsi
 from . import fusion as _fusion
 from . import partial as _partial
 from . import verify as _verify
-from .image import load_image, to_gray
+from .image import MAX_PIXELS, check_image, load_image, to_gray
 
 __all__ = ["Detection", "detect", "parse_method", "parse_context", "default_context_model", "boundary_score", "default_model", "model_card", "METHODS",
            "MODELS_DIR", "VERIFIERS", "shipped_verifiers", "probe_image", "PROBE_POINTS"]
@@ -263,6 +263,10 @@ def detect(image, method="default", model=None, *, score_norm=None, m=None, c=No
            ctx_weight=None, ctx_tau=None, context_params=None):
     """Detect the skyline of ``image`` (array of any layout / dtype, or a file path).
 
+    The image is checked first (:func:`skyline.image.check_image`): an empty, 2-channel,
+    non-image dtype, smaller than 32x32 or larger than 100-megapixel input raises
+    :class:`skyline.errors.BadInputError` naming it.
+
     ``method``: see the module docstring. ``model``: an SVM / CNN model (default: the
     shipped one of the method's classifier). The other keywords override the shipped
     parameters: ``score_norm`` (3.5.1), ``m`` / ``c`` (eq. 3.13), ``boost`` (``b``, eqs.
@@ -286,8 +290,11 @@ def detect(image, method="default", model=None, *, score_norm=None, m=None, c=No
     shipped_setup = (model is None and score_norm is None and m is None and c is None and boost is None
                      and w2 is None and delta is None and link_weight is None and edges is None
                      and gr is None and score is None)
+    # refuse what is no photo before any work (skyline.image.check_image: shape, dtype, size)
+    source = str(image) if isinstance(image, (str, Path)) else "image"
     if isinstance(image, (str, Path)):
-        image = load_image(image)
+        image = load_image(image, max_pixels=MAX_PIXELS)
+    image = check_image(image, source)
     t0 = time.perf_counter()
     p = _defaults()
     if method == "default":

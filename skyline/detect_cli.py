@@ -6,11 +6,21 @@ For each image: the per-column skyline rows, the method, the DP path cost statis
 the visible extent, the confidence and the verdict, and the seconds taken
 (:func:`skyline.detect.detect`, with the model and the path verifiers shipped in
 ``skyline/models/``). Without ``--out`` a one-line summary per image is printed. A
-progress bar runs over many images. Exit status 0 when every image was processed; 1,
-with a message naming each file that could not be read, otherwise (the other images are
-still processed and written).
+progress bar runs over many images.
 
-Output files (one row per image): ``image_id`` (file stem), ``path``, ``method``,
+Bad input gets one line naming the file, never a traceback: the output locations are
+checked before any work (``--out`` a file with a known suffix in a writable folder,
+``--overlay`` a writable folder); an image that cannot be read, is a folder, is smaller
+than 32x32 or has more than 100 megapixels (:func:`skyline.image.check_image`) is listed
+and skipped; an overlay that cannot be written is listed and the batch goes on. Exit
+status 0 when every image was processed; 1 when some image or overlay failed (the other
+images are still processed and written); 2 for bad arguments (output location, model
+file); 130 on Ctrl-C, after writing the images finished so far to ``X.partial.parquet``
+(``.csv`` / ``.json``) beside the requested ``--out X.parquet``, so the requested file
+never holds an incomplete batch.
+
+Output files (one row per image): ``image_id`` (file stem; a stem that repeats in the
+batch gets ``-2``, ``-3``, ... in input order), ``path``, ``method``,
 ``rows`` (float, NaN outside the visible extent or where no skyline; a JSON list in CSV,
 ``null`` for NaN in JSON), ``start_col`` / ``end_col`` (inclusive visible extent, thesis
 5.2; -1 for ``no_horizon``), ``cost_mean`` / ``cost_std`` (nodal costs along the path,
@@ -49,6 +59,83 @@ def add_parser(subparsers):
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
     return p
+
+
+def _writable_folder(folder):
+    """None when files can be created in ``folder`` (created if absent), else why not.
+
+    Tried for real (a temporary file is made and removed) rather than with ``os.access``,
+    which does not see read-only mounts and says yes to root."""
+    import tempfile
+
+    folder = Path(folder)
+    existing = folder
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        return f"{existing} is a file, not a folder"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=".skyline-write-test.", dir=folder)
+    except OSError as exc:
+        return f"cannot write into {folder} ({exc.strerror or exc})"
+    import os
+
+    os.close(fd)
+    os.unlink(tmp)
+    return None
+
+
+def check_outputs(out=None, overlay=None):
+    """Check the output locations before any work: ``out`` is a file with a known suffix
+    whose folder is writable, ``overlay`` a writable folder (created when absent).
+    Returns the list of problems, each one line naming the path (empty when all is well)."""
+    problems = []
+    if out is not None:
+        out = Path(out)
+        if out.is_dir():
+            problems.append(f"--out {out}: is a folder; give a file name ending in {', '.join(OUT_SUFFIXES)}")
+        elif out.suffix.lower() not in OUT_SUFFIXES:
+            problems.append(f"--out must end in {', '.join(OUT_SUFFIXES)}: {out}")
+        else:
+            why = _writable_folder(out.parent if str(out.parent) else Path("."))
+            if why:
+                problems.append(f"--out {out}: {why}")
+    if overlay is not None:
+        overlay = Path(overlay)
+        if overlay.exists() and not overlay.is_dir():
+            problems.append(f"--overlay {overlay}: is a file, not a folder")
+        else:
+            why = _writable_folder(overlay)
+            if why:
+                problems.append(f"--overlay {overlay}: {why}")
+    return problems
+
+
+def image_ids(paths):
+    """One ``image_id`` per input path: the file stem, and for a stem seen before in the
+    batch (the same name in another folder, ``a.png`` beside ``a.jpg``) the stem with the
+    smallest suffix ``-2``, ``-3``, ... that no other input uses, so that ids and overlay
+    files stay distinct."""
+    stems = [Path(p).stem for p in paths]
+    all_stems, taken, ids = set(stems), set(), []
+    for stem in stems:
+        cand = stem
+        if cand in taken:
+            k = 2
+            while f"{stem}-{k}" in taken or f"{stem}-{k}" in all_stems:
+                k += 1
+            cand = f"{stem}-{k}"
+        taken.add(cand)
+        ids.append(cand)
+    return ids
+
+
+def partial_path(out):
+    """Where the finished results of an interrupted run go: ``X.partial.parquet`` beside
+    ``X.parquet``, so that the requested file never holds an incomplete batch."""
+    out = Path(out)
+    return out.with_name(f"{out.stem}.partial{out.suffix}")
 
 
 def _overlay(image, rows, path):
@@ -94,16 +181,21 @@ def _write(records, out):
 
 
 def run(args):
-    """Run ``skyline detect``; returns the exit status."""
+    """Run ``skyline detect``; returns the exit status (0 all processed, 1 some image
+    failed or the results could not be written, 2 bad arguments, 130 interrupted)."""
+    import signal
+
     from tqdm import tqdm
 
     from .dcsi import load_model
     from .detect import detect
     from .errors import SkylineError
-    from .image import load_image
+    from .image import MAX_PIXELS, check_image, load_image
 
-    if args.out is not None and args.out.suffix.lower() not in OUT_SUFFIXES:
-        print(f"skyline detect: --out must end in {', '.join(OUT_SUFFIXES)}: {args.out}", file=sys.stderr)
+    problems = check_outputs(args.out, args.overlay)
+    if problems:
+        for msg in problems:
+            print(f"skyline detect: {msg}", file=sys.stderr)
         return 2
     model = None
     if args.model is not None:
@@ -112,36 +204,70 @@ def run(args):
         except SkylineError as exc:
             print(f"skyline detect: {exc}", file=sys.stderr)
             return 2
-    records, failed = [], []
-    bar = tqdm(args.images, desc="skyline detect", unit="img", file=sys.stderr,
+    ids = image_ids(args.images)
+    dup = sorted({Path(n).stem for i, n in zip(ids, args.images) if i != Path(n).stem})
+    if dup:
+        print(f"skyline detect: file name(s) {', '.join(dup)} repeat in this batch; the repeats get "
+              "image_id NAME-2, NAME-3, ... (see the path column)", file=sys.stderr)
+    records, failed, interrupted = [], [], False
+    bar = tqdm(list(zip(args.images, ids)), desc="skyline detect", unit="img", file=sys.stderr,
                disable=args.quiet or len(args.images) < 2)
-    for name in bar:
-        path = Path(name)
-        try:
-            image = load_image(path)
-            det = detect(image, method=args.method, model=model)
-        except (SkylineError, OSError, ValueError) as exc:
-            msg = str(exc) if str(path) in str(exc) else f"{path}: {exc}"
-            failed.append(msg)
-            tqdm.write(f"skyline detect: cannot process {msg}", file=sys.stderr)
-            continue
-        rec = det.as_record(path.stem)
-        rec.update(path=str(path), height=int(image.shape[0]), width=int(image.shape[1]))
-        records.append(rec)
-        if args.overlay is not None:
-            _overlay(image, det.rows, args.overlay / f"{path.stem}_skyline.png")
-        if args.out is None:
-            r = det.rows[np.isfinite(det.rows)]
-            tqdm.write(f"{path}: {det.verdict} (confidence {det.confidence:.2f}), {det.method}, "
-                       f"columns {det.start_col}-{det.end_col}, mean row "
-                       f"{r.mean() if r.size else float('nan'):.1f}, cost mean {det.cost_mean:.4f} "
-                       f"sd {det.cost_std:.4f}, {det.seconds:.3f} s")
-    if args.out is not None and records:
-        _write(records, args.out)
-    if failed:
-        print(f"skyline detect: {len(failed)} of {len(args.images)} image(s) could not be processed:",
+    try:
+        for name, image_id in bar:
+            path = Path(name)
+            try:
+                image = check_image(load_image(path, max_pixels=MAX_PIXELS), str(path))
+                det = detect(image, method=args.method, model=model)
+            except (SkylineError, OSError, ValueError) as exc:
+                msg = str(exc) if str(path) in str(exc) else f"{path}: {exc}"
+                failed.append(msg)
+                tqdm.write(f"skyline detect: cannot process {msg}", file=sys.stderr)
+                continue
+            rec = det.as_record(image_id)
+            rec.update(path=str(path), height=int(image.shape[0]), width=int(image.shape[1]))
+            records.append(rec)
+            if args.overlay is not None:
+                target = args.overlay / f"{image_id}_skyline.png"
+                try:
+                    _overlay(image, det.rows, target)
+                except OSError as exc:  # the batch goes on; the image is listed as failed
+                    msg = f"{target}: cannot write the overlay ({exc.strerror or exc})"
+                    failed.append(msg)
+                    tqdm.write(f"skyline detect: {msg}", file=sys.stderr)
+            if args.out is None:
+                r = det.rows[np.isfinite(det.rows)]
+                tqdm.write(f"{path}: {det.verdict} (confidence {det.confidence:.2f}), {det.method}, "
+                           f"columns {det.start_col}-{det.end_col}, mean row "
+                           f"{r.mean() if r.size else float('nan'):.1f}, cost mean {det.cost_mean:.4f} "
+                           f"sd {det.cost_std:.4f}, {det.seconds:.3f} s")
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        bar.close()
+    # a second Ctrl-C must not cut the writing of what is finished (it takes milliseconds)
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if interrupted else None
+    try:
+        target = args.out if args.out is None or not interrupted else partial_path(args.out)
+        written = None
+        if target is not None and records:
+            try:
+                _write(records, target)
+                written = target
+            except OSError as exc:
+                print(f"skyline detect: cannot write {target} ({exc.strerror or exc}); "
+                      f"the results of {len(records)} image(s) are lost", file=sys.stderr)
+                return 130 if interrupted else 1
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
+    if interrupted:
+        where = f"; the finished results are in {written}" if written else ""
+        print(f"skyline detect: interrupted after {len(records)} of {len(args.images)} image(s){where}",
               file=sys.stderr)
-        for msg in failed:
-            print(f"  {msg}", file=sys.stderr)
+        return 130
+    if failed:
+        if len(args.images) > 1:
+            print(f"skyline detect: {len(failed)} problem(s) in {len(args.images)} image(s), listed above",
+                  file=sys.stderr)
         return 1
     return 0

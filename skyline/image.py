@@ -1,4 +1,4 @@
-"""Image loading and conversion for any bit depth and channel layout."""
+"""Image loading, checking and conversion for any bit depth and channel layout."""
 
 from pathlib import Path
 
@@ -8,19 +8,89 @@ import numpy as np
 from .errors import BadInputError
 
 
-def load_image(path):
+#: Smallest image :func:`check_image` accepts, ``(height, width)``: the thesis's 16x16
+#: patches (3.4.1) need room on both sides of the skyline, and a strip of a few rows has
+#: no skyline to find (a 1388x1 or 3x3 "photo" must not get a ``horizon`` verdict).
+MIN_SIZE = (32, 32)
+#: Largest pixel count :func:`check_image` and ``load_image(max_pixels=...)`` accept: 100
+#: megapixels, about 8 GB of float64 maps in the detector, well above any camera photo.
+MAX_PIXELS = 100_000_000
+#: Image dtypes the library reads (``to_gray`` scales integers by their maximum).
+IMAGE_DTYPES = ("uint8", "uint16", "float16", "float32", "float64")
+
+
+def check_image(image, source="image", min_size=MIN_SIZE, max_pixels=MAX_PIXELS):
+    """Check that ``image`` is a photo the detector can work on; return it as an array.
+
+    Accepted: ``(H, W)`` grey or ``(H, W, C)`` with ``C`` in 1 (grey), 3 (RGB) or 4
+    (RGBA), dtype uint8, uint16 or float (finite values), at least ``min_size`` and at
+    most ``max_pixels`` pixels. Anything else raises :class:`BadInputError` whose message
+    starts with ``source`` (the file name, or ``"image"`` for an array) and says what is
+    wrong, before any work is done (the input is not modified).
+    """
+    if not isinstance(image, np.ndarray):
+        try:
+            image = np.asarray(image)
+        except (ValueError, TypeError) as exc:
+            raise BadInputError(source, f"not an image array ({exc})") from None
+    if image.dtype.name not in IMAGE_DTYPES:
+        raise BadInputError(source, f"image dtype {image.dtype} is not supported "
+                                    f"(use one of {', '.join(IMAGE_DTYPES)})")
+    if image.ndim not in (2, 3) or (image.ndim == 3 and image.shape[2] not in (1, 3, 4)):
+        raise BadInputError(source, f"image shape {image.shape} is not (H, W) grey or (H, W, C) "
+                                    "with 1, 3 or 4 channels")
+    h, w = image.shape[:2]
+    if h * w == 0:
+        raise BadInputError(source, f"image is empty (shape {image.shape})")
+    if h < min_size[0] or w < min_size[1]:
+        raise BadInputError(source, f"image is {h}x{w} pixels, smaller than the minimum "
+                                    f"{min_size[0]}x{min_size[1]} (height x width)")
+    if h * w > max_pixels:
+        raise BadInputError(source, f"image has {h * w} pixels ({h}x{w}), more than the maximum "
+                                    f"{max_pixels}")
+    if image.dtype.kind == "f" and not np.isfinite(image).all():
+        raise BadInputError(source, "image has NaN or infinite values")
+    return image
+
+
+def _header_size(path):
+    """``(width, height)`` from the file header without decoding the pixels (None when
+    Pillow cannot tell), so that a decompression bomb is refused before it is decoded."""
+    try:
+        from PIL import Image
+    except ImportError:  # Pillow comes with matplotlib; without it the decoded size is checked
+        return None
+    try:
+        with Image.open(path) as im:
+            return im.size
+    except Exception:  # noqa: BLE001 - not readable by Pillow: OpenCV decides below
+        return None
+
+
+def load_image(path, max_pixels=None):
     """Read an image file as stored (grey, RGB, RGBA; 8 or 16 bit).
 
     Returns an array of shape ``(H, W)`` or ``(H, W, C)`` with colour channels in RGB
-    order. Raises :class:`BadInputError` naming the file when it is missing, empty,
-    unreadable or truncated.
+    order. Raises :class:`BadInputError` naming the file when it is missing, a folder,
+    empty, unreadable or truncated, or (with ``max_pixels``) larger than ``max_pixels``
+    pixels, which is checked from the header before decoding.
     """
     path = Path(path)
+    if path.is_dir():
+        raise BadInputError(path, "is a folder, not an image file")
     if not path.is_file():
         raise BadInputError(path, "file does not exist")
     if path.stat().st_size == 0:
         raise BadInputError(path, "file is empty")
-    data = np.fromfile(path, dtype=np.uint8)
+    if max_pixels is not None:
+        size = _header_size(path)
+        if size is not None and size[0] * size[1] > max_pixels:
+            raise BadInputError(path, f"image has {size[0] * size[1]} pixels ({size[1]}x{size[0]}), "
+                                      f"more than the maximum {max_pixels}")
+    try:
+        data = np.fromfile(path, dtype=np.uint8)
+    except OSError as exc:
+        raise BadInputError(path, f"cannot be read ({exc.strerror or exc})") from None
     image = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
     if image is None or image.size == 0:
         raise BadInputError(path, "not a readable image (corrupt or unsupported format)")

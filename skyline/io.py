@@ -195,14 +195,38 @@ def state_dict_to_bytes(state, header):
 
 def state_dict_from_bytes(data):
     """Inverse of :func:`state_dict_to_bytes`: ``(state, header)``, read with
-    ``weights_only=True``."""
+    ``weights_only=True``.
+
+    The content is checked, whatever the file is called: a torch zip archive, a mapping of
+    tensors with a JSON object as ``__header__``, and finite floating-point weights.
+    Anything else raises :class:`SchemaError` with one line saying what is wrong (never
+    PyTorch's own advice to load with ``weights_only=False``, which would run pickled code).
+    """
     import io as _io
     import json
 
     import torch
 
-    state = torch.load(_io.BytesIO(data), map_location="cpu", weights_only=True)
-    header = json.loads(bytes(state.pop("__header__").tolist()).decode())
+    if not bytes(data[:4]) == b"PK\x03\x04":
+        raise SchemaError("not a torch state_dict file (no zip archive)")
+    try:
+        state = torch.load(_io.BytesIO(data), map_location="cpu", weights_only=True)
+    except Exception as exc:  # noqa: BLE001 - torch's messages advise unsafe loading
+        raise SchemaError(f"not a torch state_dict file ({type(exc).__name__})") from None
+    if not isinstance(state, dict) or not all(isinstance(v, torch.Tensor) for v in state.values()):
+        raise SchemaError("not a state_dict (a mapping of names to tensors)")
+    if "__header__" not in state:
+        raise SchemaError("a state_dict without the skyline header tensor '__header__'")
+    raw = state.pop("__header__")
+    try:
+        header = json.loads(bytes(raw.to(torch.uint8).tolist()).decode())
+    except (ValueError, TypeError, RuntimeError):
+        header = None
+    if not isinstance(header, dict):
+        raise SchemaError("the '__header__' tensor is not a JSON object")
+    for name, value in state.items():
+        if value.is_floating_point() and not bool(torch.isfinite(value).all()):
+            raise SchemaError(f"weight {name!r} has NaN or infinite values")
     return state, header
 
 

@@ -519,9 +519,11 @@ def classifiers_from_bytes(data, source="<bytes>"):
     from .errors import BadInputError
 
     try:
+        if not bytes(data[:4]) == b"PK\x03\x04":
+            raise ValueError("not an .npz archive")
         with np.load(io.BytesIO(data), allow_pickle=False) as z:
             header = json.loads(bytes(z["header"]).decode())
-            if header.get("kind") != "skyline.verify.GaussianClassifier":
+            if not isinstance(header, dict) or header.get("kind") != "skyline.verify.GaussianClassifier":
                 raise ValueError("not a verification model")
             out = {}
             for n, h in header["classifiers"].items():
@@ -532,10 +534,13 @@ def classifiers_from_bytes(data, source="<bytes>"):
                 k, d = len(out[n].classes), len(out[n].features)
                 if out[n].means.shape != (k, d) or out[n].covariances.shape != (k, d, d):
                     raise ValueError(f"classifier {n!r} has inconsistent array shapes")
+                if not all(np.isfinite(np.asarray(a, np.float64)).all()
+                           for a in (out[n].means, out[n].covariances, out[n].priors)):
+                    raise ValueError(f"classifier {n!r} has NaN or infinite values")
     except BadInputError:
         raise
     except Exception as exc:
-        raise BadInputError(source, f"not a skyline verification model ({exc})") from exc
+        raise BadInputError(source, f"not a skyline verification model ({exc})") from None
     return out, header.get("meta", {})
 
 
