@@ -35,9 +35,12 @@ for _i, _d in enumerate(config["datasets"]):
     else:
         DATASETS[_d["name"]] = _d
 
-# Each stage appends the tables and figures the report shows.
+# Each stage appends the tables and figures the report shows, and its run-time tables
+# (results/benchmarks/tables/: wall-clock seconds differ run to run, so they are kept
+# out of the byte-identical results and shown in results/benchmarks/report/speed.md).
 REPORT_TABLES = []
 REPORT_FIGURES = []
+REPORT_SPEED = []
 
 
 SYNTHETIC = [n for n, d in DATASETS.items() if d["kind"] == "synthetic"]

@@ -13,6 +13,7 @@ if CONTEXT_SETS:
             manifests=[manifest_path(ds) for ds in CONTEXT_SETS],
         output:
             records="results/context/crossval.parquet",
+            timings="results/benchmarks/context_crossval/all.timings.parquet",
             table="results/tables/table_context_cv.parquet",
             figure=report("results/figures/detect_real_failures.png", category="Real photos",
                           caption="../report/detect_real_failures.rst"),

@@ -67,6 +67,7 @@ rule dcsi_maps:
         rasters="results/dcsi/{dataset}/{model}.parquet",
         dcsi="results/paths/{dataset}/{model}-dcsi.parquet",
         mdcsi="results/paths/{dataset}/{model}-mdcsi.parquet",
+        timings="results/benchmarks/dcsi_maps/{dataset}_{model}.timings.parquet",
     wildcard_constraints:
         model="svm|cnn",
     params:

@@ -21,6 +21,7 @@ rule edges_msee:
         msee="results/edges/{dataset}/msee.parquet",
         sweep="results/edges/{dataset}/canny_count.parquet",
         stats="results/edges/{dataset}/edge_counts.parquet",
+        timings="results/benchmarks/edges_msee/{dataset}.timings.parquet",
     params:
         edges=EDGES,
     log:
@@ -138,6 +139,7 @@ rule edges_paths:
         scores="results/edges/{dataset}/scores.parquet",
     output:
         **{m: f"results/paths/{{dataset}}/{m}.parquet" for m in EDGE_METHODS},
+        timings="results/benchmarks/edges_paths/{dataset}.timings.parquet",
     params:
         lie=config["lie"],
         costs=EDGE_COSTS,
@@ -158,8 +160,10 @@ rule edges_paths:
 rule edges_table_4_1:
     input:
         stats=[f"results/edges/{ds}/edge_counts.parquet" for ds in EDGE_T41_DATASETS],
+        timings=[f"results/benchmarks/edges_msee/{ds}.timings.parquet" for ds in EDGE_T41_DATASETS],
     output:
-        "results/tables/table_4_1.parquet",
+        table="results/tables/table_4_1.parquet",
+        speed="results/benchmarks/tables/table_4_1.parquet",
     params:
         table="table_4_1",
         datasets=EDGE_T41_DATASETS,
@@ -237,5 +241,6 @@ rule edges_figures:
 
 REPORT_TABLES.extend(["results/tables/table_4_1.parquet", "results/tables/table_4_2.parquet",
                       "results/tables/table_4_3.parquet"])
+REPORT_SPEED.append("results/benchmarks/tables/table_4_1.parquet")
 REPORT_FIGURES.extend([f"results/figures/figure_{n}.png" for n in
                        ("3_1", "3_3", "3_6", "3_7", "4_1", "4_3", "4_5")])

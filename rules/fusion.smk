@@ -11,6 +11,7 @@ rule fusion_paths:
         model=lambda wc: DCSI_MODELS[wc.model],
     output:
         **{k: f"results/paths/{{dataset}}/{{model}}-dcsi+{k}.parquet" for k in FUSION["kinds"]},
+        timings="results/benchmarks/fusion_paths/{dataset}_{model}.timings.parquet",
     wildcard_constraints:
         model="svm|cnn",
     params:
@@ -145,6 +146,7 @@ rule select_model:
     output:
         **DETECT_SELECTED,
         table="results/tables/detect_selection.parquet",
+        speed="results/benchmarks/tables/detect_selection.parquet",
     params:
         candidates=[[t, k] for t, k, _ in DETECT_CANDIDATES],
         methods=DETECT["methods"],

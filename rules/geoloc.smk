@@ -15,7 +15,8 @@ rule geoloc_localize:
         unpack(geoloc_score_input),
         manifest=lambda wc: manifest_path(wc.dataset),
     output:
-        "results/geoloc/{dataset}/{score}.parquet",
+        solutions="results/geoloc/{dataset}/{score}.parquet",
+        timings="results/benchmarks/geoloc_localize/{dataset}_{score}.timings.parquet",
     wildcard_constraints:
         score="dcsi|dcsi_contrast|oracle",
     params:
@@ -48,10 +49,13 @@ rule geoloc_localize:
 rule geoloc_tables:
     input:
         solutions=[s for ds in GEOLOC_DATASETS for s in geoloc_solutions(ds)],
+        timings=[f"results/benchmarks/geoloc_localize/{ds}_{score}.timings.parquet"
+                 for ds in GEOLOC_DATASETS for score in GEOLOC_SCORES],
     output:
         table_7_1="results/tables/table_7_1.parquet",
         table_7_2="results/tables/table_7_2.parquet",
         summary="results/tables/table_7_summary.parquet",
+        speed="results/benchmarks/tables/table_7_summary.parquet",
     params:
         datasets=GEOLOC_DATASETS,
         thresholds=GEOLOC["thresholds_deg"],
@@ -99,7 +103,8 @@ rule geoloc_ablation:
         manifest=lambda wc: manifest_path(wc.dataset),
         rasters=lambda wc: f"results/dcsi/{wc.dataset}/{GEOLOC['model']}.parquet",
     output:
-        "results/tables/table_7_search_{dataset}.parquet",
+        table="results/tables/table_7_search_{dataset}.parquet",
+        speed="results/benchmarks/tables/table_7_search_{dataset}.parquet",
     params:
         model=GEOLOC["model"],
         oracle_sigma_px=GEOLOC["oracle_sigma_px"],
@@ -128,6 +133,9 @@ rule geoloc_ablation:
 
 
 if GEOLOC_DATASETS:
+    REPORT_SPEED.extend(["results/benchmarks/tables/table_7_summary.parquet"]
+                        + ([f"results/benchmarks/tables/table_7_search_{ds}.parquet" for ds in GEOLOC_DATASETS]
+                           if GEOLOC["ablation"] else []))
     REPORT_TABLES.extend([
         "results/tables/table_7_1.parquet",
         "results/tables/table_7_2.parquet",

@@ -6,10 +6,12 @@ rule report:
     input:
         tables=REPORT_TABLES,
         figures=REPORT_FIGURES,
+        speed=REPORT_SPEED,
         bad=expand("results/data/{dataset}/bad_inputs.parquet", dataset=list(DATASETS)),
     output:
         html="results/report/index.html",
         md="results/report/report.md",
+        speed="results/benchmarks/report/speed.md",
     params:
         title=config.get("report", {}).get("title", "skyline report"),
         missing_datasets=MISSING_DATASETS,

@@ -96,6 +96,7 @@ rule segment_predict:
     output:
         masks="results/segment/{dataset}/{segmethod}.parquet",
         paths="results/paths/{dataset}/segment_{segmethod}.parquet",
+        timings="results/benchmarks/segment_predict/{dataset}_{segmethod}.timings.parquet",
     params:
         method=lambda wc: wc.segmethod,
         settings=lambda wc: seg_settings(wc.segmethod),
@@ -120,8 +121,11 @@ rule segment_tables:
                      segmethod=SEG_METHODS),
         paths=expand("results/paths/{dataset}/segment_{segmethod}.parquet", dataset=SEG_TEST,
                      segmethod=SEG_METHODS),
+        timings=expand("results/benchmarks/segment_predict/{dataset}_{segmethod}.timings.parquet",
+                       dataset=SEG_TEST, segmethod=SEG_METHODS),
     output:
         scores="results/segment/scores.parquet",
+        speed="results/benchmarks/tables/table_6_speed.parquet",
         t61="results/tables/table_6_1.parquet",
         t62="results/tables/table_6_2.parquet",
         t63="results/tables/table_6_3.parquet",
@@ -170,6 +174,7 @@ rule segment_figure:
 
 REPORT_TABLES.extend(["results/tables/table_6_1.parquet", "results/tables/table_6_2.parquet",
                       "results/tables/table_6_3.parquet"])
+REPORT_SPEED.append("results/benchmarks/tables/table_6_speed.parquet")
 REPORT_FIGURES.append("results/figures/figure_6_3.png")
 REPORT_FIGURES.extend(f"results/figures/segment_{n}_training.png" for n in SEG_NETS)
 

@@ -123,6 +123,7 @@ if _PA in DATASETS:
             full_paths=f"results/paths/{_PA}/{_PA_MODEL}-mdcsi.parquet",
         output:
             paths=f"results/paths/{_PA}/{_PA_MODEL}-mdcsi-partial.parquet",
+            timings="results/benchmarks/verify_partial/all.timings.parquet",
             table="results/tables/table_5_2.parquet",
             fig_5_3=report("results/figures/figure_5_3.png", category="Chapter 5"),
             fig_5_4=report("results/figures/figure_5_4.png", category="Chapter 5"),

@@ -1,5 +1,6 @@
 """Rule `context_crossval`: grouped cross-validation of the context-aware detector on the
-real photos (skyline.crossval), beside the shipped thesis method on the same photos."""
+real photos (skyline.crossval), beside the shipped thesis method on the same photos. The
+seconds of each detection go to ``timings`` (dataset, image_id, method, fold, seconds)."""
 
 import pandas as pd
 import torch
@@ -8,7 +9,7 @@ from skyline import context, crossval
 from skyline.datasets.real import photo_set
 from skyline.datasets.split import group_folds
 from skyline.detect import model_card
-from skyline.io import read_manifest, write_figure, write_paths, write_table
+from skyline.io import read_manifest, split_timings, write_figure, write_paths, write_table, write_timings
 from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:
@@ -28,7 +29,9 @@ with script_logging(snakemake) as log:
     # the baseline again, judged by verifiers fitted to real paths of the other folds
     real_verified, _ = crossval.verifier_crossval(photos, folds, baseline, progress=log.info)
     records = pd.concat([records, real_verified], ignore_index=True)
+    records, timings = split_timings(records, ("dataset", "image_id", "method", "fold"))
     write_paths(records, snakemake.output.records)
+    write_timings(timings, snakemake.output.timings, title="seconds per photo of the grouped cross-validation")
     table = crossval.summary_table(records)
     write_table(table, snakemake.output.table, title="Real photos: grouped cross-validation",
                 thesis_section="4.5.6, 4.5.7 (ours: context-aware detection)",

@@ -4,7 +4,7 @@ Writes ``results/dcsi/{dataset}/{model}.parquet`` (raster contract, one DCSI per
 and the paths of the DCSI and of the mDCSI (eq. 3.13) through the delta = 1 graph
 (3.5.3): ``results/paths/{dataset}/{model}-dcsi.parquet`` and ``...-mdcsi.parquet`` (paths
 contract plus ``error``: mean absolute error against the manifest's truth, eq. 4.1, and
-``split``).
+``split``); the seconds per image and path go to ``timings`` (image_id, method, seconds).
 """
 
 import time
@@ -16,7 +16,7 @@ from tqdm import tqdm
 from skyline import dcsi
 from skyline.dp import shortest_path
 from skyline.image import load_image, to_gray
-from skyline.io import read_manifest, write_paths, write_rasters
+from skyline.io import read_manifest, split_timings, write_paths, write_rasters, write_timings
 from skyline.metrics import mean_abs_error
 from skyline.workflow import script_logging, threads
 
@@ -52,9 +52,13 @@ with script_logging(snakemake) as log:
             yield rec.image_id, score.astype(np.float32)
 
     write_rasters(snakemake.output.rasters, maps(), model=p.model, score_norm=p.dcsi["score_norm"])
+    timings = []
     for kind in ("dcsi", "mdcsi"):
-        df = pd.DataFrame(recs[kind])
+        df, t = split_timings(pd.DataFrame(recs[kind]), ("image_id", "method"))
         write_paths(df, snakemake.output[kind])
+        timings.append(t)
         test = df[df["split"] == "test"]["error"]
         log.info("%s-%s on %s: mean error %.3f px over %d test images", p.model, kind,
                  p.dataset, test.mean(), test.notna().sum())
+    write_timings(pd.concat(timings, ignore_index=True), snakemake.output.timings,
+                  title=f"seconds per image of the {p.model} DCSI paths")

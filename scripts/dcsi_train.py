@@ -2,7 +2,8 @@
 
 Writes the model (``results/models/{model}.npz`` for the SVM, ``.pt`` state_dict for the
 CNN) and its model card ``results/models/{model}_card.parquet``: one row with the
-training data set, images, key points, parameters, training accuracy and seconds.
+training data set, images, key points, parameters and training accuracy (the training
+time is in the rule's benchmark file and log: it would make the files differ run to run).
 """
 
 import json
@@ -64,7 +65,7 @@ with script_logging(snakemake) as log:
     seconds = time.perf_counter() - t0
     card = {"model": p.model, "kind": p.kind, "train_dataset": p.train_dataset,
             "train_images": sorted(used), "n_keypoints": int(len(y)),
-            "n_positive": int(y.sum()), "train_accuracy": float(acc), "train_seconds": seconds,
+            "n_positive": int(y.sum()), "train_accuracy": float(acc),
             "seed": int(p.seed), "parameters": params, "thesis_section": "3.4.1"}
     dcsi.save_model(model, snakemake.output.model, meta=card)
     row = {k: (json.dumps(v) if isinstance(v, (list, dict)) else v) for k, v in card.items()}

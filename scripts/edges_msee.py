@@ -5,7 +5,8 @@ Outputs: ``msee.parquet`` (bool rasters E_m), ``canny_count.parquet`` (uint8 ras
 how many of the sweep's Canny maps each pixel is an edge, so MSEE for any k is
 ``count > k``), ``edge_counts.parquet`` (image_id str, n_canny int64 -- MATLAB default
 ``edge(I, 'canny')``, n_canny_first int64 -- Canny at the sweep's lowest thresholds,
-n_msee int64, seconds float64 -- the 19-threshold MSEE time).
+n_msee int64) and ``timings`` (image_id, seconds float64 -- the 19-threshold MSEE time;
+:func:`skyline.io.write_timings`).
 """
 
 import time
@@ -15,7 +16,7 @@ import pandas as pd
 
 from skyline.edges import canny, canny_stack, canny_sweep, msee_from_count
 from skyline.image import load_image
-from skyline.io import atomic_path, read_manifest, write_rasters
+from skyline.io import atomic_path, read_manifest, split_timings, write_rasters, write_timings
 from skyline.workflow import script_logging
 
 
@@ -49,6 +50,8 @@ with script_logging(snakemake) as log:
                 variant=e.get("msee_variant", "thesis"))
     write_rasters(snakemake.output.msee, msee_maps, **meta)
     write_rasters(snakemake.output.sweep, counts, **meta)
-    df = pd.DataFrame(stats, columns=["image_id", "n_canny", "n_canny_first", "n_msee", "seconds"])
+    df, timings = split_timings(pd.DataFrame(stats, columns=["image_id", "n_canny", "n_canny_first",
+                                                             "n_msee", "seconds"]))
     with atomic_path(snakemake.output.stats) as tmp:
         df.to_parquet(tmp, index=False)
+    write_timings(timings, snakemake.output.timings, title="seconds of the MSEE sweep per image")

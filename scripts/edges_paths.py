@@ -6,7 +6,8 @@ eq. 4.1 mean absolute error against the truth, and ``fallback``, True where no f
 path existed and non-nodes were crossed at ``lie.fallback_cost``) for the methods
 ``lie`` (Canny edges, gap filling, eq. 2.4 bias), ``gr`` (G_r, eqs. 3.6-3.9, dense),
 ``cls_edges`` (SIFT+HOG classified edges E_+, 3.3.2), ``cls_scores`` (their scores S,
-eq. 3.10) and ``cls_scores_gr`` (S with G_r, eq. 3.11).
+eq. 3.10) and ``cls_scores_gr`` (S with G_r, eq. 3.11). The seconds of each path go to
+``timings`` (image_id, method, seconds; :func:`skyline.io.write_timings`).
 """
 
 import time
@@ -18,7 +19,7 @@ from skyline.costs import classified_edge_cost, gradient_cost, score_cost, score
 from skyline.dp import shortest_path
 from skyline.edges import canny
 from skyline.image import load_image
-from skyline.io import read_manifest, read_rasters, write_paths
+from skyline.io import read_manifest, read_rasters, split_timings, write_paths, write_timings
 from skyline.lie import lie_path
 from skyline.metrics import mean_abs_error
 from skyline.workflow import script_logging
@@ -74,7 +75,11 @@ with script_logging(snakemake) as log:
                                   error=mean_abs_error(r.rows, rec.gt_rows),
                                   fallback=bool(fell_back.get(name, False))))
     log.info("%d images; Lie et al. needed the fallback cost on %d", len(man), n_fallback)
+    timings = []
     for name in METHODS:
-        df = pd.DataFrame(out[name])
+        df, t = split_timings(pd.DataFrame(out[name]), ("image_id", "method"))
         log.info("%-14s mean error %.3f", name, df["error"].mean() if len(df) else float("nan"))
         write_paths(df, getattr(snakemake.output, name))
+        timings.append(t)
+    write_timings(pd.concat(timings, ignore_index=True), snakemake.output.timings,
+                  title="seconds per image and method of rule edges_paths")

@@ -9,7 +9,7 @@ error of Lie et al. and the nodal costs of 3.3 (basalt: its test split).
 import numpy as np
 import pandas as pd
 
-from skyline.io import read_manifest, read_paths, write_table
+from skyline.io import read_manifest, read_paths, read_table, write_table
 from skyline.workflow import script_logging
 
 THESIS_4_1 = {"basalt": 66.37, "web": 43.45}
@@ -28,9 +28,11 @@ def col(ds):
 with script_logging(snakemake) as log:
     p = snakemake.params
     if p.table == "table_4_1":
-        rows = []
-        for ds, path in zip(p.datasets, snakemake.input.stats):
+        rows, speed = [], []
+        for ds, path, tpath in zip(p.datasets, snakemake.input.stats, snakemake.input.timings):
             st = pd.read_parquet(path)
+            speed.append({"dataset": ds, "n_images": int(len(st)),
+                          "msee_ms_mean": float(1e3 * read_table(tpath)["seconds"].mean())})
             red = 100.0 * (st["n_canny"] - st["n_msee"]) / st["n_canny"].where(st["n_canny"] > 0)
             red1 = 100.0 * (st["n_canny_first"] - st["n_msee"]) / st["n_canny_first"].where(st["n_canny_first"] > 0)
             rows.append({"dataset": ds, "n_images": int(len(st)),
@@ -38,9 +40,10 @@ with script_logging(snakemake) as log:
                          "reduction_pct_thesis": THESIS_4_1.get(ds, np.nan),
                          "reduction_vs_sweep_first_pct": float(red1.mean()),
                          "canny_edges_mean": float(st["n_canny"].mean()),
-                         "msee_edges_mean": float(st["n_msee"].mean()),
-                         "msee_ms_mean": float(1e3 * st["seconds"].mean())})
-        write_table(pd.DataFrame(rows), snakemake.output[0], title="Importance of MSEE: average % reduction in edges",
+                         "msee_edges_mean": float(st["n_msee"].mean())})
+        write_table(pd.DataFrame(speed), snakemake.output.speed, title="Run time of the MSEE sweep (Table 4.1)",
+                    thesis_section="Table 4.1 (4.2.1)", notes="msee_ms_mean: milliseconds per image, 19 thresholds")
+        write_table(pd.DataFrame(rows), snakemake.output.table, title="Importance of MSEE: average % reduction in edges",
                     thesis_section="Table 4.1 (4.2.1)",
                     notes="reduction_pct: MSEE (sigma 2, 19 thresholds, k = 3) against MATLAB's default "
                           "edge(I, 'canny') (sigma sqrt 2, automatic thresholds); reduction_vs_sweep_first_pct: "

@@ -50,6 +50,6 @@ with script_logging(snakemake) as log:
             has_gt = gt is not None and gt.size and np.isfinite(gt).any()
             rows.append(dict(det.as_record(rec.image_id), dataset=p.dataset,
                              error=mean_abs_error(det.rows, gt) if has_gt else float("nan")))
-    df = pd.DataFrame(rows).drop(columns=["confidence", "verdict"])
+    df = pd.DataFrame(rows).drop(columns=["confidence", "verdict", "seconds"])  # timing: the benchmark file
     write_paths(df, snakemake.output.paths)
     log.info("%s: %d paths of %d images (%s)", p.dataset, len(df), len(man), ", ".join(p.methods))

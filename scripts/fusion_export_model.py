@@ -9,7 +9,8 @@ are copied next to the card and ``model_card.json`` records what they were train
 their parameters, the chosen method, every candidate's measured errors and the raw
 scores of each model on a fixed probe image (so a test can check that the shipped files
 reproduce them). The candidates' errors also go to
-``results/tables/detect_selection.parquet``.
+``results/tables/detect_selection.parquet``, their seconds per image to ``speed``
+(``results/benchmarks/tables/detect_selection.parquet``).
 """
 
 import json
@@ -23,7 +24,7 @@ from skyline import __version__, dcsi, fusion
 from skyline.detect import PROBE_POINTS, parse_method, probe_image
 from skyline.dp import shortest_path
 from skyline.image import load_image, to_gray
-from skyline.io import atomic_path, read_manifest, write_table
+from skyline.io import atomic_path, read_manifest, split_timings, write_table, write_timings
 from skyline.metrics import mean_abs_error
 from skyline.workflow import script_logging, threads
 
@@ -82,6 +83,8 @@ with script_logging(snakemake) as log:
     table["seconds"] = per_image.groupby(["train_set", "method"])["seconds"].mean().reindex(
         pd.MultiIndex.from_frame(table[["train_set", "method"]])).to_numpy()
     table = table.sort_values(["score", "train_set", "method"]).reset_index(drop=True)
+    table, speed = split_timings(table, ("train_set", "method"))
+    write_timings(speed, snakemake.output.speed, title="seconds per image of the detect candidates")
     best = table.iloc[0]
     write_table(table, snakemake.output.table, title="Choice of the shipped `skyline detect` model",
                 thesis_section="4.5.5",

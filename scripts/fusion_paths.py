@@ -4,7 +4,7 @@ For every image of a data set: the DCSI of the classifier (exact, recomputed fro
 model), Canny edges (eq. 4.2), MSEE edges (eq. 4.3) and the gradient cost G_r (eq. 3.11),
 then the delta = 1 DP of 3.5.3. Writes one paths file per fusion,
 ``results/paths/{dataset}/{model}-dcsi+{canny,msee,gr}.parquet`` (paths contract plus
-``error`` (eq. 4.1) and ``split``).
+``error`` (eq. 4.1) and ``split``); the seconds per image and fusion go to ``timings``.
 """
 
 import time
@@ -15,7 +15,7 @@ from tqdm import tqdm
 from skyline import dcsi, fusion
 from skyline.dp import shortest_path
 from skyline.image import load_image, to_gray
-from skyline.io import read_manifest, write_paths
+from skyline.io import read_manifest, split_timings, write_paths, write_timings
 from skyline.metrics import mean_abs_error
 from skyline.workflow import script_logging, threads
 
@@ -49,9 +49,13 @@ with script_logging(snakemake) as log:
                                    cost_mean=res.cost_mean, cost_std=res.cost_std,
                                    seconds=t_map + time.perf_counter() - t1,
                                    error=mean_abs_error(res.rows, rec.gt_rows), split=rec.split))
+    timings = []
     for kind in kinds:
-        df = pd.DataFrame(recs[kind])
+        df, t = split_timings(pd.DataFrame(recs[kind]), ("image_id", "method"))
         write_paths(df, snakemake.output[kind])
+        timings.append(t)
         test = df[df["split"] == "test"]["error"]
         log.info("%s-dcsi+%s on %s: mean error %.3f px over %d test images", p.model, kind,
                  p.dataset, test.mean(), test.notna().sum())
+    write_timings(pd.concat(timings, ignore_index=True), snakemake.output.timings,
+                  title=f"seconds per image of the {p.model} fusion paths")

@@ -3,7 +3,7 @@ coarse yaw/pitch sweep needed (7.1.2)? Every search variant of ``geoloc.ablation
 (overrides of ``geoloc.pso``) runs on every photo, on the DCSI and on the oracle band,
 from the same panorama; one row per (score, variant): share of images with every angle
 within each threshold, share where the swarm reached the fitness of the true
-orientation, fitness evaluations and seconds per image.
+orientation and fitness evaluations per image; the seconds per image go to ``speed``.
 """
 
 import numpy as np
@@ -11,7 +11,7 @@ import pandas as pd
 
 from skyline import geoloc
 from skyline.dem import read_dem
-from skyline.io import read_manifest, read_rasters, write_table
+from skyline.io import read_manifest, read_rasters, split_timings, write_table, write_timings
 from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
@@ -59,7 +59,9 @@ with script_logging(snakemake) as log:
         out.append(r)
     table = pd.DataFrame(out)
     log.info("search variants:\n%s", table.to_string())
-    write_table(table, snakemake.output[0], title="PSO search variants: single swarm (thesis), "
+    table, speed = split_timings(table, ("method", "variant"))
+    write_timings(speed, snakemake.output.speed, title="PSO search variants, seconds per image")
+    write_table(table, snakemake.output.table, title="PSO search variants: single swarm (thesis), "
                 "restarts, coarse yaw/pitch sweep", thesis_section="7.1.2",
                 notes="Each variant overrides geoloc.pso; all start from the same panorama "
                       "and prior. search_reached_truth: the swarm's fitness is at least that "

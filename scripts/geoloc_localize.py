@@ -14,10 +14,11 @@ Writes ``results/geoloc/{dataset}/{score}.parquet``, one row per image:
     true_*_deg, prior_*_deg, yaw_err, pitch_err, roll_err (absolute, degrees), max_err,
     prior_max_err float64; pixel_error (eq. 7.3 against the manifest's gt_rows),
     render_floor_px (eq. 7.3 of the skyline rendered at the true pose), fitness,
-    fitness_truth (eq. 7.1 at the estimate / at the true pose), seconds (search),
-    seconds_panorama float64; n_evaluations int64; rows list<float32> (the PSO skyline);
-    history_fitness, history_yaw, history_pitch, history_roll list<float64> (best so far
-    after each iteration).
+    fitness_truth (eq. 7.1 at the estimate / at the true pose) float64; n_evaluations
+    int64; rows list<float32> (the PSO skyline); history_fitness, history_yaw,
+    history_pitch, history_roll list<float64> (best so far after each iteration).
+and ``timings`` (image_id, method, seconds (search), seconds_panorama float64;
+:func:`skyline.io.write_timings`).
 """
 
 import time
@@ -28,7 +29,7 @@ import pandas as pd
 from skyline import geoloc
 from skyline.dem import read_dem
 from skyline.errors import BadInputError
-from skyline.io import atomic_path, read_manifest, read_rasters
+from skyline.io import atomic_path, read_manifest, read_rasters, split_timings, write_timings
 from skyline.workflow import script_logging
 
 REQUIRED = ["lat", "lon", "alt_m", "fov_deg", "yaw_deg", "pitch_deg", "roll_deg",
@@ -93,5 +94,7 @@ with script_logging(snakemake) as log:
     log.info("%s on %s: %d images, every angle within 1 deg: %.2f, mean pixel error %.2f",
              method, dataset, len(df), float(np.mean(df["max_err"] <= 1.0)),
              float(df["pixel_error"].mean()))
-    with atomic_path(snakemake.output[0]) as tmp:
+    df, timings = split_timings(df, ("image_id", "method"))
+    with atomic_path(snakemake.output.solutions) as tmp:
         df.to_parquet(tmp, index=False)
+    write_timings(timings, snakemake.output.timings, title=f"seconds per image of the {method} search")

@@ -1,18 +1,21 @@
 """Rule `geoloc_tables`: Table 7.1 (eq. 7.3 pixel distance between the PSO and the true
 skylines), Table 7.2 (absolute yaw / pitch / roll errors, degrees) and a summary (share of
-images with every angle within each threshold, seconds per image), each with the
-thesis's values in ``_thesis`` columns where the thesis gives them (rows of the DCSI
-score; the oracle rows are ours)."""
+images with every angle within each threshold), each with the thesis's values in
+``_thesis`` columns where the thesis gives them (rows of the DCSI score; the oracle rows
+are ours). The summary's seconds per image (from the timings of rule geoloc_localize) go
+to ``speed``."""
 
 import pandas as pd
 
 from skyline import geoloc
-from skyline.io import write_table
+from skyline.io import read_table, split_timings, write_table, write_timings
 from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params
     sol = pd.concat([pd.read_parquet(f) for f in snakemake.input.solutions], ignore_index=True)
+    timings = pd.concat([read_table(f) for f in snakemake.input.timings], ignore_index=True)
+    sol = sol.merge(timings, on=["image_id", "method"], how="left", validate="one_to_one")
     thresholds = tuple(float(t) for t in p.thresholds)
     t1, t2, ts = [], [], []
     for ds, g in sol.groupby("dataset", sort=False):
@@ -22,6 +25,10 @@ with script_logging(snakemake) as log:
             t.insert(0, "dataset", ds)
             out.append(t)
     t1, t2, ts = (pd.concat(t, ignore_index=True) for t in (t1, t2, ts))
+    ts, speed = split_timings(ts, ("dataset", "method"))
+    write_timings(speed, snakemake.output.speed, title="Geo-localization run time, seconds per image "
+                  "(seconds_search: projection + scoring + swarm; seconds_panorama: the horizon "
+                  "profile rendered once per camera position)")
     notes = ("The thesis's values sit beside eq. 7.1 on the DCSI (<model>-dcsi). "
              "<model>-dcsi-contrast (ours) scores the DCSI on the skyline minus the DCSI "
              "contrast_px rows below it. Oracle rows score a Gaussian band around the true "
@@ -36,9 +43,8 @@ with script_logging(snakemake) as log:
                       "X = [yaw, pitch, roll] (7.1.3). within_* = share of images whose "
                       "error of that angle is at most the threshold. " + notes)
     write_table(ts, snakemake.output.summary, title="Geo-localization summary: images with "
-                "every angle within a threshold, seconds per image", thesis_section="7.2.2",
-                notes="seconds_search: projection + scoring + swarm; seconds_panorama: the "
-                      "horizon profile rendered once per camera position. "
+                "every angle within a threshold", thesis_section="7.2.2",
+                notes="Run times: results/benchmarks/tables/table_7_summary.parquet. "
                       "search_reached_truth: share of images where the swarm's fitness is "
                       "at least that of the true orientation (misses beyond that are the "
                       "score map's, 7.2.3).")

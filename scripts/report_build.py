@@ -1,11 +1,13 @@
-"""Rule `report`: results/report/index.html (self-contained) and report.md."""
+"""Rule `report`: results/report/index.html (self-contained) and report.md, both
+byte-identical for the same config and seed, and the run times of the stages
+(results/benchmarks/report/speed.md, from the timing tables of results/benchmarks/)."""
 
 from pathlib import Path
 
 import pandas as pd
 
 from skyline.io import atomic_path
-from skyline.report import collect, render
+from skyline.report import collect, render, speed_markdown
 from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
@@ -24,4 +26,6 @@ with script_logging(snakemake) as log:
         tmp.write_text(md)
     with atomic_path(snakemake.output.html) as tmp:
         tmp.write_text(html)
+    with atomic_path(snakemake.output.speed) as tmp:
+        tmp.write_text(speed_markdown(snakemake.input.speed, snakemake.params.title))
     log.info("report: %d sections, %d missing items", sum(map(len, sections.values())), len(missing))

@@ -2,7 +2,8 @@
 
 Writes the masks (raster Parquet, bool, True = sky) and the skylines as a paths table
 (the DP path for dcsi / ale, the first non-sky row of the mask for the networks; a
-column that is all sky has NaN), with the seconds each image took.
+column that is all sky has NaN); the seconds each image took go to ``timings``
+(image_id, method, seconds; :func:`skyline.io.write_timings`).
 """
 
 import os
@@ -20,7 +21,7 @@ import torch
 from skyline.dcsi import load_model
 from skyline.errors import BadInputError
 from skyline.image import load_image
-from skyline.io import read_manifest, write_paths, write_rasters
+from skyline.io import read_manifest, split_timings, write_paths, write_rasters, write_timings
 from skyline.segment import ale, rows_from_sky
 from skyline.segment.dcsi_dp import segment_dcsi
 from skyline.segment.training import load_network, predict_sky
@@ -77,8 +78,10 @@ with script_logging(snakemake) as log:
                          start_col=0, end_col=w - 1, cost_mean=np.nan, cost_std=np.nan,
                          seconds=seconds))
     write_rasters(snakemake.output.masks, masks, method=method, convention="True = sky")
-    paths = pd.DataFrame.from_records(recs, columns=["image_id", "method", "rows", "start_col",
-                                                     "end_col", "cost_mean", "cost_std", "seconds"])
+    paths, timings = split_timings(pd.DataFrame.from_records(
+        recs, columns=["image_id", "method", "rows", "start_col", "end_col", "cost_mean", "cost_std",
+                       "seconds"]), ("image_id", "method"))
     write_paths(paths, snakemake.output.paths)
+    write_timings(timings, snakemake.output.timings, title=f"seconds per image of segment_{method}")
     log.info("%s on %s: %d images, %.3f s per image", method, snakemake.wildcards.dataset,
-             len(recs), float(paths["seconds"].mean()) if len(recs) else float("nan"))
+             len(recs), float(timings["seconds"].mean()) if len(recs) else float("nan"))

@@ -1,9 +1,10 @@
 """Rule `segment_tables`: accuracy and pixel distance, raw and post-processed (Tables 6.1-6.3).
 
 Per-image scores go to ``results/segment/scores.parquet`` (columns dataset, method,
-image_id, postprocessing, accuracy, pixel_distance, seconds); each table has one row per
-(test data set, method) with the thesis's value for the corresponding thesis row beside
-ours, followed by the thesis rows we cannot reproduce (pretrained networks).
+image_id, postprocessing, accuracy, pixel_distance); each table has one row per (test data
+set, method) with the thesis's value for the corresponding thesis row beside ours,
+followed by the thesis rows we cannot reproduce (pretrained networks). The seconds per
+image of each method (from the timings of rule segment_predict) go to ``speed``.
 """
 
 import os
@@ -16,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from skyline.datasets.sky_mask import read_mask
-from skyline.io import atomic_path, read_manifest, read_paths, read_rasters, write_table
+from skyline.io import atomic_path, read_manifest, read_rasters, read_table, write_table, write_timings
 from skyline.segment.evaluate import score_segmentation, summarize
 from skyline.segment.masks import truth_sky
 from skyline.thesis import SEGMENT_THESIS_ROW, TABLE_6
@@ -37,8 +38,6 @@ with script_logging(snakemake) as log:
         man = read_manifest(manifests[ds])
         test = man[man["split"] == "test"].set_index("image_id", drop=False)
         preds = {m: read_rasters(f"results/segment/{ds}/{m}.parquet") for m in methods}
-        secs = {m: read_paths(f"results/paths/{ds}/segment_{m}.parquet").set_index("image_id")["seconds"]
-                for m in methods}
         for rec in test.itertuples(index=False):
             shape = (int(rec.height), int(rec.width))
             path = getattr(rec, "sky_mask_path", None)
@@ -52,15 +51,21 @@ with script_logging(snakemake) as log:
                                              hole_connectivity=pp["hole_connectivity"],
                                              object_connectivity=pp["object_connectivity"])
                 for r in recs:
-                    rows.append(dict(dataset=ds, method=m, image_id=rec.image_id,
-                                     seconds=float(secs[m][rec.image_id]), **r))
+                    rows.append(dict(dataset=ds, method=m, image_id=rec.image_id, **r))
         log.info("%s: scored %d test images x %d methods", ds, len(test), len(methods))
-    scores = pd.DataFrame(rows, columns=["dataset", "method", "image_id", "seconds",
+    scores = pd.DataFrame(rows, columns=["dataset", "method", "image_id",
                                          "postprocessing", "accuracy", "pixel_distance"])
     with atomic_path(snakemake.output.scores) as tmp:
         scores.to_parquet(tmp, index=False)
     summary = summarize(scores)
-    timing = scores[scores["postprocessing"] == "raw"].groupby(["dataset", "method"])["seconds"].mean()
+    speed = []
+    for ds in datasets:
+        for m in methods:
+            t = read_table(f"results/benchmarks/segment_predict/{ds}_{m}.timings.parquet")
+            speed.append(dict(dataset=ds, method=m, n_images=int(len(t)),
+                              seconds_per_image=float(t["seconds"].mean()) if len(t) else np.nan))
+    write_timings(pd.DataFrame(speed), snakemake.output.speed,
+                  title="Run time of the segmentation methods (Tables 6.1-6.3), seconds per image")
 
     notes = ("Ours: trained on the training split of the synthetic '{train}' set (CH1 role) and "
              "tested on the test splits of {ds}; the thesis's values (`_thesis`) are for its "
@@ -81,14 +86,13 @@ with script_logging(snakemake) as log:
             out.append(dict(dataset=rec.dataset, method=rec.method, thesis_approach=approach,
                             n_images=int(rec.n_images), accuracy=rec.accuracy, accuracy_thesis=ta,
                             pd_mean=rec.pd_mean, pd_mean_thesis=tm, pd_std=rec.pd_std,
-                            pd_std_thesis=ts,
-                            seconds_per_image=float(timing.get((rec.dataset, rec.method), np.nan))))
+                            pd_std_thesis=ts))
         for approach, (ta, tm, ts) in THESIS[kind].items():
             if approach in {THESIS_ROW[m] for m in methods}:
                 continue
             out.append(dict(dataset="(thesis only)", method="-", thesis_approach=approach, n_images=0,
                             accuracy=np.nan, accuracy_thesis=ta, pd_mean=np.nan, pd_mean_thesis=tm,
-                            pd_std=np.nan, pd_std_thesis=ts, seconds_per_image=np.nan))
+                            pd_std=np.nan, pd_std_thesis=ts))
         table = pd.DataFrame(out)
         write_table(table, getattr(snakemake.output, key), title=title, thesis_section=section,
                     notes=notes)

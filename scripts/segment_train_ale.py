@@ -9,11 +9,10 @@ import json
 import time
 
 import pandas as pd
-import skops.io as sio
 
 from skyline.datasets.sky_mask import read_mask
 from skyline.image import load_image
-from skyline.io import atomic_path, read_manifest
+from skyline.io import atomic_path, read_manifest, skops_bytes
 from skyline.segment import ale
 from skyline.segment.masks import truth_sky
 from skyline.workflow import script_logging, threads
@@ -42,10 +41,10 @@ with script_logging(snakemake) as log:
     clf, info = ale.train_classifier(images, skies, params)
     seconds = time.perf_counter() - t0
     with atomic_path(snakemake.output.model) as tmp:
-        sio.dump(clf, tmp)
+        tmp.write_bytes(skops_bytes(clf))  # skops's own dump differs run to run
     card = pd.DataFrame([{
         "model": "segment_ale", "method": "ale", "train_dataset": snakemake.params.train_dataset,
-        "n_train_images": int(len(train)), **info, "seconds": seconds,
+        "n_train_images": int(len(train)), **info,  # seconds: in the log and benchmark file
         "params": json.dumps(cfg, sort_keys=True)}])
     with atomic_path(snakemake.output.card) as tmp:
         card.to_parquet(tmp, index=False)

@@ -49,7 +49,7 @@ with script_logging(snakemake) as log:
         "model": "segment_dcsi", "method": "dcsi", "train_dataset": snakemake.params.train_dataset,
         "n_train_images": int(len(train)), "n_samples": int(len(y)),
         "n_positive": int(y.sum()), "train_accuracy": float(model.meta["train_accuracy"]),
-        "seconds": seconds, "params": json.dumps(p, sort_keys=True)}])
+        "params": json.dumps(p, sort_keys=True)}])  # seconds: in the log and benchmark file
     with atomic_path(snakemake.output.card) as tmp:
         card.to_parquet(tmp, index=False)
     log.info("DCSI SVM: %d images, %d patches, train accuracy %.3f, %.1f s", len(train), len(y),

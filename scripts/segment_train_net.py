@@ -70,6 +70,8 @@ with script_logging(snakemake) as log:
         "epoch %(epoch)d train loss %(train_loss).4f val loss %(val_loss).4f "
         "val acc %(val_accuracy).4f (%(seconds).0f s)", r))
     seconds = time.perf_counter() - t0
+    # the wall-clock seconds of each epoch stay in the log: the model file must not vary
+    hist = [{k: v for k, v in r.items() if k != "seconds"} for r in hist]
     save_network(snakemake.output.model, arch, model, hist,
                  extra={"work_width": work_width, "train_dataset": snakemake.params.train_dataset})
     h = pd.DataFrame(hist)
@@ -81,7 +83,7 @@ with script_logging(snakemake) as log:
         "epochs": int(tp.epochs), "final_train_loss": float(h["train_loss"].iloc[-1]),
         "final_val_loss": float(h["val_loss"].iloc[-1]),
         "final_val_accuracy": float(h["val_accuracy"].iloc[-1]),
-        "pretrained": False, "seconds": seconds,
+        "pretrained": False,
         "params": json.dumps(cfg, sort_keys=True)}])
     with atomic_path(snakemake.output.card) as tmp:
         card.to_parquet(tmp, index=False)
@@ -100,7 +102,7 @@ with script_logging(snakemake) as log:
     ax.set_ylabel("cross-entropy loss")
     ax.set_yscale("log")
     ax.set_title(f"{arch} trained from scratch on {snakemake.params.train_dataset} "
-                 f"({len(train)} images, {seconds:.0f} s)")
+                 f"({len(train)} images, {int(tp.epochs)} epochs)")
     top.legend(handles=handles, loc="center right", fontsize=8)
     fig.tight_layout()
     with atomic_path(snakemake.output.curve) as tmp:

@@ -20,7 +20,8 @@ import pandas as pd
 
 from skyline import dcsi, partial
 from skyline.image import load_image, to_rgb8
-from skyline.io import iter_rasters, read_manifest, read_paths, write_paths, write_table, write_figure
+from skyline.io import (iter_rasters, read_manifest, read_paths, split_timings, write_figure, write_paths,
+                        write_table, write_timings)
 from skyline.workflow import script_logging
 
 THESIS_FOUND, THESIS_N = 35, 40  # 5.2.1: "successfully find the partial horizon in 35 of them"
@@ -45,8 +46,9 @@ with script_logging(snakemake) as log:
                          split=man.loc[image_id, "split"], found=ev["found"], overlap=ev["overlap"],
                          start_error=ev["start_error"], end_error=ev["end_error"],
                          gt_start_col=ev["gt_start_col"], gt_end_col=ev["gt_end_col"]))
-    df = pd.DataFrame(recs)
+    df, timings = split_timings(pd.DataFrame(recs), ("image_id", "method"))
     write_paths(df, snakemake.output.paths)
+    write_timings(timings, snakemake.output.timings, title="seconds per image of the partial-horizon path")
 
     full = read_paths(snakemake.input.full_paths)
     full_ev = pd.DataFrame([partial.evaluate_partial(r, man.loc[i, "gt_rows"], **ev_kw)

@@ -23,14 +23,17 @@ Rasters (MSEE maps, DCSIs, fused maps, segmentations), one row per image:
     quantization error is at most ``scale / 2`` (range / 131068).
 Paths, one row per image and method:
     image_id str, method str, rows list<float32> (NaN where no skyline), start_col
-    int32, end_col int32, cost_mean float64, cost_std float64, seconds float64.
-    Stages may add columns (e.g. ``error`` or ``verdict``).
+    int32, end_col int32, cost_mean float64, cost_std float64. Stages may add columns
+    (e.g. ``error`` or ``verdict``); a ``seconds`` column (float64) is allowed for
+    ``skyline detect`` output but the workflow keeps timings out of its results.
 Detections (``skyline detect --out FILE.parquet``), one row per photo: the Paths columns
     plus path str (the photo file as given), confidence float64 (NaN when unverified),
-    verdict str (``horizon`` | ``no_horizon`` | ``unreliable``), height int32, width int32.
+    verdict str (``horizon`` | ``no_horizon`` | ``unreliable``), seconds float64 (wall
+    time of the detection), height int32, width int32.
 Collection detections (``results/collection/detections.parquet``, rule
     ``detect_collection``), one row per photo of the collection: the Detections columns
-    plus source_path str (the photo's path relative to the collection folder, POSIX
+    but ``seconds`` (a workflow result: timings go to the rule's timing file, see
+    Timings) plus source_path str (the photo's path relative to the collection folder, POSIX
     separators; ``image_id`` is the same without its suffix), shard str (the job that
     detected it), truth_path str (nullable: the sky mask beside the photo, relative to
     the collection folder) and error float64 (eq. 4.1 against that truth; NaN without
@@ -38,6 +41,11 @@ Collection detections (``results/collection/detections.parquet``, rule
 Tables (``results/tables/{table}.parquet``): any frame of str / numeric / bool columns;
     a column ``X_thesis`` holds the thesis's value for column ``X``. The title and the
     thesis section are stored in the Parquet metadata (``read_table_meta``).
+Timings (``results/benchmarks/...parquet``): wall-clock columns (:data:`TIMING_COLUMNS`)
+    with the keys of the rows they time (e.g. ``image_id``, ``method``), written by
+    :func:`write_timings`. They differ from run to run, so they never go into a result
+    file: every other output of the workflow is byte-identical for the same config and
+    seed (:func:`split_timings` takes them out of a frame).
 """
 
 from __future__ import annotations
@@ -78,8 +86,12 @@ __all__ = [
     "write_table",
     "read_table",
     "read_table_meta",
+    "TIMING_COLUMNS",
+    "split_timings",
+    "write_timings",
     "state_dict_to_bytes",
     "state_dict_from_bytes",
+    "skops_bytes",
 ]
 
 _NAN_CODE = 65535
@@ -125,8 +137,8 @@ PATH_COLUMNS = {
     "end_col": "int",
     "cost_mean": "float",
     "cost_std": "float",
-    "seconds": "float",
 }
+PATH_OPTIONAL = {"seconds": "float"}
 #: the columns of ``skyline detect --out``, in their order
 DETECT_COLUMNS = {
     "image_id": "str",
@@ -143,13 +155,18 @@ DETECT_COLUMNS = {
     "height": "int",
     "width": "int",
 }
+#: a workflow result: the detect columns without the wall-clock ``seconds``
 COLLECTION_COLUMNS = {
-    **DETECT_COLUMNS,
+    **{c: k for c, k in DETECT_COLUMNS.items() if c != "seconds"},
     "source_path": "str",
     "shard": "str",
     "truth_path": "str",
     "error": "float",
 }
+#: Wall-clock columns: they go into timing files (:func:`write_timings`), never into
+#: result files, so that the same config and seed give the same bytes.
+TIMING_COLUMNS = ("seconds", "train_seconds", "predict_seconds", "seconds_search", "seconds_panorama",
+                  "seconds_per_image", "msee_ms_mean")
 
 
 # --------------------------------------------------------------------------- atomic I/O
@@ -228,6 +245,56 @@ def state_dict_from_bytes(data):
         if value.is_floating_point() and not bool(torch.isfinite(value).all()):
             raise SchemaError(f"weight {name!r} has NaN or infinite values")
     return state, header
+
+
+# --------------------------------------------------------------------------- skops models
+def skops_bytes(obj):
+    """A ``skops`` file (bytes) of the scikit-learn object ``obj`` that is the same for
+    the same model in any run.
+
+    ``skops.io.dumps`` names the array members after ``id()`` (memory addresses) and stamps
+    the zip entries with the time, so two runs of the same seeded training give different
+    bytes. Here the ids are renumbered in schema order (``__id__`` values, the ``content`` of
+    cached nodes, the array file names) and every entry gets the zip epoch; the file loads
+    with ``skops.io.load`` as before.
+    """
+    import io as _io
+    import zipfile
+
+    import skops.io as sio
+
+    raw = zipfile.ZipFile(_io.BytesIO(sio.dumps(obj)))
+    schema = json.loads(raw.read("schema.json"))
+    ids, files = {}, {}
+
+    def walk(node):
+        if isinstance(node, dict):
+            if isinstance(node.get("__id__"), int):
+                node["__id__"] = ids.setdefault(node["__id__"], len(ids) + 1)
+            if node.get("__loader__") == "CachedNode" and isinstance(node.get("content"), int):
+                node["content"] = ids.setdefault(node["content"], len(ids) + 1)
+            if isinstance(node.get("file"), str):
+                old = node["file"]
+                node["file"] = files.setdefault(old, f"{len(files) + 1:06d}{Path(old).suffix}")
+            for value in node.values():
+                walk(value)
+        elif isinstance(node, list):
+            for value in node:
+                walk(value)
+
+    walk(schema)
+    unknown = set(raw.namelist()) - set(files) - {"schema.json"}
+    if unknown:  # a member the schema does not name: do not guess, keep skops's own file
+        raise SchemaError(f"skops file has members the schema does not name: {sorted(unknown)[:3]}")
+    buf = _io.BytesIO()
+    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED) as out:
+        entries = [("schema.json", json.dumps(schema, indent=2).encode())]
+        entries += sorted((new, raw.read(old)) for old, new in files.items())
+        for name, data in entries:
+            info = zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            out.writestr(info, data)
+    return buf.getvalue()
 
 
 def _write_parquet(df, path, metadata=None):
@@ -418,17 +485,18 @@ def read_manifest(path):
 # --------------------------------------------------------------------------- paths
 def write_paths(df, path):
     """Write skyline paths (one row per image and method; schema in the module docstring)."""
-    _write_rows_table(df, path, PATH_COLUMNS, "paths table")
+    _write_rows_table(df, path, PATH_COLUMNS, "paths table", PATH_OPTIONAL)
 
 
-def _write_rows_table(df, path, columns, what):
-    _check(df, columns, {}, what)
+def _write_rows_table(df, path, columns, what, optional=None):
+    _check(df, columns, optional or {}, what)
     df = df.copy()
     # object dtype also when empty (a shard whose every photo was bad)
     df["rows"] = pd.Series(_float32_lists(df["rows"]), index=df.index, dtype=object)
     df = df.astype({"start_col": "int32", "end_col": "int32", "cost_mean": "float64",
-                    "cost_std": "float64", "seconds": "float64"})
-    df = df.astype({c: {"int": "int32", "float": "float64"}[k] for c, k in columns.items()
+                    "cost_std": "float64"})
+    df = df.astype({c: {"int": "int32", "float": "float64"}[k]
+                    for c, k in {**columns, **(optional or {})}.items()
                     if c in df.columns and k in ("int", "float") and c not in PATH_COLUMNS})
     # a nullable text column (e.g. truth_path) stays text when every value is missing
     text = {c for c, k in columns.items() if k == "str" and c not in PATH_COLUMNS}
@@ -444,7 +512,7 @@ def _write_rows_table(df, path, columns, what):
 def read_paths(path):
     """Read a paths table; ``rows`` come back as float32 arrays."""
     df = pd.read_parquet(path)
-    _check(df, PATH_COLUMNS, {}, "paths table", path)
+    _check(df, PATH_COLUMNS, PATH_OPTIONAL, "paths table", path)
     df["rows"] = _float32_lists(df["rows"])
     return df
 
@@ -508,6 +576,29 @@ def read_table_meta(path):
     meta = pq.read_schema(path).metadata or {}
     raw = meta.get(b"skyline")
     return json.loads(raw) if raw else {"title": "", "thesis_section": "", "notes": ""}
+
+
+# --------------------------------------------------------------------------- timings
+def split_timings(df, keys=("image_id",)):
+    """``(result, timings)``: ``df`` without its :data:`TIMING_COLUMNS`, and a frame of
+    the ``keys`` columns present plus those timing columns (for :func:`write_timings`).
+    ``df`` is not modified."""
+    timing = [c for c in df.columns if c in TIMING_COLUMNS]
+    key_cols = [c for c in keys if c in df.columns]
+    return df.drop(columns=timing), df[key_cols + timing].reset_index(drop=True)
+
+
+def write_timings(df, path, title=""):
+    """Write a timing table (wall-clock seconds of a rule's work, keyed like the rows of
+    its results) atomically; read it back with :func:`read_table`. Timings live under
+    ``results/benchmarks/`` beside Snakemake's benchmark files: they differ from run to
+    run, while every result file is byte-identical for the same config and seed."""
+    if not isinstance(df, pd.DataFrame):
+        raise SchemaError(f"timings must be a pandas DataFrame, got {type(df).__name__}")
+    if df.shape[1] == 0:
+        df = pd.DataFrame({"seconds": pd.Series(dtype="float64")})
+    write_table(df.reset_index(drop=True), path, title=title,
+                notes="wall-clock times: they differ from run to run")
 
 
 # --------------------------------------------------------------------------- figures

@@ -224,6 +224,28 @@ th{background:#f0f0f0} td:first-child,th:first-child{text-align:left}
 """
 
 
+#: Where the report sends its reader for run times (kept out of the report, see speed_markdown).
+SPEED_NOTE = ("Run times are in results/benchmarks/report/speed.md: wall-clock seconds differ "
+              "from run to run, and this report is byte-identical for the same config and seed.")
+
+
+def speed_markdown(paths, title):
+    """The run-time page of the report (``results/benchmarks/report/speed.md``): every
+    timing table of ``paths`` (:func:`skyline.io.write_timings`, with its stored title),
+    in the given order. Wall-clock figures differ from run to run, which is why they are
+    not in the report itself."""
+    md = [f"# {title}: run times", "",
+          "Wall-clock seconds measured by this run (they differ from run to run). Snakemake's "
+          "benchmark file of every job is in results/benchmarks/RULE/.", ""]
+    for path in paths:
+        meta = read_table_meta(path)
+        md += [f"## {Path(path).stem}: {meta.get('title') or ''}".rstrip(": "), ""]
+        if meta.get("notes"):
+            md += [f"_{meta['notes']}_", ""]
+        md += [table_markdown(read_table(path)), ""]
+    return "\n".join(md)
+
+
 def render(sections, missing, title, skipped=None, md_dir=None):
     """The self-contained HTML report and its Markdown twin, as ``(markdown, html)``.
 
@@ -232,11 +254,11 @@ def render(sections, missing, title, skipped=None, md_dir=None):
     skipped = skipped if skipped is not None else pd.DataFrame(columns=["dataset", "path", "reason"])
     md = [f"# {title}", "",
           "Every table is recomputed by the pipeline; where the thesis gives a value it is "
-          "shown beside ours as `(thesis)`.", ""]
+          "shown beside ours as `(thesis)`. " + SPEED_NOTE, ""]
     h = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
          f"<style>{_CSS}</style></head><body><h1>{html.escape(title)}</h1>",
          "<p>Every table is recomputed by the pipeline; where the thesis gives a value it is "
-         "shown beside ours, shaded, as <i>(thesis)</i>.</p>"]
+         f"shown beside ours, shaded, as <i>(thesis)</i>. {html.escape(SPEED_NOTE)}</p>"]
     order = ["data"] + [k for k in CHAPTERS if k != "data"]
     for chapter in order:
         items = sections.get(chapter, [])

@@ -107,8 +107,41 @@ def test_paths_round_trip(tmp_path):
     back = read_paths(tmp_path / "p.parquet")
     assert back["rows"].iloc[0].dtype == np.float32 and np.isnan(back["rows"].iloc[0][1])
     assert back["start_col"].dtype == np.int32 and back["error"].tolist() == [1.0, 2.0]
-    with pytest.raises(SchemaError):
-        write_paths(df.drop(columns="seconds"), tmp_path / "q.parquet")
+    with pytest.raises(SchemaError, match="cost_std"):
+        write_paths(df.drop(columns="cost_std"), tmp_path / "q.parquet")
+    # timings are optional in the contract (the workflow keeps them out of its results)
+    write_paths(df.drop(columns="seconds"), tmp_path / "q.parquet")
+    assert "seconds" not in read_paths(tmp_path / "q.parquet").columns
+
+
+def test_split_timings_moves_wall_clock_columns_out(tmp_path):
+    from skyline.io import read_table, split_timings, write_timings
+
+    df = pd.DataFrame(dict(image_id=["a", "b"], method=["m", "m"], error=[1.0, 2.0],
+                           seconds=[0.5, 0.6], seconds_panorama=[1.0, 2.0]))
+    before = df.copy()
+    result, timings = split_timings(df, ("image_id", "method", "absent"))
+    pd.testing.assert_frame_equal(df, before)
+    assert list(result.columns) == ["image_id", "method", "error"]
+    assert list(timings.columns) == ["image_id", "method", "seconds", "seconds_panorama"]
+    write_timings(timings, tmp_path / "t.parquet", title="x")
+    pd.testing.assert_frame_equal(read_table(tmp_path / "t.parquet"), timings)
+
+
+def test_skops_bytes_are_the_same_for_the_same_model():
+    import skops.io as sio
+    from sklearn.ensemble import ExtraTreesClassifier
+
+    from skyline.io import skops_bytes
+
+    x = np.random.default_rng(0).normal(size=(100, 3))
+    y = x[:, 0] > 0
+    a, b = (ExtraTreesClassifier(n_estimators=3, random_state=0).fit(x, y) for _ in range(2))
+    assert sio.dumps(a) != sio.dumps(b)  # skops names arrays by id(): why skops_bytes exists
+    data = skops_bytes(a)
+    assert data == skops_bytes(b)
+    back = sio.loads(data, trusted=sio.get_untrusted_types(data=data))
+    np.testing.assert_array_equal(back.predict_proba(x), a.predict_proba(x))
 
 
 def test_table_round_trip_and_meta(tmp_path):

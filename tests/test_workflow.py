@@ -1,8 +1,10 @@
 """The Snakefile end to end on a tiny config (tests/data/tiny_config.yaml), within minutes."""
 
+import hashlib
 import os
 import re
 import shutil
+import time
 import subprocess
 import sys
 from pathlib import Path
@@ -11,7 +13,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from skyline.io import read_manifest
+from skyline.io import TIMING_COLUMNS, read_manifest
 
 pytestmark = pytest.mark.workflow
 
@@ -97,3 +99,41 @@ def test_typo_in_config_key_fails_with_its_name(tmp_path):
     out = _snakemake(tmp_path, "-n", check=False)
     assert out.returncode != 0
     assert "sed" in out.stdout + out.stderr and "unknown config key" in out.stdout + out.stderr
+
+
+def _result_hashes(workdir, skip=("logs", "benchmarks", "data")):
+    """sha256 of every file under results/ except the folders ``skip``."""
+    root = workdir / "results"
+    return {p.relative_to(root).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted(root.rglob("*")) if p.is_file() and p.relative_to(root).parts[0] not in skip}
+
+
+def test_timings_live_only_in_the_benchmark_files(tiny_run):
+    for path in sorted((tiny_run / "results").rglob("*.parquet")):
+        rel = path.relative_to(tiny_run / "results")
+        cols = set(pd.read_parquet(path).columns)
+        if rel.parts[0] == "benchmarks":
+            continue
+        assert not cols & set(TIMING_COLUMNS), f"{rel} holds timing column(s) {cols & set(TIMING_COLUMNS)}"
+    speed = (tiny_run / "results" / "benchmarks" / "report" / "speed.md").read_text()
+    assert "seconds_per_image" in speed and "msee_ms_mean" in speed
+    t = pd.read_parquet(tiny_run / "results" / "benchmarks" / "edges_paths" / "web.timings.parquet")
+    assert set(t.columns) == {"image_id", "method", "seconds"} and (t["seconds"] > 0).all()
+
+
+def test_same_config_and_seed_give_byte_identical_results(tiny_run, tmp_path_factory):
+    """A second run of the tiny config in a fresh folder gives the same bytes in every
+    result file (logs and benchmarks/ hold wall-clock times). The synthetic data sets are
+    copied from the first run to save their rendering time (about 140 s of CPU): their
+    determinism is test_same_seed_same_outputs's."""
+    second = tmp_path_factory.mktemp("wf_again")
+    shutil.copy(tiny_run / "tiny.yaml", second / "tiny.yaml")
+    shutil.copytree(tiny_run / "results" / "data", second / "results" / "data")
+    t0 = time.perf_counter()
+    _snakemake(second)
+    print(f"second tiny run: {time.perf_counter() - t0:.0f} s")
+    first, again = _result_hashes(tiny_run), _result_hashes(second)
+    assert sorted(first) == sorted(again)
+    assert len(first) > 100
+    differ = sorted(k for k in first if first[k] != again[k])
+    assert differ == [], f"{len(differ)} of {len(first)} result files differ: {differ[:10]}"

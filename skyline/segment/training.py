@@ -166,10 +166,14 @@ def predict_sky(model, image, work_width=None):
 
 
 def save_network(path, arch, model, history=None, extra=None):
-    """Save ``{"arch", "config", "state_dict", "history", "extra"}`` with ``torch.save``."""
+    """Save ``{"arch", "config", "state_dict", "history", "extra"}`` with ``torch.save``,
+    atomically (no half-written file on failure)."""
+    from ..io import atomic_path
+
     blob = {"arch": arch, "config": model.config, "state_dict": model.state_dict(),
             "history": list(history or []), "extra": dict(extra or {})}
-    torch.save(blob, path)
+    with atomic_path(path) as tmp:
+        torch.save(blob, tmp)
 
 
 def load_network(path):

@@ -1,0 +1,424 @@
+"""Every bad or odd input of issue 14 gets a correct result or exactly one line of error
+naming the file or config key: checked for the exit status, the message, the absence of
+a traceback and of any half-written output file."""
+
+import io
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import zipfile
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from skyline.cli import main
+from skyline.config import load_config, validate_config
+from skyline.dcsi import load_model, model_to_bytes
+from skyline.detect import detect
+from skyline.detect_cli import image_ids, partial_path
+from skyline.errors import BadInputError, ConfigError
+from skyline.image import check_image
+
+REPO = Path(__file__).resolve().parent.parent
+SCHEMA = REPO / "config.schema.yaml"
+
+
+def scene(h=100, w=200, flip=False):
+    """A bright sky over a dark sinusoidal ridge (the detector finds it on any method)."""
+    r, c = np.mgrid[0:h, 0:w]
+    ridge = 0.4 * h + 0.1 * h * np.sin((c[:, ::-1] if flip else c) / 20.0)
+    return np.where(r >= ridge, 60, 200).astype(np.uint8)
+
+
+@pytest.fixture
+def photo(tmp_path):
+    path = tmp_path / "photo.png"
+    cv2.imwrite(str(path), scene())
+    return path
+
+
+def run_cli(capsys, *argv):
+    """``skyline ARGV`` in this process: (status, stdout, stderr lines). An exception
+    escaping ``main`` would fail the test: that is the traceback a user would see."""
+    status = main(list(map(str, argv)))
+    out = capsys.readouterr()
+    return status, out.out, [line for line in out.err.splitlines() if line.strip()]
+
+
+def leftovers(folder):
+    """Temporary files of the atomic writers left in ``folder`` (a half-written output)."""
+    return [p.name for p in Path(folder).rglob("*") if p.name.endswith(".tmp") or "skyline-write-test" in p.name]
+
+
+def unwritable_folder(tmp_path):
+    """A folder nobody can write into: a read-only (0555) folder for a normal user; for
+    root, who writes anywhere, /sys (sysfs refuses new files even to root)."""
+    if os.geteuid() != 0:
+        ro = tmp_path / "readonly"
+        ro.mkdir()
+        ro.chmod(0o555)
+        return ro
+    try:
+        fd, name = __import__("tempfile").mkstemp(dir="/sys")
+    except OSError:
+        return Path("/sys")
+    os.close(fd)
+    os.unlink(name)
+    pytest.skip("no unwritable folder on this machine")
+
+
+# --------------------------------------------------------------------------- output locations
+def test_out_in_unwritable_folder_fails_before_any_work(capsys, photo, tmp_path):
+    out = unwritable_folder(tmp_path) / "res.parquet"
+    status, stdout, err = run_cli(capsys, "detect", photo, "--out", out, "--quiet")
+    assert status == 2 and len(err) == 1 and str(out) in err[0] and "cannot write" in err[0]
+    assert stdout == "" and not out.exists()
+
+
+def test_overlay_in_unwritable_folder_fails_before_any_work(capsys, photo, tmp_path):
+    ov = unwritable_folder(tmp_path) / "overlays"
+    res = tmp_path / "res.parquet"
+    status, _, err = run_cli(capsys, "detect", photo, "--overlay", ov, "--out", res, "--quiet")
+    assert status == 2 and len(err) == 1 and str(ov) in err[0]
+    assert not res.exists() and not ov.exists()
+
+
+def test_overlay_on_a_file_and_out_on_a_folder(capsys, photo, tmp_path):
+    status, _, err = run_cli(capsys, "detect", photo, "--overlay", photo, "--quiet")
+    assert status == 2 and err == [f"skyline detect: --overlay {photo}: is a file, not a folder"]
+    status, _, err = run_cli(capsys, "detect", photo, "--out", tmp_path, "--quiet")
+    assert status == 2 and len(err) == 1 and f"--out {tmp_path}: is a folder" in err[0]
+    under_file = photo / "res.parquet"  # a folder that cannot be created: its parent is a file
+    status, _, err = run_cli(capsys, "detect", photo, "--out", under_file, "--quiet")
+    assert status == 2 and len(err) == 1 and str(under_file) in err[0] and "is a file" in err[0]
+    assert leftovers(tmp_path) == []
+
+
+def test_a_failed_overlay_does_not_abort_the_batch(capsys, tmp_path):
+    for name, flip in (("a.png", False), ("b.png", True)):
+        cv2.imwrite(str(tmp_path / name), scene(flip=flip))
+    ov = tmp_path / "ov"
+    (ov / "a_skyline.png").mkdir(parents=True)  # the overlay of a.png cannot be written
+    res = tmp_path / "res.json"
+    status, _, err = run_cli(capsys, "detect", tmp_path / "a.png", tmp_path / "b.png",
+                             "--overlay", ov, "--out", res, "--quiet", "--method", "svm-dcsi")
+    assert status == 1
+    assert len(err) == 2 and "a_skyline.png" in err[0] and "cannot write the overlay" in err[0]
+    assert [r["image_id"] for r in json.loads(res.read_text())] == ["a", "b"]
+    assert (ov / "b_skyline.png").is_file() and cv2.imread(str(ov / "b_skyline.png")) is not None
+    assert leftovers(tmp_path) == []
+
+
+def test_ctrl_c_keeps_finished_results_flagged_partial(tmp_path):
+    images = []
+    for i in range(12):
+        p = tmp_path / f"img{i:02d}.png"
+        cv2.imwrite(str(p), scene(240, 480, flip=bool(i % 2)))
+        images.append(str(p))
+    out, ov = tmp_path / "res.parquet", tmp_path / "ov"
+    env = dict(os.environ, PYTHONPATH=str(REPO), OMP_NUM_THREADS="1")
+    proc = subprocess.Popen([sys.executable, "-m", "skyline.cli", "detect", *images, "--out", str(out),
+                             "--overlay", str(ov), "--quiet", "--method", "svm-dcsi+canny"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    deadline = time.monotonic() + 120
+    while not list(ov.glob("*_skyline.png")) and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    assert proc.poll() is None, "the batch ended before it could be interrupted"
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=60)
+    lines = [line for line in stderr.splitlines() if line.strip()]
+    assert proc.returncode == 130
+    assert "Traceback" not in stderr and len(lines) == 1 and "interrupted after" in lines[0]
+    assert not out.exists(), "the requested file must never hold an incomplete batch"
+    part = partial_path(out)
+    assert part.name == "res.partial.parquet" and str(part) in lines[0]
+    df = pd.read_parquet(part)
+    assert 1 <= len(df) < len(images)
+    assert list(df["image_id"]) == [Path(p).stem for p in images[: len(df)]]
+    assert leftovers(tmp_path) == []
+
+
+# --------------------------------------------------------------------------- images
+@pytest.mark.parametrize("shape", [(3, 3), (1, 1388), (1, 1), (2, 2), (31, 500), (500, 20)])
+def test_tiny_and_one_row_images_never_get_a_horizon(capsys, tmp_path, shape):
+    path = tmp_path / "small.png"
+    cv2.imwrite(str(path), np.full(shape, 120, np.uint8))
+    res = tmp_path / "res.parquet"
+    status, _, err = run_cli(capsys, "detect", path, "--out", res, "--quiet")
+    assert status == 1 and len(err) == 1
+    assert str(path) in err[0] and f"{shape[0]}x{shape[1]} pixels, smaller than the minimum 32x32" in err[0]
+    assert not res.exists() and leftovers(tmp_path) == []
+
+
+def test_a_folder_given_as_image(capsys, tmp_path):
+    status, _, err = run_cli(capsys, "detect", tmp_path, "--quiet")
+    assert status == 1 and err == [f"skyline detect: cannot process {tmp_path}: is a folder, not an image file"]
+
+
+def test_pixel_limit_is_checked_from_the_header(tmp_path, monkeypatch):
+    from skyline import image as image_mod
+    from skyline.image import load_image
+
+    path = tmp_path / "big.png"
+    cv2.imwrite(str(path), np.zeros((200, 300), np.uint8))
+    with pytest.raises(BadInputError, match=r"big.png: image has 60000 pixels \(200x300\), more than the maximum 59999"):
+        load_image(path, max_pixels=59_999)
+    assert load_image(path, max_pixels=60_000).shape == (200, 300)
+    with pytest.raises(BadInputError, match="more than the maximum 100"):
+        check_image(np.zeros((40, 40)), max_pixels=100)
+    assert image_mod.MAX_PIXELS == 100_000_000
+
+
+@pytest.mark.parametrize("array,reason", [
+    (np.zeros((0, 0), np.uint8), r"image is empty \(shape \(0, 0\)\)"),
+    (np.zeros((64, 0, 3), np.uint8), "image is empty"),
+    (np.zeros((64, 64, 2), np.uint8), r"shape \(64, 64, 2\) is not .* 1, 3 or 4 channels"),
+    (np.zeros((64,), np.uint8), r"shape \(64,\) is not"),
+    (np.zeros((2, 2), np.uint8), "2x2 pixels, smaller than the minimum 32x32"),
+    (np.zeros((64, 64), bool), "dtype bool is not supported"),
+    (np.zeros((64, 64), np.int64), "dtype int64 is not supported"),
+    (np.zeros((64, 64), complex), "dtype complex128 is not supported"),
+    (np.array([["a"] * 64] * 64, dtype=object), "dtype object is not supported"),
+    (np.full((64, 64), np.nan), "NaN or infinite values"),
+])
+def test_arrays_are_checked_in_the_python_api(array, reason):
+    with pytest.raises(BadInputError, match=f"^image: .*{reason}"):
+        detect(array, method="svm-dcsi")
+    before = array.copy()
+    with pytest.raises(BadInputError):
+        check_image(array, "x.png")
+    np.testing.assert_array_equal(array, before)
+
+
+def test_accepted_layouts_pass_the_check():
+    for a in (np.zeros((32, 32), np.uint8), np.zeros((40, 50, 1), np.uint16),
+              np.zeros((40, 50, 3), np.float32), np.zeros((40, 50, 4), np.uint8)):
+        assert check_image(a) is a
+
+
+# --------------------------------------------------------------------------- models
+def _svm_npz(**arrays):
+    base = dict(coef=np.zeros(256), intercept=np.float64(0.0), platt=np.array([1.0, 0.0]),
+                header=np.frombuffer(json.dumps({"kind": "svm", "normalization": "global"}).encode(), np.uint8))
+    base.update(arrays)
+    base = {k: v for k, v in base.items() if v is not None}
+    buf = io.BytesIO()
+    np.savez(buf, **base)
+    return buf.getvalue()
+
+
+@pytest.mark.parametrize("name,data,reason", [
+    ("wrongkeys.npz", "wrong keys", r"without the SVM array\(s\) \['coef', 'intercept', 'platt', 'header'\]"),
+    ("three.npz", "three coefficients", r"coef \(3,\).*expected \(256,\)"),
+    ("nan.npz", "nan weights", "'coef' is not all finite"),
+    ("norm.npz", "bad normalization", "normalization 'median' is not one of"),
+    ("random.pt", "random bytes", r"not a zip archive"),
+    ("zip.pt", "a plain zip", "neither an .npz SVM nor a torch state_dict"),
+    ("noheader.pt", "state dict without header", "without the skyline header"),
+    ("wrongstate.pt", "state dict of another network", "do not fit a PatchCNN"),
+    ("nanweights.pt", "NaN CNN weights", "has NaN or infinite values"),
+    ("svm_named.pt", "an SVM under a .pt name", None),
+])
+def test_models_are_validated_by_content_at_load(capsys, tmp_path, photo, name, data, reason):
+    import torch
+
+    from skyline.cnn import PatchCNN
+    from skyline.io import state_dict_to_bytes
+
+    payload = {
+        "wrong keys": lambda: _svm_npz(coef=None, intercept=None, platt=None, header=None, w=np.ones(3)),
+        "three coefficients": lambda: _svm_npz(coef=np.ones(3)),
+        "nan weights": lambda: _svm_npz(coef=np.full(256, np.nan)),
+        "bad normalization": lambda: _svm_npz(header=np.frombuffer(
+            json.dumps({"kind": "svm", "normalization": "median"}).encode(), np.uint8)),
+        "random bytes": lambda: np.random.default_rng(0).integers(0, 256, 4000, dtype=np.uint8).tobytes(),
+        "a plain zip": lambda: _zip_bytes(),
+        "state dict without header": lambda: _torch_bytes({"w": torch.zeros(3)}),
+        "state dict of another network": lambda: state_dict_to_bytes({"w": torch.zeros(3)}, {"config": {}}),
+        "NaN CNN weights": lambda: state_dict_to_bytes(
+            {k: torch.full_like(v, float("nan")) for k, v in PatchCNN().state_dict().items()},
+            {"config": PatchCNN().config}),
+        "an SVM under a .pt name": lambda: _svm_npz(),
+    }[data]()
+    path = tmp_path / name
+    path.write_bytes(payload)
+    if reason is None:  # recognised by content: a valid SVM file with a CNN's suffix loads
+        model, _ = load_model(path)
+        assert model.kind == "svm" and model.coef.shape == (256,)
+        return
+    with pytest.raises(BadInputError, match=f"^{path}: not a skyline model file .*{reason}"):
+        load_model(path)
+    status, _, err = run_cli(capsys, "detect", photo, "--model", path, "--quiet")
+    assert status == 2 and len(err) == 1 and str(path) in err[0]
+    assert "weights_only" not in err[0] and "pickle" not in err[0].lower()
+
+
+def _zip_bytes():
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w") as z:
+        z.writestr("readme.txt", "hello")
+    return buf.getvalue()
+
+
+def _torch_bytes(state):
+    import torch
+
+    buf = io.BytesIO()
+    torch.save(state, buf)
+    return buf.getvalue()
+
+
+def test_a_pickle_payload_is_refused_without_running(tmp_path):
+    import pickle
+
+    import torch
+
+    marker = tmp_path / "ran"
+
+    class Payload:
+        def __reduce__(self):
+            return (os.mkdir, (str(marker),))
+
+    buf = io.BytesIO()
+    torch.save({"__header__": torch.zeros(2, dtype=torch.uint8), "x": Payload()}, buf,
+               pickle_module=pickle)
+    path = tmp_path / "evil.pt"
+    path.write_bytes(buf.getvalue())
+    with pytest.raises(BadInputError, match=r"evil.pt: not a skyline model file \(not a torch state_dict file \(UnpicklingError\)\)"):
+        load_model(path)
+    assert not marker.exists()
+
+
+def test_verifier_and_context_files_are_checked(tmp_path):
+    from skyline import context
+    from skyline.verify import load_classifiers
+
+    bad = tmp_path / "v.npz"
+    bad.write_bytes(b"not a zip at all")
+    with pytest.raises(BadInputError, match="v.npz: not a skyline verification model"):
+        load_classifiers(bad)
+    with pytest.raises(ValueError, match=r"v.npz: not a sky context network file \(not a torch state_dict file"):
+        context.load(bad)
+    svm = tmp_path / "svm.pt"
+    svm.write_bytes(_svm_npz())
+    with pytest.raises(ValueError, match="svm.pt: not a sky context network file"):
+        context.load(svm)
+
+
+def test_a_saved_model_roundtrips(tmp_path):
+    from skyline.dcsi import SVMModel
+
+    model = SVMModel(coef=np.arange(256.0), intercept=0.5, normalization="zscore", platt_a=2.0, platt_b=-1.0)
+    path = tmp_path / "m.npz"
+    path.write_bytes(model_to_bytes(model))
+    back, _ = load_model(path)
+    np.testing.assert_array_equal(back.coef, model.coef)
+    assert (back.intercept, back.normalization, back.platt_a, back.platt_b) == (0.5, "zscore", 2.0, -1.0)
+
+
+# --------------------------------------------------------------------------- unique ids
+def test_repeated_file_names_get_distinct_ids_and_overlays(capsys, tmp_path):
+    for sub, flip in (("d1", False), ("d2", True)):
+        (tmp_path / sub).mkdir()
+        cv2.imwrite(str(tmp_path / sub / "img.png"), scene(flip=flip))
+    cv2.imwrite(str(tmp_path / "img.jpg"), scene())
+    inputs = [tmp_path / "d1" / "img.png", tmp_path / "d2" / "img.png", tmp_path / "img.jpg"]
+    res, ov = tmp_path / "res.parquet", tmp_path / "ov"
+    status, _, err = run_cli(capsys, "detect", *inputs, "--out", res, "--overlay", ov, "--quiet",
+                             "--method", "svm-dcsi")
+    assert status == 0 and len(err) == 1 and "img" in err[0] and "repeat" in err[0]
+    df = pd.read_parquet(res)
+    assert list(df["image_id"]) == ["img", "img-2", "img-3"]
+    assert list(df["path"]) == [str(p) for p in inputs]
+    a, b = (cv2.imread(str(ov / f"{i}_skyline.png")) for i in ("img", "img-2"))
+    assert a is not None and b is not None and not np.array_equal(a, b)
+    assert sorted(p.name for p in ov.iterdir()) == ["img-2_skyline.png", "img-3_skyline.png", "img_skyline.png"]
+
+
+def test_image_ids_never_collide():
+    assert image_ids(["a/x.png", "b/x.png", "x-2.png", "c/x.png"]) == ["x", "x-3", "x-2", "x-4"]
+    assert image_ids(["p.png", "q.png"]) == ["p", "q"]
+
+
+# --------------------------------------------------------------------------- config
+def _config(**changes):
+    config = yaml.safe_load((REPO / "config.yaml").read_text())
+    for key, value in changes.items():
+        node = config
+        *parents, leaf = key.split(".")
+        for k in parents:
+            node = node[int(k)] if isinstance(node, list) else node[k]
+        node[leaf] = value
+    return config
+
+
+@pytest.mark.parametrize("changes,keys", [
+    ({"edges.high_min": 0.6, "edges.high_max": 0.3}, ["'edges.high_min'", "'edges.high_max'"]),
+    ({"datasets.0.split": {"mode": "random", "n_train": 46}}, ["'datasets[0].split.n_train'", "'datasets[0].n_images'"]),
+    ({"datasets.0.split": {"mode": "random"}}, ["'datasets[0].split'", "n_train or fraction"]),
+    ({"datasets.1.split": {"mode": "list"}}, ["'datasets[1].split.train_ids'"]),
+    ({"synth.presets.basalt.camera.fov_deg": [62.0, 55.0]}, ["'synth.presets.basalt.camera.fov_deg'"]),
+    ({"verify.window": 10}, ["'verify.window'", "odd"]),
+])
+def test_cross_field_checks(changes, keys):
+    with pytest.raises(ConfigError) as exc:
+        validate_config(_config(**changes), SCHEMA)
+    msg = str(exc.value)
+    assert all(k in msg for k in keys), msg
+    validate_config(_config(), SCHEMA)  # the shipped config passes
+
+
+def test_yaml_syntax_error_names_file_and_line(capsys, tmp_path):
+    cfg = tmp_path / "config.yaml"
+    cfg.write_text("seed: 0\ndatasets:\n  - {name: a, kind: synthetic\n  bad: [\n")
+    status, _, err = run_cli(capsys, "datasets", "--config", cfg)
+    assert status == 2 and len(err) == 1
+    assert f"{cfg}, line 4, column 6: YAML syntax error" in err[0]
+    with pytest.raises(ConfigError, match="a config must be a mapping"):
+        cfg.write_text("- 1\n- 2\n")
+        load_config(cfg)
+    status, _, err = run_cli(capsys, "datasets", "--config", tmp_path)
+    assert status == 2 and err == [f"skyline: {tmp_path}: is a folder, not a config file"]
+
+
+SNAKEMAKE = Path(sys.executable).with_name("snakemake")
+
+
+def _dry_run(workdir, config_text=None, overlay=None):
+    """``snakemake -n`` of the repository's Snakefile in ``workdir`` (a config.yaml there
+    is the workflow's config; ``overlay`` is given with --configfile)."""
+    if config_text is not None:
+        (workdir / "config.yaml").write_text(config_text)
+    args = [str(SNAKEMAKE), "-s", str(REPO / "Snakefile"), "-d", str(workdir), "--cores", "1", "-n", "--quiet"]
+    if overlay is not None:
+        (workdir / "overlay.yaml").write_text(yaml.safe_dump(overlay))
+        args += ["--configfile", str(workdir / "config.yaml"), str(workdir / "overlay.yaml")]
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    return subprocess.run(args, capture_output=True, text=True, env=env, timeout=300)
+
+
+@pytest.mark.workflow
+def test_dry_run_names_yaml_line_and_required_missing_folders(tmp_path):
+    text = (REPO / "config.yaml").read_text()
+    broken = text.replace("seed: 0 ", "seed: [0 ", 1)
+    assert broken != text
+    out = _dry_run(tmp_path, broken)
+    msg = out.stdout + out.stderr
+    assert out.returncode != 0 and "config.yaml, line " in msg and "YAML syntax error" in msg
+    assert "Traceback" not in msg
+    cfg = yaml.safe_load(text)
+    missing = dict(name="mine", kind="sky-mask", path=str(tmp_path / "absent"))
+    out = _dry_run(tmp_path, text, overlay={"datasets": cfg["datasets"] + [missing]})
+    msg = out.stdout + out.stderr
+    assert out.returncode != 0 and f"config key 'datasets[{len(cfg['datasets'])}].path'" in msg
+    assert str(tmp_path / "absent") in msg and "Traceback" not in msg
+    out = _dry_run(tmp_path, text, overlay={"edges": {"high_min": 0.5, "high_max": 0.2}})
+    msg = out.stdout + out.stderr
+    assert out.returncode != 0 and "'edges.high_min'" in msg and "Traceback" not in msg
