@@ -17,7 +17,8 @@ status 0 when every image was processed; 1 when some image or overlay failed (th
 images are still processed and written); 2 for bad arguments (output location, model
 file); 130 on Ctrl-C, after writing the images finished so far to ``X.partial.parquet``
 (``.csv`` / ``.json``) beside the requested ``--out X.parquet``, so the requested file
-never holds an incomplete batch.
+never holds an incomplete batch (the process then ends at once, without waiting for the
+image in progress).
 
 Output files (one row per image): ``image_id`` (file stem; a stem that repeats in the
 batch gets ``-2``, ``-3``, ... in input order), ``path``, ``method``,
@@ -184,6 +185,8 @@ def run(args):
     """Run ``skyline detect``; returns the exit status (0 all processed, 1 some image
     failed or the results could not be written, 2 bad arguments, 130 interrupted)."""
     import signal
+    import threading
+    import time
 
     from tqdm import tqdm
 
@@ -209,41 +212,72 @@ def run(args):
     if dup:
         print(f"skyline detect: file name(s) {', '.join(dup)} repeat in this batch; the repeats get "
               "image_id NAME-2, NAME-3, ... (see the path column)", file=sys.stderr)
-    records, failed, interrupted = [], [], False
+    records, failed, interrupted, crashed = [], [], False, []
     bar = tqdm(list(zip(args.images, ids)), desc="skyline detect", unit="img", file=sys.stderr,
                disable=args.quiet or len(args.images) < 2)
-    try:
-        for name, image_id in bar:
-            path = Path(name)
+    stop, done = threading.Event(), threading.Event()
+
+    def work():
+        # Ctrl-C is the main thread's: delivered to this thread (or to the native threads it
+        # starts, which inherit the mask) it would interrupt their system calls mid-work.
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            for name, image_id in bar:
+                if stop.is_set():
+                    return
+                _one(Path(name), image_id)
+        except BaseException as exc:  # noqa: BLE001 - re-raised by the main thread
+            crashed.append(exc)
+        finally:
+            done.set()
+
+    def _one(path, image_id):
+        try:
+            image = check_image(load_image(path, max_pixels=MAX_PIXELS), str(path))
+            det = detect(image, method=args.method, model=model)
+        except (SkylineError, OSError, ValueError) as exc:
+            msg = str(exc) if str(path) in str(exc) else f"{path}: {exc}"
+            failed.append(msg)
+            tqdm.write(f"skyline detect: cannot process {msg}", file=sys.stderr)
+            return
+        if stop.is_set():  # interrupted during this image: it is not reported
+            return
+        rec = det.as_record(image_id)
+        rec.update(path=str(path), height=int(image.shape[0]), width=int(image.shape[1]))
+        records.append(rec)
+        if args.overlay is not None:
+            target = args.overlay / f"{image_id}_skyline.png"
             try:
-                image = check_image(load_image(path, max_pixels=MAX_PIXELS), str(path))
-                det = detect(image, method=args.method, model=model)
-            except (SkylineError, OSError, ValueError) as exc:
-                msg = str(exc) if str(path) in str(exc) else f"{path}: {exc}"
+                _overlay(image, det.rows, target)
+            except OSError as exc:  # the batch goes on; the image is listed as failed
+                msg = f"{target}: cannot write the overlay ({exc.strerror or exc})"
                 failed.append(msg)
-                tqdm.write(f"skyline detect: cannot process {msg}", file=sys.stderr)
-                continue
-            rec = det.as_record(image_id)
-            rec.update(path=str(path), height=int(image.shape[0]), width=int(image.shape[1]))
-            records.append(rec)
-            if args.overlay is not None:
-                target = args.overlay / f"{image_id}_skyline.png"
-                try:
-                    _overlay(image, det.rows, target)
-                except OSError as exc:  # the batch goes on; the image is listed as failed
-                    msg = f"{target}: cannot write the overlay ({exc.strerror or exc})"
-                    failed.append(msg)
-                    tqdm.write(f"skyline detect: {msg}", file=sys.stderr)
-            if args.out is None:
-                r = det.rows[np.isfinite(det.rows)]
-                tqdm.write(f"{path}: {det.verdict} (confidence {det.confidence:.2f}), {det.method}, "
-                           f"columns {det.start_col}-{det.end_col}, mean row "
-                           f"{r.mean() if r.size else float('nan'):.1f}, cost mean {det.cost_mean:.4f} "
-                           f"sd {det.cost_std:.4f}, {det.seconds:.3f} s")
+                tqdm.write(f"skyline detect: {msg}", file=sys.stderr)
+        if args.out is None:
+            r = det.rows[np.isfinite(det.rows)]
+            tqdm.write(f"{path}: {det.verdict} (confidence {det.confidence:.2f}), {det.method}, "
+                       f"columns {det.start_col}-{det.end_col}, mean row "
+                       f"{r.mean() if r.size else float('nan'):.1f}, cost mean {det.cost_mean:.4f} "
+                       f"sd {det.cost_std:.4f}, {det.seconds:.3f} s")
+
+    # The images are processed in a worker thread so that Ctrl-C is handled at once: the
+    # main thread waits in short, interruptible joins, while a long numpy / torch call of
+    # the worker could otherwise hold the KeyboardInterrupt back for seconds. The worker is
+    # a daemon: an interrupted run does not wait for the image in progress.
+    worker = threading.Thread(target=work, name="skyline-detect", daemon=True)
+    worker.start()
+    try:
+        # (not Thread.join: interrupted by Ctrl-C it can report a running thread as ended)
+        while not done.wait(0.05):
+            pass
     except KeyboardInterrupt:
         interrupted = True
-    finally:
+        stop.set()
+    if not interrupted:
         bar.close()
+        if crashed:
+            raise crashed[0]
+    records = list(records)  # what is finished now; the worker appends no more after stop
     # a second Ctrl-C must not cut the writing of what is finished (it takes milliseconds)
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if interrupted else None
     try:
@@ -256,7 +290,8 @@ def run(args):
             except OSError as exc:
                 print(f"skyline detect: cannot write {target} ({exc.strerror or exc}); "
                       f"the results of {len(records)} image(s) are lost", file=sys.stderr)
-                return 130 if interrupted else 1
+                if not interrupted:
+                    return 1
     finally:
         if previous is not None:
             signal.signal(signal.SIGINT, previous)
@@ -264,7 +299,14 @@ def run(args):
         where = f"; the finished results are in {written}" if written else ""
         print(f"skyline detect: interrupted after {len(records)} of {len(args.images)} image(s){where}",
               file=sys.stderr)
-        return 130
+        # End the process now, everything finished being written and flushed: the image in
+        # progress may be deep in a native call (torch, numba), and a normal interpreter
+        # shutdown takes seconds and can make C++ runtimes abort under a running thread.
+        import os
+
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(130)
     if failed:
         if len(args.images) > 1:
             print(f"skyline detect: {len(failed)} problem(s) in {len(args.images)} image(s), listed above",
