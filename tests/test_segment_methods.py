@@ -140,3 +140,23 @@ def test_dcsi_dp_sky_is_above_the_path():
     assert mean_abs_error(prow, rows[0]) < 1.0
     np.testing.assert_array_equal(sky, sky_from_rows(prow, 48))
     assert pixel_accuracy(sky, skies[0]) > 0.98
+
+
+def test_saved_network_bytes_do_not_depend_on_the_file_name(tmp_path):
+    """Same network, same history -> same bytes, whatever the path (same config and seed,
+    byte-identical results); the file loads back with weights_only=True."""
+    import torch
+
+    from skyline.segment.training import build_network, load_network, save_network
+
+    torch.manual_seed(0)
+    net = build_network("segnet", {"widths": [4], "convs": [1]})
+    hist = [{"epoch": 1, "train_loss": 0.5}]
+    save_network(tmp_path / "a.pt", "segnet", net, hist)
+    save_network(tmp_path / "b.pt", "segnet", net, hist)
+    assert (tmp_path / "a.pt").read_bytes() == (tmp_path / "b.pt").read_bytes()
+    back, blob = load_network(tmp_path / "a.pt")
+    assert blob["history"] == hist
+    for k, v in net.state_dict().items():
+        assert torch.equal(back.state_dict()[k], v)
+    assert not list(tmp_path.glob(".*.tmp"))

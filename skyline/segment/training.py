@@ -168,12 +168,16 @@ def predict_sky(model, image, work_width=None):
 def save_network(path, arch, model, history=None, extra=None):
     """Save ``{"arch", "config", "state_dict", "history", "extra"}`` with ``torch.save``,
     atomically (no half-written file on failure)."""
+    import io
+
     from ..io import atomic_path
 
     blob = {"arch": arch, "config": model.config, "state_dict": model.state_dict(),
             "history": list(history or []), "extra": dict(extra or {})}
+    buf = io.BytesIO()  # not torch.save(tmp): the archive would be named after the temporary file
+    torch.save(blob, buf)
     with atomic_path(path) as tmp:
-        torch.save(blob, tmp)
+        tmp.write_bytes(buf.getvalue())
 
 
 def load_network(path):
