@@ -40,6 +40,7 @@ rule collection_shard:
     output:
         detections="results/collection/shards/{shard}.parquet",
         bad="results/collection/shards/{shard}.bad.parquet",
+        timings="results/benchmarks/collection_shard/{shard}.timings.parquet",
     params:
         # the member list: a photo joining or leaving the shard reruns it
         root=COLLECTION_ROOT,

@@ -1,10 +1,11 @@
 """Rule `collection_shard`: the skyline of every photo of one collection shard
-(skyline.datasets.collection.detect_photos); bad photos listed, never fatal."""
+(skyline.datasets.collection.detect_photos); bad photos listed, never fatal. The seconds
+per photo go to ``timings`` (source_path, seconds), not into the detections."""
 
 import torch
 
 from skyline.datasets.collection import detect_photos
-from skyline.io import write_collection, write_table
+from skyline.io import split_timings, write_collection, write_table, write_timings
 from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:
@@ -14,7 +15,9 @@ with script_logging(snakemake) as log:
     detections, bad = detect_photos(p.root, p.photos, method=p.method, shard=shard, progress=log.info)
     for rec in bad.itertuples(index=False):
         log.warning("cannot process %s: %s", rec.path, rec.reason)
+    detections, timings = split_timings(detections, ("source_path",))
     write_collection(detections, snakemake.output.detections)
+    write_timings(timings, snakemake.output.timings, title=f"seconds per photo of collection shard {shard}")
     write_table(bad, snakemake.output.bad, title=f"Collection shard {shard}: photos not processed")
     log.info("shard %s: %d photos detected, %d listed as bad, %.3f s per photo", shard,
-             len(detections), len(bad), detections["seconds"].mean() if len(detections) else float("nan"))
+             len(detections), len(bad), timings["seconds"].mean() if len(timings) else float("nan"))

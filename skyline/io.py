@@ -531,7 +531,12 @@ def read_detections(path):
 
 
 def write_collection(df, path):
-    """Write collection detections (one row per photo; schema in the module docstring)."""
+    """Write collection detections (one row per photo; schema in the module docstring).
+
+    A workflow result: wall-clock columns (:data:`TIMING_COLUMNS`) are not stored, so the
+    same photos and config give the same bytes; take them off first with
+    :func:`split_timings` to keep them (rule ``collection_shard`` does)."""
+    df = df.drop(columns=[c for c in df.columns if c in TIMING_COLUMNS])
     _write_rows_table(df, path, COLLECTION_COLUMNS, "collection detections table")
 
 

@@ -105,7 +105,7 @@ def test_detect_photos_scores_truth_and_lists_bad_photos(tmp_path):
     found = find_photos(tmp_path)
     assert found == ["odd.png", "part00/corrupt.png"] + photos
     det, bad = detect_photos(tmp_path, found, shard="s000000000000")
-    assert list(det.columns) == list(COLLECTION_COLUMNS)
+    assert list(det.columns) == list(COLLECTION_COLUMNS) + ["seconds"]  # seconds: not written
     assert det["source_path"].tolist() == ["odd.png"] + photos
     assert det["image_id"].tolist() == ["odd"] + [p[:-4] for p in photos]
     assert (det["shard"] == "s000000000000").all()
@@ -138,7 +138,8 @@ def test_collection_schema_round_trip_and_check(tmp_path):
     assert str(pq.read_schema(tmp_path / "one.parquet").field("truth_path").type) == "string"
     with pytest.raises(SchemaError, match="source_path"):
         write_collection(df.drop(columns=["source_path"]), tmp_path / "bad.parquet")
-    assert set(DETECT_COLUMNS) < set(COLLECTION_COLUMNS)
+    assert set(DETECT_COLUMNS) - {"seconds"} < set(COLLECTION_COLUMNS)
+    assert "seconds" not in back.columns  # a workflow result holds no wall-clock time
 
 
 def test_least_confident_and_summary_figure():

@@ -177,7 +177,8 @@ def detect_photos(root, photos, method="default", shard="", progress=None):
     -------
     detections : DataFrame
         One row per processed photo: the collection detections schema of
-        :mod:`skyline.io` (``write_collection``).
+        :mod:`skyline.io` (``write_collection``) plus ``seconds``, the wall time of the
+        detection (kept out of the written file: :func:`skyline.io.split_timings`).
     bad : DataFrame
         ``path`` (relative to ``root``), ``reason``: what could not be processed.
     """
@@ -211,5 +212,5 @@ def detect_photos(root, photos, method="default", shard="", progress=None):
         records.append(rec)
         if progress is not None and (i + 1) % 25 == 0:
             progress(f"{i + 1} of {len(photos)} photos")
-    detections = pd.DataFrame.from_records(records, columns=list(COLLECTION_COLUMNS))
+    detections = pd.DataFrame.from_records(records, columns=list(COLLECTION_COLUMNS) + ["seconds"])
     return detections, pd.DataFrame.from_records(bad, columns=BAD_COLUMNS)
