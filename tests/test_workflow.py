@@ -63,10 +63,16 @@ def test_full_run_produces_report(tiny_run):
         assert any(rule_dir.iterdir()), f"rule {rule_dir.name} wrote no log"
     # the grouped cross-validation of the context method ran beside the thesis method
     cv = pd.read_parquet(tiny_run / "results" / "tables" / "table_context_cv.parquet")
-    assert set(cv["dataset"]) == {"alps", "web"} and cv["method"].nunique() == 2
+    assert set(cv["dataset"]) == {"alps", "web"}
+    # the context method, the shipped thesis method, and the same judged by real-path verifiers
+    assert cv["method"].nunique() == 3 and cv["method"].str.endswith("(real verifier)").sum() == 2
     rec = pd.read_parquet(tiny_run / "results" / "context" / "crossval.parquet")
     assert set(rec["fold"]) == {0, 1} and rec.groupby("image_id")["fold"].nunique().max() == 1
     assert "detect_real_failures" in md or "context" in md
+    # chapter 6 by grouped cross-validation on the (here synthetic) photos with sky masks
+    t61 = pd.read_parquet(tiny_run / "results" / "tables" / "table_6_1_real.parquet")
+    assert set(t61["method"]) == {"dcsi", "fcn8s"} and {"accuracy", "accuracy_thesis"} <= set(t61.columns)
+    assert set(t61["postprocessing"]) == {"raw", "pp1", "pp2"}
 
 
 def test_nothing_left_to_do_and_param_change_reruns_only_dependants(tiny_run):
