@@ -252,7 +252,8 @@ def test_verify_stage_scripts_on_tiny_inputs(tmp_path):
     _run_script("verify_partial", tmp_path,
                 dict(rasters="partial_svm.parquet", manifest="partial_manifest.parquet",
                      full_paths="partial_svm-mdcsi.parquet"),
-                dict(paths="pp.parquet", table="t52.parquet", fig_5_3="f53.png", fig_5_4="f54.png"),
+                dict(paths="pp.parquet", table="t52.parquet", fig_5_3="f53.png", fig_5_4="f54.png",
+                     timings="pp_timings.parquet"),
                 dict(good_error_px=5.0, found_min_overlap=0.5, window=3, rel_level=0.5, min_contrast=0.25,
                      snap="peak", model="svm", dataset="partial", dcsi=dcsi_cfg, n_images=2))
     _run_script("verify_detect_model", tmp_path,
