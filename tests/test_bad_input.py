@@ -118,14 +118,16 @@ def test_a_failed_overlay_does_not_abort_the_batch(capsys, tmp_path):
 
 def test_ctrl_c_keeps_finished_results_flagged_partial(tmp_path):
     images = []
-    for i in range(12):
+    # enough work (seconds even on an idle machine) that the batch is still running when
+    # the signal arrives just after the first overlay
+    for i in range(48):
         p = tmp_path / f"img{i:02d}.png"
-        cv2.imwrite(str(p), scene(240, 480, flip=bool(i % 2)))
+        cv2.imwrite(str(p), scene(400, 800, flip=bool(i % 2)))
         images.append(str(p))
     out, ov = tmp_path / "res.parquet", tmp_path / "ov"
     env = dict(os.environ, PYTHONPATH=str(REPO), OMP_NUM_THREADS="1")
     proc = subprocess.Popen([sys.executable, "-m", "skyline.cli", "detect", *images, "--out", str(out),
-                             "--overlay", str(ov), "--quiet", "--method", "svm-dcsi+canny"],
+                             "--overlay", str(ov), "--quiet", "--method", "cnn-dcsi+msee"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     deadline = time.monotonic() + 120
     while not list(ov.glob("*_skyline.png")) and time.monotonic() < deadline and proc.poll() is None:
