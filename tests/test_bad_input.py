@@ -128,7 +128,11 @@ def test_ctrl_c_keeps_finished_results_flagged_partial(tmp_path):
     env = dict(os.environ, PYTHONPATH=str(REPO), OMP_NUM_THREADS="1")
     proc = subprocess.Popen([sys.executable, "-m", "skyline.cli", "detect", *images, "--out", str(out),
                              "--overlay", str(ov), "--quiet", "--method", "cnn-dcsi+msee"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                            # a job started in the background of a non-interactive shell
+                            # (as CI may run us) inherits SIGINT ignored: restore it, as a
+                            # terminal gives it to a user's command
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 120
     while not list(ov.glob("*_skyline.png")) and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.05)
