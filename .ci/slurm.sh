@@ -135,8 +135,9 @@ from skyline.io import read_collection, read_table
 a, b = (read_collection(f"{d}/detections.parquet") for d in sys.argv[1:3])
 n = int(sys.argv[3])
 assert len(a) == n, f"local run: {len(a)} photos, expected {n}"
-timing = ["seconds"]  # wall times differ between runs; everything else must not
-x, y = a.drop(columns=timing), b.drop(columns=timing)
+# wall times (if a column holds any) differ between runs; everything else must not
+timing = [c for c in ("seconds",) if c in a.columns or c in b.columns]
+x, y = a.drop(columns=timing, errors="ignore"), b.drop(columns=timing, errors="ignore")
 assert list(x.columns) == list(y.columns)
 for col in x.columns:
     if col == "rows":
