@@ -346,17 +346,18 @@ def detect(image, method="default", model=None, *, score_norm=None, m=None, c=No
 
 
 def _thesis_cost(gray, method, model, p, *, score=None, score_norm=None, m=None, c=None, boost=None, w2=None,
-                 edges=None, gr=None):
+                 edges=None, gr=None, region=None):
     """Score map and DP nodal cost of thesis method ``method`` on ``gray``: the DCSI (3.5.1),
     the mDCSI (eq. 3.13) for ``*-mdcsi``, then ``1 - S`` (eqs. 3.12 / 3.14) or the fusion
     with edges / G_r (eqs. 4.2 / 4.3 / 3.11). Keywords left None take the shipped
-    parameters ``p``; ``score`` / ``edges`` / ``gr`` are used when given."""
+    parameters ``p``; ``score`` / ``edges`` / ``gr`` are used when given. ``region``: the
+    DCSI and the edges are computed only there (:func:`skyline.context.evidence_region`)."""
     clf, kind, fusion = parse_method(method)
     if model is not None and (clf == "cnn") != _dcsi._is_cnn(model):
         raise ValueError(f"method {method!r} needs a {clf} model")
     if score is None:
         model = default_model(clf) if model is None else model
-        score = _dcsi.dcsi(gray, model, score_norm or _score_norm(p, clf))
+        score = _dcsi.dcsi(gray, model, score_norm or _score_norm(p, clf), region=region)
     score = np.asarray(score, np.float64)
     if kind == "mdcsi":
         score = _dcsi.mdcsi(score, m=int(p.get("m", 75) if m is None else m),
@@ -367,7 +368,7 @@ def _thesis_cost(gray, method, model, p, *, score=None, score_norm=None, m=None,
         cost = _fusion.gradient_fused_cost(score, _fusion.gr_map(gray, p) if gr is None else gr,
                                            float(p.get("w2", 0.5) if w2 is None else w2))
     else:
-        e = _fusion.edge_map(gray, fusion, p) if edges is None else edges
+        e = _fusion.edge_map(gray, fusion, p, region=region) if edges is None else edges
         cost = _fusion.boosted_cost(score, e, float(p.get("boost", 0.5) if boost is None else boost))
     return score, cost
 
@@ -409,15 +410,8 @@ def _detect_context(image, method, base, model, p, t0, *, score_norm, boost, del
         e = _fusion.edge_map(gray, fusion, p, region=region) if edges is None else edges
         cost = _fusion.boosted_cost(boundary_score(p_sky), e, float(p.get("boost", 0.5) if boost is None else boost))
     else:
-        clf, _, fusion = parse_method(base)
-        if score is None and region is not None:
-            if model is not None and (clf == "cnn") != _dcsi._is_cnn(model):
-                raise ValueError(f"method {method!r} needs a {clf} model")
-            score = _dcsi.dcsi(gray, default_model(clf) if model is None else model,
-                               score_norm or _score_norm(p, clf), region=region)
-        if edges is None and region is not None and fusion in ("canny", "msee"):
-            edges = _fusion.edge_map(gray, fusion, p, region=region)
-        _, cost = _thesis_cost(gray, base, model, p, score=score, score_norm=score_norm, boost=boost, edges=edges)
+        _, cost = _thesis_cost(gray, base, model, p, score=score, score_norm=score_norm, boost=boost, edges=edges,
+                               region=region)
     cost = cost + weight * band
     res = shortest_path(cost, delta=delta, link_weight=link_weight)
     ev = _context.column_evidence(p_sky, res.rows)

@@ -383,13 +383,7 @@ def undistort_rows(rows, height, width, fov_deg, k1):
     s = 1.0 / (1.0 + k1 * (x * x + y * y))
     xu, yu = x * s * f + cx, y * s * f + cy
     # a run of NaN columns stays NaN: interpolate only across neighbouring columns
-    cols = np.arange(rows.size, dtype=np.float64)
-    o = np.argsort(xu, kind="stable")
-    inside = (cols >= xu.min()) & (cols <= xu.max())
-    out[inside] = np.interp(cols[inside], xu[o], yu[o])
-    gap = np.interp(cols[inside], xu[o][:-1], np.diff(xu[o])) if o.size > 1 else np.zeros(inside.sum())
-    out[np.flatnonzero(inside)[gap > 3.0]] = np.nan
-    return out
+    return _resample_columns(xu, yu, out)
 
 
 def distort_rows(rows_u, height, width, fov_deg, k1):
@@ -411,11 +405,18 @@ def distort_rows(rows_u, height, width, fov_deg, k1):
         g = 1.0 + k1 * (xd * xd + yd * yd)
         xd, yd = xu * g, yu * g
     xd, yd = xd * f + cx, yd * f + cy
-    cols = np.arange(rows_u.size, dtype=np.float64)
-    o = np.argsort(xd, kind="stable")
-    inside = (cols >= xd.min()) & (cols <= xd.max())
-    out[inside] = np.interp(cols[inside], xd[o], yd[o])
-    gap = np.interp(cols[inside], xd[o][:-1], np.diff(xd[o])) if o.size > 1 else np.zeros(inside.sum())
+    return _resample_columns(xd, yd, out)
+
+
+def _resample_columns(x, y, out):
+    """Rows ``y`` at moved column positions ``x`` interpolated back onto the integer columns
+    of ``out`` (filled in place and returned); columns across a gap of more than 3 columns
+    stay NaN, so a run of NaN columns is not bridged."""
+    cols = np.arange(out.size, dtype=np.float64)
+    o = np.argsort(x, kind="stable")
+    inside = (cols >= x.min()) & (cols <= x.max())
+    out[inside] = np.interp(cols[inside], x[o], y[o])
+    gap = np.interp(cols[inside], x[o][:-1], np.diff(x[o])) if o.size > 1 else np.zeros(inside.sum())
     out[np.flatnonzero(inside)[gap > 3.0]] = np.nan
     return out
 

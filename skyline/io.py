@@ -522,12 +522,16 @@ def write_detections(df, path):
     _write_rows_table(df, path, DETECT_COLUMNS, "detections table")
 
 
-def read_detections(path):
-    """Read a detections table; ``rows`` come back as float32 arrays."""
+def _read_rows_table(path, columns, what):
     df = pd.read_parquet(path)
-    _check(df, DETECT_COLUMNS, {}, "detections table", path)
+    _check(df, columns, {}, what, path)
     df["rows"] = _float32_lists(df["rows"])
     return df
+
+
+def read_detections(path):
+    """Read a detections table; ``rows`` come back as float32 arrays."""
+    return _read_rows_table(path, DETECT_COLUMNS, "detections table")
 
 
 def write_collection(df, path):
@@ -542,10 +546,7 @@ def write_collection(df, path):
 
 def read_collection(path):
     """Read collection detections; ``rows`` come back as float32 arrays."""
-    df = pd.read_parquet(path)
-    _check(df, COLLECTION_COLUMNS, {}, "collection detections table", path)
-    df["rows"] = _float32_lists(df["rows"])
-    return df
+    return _read_rows_table(path, COLLECTION_COLUMNS, "collection detections table")
 
 
 # --------------------------------------------------------------------------- tables
