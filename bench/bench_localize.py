@@ -10,7 +10,16 @@ search's alone) against the Alpine SRTM tiles, measured in the same run:
    same trimmed distance -- then the same local refinement from its best cell; the ratio
    2 / 3 and whether both find the same orientation;
 4. the search in the thesis's window (15, 6, 6 degrees) around the found orientation
-   shifted by (5, 2, 1) degrees.
+   shifted by (5, 2, 1) degrees;
+5. ``skyline localize`` end to end per photo (issue 13 item 4: at most 1 s with the
+   thesis's window, at most 3 s with no yaw prior, on 2 cores): the command run in this
+   process (:func:`skyline.cli.main`) on one photo at a time -- tiles read and stitched,
+   the photo read, its skyline detected (the shipped default), the panorama, the search,
+   the Parquet row written -- with no prior and with ``--prior`` (the full-circle answer
+   shifted by (5, 2, 1) degrees) ``--window 15,6,6``; after one warm-up call (model
+   loading, numba's cache). Wall time (``time.perf_counter``) and CPU time of the
+   process (``time.process_time``, every thread): the machine is shared, so the CPU time
+   is the figure that does not depend on the other jobs' load.
 
 Run: ``OMP_NUM_THREADS=1 .venv/bin/python bench/bench_localize.py [N_PHOTOS]``
 (needs ``../shared/data/ch1-dev`` and ``../shared/data/dem/alps``).
@@ -25,10 +34,14 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
+import tempfile  # noqa: E402
+
 import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
 
 from skyline import geoloc, geolocate  # noqa: E402
 from skyline.camera import fov_from_focal  # noqa: E402
+from skyline.cli import main as skyline_main  # noqa: E402
 from skyline.dem import load_tiles  # noqa: E402
 from skyline.projection import ProfileProjector  # noqa: E402
 
@@ -67,6 +80,25 @@ def brute_force(pano, rows, h, w, fov):
     return x, d
 
 
+def cli_seconds(name, f, lat, lon, prior=None):
+    """``(wall seconds, CPU seconds, output row)`` of one ``skyline localize`` call on one
+    ch1-dev photo."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "pose.parquet"
+        argv = ["localize", str(DATA / "ch1-dev" / f"{name}.png"), "--lat", repr(lat), "--lon",
+                repr(lon), "--focal-px", repr(f), "--dem-dir", str(DATA / "dem" / "alps"),
+                "--missing-tiles", "void", "--quiet", "--out", str(out)]
+        if prior is not None:
+            argv += ["--prior", ",".join(f"{v:.4f}" for v in prior), "--window", "15,6,6"]
+        w0, c0 = time.perf_counter(), time.process_time()
+        status = skyline_main(argv)
+        wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+        if status not in (0, None):
+            raise SystemExit(f"skyline localize failed on {name} (status {status})")
+        row = pd.read_parquet(out).iloc[0]
+    return wall, cpu, row
+
+
 def main():
     if not (DATA / "ch1-dev").is_dir() or not (DATA / "dem" / "alps").is_dir():
         sys.exit(f"needs {DATA}/ch1-dev and {DATA}/dem/alps")
@@ -102,6 +134,23 @@ def main():
           f"{np.mean(t_fast):.2f} s, brute force {np.mean(t_brute):.1f} s "
           f"(ratio {np.mean(t_brute) / np.mean(t_fast):.0f}x), thesis-window search "
           f"{np.mean(t_win):.2f} s; same answer as brute force (or better): {sum(same)}/{len(same)}")
+
+    # 5. the command end to end, one photo per call
+    sample = photos(n)
+    cli_seconds(*sample[0][:4])  # warm-up: models loaded, numba cache read
+    full, window = [], []
+    for name, f, lat, lon, _, _ in sample:
+        wall, cpu, row = cli_seconds(name, f, lat, lon)
+        full.append((wall, cpu))
+        prior = (row["yaw_deg"] + 5.0, row["pitch_deg"] + 2.0, row["roll_deg"] + 1.0)
+        window.append(cli_seconds(name, f, lat, lon, prior)[:2])
+        print(f"{name}: skyline localize no prior {full[-1][0]:.2f} s wall / {full[-1][1]:.2f} s CPU; "
+              f"window {window[-1][0]:.2f} s wall / {window[-1][1]:.2f} s CPU")
+    full, window = np.array(full), np.array(window)
+    print(f"\nskyline localize per photo over {len(full)} photos (targets: window <= 1 s, no prior "
+          f"<= 3 s): no prior {full[:, 0].mean():.2f} s wall / {full[:, 1].mean():.2f} s CPU, "
+          f"thesis window {window[:, 0].mean():.2f} s wall / {window[:, 1].mean():.2f} s CPU "
+          f"(load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
 
 
 if __name__ == "__main__":

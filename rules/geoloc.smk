@@ -168,7 +168,8 @@ if GEOLOC_REAL_DATASETS:
             tiles=sorted(str(p) for p in Path(repo_path(GEOLOC_REAL["dem_dir"])).iterdir()
                          if p.name.lower().endswith(DEM_SUFFIXES)),
         output:
-            "results/geoloc_real/{dataset}/solutions.parquet",
+            solutions="results/geoloc_real/{dataset}/solutions.parquet",
+            timings="results/benchmarks/geoloc_real/{dataset}.timings.parquet",
         wildcard_constraints:
             dataset="|".join(re.escape(d) for d in GEOLOC_REAL_DATASETS),
         params:
@@ -200,11 +201,13 @@ if GEOLOC_REAL_DATASETS:
     rule geoloc_real_report:
         input:
             solutions=[f"results/geoloc_real/{ds}/solutions.parquet" for ds in GEOLOC_REAL_DATASETS],
+            timings=[f"results/benchmarks/geoloc_real/{ds}.timings.parquet" for ds in GEOLOC_REAL_DATASETS],
             manifests=[manifest_path(ds) for ds in GEOLOC_REAL_DATASETS],
         output:
             table_7_1="results/tables/table_7_1_real.parquet",
             table_7_2="results/tables/table_7_2_real.parquet",
             summary="results/tables/table_7_real_summary.parquet",
+            speed="results/benchmarks/tables/table_7_real_summary.parquet",
             figure=report("results/figures/geoloc_real.png", category="Chapter 7",
                           caption="../report/geoloc_real.rst"),
         params:
@@ -226,3 +229,4 @@ if GEOLOC_REAL_DATASETS:
                           "results/tables/table_7_2_real.parquet",
                           "results/tables/table_7_real_summary.parquet"])
     REPORT_FIGURES.append("results/figures/geoloc_real.png")
+    REPORT_SPEED.append("results/benchmarks/tables/table_7_real_summary.parquet")

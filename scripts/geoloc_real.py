@@ -10,10 +10,13 @@ localized with a detector trained on it) -- with no prior, and in the thesis's w
 around the reference plus seeded sensor noise.
 
 Writes ``results/geoloc_real/{dataset}/solutions.parquet``, one row per photo: image_id,
-dataset, group (camera place), lat, lon, fov_deg, alt_m, seconds_panorama, the columns
-of :func:`skyline.geolocate.real_photo_record` (``ref_*``, ``reference``, ``reason``,
+dataset, group (camera place), lat, lon, fov_deg, alt_m, the columns of
+:func:`skyline.geolocate.real_photo_record` (``ref_*``, ``reference``, ``reason``,
 ``full_*``, ``window_*``, ``prior_*``; ``*_rows`` list<float32>), ``truth_rows`` and
-``detected_rows`` list<float32>.
+``detected_rows`` list<float32>. The wall-clock seconds (``seconds_panorama``, the
+``*_seconds`` of each search) go to ``timings`` (``results/benchmarks/geoloc_real/
+{dataset}.timings.parquet``, keyed by image_id, :func:`skyline.geolocate.real_timings`),
+so the solutions are byte-identical from run to run.
 """
 
 import time
@@ -25,7 +28,7 @@ from skyline import geoloc, geolocate
 from skyline.camera import fov_from_focal
 from skyline.dem import find_tiles, load_tiles
 from skyline.errors import BadInputError
-from skyline.io import atomic_path, read_manifest
+from skyline.io import atomic_path, read_manifest, write_timings
 from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
@@ -92,5 +95,9 @@ with script_logging(snakemake) as log:
     log.info("%s: %d photos, %d references; full circle: median %.2f px to truth, %.0f %% within 6 px",
              dataset, len(df), int(df["reference"].sum()), float(df["full_truth_px"].median()),
              100 * float((df["full_truth_px"] <= 6).mean()))
-    with atomic_path(snakemake.output[0]) as tmp:
+    df, timings = geolocate.real_timings(df)
+    write_timings(timings, snakemake.output.timings,
+                  title=f"Chapter 7 on the real {dataset} photos: seconds per photo (panorama, "
+                        "reference alignment, searches)")
+    with atomic_path(snakemake.output.solutions) as tmp:
         df.to_parquet(tmp, index=False)

@@ -1,7 +1,8 @@
 """Rule `geoloc_real_report`: Tables 7.1 and 7.2 on real photos beside the thesis's values,
 a summary (references kept and why the others were rejected, the share of photos within
-4 / 6 px, seconds per photo) and a figure of rendered against photographed skylines
-(:func:`skyline.geolocate.real_tables`)."""
+4 / 6 px) and a figure of rendered against photographed skylines
+(:func:`skyline.geolocate.real_tables`). The seconds per photo (read from the timings of
+rule geoloc_real) go to ``speed`` (``results/benchmarks/tables/``), not into a table."""
 
 import matplotlib
 
@@ -12,13 +13,20 @@ import pandas as pd
 
 from skyline import geolocate
 from skyline.image import load_image, to_rgb8
-from skyline.io import read_manifest, write_figure, write_table
+from skyline.io import read_manifest, read_table, split_timings, write_figure, write_table, write_timings
 from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params
     sol = pd.concat([pd.read_parquet(f) for f in snakemake.input.solutions], ignore_index=True)
+    timings = pd.concat([read_table(f) for f in snakemake.input.timings], ignore_index=True)
+    sol = sol.merge(timings, on=["image_id", "dataset"], how="left", validate="one_to_one")
     t1, t2, ts = geolocate.real_tables(sol, thresholds=tuple(float(t) for t in p.thresholds))
+    ts, speed = split_timings(ts, ("dataset", "search"))
+    write_timings(speed, snakemake.output.speed,
+                  title="Chapter 7 on real photos: seconds per photo (seconds_search: the search "
+                        "from the detected skyline; seconds_panorama: the DEM horizon, once per "
+                        "camera place)")
     notes = ("full: no prior on the orientation (yaw over the whole circle); window: the "
              "thesis's search window around the reference plus seeded sensor noise. The "
              "photo's skyline is the out-of-fold detection of the grouped cross-validation. "
@@ -33,12 +41,13 @@ with script_logging(snakemake) as log:
                 notes="within_* = share of reference photos whose error of that angle is at "
                       "most the threshold. " + notes)
     write_table(ts, snakemake.output.summary, title="Real photos: chapter 7 summary (references "
-                "kept and rejected, targets, seconds per photo)", thesis_section="7.2.2",
+                "kept and rejected, targets)", thesis_section="7.2.2",
                 notes="median_truth_px / within_6px: per-photo mean |rendered - truth| "
                       "over the columns where both exist, over every photo (issue 13's "
                       "targets: median <= 4 px, >= 70 % within 6 px). rejected: reasons "
                       "read from the evidence (tiles missing in view, DEM coverage, horizon "
-                      "distance), a heuristic. " + notes)
+                      "distance), a heuristic. Seconds per photo: "
+                      "results/benchmarks/tables/table_7_real_summary.parquet. " + notes)
     log.info("summary:\n%s", ts.to_string())
     # ------------------------------------------------------------ figure
     mans = {ds: read_manifest(m).set_index("image_id")

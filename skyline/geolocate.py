@@ -60,6 +60,7 @@ __all__ = [
     "distort_rows",
     "real_photo_record",
     "real_tables",
+    "real_timings",
 ]
 
 #: DEM reach around the camera (m): CH1 skylines lie up to ~80 km away.
@@ -696,6 +697,17 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
     return rec
 
 
+def real_timings(solutions):
+    """``(solutions, timings)``: the :func:`real_photo_record` rows without their
+    wall-clock columns (``seconds_panorama`` and every ``*_seconds``), and those columns
+    keyed by ``image_id`` (and ``dataset`` when present) -- timings differ from run to
+    run, results must not (:func:`skyline.io.write_timings`). ``solutions`` is not
+    modified; merge the two back on the keys for :func:`real_tables`."""
+    timing = [c for c in solutions.columns if c == "seconds_panorama" or c.endswith("_seconds")]
+    keys = [c for c in ("image_id", "dataset") if c in solutions.columns]
+    return solutions.drop(columns=timing), solutions[keys + timing].reset_index(drop=True)
+
+
 def real_tables(solutions, thresholds=(0.5, 1.0, 2.0), good_px=(4.0, 6.0)):
     """Tables 7.1 / 7.2 on real photos and a summary, from :func:`real_photo_record` rows
     (with ``dataset``): returns ``(table_7_1, table_7_2, summary)`` DataFrames.
@@ -742,7 +754,7 @@ def real_tables(solutions, thresholds=(0.5, 1.0, 2.0), good_px=(4.0, 6.0)):
                 rec[f"all_angles_within_{t:g}".replace(".", "_")] = float((m <= t).mean()) if len(m) else np.nan
             rec["seconds_search"] = float(g[f"{search}_seconds"].mean())
             rec["seconds_panorama"] = float(g["seconds_panorama"].mean())
-            rec["seconds_per_photo"] = rec["seconds_search"] + rec["seconds_panorama"]
+            rec["seconds_per_image"] = rec["seconds_search"] + rec["seconds_panorama"]
             rec["detected"] = int(g["detected"].sum())
             for reason, n in g.loc[~g["reference"], "reason"].value_counts().items():
                 rec[f"rejected: {reason}"] = int(n)
