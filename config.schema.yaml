@@ -594,7 +594,8 @@ properties:
         type: object
         additionalProperties: false
         required: [datasets, dem_dir, radius_m, missing_tiles, min_distance_m, eye_height_m,
-                   trim, distortion, reference_max_px, prior_sigma_deg, thresholds_deg, figure_examples]
+                   trim, distortion, reference_max_px, prior_sigma_deg, thresholds_deg, figure_examples,
+                   cap_px, dcsi]
         properties:
           datasets: {type: array, items: {type: string}}
           dem_dir: {type: string}
@@ -604,6 +605,8 @@ properties:
           eye_height_m: {type: number, minimum: 0}
           trim: {type: number, minimum: 0, maximum: 0.9}
           distortion: {type: boolean}
+          cap_px: {type: [number, "null"], exclusiveMinimum: 0}
+          dcsi: {type: boolean}
           reference_max_px: {type: number, exclusiveMinimum: 0}
           prior_sigma_deg:
             type: array

@@ -480,6 +480,11 @@ geoloc:                       # camera orientation by PSO against a DEM (thesis 
                               #   camera on a slope stand too high and hide the view
     eye_height_m: 1.7         # camera above the DEM at the GPS position (CH1 gives no altitude)
     trim: 0.2                 # share of worst columns left out of the skyline distance (7.2.3)
+    cap_px: null              # a number (ours): the capped distance instead of the trimmed one
+                              #   (a column counts at most cap_px, one without terrain cap_px)
+    dcsi: true                # also the thesis's fitness: PSO on eq. 7.1 over the photo's DCSI
+                              #   (geoloc.model, trained on the synthetic training set: never on
+                              #   these photos) in the thesis window, rows "dcsi" of the tables
     distortion: false         # true (ours): also fit a radial lens distortion k1 (division model)
                               #   to every alignment. Measured on ch1-dev: median distance to the
                               #   truth 4.97 -> 4.75 px, within 6 px 58 -> 57 %, references 66 -> 73,

@@ -164,6 +164,7 @@ if GEOLOC_REAL_DATASETS:
         input:
             manifest=lambda wc: manifest_path(wc.dataset),
             crossval="results/context/crossval.parquet",
+            model=DCSI_MODELS[GEOLOC["model"]] if GEOLOC_REAL["dcsi"] else [],
             # every raster skyline.dem.find_tiles considers (.hgt, .hgt.zip, GeoTIFF, VRT)
             tiles=sorted(str(p) for p in Path(repo_path(GEOLOC_REAL["dem_dir"])).iterdir()
                          if p.name.lower().endswith(DEM_SUFFIXES)),
@@ -181,7 +182,11 @@ if GEOLOC_REAL_DATASETS:
             missing_tiles=GEOLOC_REAL["missing_tiles"],
             refraction=GEOLOC["refraction"],
             trim=GEOLOC_REAL["trim"],
+            cap_px=GEOLOC_REAL["cap_px"],
             distortion=GEOLOC_REAL["distortion"],
+            dcsi=GEOLOC_REAL["dcsi"],
+            score_norm=config["dcsi"]["score_norm"],
+            pso=GEOLOC["pso"],
             reference_max_px=GEOLOC_REAL["reference_max_px"],
             window_deg=GEOLOC["window_deg"],
             prior_sigma_deg=GEOLOC_REAL["prior_sigma_deg"],

@@ -7,7 +7,9 @@ when its residual is small), then the orientation from the photo alone -- its de
 skyline, the out-of-fold result of the grouped cross-validation (``rows`` of
 ``results/context/crossval.parquet`` for the configured method, so no photo is
 localized with a detector trained on it) -- with no prior, and in the thesis's window
-around the reference plus seeded sensor noise.
+around the reference plus seeded sensor noise; with ``geoloc.real.dcsi`` also the thesis's
+fitness, the PSO on eq. 7.1 over the photo's DCSI (``geoloc.model``, trained on the
+synthetic training set, so never on these photos) in the same window.
 
 Writes ``results/geoloc_real/{dataset}/solutions.parquet``, one row per photo: image_id,
 dataset, group (camera place), lat, lon, fov_deg, alt_m, the columns of
@@ -24,10 +26,11 @@ import time
 import numpy as np
 import pandas as pd
 
-from skyline import geoloc, geolocate
+from skyline import dcsi, geoloc, geolocate
 from skyline.camera import fov_from_focal
 from skyline.dem import find_tiles, load_tiles
 from skyline.errors import BadInputError
+from skyline.image import load_image, to_gray
 from skyline.io import atomic_path, read_manifest, write_timings
 from skyline.workflow import script_logging
 
@@ -41,6 +44,7 @@ with script_logging(snakemake) as log:
     cv = pd.read_parquet(snakemake.input.crossval)
     cv = cv[(cv["dataset"] == dataset) & (cv["method"] == p.method)].set_index("image_id")
     sigma = np.asarray(p.prior_sigma_deg, np.float64)
+    model = dcsi.load_model(snakemake.input.model)[0] if p.dcsi else None
     dems, panos, recs = {}, {}, []
     for k, row in enumerate(man.itertuples(index=False)):
         if not (np.isfinite(row.lat) and np.isfinite(row.lon)):
@@ -68,12 +72,20 @@ with script_logging(snakemake) as log:
         detected = (np.asarray(cv.loc[row.image_id, "rows"], np.float64) if row.image_id in cv.index
                     else np.full(row.width, np.nan))
         noise = np.random.default_rng([int(p.seed), k]).normal(0.0, sigma)
+        score = None
+        if model is not None:
+            score = dcsi.dcsi(to_gray(load_image(row.path)), model, p.score_norm)
+            if score.shape != (row.height, row.width):
+                raise BadInputError(row.path, f"image is {score.shape}, the manifest says "
+                                              f"{(row.height, row.width)}")
         rec = geolocate.real_photo_record(pano, truth, detected, row.height, row.width, fov, noise,
                                           window_deg=tuple(p.window_deg),
                                           reference_max_px=p.reference_max_px, trim=p.trim,
                                           missing_tiles=tuple(missing), lat=row.lat,
                                           lon=row.lon, radius_m=p.radius_m,
-                                          distortion=bool(p.distortion))
+                                          distortion=bool(p.distortion), score=score,
+                                          pso=dict(p.pso), seed=int(p.seed) * 100_003 + k,
+                                          cap_px=p.cap_px)
         rec.update(image_id=row.image_id, dataset=dataset,
                    group=str(cv.loc[row.image_id, "group"]) if row.image_id in cv.index else "",
                    lat=float(row.lat), lon=float(row.lon), fov_deg=fov, alt_m=z,
@@ -81,10 +93,12 @@ with script_logging(snakemake) as log:
                    detected_rows=detected.astype(np.float32))
         recs.append(rec)
         log.info("%s: reference %.2f px (%s); full circle %.2f px to truth, errors %.2f deg; "
-                 "window %.2f px, %.2f deg; panorama %.2f s, searches %.2f / %.2f s",
+                 "window %.2f px, %.2f deg; DCSI window %.2f px, %.2f deg; panorama %.2f s, "
+                 "searches %.2f / %.2f / %.2f s",
                  row.image_id, rec["ref_px"], rec["reason"] or "kept", rec["full_truth_px"],
-                 rec["full_max_err"], rec["window_truth_px"], rec["window_max_err"], t_pano,
-                 rec["full_seconds"], rec["window_seconds"])
+                 rec["full_max_err"], rec["window_truth_px"], rec["window_max_err"],
+                 rec.get("dcsi_truth_px", np.nan), rec.get("dcsi_max_err", np.nan), t_pano,
+                 rec["full_seconds"], rec["window_seconds"], rec.get("dcsi_seconds", np.nan))
     if not recs:
         raise BadInputError(snakemake.input.manifest, "no photo with a GPS position to localize")
     df = pd.DataFrame(recs)

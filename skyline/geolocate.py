@@ -61,6 +61,7 @@ __all__ = [
     "real_photo_record",
     "real_tables",
     "real_timings",
+    "REAL_SEARCHES",
 ]
 
 #: DEM reach around the camera (m): CH1 skylines lie up to ~80 km away.
@@ -131,13 +132,19 @@ def azimuth_samples(focal_px):
 
 
 # --------------------------------------------------------------------------- distance
-def trimmed_distance(rendered, observed, trim=TRIM, min_coverage=0.5):
+def trimmed_distance(rendered, observed, trim=TRIM, min_coverage=0.5, cap_px=None):
     """Trimmed mean absolute row distance between rendered and observed skylines.
 
     Over the columns where both are finite, the ``trim`` share of largest distances is
     left out and the rest averaged. Returns ``(distance (P,), coverage (P,))``, coverage
     being the share of the observed columns the rendering reaches; a candidate covering
     less than ``min_coverage`` gets ``inf``. ``rendered`` (W,) or (P, W).
+
+    ``cap_px`` (ours, a robust loss of 8.2's kind): instead of trimming a fixed share,
+    every observed column counts ``min(|rendered - observed|, cap_px)``, a column the
+    rendering does not reach counts ``cap_px``, averaged over the observed columns. A
+    wrong detection segment then costs at most the cap whatever its share of the view,
+    while the trimmed mean lets more than ``trim`` of wrong columns pull the answer.
     """
     r = np.atleast_2d(np.asarray(rendered, np.float64))
     o = np.asarray(observed, np.float64)
@@ -145,6 +152,11 @@ def trimmed_distance(rendered, observed, trim=TRIM, min_coverage=0.5):
     d = np.abs(r - o[None, :])
     ok = np.isfinite(d)
     n = ok.sum(axis=1)
+    if cap_px:
+        cap = float(cap_px)
+        cov = n / n_obs
+        dist = (np.where(ok, np.minimum(d, cap), 0.0).sum(axis=1) + cap * (n_obs - n)) / n_obs
+        return np.where((n > 0) & (cov >= float(min_coverage)), dist, np.inf), cov
     d = np.sort(np.where(ok, d, np.inf), axis=1)
     keep = np.maximum(np.ceil((1.0 - float(trim)) * n).astype(np.int64), 1)
     csum = np.cumsum(np.where(np.isfinite(d), d, 0.0), axis=1)
@@ -163,10 +175,13 @@ def _mean_abs(a, b):
 
 # --------------------------------------------------------------------------- coarse search
 @njit(cache=True, nogil=True)
-def _coarse_kernel(prof, n_az, az_off, el_obs, yaws_idx_f, trim, max_slope, min_valid):
+def _coarse_kernel(prof, n_az, az_off, el_obs, yaws_idx_f, trim, max_slope, min_valid, cap):
     """For every yaw (as a fractional profile index of the image centre) the robust
     offset + slope fit of ``el_obs - profile(yaw + az_off)``; returns cost, offset,
-    slope per yaw (radians)."""
+    slope per yaw (radians). ``cap`` (radians) finite: the capped cost of
+    :func:`trimmed_distance` (a residual counts at most ``cap``, a column without
+    terrain counts ``cap``; the fit is redone on the residuals below ``cap``); ``inf``:
+    the trimmed mean."""
     n_y = yaws_idx_f.size
     k = az_off.size
     cost = np.full(n_y, np.inf)
@@ -196,10 +211,12 @@ def _coarse_kernel(prof, n_az, az_off, el_obs, yaws_idx_f, trim, max_slope, min_
             m += 1
         if m < min_valid:
             continue
-        # least squares a + b x, then once more on the (1 - trim) best residuals
+        # least squares a + b x, then once more on the (1 - trim) best residuals (and,
+        # capped, once more on the residuals within the cap)
         a = 0.0
         b = 0.0
-        for it in range(2):
+        n_it = 3 if cap < np.inf else 2
+        for it in range(n_it):
             sx = 0.0
             sy = 0.0
             sxx = 0.0
@@ -207,11 +224,19 @@ def _coarse_kernel(prof, n_az, az_off, el_obs, yaws_idx_f, trim, max_slope, min_
             cnt = 0.0
             if it == 0:
                 thr = np.inf
-            else:
+            elif it == 1:
                 for q in range(m):
                     absr[q] = abs(res[q] - a - b * xs[q])
                 srt = np.sort(absr[:m])
                 thr = srt[max(int(math.ceil((1.0 - trim) * m)) - 1, 0)]
+            else:
+                thr = cap
+                n_in = 0
+                for q in range(m):
+                    if abs(res[q] - a - b * xs[q]) <= thr:
+                        n_in += 1
+                if n_in < 2:
+                    break
             for q in range(m):
                 if it > 0 and abs(res[q] - a - b * xs[q]) > thr:
                     continue
@@ -232,12 +257,18 @@ def _coarse_kernel(prof, n_az, az_off, el_obs, yaws_idx_f, trim, max_slope, min_
             a = (sy - b * sx) / cnt
         for q in range(m):
             absr[q] = abs(res[q] - a - b * xs[q])
-        srt = np.sort(absr[:m])
-        keep = max(int(math.ceil((1.0 - trim) * m)), 1)
-        s = 0.0
-        for q in range(keep):
-            s += srt[q]
-        cost[t] = s / keep
+        if cap < np.inf:
+            s = cap * (k - m)
+            for q in range(m):
+                s += min(absr[q], cap)
+            cost[t] = s / k
+        else:
+            srt = np.sort(absr[:m])
+            keep = max(int(math.ceil((1.0 - trim) * m)), 1)
+            s = 0.0
+            for q in range(keep):
+                s += srt[q]
+            cost[t] = s / keep
         off[t] = a
         slope[t] = b
     return cost, off, slope
@@ -259,7 +290,7 @@ def _angles_of_pixels(cols, rows, height, width, fov_deg, pitch_deg):
 def coarse_orientations(pano, rows, height, width, fov_deg, yaw_range=None,
                         pitch_range=(-30.0, 30.0), pitch_step_deg=4.0, yaw_step_deg=None,
                         n_columns=96, trim=TRIM, max_roll_deg=10.0, keep=4,
-                        separation_deg=3.0):
+                        separation_deg=3.0, cap_px=None):
     """Best distinct yaw basins of the whole circle (or of ``yaw_range``) for a photo's
     skyline ``rows`` (module docstring, step 2).
 
@@ -267,7 +298,8 @@ def coarse_orientations(pano, rows, height, width, fov_deg, yaw_range=None,
     first; basins are at least ``separation_deg`` of yaw apart. ``yaw_step_deg``
     default: 3 pixels of the image (0.05 to 0.25 degree). Pitch comes from the pitch
     grid plus the fitted offset, roll from the fitted slope (clipped to
-    ``max_roll_deg``).
+    ``max_roll_deg``). ``cap_px``: the capped cost instead of the trimmed one
+    (:func:`trimmed_distance`).
     """
     rows = np.asarray(rows, np.float64)
     cols = np.flatnonzero(np.isfinite(rows))
@@ -295,7 +327,8 @@ def coarse_orientations(pano, rows, height, width, fov_deg, yaw_range=None,
         az_off, el = _angles_of_pixels(sel, rows[sel], height, width, fov_deg, p)
         cost, off, slope = _coarse_kernel(prof, float(n_az), np.degrees(az_off) / step,
                                           el, yaws / step, float(trim), max_slope,
-                                          max(8, sel.size // 2))
+                                          max(8, sel.size // 2),
+                                          float(cap_px) / f if cap_px else np.inf)
         better = cost < best
         best[better] = cost[better]
         # the offset lifts the profile: the camera looks higher by it
@@ -322,7 +355,7 @@ def coarse_orientations(pano, rows, height, width, fov_deg, yaw_range=None,
 
 # --------------------------------------------------------------------------- refinement
 def refine_orientation(projector, rows, start, trim=TRIM, step=(0.4, 0.4, 1.2), bounds=None,
-                       min_step=(0.002, 0.002, 0.01), max_iterations=60):
+                       min_step=(0.002, 0.002, 0.01), max_iterations=60, cap_px=None):
     """Pattern search from ``start`` (yaw, pitch, roll) minimizing
     :func:`trimmed_distance` of the exact projection
     (:class:`skyline.projection.ProfileProjector`, eq. 7.2) to ``rows``.
@@ -350,7 +383,7 @@ def refine_orientation(projector, rows, start, trim=TRIM, step=(0.4, 0.4, 1.2), 
         pts = x[None, :] + offsets * s[None, :]
         if lo is not None:
             pts = np.clip(pts, lo, hi)
-        d, _ = trimmed_distance(projector.rows(pts), rows, trim)
+        d, _ = trimmed_distance(projector.rows(pts), rows, trim, cap_px=cap_px)
         evals += len(pts)
         k = int(np.argmin(d))
         if d[k] < best - 1e-9 and k != centre:
@@ -424,7 +457,7 @@ def _resample_columns(x, y, out):
 
 def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg=None,
                       pitch_range=(-30.0, 30.0), max_roll_deg=10.0, trim=TRIM, keep=4,
-                      image_id="", distortion=False):
+                      image_id="", distortion=False, cap_px=None):
     """Orientation at which the panorama's skyline best matches the photo's ``rows``.
 
     Without ``prior`` the yaw search covers the full circle, pitch ``pitch_range``,
@@ -434,8 +467,10 @@ def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg
     distortion ``k1`` of :data:`DISTORTION_GRID` (:func:`undistort_rows`: consumer
     lenses bend a skyline by a few pixels at the image sides) and the best ``k1`` kept
     (0 when none fits better); the rendered skyline is then given in the photo's
-    (distorted) pixels. Returns a :class:`PhotoLocalization` (``seconds_search`` set;
-    no panorama time).
+    (distorted) pixels. ``cap_px`` (ours): the capped distance of
+    :func:`trimmed_distance` instead of the trimmed one, in the coarse search and the
+    refinement. Returns a :class:`PhotoLocalization` (``seconds_search`` set; no
+    panorama time).
     """
     t0 = time.perf_counter()
     rows = np.asarray(rows, np.float64)
@@ -449,19 +484,19 @@ def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg
         cand, costs = coarse_orientations(
             pano, rows, height, width, fov_deg, yaw_range=(prior[0] - win[0], prior[0] + win[0]),
             pitch_range=(prior[1] - win[1], prior[1] + win[1]), trim=trim,
-            max_roll_deg=max(abs(prior[2]) + win[2], 1e-3), keep=keep)
+            max_roll_deg=max(abs(prior[2]) + win[2], 1e-3), keep=keep, cap_px=cap_px)
     else:
         bounds = (np.array([-np.inf, pitch_range[0], -max_roll_deg]),
                   np.array([np.inf, pitch_range[1], max_roll_deg]))
         cand, costs = coarse_orientations(pano, rows, height, width, fov_deg,
                                           pitch_range=pitch_range, trim=trim,
-                                          max_roll_deg=max_roll_deg, keep=keep)
+                                          max_roll_deg=max_roll_deg, keep=keep, cap_px=cap_px)
     if cand.shape[0] == 0:
         raise ValueError("the DEM renders no skyline where the photo has one (no terrain "
                          "in view for any yaw)")
     refined, evals = [], 0
     for c in cand:
-        x, d, n = refine_orientation(proj, rows, c, trim=trim, bounds=bounds)
+        x, d, n = refine_orientation(proj, rows, c, trim=trim, bounds=bounds, cap_px=cap_px)
         refined.append((d, x))
         evals += n
     order = sorted(range(len(refined)), key=lambda i: refined[i][0])
@@ -476,7 +511,7 @@ def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg
         for k in DISTORTION_GRID:
             u = undistort_rows(rows, height, width, fov_deg, k)
             x, d, n = refine_orientation(proj, u, best_x, trim=trim, bounds=bounds,
-                                         step=(0.1, 0.1, 0.3))
+                                         step=(0.1, 0.1, 0.3), cap_px=cap_px)
             evals += n
             if d < best_d - 1e-6:
                 best_d, best_x, k1 = d, x.copy(), float(k)
@@ -604,7 +639,8 @@ def _view_crosses(lat, lon, azimuths_deg, radius_m, tiles, step_m=1000.0):
 
 def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, prior_noise,
                       window_deg=(15.0, 6.0, 6.0), reference_max_px=3.0, trim=TRIM,
-                      missing_tiles=(), lat=None, lon=None, radius_m=RADIUS_M, distortion=False):
+                      missing_tiles=(), lat=None, lon=None, radius_m=RADIUS_M, distortion=False,
+                      score=None, pso=None, seed=0, cap_px=None):
     """Chapter 7 on one real photo (issue 13): reference orientation, then localization
     from the photo alone.
 
@@ -623,7 +659,11 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
     (:func:`orient_to_skyline`; ``ref_k1``, ``{s}_k1``).
     2. **From the photo alone**: the ``detected_rows`` aligned (a) with no prior on
        the orientation (full circle) and (b) in the thesis's window ``window_deg`` around
-       a prior = reference + ``prior_noise`` (sensor noise, 7.1.2).
+       a prior = reference + ``prior_noise`` (sensor noise, 7.1.2); ``cap_px`` the
+       capped distance of :func:`trimmed_distance` for both.
+    3. **The thesis's fitness** (with ``score``, the photo's DCSI (H, W)): (c) the PSO on
+       eq. 7.1 in the same window around the same prior (:func:`skyline.geoloc.localize`
+       with the ``pso`` keywords and ``seed``): search ``dcsi``.
 
     Returns a flat dict: ``ref_{yaw,pitch,roll}_deg``, ``ref_px`` (trimmed), ``ref_mean_px``
     (eq. 7.3), ``ref_coverage``, ``ref_confidence``, ``reference`` (bool), ``reason``; per
@@ -631,7 +671,9 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
     (eq. 7.3 between its rendered skyline and the detected one), ``{s}_truth_px`` (eq.
     7.3 against the truth skyline: Table 7.1), ``{s}_{yaw,pitch,roll}_err`` (against the
     reference; NaN without one), ``{s}_max_err``, ``{s}_confidence``, ``{s}_seconds``,
-    ``{s}_rows`` (rendered skyline); ``detected`` (bool: the detector gave a skyline).
+    ``{s}_rows`` (rendered skyline); ``detected`` (bool: the detector gave a skyline); with
+    ``score`` the same ``dcsi_*`` columns (``dcsi_px``: eq. 7.3 to the detected skyline;
+    ``dcsi_confidence``: the eq. 7.1 fitness reached).
     """
     truth_rows = np.asarray(truth_rows, np.float64)
     detected_rows = np.asarray(detected_rows, np.float64)
@@ -670,31 +712,49 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
         if detected:
             try:
                 res = orient_to_skyline(pano, detected_rows, height, width, fov_deg, trim=trim,
-                                        distortion=distortion, **kw)
+                                        distortion=distortion, cap_px=cap_px, **kw)
             except ValueError:
                 res = None
         else:
             res = None
         if res is None:
-            for k in ("yaw", "pitch", "roll"):
-                rec[f"{name}_{k}_deg"] = np.nan
-                rec[f"{name}_{k}_err"] = np.nan
-            rec.update({f"{name}_px": np.nan, f"{name}_truth_px": np.nan, f"{name}_max_err": np.nan,
-                        f"{name}_k1": np.nan,
-                        f"{name}_confidence": 0.0, f"{name}_seconds": 0.0,
-                        f"{name}_rows": np.full(width, np.nan, np.float32)})
+            _no_result(rec, name, width)
             continue
-        err = _angle_err(res.orientation, ref.orientation)
-        for k, key in enumerate(("yaw", "pitch", "roll")):
-            rec[f"{name}_{key}_deg"] = float(res.orientation[k])
-            rec[f"{name}_{key}_err"] = float(err[k]) if kept else np.nan
-        rec.update({f"{name}_px": res.distance_px,
-                    f"{name}_truth_px": _mean_abs(res.rendered_rows, truth_rows),
-                    f"{name}_max_err": float(err.max()) if kept else np.nan,
-                    f"{name}_confidence": res.confidence, f"{name}_seconds": res.seconds_search,
-                    f"{name}_k1": res.k1,
-                    f"{name}_rows": res.rendered_rows})
+        _search_columns(rec, name, res.orientation, res.rendered_rows, ref.orientation, kept,
+                        truth_rows, detected_rows, res.confidence, res.seconds_search, res.k1)
+    if score is not None:
+        from .geoloc import localize as pso_localize
+
+        sol = pso_localize(np.asarray(score, np.float64), pano, fov_deg, prior, seed=int(seed),
+                           **{"window_deg": window_deg, **(pso or {})})
+        _search_columns(rec, "dcsi", sol.orientation, sol.rows, ref.orientation, kept, truth_rows,
+                        detected_rows, float(sol.fitness), sol.seconds, 0.0)
     return rec
+
+
+def _no_result(rec, name, width):
+    """The columns of a search that found nothing (no detected skyline)."""
+    for k in ("yaw", "pitch", "roll"):
+        rec[f"{name}_{k}_deg"] = np.nan
+        rec[f"{name}_{k}_err"] = np.nan
+    rec.update({f"{name}_px": np.nan, f"{name}_truth_px": np.nan, f"{name}_max_err": np.nan,
+                f"{name}_k1": np.nan, f"{name}_confidence": 0.0, f"{name}_seconds": 0.0,
+                f"{name}_rows": np.full(width, np.nan, np.float32)})
+
+
+def _search_columns(rec, name, orientation, rendered, reference, kept, truth_rows, detected_rows,
+                    confidence, seconds, k1):
+    """The columns of one search of :func:`real_photo_record` (``{name}_*``)."""
+    err = _angle_err(orientation, reference)
+    for k, key in enumerate(("yaw", "pitch", "roll")):
+        rec[f"{name}_{key}_deg"] = float(orientation[k])
+        rec[f"{name}_{key}_err"] = float(err[k]) if kept else np.nan
+    rendered = np.asarray(rendered, np.float32)
+    rec.update({f"{name}_px": _mean_abs(rendered, detected_rows),
+                f"{name}_truth_px": _mean_abs(rendered, truth_rows),
+                f"{name}_max_err": float(err.max()) if kept else np.nan,
+                f"{name}_confidence": float(confidence), f"{name}_seconds": float(seconds),
+                f"{name}_k1": float(k1), f"{name}_rows": rendered})
 
 
 def real_timings(solutions):
@@ -706,6 +766,15 @@ def real_timings(solutions):
     timing = [c for c in solutions.columns if c == "seconds_panorama" or c.endswith("_seconds")]
     keys = [c for c in ("image_id", "dataset") if c in solutions.columns]
     return solutions.drop(columns=timing), solutions[keys + timing].reset_index(drop=True)
+
+
+#: The searches of :func:`real_photo_record`: the fitness and the prior of each (the rows
+#: of the real Tables 7.1 / 7.2, one per fitness and prior).
+REAL_SEARCHES = {
+    "full": {"fitness": "detected skyline (eq. 7.3)", "prior": "none (full circle)"},
+    "window": {"fitness": "detected skyline (eq. 7.3)", "prior": "thesis window"},
+    "dcsi": {"fitness": "DCSI (eq. 7.1, PSO)", "prior": "thesis window"},
+}
 
 
 def real_tables(solutions, thresholds=(0.5, 1.0, 2.0), good_px=(4.0, 6.0)):
@@ -724,19 +793,22 @@ def real_tables(solutions, thresholds=(0.5, 1.0, 2.0), good_px=(4.0, 6.0)):
     from .geoloc import THESIS_TABLE_7_1, THESIS_TABLE_7_2
 
     t1, t2, ts = [], [], []
+    searches = [s for s in REAL_SEARCHES if f"{s}_truth_px" in solutions.columns]
     for ds, g in solutions.groupby("dataset", sort=False):
         ref = g[g["reference"]]
-        for search in ("full", "window"):
+        for search in searches:
+            what = REAL_SEARCHES[search]
             for subset, h in (("all photos", g), ("reference photos", ref)):
                 e = h[f"{search}_truth_px"].astype(float)
-                t1.append({"dataset": ds, "search": search, "photos": subset, "n_images": int(e.notna().sum()),
+                t1.append({"dataset": ds, "search": search, **what, "photos": subset, "n_images": int(e.notna().sum()),
                            "mean": float(e.mean()), "mean_thesis": THESIS_TABLE_7_1["mean"],
                            "std": float(e.std(ddof=0)), "std_thesis": THESIS_TABLE_7_1["std"],
                            "median": float(e.median()),
                            **{f"within_{t:g}px": float((e <= t).mean()) for t in good_px}})
             for k in ("yaw", "pitch", "roll"):
                 e = ref[f"{search}_{k}_err"].astype(float)
-                rec = {"dataset": ds, "search": search, "angle": k, "n_images": int(e.notna().sum()),
+                rec = {"dataset": ds, "search": search, **what, "angle": k,
+                       "n_images": int(e.notna().sum()),
                        "thesis_angle": THESIS_TABLE_7_2[k][0],
                        "mean": float(e.mean()), "mean_thesis": THESIS_TABLE_7_2[k][1],
                        "std": float(e.std(ddof=0)), "std_thesis": THESIS_TABLE_7_2[k][2],
@@ -746,7 +818,7 @@ def real_tables(solutions, thresholds=(0.5, 1.0, 2.0), good_px=(4.0, 6.0)):
                 t2.append(rec)
             m = ref[f"{search}_max_err"].astype(float)
             e = g[f"{search}_truth_px"].astype(float)
-            rec = {"dataset": ds, "search": search, "n_images": int(len(g)),
+            rec = {"dataset": ds, "search": search, **what, "n_images": int(len(g)),
                    "n_reference": int(len(ref)),
                    "median_truth_px": float(e.median()), "median_truth_px_target": 4.0,
                    "within_6px": float((e <= 6.0).mean()), "within_6px_target": 0.7}

@@ -170,3 +170,71 @@ def test_lens_distortion_round_trip_and_recovery(pano):
     assert err.max() < 0.1 and res.distance_px < 0.5 * plain.distance_px
     # on a distortion-free skyline the lens stays 0
     assert geolocate.orient_to_skyline(pan, pin, H, W, fov, distortion=True).k1 == 0.0
+
+
+def test_capped_distance_known_values():
+    obs = np.array([10.0, 10.0, 10.0, 10.0, 10.0, np.nan])
+    rend = np.array([[11.0, 9.0, 10.0, 10.0, 60.0, 10.0],      # one outlier: counts the cap
+                     [np.nan, 10.0, 10.0, 10.0, 13.0, np.nan],  # one column unreached: the cap
+                     [np.nan, np.nan, np.nan, np.nan, 12.0, 1.0]])  # 1 of 5: too little
+    d, cov = geolocate.trimmed_distance(rend, obs, cap_px=8.0)
+    assert np.isclose(d[0], (1 + 1 + 0 + 0 + 8) / 5) and np.isclose(cov[0], 1.0)
+    assert np.isclose(d[1], (8 + 0 + 0 + 0 + 3) / 5) and np.isclose(cov[1], 0.8)
+    assert np.isinf(d[2])
+    # a cap above every distance: the plain mean (eq. 7.3)
+    assert np.isclose(geolocate.trimmed_distance(rend[0], obs, cap_px=100.0)[0][0], 10.4)
+
+
+def test_capped_search_recovers_a_skyline_wrong_on_a_third(pano):
+    """A detection that followed a cloud edge on a third of the photo (40 px above the
+    terrain): more than the trimmed share, so only a loss that caps each column
+    is safe from it; the capped search finds the rendered orientation."""
+    _, pan = pano
+    fov = fov_from_focal(FOCAL, W)
+    truth = np.array([212.5, -6.0, 3.0])
+    rows = skyline_rows(pan, truth, H, W, fov).astype(np.float64)
+    rows[(rows < 0) | (rows > H - 1)] = np.nan
+    obs = np.ceil(rows) - 0.5
+    obs[400:613] = np.clip(obs[400:613] - 40.0 - 0.2 * np.arange(213), 0, None)
+    for window in ({}, dict(prior=truth + (5.0, 2.0, 1.0), window_deg=(15.0, 6.0, 6.0))):
+        res = geolocate.orient_to_skyline(pan, obs, H, W, fov, cap_px=10.0, **window)
+        err = np.abs((res.orientation - truth + 180) % 360 - 180)
+        assert err.max() < 0.1, (res.orientation, window)
+        # the rendered skyline follows the terrain, not the cloud
+        assert np.nanmedian(np.abs(res.rendered_rows[:400] - rows[:400])) < 1.0
+
+
+def test_real_photo_record_dcsi_fitness_and_timings(pano):
+    """Chapter 7 on one photo whose truth orientation is known: the reference
+    alignment, the two searches from the detected skyline and the thesis's PSO on a
+    score map (a band around the truth skyline as the DCSI) all recover it; the
+    timing columns split off, and the tables have one row per search (fitness)."""
+    import pandas as pd
+
+    _, pan = pano
+    fov = fov_from_focal(FOCAL, W)
+    truth = np.array([37.0, 2.0, 0.0])
+    rows = skyline_rows(pan, truth, H, W, fov).astype(np.float64)
+    rows[(rows < 0) | (rows > H - 1)] = np.nan
+    obs = np.ceil(rows) - 0.5
+    score = geoloc.gaussian_band_score(obs, H, sigma=2.0)
+    rec = geolocate.real_photo_record(pan, obs, obs, H, W, fov, (3.0, -1.0, 1.0), score=score,
+                                      pso=dict(n_particles=30, n_iterations=100, restarts=2,
+                                               patience=10, tol=1e-6), seed=5)
+    assert rec["reference"] and abs(rec["ref_yaw_deg"] - 37.0) < 0.1
+    for s in ("full", "window", "dcsi"):
+        assert rec[f"{s}_max_err"] < 0.15, (s, rec[f"{s}_max_err"])
+        assert rec[f"{s}_truth_px"] < 1.0 and rec[f"{s}_rows"].shape == (W,)
+        assert rec[f"{s}_seconds"] > 0
+    assert rec["dcsi_confidence"] > 0.8  # eq. 7.1: the band's score along the skyline
+    sol = pd.DataFrame([dict(rec, image_id="a", dataset="d", seconds_panorama=1.0)])
+    res, timings = geolocate.real_timings(sol)
+    assert not [c for c in res.columns if "seconds" in c]
+    assert set(timings.columns) == {"image_id", "dataset", "seconds_panorama", "ref_seconds",
+                                    "full_seconds", "window_seconds", "dcsi_seconds"}
+    assert "full_seconds" in sol.columns  # the input is not modified
+    t1, t2, ts = geolocate.real_tables(res.merge(timings, on=["image_id", "dataset"]))
+    assert list(ts["search"]) == ["full", "window", "dcsi"]
+    assert set(t1["fitness"]) == {"detected skyline (eq. 7.3)", "DCSI (eq. 7.1, PSO)"}
+    assert len(t2) == 9 and (t2["within_1"] == 1.0).all()
+    assert np.isclose(ts.loc[2, "seconds_per_image"], 1.0 + rec["dcsi_seconds"])
