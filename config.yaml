@@ -480,8 +480,11 @@ geoloc:                       # camera orientation by PSO against a DEM (thesis 
                               #   camera on a slope stand too high and hide the view
     eye_height_m: 1.7         # camera above the DEM at the GPS position (CH1 gives no altitude)
     trim: 0.2                 # share of worst columns left out of the skyline distance (7.2.3)
-    cap_px: null              # a number (ours): the capped distance instead of the trimmed one
-                              #   (a column counts at most cap_px, one without terrain cap_px)
+    cap_px: 25.0              # ours: the searches minimize the capped distance (a column counts
+                              #   at most cap_px, one without terrain cap_px); null = the trimmed
+                              #   one (trim). Chosen by grouped CV on ch1-dev among null / 10 /
+                              #   15 / 25 (every fold: 25); out of fold no prior: median 4.76 px
+                              #   to the truth, 60 % within 6 px (trimmed: 4.97 px, 58 %)
     dcsi: true                # also the thesis's fitness: PSO on eq. 7.1 over the photo's DCSI
                               #   (geoloc.model, trained on the synthetic training set: never on
                               #   these photos) in the thesis window, rows "dcsi" of the tables

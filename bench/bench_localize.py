@@ -4,7 +4,8 @@ For a few ch1-dev photos (their truth skyline from the sky mask, so the timing i
 search's alone) against the Alpine SRTM tiles, measured in the same run:
 
 1. the panorama (tiles read and stitched, 80 km reach, resampled, marched);
-2. the full-circle search of :func:`skyline.geolocate.orient_to_skyline` (no prior);
+2. the full-circle search of :func:`skyline.geolocate.orient_to_skyline` (no prior; the
+   trimmed distance, as the reference below);
 3. the reference: a brute-force grid over the whole circle -- yaw every 0.25 degree,
    pitch every degree over +-30, roll 0, each cell projected exactly and scored by the
    same trimmed distance -- then the same local refinement from its best cell; the ratio
@@ -113,9 +114,9 @@ def main():
                                       n_azimuths=geolocate.azimuth_samples(f),
                                       min_distance_m=geolocate.MIN_DISTANCE_M)
         t_pano.append(time.perf_counter() - t0)
-        geolocate.orient_to_skyline(pano, rows, h, w, fov)  # compile once
+        geolocate.orient_to_skyline(pano, rows, h, w, fov, cap_px=None)  # compile once
         t0 = time.perf_counter()
-        fast = geolocate.orient_to_skyline(pano, rows, h, w, fov)
+        fast = geolocate.orient_to_skyline(pano, rows, h, w, fov, cap_px=None)
         t_fast.append(time.perf_counter() - t0)
         t0 = time.perf_counter()
         bx, bd = brute_force(pano, rows, h, w, fov)
@@ -124,7 +125,8 @@ def main():
         same.append(dyaw < 0.1 or fast.trimmed_px <= bd + 1e-6)
         prior = fast.orientation + np.array([5.0, 2.0, 1.0])
         t0 = time.perf_counter()
-        win = geolocate.orient_to_skyline(pano, rows, h, w, fov, prior=prior, window_deg=(15.0, 6.0, 6.0))
+        win = geolocate.orient_to_skyline(pano, rows, h, w, fov, prior=prior, window_deg=(15.0, 6.0, 6.0),
+                                          cap_px=None)
         t_win.append(time.perf_counter() - t0)
         print(f"{name}: panorama {t_pano[-1]:.2f} s; full circle {t_fast[-1]:.2f} s "
               f"({fast.trimmed_px:.2f} px at yaw {fast.yaw_deg:.2f}); brute force {t_brute[-1]:.1f} s "

@@ -24,7 +24,9 @@ the yaw search covers the full circle and is driven by the photo's *detected* sk
    distance (:func:`trimmed_distance`) over the columns where both the photo and the DEM
    have a skyline -- columns without terrain in the DEM (holes, beyond the tiles) do not
    count (the thesis's future work, 8.2), and the trimming keeps a foreground object or
-   a wrong detection segment from pulling the answer (7.2.3).
+   a wrong detection segment from pulling the answer (7.2.3). By default the distance is
+   *capped* instead (:data:`CAP_PX`): each column counts at most the cap, so a wrong
+   segment costs a bounded amount whatever its share of the view.
 
 The answer carries the eq. 7.3 distance between the rendered and the detected skyline
 and a confidence: how much better the best basin is than the next distinct one
@@ -55,6 +57,7 @@ __all__ = [
     "RADIUS_M",
     "MIN_DISTANCE_M",
     "TRIM",
+    "CAP_PX",
     "DISTORTION_GRID",
     "undistort_rows",
     "distort_rows",
@@ -71,6 +74,11 @@ RADIUS_M = 80_000.0
 MIN_DISTANCE_M = 300.0
 #: Share of the worst columns left out of the skyline distance.
 TRIM = 0.2
+#: The cap of the capped skyline distance (pixels) the searches use by default
+#: (:func:`trimmed_distance`). Chosen on ch1-dev by grouped cross-validation among
+#: none (the trimmed distance) / 10 / 15 / 25 px: every fold picked 25; out of fold the
+#: no-prior search then lies a median 4.76 px from the truth skyline (trimmed: 4.97 px).
+CAP_PX = 25.0
 
 
 @dataclass(frozen=True)
@@ -457,7 +465,7 @@ def _resample_columns(x, y, out):
 
 def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg=None,
                       pitch_range=(-30.0, 30.0), max_roll_deg=10.0, trim=TRIM, keep=4,
-                      image_id="", distortion=False, cap_px=None):
+                      image_id="", distortion=False, cap_px=CAP_PX):
     """Orientation at which the panorama's skyline best matches the photo's ``rows``.
 
     Without ``prior`` the yaw search covers the full circle, pitch ``pitch_range``,
@@ -467,9 +475,9 @@ def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg
     distortion ``k1`` of :data:`DISTORTION_GRID` (:func:`undistort_rows`: consumer
     lenses bend a skyline by a few pixels at the image sides) and the best ``k1`` kept
     (0 when none fits better); the rendered skyline is then given in the photo's
-    (distorted) pixels. ``cap_px`` (ours): the capped distance of
-    :func:`trimmed_distance` instead of the trimmed one, in the coarse search and the
-    refinement. Returns a :class:`PhotoLocalization` (``seconds_search`` set; no
+    (distorted) pixels. ``cap_px`` (ours, default :data:`CAP_PX`): the capped distance
+    of :func:`trimmed_distance` in the coarse search and the refinement; ``None``: the
+    trimmed one (``trim``). Returns a :class:`PhotoLocalization` (``seconds_search`` set; no
     panorama time).
     """
     t0 = time.perf_counter()
@@ -539,7 +547,7 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
              height_m=EYE_HEIGHT_M, alt_m=None, prior=None, window_deg=(15.0, 6.0, 6.0),
              rows=None, method="default", radius_m=RADIUS_M, min_distance_m=MIN_DISTANCE_M,
              refraction=REFRACTION, n_azimuths=None, missing="error", trim=TRIM,
-             distortion=False, image_id=None):
+             distortion=False, image_id=None, cap_px=CAP_PX):
     """Camera orientation of a photo from its GPS position and the DEM (thesis ch. 7).
 
     Parameters
@@ -563,7 +571,9 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
     radius_m, min_distance_m, refraction, n_azimuths : the panorama
         (:func:`skyline.geoloc.camera_panorama`); ``n_azimuths`` default: one sample
         per image pixel of azimuth, at least 7200
-    trim : share of worst columns left out of the distance
+    trim : share of worst columns left out of the distance when ``cap_px`` is None
+    cap_px : cap of the capped distance (default :data:`CAP_PX`, ours; None: trimmed;
+        :func:`trimmed_distance`)
     distortion : also fit a radial lens distortion (ours, off by default: on CH1 it
         lowers the median distance to the truth 4.97 -> 4.75 px but not the share within
         6 px, and costs 2x the search; :func:`orient_to_skyline`)
@@ -609,6 +619,7 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
     t_pano = time.perf_counter() - t1
     res = orient_to_skyline(pano, rows, h, w, fov, prior=prior,
                             window_deg=window_deg if prior is not None else None, trim=trim,
+                            cap_px=cap_px,
                             image_id=image_id or "", distortion=distortion)
     from dataclasses import replace
 
@@ -640,7 +651,7 @@ def _view_crosses(lat, lon, azimuths_deg, radius_m, tiles, step_m=1000.0):
 def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, prior_noise,
                       window_deg=(15.0, 6.0, 6.0), reference_max_px=3.0, trim=TRIM,
                       missing_tiles=(), lat=None, lon=None, radius_m=RADIUS_M, distortion=False,
-                      score=None, pso=None, seed=0, cap_px=None):
+                      score=None, pso=None, seed=0, cap_px=CAP_PX):
     """Chapter 7 on one real photo (issue 13): reference orientation, then localization
     from the photo alone.
 
@@ -678,7 +689,9 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
     truth_rows = np.asarray(truth_rows, np.float64)
     detected_rows = np.asarray(detected_rows, np.float64)
     rec = {}
-    ref = orient_to_skyline(pano, truth_rows, height, width, fov_deg, trim=trim, distortion=distortion)
+    # the reference criterion is the trimmed residual (``reference_max_px``), so trimmed
+    ref = orient_to_skyline(pano, truth_rows, height, width, fov_deg, trim=trim, distortion=distortion,
+                            cap_px=None)
     near = float(np.nan)
     az = (ref.yaw_deg + np.degrees(np.arctan((np.arange(width) - (width - 1) / 2.0)
                                              / (0.5 * width / math.tan(math.radians(fov_deg) / 2.0)))))

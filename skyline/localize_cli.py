@@ -4,7 +4,7 @@ of photos against a DEM (thesis chapter 7, :func:`skyline.geolocate.localize`).
 ``skyline localize PHOTO... --lat LAT --lon LON (--focal-px F | --fov-deg A)
 --dem-dir DIR [--height-m 1.7 | --alt-m Z] [--prior YAW,PITCH,ROLL [--window 15,6,6]]
 [--radius-km 80] [--min-distance-m 300] [--missing-tiles error|void]
-[--lens-distortion] [--method M]
+[--cap-px 25] [--lens-distortion] [--method M]
 [--out FILE.parquet|.csv|.json] [--overlay DIR]``
 
 All photos share the position and the intrinsics given (one camera place; run once per
@@ -26,7 +26,9 @@ search minimized), ``coverage`` (share of the detected columns the DEM renders),
 ``fov_deg``, ``alt_m`` (camera height used), ``k1`` (radial lens distortion found,
 division model; 0 without ``--lens-distortion``), ``path``. Parquet keeps the row lists as
 ``list<float32>``; CSV holds them as JSON lists, JSON with ``null`` for NaN. Without
-``--out`` one summary line per photo is printed. ``--overlay DIR`` writes
+``--out`` one summary line per photo is printed. ``trimmed_px`` is the distance the
+search minimized: capped at ``--cap-px`` (default 25 px) per column, or with
+``--cap-px 0`` the 20 % trimmed mean. ``--overlay DIR`` writes
 ``IMAGE_localized.png``: detected skyline in red, rendered DEM skyline in cyan.
 Exit status 0 when every photo was localized, 1 when some could not be (each named, the
 others still written), 2 on bad arguments.
@@ -89,6 +91,9 @@ def add_parser(subparsers):
                    help=f"ignore terrain nearer than this (default {MIN_DISTANCE_M:g} m)")
     p.add_argument("--missing-tiles", choices=("error", "void"), default="error",
                    help="a needed tile absent from --dem-dir: stop (default) or treat as no terrain")
+    p.add_argument("--cap-px", type=float, default=None, metavar="PX",
+                   help="cap of the capped skyline distance the search minimizes (default "
+                        "25; 0: the 20 %% trimmed distance instead)")
     p.add_argument("--lens-distortion", dest="distortion", action="store_true",
                    help="also fit a radial lens distortion k1 (ours; default: the thesis's pinhole camera)")
     p.add_argument("--method", default="default", help="skyline detection method (skyline detect --method)")
@@ -164,7 +169,7 @@ def run(args):
 
     from .dem import load_tiles
     from .errors import SkylineError
-    from .geolocate import localize
+    from .geolocate import CAP_PX, localize
     from .image import load_image
 
     if args.out is not None and args.out.suffix.lower() not in OUT_SUFFIXES:
@@ -176,6 +181,10 @@ def run(args):
             print(f"skyline localize: {name} must be positive (and a field of view below 180): {v}",
                   file=sys.stderr)
             return 2
+    if args.cap_px is not None and not args.cap_px >= 0:
+        print(f"skyline localize: --cap-px must be 0 (trimmed) or positive: {args.cap_px}",
+              file=sys.stderr)
+        return 2
     radius_m = float(args.radius_km) * 1000.0
     try:  # the tiles once for every photo of the place
         dem = load_tiles(args.dem_dir, args.lat, args.lon, radius_m, missing=args.missing_tiles)
@@ -194,6 +203,7 @@ def run(args):
                            alt_m=args.alt_m, prior=args.prior, window_deg=args.window,
                            method=args.method, radius_m=radius_m,
                            min_distance_m=args.min_distance_m, distortion=args.distortion,
+                           cap_px=(CAP_PX if args.cap_px is None else (args.cap_px or None)),
                            image_id=path.stem)
         except (SkylineError, OSError, ValueError) as exc:
             msg = str(exc) if str(path) in str(exc) else f"{path}: {exc}"

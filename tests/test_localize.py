@@ -147,6 +147,17 @@ def test_cli_localize_writes_one_row_per_photo(tiles, pano, tmp_path):
                                     "rendered_rows", "distance_px", "confidence", "seconds"]
     assert main(["localize", str(path), "--lat", str(LAT), "--lon", "8.05", "--fov-deg", "50",
                  "--dem-dir", str(tiles), "--radius-km", "30", "--quiet"]) == 1
+    # the trimmed distance instead of the capped one finds the same pose; a negative cap
+    # is a bad argument
+    pq0 = tmp_path / "pose0.parquet"
+    assert main(["localize", str(path), "--lat", str(LAT), "--lon", str(LON), "--fov-deg",
+                 str(fov), "--dem-dir", str(tiles), "--radius-km", "30", "--out", str(pq0),
+                 "--cap-px", "0", "--quiet"]) == 0
+    r0 = pd.read_parquet(pq0).iloc[0]
+    assert abs((r0["yaw_deg"] - df.loc[0, "yaw_deg"] + 180) % 360 - 180) < 0.1
+    assert r0["trimmed_px"] != df.loc[0, "trimmed_px"]  # another distance was minimized
+    assert main(["localize", str(path), "--lat", str(LAT), "--lon", str(LON), "--fov-deg",
+                 str(fov), "--dem-dir", str(tiles), "--cap-px", "-3", "--quiet"]) == 2
 
 
 def test_lens_distortion_round_trip_and_recovery(pano):
