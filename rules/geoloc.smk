@@ -152,7 +152,8 @@ if GEOLOC_DATASETS:
 # Chapter 7 on real photos (issue 13): CH1 photos with GPS and focal length against the
 # Alpine SRTM tiles; reference orientations by aligning the sky mask's skyline with the
 # DEM, then the orientation from the photo's detected skyline (the out-of-fold result of
-# the grouped cross-validation, rules/context.smk) with no prior and in the thesis window.
+# the grouped cross-validation, rules/context.smk) with no prior and in the thesis window,
+# and (geoloc.real.dcsi) the thesis's PSO on eq. 7.1 over the photo's DCSI in that window.
 GEOLOC_REAL = GEOLOC.get("real") or {"datasets": [], "dem_dir": ""}
 GEOLOC_REAL_DATASETS = [ds for ds in have(*GEOLOC_REAL["datasets"]) if ds in CONTEXT_SETS] \
     if os.path.isdir(repo_path(GEOLOC_REAL["dem_dir"])) else []
