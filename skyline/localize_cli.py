@@ -21,7 +21,7 @@ roll clockwise seen from behind), ``rows`` (the detected skyline, one float per 
 NaN where none), ``rendered_rows`` (the DEM skyline at the found orientation, NaN where
 the DEM shows no terrain), ``distance_px`` (eq. 7.3: mean absolute row distance between
 the two over the columns where both exist), ``confidence`` (in [0, 1], see
-:mod:`skyline.geolocate`), ``seconds``, then ``trimmed_px`` (the trimmed distance the
+:mod:`skyline.geolocate`), ``seconds``, then ``trimmed_px`` (the distance the
 search minimized), ``coverage`` (share of the detected columns the DEM renders),
 ``fov_deg``, ``alt_m`` (camera height used), ``k1`` (radial lens distortion found,
 division model; 0 without ``--lens-distortion``), ``path``. Parquet keeps the row lists as
