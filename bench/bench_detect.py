@@ -21,7 +21,7 @@ import torch
 from skyline import context as _context
 from skyline import dcsi as _dcsi
 from skyline import fusion as _fusion
-from skyline.detect import (METHODS, _defaults, default_context_model, default_model, detect,
+from skyline.detection import (METHODS, default_context_model, default_model, detect, shipped_parameters,
                             parse_context, parse_method)
 from skyline.dp import shortest_path
 from skyline.image import load_image, to_gray
@@ -41,7 +41,7 @@ def _best(fn, paths, repeat=3):
 
 def breakdown(paths, method):
     """Seconds per image of each stage of ``method`` (a ``ctx+`` or a thesis method)."""
-    p = _defaults()
+    p = shipped_parameters()
     use_ctx, base = parse_context(method)
     images = [load_image(q) for q in paths]
     grays = [to_gray(im) for im in images]
@@ -87,7 +87,7 @@ def main(paths):
     paths = paths or sorted(glob.glob("../shared/data/web-dev10/images/*.png"))
     if not paths:
         sys.exit("no images given and ../shared/data/web-dev10 is absent")
-    default = _defaults().get("method")
+    default = shipped_parameters().get("method")
     for q in paths[:1]:
         detect(load_image(q))  # warm-up (numba, torch)
     print(f"{len(paths)} images, torch threads {torch.get_num_threads()}, default method {default}")

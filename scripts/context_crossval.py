@@ -8,7 +8,7 @@ import torch
 from skyline import context, crossval
 from skyline.datasets.real import photo_set
 from skyline.datasets.split import group_folds
-from skyline.detect import model_card
+from skyline.detection import DetectParams, model_card
 from skyline.io import read_manifest, split_timings, write_figure, write_paths, write_table, write_timings
 from skyline.workflow import script_logging, threads
 
@@ -24,7 +24,7 @@ with script_logging(snakemake) as log:
     log.info("%d photos in %d place groups, %d folds; %s against %s", len(photos),
              len({ph.group for ph in photos}), len(set(folds)), p.method, baseline)
     records, _ = crossval.crossval(photos, folds, params, method=p.method,
-                                   detect_kwargs={"context_params": dict(p.detect, work_width=params.work_width)},
+                                   params=DetectParams.from_context(dict(p.detect, work_width=params.work_width)),
                                    baseline=baseline, progress=log.info)
     # the baseline again, judged by verifiers fitted to real paths of the other folds
     real_verified, _ = crossval.verifier_crossval(photos, folds, baseline, progress=log.info)

@@ -1,7 +1,7 @@
 """Rule `detect_verifier_paths`: paths of the selected `skyline detect` model on one data set.
 
 For every image of the data set's ``splits`` and every method of ``methods``, the skyline
-exactly as :func:`skyline.detect.detect` finds it with the selected models and the
+exactly as :func:`skyline.detection.detect` finds it with the selected models and the
 parameters of the selected model card (visible extent of 5.2, DP between its columns,
 path statistics of eqs. 4.4 / 4.5 over it), unverified. Written in the paths contract
 (``skyline.io.write_paths``) with the extra columns ``dataset`` and ``error`` (eq. 4.1
@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from skyline import dcsi, fusion
-from skyline.detect import detect, parse_method
+from skyline.detection import DetectParams, detect, parse_method
 from skyline.image import load_image, to_gray
 from skyline.io import read_manifest, write_paths
 from skyline.metrics import mean_abs_error
@@ -28,6 +28,9 @@ with script_logging(snakemake) as log:
     p = snakemake.params
     card = json.loads(open(snakemake.input.card).read())
     par = card["parameters"]
+    params = DetectParams(score_norm=par["score_norm"], m=par["m"], c=par["c"], boost=par["boost"], w2=par["w2"],
+                          delta=par["delta"], link_weight=par["link_weight"], partial=p.partial,
+                          max_work_pixels=None)  # score / edges are given at the photo's size
     models = {k: dcsi.load_model(snakemake.input[k])[0] for k in ("svm", "cnn")}
     man = read_manifest(snakemake.input.manifest)
     man = man[man["split"].isin(list(p.splits))]
@@ -42,10 +45,8 @@ with script_logging(snakemake) as log:
                 scores[clf] = dcsi.dcsi(gray, models[clf], par["score_norm"])
             if fu in ("canny", "msee") and fu not in edges:
                 edges[fu] = fusion.edge_map(gray, fu, par)
-            det = detect(image, method=method, model=models[clf], score=scores[clf],
-                         score_norm=par["score_norm"], m=par["m"], c=par["c"], boost=par["boost"],
-                         w2=par["w2"], delta=par["delta"], link_weight=par["link_weight"],
-                         edges=edges.get(fu), verifier=None, partial=p.partial)
+            det = detect(image, method, params, model=models[clf], score=scores[clf], edges=edges.get(fu),
+                         verifier=None)
             gt = np.asarray(rec.gt_rows, dtype=np.float64) if rec.gt_rows is not None else None
             has_gt = gt is not None and gt.size and np.isfinite(gt).any()
             rows.append(dict(det.as_record(rec.image_id), dataset=p.dataset,

@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from skyline import __version__, dcsi, fusion
-from skyline.detect import PROBE_POINTS, parse_method, probe_image
+from skyline.detection import PROBE_POINTS, parse_method, probe_image
 from skyline.dp import shortest_path
 from skyline.image import load_image, to_gray
 from skyline.io import atomic_path, read_manifest, split_timings, write_table, write_timings

@@ -4,19 +4,29 @@ A reference implementation of Ahmad, "Machine Learning based Mountainous Skyline
 Detection and Visual Geo-Localization": edge-based and edge-less (DCSI) skyline
 detection with dynamic programming, their fusion, path verification, sky
 segmentation and camera orientation by PSO against a DEM.
+
+``skyline.detect(image, method=..., params=skyline.DetectParams(...))`` is
+:func:`skyline.detection.detect`; ``skyline.localize(photo, lat, lon, ...)`` is
+:func:`skyline.geolocate.localize` (chapter 7).
 """
 
 __version__ = "0.1.0"
 
+# Imported on first use, so that `import skyline` does not import torch and the models.
+_LAZY = {"detect": ("detection", "detect"), "DetectParams": ("detection", "DetectParams"),
+         "Detection": ("detection", "Detection"), "localize": ("geolocate", "localize")}
+
 
 def __getattr__(name):
-    # `skyline.detect(image)` without importing torch and the models at `import skyline`.
-    if name == "detect":
+    if name in _LAZY:
         import importlib
 
-        return importlib.import_module(".detect", __name__)  # callable: see skyline.detect
-    if name == "localize":  # `skyline.localize(photo, lat, lon, ...)`, chapter 7
-        from .geolocate import localize
-
-        return localize
+        module, attr = _LAZY[name]
+        value = getattr(importlib.import_module(f".{module}", __name__), attr)
+        globals()[name] = value  # later look-ups skip this hook
+        return value
     raise AttributeError(f"module 'skyline' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))

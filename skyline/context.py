@@ -19,7 +19,7 @@ cost in [0, 1], ``clip((S - min_r S - margin) / tau, 0, 1)`` in units of work-re
 the network's best split, 1 where the split is ``tau`` nats worse. Added to the DCSI /
 edge fusion cost (4.5.5) it keeps the DP on the ridge the whole image supports (with a flat ``margin`` around the best split), while
 the DCSI and edges place it to the pixel inside that band
-(:func:`skyline.detect.detect` with a method ``ctx+...``).
+(:func:`skyline.detection.detect` with a method ``ctx+...``).
 
 The network's map also gives evidence for the verdict (:func:`column_evidence`): a
 column whose pixels are all sky (or all ground) to the network has no skyline.

@@ -75,7 +75,7 @@ def _evaluate(p, fold, method, detect_one):
     return _record(p, fold, method, res, full, crops)
 
 
-def crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", detect_kwargs=None, baseline=None,
+def crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", params=None, baseline=None,
              progress=None):
     """Grouped cross-validation of a context-aware detector (module docstring).
 
@@ -86,9 +86,10 @@ def crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", detect_kwa
         Fold of each photo (whole place groups per fold).
     train_params : skyline.context.ContextTrainParams
     method : str
-        A ``ctx+`` method of :func:`skyline.detect.detect`.
-    detect_kwargs : dict, optional
-        Further keywords of :func:`skyline.detect.detect` for ``method``.
+        A ``ctx+`` method of :func:`skyline.detection.detect`.
+    params : skyline.detection.DetectParams, optional
+        Parameters of :func:`skyline.detection.detect` for ``method`` (default: the
+        shipped ones).
     baseline : str, optional
         A thesis method with shipped models (trained on none of these photos) measured on
         the same photos, with its shipped verifier and extent (5.2).
@@ -108,9 +109,8 @@ def crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", detect_kwa
     nets : dict of int -> SkyContextNet
         The network of each fold.
     """
-    from .detect import detect
+    from .detection import DetectParams, detect
 
-    kw = dict(detect_kwargs or {})
     folds = np.asarray(folds)
     recs, nets = [], {}
     for k in np.unique(folds):
@@ -124,7 +124,7 @@ def crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", detect_kwa
         nets[int(k)] = net
 
         def ctx_one(image, verified, net=net):
-            return detect(image, method, context_model=net, verifier="shipped" if verified else None, **kw)
+            return detect(image, method, params, context_model=net, verifier="shipped" if verified else None)
 
         for p in test:
             recs.append(_evaluate(p, k, method, ctx_one))
@@ -134,7 +134,7 @@ def crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", detect_kwa
         def base_one(image, verified):
             if verified:
                 return detect(image, baseline)
-            return detect(image, baseline, partial=False, verifier=None)
+            return detect(image, baseline, DetectParams(partial=False), verifier=None)
 
         for p, k in zip(photos, folds):
             recs.append(_evaluate(p, k, baseline, base_one))
@@ -157,7 +157,7 @@ def path_statistics(photos, method, good_error_px=5.0):
         (``good`` when the error is at most ``good_error_px``, else ``faulty``;
         ``no_horizon`` for a crop).
     """
-    from .detect import detect
+    from .detection import detect
     from .verify import FAULTY, GOOD, NO_HORIZON
 
     recs = []
@@ -196,7 +196,7 @@ def verifier_crossval(photos, folds, method, good_error_px=5.0, priors="equal", 
 
     For each fold a verifier (:func:`fit_real_verifier`) is fitted to the path statistics
     of the photos of the other folds and judges the photos of its own fold and their
-    crops with :func:`skyline.detect.detect` (verdict and extent as shipped); a fold whose
+    crops with :func:`skyline.detection.detect` (verdict and extent as shipped); a fold whose
     training paths hold fewer than 3 good ones is left unverified.
 
     Returns
@@ -206,7 +206,7 @@ def verifier_crossval(photos, folds, method, good_error_px=5.0, priors="equal", 
     stats : DataFrame
         The :func:`path_statistics` used.
     """
-    from .detect import detect
+    from .detection import DetectParams, detect
 
     if stats is None:
         stats = path_statistics(photos, method, good_error_px)
@@ -228,7 +228,7 @@ def verifier_crossval(photos, folds, method, good_error_px=5.0, priors="equal", 
         def one(image, verified, clf=clf):
             if verified and clf is not None:
                 return detect(image, method, verifier={method: clf})
-            return detect(image, method, partial=False, verifier=None)
+            return detect(image, method, DetectParams(partial=False), verifier=None)
 
         for p, f in zip(photos, folds):
             if f == k:

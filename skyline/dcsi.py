@@ -50,6 +50,7 @@ __all__ = [
     "SVMModel",
     "train_svm",
     "block_spans",
+    "is_cnn",
     "decision_values",
     "decision_reference",
     "raw_to_score",
@@ -161,13 +162,15 @@ def _cnn():
     return cnn
 
 
-def _is_cnn(model):
+def is_cnn(model):
+    """Whether ``model`` is a :class:`skyline.cnn.PatchCNN` (thesis 3.4.1), without importing
+    torch when no CNN was ever loaded (then it cannot be one)."""
     cnn = sys.modules.get(f"{__package__}.cnn")  # not imported -> model cannot be a CNN
     return cnn is not None and isinstance(model, cnn.PatchCNN)
 
 
 def _normalization(model):
-    return "global" if _is_cnn(model) else model.normalization
+    return "global" if is_cnn(model) else model.normalization
 
 
 def block_spans(region, block=64):
@@ -225,7 +228,7 @@ def decision_values(image, model, region=None):
         region = np.asarray(region, dtype=bool)
         if region.shape != gray.shape:
             raise ValueError(f"region has shape {region.shape}, the image {gray.shape}")
-    if not _is_cnn(model):
+    if not is_cnn(model):
         out = _svm_dense(gray, model)  # one correlation: cheap enough for the full image
     elif region is None:
         return _cnn().dense_logits(model, 2.0 * pad(gray) - 1.0)
@@ -251,7 +254,7 @@ def decision_reference(image, model, points=None):
     norm = _normalization(model)
 
     def classify(p):
-        return _cnn().patch_logits(model, p) if _is_cnn(model) else model.decision(p)
+        return _cnn().patch_logits(model, p) if is_cnn(model) else model.decision(p)
 
     if points is not None:
         return classify(extract_patches(gray, points, norm))
@@ -270,7 +273,7 @@ def raw_to_score(raw, model, score_norm="minmax"):
     """
     raw = np.asarray(raw, dtype=np.float64)
     if isinstance(score_norm, dict):  # per classifier, e.g. {"svm": "sigmoid", "cnn": "minmax"}
-        score_norm = score_norm["cnn" if _is_cnn(model) else "svm"]
+        score_norm = score_norm["cnn" if is_cnn(model) else "svm"]
     known = np.isfinite(raw)
     if not known.any():
         raise ValueError("no classifier output to normalize")
@@ -282,7 +285,7 @@ def raw_to_score(raw, model, score_norm="minmax"):
         else:
             out = (raw - lo) / (hi - lo)
     elif score_norm == "sigmoid":
-        z = raw if _is_cnn(model) else model.platt_a * raw + model.platt_b
+        z = raw if is_cnn(model) else model.platt_a * raw + model.platt_b
         out = 0.5 * (1.0 + np.tanh(0.5 * z))  # = logistic(z), overflow-free
     else:
         raise ValueError(f"score_norm must be 'minmax' or 'sigmoid', got {score_norm!r}")
@@ -347,7 +350,7 @@ def detect_path(score, delta=1, link_weight=0.0):
 # --------------------------------------------------------------------------- model files
 def model_to_bytes(model, meta=None):
     """Serialize an SVM (``.npz`` of plain arrays) or a CNN (torch ``state_dict``)."""
-    if _is_cnn(model):
+    if is_cnn(model):
         return _cnn().to_bytes(model, meta)
     buf = io.BytesIO()
     header = json.dumps({"kind": "svm", "normalization": model.normalization,

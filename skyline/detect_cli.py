@@ -4,7 +4,7 @@
 
 For each image: the per-column skyline rows, the method, the DP path cost statistics,
 the visible extent, the confidence and the verdict, and the seconds taken
-(:func:`skyline.detect.detect`, with the model and the path verifiers shipped in
+(:func:`skyline.detection.detect`, with the model and the path verifiers shipped in
 ``skyline/models/``). Without ``--out`` a one-line summary per image is printed. A
 progress bar runs over many images.
 
@@ -44,7 +44,7 @@ OUT_SUFFIXES = (".parquet", ".csv", ".json")
 
 def add_parser(subparsers):
     """Register ``detect`` on an ``argparse`` sub-parser collection."""
-    from .detect import METHODS
+    from .detection import METHODS
 
     p = subparsers.add_parser(
         "detect", help="detect the skyline of photos with the shipped model",
@@ -191,7 +191,7 @@ def run(args):
     from tqdm import tqdm
 
     from .dcsi import load_model
-    from .detect import detect
+    from .detection import detect
     from .errors import SkylineError
     from .image import MAX_PIXELS, check_image, load_image
 

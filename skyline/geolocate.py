@@ -5,7 +5,7 @@ The thesis (7.1) searches yaw, pitch and roll with a particle swarm inside a win
 around the phone's sensor reading, scoring each candidate by the mean DCSI along the
 rendered skyline (eq. 7.1). A photo without a usable compass has no such window. Here
 the yaw search covers the full circle and is driven by the photo's *detected* skyline
-(:func:`skyline.detect.detect`):
+(:func:`skyline.detection.detect`):
 
 1. **Panorama** -- the terrain horizon around the GPS position, once
    (:func:`skyline.geoloc.camera_panorama`: DEM tiles stitched around the camera by
@@ -566,7 +566,7 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
     prior, window_deg : optional (yaw, pitch, roll) and the search window half-widths
         around it (default (15, 6, 6) degrees); without ``prior`` the yaw search covers
         the full circle (pitch +-30, roll +-10 degrees)
-    rows : the photo's skyline per column (default: :func:`skyline.detect.detect` with
+    rows : the photo's skyline per column (default: :func:`skyline.detection.detect` with
         ``method``)
     radius_m, min_distance_m, refraction, n_azimuths : the panorama
         (:func:`skyline.geoloc.camera_panorama`); ``n_azimuths`` default: one sample
@@ -598,7 +598,7 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
     fov = fov_from_focal(focal_px, w) if focal_px is not None else float(fov_deg)
     t_det = 0.0
     if rows is None:
-        from .detect import detect
+        from .detection import detect
 
         det = detect(image, method=method)
         rows, t_det = det.rows, det.seconds

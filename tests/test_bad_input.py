@@ -21,7 +21,7 @@ import yaml
 from skyline.cli import main
 from skyline.config import load_config, validate_config
 from skyline.dcsi import load_model, model_to_bytes
-from skyline.detect import detect
+from skyline.detection import detect
 from skyline.detect_cli import image_ids, partial_path
 from skyline.errors import BadInputError, ConfigError
 from skyline.image import check_image

@@ -6,7 +6,7 @@ import torch
 
 from skyline import confidence as conf
 from skyline import context as C
-from skyline.detect import boundary_score, detect, parse_context
+from skyline.detection import DetectParams, boundary_score, detect, parse_context
 
 
 def _p_sky(rows, h, sharp=0.999):
@@ -130,7 +130,7 @@ def test_training_learns_and_round_trips(tmp_path):
     assert meta == {"note": "test"}
     np.testing.assert_array_equal(C.sky_probability(img, back, 96), p)
     # the context method end to end with this network finds the constructed skyline
-    res = detect(img, "ctx+bnd+canny", context_model=back, ctx_weight=1.0)
+    res = detect(img, "ctx+bnd+canny", DetectParams(ctx_weight=1.0), context_model=back)
     assert res.verdict == "horizon" and np.nanmean(np.abs(res.rows - rows)) < 2.0
 
 

@@ -10,8 +10,8 @@ import torch
 
 from skyline import cnn, dcsi
 from skyline.cli import main
-from skyline.detect import (METHODS, THESIS_METHODS, PROBE_POINTS, default_model, detect, model_card,
-                            parse_method, probe_image)
+from skyline.detection import (METHODS, THESIS_METHODS, PROBE_POINTS, DetectParams, default_model, detect, model_card,
+                               parse_method, probe_image)
 from skyline.metrics import mean_abs_error
 from skyline.patches import extract_patches
 
@@ -32,8 +32,8 @@ def models():
 @pytest.mark.parametrize("method", THESIS_METHODS)
 def test_every_method_detects_constructed_skyline(models, method):
     img, gt = scene(11)
-    det = detect(img, method=method, model=models[parse_method(method)[0]],
-                 score_norm="sigmoid" if method.startswith("cnn") else "minmax", m=10)
+    params = DetectParams(score_norm="sigmoid" if method.startswith("cnn") else "minmax", m=10)
+    det = detect(img, method, params, model=models[parse_method(method)[0]])
     assert det.method == method
     assert det.rows.shape == (img.shape[1],) and det.rows.dtype == np.float32
     assert mean_abs_error(det.rows, gt) <= 1.0
@@ -127,7 +127,7 @@ def clean_scene(h=100, w=260):
 
 
 def test_shipped_verifiers_match_the_shipped_model():
-    from skyline.detect import VERIFIERS, shipped_verifiers
+    from skyline.detection import VERIFIERS, shipped_verifiers
 
     card = model_card()
     verifiers, meta = shipped_verifiers()
@@ -204,4 +204,5 @@ def test_package_level_detect_is_callable_in_any_import_order():
     a = skyline.detect(img, method="svm-dcsi")
     b = detect(img, method="svm-dcsi")
     np.testing.assert_array_equal(a.rows, b.rows)
-    assert skyline.detect.METHODS == METHODS
+    assert skyline.detect is detect and skyline.DetectParams is DetectParams
+    assert skyline.detection.METHODS == METHODS

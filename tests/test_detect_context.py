@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from skyline import detect as D
+from skyline import detection as D
 from skyline.image import load_image
 from skyline.metrics import mean_abs_error
 
@@ -17,7 +17,7 @@ def test_card_and_network_load():
     assert set(meta["train_datasets"]) == set(card["train_datasets"])
     # the card's default follows the cross-validated comparison it records
     assert isinstance(card["default"], bool) and card["default_reason"]
-    method = D._defaults()["method"]
+    method = D.shipped_parameters()["method"]
     assert method == (card["method"] if card["default"] else D.model_card()["parameters"]["method"])
 
 
@@ -37,11 +37,11 @@ def test_context_method_on_constructed_scene():
     np.testing.assert_array_equal(raw.rows, res.rows)
     # the fine evidence restricted to the network's band finds the same skyline here,
     # and an unbounded band is the full-image computation
-    full = D.detect(img, D.context_card()["method"], context_params={"evidence_nats": None})
+    full = D.detect(img, D.context_card()["method"], params=D.DetectParams.from_context({"evidence_nats": None}))
     assert mean_abs_error(full.rows, rows) < 2.0
-    inf = D.detect(img, D.context_card()["method"], context_params={"evidence_nats": float("inf")})
+    inf = D.detect(img, D.context_card()["method"], params=D.DetectParams(evidence_nats=float("inf")))
     np.testing.assert_array_equal(inf.rows, full.rows)
-    narrow = D.detect(img, D.context_card()["method"], context_params={"evidence_nats": 16.0})
+    narrow = D.detect(img, D.context_card()["method"], params=D.DetectParams(evidence_nats=16.0))
     assert mean_abs_error(narrow.rows, rows) < 2.0
 
 

@@ -182,7 +182,7 @@ def detect_photos(root, photos, method="default", shard="", progress=None):
     bad : DataFrame
         ``path`` (relative to ``root``), ``reason``: what could not be processed.
     """
-    from ..detect import detect
+    from ..detection import detect
     from ..io import COLLECTION_COLUMNS
 
     root = Path(root)

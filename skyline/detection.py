@@ -1,0 +1,610 @@
+"""``skyline.detect(image)``: the skyline of one photo, with the shipped default model.
+
+``skyline.detect`` is :func:`detect` of this module (``skyline.detection``), exported by the
+package; its parameters are one frozen :class:`DetectParams`.
+
+Methods (``method=``), named as in the thesis tables (4.4 - 4.6)::
+
+    {clf}-{map}[+{fusion}]     clf    = svm | cnn        (3.4.1)
+                               map    = dcsi | mdcsi     (3.5.1 / eq. 3.13)
+                               fusion = canny | msee | gr (4.5.5: eqs. 4.2 / 4.3 / 3.11)
+
+e.g. ``"svm-mdcsi"`` (edge-less, Table 4.4), ``"svm-dcsi+canny"`` (the thesis's best
+fusion, Table 4.6).
+
+Context-aware methods (ours, beyond the thesis; :mod:`skyline.context`) put ``ctx+`` in
+front of a thesis method (``"ctx+svm-dcsi+canny"``) or of ``bnd+{canny,msee}`` (the
+context network's own boundary score fused with edges): the nodal cost is the base
+method's plus ``ctx_weight`` times the context band cost of the sky network run on the
+downscaled photo, the path runs over the whole width, and the verdict, confidence and
+extent come from the network's segmentation (:func:`skyline.confidence.assess_context`:
+the extent is cut, or ``no_horizon`` answered, only on strong evidence). ``"default"`` is the method recorded in the shipped model card
+(chosen by measured accuracy on real photos, see ``skyline/models/model_card.json``).
+
+The result is a :class:`Detection`: per-column rows (float32, NaN where no skyline),
+the method, the path cost statistics of the DP (eqs. 4.4 / 4.5: mean and standard
+deviation of the nodal costs along the path), the **visible extent**, the
+**confidence** and the **verdict** (:mod:`skyline.confidence`), and the seconds taken:
+
+1. the visible extent ``start_col..end_col`` comes from the column means of the mDCSI
+   (5.2, :func:`skyline.partial.visible_extent`; the whole width when no column stands
+   out) and the DP runs between those columns (``rows`` NaN outside them);
+2. the path statistics over the extent are judged by the shipped verifier of the method
+   (``skyline/models/verifiers.npz``, :data:`VERIFIERS`: 2-D Gaussians on (mean, std)
+   with the classes ``good`` / ``faulty`` / ``no_horizon``, 4.5.7 / 5.1, trained by the
+   workflow rule ``detect_verifiers`` on paths of the shipped model, see the model card):
+   ``confidence`` is the posterior of ``good``; the verdict is ``no_horizon`` (rows all
+   NaN, extent ``-1, -1``) when that class wins or no path exists, ``horizon`` when
+   ``confidence >= threshold`` (0.5) and ``unreliable`` otherwise
+   (:func:`skyline.confidence.assess`; statistics atypical of every good training path
+   lose confidence, see there). A score map without any contrast (a featureless image:
+   every patch scored alike) is ``no_horizon`` (ours).
+
+A shipped verifier only fits the cost scale of the shipped model and parameters. When
+there is none for the result (a method without a shipped verifier, ``model=`` given, or a
+cost parameter overridden, :meth:`DetectParams.overrides_cost`), ``confidence`` is NaN and the verdict comes from the no-path check
+alone: ``no_horizon`` when the DP found no path, else ``horizon`` (unverified). Pass
+``verifier=`` (a :class:`skyline.verify.GaussianClassifier`, a dict of them or an
+``.npz`` of :func:`skyline.verify.save_classifiers`) to judge such results yourself, or
+``verifier=None`` to skip the verification.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import re
+import math
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from . import confidence as _confidence
+from . import dcsi as _dcsi
+from . import fusion as _fusion
+from . import partial as _partial
+from . import verify as _verify
+from .image import MAX_PIXELS, check_image, load_image, to_gray
+
+__all__ = ["Detection", "DetectParams", "DEFAULT_MAX_WORK_PIXELS", "detect", "shipped_parameters", "working_shape", "parse_method", "parse_context", "default_context_model", "boundary_score", "default_model", "model_card", "METHODS",
+           "MODELS_DIR", "VERIFIERS", "shipped_verifiers", "probe_image", "PROBE_POINTS"]
+
+MODELS_DIR = Path(__file__).resolve().parent / "models"
+CARD = MODELS_DIR / "model_card.json"
+#: The shipped path verifiers: one classifier per method, keyed by the method name.
+VERIFIERS = MODELS_DIR / "verifiers.npz"
+_METHOD_RE = re.compile(r"^(svm|cnn)-(dcsi|mdcsi)(?:\+(canny|msee|gr))?$")
+THESIS_METHODS = tuple(f"{c}-{m}{'+' + f if f else ''}" for c in ("svm", "cnn") for m in ("dcsi", "mdcsi")
+                       for f in ("", "canny", "msee", "gr"))
+#: Context-aware methods (ours): ``ctx+`` a thesis method, or the network's boundary score
+#: fused with edges.
+CONTEXT_METHODS = ("ctx+bnd+canny", "ctx+bnd+msee") + tuple(f"ctx+{m}" for m in THESIS_METHODS)
+METHODS = THESIS_METHODS + CONTEXT_METHODS
+
+
+# pixels of :func:`probe_image` whose raw scores the model card records
+PROBE_POINTS = ((0, 0), (5, 17), (18, 30), (21, 40), (30, 63), (39, 11))
+
+
+def probe_image():
+    """A fixed analytic 40x64 test image (a bright sky over a ridge over textured ground)
+    on which the model card records each shipped model's raw scores (:data:`PROBE_POINTS`)."""
+    r, c = np.mgrid[0:40, 0:64].astype(np.float64)
+    ridge = 18 + 5 * np.sin(c / 7.0)
+    sky = 0.8 + 0.05 * np.cos(c / 5.0) - 0.002 * r
+    ground = 0.35 + 0.1 * np.sin(1.3 * c + 0.7 * r) * np.cos(0.9 * r)
+    return np.where(r >= ridge, ground, sky)
+
+
+@dataclass(frozen=True)
+class Detection:
+    """A detected skyline.
+
+    ``rows`` float32 (W,): skyline row per column, NaN outside ``[start_col, end_col]``
+    (all NaN for the verdict ``no_horizon``); ``method``; ``cost_mean`` / ``cost_std``:
+    nodal cost statistics along the path over the extent (eqs. 4.4 / 4.5, what the
+    verifier judged); ``total_cost``; ``start_col`` / ``end_col``: inclusive visible
+    extent (``-1`` for ``no_horizon``); ``confidence``: posterior probability in [0, 1]
+    that the path is good (4.5.7), NaN when unverified; ``verdict``: ``"horizon"``,
+    ``"no_horizon"`` or ``"unreliable"``; ``seconds``: wall time of the detection (from
+    the loaded image to the verdict).
+    """
+
+    rows: np.ndarray
+    method: str
+    cost_mean: float
+    cost_std: float
+    total_cost: float
+    start_col: int
+    end_col: int
+    seconds: float
+    confidence: float = float("nan")
+    verdict: str = "horizon"
+
+    def as_record(self, image_id=""):
+        """One row of the Paths contract (``skyline.io.write_paths``), plus
+        ``confidence`` and ``verdict``."""
+        return dict(image_id=str(image_id), method=self.method, rows=self.rows,
+                    start_col=self.start_col, end_col=self.end_col, cost_mean=self.cost_mean,
+                    cost_std=self.cost_std, seconds=self.seconds, confidence=self.confidence,
+                    verdict=self.verdict)
+
+
+def parse_method(method):
+    """``"svm-dcsi+canny"`` -> ``("svm", "dcsi", "canny")`` (fusion ``None`` if absent)."""
+    m = _METHOD_RE.match(str(method))
+    if not m:
+        raise ValueError(f"unknown method {method!r}; use 'default' or one of {', '.join(METHODS)}")
+    return m.group(1), m.group(2), m.group(3)
+
+
+@functools.lru_cache(maxsize=1)
+def model_card():
+    """The shipped model card (``skyline/models/model_card.json``) as a dict."""
+    if not CARD.is_file():
+        raise FileNotFoundError(f"{CARD}: the shipped model card is missing "
+                                "(the workflow rule `export_model` writes it)")
+    return json.loads(CARD.read_text())
+
+
+@functools.lru_cache(maxsize=4)
+def default_model(kind="svm"):
+    """The shipped model of classifier ``kind`` (``"svm"`` or ``"cnn"``)."""
+    card = model_card()
+    entry = card["models"].get(kind)
+    if entry is None:
+        raise ValueError(f"no shipped {kind} model (the card lists {sorted(card['models'])})")
+    model, _ = _dcsi.load_model(MODELS_DIR / entry["file"])
+    return model
+
+
+def shipped_verifiers():
+    """The shipped verifiers ``({method: GaussianClassifier}, meta)`` of
+    :data:`VERIFIERS` (``({}, {})`` when the file is absent); read without pickle."""
+    return _shipped_verifiers(VERIFIERS)
+
+
+@functools.lru_cache(maxsize=2)
+def _shipped_verifiers(path):
+    if not Path(path).is_file():
+        return {}, {}
+    return _verify.load_classifiers(path)
+
+
+def _verifier_for(verifier, method, shipped_cost):
+    """The classifier that judges a result of ``method`` (None: unverified);
+    ``shipped_cost``: the nodal costs are those of the shipped model and parameters."""
+    if verifier is None:
+        return None
+    if isinstance(verifier, str) and verifier == "shipped":
+        if not shipped_cost:
+            return None
+        return shipped_verifiers()[0].get(method)
+    if isinstance(verifier, (str, Path)):
+        verifier, _ = _verify.load_classifiers(verifier)
+    if isinstance(verifier, dict) and method in verifier:
+        return verifier[method]
+    return _confidence.select_verifier(verifier)
+
+
+def _card_threshold():
+    try:
+        return float(model_card().get("verifiers", {}).get("threshold", 0.5))
+    except FileNotFoundError:
+        return 0.5
+
+
+#: The card of the shipped sky context network (rule ``export_context``): its training
+#: data, cross-validated figures, detection parameters and whether it won the default.
+CONTEXT_CARD = MODELS_DIR / "context_card.json"
+
+
+@functools.lru_cache(maxsize=1)
+def context_card():
+    """The shipped context network's card as a dict (``{}`` when there is none)."""
+    if not CONTEXT_CARD.is_file():
+        return {}
+    return json.loads(CONTEXT_CARD.read_text())
+
+
+def shipped_parameters():
+    """The shipped parameters as a dict: the thesis model card's (``method``,
+    ``score_norm``, ``m``, ``c``, ``delta``, ``link_weight``, ``boost``, ``w2`` and the
+    keyword arguments of the edge maps under ``canny`` / ``msee`` / ``gr``), with the
+    context card's parameters under ``context``, and its method as ``method`` when it won
+    the grouped cross-validation on real photos (``context_card()["default"]``; the thesis
+    method is then ``thesis_method``). :class:`DetectParams` fields left None take these."""
+    try:
+        p = dict(model_card().get("parameters", {}))
+    except FileNotFoundError:
+        p = {}
+    cc = context_card()
+    if cc:
+        p["context"] = dict(cc.get("parameters", {}))
+        if cc.get("default"):
+            p["thesis_method"] = p.get("method")
+            p["method"] = cc["method"]
+    return p
+
+
+def parse_context(method):
+    """``"ctx+svm-dcsi+canny"`` -> ``(True, "svm-dcsi+canny")``; a thesis method ->
+    ``(False, method)``. Raises ValueError for an unknown method."""
+    method = str(method)
+    if method.startswith("ctx+"):
+        base = method[4:]
+        if base in ("bnd+canny", "bnd+msee"):
+            return True, base
+        parse_method(base)
+        return True, base
+    parse_method(method)
+    return False, method
+
+
+@functools.lru_cache(maxsize=1)
+def default_context_model():
+    """The shipped sky context network (:mod:`skyline.context`) and its metadata."""
+    from . import context as _context
+
+    card = context_card()
+    if not card:
+        raise ValueError(f"no shipped context network ({CONTEXT_CARD} is missing; the workflow "
+                         "rule `export_context` writes it)")
+    return _context.load(MODELS_DIR / card["file"])
+
+
+def boundary_score(p_sky):
+    """The context network's own boundary score in [0, 1]: the drop of ``p_sky`` from one
+    row to the next, ``max(0, p[i-1] - p[i])``, divided by its column maximum (ours)."""
+    p = np.asarray(p_sky, dtype=np.float64)
+    d = np.zeros_like(p)
+    d[1:] = np.clip(p[:-1] - p[1:], 0.0, None)
+    return d / np.maximum(d.max(axis=0, keepdims=True), 1e-6)
+
+
+#: Default bound of the working resolution (pixels): a larger photo is detected at this
+#: many pixels (aspect kept) and its rows are mapped back to its own size. 4 MP leaves
+#: every photo of the real sets (CH1 ~0.75 MP, Web 0.72 MP, the Alps photos up to
+#: 3.1 MP) at its own size; the cost curve is in bench/bench_cost.py and the README.
+DEFAULT_MAX_WORK_PIXELS = 4_000_000
+
+# the context card's keys -> the DetectParams fields that override them
+_CONTEXT_FIELDS = {"weight": "ctx_weight", "tau": "ctx_tau", "margin": "ctx_margin", "flip": "ctx_flip",
+                   "work_width": "ctx_work_width", "threshold": "threshold",
+                   "agreement_floor": "agreement_floor", "no_horizon_share": "no_horizon_share",
+                   "min_run": "min_run", "evidence_nats": "evidence_nats"}
+
+
+@dataclass(frozen=True)
+class DetectParams:
+    """Parameters of :func:`detect`; a field left None takes the shipped value
+    (:func:`shipped_parameters`: the model card's, the context card's for ``ctx+``).
+
+    Thesis methods (3.5, 4.5.5):
+
+    ``score_norm``: ``"minmax"`` / ``"sigmoid"`` or a dict per classifier (``{"svm": ...,
+    "cnn": ...}``) (3.5.1); ``m`` / ``c``: the mDCSI (eq. 3.13); ``boost``: ``b`` of the
+    edge fusions (eqs. 4.2 / 4.3); ``w2``: the G_r fusion (eq. 3.11); ``delta`` /
+    ``link_weight``: the DP neighbourhood and link cost (3.5.3, eq. 3.15). These seven set
+    the cost scale the shipped verifiers were trained on (:meth:`overrides_cost`).
+    ``partial``: find the visible extent (5.2) and run the DP between its columns; False:
+    the whole width. ``threshold``: minimum confidence of the ``horizon`` verdict (thesis
+    methods: the shipped verifiers' threshold, else 0.5; ``ctx+``: the context card's).
+
+    Context methods (ours, :mod:`skyline.context`): ``ctx_weight`` / ``ctx_tau`` /
+    ``ctx_margin``: weight, band width and free margin of the band cost
+    (:func:`skyline.context.band_cost`); ``ctx_flip``: test-time mirroring;
+    ``ctx_work_width``: width the network sees; ``agreement_floor`` /
+    ``no_horizon_share`` / ``min_run``: the verdict
+    (:func:`skyline.confidence.assess_context`); ``evidence_nats``: the DCSI and edges
+    are computed only within that many nats of the network's best split
+    (:func:`skyline.context.evidence_region`; ``math.inf``: the whole image).
+
+    Any method: ``max_work_pixels``: a photo of more pixels is detected at this many
+    (:func:`working_shape`, resized with area averaging) and its rows are mapped back to
+    the photo's columns and rows, so that cost and memory stay bounded for very large
+    photos; None: always the photo's own size.
+    """
+
+    score_norm: object = None
+    m: int | None = None
+    c: float | None = None
+    boost: float | None = None
+    w2: float | None = None
+    delta: int | None = None
+    link_weight: float | None = None
+    partial: bool = True
+    threshold: float | None = None
+    ctx_weight: float | None = None
+    ctx_tau: float | None = None
+    ctx_margin: float | None = None
+    ctx_flip: bool | None = None
+    ctx_work_width: int | None = None
+    agreement_floor: float | None = None
+    no_horizon_share: float | None = None
+    min_run: float | None = None
+    evidence_nats: float | None = None
+    max_work_pixels: int | None = DEFAULT_MAX_WORK_PIXELS
+
+    #: the fields that change the nodal cost scale of a thesis method
+    COST_FIELDS = ("score_norm", "m", "c", "boost", "w2", "delta", "link_weight")
+
+    def __post_init__(self):
+        if self.max_work_pixels is not None and not int(self.max_work_pixels) >= 32 * 32:
+            raise ValueError(f"max_work_pixels must be None or at least {32 * 32}, got {self.max_work_pixels}")
+
+    def overrides_cost(self):
+        """Whether a field of :attr:`COST_FIELDS` is set: the nodal costs then differ from
+        those the shipped verifiers were trained on (4.5.7), which do not judge them."""
+        return any(getattr(self, f) is not None for f in self.COST_FIELDS)
+
+    @classmethod
+    def from_context(cls, context, **kwargs):
+        """Parameters from a dict keyed like the context card's ``parameters``
+        (``weight``, ``tau``, ``margin``, ``flip``, ``work_width``, ``threshold``,
+        ``agreement_floor``, ``no_horizon_share``, ``min_run``, ``evidence_nats``; None
+        values keep the shipped one, except ``evidence_nats: None``, the whole image),
+        plus further fields as keywords."""
+        unknown = sorted(set(context) - set(_CONTEXT_FIELDS))
+        if unknown:
+            raise ValueError(f"unknown context parameter(s) {', '.join(unknown)}; "
+                             f"known: {', '.join(_CONTEXT_FIELDS)}")
+        kw = {_CONTEXT_FIELDS[k]: v for k, v in context.items() if v is not None}
+        if "evidence_nats" in context and context["evidence_nats"] is None:
+            kw["evidence_nats"] = math.inf
+        return cls(**kw, **kwargs)
+
+
+def working_shape(shape, max_pixels=DEFAULT_MAX_WORK_PIXELS):
+    """``(h, w)`` a photo of ``shape`` is detected at: its own when it has at most
+    ``max_pixels`` pixels (or ``max_pixels`` is None), else scaled by
+    ``sqrt(max_pixels / (H W))`` (aspect kept, at least 32x32)."""
+    H, W = int(shape[0]), int(shape[1])
+    if max_pixels is None or H * W <= int(max_pixels):
+        return H, W
+    s = math.sqrt(int(max_pixels) / float(H * W))
+    return max(32, int(H * s)), max(32, int(W * s))
+
+
+def _to_photo_size(det, small_shape, shape):
+    """``det`` found on the working image of ``small_shape`` with its rows and extent
+    mapped to the photo's ``shape``: each photo column takes the path linearly
+    interpolated at its centre, rows scaled pixel centre to pixel centre."""
+    (h, w), (H, W) = small_shape, shape
+    rows = np.full(W, np.nan, dtype=np.float32)
+    if det.start_col < 0:
+        return replace(det, rows=rows)
+    u = (np.arange(W) + 0.5) * (w / W) - 0.5  # working column of each photo column's centre
+    keep = (u >= det.start_col - 0.5) & (u <= det.end_col + 0.5)
+    cols = np.arange(det.start_col, det.end_col + 1)
+    r = np.asarray(det.rows, np.float64)[cols]
+    ok = np.isfinite(r)
+    if ok.any():
+        uu = np.clip(u[keep], det.start_col, det.end_col)
+        full = (np.interp(uu, cols[ok], r[ok]) + 0.5) * (H / h) - 0.5
+        full[~np.isfinite(det.rows[np.clip(np.rint(uu).astype(np.int64), 0, w - 1)])] = np.nan
+        rows[keep] = full
+    idx = np.flatnonzero(keep)
+    return replace(det, rows=rows, start_col=int(idx[0]), end_col=int(idx[-1]))
+
+
+def detect(image, method="default", params=None, *, model=None, context_model=None, verifier="shipped",
+           score=None, edges=None, gr=None):
+    """Detect the skyline of ``image`` (array of any layout / dtype, or a file path).
+
+    Parameters
+    ----------
+    image : ndarray or str or Path
+        The photo; checked first (:func:`skyline.image.check_image`): an empty,
+        2-channel, non-image dtype, smaller than 32x32 or larger than 100-megapixel
+        input raises :class:`skyline.errors.BadInputError` naming it.
+    method : str
+        ``"default"`` (the shipped card's) or one of :data:`METHODS` (module docstring).
+    params : DetectParams, optional
+        Parameters; the shipped ones when None (or for every field left None).
+    model : SVMModel or PatchCNN, optional
+        The patch classifier (3.4.1); default: the shipped one of the method's classifier.
+    context_model : SkyContextNet, optional
+        The sky network of a ``ctx+`` method (default: the shipped one).
+    verifier : "shipped" or GaussianClassifier or dict or path or None
+        ``"shipped"``: the shipped verifier of the method, used only with the shipped
+        model, cost parameters and no precomputed maps; a classifier / dict / ``.npz``
+        path (:func:`skyline.verify.save_classifiers`); None: no verification (confidence
+        NaN).
+    score, edges, gr : ndarray (H, W), optional
+        Precomputed DCSI of ``image`` with the method's model and ``score_norm``
+        (3.5.1), edge map and G_r cost of the fusions (:mod:`skyline.edges`,
+        :mod:`skyline.costs`); computed when not given. Only at the working size (a photo
+        within ``params.max_work_pixels``).
+
+    Returns
+    -------
+    Detection
+        ``rows`` at the photo's width (also for a photo detected at a bounded working
+        size; ``cost_mean`` / ``cost_std`` / ``total_cost`` are then those of the
+        working-size path).
+    """
+    params = DetectParams() if params is None else params
+    if not isinstance(params, DetectParams):
+        raise TypeError(f"params must be a DetectParams, got {type(params).__name__}")
+    # refuse what is no photo before any work (skyline.image.check_image: shape, dtype, size)
+    source = str(image) if isinstance(image, (str, Path)) else "image"
+    if isinstance(image, (str, Path)):
+        image = load_image(image, max_pixels=MAX_PIXELS)
+    image = check_image(image, source)
+    t0 = time.perf_counter()
+    p = shipped_parameters()
+    if method == "default":
+        method = p.get("method", "svm-dcsi+canny")
+        if model is not None and not method.startswith("ctx+"):  # the shipped method, with the given model's classifier
+            method = ("cnn" if _dcsi.is_cnn(model) else "svm") + method[3:]
+    use_ctx, base = parse_context(method)
+    shape = image.shape[:2]
+    small = working_shape(shape, params.max_work_pixels)
+    if small != shape:
+        if score is not None or edges is not None or gr is not None:
+            raise ValueError(f"{source}: score / edges / gr are given at {shape[0]}x{shape[1]}, but the photo is "
+                             f"detected at {small[0]}x{small[1]} (max_work_pixels={params.max_work_pixels}); "
+                             "pass params=DetectParams(max_work_pixels=None)")
+        import cv2
+
+        image = cv2.resize(image, (small[1], small[0]), interpolation=cv2.INTER_AREA)
+    gray = to_gray(image)  # the one grey conversion of the call: every stage takes it
+    if use_ctx:
+        det = _detect_context(image, gray, method, base, model, p, params, edges=edges, score=score,
+                              context_model=context_model, verifier=verifier)
+    else:
+        det = _detect_thesis(gray, method, model, p, params, score=score, edges=edges, gr=gr, verifier=verifier)
+    if small != shape:
+        det = _to_photo_size(det, small, shape)
+    return replace(det, seconds=time.perf_counter() - t0)
+
+
+def _value(params, name, p, key=None, default=None):
+    """``params.name``, else the shipped ``p[key or name]``, else ``default``."""
+    v = getattr(params, name)
+    return p.get(key or name, default) if v is None else v
+
+
+def _detect_thesis(gray, method, model, p, params, *, score, edges, gr, verifier):
+    """:func:`detect` for a thesis method (module docstring); ``seconds`` left 0."""
+    from .dp import shortest_path
+
+    _, kind, _ = parse_method(method)
+    shipped_cost = model is None and score is None and edges is None and gr is None and not params.overrides_cost()
+    m = int(_value(params, "m", p, default=75))
+    c = float(_value(params, "c", p, default=0.0))
+    delta = int(_value(params, "delta", p, default=1))
+    link_weight = float(_value(params, "link_weight", p, default=0.0))
+    score, cost = thesis_cost(gray, method, model, p, params, score=score, edges=edges, gr=gr)
+
+    # visible extent from the mDCSI's column means (5.2); the DP runs between its columns
+    ms = score if kind == "mdcsi" else _dcsi.mdcsi(score, m=m, c=c)
+    start, end = 0, score.shape[1] - 1
+    if params.partial:
+        vs, ve = _partial.visible_extent(ms)
+        if vs >= 0:
+            start, end = vs, ve
+    res = shortest_path(cost, delta=delta, link_weight=link_weight, start_col=start, end_col=end)
+    clf = _verifier_for(verifier, method, shipped_cost)
+    if not np.ptp(score) > 1e-12:  # featureless: every patch scored alike, no horizon evidence
+        a = _confidence.Assessment(0.0 if clf is not None else float("nan"), "no_horizon", -1, -1)
+    elif clf is not None:
+        threshold = params.threshold
+        if threshold is None:
+            threshold = shipped_verifiers()[1].get("threshold", _card_threshold())
+        a = _confidence.assess(ms, res, clf, threshold=threshold, extent=False)
+    else:  # unverified: the no-path check alone
+        found = res.start_col >= 0 and np.isfinite(res.cost_mean)
+        a = _confidence.Assessment(float("nan"), "horizon" if found else "no_horizon",
+                                   res.start_col if found else -1, res.end_col if found else -1)
+    if a.verdict != "no_horizon" and _confidence.follows_border(res.rows, score.shape[0]):
+        # a path along the top or bottom border is not a horizon (ours)
+        a = _confidence.Assessment(0.0 if clf is not None else float("nan"), "no_horizon", -1, -1)
+    rows = _confidence.apply_extent(res.rows, a)
+    return Detection(rows=rows, method=method, cost_mean=res.cost_mean, cost_std=res.cost_std,
+                     total_cost=res.total_cost, start_col=a.start_col, end_col=a.end_col,
+                     seconds=0.0, confidence=a.confidence, verdict=a.verdict)
+
+
+def thesis_cost(gray, method, model=None, p=None, params=None, *, score=None, edges=None, gr=None, region=None):
+    """Score map and DP nodal cost of a thesis method on a grey image.
+
+    Parameters
+    ----------
+    gray : ndarray of float64 (H, W)
+        Grey levels in [0, 1] (:func:`skyline.image.to_gray`).
+    method : str
+        A thesis method (``"cnn-dcsi+msee"``, :func:`parse_method`).
+    model : SVMModel or PatchCNN, optional
+        Default: the shipped model of the method's classifier.
+    p : dict, optional
+        The shipped parameters (:func:`shipped_parameters`, read when None).
+    params : DetectParams, optional
+        Overrides of ``p`` (``score_norm``, ``m``, ``c``, ``boost``, ``w2``).
+    score, edges, gr : ndarray (H, W), optional
+        Precomputed DCSI, edge map, G_r cost (used when given).
+    region : ndarray of bool (H, W), optional
+        The DCSI and the edges only there (:func:`skyline.context.evidence_region`).
+
+    Returns
+    -------
+    score : ndarray of float64 (H, W)
+        The DCSI (3.5.1), or the mDCSI (eq. 3.13) for ``*-mdcsi``.
+    cost : ndarray of float64 (H, W)
+        ``1 - S`` (eqs. 3.12 / 3.14) or the fusion with edges / G_r (eqs. 4.2 / 4.3 /
+        3.11).
+    """
+    p = shipped_parameters() if p is None else p
+    params = DetectParams() if params is None else params
+    clf, kind, fusion = parse_method(method)
+    if model is not None and (clf == "cnn") != _dcsi.is_cnn(model):
+        raise ValueError(f"method {method!r} needs a {clf} model")
+    if score is None:
+        model = default_model(clf) if model is None else model
+        norm = _value(params, "score_norm", p, default="minmax")
+        norm = norm.get(clf, "minmax") if isinstance(norm, dict) else norm
+        score = _dcsi.dcsi(gray, model, norm, region=region)
+    score = np.asarray(score, np.float64)
+    if kind == "mdcsi":
+        score = _dcsi.mdcsi(score, m=int(_value(params, "m", p, default=75)),
+                            c=float(_value(params, "c", p, default=0.0)))
+    if fusion is None:
+        cost = _dcsi.score_to_cost(score)
+    elif fusion == "gr":
+        cost = _fusion.gradient_fused_cost(score, _fusion.gr_map(gray, p) if gr is None else gr,
+                                           float(_value(params, "w2", p, default=0.5)))
+    else:
+        e = _fusion.edge_map(gray, fusion, p, region=region) if edges is None else edges
+        cost = _fusion.boosted_cost(score, e, float(_value(params, "boost", p, default=0.5)))
+    return score, cost
+
+
+def _detect_context(image, gray, method, base, model, p, params, *, edges, score, context_model, verifier):
+    """:func:`detect` for a ``ctx+`` method (module docstring); ``seconds`` left 0."""
+    import cv2
+
+    from . import context as _context
+    from .dp import shortest_path
+
+    cp = p.get("context", {})
+    ctx = {k: (cp.get(k) if getattr(params, f) is None else getattr(params, f)) for k, f in _CONTEXT_FIELDS.items()}
+    net = context_model if context_model is not None else default_context_model()[0]
+    work_width = int(ctx["work_width"] if ctx["work_width"] is not None else 256)
+    weight = float(ctx["weight"] if ctx["weight"] is not None else 1.0)
+    tau = float(ctx["tau"] if ctx["tau"] is not None else 4.0)
+    delta = int(_value(params, "delta", p, default=1))
+    link_weight = float(_value(params, "link_weight", p, default=0.0))
+
+    H, W = gray.shape
+    p_small = _context.sky_probability(image, net, work_width, full_size=False, flip=bool(ctx["flip"]))
+    p_sky = cv2.resize(p_small, (W, H), interpolation=cv2.INTER_LINEAR) if p_small.shape != (H, W) else p_small
+    split = _context.relative_split_cost(p_sky, rows_per_unit=H / p_small.shape[0])
+    band = _context.band_cost(split, tau=tau, margin=float(ctx["margin"] or 0.0))
+    # the fine evidence only where the band leaves the decision to it (evidence_region)
+    nats = ctx["evidence_nats"]
+    region = None if nats is None else _context.evidence_region(split, float(nats))
+    if region is not None and region.all():
+        region = None
+    if base.startswith("bnd+"):
+        fusion = base[4:]
+        e = _fusion.edge_map(gray, fusion, p, region=region) if edges is None else edges
+        cost = _fusion.boosted_cost(boundary_score(p_sky), e, float(_value(params, "boost", p, default=0.5)))
+    else:
+        _, cost = thesis_cost(gray, base, model, p, params, score=score, edges=edges, region=region)
+    cost = cost + weight * band
+    res = shortest_path(cost, delta=delta, link_weight=link_weight)
+    ev = _context.column_evidence(p_sky, res.rows)
+    if verifier is None:
+        a = _confidence.Assessment(float("nan"), "horizon" if res.found else "no_horizon",
+                                   0 if res.found else -1, W - 1 if res.found else -1)
+    else:
+        kw = {k: ctx[k] for k in ("no_horizon_share", "min_run", "agreement_floor") if ctx[k] is not None}
+        thr = float(ctx["threshold"] if ctx["threshold"] is not None else 0.5)
+        a = _confidence.assess_context(ev, res.rows, H, threshold=thr, **kw)
+    rows = _confidence.apply_extent(res.rows, a)
+    return Detection(rows=rows, method=method, cost_mean=res.cost_mean, cost_std=res.cost_std,
+                     total_cost=res.total_cost, start_col=a.start_col, end_col=a.end_col,
+                     seconds=0.0, confidence=a.confidence, verdict=a.verdict)
