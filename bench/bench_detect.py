@@ -2,85 +2,165 @@
 
     .venv/bin/python bench/bench_detect.py [IMAGES...]
 
-Default images: the 519x1388 photos of ../shared/data/web-dev10. Prints the seconds per
-image (best of 3 passes, load included) of the default and of every method with the
-shipped models, then a breakdown of the default method by stage (load, grey, context
-network, DCSI, edges, DP, verdict), each measured on its own. The target of the default
-is <= 0.15 s per 519x1388 photo on 2 cores.
+Default images: the 519x1388 photos of ../shared/data/web-dev10. Prints, per image (best
+of 3 passes), the wall and the CPU seconds (``time.process_time``: all threads of the
+process; on a machine shared with other work the CPU time is the steadier figure) of the
+default and of every method with the shipped models, load included; then the default
+method stage by stage as :func:`skyline.detection.detect` runs it (load, grey, sky net,
+band cost + evidence region, DCSI, edges, both side by side as detect runs them, fusion +
+DP, verdict); then the fast paths of this release against their references, measured in
+the same run, as ratios. torch threads: ``OMP_NUM_THREADS`` (default 2). The target of
+the default is <= 0.1 s per 519x1388 photo on 2 cores.
 """
 
 import glob
 import os
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import cv2
 import numpy as np
 import torch
 
+from skyline import confidence as _confidence
 from skyline import context as _context
 from skyline import dcsi as _dcsi
+from skyline import edges as _edges
 from skyline import fusion as _fusion
-from skyline.detection import (METHODS, default_context_model, default_model, detect, shipped_parameters,
-                            parse_context, parse_method)
+from skyline.detection import (METHODS, default_context_model, default_model, detect, parse_context,
+                               parse_method, shipped_parameters)
 from skyline.dp import shortest_path
 from skyline.image import load_image, to_gray
 
 torch.set_num_threads(int(os.environ.get("OMP_NUM_THREADS", "2")))
 
 
-def _best(fn, paths, repeat=3):
-    best = np.inf
+def _best(fn, items, repeat=3):
+    """Best-of-``repeat`` (wall, CPU) seconds per item of ``fn`` over ``items``."""
+    wall = cpu = np.inf
     for _ in range(repeat):
-        t = time.perf_counter()
-        for p in paths:
-            fn(p)
-        best = min(best, (time.perf_counter() - t) / len(paths))
-    return best
+        t, c = time.perf_counter(), time.process_time()
+        for it in items:
+            fn(it)
+        wall = min(wall, (time.perf_counter() - t) / len(items))
+        cpu = min(cpu, (time.process_time() - c) / len(items))
+    return wall, cpu
+
+
+def _both(f, g):
+    """``f()`` and ``g()`` side by side, as detect runs the DCSI and the edges."""
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        pending = pool.submit(g)
+        a = f()
+        return a, pending.result()
 
 
 def breakdown(paths, method):
-    """Seconds per image of each stage of ``method`` (a ``ctx+`` or a thesis method)."""
+    """(wall, CPU) seconds per image of each stage of ``method`` as detect runs it."""
     p = shipped_parameters()
     use_ctx, base = parse_context(method)
+    cp = p.get("context", {})
     images = [load_image(q) for q in paths]
     grays = [to_gray(im) for im in images]
     stages = {"load": _best(load_image, paths), "grey": _best(to_gray, images)}
+    regions, bands, psky = [None] * len(paths), [None] * len(paths), [None] * len(paths)
     if use_ctx:
         net = default_context_model()[0]
-        ww = int(p.get("context", {}).get("work_width", 256))
-        stages["context network"] = _best(lambda im: _context.sky_probability(im, net, ww, full_size=False,
-                                                                          flip=True), images)
+        ww, flip = int(cp.get("work_width", 256)), bool(cp.get("flip", False))
+        stages["sky net"] = _best(lambda im: _context.sky_probability(im, net, ww, full_size=False, flip=flip),
+                                  images)
+        small = [_context.sky_probability(im, net, ww, full_size=False, flip=flip) for im in images]
+
+        def band(i):
+            h, w = grays[i].shape
+            ps = cv2.resize(small[i], (w, h), interpolation=cv2.INTER_LINEAR)
+            split = _context.relative_split_cost(ps, rows_per_unit=h / small[i].shape[0])
+            nats = cp.get("evidence_nats")
+            region = None if nats is None else _context.evidence_region(split, float(nats))
+            return ps, _context.band_cost(split, tau=float(cp.get("tau", 4.0)), margin=float(cp.get("margin", 0.0))), region
+
+        stages["band cost + region"] = _best(band, range(len(paths)))
+        psky, bands, regions = zip(*[band(i) for i in range(len(paths))])
+        print(f"evidence region: {100 * np.mean([r.mean() for r in regions if r is not None]):.0f} % of the pixels")
     fusion = base.split("+")[-1] if "+" in base else None
-    regions = [None] * len(grays)
-    nats = p.get("context", {}).get("evidence_nats") if use_ctx else None
-    if nats is not None:  # the fine evidence only inside the network's band (as detect does)
-        net = default_context_model()[0]
-        ww = int(p.get("context", {}).get("work_width", 256))
-        regions = []
-        for im, g in zip(images, grays):
-            ps = _context.sky_probability(im, net, ww, full_size=False, flip=True)
-            split = _context.relative_split_cost(cv2.resize(ps, g.shape[::-1]), g.shape[0] / ps.shape[0])
-            regions.append(_context.evidence_region(split, nats))
-        print(f"evidence region: {100 * np.mean([r.mean() for r in regions]):.0f} % of the pixels")
-    pairs = list(zip(grays, regions))
     if not base.startswith("bnd+"):
         clf, _, fusion = parse_method(base)
         model = default_model(clf)
         norm = p.get("score_norm", "minmax")
         norm = norm.get(clf, "minmax") if isinstance(norm, dict) else norm
-        stages["DCSI"] = _best(lambda gr: _dcsi.dcsi(gr[0], model, norm, region=gr[1]), pairs)
+        stages["DCSI"] = _best(lambda i: _dcsi.dcsi(grays[i], model, norm, region=regions[i]), range(len(paths)))
     if fusion in ("canny", "msee"):
-        stages[f"edges ({fusion})"] = _best(lambda gr: _fusion.edge_map(gr[0], fusion, p, region=gr[1]), pairs)
-    cost = np.random.default_rng(0).random(grays[0].shape)
-    stages["DP"] = _best(lambda _: shortest_path(cost, 1, 0.0), paths[:3])
+        stages[f"edges ({fusion})"] = _best(lambda i: _fusion.edge_map(grays[i], fusion, p, region=regions[i]),
+                                            range(len(paths)))
+        if "DCSI" in stages:
+            stages["DCSI | edges (as run)"] = _best(
+                lambda i: _both(lambda: _dcsi.dcsi(grays[i], model, norm, region=regions[i]),
+                                lambda: _fusion.edge_map(grays[i], fusion, p, region=regions[i])),
+                range(len(paths)))
+    costs = []
+    for i in range(len(paths)):
+        s = _dcsi.dcsi(grays[i], model, norm, region=regions[i]) if "DCSI" in stages else np.zeros(grays[i].shape)
+        e = _fusion.edge_map(grays[i], fusion, p, region=regions[i]) if fusion in ("canny", "msee") else None
+        costs.append((s, e))
+
+    def fuse_dp(i):
+        s, e = costs[i]
+        cost = _fusion.boosted_cost(s, e, float(p.get("boost", 0.5))) if e is not None else _dcsi.score_to_cost(s)
+        if bands[i] is not None:
+            cost = cost + float(cp.get("weight", 1.0)) * bands[i]
+        return shortest_path(cost, delta=int(p.get("delta", 1)), link_weight=float(p.get("link_weight", 0.0)))
+
+    stages["fusion + DP"] = _best(fuse_dp, range(len(paths)))
     if use_ctx:
-        h, w = grays[0].shape
-        ps = np.random.default_rng(0).random((h, w)).astype(np.float32)
-        stages["band cost + verdict"] = _best(
-            lambda _: (_context.band_cost(_context.relative_split_cost(cv2.resize(ps, (w, h))), 8.0),
-                       _context.column_evidence(ps, cost[0])), paths[:3])
+        results = [fuse_dp(i) for i in range(len(paths))]
+
+        def verdict(i):
+            ev = _context.column_evidence(psky[i], results[i].rows)
+            kw = {k: cp[k] for k in ("no_horizon_share", "min_run", "agreement_floor") if k in cp}
+            a = _confidence.assess_context(ev, results[i].rows, grays[i].shape[0],
+                                           threshold=float(cp.get("threshold", 0.5)), **kw)
+            return _confidence.apply_extent(results[i].rows, a)
+
+        stages["verdict"] = _best(verdict, range(len(paths)))
     return stages
+
+
+def _split_reference(p_sky, rows_per_unit):
+    # relative_split_cost before the fused pass: split_cost, divided, minus the column minimum
+    s = _context.split_cost(p_sky) / float(rows_per_unit)
+    s -= s.min(axis=0, keepdims=True)
+    return s
+
+
+def _magnitude_reference(dx, dy):
+    mag = np.sqrt(dx * dx + dy * dy)
+    m = mag.max()
+    if m > 0:
+        mag /= m
+    return mag
+
+
+def ratios(paths):
+    """Fast path / reference, (wall, CPU) seconds per image, measured here."""
+    p = shipped_parameters()
+    images = [load_image(q) for q in paths]
+    grays = [to_gray(im) for im in images]
+    rng = np.random.default_rng(0)
+    maps = [cv2.resize(rng.random((g.shape[0] // 5, 256)).astype(np.float32), g.shape[::-1]) for g in grays]
+    model = default_model("cnn")
+    out = {
+        "split cost (fused pass)": (_best(lambda m: _context.relative_split_cost(m, 5.0), maps),
+                                    _best(lambda m: _split_reference(m, 5.0), maps)),
+        "gradient magnitude (fused)": (_best(lambda g: _edges.gradient_magnitude(g), grays),
+                                       _best(lambda g: _magnitude_reference(*_edges.smoothed_gradient(g, 2.0)),
+                                             grays)),
+        "DCSI | MSEE (side by side)": (_best(lambda g: _both(lambda: _dcsi.dcsi(g, model, "minmax"),
+                                                             lambda: _fusion.edge_map(g, "msee", p)), grays),
+                                       _best(lambda g: (_dcsi.dcsi(g, model, "minmax"),
+                                                        _fusion.edge_map(g, "msee", p)), grays)),
+    }
+    return out
 
 
 def main(paths):
@@ -90,18 +170,25 @@ def main(paths):
     default = shipped_parameters().get("method")
     for q in paths[:1]:
         detect(load_image(q))  # warm-up (numba, torch)
-    print(f"{len(paths)} images, torch threads {torch.get_num_threads()}, default method {default}")
+    print(f"{len(paths)} images, torch threads {torch.get_num_threads()}, default method {default}, "
+          f"load average {os.getloadavg()[0]:.1f}")
+    print(f"{'method':<24} {'wall s':>8} {'CPU s':>8}  per image, load included")
     methods = ["default"] + [m for m in METHODS if not m.endswith("+gr")]
     for method in methods:
         try:
-            s = _best(lambda q: detect(load_image(q), method=method), paths)
+            w, c = _best(lambda q: detect(load_image(q), method=method), paths)
         except ValueError as exc:  # e.g. no shipped context network
             print(f"{method:<24} skipped: {exc}")
             continue
-        print(f"{method:<24} {s:.3f} s / image")
+        print(f"{method:<24} {w:8.3f} {c:8.3f}")
     print(f"\nbreakdown of the default ({default}), s / image:")
-    for stage, s in breakdown(paths, default).items():
-        print(f"  {stage:<22} {s:.4f}")
+    print(f"  {'stage':<24} {'wall':>7} {'CPU':>7}")
+    for stage, (w, c) in breakdown(paths, default).items():
+        print(f"  {stage:<24} {w:7.4f} {c:7.4f}")
+    print("\nfast paths against their references (same run), s / image:")
+    print(f"  {'':<28} {'fast wall':>9} {'ref wall':>9} {'ratio':>6} {'fast CPU':>9} {'ref CPU':>9} {'ratio':>6}")
+    for name, ((fw, fc), (rw, rc)) in ratios(paths).items():
+        print(f"  {name:<28} {fw:9.4f} {rw:9.4f} {rw / fw:6.2f} {fc:9.4f} {rc:9.4f} {rc / fc:6.2f}")
 
 
 if __name__ == "__main__":

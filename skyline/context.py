@@ -34,6 +34,7 @@ import time
 from dataclasses import dataclass, field
 
 import cv2
+import numba
 import numpy as np
 import torch
 import torch.nn.functional as F
@@ -208,8 +209,33 @@ def relative_split_cost(p_sky, rows_per_unit=1.0):
         ``(S - min_r S) / rows_per_unit`` (:func:`split_cost`), 0 at each column's most
         likely split.
     """
-    s = split_cost(p_sky) / float(rows_per_unit)
-    s -= s.min(axis=0, keepdims=True)
+    p = np.clip(np.asarray(p_sky, dtype=np.float64), _EPS, 1.0 - _EPS)
+    # the logs as split_cost takes them; the sums, the scaling and the column minimum in one
+    # compiled pass (the same additions in the same order: equal to split_cost bit for bit)
+    return _relative_split(-np.log(p), -np.log1p(-p), float(rows_per_unit))
+
+
+@numba.njit(cache=True)
+def _relative_split(ls, lg, rows_per_unit):
+    h, w = ls.shape
+    s = np.empty((h, w))
+    acc = np.zeros(w)
+    for r in range(h):  # sum_{i<r} ls: the running sum minus its last term, as cumsum - ls
+        for j in range(w):
+            acc[j] += ls[r, j]
+            s[r, j] = acc[j] - ls[r, j]
+    acc[:] = 0.0
+    low = np.full(w, np.inf)
+    for r in range(h - 1, -1, -1):  # + sum_{i>=r} lg, then / rows_per_unit
+        for j in range(w):
+            acc[j] += lg[r, j]
+            v = (s[r, j] + acc[j]) / rows_per_unit
+            s[r, j] = v
+            if v < low[j]:
+                low[j] = v
+    for r in range(h):
+        for j in range(w):
+            s[r, j] -= low[j]
     return s
 
 

@@ -274,24 +274,26 @@ def raw_to_score(raw, model, score_norm="minmax"):
     raw = np.asarray(raw, dtype=np.float64)
     if isinstance(score_norm, dict):  # per classifier, e.g. {"svm": "sigmoid", "cnn": "minmax"}
         score_norm = score_norm["cnn" if is_cnn(model) else "svm"]
+    if score_norm not in ("minmax", "sigmoid"):
+        raise ValueError(f"score_norm must be 'minmax' or 'sigmoid', got {score_norm!r}")
     known = np.isfinite(raw)
+    if known.all():
+        return _normalized(raw, model, score_norm)
     if not known.any():
         raise ValueError("no classifier output to normalize")
+    out = np.zeros(raw.shape)  # not computed (outside a region): no horizon evidence
+    out[known] = _normalized(raw[known], model, score_norm)  # only the computed pixels
+    return out
+
+
+def _normalized(values, model, score_norm):
     if score_norm == "minmax":
-        values = raw if known.all() else raw[known]
         lo, hi = float(np.min(values)), float(np.max(values))
         if hi - lo <= 0:
-            out = np.full(raw.shape, 0.5)
-        else:
-            out = (raw - lo) / (hi - lo)
-    elif score_norm == "sigmoid":
-        z = raw if is_cnn(model) else model.platt_a * raw + model.platt_b
-        out = 0.5 * (1.0 + np.tanh(0.5 * z))  # = logistic(z), overflow-free
-    else:
-        raise ValueError(f"score_norm must be 'minmax' or 'sigmoid', got {score_norm!r}")
-    if not known.all():
-        out[~known] = 0.0  # not computed (outside a region): no horizon evidence
-    return out
+            return np.full(values.shape, 0.5)
+        return (values - lo) / (hi - lo)
+    z = values if is_cnn(model) else model.platt_a * values + model.platt_b
+    return 0.5 * (1.0 + np.tanh(0.5 * z))  # = logistic(z), overflow-free
 
 
 def dcsi(image, model, score_norm="minmax", region=None):

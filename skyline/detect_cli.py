@@ -29,6 +29,10 @@ eqs. 4.4 / 4.5), ``confidence`` (posterior probability in [0, 1] that the path i
 4.5.7; empty / ``null`` when no shipped verifier fits, e.g. with ``--model``),
 ``verdict`` (``horizon``, ``no_horizon`` or ``unreliable``), ``seconds``, ``height``,
 ``width``. The Parquet file follows the detections contract of :mod:`skyline.io`.
+
+``--max-work-pixels N``: a photo of more than N pixels (default 4,000,000) is detected at N
+pixels and its rows are mapped back to its own columns and rows (``0``: no bound;
+:class:`skyline.detection.DetectParams`).
 """
 
 from __future__ import annotations
@@ -57,9 +61,25 @@ def add_parser(subparsers):
     p.add_argument("--overlay", type=Path, metavar="DIR",
                    help="write IMAGE_skyline.png overlays (skyline in red) into DIR")
     p.add_argument("--model", type=Path, help="a model file (.npz SVM or .pt CNN) instead of the shipped one")
+    p.add_argument("--max-work-pixels", type=_work_pixels, default=None, metavar="N",
+                   help="detect a photo of more than N pixels at N pixels (aspect kept) and map the rows "
+                        "back to its size (default: 4000000; 0: always at the photo's own size)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
     return p
+
+
+def _work_pixels(text):
+    """``--max-work-pixels``: an integer >= 1024, or 0 for no bound."""
+    import argparse
+
+    try:
+        n = int(text)
+    except ValueError:
+        n = -1
+    if n != 0 and n < 32 * 32:
+        raise argparse.ArgumentTypeError(f"expected 0 (no bound) or a pixel count >= {32 * 32}, got {text!r}")
+    return n
 
 
 def _writable_folder(folder):
@@ -191,7 +211,7 @@ def run(args):
     from tqdm import tqdm
 
     from .dcsi import load_model
-    from .detection import detect
+    from .detection import DEFAULT_MAX_WORK_PIXELS, DetectParams, detect
     from .errors import SkylineError
     from .image import MAX_PIXELS, check_image, load_image
 
@@ -207,6 +227,8 @@ def run(args):
         except SkylineError as exc:
             print(f"skyline detect: {exc}", file=sys.stderr)
             return 2
+    work = getattr(args, "max_work_pixels", None)
+    params = DetectParams(max_work_pixels=DEFAULT_MAX_WORK_PIXELS if work is None else (work or None))
     ids = image_ids(args.images)
     dup = sorted({Path(n).stem for i, n in zip(ids, args.images) if i != Path(n).stem})
     if dup:
@@ -234,7 +256,7 @@ def run(args):
     def _one(path, image_id):
         try:
             image = check_image(load_image(path, max_pixels=MAX_PIXELS), str(path))
-            det = detect(image, method=args.method, model=model)
+            det = detect(image, args.method, params, model=model)
         except (SkylineError, OSError, ValueError) as exc:
             msg = str(exc) if str(path) in str(exc) else f"{path}: {exc}"
             failed.append(msg)

@@ -94,14 +94,29 @@ def gradient_magnitude(gray, sigma=2.0):
 
 
 def _magnitude(dx, dy):
-    mag = np.sqrt(dx * dx + dy * dy)
-    m = mag.max()
+    mag, m = _hypot_max(np.ascontiguousarray(dx, dtype=np.float64), np.ascontiguousarray(dy, dtype=np.float64))
     if m > 0:
         mag /= m
     return mag
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
+def _hypot_max(dx, dy):
+    # sqrt(dx * dx + dy * dy) and its maximum in one pass (IEEE sqrt of the same sum: equal
+    # to the numpy expression bit for bit), instead of three temporaries and a reduction
+    h, w = dx.shape
+    mag = np.empty((h, w))
+    m = -np.inf
+    for r in range(h):
+        for c in range(w):
+            v = np.sqrt(dx[r, c] * dx[r, c] + dy[r, c] * dy[r, c])
+            mag[r, c] = v
+            if v > m:
+                m = v
+    return mag, m
+
+
+@numba.njit(cache=True, nogil=True)
 def _local_maxima(dx, dy, mag, region):
     h, w = mag.shape
     out = np.zeros((h, w), np.bool_)
@@ -222,7 +237,7 @@ def canny_stack(image, sigma=2.0, region=None):
     return CannyStack(mag, local_maxima(dx, dy, mag, region), dx, dy)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _find(parent, p):
     root = p
     while parent[root] != root:
@@ -234,7 +249,7 @@ def _find(parent, p):
     return root
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _sweep_count(mag, maxima, lows, highs):
     """Hysteresis at every threshold pair at once (pairs sorted in decreasing order).
 

@@ -120,9 +120,16 @@ def to_gray(image):
 
     Integer images are scaled by their dtype's maximum (so 16-bit inputs work); RGB(A)
     uses the ITU-R BT.601 luma weights that MATLAB's ``rgb2gray`` uses (the thesis's
-    implementation was in MATLAB); alpha is ignored.
+    implementation was in MATLAB); alpha is ignored. A C-contiguous float64 ``(H, W)``
+    image is returned as a read-only view of itself (no copy).
     """
     image = np.asarray(image)
+    if image.dtype == np.float64 and image.ndim == 2 and image.flags.c_contiguous:
+        # already grey: a read-only view instead of a copy, so that the stages of one
+        # detection share one conversion (skyline.detection) and none can modify it
+        view = image.view()
+        view.flags.writeable = False
+        return view
     if np.issubdtype(image.dtype, np.integer):
         scaled = image.astype(np.float64) / float(np.iinfo(image.dtype).max)
     else:

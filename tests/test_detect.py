@@ -206,3 +206,70 @@ def test_package_level_detect_is_callable_in_any_import_order():
     np.testing.assert_array_equal(a.rows, b.rows)
     assert skyline.detect is detect and skyline.DetectParams is DetectParams
     assert skyline.detection.METHODS == METHODS
+
+
+def test_detect_params_are_one_frozen_value():
+    import dataclasses
+    import math
+
+    params = DetectParams(m=75)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        params.m = 10
+    assert params.overrides_cost() and not DetectParams(partial=False, threshold=0.9).overrides_cost()
+    assert DetectParams.from_context({"weight": 0.25, "evidence_nats": None}) == DetectParams(
+        ctx_weight=0.25, evidence_nats=math.inf)
+    with pytest.raises(ValueError, match="wieght"):
+        DetectParams.from_context({"wieght": 0.25})
+    with pytest.raises(ValueError, match="max_work_pixels"):
+        DetectParams(max_work_pixels=10)
+    with pytest.raises(TypeError, match="DetectParams"):
+        detect(probe_image(), "svm-dcsi", {"m": 10})
+
+
+def test_a_cost_override_drops_the_shipped_verifier():
+    img, _ = clean_scene()
+    shipped = detect(img, method="svm-dcsi+canny")
+    same_values = detect(img, "svm-dcsi+canny", DetectParams(boost=model_card()["parameters"]["boost"]))
+    assert np.isfinite(shipped.confidence) and np.isnan(same_values.confidence)
+    np.testing.assert_array_equal(same_values.rows[np.isfinite(shipped.rows)], shipped.rows[np.isfinite(shipped.rows)])
+
+
+def test_a_large_photo_is_detected_at_the_bounded_working_size():
+    from skyline.detection import working_shape
+
+    small, ridge = clean_scene(100, 260)
+    # 4x4 blocks of each pixel: area averaging takes the working image back to `small` exactly
+    large = np.repeat(np.repeat(small, 4, axis=0), 4, axis=1)
+    assert working_shape(large.shape, 100 * 260) == (100, 260)
+    assert working_shape(large.shape, None) == working_shape(large.shape, 10**7) == (400, 1040)
+    ref = detect(small)
+    assert (ref.start_col, ref.end_col) == (0, 259) and ref.verdict == "horizon"
+    det = detect(large, params=DetectParams(max_work_pixels=100 * 260))
+    assert det.rows.shape == (1040,) and det.rows.dtype == np.float32
+    assert (det.start_col, det.end_col, det.verdict) == (0, 1039, ref.verdict)
+    assert det.cost_mean == ref.cost_mean
+    # each photo column takes the working path at its centre, rows pixel centre to centre
+    x = np.arange(1040)
+    expected = (np.interp((x + 0.5) / 4 - 0.5, np.arange(260), ref.rows) + 0.5) * 4 - 0.5
+    np.testing.assert_allclose(det.rows, expected, atol=1e-3)
+    truth = 4 * np.interp((x + 0.5) / 4 - 0.5, np.arange(260), ridge) + 1.5
+    assert mean_abs_error(det.rows, truth) <= 4 * mean_abs_error(ref.rows, ridge) + 2.0
+    own = detect(large, params=DetectParams(max_work_pixels=None))  # at the photo's own size
+    assert mean_abs_error(det.rows, own.rows) <= 4.0
+    with pytest.raises(ValueError, match="max_work_pixels"):
+        detect(large, "svm-dcsi", DetectParams(max_work_pixels=100 * 260), score=np.zeros(large.shape))
+
+
+def test_cli_max_work_pixels(tmp_path, capsys):
+    small, _ = clean_scene(100, 260)
+    large = np.repeat(np.repeat(small, 4, axis=0), 4, axis=1)
+    photo = tmp_path / "large.png"
+    cv2.imwrite(str(photo), large)
+    out = tmp_path / "res.parquet"
+    assert main(["detect", str(photo), "--out", str(out), "--quiet", "--max-work-pixels", "26000"]) == 0
+    rows = pd.read_parquet(out)["rows"][0]
+    lib = detect(large, params=DetectParams(max_work_pixels=26000))
+    np.testing.assert_array_equal(np.asarray(rows, np.float32), lib.rows)
+    with pytest.raises(SystemExit) as exc:
+        main(["detect", str(photo), "--max-work-pixels", "12"])
+    assert exc.value.code == 2 and "--max-work-pixels" in capsys.readouterr().err
