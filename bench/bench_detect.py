@@ -7,8 +7,7 @@ of 3 passes), the wall and the CPU seconds (``time.process_time``: all threads o
 process; on a machine shared with other work the CPU time is the steadier figure) of the
 default and of every method with the shipped models, load included; then the default
 method stage by stage as :func:`skyline.detection.detect` runs it (load, grey, sky net,
-band cost + evidence region, DCSI, edges, both side by side as detect runs them, fusion +
-DP, verdict); then the fast paths of this release against their references, measured in
+band cost + evidence region, DCSI, edges, fusion + DP, verdict); then the fast paths of this release against their references, measured in
 the same run, as ratios. torch threads: ``OMP_NUM_THREADS`` (default 2). The target of
 the default is <= 0.1 s per 519x1388 photo on 2 cores.
 """
@@ -17,7 +16,6 @@ import glob
 import os
 import sys
 import time
-from concurrent.futures import ThreadPoolExecutor
 
 import cv2
 import numpy as np
@@ -46,14 +44,6 @@ def _best(fn, items, repeat=3):
         wall = min(wall, (time.perf_counter() - t) / len(items))
         cpu = min(cpu, (time.process_time() - c) / len(items))
     return wall, cpu
-
-
-def _both(f, g):
-    """``f()`` and ``g()`` side by side, as detect runs the DCSI and the edges."""
-    with ThreadPoolExecutor(max_workers=1) as pool:
-        pending = pool.submit(g)
-        a = f()
-        return a, pending.result()
 
 
 def breakdown(paths, method):
@@ -93,11 +83,6 @@ def breakdown(paths, method):
     if fusion in ("canny", "msee"):
         stages[f"edges ({fusion})"] = _best(lambda i: _fusion.edge_map(grays[i], fusion, p, region=regions[i]),
                                             range(len(paths)))
-        if "DCSI" in stages:
-            stages["DCSI | edges (as run)"] = _best(
-                lambda i: _both(lambda: _dcsi.dcsi(grays[i], model, norm, region=regions[i]),
-                                lambda: _fusion.edge_map(grays[i], fusion, p, region=regions[i])),
-                range(len(paths)))
     costs = []
     for i in range(len(paths)):
         s = _dcsi.dcsi(grays[i], model, norm, region=regions[i]) if "DCSI" in stages else np.zeros(grays[i].shape)
@@ -141,24 +126,42 @@ def _magnitude_reference(dx, dy):
     return mag
 
 
+def _score_reference(raw):
+    # raw_to_score "minmax" before: normalized over the whole image, then 0 outside the region
+    known = np.isfinite(raw)
+    values = raw[known]
+    lo, hi = float(np.min(values)), float(np.max(values))
+    out = (raw - lo) / (hi - lo)
+    out[~known] = 0.0
+    return out
+
+
+def _gray_reference(gray):
+    return gray.astype(np.float64)  # to_gray of a float64 grey before: a copy
+
+
 def ratios(paths):
     """Fast path / reference, (wall, CPU) seconds per image, measured here."""
-    p = shipped_parameters()
     images = [load_image(q) for q in paths]
     grays = [to_gray(im) for im in images]
     rng = np.random.default_rng(0)
     maps = [cv2.resize(rng.random((g.shape[0] // 5, 256)).astype(np.float32), g.shape[::-1]) for g in grays]
     model = default_model("cnn")
+    raws = []
+    for g, m in zip(grays, maps):
+        region = _context.evidence_region(_context.relative_split_cost(m, 5.0), 128.0)
+        raw = rng.normal(size=g.shape)
+        raw[~region] = np.nan
+        raws.append(raw)
     out = {
+        "DCSI normalization (region)": (_best(lambda r: _dcsi.raw_to_score(r, model, "minmax"), raws),
+                                        _best(_score_reference, raws)),
+        "grey of a grey (view)": (_best(to_gray, grays), _best(_gray_reference, grays)),
         "split cost (fused pass)": (_best(lambda m: _context.relative_split_cost(m, 5.0), maps),
                                     _best(lambda m: _split_reference(m, 5.0), maps)),
         "gradient magnitude (fused)": (_best(lambda g: _edges.gradient_magnitude(g), grays),
                                        _best(lambda g: _magnitude_reference(*_edges.smoothed_gradient(g, 2.0)),
                                              grays)),
-        "DCSI | MSEE (side by side)": (_best(lambda g: _both(lambda: _dcsi.dcsi(g, model, "minmax"),
-                                                             lambda: _fusion.edge_map(g, "msee", p)), grays),
-                                       _best(lambda g: (_dcsi.dcsi(g, model, "minmax"),
-                                                        _fusion.edge_map(g, "msee", p)), grays)),
     }
     return out
 

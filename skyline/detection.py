@@ -56,7 +56,6 @@ import json
 import re
 import math
 import time
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -547,15 +546,7 @@ def thesis_cost(gray, method, model=None, p=None, params=None, *, score=None, ed
         model = default_model(clf) if model is None else model
         norm = _value(params, "score_norm", p, default="minmax")
         norm = norm.get(clf, "minmax") if isinstance(norm, dict) else norm
-        if edges is None and fusion in ("canny", "msee"):
-            # the two are independent: the edges (OpenCV, numba without the GIL) are found
-            # in a second thread while the classifier runs (torch), on the second core
-            with ThreadPoolExecutor(max_workers=1) as pool:
-                pending = pool.submit(_fusion.edge_map, gray, fusion, p, region=region)
-                score = _dcsi.dcsi(gray, model, norm, region=region)
-                edges = pending.result()
-        else:
-            score = _dcsi.dcsi(gray, model, norm, region=region)
+        score = _dcsi.dcsi(gray, model, norm, region=region)
     score = np.asarray(score, np.float64)
     if kind == "mdcsi":
         score = _dcsi.mdcsi(score, m=int(_value(params, "m", p, default=75)),
