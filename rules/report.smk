@@ -2,11 +2,46 @@
 # Included last, so REPORT_TABLES / REPORT_FIGURES hold every stage's outputs.
 
 
+# Where the run's time went: it waits on everything the report shows, so every other job
+# of the run has its benchmark file and metadata record by then (the report's own job is
+# the one left out). Under benchmarks/: wall-clock figures are not byte-identical.
+RUN_TIME_INPUTS = dict(
+    tables=list(REPORT_TABLES),
+    figures=list(REPORT_FIGURES),
+    speed=list(REPORT_SPEED),
+    bad=expand("results/data/{dataset}/bad_inputs.parquet", dataset=list(DATASETS)),
+)
+
+
+rule run_time:
+    input:
+        **RUN_TIME_INPUTS,
+    output:
+        table="results/benchmarks/tables/run_time.parquet",
+    params:
+        benchmarks="results/benchmarks",
+        metadata=".snakemake/metadata",
+        logs=".snakemake/log",
+    log:
+        "results/logs/run_time/all.log",
+    benchmark:
+        "results/benchmarks/run_time/all.tsv"
+    conda:
+        ENV
+    message:
+        "Run time per rule, critical path and idle core time (results/benchmarks/tables/run_time.parquet)"
+    script:
+        "../scripts/report_run_time.py"
+
+
+REPORT_SPEED.append("results/benchmarks/tables/run_time.parquet")
+
+
 rule report:
     input:
         tables=REPORT_TABLES,
         figures=REPORT_FIGURES,
-        speed=REPORT_SPEED,
+        speed=list(REPORT_SPEED),
         bad=expand("results/data/{dataset}/bad_inputs.parquet", dataset=list(DATASETS)),
     output:
         html="results/report/index.html",

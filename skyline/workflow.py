@@ -1,13 +1,24 @@
 """Glue between Snakemake ``script:`` entry points and the library.
 
-The only module that knows about the ``snakemake`` object; the library stays free of
-Snakemake imports.
+The only module that knows about the ``snakemake`` object and Snakemake's own files
+(benchmark files, ``.snakemake/metadata``, ``.snakemake/log``); the library stays free
+of Snakemake imports.
 """
 
+import base64
 import contextlib
+import json
 import logging
+import re
 import sys
 import traceback
+from datetime import datetime
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .errors import BadInputError
 
 
 @contextlib.contextmanager
@@ -40,3 +51,139 @@ def threads(smk, default=1):
     except ImportError:  # pragma: no cover - threadpoolctl ships with scikit-learn
         pass
     return n
+
+
+# --------------------------------------------------------------------------- run records
+#: Columns of :func:`read_benchmarks`.
+BENCHMARK_COLUMNS = ("rule", "job", "seconds", "cpu_seconds", "max_rss_mb")
+
+
+def read_benchmarks(root):
+    """Every Snakemake benchmark file under ``root`` (``results/benchmarks``), one row per job.
+
+    The project writes benchmarks to ``results/benchmarks/{rule}/{wildcards}.tsv``
+    (CONTRIBUTING.md), so the first folder below ``root`` names the rule.
+
+    Returns
+    -------
+    pandas.DataFrame
+        :data:`BENCHMARK_COLUMNS`: ``rule``, ``job`` (the file's path below ``root``
+        without ``.tsv``), ``seconds`` (column ``s``: wall seconds; the mean of a
+        ``repeat()`` benchmark's rows), ``cpu_seconds`` (``cpu_time``), ``max_rss_mb``
+        (``max_rss``; NaN where Snakemake could not measure it). Sorted by ``job``.
+
+    Raises
+    ------
+    BadInputError
+        Naming the file, when a benchmark file is empty or has no ``s`` column.
+    """
+    root = Path(root)
+    rows = []
+    for path in sorted(root.rglob("*.tsv")):
+        rel = path.relative_to(root)
+        if len(rel.parts) < 2:
+            continue  # not a rule's benchmark (the convention puts them in a rule folder)
+        try:
+            df = pd.read_csv(path, sep="\t", na_values=["-", "NA"])
+        except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as exc:
+            raise BadInputError(path, f"not a Snakemake benchmark file ({type(exc).__name__})") from None
+        if "s" not in df.columns or len(df) == 0:
+            raise BadInputError(path, "not a Snakemake benchmark file (no 's' column or no row)")
+        num = df.apply(pd.to_numeric, errors="coerce")
+        rows.append({"rule": rel.parts[0], "job": rel.with_suffix("").as_posix(),
+                     "seconds": float(num["s"].mean()),
+                     "cpu_seconds": float(num["cpu_time"].mean()) if "cpu_time" in num else np.nan,
+                     "max_rss_mb": float(num["max_rss"].max()) if "max_rss" in num else np.nan})
+    df = pd.DataFrame(rows, columns=list(BENCHMARK_COLUMNS))
+    return df.astype({"seconds": float, "cpu_seconds": float, "max_rss_mb": float})
+
+
+def _metadata_key(path, root):
+    """The output path a ``.snakemake/metadata`` record is for: Snakemake names the file
+    by the urlsafe base64 of the path, split into folders of ``@``-prefixed parts when
+    longer than a file name may be."""
+    parts = path.relative_to(root).parts
+    b64 = "".join(p[1:] if p.startswith("@") else p for p in parts)
+    return base64.urlsafe_b64decode(b64.encode()).decode()
+
+
+def read_job_records(metadata_dir):
+    """The jobs that made the current outputs, from Snakemake's ``.snakemake/metadata``.
+
+    Snakemake keeps one record per output file (rule, input files, the job's start
+    time and the output's modification time as its end); the records of one job share
+    its rule and ``job_hash``. Incomplete records and records without times are left out.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per job, sorted by ``start`` then ``job``: ``job`` (the job's log file
+        below ``results/logs/`` without ``.log``, as in its benchmark file name; its
+        first output without a log), ``rule``, ``start`` and ``end`` (seconds since the
+        epoch), ``inputs`` and ``outputs`` (lists of paths). Empty when the folder is
+        absent.
+
+    Raises
+    ------
+    BadInputError
+        Naming the record file, when one is not JSON.
+    """
+    root = Path(metadata_dir)
+    groups = {}
+    for path in sorted(p for p in root.rglob("*") if p.is_file()) if root.is_dir() else []:
+        try:
+            rec = json.loads(path.read_text())
+            out = _metadata_key(path, root)
+        except (ValueError, UnicodeDecodeError) as exc:
+            raise BadInputError(path, f"not a Snakemake metadata record ({type(exc).__name__})") from None
+        if rec.get("incomplete") or rec.get("starttime") is None or rec.get("endtime") is None:
+            continue
+        g = groups.setdefault((rec.get("rule"), rec.get("job_hash")), {
+            "rule": rec.get("rule"), "start": [], "end": [], "inputs": set(), "outputs": [],
+            "log": list(rec.get("log") or [])})
+        g["start"].append(float(rec["starttime"]))
+        g["end"].append(float(rec["endtime"]))
+        g["inputs"].update(rec.get("input") or [])
+        g["outputs"].append(out)
+    rows = []
+    for g in groups.values():
+        outputs = sorted(g["outputs"])
+        logs = [str(p) for p in g["log"]]
+        if logs and logs[0].startswith("results/logs/"):
+            job = logs[0][len("results/logs/"):].removesuffix(".log")
+        else:
+            job = outputs[0]
+        rows.append({"job": job, "rule": g["rule"], "start": min(g["start"]), "end": max(g["end"]),
+                     "inputs": sorted(g["inputs"]), "outputs": outputs})
+    df = pd.DataFrame(rows, columns=["job", "rule", "start", "end", "inputs", "outputs"])
+    return df.sort_values(["start", "job"], ignore_index=True)
+
+
+_LOG_NAME = re.compile(r"^(\d{4}-\d\d-\d\dT\d{6}\.\d+)\.snakemake\.log$")
+_CORES = re.compile(r"^Provided cores: (\d+)", re.M)
+
+
+def read_snakemake_runs(log_dir):
+    """Start time and core count of every ``snakemake`` invocation, from ``.snakemake/log``.
+
+    Snakemake names each run's log by its local start time and writes ``Provided
+    cores: N`` into it; runs without that line (dry runs, runs stopped before
+    scheduling, remote executors) are left out.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``start`` (seconds since the epoch), ``cores`` (int), ``log`` (file name);
+        sorted by ``start``. Empty when the folder is absent.
+    """
+    rows = []
+    root = Path(log_dir)
+    for path in sorted(root.iterdir()) if root.is_dir() else []:
+        m = _LOG_NAME.match(path.name)
+        if not m:
+            continue
+        cores = _CORES.search(path.read_text(errors="replace"))
+        if cores:
+            start = datetime.strptime(m.group(1), "%Y-%m-%dT%H%M%S.%f").timestamp()
+            rows.append({"start": start, "cores": int(cores.group(1)), "log": path.name})
+    return pd.DataFrame(rows, columns=["start", "cores", "log"]).astype({"start": float, "cores": "int64"})
