@@ -19,7 +19,8 @@ rule run_time:
     output:
         table="results/benchmarks/tables/run_time.parquet",
     params:
-        benchmarks="results/benchmarks",
+        # the benchmark folder this table lives in (results/benchmarks)
+        benchmarks=lambda wildcards, output: os.path.dirname(os.path.dirname(output.table)),
         metadata=".snakemake/metadata",
         logs=".snakemake/log",
     log:

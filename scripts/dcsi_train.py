@@ -12,7 +12,7 @@ import time
 import numpy as np
 import pandas as pd
 
-from skyline import cnn, dcsi
+from skyline import dcsi
 from skyline.image import load_image
 from skyline.io import atomic_path, read_manifest
 from skyline.patches import extract_patches
@@ -47,7 +47,10 @@ with script_logging(snakemake) as log:
         acc = model.meta["train_accuracy"]
         params = {"C": p.svm["C"], "normalization": p.normalization}
     else:
+        # torch only for the CNN: it takes about 2 CPU seconds to import
         import torch
+
+        from skyline import cnn
 
         torch.set_num_threads(n_threads)
         cap = int(p.cnn.get("max_patches", 0) or 0)

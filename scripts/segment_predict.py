@@ -15,29 +15,33 @@ import time
 
 import numpy as np
 import pandas as pd
-import skops.io as sio
-import torch
 
-from skyline.dcsi import load_model
 from skyline.errors import BadInputError
 from skyline.image import load_image
 from skyline.io import read_manifest, split_timings, write_paths, write_rasters, write_timings
-from skyline.segment import ale, rows_from_sky
-from skyline.segment.dcsi_dp import segment_dcsi
-from skyline.segment.training import load_network, predict_sky
+from skyline.segment import rows_from_sky
 from skyline.workflow import script_logging, threads
 
 # the only non-default type an ExtraTreesClassifier file holds
 ALE_TRUSTED = ["sklearn.tree._tree.Tree"]
 
 
-def _segmenter(method, model_path, settings, seed):
+def _segmenter(method, model_path, settings, seed, n_threads):
+    # Each method imports only what it needs: skops (scikit-learn) and torch take about
+    # 3.5 and 2 CPU seconds to import, more than a tiny data set takes to segment.
     if method == "dcsi":
+        from skyline.dcsi import load_model
+        from skyline.segment.dcsi_dp import segment_dcsi
+
         model, _ = load_model(model_path)
         return lambda image: segment_dcsi(image, model, delta=settings["delta"],
                                           link_weight=settings["link_weight"],
                                           score_norm=settings["score_norm"])
     if method == "ale":
+        import skops.io as sio
+
+        from skyline.segment import ale
+
         untrusted = set(sio.get_untrusted_types(file=model_path)) - set(ALE_TRUSTED)
         if untrusted:
             raise BadInputError(model_path, f"unexpected types in the model file: {sorted(untrusted)}")
@@ -45,6 +49,11 @@ def _segmenter(method, model_path, settings, seed):
         params = ale.ALEParams(**settings, seed=seed)
         return lambda image: ale.segment_ale(clf, image, params)
     if method in ("fcn8s", "fcn16s", "fcn32s", "segnet"):
+        import torch
+
+        from skyline.segment.training import load_network, predict_sky
+
+        torch.set_num_threads(n_threads)
         net, blob = load_network(model_path)
         width = blob["extra"].get("work_width")
 
@@ -57,12 +66,11 @@ def _segmenter(method, model_path, settings, seed):
 
 with script_logging(snakemake) as log:
     n = threads(snakemake)
-    torch.set_num_threads(n)
     method = snakemake.params.method
     manifest = read_manifest(snakemake.input.manifest)
     test = manifest[manifest["split"] == "test"]
     segment = _segmenter(method, snakemake.input.model, dict(snakemake.params.settings),
-                         int(snakemake.params.seed))
+                         int(snakemake.params.seed), n)
     masks, recs = {}, []
     for rec in test.itertuples(index=False):
         image = load_image(rec.path)

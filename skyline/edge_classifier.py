@@ -19,9 +19,6 @@ with a positive decision value, and the raw decision values give the scores of e
 from __future__ import annotations
 
 import numpy as np
-from sklearn.pipeline import make_pipeline
-from sklearn.preprocessing import StandardScaler
-from sklearn.svm import LinearSVC
 
 from .features import descriptor
 
@@ -34,6 +31,12 @@ def train_svm(features, labels, C=1.0, max_iter=20000, seed=0):
     labels = np.asarray(labels, dtype=bool)
     if labels.all() or not labels.any():
         raise ValueError("training needs both horizon and non-horizon samples")
+    # imported here: scikit-learn takes about 2 CPU seconds to import, and classifying
+    # with a trained LinearEdgeSVM (a workflow job of its own) does not need it
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+    from sklearn.svm import LinearSVC
+
     model = make_pipeline(StandardScaler(),
                           LinearSVC(C=C, max_iter=max_iter, random_state=seed, dual="auto"))
     model.fit(features, labels)

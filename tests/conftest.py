@@ -1,10 +1,20 @@
-"""Shared fixtures. Tests that need the real photos take ``shared_data`` and skip without it."""
+"""Shared fixtures. Tests that need the real photos take ``shared_data`` and skip without it.
+
+The workflow runs (``tiny_run``, ``tiny_run_again``, ``collection_run``) start in the
+background as soon as the tests are collected, and only when a collected test uses them:
+they take most of the suite's CPU time, and running them beside the single-threaded
+library tests keeps both cores busy (tests/workflow_runs.py).
+"""
 
 import os
+import shutil
+import tempfile
 from pathlib import Path
 
 import numpy as np
 import pytest
+
+import workflow_runs as wr
 
 REPO = Path(__file__).resolve().parent.parent
 SHARED_DATA = Path(os.environ.get("SKYLINE_SHARED_DATA", REPO.parent / "shared" / "data"))
@@ -12,6 +22,70 @@ SHARED_DATA = Path(os.environ.get("SKYLINE_SHARED_DATA", REPO.parent / "shared" 
 # Keep torch and BLAS to one thread in tests: the machine has two cores and the suite
 # must stay fast and deterministic.
 os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+#: Background runs by fixture name, in the order they start (the shortest first, so
+#: that its tests, which come earlier in the suite, wait least).
+_RUN_ORDER = ("collection_run", "tiny_run", "tiny_run_again")
+_RUNS = {}
+_BASE = []
+
+
+def _start(name):
+    """Start the background run of fixture ``name`` (once) in a fresh folder."""
+    if name in _RUNS:
+        return _RUNS[name]
+    if not _BASE:
+        _BASE.append(Path(tempfile.mkdtemp(prefix="skyline-test-runs-")))
+    base = _BASE[0]
+    if name == "collection_run":
+        photos, workdir = base / "photos", base / "collection"
+        names = wr.write_collection_photos(photos)
+        workdir.mkdir()
+        run = wr.BackgroundRun(wr.collection_command(workdir, photos), workdir, (workdir, photos, names))
+    else:
+        workdir = base / name
+        wr.write_tiny_config(workdir)
+        run = wr.BackgroundRun(wr.tiny_command(workdir), workdir, workdir)
+    _RUNS[name] = run
+    return run
+
+
+def pytest_collection_finish(session):
+    # Under pytest-xdist every worker collects every test: each would start every run,
+    # so there the runs start when a test first asks for them.
+    if session.config.option.collectonly or os.environ.get("PYTEST_XDIST_WORKER"):
+        return
+    wanted = {name for item in session.items for name in getattr(item, "fixturenames", ())}
+    for name in _RUN_ORDER:
+        if name in wanted:
+            _start(name)
+
+
+def pytest_sessionfinish(session, exitstatus):
+    for run in _RUNS.values():
+        run.stop()
+    for base in _BASE:
+        shutil.rmtree(base, ignore_errors=True)
+
+
+@pytest.fixture(scope="session")
+def tiny_run():
+    """Folder of a finished run of the default target on tests/data/tiny_config.yaml."""
+    return _start("tiny_run").wait()
+
+
+@pytest.fixture(scope="session")
+def tiny_run_again():
+    """A second, independent run of the tiny config in another fresh folder (started at
+    the same time as ``tiny_run``): the byte-identity check of the same config and seed."""
+    return _start("tiny_run_again").wait()
+
+
+@pytest.fixture(scope="session")
+def collection_run():
+    """``(workdir, photos, names)`` of a finished ``detect_collection`` run on 10
+    constructed photos and a corrupt JPEG, in shards of ``COLLECTION_SHARD``."""
+    return _start("collection_run").wait()
 
 
 @pytest.fixture(scope="session")

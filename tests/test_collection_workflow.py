@@ -1,52 +1,35 @@
 """The `detect_collection` target end to end on a small folder of constructed photos:
 the merged table, the bad photo listed, and that adding a photo reruns one shard."""
 
-import os
-import re
 import subprocess
-import sys
 from pathlib import Path
 
 import cv2
 import numpy as np
 import pytest
 
-from constructed import ridge_photo, write_ridge_collection
+import workflow_runs as wr
+from constructed import ridge_photo
 from skyline.collection import is_boundary, shard_photos
 from skyline.io import COLLECTION_COLUMNS, read_collection, read_table
 
 pytestmark = pytest.mark.workflow
 
 REPO = Path(__file__).resolve().parent.parent
-SNAKEMAKE = Path(sys.executable).with_name("snakemake")
-SHARD = 4
+SNAKEMAKE = wr.SNAKEMAKE
+SHARD = wr.COLLECTION_SHARD
 
 
 def _snakemake(workdir, photos, *args, check=True):
-    cmd = [str(SNAKEMAKE), "detect_collection", "-s", str(REPO / "Snakefile"), "-d", str(workdir),
-           "--configfile", str(REPO / "config.yaml"), "--cores", "2", "--quiet", "rules",
-           "--config", f"collection={photos}", f"collection_shard={SHARD}", *args]
-    env = dict(os.environ, OMP_NUM_THREADS="1", PYTHONHASHSEED="0")
-    out = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=900)
-    if check and out.returncode != 0:
-        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{out.stdout[-4000:]}\n{out.stderr[-6000:]}")
-    return out
+    return wr.run(wr.collection_command(workdir, photos, *args), check=check)
 
 
 def _planned(workdir, photos):
-    out = _snakemake(workdir, photos, "-n")
-    m = re.search(r"job\s+count\n[- ]+\n(.*?)\ntotal", out.stdout + out.stderr, re.S)
-    return {} if not m else {ln.split()[0]: int(ln.split()[1]) for ln in m.group(1).strip().splitlines()}
+    return wr.planned_jobs(_snakemake(workdir, photos, "-n"))
 
 
-@pytest.fixture(scope="module")
-def collection_run(tmp_path_factory):
-    photos = tmp_path_factory.mktemp("photos")
-    names = write_ridge_collection(photos, 10, seed=3, h=64, w=160)
-    (photos / "part00" / "broken.jpg").write_bytes(b"\xff\xd8 this is not a JPEG")
-    workdir = tmp_path_factory.mktemp("wf")
-    _snakemake(workdir, photos)
-    return workdir, photos, names
+# collection_run (tests/conftest.py): detect_collection on 10 constructed photos and a
+# corrupt JPEG, in shards of SHARD photos, started in the background at collection time.
 
 
 def test_merged_table_and_bad_photo_listed(collection_run):

@@ -1,53 +1,26 @@
 """The Snakefile end to end on a tiny config (tests/data/tiny_config.yaml), within minutes."""
 
 import hashlib
-import os
-import re
-import shutil
-import time
-import subprocess
-import sys
 from pathlib import Path
 
 import pandas as pd
 import pytest
 import yaml
 
+import workflow_runs as wr
 from skyline.io import TIMING_COLUMNS, read_manifest
 
 pytestmark = pytest.mark.workflow
 
 REPO = Path(__file__).resolve().parent.parent
-SNAKEMAKE = Path(sys.executable).with_name("snakemake")
 
 
 def _snakemake(workdir, *args, check=True):
-    cmd = [str(SNAKEMAKE), "-s", str(REPO / "Snakefile"), "-d", str(workdir),
-           "--configfile", str(REPO / "config.yaml"), str(workdir / "tiny.yaml"),
-           "--cores", "2", "--quiet", "rules", *args]
-    env = dict(os.environ, OMP_NUM_THREADS="1", PYTHONHASHSEED="0")
-    out = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=900)
-    if check and out.returncode != 0:
-        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{out.stdout[-4000:]}\n{out.stderr[-6000:]}")
-    return out
+    return wr.run(wr.tiny_command(workdir, *args), check=check)
 
 
 def _planned_rules(workdir, *args):
-    out = _snakemake(workdir, "-n", *args)
-    text = out.stdout + out.stderr
-    m = re.search(r"job\s+count\n[- ]+\n(.*?)\ntotal", text, re.S)
-    if not m:
-        return {}
-    return {line.split()[0]: int(line.split()[1]) for line in m.group(1).strip().splitlines()}
-
-
-@pytest.fixture(scope="module")
-def tiny_run(tmp_path_factory):
-    workdir = tmp_path_factory.mktemp("wf")
-    tiny = yaml.safe_load((REPO / "tests" / "data" / "tiny_config.yaml").read_text())
-    (workdir / "tiny.yaml").write_text(yaml.safe_dump(tiny))
-    _snakemake(workdir)
-    return workdir
+    return wr.planned_jobs(_snakemake(workdir, "-n", *args))
 
 
 def test_full_run_produces_report(tiny_run):
@@ -107,7 +80,7 @@ def test_typo_in_config_key_fails_with_its_name(tmp_path):
     assert "sed" in out.stdout + out.stderr and "unknown config key" in out.stdout + out.stderr
 
 
-def _result_hashes(workdir, skip=("logs", "benchmarks", "data")):
+def _result_hashes(workdir, skip=("logs", "benchmarks")):
     """sha256 of every file under results/ except the folders ``skip``."""
     root = workdir / "results"
     return {p.relative_to(root).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
@@ -127,19 +100,33 @@ def test_timings_live_only_in_the_benchmark_files(tiny_run):
     assert set(t.columns) == {"image_id", "method", "seconds"} and (t["seconds"] > 0).all()
 
 
-def test_same_config_and_seed_give_byte_identical_results(tiny_run, tmp_path_factory):
-    """A second run of the tiny config in a fresh folder gives the same bytes in every
-    result file (logs and benchmarks/ hold wall-clock times). The synthetic data sets are
-    copied from the first run to save their rendering time (about 140 s of CPU): their
-    determinism is test_same_seed_same_outputs's."""
-    second = tmp_path_factory.mktemp("wf_again")
-    shutil.copy(tiny_run / "tiny.yaml", second / "tiny.yaml")
-    shutil.copytree(tiny_run / "results" / "data", second / "results" / "data")
-    t0 = time.perf_counter()
-    _snakemake(second)
-    print(f"second tiny run: {time.perf_counter() - t0:.0f} s")
-    first, again = _result_hashes(tiny_run), _result_hashes(second)
+def test_run_time_table_covers_every_job(tiny_run):
+    """results/benchmarks/tables/run_time.parquet: every rule that ran before it, its jobs
+    counted once, a critical path no longer than the run, on the report's run-time page."""
+    bench = tiny_run / "results" / "benchmarks"
+    t = pd.read_parquet(bench / "tables" / "run_time.parquet").set_index("rule")
+    tsv = [p for p in bench.rglob("*.tsv") if p.parent.name not in ("run_time", "report")]
+    summary = ["(all rules)", "(critical path)", "(wall time)", "(idle core time)"]
+    assert set(t.index) == {p.parent.name for p in tsv} | set(summary)
+    assert t.loc["(all rules)", "jobs"] == len(tsv) == t.drop(summary)["jobs"].sum()
+    path, wall = t.loc["(critical path)", "seconds"], t.loc["(wall time)", "seconds"]
+    # every chain starts at a data set: at least a manifest and the job that reads it
+    assert 0 < path <= wall + 1e-6 and t.loc["(critical path)", "jobs"] >= 2
+    assert t.loc["manifest_synthetic", "critical_seconds"] > 0
+    assert t.loc["(all rules)", "critical_seconds"] == pytest.approx(path)
+    assert t.loc["(idle core time)", "seconds"] >= -1e-6
+    speed = (bench / "report" / "speed.md").read_text()
+    assert "## run_time" in speed and "(critical path)" in speed
+
+
+def test_same_config_and_seed_give_byte_identical_results(tiny_run, tiny_run_again):
+    """A second run of the tiny config in a fresh folder (``tiny_run_again``, run at the
+    same time as the first) gives the same bytes in every result file, the rendered data
+    sets included (logs and benchmarks/ hold wall-clock times)."""
+    first, again = _result_hashes(tiny_run), _result_hashes(tiny_run_again)
     assert sorted(first) == sorted(again)
-    assert len(first) > 100
+    assert len(first) > 100 and any(k.startswith("data/") for k in first)
     differ = sorted(k for k in first if first[k] != again[k])
     assert differ == [], f"{len(differ)} of {len(first)} result files differ: {differ[:10]}"
+    run_time = pd.read_parquet(tiny_run_again / "results" / "benchmarks" / "tables" / "run_time.parquet")
+    print("second tiny run:\n" + run_time.to_string())
