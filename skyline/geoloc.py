@@ -29,7 +29,10 @@ import numpy as np
 
 from . import render
 from .camera import EYE_HEIGHT_M, REFRACTION
+from .dcsi import score_to_cost
 from .dem import DEM, degree_lengths, fill_voids, ground_height, local_dem, stitch
+from .dp import shortest_path
+from .geolocate import CAP_PX, coarse_orientations, trimmed_distance
 from .projection import ProfileProjector, pixel_rows, skyline_rows
 from .pso import PSOResult, pso_maximize, window_bounds
 
@@ -37,9 +40,11 @@ __all__ = [
     "photo_panorama",
     "skyline_fitness",
     "orientation_fitness",
+    "dcsi_skyline",
     "coarse_sweep",
     "Localization",
     "localize",
+    "localize_reaches",
     "angle_errors",
     "camera_panorama",
     "camera_height",
@@ -93,7 +98,15 @@ def skyline_fitness(score, rows):
     return float(f[0]) if single else f
 
 
-def orientation_fitness(score, pano, fov_deg, variant="thesis", contrast_px=8.0):
+def dcsi_skyline(score, delta=1, link_weight=0.0):
+    """The DCSI's own skyline: the thesis's shortest path through ``1 - S`` (3.5.3,
+    :func:`skyline.dp.shortest_path`), one row per column (float64, pixel rows)."""
+    res = shortest_path(score_to_cost(score), delta=int(delta), link_weight=float(link_weight))
+    return np.asarray(res.rows, dtype=np.float64)
+
+
+def orientation_fitness(score, pano, fov_deg, variant="thesis", contrast_px=8.0,
+                        cap_px=CAP_PX, detected=None):
     """The fitness of orientations ``(P, 3)`` -> ``(P,)`` for one image (eqs. 7.1, 7.2).
 
     ``variant="thesis"``: eq. 7.1, the mean score along the rendered skyline.
@@ -103,13 +116,33 @@ def orientation_fitness(score, pano, fov_deg, variant="thesis", contrast_px=8.0)
     is put in the sky (every such candidate scores 1, thesis 7.2.3's poorly classified
     maps); the contrast is high only near the sky's lower boundary (on such a map, on a
     plateau reaching ``contrast_px`` rows above it; on a narrow band, at the band).
+    ``variant="capped"`` (ours, for 7.2.3's wrong-but-confident segments and DEM holes,
+    8.2): minus the capped distance (pixels) between the rendered skyline and the
+    DCSI's skyline ``detected`` (default :func:`dcsi_skyline` of ``score``): every
+    column counts ``min(|rendered - detected|, cap_px)`` and a column where the DEM
+    renders no terrain counts ``cap_px``
+    (:func:`skyline.geolocate.trimmed_distance`). Eq. 7.1 lets a bright wrong segment
+    pull the skyline by as much as it gains there; here it can cost at most
+    ``cap_px`` per column, so the orientation follows the columns that agree.
     The panorama's directions are computed once; each call only projects and scores.
     """
-    if variant not in ("thesis", "contrast"):
-        raise ValueError(f"fitness variant must be 'thesis' or 'contrast', got {variant!r}")
+    if variant not in ("thesis", "contrast", "capped"):
+        raise ValueError(f"fitness variant must be 'thesis', 'contrast' or 'capped', got {variant!r}")
     score = np.ascontiguousarray(score, dtype=np.float64)
     h, w = score.shape
     proj = ProfileProjector(pano, h, w, fov_deg)
+    if variant == "capped":
+        if not cap_px or cap_px <= 0:
+            raise ValueError(f"the capped fitness needs cap_px > 0, got {cap_px!r}")
+        det = dcsi_skyline(score) if detected is None else np.asarray(detected, np.float64)
+        cap = float(cap_px)
+
+        def capped(orientations):
+            d, _ = trimmed_distance(proj.rows(np.atleast_2d(orientations)), det, cap_px=cap,
+                                    min_coverage=0.0)
+            return -d
+
+        return capped
     below = float(contrast_px) if variant == "contrast" else 0.0
 
     def fitness(orientations):
@@ -161,7 +194,7 @@ class Localization:
 def localize(score, pano, fov_deg, prior, window_deg=(5.0, 5.0, 5.0), n_particles=30,
              n_iterations=100, inertia=0.7298, cognitive=1.49618, social=1.49618,
              max_velocity=0.2, restarts=1, sweep_step_deg=0.0, sweep_keep=8, patience=0,
-             tol=0.0, seed=0, fitness="thesis", contrast_px=8.0):
+             tol=0.0, seed=0, fitness="thesis", contrast_px=8.0, cap_px=CAP_PX):
     """Camera orientation maximizing the DCSI fitness (thesis 7.1: eqs. 7.1, 7.2, PSO).
 
     Parameters
@@ -176,7 +209,11 @@ def localize(score, pano, fov_deg, prior, window_deg=(5.0, 5.0, 5.0), n_particle
         yaw/pitch grid of that step at the prior roll (:func:`coarse_sweep`); 0 = the
         thesis's purely random swarm
     seed : int
-    fitness, contrast_px : :func:`orientation_fitness` variant (``"thesis"`` = eq. 7.1)
+    fitness, contrast_px, cap_px : :func:`orientation_fitness` variant (``"thesis"`` =
+        eq. 7.1). With ``"capped"`` (ours) the swarms are also seeded with the
+        ``sweep_keep`` best yaw basins of the window under the same capped distance
+        (:func:`skyline.geolocate.coarse_orientations`, an offset + slope fit per yaw:
+        a capped cost is flat beyond the cap, where a random swarm has no slope to follow)
 
     Returns
     -------
@@ -185,20 +222,72 @@ def localize(score, pano, fov_deg, prior, window_deg=(5.0, 5.0, 5.0), n_particle
     t0 = time.perf_counter()
     prior = np.asarray(prior, dtype=np.float64).ravel()
     lower, upper = window_bounds(prior, window_deg)
-    fit = orientation_fitness(score, pano, fov_deg, fitness, contrast_px)
+    h, w = np.shape(score)
+    detected = dcsi_skyline(score) if fitness == "capped" else None
+    fit = orientation_fitness(score, pano, fov_deg, fitness, contrast_px, cap_px, detected)
     init, sweep_evals = None, 0
     if sweep_step_deg and sweep_step_deg > 0:
         init, sweep_evals = coarse_sweep(fit, lower, upper, sweep_step_deg,
                                          roll=prior[2], keep=sweep_keep)
+    if fitness == "capped":
+        basins, _ = coarse_orientations(
+            pano, detected, h, w, fov_deg, yaw_range=(lower[0], upper[0]),
+            pitch_range=(lower[1], upper[1]), keep=int(sweep_keep), cap_px=float(cap_px),
+            max_roll_deg=max(abs(lower[2]), abs(upper[2]), 1e-3))
+        basins = np.clip(basins, lower, upper)
+        init = basins if init is None else np.concatenate([basins, init])[: int(n_particles)]
     res = pso_maximize(fit, lower, upper, n_particles=n_particles,
                        n_iterations=n_iterations, inertia=inertia, cognitive=cognitive,
                        social=social, max_velocity=max_velocity, restarts=restarts,
                        seed=seed, init=init, patience=patience, tol=tol)
-    h, w = np.shape(score)
     rows = skyline_rows(pano, res.x, h, w, fov_deg)
     return Localization(orientation=res.x.copy(), fitness=res.fitness, rows=rows, pso=res,
                         n_evaluations=res.n_evaluations + sweep_evals,
                         seconds=time.perf_counter() - t0)
+
+
+def localize_reaches(score, panos, fov_deg, prior, fitness="capped", cap_px=CAP_PX,
+                     polish_deg=None, **search):
+    """Ours (thesis 7.2.3's failures): :func:`localize` against several horizons of one
+    camera, the best kept; optionally polished on eq. 7.1.
+
+    The photo's skyline is the horizon only as far as the air lets one see: in haze the
+    far ridges fade and the skyline the DCSI finds is a nearer ridge, which a panorama
+    of the full reach (the topmost silhouette) hides under the far one -- eq. 7.1 then
+    fits the far horizon to the near ridge's columns at a wrong orientation. ``panos``
+    are :class:`skyline.render.Panorama` of the same camera marched to different
+    farthest distances (:func:`camera_panorama` ``max_distance_m``); each is searched
+    with ``fitness`` (default the capped distance to the DCSI's skyline, which scores
+    every candidate horizon on the same columns, one without terrain counting the cap)
+    and the highest fitness wins. ``polish_deg`` (half-widths) > 0: a second swarm on
+    eq. 7.1 in that small window around the winner (the DCSI is sub-pixel where the DP
+    skyline is whole pixels). ``search``: :func:`localize` keywords.
+
+    Returns ``(Localization, index of the winning panorama)``; ``seconds`` and
+    ``n_evaluations`` add up every search.
+    """
+    panos = list(panos)
+    if not panos:
+        raise ValueError("localize_reaches needs at least one panorama")
+    runs = [localize(score, pano, fov_deg, prior, fitness=fitness, cap_px=cap_px, **search)
+            for pano in panos]
+    best = int(np.argmax([r.fitness for r in runs]))
+    res = runs[best]
+    seconds = sum(r.seconds for r in runs)
+    evals = sum(r.n_evaluations for r in runs)
+    if polish_deg is not None and np.any(np.asarray(polish_deg, np.float64) > 0):
+        window = np.asarray(polish_deg, np.float64)
+        # the polish stays inside the original search window
+        lo, hi = window_bounds(np.asarray(prior, np.float64), search.get("window_deg", (5.0, 5.0, 5.0)))
+        centre = np.clip(res.orientation, lo + window, hi - window)
+        kw = {k: v for k, v in search.items() if k not in ("window_deg", "sweep_step_deg")}
+        pol = localize(score, panos[best], fov_deg, centre, window_deg=tuple(window),
+                       fitness="thesis", **kw)
+        seconds += pol.seconds
+        evals += pol.n_evaluations
+        res = pol
+    return Localization(orientation=res.orientation, fitness=res.fitness, rows=res.rows,
+                        pso=res.pso, n_evaluations=int(evals), seconds=float(seconds)), best
 
 
 def angle_errors(estimate, truth):
@@ -323,7 +412,10 @@ ANGLES = ("yaw", "pitch", "roll")
 def experiment_record(score, pano, fov_deg, prior, truth, gt_rows, seed=0, **search):
     """Localize one image and measure it against its true pose (thesis 7.2.2).
 
-    ``search`` holds the :func:`localize` keywords. Returns a flat dict: the estimated,
+    ``search`` holds the :func:`localize` keywords; ``pano`` a list of panoramas (ours):
+    :func:`localize_reaches` over them (``search`` then also takes its ``fitness``,
+    ``cap_px``, ``polish_deg``), ``render_floor_px`` from the first (the full reach),
+    ``reach_index`` the winner. Returns a flat dict: the estimated,
     true and prior angles (``yaw_deg`` ... ``prior_roll_deg``), their absolute errors
     (``yaw_err`` ...), ``pixel_error`` (eq. 7.3 between the PSO skyline, as pixels
     like the truth: :func:`skyline.projection.pixel_rows`, and ``gt_rows``; columns
@@ -341,9 +433,17 @@ def experiment_record(score, pano, fov_deg, prior, truth, gt_rows, seed=0, **sea
     h, w = score.shape
     truth = np.asarray(truth, dtype=np.float64)
     prior = np.asarray(prior, dtype=np.float64)
-    res = localize(score, pano, fov_deg, prior, seed=seed, **search)
+    reach = None
+    if isinstance(pano, (list, tuple)):
+        res, reach = localize_reaches(score, pano, fov_deg, prior, seed=seed, **search)
+        floor_pano, pano = pano[0], pano[reach]
+        polished = search.get("polish_deg") is not None
+        search = {**search, "fitness": "thesis" if polished else search.get("fitness", "capped")}
+    else:
+        res = localize(score, pano, fov_deg, prior, seed=seed, **search)
+        floor_pano = pano
     err = angle_errors(res.orientation, truth)
-    true_rows = skyline_rows(pano, truth, h, w, fov_deg)
+    true_rows = skyline_rows(floor_pano, truth, h, w, fov_deg)
     rec = {}
     for k, name in enumerate(ANGLES):
         rec[f"{name}_deg"] = float(res.orientation[k])
@@ -358,9 +458,11 @@ def experiment_record(score, pano, fov_deg, prior, truth, gt_rows, seed=0, **sea
         render_floor_px=mean_abs_error(pixel_rows(true_rows, h), gt_rows),
         fitness=float(res.fitness),
         fitness_truth=float(orientation_fitness(score, pano, fov_deg, search.get("fitness", "thesis"),
-                                                search.get("contrast_px", 8.0))(truth[None])[0]),
+                                                search.get("contrast_px", 8.0),
+                                                search.get("cap_px", CAP_PX))(truth[None])[0]),
         seconds=float(res.seconds),
         n_evaluations=int(res.n_evaluations),
+        reach_index=int(reach) if reach is not None else 0,
         rows=res.rows.astype(np.float32),
         history_fitness=res.pso.history_fitness.astype(np.float64),
         history_yaw=res.pso.history_x[:, 0].astype(np.float64),

@@ -152,3 +152,93 @@ def test_contrast_fitness_ignores_a_saturated_sky():
     assert res.fitness > 0.9 and -1.0 <= np.nanmedian(above) <= 7.0 and np.nanmax(np.abs(above)) < 12
     with pytest.raises(ValueError):
         geoloc.orientation_fitness(score, pano, fov, "other")
+
+
+def _wrong_segment_dcsi(pano, truth, wrong, h, w, fov, cols):
+    """A DCSI with a weak band on the true skyline and, over ``cols``, a confident band on
+    the skyline of the ``wrong`` orientation (thesis 7.2.3: a cloud edge scored high)."""
+    true_line = projection.skyline_rows(pano, truth, h, w, fov)
+    wrong_line = projection.skyline_rows(pano, wrong, h, w, fov)
+    score = 0.3 * geoloc.gaussian_band_score(true_line, h, sigma=1.5)
+    bright = geoloc.gaussian_band_score(wrong_line, h, sigma=1.5)
+    score[:, cols] = np.maximum(score[:, cols], bright[:, cols])
+    return score
+
+
+def test_capped_fitness_ranks_the_truth_above_a_wrong_confident_segment():
+    pano = _panorama()
+    h, w, fov = 96, 160, 50.0
+    truth = np.array([37.0, 2.5, 1.5])
+    wrong = truth + np.array([-3.0, 4.0, 0.0])
+    score = _wrong_segment_dcsi(pano, truth, wrong, h, w, fov, np.arange(100, 160))
+    both = np.stack([truth, wrong])
+    # eq. 7.1 prefers the bright segment (37 % of the columns at score 1) ...
+    thesis = geoloc.orientation_fitness(score, pano, fov)(both)
+    assert thesis[1] > thesis[0]
+    # ... the capped distance to the DCSI's skyline the 63 % of columns that agree
+    capped = geoloc.orientation_fitness(score, pano, fov, "capped", cap_px=5.0)(both)
+    assert capped[0] > capped[1]
+    det = geoloc.dcsi_skyline(score)
+    assert det.shape == (w,) and np.all(np.isfinite(det))
+
+
+def _hazy_panoramas(pano, truth, h, w, fov):
+    """A near horizon (what the photo shows) and the full reach, where a far ridge rises
+    above it over part of the view (what haze hides)."""
+    a = np.radians(pano.azimuth_deg)
+    far_ridge = 8.0 + 1.5 * np.sin(3 * a + 1.0)
+    far = np.where((pano.azimuth_deg > 22.0) & (pano.azimuth_deg < 56.0),
+                   np.maximum(pano.elevation_deg, far_ridge), pano.elevation_deg)
+    full = render.Panorama(pano.azimuth_deg, far, pano.distance_m * 3, pano.viewpoint)
+    return [full, pano]
+
+
+def test_localize_reaches_finds_the_hazy_horizon():
+    near = _panorama()
+    h, w, fov = 96, 160, 50.0
+    truth = np.array([37.0, 2.5, 1.5])
+    panos = _hazy_panoramas(near, truth, h, w, fov)
+    seen = projection.skyline_rows(near, truth, h, w, fov)
+    hidden = projection.skyline_rows(panos[0], truth, h, w, fov)
+    assert np.nanmean(np.abs(seen - hidden) > 3) > 0.4  # the far ridge rules half the view
+    score = geoloc.gaussian_band_score(seen, h, sigma=1.5)
+    prior = truth + np.array([2.0, -1.5, 1.0])
+    kw = dict(window_deg=(5.0, 5.0, 5.0), n_particles=30, n_iterations=100, restarts=2, seed=0)
+    # the full reach alone: the thesis's fitness fits the far ridge somewhere wrong
+    alone = geoloc.localize(score, panos[0], fov, prior, **kw)
+    assert geoloc.angle_errors(alone.orientation, truth).max() > 0.5
+    res, k = geoloc.localize_reaches(score, panos, fov, prior, cap_px=10.0, **kw)
+    assert k == 1
+    err = geoloc.angle_errors(res.orientation, truth)
+    assert np.all(err < 0.1), err
+    assert res.n_evaluations > alone.n_evaluations
+    rec = geoloc.experiment_record(score, panos, fov, prior, truth, projection.pixel_rows(seen, h),
+                                   cap_px=10.0, **kw)
+    assert rec["reach_index"] == 1 and rec["max_err"] < 0.1
+    # the truth's own render floor comes from the full reach, which the photo does not show
+    assert rec["render_floor_px"] > 3.0
+    with pytest.raises(ValueError, match="at least one"):
+        geoloc.localize_reaches(score, [], fov, prior)
+
+
+def test_capped_fitness_counts_columns_without_terrain():
+    pano = _panorama()
+    h, w, fov = 96, 160, 50.0
+    truth = np.array([37.0, 2.5, 0.0])
+    det = projection.skyline_rows(pano, truth, h, w, fov)
+    score = geoloc.gaussian_band_score(det, h, sigma=1.5)
+    # a DEM hole: no terrain over 10 degrees of azimuth inside the view
+    elev = pano.elevation_deg.copy()
+    elev[(pano.azimuth_deg > 30.0) & (pano.azimuth_deg < 40.0)] = np.nan
+    holed = render.Panorama(pano.azimuth_deg, elev, pano.distance_m, pano.viewpoint)
+    rows = projection.skyline_rows(holed, truth, h, w, fov)
+    n_hole = int(np.sum(np.isfinite(det) & ~np.isfinite(rows)))
+    assert 0 < n_hole < w
+    cap = 12.0
+    got = geoloc.orientation_fitness(score, holed, fov, "capped", cap_px=cap, detected=det)(truth[None])[0]
+    # every column of the hole counts the cap, the others match exactly
+    assert got == pytest.approx(-cap * n_hole / np.isfinite(det).sum(), abs=1e-6)
+    # eq. 7.1 leaves those columns out, so it is blind to the hole
+    assert geoloc.orientation_fitness(score, holed, fov)(truth[None])[0] == pytest.approx(1.0, abs=1e-3)
+    with pytest.raises(ValueError, match="cap_px"):
+        geoloc.orientation_fitness(score, pano, fov, "capped", cap_px=0)
