@@ -543,9 +543,20 @@ properties:
         type: array
         minItems: 1
         uniqueItems: true
-        items: {enum: [dcsi, dcsi_contrast, oracle]}
+        items: {enum: [dcsi, dcsi_contrast, dcsi_reaches, oracle]}
       contrast_px: {type: number, exclusiveMinimum: 0}
       oracle_sigma_px: {type: number, exclusiveMinimum: 0}
+      reaches:
+        type: object
+        additionalProperties: false
+        required: [max_distance_m, cap_px, polish_deg]
+        properties:
+          max_distance_m: {type: array, items: {type: number, exclusiveMinimum: 0}}
+          cap_px: {type: number, exclusiveMinimum: 0}
+          polish_deg:
+            oneOf:
+              - {type: "null"}
+              - {type: array, items: {type: number, minimum: 0, maximum: 10}, minItems: 3, maxItems: 3}
       radius_m: {type: number, exclusiveMinimum: 0}
       max_distance_m: {type: number, exclusiveMinimum: 0}
       n_azimuths: {type: integer, minimum: 360, maximum: 100000}

@@ -426,15 +426,26 @@ segment:                # sky segmentation: DCSI against FCN, SegNet and ALE (th
 geoloc:                       # camera orientation by PSO against a DEM (thesis ch. 7)
   datasets: [geoloc]          # data sets with camera poses, priors and dem_path (7.2.1)
   model: svm                  # DCSI model (rules/dcsi.smk: svm | cnn); the thesis used the SVM (7.2.1)
-  scores: [dcsi, dcsi_contrast, oracle]
+  scores: [dcsi, dcsi_contrast, dcsi_reaches, oracle]
                               # dcsi: eq. 7.1 on the DCSI (the thesis); dcsi_contrast (ours):
                               #   DCSI on the skyline minus DCSI contrast_px rows below it
                               #   (robust to classifiers that score the whole sky high);
+                              #   dcsi_reaches (ours, see reaches): the capped distance to the
+                              #   DCSI's skyline against horizons of several reaches (haze);
                               #   oracle: eq. 7.1 on a Gaussian band around the true skyline
                               #   (the search alone, an upper bound)
   contrast_px: 16.0           # measured on the 50 geoloc photos: 8 -> 0.86, 16 -> 0.89,
                               #   24 -> 0.84 of images with every angle within 1 deg
   oracle_sigma_px: 2.0        # width of the oracle band (rows)
+  reaches:                    # score dcsi_reaches (ours; thesis 7.2.3's failures): in haze the
+                              #   photo's skyline is a nearer ridge that the full-reach horizon
+                              #   hides, so the search also runs on horizons marched only this
+                              #   far and keeps the best (skyline.geoloc.localize_reaches)
+    max_distance_m: [20000, 10000, 5000]  # besides geoloc.max_distance_m
+    cap_px: 10.0              # fitness: minus the capped distance to the DCSI's DP skyline
+                              #   (a column counts at most cap_px; one without terrain cap_px)
+    polish_deg: [0.5, 0.3, 0.5]  # then eq. 7.1 in this window around the winner (sub-pixel);
+                              #   null = no polish
   radius_m: 40000             # half-width of the DEM patch around the GPS position (7.1.3)
   max_distance_m: 40000       # farthest terrain on the skyline (as the geoloc photos' renderer,
                               #   synth.presets.geoloc.render.max_distance_m)

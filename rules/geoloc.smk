@@ -18,12 +18,13 @@ rule geoloc_localize:
         solutions="results/geoloc/{dataset}/{score}.parquet",
         timings="results/benchmarks/geoloc_localize/{dataset}_{score}.timings.parquet",
     wildcard_constraints:
-        score="dcsi|dcsi_contrast|oracle",
+        score="dcsi|dcsi_contrast|dcsi_reaches|oracle",
     params:
         score=lambda wc: wc.score,
         model=GEOLOC["model"],
         contrast_px=GEOLOC["contrast_px"],
         oracle_sigma_px=GEOLOC["oracle_sigma_px"],
+        reaches=GEOLOC["reaches"],
         radius_m=GEOLOC["radius_m"],
         max_distance_m=GEOLOC["max_distance_m"],
         n_azimuths=GEOLOC["n_azimuths"],

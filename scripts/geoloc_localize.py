@@ -6,8 +6,12 @@ the panoramic horizon is rendered once from the DEM (7.1.3), then the swarm sear
 window around the prior for the orientation whose rendered skyline has the highest mean
 score (eq. 7.1) on either the image's DCSI (``score = dcsi``, the thesis), the DCSI
 contrast across the skyline (``dcsi_contrast``, ours: :func:`skyline.geoloc.orientation_fitness`)
-or a Gaussian band around the true skyline (``score = oracle``: isolates the search from
-the classifier).
+a Gaussian band around the true skyline (``score = oracle``: isolates the search from
+the classifier), or (``dcsi_reaches``, ours: :func:`skyline.geoloc.localize_reaches`) the
+capped distance to the DCSI's skyline against horizons marched to ``max_distance_m`` and
+to each shorter ``reaches.max_distance_m`` (haze hides far ridges), the best polished on
+eq. 7.1; its panorama seconds cover every reach, ``reach_index`` (0 = the full reach)
+says which won.
 
 Writes ``results/geoloc/{dataset}/{score}.parquet``, one row per image:
     image_id str, method str, dataset str; yaw_deg, pitch_deg, roll_deg (estimate),
@@ -15,7 +19,7 @@ Writes ``results/geoloc/{dataset}/{score}.parquet``, one row per image:
     prior_max_err float64; pixel_error (eq. 7.3 against the manifest's gt_rows),
     render_floor_px (eq. 7.3 of the skyline rendered at the true pose), fitness,
     fitness_truth (eq. 7.1 at the estimate / at the true pose) float64; n_evaluations
-    int64; rows list<float32> (the PSO skyline); history_fitness, history_yaw,
+    int64; reach_index int64; rows list<float32> (the PSO skyline); history_fitness, history_yaw,
     history_pitch, history_roll list<float64> (best so far after each iteration).
 and ``timings`` (image_id, method, seconds (search), seconds_panorama float64;
 :func:`skyline.io.write_timings`).
@@ -44,11 +48,17 @@ with script_logging(snakemake) as log:
         raise BadInputError(manifest_file, f"geo-localization needs manifest column(s) {missing}")
     scores = read_rasters(snakemake.input.rasters) if p.score.startswith("dcsi") else None
     method = {"dcsi": f"{p.model}-dcsi", "dcsi_contrast": f"{p.model}-dcsi-contrast",
-              "oracle": "oracle"}[p.score]
+              "dcsi_reaches": f"{p.model}-dcsi-reaches", "oracle": "oracle"}[p.score]
     dataset = snakemake.wildcards.dataset
     search = dict(window_deg=tuple(p.window_deg), **p.pso)
     if p.score == "dcsi_contrast":
         search.update(fitness="contrast", contrast_px=float(p.contrast_px))
+    reaches = [float(p.max_distance_m)]
+    if p.score == "dcsi_reaches":
+        reaches += [float(r) for r in p.reaches["max_distance_m"] if float(r) < float(p.max_distance_m)]
+        polish = p.reaches["polish_deg"]
+        search.update(fitness="capped", cap_px=float(p.reaches["cap_px"]),
+                      polish_deg=tuple(polish) if polish is not None else None)
     dems = {}
 
     def dem_of(spec):
@@ -72,10 +82,11 @@ with script_logging(snakemake) as log:
                                 f"score map of {row.image_id} is {score.shape}, the image "
                                 f"{(row.height, row.width)}")
         t0 = time.perf_counter()
-        pano = geoloc.photo_panorama(row, dem_of(row.dem_path), refraction=p.refraction,
-                                     radius_m=p.radius_m, max_distance_m=p.max_distance_m,
-                                     n_azimuths=p.n_azimuths, interpolation=p.interpolation,
-                                     resample=p.resample)
+        panos = [geoloc.photo_panorama(row, dem_of(row.dem_path), refraction=p.refraction,
+                                       radius_m=p.radius_m, max_distance_m=reach,
+                                       n_azimuths=p.n_azimuths, interpolation=p.interpolation,
+                                       resample=p.resample) for reach in reaches]
+        pano = panos if p.score == "dcsi_reaches" else panos[0]
         t_pano = time.perf_counter() - t0
         truth = (row.yaw_deg, row.pitch_deg, row.roll_deg)
         prior = (row.prior_yaw_deg, row.prior_pitch_deg, row.prior_roll_deg)

@@ -27,6 +27,7 @@ geoloc:
   radius_m: 10000
   max_distance_m: 10000
   n_azimuths: 1800
+  reaches: {max_distance_m: [5000], cap_px: 10.0, polish_deg: [0.5, 0.3, 0.5]}
   pso: {n_particles: 10, n_iterations: 10, restarts: 1}
 report:
   title: skyline tiny
