@@ -15,6 +15,12 @@ high-scoring pixels, without extracting the skyline explicitly (section 7.1):
    :mod:`skyline.pso`), optionally seeded by a coarse yaw/pitch sweep and restarted
    (:func:`localize`).
 
+Ours, for the failures the thesis names (7.2.3): a capped fitness (minus the capped
+distance to the DCSI's own DP skyline, a column without DEM terrain counting the cap,
+as :func:`skyline.geolocate.trimmed_distance`) and :func:`localize_reaches`, which also
+searches horizons marched only 20, 10 and 5 km far (haze hides far ridges, so the
+photo's skyline is then a nearer one) and polishes the best on eq. 7.1.
+
 Accuracy is measured by the mean absolute row distance between the rendered and the
 true skyline (eq. 7.3, :func:`skyline.metrics.mean_abs_error`) and by the angle errors
 (:func:`angle_errors`, Table 7.2).
