@@ -420,8 +420,8 @@ def experiment_record(score, pano, fov_deg, prior, truth, gt_rows, seed=0, **sea
 
     ``search`` holds the :func:`localize` keywords; ``pano`` a list of panoramas (ours):
     :func:`localize_reaches` over them (``search`` then also takes its ``fitness``,
-    ``cap_px``, ``polish_deg``), ``render_floor_px`` from the first (the full reach),
-    ``reach_index`` the winner. Returns a flat dict: the estimated,
+    ``cap_px``, ``polish_deg``), ``pixel_error``, ``rows`` and ``render_floor_px`` from
+    the first (the full reach) at the estimate and the truth, ``reach_index`` the winner. Returns a flat dict: the estimated,
     true and prior angles (``yaw_deg`` ... ``prior_roll_deg``), their absolute errors
     (``yaw_err`` ...), ``pixel_error`` (eq. 7.3 between the PSO skyline, as pixels
     like the truth: :func:`skyline.projection.pixel_rows`, and ``gt_rows``; columns
@@ -449,6 +449,11 @@ def experiment_record(score, pano, fov_deg, prior, truth, gt_rows, seed=0, **sea
         res = localize(score, pano, fov_deg, prior, seed=seed, **search)
         floor_pano = pano
     err = angle_errors(res.orientation, truth)
+    if floor_pano is not pano:
+        # eq. 7.3 of the full reach's skyline at the estimate, as for a single panorama
+        res = Localization(orientation=res.orientation, fitness=res.fitness,
+                           rows=skyline_rows(floor_pano, res.orientation, h, w, fov_deg),
+                           pso=res.pso, n_evaluations=res.n_evaluations, seconds=res.seconds)
     true_rows = skyline_rows(floor_pano, truth, h, w, fov_deg)
     rec = {}
     for k, name in enumerate(ANGLES):

@@ -217,6 +217,7 @@ def test_localize_reaches_finds_the_hazy_horizon():
     assert rec["reach_index"] == 1 and rec["max_err"] < 0.1
     # the truth's own render floor comes from the full reach, which the photo does not show
     assert rec["render_floor_px"] > 3.0
+    assert rec["pixel_error"] == pytest.approx(rec["render_floor_px"], abs=1.0)
     with pytest.raises(ValueError, match="at least one"):
         geoloc.localize_reaches(score, [], fov, prior)
 
