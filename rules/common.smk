@@ -5,6 +5,7 @@ import re
 from pathlib import Path
 
 from skyline.config import validate_config
+from skyline.datasets import dataset_problems
 from skyline.errors import ConfigError
 
 # Validate before any job runs; the message names the key (skyline.config).
@@ -12,6 +13,12 @@ try:
     validate_config(config, workflow.source_path("../config.schema.yaml"))
 except ConfigError as _exc:
     raise WorkflowError(str(_exc)) from None
+
+# A required real data set must be there already at the dry run, and its split must fit
+# the images its folder holds (counted by listing, no decoding), not fail later.
+_problems = dataset_problems(config["datasets"])
+if _problems:
+    raise WorkflowError("invalid configuration:\n  " + "\n  ".join(_problems))
 
 
 wildcard_constraints:
@@ -24,13 +31,8 @@ ENV = "../envs/skyline.yaml"
 # absent are left out (and listed in the report as missing).
 DATASETS = {}
 MISSING_DATASETS = {}
-for _i, _d in enumerate(config["datasets"]):
+for _d in config["datasets"]:
     if _d["kind"] != "synthetic" and not os.path.isdir(_d["path"]):
-        if not _d.get("optional", False):
-            # a required real data set must be there already at the dry run, not fail later
-            raise WorkflowError(f"config key 'datasets[{_i}].path': folder {_d['path']} of data set "
-                                f"{_d['name']!r} does not exist or is not a folder (set optional: "
-                                "true to skip the data set when it is absent)")
         MISSING_DATASETS[_d["name"]] = f"folder {_d['path']} is absent"
     else:
         DATASETS[_d["name"]] = _d

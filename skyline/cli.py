@@ -1,4 +1,4 @@
-"""The ``skyline`` command: ``--version``, ``datasets``, ``detect`` and ``localize``."""
+"""The ``skyline`` command: ``--version``, ``config``, ``datasets``, ``detect`` and ``localize``."""
 
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ def _datasets(args):
     from .report import table_markdown
 
     try:
-        config = load_config(args.config)
+        config = load_config(args.config[0], overlays=args.config[1:])
     except SkylineError as exc:
         print(f"skyline: {exc}", file=sys.stderr)
         return 2
@@ -50,14 +50,43 @@ def _datasets(args):
     return 0
 
 
+def _config(args):
+    """Check config files the way the workflow's dry run does, without Snakemake: YAML
+    syntax (file, line, column), the schema and cross-field checks, and the real data
+    sets (required folders present, ``n_train`` within the images their folders hold)."""
+    from .config import load_config
+    from .datasets import dataset_problems
+    from .errors import SkylineError
+
+    try:
+        config = load_config(args.files[0], overlays=args.files[1:])
+    except SkylineError as exc:
+        print(f"skyline: {exc}", file=sys.stderr)
+        return 2
+    problems = dataset_problems(config["datasets"])
+    if problems:
+        print("skyline: invalid configuration:\n  " + "\n  ".join(problems), file=sys.stderr)
+        return 2
+    print(f"{' + '.join(map(str, args.files))}: valid ({len(config['datasets'])} data sets)")
+    return 0
+
+
 def build_parser():
     parser = argparse.ArgumentParser(
         prog="skyline",
         description="Mountainous skyline detection and visual geo-localization (Ahmad's thesis, reproduced).")
     parser.add_argument("--version", action="version", version=f"skyline {__version__}")
     sub = parser.add_subparsers(dest="command")
+    p = sub.add_parser("config", help="check workflow config files (YAML, schema, data set folders and sizes) "
+                       "the way the workflow's dry run does")
+    p.add_argument("files", nargs="*", default=["config.yaml"], metavar="FILE",
+                   help="the workflow config, then overlays in the order of snakemake --configfile "
+                        "(default: config.yaml)")
+    p.set_defaults(func=_config)
     p = sub.add_parser("datasets", help="list the configured data sets, image counts and ground-truth coverage")
-    p.add_argument("--config", default="config.yaml", help="workflow config (default: config.yaml)")
+    p.add_argument("--config", nargs="+", default=["config.yaml"], metavar="FILE",
+                   help="workflow config, then overlays merged over it as snakemake --configfile does "
+                        "(default: config.yaml)")
     p.add_argument("--results", default="results", help="results folder of the workflow (default: results)")
     p.set_defaults(func=_datasets)
     try:

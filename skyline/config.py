@@ -7,7 +7,7 @@ import yaml
 
 from .errors import ConfigError
 
-__all__ = ["load_config", "read_yaml", "validate_config", "cross_field_problems", "dataset_config"]
+__all__ = ["load_config", "merge_config", "read_yaml", "validate_config", "cross_field_problems", "dataset_config"]
 
 
 def _key_path(error):
@@ -148,9 +148,58 @@ def read_yaml(path):
     return config
 
 
-def load_config(path, schema_path=None):
-    """Read and validate a YAML config file (schema beside it unless given)."""
+def merge_config(config, overlay):
+    """``config`` with the keys of ``overlay`` put over it, as Snakemake's
+    ``--configfile`` overlays are: mappings merge key by key, any other value (a list
+    such as ``datasets`` included) is replaced whole.
+
+    Parameters
+    ----------
+    config, overlay : dict
+        Config mappings; neither is modified.
+
+    Returns
+    -------
+    dict
+        A new mapping.
+    """
+    out = dict(config)
+    for key, value in overlay.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = merge_config(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def load_config(path, schema_path=None, overlays=()):
+    """Read and validate a YAML config file, with overlays put over it in order.
+
+    Parameters
+    ----------
+    path : str or Path
+        The workflow config (``config.yaml``).
+    schema_path : str or Path, optional
+        The JSON Schema; by default the ``config.schema.yaml`` beside ``path``, else the
+        repository's.
+    overlays : sequence of str or Path
+        Further config files merged over ``path`` as ``snakemake --configfile`` does
+        (:func:`merge_config`); each is read with :func:`read_yaml`, so a syntax error
+        names its file and line.
+
+    Returns
+    -------
+    dict
+        The merged, validated config with the schema's defaults filled in.
+
+    Raises
+    ------
+    ConfigError
+        Naming the file (and line) of an unreadable file or the key of an invalid value.
+    """
     config = read_yaml(path)
+    for overlay in overlays:
+        config = merge_config(config, read_yaml(overlay))
     schema_path = Path(schema_path) if schema_path else Path(path).with_name("config.schema.yaml")
     if not schema_path.is_file():
         schema_path = Path(__file__).resolve().parent.parent / "config.schema.yaml"

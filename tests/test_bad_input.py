@@ -394,6 +394,83 @@ def test_yaml_syntax_error_names_file_and_line(capsys, tmp_path):
     assert status == 2 and err == [f"skyline: {tmp_path}: is a folder, not a config file"]
 
 
+def test_yaml_errors_of_overlays_name_file_and_line(capsys, tmp_path):
+    base, overlay = tmp_path / "config.yaml", tmp_path / "overlay.yaml"
+    base.write_text((REPO / "config.yaml").read_text())
+    overlay.write_text("edges:\n  sigma: [1\n  high_max: 0.3\n")
+    for argv in (["config", base, overlay], ["datasets", "--config", base, overlay,
+                                             "--results", tmp_path / "results"]):
+        status, out, err = run_cli(capsys, *argv)
+        assert status == 2 and out == "" and len(err) == 1, err
+        assert err[0].startswith(f"skyline: {overlay}, line 3, column 11: YAML syntax error")
+    # the workflow's own file, before its overlay
+    overlay.write_text("edges: {sigma: 2.0}\n")
+    base.write_text("seed: 0\n  datasets: x\n")
+    status, _, err = run_cli(capsys, "config", base, overlay)
+    assert status == 2 and len(err) == 1 and err[0].startswith(f"skyline: {base}, line 2, column ")
+    assert not (tmp_path / "results").exists()
+
+
+def test_config_check_merges_overlays_and_names_keys(capsys, tmp_path):
+    base, overlay = tmp_path / "config.yaml", tmp_path / "overlay.yaml"
+    base.write_text((REPO / "config.yaml").read_text())
+    status, out, err = run_cli(capsys, "config", base)
+    assert status == 0 and err == [] and out.startswith(f"{base}: valid")
+    overlay.write_text("edges: {high_min: 0.99}\n")  # merged over edges: high_max stays 0.95
+    status, out, err = run_cli(capsys, "config", base, overlay)
+    assert status == 2 and out == "" and "'edges.high_min' (0.99)" in err[1] and "'edges.high_max'" in err[1]
+
+
+def small_real_set(root, kind, n):
+    """A folder of data set ``kind`` with ``n`` images laid out as its reader lists them.
+    The image files are empty: counting must list the folder, never decode."""
+    root.mkdir()
+    if kind == "ch1":
+        for i in range(n):
+            for name in (f"p{i}.png", f"p{i}-mask.png", f"p{i}.png.txt"):
+                (root / name).write_bytes(b"")
+    elif kind in ("sky-mask", "geopose3k"):
+        for i in range(n):
+            (root / f"p{i}").mkdir()
+            (root / f"p{i}" / "original.png").write_bytes(b"")
+        (root / "README.txt").write_text("not a photo folder")
+    elif kind == "thesis-gt":
+        (root / "images").mkdir()
+        (root / "ground_truth").mkdir()
+        for i in range(n):
+            (root / "images" / f"img{i}.jpg").write_bytes(b"")
+            (root / "ground_truth" / f"gt{i}.png").write_bytes(b"")
+    elif kind == "csv":
+        (root / "images").mkdir()
+        for i in range(n):
+            (root / "images" / f"img{i}.png").write_bytes(b"")
+        (root / "images" / "notes.txt").write_text("not a photo")
+    return dict(name="mine", kind=kind, path=str(root))
+
+
+@pytest.mark.parametrize("kind", ["ch1", "sky-mask", "geopose3k", "thesis-gt", "csv"])
+def test_n_train_of_a_real_set_is_checked_by_counting_its_folder(tmp_path, kind):
+    from skyline.datasets import count_images, dataset_problems
+
+    d = small_real_set(tmp_path / "set", kind, 3)
+    assert count_images(d) == 3
+    fits = dict(d, split={"mode": "random", "n_train": 3})
+    too_many = dict(d, split={"mode": "random", "n_train": 4})
+    assert dataset_problems([fits]) == []
+    assert dataset_problems([fits, too_many]) == [
+        f"config key 'datasets[1].split.n_train': 4 exceeds the 3 images of data set 'mine' in {d['path']}"]
+
+
+def test_absent_real_folders_are_problems_unless_optional(tmp_path):
+    from skyline.datasets import dataset_problems
+
+    absent = dict(name="gone", kind="sky-mask", path=str(tmp_path / "absent"), split={"mode": "random", "n_train": 2})
+    synthetic = dict(name="s", kind="synthetic", preset="basalt", n_images=2, split={"mode": "random", "n_train": 2})
+    (problem,) = dataset_problems([synthetic, absent])
+    assert problem.startswith(f"config key 'datasets[1].path': folder {tmp_path / 'absent'} of data set 'gone'")
+    assert dataset_problems([synthetic, dict(absent, optional=True)]) == []
+
+
 SNAKEMAKE = Path(sys.executable).with_name("snakemake")
 
 
@@ -428,3 +505,18 @@ def test_dry_run_names_yaml_line_and_required_missing_folders(tmp_path):
     out = _dry_run(tmp_path, text, overlay={"edges": {"high_min": 0.5, "high_max": 0.2}})
     msg = out.stdout + out.stderr
     assert out.returncode != 0 and "'edges.high_min'" in msg and "Traceback" not in msg
+    # n_train above the images of a real set: known from listing its folder at the dry run
+    small = dict(small_real_set(tmp_path / "small", "ch1", 3), split={"mode": "random", "n_train": 5})
+    out = _dry_run(tmp_path, text, overlay={"datasets": cfg["datasets"] + [small]})
+    msg = out.stdout + out.stderr
+    assert out.returncode != 0 and "Traceback" not in msg, msg
+    assert f"config key 'datasets[{len(cfg['datasets'])}].split.n_train': 5 exceeds the 3 images" in msg
+    # a YAML error in an overlay: Snakemake parses --configfile files before the Snakefile
+    # runs, so its own message (no file, no line) is what a plain snakemake run prints;
+    # `skyline config` names both (test_yaml_errors_of_overlays_name_file_and_line)
+    (tmp_path / "broken.yaml").write_text("edges:\n  sigma: [1\n  high_max: 0.3\n")
+    args = [str(SNAKEMAKE), "-s", str(REPO / "Snakefile"), "-d", str(tmp_path), "--cores", "1", "-n", "--quiet",
+            "--configfile", str(tmp_path / "config.yaml"), str(tmp_path / "broken.yaml")]
+    out = subprocess.run(args, capture_output=True, text=True, env=dict(os.environ, PYTHONPATH=str(REPO)), timeout=300)
+    msg = out.stdout + out.stderr
+    assert out.returncode != 0 and "not valid JSON or YAML" in msg and "Traceback" not in msg

@@ -72,3 +72,14 @@ def test_snakemake_validate_accepts_schema(repo_root):
     cfg["bogus"] = True
     with pytest.raises(Exception, match="bogus"):
         validate(cfg, str(repo_root / "config.schema.yaml"))
+
+
+def test_merge_config_merges_mappings_and_replaces_the_rest():
+    from skyline.config import merge_config
+
+    base = {"seed": 0, "edges": {"sigma": 1.0, "high_max": 0.9}, "datasets": [{"name": "a"}, {"name": "b"}]}
+    overlay = {"edges": {"sigma": 2.0}, "datasets": [{"name": "c"}], "new": {"x": 1}}
+    merged = merge_config(base, overlay)
+    assert merged == {"seed": 0, "edges": {"sigma": 2.0, "high_max": 0.9}, "datasets": [{"name": "c"}],
+                      "new": {"x": 1}}
+    assert base["edges"] == {"sigma": 1.0, "high_max": 0.9} and len(base["datasets"]) == 2  # inputs kept

@@ -13,7 +13,7 @@
 - ``geopose3k``: GeoPose3K folders with ``info.txt`` camera data (:mod:`.geopose3k`).
 """
 
-from .build import build_manifest, BadItem
+from .build import build_manifest, count_images, dataset_problems, BadItem
 from .split import assign_split
 
-__all__ = ["build_manifest", "assign_split", "BadItem"]
+__all__ = ["build_manifest", "count_images", "dataset_problems", "assign_split", "BadItem"]

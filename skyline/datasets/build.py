@@ -17,7 +17,7 @@ class BadItem:
     reason: str
 
 
-def _reader(kind):
+def _adapter(kind):
     if kind == "thesis-gt":
         from . import thesis_gt as mod
     elif kind == "sky-mask":
@@ -30,7 +30,76 @@ def _reader(kind):
         from . import geopose3k as mod
     else:
         raise ConfigError(f"config key 'datasets[].kind': unknown kind {kind!r}")
-    return mod.read
+    return mod
+
+
+def count_images(dataset):
+    """How many images a real data set offers, by listing its folder(s): no image is
+    decoded, so this is cheap enough for a dry run.
+
+    Parameters
+    ----------
+    dataset : dict
+        A ``datasets[]`` config entry of a real kind (not ``synthetic``).
+
+    Returns
+    -------
+    int
+        The number of manifest rows :func:`build_manifest` would try; an upper bound
+        of the rows it writes (unreadable inputs are skipped under
+        ``on_bad_input: skip``).
+
+    Raises
+    ------
+    BadInputError
+        When a folder of the data set does not exist (named in the message).
+    """
+    return len(_adapter(dataset["kind"]).list_items(dataset))
+
+
+def dataset_problems(datasets):
+    """What makes the real data sets of a config unusable, found before any work: a
+    folder that does not exist (unless the set is ``optional``), and a split that asks
+    for more training images than the folder holds (thesis 4.1: the train / test split
+    of each set). One line each, naming the key, the folder and the counts.
+
+    Images are counted by listing the folders (:func:`count_images`), so this is cheap.
+    Optional sets whose folder is absent are skipped (the workflow leaves them out), as
+    are synthetic ones (their size is the ``n_images`` key, checked by
+    :func:`skyline.config.cross_field_problems`).
+
+    Parameters
+    ----------
+    datasets : list of dict
+        The ``datasets`` list of the config, in its order (the index names the key).
+
+    Returns
+    -------
+    list of str
+        One message per problem, empty when every split fits.
+    """
+    out = []
+    for i, d in enumerate(datasets):
+        if d.get("kind") == "synthetic":
+            continue
+        if not Path(d.get("path", "")).is_dir():
+            if not d.get("optional", False):
+                out.append(f"config key 'datasets[{i}].path': folder {d.get('path')} of data set "
+                           f"{d.get('name')!r} does not exist or is not a folder (set optional: "
+                           "true to skip the data set when it is absent)")
+            continue
+        split = d.get("split") or {}
+        if "n_train" not in split:
+            continue
+        try:
+            n = count_images(d)
+        except BadInputError as exc:
+            out.append(f"config key 'datasets[{i}].path': {exc}")
+            continue
+        if split["n_train"] > n:
+            out.append(f"config key 'datasets[{i}].split.n_train': {split['n_train']} exceeds the {n} "
+                       f"images of data set {d.get('name')!r} in {d['path']}")
+    return out
 
 
 def build_manifest(dataset, out_dir, seed=0, synth=None, on_bad_input="error", progress=False):
@@ -55,7 +124,7 @@ def build_manifest(dataset, out_dir, seed=0, synth=None, on_bad_input="error", p
                               seed=int(seed), out_dir=Path(out_dir), progress=progress)
         bad = []
     else:
-        rows, bad_pairs = _reader(kind)(dataset, Path("."), on_bad_input=on_bad_input)
+        rows, bad_pairs = _adapter(kind).read(dataset, Path("."), on_bad_input=on_bad_input)
         bad = [BadItem(p, r) for p, r in bad_pairs]
         df = pd.DataFrame.from_records(rows)
     if df.empty:

@@ -80,16 +80,32 @@ def fov_from_focal(focal_px, width):
     return math.degrees(2.0 * math.atan(0.5 * float(width) / float(focal_px)))
 
 
-def read(dataset, repo_root, on_bad_input="error"):
-    """Manifest rows of a CH1 folder (see the module docstring); ``(rows, bad)``."""
+def list_items(dataset):
+    """The photos of a CH1 folder, by listing it (nothing is decoded).
+
+    Parameters
+    ----------
+    dataset : dict
+        A ``datasets[]`` config entry with ``path``.
+
+    Returns
+    -------
+    list of Path
+        One photo per manifest row :func:`read` would try, sorted; its mask and
+        metadata files are not listed.
+    """
     root = Path(dataset["path"])
     if not root.is_dir():
         raise BadInputError(root, "folder does not exist")
+    return sorted(p for p in root.iterdir() if p.is_file() and p.suffix.lower() in (".png", ".jpg", ".jpeg")
+                  and not p.name.endswith(MASK_SUFFIX))
+
+
+def read(dataset, repo_root, on_bad_input="error"):
+    """Manifest rows of a CH1 folder (see the module docstring); ``(rows, bad)``."""
     threshold = int(dataset.get("mask_threshold", 128))
-    photos = sorted(p for p in root.iterdir() if p.is_file() and p.suffix.lower() in (".png", ".jpg", ".jpeg")
-                    and not p.name.endswith(MASK_SUFFIX))
     rows, bad = [], []
-    for photo_path in photos:
+    for photo_path in list_items(dataset):
         stem = photo_path.name[: -len(photo_path.suffix)]
         mask_path = photo_path.with_name(stem + MASK_SUFFIX)
         meta_path = photo_path.with_name(photo_path.name + META_SUFFIX)

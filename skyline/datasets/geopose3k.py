@@ -43,14 +43,31 @@ def parse_info(path):
     return dict(lat=lat, lon=lon, alt_m=alt, yaw_deg=yaw, pitch_deg=pitch, roll_deg=roll, fov_deg=fov)
 
 
-def read(dataset, repo_root, on_bad_input="error"):
+def list_items(dataset):
+    """The per-photo folders of a GeoPose3K data set, by listing it (nothing is decoded).
+
+    Parameters
+    ----------
+    dataset : dict
+        A ``datasets[]`` config entry with ``path``.
+
+    Returns
+    -------
+    list of Path
+        The sub-folders of ``path``, sorted: one per manifest row :func:`read` would try.
+    """
     root = Path(dataset["path"])
     if not root.is_dir():
         raise BadInputError(root, "folder does not exist")
+    return sorted(p for p in root.iterdir() if p.is_dir())
+
+
+def read(dataset, repo_root, on_bad_input="error"):
+    """Manifest rows and bad items of a GeoPose3K data set; ``(rows, bad)``."""
     mask_name = dataset.get("mask_name", "mask.png")
     sky_value = int(dataset.get("sky_value", 0))
     rows, bad = [], []
-    for folder in sorted(p for p in root.iterdir() if p.is_dir()):
+    for folder in list_items(dataset):
         try:
             photo_path = find_photo(folder, dataset.get("image_name"))
             photo = load_image(photo_path)

@@ -15,12 +15,32 @@ from ..image import load_image
 from .thesis_gt import IMAGE_SUFFIXES
 
 
-def read(dataset, repo_root, on_bad_input="error"):
-    root = Path(dataset["path"])
-    image_dir = root / dataset.get("images", "images")
-    csv_path = root / dataset.get("ground_truth", "ground_truth.csv")
+def list_items(dataset):
+    """The photos of a csv data set, by listing its image folder (nothing is decoded,
+    the CSV is not read).
+
+    Parameters
+    ----------
+    dataset : dict
+        A ``datasets[]`` config entry with ``path`` and optionally ``images`` (the
+        sub-folder name).
+
+    Returns
+    -------
+    list of Path
+        The image files, sorted: one per manifest row :func:`read` would try.
+    """
+    image_dir = Path(dataset["path"]) / dataset.get("images", "images")
     if not image_dir.is_dir():
         raise BadInputError(image_dir, "folder does not exist")
+    return sorted(p for p in image_dir.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
+
+
+def read(dataset, repo_root, on_bad_input="error"):
+    """Manifest rows and bad items of a csv data set; ``(rows, bad)``."""
+    root = Path(dataset["path"])
+    csv_path = root / dataset.get("ground_truth", "ground_truth.csv")
+    photos = list_items(dataset)
     if not csv_path.is_file():
         raise BadInputError(csv_path, "ground-truth CSV does not exist")
     try:
@@ -33,7 +53,7 @@ def read(dataset, repo_root, on_bad_input="error"):
     table["stem"] = table["image"].astype(str).map(lambda s: Path(s).stem)
     groups = dict(tuple(table.groupby("stem")))
     rows, bad = [], []
-    for img_path in sorted(p for p in image_dir.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES):
+    for img_path in photos:
         try:
             photo = load_image(img_path)
             h, w = photo.shape[:2]

@@ -68,16 +68,35 @@ def red_line_rows(photo, marked, gt_path="ground truth"):
     return rows.astype(np.float32), int(missing.sum())
 
 
-def read(dataset, repo_root, on_bad_input="error"):
-    """Manifest rows and bad items of a thesis-gt data set."""
+def list_items(dataset):
+    """The (photo, red-line copy) pairs of a thesis-gt data set, by listing its two
+    folders (nothing is decoded).
+
+    Parameters
+    ----------
+    dataset : dict
+        A ``datasets[]`` config entry with ``path`` and optionally ``images`` /
+        ``ground_truth`` (the sub-folder names).
+
+    Returns
+    -------
+    list of (Path, Path or None)
+        One pair per photo, as :func:`pair_files` gives them.
+    """
     root = Path(dataset["path"])
     image_dir = root / dataset.get("images", "images")
     gt_dir = root / dataset.get("ground_truth", "ground_truth")
     for d in (image_dir, gt_dir):
         if not d.is_dir():
             raise BadInputError(d, "folder does not exist")
+    return pair_files(image_dir, gt_dir)
+
+
+def read(dataset, repo_root, on_bad_input="error"):
+    """Manifest rows and bad items of a thesis-gt data set."""
+    gt_dir = Path(dataset["path"]) / dataset.get("ground_truth", "ground_truth")
     rows, bad = [], []
-    for img_path, gt_path in pair_files(image_dir, gt_dir):
+    for img_path, gt_path in list_items(dataset):
         try:
             if gt_path is None:
                 raise BadInputError(img_path, f"no ground-truth image with its number in {gt_dir}")
