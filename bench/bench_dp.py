@@ -57,15 +57,15 @@ def main():
     rng = np.random.default_rng(0)
     big = rng.random((519, 1388))
     small = rng.random((100, 200))
-    shortest_path(small)                               # compile (cached on disk after the first run)
-    shortest_path(small, intra_stage=True)
-    t_big = best_ms(lambda: shortest_path(big))
-    t_big_intra = best_ms(lambda: shortest_path(big, intra_stage=True))
-    t_small = best_ms(lambda: shortest_path(small), n=20)
+    shortest_path(small, link_weight=1.0)              # compile (cached on disk after the first run)
+    shortest_path(small, link_weight=1.0, intra_stage=True)
+    t_big = best_ms(lambda: shortest_path(big, link_weight=1.0))
+    t_big_intra = best_ms(lambda: shortest_path(big, link_weight=1.0, intra_stage=True))
+    t_small = best_ms(lambda: shortest_path(small, link_weight=1.0), n=20)
     small_list = small.tolist()
     t_py_small = best_ms(lambda: python_dp(small_list), n=3)
     ref_cost, _ = python_dp(small_list)
-    ours = shortest_path(small).total_cost
+    ours = shortest_path(small, link_weight=1.0).total_cost
     assert abs(ref_cost - ours) < 1e-9, (ref_cost, ours)
     scale = big.size / small.size
     t_py_big = t_py_small * scale

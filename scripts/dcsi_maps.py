@@ -51,7 +51,7 @@ with script_logging(snakemake) as log:
                                        error=mean_abs_error(res.rows, rec.gt_rows), split=rec.split))
             yield rec.image_id, score.astype(np.float32)
 
-    write_rasters(snakemake.output.rasters, maps(), model=p.model, score_norm=p.dcsi["score_norm"])
+    write_rasters(maps(), snakemake.output.rasters, model=p.model, score_norm=p.dcsi["score_norm"])
     timings = []
     for kind in ("dcsi", "mdcsi"):
         df, t = split_timings(pd.DataFrame(recs[kind]), ("image_id", "method"))

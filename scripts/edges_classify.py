@@ -26,5 +26,5 @@ with script_logging(snakemake) as log:
         eplus[rec.image_id] = ep
         scores[rec.image_id] = normalize_scores(dec, edges).astype(np.float32)
         log.info("%s: %d MSEE pixels, %d classified horizon", rec.image_id, edges.sum(), ep.sum())
-    write_rasters(snakemake.output.eplus, eplus, descriptor=model.kind)
-    write_rasters(snakemake.output.scores, scores, descriptor=model.kind)
+    write_rasters(eplus, snakemake.output.eplus, descriptor=model.kind)
+    write_rasters(scores, snakemake.output.scores, descriptor=model.kind)

@@ -48,8 +48,8 @@ with script_logging(snakemake) as log:
              1e3 * np.mean([s["seconds"] for s in stats]) if stats else 0.0)
     meta = dict(sigma=e["sigma"], highs=highs, low_ratio=e["low_ratio"], k=e["k"],
                 variant=e.get("msee_variant", "thesis"))
-    write_rasters(snakemake.output.msee, msee_maps, **meta)
-    write_rasters(snakemake.output.sweep, counts, **meta)
+    write_rasters(msee_maps, snakemake.output.msee, **meta)
+    write_rasters(counts, snakemake.output.sweep, **meta)
     df, timings = split_timings(pd.DataFrame(stats, columns=["image_id", "n_canny", "n_canny_first",
                                                              "n_msee", "seconds"]))
     with atomic_path(snakemake.output.stats) as tmp:

@@ -85,7 +85,7 @@ with script_logging(snakemake) as log:
         recs.append(dict(image_id=rec.image_id, method=f"segment_{method}", rows=rows,
                          start_col=0, end_col=w - 1, cost_mean=np.nan, cost_std=np.nan,
                          seconds=seconds))
-    write_rasters(snakemake.output.masks, masks, method=method, convention="True = sky")
+    write_rasters(masks, snakemake.output.masks, method=method, convention="True = sky")
     paths, timings = split_timings(pd.DataFrame.from_records(
         recs, columns=["image_id", "method", "rows", "start_col", "end_col", "cost_mean", "cost_std",
                        "seconds"]), ("image_id", "method"))

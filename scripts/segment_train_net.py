@@ -72,7 +72,7 @@ with script_logging(snakemake) as log:
     seconds = time.perf_counter() - t0
     # the wall-clock seconds of each epoch stay in the log: the model file must not vary
     hist = [{k: v for k, v in r.items() if k != "seconds"} for r in hist]
-    save_network(snakemake.output.model, arch, model, hist,
+    save_network(model, snakemake.output.model, arch, hist,
                  extra={"work_width": work_width, "train_dataset": snakemake.params.train_dataset})
     h = pd.DataFrame(hist)
     card = pd.DataFrame([{

@@ -85,6 +85,6 @@ with script_logging(snakemake) as log:
                 features=list(verify.FEATURES))
     if len(methods) == 1:
         meta["method"] = methods[0]
-    verify.save_classifiers(snakemake.output.model, classifiers, meta)
+    verify.save_classifiers(classifiers, snakemake.output.model, meta)
     write_table(pd.DataFrame(rows), snakemake.output.card,
                 title="`skyline detect` verifiers (good / faulty / no_horizon)", thesis_section="4.5.7, 5.1")

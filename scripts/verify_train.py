@@ -36,7 +36,7 @@ with script_logging(snakemake) as log:
                                 f"{p.method} paths; both classes are needed")
         log.warning("no verifier trained: %s", meta["unfit_reason"])
         clfs = {}
-    verify.save_classifiers(snakemake.output.model, clfs, meta)
+    verify.save_classifiers(clfs, snakemake.output.model, meta)
     try:
         cv = (verify.cross_val_rates(paths, good, n_folds=5, seed=p.seed, priors=p.priors, covariance=p.covariance)
               if clfs else {})

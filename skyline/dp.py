@@ -227,7 +227,7 @@ def _backtrack(cost, back, entry, intra, exit_row, c0, rows, node_costs, spans):
     return mean, np.sqrt(ss / count)
 
 
-def shortest_path(cost, delta=1, link_weight=1.0, intra_stage=False, start_col=0, end_col=None):
+def shortest_path(cost, delta=1, link_weight=0.0, intra_stage=False, start_col=0, end_col=None):
     """Minimum-cost path through the multi-stage graph of ``cost`` (thesis 2.1.1).
 
     Parameters
@@ -239,8 +239,11 @@ def shortest_path(cost, delta=1, link_weight=1.0, intra_stage=False, start_col=0
         Neighbourhood: node ``i`` of stage ``j`` links to rows ``i - delta .. i + delta``
         of stage ``j + 1`` (eq. 2.3).
     link_weight : float
-        Link cost per row of vertical displacement, ``Phi = link_weight * |i - k|``
-        (eq. 2.3 / 3.15 with ``link_weight = 1``; ``0`` gives free links).
+        Link cost per row of vertical displacement, ``Phi = link_weight * |i - k|``.
+        The default ``0`` gives free links, the "edges with zero costs" of 3.5.3 (the
+        DCSI path and the shipped detector); eq. 2.3 / 3.15 write ``|i - k|``, which is
+        ``link_weight = 1`` (the edge-based stage's config value). Every function of
+        the package with a ``link_weight`` has this default.
     intra_stage : bool
         Variant of thesis 4.4.2: also link vertically adjacent nodes of one stage.
     start_col, end_col : int

@@ -394,12 +394,24 @@ def decode_raster(data, dtype, scale=1.0, offset=0.0):
     return out.astype(dtype)
 
 
-def write_rasters(path, rasters, **metadata):
+def write_rasters(rasters, path, **metadata):
     """Write ``{image_id: 2-D array}`` (or an iterable of pairs) as a raster Parquet file.
 
-    Schema: see the module docstring. ``metadata`` (JSON-serializable) is stored in the
-    Parquet metadata, e.g. the parameters that produced the rasters.
+    Schema: see the module docstring.
+
+    Parameters
+    ----------
+    rasters : dict or iterable of (str, ndarray)
+        The 2-D rasters by image id (bool, integer or float; floats are quantized to
+        uint16, see :func:`encode_raster`).
+    path : str or Path
+        The Parquet file, written atomically.
+    **metadata
+        JSON-serializable values stored in the Parquet metadata, e.g. the parameters
+        that produced the rasters.
     """
+    if isinstance(rasters, (str, os.PathLike)):  # the argument order before (path, rasters)
+        raise TypeError("write_rasters(rasters, path): the rasters come first, then the path")
     items = rasters.items() if isinstance(rasters, dict) else rasters
     records = []
     for image_id, raster in items:

@@ -144,13 +144,17 @@ def lie_cost(edges, delta=1, tog=4, edge_cost=1.0, dummy_cost=10.0, nonedge_cost
 
 
 def lie_path(edges, delta=1, tog=4, edge_cost=1.0, dummy_cost=10.0, nonedge_cost=np.inf,
-             top_bias=True, link_weight=1.0, fallback_cost=1e6, node_cost=None):
+             top_bias=True, link_weight=0.0, fallback_cost=1e6, node_cost=None):
     """Horizon of Lie et al. [3] (thesis 2.1.1): gap filling, eq. 2.4 bias, DP.
 
     When no finite path exists (a gap wider than ``tog`` stages, or a stage without
     nodes), the non-edge pixels are given the finite ``fallback_cost`` and the DP is run
     again, so a path is always returned (it crosses the gap with as few non-edge nodes
     as possible); ``fallback_cost=None`` returns the empty result instead.
+
+    ``link_weight`` is the link cost per row of displacement. Lie et al. (eq. 2.3) use
+    ``|i - k|``, i.e. ``link_weight = 1`` (the config's ``dp.link_weight``); the default
+    0 is the package-wide one of :func:`skyline.dp.shortest_path`.
 
     Returns
     -------

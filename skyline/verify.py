@@ -544,10 +544,24 @@ def classifiers_from_bytes(data, source="<bytes>"):
     return out, header.get("meta", {})
 
 
-def save_classifiers(path, classifiers, meta=None):
-    """Write ``{name: GaussianClassifier}`` to ``path`` (``.npz``, atomically; ``meta``:
-    JSON-serializable training information)."""
+def save_classifiers(classifiers, path, meta=None):
+    """Write verification classifiers to an ``.npz`` file, atomically (5.2, 4.5.7).
+
+    Parameters
+    ----------
+    classifiers : dict of str to GaussianClassifier
+        The classifiers by name (e.g. ``"1d_mean"``, ``"2d_mean_std"``).
+    path : str or Path
+        The file; read it back with :func:`load_classifiers`.
+    meta : dict, optional
+        JSON-serializable training information, stored in the file's header.
+    """
+    import os
+
     from .io import atomic_path
+
+    if isinstance(classifiers, (str, os.PathLike)):  # the argument order before (path, classifiers)
+        raise TypeError("save_classifiers(classifiers, path): the classifiers come first, then the path")
 
     with atomic_path(path) as tmp:
         Path(tmp).write_bytes(classifiers_to_bytes(classifiers, meta))

@@ -23,7 +23,7 @@ M = 12
 
 def _path(score):
     s = mdcsi(score, m=M)
-    return s, shortest_path(1.0 - s)
+    return s, shortest_path(1.0 - s, link_weight=1.0)
 
 
 @pytest.fixture(scope="module")
@@ -190,7 +190,7 @@ def _tiny_stage_inputs(root, rng):
                              end_col=res.end_col, cost_mean=res.cost_mean, cost_std=res.cost_std,
                              seconds=0.0, error=mean_abs_error(res.rows, rows), split="test"))
         write_manifest(pd.DataFrame(man), root / f"{ds}_manifest.parquet")
-        write_rasters(root / f"{ds}_svm.parquet", maps)
+        write_rasters(maps, root / f"{ds}_svm.parquet")
         write_paths(pd.DataFrame(recs), root / f"{ds}_svm-mdcsi.parquet")
 
 

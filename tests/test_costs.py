@@ -56,14 +56,14 @@ def test_classified_variants_prefer_scored_line_and_fill_gaps():
     scores[5] = 0.9                       # upper line: unlikely horizon
     scores[12] = 0.05                     # lower line: likely horizon
     # binary edges: the gap-free upper line wins (no dummy nodes)
-    r_bin = shortest_path(classified_edge_cost(ep, tog=4, dummy_cost=10.0))
+    r_bin = shortest_path(classified_edge_cost(ep, tog=4, dummy_cost=10.0), link_weight=1.0)
     np.testing.assert_array_equal(r_bin.rows[1:-1], 5)
     # scores: the lower line wins despite its gap, which dummy nodes fill
-    r_sc = shortest_path(score_cost(ep, scores, tog=4, dummy_cost=1.0))
+    r_sc = shortest_path(score_cost(ep, scores, tog=4, dummy_cost=1.0), link_weight=1.0)
     np.testing.assert_array_equal(r_sc.rows[1:-1], 12)
     assert r_sc.found
     gr = np.zeros((h, w))
-    r_mix = shortest_path(score_gradient_cost(ep, scores, gr, w2=0.5, tog=4, dummy_cost=1.0))
+    r_mix = shortest_path(score_gradient_cost(ep, scores, gr, w2=0.5, tog=4, dummy_cost=1.0), link_weight=1.0)
     np.testing.assert_array_equal(r_mix.rows[1:-1], 12)
     # border columns are dummy nodes (Canny has no edges there)
     c = classified_edge_cost(ep, dummy_cost=7.0)

@@ -73,7 +73,7 @@ def test_intra_stage_matches_dijkstra(seed):
     cost = rng.random((7, 6)) * 4
     cost[rng.random(cost.shape) < 0.25] = np.inf
     ref = _dijkstra_intra(cost, 1, 1.0)
-    res = shortest_path(cost, delta=1, intra_stage=True)
+    res = shortest_path(cost, delta=1, link_weight=1.0, intra_stage=True)
     if np.isinf(ref):
         assert not res.found
     else:
@@ -92,8 +92,8 @@ def test_steep_peak_only_intra_stage_follows():
     cost[8, :4] = 0.0
     cost[2:9, 3] = 0.0
     cost[2, 3:] = 0.0
-    plain = shortest_path(cost, delta=1)
-    intra = shortest_path(cost, delta=1, intra_stage=True)
+    plain = shortest_path(cost, delta=1, link_weight=1.0)
+    intra = shortest_path(cost, delta=1, link_weight=1.0, intra_stage=True)
     assert intra.total_cost == pytest.approx(6.0)       # only the 6 vertical links
     np.testing.assert_array_equal(intra.rows, [8, 8, 8, 2, 2, 2, 2, 2])
     assert intra.spans[3, 1] == 2 and intra.spans[3, 0] in (7, 8)   # equal-cost entries
@@ -104,7 +104,7 @@ def test_steep_peak_only_intra_stage_follows():
 def test_column_range_and_nan_outside():
     cost = np.ones((5, 9))
     cost[3, :] = 0.0
-    res = shortest_path(cost, start_col=2, end_col=6)
+    res = shortest_path(cost, link_weight=1.0, start_col=2, end_col=6)
     assert np.isnan(res.rows[:2]).all() and np.isnan(res.rows[7:]).all()
     np.testing.assert_array_equal(res.rows[2:7], 3)
     assert (res.start_col, res.end_col) == (2, 6)
@@ -114,7 +114,7 @@ def test_column_range_and_nan_outside():
 def test_no_path_and_bad_input():
     cost = np.ones((4, 5))
     cost[:, 2] = np.inf
-    res = shortest_path(cost)
+    res = shortest_path(cost, link_weight=1.0)
     assert not res.found and np.isnan(res.rows).all() and np.isnan(res.cost_mean)
     with pytest.raises(ValueError):
         shortest_path(np.full((3, 3), np.nan))
@@ -125,7 +125,7 @@ def test_no_path_and_bad_input():
 def test_input_not_modified_and_ties_go_up():
     cost = np.zeros((6, 4))
     before = cost.copy()
-    res = shortest_path(cost)
+    res = shortest_path(cost, link_weight=1.0)
     np.testing.assert_array_equal(cost, before)
     np.testing.assert_array_equal(res.rows, 0)
 
@@ -138,7 +138,7 @@ def test_gap_is_filled_with_dummy_nodes():
     dummy = fill_gaps(edges, delta=1, tog=4)
     # straight line from (4, 3) to (6, 7): rows round(4 + 2 t / 4), t = 1..3
     assert [tuple(map(int, p)) for p in zip(*np.nonzero(dummy))] == [(5, 4), (5, 5), (6, 6)]
-    res = lie_path(edges, delta=1, tog=4, top_bias=False, fallback_cost=None)
+    res = lie_path(edges, delta=1, tog=4, top_bias=False, link_weight=1.0, fallback_cost=None)
     assert res.found
     assert np.all(np.abs(np.diff(res.rows)) <= 1)
     np.testing.assert_array_equal(res.rows[:4], 4)
@@ -152,8 +152,8 @@ def test_gap_wider_than_tog_is_not_filled():
     edges[4, :4] = True
     edges[4, 10:] = True         # a 6-column gap
     assert not fill_gaps(edges, delta=1, tog=4).any()
-    assert not lie_path(edges, tog=4, top_bias=False, fallback_cost=None).found
-    res = lie_path(edges, tog=4, top_bias=False, fallback_cost=1e6)
+    assert not lie_path(edges, tog=4, top_bias=False, link_weight=1.0, fallback_cost=None).found
+    res = lie_path(edges, tog=4, top_bias=False, link_weight=1.0, fallback_cost=1e6)
     assert res.found and np.all(res.rows == 4)
 
 
@@ -163,15 +163,15 @@ def test_top_bias_picks_upper_of_two_equal_paths():
     edges[7, :] = True
     cost = lie_cost(edges, top_bias=True)
     np.testing.assert_array_equal(cost[:, 0], (np.arange(12) + 1.0) ** 2)
-    res = lie_path(edges, top_bias=True)
+    res = lie_path(edges, top_bias=True, link_weight=1.0)
     # eq. 2.4 makes every node of the end stages a node: the path leaves the line one
     # row up there (cost 4 + link 1 < 9)
     np.testing.assert_array_equal(res.rows, [1] + [2] * 8 + [1])
     # the bias is what decides: make the lower path cheaper, it still loses with the bias
     node = np.where(edges, 1.0, np.inf)
     node[2, 1:-1] = 3.0
-    biased = lie_path(edges, node_cost=node, top_bias=True)
-    unbiased = lie_path(edges, node_cost=node, top_bias=False)
+    biased = lie_path(edges, node_cost=node, top_bias=True, link_weight=1.0)
+    unbiased = lie_path(edges, node_cost=node, top_bias=False, link_weight=1.0)
     np.testing.assert_array_equal(biased.rows[1:-1], 2)
     np.testing.assert_array_equal(unbiased.rows, 7)
 
@@ -180,6 +180,24 @@ def test_sparse_nodes():
     pts = np.array([[3, 0], [3, 1], [4, 2], [4, 3], [1, 1], [1, 2]])
     cost = cost_from_nodes((6, 4), pts, values=1.0)
     assert np.isinf(cost).sum() == 24 - 6
-    res = shortest_path(cost)
+    res = shortest_path(cost, link_weight=1.0)
     np.testing.assert_array_equal(res.rows, [3, 3, 4, 4])
     assert res.total_cost == pytest.approx(4 + 1)
+
+
+def test_one_link_weight_default_everywhere():
+    """Every function with a ``link_weight`` has the same default (0: the "zero costs"
+    of 3.5.3), so leaving it out never changes the link cost between two entry points."""
+    import inspect
+
+    from skyline import confidence, dcsi, dp, lie, partial
+    from skyline.segment import dcsi_dp
+
+    funcs = [dp.shortest_path, dcsi.detect_path, partial.partial_path, confidence.verified_path,
+             lie.lie_path, dcsi_dp.segment_dcsi]
+    defaults = {f.__qualname__: inspect.signature(f).parameters["link_weight"].default for f in funcs}
+    assert set(defaults.values()) == {0.0}, defaults
+    cost = np.array([[0.0, 9.0, 9.0], [9.0, 0.0, 9.0], [9.0, 9.0, 0.0]])
+    # free links follow the diagonal; |i - k| links pay 1 per step and still do (2 < 9)
+    assert shortest_path(cost).total_cost == 0.0
+    assert shortest_path(cost, link_weight=1.0).total_cost == 2.0

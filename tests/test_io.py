@@ -21,7 +21,7 @@ def test_raster_round_trip(tmp_path, rng, dtype):
         r = rng.integers(lo, hi, (17, 23), endpoint=True).astype(dtype)
     before = r.copy()
     path = tmp_path / "r.parquet"
-    write_rasters(path, {"a": r, "b": r[::-1].copy()}, step="test")
+    write_rasters({"a": r, "b": r[::-1].copy()}, path, step="test")
     back = read_rasters(path)
     np.testing.assert_array_equal(r, before)  # input not modified
     assert set(back) == {"a", "b"}
@@ -42,15 +42,15 @@ def test_raster_round_trip(tmp_path, rng, dtype):
 
 def test_float_scores_quantized_finely(tmp_path, rng):
     r = rng.random((50, 60))
-    write_rasters(tmp_path / "s.parquet", {"x": r})
+    write_rasters({"x": r}, tmp_path / "s.parquet")
     assert np.abs(read_rasters(tmp_path / "s.parquet")["x"] - r).max() < 1e-5
 
 
 def test_raster_rejects_inf_and_3d(tmp_path):
     with pytest.raises(SchemaError):
-        write_rasters(tmp_path / "x.parquet", {"a": np.array([[np.inf, 1.0]])})
+        write_rasters({"a": np.array([[np.inf, 1.0]])}, tmp_path / "x.parquet")
     with pytest.raises(SchemaError):
-        write_rasters(tmp_path / "x.parquet", {"a": np.zeros((2, 2, 3))})
+        write_rasters({"a": np.zeros((2, 2, 3))}, tmp_path / "x.parquet")
     assert not (tmp_path / "x.parquet").exists()
     assert list(tmp_path.iterdir()) == []  # no temporary file left behind
 
@@ -163,3 +163,19 @@ def test_atomic_path_leaves_nothing_on_failure(tmp_path):
             raise RuntimeError("boom")
     assert target.read_text() == "old"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.txt"]
+
+
+def test_writers_take_the_object_then_the_path(tmp_path):
+    """``write_*(obj, path)`` / ``save_*(obj, path)`` everywhere; the old order of
+    ``write_rasters`` / ``save_classifiers`` / ``save_network`` is refused, not written
+    to a file named after the data."""
+    from skyline.segment.training import save_network
+    from skyline.verify import save_classifiers
+
+    with pytest.raises(TypeError, match="rasters come first"):
+        write_rasters(tmp_path / "x.parquet", {"a": np.zeros((2, 2))})
+    with pytest.raises(TypeError, match="classifiers come first"):
+        save_classifiers(tmp_path / "v.npz", {})
+    with pytest.raises(TypeError, match="network comes first"):
+        save_network(str(tmp_path / "n.pt"), "segnet", None)
+    assert list(tmp_path.iterdir()) == []

@@ -121,7 +121,7 @@ def test_network_overfits_tiny_set(arch, tmp_path):
     assert acc > 0.95
     # save / load (weights_only) gives the same predictions
     path = tmp_path / f"{arch}.pt"
-    save_network(path, arch, net, hist)
+    save_network(net, path, arch, hist)
     net2, blob = load_network(path)
     assert blob["arch"] == arch and len(blob["history"]) == 40
     np.testing.assert_array_equal(predict_sky(net2, images[0]), predict_sky(net, images[0]))
@@ -152,8 +152,8 @@ def test_saved_network_bytes_do_not_depend_on_the_file_name(tmp_path):
     torch.manual_seed(0)
     net = build_network("segnet", {"widths": [4], "convs": [1]})
     hist = [{"epoch": 1, "train_loss": 0.5}]
-    save_network(tmp_path / "a.pt", "segnet", net, hist)
-    save_network(tmp_path / "b.pt", "segnet", net, hist)
+    save_network(net, tmp_path / "a.pt", "segnet", hist)
+    save_network(net, tmp_path / "b.pt", "segnet", hist)
     assert (tmp_path / "a.pt").read_bytes() == (tmp_path / "b.pt").read_bytes()
     back, blob = load_network(tmp_path / "a.pt")
     assert blob["history"] == hist

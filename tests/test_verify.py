@@ -164,7 +164,7 @@ def test_save_load_roundtrip_without_pickle(tmp_path, rng):
     clf1 = _clf_1d()
     clf2 = verify.fit_gaussian(rng.random((10, 2)), np.arange(10) % 3 == 0)
     path = tmp_path / "verifier.npz"
-    verify.save_classifiers(path, {"1d_mean": clf1, "2d_mean_std": clf2}, meta={"method": "svm-mdcsi"})
+    verify.save_classifiers({"1d_mean": clf1, "2d_mean_std": clf2}, path, meta={"method": "svm-mdcsi"})
     loaded, meta = verify.load_classifiers(path)
     assert meta == {"method": "svm-mdcsi"}
     assert loaded["1d_mean"].classes == clf1.classes and loaded["1d_mean"].features == ("cost_mean",)

@@ -15,19 +15,29 @@ from .masks import sky_from_rows
 __all__ = ["segment_dcsi"]
 
 
-def segment_dcsi(image, model, delta=1, link_weight=1.0, score_norm="minmax"):
+def segment_dcsi(image, model, delta=1, link_weight=0.0, score_norm="minmax"):
     """Sky mask and skyline of one image by DCSI + DP.
 
     Parameters
     ----------
-    image : any image (converted to grey by the DCSI).
-    model : a DCSI classifier (:func:`skyline.dcsi.load_model`).
-    delta, link_weight : the DP neighbourhood and link cost (thesis 3.5.3: 1 and eq. 3.15).
-    score_norm : DCSI score normalization (thesis 3.5.1: "minmax").
+    image : ndarray (H, W) or (H, W, C)
+        Any image (converted to grey by the DCSI).
+    model : classifier
+        A DCSI classifier (:func:`skyline.dcsi.load_model`).
+    delta : int
+        The DP neighbourhood (thesis 3.5.3: 1).
+    link_weight : float
+        Link cost per row of displacement: 0 (the default) is 3.5.3's "zero costs",
+        1 is eq. 3.15's ``|i - k|`` (see :func:`skyline.dcsi.detect_path`).
+    score_norm : str
+        DCSI score normalization (thesis 3.5.1: "minmax").
 
     Returns
     -------
-    sky : bool (H, W); rows : float32 (W,) (the path row per column).
+    sky : ndarray of bool (H, W)
+        True above the path.
+    rows : ndarray of float32 (W,)
+        The path row per column.
     """
     from ..dcsi import dcsi, detect_path
 

@@ -165,12 +165,30 @@ def predict_sky(model, image, work_width=None):
     return predict_sky_probability(model, image, work_width) > 0.5
 
 
-def save_network(path, arch, model, history=None, extra=None):
-    """Save ``{"arch", "config", "state_dict", "history", "extra"}`` with ``torch.save``,
-    atomically (no half-written file on failure)."""
+def save_network(model, path, arch, history=None, extra=None):
+    """Save a segmentation network as ``{"arch", "config", "state_dict", "history",
+    "extra"}`` with ``torch.save``, atomically (no half-written file on failure; 6.1).
+
+    Parameters
+    ----------
+    model : torch.nn.Module
+        A network of :func:`build_network` (its ``config`` attribute is saved).
+    path : str or Path
+        The ``.pt`` file; read it back with :func:`load_network`.
+    arch : str
+        The architecture name :func:`build_network` rebuilds it from.
+    history : list, optional
+        Per-epoch training records.
+    extra : dict, optional
+        Further JSON-like information (training set, seconds, ...).
+    """
     import io
+    import os
 
     from ..io import atomic_path
+
+    if isinstance(model, (str, os.PathLike)):  # the argument order before (path, arch, model)
+        raise TypeError("save_network(model, path, arch): the network comes first, then the path")
 
     blob = {"arch": arch, "config": model.config, "state_dict": model.state_dict(),
             "history": list(history or []), "extra": dict(extra or {})}
