@@ -43,8 +43,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from .patches import (FLAT_EPS, NORMALIZATIONS, PATCH_SIZE, extract_patches, pad,
-                      patches_at_row, _gray)
+from .image import to_gray
+from .patches import FLAT_EPS, NORMALIZATIONS, PATCH_SIZE, extract_patches, pad, patches_at_row
 
 __all__ = [
     "SVMModel",
@@ -223,7 +223,7 @@ def decision_values(image, model, region=None):
     -------
     ndarray of float64 (H, W)
     """
-    gray = _gray(image)
+    gray = to_gray(image)
     if region is not None:
         region = np.asarray(region, dtype=bool)
         if region.shape != gray.shape:
@@ -250,7 +250,7 @@ def decision_reference(image, model, points=None):
     With ``points`` (int ``(n, 2)`` as ``(row, col)``) returns ``(n,)`` values there;
     without, the full ``(H, W)`` image, one classifier call per image row.
     """
-    gray = _gray(image)
+    gray = to_gray(image)
     norm = _normalization(model)
 
     def classify(p):

@@ -120,8 +120,19 @@ def to_gray(image):
 
     Integer images are scaled by their dtype's maximum (so 16-bit inputs work); RGB(A)
     uses the ITU-R BT.601 luma weights that MATLAB's ``rgb2gray`` uses (the thesis's
-    implementation was in MATLAB); alpha is ignored. A C-contiguous float64 ``(H, W)``
-    image is returned as a read-only view of itself (no copy).
+    implementation was in MATLAB); alpha is ignored. Float images are taken as grey
+    levels already (not rescaled).
+
+    Parameters
+    ----------
+    image : array_like (H, W) or (H, W, C)
+        Grey, RGB or RGBA; any integer or float dtype.
+
+    Returns
+    -------
+    ndarray of float64 (H, W)
+        A new array, or for a C-contiguous float64 ``(H, W)`` image a read-only view of
+        it (no copy: the stages of one detection share one conversion).
     """
     image = np.asarray(image)
     if image.dtype == np.float64 and image.ndim == 2 and image.flags.c_contiguous:

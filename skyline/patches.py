@@ -57,13 +57,6 @@ NORMALIZATIONS = ("global", "minmax", "zscore")
 FLAT_EPS = 1e-6
 
 
-def _gray(image):
-    image = np.asarray(image)
-    if image.ndim == 2 and np.issubdtype(image.dtype, np.floating):
-        return image.astype(np.float64, copy=False)
-    return to_gray(image)
-
-
 def pad(gray):
     """Pad a grey image by edge replication so every pixel has a 16x16 patch.
 
@@ -110,7 +103,7 @@ def extract_patches(image, points, normalization="global"):
     image. Returns float64 ``(n, 256)``, row-major patches (see the module docstring for
     the geometry and the border handling).
     """
-    gray = _gray(image)
+    gray = to_gray(image)
     points = np.asarray(points, dtype=np.int64).reshape(-1, 2)
     h, w = gray.shape
     if len(points) and (points[:, 0].min() < 0 or points[:, 0].max() >= h

@@ -39,7 +39,7 @@ import numpy as np
 from sklearn.ensemble import ExtraTreesClassifier
 
 from ..image import to_rgb8
-from .masks import _as_mask, resize_sky, sky_from_rows
+from .masks import as_mask, resize_sky, sky_from_rows
 
 __all__ = ["ALEParams", "pixel_features", "feature_names", "sample_pixels", "train_classifier",
            "sky_probability", "boundary_cost", "segment_ale", "work_shape", "resize_image"]
@@ -155,7 +155,7 @@ def pixel_features(image, params=ALEParams()):
 
 def sample_pixels(sky, n, rng):
     """Indices ``(rows, cols)`` of up to ``n`` training pixels, half sky and half ground."""
-    sky = _as_mask(sky)
+    sky = as_mask(sky)
     out_r, out_c = [], []
     for cls in (True, False):
         r, c = np.nonzero(sky == cls)

@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 
 from ..metrics import mean_abs_error, pixel_accuracy
-from .masks import _as_mask, rows_from_sky
+from .masks import as_mask, rows_from_sky
 from .postprocess import POSTPROCESSING, postprocess
 
 __all__ = ["score_segmentation", "summarize", "SCORE_COLUMNS"]
@@ -47,8 +47,8 @@ def score_segmentation(sky, gt_sky, gt_rows, min_ratio=0.5, hole_connectivity=4,
     list of dicts with keys ``postprocessing``, ``accuracy``, ``pixel_distance``, and the
     post-processed masks as a dict ``{kind: mask}`` (second return value).
     """
-    sky = _as_mask(sky)
-    gt_sky = _as_mask(gt_sky)
+    sky = as_mask(sky)
+    gt_sky = as_mask(gt_sky)
     if sky.shape != gt_sky.shape:
         raise ValueError(f"segmentation {sky.shape} and truth {gt_sky.shape} differ in shape")
     h = sky.shape[0]

@@ -23,7 +23,7 @@ rows in ``[0, H)``.
 import numpy as np
 
 __all__ = ["sky_from_labels", "labels_from_sky", "rows_from_sky", "sky_from_rows",
-           "resize_sky", "truth_sky"]
+           "resize_sky", "truth_sky", "as_mask"]
 
 
 def sky_from_labels(labels, sky_value=0):
@@ -41,7 +41,7 @@ def sky_from_labels(labels, sky_value=0):
 
 def labels_from_sky(sky, sky_value=0, ground_value=255):
     """uint8 label image in the CH1 convention (``0`` = sky, ``255`` = ground)."""
-    sky = _as_mask(sky)
+    sky = as_mask(sky)
     return np.where(sky, np.uint8(sky_value), np.uint8(ground_value))
 
 
@@ -57,7 +57,7 @@ def rows_from_sky(sky, all_sky=np.nan):
     -------
     rows : float32 (W,).
     """
-    sky = _as_mask(sky)
+    sky = as_mask(sky)
     ground = ~sky
     has_ground = ground.any(axis=0)
     first = np.argmax(ground, axis=0).astype(np.float32)
@@ -90,7 +90,7 @@ def sky_from_rows(rows, height, nan_as="sky"):
 
 def resize_sky(sky, shape):
     """Resize a sky mask to ``shape = (H, W)`` by nearest-neighbour sampling of pixel centres."""
-    sky = _as_mask(sky)
+    sky = as_mask(sky)
     h, w = sky.shape
     H, W = int(shape[0]), int(shape[1])
     if (h, w) == (H, W):
@@ -100,7 +100,25 @@ def resize_sky(sky, shape):
     return sky[ri[:, None], ci[None, :]]
 
 
-def _as_mask(sky):
+def as_mask(sky):
+    """A sky mask as a 2-D bool array (no copy when it already is one; chapter 6 masks:
+    True = sky).
+
+    Parameters
+    ----------
+    sky : array_like (H, W)
+        Any dtype; non-zero is sky.
+
+    Returns
+    -------
+    ndarray of bool (H, W)
+        May share memory with ``sky``: copy before modifying it.
+
+    Raises
+    ------
+    ValueError
+        When ``sky`` is not 2-D.
+    """
     sky = np.asarray(sky)
     if sky.ndim != 2:
         raise ValueError(f"a sky mask must be 2-D (H, W), got shape {sky.shape}")
@@ -120,7 +138,7 @@ def truth_sky(gt_rows, height, has_horizon=True, mask=None):
         a copy when given.
     """
     if mask is not None:
-        mask = _as_mask(mask)
+        mask = as_mask(mask)
         if mask.shape != (int(height), len(gt_rows)):
             raise ValueError(f"sky mask {mask.shape} does not match {(int(height), len(gt_rows))}")
         return mask.copy()

@@ -22,7 +22,7 @@ region that cannot be reached from the image border through 4-connected sky pixe
 import numpy as np
 from scipy import ndimage
 
-from .masks import _as_mask, rows_from_sky, sky_from_rows
+from .masks import as_mask, rows_from_sky, sky_from_rows
 
 __all__ = ["fill_holes", "remove_small_objects", "column_horizon", "postprocess_1",
            "postprocess_2", "postprocess", "POSTPROCESSING"]
@@ -44,7 +44,7 @@ def fill_holes(sky, connectivity=4):
     A hole is a connected sky region (``connectivity`` 4 or 8) that does not touch the
     image border.
     """
-    sky = _as_mask(sky)
+    sky = as_mask(sky)
     ground = ndimage.binary_fill_holes(~sky, structure=_structure(connectivity))
     return ~ground
 
@@ -56,7 +56,7 @@ def remove_small_objects(sky, min_ratio=0.5, connectivity=8):
     area strictly below ``min_ratio * max_area`` becomes sky. A mask without non-sky
     pixels is returned unchanged.
     """
-    sky = _as_mask(sky)
+    sky = as_mask(sky)
     labels, n = ndimage.label(~sky, structure=_structure(connectivity))
     if n <= 1:
         return sky.copy()
@@ -69,7 +69,7 @@ def remove_small_objects(sky, min_ratio=0.5, connectivity=8):
 
 def column_horizon(sky):
     """Everything below the first non-sky pixel of each column becomes non-sky (6.3.6)."""
-    sky = _as_mask(sky)
+    sky = as_mask(sky)
     return sky_from_rows(rows_from_sky(sky), sky.shape[0], nan_as="sky")
 
 
@@ -88,7 +88,7 @@ def postprocess_2(sky, min_ratio=0.5, object_connectivity=8):
 def postprocess(sky, kind, min_ratio=0.5, hole_connectivity=4, object_connectivity=8):
     """Dispatch by name: ``"raw"`` (a copy), ``"pp1"`` or ``"pp2"``."""
     if kind == "raw":
-        return _as_mask(sky).copy()
+        return as_mask(sky).copy()
     if kind == "pp1":
         return postprocess_1(sky, min_ratio, hole_connectivity, object_connectivity)
     if kind == "pp2":

@@ -46,6 +46,8 @@ __all__ = [
     "skyline_rows",
     "subpixel_skyline",
     "raycast_open3d",
+    "bilinear_at",
+    "cell_hash",
 ]
 
 
@@ -128,7 +130,30 @@ class RayHits:
 
 # --------------------------------------------------------------------------- numba kernels
 @numba.njit(cache=True)
-def _bilin(grid, gx0, gy0, inv_s, periodic, outside, x, y):
+def bilinear_at(grid, gx0, gy0, inv_s, periodic, outside, x, y):
+    """Bilinear value of ``grid`` at one point (numba; the terrain lookup of the ray
+    caster and of the renderer's shadows).
+
+    Parameters
+    ----------
+    grid : ndarray (H, W)
+        Values at east ``gx0 + j / inv_s``, north ``gy0 + i / inv_s``.
+    gx0, gy0 : float
+        Position of ``grid[0, 0]`` (m).
+    inv_s : float
+        One over the grid spacing (1/m).
+    periodic : bool
+        The grid tiles the plane (wrap around); otherwise a point off the grid gets
+        ``outside``.
+    outside : float
+        Value off a non-periodic grid.
+    x, y : float
+        The point (east, north; m).
+
+    Returns
+    -------
+    float
+    """
     h, w = grid.shape
     c = (x - gx0) * inv_s
     r = (y - gy0) * inv_s
@@ -161,7 +186,21 @@ def _bilin(grid, gx0, gy0, inv_s, periodic, outside, x, y):
 
 
 @numba.njit(cache=True)
-def _hash(ix, iy, seed):
+def cell_hash(ix, iy, seed):
+    """A 32-bit integer hash of a lattice cell (numba): the same cell and seed always
+    give the same value, neighbouring cells unrelated ones (tree placement, value noise).
+
+    Parameters
+    ----------
+    ix, iy : int
+        The cell's column and row on the lattice.
+    seed : int
+
+    Returns
+    -------
+    int
+        In ``0 .. 2**32 - 1``.
+    """
     h = (ix * 374761393 + iy * 668265263 + seed * 2147483647) & 0xFFFFFFFF
     h = ((h ^ (h >> 13)) * 1274126177) & 0xFFFFFFFF
     h = h ^ (h >> 16)
@@ -175,12 +214,12 @@ def _tree(x, y, cover_val, tree_h, cell, seed):
         return 0.0
     ix = math.floor(x / cell)
     iy = math.floor(y / cell)
-    h1 = _hash(ix, iy, seed)
+    h1 = cell_hash(ix, iy, seed)
     u1 = (h1 & 0xFFFF) / 65536.0
     if u1 >= cover_val:
         return 0.0
     u2 = ((h1 >> 16) & 0xFFFF) / 65536.0
-    h2 = _hash(ix, iy, seed + 7919)
+    h2 = cell_hash(ix, iy, seed + 7919)
     u3 = (h2 & 0xFFFF) / 65536.0
     u4 = ((h2 >> 16) & 0xFFFF) / 65536.0
     radius = 0.5 * cell * (0.65 + 0.35 * u2)
@@ -199,9 +238,9 @@ def _surface_heights(grid, cover, gx0, gy0, spacing, periodic, outside, tree_h, 
     inv_s = 1.0 / spacing
     out = np.empty(xs.shape[0], np.float64)
     for i in range(xs.shape[0]):
-        h = _bilin(grid, gx0, gy0, inv_s, periodic, outside, xs[i], ys[i])
+        h = bilinear_at(grid, gx0, gy0, inv_s, periodic, outside, xs[i], ys[i])
         if tree_h > 0.0:
-            cv = _bilin(cover, gx0, gy0, inv_s, periodic, 0.0, xs[i], ys[i])
+            cv = bilinear_at(cover, gx0, gy0, inv_s, periodic, 0.0, xs[i], ys[i])
             h += _tree(xs[i], ys[i], cv, tree_h, cell, seed)
         out[i] = h
     return out
@@ -220,13 +259,13 @@ def _surface_info(grid, cover, gx0, gy0, spacing, periodic, outside, tree_h, cel
     for i in numba.prange(n):
         x = xs[i]
         y = ys[i]
-        out[i, 0] = _bilin(grid, gx0, gy0, inv_s, periodic, outside, x, y)
-        out[i, 1] = (_bilin(grid, gx0, gy0, inv_s, periodic, outside, x + e, y)
-                     - _bilin(grid, gx0, gy0, inv_s, periodic, outside, x - e, y)) / (2 * e)
-        out[i, 2] = (_bilin(grid, gx0, gy0, inv_s, periodic, outside, x, y + e)
-                     - _bilin(grid, gx0, gy0, inv_s, periodic, outside, x, y - e)) / (2 * e)
+        out[i, 0] = bilinear_at(grid, gx0, gy0, inv_s, periodic, outside, x, y)
+        out[i, 1] = (bilinear_at(grid, gx0, gy0, inv_s, periodic, outside, x + e, y)
+                     - bilinear_at(grid, gx0, gy0, inv_s, periodic, outside, x - e, y)) / (2 * e)
+        out[i, 2] = (bilinear_at(grid, gx0, gy0, inv_s, periodic, outside, x, y + e)
+                     - bilinear_at(grid, gx0, gy0, inv_s, periodic, outside, x, y - e)) / (2 * e)
         if tree_h > 0.0:
-            cv = _bilin(cover, gx0, gy0, inv_s, periodic, 0.0, x, y)
+            cv = bilinear_at(cover, gx0, gy0, inv_s, periodic, 0.0, x, y)
             if cv > 0.0:
                 t = _tree(x, y, cv, tree_h, cell, seed)
                 if t > 0.0:
@@ -241,9 +280,9 @@ def _tan_at(grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h, cell, seed,
             cx, cy, cz, sa, ca, d, curv):
     x = cx + d * sa
     y = cy + d * ca
-    h = _bilin(grid, gx0, gy0, inv_s, periodic, outside, x, y)
+    h = bilinear_at(grid, gx0, gy0, inv_s, periodic, outside, x, y)
     if tree_h > 0.0:
-        cv = _bilin(cover, gx0, gy0, inv_s, periodic, 0.0, x, y)
+        cv = bilinear_at(cover, gx0, gy0, inv_s, periodic, 0.0, x, y)
         if cv > 0.0:
             h += _tree(x, y, cv, tree_h, cell, seed)
     return (h - cz - curv * d * d) / d

@@ -31,7 +31,7 @@ import numba
 import numpy as np
 
 from ..camera import Camera
-from .raycast import HeightField, RayHits, _bilin, _hash, cast, skyline_rows
+from .raycast import HeightField, RayHits, bilinear_at, cast, cell_hash, skyline_rows
 
 __all__ = ["render", "shadow_map", "world_noise", "forest_cover", "BIOMES", "SKIES"]
 
@@ -76,10 +76,10 @@ def _vn(x, y, seed):
     fy = y - iy
     fx = fx * fx * (3.0 - 2.0 * fx)
     fy = fy * fy * (3.0 - 2.0 * fy)
-    a = (_hash(ix, iy, seed) & 0xFFFF) / 32768.0 - 1.0
-    b = (_hash(ix + 1, iy, seed) & 0xFFFF) / 32768.0 - 1.0
-    c = (_hash(ix, iy + 1, seed) & 0xFFFF) / 32768.0 - 1.0
-    d = (_hash(ix + 1, iy + 1, seed) & 0xFFFF) / 32768.0 - 1.0
+    a = (cell_hash(ix, iy, seed) & 0xFFFF) / 32768.0 - 1.0
+    b = (cell_hash(ix + 1, iy, seed) & 0xFFFF) / 32768.0 - 1.0
+    c = (cell_hash(ix, iy + 1, seed) & 0xFFFF) / 32768.0 - 1.0
+    d = (cell_hash(ix + 1, iy + 1, seed) & 0xFFFF) / 32768.0 - 1.0
     return (a + (b - a) * fx) * (1.0 - fy) + (c + (d - c) * fx) * fy
 
 
@@ -136,7 +136,7 @@ def _shadow_kernel(grid, spacing, x0, y0, periodic, outside, stride, sun_az, sun
                 zr = z + t * tz
                 if zr > zmax:
                     break
-                hz = _bilin(grid, x0, y0, inv_s, periodic, outside, x + t * sx, y + t * sy)
+                hz = bilinear_at(grid, x0, y0, inv_s, periodic, outside, x + t * sx, y + t * sy)
                 if hz > zr:
                     lit = 0.0
                     break
