@@ -9,11 +9,14 @@ Prints, measured in this run, the seconds of
 * the literal per-pixel reference (one patch sliced from the once-padded image,
   normalized and classified per pixel), timed on a random sample of pixels and scaled to the whole image,
 and the speed ratios. Threads: OMP / torch as set by the environment (default 2 here).
+Default image: a web-dev10 photo of the real-data folder (``SKYLINE_SHARED_DATA``, see
+the README's "Tests") when present, else a textured random image.
 """
 
 import os
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import torch
@@ -23,7 +26,8 @@ from skyline.image import load_image, to_gray
 from skyline.patches import normalize_patches, pad
 
 torch.set_num_threads(int(os.environ.get("OMP_NUM_THREADS", "2")))
-DEFAULT = "../shared/data/web-dev10/images/R_GImag0001.png"
+DATA = Path(os.environ.get("SKYLINE_SHARED_DATA", Path(__file__).resolve().parent.parent.parent / "shared" / "data"))
+DEFAULT = DATA / "web-dev10" / "images" / "R_GImag0001.png"
 
 
 def best(f, n=3):

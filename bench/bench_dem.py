@@ -1,5 +1,5 @@
 """Speed of the DEM input (rasterio / GDAL) and of the pyproj tangent-plane frame against
-the terrain march they feed (the panorama of ``skyline localize``, issue 13).
+the terrain march they feed (the panorama of ``skyline localize``, chapter 7).
 
 For a few CH1 camera positions against the Alpine SRTM tiles, measured in the same run
 (best of 3 each):
@@ -16,7 +16,8 @@ geographic GeoTIFF and a UTM 32N GeoTIFF of the same tile are also read
 (``read_dem``, the second warped onto WGS84) for the cost of a projected input.
 
 Run: ``OMP_NUM_THREADS=1 .venv/bin/python bench/bench_dem.py [N_POSITIONS]``
-(needs ``../shared/data/ch1-dev`` and ``../shared/data/dem/alps``).
+(needs ``ch1-dev`` and ``dem/alps`` in the real-data folder ``SKYLINE_SHARED_DATA``,
+see the README's "Tests").
 """
 
 import os

@@ -2,7 +2,8 @@
 
     .venv/bin/python bench/bench_detect.py [IMAGES...]
 
-Default images: the 519x1388 photos of ../shared/data/web-dev10. Prints, per image (best
+Default images: the 519x1388 photos of ``web-dev10`` in the real-data folder
+(``SKYLINE_SHARED_DATA``, see the README's "Tests"). Prints, per image (best
 of 3 passes), the wall and the CPU seconds (``time.process_time``: all threads of the
 process; on a machine shared with other work the CPU time is the steadier figure) of the
 default and of every method with the shipped models, load included; then the default
@@ -16,6 +17,7 @@ import glob
 import os
 import sys
 import time
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -167,9 +169,11 @@ def ratios(paths):
 
 
 def main(paths):
-    paths = paths or sorted(glob.glob("../shared/data/web-dev10/images/*.png"))
+    web = Path(os.environ.get("SKYLINE_SHARED_DATA", Path(__file__).resolve().parent.parent.parent / "shared" / "data"))
+    web = web / "web-dev10" / "images"
+    paths = paths or sorted(glob.glob(str(web / "*.png")))
     if not paths:
-        sys.exit("no images given and ../shared/data/web-dev10 is absent")
+        sys.exit(f"no images given and {web} is absent")
     default = shipped_parameters().get("method")
     for q in paths[:1]:
         detect(load_image(q))  # warm-up (numba, torch)

@@ -1,4 +1,4 @@
-"""Speed of ``skyline.localize``'s orientation search on real CH1 photos (issue 13).
+"""Speed of ``skyline.localize``'s orientation search on real CH1 photos (chapter 7).
 
 For a few ch1-dev photos (their truth skyline from the sky mask, so the timing is the
 search's alone) against the Alpine SRTM tiles, measured in the same run:
@@ -23,7 +23,8 @@ search's alone) against the Alpine SRTM tiles, measured in the same run:
    is the figure that does not depend on the other jobs' load.
 
 Run: ``OMP_NUM_THREADS=1 .venv/bin/python bench/bench_localize.py [N_PHOTOS]``
-(needs ``../shared/data/ch1-dev`` and ``../shared/data/dem/alps``).
+(needs ``ch1-dev`` and ``dem/alps`` in the real-data folder ``SKYLINE_SHARED_DATA``,
+see the README's "Tests").
 """
 
 import os

@@ -8,10 +8,12 @@ Prints, measured in this run (best of 5, after compiling):
 * the straightforward reference: 19 full Canny runs (``skyline.edges.canny``), each with
   its own smoothing, NMS and connected-components hysteresis, and their sum;
 * the ratio, and a check that both give the same MSEE image.
-The target is <= 150 ms for the fast path. Default image: a web-dev10 photo when
-../shared/data is present, else a synthetic scene.
+The target is <= 150 ms for the fast path. Default image: a web-dev10 photo of the
+real-data folder (``SKYLINE_SHARED_DATA``, see the README's "Tests") when present, else
+a synthetic scene.
 """
 
+import os
 import sys
 import time
 from pathlib import Path
@@ -21,7 +23,8 @@ import numpy as np
 from skyline.edges import THESIS_HIGH_THRESHOLDS, canny, canny_stack, canny_sweep, msee
 from skyline.image import load_image, to_gray
 
-DEFAULT = Path("../shared/data/web-dev10/images/R_GImag0001.png")
+DATA = Path(os.environ.get("SKYLINE_SHARED_DATA", Path(__file__).resolve().parent.parent.parent / "shared" / "data"))
+DEFAULT = DATA / "web-dev10" / "images" / "R_GImag0001.png"
 
 
 def best_ms(f, n=5):

@@ -1,7 +1,8 @@
 """Speed of the geo-localization search (DESIGN "Performance principles").
 
-Prints, measured in the same run on real SRTM terrain (data/dem/N36E137.hgt, or
-../shared/data/dem/ when the committed tile is absent):
+Prints, measured in the same run on real SRTM terrain (data/dem/N36E137.hgt, or the
+``dem/`` folder of the real-data folder ``SKYLINE_SHARED_DATA`` when the committed tile
+is absent):
 
 1. one fitness evaluation (eq. 7.1) from the panoramic profile against one with the
    skyline re-rendered per particle by open3d ray casting (each image column bisected
@@ -35,10 +36,11 @@ SEARCH = dict(window_deg=(15.0, 6.0, 6.0), n_particles=30, n_iterations=100, res
 
 
 def tile():
-    for p in (REPO / "data" / "dem" / "N36E137.hgt", REPO.parent / "shared" / "data" / "dem" / "N36E137.hgt"):
+    data = Path(os.environ.get("SKYLINE_SHARED_DATA", REPO.parent / "shared" / "data"))
+    for p in (REPO / "data" / "dem" / "N36E137.hgt", data / "dem" / "N36E137.hgt"):
         if p.is_file():
             return p
-    sys.exit("no N36E137.hgt found (data/dem/ or ../shared/data/dem/)")
+    sys.exit(f"no N36E137.hgt found (data/dem/ or {data / 'dem'})")
 
 
 def best_of(fn, repeat=5, number=1):

@@ -1,4 +1,4 @@
-"""Benchmark of the synthetic scene generator (issue "Synthetic mountain scenes", Budget).
+"""Benchmark of the synthetic scene generator against its time budget.
 
 Renders a few full-size images of every preset of config.yaml, prints seconds per image
 (wall and CPU) and the extrapolated time of all data sets (the budget: ~460 images at

@@ -1,5 +1,5 @@
 """Rule `geoloc_real`: chapter 7 on the real photos of a data set with GPS and focal
-length (CH1) against the SRTM tiles of ``geoloc.real.dem_dir`` (issue 13).
+length (CH1) against the SRTM tiles of ``geoloc.real.dem_dir`` (7.2).
 
 For each photo (:func:`skyline.geolocate.real_photo_record`): the reference orientation
 (truth skyline of the sky mask aligned with the DEM skyline over the whole circle, kept

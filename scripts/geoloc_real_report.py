@@ -43,7 +43,7 @@ with script_logging(snakemake) as log:
     write_table(ts, snakemake.output.summary, title="Real photos: chapter 7 summary (references "
                 "kept and rejected, targets)", thesis_section="7.2.2",
                 notes="median_truth_px / within_6px: per-photo mean |rendered - truth| "
-                      "over the columns where both exist, over every photo (issue 13's "
+                      "over the columns where both exist, over every photo (accuracy "
                       "targets: median <= 4 px, >= 70 % within 6 px). rejected: reasons "
                       "read from the evidence (tiles missing in view, DEM coverage, horizon "
                       "distance), a heuristic. Seconds per photo: "

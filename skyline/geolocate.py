@@ -70,7 +70,7 @@ __all__ = [
 #: DEM reach around the camera (m): CH1 skylines lie up to ~80 km away.
 RADIUS_M = 80_000.0
 #: Terrain nearer than this is ignored (m): a coarse DEM cell next to a camera on a
-#: slope stands too high and hides the view (issue 13's feasibility check).
+#: slope stands too high and hides the view (found when checking real CH1 photos).
 MIN_DISTANCE_M = 300.0
 #: Share of the worst columns left out of the skyline distance.
 TRIM = 0.2
@@ -652,7 +652,7 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
                       window_deg=(15.0, 6.0, 6.0), reference_max_px=3.0, trim=TRIM,
                       missing_tiles=(), lat=None, lon=None, radius_m=RADIUS_M, distortion=False,
                       score=None, pso=None, seed=0, cap_px=CAP_PX):
-    """Chapter 7 on one real photo (issue 13): reference orientation, then localization
+    """Chapter 7 on one real photo (7.2): reference orientation, then localization
     from the photo alone.
 
     1. **Reference** (the thesis aligned photo and DEM by hand, 7.2.1): the truth skyline
@@ -798,7 +798,7 @@ def real_tables(solutions, thresholds=(0.5, 1.0, 2.0), good_px=(4.0, 6.0)):
     photo's truth skyline, over every photo (the search needs no reference) and over
     the reference photos. Table 7.2: angle errors against the reference orientation
     (reference photos only), shares within ``thresholds``. Summary: photos, references
-    kept and the rejection reasons, the issue's targets (median of the per-photo truth
+    kept and the rejection reasons, the accuracy targets (median of the per-photo truth
     distance, shares within ``good_px``), seconds per photo.
     """
     import pandas as pd

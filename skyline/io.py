@@ -1,4 +1,4 @@
-"""The Parquet data contracts of the pipeline (``../shared/DESIGN.md``, "Data contracts").
+"""The Parquet data contracts of the pipeline (README "Outputs").
 
 Every tabular output is a Parquet file readable with plain ``pandas.read_parquet``. This
 module is the only code that knows the encodings; each writer checks its schema before

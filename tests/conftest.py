@@ -90,7 +90,8 @@ def collection_run():
 
 @pytest.fixture(scope="session")
 def shared_data():
-    """Path to ``../shared/data`` (real photos and DEM tiles); skips when it is absent."""
+    """Path to the real-data folder (``SKYLINE_SHARED_DATA``, by default ``shared/data``
+    beside the repository: real photos and DEM tiles); skips when it is absent."""
     if not SHARED_DATA.is_dir():
         pytest.skip(f"real data folder {SHARED_DATA} is absent (tests on real photos skipped)")
     return SHARED_DATA

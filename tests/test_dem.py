@@ -239,7 +239,7 @@ def test_real_srtm_tile_in_repo():
 
 
 def test_tangent_plane_frame_has_true_bearings():
-    # the case: 80 km diagonals at 46.9 N, where an equirectangular map bends
+    # the case that matters: 80 km diagonals at 46.9 N, where an equirectangular map bends
     # bearings by ~0.4 degree
     lat0, lon0 = 46.9, 8.0
     for az in (45.0, 135.0, 225.0, 315.0, 10.0):
