@@ -32,11 +32,28 @@ def _describe(error, config):
 
 
 def validate_config(config, schema_path):
-    """Validate ``config`` (a dict) and fill in schema defaults.
+    """Validate a config against the schema and fill in the schema's defaults.
 
-    Raises :class:`ConfigError` with every problem, each naming its key (for example
-    ``config key 'edges.sigma': -1 is less than the minimum of 0``). Dataset names must
-    be unique and synthetic presets must exist.
+    Beyond the schema: data set names must be unique, synthetic presets must exist, and
+    the cross-field checks of :func:`cross_field_problems` hold.
+
+    Parameters
+    ----------
+    config : dict
+        The merged config; defaults are filled in place.
+    schema_path : str or Path
+        The JSON Schema (draft 2020-12) file.
+
+    Returns
+    -------
+    dict
+        ``config`` itself.
+
+    Raises
+    ------
+    ConfigError
+        With every problem, one line each naming its key (for example ``config key
+        'edges.sigma': -1 is less than the minimum of 0``).
     """
     schema = yaml.safe_load(Path(schema_path).read_text())
     validator_cls = jsonschema.validators.validator_for(schema)
@@ -73,11 +90,23 @@ def _ranges(tree, key):
 
 
 def cross_field_problems(config):
-    """Problems the schema cannot see because they relate two keys, one line each naming
-    the keys: a Canny sweep whose lowest threshold is above its highest (3.1, an empty
-    sweep), a training split larger than its synthetic data set or without its size, a
-    list split without ids, a ``[lo, hi]`` range of a synthetic preset with ``lo > hi``,
-    an even verification window (5.2 needs a centre)."""
+    """Problems the schema cannot see because they relate two keys.
+
+    A Canny sweep whose lowest threshold is above its highest (3.1, an empty sweep), a
+    training split larger than its synthetic data set or without its size, a list split
+    without ids, a ``[lo, hi]`` range of a synthetic preset with ``lo > hi``, an even
+    verification window (5.2 needs a centre). Real data sets' sizes need their folders:
+    :func:`skyline.datasets.dataset_problems`.
+
+    Parameters
+    ----------
+    config : dict
+
+    Returns
+    -------
+    list of str
+        One line per problem naming the keys; empty when there is none.
+    """
     out = []
     edges = config.get("edges") or {}
     if "high_min" in edges and "high_max" in edges and edges["high_min"] > edges["high_max"]:
@@ -122,9 +151,23 @@ def _fill_defaults(instance, schema):
 
 
 def read_yaml(path):
-    """The mapping in YAML file ``path``; a missing file, a syntax error (with its line
-    and column) or a document that is not a mapping raise :class:`ConfigError` naming the
-    file."""
+    """The mapping in a YAML config file.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    dict
+        Empty for an empty file.
+
+    Raises
+    ------
+    ConfigError
+        Naming the file for a missing file or a folder, a syntax error (with its line
+        and column) or a document that is not a mapping.
+    """
     path = Path(path)
     if path.is_dir():
         raise ConfigError(f"{path}: is a folder, not a config file")
@@ -207,7 +250,22 @@ def load_config(path, schema_path=None, overlays=()):
 
 
 def dataset_config(config, name):
-    """The entry of ``config['datasets']`` called ``name``."""
+    """The entry of ``config['datasets']`` called ``name``.
+
+    Parameters
+    ----------
+    config : dict
+    name : str
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    ConfigError
+        When there is no such data set.
+    """
     for d in config["datasets"]:
         if d["name"] == name:
             return d

@@ -94,11 +94,28 @@ class SVMModel:
 
 
 def train_svm(patches, labels, *, C=1.0, normalization="global", seed=0, max_iter=5000):
-    """Train a linear SVM (thesis 3.4.1) on normalized patches; returns :class:`SVMModel`.
+    """Train the linear SVM of the DCSI on normalized patches (thesis 3.4.1).
 
     Uses scikit-learn's ``LinearSVC`` (hinge loss, L2 penalty, ``C``) followed by a Platt
     fit (logistic regression of the labels on the decision values) for ``"sigmoid"``
     scores.
+
+    Parameters
+    ----------
+    patches : array_like (n, 256)
+        Flattened 16x16 patches, normalized with ``normalization``.
+    labels : array_like of bool (n,)
+        True for a horizon patch; both classes needed.
+    C : float
+        SVM penalty.
+    normalization : str
+        The patch normalization the model expects (:data:`NORMALIZATIONS`).
+    seed : int
+    max_iter : int
+
+    Returns
+    -------
+    SVMModel
     """
     from sklearn.linear_model import LogisticRegression
     from sklearn.svm import LinearSVC
@@ -268,8 +285,20 @@ def decision_reference(image, model, points=None):
 def raw_to_score(raw, model, score_norm="minmax"):
     """Map raw classifier outputs to scores in [0, 1] (thesis 3.5.1; module docstring).
 
-    ``score_norm``: ``"minmax"``, ``"sigmoid"``, or a dict choosing one per classifier
-    (keys ``"svm"`` and ``"cnn"``).
+    Parameters
+    ----------
+    raw : array_like
+        Decision values (SVM) or logits (CNN); NaN where not computed.
+    model : SVMModel or CNN
+        The classifier (its Platt pair for the SVM's ``"sigmoid"``).
+    score_norm : str or dict
+        ``"minmax"`` (over the finite values), ``"sigmoid"``, or a dict choosing one per
+        classifier (keys ``"svm"`` and ``"cnn"``).
+
+    Returns
+    -------
+    ndarray of float64
+        Same shape as ``raw``.
     """
     raw = np.asarray(raw, dtype=np.float64)
     if isinstance(score_norm, dict):  # per classifier, e.g. {"svm": "sigmoid", "cnn": "minmax"}
@@ -299,19 +328,45 @@ def _normalized(values, model, score_norm):
 def dcsi(image, model, score_norm="minmax", region=None):
     """The DCSI ``S(i, j)`` in [0, 1] of an image (thesis 3.5.1), by the fast path.
 
-    ``region`` (bool (H, W), optional): compute the score only there
-    (:func:`decision_values`); ``"minmax"`` then normalizes over the region, and pixels
-    outside it score 0 (no horizon evidence).
+    Parameters
+    ----------
+    image : array_like (H, W) or (H, W, C)
+        Any image (converted with ``to_gray``).
+    model : SVMModel or CNN
+        The patch classifier (:func:`load_model`).
+    score_norm : str or dict
+        See :func:`raw_to_score`.
+    region : ndarray of bool (H, W), optional
+        Compute the score only there (:func:`decision_values`); ``"minmax"`` then
+        normalizes over the region, and pixels outside it score 0 (no horizon evidence).
+
+    Returns
+    -------
+    ndarray of float64 (H, W)
     """
     return raw_to_score(decision_values(image, model, region), model, score_norm)
 
 
 def mdcsi(score, m=75, c=0.0):
-    """The reduced DCSI ``S_+`` (thesis eq. 3.13): per column the ``m`` highest scores
-    are kept and every other pixel is set to the low score ``c``.
+    """The reduced DCSI ``S_+`` (thesis eq. 3.13): per column the ``m`` highest scores are
+    kept and every other pixel is set to the low score ``c``.
 
     Ties at the m-th score are broken by row (the upper pixel wins), so exactly
-    ``min(m, H)`` pixels per column keep their score. Returns a new float64 array.
+    ``min(m, H)`` pixels per column keep their score.
+
+    Parameters
+    ----------
+    score : array_like (H, W)
+        A DCSI.
+    m : int
+        Scores kept per column (thesis: 75).
+    c : float
+        The score of every other pixel.
+
+    Returns
+    -------
+    ndarray of float64 (H, W)
+        A new array.
     """
     score = np.asarray(score, dtype=np.float64)
     h = score.shape[0]
@@ -330,12 +385,21 @@ def mdcsi(score, m=75, c=0.0):
 
 def score_to_cost(score):
     """Nodal cost of a score image (eqs. 3.12 / 3.14 with scores reversed, 3.3.3):
-    ``Psi = 1 - S``, so the shortest path maximizes the sum of classification scores."""
+    ``Psi = 1 - S``, so the shortest path maximizes the sum of classification scores.
+
+    Parameters
+    ----------
+    score : array_like (H, W)
+
+    Returns
+    -------
+    ndarray of float64 (H, W)
+    """
     return 1.0 - np.asarray(score, dtype=np.float64)
 
 
 def detect_path(score, delta=1, link_weight=0.0):
-    """Shortest path through ``1 - score`` (thesis 3.5.3), returns :class:`skyline.dp.DPResult`.
+    """Shortest path through ``1 - score`` (thesis 3.5.3).
 
     ``delta = 1``: node ``i`` of column ``j`` links to rows ``i - 1, i, i + 1`` of column
     ``j + 1``; source and sink links cost zero. Link cost ``link_weight * |i - k|``: the
@@ -343,6 +407,17 @@ def detect_path(score, delta=1, link_weight=0.0):
     contrast to conventional approaches" (``link_weight = 0``, the default), while its
     eq. 3.15 writes ``|i - k|`` (``link_weight = 1``, a variant; it flattens steep ridges
     because one row of displacement costs as much as the whole score range).
+
+    Parameters
+    ----------
+    score : array_like (H, W)
+        A DCSI or mDCSI in [0, 1].
+    delta : int
+    link_weight : float
+
+    Returns
+    -------
+    skyline.dp.DPResult
     """
     from .dp import shortest_path
 
@@ -351,7 +426,19 @@ def detect_path(score, delta=1, link_weight=0.0):
 
 # --------------------------------------------------------------------------- model files
 def model_to_bytes(model, meta=None):
-    """Serialize an SVM (``.npz`` of plain arrays) or a CNN (torch ``state_dict``)."""
+    """Serialize a patch classifier: an SVM as an ``.npz`` of plain arrays, a CNN as a torch
+    ``state_dict``; neither holds pickled objects.
+
+    Parameters
+    ----------
+    model : SVMModel or CNN
+    meta : dict, optional
+        JSON-serializable training information, merged over the model's own.
+
+    Returns
+    -------
+    bytes
+    """
     if is_cnn(model):
         return _cnn().to_bytes(model, meta)
     buf = io.BytesIO()
@@ -404,11 +491,25 @@ def _svm_from_npz(data):
 
 
 def model_from_bytes(data):
-    """Inverse of :func:`model_to_bytes`: ``(model, meta)``; never unpickles.
+    """Inverse of :func:`model_to_bytes`; never unpickles.
 
     The kind is recognised by content, not by file name: an ``.npz`` with the SVM arrays
     (shapes, finite values and header checked) or a torch ``state_dict`` of a patch CNN
-    (:func:`skyline.cnn.from_bytes`). Anything else raises ``ValueError`` saying why.
+    (:func:`skyline.cnn.from_bytes`).
+
+    Parameters
+    ----------
+    data : bytes
+
+    Returns
+    -------
+    model : SVMModel or CNN
+    meta : dict
+
+    Raises
+    ------
+    ValueError
+        Saying why the bytes are not a model.
     """
     members = _npz_members(data)
     if members is None:
@@ -425,7 +526,15 @@ def model_from_bytes(data):
 
 
 def save_model(model, path, meta=None):
-    """Write a model file (``.npz`` for the SVM, ``.pt`` state_dict for the CNN), atomically."""
+    """Write a model file atomically (``.npz`` for the SVM, ``.pt`` state_dict for the CNN).
+
+    Parameters
+    ----------
+    model : SVMModel or CNN
+    path : str or Path
+    meta : dict, optional
+        JSON-serializable training information (:func:`model_to_bytes`).
+    """
     from .io import atomic_path
 
     with atomic_path(path) as tmp:
@@ -433,10 +542,22 @@ def save_model(model, path, meta=None):
 
 
 def load_model(path):
-    """Read a model written by :func:`save_model`: ``(model, meta)``.
+    """Read a model written by :func:`save_model`.
 
-    A missing, unreadable or invalid file (wrong arrays or weights, NaN values, a
-    foreign header; see :func:`model_from_bytes`) raises ``BadInputError`` naming it.
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    model : SVMModel or CNN
+    meta : dict
+
+    Raises
+    ------
+    BadInputError
+        Naming the file when it is missing, unreadable or invalid (wrong arrays or
+        weights, NaN values, a foreign header; see :func:`model_from_bytes`).
     """
     from .errors import BadInputError
 

@@ -291,8 +291,23 @@ def shortest_path(cost, delta=1, link_weight=0.0, intra_stage=False, start_col=0
 
 
 def cost_from_nodes(shape, points, values=0.0, fill=np.inf):
-    """Dense cost map of a sparse graph: ``values`` at ``points`` (``(row, col)``), ``fill``
-    (default ``inf``: no node) elsewhere; e.g. the edge nodes of eq. 2.2 or 3.4."""
+    """Dense cost map of a sparse graph, e.g. the edge nodes of eq. 2.2 or 3.4.
+
+    Parameters
+    ----------
+    shape : (int, int)
+        ``(H, W)`` of the map.
+    points : array_like (n, 2)
+        ``(row, col)`` of the nodes.
+    values : float or array_like (n,)
+        Their nodal costs.
+    fill : float
+        Cost elsewhere (default ``inf``: no node).
+
+    Returns
+    -------
+    ndarray of float64 (H, W)
+    """
     cost = np.full(shape, float(fill), dtype=np.float64)
     points = np.asarray(points, dtype=np.int64).reshape(-1, 2)
     cost[points[:, 0], points[:, 1]] = values

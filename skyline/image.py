@@ -70,10 +70,23 @@ def _header_size(path):
 def load_image(path, max_pixels=None):
     """Read an image file as stored (grey, RGB, RGBA; 8 or 16 bit).
 
-    Returns an array of shape ``(H, W)`` or ``(H, W, C)`` with colour channels in RGB
-    order. Raises :class:`BadInputError` naming the file when it is missing, a folder,
-    empty, unreadable or truncated, or (with ``max_pixels``) larger than ``max_pixels``
-    pixels, which is checked from the header before decoding.
+    Parameters
+    ----------
+    path : str or Path
+    max_pixels : int, optional
+        Refuse images with more pixels, checked from the file header before decoding (a
+        decompression bomb is never decoded).
+
+    Returns
+    -------
+    ndarray (H, W) or (H, W, C)
+        Colour channels in RGB(A) order, the file's dtype.
+
+    Raises
+    ------
+    BadInputError
+        Naming the file when it is missing, a folder, empty, unreadable, truncated or too
+        large.
     """
     path = Path(path)
     if path.is_dir():

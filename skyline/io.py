@@ -176,6 +176,16 @@ def atomic_path(path):
 
     On any exception the temporary file is removed and ``path`` is left untouched, so a
     failed write never leaves a half-written output behind.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file to write; its folder is created when absent.
+
+    Yields
+    ------
+    Path
+        A temporary file in the same folder (so the final rename is atomic).
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -340,7 +350,28 @@ def _check(df, required, optional, what, source=""):
 
 # --------------------------------------------------------------------------- rasters
 def encode_raster(raster):
-    """Encode one 2-D raster as ``(png_bytes, dtype, scale, offset)`` (lossless for ints)."""
+    """Encode one 2-D raster as a lossless PNG (the raster files' ``data`` column).
+
+    Parameters
+    ----------
+    raster : array_like (H, W)
+        Bool, integer (range within 16 bits) or finite float (NaN allowed).
+
+    Returns
+    -------
+    data : bytes
+        The PNG.
+    dtype : str
+        The raster's dtype name.
+    scale, offset : float
+        ``value = offset + scale * q`` of the stored 16-bit codes ``q`` (1 and 0, or the
+        integer minimum, for integer rasters).
+
+    Raises
+    ------
+    SchemaError
+        For a raster that is not 2-D, holds infinities or does not fit 16 bits.
+    """
     raster = np.asarray(raster)
     if raster.ndim != 2:
         raise SchemaError(f"a raster must be 2-D, got shape {raster.shape}")
@@ -426,7 +457,26 @@ def write_rasters(rasters, path, **metadata):
 
 
 def read_rasters(path, image_ids=None):
-    """Read a raster Parquet file as ``{image_id: array}`` (optionally only ``image_ids``)."""
+    """Read a raster Parquet file of :func:`write_rasters`.
+
+    Parameters
+    ----------
+    path : str or Path
+        The raster file (schema checked).
+    image_ids : iterable of str, optional
+        Read only these images (default: all).
+
+    Returns
+    -------
+    dict of str to ndarray
+        The 2-D rasters by image id, in the dtype they were written with (floats to
+        within their quantization step).
+
+    Raises
+    ------
+    SchemaError
+        When the file does not follow the raster schema, naming it.
+    """
     df = pd.read_parquet(path)
     _check(df, RASTER_COLUMNS, {}, "raster table", path)
     if image_ids is not None:
@@ -443,7 +493,18 @@ def read_rasters(path, image_ids=None):
 
 
 def iter_rasters(path):
-    """Yield ``(image_id, array)`` one at a time (constant memory for large data sets)."""
+    """The rasters of a file of :func:`write_rasters`, one at a time (constant memory for
+    large data sets).
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Yields
+    ------
+    (str, ndarray)
+        Image id and its 2-D raster, in file order.
+    """
     pf = pq.ParquetFile(path)
     for batch in pf.iter_batches(batch_size=16):
         df = batch.to_pandas()
@@ -458,7 +519,22 @@ def _float32_lists(values):
 
 
 def write_manifest(df, path):
-    """Write a manifest (one row per image; schema in the module docstring)."""
+    """Write a manifest, one row per image (schema in the module docstring), atomically.
+
+    Parameters
+    ----------
+    df : DataFrame
+        The manifest rows: ``image_id`` unique, ``split`` ``train`` / ``test``,
+        ``gt_rows`` with ``width`` values each; not modified.
+    path : str or Path
+        The Parquet file.
+
+    Raises
+    ------
+    SchemaError
+        When a column is missing or of the wrong kind, an id repeats or a ground truth
+        has the wrong length.
+    """
     _check(df, MANIFEST_COLUMNS, MANIFEST_OPTIONAL, "manifest")
     df = df.copy()
     if df["image_id"].duplicated().any():
@@ -487,7 +563,17 @@ def write_manifest(df, path):
 
 
 def read_manifest(path):
-    """Read a manifest; ``gt_rows`` come back as float32 arrays."""
+    """Read a manifest of :func:`write_manifest`.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    DataFrame
+        One row per image; ``gt_rows`` as float32 arrays.
+    """
     df = pd.read_parquet(path)
     _check(df, MANIFEST_COLUMNS, MANIFEST_OPTIONAL, "manifest", path)
     df["gt_rows"] = _float32_lists(df["gt_rows"])
@@ -496,7 +582,16 @@ def read_manifest(path):
 
 # --------------------------------------------------------------------------- paths
 def write_paths(df, path):
-    """Write skyline paths (one row per image and method; schema in the module docstring)."""
+    """Write skyline paths, one row per image and method (schema in the module docstring),
+    atomically.
+
+    Parameters
+    ----------
+    df : DataFrame
+        The paths (``rows`` one value per column, NaN outside the path); not modified.
+    path : str or Path
+        The Parquet file.
+    """
     _write_rows_table(df, path, PATH_COLUMNS, "paths table", PATH_OPTIONAL)
 
 
@@ -522,7 +617,17 @@ def _write_rows_table(df, path, columns, what, optional=None):
 
 
 def read_paths(path):
-    """Read a paths table; ``rows`` come back as float32 arrays."""
+    """Read a paths table of :func:`write_paths`.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    DataFrame
+        ``rows`` as float32 arrays.
+    """
     df = pd.read_parquet(path)
     _check(df, PATH_COLUMNS, PATH_OPTIONAL, "paths table", path)
     df["rows"] = _float32_lists(df["rows"])
@@ -530,7 +635,16 @@ def read_paths(path):
 
 
 def write_detections(df, path):
-    """Write ``skyline detect`` results (one row per photo; schema in the module docstring)."""
+    """Write ``skyline detect`` results, one row per photo (schema in the module
+    docstring), atomically.
+
+    Parameters
+    ----------
+    df : DataFrame
+        The detections; not modified.
+    path : str or Path
+        The Parquet file.
+    """
     _write_rows_table(df, path, DETECT_COLUMNS, "detections table")
 
 
@@ -542,31 +656,74 @@ def _read_rows_table(path, columns, what):
 
 
 def read_detections(path):
-    """Read a detections table; ``rows`` come back as float32 arrays."""
+    """Read a detections table of :func:`write_detections`.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    DataFrame
+        ``rows`` as float32 arrays.
+    """
     return _read_rows_table(path, DETECT_COLUMNS, "detections table")
 
 
 def write_collection(df, path):
-    """Write collection detections (one row per photo; schema in the module docstring).
+    """Write collection detections, one row per photo (schema in the module docstring),
+    atomically.
 
     A workflow result: wall-clock columns (:data:`TIMING_COLUMNS`) are not stored, so the
     same photos and config give the same bytes; take them off first with
-    :func:`split_timings` to keep them (rule ``collection_shard`` does)."""
+    :func:`split_timings` to keep them (rule ``collection_shard`` does).
+
+    Parameters
+    ----------
+    df : DataFrame
+        The detections; not modified.
+    path : str or Path
+        The Parquet file.
+    """
     df = df.drop(columns=[c for c in df.columns if c in TIMING_COLUMNS])
     _write_rows_table(df, path, COLLECTION_COLUMNS, "collection detections table")
 
 
 def read_collection(path):
-    """Read collection detections; ``rows`` come back as float32 arrays."""
+    """Read collection detections of :func:`write_collection`.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    DataFrame
+        ``rows`` as float32 arrays.
+    """
     return _read_rows_table(path, COLLECTION_COLUMNS, "collection detections table")
 
 
 # --------------------------------------------------------------------------- tables
 def write_table(df, path, title="", thesis_section="", notes=""):
-    """Write a result table; ``X_thesis`` columns hold the thesis's value for ``X``.
+    """Write a result table atomically; ``X_thesis`` columns hold the thesis's value for
+    ``X``.
 
-    ``title``, ``thesis_section`` and ``notes`` go into the Parquet metadata, where the
-    report reads them.
+    Parameters
+    ----------
+    df : DataFrame
+        Unique string column names; str, numeric or bool values; every ``X_thesis``
+        beside its ``X``.
+    path : str or Path
+        The Parquet file.
+    title, thesis_section, notes : str
+        Stored in the Parquet metadata, where the report reads them
+        (:func:`read_table_meta`).
+
+    Raises
+    ------
+    SchemaError
+        When the table breaks one of the rules above.
     """
     if not isinstance(df, pd.DataFrame) or df.shape[1] == 0:
         raise SchemaError("a table must be a non-empty pandas DataFrame")
@@ -585,12 +742,31 @@ def write_table(df, path, title="", thesis_section="", notes=""):
 
 
 def read_table(path):
-    """Read a result table as a plain DataFrame."""
+    """Read a result table of :func:`write_table`.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    DataFrame
+    """
     return pd.read_parquet(path)
 
 
 def read_table_meta(path):
-    """The ``title`` / ``thesis_section`` / ``notes`` stored with a table."""
+    """The metadata stored with a table by :func:`write_table`.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    dict
+        ``title``, ``thesis_section`` and ``notes`` (empty strings when absent).
+    """
     meta = pq.read_schema(path).metadata or {}
     raw = meta.get(b"skyline")
     return json.loads(raw) if raw else {"title": "", "thesis_section": "", "notes": ""}
@@ -598,9 +774,23 @@ def read_table_meta(path):
 
 # --------------------------------------------------------------------------- timings
 def split_timings(df, keys=("image_id",)):
-    """``(result, timings)``: ``df`` without its :data:`TIMING_COLUMNS`, and a frame of
-    the ``keys`` columns present plus those timing columns (for :func:`write_timings`).
-    ``df`` is not modified."""
+    """Separate the wall-clock columns from a result frame (so results stay byte-identical
+    run to run).
+
+    Parameters
+    ----------
+    df : DataFrame
+        Not modified.
+    keys : sequence of str
+        The key columns to keep beside the timings (those present).
+
+    Returns
+    -------
+    result : DataFrame
+        ``df`` without its :data:`TIMING_COLUMNS`.
+    timings : DataFrame
+        The ``keys`` columns present plus the timing columns (for :func:`write_timings`).
+    """
     timing = [c for c in df.columns if c in TIMING_COLUMNS]
     key_cols = [c for c in keys if c in df.columns]
     return df.drop(columns=timing), df[key_cols + timing].reset_index(drop=True)
@@ -608,9 +798,21 @@ def split_timings(df, keys=("image_id",)):
 
 def write_timings(df, path, title=""):
     """Write a timing table (wall-clock seconds of a rule's work, keyed like the rows of
-    its results) atomically; read it back with :func:`read_table`. Timings live under
-    ``results/benchmarks/`` beside Snakemake's benchmark files: they differ from run to
-    run, while every result file is byte-identical for the same config and seed."""
+    its results) atomically; read it back with :func:`read_table`.
+
+    Timings live under ``results/benchmarks/`` beside Snakemake's benchmark files: they
+    differ from run to run, while every result file is byte-identical for the same
+    config and seed.
+
+    Parameters
+    ----------
+    df : DataFrame
+        Key and timing columns (an empty frame writes an empty ``seconds`` column).
+    path : str or Path
+        The Parquet file.
+    title : str
+        Stored in the metadata.
+    """
     if not isinstance(df, pd.DataFrame):
         raise SchemaError(f"timings must be a pandas DataFrame, got {type(df).__name__}")
     if df.shape[1] == 0:
@@ -621,7 +823,17 @@ def write_timings(df, path, title=""):
 
 # --------------------------------------------------------------------------- figures
 def write_figure(fig, path, dpi=110, tight=False):
-    """Save a matplotlib figure as PNG atomically and close it (report figures)."""
+    """Save a matplotlib figure as PNG atomically and close it (report figures).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    path : str or Path
+        The PNG file.
+    dpi : int
+    tight : bool
+        Apply ``tight_layout`` first.
+    """
     import matplotlib.pyplot as plt
 
     if tight:

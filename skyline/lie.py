@@ -152,9 +152,26 @@ def lie_path(edges, delta=1, tog=4, edge_cost=1.0, dummy_cost=10.0, nonedge_cost
     again, so a path is always returned (it crosses the gap with as few non-edge nodes
     as possible); ``fallback_cost=None`` returns the empty result instead.
 
-    ``link_weight`` is the link cost per row of displacement. Lie et al. (eq. 2.3) use
-    ``|i - k|``, i.e. ``link_weight = 1`` (the config's ``dp.link_weight``); the default
-    0 is the package-wide one of :func:`skyline.dp.shortest_path`.
+    Parameters
+    ----------
+    edges : ndarray of bool (H, W)
+        The edge map (nodes of eq. 2.2).
+    delta : int
+        DP neighbourhood (eq. 2.3).
+    tog : int
+        Tolerance of gap (see :func:`fill_gaps`).
+    edge_cost, dummy_cost, nonedge_cost : float
+        Nodal costs of edge, dummy (gap) and other pixels (:func:`lie_cost`).
+    top_bias : bool
+        The eq. 2.4 bias on the first and last stage towards the top.
+    link_weight : float
+        Link cost per row of displacement. Lie et al. (eq. 2.3) use ``|i - k|``, i.e.
+        ``link_weight = 1`` (the config's ``dp.link_weight``); the default 0 is the
+        package-wide one of :func:`skyline.dp.shortest_path`.
+    fallback_cost : float or None
+        See above.
+    node_cost : ndarray (H, W), optional
+        Per-pixel costs used instead of ``edge_cost`` at the edges (:func:`lie_cost`).
 
     Returns
     -------

@@ -568,8 +568,22 @@ def save_classifiers(classifiers, path, meta=None):
 
 
 def load_classifiers(path):
-    """Read a file of :func:`save_classifiers`: ``({name: GaussianClassifier}, meta)``;
-    never unpickles. A missing or corrupt file raises ``BadInputError`` naming it."""
+    """Read a file of :func:`save_classifiers`; never unpickles.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    classifiers : dict of str to GaussianClassifier
+    meta : dict
+
+    Raises
+    ------
+    BadInputError
+        Naming the file when it is missing or corrupt.
+    """
     from .errors import BadInputError
 
     path = Path(path)
