@@ -76,8 +76,20 @@ class Assessment:
 
 
 def select_verifier(verifier, name=DEFAULT_CLASSIFIER):
-    """A :class:`skyline.verify.GaussianClassifier` from a classifier or a
-    ``{name: classifier}`` dict (as :func:`skyline.verify.load_classifiers` returns)."""
+    """The classifier to verify with (5.2, 4.5.7).
+
+    Parameters
+    ----------
+    verifier : GaussianClassifier or dict
+        A classifier, or ``{name: classifier}`` as :func:`skyline.verify.load_classifiers`
+        returns.
+    name : str
+        The classifier of a dict to use.
+
+    Returns
+    -------
+    skyline.verify.GaussianClassifier
+    """
     if isinstance(verifier, _verify.GaussianClassifier):
         return verifier
     if isinstance(verifier, dict):
@@ -127,6 +139,11 @@ def assess(score, result, verifier, *, threshold=0.5, extent=True, window=3, rel
     typicality : float or None
         Chi-square quantile of the good class beyond which the confidence shrinks
         (module docstring; ours); None: the posterior alone.
+
+    Returns
+    -------
+    Assessment
+        Confidence, verdict (:data:`VERDICTS`) and the visible extent.
     """
     clf = select_verifier(verifier, classifier)
     score = np.asarray(score, dtype=np.float64)
@@ -170,8 +187,19 @@ def _typicality_factor(clf, x, level):
 
 
 def apply_extent(rows, assessment):
-    """``rows`` (float32 copy) with NaN outside the assessment's extent (all NaN for
-    ``no_horizon``)."""
+    """A path with NaN outside its assessed extent (all NaN for ``no_horizon``).
+
+    Parameters
+    ----------
+    rows : array_like (W,)
+        The path.
+    assessment : Assessment
+
+    Returns
+    -------
+    ndarray of float32 (W,)
+        A copy.
+    """
     out = np.array(rows, dtype=np.float32, copy=True)
     if not assessment.has_extent:
         out[:] = np.nan
@@ -184,14 +212,37 @@ def apply_extent(rows, assessment):
 def verified_path(score, cost, verifier, *, delta=1, link_weight=0.0, m=75, c=0.0, partial=True,
                   window=3, rel_level=0.5, min_contrast=0.25, snap="peak", threshold=0.5, clip=True,
                   classifier=DEFAULT_CLASSIFIER):
-    """The skyline of one image with its assessment: ``(DPResult, Assessment)``.
+    """The skyline of one image with its assessment (4.5.7, 5.2).
 
-    ``score``: the image's DCSI (or mDCSI); ``cost``: the nodal cost the DP runs on (e.g.
-    ``1 - S_+`` or a fused cost of eqs. 4.2 / 4.3, the method the verifier was trained
-    for). With ``partial`` the visible extent comes from the mDCSI (``m``, ``c``, eq.
-    3.13) of ``score`` (5.2) and the DP runs between its start and end columns;
-    otherwise over the full width. The returned result's ``rows`` are NaN outside the
-    assessed extent (all NaN for ``no_horizon``).
+    With ``partial`` the visible extent comes from the mDCSI (``m``, ``c``, eq. 3.13) of
+    ``score`` (5.2) and the DP runs between its start and end columns; otherwise over the
+    full width.
+
+    Parameters
+    ----------
+    score : array_like (H, W)
+        The image's DCSI (or mDCSI).
+    cost : array_like (H, W)
+        The nodal cost the DP runs on (e.g. ``1 - S_+`` or a fused cost of eqs. 4.2 /
+        4.3: the method the verifier was trained for).
+    verifier : GaussianClassifier or dict
+        See :func:`assess`.
+    delta, link_weight
+        The DP's (:func:`skyline.dp.shortest_path`).
+    m, c
+        The mDCSI of the extent (eq. 3.13).
+    partial : bool
+        Find the visible extent first.
+    window, rel_level, min_contrast, snap
+        Parameters of :func:`skyline.partial.visible_extent`.
+    threshold, clip, classifier
+        See :func:`assess`.
+
+    Returns
+    -------
+    result : skyline.dp.DPResult
+        ``rows`` NaN outside the assessed extent (all NaN for ``no_horizon``).
+    assessment : Assessment
     """
     from dataclasses import replace
 
@@ -245,12 +296,24 @@ def follows_border(rows, height, tol=1.5, share=0.8):
 
 
 def context_extent(evidence, min_run=0.05):
-    """Visible extent ``(start, end)`` from the context network's column evidence.
+    """Visible extent from the context network's column evidence (ours).
 
     Only runs of columns *at the image's left or right edge* that the network finds all
     sky or all ground, at least ``min_run`` of the width long, are cut (strong evidence:
     a skyline that leaves the frame at a side); gaps inside the photo are bridged by the
-    path. ``(-1, -1)`` when no column has a skyline.
+    path.
+
+    Parameters
+    ----------
+    evidence : ColumnEvidence
+        :func:`skyline.context.column_evidence` of the photo.
+    min_run : float
+        Shortest run cut, as a share of the width.
+
+    Returns
+    -------
+    (int, int)
+        First and last column of the extent; ``(-1, -1)`` when no column has a skyline.
     """
     none = np.asarray(evidence.sky_col, bool) | np.asarray(evidence.ground_col, bool)
     w = none.size

@@ -82,7 +82,7 @@ def dataset_problems(datasets):
     for i, d in enumerate(datasets):
         if d.get("kind") == "synthetic":
             continue
-        if not Path(d.get("path", "")).is_dir():
+        if not d.get("path") or not Path(d["path"]).is_dir():
             if not d.get("optional", False):
                 out.append(f"config key 'datasets[{i}].path': folder {d.get('path')} of data set "
                            f"{d.get('name')!r} does not exist or is not a folder (set optional: "
