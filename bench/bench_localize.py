@@ -12,7 +12,7 @@ search's alone) against the Alpine SRTM tiles, measured in the same run:
    2 / 3 and whether both find the same orientation;
 4. the search in the thesis's window (15, 6, 6 degrees) around the found orientation
    shifted by (5, 2, 1) degrees;
-5. ``skyline localize`` end to end per photo (issue 13 item 4: at most 1 s with the
+5. ``skyline localize`` end to end per photo (target: at most 1 s with the
    thesis's window, at most 3 s with no yaw prior, on 2 cores): the command run in this
    process (:func:`skyline.cli.main`) on one photo at a time -- tiles read and stitched,
    the photo read, its skyline detected (the shipped default), the panorama, the search,
