@@ -2,7 +2,8 @@
 
     .venv/bin/python bench/bench_cost.py [PHOTO] [--sizes 0.25,0.5,1,2,4,16] [--out DIR]
 
-One real photo (default: the first of ../shared/data/web-dev10) is resized (area
+One real photo (default: the first of ``web-dev10`` in the real-data folder
+``SKYLINE_SHARED_DATA``, see the README's "Tests") is resized (area
 averaging down, bicubic up; aspect kept) to each size in megapixels and detected with the
 shipped default method in a fresh Python process per size and mode, so that the peak
 resident memory (``resource.getrusage(RUSAGE_SELF).ru_maxrss``: numpy, OpenCV and torch
@@ -80,9 +81,11 @@ def main(argv=None):
     args = ap.parse_args(argv)
     photo = args.photo
     if photo is None:
-        found = sorted((HERE.parent.parent / "shared" / "data" / "web-dev10" / "images").glob("*.png"))
+        web = Path(os.environ.get("SKYLINE_SHARED_DATA", HERE.parent.parent / "shared" / "data"))
+        web = web / "web-dev10" / "images"
+        found = sorted(web.glob("*.png"))
         if not found:
-            sys.exit("no photo given and ../shared/data/web-dev10 is absent")
+            sys.exit(f"no photo given and {web} is absent")
         photo = str(found[0])
     if args.child:
         return child(photo, float(args.child[0]), args.child[1])

@@ -13,12 +13,6 @@ REPO = Path(__file__).resolve().parent.parent
 PACKAGE = REPO / "skyline"
 SOURCES = sorted(PACKAGE.rglob("*.py")) + sorted((REPO / "scripts").glob("*.py")) + sorted((REPO / "bench").glob("*.py"))
 
-# Uses that the rewrite of the detect API removes (skyline/detect.py is being rewritten
-# on its own); a new entry here needs a reason.
-KNOWN = {
-    ("skyline/detect.py", "skyline.dcsi._is_cnn"),
-    ("bench/bench_detect.py", "skyline.detect._defaults"),
-}
 
 
 def _module_name(path):
@@ -99,7 +93,7 @@ def test_private_name_scan_finds_what_it_must(tmp_path):
 
 def test_no_module_uses_another_modules_private_names():
     uses = {(p.relative_to(REPO).as_posix(), u) for p in SOURCES for u in private_uses(p)}
-    assert uses - KNOWN == set()
+    assert uses == set()
 
 
 @pytest.mark.parametrize("pattern", [r"\.\./shared", r"/work/", r"\bissues? #?\d+", r"\bthe issue\b"])
@@ -116,8 +110,6 @@ def test_writers_take_the_object_before_the_path():
     bad = []
     for path in sorted(PACKAGE.rglob("*.py")):
         name = _module_name(path)
-        if name.startswith("skyline.detect"):
-            continue
         module = importlib.import_module(name)
         for fname, func in inspect.getmembers(module, inspect.isfunction):
             if func.__module__ != name or not re.match(r"(write|save)(_|$)", fname):
