@@ -1,4 +1,4 @@
-"""Rule `run_time`: where the time of the workflow went (issue 15 item 3), written to
+"""Rule `run_time`: where the time of the workflow went, written to
 results/benchmarks/tables/run_time.parquet and shown on the report's run-time page
 (results/benchmarks/report/speed.md).
 

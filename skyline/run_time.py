@@ -1,5 +1,5 @@
 """Where the time of a workflow run goes: per-rule job seconds, the critical path through
-the job graph and the idle core time (issue 15 item 3: a full default run within
+the job graph and the idle core time (a full default run within
 15 minutes on 2 cores needs to know which jobs bound it).
 
 The inputs are plain tables, read by :func:`skyline.workflow.read_benchmarks` (Snakemake's
