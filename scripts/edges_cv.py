@@ -17,17 +17,10 @@ import pandas as pd
 from skyline.edge_classifier import cv_folds, fn_fp, label_edges, train_svm
 from skyline.features import DIMENSIONS, descriptor, parse_kind
 from skyline.image import load_image
-from skyline.io import atomic_path, read_manifest, read_rasters, write_table
+from skyline.io import atomic_path, read_manifest, read_rasters
+from skyline.report import edges as report_edges
 from skyline.sampling import sample_keypoints
 from skyline.workflow import script_logging
-
-# Thesis Table 4.2: %FN mean, std, %FP mean, std
-THESIS = {"sift": (1.0224, 0.7890, 17.8090, 5.6089), "lbp": (5.0332, 8.3747, 10.6366, 8.0770),
-          "hog": (2.3285, 2.3498, 11.2331, 5.6616), "sift-lbp": (0.6915, 1.1827, 10.6065, 5.8949),
-          "sift-hog": (0.6624, 0.7436, 11.0801, 5.1797), "lbp-hog": (3.3647, 3.6415, 10.0737, 6.394),
-          "sift-lbp-hog": (7.1887, 8.1177, 4.8302, 4.0438)}
-LABEL = {"sift": "SIFT", "lbp": "LBP", "hog": "HOG", "sift-lbp": "SIFT+LBP", "sift-hog": "SIFT+HOG",
-         "lbp-hog": "LBP+HOG", "sift-lbp-hog": "SIFT+LBP+HOG"}
 
 with script_logging(snakemake) as log:
     p = snakemake.params
@@ -65,40 +58,20 @@ with script_logging(snakemake) as log:
                                 n_pos=int(yte.sum()), n_neg=int((~yte).sum())))
             log.info("fold %d %-13s %%FN %6.2f %%FP %6.2f", f, kind, fn, fp)
     res = pd.DataFrame(results)
-    rows = []
-    for kind in kinds:
-        r = res[res["feature"] == kind]
-        t = THESIS.get(kind, (np.nan,) * 4)
-        rows.append({"feature": LABEL.get(kind, kind), "dimension": DIMENSIONS[kind],
-                     "fn_mean": r["fn_pct"].mean(), "fn_mean_thesis": t[0],
-                     "fn_std": r["fn_pct"].std(ddof=1), "fn_std_thesis": t[1],
-                     "fp_mean": r["fp_pct"].mean(), "fp_mean_thesis": t[2],
-                     "fp_std": r["fp_pct"].std(ddof=1), "fp_std_thesis": t[3]})
-    table = pd.DataFrame(rows)
     n_tr, n_te = len(folds[0][0]), len(folds[0][1])
-    write_table(table, snakemake.output.table, title="% FP and % FN errors for various features",
-                thesis_section="Table 4.2 (4.2.2)",
-                notes=(f"{es['n_folds']}-fold cross validation on {p.dataset} ({n_tr} train / {n_te} test "
-                       f"images per fold); linear SVMs on standardized features; MSEE pixels within "
-                       f"{es['eval_tolerance']} rows of the truth are horizon edges, farther than "
-                       f"{s['margin']} rows non-horizon (at most {es['eval_max_neg']} per image)."))
+    table = report_edges.table_4_2(
+        res, kinds, DIMENSIONS,
+        notes=(f"{es['n_folds']}-fold cross validation on {p.dataset} ({n_tr} train / {n_te} test "
+               f"images per fold); linear SVMs on standardized features; MSEE pixels within "
+               f"{es['eval_tolerance']} rows of the truth are horizon edges, farther than "
+               f"{s['margin']} rows non-horizon (at most {es['eval_max_neg']} per image)."))
+    table.write(snakemake.output.table)
     with atomic_path(snakemake.output.folds) as tmp:
         pd.DataFrame(fold_rows).to_parquet(tmp, index=False)
     with atomic_path(snakemake.output.results) as tmp:
         res.to_parquet(tmp, index=False)
 
-    fig, ax = plt.subplots(figsize=(9, 4))
-    x = np.arange(len(table))
-    wdt = 0.2
-    ax.bar(x - 1.5 * wdt, table["fp_mean"], wdt, yerr=table["fp_std"], label="%FP (ours)", color="tab:blue")
-    ax.bar(x - 0.5 * wdt, table["fp_mean_thesis"], wdt, label="%FP (thesis)", color="tab:blue", alpha=0.4)
-    ax.bar(x + 0.5 * wdt, table["fn_mean"], wdt, yerr=table["fn_std"], label="%FN (ours)", color="tab:red")
-    ax.bar(x + 1.5 * wdt, table["fn_mean_thesis"], wdt, label="%FN (thesis)", color="tab:red", alpha=0.4)
-    ax.set_xticks(x, table["feature"], rotation=20)
-    ax.set_ylabel("% error (mean over folds)")
-    ax.set_title("Figure 4.1: % false positive and false negative errors per feature")
-    ax.legend(ncol=2, fontsize=8)
-    fig.tight_layout()
+    fig = report_edges.figure_4_1(table.df)
     with atomic_path(snakemake.output.figure) as tmp:
         fig.savefig(tmp, format="png", dpi=110)
     plt.close(fig)

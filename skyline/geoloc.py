@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import render
+from . import render, thesis
 from .camera import EYE_HEIGHT_M, REFRACTION
 from .dem import DEM, degree_lengths, fill_voids, ground_height, local_dem, stitch
 from .projection import ProfileProjector, pixel_rows, skyline_rows
@@ -312,11 +312,9 @@ def gaussian_band_score(gt_rows, height, sigma=2.0):
 
 
 # --------------------------------------------------------------------------- experiment
-THESIS_TABLE_7_1 = {"mean": 10.27, "std": 23.91}
-# Table 7.2 lists "X-, Y- and Z-angle"; we read them in the order of the thesis's
-# orientation vector X = [u, v, w] = [yaw, pitch, roll] (section 7.1.3).
-THESIS_TABLE_7_2 = {"yaw": ("X-angle", 1.43, 3.19), "pitch": ("Y-angle", 3.32, 8.09),
-                    "roll": ("Z-angle", 0.86, 1.47)}
+# Tables 7.1 / 7.2 of the thesis (skyline.thesis; 7.2 read as yaw / pitch / roll).
+THESIS_TABLE_7_1 = thesis.TABLE_7_1
+THESIS_TABLE_7_2 = thesis.TABLE_7_2
 ANGLES = ("yaw", "pitch", "roll")
 
 

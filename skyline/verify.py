@@ -43,6 +43,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import thesis
+
 __all__ = [
     "GOOD",
     "FAULTY",
@@ -93,12 +95,8 @@ CLASSIFIERS = {
 #: Row labels of Table 4.7 for the classifiers of ``CLASSIFIERS``.
 LABELS = {"1d_mean": "1D : mu vector", "1d_std": "1D : sigma vector", "2d_mean_std": "2D : mu & sigma vectors"}
 
-#: Table 4.7 of the thesis (per cent; the Switzerland set verified by Web-trained classifiers).
-TABLE_4_7_THESIS = {
-    "1d_mean": {"TP": 92.42, "TN": 50.75, "FP": 49.25, "FN": 7.57},
-    "1d_std": {"TP": 93.18, "TN": 82.09, "FP": 17.91, "FN": 6.81},
-    "2d_mean_std": {"TP": 89.39, "TN": 82.09, "FP": 17.91, "FN": 10.60},
-}
+#: Table 4.7 of the thesis (per cent): :data:`skyline.thesis.TABLE_4_7`.
+TABLE_4_7_THESIS = thesis.TABLE_4_7
 
 _LOG_2PI = float(np.log(2.0 * np.pi))
 
@@ -475,7 +473,7 @@ def rejection_rates(classifiers, nohorizon, reference, reference_good):
         rows.append({
             "classifier": LABELS.get(name, name), "name": name,
             "no_horizon_rejected_pct": 100.0 * rej_nh.mean() if len(rej_nh) else float("nan"),
-            "no_horizon_rejected_pct_thesis": 100.0,  # 5.1.1: all 40 classified faulty
+            "no_horizon_rejected_pct_thesis": thesis.NO_HORIZON_5_1["rejected_pct"],
             "n_no_horizon": int(len(rej_nh)),
             "horizon_rejected_pct": 100.0 * rej_ref.mean() if len(rej_ref) else float("nan"),
             "good_horizon_rejected_pct": (100.0 * rej_ref[reference_good].mean()

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from .io import read_table, read_table_meta
+from ..io import read_table, read_table_meta, write_table
 
 CHAPTERS = {
     "3": "Chapter 3 - Proposed approaches: edge-based and edge-less skyline detection",
@@ -29,6 +29,21 @@ CHAPTERS = {
     "7": "Chapter 7 - Visual geo-localization by PSO against a DEM",
     "data": "Data sets",
 }
+
+
+@dataclass(frozen=True)
+class Table:
+    """A result table with the metadata :func:`skyline.io.write_table` stores beside it
+    (what the table builders of ``skyline.report.*`` return)."""
+
+    df: pd.DataFrame
+    title: str
+    thesis_section: str
+    notes: str = ""
+
+    def write(self, path):
+        """Write the table with its metadata (:func:`skyline.io.write_table`)."""
+        write_table(self.df, path, title=self.title, thesis_section=self.thesis_section, notes=self.notes)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,131 @@
+"""Table and figure builders of skyline.report on constructed inputs with known answers."""
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+import pytest
+
+from skyline import thesis
+from skyline.io import read_table, read_table_meta
+from skyline.report import Table, accuracy, edges
+from skyline.report import partial as report_partial
+
+
+def test_table_4_1_reduction_beside_the_thesis():
+    stats = {"basalt": pd.DataFrame({"n_canny": [100, 200, 0], "n_canny_first": [400, 400, 10],
+                                     "n_msee": [50, 50, 5]}),
+             "alps5": pd.DataFrame({"n_canny": [10], "n_canny_first": [20], "n_msee": [10]})}
+    table, speed = edges.table_4_1(stats, {"basalt": [0.1, 0.3, 0.2], "alps5": [1.0]})
+    df = table.df.set_index("dataset")
+    # (100-50)/100 = 50 %, (200-50)/200 = 75 %; the image without Canny edges is left out
+    assert df.loc["basalt", "reduction_pct"] == pytest.approx(62.5)
+    assert df.loc["basalt", "reduction_vs_sweep_first_pct"] == pytest.approx((87.5 + 87.5 + 50.0) / 3)
+    assert df.loc["basalt", "reduction_pct_thesis"] == thesis.TABLE_4_1["basalt"]
+    assert np.isnan(df.loc["alps5", "reduction_pct_thesis"]) and df.loc["alps5", "reduction_pct"] == 0.0
+    assert list(speed.df["msee_ms_mean"]) == pytest.approx([200.0, 1000.0])
+    assert table.thesis_section == "Table 4.1 (4.2.1)"
+
+
+def test_table_4_2_fold_statistics():
+    res = pd.DataFrame({"feature": ["sift", "sift", "new", "new"], "fn_pct": [1.0, 3.0, 2.0, 2.0],
+                        "fp_pct": [10.0, 20.0, 0.0, 4.0]})
+    t = edges.table_4_2(res, ["sift", "new"], {"sift": 128, "new": 7}, notes="two folds").df
+    assert list(t["feature"]) == ["SIFT", "new"] and list(t["dimension"]) == [128, 7]
+    assert t.loc[0, "fn_mean"] == 2.0 and t.loc[0, "fn_std"] == pytest.approx(np.sqrt(2.0))
+    assert t.loc[1, "fp_std"] == pytest.approx(np.sqrt(8.0))
+    assert t.loc[0, "fp_mean_thesis"] == thesis.TABLE_4_2["sift"][2] and np.isnan(t.loc[1, "fn_mean_thesis"])
+    fig = edges.figure_4_1(t)
+    assert len(fig.axes[0].patches) == 4 * len(t)
+    plt.close(fig)
+
+
+def test_table_4_3_columns_and_thesis_values():
+    errors = {("basalt", "lie"): [1.0, 3.0, np.nan], ("basalt", "gr"): [2.0, 2.0, np.nan],
+              ("alps-5", "lie"): [4.0, 6.0], ("alps-5", "gr"): [0.0, 1.0]}
+    table = edges.table_4_3(errors, {"basalt": 1}, ["basalt", "alps-5"], ["lie", "gr"], "sift-hog")
+    df = table.df
+    assert list(df.columns) == ["nodal_cost", "basalt_mean", "basalt_mean_thesis", "basalt_std",
+                                "basalt_std_thesis", "alps_5_mean", "alps_5_std"]
+    assert list(df["nodal_cost"]) == ["Lie et al. [3]", "G_r"]
+    assert df.loc[0, "basalt_mean"] == 2.0 and df.loc[0, "basalt_std"] == pytest.approx(np.sqrt(2.0))
+    assert df.loc[1, "basalt_mean_thesis"] == thesis.TABLE_4_3["gr"][0]
+    assert df.loc[0, "alps_5_mean"] == 5.0
+    assert "basalt 3 (1 without overlap)" in table.notes and "basalt 1." in table.notes
+    label = edges.table_4_3({("web", "cls_edges"): [1.0]}, {}, ["web"], ["cls_edges"], "sift-hog").df
+    assert label.loc[0, "nodal_cost"] == "SIFT+HOG Edges"
+    assert label.loc[0, "web_std_thesis"] == thesis.TABLE_4_3["cls_edges"][3]
+
+
+def test_error_table_drops_missing_paths_and_reads_the_thesis():
+    errors = {("basalt", "svm-mdcsi"): np.array([1.0, 3.0, np.inf, np.nan]), ("web", "svm-mdcsi"): np.array([]),
+              ("alps5", "svm-mdcsi"): np.array([2.0])}
+    t = accuracy.error_table("table_4_4", errors, {"SVM-mDCSI": "svm-mdcsi"}, ["basalt", "web", "alps5"])
+    row = t.df.iloc[0]
+    assert row["basalt_mu"] == 2.0 and row["basalt_sigma"] == 1.0 and row["basalt_n"] == 2
+    assert np.isnan(row["web_mu"]) and row["web_n"] == 0
+    assert row["basalt_mu_thesis"] == thesis.TABLES_4_4_TO_4_6["table_4_4"]["SVM-mDCSI"][0]
+    assert row["web_sigma_thesis"] == thesis.TABLES_4_4_TO_4_6["table_4_4"]["SVM-mDCSI"][3]
+    assert "alps5_mu_thesis" not in t.df.columns and t.thesis_section == "4.3.1"
+    ours = accuracy.error_table("table_4_6", {("web", "x"): [1.0]}, {"not in the thesis": "x"}, ["web"]).df
+    assert np.isnan(ours.loc[0, "web_mu_thesis"])
+
+
+def test_figure_4_12_shares():
+    err = np.array([0.5, 0.9, 2.0, 7.0, np.nan])    # a NaN (no path) counts as a failure
+    fig, table = accuracy.figure_4_12(err, "alps", "svm-dcsi+canny")
+    v = dict(zip(table.df["measure"], table.df["value"]))
+    assert v == {"share_subpixel_pct": 40.0, "share_below_5px_pct": 60.0, "images": 5.0}
+    assert list(table.df["value_thesis"]) == [45.0, 67.0, 203.0]
+    heights = [p.get_height() for p in fig.axes[0].patches]
+    assert heights[0] == 50.0 and sum(heights) == pytest.approx(100.0)     # 2 of the 4 finite errors < 1 px
+    plt.close(fig)
+
+
+def _ev(found, error, overlap=1.0):
+    return pd.DataFrame({"found": found, "error": error, "overlap": overlap,
+                         "start_error": [0.0] * len(found), "end_error": [2.0] * len(found)})
+
+
+def test_table_5_2_found_share_beside_the_thesis():
+    t = report_partial.table_5_2(_ev([True, False, True, True], [1.0, 9.0, 1.0, 1.0]),
+                                 _ev([False, False], [20.0, np.nan]), 0.5, 5.0, 4, 3, 0.5, "peak")
+    first, full = t.df.iloc[0], t.df.iloc[1]
+    assert first["found"] == 3 and first["found_pct"] == 75.0 and first["error_px_mean"] == 3.0
+    assert first["found_thesis"] == 35 and first["found_pct_thesis"] == 87.5
+    assert full["found"] == 0 and np.isnan(full["found_thesis"]) and full["error_px_mean"] == 20.0
+    assert "IoU >= 0.5" in t.notes and "m = 4" in t.notes
+
+
+def test_figure_picks_spread_over_the_widths():
+    paths = pd.DataFrame({"image_id": list("abcde"), "gt_start_col": [0, 0, 0, 0, 0],
+                          "gt_end_col": [50, 10, 40, 20, 30]})
+    assert report_partial.figure_picks(paths, 3) == ["b", "e", "a"]
+    assert report_partial.figure_picks(paths, 0) == []
+    assert report_partial.figure_picks(paths, 9) == list("bdeca")
+
+
+def test_partial_figures_draw_found_and_true_end_points():
+    h, w = 40, 60
+    score = np.zeros((h, w))
+    score[20, 10:50] = 1.0
+    path = pd.Series({"image_id": "a", "gt_start_col": 10, "gt_end_col": 49, "start_col": 10, "end_col": 49,
+                      "rows": np.where((np.arange(w) >= 10) & (np.arange(w) < 50), 20.0, np.nan),
+                      "found": True, "error": 0.0})
+    fig = report_partial.figure_5_3(score, path, "a", 4, 0.0, 3, 0.5, 0.25, "peak")
+    assert len(fig.axes) == 6 and len(fig.axes[5].lines) == 4     # two found, two true end points
+    plt.close(fig)
+    assert len(report_partial.figure_5_3(None, None, None, 4, 0.0, 3, 0.5, 0.25, "peak").axes) == 0
+    fig = report_partial.figure_5_4({"a": np.zeros((h, w, 3), np.uint8)}, {"a": score},
+                                    pd.DataFrame([path]).set_index("image_id"), "partial", 4, 0.0)
+    assert len(fig.axes) == 4 and "found" in fig.axes[3].get_title()
+    plt.close("all")
+
+
+def test_table_writes_its_metadata(tmp_path):
+    Table(pd.DataFrame({"a": [1.0]}), "a title", "4.2", "a note").write(tmp_path / "t.parquet")
+    assert read_table_meta(tmp_path / "t.parquet") == {"title": "a title", "thesis_section": "4.2",
+                                                       "notes": "a note"}
+    assert read_table(tmp_path / "t.parquet")["a"].tolist() == [1.0]
