@@ -1,4 +1,5 @@
-# Shared helpers of every stage: config validation, the data sets, report registries.
+# Shared by every stage: config validation, the data sets, the paths that join stages,
+# and the report registries. Nothing here reads a name another rule file defines.
 
 import os
 import re
@@ -37,7 +38,8 @@ for _i, _d in enumerate(config["datasets"]):
 
 # Each stage appends the tables and figures the report shows, and its run-time tables
 # (results/benchmarks/tables/: wall-clock seconds differ run to run, so they are kept
-# out of the byte-identical results and shown in results/benchmarks/report/speed.md).
+# out of the byte-identical results and shown in results/benchmarks/report/speed.md),
+# as its rules' own outputs (`rules.NAME.output.KEY`), never as retyped paths.
 REPORT_TABLES = []
 REPORT_FIGURES = []
 REPORT_SPEED = []
@@ -60,6 +62,53 @@ def repo_path(path):
         return path
     candidate = os.path.join(workflow.basedir, path)
     return candidate if os.path.exists(candidate) else path
+
+
+def manifest_path(dataset):
+    return f"results/data/{dataset}/manifest.parquet"
+
+
+def as_list(value):
+    """A config value that may be one name or a list of names, as a list."""
+    return list(value) if isinstance(value, (list, tuple)) else [value]
+
+
+def have(*names):
+    """The subset of data set ``names`` that is available."""
+    return [n for n in names if n in DATASETS]
+
+
+# The patch classifiers of thesis 3.4.1 (rules/dcsi.smk) that later stages read: the
+# thesis's models trained on `dcsi.train_dataset`, or variants on another training set.
+PATCH_MODEL_EXT = {"svm": "npz", "cnn": "pt"}
+
+
+def patch_model_path(kind, trainset=None):
+    """``results/models/svm_patches.npz`` (the thesis's model) or, for another training
+    set, ``results/models/svm_patches_on_basalt+alps.npz``."""
+    suffix = "" if trainset in (None, config["dcsi"]["train_dataset"]) else f"_on_{trainset}"
+    return f"results/models/{kind}_patches{suffix}.{PATCH_MODEL_EXT[kind]}"
+
+
+def patch_models(trainset=None):
+    """Kind -> model file of the patch classifiers trained on ``trainset``."""
+    return {kind: patch_model_path(kind, trainset) for kind in PATCH_MODEL_EXT}
+
+
+def str_outputs(*files):
+    """Rule outputs (``rules.NAME.output.KEY``, or lists of them) as plain path strings,
+    without their flags (``report()``), for the registries above."""
+    out = []
+    for f in files:
+        out.extend(str(x) for x in (f if isinstance(f, (list, tuple)) else [f]))
+    return out
+
+
+# --- the helpers of each stage: functions of the config, the data sets and their
+# arguments only (the linter keeps functions out of the rule files; a stage passes
+# its own settings in, so nothing here reads a name a rule file defines).
+
+# rules/data.smk
 
 
 def _synth_with_resolved_paths(synth):
@@ -91,10 +140,6 @@ def synth_params(wildcards):
             "presets": {name: SYNTH.get("presets", {}).get(name, {})}}
 
 
-def manifest_path(dataset):
-    return f"results/data/{dataset}/manifest.parquet"
-
-
 def dataset_inputs(wildcards):
     """Files a manifest depends on: the real data set's folder contents (so an edited
     ground truth rebuilds it); synthetic sets depend only on their parameters."""
@@ -104,36 +149,7 @@ def dataset_inputs(wildcards):
     return sorted(str(p) for p in Path(d["path"]).rglob("*") if p.is_file())
 
 
-def context_params():
-    """The detection parameters of the context method (rules/context.smk), from the config."""
-    keys = ("weight", "tau", "margin", "flip", "threshold", "agreement_floor", "no_horizon_share", "min_run",
-            "evidence_nats")
-    return {k: config["context"].get(k) for k in keys}
-
-
-def as_list(value):
-    """A config value that may be one name or a list of names, as a list."""
-    return list(value) if isinstance(value, (list, tuple)) else [value]
-
-
-def have(*names):
-    """The subset of data set ``names`` that is available."""
-    return [n for n in names if n in DATASETS]
-
-
-# --- helpers of rules/dcsi.smk (functions live here, rules there) ---
-
-
-def dcsi_train_params(kind, trainset):
-    return dict(
-        kind=kind,
-        model=kind,
-        train_dataset=trainset,
-        normalization=config["patches"]["normalization"],
-        svm=config["svm"],
-        cnn=config["cnn"],
-        seed=config["seed"],
-    )
+# rules/dcsi.smk
 
 
 def dcsi_train_inputs(trainset):
@@ -143,46 +159,60 @@ def dcsi_train_inputs(trainset):
                 keypoints=[f"results/samples/{ds}/keypoints.parquet" for ds in names])
 
 
-def dcsi_table_keys(rows):
+def dcsi_train_params(kind):
+    """The parameters of the patch classifier ``kind`` (``svm`` / ``cnn``, thesis 3.4.1)."""
+    return dict(kind=kind, model=kind, normalization=config["patches"]["normalization"], svm=config["svm"],
+                cnn=config["cnn"], seed=config["seed"])
+
+
+def dcsi_table_keys(datasets, rows):
     """(data set, method) of every cell of a table whose rows map label -> method."""
-    return [(ds, m) for ds in DCSI_TABLE_DATASETS for m in rows.values()]
+    return [(ds, m) for ds in datasets for m in rows.values()]
 
 
-# --- helpers of rules/fusion.smk (functions live here, rules there) ---
+# rules/verify.smk
 
 
-def detect_model_files(trainset):
-    if trainset == DCSI_TRAIN:
-        return dict(DCSI_MODELS)
-    return {"svm": f"results/models/svm_patches_on_{trainset}.npz",
-            "cnn": f"results/models/cnn_patches_on_{trainset}.pt"}
+def verify_common_params(verify, seed):
+    """The parameters every verifier rule shares, from the `verify` config section."""
+    return dict(good_error_px=verify["good_error_px"], priors=verify["priors"],
+                covariance=verify["covariance"], seed=seed)
 
 
-# --- helpers of rules/geoloc.smk (functions live here, rules there) ---
+# rules/context.smk
 
 
-def geoloc_solutions(dataset):
-    return [f"results/geoloc/{dataset}/{score}.parquet" for score in GEOLOC_SCORES]
+def context_params():
+    """The detection parameters of the context method from the config."""
+    keys = ("weight", "tau", "margin", "flip", "threshold", "agreement_floor", "no_horizon_share", "min_run",
+            "evidence_nats")
+    return {k: config["context"].get(k) for k in keys}
 
 
-def geoloc_score_input(wc):
-    """The DCSI rasters for the thesis's fitness; the oracle band needs only the manifest."""
-    if wc.score.startswith("dcsi"):
-        return {"rasters": f"results/dcsi/{wc.dataset}/{GEOLOC['model']}.parquet"}
-    return {}
+# rules/segment.smk
 
 
-# --- helpers of rules/segment.smk (functions live here, rules there) ---
+def seg_settings(seg, method):
+    """The `segment` config section ``seg``'s settings of a method (the FCN variants share
+    `segment.fcn`)."""
+    return seg["fcn"] if method.startswith("fcn") else seg[method]
 
 
-def seg_settings(method):
-    """The config section of a method (the FCN variants share `segment.fcn`)."""
-    return SEG["fcn"] if method.startswith("fcn") else SEG[method]
+# rules/geoloc.smk
 
 
-# --- helpers of rules/verify.smk (functions live here, rules there) ---
+def geoloc_solutions(dataset, scores):
+    """The PSO solutions of a data set, one file per fitness score."""
+    return [f"results/geoloc/{dataset}/{score}.parquet" for score in scores]
 
 
-def verify_common_params():
-    return dict(good_error_px=VERIFY["good_error_px"], priors=VERIFY["priors"],
-                covariance=VERIFY["covariance"], seed=config["seed"])
+def geoloc_score_input(model):
+    """An input function: the DCSI rasters of the patch classifier ``model`` for the
+    thesis's fitness; the oracle band needs only the manifest."""
+
+    def inputs(wc):
+        if wc.score.startswith("dcsi"):
+            return {"rasters": f"results/dcsi/{wc.dataset}/{model}.parquet"}
+        return {}
+
+    return inputs

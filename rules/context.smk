@@ -6,6 +6,7 @@ CONTEXT = config["context"]
 CONTEXT_SETS = [d for d in CONTEXT["datasets"] if d in DATASETS]
 
 
+
 if CONTEXT_SETS:
 
     rule context_crossval:
@@ -15,10 +16,10 @@ if CONTEXT_SETS:
             records="results/context/crossval.parquet",
             timings="results/benchmarks/context_crossval/all.timings.parquet",
             table="results/tables/table_context_cv.parquet",
-            figure=report("results/figures/detect_real_failures.png", category="Real photos",
-                          caption="../report/detect_real_failures.rst"),
-            errors=report("results/figures/detect_real_errors.png", category="Real photos",
-                          caption="../report/detect_real_errors.rst"),
+            figure=report("results/figures/fig_4_real_failures.png", category="Real photos",
+                          caption="../report/fig_4_real_failures.rst"),
+            errors=report("results/figures/fig_4_real_errors.png", category="Real photos",
+                          caption="../report/fig_4_real_errors.rst"),
         params:
             datasets=CONTEXT_SETS,
             method=CONTEXT["method"],
@@ -41,9 +42,8 @@ if CONTEXT_SETS:
         script:
             "../scripts/context_crossval.py"
 
-    REPORT_TABLES.append("results/tables/table_context_cv.parquet")
-    REPORT_FIGURES.append("results/figures/detect_real_failures.png")
-    REPORT_FIGURES.append("results/figures/detect_real_errors.png")
+    REPORT_TABLES.extend(str_outputs(rules.context_crossval.output.table))
+    REPORT_FIGURES.extend(str_outputs(rules.context_crossval.output.figure, rules.context_crossval.output.errors))
 
     # The shipped network: trained on every real photo (runs beside the cross-validation)
     rule context_net:

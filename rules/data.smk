@@ -2,7 +2,6 @@
 # here (images and masks are outputs, so a rerun replaces them whole), real data sets
 # are read where they lie.
 
-
 rule manifest_synthetic:
     input:
         synth_inputs,
@@ -75,4 +74,4 @@ rule dataset_summary:
         "../scripts/data_summary.py"
 
 
-REPORT_TABLES.append("results/tables/datasets.parquet")
+REPORT_TABLES.extend(str_outputs(rules.dataset_summary.output[0]))

@@ -2,61 +2,94 @@
 # patch classifiers (SVM, CNN) trained on the key points of the training set, DCSIs and
 # mDCSIs of every data set, their shortest paths, Tables 4.4 / 4.5, Figures 3.9 / 4.2.
 
-DCSI_MODELS = {"svm": "results/models/svm_patches.npz", "cnn": "results/models/cnn_patches.pt"}
-DCSI_TRAIN = config["dcsi"]["train_dataset"]
+DCSI = config["dcsi"]
+DCSI_TRAIN = DCSI["train_dataset"]
+DCSI_MODELS = patch_models()   # the thesis's models (rules/common.smk names the files)
+DCSI_THREADS = {"svm": 1, "cnn": 2}
 
 
-# The thesis's models (Tables 4.4-4.6): trained on DCSI_TRAIN. Variants trained on other
-# training sets ("results/models/svm_patches_on_basalt+alps.npz") are candidates for the
-# shipped model (rule export_model).
-for _kind, _ext, _threads in (("svm", "npz", 1), ("cnn", "pt", 2)):
 
-    rule:
-        name:
-            f"dcsi_train_{_kind}"
-        input:
-            **dcsi_train_inputs(DCSI_TRAIN),
-        output:
-            model=DCSI_MODELS[_kind],
-            card=f"results/models/{_kind}_patches_card.parquet",
-        params:
-            **dcsi_train_params(_kind, DCSI_TRAIN),
-        log:
-            f"results/logs/dcsi_train_{_kind}/{_kind}.log",
-        benchmark:
-            f"results/benchmarks/dcsi_train_{_kind}/{_kind}.tsv"
-        conda:
-            ENV
-        threads: _threads
-        message:
-            f"Training the patch {_kind.upper()} (thesis 3.4.1) on the {DCSI_TRAIN} key points"
-        script:
-            "../scripts/dcsi_train.py"
+# The thesis's models (Tables 4.4-4.6), trained on DCSI_TRAIN; the SVM and the CNN differ
+# in their file type (.npz / .pt), so each is a rule of its own, the CNN's derived from
+# the SVM's. Variants trained on other training sets
+# ("results/models/svm_patches_on_basalt+alps.npz") are candidates for the shipped model
+# (rule select_model).
+rule dcsi_train_svm:
+    input:
+        **dcsi_train_inputs(DCSI_TRAIN),
+    output:
+        model=patch_model_path("svm"),
+        card="results/models/svm_patches_card.parquet",
+    params:
+        **dcsi_train_params("svm"),
+        train_dataset=DCSI_TRAIN,
+    log:
+        "results/logs/dcsi_train_svm/svm.log",
+    benchmark:
+        "results/benchmarks/dcsi_train_svm/svm.tsv"
+    conda:
+        ENV
+    threads: DCSI_THREADS["svm"]
+    message:
+        "Training the patch SVM (thesis 3.4.1) on the {params.train_dataset} key points"
+    script:
+        "../scripts/dcsi_train.py"
 
-    rule:
-        name:
-            f"dcsi_train_{_kind}_on"
-        input:
-            unpack(lambda wc: dcsi_train_inputs(wc.trainset)),
-        output:
-            model=f"results/models/{_kind}_patches_on_{{trainset}}.{_ext}",
-            card=f"results/models/{_kind}_patches_on_{{trainset}}_card.parquet",
-        wildcard_constraints:
-            trainset="[A-Za-z0-9_.+-]+",
-        params:
-            **{k: v for k, v in dcsi_train_params(_kind, "").items() if k != "train_dataset"},
-            train_dataset=lambda wc: wc.trainset,
-        log:
-            f"results/logs/dcsi_train_{_kind}_on/{{trainset}}.log",
-        benchmark:
-            f"results/benchmarks/dcsi_train_{_kind}_on/{{trainset}}.tsv"
-        conda:
-            ENV
-        threads: _threads
-        message:
-            f"Training the patch {_kind.upper()} (3.4.1) on the {{wildcards.trainset}} key points"
-        script:
-            "../scripts/dcsi_train.py"
+
+use rule dcsi_train_svm as dcsi_train_cnn with:
+    output:
+        model=patch_model_path("cnn"),
+        card="results/models/cnn_patches_card.parquet",
+    params:
+        **dcsi_train_params("cnn"),
+        train_dataset=DCSI_TRAIN,
+    log:
+        "results/logs/dcsi_train_cnn/cnn.log",
+    benchmark:
+        "results/benchmarks/dcsi_train_cnn/cnn.tsv"
+    threads: DCSI_THREADS["cnn"]
+    message:
+        "Training the patch CNN (thesis 3.4.1) on the {params.train_dataset} key points"
+
+
+rule dcsi_train_svm_on:
+    input:
+        unpack(lambda wc: dcsi_train_inputs(wc.trainset)),
+    output:
+        model="results/models/svm_patches_on_{trainset}.npz",
+        card="results/models/svm_patches_on_{trainset}_card.parquet",
+    wildcard_constraints:
+        trainset="[A-Za-z0-9_.+-]+",
+    params:
+        **dcsi_train_params("svm"),
+        train_dataset=lambda wc: wc.trainset,
+    log:
+        "results/logs/dcsi_train_svm_on/{trainset}.log",
+    benchmark:
+        "results/benchmarks/dcsi_train_svm_on/{trainset}.tsv"
+    conda:
+        ENV
+    threads: DCSI_THREADS["svm"]
+    message:
+        "Training the patch SVM (3.4.1) on the {wildcards.trainset} key points"
+    script:
+        "../scripts/dcsi_train.py"
+
+
+use rule dcsi_train_svm_on as dcsi_train_cnn_on with:
+    output:
+        model="results/models/cnn_patches_on_{trainset}.pt",
+        card="results/models/cnn_patches_on_{trainset}_card.parquet",
+    params:
+        **dcsi_train_params("cnn"),
+        train_dataset=lambda wc: wc.trainset,
+    log:
+        "results/logs/dcsi_train_cnn_on/{trainset}.log",
+    benchmark:
+        "results/benchmarks/dcsi_train_cnn_on/{trainset}.tsv"
+    threads: DCSI_THREADS["cnn"]
+    message:
+        "Training the patch CNN (3.4.1) on the {wildcards.trainset} key points"
 
 
 rule dcsi_maps:
@@ -73,7 +106,7 @@ rule dcsi_maps:
     params:
         dataset=lambda wc: wc.dataset,
         model=lambda wc: wc.model,
-        dcsi=config["dcsi"],
+        dcsi=DCSI,
     log:
         "results/logs/dcsi_maps/{dataset}_{model}.log",
     benchmark:
@@ -88,39 +121,39 @@ rule dcsi_maps:
 
 
 # Table columns: the data sets of the thesis and the real development sets when present.
-DCSI_TABLE_DATASETS = have(*config["dcsi"]["table_datasets"])
+DCSI_TABLE_DATASETS = have(*DCSI["table_datasets"])
 
 
-for _name, _rows in (("table_4_4", config["dcsi"]["table_4_4"]), ("table_4_5", config["dcsi"]["table_4_5"])):
 
-    rule:
-        name:
-            f"dcsi_{_name}"
-        input:
-            paths=[f"results/paths/{ds}/{m}.parquet" for ds, m in dcsi_table_keys(_rows)],
-            manifests=[manifest_path(ds) for ds in DCSI_TABLE_DATASETS],
-        output:
-            f"results/tables/{_name}.parquet",
-        params:
-            table=_name,
-            rows=_rows,
-            cells=dcsi_table_keys(_rows),
-            datasets=DCSI_TABLE_DATASETS,
-        log:
-            f"results/logs/dcsi_tables/{_name}.log",
-        benchmark:
-            f"results/benchmarks/dcsi_tables/{_name}.tsv"
-        conda:
-            ENV
-        message:
-            f"Building {_name} (thesis 4.3 / 4.5)"
-        script:
-            "../scripts/dcsi_table.py"
-
-    REPORT_TABLES.append(f"results/tables/{_name}.parquet")
+rule dcsi_table:
+    input:
+        paths=lambda wc: [f"results/paths/{ds}/{m}.parquet" for ds, m in dcsi_table_keys(DCSI_TABLE_DATASETS, DCSI[wc.table])],
+        manifests=[manifest_path(ds) for ds in DCSI_TABLE_DATASETS],
+    output:
+        "results/tables/{table}.parquet",
+    wildcard_constraints:
+        table="table_4_4|table_4_5",
+    params:
+        table=lambda wc: wc.table,
+        rows=lambda wc: DCSI[wc.table],
+        cells=lambda wc: dcsi_table_keys(DCSI_TABLE_DATASETS, DCSI[wc.table]),
+        datasets=DCSI_TABLE_DATASETS,
+    log:
+        "results/logs/dcsi_tables/{table}.log",
+    benchmark:
+        "results/benchmarks/dcsi_tables/{table}.tsv"
+    conda:
+        ENV
+    message:
+        "Building {wildcards.table} (thesis 4.3 / 4.5)"
+    script:
+        "../scripts/dcsi_table.py"
 
 
-DCSI_FIG_DATASETS = have(*config["dcsi"]["figure_datasets"])
+REPORT_TABLES.extend(expand(rules.dcsi_table.output[0], table=["table_4_4", "table_4_5"]))
+
+
+DCSI_FIG_DATASETS = have(*DCSI["figure_datasets"])
 
 
 rule dcsi_figures:
@@ -130,12 +163,14 @@ rule dcsi_figures:
         cnn=[f"results/dcsi/{ds}/cnn.parquet" for ds in DCSI_FIG_DATASETS],
         svm_paths=[f"results/paths/{ds}/svm-mdcsi.parquet" for ds in DCSI_FIG_DATASETS],
     output:
-        fig_3_9=report("results/figures/figure_3_9.png", category="Chapter 3"),
-        fig_4_2=report("results/figures/figure_4_2.png", category="Chapter 4"),
+        fig_3_9=report("results/figures/fig_3_9_edgeless_detection.png", category="Chapter 3",
+                       caption="../report/fig_3_9_edgeless_detection.rst"),
+        fig_4_2=report("results/figures/fig_4_2_svm_cnn_dcsi.png", category="Chapter 4",
+                       caption="../report/fig_4_2_svm_cnn_dcsi.rst"),
     params:
         datasets=DCSI_FIG_DATASETS,
-        n_images=config["dcsi"]["figure_images"],
-        dcsi=config["dcsi"],
+        n_images=DCSI["figure_images"],
+        dcsi=DCSI,
         seed=config["seed"],
     log:
         "results/logs/dcsi_figures/all.log",
@@ -149,4 +184,4 @@ rule dcsi_figures:
         "../scripts/dcsi_figures.py"
 
 
-REPORT_FIGURES.extend(["results/figures/figure_3_9.png", "results/figures/figure_4_2.png"])
+REPORT_FIGURES.extend(str_outputs(rules.dcsi_figures.output.fig_3_9, rules.dcsi_figures.output.fig_4_2))

@@ -89,7 +89,8 @@ rule edges_cv:
         msee=f"results/edges/{EDGE_CV}/msee.parquet",
     output:
         table="results/tables/table_4_2.parquet",
-        figure=report("results/figures/figure_4_1.png", category="Chapter 4"),
+        figure=report("results/figures/fig_4_1_feature_errors.png", category="Chapter 4",
+                      caption="../report/fig_4_1_feature_errors.rst"),
         folds=f"results/edges/{EDGE_CV}/cv_folds.parquet",
         results=f"results/edges/{EDGE_CV}/cv_results.parquet",
     params:
@@ -215,12 +216,18 @@ rule edges_figures:
         lie_paths=[f"results/paths/{ds}/lie.parquet" for ds in EDGE_T43_DATASETS],
         dcsi_paths=[f"results/paths/{ds}/svm-dcsi.parquet" for ds in EDGE_T43_DATASETS],
     output:
-        fig_3_1=report("results/figures/figure_3_1.png", category="Chapter 3"),
-        fig_3_3=report("results/figures/figure_3_3.png", category="Chapter 3"),
-        fig_3_6=report("results/figures/figure_3_6.png", category="Chapter 3"),
-        fig_3_7=report("results/figures/figure_3_7.png", category="Chapter 3"),
-        fig_4_3=report("results/figures/figure_4_3.png", category="Chapter 4"),
-        fig_4_5=report("results/figures/figure_4_5.png", category="Chapter 4"),
+        fig_3_1=report("results/figures/fig_3_1_msee_edges.png", category="Chapter 3",
+                       caption="../report/fig_3_1_msee_edges.rst"),
+        fig_3_3=report("results/figures/fig_3_3_keypoints.png", category="Chapter 3",
+                       caption="../report/fig_3_3_keypoints.rst"),
+        fig_3_6=report("results/figures/fig_3_6_classified_edges.png", category="Chapter 3",
+                       caption="../report/fig_3_6_classified_edges.rst"),
+        fig_3_7=report("results/figures/fig_3_7_nodal_costs.png", category="Chapter 3",
+                       caption="../report/fig_3_7_nodal_costs.rst"),
+        fig_4_3=report("results/figures/fig_4_3_lie_failures.png", category="Chapter 4",
+                       caption="../report/fig_4_3_lie_failures.rst"),
+        fig_4_5=report("results/figures/fig_4_5_edge_failures.png", category="Chapter 4",
+                       caption="../report/fig_4_5_edge_failures.rst"),
     params:
         edges=EDGES,
         costs=EDGE_COSTS,
@@ -239,8 +246,7 @@ rule edges_figures:
         "../scripts/edges_figures.py"
 
 
-REPORT_TABLES.extend(["results/tables/table_4_1.parquet", "results/tables/table_4_2.parquet",
-                      "results/tables/table_4_3.parquet"])
-REPORT_SPEED.append("results/benchmarks/tables/table_4_1.parquet")
-REPORT_FIGURES.extend([f"results/figures/figure_{n}.png" for n in
-                       ("3_1", "3_3", "3_6", "3_7", "4_1", "4_3", "4_5")])
+REPORT_TABLES.extend(str_outputs(rules.edges_table_4_1.output.table, rules.edges_cv.output.table,
+                                 rules.edges_table_4_3.output[0]))
+REPORT_SPEED.extend(str_outputs(rules.edges_table_4_1.output.speed))
+REPORT_FIGURES.extend(str_outputs(*rules.edges_figures.output, rules.edges_cv.output.figure))

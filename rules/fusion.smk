@@ -3,12 +3,15 @@
 # `skyline detect` (exported from the default data, chosen by measured accuracy).
 
 FUSION = config["fusion"]
+DCSI_CONFIG = config["dcsi"]
+# The columns of Table 4.6 are those of Tables 4.4 / 4.5 (config `dcsi.table_datasets`).
+FUSION_TABLE_DATASETS = have(*DCSI_CONFIG["table_datasets"])
 
 
 rule fusion_paths:
     input:
         manifest=lambda wc: manifest_path(wc.dataset),
-        model=lambda wc: DCSI_MODELS[wc.model],
+        model=lambda wc: patch_model_path(wc.model),
     output:
         **{k: f"results/paths/{{dataset}}/{{model}}-dcsi+{k}.parquet" for k in FUSION["kinds"]},
         timings="results/benchmarks/fusion_paths/{dataset}_{model}.timings.parquet",
@@ -19,7 +22,7 @@ rule fusion_paths:
         model=lambda wc: wc.model,
         kinds=FUSION["kinds"],
         fusion=FUSION,
-        dcsi=config["dcsi"],
+        dcsi=DCSI_CONFIG,
     log:
         "results/logs/fusion_paths/{dataset}_{model}.log",
     benchmark:
@@ -33,20 +36,20 @@ rule fusion_paths:
         "../scripts/fusion_paths.py"
 
 
-FUSION_TABLE_KEYS = [(ds, m) for ds in DCSI_TABLE_DATASETS for m in FUSION["table_4_6"].values()]
+FUSION_TABLE_KEYS = [(ds, m) for ds in FUSION_TABLE_DATASETS for m in FUSION["table_4_6"].values()]
 
 
 rule fusion_table_4_6:
     input:
         paths=[f"results/paths/{ds}/{m}.parquet" for ds, m in FUSION_TABLE_KEYS],
-        manifests=[manifest_path(ds) for ds in DCSI_TABLE_DATASETS],
+        manifests=[manifest_path(ds) for ds in FUSION_TABLE_DATASETS],
     output:
         "results/tables/table_4_6.parquet",
     params:
         table="table_4_6",
         rows=FUSION["table_4_6"],
         cells=FUSION_TABLE_KEYS,
-        datasets=DCSI_TABLE_DATASETS,
+        datasets=FUSION_TABLE_DATASETS,
     log:
         "results/logs/fusion_table_4_6/all.log",
     benchmark:
@@ -59,9 +62,9 @@ rule fusion_table_4_6:
         "../scripts/dcsi_table.py"
 
 
-REPORT_TABLES.append("results/tables/table_4_6.parquet")
+REPORT_TABLES.extend(str_outputs(rules.fusion_table_4_6.output[0]))
 
-FUSION_FIG_DATASET = have(FUSION["figure_dataset"], *config["dcsi"]["figure_datasets"])[:1]
+FUSION_FIG_DATASET = have(FUSION["figure_dataset"], *DCSI_CONFIG["figure_datasets"])[:1]
 FUSION_ALPS = have(*as_list(FUSION["alps_dataset"]))[:1]
 FUSION_BEST = FUSION["table_4_6"].get("SVM-DCSI+Canny Edges", "svm-dcsi+canny")
 
@@ -71,14 +74,15 @@ if FUSION_FIG_DATASET:
     rule fusion_figure_4_11:
         input:
             manifest=manifest_path(FUSION_FIG_DATASET[0]),
-            model=DCSI_MODELS["svm"],
+            model=patch_model_path("svm"),
         output:
-            report("results/figures/figure_4_11.png", category="Chapter 4"),
+            report("results/figures/fig_4_11_fusion.png", category="Chapter 4",
+                   caption="../report/fig_4_11_fusion.rst"),
         params:
             dataset=FUSION_FIG_DATASET[0],
             fusion=FUSION,
-            dcsi=config["dcsi"],
-            n_images=config["dcsi"]["figure_images"],
+            dcsi=DCSI_CONFIG,
+            n_images=DCSI_CONFIG["figure_images"],
         log:
             "results/logs/fusion_figure_4_11/all.log",
         benchmark:
@@ -90,7 +94,7 @@ if FUSION_FIG_DATASET:
         script:
             "../scripts/fusion_figure_4_11.py"
 
-    REPORT_FIGURES.append("results/figures/figure_4_11.png")
+    REPORT_FIGURES.extend(str_outputs(rules.fusion_figure_4_11.output[0]))
 
 
 if FUSION_ALPS:
@@ -100,7 +104,8 @@ if FUSION_ALPS:
             paths=f"results/paths/{FUSION_ALPS[0]}/{FUSION_BEST}.parquet",
             manifest=manifest_path(FUSION_ALPS[0]),
         output:
-            figure=report("results/figures/figure_4_12.png", category="Chapter 4"),
+            figure=report("results/figures/fig_4_12_error_distribution.png", category="Chapter 4",
+                          caption="../report/fig_4_12_error_distribution.rst"),
             table="results/tables/figure_4_12.parquet",
         params:
             dataset=FUSION_ALPS[0],
@@ -116,8 +121,8 @@ if FUSION_ALPS:
         script:
             "../scripts/fusion_figure_4_12.py"
 
-    REPORT_FIGURES.append("results/figures/figure_4_12.png")
-    REPORT_TABLES.append("results/tables/figure_4_12.parquet")
+    REPORT_FIGURES.extend(str_outputs(rules.fusion_figure_4_12.output.figure))
+    REPORT_TABLES.extend(str_outputs(rules.fusion_figure_4_12.output.table))
 
 
 # The model shipped with `skyline detect`: every classifier of every candidate training
@@ -135,7 +140,7 @@ DETECT_VERIFIER_DATASETS = have(*DETECT["verifier_datasets"])
 DETECT_NOHORIZON = have(config["verify"]["nohorizon_dataset"])
 
 
-DETECT_CANDIDATES = [(t, k, f) for t in DETECT["train_sets"] for k, f in detect_model_files(t).items()]
+DETECT_CANDIDATES = [(t, k, f) for t in DETECT["train_sets"] for k, f in patch_models(t).items()]
 
 
 rule select_model:
@@ -151,7 +156,7 @@ rule select_model:
         candidates=[[t, k] for t, k, _ in DETECT_CANDIDATES],
         methods=DETECT["methods"],
         select_on=DETECT_SELECT,
-        dcsi=config["dcsi"],
+        dcsi=DCSI_CONFIG,
         fusion=FUSION,
     log:
         "results/logs/select_model/all.log",

@@ -10,9 +10,10 @@ GEOLOC_DATASETS = have(*GEOLOC["datasets"])
 GEOLOC_SCORES = list(GEOLOC["scores"])
 
 
+
 rule geoloc_localize:
     input:
-        unpack(geoloc_score_input),
+        unpack(geoloc_score_input(GEOLOC["model"])),
         manifest=lambda wc: manifest_path(wc.dataset),
     output:
         solutions="results/geoloc/{dataset}/{score}.parquet",
@@ -48,7 +49,7 @@ rule geoloc_localize:
 
 rule geoloc_tables:
     input:
-        solutions=[s for ds in GEOLOC_DATASETS for s in geoloc_solutions(ds)],
+        solutions=[s for ds in GEOLOC_DATASETS for s in geoloc_solutions(ds, GEOLOC_SCORES)],
         timings=[f"results/benchmarks/geoloc_localize/{ds}_{score}.timings.parquet"
                  for ds in GEOLOC_DATASETS for score in GEOLOC_SCORES],
     output:
@@ -73,13 +74,16 @@ rule geoloc_tables:
 
 rule geoloc_figures:
     input:
-        solutions=[s for ds in GEOLOC_DATASETS for s in geoloc_solutions(ds)],
+        solutions=[s for ds in GEOLOC_DATASETS for s in geoloc_solutions(ds, GEOLOC_SCORES)],
         manifests=[manifest_path(ds) for ds in GEOLOC_DATASETS],
         rasters=[f"results/dcsi/{ds}/{GEOLOC['model']}.parquet" for ds in GEOLOC_DATASETS],
     output:
-        figure_7_2=report("results/figures/fig_7_2_rendered_skyline.png", category="Chapter 7"),
-        convergence=report("results/figures/ch7_1_pso_convergence.png", category="Chapter 7"),
-        failures=report("results/figures/fig_7_5_failures.png", category="Chapter 7"),
+        figure_7_2=report("results/figures/fig_7_2_rendered_skyline.png", category="Chapter 7",
+                          caption="../report/fig_7_2_rendered_skyline.rst"),
+        convergence=report("results/figures/fig_7_pso_convergence.png", category="Chapter 7",
+                           caption="../report/fig_7_pso_convergence.rst"),
+        failures=report("results/figures/fig_7_5_failures.png", category="Chapter 7",
+                        caption="../report/fig_7_5_failures.rst"),
     params:
         datasets=GEOLOC_DATASETS,
         scores=GEOLOC_SCORES,
@@ -133,20 +137,13 @@ rule geoloc_ablation:
 
 
 if GEOLOC_DATASETS:
-    REPORT_SPEED.extend(["results/benchmarks/tables/table_7_summary.parquet"]
-                        + ([f"results/benchmarks/tables/table_7_search_{ds}.parquet" for ds in GEOLOC_DATASETS]
-                           if GEOLOC["ablation"] else []))
-    REPORT_TABLES.extend([
-        "results/tables/table_7_1.parquet",
-        "results/tables/table_7_2.parquet",
-        "results/tables/table_7_summary.parquet",
-    ] + ([f"results/tables/table_7_search_{ds}.parquet" for ds in GEOLOC_DATASETS]
-         if GEOLOC["ablation"] else []))
-    REPORT_FIGURES.extend([
-        "results/figures/fig_7_2_rendered_skyline.png",
-        "results/figures/fig_7_5_failures.png",
-        "results/figures/ch7_1_pso_convergence.png",
-    ])
+    _GEOLOC_ABLATION_SETS = GEOLOC_DATASETS if GEOLOC["ablation"] else []
+    REPORT_SPEED.extend(str_outputs(rules.geoloc_tables.output.speed,
+                                    expand(rules.geoloc_ablation.output.speed, dataset=_GEOLOC_ABLATION_SETS)))
+    REPORT_TABLES.extend(str_outputs(rules.geoloc_tables.output.table_7_1, rules.geoloc_tables.output.table_7_2,
+                                     rules.geoloc_tables.output.summary,
+                                     expand(rules.geoloc_ablation.output.table, dataset=_GEOLOC_ABLATION_SETS)))
+    REPORT_FIGURES.extend(str_outputs(*rules.geoloc_figures.output))
 
 
 # Chapter 7 on real photos (issue 13): CH1 photos with GPS and focal length against the
@@ -155,7 +152,8 @@ if GEOLOC_DATASETS:
 # the grouped cross-validation, rules/context.smk) with no prior and in the thesis window,
 # and (geoloc.real.dcsi) the thesis's PSO on eq. 7.1 over the photo's DCSI in that window.
 GEOLOC_REAL = GEOLOC.get("real") or {"datasets": [], "dem_dir": ""}
-GEOLOC_REAL_DATASETS = [ds for ds in have(*GEOLOC_REAL["datasets"]) if ds in CONTEXT_SETS] \
+# the photos' detected skylines come from the context cross-validation (config `context.datasets`)
+GEOLOC_REAL_DATASETS = [ds for ds in have(*GEOLOC_REAL["datasets"]) if ds in config["context"]["datasets"]] \
     if os.path.isdir(repo_path(GEOLOC_REAL["dem_dir"])) else []
 
 
@@ -175,7 +173,7 @@ if GEOLOC_REAL_DATASETS:
         wildcard_constraints:
             dataset="|".join(re.escape(d) for d in GEOLOC_REAL_DATASETS),
         params:
-            method=CONTEXT["method"],
+            method=config["context"]["method"],
             dem_dir=lambda wc, input: os.path.dirname(input.tiles[0]),
             radius_m=GEOLOC_REAL["radius_m"],
             min_distance_m=GEOLOC_REAL["min_distance_m"],
@@ -214,8 +212,8 @@ if GEOLOC_REAL_DATASETS:
             table_7_2="results/tables/table_7_2_real.parquet",
             summary="results/tables/table_7_real_summary.parquet",
             speed="results/benchmarks/tables/table_7_real_summary.parquet",
-            figure=report("results/figures/geoloc_real.png", category="Chapter 7",
-                          caption="../report/geoloc_real.rst"),
+            figure=report("results/figures/fig_7_real_localization.png", category="Chapter 7",
+                          caption="../report/fig_7_real_localization.rst"),
         params:
             datasets=GEOLOC_REAL_DATASETS,
             thresholds=GEOLOC_REAL["thresholds_deg"],
@@ -231,8 +229,7 @@ if GEOLOC_REAL_DATASETS:
         script:
             "../scripts/geoloc_real_report.py"
 
-    REPORT_TABLES.extend(["results/tables/table_7_1_real.parquet",
-                          "results/tables/table_7_2_real.parquet",
-                          "results/tables/table_7_real_summary.parquet"])
-    REPORT_FIGURES.append("results/figures/geoloc_real.png")
-    REPORT_SPEED.append("results/benchmarks/tables/table_7_real_summary.parquet")
+    _GEOLOC_REAL_OUT = rules.geoloc_real_report.output
+    REPORT_TABLES.extend(str_outputs(_GEOLOC_REAL_OUT.table_7_1, _GEOLOC_REAL_OUT.table_7_2, _GEOLOC_REAL_OUT.summary))
+    REPORT_FIGURES.extend(str_outputs(_GEOLOC_REAL_OUT.figure))
+    REPORT_SPEED.extend(str_outputs(_GEOLOC_REAL_OUT.speed))

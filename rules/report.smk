@@ -1,5 +1,6 @@
 # The final report: every table and figure, chapter by chapter, beside the thesis values.
-# Included last, so REPORT_TABLES / REPORT_FIGURES hold every stage's outputs.
+# Included after the stages, so REPORT_TABLES / REPORT_FIGURES / REPORT_SPEED (rules/
+# common.smk) hold the outputs every stage registered from its own rules.
 
 
 # Where the run's time went: it waits on everything the report shows, so every other job

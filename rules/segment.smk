@@ -14,6 +14,8 @@ SEG_MODEL_FILES = {"dcsi": "results/models/segment_dcsi.npz",
                    **{n: f"results/models/segment_{n}.pt" for n in ("fcn8s", "fcn16s", "fcn32s", "segnet")}}
 
 
+
+
 wildcard_constraints:
     segnet_arch="fcn8s|fcn16s|fcn32s|segnet",
     segmethod="dcsi|ale|fcn8s|fcn16s|fcn32s|segnet",
@@ -71,9 +73,10 @@ rule segment_train_net:
     output:
         model="results/models/segment_{segnet_arch}.pt",
         card="results/models/segment_{segnet_arch}.card.parquet",
-        curve=report("results/figures/segment_{segnet_arch}_training.png", category="Chapter 6"),
+        curve=report("results/figures/fig_6_{segnet_arch}_training.png", category="Chapter 6",
+                     caption="../report/fig_6_training_curve.rst"),
     params:
-        net=lambda wc: seg_settings(wc.segnet_arch),
+        net=lambda wc: seg_settings(SEG, wc.segnet_arch),
         train_dataset=SEG_TRAIN,
         seed=config["seed"],
     log:
@@ -99,7 +102,7 @@ rule segment_predict:
         timings="results/benchmarks/segment_predict/{dataset}_{segmethod}.timings.parquet",
     params:
         method=lambda wc: wc.segmethod,
-        settings=lambda wc: seg_settings(wc.segmethod),
+        settings=lambda wc: seg_settings(SEG, wc.segmethod),
         seed=config["seed"],
     log:
         "results/logs/segment_predict/{dataset}_{segmethod}.log",
@@ -153,7 +156,8 @@ rule segment_figure:
         masks=expand("results/segment/{dataset}/{segmethod}.parquet", dataset=SEG_TEST,
                      segmethod=SEG_METHODS),
     output:
-        figure=report("results/figures/figure_6_3.png", category="Chapter 6"),
+        figure=report("results/figures/fig_6_3_segmentation.png", category="Chapter 6",
+                      caption="../report/fig_6_3_segmentation.rst"),
     params:
         datasets=SEG_TEST,
         methods=SEG_METHODS,
@@ -172,11 +176,11 @@ rule segment_figure:
         "../scripts/segment_figure.py"
 
 
-REPORT_TABLES.extend(["results/tables/table_6_1.parquet", "results/tables/table_6_2.parquet",
-                      "results/tables/table_6_3.parquet"])
-REPORT_SPEED.append("results/benchmarks/tables/table_6_speed.parquet")
-REPORT_FIGURES.append("results/figures/figure_6_3.png")
-REPORT_FIGURES.extend(f"results/figures/segment_{n}_training.png" for n in SEG_NETS)
+REPORT_TABLES.extend(str_outputs(rules.segment_tables.output.t61, rules.segment_tables.output.t62,
+                                 rules.segment_tables.output.t63))
+REPORT_SPEED.extend(str_outputs(rules.segment_tables.output.speed))
+REPORT_FIGURES.extend(str_outputs(rules.segment_figure.output.figure,
+                                  expand(rules.segment_train_net.output.curve, segnet_arch=SEG_NETS)))
 
 
 # Chapter 6 on real photos: every method trained fold by fold on the other folds' photos
@@ -196,7 +200,7 @@ if SEG_CV_SETS:
         params:
             datasets=SEG_CV_SETS,
             methods=SEG_CV["methods"],
-            settings={m: seg_settings(m) for m in SEG_CV["methods"]},
+            settings={m: seg_settings(SEG, m) for m in SEG_CV["methods"]},
             postprocessing=SEG["postprocessing"],
             radius_m=SEG_CV["radius_m"],
             n_folds=SEG_CV["n_folds"],
@@ -213,4 +217,4 @@ if SEG_CV_SETS:
         script:
             "../scripts/segment_crossval.py"
 
-    REPORT_TABLES.append("results/tables/table_6_1_real.parquet")
+    REPORT_TABLES.extend(str_outputs(rules.segment_crossval.output.table))

@@ -33,7 +33,8 @@ rule synth_gallery:
     input:
         manifests=expand("results/data/{dataset}/manifest.parquet", dataset=list(DATASETS)),
     output:
-        figure=report("results/figures/synth_gallery.png", category="Data"),
+        figure=report("results/figures/fig_data_synth_gallery.png", category="Data",
+                      caption="../report/fig_data_synth_gallery.rst"),
     params:
         datasets=list(DATASETS),
         per_dataset=_REALISM.get("gallery_per_dataset", 3),
@@ -50,5 +51,5 @@ rule synth_gallery:
         "../scripts/synth_gallery.py"
 
 
-REPORT_TABLES.append("results/tables/synth_realism.parquet")
-REPORT_FIGURES.append("results/figures/synth_gallery.png")
+REPORT_TABLES.extend(str_outputs(rules.synth_realism.output.table))
+REPORT_FIGURES.extend(str_outputs(rules.synth_gallery.output.figure))

@@ -9,6 +9,7 @@ VERIFY["test_dataset"] = (have(*as_list(VERIFY["test_dataset"])) or as_list(VERI
 VERIFY_METHOD_RE = r"(svm|cnn)-(dcsi|mdcsi)(\+(canny|msee|gr))?"
 
 
+
 # Classifiers of Table 4.7 (1-D on mu, 1-D on sigma, 2-D on both) trained on the paths
 # of one method on the training set (the Web set).
 rule verify_train:
@@ -21,7 +22,7 @@ rule verify_train:
     wildcard_constraints:
         method=VERIFY_METHOD_RE,
     params:
-        **verify_common_params(),
+        **verify_common_params(VERIFY, config["seed"]),
         dataset=VERIFY["train_dataset"],
         method=lambda wc: wc.method,
     log:
@@ -48,9 +49,10 @@ if VERIFY["train_dataset"] in DATASETS and VERIFY["test_dataset"] in DATASETS:
         output:
             table="results/tables/table_4_7.parquet",
             verdicts=f"results/verify/{VERIFY['test_dataset']}/{VERIFY['method']}.parquet",
-            figure=report("results/figures/figure_4_7_verification.png", category="Chapter 4"),
+            figure=report("results/figures/fig_4_verification.png", category="Chapter 4",
+                          caption="../report/fig_4_verification.rst"),
         params:
-            **verify_common_params(),
+            **verify_common_params(VERIFY, config["seed"]),
             train_dataset=VERIFY["train_dataset"],
             test_dataset=VERIFY["test_dataset"],
             method=VERIFY["method"],
@@ -65,8 +67,8 @@ if VERIFY["train_dataset"] in DATASETS and VERIFY["test_dataset"] in DATASETS:
         script:
             "../scripts/verify_table.py"
 
-    REPORT_TABLES.append("results/tables/table_4_7.parquet")
-    REPORT_FIGURES.append("results/figures/figure_4_7_verification.png")
+    REPORT_TABLES.extend(str_outputs(rules.verify_table_4_7.output.table))
+    REPORT_FIGURES.extend(str_outputs(rules.verify_table_4_7.output.figure))
 
 
 _NH = VERIFY["nohorizon_dataset"]
@@ -87,10 +89,12 @@ if all(d in DATASETS for d in (VERIFY["train_dataset"], _NH, _NH_REF)):
             ref_rasters=f"results/dcsi/{_NH_REF}/{_NH_MODEL}.parquet",
         output:
             table="results/tables/table_5_1.parquet",
-            fig_5_1=report("results/figures/figure_5_1.png", category="Chapter 5"),
-            fig_5_2=report("results/figures/figure_5_2.png", category="Chapter 5"),
+            fig_5_1=report("results/figures/fig_5_1_nohorizon_costs.png", category="Chapter 5",
+                           caption="../report/fig_5_1_nohorizon_costs.rst"),
+            fig_5_2=report("results/figures/fig_5_2_nohorizon_examples.png", category="Chapter 5",
+                           caption="../report/fig_5_2_nohorizon_examples.rst"),
         params:
-            **verify_common_params(),
+            **verify_common_params(VERIFY, config["seed"]),
             method=_NH_METHOD,
             dataset=_NH,
             reference=_NH_REF,
@@ -107,8 +111,8 @@ if all(d in DATASETS for d in (VERIFY["train_dataset"], _NH, _NH_REF)):
         script:
             "../scripts/verify_nohorizon.py"
 
-    REPORT_TABLES.append("results/tables/table_5_1.parquet")
-    REPORT_FIGURES.extend(["results/figures/figure_5_1.png", "results/figures/figure_5_2.png"])
+    REPORT_TABLES.extend(str_outputs(rules.verify_nohorizon.output.table))
+    REPORT_FIGURES.extend(str_outputs(rules.verify_nohorizon.output.fig_5_1, rules.verify_nohorizon.output.fig_5_2))
 
 
 _PA = VERIFY["partial_dataset"]
@@ -125,8 +129,10 @@ if _PA in DATASETS:
             paths=f"results/paths/{_PA}/{_PA_MODEL}-mdcsi-partial.parquet",
             timings="results/benchmarks/verify_partial/all.timings.parquet",
             table="results/tables/table_5_2.parquet",
-            fig_5_3=report("results/figures/figure_5_3.png", category="Chapter 5"),
-            fig_5_4=report("results/figures/figure_5_4.png", category="Chapter 5"),
+            fig_5_3=report("results/figures/fig_5_3_partial_steps.png", category="Chapter 5",
+                           caption="../report/fig_5_3_partial_steps.rst"),
+            fig_5_4=report("results/figures/fig_5_4_partial_examples.png", category="Chapter 5",
+                           caption="../report/fig_5_4_partial_examples.rst"),
         params:
             good_error_px=VERIFY["good_error_px"],
             found_min_overlap=VERIFY["found_min_overlap"],
@@ -150,8 +156,8 @@ if _PA in DATASETS:
         script:
             "../scripts/verify_partial.py"
 
-    REPORT_TABLES.append("results/tables/table_5_2.parquet")
-    REPORT_FIGURES.extend(["results/figures/figure_5_3.png", "results/figures/figure_5_4.png"])
+    REPORT_TABLES.extend(str_outputs(rules.verify_partial.output.table))
+    REPORT_FIGURES.extend(str_outputs(rules.verify_partial.output.fig_5_3, rules.verify_partial.output.fig_5_4))
 
 
 # Three-class verifiers (good / faulty from the training set's paths, plus a no_horizon
@@ -170,7 +176,7 @@ rule verify_detect_model:
     wildcard_constraints:
         method=VERIFY_METHOD_RE,
     params:
-        **verify_common_params(),
+        **verify_common_params(VERIFY, config["seed"]),
         dataset=VERIFY["train_dataset"],
         nohorizon_dataset=_NH,
         method=lambda wc: wc.method,

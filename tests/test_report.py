@@ -15,7 +15,9 @@ def test_report_places_thesis_values_and_lists_missing(tmp_path):
     tables, figures = tmp_path / "tables", tmp_path / "figures"
     write_table(pd.DataFrame({"dataset": ["basalt"], "reduction": [61.0], "reduction_thesis": [66.37]}),
                 tables / "table_4_1.parquet", title="Importance of MSEE", thesis_section="4.2.1")
-    _png(figures / "fig_3_1.png")
+    _png(figures / "fig_3_1_msee_edges.png")
+    _png(figures / "fig_6_fcn8s_training.png")      # figures of our own: fig_<chapter>_<what>
+    _png(figures / "fig_data_synth_gallery.png")
     sections, missing = collect(tables, figures)
     names = {m[1] for m in missing}
     assert "table_4_1" not in names and "fig_3_1" not in names
@@ -26,7 +28,11 @@ def test_report_places_thesis_values_and_lists_missing(tmp_path):
     assert "| basalt | 61 | 66.37 |" in md
     assert "`table_4_2`" in md
     assert "data:image/png;base64," in html and "table_4_2" in html
-    assert "](../figures/fig_3_1.png)" in md
+    assert "](../figures/fig_3_1_msee_edges.png)" in md
+    # a figure's chapter is in its name; ours get their titles, and are not thesis figures
+    assert [it[1] for it in sections["3"]] == ["fig_3_1_msee_edges"]
+    assert [it[2] for it in sections["6"]] == ["FCN-8s training curve (from scratch)"]
+    assert [it[1] for it in sections["data"]] == ["fig_data_synth_gallery"]
 
 
 def test_ordered_columns_pairs_thesis():

@@ -41,7 +41,7 @@ def test_full_run_produces_report(tiny_run):
     assert cv["method"].nunique() == 3 and cv["method"].str.endswith("(real verifier)").sum() == 2
     rec = pd.read_parquet(tiny_run / "results" / "context" / "crossval.parquet")
     assert set(rec["fold"]) == {0, 1} and rec.groupby("image_id")["fold"].nunique().max() == 1
-    assert "detect_real_failures" in md or "context" in md
+    assert "fig_4_real_failures" in md
     # chapter 6 by grouped cross-validation on the (here synthetic) photos with sky masks
     t61 = pd.read_parquet(tiny_run / "results" / "tables" / "table_6_1_real.parquet")
     assert set(t61["method"]) == {"dcsi", "fcn8s"} and {"accuracy", "accuracy_thesis"} <= set(t61.columns)

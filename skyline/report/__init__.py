@@ -88,27 +88,35 @@ THESIS_FIGURES = [
     Item("fig_7_2", "7", "Rendered skyline over the DCSI after PSO"),
 ]
 
-# Figures of our own (no thesis number): chapter by name prefix, and their titles.
-PREFIX_CHAPTERS = {"segment_": "6", "synth_": "data", "geoloc_": "7", "verify_": "5", "detect_": "4"}
+# Figures of our own (no thesis number, named ``fig_<chapter>_<what>``) and thesis-numbered
+# figures the thesis does not list as such: their titles.
 EXTRA_TITLES = {
     "fig_4_3": "Failure examples of Lie et al. (4.4)",
     "fig_4_5": "Failure examples of the edge-based nodal costs (4.4)",
-    "fig_4_7": "Verification: good and faulty paths in the (mean, std) plane with the decision boundaries",
     "fig_7_5": "Geo-localization failures (7.5)",
-    "detect_real_failures": "Real photos: the worst failures of the context-aware detector (grouped cross-validation)",
-    "detect_real_errors": "Real photos: error distributions of the context-aware detector and the shipped thesis method",
-    "ch7_1_pso_convergence": "PSO convergence: best fitness per iteration",
-    "segment_fcn8s_training": "FCN-8s training curve (from scratch)",
-    "segment_fcn32s_training": "FCN-32s training curve (from scratch)",
-    "segment_fcn16s_training": "FCN-16s training curve (from scratch)",
-    "segment_segnet_training": "SegNet training curve (from scratch)",
-    "synth_gallery": "Synthetic presets beside the real photos",
+    "fig_4_verification": "Verification: good and faulty paths in the (mean, std) plane with the decision boundaries",
+    "fig_4_real_failures": "Real photos: the worst failures of the context-aware detector (grouped cross-validation)",
+    "fig_4_real_errors": "Real photos: error distributions of the context-aware detector and the shipped thesis method",
+    "fig_7_pso_convergence": "PSO convergence: best fitness per iteration",
+    "fig_6_fcn8s_training": "FCN-8s training curve (from scratch)",
+    "fig_6_fcn32s_training": "FCN-32s training curve (from scratch)",
+    "fig_6_fcn16s_training": "FCN-16s training curve (from scratch)",
+    "fig_6_segnet_training": "SegNet training curve (from scratch)",
+    "fig_data_synth_gallery": "Synthetic presets beside the real photos",
 }
+
+# Tables of our own: chapter by name prefix.
+PREFIX_CHAPTERS = {"segment_": "6", "synth_": "data", "geoloc_": "7", "verify_": "5", "detect_": "4"}
+# A figure's chapter is in its name: fig_<chapter>_<number>_<what> or fig_<chapter>_<what>.
+_FIG_CHAPTER = re.compile(r"^fig_(\d+|data)_")
 
 _NUM = re.compile(r"(\d+)_(\d+)")
 
 
 def _chapter_of(name, meta_section=""):
+    m = _FIG_CHAPTER.match(name)
+    if m and m.group(1) in CHAPTERS:
+        return m.group(1)
     for prefix, chapter in PREFIX_CHAPTERS.items():
         if name.startswith(prefix):
             return chapter
@@ -123,7 +131,8 @@ def _chapter_of(name, meta_section=""):
 
 
 def _figure_key(path):
-    """``fig_4_11`` for ``fig_4_11.png``, ``figure_4_11_examples.png``, ``fig4_11.png``."""
+    """``fig_4_11`` for ``fig_4_11_fusion.png`` (also ``figure_4_11.png``, ``fig4_11.png``); None
+    for a figure of our own (``fig_7_pso_convergence.png``)."""
     m = re.match(r"^(?:fig|figure)_?(\d+)_(\d+)(?!\d)", Path(path).stem)
     return f"fig_{m.group(1)}_{m.group(2)}" if m else None
 
