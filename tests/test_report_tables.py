@@ -129,3 +129,56 @@ def test_table_writes_its_metadata(tmp_path):
     assert read_table_meta(tmp_path / "t.parquet") == {"title": "a title", "thesis_section": "4.2",
                                                        "notes": "a note"}
     assert read_table(tmp_path / "t.parquet")["a"].tolist() == [1.0]
+
+
+def _separable_paths(seed=0):
+    rng = np.random.default_rng(seed)
+    good = np.r_[np.ones(30, bool), np.zeros(30, bool)]
+    paths = pd.DataFrame({"image_id": [f"i{k}" for k in range(60)],
+                          "cost_mean": np.where(good, 0.2, 0.8) + rng.normal(0, 0.03, 60),
+                          "cost_std": np.where(good, 0.1, 0.4) + rng.normal(0, 0.02, 60)})
+    return paths, good
+
+
+def test_table_4_7_and_verdicts_on_separable_classes():
+    from skyline import verify
+    from skyline.report import confidence
+
+    paths, good = _separable_paths()
+    clfs = verify.fit_verifiers(paths, good)
+    t = confidence.table_4_7(clfs, paths, good, "svm-mdcsi", "web", "alps", 30, 30, 5.0, "equal", "full")
+    assert list(t.df.columns[2:5]) == ["method", "train_dataset", "test_dataset"]
+    assert (t.df["TP"] == 100).all() and (t.df["TN"] == 100).all()
+    assert t.df.loc[t.df["name"] == "1d_std", "TN_thesis"].item() == thesis.TABLE_4_7["1d_std"]["TN"]
+    assert "(30 good, 30 faulty)" in t.notes and "NOT TRAINED" not in t.notes
+    v = confidence.verdicts(clfs, paths, np.zeros(60), good)
+    assert v["accept_2d_mean_std"].tolist() == good.tolist() and "confidence" not in paths.columns
+    assert (v.loc[good, "confidence"] > 0.5).all() and (v.loc[~good, "confidence"] < 0.5).all()
+    fig = confidence.figure_verification(clfs, paths, good, paths, good, "svm-mdcsi", "web", "alps", 5.0)
+    assert len(fig.axes) == 2
+    plt.close(fig)
+
+
+def test_table_5_1_rejects_the_paths_without_a_horizon():
+    from skyline import verify
+    from skyline.report import confidence
+
+    paths, good = _separable_paths()
+    clfs = verify.fit_verifiers(paths, good)
+    nohorizon = paths[~good].reset_index(drop=True)          # no-horizon paths look faulty
+    reference = paths[good].reset_index(drop=True)
+    t = confidence.table_5_1(clfs, nohorizon, reference, np.ones(30, bool), "svm-mdcsi", "nohorizon", "alps",
+                             "web", 5.0, unfit_reason="x")
+    assert (t.df["no_horizon_rejected_pct"] == 100).all() and (t.df["horizon_rejected_pct"] == 0).all()
+    assert (t.df["no_horizon_rejected_pct_thesis"] == thesis.NO_HORIZON_5_1["rejected_pct"]).all()
+    assert "all 40" in t.notes and t.notes.endswith("NOT TRAINED: x.")
+    assert confidence.evenly(list("abcdefg"), 3) == ["a", "d", "g"] and confidence.evenly([], 3) == []
+    img, s = np.zeros((20, 30, 3), np.uint8), np.full((20, 30), 0.5)
+    nohorizon["rows"] = [np.full(30, 10.0, np.float32)] * len(nohorizon)
+    fig = confidence.figure_5_2(clfs, nohorizon, {"i30": (img, s)}, "nohorizon", "svm-mdcsi", 4, 0.0)
+    assert "rejected (faulty)" in fig.axes[3].get_title()
+    plt.close(fig)
+    fig = confidence.figure_5_1(clfs, reference, np.ones(30, bool), nohorizon, {"i0": (img, s)}, {"i30": (img, s)},
+                                "nohorizon", "alps", 4, 0.0)
+    assert len(fig.axes) == 7 and fig.axes[0].get_title() == "alps/i0" and fig.axes[3].get_title() == "nohorizon/i30"
+    plt.close(fig)
