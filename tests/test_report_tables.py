@@ -182,3 +182,36 @@ def test_table_5_1_rejects_the_paths_without_a_horizon():
                                 "nohorizon", "alps", 4, 0.0)
     assert len(fig.axes) == 7 and fig.axes[0].get_title() == "alps/i0" and fig.axes[3].get_title() == "nohorizon/i30"
     plt.close(fig)
+
+
+def test_edge_figures_count_what_they_show():
+    rgb = np.zeros((20, 30, 3), np.uint8)
+    plain = np.zeros((20, 30), bool)
+    plain[5, :] = plain[10, :10] = True            # 40 Canny edge pixels
+    msee = np.zeros((20, 30), bool)
+    msee[5, :] = True                              # MSEE keeps the 30 of the skyline row
+    fig = edges.figure_3_1(rgb, plain, msee, "a", 3)
+    titles = [ax.get_title() for ax in fig.axes]
+    assert "40 edge pixels" in titles[1] and titles[2].endswith(": 10") and "30 (25.0 % fewer)" in titles[3]
+    plt.close(fig)
+    kp = pd.DataFrame({"row": [5, 15, 16], "col": [1, 2, 3], "label": [True, False, False]})
+    fig = edges.figure_3_3(rgb, kp, "a")
+    assert "1 positive (red), 2 negative (blue)" in fig.axes[0].get_title()
+    plt.close(fig)
+    fig = edges.figure_3_6(rgb, msee, plain & msee, "a", "SIFT-HOG")
+    assert fig.axes[2].get_title().endswith(": 30")
+    plt.close(fig)
+    fig = edges.figure_3_7(np.full((20, 30), 0.5), np.full((20, 30), 0.1), msee, 0.5)
+    assert len(fig.axes) == 3 and fig.axes[2].images[0].get_array()[5, 0] == pytest.approx(0.3)
+    plt.close(fig)
+
+
+def test_lie_failures_pick_the_worst_finite():
+    cands = [dict(err=1.0, above=0.0), dict(err=np.nan, above=5.0), dict(err=9.0, above=1.0), dict(err=4.0, above=2.0)]
+    assert [c["err"] for c in edges.lie_failures(cands, "err", 2)] == [9.0, 4.0]
+    assert [c["above"] for c in edges.lie_failures(cands, "above", 1)] == [5.0]
+    gt = np.full(30, 10.0)
+    pick = dict(ds="web", image_id="a", gt=gt, lie=gt + 5, dcsi=None, err=5.0)
+    fig = edges.figure_lie_failures([pick], [np.zeros((20, 30, 3), np.uint8)], "largest errors")
+    assert fig.axes[0].get_title() == "web/a: Lie et al.: 5.0 px" and len(fig.axes[1].lines) == 1  # no DCSI path
+    plt.close(fig)

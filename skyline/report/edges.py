@@ -1,4 +1,5 @@
-"""Tables and figures of the edge-based method (thesis 4.2): Tables 4.1-4.3, Figure 4.1.
+"""Tables and figures of the edge-based method (thesis 3.1-3.3, 4.2, 4.4): Tables 4.1-4.3,
+Figures 3.1, 3.3, 3.6, 3.7, 4.1 and the failures of Lie et al. (Figures 4.3 / 4.5).
 
 Each builder takes the measured results as DataFrames and returns a
 :class:`skyline.report.Table` (the frame, its title, thesis section and notes) with the
@@ -13,7 +14,8 @@ import pandas as pd
 from .. import thesis
 from . import Table
 
-__all__ = ["table_4_1", "table_4_2", "table_4_3", "figure_4_1", "NODAL_COST_LABELS", "FEATURE_LABELS"]
+__all__ = ["table_4_1", "table_4_2", "table_4_3", "figure_4_1", "figure_3_1", "figure_3_3", "figure_3_6",
+           "figure_3_7", "lie_failures", "figure_lie_failures", "NODAL_COST_LABELS", "FEATURE_LABELS"]
 
 #: Row labels of Table 4.3 (``{d}``: the descriptor of the edge classifier, "SIFT+HOG").
 NODAL_COST_LABELS = {"lie": "Lie et al. [3]", "gr": "G_r", "cls_edges": "{d} Edges", "cls_scores": "{d} Scores",
@@ -188,3 +190,110 @@ def table_4_3(errors, fallbacks, datasets, methods, descriptor):
              + ", ".join(f"{ds} {n}" for ds, n in fallbacks.items()) + ".")
     return Table(table[order], "Edge-based approach: average absolute errors (eq. 4.1, pixels)",
                  "Table 4.3 (4.2.3)", notes)
+
+
+# --------------------------------------------------------------------------- figures
+def _thick(mask):
+    """An edge mask drawn 3 pixels thick (thin edges vanish when a figure is scaled)."""
+    import cv2
+
+    return cv2.dilate(np.asarray(mask, np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+
+
+def _thick_cost(cost):
+    """A sparse cost map (NaN off the nodes) drawn 3 pixels thick, white background."""
+    import cv2
+
+    c = np.nan_to_num(cost, nan=np.inf)
+    return np.minimum(cv2.erode(np.where(np.isfinite(c), c, 1.0).astype(np.float32), np.ones((3, 3), np.uint8)), 1.0)
+
+
+def _show(ax, img, title, cmap=None):
+    ax.imshow(img, cmap=cmap, interpolation="nearest")
+    ax.set_title(title, fontsize=9)
+    ax.axis("off")
+
+
+def figure_3_1(rgb, canny_edges, msee, image_id, k):
+    """Figure 3.1 (thesis 3.1.1): a photo (RGB uint8), its plain Canny edges (bool), the
+    edges MSEE discards and the MSEE edges (bool, eq. 3.1 with ``k``). Returns the figure."""
+    import matplotlib.pyplot as plt
+
+    plain, m = np.asarray(canny_edges, bool), np.asarray(msee, bool)
+    fig, axes = plt.subplots(4, 1, figsize=(8, 10))
+    _show(axes[0], rgb, f"{image_id}: input image")
+    _show(axes[1], ~plain, f"Canny (MATLAB defaults): {plain.sum()} edge pixels", "gray")
+    _show(axes[2], ~(plain & ~m), f"discarded by MSEE: {(plain & ~m).sum()}", "gray")
+    _show(axes[3], ~m, f"MSEE (eq. 3.1, k = {k}): {m.sum()} "
+                       f"({100 * (1 - m.sum() / max(plain.sum(), 1)):.1f} % fewer)", "gray")
+    return fig
+
+
+def figure_3_3(rgb, keypoints, image_id):
+    """Figure 3.3 (thesis 3.1.2): the horizon (red) and non-horizon (blue) training key
+    points (``row``, ``col``, bool ``label``) of one photo. Returns the figure."""
+    import matplotlib.pyplot as plt
+
+    k = keypoints
+    fig, ax = plt.subplots(figsize=(9, 3.6))
+    _show(ax, rgb, f"{image_id}: {k['label'].sum()} positive (red), {(~k['label']).sum()} negative (blue) key points")
+    ax.scatter(k.loc[k["label"], "col"], k.loc[k["label"], "row"], s=4, c="red")
+    ax.scatter(k.loc[~k["label"], "col"], k.loc[~k["label"], "row"], s=4, c="blue")
+    return fig
+
+
+def figure_3_6(rgb, msee, eplus, image_id, descriptor):
+    """Figure 3.6 (thesis 3.2.1): a photo, its MSEE edges and the MSEE+ edges the edge
+    classifier (``descriptor``) keeps. Returns the figure."""
+    import matplotlib.pyplot as plt
+
+    m, eplus = np.asarray(msee, bool), np.asarray(eplus, bool)
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7.5))
+    _show(axes[0], rgb, f"{image_id}: input image")
+    _show(axes[1], ~_thick(m), f"MSEE: {m.sum()} edge pixels (drawn 3 px thick)", "gray")
+    _show(axes[2], ~_thick(eplus), f"MSEE+ ({descriptor} classified horizon): {eplus.sum()}", "gray")
+    return fig
+
+
+def figure_3_7(gr, scores, eplus, w2):
+    """Figure 3.7 (thesis 3.3): the nodal costs G_r (eq. 3.8), the classifier scores S on
+    the MSEE+ edges (eq. 3.10) and their mix ``w2 S + (1 - w2) G_r`` (eq. 3.11). Returns
+    the figure."""
+    import matplotlib.pyplot as plt
+
+    eplus = np.asarray(eplus, bool)
+    s_map = np.where(eplus, scores, np.nan)
+    mix = np.where(eplus, w2 * scores + (1 - w2) * gr, np.nan)
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7.5))
+    _show(axes[0], gr, "G_r (eq. 3.8), dark = low cost", "gray")
+    _show(axes[1], _thick_cost(s_map), "classified edge scores S on MSEE+ (eq. 3.10), drawn 3 px thick", "gray")
+    _show(axes[2], _thick_cost(mix), "S + G_r on MSEE+ (eq. 3.11)", "gray")
+    return fig
+
+
+def lie_failures(candidates, key, n):
+    """The ``n`` candidates (dicts) with the largest finite ``key``: ``"err"`` (the eq.
+    4.1 error of Lie et al.) or ``"above"`` (how far its path runs above the truth)."""
+    return sorted([c for c in candidates if np.isfinite(c[key])], key=lambda c: -c[key])[:n]
+
+
+def figure_lie_failures(picks, images, title):
+    """Figures 4.3 / 4.5 (thesis 4.4): per failure of Lie et al. (a dict with ``ds``,
+    ``image_id``, ``gt``, ``lie``, ``dcsi`` rows and ``err``), its path above and the
+    edge-less SVM-DCSI path of the same photo below, over the photo (``images``: RGB per
+    pick, in order). Returns the figure."""
+    import matplotlib.pyplot as plt
+
+    n = max(len(picks), 1)
+    fig, axes = plt.subplots(2, n, figsize=(4.2 * n, 4), squeeze=False)
+    for j, (c, im) in enumerate(zip(picks, images)):
+        x = np.arange(im.shape[1])
+        for i, (rows, lab) in enumerate(((c["lie"], f"Lie et al.: {c['err']:.1f} px"),
+                                         (c["dcsi"], "edge-less (SVM-DCSI)"))):
+            ax = axes[i, j]
+            _show(ax, im, f"{c['ds']}/{c['image_id']}: {lab}")
+            ax.plot(x, c["gt"], color="lime", lw=0.6)
+            if rows is not None:
+                ax.plot(x, rows, color="red", lw=0.8)
+    fig.suptitle(f"Lie et al. failures: {title}; green = truth, red = detected", fontsize=10)
+    return fig
