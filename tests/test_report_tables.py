@@ -215,3 +215,43 @@ def test_lie_failures_pick_the_worst_finite():
     fig = edges.figure_lie_failures([pick], [np.zeros((20, 30, 3), np.uint8)], "largest errors")
     assert fig.axes[0].get_title() == "web/a: Lie et al.: 5.0 px" and len(fig.axes[1].lines) == 1  # no DCSI path
     plt.close(fig)
+
+
+def _solutions():
+    rows = []
+    for method in ("svm-dcsi", "oracle"):
+        for k, err in enumerate([3.0, 1.0, 2.0, 9.0]):
+            rows.append(dict(method=method, dataset="geoloc", image_id=f"g{k}", pixel_error=err, max_err=err / 2,
+                             rows=np.full(30, 10.0), yaw_deg=1.0, pitch_deg=2.0, roll_deg=0.0, yaw_err=0.1,
+                             pitch_err=0.2, roll_err=0.3, fitness=0.5, fitness_truth=0.6,
+                             history_fitness=np.linspace(0.1, 0.5, 5 + k), history_yaw=np.full(5 + k, 1.0),
+                             history_pitch=np.full(5 + k, 2.0), history_roll=np.zeros(5 + k),
+                             true_yaw_deg=0.0, true_pitch_deg=2.0, true_roll_deg=0.0))
+    return pd.DataFrame(rows)
+
+
+def test_geoloc_figures():
+    from skyline.report import geoloc as report_geoloc
+
+    sol = _solutions()
+    main = report_geoloc.thesis_solutions(sol, "svm")
+    assert main["method"].unique().tolist() == ["svm-dcsi"] and main["image_id"].tolist() == ["g1", "g2", "g0", "g3"]
+    assert report_geoloc.thesis_solutions(sol[sol["method"] == "oracle"], "svm")["method"].iloc[0] == "oracle"
+    assert report_geoloc.spread(4, 2).tolist() == [1, 2] and report_geoloc.spread(2, 5).tolist() == [0, 1]
+    truth = pd.Series({"height": 20, "width": 30, "gt_rows": np.full(30, 11.0)})
+    picks = [main.iloc[i] for i in report_geoloc.spread(len(main), 2)]
+    fig = report_geoloc.figure_7_2(picks, [truth] * 2, [np.zeros((20, 30))] * 2)
+    assert fig.axes[1].get_title() == "g2: 2.00 px, max angle error 1.00 deg"
+    rendered = fig.axes[0].images[0].get_array()
+    assert rendered[9, 0] == 1.0 and rendered[10, 0] == 0.35       # ground from the rendered skyline down
+    plt.close(fig)
+    fig = report_geoloc.figure_7_5([main.iloc[3]], [truth], [np.zeros((20, 30, 3), np.uint8)])
+    assert fig.axes[0].get_title() == "g3 (query)" and "fitness 0.500 vs 0.600" in fig.axes[1].get_title()
+    plt.close(fig)
+    fig = report_geoloc.figure_pso_convergence(sol)
+    a1, a2 = fig.axes
+    median = [ln for ln in a1.lines if ln.get_label() == "svm-dcsi"][0]
+    assert len(median.get_xdata()) == 8                               # histories padded to the longest
+    # the best particle's largest angle error is the yaw's 1 degree throughout
+    assert np.allclose([ln for ln in a2.lines if ln.get_label().startswith("svm-dcsi")][0].get_ydata(), 1.0)
+    plt.close(fig)
