@@ -17,27 +17,26 @@ import numpy as np
 import pandas as pd
 
 from skyline.datasets.sky_mask import read_mask
-from skyline.io import atomic_path, read_manifest, read_rasters, read_table, write_table, write_timings
+from skyline.io import atomic_path, read_manifest, read_rasters, read_table, write_timings
 from skyline.segment.evaluate import score_segmentation, summarize
 from skyline.segment.masks import truth_sky
-from skyline.thesis import SEGMENT_THESIS_ROW, TABLE_6
+from skyline.report.segment import SEGMENT_TABLES, segmentation_tables
 from skyline.workflow import script_logging, threads
 
-THESIS, THESIS_ROW = TABLE_6, SEGMENT_THESIS_ROW
-TABLES = {"pp1": ("t62", "Table 6.2: segmentation after Post-processing I", "6.3.5"),
-          "pp2": ("t63", "Table 6.3: segmentation after Post-processing II", "6.3.6"),
-          "raw": ("t61", "Table 6.1: performance of the segmentation methods (no post-processing)", "6.3.3")}
 
 with script_logging(snakemake) as log:
     threads(snakemake)
     pp = dict(snakemake.params.postprocessing)
     datasets, methods = list(snakemake.params.datasets), list(snakemake.params.methods)
     manifests = dict(zip(datasets, snakemake.input.manifests))
+    # the rule lists masks and timings as expand(dataset x method), in that order
+    mask_files = dict(zip([(ds, m) for ds in datasets for m in methods], snakemake.input.masks))
+    timing_files = dict(zip([(ds, m) for ds in datasets for m in methods], snakemake.input.timings))
     rows = []
     for ds in datasets:
         man = read_manifest(manifests[ds])
         test = man[man["split"] == "test"].set_index("image_id", drop=False)
-        preds = {m: read_rasters(f"results/segment/{ds}/{m}.parquet") for m in methods}
+        preds = {m: read_rasters(mask_files[ds, m]) for m in methods}
         for rec in test.itertuples(index=False):
             shape = (int(rec.height), int(rec.width))
             path = getattr(rec, "sky_mask_path", None)
@@ -45,7 +44,7 @@ with script_logging(snakemake) as log:
             gt = truth_sky(rec.gt_rows, rec.height, bool(rec.has_horizon), mask)
             for m in methods:
                 if rec.image_id not in preds[m]:
-                    raise KeyError(f"results/segment/{ds}/{m}.parquet lacks image {rec.image_id}")
+                    raise KeyError(f"{mask_files[ds, m]} lacks image {rec.image_id}")
                 recs, _ = score_segmentation(preds[m][rec.image_id], gt, rec.gt_rows,
                                              min_ratio=pp["min_object_ratio"],
                                              hole_connectivity=pp["hole_connectivity"],
@@ -61,39 +60,12 @@ with script_logging(snakemake) as log:
     speed = []
     for ds in datasets:
         for m in methods:
-            t = read_table(f"results/benchmarks/segment_predict/{ds}_{m}.timings.parquet")
+            t = read_table(timing_files[ds, m])
             speed.append(dict(dataset=ds, method=m, n_images=int(len(t)),
                               seconds_per_image=float(t["seconds"].mean()) if len(t) else np.nan))
     write_timings(pd.DataFrame(speed), snakemake.output.speed,
                   title="Run time of the segmentation methods (Tables 6.1-6.3), seconds per image")
 
-    notes = ("Ours: trained on the training split of the synthetic '{train}' set (CH1 role) and "
-             "tested on the test splits of {ds}; the thesis's values (`_thesis`) are for its "
-             "2895 Flickr Alps photos. FCN-8s and SegNet are scaled-down networks TRAINED FROM "
-             "SCRATCH on the CPU: no pretrained VGG/FCN/SegNet weights can be downloaded here, so "
-             "they are compared with the thesis's CH1-fine-tuned rows (FCN8s-Pascal-CH1, "
-             "SegNet-CH1; FCN-16s/32s with the only thesis rows, Pascal-pretrained); the thesis's pretrained-only rows are listed with no value of ours. "
-             "ALE-style = colour/texture/random-rectangle pixel classifier + per-column DP "
-             "(after Saurer et al.), not the ALE library. Pixel distance: eq. 4.1 on the first "
-             "non-sky pixel per column; mean and std over images.").format(
-                 train=snakemake.params.train_dataset, ds=", ".join(datasets))
-    for kind, (key, title, section) in TABLES.items():
-        part = summary[summary["postprocessing"] == kind]
-        out = []
-        for rec in part.itertuples(index=False):
-            approach = THESIS_ROW[rec.method]
-            ta, tm, ts = THESIS[kind][approach]
-            out.append(dict(dataset=rec.dataset, method=rec.method, thesis_approach=approach,
-                            n_images=int(rec.n_images), accuracy=rec.accuracy, accuracy_thesis=ta,
-                            pd_mean=rec.pd_mean, pd_mean_thesis=tm, pd_std=rec.pd_std,
-                            pd_std_thesis=ts))
-        for approach, (ta, tm, ts) in THESIS[kind].items():
-            if approach in {THESIS_ROW[m] for m in methods}:
-                continue
-            out.append(dict(dataset="(thesis only)", method="-", thesis_approach=approach, n_images=0,
-                            accuracy=np.nan, accuracy_thesis=ta, pd_mean=np.nan, pd_mean_thesis=tm,
-                            pd_std=np.nan, pd_std_thesis=ts))
-        table = pd.DataFrame(out)
-        write_table(table, getattr(snakemake.output, key), title=title, thesis_section=section,
-                    notes=notes)
-        log.info("%s\n%s", title, table.to_string(index=False))
+    for kind, table in segmentation_tables(summary, methods, snakemake.params.train_dataset, datasets).items():
+        table.write(getattr(snakemake.output, SEGMENT_TABLES[kind][0]))
+        log.info("%s\n%s", table.title, table.df.to_string(index=False))

@@ -255,3 +255,21 @@ def test_geoloc_figures():
     # the best particle's largest angle error is the yaw's 1 degree throughout
     assert np.allclose([ln for ln in a2.lines if ln.get_label().startswith("svm-dcsi")][0].get_ydata(), 1.0)
     plt.close(fig)
+
+
+def test_segmentation_tables_pair_our_methods_with_the_thesis_rows():
+    from skyline.report.segment import segmentation_tables
+
+    summary = pd.DataFrame([dict(dataset="alps", method=m, postprocessing=pp, n_images=4, accuracy=0.9 + 0.01 * i,
+                                 pd_mean=10.0, pd_std=2.0)
+                            for i, m in enumerate(["dcsi", "fcn8s"]) for pp in ("raw", "pp1", "pp2")])
+    tables = segmentation_tables(summary, ["dcsi", "fcn8s"], "basalt", ["alps"])
+    assert list(tables) == ["pp1", "pp2", "raw"]
+    raw = tables["raw"].df
+    ours = raw[raw["dataset"] == "alps"].set_index("method")
+    assert ours.loc["dcsi", "thesis_approach"] == "Horizon-DCSI-CH1"
+    assert ours.loc["fcn8s", "accuracy_thesis"] == thesis.TABLE_6["raw"]["FCN8s-Pascal-CH1"][0]
+    assert ours.loc["fcn8s", "accuracy"] == pytest.approx(0.91)
+    only = raw[raw["dataset"] == "(thesis only)"]
+    assert len(only) == len(thesis.TABLE_6["raw"]) - 2 and only["accuracy"].isna().all()
+    assert tables["pp2"].thesis_section == "6.3.6" and "'basalt' set" in tables["raw"].notes
