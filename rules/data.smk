@@ -57,7 +57,8 @@ rule manifest:
 
 rule dataset_summary:
     input:
-        expand("results/data/{dataset}/manifest.parquet", dataset=list(DATASETS)),
+        manifests=[manifest_path(ds) for ds in DATASETS],
+        bad=expand("results/data/{dataset}/bad_inputs.parquet", dataset=list(DATASETS)),
     output:
         "results/tables/datasets.parquet",
     params:

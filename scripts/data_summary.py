@@ -9,11 +9,8 @@ from skyline.io import read_manifest, write_table
 from skyline.workflow import script_logging
 
 with script_logging(snakemake):
-    manifests = {Path(p).parent.name: read_manifest(p) for p in snakemake.input}
-    bad = {}
-    for name in manifests:
-        bad_path = Path(f"results/data/{name}/bad_inputs.parquet")
-        bad[name] = pd.read_parquet(bad_path) if bad_path.exists() else None
+    manifests = {Path(p).parent.name: read_manifest(p) for p in snakemake.input.manifests}
+    bad = {Path(p).parent.name: pd.read_parquet(p) for p in snakemake.input.bad}
     table = summarize(manifests, bad, snakemake.params.missing)
     write_table(table, snakemake.output[0], title="Data sets", thesis_section="4.1",
                 notes="Images per data set, their split and ground-truth coverage.")

@@ -12,8 +12,8 @@ from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     out_md = Path(snakemake.output.md)
-    sections, missing = collect("results/tables", "results/figures",
-                                snakemake.input.tables, snakemake.input.figures)
+    # exactly the rules' outputs the stages registered (a stale file in results/ stays out)
+    sections, missing = collect(None, None, snakemake.input.tables, snakemake.input.figures)
     skipped = []
     for p in snakemake.input.bad:
         df = pd.read_parquet(p)

@@ -36,6 +36,8 @@ def overlay(rgb, pred, gt):
 with script_logging(snakemake) as log:
     threads(snakemake)
     datasets, methods = list(snakemake.params.datasets), list(snakemake.params.methods)
+    # the rule lists the masks as expand(dataset x method), in that order
+    mask_files = dict(zip([(ds, m) for ds in datasets for m in methods], snakemake.input.masks))
     rng = np.random.default_rng(int(snakemake.params.seed))
     pools = {}
     for ds, mpath in zip(datasets, snakemake.input.manifests):
@@ -66,7 +68,7 @@ with script_logging(snakemake) as log:
         axes[i, 0].set_title(f"{ds}: {rec['image_id']}"[:34], fontsize=6)
         for j, m in enumerate(methods, start=1):
             if (ds, m) not in cache:
-                cache[(ds, m)] = read_rasters(f"results/segment/{ds}/{m}.parquet",
+                cache[(ds, m)] = read_rasters(mask_files[ds, m],
                                               image_ids=list(pools[ds]["image_id"][:len(picks)]))
             pred = resize_sky(cache[(ds, m)][rec["image_id"]], (ph, PANEL_WIDTH))
             axes[i, j].imshow(overlay(small, pred, gt_small))

@@ -38,3 +38,15 @@ def test_report_places_thesis_values_and_lists_missing(tmp_path):
 def test_ordered_columns_pairs_thesis():
     df = pd.DataFrame(columns=["m", "a_thesis", "b", "a", "b_thesis"])
     assert ordered_columns(df) == ["m", "b", "b_thesis", "a", "a_thesis"]
+
+
+def test_report_of_listed_files_only(tmp_path):
+    tables, figures = tmp_path / "tables", tmp_path / "figures"
+    write_table(pd.DataFrame({"a": [1.0]}), tables / "table_4_1.parquet", title="t", thesis_section="4.2.1")
+    write_table(pd.DataFrame({"a": [1.0]}), tables / "table_4_2.parquet", title="stale", thesis_section="4.2.2")
+    _png(figures / "fig_3_1_msee_edges.png")
+    _png(figures / "figure_3_1.png")                  # left from a run before the renaming
+    sections, missing = collect(None, None, [tables / "table_4_1.parquet"], [figures / "fig_3_1_msee_edges.png"])
+    names = [it[1] for items in sections.values() for it in items]
+    assert sorted(names) == ["fig_3_1_msee_edges", "table_4_1"]
+    assert "table_4_2" in {m[1] for m in missing}

@@ -193,13 +193,19 @@ def table_html(df):
 def collect(tables_dir, figures_dir, extra_tables=(), extra_figures=()):
     """Find the produced tables and figures, grouped by chapter, and what is missing.
 
+    The tables and figures are those of ``extra_tables`` / ``extra_figures`` and every
+    ``*.parquet`` / ``*.png`` of ``tables_dir`` / ``figures_dir``; a folder of ``None``
+    adds nothing (the workflow passes exactly the rules' outputs, so that a stale file
+    left in ``results/`` never enters the report).
+
     Returns ``(sections, missing)`` where ``sections`` maps chapter -> list of
     ``("table", name, title, notes, df)`` / ``("figure", name, title, path)`` and
     ``missing`` lists ``(chapter, name, title)`` of expected items not produced.
     """
-    tables_dir, figures_dir = Path(tables_dir), Path(figures_dir)
-    table_paths = sorted(set(Path(p) for p in extra_tables) | set(tables_dir.glob("*.parquet")))
-    figure_paths = sorted(set(Path(p) for p in extra_figures) | set(figures_dir.glob("*.png")))
+    found_tables = set(Path(tables_dir).glob("*.parquet")) if tables_dir is not None else set()
+    found_figures = set(Path(figures_dir).glob("*.png")) if figures_dir is not None else set()
+    table_paths = sorted(set(Path(p) for p in extra_tables) | found_tables)
+    figure_paths = sorted(set(Path(p) for p in extra_figures) | found_figures)
     sections = {k: [] for k in CHAPTERS}
     have_tables, have_figures = set(), set()
     expected_titles = {i.name: i.title for i in THESIS_TABLES + THESIS_FIGURES}
