@@ -11,15 +11,13 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
-import numpy as np
 import pandas as pd
 
-from skyline.edge_classifier import cv_folds, fn_fp, label_edges, train_svm
-from skyline.features import DIMENSIONS, descriptor, parse_kind
+from skyline.edge_classifier import crossval_descriptors
+from skyline.features import DIMENSIONS
 from skyline.image import load_image
 from skyline.io import atomic_path, read_manifest, read_rasters
 from skyline.report import edges as report_edges
-from skyline.sampling import sample_keypoints
 from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
@@ -28,35 +26,16 @@ with script_logging(snakemake) as log:
     man = read_manifest(snakemake.input.manifest)
     msee = read_rasters(snakemake.input.msee)
     kinds = list(p.descriptors)
-    base = sorted({d for k in kinds for d in parse_kind(k)}, key=["sift", "lbp", "hog"].index)
-    train_f, train_y, test_f, test_y = {}, {}, {}, {}
-    for i, rec in enumerate(man.itertuples(index=False)):
-        image = load_image(rec.path)
-        edges = msee[rec.image_id]
-        kp, kl = sample_keypoints(rec.gt_rows, edges, s["n_pos"], s["n_neg"], s["margin"],
-                                  seed=p.seed * 1000003 + i)
-        ev, el = label_edges(rec.gt_rows, edges, es["eval_tolerance"], s["margin"],
-                             es["eval_max_neg"], seed=p.seed * 1000003 + i)
-        train_f[rec.image_id] = {d: descriptor(image, kp, d) for d in base}
-        test_f[rec.image_id] = {d: descriptor(image, ev, d) for d in base}
-        train_y[rec.image_id], test_y[rec.image_id] = kl, el
-
-    def stack(store, ids, kind):
-        return np.concatenate([np.hstack([store[i][d] for d in parse_kind(kind)]) for i in ids])
-
-    folds = cv_folds(man["image_id"], es["n_folds"], seed=p.seed)
-    fold_rows, results = [], []
-    for f, (tr, te) in enumerate(folds):
-        fold_rows += [dict(fold=f, image_id=i, role="train") for i in tr]
-        fold_rows += [dict(fold=f, image_id=i, role="test") for i in te]
-        ytr = np.concatenate([train_y[i] for i in tr])
-        yte = np.concatenate([test_y[i] for i in te])
-        for kind in kinds:
-            model = train_svm(stack(train_f, tr, kind), ytr, C=es["C"], max_iter=es["max_iter"], seed=p.seed)
-            fn, fp = fn_fp(yte, model.predict(stack(test_f, te, kind)))
-            results.append(dict(fold=f, feature=kind, fn_pct=fn, fp_pct=fp,
-                                n_pos=int(yte.sum()), n_neg=int((~yte).sum())))
-            log.info("fold %d %-13s %%FN %6.2f %%FP %6.2f", f, kind, fn, fp)
+    samples = ((rec.image_id, load_image(rec.path), rec.gt_rows, msee[rec.image_id])
+               for rec in man.itertuples(index=False))
+    folds, results = crossval_descriptors(samples, kinds, n_folds=es["n_folds"], n_pos=s["n_pos"],
+                                          n_neg=s["n_neg"], margin=s["margin"], tolerance=es["eval_tolerance"],
+                                          max_neg=es["eval_max_neg"], C=es["C"], max_iter=es["max_iter"],
+                                          seed=p.seed)
+    for r in results:
+        log.info("fold %d %-13s %%FN %6.2f %%FP %6.2f", r["fold"], r["feature"], r["fn_pct"], r["fp_pct"])
+    fold_rows = [dict(fold=f, image_id=i, role=role) for f, (tr, te) in enumerate(folds)
+                 for role, ids in (("train", tr), ("test", te)) for i in ids]
     res = pd.DataFrame(results)
     n_tr, n_te = len(folds[0][0]), len(folds[0][1])
     table = report_edges.table_4_2(

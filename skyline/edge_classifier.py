@@ -20,9 +20,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from .features import descriptor
+from .features import descriptor, parse_kind
+from .sampling import sample_keypoints
 
-__all__ = ["train_svm", "cv_folds", "fn_fp", "label_edges", "classify_edges", "LinearEdgeSVM"]
+__all__ = ["train_svm", "cv_folds", "fn_fp", "label_edges", "classify_edges", "crossval_descriptors",
+           "LinearEdgeSVM"]
 
 
 def train_svm(features, labels, C=1.0, max_iter=20000, seed=0):
@@ -141,3 +143,64 @@ class LinearEdgeSVM:
 
     def predict(self, features):
         return self.decision_function(features) > 0
+
+
+def crossval_descriptors(samples, kinds, n_folds=5, n_pos=343, n_neg=343, margin=5, tolerance=2, max_neg=None,
+                         C=1.0, max_iter=20000, seed=0):
+    """The cross validation of the edge classifiers of thesis 4.2.2 (Table 4.2).
+
+    Every fold trains one SVM per descriptor on the key points (3.1.2) of its training
+    images and classifies the labelled MSEE pixels (:func:`label_edges`) of its test
+    images (:func:`cv_folds`: 9 train / 36 test images of 45 for 5 folds).
+
+    Parameters
+    ----------
+    samples : iterable of (str, ndarray, ndarray, ndarray)
+        ``(image_id, image, gt_rows, edges)`` per image, read once (one image in memory
+        at a time); the ``i``-th image draws its key points and labelled pixels with seed
+        ``seed * 1000003 + i``.
+    kinds : sequence of str
+        Descriptors (``"sift"``, ``"sift-hog"``, ...).
+    n_folds : int
+    n_pos, n_neg, margin : int
+        Key points per image and the non-horizon margin (rows), thesis 3.1.2.
+    tolerance, max_neg : int
+        Rows within which an MSEE pixel is a horizon edge, and the most non-horizon
+        pixels scored per image (``None``: all).
+    C, max_iter : float, int
+        The linear SVM (:func:`train_svm`).
+    seed : int
+
+    Returns
+    -------
+    folds : list of (list, list)
+        The training and test image ids of each fold.
+    results : list of dict
+        Per fold and descriptor: ``fold``, ``feature``, ``fn_pct``, ``fp_pct``, ``n_pos``,
+        ``n_neg`` (the test pixels).
+    """
+    kinds = list(kinds)
+    base = sorted({d for k in kinds for d in parse_kind(k)}, key=["sift", "lbp", "hog"].index)
+    ids, train_f, train_y, test_f, test_y = [], {}, {}, {}, {}
+    for i, (image_id, image, gt_rows, edges) in enumerate(samples):
+        kp, kl = sample_keypoints(gt_rows, edges, n_pos, n_neg, margin, seed=seed * 1000003 + i)
+        ev, el = label_edges(gt_rows, edges, tolerance, margin, max_neg, seed=seed * 1000003 + i)
+        train_f[image_id] = {d: descriptor(image, kp, d) for d in base}
+        test_f[image_id] = {d: descriptor(image, ev, d) for d in base}
+        train_y[image_id], test_y[image_id] = kl, el
+        ids.append(image_id)
+
+    def stack(store, fold_ids, kind):
+        return np.concatenate([np.hstack([store[i][d] for d in parse_kind(kind)]) for i in fold_ids])
+
+    folds = cv_folds(ids, n_folds, seed=seed)
+    results = []
+    for f, (tr, te) in enumerate(folds):
+        ytr = np.concatenate([train_y[i] for i in tr])
+        yte = np.concatenate([test_y[i] for i in te])
+        for kind in kinds:
+            model = train_svm(stack(train_f, tr, kind), ytr, C=C, max_iter=max_iter, seed=seed)
+            fn, fp = fn_fp(yte, model.predict(stack(test_f, te, kind)))
+            results.append(dict(fold=f, feature=kind, fn_pct=fn, fp_pct=fp,
+                                n_pos=int(yte.sum()), n_neg=int((~yte).sum())))
+    return folds, results

@@ -76,3 +76,25 @@ def test_classify_edges_maps():
     ep, dec = classify_edges(img, edges, Fake(), kind="hog")
     assert np.isnan(dec[~edges]).all() and np.isfinite(dec[edges]).all()
     assert ep[19, 5:55].all() and not ep[5].any()
+
+
+def test_crossval_descriptors_separates_a_sharp_skyline():
+    from skyline.edge_classifier import crossval_descriptors
+
+    rng = np.random.default_rng(0)
+    samples = []
+    for k in range(5):
+        h, w = 60, 80
+        gt = np.full(w, 20.0 + k)
+        image = np.where(np.arange(h)[:, None] < gt[None, :], 0.9, 0.2) + rng.normal(0, 0.01, (h, w))
+        edges = np.zeros((h, w), bool)
+        edges[int(gt[0]), :] = True                  # the skyline
+        edges[45, ::2] = True                        # texture in the ground
+        samples.append((f"im{k}", image, gt, edges))
+    folds, results = crossval_descriptors(iter(samples), ["hog"], n_folds=5, n_pos=20, n_neg=20, margin=5,
+                                          tolerance=2, max_neg=None, seed=1)
+    assert len(folds) == 5 and [len(tr) for tr, _ in folds] == [1] * 5
+    assert folds == cv_folds([s[0] for s in samples], 5, seed=1)
+    assert [r["fold"] for r in results] == list(range(5)) and {r["feature"] for r in results} == {"hog"}
+    assert all(r["n_pos"] == 4 * 80 and r["n_neg"] == 4 * 40 for r in results)
+    assert max(r["fn_pct"] for r in results) < 5 and max(r["fp_pct"] for r in results) < 5
