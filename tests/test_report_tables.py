@@ -273,3 +273,19 @@ def test_segmentation_tables_pair_our_methods_with_the_thesis_rows():
     only = raw[raw["dataset"] == "(thesis only)"]
     assert len(only) == len(thesis.TABLE_6["raw"]) - 2 and only["accuracy"].isna().all()
     assert tables["pp2"].thesis_section == "6.3.6" and "'basalt' set" in tables["raw"].notes
+
+
+def test_dcsi_figures():
+    from skyline.report import dcsi as report_dcsi
+
+    assert report_dcsi.evenly_spaced(10, 3).tolist() == [0, 4, 9] and report_dcsi.evenly_spaced(2, 5).tolist() == [0, 1]
+    ex = dict(dataset="web", image_id="a", rgb=np.zeros((20, 30, 3), np.uint8), svm=np.full((20, 30), 0.5),
+              cnn=np.ones((20, 30)), rows=np.full(30, 10.0))
+    fig = report_dcsi.figure_3_9([ex, dict(ex, image_id="b")], 4, 0.0)
+    assert len(fig.axes) == 8 and fig.axes[1].get_title() == "web/b" and fig.axes[2].get_ylabel() == "SVM-DCSI"
+    assert len(fig.axes[6].lines) == 1                      # the skyline over the photo
+    plt.close(fig)
+    fig = report_dcsi.figure_4_2([ex])
+    assert [ax.get_title() for ax in fig.axes] == ["test image", "SVM-DCSI", "CNN-DCSI"]
+    assert fig.axes[2].images[0].get_array().max() == 1.0
+    plt.close(fig)
