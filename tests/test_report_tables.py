@@ -289,3 +289,15 @@ def test_dcsi_figures():
     assert [ax.get_title() for ax in fig.axes] == ["test image", "SVM-DCSI", "CNN-DCSI"]
     assert fig.axes[2].images[0].get_array().max() == 1.0
     plt.close(fig)
+
+
+def test_figure_4_11_panels():
+    from skyline.report import dcsi as report_dcsi
+
+    ex = dict(image_id="a", rgb=np.zeros((20, 30, 3), np.uint8), score=np.full((20, 30), 0.5),
+              edges=np.eye(20, 30, dtype=bool), fused=np.full((20, 30), 1.5), rows=np.full(30, 10.0))
+    fig = report_dcsi.figure_4_11([ex], 1.0, "basalt")
+    assert [ax.get_title() for ax in fig.axes][:2] == ["(a) query image", "(b) DCSI"]
+    assert fig.axes[3].images[0].get_clim() == (0, 2.0) and len(fig.axes[4].lines) == 1
+    assert "basalt, b = 1.0" in fig._suptitle.get_text()
+    plt.close(fig)

@@ -1,5 +1,6 @@
-"""Figures of the edge-less method (thesis 3.5, 4.3): Figure 3.9 (photos, DCSIs, mDCSIs
-and the skylines found) and Figure 4.2 (the DCSIs of the SVM and the CNN)."""
+"""Figures of the edge-less method and its fusion (thesis 3.5, 4.3, 4.5.5): Figure 3.9
+(photos, DCSIs, mDCSIs and the skylines found), Figure 4.2 (the DCSIs of the SVM and the
+CNN) and Figure 4.11 (the steps of the fusion)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ import numpy as np
 
 from .. import dcsi
 
-__all__ = ["evenly_spaced", "figure_3_9", "figure_4_2"]
+__all__ = ["evenly_spaced", "figure_3_9", "figure_4_2", "figure_4_11"]
 
 
 def evenly_spaced(n_rows, n):
@@ -58,5 +59,31 @@ def figure_4_2(examples):
     for ax in axes.ravel():
         ax.set_xticks([]), ax.set_yticks([])
     fig.suptitle("Figure 4.2: comparison of the classifiers", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def figure_4_11(examples, boost, dataset):
+    """Figure 4.11 (thesis 4.5.5): per example (a dict with ``image_id``, ``rgb``,
+    ``score`` (DCSI), ``edges`` (MSEE), ``fused`` (the boosted score, eq. 4.3, in
+    [0, 1 + ``boost``]) and ``rows`` (the skyline found)), the query photo, DCSI, edges,
+    fused DCSI and the detected skyline. Returns the figure."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(examples), 5, figsize=(16, 1.9 * len(examples) + 0.4), squeeze=False)
+    for i, ex in enumerate(examples):
+        axes[i, 0].imshow(ex["rgb"])
+        axes[i, 1].imshow(ex["score"], cmap="gray", vmin=0, vmax=1)
+        axes[i, 2].imshow(ex["edges"], cmap="gray")
+        axes[i, 3].imshow(ex["fused"], cmap="gray", vmin=0, vmax=1 + boost)
+        axes[i, 4].imshow(ex["rgb"])
+        axes[i, 4].plot(np.arange(len(ex["rows"])), ex["rows"], color="red", lw=0.8)
+        axes[i, 0].set_ylabel(ex["image_id"], fontsize=6)
+    for ax, t in zip(axes[0], ["(a) query image", "(b) DCSI", "(c) MSEE edges", "(d) fused DCSI",
+                               "(e) detected skyline"]):
+        ax.set_title(t, fontsize=8)
+    for ax in axes.ravel():
+        ax.set_xticks([]), ax.set_yticks([])
+    fig.suptitle(f"Figure 4.11: fusion based skyline detection ({dataset}, b = {boost})", fontsize=9)
     fig.tight_layout()
     return fig
