@@ -6,7 +6,6 @@ CONTEXT = config["context"]
 CONTEXT_SETS = [d for d in CONTEXT["datasets"] if d in DATASETS]
 
 
-
 if CONTEXT_SETS:
 
     rule context_crossval:

@@ -8,7 +8,6 @@ DCSI_MODELS = patch_models()   # the thesis's models (rules/common.smk names the
 DCSI_THREADS = {"svm": 1, "cnn": 2}
 
 
-
 # The thesis's models (Tables 4.4-4.6), trained on DCSI_TRAIN; the SVM and the CNN differ
 # in their file type (.npz / .pt), so each is a rule of its own, the CNN's derived from
 # the SVM's. Variants trained on other training sets
@@ -124,10 +123,10 @@ rule dcsi_maps:
 DCSI_TABLE_DATASETS = have(*DCSI["table_datasets"])
 
 
-
 rule dcsi_table:
     input:
-        paths=lambda wc: [f"results/paths/{ds}/{m}.parquet" for ds, m in dcsi_table_keys(DCSI_TABLE_DATASETS, DCSI[wc.table])],
+        paths=lambda wc: [f"results/paths/{ds}/{m}.parquet"
+                          for ds, m in dcsi_table_keys(DCSI_TABLE_DATASETS, DCSI[wc.table])],
         manifests=[manifest_path(ds) for ds in DCSI_TABLE_DATASETS],
     output:
         "results/tables/{table}.parquet",

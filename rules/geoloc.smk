@@ -10,7 +10,6 @@ GEOLOC_DATASETS = have(*GEOLOC["datasets"])
 GEOLOC_SCORES = list(GEOLOC["scores"])
 
 
-
 rule geoloc_localize:
     input:
         unpack(geoloc_score_input(GEOLOC["model"])),

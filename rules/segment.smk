@@ -14,8 +14,6 @@ SEG_MODEL_FILES = {"dcsi": "results/models/segment_dcsi.npz",
                    **{n: f"results/models/segment_{n}.pt" for n in ("fcn8s", "fcn16s", "fcn32s", "segnet")}}
 
 
-
-
 wildcard_constraints:
     segnet_arch="fcn8s|fcn16s|fcn32s|segnet",
     segmethod="dcsi|ale|fcn8s|fcn16s|fcn32s|segnet",

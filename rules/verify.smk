@@ -9,7 +9,6 @@ VERIFY["test_dataset"] = (have(*as_list(VERIFY["test_dataset"])) or as_list(VERI
 VERIFY_METHOD_RE = r"(svm|cnn)-(dcsi|mdcsi)(\+(canny|msee|gr))?"
 
 
-
 # Classifiers of Table 4.7 (1-D on mu, 1-D on sigma, 2-D on both) trained on the paths
 # of one method on the training set (the Web set).
 rule verify_train:

@@ -17,7 +17,8 @@ __all__ = ["error_table", "figure_4_12", "ERROR_TABLE_TITLES", "FIGURE_4_12_BINS
 ERROR_TABLE_TITLES = {
     "table_4_4": ("Edge-less approach: average absolute errors (px)", "4.3.1"),
     "table_4_5": ("Edge-based (with classification) and edge-less approaches: average absolute errors (px)", "4.5.1"),
-    "table_4_6": ("Fusion of edge-based (no classification) and edge-less information: average absolute errors (px)", "4.5.5"),
+    "table_4_6": ("Fusion of edge-based (no classification) and edge-less information: "
+                  "average absolute errors (px)", "4.5.5"),
 }
 
 # Where the thesis's (mu, sigma) of a data set role sit in its rows (Basalt Hills, Web).

@@ -183,8 +183,9 @@ def table_4_3(errors, fallbacks, datasets, methods, descriptor):
                               (f"{_col(ds)}_mean", f"{_col(ds)}_mean_thesis", f"{_col(ds)}_std",
                                f"{_col(ds)}_std_thesis")
                               if c in table.columns]
-    notes = ("Test images: " + ", ".join(f"{ds} {n_images[ds]}" + (f" ({n_nan[ds]} without overlap)" if n_nan[ds] else "")
-                                          for ds in datasets)
+    counts = (f"{ds} {n_images[ds]}" + (f" ({n_nan[ds]} without overlap)" if n_nan[ds] else "")
+              for ds in datasets)
+    notes = ("Test images: " + ", ".join(counts)
              + f". Classified edges: {d} SVM trained on the basalt training split. "
              + "Lie et al. without a finite path (gaps wider than tog; crossed at the fallback cost): "
              + ", ".join(f"{ds} {n}" for ds, n in fallbacks.items()) + ".")

@@ -47,7 +47,8 @@ def segmentation_tables(summary, methods, train_dataset, datasets):
              "2895 Flickr Alps photos. FCN-8s and SegNet are scaled-down networks TRAINED FROM "
              "SCRATCH on the CPU: no pretrained VGG/FCN/SegNet weights can be downloaded here, so "
              "they are compared with the thesis's CH1-fine-tuned rows (FCN8s-Pascal-CH1, "
-             "SegNet-CH1; FCN-16s/32s with the only thesis rows, Pascal-pretrained); the thesis's pretrained-only rows are listed with no value of ours. "
+             "SegNet-CH1; FCN-16s/32s with the only thesis rows, Pascal-pretrained); "
+             "the thesis's pretrained-only rows are listed with no value of ours. "
              "ALE-style = colour/texture/random-rectangle pixel classifier + per-column DP "
              "(after Saurer et al.), not the ALE library. Pixel distance: eq. 4.1 on the first "
              "non-sky pixel per column; mean and std over images.").format(
