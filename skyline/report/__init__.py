@@ -5,6 +5,15 @@ The report has a section per thesis chapter. Each table is read from
 a column ``X_thesis`` is shown right after ``X``. Figures (PNG) are embedded in the HTML
 as data URIs so ``index.html`` is a single self-contained file. Whatever the thesis has
 but the run did not produce is listed as missing, by name.
+
+The tables and figures themselves are built by the chapter modules, which the rules'
+scripts call: :mod:`skyline.report.edges` (Tables 4.1-4.3, Figures 3.1-3.7, 4.1, 4.3,
+4.5), :mod:`skyline.report.dcsi` (Figures 3.9, 4.2, 4.11), :mod:`skyline.report.accuracy`
+(Tables 4.4-4.6, Figure 4.12), :mod:`skyline.report.confidence` (Table 4.7, Table 5.1,
+Figures 5.1 / 5.2), :mod:`skyline.report.partial` (Table 5.2, Figures 5.3 / 5.4),
+:mod:`skyline.report.segment` (Tables 6.1-6.3) and :mod:`skyline.report.geoloc` (Figures
+7.2, 7.5). A table builder returns a :class:`Table`; its thesis values come from
+:mod:`skyline.thesis`.
 """
 
 from __future__ import annotations
