@@ -36,7 +36,7 @@ rule run_time:
         "../scripts/report_run_time.py"
 
 
-REPORT_SPEED.append("results/benchmarks/tables/run_time.parquet")
+REPORT_SPEED.extend(str_outputs(rules.run_time.output.table))
 
 
 rule report:
