@@ -2,7 +2,6 @@
 # here (images and masks are outputs, so a rerun replaces them whole), real data sets
 # are read where they lie.
 
-
 rule manifest_synthetic:
     input:
         synth_inputs,
@@ -58,7 +57,8 @@ rule manifest:
 
 rule dataset_summary:
     input:
-        expand("results/data/{dataset}/manifest.parquet", dataset=list(DATASETS)),
+        manifests=[manifest_path(ds) for ds in DATASETS],
+        bad=expand("results/data/{dataset}/bad_inputs.parquet", dataset=list(DATASETS)),
     output:
         "results/tables/datasets.parquet",
     params:
@@ -75,4 +75,4 @@ rule dataset_summary:
         "../scripts/data_summary.py"
 
 
-REPORT_TABLES.append("results/tables/datasets.parquet")
+REPORT_TABLES.extend(str_outputs(rules.dataset_summary.output[0]))

@@ -5,6 +5,15 @@ The report has a section per thesis chapter. Each table is read from
 a column ``X_thesis`` is shown right after ``X``. Figures (PNG) are embedded in the HTML
 as data URIs so ``index.html`` is a single self-contained file. Whatever the thesis has
 but the run did not produce is listed as missing, by name.
+
+The tables and figures themselves are built by the chapter modules, which the rules'
+scripts call: :mod:`skyline.report.edges` (Tables 4.1-4.3, Figures 3.1-3.7, 4.1, 4.3,
+4.5), :mod:`skyline.report.dcsi` (Figures 3.9, 4.2, 4.11), :mod:`skyline.report.accuracy`
+(Tables 4.4-4.6, Figure 4.12), :mod:`skyline.report.confidence` (Table 4.7, Table 5.1,
+Figures 5.1 / 5.2), :mod:`skyline.report.partial` (Table 5.2, Figures 5.3 / 5.4),
+:mod:`skyline.report.segment` (Tables 6.1-6.3) and :mod:`skyline.report.geoloc` (Figures
+7.2, 7.5). A table builder returns a :class:`Table`; its thesis values come from
+:mod:`skyline.thesis`.
 """
 
 from __future__ import annotations
@@ -19,7 +28,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from .io import read_table, read_table_meta
+from ..io import read_table, read_table_meta, write_table
 
 CHAPTERS = {
     "3": "Chapter 3 - Proposed approaches: edge-based and edge-less skyline detection",
@@ -29,6 +38,21 @@ CHAPTERS = {
     "7": "Chapter 7 - Visual geo-localization by PSO against a DEM",
     "data": "Data sets",
 }
+
+
+@dataclass(frozen=True)
+class Table:
+    """A result table with the metadata :func:`skyline.io.write_table` stores beside it
+    (what the table builders of ``skyline.report.*`` return)."""
+
+    df: pd.DataFrame
+    title: str
+    thesis_section: str
+    notes: str = ""
+
+    def write(self, path):
+        """Write the table with its metadata (:func:`skyline.io.write_table`)."""
+        write_table(self.df, path, title=self.title, thesis_section=self.thesis_section, notes=self.notes)
 
 
 @dataclass(frozen=True)
@@ -73,27 +97,35 @@ THESIS_FIGURES = [
     Item("fig_7_2", "7", "Rendered skyline over the DCSI after PSO"),
 ]
 
-# Figures of our own (no thesis number): chapter by name prefix, and their titles.
-PREFIX_CHAPTERS = {"segment_": "6", "synth_": "data", "geoloc_": "7", "verify_": "5", "detect_": "4"}
+# Figures of our own (no thesis number, named ``fig_<chapter>_<what>``) and thesis-numbered
+# figures the thesis does not list as such: their titles.
 EXTRA_TITLES = {
     "fig_4_3": "Failure examples of Lie et al. (4.4)",
     "fig_4_5": "Failure examples of the edge-based nodal costs (4.4)",
-    "fig_4_7": "Verification: good and faulty paths in the (mean, std) plane with the decision boundaries",
     "fig_7_5": "Geo-localization failures (7.5)",
-    "detect_real_failures": "Real photos: the worst failures of the context-aware detector (grouped cross-validation)",
-    "detect_real_errors": "Real photos: error distributions of the context-aware detector and the shipped thesis method",
-    "ch7_1_pso_convergence": "PSO convergence: best fitness per iteration",
-    "segment_fcn8s_training": "FCN-8s training curve (from scratch)",
-    "segment_fcn32s_training": "FCN-32s training curve (from scratch)",
-    "segment_fcn16s_training": "FCN-16s training curve (from scratch)",
-    "segment_segnet_training": "SegNet training curve (from scratch)",
-    "synth_gallery": "Synthetic presets beside the real photos",
+    "fig_4_verification": "Verification: good and faulty paths in the (mean, std) plane with the decision boundaries",
+    "fig_4_real_failures": "Real photos: the worst failures of the context-aware detector (grouped cross-validation)",
+    "fig_4_real_errors": "Real photos: error distributions of the context-aware detector and the shipped thesis method",
+    "fig_7_pso_convergence": "PSO convergence: best fitness per iteration",
+    "fig_6_fcn8s_training": "FCN-8s training curve (from scratch)",
+    "fig_6_fcn32s_training": "FCN-32s training curve (from scratch)",
+    "fig_6_fcn16s_training": "FCN-16s training curve (from scratch)",
+    "fig_6_segnet_training": "SegNet training curve (from scratch)",
+    "fig_data_synth_gallery": "Synthetic presets beside the real photos",
 }
+
+# Tables of our own: chapter by name prefix.
+PREFIX_CHAPTERS = {"segment_": "6", "synth_": "data", "geoloc_": "7", "verify_": "5", "detect_": "4"}
+# A figure's chapter is in its name: fig_<chapter>_<number>_<what> or fig_<chapter>_<what>.
+_FIG_CHAPTER = re.compile(r"^fig_(\d+|data)_")
 
 _NUM = re.compile(r"(\d+)_(\d+)")
 
 
 def _chapter_of(name, meta_section=""):
+    m = _FIG_CHAPTER.match(name)
+    if m and m.group(1) in CHAPTERS:
+        return m.group(1)
     for prefix, chapter in PREFIX_CHAPTERS.items():
         if name.startswith(prefix):
             return chapter
@@ -108,7 +140,8 @@ def _chapter_of(name, meta_section=""):
 
 
 def _figure_key(path):
-    """``fig_4_11`` for ``fig_4_11.png``, ``figure_4_11_examples.png``, ``fig4_11.png``."""
+    """``fig_4_11`` for ``fig_4_11_fusion.png`` (also ``figure_4_11.png``, ``fig4_11.png``); None
+    for a figure of our own (``fig_7_pso_convergence.png``)."""
     m = re.match(r"^(?:fig|figure)_?(\d+)_(\d+)(?!\d)", Path(path).stem)
     return f"fig_{m.group(1)}_{m.group(2)}" if m else None
 
@@ -169,13 +202,19 @@ def table_html(df):
 def collect(tables_dir, figures_dir, extra_tables=(), extra_figures=()):
     """Find the produced tables and figures, grouped by chapter, and what is missing.
 
+    The tables and figures are those of ``extra_tables`` / ``extra_figures`` and every
+    ``*.parquet`` / ``*.png`` of ``tables_dir`` / ``figures_dir``; a folder of ``None``
+    adds nothing (the workflow passes exactly the rules' outputs, so that a stale file
+    left in ``results/`` never enters the report).
+
     Returns ``(sections, missing)`` where ``sections`` maps chapter -> list of
     ``("table", name, title, notes, df)`` / ``("figure", name, title, path)`` and
     ``missing`` lists ``(chapter, name, title)`` of expected items not produced.
     """
-    tables_dir, figures_dir = Path(tables_dir), Path(figures_dir)
-    table_paths = sorted(set(Path(p) for p in extra_tables) | set(tables_dir.glob("*.parquet")))
-    figure_paths = sorted(set(Path(p) for p in extra_figures) | set(figures_dir.glob("*.png")))
+    found_tables = set(Path(tables_dir).glob("*.parquet")) if tables_dir is not None else set()
+    found_figures = set(Path(figures_dir).glob("*.png")) if figures_dir is not None else set()
+    table_paths = sorted(set(Path(p) for p in extra_tables) | found_tables)
+    figure_paths = sorted(set(Path(p) for p in extra_figures) | found_figures)
     sections = {k: [] for k in CHAPTERS}
     have_tables, have_figures = set(), set()
     expected_titles = {i.name: i.title for i in THESIS_TABLES + THESIS_FIGURES}
