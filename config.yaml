@@ -285,9 +285,9 @@ fusion:                 # fusion of DCSI and edges / gradients (4.5.5)
   boost: 0.5            # b of eqs. 4.2 / 4.3: no value in the thesis; of 0.2 / 0.5 / 1.0, 0.5
                         # was best or equal on web-dev10 (with link_weight 0)
   w2: 0.5               # eq. 3.11 weight of the score against G_r (3.3.4)
-  canny: {}             # keyword arguments of skyline.edges.canny (MATLAB defaults, sigma 2)
-  msee: {}              # keyword arguments of skyline.edges.msee (eq. 3.1 defaults)
-  gr: {}                # keyword arguments of skyline.costs G_r (eq. 3.8, w1 = 0.5)
+  canny: {}             # keyword arguments of skyline.edges.msee.canny (MATLAB defaults, sigma 2)
+  msee: {}              # keyword arguments of skyline.edges.msee.msee (eq. 3.1 defaults)
+  gr: {}                # keyword arguments of skyline.edges.costs G_r (eq. 3.8, w1 = 0.5)
   alps_dataset: [ch1-dev, alps]  # Figure 4.12: error distribution on CH1 (4.5.6): the real
                         #   CH1 photos when present, else the synthetic CH1-role set
   figure_dataset: web   # Figure 4.11
@@ -440,7 +440,7 @@ geoloc:                       # camera orientation by PSO against a DEM (thesis 
   reaches:                    # score dcsi_reaches (ours; thesis 7.2.3's failures): in haze the
                               #   photo's skyline is a nearer ridge that the full-reach horizon
                               #   hides, so the search also runs on horizons marched only this
-                              #   far and keeps the best (skyline.geoloc.localize_reaches)
+                              #   far and keeps the best (skyline.geoloc.search.localize_reaches)
     max_distance_m: [20000, 10000, 5000]  # besides geoloc.max_distance_m
     cap_px: 10.0              # fitness: minus the capped distance to the DCSI's DP skyline
                               #   (a column counts at most cap_px; one without terrain cap_px)
@@ -453,7 +453,7 @@ geoloc:                       # camera orientation by PSO against a DEM (thesis 
   refraction: 0.13            # standard terrestrial refraction (0 = geometric curvature only);
                               #   a manifest column `refraction` overrides it per image
   interpolation: bilinear     # DEM surface between grid nodes: bilinear | triangle (mesh)
-  resample: true              # true: resample the DEM onto the local metric grid (skyline.dem,
+  resample: true              # true: resample the DEM onto the local metric grid (skyline.geoloc.dem,
                               #   the photos' surface); false: march the DEM's own grid
   window_deg: [15.0, 6.0, 6.0] # search window half-widths around the prior yaw, pitch, roll
                               #   (7.1.2 gives no size; 3 sigma of the geoloc priors' noise)

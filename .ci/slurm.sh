@@ -131,7 +131,7 @@ log "$N photos: local run $((t1 - t0)) s, SLURM run $((t2 - t1)) s ($jobs SLURM 
 "$PY" - "$WORK/local/results/collection" "$WORK/slurm-run/results/collection" "$N" <<'EOF'
 import sys
 import numpy as np
-from skyline.io import read_collection, read_table
+from skyline.data.io import read_collection, read_table
 a, b = (read_collection(f"{d}/detections.parquet") for d in sys.argv[1:3])
 n = int(sys.argv[3])
 assert len(a) == n, f"local run: {len(a)} photos, expected {n}"

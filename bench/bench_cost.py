@@ -49,7 +49,7 @@ def child(photo, megapixels, mode):
 
     torch.set_num_threads(int(os.environ.get("OMP_NUM_THREADS", "2")))
     from skyline.detection import DetectParams, detect
-    from skyline.image import load_image
+    from skyline.data.image import load_image
 
     image = load_image(photo)
     params = DetectParams(max_work_pixels=None) if mode == "full" else DetectParams()

@@ -21,9 +21,9 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from skyline import cnn, dcsi
-from skyline.image import load_image, to_gray
-from skyline.patches import normalize_patches, pad
+from skyline.edgeless import cnn, dcsi
+from skyline.data.image import load_image, to_gray
+from skyline.edgeless.patches import normalize_patches, pad
 
 torch.set_num_threads(int(os.environ.get("OMP_NUM_THREADS", "2")))
 DATA = Path(os.environ.get("SKYLINE_SHARED_DATA", Path(__file__).resolve().parent.parent.parent / "shared" / "data"))

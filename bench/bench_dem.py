@@ -8,8 +8,8 @@ For a few CH1 camera positions against the Alpine SRTM tiles, measured in the sa
    through rasterio, void-filled and stitched;
 2. ``local_dem``: the stitched DEM resampled on the camera's WGS84 tangent plane, the
    geodetic position of every eighth node through the pyproj ``cart`` + ``topocentric``
-   pipeline (:func:`skyline.dem.local_to_latlon`, also timed alone);
-3. the march of the panorama (:func:`skyline.render.panorama`, 7200 bearings);
+   pipeline (:func:`skyline.geoloc.dem.local_to_latlon`, also timed alone);
+3. the march of the panorama (:func:`skyline.geoloc.panorama.panorama`, 7200 bearings);
 
 and the ratios 1 / 3 and 2 / 3: what the geospatial libraries add to a panorama. A
 geographic GeoTIFF and a UTM 32N GeoTIFF of the same tile are also read
@@ -32,8 +32,8 @@ sys.path.insert(0, str(REPO))
 
 import numpy as np  # noqa: E402
 
-from skyline import geolocate, render  # noqa: E402
-from skyline.dem import load_tiles, local_dem, local_to_latlon, read_dem, write_geotiff  # noqa: E402
+from skyline.geoloc import localize as geolocate, panorama as render# noqa: E402
+from skyline.geoloc.dem import load_tiles, local_dem, local_to_latlon, read_dem, write_geotiff  # noqa: E402
 
 DATA = Path(os.environ.get("SKYLINE_SHARED_DATA", REPO.parent / "shared" / "data"))
 

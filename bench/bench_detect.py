@@ -23,15 +23,15 @@ import cv2
 import numpy as np
 import torch
 
-from skyline import confidence as _confidence
+from skyline.confidence import assess as _confidence
 from skyline import context as _context
-from skyline import dcsi as _dcsi
-from skyline import edges as _edges
-from skyline import fusion as _fusion
+from skyline.edgeless import dcsi as _dcsi
+from skyline.edges import msee as _edges
+from skyline.edgeless import fusion as _fusion
 from skyline.detection import (METHODS, default_context_model, default_model, detect, parse_context,
                                parse_method, shipped_parameters)
 from skyline.dp import shortest_path
-from skyline.image import load_image, to_gray
+from skyline.data.image import load_image, to_gray
 
 torch.set_num_threads(int(os.environ.get("OMP_NUM_THREADS", "2")))
 

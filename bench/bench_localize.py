@@ -4,7 +4,7 @@ For a few ch1-dev photos (their truth skyline from the sky mask, so the timing i
 search's alone) against the Alpine SRTM tiles, measured in the same run:
 
 1. the panorama (tiles read and stitched, 80 km reach, resampled, marched);
-2. the full-circle search of :func:`skyline.geolocate.orient_to_skyline` (no prior; the
+2. the full-circle search of :func:`skyline.geoloc.localize.orient_to_skyline` (no prior; the
    trimmed distance, as the reference below);
 3. the reference: a brute-force grid over the whole circle -- yaw every 0.25 degree,
    pitch every degree over +-30, roll 0, each cell projected exactly and scored by the
@@ -41,11 +41,11 @@ import tempfile  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from skyline import geoloc, geolocate  # noqa: E402
-from skyline.camera import fov_from_focal  # noqa: E402
+from skyline.geoloc import search as geoloc, localize as geolocate# noqa: E402
+from skyline.geoloc.camera import fov_from_focal  # noqa: E402
 from skyline.cli import main as skyline_main  # noqa: E402
-from skyline.dem import load_tiles  # noqa: E402
-from skyline.projection import ProfileProjector  # noqa: E402
+from skyline.geoloc.dem import load_tiles  # noqa: E402
+from skyline.geoloc.projection import ProfileProjector  # noqa: E402
 
 DATA = Path(os.environ.get("SKYLINE_SHARED_DATA", REPO.parent / "shared" / "data"))
 

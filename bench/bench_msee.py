@@ -4,8 +4,8 @@
 
 Prints, measured in this run (best of 5, after compiling):
 * the fast path: smoothing, gradients and non-maximum suppression once, then the
-  hysteresis of all 19 threshold pairs in one union-find pass (``skyline.edges.msee``);
-* the straightforward reference: 19 full Canny runs (``skyline.edges.canny``), each with
+  hysteresis of all 19 threshold pairs in one union-find pass (``skyline.edges.msee.msee``);
+* the straightforward reference: 19 full Canny runs (``skyline.edges.msee.canny``), each with
   its own smoothing, NMS and connected-components hysteresis, and their sum;
 * the ratio, and a check that both give the same MSEE image.
 The target is <= 150 ms for the fast path. Default image: a web-dev10 photo of the
@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from skyline.edges import THESIS_HIGH_THRESHOLDS, canny, canny_stack, canny_sweep, msee
-from skyline.image import load_image, to_gray
+from skyline.edges.msee import THESIS_HIGH_THRESHOLDS, canny, canny_stack, canny_sweep, msee
+from skyline.data.image import load_image, to_gray
 
 DATA = Path(os.environ.get("SKYLINE_SHARED_DATA", Path(__file__).resolve().parent.parent.parent / "shared" / "data"))
 DEFAULT = DATA / "web-dev10" / "images" / "R_GImag0001.png"

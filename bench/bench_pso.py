@@ -25,9 +25,9 @@ sys.path.insert(0, str(REPO))
 
 import numpy as np  # noqa: E402
 
-from skyline import geoloc, projection, render  # noqa: E402
-from skyline.camera import Camera, pixel_rays  # noqa: E402
-from skyline.dem import local_dem, read_hgt  # noqa: E402
+from skyline.geoloc import search as geoloc, projection, panorama as render# noqa: E402
+from skyline.geoloc.camera import Camera, pixel_rays  # noqa: E402
+from skyline.geoloc.dem import local_dem, read_hgt  # noqa: E402
 
 H, W, FOV = 519, 1388, 55.0  # the geoloc photos (thesis image size)
 RADIUS = 40_000.0

@@ -25,7 +25,7 @@ sys.path.insert(0, str(ROOT))
 import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 
-from skyline.camera import Camera  # noqa: E402
+from skyline.geoloc.camera import Camera  # noqa: E402
 from skyline.synth import generate_dataset, merge_preset  # noqa: E402
 from skyline.synth.raycast import HeightField, cast, raycast_open3d  # noqa: E402
 from skyline.synth.terrain import make_terrain  # noqa: E402

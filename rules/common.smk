@@ -6,7 +6,7 @@ import re
 from pathlib import Path
 
 from skyline.config import validate_config
-from skyline.datasets import dataset_problems
+from skyline.data import dataset_problems
 from skyline.errors import ConfigError
 
 # Validate before any job runs; the message names the key (skyline.config).

@@ -3,7 +3,7 @@
 # data set (photos rendered from real SRTM terrain at known poses, noisy priors; 7.2).
 # Tables 7.1 / 7.2 plus a summary, the convergence plot, Figure 7.2 and failures (7.5).
 
-from skyline.dem import DEM_SUFFIXES
+from skyline.geoloc.dem import DEM_SUFFIXES
 
 GEOLOC = config["geoloc"]
 GEOLOC_DATASETS = have(*GEOLOC["datasets"])
@@ -164,7 +164,7 @@ if GEOLOC_REAL_DATASETS:
             manifest=lambda wc: manifest_path(wc.dataset),
             crossval="results/context/crossval.parquet",
             model=DCSI_MODELS[GEOLOC["model"]] if GEOLOC_REAL["dcsi"] else [],
-            # every raster skyline.dem.find_tiles considers (.hgt, .hgt.zip, GeoTIFF, VRT)
+            # every raster skyline.geoloc.dem.find_tiles considers (.hgt, .hgt.zip, GeoTIFF, VRT)
             tiles=sorted(str(p) for p in Path(repo_path(GEOLOC_REAL["dem_dir"])).iterdir()
                          if p.name.lower().endswith(DEM_SUFFIXES)),
         output:

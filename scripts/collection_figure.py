@@ -4,8 +4,8 @@ sheet of its least confident photos (skyline.collection.summary_figure)."""
 from pathlib import Path
 
 from skyline.collection import least_confident, summary_figure
-from skyline.image import load_image
-from skyline.io import read_collection, read_table, write_figure
+from skyline.data.image import load_image
+from skyline.data.io import read_collection, read_table, write_figure
 from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:

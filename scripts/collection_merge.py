@@ -3,7 +3,7 @@
 
 import pandas as pd
 
-from skyline.io import read_collection, read_table, write_collection, write_table
+from skyline.data.io import read_collection, read_table, write_collection, write_table
 from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:

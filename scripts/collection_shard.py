@@ -1,11 +1,11 @@
 """Rule `collection_shard`: the skyline of every photo of one collection shard
-(skyline.datasets.collection.detect_photos); bad photos listed, never fatal. The seconds
+(skyline.data.collection.detect_photos); bad photos listed, never fatal. The seconds
 per photo go to ``timings`` (source_path, seconds), not into the detections."""
 
 import torch
 
-from skyline.datasets.collection import detect_photos
-from skyline.io import split_timings, write_collection, write_table, write_timings
+from skyline.data.collection import detect_photos
+from skyline.data.io import split_timings, write_collection, write_table, write_timings
 from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:

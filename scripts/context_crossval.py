@@ -6,10 +6,10 @@ import pandas as pd
 import torch
 
 from skyline import context, crossval
-from skyline.datasets.real import photo_set
-from skyline.datasets.split import group_folds
+from skyline.data.real import photo_set
+from skyline.data.split import group_folds
 from skyline.detection import DetectParams, model_card
-from skyline.io import read_manifest, split_timings, write_figure, write_paths, write_table, write_timings
+from skyline.data.io import read_manifest, split_timings, write_figure, write_paths, write_table, write_timings
 from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:

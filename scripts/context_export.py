@@ -8,7 +8,7 @@ import shutil
 
 from skyline import context
 from skyline.crossval import choose_default
-from skyline.io import atomic_path, read_table
+from skyline.data.io import atomic_path, read_table
 from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:

@@ -1,12 +1,12 @@
 """Rule `context_net`: train the sky context network on every real photo of the data sets
-(photos of the held-out CH1 places excluded, skyline.datasets.real)."""
+(photos of the held-out CH1 places excluded, skyline.data.real)."""
 
 import pandas as pd
 import torch
 
 from skyline import context
-from skyline.datasets.real import photo_set
-from skyline.io import read_manifest, write_table
+from skyline.data.real import photo_set
+from skyline.data.io import read_manifest, write_table
 from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:

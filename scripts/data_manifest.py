@@ -4,8 +4,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from skyline.datasets import build_manifest
-from skyline.io import atomic_path, write_manifest
+from skyline.data import build_manifest
+from skyline.data.io import atomic_path, write_manifest
 from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:

@@ -4,8 +4,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from skyline.datasets.summary import summarize
-from skyline.io import read_manifest, write_table
+from skyline.data.summary import summarize
+from skyline.data.io import read_manifest, write_table
 from skyline.workflow import script_logging
 
 with script_logging(snakemake):

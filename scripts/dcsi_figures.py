@@ -6,8 +6,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-from skyline.image import load_image, to_rgb8
-from skyline.io import read_manifest, read_paths, read_rasters, write_figure
+from skyline.data.image import load_image, to_rgb8
+from skyline.data.io import read_manifest, read_paths, read_rasters, write_figure
 from skyline.report import dcsi as report_dcsi
 from skyline.workflow import script_logging
 

@@ -4,8 +4,8 @@
 
 import numpy as np
 
-from skyline.io import read_manifest, read_paths
-from skyline.metrics import mean_abs_error
+from skyline.data.io import read_manifest, read_paths
+from skyline.data.metrics import mean_abs_error
 from skyline.report.accuracy import error_table
 from skyline.workflow import script_logging
 

@@ -12,10 +12,10 @@ import time
 import numpy as np
 import pandas as pd
 
-from skyline import dcsi
-from skyline.image import load_image
-from skyline.io import atomic_path, read_manifest
-from skyline.patches import extract_patches
+from skyline.edgeless import dcsi
+from skyline.data.image import load_image
+from skyline.data.io import atomic_path, read_manifest
+from skyline.edgeless.patches import extract_patches
 from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:
@@ -50,7 +50,7 @@ with script_logging(snakemake) as log:
         # torch only for the CNN: it takes about 2 CPU seconds to import
         import torch
 
-        from skyline import cnn
+        from skyline.edgeless import cnn
 
         torch.set_num_threads(n_threads)
         cap = int(p.cnn.get("max_patches", 0) or 0)

@@ -7,10 +7,10 @@ rasters of the reversed normalized scores S of eq. 3.10 on the MSEE pixels, in [
 
 import numpy as np
 
-from skyline.costs import normalize_scores
-from skyline.edge_classifier import LinearEdgeSVM, classify_edges
-from skyline.image import load_image
-from skyline.io import read_manifest, read_rasters, write_rasters
+from skyline.edges.costs import normalize_scores
+from skyline.edges.classifier import LinearEdgeSVM, classify_edges
+from skyline.data.image import load_image
+from skyline.data.io import read_manifest, read_rasters, write_rasters
 from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:

@@ -13,10 +13,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
 
-from skyline.edge_classifier import crossval_descriptors
-from skyline.features import DIMENSIONS
-from skyline.image import load_image
-from skyline.io import atomic_path, read_manifest, read_rasters
+from skyline.edges.classifier import crossval_descriptors
+from skyline.edges.features import DIMENSIONS
+from skyline.data.image import load_image
+from skyline.data.io import atomic_path, read_manifest, read_rasters
 from skyline.report import edges as report_edges
 from skyline.workflow import script_logging
 

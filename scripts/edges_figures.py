@@ -9,10 +9,10 @@ matplotlib.use("Agg")
 import numpy as np
 import pandas as pd
 
-from skyline.costs import gradient_cost
-from skyline.edges import canny
-from skyline.image import load_image, to_rgb8
-from skyline.io import read_manifest, read_paths, read_rasters, write_figure
+from skyline.edges.costs import gradient_cost
+from skyline.edges.msee import canny
+from skyline.data.image import load_image, to_rgb8
+from skyline.data.io import read_manifest, read_paths, read_rasters, write_figure
 from skyline.report import edges as report_edges
 from skyline.workflow import script_logging
 

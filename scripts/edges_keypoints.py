@@ -8,8 +8,8 @@ negatives among the MSEE edges outside the margin, per training image.
 import numpy as np
 import pandas as pd
 
-from skyline.io import atomic_path, read_manifest, read_rasters
-from skyline.sampling import sample_keypoints
+from skyline.data.io import atomic_path, read_manifest, read_rasters
+from skyline.edges.sampling import sample_keypoints
 from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:

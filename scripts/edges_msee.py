@@ -6,7 +6,7 @@ how many of the sweep's Canny maps each pixel is an edge, so MSEE for any k is
 ``count > k``), ``edge_counts.parquet`` (image_id str, n_canny int64 -- MATLAB default
 ``edge(I, 'canny')``, n_canny_first int64 -- Canny at the sweep's lowest thresholds,
 n_msee int64) and ``timings`` (image_id, seconds float64 -- the 19-threshold MSEE time;
-:func:`skyline.io.write_timings`).
+:func:`skyline.data.io.write_timings`).
 """
 
 import time
@@ -14,9 +14,9 @@ import time
 import numpy as np
 import pandas as pd
 
-from skyline.edges import canny, canny_stack, canny_sweep, msee_from_count
-from skyline.image import load_image
-from skyline.io import atomic_path, read_manifest, split_timings, write_rasters, write_timings
+from skyline.edges.msee import canny, canny_stack, canny_sweep, msee_from_count
+from skyline.data.image import load_image
+from skyline.data.io import atomic_path, read_manifest, split_timings, write_rasters, write_timings
 from skyline.workflow import script_logging
 
 

@@ -7,7 +7,7 @@ path existed and non-nodes were crossed at ``lie.fallback_cost``) for the method
 ``lie`` (Canny edges, gap filling, eq. 2.4 bias), ``gr`` (G_r, eqs. 3.6-3.9, dense),
 ``cls_edges`` (SIFT+HOG classified edges E_+, 3.3.2), ``cls_scores`` (their scores S,
 eq. 3.10) and ``cls_scores_gr`` (S with G_r, eq. 3.11). The seconds of each path go to
-``timings`` (image_id, method, seconds; :func:`skyline.io.write_timings`).
+``timings`` (image_id, method, seconds; :func:`skyline.data.io.write_timings`).
 """
 
 import time
@@ -15,13 +15,13 @@ import time
 import numpy as np
 import pandas as pd
 
-from skyline.costs import classified_edge_cost, gradient_cost, score_cost, score_gradient_cost
+from skyline.edges.costs import classified_edge_cost, gradient_cost, score_cost, score_gradient_cost
 from skyline.dp import shortest_path
-from skyline.edges import canny
-from skyline.image import load_image
-from skyline.io import read_manifest, read_rasters, split_timings, write_paths, write_timings
-from skyline.lie import lie_path
-from skyline.metrics import mean_abs_error
+from skyline.edges.msee import canny
+from skyline.data.image import load_image
+from skyline.data.io import read_manifest, read_rasters, split_timings, write_paths, write_timings
+from skyline.edges.lie import lie_path
+from skyline.data.metrics import mean_abs_error
 from skyline.workflow import script_logging
 
 METHODS = ("lie", "gr", "cls_edges", "cls_scores", "cls_scores_gr")

@@ -5,10 +5,10 @@ Parquet model card (training data, parameters, training accuracy)."""
 import numpy as np
 import pandas as pd
 
-from skyline.edge_classifier import LinearEdgeSVM, train_svm
-from skyline.features import descriptor
-from skyline.image import load_image
-from skyline.io import atomic_path, read_manifest
+from skyline.edges.classifier import LinearEdgeSVM, train_svm
+from skyline.edges.features import descriptor
+from skyline.data.image import load_image
+from skyline.data.io import atomic_path, read_manifest
 from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:

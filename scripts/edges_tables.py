@@ -4,7 +4,7 @@ splits), built by :mod:`skyline.report.edges`."""
 
 import pandas as pd
 
-from skyline.io import read_manifest, read_paths, read_table
+from skyline.data.io import read_manifest, read_paths, read_table
 from skyline.report import edges
 from skyline.workflow import script_logging
 

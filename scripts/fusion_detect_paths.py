@@ -4,7 +4,7 @@ For every image of the data set's ``splits`` and every method of ``methods``, th
 exactly as :func:`skyline.detection.detect` finds it with the selected models and the
 parameters of the selected model card (visible extent of 5.2, DP between its columns,
 path statistics of eqs. 4.4 / 4.5 over it), unverified. Written in the paths contract
-(``skyline.io.write_paths``) with the extra columns ``dataset`` and ``error`` (eq. 4.1
+(``skyline.data.io.write_paths``) with the extra columns ``dataset`` and ``error`` (eq. 4.1
 against the manifest's ``gt_rows``; NaN without a horizon). The rule
 `detect_verifiers` trains the shipped verifiers on them.
 """
@@ -14,11 +14,11 @@ import json
 import numpy as np
 import pandas as pd
 
-from skyline import dcsi, fusion
+from skyline.edgeless import dcsi, fusion
 from skyline.detection import DetectParams, detect, parse_method
-from skyline.image import load_image, to_gray
-from skyline.io import read_manifest, write_paths
-from skyline.metrics import mean_abs_error
+from skyline.data.image import load_image, to_gray
+from skyline.data.io import read_manifest, write_paths
+from skyline.data.metrics import mean_abs_error
 from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:

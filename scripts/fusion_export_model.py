@@ -20,12 +20,14 @@ import time
 import numpy as np
 import pandas as pd
 
-from skyline import __version__, dcsi, fusion
+from skyline import __version__
+
+from skyline.edgeless import dcsi, fusion
 from skyline.detection import PROBE_POINTS, parse_method, probe_image
 from skyline.dp import shortest_path
-from skyline.image import load_image, to_gray
-from skyline.io import atomic_path, read_manifest, split_timings, write_table, write_timings
-from skyline.metrics import mean_abs_error
+from skyline.data.image import load_image, to_gray
+from skyline.data.io import atomic_path, read_manifest, split_timings, write_table, write_timings
+from skyline.data.metrics import mean_abs_error
 from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:

@@ -14,8 +14,8 @@ import shutil
 
 import pandas as pd
 
-from skyline import verify
-from skyline.io import atomic_path, read_paths
+from skyline.confidence import verify
+from skyline.data.io import atomic_path, read_paths
 from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
@@ -35,7 +35,7 @@ with script_logging(snakemake) as log:
                                      if k != "method" and not (isinstance(v, float) and v != v)}
     card["verifiers"] = {
         "file": out.verifiers.split("/")[-1],
-        "description": "Path verifiers of `skyline detect` (skyline.confidence.assess): per method a "
+        "description": "Path verifiers of `skyline detect` (skyline.confidence.assess.assess): per method a "
                        "2-D Gaussian classifier on the mean and standard deviation of the nodal costs "
                        "along the path over the visible extent (eqs. 4.4 / 4.5, 4.5.7), classes good / "
                        "faulty (eq. 4.1 error <= good_error_px) from the selected model's paths on "

@@ -7,10 +7,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from skyline import dcsi, fusion
+from skyline.edgeless import dcsi, fusion
 from skyline.dp import shortest_path
-from skyline.image import load_image, to_gray, to_rgb8
-from skyline.io import atomic_path, read_manifest
+from skyline.data.image import load_image, to_gray, to_rgb8
+from skyline.data.io import atomic_path, read_manifest
 from skyline.report import dcsi as report_dcsi
 from skyline.workflow import script_logging
 

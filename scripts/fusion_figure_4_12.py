@@ -9,8 +9,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from skyline.io import atomic_path, read_manifest, read_paths
-from skyline.metrics import mean_abs_error
+from skyline.data.io import atomic_path, read_manifest, read_paths
+from skyline.data.metrics import mean_abs_error
 from skyline.report.accuracy import figure_4_12
 from skyline.workflow import script_logging
 

@@ -12,11 +12,11 @@ import time
 import pandas as pd
 from tqdm import tqdm
 
-from skyline import dcsi, fusion
+from skyline.edgeless import dcsi, fusion
 from skyline.dp import shortest_path
-from skyline.image import load_image, to_gray
-from skyline.io import read_manifest, split_timings, write_paths, write_timings
-from skyline.metrics import mean_abs_error
+from skyline.data.image import load_image, to_gray
+from skyline.data.io import read_manifest, split_timings, write_paths, write_timings
+from skyline.data.metrics import mean_abs_error
 from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:

@@ -9,9 +9,9 @@ orientation and fitness evaluations per image; the seconds per image go to ``spe
 import numpy as np
 import pandas as pd
 
-from skyline import geoloc
-from skyline.dem import read_dem
-from skyline.io import read_manifest, read_rasters, split_timings, write_table, write_timings
+from skyline.geoloc import search as geoloc
+from skyline.geoloc.dem import read_dem
+from skyline.data.io import read_manifest, read_rasters, split_timings, write_table, write_timings
 from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:

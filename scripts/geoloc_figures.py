@@ -7,8 +7,8 @@ import matplotlib
 matplotlib.use("Agg")
 import pandas as pd
 
-from skyline.image import load_image, to_rgb8
-from skyline.io import read_manifest, read_rasters, write_figure
+from skyline.data.image import load_image, to_rgb8
+from skyline.data.io import read_manifest, read_rasters, write_figure
 from skyline.report import geoloc as report_geoloc
 from skyline.workflow import script_logging
 

@@ -5,9 +5,9 @@ For each manifest row (camera ``lat``/``lon``/``alt_m``/``fov_deg``, true
 the panoramic horizon is rendered once from the DEM (7.1.3), then the swarm searches the
 window around the prior for the orientation whose rendered skyline has the highest mean
 score (eq. 7.1) on either the image's DCSI (``score = dcsi``, the thesis), the DCSI
-contrast across the skyline (``dcsi_contrast``, ours: :func:`skyline.geoloc.orientation_fitness`)
+contrast across the skyline (``dcsi_contrast``, ours: :func:`skyline.geoloc.search.orientation_fitness`)
 a Gaussian band around the true skyline (``score = oracle``: isolates the search from
-the classifier), or (``dcsi_reaches``, ours: :func:`skyline.geoloc.localize_reaches`) the
+the classifier), or (``dcsi_reaches``, ours: :func:`skyline.geoloc.search.localize_reaches`) the
 capped distance to the DCSI's skyline against horizons marched to ``max_distance_m`` and
 to each shorter ``reaches.max_distance_m`` (haze hides far ridges), the best polished on
 eq. 7.1; its panorama seconds cover every reach, ``reach_index`` (0 = the full reach)
@@ -22,7 +22,7 @@ Writes ``results/geoloc/{dataset}/{score}.parquet``, one row per image:
     int64; reach_index int64; rows list<float32> (the PSO skyline); history_fitness, history_yaw,
     history_pitch, history_roll list<float64> (best so far after each iteration).
 and ``timings`` (image_id, method, seconds (search), seconds_panorama float64;
-:func:`skyline.io.write_timings`).
+:func:`skyline.data.io.write_timings`).
 """
 
 import time
@@ -30,10 +30,10 @@ import time
 import numpy as np
 import pandas as pd
 
-from skyline import geoloc
-from skyline.dem import read_dem
+from skyline.geoloc import search as geoloc
+from skyline.geoloc.dem import read_dem
 from skyline.errors import BadInputError
-from skyline.io import atomic_path, read_manifest, read_rasters, split_timings, write_timings
+from skyline.data.io import atomic_path, read_manifest, read_rasters, split_timings, write_timings
 from skyline.workflow import script_logging
 
 REQUIRED = ["lat", "lon", "alt_m", "fov_deg", "yaw_deg", "pitch_deg", "roll_deg",

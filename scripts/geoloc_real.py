@@ -1,7 +1,7 @@
 """Rule `geoloc_real`: chapter 7 on the real photos of a data set with GPS and focal
 length (CH1) against the SRTM tiles of ``geoloc.real.dem_dir`` (7.2).
 
-For each photo (:func:`skyline.geolocate.real_photo_record`): the reference orientation
+For each photo (:func:`skyline.geoloc.localize.real_photo_record`): the reference orientation
 (truth skyline of the sky mask aligned with the DEM skyline over the whole circle, kept
 when its residual is small), then the orientation from the photo alone -- its detected
 skyline, the out-of-fold result of the grouped cross-validation (``rows`` of
@@ -13,11 +13,11 @@ synthetic training set, so never on these photos) in the same window.
 
 Writes ``results/geoloc_real/{dataset}/solutions.parquet``, one row per photo: image_id,
 dataset, group (camera place), lat, lon, fov_deg, alt_m, the columns of
-:func:`skyline.geolocate.real_photo_record` (``ref_*``, ``reference``, ``reason``,
+:func:`skyline.geoloc.localize.real_photo_record` (``ref_*``, ``reference``, ``reason``,
 ``full_*``, ``window_*``, ``prior_*``; ``*_rows`` list<float32>), ``truth_rows`` and
 ``detected_rows`` list<float32>. The wall-clock seconds (``seconds_panorama``, the
 ``*_seconds`` of each search) go to ``timings`` (``results/benchmarks/geoloc_real/
-{dataset}.timings.parquet``, keyed by image_id, :func:`skyline.geolocate.real_timings`),
+{dataset}.timings.parquet``, keyed by image_id, :func:`skyline.geoloc.localize.real_timings`),
 so the solutions are byte-identical from run to run.
 """
 
@@ -26,12 +26,14 @@ import time
 import numpy as np
 import pandas as pd
 
-from skyline import dcsi, geoloc, geolocate
-from skyline.camera import fov_from_focal
-from skyline.dem import find_tiles, load_tiles
+from skyline.edgeless import dcsi
+
+from skyline.geoloc import search as geoloc, localize as geolocate
+from skyline.geoloc.camera import fov_from_focal
+from skyline.geoloc.dem import find_tiles, load_tiles
 from skyline.errors import BadInputError
-from skyline.image import load_image, to_gray
-from skyline.io import atomic_path, read_manifest, write_timings
+from skyline.data.image import load_image, to_gray
+from skyline.data.io import atomic_path, read_manifest, write_timings
 from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:

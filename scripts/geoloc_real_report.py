@@ -1,7 +1,7 @@
 """Rule `geoloc_real_report`: Tables 7.1 and 7.2 on real photos beside the thesis's values,
 a summary (references kept and why the others were rejected, the share of photos within
 4 / 6 px) and a figure of rendered against photographed skylines
-(:func:`skyline.geolocate.real_tables`). The seconds per photo (read from the timings of
+(:func:`skyline.geoloc.localize.real_tables`). The seconds per photo (read from the timings of
 rule geoloc_real) go to ``speed`` (``results/benchmarks/tables/``), not into a table."""
 
 import matplotlib
@@ -11,9 +11,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from skyline import geolocate
-from skyline.image import load_image, to_rgb8
-from skyline.io import read_manifest, read_table, split_timings, write_figure, write_table, write_timings
+from skyline.geoloc import localize as geolocate
+from skyline.data.image import load_image, to_rgb8
+from skyline.data.io import read_manifest, read_table, split_timings, write_figure, write_table, write_timings
 from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:

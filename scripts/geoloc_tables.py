@@ -7,8 +7,8 @@ to ``speed``."""
 
 import pandas as pd
 
-from skyline import geoloc
-from skyline.io import read_table, split_timings, write_table, write_timings
+from skyline.geoloc import search as geoloc
+from skyline.data.io import read_table, split_timings, write_table, write_timings
 from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from skyline.io import atomic_path
+from skyline.data.io import atomic_path
 from skyline.report import collect, render, speed_markdown
 from skyline.workflow import script_logging
 

@@ -9,7 +9,7 @@ the wall and idle core time of the runs (start / end / inputs of every job from
 run, so the table lives under results/benchmarks/, outside the byte-identical results.
 """
 
-from skyline.io import write_timings
+from skyline.data.io import write_timings
 from skyline.run_time import critical_path, run_time_table
 from skyline.workflow import read_benchmarks, read_job_records, read_snakemake_runs, script_logging
 

@@ -4,9 +4,9 @@ folds (whole camera places per fold) and scored on its own fold."""
 
 import torch
 
-from skyline.datasets.real import photo_set
-from skyline.datasets.split import group_folds
-from skyline.io import read_manifest, write_table
+from skyline.data.real import photo_set
+from skyline.data.split import group_folds
+from skyline.data.io import read_manifest, write_table
 from skyline.segment import crossval
 from skyline.workflow import script_logging, threads
 

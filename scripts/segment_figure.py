@@ -16,9 +16,9 @@ import cv2  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from skyline.datasets.sky_mask import read_mask  # noqa: E402
-from skyline.image import load_image, to_rgb8  # noqa: E402
-from skyline.io import atomic_path, read_manifest, read_rasters  # noqa: E402
+from skyline.data.sky_mask import read_mask  # noqa: E402
+from skyline.data.image import load_image, to_rgb8  # noqa: E402
+from skyline.data.io import atomic_path, read_manifest, read_rasters  # noqa: E402
 from skyline.segment.masks import resize_sky, truth_sky  # noqa: E402
 from skyline.workflow import script_logging, threads  # noqa: E402
 

@@ -3,7 +3,7 @@
 Writes the masks (raster Parquet, bool, True = sky) and the skylines as a paths table
 (the DP path for dcsi / ale, the first non-sky row of the mask for the networks; a
 column that is all sky has NaN); the seconds each image took go to ``timings``
-(image_id, method, seconds; :func:`skyline.io.write_timings`).
+(image_id, method, seconds; :func:`skyline.data.io.write_timings`).
 """
 
 import os
@@ -17,8 +17,8 @@ import numpy as np
 import pandas as pd
 
 from skyline.errors import BadInputError
-from skyline.image import load_image
-from skyline.io import read_manifest, split_timings, write_paths, write_rasters, write_timings
+from skyline.data.image import load_image
+from skyline.data.io import read_manifest, split_timings, write_paths, write_rasters, write_timings
 from skyline.segment import rows_from_sky
 from skyline.workflow import script_logging, threads
 
@@ -30,7 +30,7 @@ def _segmenter(method, model_path, settings, seed, n_threads):
     # Each method imports only what it needs: skops (scikit-learn) and torch take about
     # 3.5 and 2 CPU seconds to import, more than a tiny data set takes to segment.
     if method == "dcsi":
-        from skyline.dcsi import load_model
+        from skyline.edgeless.dcsi import load_model
         from skyline.segment.dcsi_dp import segment_dcsi
 
         model, _ = load_model(model_path)

@@ -16,8 +16,8 @@ os.environ.setdefault("OMP_NUM_THREADS", str(snakemake.threads))
 import numpy as np
 import pandas as pd
 
-from skyline.datasets.sky_mask import read_mask
-from skyline.io import atomic_path, read_manifest, read_rasters, read_table, write_timings
+from skyline.data.sky_mask import read_mask
+from skyline.data.io import atomic_path, read_manifest, read_rasters, read_table, write_timings
 from skyline.segment.evaluate import score_segmentation, summarize
 from skyline.segment.masks import truth_sky
 from skyline.report.segment import SEGMENT_TABLES, segmentation_tables

@@ -10,9 +10,9 @@ import time
 
 import pandas as pd
 
-from skyline.datasets.sky_mask import read_mask
-from skyline.image import load_image
-from skyline.io import atomic_path, read_manifest, skops_bytes
+from skyline.data.sky_mask import read_mask
+from skyline.data.image import load_image
+from skyline.data.io import atomic_path, read_manifest, skops_bytes
 from skyline.segment import ale
 from skyline.segment.masks import truth_sky
 from skyline.workflow import script_logging, threads

@@ -15,12 +15,12 @@ import time
 import numpy as np
 import pandas as pd
 
-from skyline.dcsi import save_model, train_svm
-from skyline.edges import canny
-from skyline.image import load_image, to_gray
-from skyline.io import atomic_path, read_manifest
-from skyline.patches import extract_patches
-from skyline.sampling import sample_keypoints
+from skyline.edgeless.dcsi import save_model, train_svm
+from skyline.edges.msee import canny
+from skyline.data.image import load_image, to_gray
+from skyline.data.io import atomic_path, read_manifest
+from skyline.edgeless.patches import extract_patches
+from skyline.edges.sampling import sample_keypoints
 from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:

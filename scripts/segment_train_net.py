@@ -19,9 +19,9 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import torch  # noqa: E402
 
-from skyline.datasets.sky_mask import read_mask  # noqa: E402
-from skyline.image import load_image  # noqa: E402
-from skyline.io import atomic_path, read_manifest  # noqa: E402
+from skyline.data.sky_mask import read_mask  # noqa: E402
+from skyline.data.image import load_image  # noqa: E402
+from skyline.data.io import atomic_path, read_manifest  # noqa: E402
 from skyline.segment.masks import truth_sky  # noqa: E402
 from skyline.segment.training import (TrainParams, build_network, prepare_batch,  # noqa: E402
                                       save_network, train_network)

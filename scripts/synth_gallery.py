@@ -6,8 +6,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from skyline.image import load_image, to_rgb8  # noqa: E402
-from skyline.io import atomic_path, read_manifest  # noqa: E402
+from skyline.data.image import load_image, to_rgb8  # noqa: E402
+from skyline.data.io import atomic_path, read_manifest  # noqa: E402
 from skyline.workflow import script_logging  # noqa: E402
 
 with script_logging(snakemake) as log:

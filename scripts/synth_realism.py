@@ -14,8 +14,8 @@ results/tables/synth_realism.parquet
 import numpy as np
 import pandas as pd
 
-from skyline.image import load_image
-from skyline.io import atomic_path, read_manifest, write_table
+from skyline.data.image import load_image
+from skyline.data.io import atomic_path, read_manifest, write_table
 from skyline.synth.realism import compare, image_statistics
 from skyline.workflow import script_logging
 

@@ -3,10 +3,10 @@
 Classes (2-D Gaussians on the path-cost mean and standard deviation, eqs. 4.4 / 4.5):
 ``good`` / ``faulty`` from the paths of the training data sets (eq. 4.1 error <=
 ``good_error_px``, 4.5.7) and ``no_horizon`` from the paths of the images without a
-horizon (5.1), so that :func:`skyline.confidence.assess` can tell a missing horizon from
+horizon (5.1), so that :func:`skyline.confidence.assess.assess` can tell a missing horizon from
 a wrong path. One classifier per method of ``params.methods`` (rows of the inputs'
 ``method`` column), keyed by the method name, in one ``.npz``
-(:func:`skyline.verify.save_classifiers`), and a card table with one row per method
+(:func:`skyline.confidence.verify.save_classifiers`), and a card table with one row per method
 (data sets, class counts and means, 5-fold cross-validated accuracy and recalls).
 
 Inputs: ``paths`` / ``manifests`` (lists, or single files) of the good / faulty data
@@ -16,8 +16,8 @@ and ``nohorizon`` (list or file) of the no-horizon data.
 import numpy as np
 import pandas as pd
 
-from skyline import verify
-from skyline.io import read_manifest, read_paths, write_table
+from skyline.confidence import verify
+from skyline.data.io import read_manifest, read_paths, write_table
 from skyline.workflow import script_logging
 
 

@@ -14,9 +14,9 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-from skyline import verify
-from skyline.image import load_image, to_rgb8
-from skyline.io import read_manifest, read_paths, read_rasters, write_figure
+from skyline.confidence import verify
+from skyline.data.image import load_image, to_rgb8
+from skyline.data.io import read_manifest, read_paths, read_rasters, write_figure
 from skyline.report import confidence
 from skyline.workflow import script_logging
 

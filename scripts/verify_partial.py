@@ -2,8 +2,8 @@
 
 For every image of the partial set: the mDCSI (eq. 3.13) of its DCSI, the column means,
 1x3 smoothing and local maxima for the start and end columns, and the DP between them
-(:func:`skyline.partial.partial_path`). Writes the paths (paths contract plus ``error``,
-``split``, and the evaluation of :func:`skyline.partial.evaluate_partial`: ``found``,
+(:func:`skyline.confidence.partial.partial_path`). Writes the paths (paths contract plus ``error``,
+``split``, and the evaluation of :func:`skyline.confidence.partial.evaluate_partial`: ``found``,
 ``overlap``, ``start_error``, ``end_error``), ``table_5_2`` (share found beside the
 thesis's; end-point errors in columns; the full-width DP of the same mDCSI beside it), and
 Figures 5.3 (the steps on one image) and 5.4 (examples), built by
@@ -17,9 +17,11 @@ import matplotlib
 matplotlib.use("Agg")
 import pandas as pd
 
-from skyline import dcsi, partial
-from skyline.image import load_image, to_rgb8
-from skyline.io import (iter_rasters, read_manifest, read_paths, read_rasters, split_timings, write_figure,
+from skyline.edgeless import dcsi
+
+from skyline.confidence import partial
+from skyline.data.image import load_image, to_rgb8
+from skyline.data.io import (iter_rasters, read_manifest, read_paths, read_rasters, split_timings, write_figure,
                         write_paths, write_timings)
 from skyline.report import partial as report_partial
 from skyline.workflow import script_logging

@@ -14,8 +14,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from skyline import verify
-from skyline.io import atomic_path, read_manifest, read_paths, write_paths
+from skyline.confidence import verify
+from skyline.data.io import atomic_path, read_manifest, read_paths, write_paths
 from skyline.report import confidence
 from skyline.workflow import script_logging
 

@@ -2,7 +2,7 @@
 
 Labels every path of the training set good (eq. 4.1 error <= ``good_error_px``) or
 faulty, fits the 1-D (mu), 1-D (sigma) and 2-D (mu, sigma) classifiers
-(:func:`skyline.verify.fit_verifiers`) and writes them as plain arrays
+(:func:`skyline.confidence.verify.fit_verifiers`) and writes them as plain arrays
 (``results/models/verify/{method}.npz``) with a Parquet model card: per classifier the
 training data, class counts, means and standard deviations, the training-set rates and
 5-fold cross-validated rates.
@@ -11,8 +11,8 @@ training data, class counts, means and standard deviations, the training-set rat
 import numpy as np
 import pandas as pd
 
-from skyline import verify
-from skyline.io import read_manifest, read_paths, write_table
+from skyline.confidence import verify
+from skyline.data.io import read_manifest, read_paths, write_table
 from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:

@@ -7,7 +7,7 @@ segmentation and camera orientation by PSO against a DEM.
 
 ``skyline.detect(image, method=..., params=skyline.DetectParams(...))`` is
 :func:`skyline.detection.detect`; ``skyline.localize(photo, lat, lon, ...)`` is
-:func:`skyline.geolocate.localize` (chapter 7).
+:func:`skyline.geoloc.localize.localize` (chapter 7).
 """
 
 __version__ = "0.1.0"

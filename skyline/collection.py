@@ -1,6 +1,6 @@
 """Photo collections in shards: which photos go into which job, and the summary figure
 (workflow target ``detect_collection``; the photos are found and detected by
-:mod:`skyline.datasets.collection`).
+:mod:`skyline.data.collection`).
 
 Sharding is content-defined, so that adding photos to a folder reruns only the shards
 they fall into. The photos are sorted by path and a shard ends after every photo whose
@@ -39,7 +39,7 @@ def shard_photos(photos, size=200):
     Parameters
     ----------
     photos : iterable of str
-        Photo paths (relative to the collection folder, as :func:`skyline.datasets.collection.find_photos`
+        Photo paths (relative to the collection folder, as :func:`skyline.data.collection.find_photos`
         gives them); duplicates are dropped.
     size : int
         The mean shard size; no shard holds more than ``2 * size`` photos.
@@ -84,7 +84,7 @@ def summary_figure(detections, images, n_bad=0):
     Parameters
     ----------
     detections : DataFrame
-        Collection detections (``skyline.io.read_collection``).
+        Collection detections (``skyline.data.io.read_collection``).
     images : dict of str -> ndarray
         The photos of the contact sheet by ``source_path`` (those of
         :func:`least_confident`, in that order).
@@ -97,7 +97,7 @@ def summary_figure(detections, images, n_bad=0):
     """
     import matplotlib.pyplot as plt
 
-    from .image import to_rgb8
+    from skyline.data.image import to_rgb8
 
     cols = 4
     sheet = [s for s in images]

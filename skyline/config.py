@@ -5,7 +5,7 @@ from pathlib import Path
 import jsonschema
 import yaml
 
-from .errors import ConfigError
+from skyline.errors import ConfigError
 
 __all__ = ["load_config", "merge_config", "read_yaml", "validate_config", "cross_field_problems", "dataset_config"]
 
@@ -96,7 +96,7 @@ def cross_field_problems(config):
     training split larger than its synthetic data set or without its size, a list split
     without ids, a ``[lo, hi]`` range of a synthetic preset with ``lo > hi``, an even
     verification window (5.2 needs a centre). Real data sets' sizes need their folders:
-    :func:`skyline.datasets.dataset_problems`.
+    :func:`skyline.data.dataset_problems`.
 
     Parameters
     ----------

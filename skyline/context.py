@@ -40,7 +40,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from .image import to_rgb8
+from skyline.data.image import to_rgb8
 
 __all__ = ["SkyContextNet", "ContextTrainParams", "work_shape", "sky_probability",
            "split_cost", "relative_split_cost", "band_cost", "context_cost", "evidence_region", "column_evidence", "train_context_net", "save",
@@ -136,7 +136,7 @@ def sky_probability(image, model, work_width=320, full_size=True, flip=False):
     Parameters
     ----------
     image : ndarray
-        A photo of any layout and dtype (:func:`skyline.image.to_rgb8`).
+        A photo of any layout and dtype (:func:`skyline.data.image.to_rgb8`).
     model : SkyContextNet
     work_width : int
         The photo is resized to this width (aspect kept) before the network.
@@ -546,8 +546,8 @@ def train_context_net(images, skies, valid=None, params=ContextTrainParams(), lo
 # --------------------------------------------------------------------------- files
 def to_bytes(model, meta=None):
     """Serialize ``model`` as a ``state_dict`` file whose header holds JSON ``meta``
-    (:func:`skyline.io.state_dict_to_bytes`)."""
-    from .io import state_dict_to_bytes
+    (:func:`skyline.data.io.state_dict_to_bytes`)."""
+    from skyline.data.io import state_dict_to_bytes
 
     return state_dict_to_bytes(model.state_dict(), {"kind": "sky-context-net", "config": model.config,
                                                     "meta": meta or {}})
@@ -555,8 +555,8 @@ def to_bytes(model, meta=None):
 
 def from_bytes(data, source="<bytes>"):
     """Inverse of :func:`to_bytes`: ``(model, meta)``; loads with ``weights_only=True``."""
-    from .errors import SchemaError
-    from .io import state_dict_from_bytes
+    from skyline.errors import SchemaError
+    from skyline.data.io import state_dict_from_bytes
 
     try:
         state, header = state_dict_from_bytes(data)
@@ -579,7 +579,7 @@ def from_bytes(data, source="<bytes>"):
 
 def save(model, path, meta=None):
     """Write ``model`` to ``path`` atomically (see :func:`to_bytes`)."""
-    from .io import atomic_path
+    from skyline.data.io import atomic_path
 
     with atomic_path(path) as tmp:
         tmp.write_bytes(to_bytes(model, meta))

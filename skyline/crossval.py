@@ -3,8 +3,8 @@
 The context network (:mod:`skyline.context`) is trained on real photos, so its accuracy
 on real photos may only be measured on photos of places it never saw. :func:`crossval`
 splits the photos into folds of whole place groups
-(:func:`skyline.datasets.split.location_groups`: photos within ~2 km share a group;
-:func:`skyline.datasets.split.group_folds`), trains one network per fold on the other
+(:func:`skyline.data.split.location_groups`: photos within ~2 km share a group;
+:func:`skyline.data.split.group_folds`), trains one network per fold on the other
 folds, and detects the skylines of the held-out fold with it. Per photo it records the
 path with the confidence layer (verdict, extent) and the full-width path without it, so
 that the harm of the confidence layer (photos made worse by it) is measured, and the
@@ -22,8 +22,8 @@ import time
 import numpy as np
 import pandas as pd
 
-from . import context as _context
-from .metrics import mean_abs_error
+from skyline import context as _context
+from skyline.data.metrics import mean_abs_error
 
 __all__ = ["crop_sky_ground", "crossval", "path_statistics", "fit_real_verifier", "verifier_crossval",
            "summary_table", "failure_gallery", "error_figure", "choose_default", "HARM_TOLERANCE_PX"]
@@ -81,7 +81,7 @@ def crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", params=Non
 
     Parameters
     ----------
-    photos : list of skyline.datasets.real.RealPhoto
+    photos : list of skyline.data.real.RealPhoto
     folds : ndarray of int
         Fold of each photo (whole place groups per fold).
     train_params : skyline.context.ContextTrainParams
@@ -109,7 +109,7 @@ def crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", params=Non
     nets : dict of int -> SkyContextNet
         The network of each fold.
     """
-    from .detection import DetectParams, detect
+    from skyline.detection import DetectParams, detect
 
     folds = np.asarray(folds)
     recs, nets = [], {}
@@ -157,8 +157,8 @@ def path_statistics(photos, method, good_error_px=5.0):
         (``good`` when the error is at most ``good_error_px``, else ``faulty``;
         ``no_horizon`` for a crop).
     """
-    from .detection import detect
-    from .verify import FAULTY, GOOD, NO_HORIZON
+    from skyline.detection import detect
+    from skyline.confidence.verify import FAULTY, GOOD, NO_HORIZON
 
     recs = []
     for p in photos:
@@ -178,7 +178,7 @@ def path_statistics(photos, method, good_error_px=5.0):
 def fit_real_verifier(stats, priors="equal", covariance="full"):
     """A 2-D Gaussian verifier (4.5.7) with the classes ``good``, ``faulty`` and
     ``no_horizon`` (5.1) fitted to :func:`path_statistics` of real photos."""
-    from .verify import FAULTY, FEATURES, GOOD, NO_HORIZON, fit_gaussian
+    from skyline.confidence.verify import FAULTY, FEATURES, GOOD, NO_HORIZON, fit_gaussian
 
     ok = np.isfinite(stats[list(FEATURES)].to_numpy(dtype=np.float64)).all(axis=1)
     s = stats[ok]
@@ -206,7 +206,7 @@ def verifier_crossval(photos, folds, method, good_error_px=5.0, priors="equal", 
     stats : DataFrame
         The :func:`path_statistics` used.
     """
-    from .detection import DetectParams, detect
+    from skyline.detection import DetectParams, detect
 
     if stats is None:
         stats = path_statistics(photos, method, good_error_px)
@@ -286,7 +286,7 @@ def failure_gallery(records, images, method, n=6):
     """
     import matplotlib.pyplot as plt
 
-    from .image import to_rgb8
+    from skyline.data.image import to_rgb8
 
     g = records[records["method"] == method].copy()
     g["_rank"] = g["error"].fillna(np.inf)

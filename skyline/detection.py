@@ -17,17 +17,17 @@ front of a thesis method (``"ctx+svm-dcsi+canny"``) or of ``bnd+{canny,msee}`` (
 context network's own boundary score fused with edges): the nodal cost is the base
 method's plus ``ctx_weight`` times the context band cost of the sky network run on the
 downscaled photo, the path runs over the whole width, and the verdict, confidence and
-extent come from the network's segmentation (:func:`skyline.confidence.assess_context`:
+extent come from the network's segmentation (:func:`skyline.confidence.assess.assess_context`:
 the extent is cut, or ``no_horizon`` answered, only on strong evidence). ``"default"`` is the method recorded in the shipped model card
 (chosen by measured accuracy on real photos, see ``skyline/models/model_card.json``).
 
 The result is a :class:`Detection`: per-column rows (float32, NaN where no skyline),
 the method, the path cost statistics of the DP (eqs. 4.4 / 4.5: mean and standard
 deviation of the nodal costs along the path), the **visible extent**, the
-**confidence** and the **verdict** (:mod:`skyline.confidence`), and the seconds taken:
+**confidence** and the **verdict** (:mod:`skyline.confidence.assess`), and the seconds taken:
 
 1. the visible extent ``start_col..end_col`` comes from the column means of the mDCSI
-   (5.2, :func:`skyline.partial.visible_extent`; the whole width when no column stands
+   (5.2, :func:`skyline.confidence.partial.visible_extent`; the whole width when no column stands
    out) and the DP runs between those columns (``rows`` NaN outside them);
 2. the path statistics over the extent are judged by the shipped verifier of the method
    (``skyline/models/verifiers.npz``, :data:`VERIFIERS`: 2-D Gaussians on (mean, std)
@@ -36,7 +36,7 @@ deviation of the nodal costs along the path), the **visible extent**, the
    ``confidence`` is the posterior of ``good``; the verdict is ``no_horizon`` (rows all
    NaN, extent ``-1, -1``) when that class wins or no path exists, ``horizon`` when
    ``confidence >= threshold`` (0.5) and ``unreliable`` otherwise
-   (:func:`skyline.confidence.assess`; statistics atypical of every good training path
+   (:func:`skyline.confidence.assess.assess`; statistics atypical of every good training path
    lose confidence, see there). A score map without any contrast (a featureless image:
    every patch scored alike) is ``no_horizon`` (ours).
 
@@ -45,7 +45,7 @@ there is none for the result (a method without a shipped verifier, ``model=`` gi
 cost parameter overridden, :meth:`DetectParams.overrides_cost`), ``confidence`` is NaN and the verdict comes from the no-path check
 alone: ``no_horizon`` when the DP found no path, else ``horizon`` (unverified). Pass
 ``verifier=`` (a :class:`skyline.verify.GaussianClassifier`, a dict of them or an
-``.npz`` of :func:`skyline.verify.save_classifiers`) to judge such results yourself, or
+``.npz`` of :func:`skyline.confidence.verify.save_classifiers`) to judge such results yourself, or
 ``verifier=None`` to skip the verification.
 """
 
@@ -61,12 +61,12 @@ from pathlib import Path
 
 import numpy as np
 
-from . import confidence as _confidence
-from . import dcsi as _dcsi
-from . import fusion as _fusion
-from . import partial as _partial
-from . import verify as _verify
-from .image import MAX_PIXELS, check_image, load_image, to_gray
+from skyline.confidence import assess as _confidence
+from skyline.edgeless import dcsi as _dcsi
+from skyline.edgeless import fusion as _fusion
+from skyline.confidence import partial as _partial
+from skyline.confidence import verify as _verify
+from skyline.data.image import MAX_PIXELS, check_image, load_image, to_gray
 
 __all__ = ["Detection", "DetectParams", "DEFAULT_MAX_WORK_PIXELS", "detect", "shipped_parameters", "working_shape", "parse_method", "parse_context", "default_context_model", "boundary_score", "default_model", "model_card", "METHODS",
            "MODELS_DIR", "VERIFIERS", "shipped_verifiers", "probe_image", "PROBE_POINTS"]
@@ -124,7 +124,7 @@ class Detection:
     verdict: str = "horizon"
 
     def as_record(self, image_id=""):
-        """One row of the Paths contract (``skyline.io.write_paths``), plus
+        """One row of the Paths contract (``skyline.data.io.write_paths``), plus
         ``confidence`` and ``verdict``."""
         return dict(image_id=str(image_id), method=self.method, rows=self.rows,
                     start_col=self.start_col, end_col=self.end_col, cost_mean=self.cost_mean,
@@ -246,7 +246,7 @@ def parse_context(method):
 @functools.lru_cache(maxsize=1)
 def default_context_model():
     """The shipped sky context network (:mod:`skyline.context`) and its metadata."""
-    from . import context as _context
+    from skyline import context as _context
 
     card = context_card()
     if not card:
@@ -298,7 +298,7 @@ class DetectParams:
     (:func:`skyline.context.band_cost`); ``ctx_flip``: test-time mirroring;
     ``ctx_work_width``: width the network sees; ``agreement_floor`` /
     ``no_horizon_share`` / ``min_run``: the verdict
-    (:func:`skyline.confidence.assess_context`); ``evidence_nats``: the DCSI and edges
+    (:func:`skyline.confidence.assess.assess_context`); ``evidence_nats``: the DCSI and edges
     are computed only within that many nats of the network's best split
     (:func:`skyline.context.evidence_region`; ``math.inf``: the whole image).
 
@@ -397,7 +397,7 @@ def detect(image, method="default", params=None, *, model=None, context_model=No
     Parameters
     ----------
     image : ndarray or str or Path
-        The photo; checked first (:func:`skyline.image.check_image`): an empty,
+        The photo; checked first (:func:`skyline.data.image.check_image`): an empty,
         2-channel, non-image dtype, smaller than 32x32 or larger than 100-megapixel
         input raises :class:`skyline.errors.BadInputError` naming it.
     method : str
@@ -411,12 +411,12 @@ def detect(image, method="default", params=None, *, model=None, context_model=No
     verifier : "shipped" or GaussianClassifier or dict or path or None
         ``"shipped"``: the shipped verifier of the method, used only with the shipped
         model, cost parameters and no precomputed maps; a classifier / dict / ``.npz``
-        path (:func:`skyline.verify.save_classifiers`); None: no verification (confidence
+        path (:func:`skyline.confidence.verify.save_classifiers`); None: no verification (confidence
         NaN).
     score, edges, gr : ndarray (H, W), optional
         Precomputed DCSI of ``image`` with the method's model and ``score_norm``
-        (3.5.1), edge map and G_r cost of the fusions (:mod:`skyline.edges`,
-        :mod:`skyline.costs`); computed when not given. Only at the working size (a photo
+        (3.5.1), edge map and G_r cost of the fusions (:mod:`skyline.edges.msee`,
+        :mod:`skyline.edges.costs`); computed when not given. Only at the working size (a photo
         within ``params.max_work_pixels``).
 
     Returns
@@ -429,7 +429,7 @@ def detect(image, method="default", params=None, *, model=None, context_model=No
     params = DetectParams() if params is None else params
     if not isinstance(params, DetectParams):
         raise TypeError(f"params must be a DetectParams, got {type(params).__name__}")
-    # refuse what is no photo before any work (skyline.image.check_image: shape, dtype, size)
+    # refuse what is no photo before any work (skyline.data.image.check_image: shape, dtype, size)
     source = str(image) if isinstance(image, (str, Path)) else "image"
     if isinstance(image, (str, Path)):
         image = load_image(image, max_pixels=MAX_PIXELS)
@@ -470,7 +470,7 @@ def _value(params, name, p, key=None, default=None):
 
 def _detect_thesis(gray, method, model, p, params, *, score, edges, gr, verifier):
     """:func:`detect` for a thesis method (module docstring); ``seconds`` left 0."""
-    from .dp import shortest_path
+    from skyline.dp import shortest_path
 
     _, kind, _ = parse_method(method)
     shipped_cost = model is None and score is None and edges is None and gr is None and not params.overrides_cost()
@@ -515,7 +515,7 @@ def thesis_cost(gray, method, model=None, p=None, params=None, *, score=None, ed
     Parameters
     ----------
     gray : ndarray of float64 (H, W)
-        Grey levels in [0, 1] (:func:`skyline.image.to_gray`).
+        Grey levels in [0, 1] (:func:`skyline.data.image.to_gray`).
     method : str
         A thesis method (``"cnn-dcsi+msee"``, :func:`parse_method`).
     model : SVMModel or PatchCNN, optional
@@ -566,8 +566,8 @@ def _detect_context(image, gray, method, base, model, p, params, *, edges, score
     """:func:`detect` for a ``ctx+`` method (module docstring); ``seconds`` left 0."""
     import cv2
 
-    from . import context as _context
-    from .dp import shortest_path
+    from skyline import context as _context
+    from skyline.dp import shortest_path
 
     cp = p.get("context", {})
     ctx = {k: (cp.get(k) if getattr(params, f) is None else getattr(params, f)) for k, f in _CONTEXT_FIELDS.items()}

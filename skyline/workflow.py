@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .errors import BadInputError
+from skyline.errors import BadInputError
 
 
 @contextlib.contextmanager

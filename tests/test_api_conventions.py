@@ -83,12 +83,12 @@ def test_private_name_scan_finds_what_it_must(tmp_path):
     """The scanner itself, on a constructed module of skyline.segment (else the test
     below could pass by finding nothing)."""
     probe = tmp_path / "probe.py"
-    probe.write_text("from .masks import _hidden, rows_from_sky\nfrom .. import dcsi as d\n"
+    probe.write_text("from .masks import _hidden, rows_from_sky\nfrom ..edgeless import dcsi as d\n"
                      "from . import masks\nimport skyline.dp as dp\nx = d._is_cnn\ny = masks._other\n"
-                     "z = d.mdcsi\nw = dp._dp_forward\nv = skyline.io._check\n")
+                     "z = d.mdcsi\nw = dp._dp_forward\nv = skyline.data.io._check\n")
     assert private_uses(probe, "skyline.segment.probe") == {
-        "skyline.segment.masks._hidden", "skyline.dcsi._is_cnn", "skyline.segment.masks._other",
-        "skyline.dp._dp_forward", "skyline.io._check"}
+        "skyline.segment.masks._hidden", "skyline.edgeless.dcsi._is_cnn", "skyline.segment.masks._other",
+        "skyline.dp._dp_forward", "skyline.data.io._check"}
 
 
 def test_no_module_uses_another_modules_private_names():
@@ -109,6 +109,8 @@ def test_writers_take_the_object_before_the_path():
 
     bad = []
     for path in sorted(PACKAGE.rglob("*.py")):
+        if path.name == "__main__.py":  # importing it runs the command
+            continue
         name = _module_name(path)
         module = importlib.import_module(name)
         for fname, func in inspect.getmembers(module, inspect.isfunction):

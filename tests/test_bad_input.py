@@ -20,11 +20,11 @@ import yaml
 
 from skyline.cli import main
 from skyline.config import load_config, validate_config
-from skyline.dcsi import load_model, model_to_bytes
+from skyline.edgeless.dcsi import load_model, model_to_bytes
 from skyline.detection import detect
-from skyline.detect_cli import image_ids, partial_path
+from skyline.cli.detect import image_ids, partial_path
 from skyline.errors import BadInputError, ConfigError
-from skyline.image import check_image
+from skyline.data.image import check_image
 
 REPO = Path(__file__).resolve().parent.parent
 SCHEMA = REPO / "config.schema.yaml"
@@ -169,8 +169,8 @@ def test_a_folder_given_as_image(capsys, tmp_path):
 
 
 def test_pixel_limit_is_checked_from_the_header(tmp_path, monkeypatch):
-    from skyline import image as image_mod
-    from skyline.image import load_image
+    from skyline.data import image as image_mod
+    from skyline.data.image import load_image
 
     path = tmp_path / "big.png"
     cv2.imwrite(str(path), np.zeros((200, 300), np.uint8))
@@ -235,8 +235,8 @@ def _svm_npz(**arrays):
 def test_models_are_validated_by_content_at_load(capsys, tmp_path, photo, name, data, reason):
     import torch
 
-    from skyline.cnn import PatchCNN
-    from skyline.io import state_dict_to_bytes
+    from skyline.edgeless.cnn import PatchCNN
+    from skyline.data.io import state_dict_to_bytes
 
     payload = {
         "wrong keys": lambda: _svm_npz(coef=None, intercept=None, platt=None, header=None, w=np.ones(3)),
@@ -304,7 +304,7 @@ def test_a_pickle_payload_is_refused_without_running(tmp_path):
 
 def test_verifier_and_context_files_are_checked(tmp_path):
     from skyline import context
-    from skyline.verify import load_classifiers
+    from skyline.confidence.verify import load_classifiers
 
     bad = tmp_path / "v.npz"
     bad.write_bytes(b"not a zip at all")
@@ -319,7 +319,7 @@ def test_verifier_and_context_files_are_checked(tmp_path):
 
 
 def test_a_saved_model_roundtrips(tmp_path):
-    from skyline.dcsi import SVMModel
+    from skyline.edgeless.dcsi import SVMModel
 
     model = SVMModel(coef=np.arange(256.0), intercept=0.5, normalization="zscore", platt_a=2.0, platt_b=-1.0)
     path = tmp_path / "m.npz"
@@ -450,7 +450,7 @@ def small_real_set(root, kind, n):
 
 @pytest.mark.parametrize("kind", ["ch1", "sky-mask", "geopose3k", "thesis-gt", "csv"])
 def test_n_train_of_a_real_set_is_checked_by_counting_its_folder(tmp_path, kind):
-    from skyline.datasets import count_images, dataset_problems
+    from skyline.data import count_images, dataset_problems
 
     d = small_real_set(tmp_path / "set", kind, 3)
     assert count_images(d) == 3
@@ -462,7 +462,7 @@ def test_n_train_of_a_real_set_is_checked_by_counting_its_folder(tmp_path, kind)
 
 
 def test_absent_real_folders_are_problems_unless_optional(tmp_path):
-    from skyline.datasets import dataset_problems
+    from skyline.data import dataset_problems
 
     absent = dict(name="gone", kind="sky-mask", path=str(tmp_path / "absent"), split={"mode": "random", "n_train": 2})
     synthetic = dict(name="s", kind="synthetic", preset="basalt", n_images=2, split={"mode": "random", "n_train": 2})

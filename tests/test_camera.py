@@ -1,9 +1,9 @@
-"""Known-answer tests of the pinhole camera (skyline.camera)."""
+"""Known-answer tests of the pinhole camera (skyline.geoloc.camera)."""
 
 import numpy as np
 import pytest
 
-from skyline.camera import (Camera, curvature_drop, pixel_rays, project_points, ray_angles,
+from skyline.geoloc.camera import (Camera, curvature_drop, pixel_rays, project_points, ray_angles,
                             rotation_matrix)
 
 

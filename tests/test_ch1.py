@@ -7,12 +7,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from skyline.datasets import build_manifest
-from skyline.datasets.ch1 import fov_from_focal, mask_truth, read_meta
-from skyline.datasets.real import canonical_name, photo_set
-from skyline.datasets.split import group_folds, location_groups
+from skyline.data import build_manifest
+from skyline.data.ch1 import fov_from_focal, mask_truth, read_meta
+from skyline.data.real import canonical_name, photo_set
+from skyline.data.split import group_folds, location_groups
 from skyline.errors import BadInputError
-from skyline.io import read_manifest, write_manifest
+from skyline.data.io import read_manifest, write_manifest
 
 
 def _ch1_photo(root, name, h=40, w=50, rgb_mask=False, focal=800.0, lat=46.5, lon=8.0, meta=True):

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 import torch
 
-from skyline import cnn, dcsi
-from skyline.metrics import mean_abs_error
-from skyline.patches import extract_patches
+from skyline.edgeless import cnn, dcsi
+from skyline.data.metrics import mean_abs_error
+from skyline.edgeless.patches import extract_patches
 
 from test_dcsi import keypoints, random_points, scene
 
@@ -37,7 +37,7 @@ def test_dense_equals_per_patch_reference(activation):
     assert np.ptp(ref) > 0.1
     np.testing.assert_allclose(dense[pts[:, 0], pts[:, 1]], ref, atol=1e-5, rtol=0)
     # banded evaluation (chunk_rows) gives the same answer
-    from skyline.patches import pad
+    from skyline.edgeless.patches import pad
     banded = cnn.dense_logits(net, 2 * pad(img / 255.0) - 1, chunk_rows=7)
     np.testing.assert_allclose(banded, dense, atol=1e-6)
 

@@ -8,9 +8,9 @@ import pytest
 
 from constructed import ridge_photo, write_ridge_collection
 from skyline.collection import is_boundary, least_confident, shard_photos, summary_figure
-from skyline.datasets.collection import detect_photos, find_photos, plan_collection, shard_files, truth_file
+from skyline.data.collection import detect_photos, find_photos, plan_collection, shard_files, truth_file
 from skyline.errors import BadInputError, ConfigError, SchemaError
-from skyline.io import COLLECTION_COLUMNS, DETECT_COLUMNS, read_collection, write_collection
+from skyline.data.io import COLLECTION_COLUMNS, DETECT_COLUMNS, read_collection, write_collection
 
 
 def _names(n, prefix="a"):

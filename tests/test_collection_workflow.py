@@ -11,7 +11,7 @@ import pytest
 import workflow_runs as wr
 from constructed import ridge_photo
 from skyline.collection import is_boundary, shard_photos
-from skyline.io import COLLECTION_COLUMNS, read_collection, read_table
+from skyline.data.io import COLLECTION_COLUMNS, read_collection, read_table
 
 pytestmark = pytest.mark.workflow
 

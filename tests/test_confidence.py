@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from skyline import confidence, partial, verify
-from skyline.dcsi import mdcsi
+from skyline.confidence import assess as confidence, partial, verify
+from skyline.edgeless.dcsi import mdcsi
 from skyline.dp import shortest_path
 
 from constructed import H, W, band_map, noise_map  # noqa: E402
@@ -161,8 +161,8 @@ def _tiny_stage_inputs(root, rng):
     import cv2
     import pandas as pd
 
-    from skyline.io import write_manifest, write_paths, write_rasters
-    from skyline.metrics import mean_abs_error
+    from skyline.data.io import write_manifest, write_paths, write_rasters
+    from skyline.data.metrics import mean_abs_error
 
     kinds = {"web": ["good"] * 8 + ["faulty"] * 5, "alps": ["good"] * 5 + ["faulty"] * 3,
              "nohorizon": ["none"] * 3, "partial": ["partial"] * 3}

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import torch
 
-from skyline import confidence as conf
+from skyline.confidence import assess as conf
 from skyline import context as C
 from skyline.detection import DetectParams, boundary_score, detect, parse_context
 
@@ -162,7 +162,7 @@ def test_evidence_region_is_the_block_hull_of_the_band():
 
 
 def test_restricted_edges_equal_full_ones_inside():
-    from skyline import edges
+    from skyline.edges import msee as edges
 
     rng = np.random.default_rng(0)
     img = (np.where(np.arange(60)[:, None] < 25 + 5 * np.sin(np.arange(120) / 9)[None, :], 200, 60)

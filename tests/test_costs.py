@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from skyline.costs import (classified_edge_cost, gradient_cost, normalize_scores,
+from skyline.edges.costs import (classified_edge_cost, gradient_cost, normalize_scores,
                            score_cost, score_gradient_cost)
 from skyline.dp import shortest_path
 

@@ -63,7 +63,7 @@ def test_crop_sky_ground():
 
 
 def test_fit_real_verifier_separates_its_classes():
-    from skyline import verify
+    from skyline.confidence import verify
 
     rng = np.random.default_rng(0)
     n = 40

@@ -5,12 +5,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from skyline.datasets import assign_split, build_manifest
-from skyline.datasets.geopose3k import parse_info
-from skyline.datasets.sky_mask import mask_rows
-from skyline.datasets.thesis_gt import red_line_rows
+from skyline.data import assign_split, build_manifest
+from skyline.data.geopose3k import parse_info
+from skyline.data.sky_mask import mask_rows
+from skyline.data.thesis_gt import red_line_rows
 from skyline.errors import BadInputError, ConfigError
-from skyline.io import read_manifest, write_manifest
+from skyline.data.io import read_manifest, write_manifest
 
 
 def _write(path, rgb):
@@ -154,7 +154,7 @@ def test_split_rules():
 
 def test_web_dev10_truth_on_red_line(shared_data, tmp_path):
     """The manifest's rows lie within 0.5 px of the red line wherever it is drawn."""
-    from skyline.image import load_image
+    from skyline.data.image import load_image
 
     ds = dict(name="web-dev10", kind="thesis-gt", path=str(shared_data / "web-dev10"))
     df, bad = build_manifest(ds, tmp_path)

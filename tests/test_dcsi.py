@@ -4,9 +4,9 @@ a constructed skyline is detected within 1 px."""
 import numpy as np
 import pytest
 
-from skyline import dcsi
-from skyline.metrics import mean_abs_error
-from skyline.patches import (PAD_AFTER, PAD_BEFORE, PATCH_SIZE, extract_patches,
+from skyline.edgeless import dcsi
+from skyline.data.metrics import mean_abs_error
+from skyline.edgeless.patches import (PAD_AFTER, PAD_BEFORE, PATCH_SIZE, extract_patches,
                              normalize_patches, pad)
 
 
@@ -25,7 +25,7 @@ def scene(seed, h=64, w=160):
 
 
 def keypoints(gt, h, n_neg=300, seed=0):
-    """Positives on the truth, negatives at least 4 rows away (like skyline.sampling)."""
+    """Positives on the truth, negatives at least 4 rows away (like skyline.edges.sampling)."""
     rng = np.random.default_rng(seed)
     w = len(gt)
     pos = np.stack([gt.astype(int), np.arange(w)], axis=1)
@@ -158,7 +158,7 @@ def test_region_values_equal_full_image():
     """Inside a region the fast paths give exactly the full image's values (the CNN is run
     on windows, each output pixel still sees its whole patch); NaN outside; the min-max
     DCSI is normalized over the region and scores 0 outside."""
-    from skyline import cnn
+    from skyline.edgeless import cnn
 
     img, _ = scene(5, h=70, w=200)
     rng = np.random.default_rng(2)

@@ -1,9 +1,9 @@
-"""Tests of DEM reading, void filling, stitching and the local metric frame (skyline.dem)."""
+"""Tests of DEM reading, void filling, stitching and the local metric frame (skyline.geoloc.dem)."""
 
 import numpy as np
 import pytest
 
-from skyline.dem import (DEM, fill_voids, geod, latlon_to_local, local_dem, local_to_latlon,
+from skyline.geoloc.dem import (DEM, fill_voids, geod, latlon_to_local, local_dem, local_to_latlon,
                          read_dem, read_hgt, stitch, write_geotiff)
 from skyline.errors import BadInputError
 
@@ -66,7 +66,7 @@ def test_read_zipped_hgt(tmp_path):
         assert np.isnan(dem.elevation[7, 9]) and dem.elevation[1200, 3] == data[1200, 3]
     assert read_hgt(tmp_path / "N46E008.hgt.zip").shape == (n, n)
     # a folder of zipped tiles: found and read like .hgt
-    from skyline.dem import dem_extent, load_tiles
+    from skyline.geoloc.dem import dem_extent, load_tiles
 
     assert dem_extent(tmp_path / "N46E008.hgt.zip") == (8.0, 46.0, 9.0, 47.0)
     d = load_tiles(tmp_path, 46.5, 8.5, 20_000)
@@ -263,7 +263,7 @@ def test_tangent_plane_frame_has_true_bearings():
 def _corner_tiles(folder, n=241, skip=()):
     """Four tiles meeting at (46 N, 8 E): flat sea level with a ring of 2000 m between 30
     and 32 km from the corner, 15 arc-second cells; tiles named in ``skip`` not written."""
-    from skyline.dem import latlon_to_local
+    from skyline.geoloc.dem import latlon_to_local
 
     for la in (45, 46):
         for lo in (7, 8):
@@ -279,8 +279,8 @@ def _corner_tiles(folder, n=241, skip=()):
 
 
 def test_tiles_across_a_corner_give_the_known_horizon(tmp_path):
-    from skyline import geoloc
-    from skyline.dem import load_tiles, tile_name, tiles_for
+    from skyline.geoloc import search as geoloc
+    from skyline.geoloc.dem import load_tiles, tile_name, tiles_for
 
     assert tile_name(46.5, 8.2) == "N46E008" and tile_name(-0.5, -70.1) == "S01W071"
     assert tiles_for(46.0, 8.0, 35_000) == ["N46E007", "N46E008", "N45E007", "N45E008"]
@@ -300,7 +300,7 @@ def test_tiles_across_a_corner_give_the_known_horizon(tmp_path):
 
 
 def test_a_missing_tile_is_named(tmp_path):
-    from skyline.dem import find_tiles, load_tiles
+    from skyline.geoloc.dem import find_tiles, load_tiles
 
     _corner_tiles(tmp_path, n=61, skip=("N45E007",))
     with pytest.raises(BadInputError, match="N45E007.hgt"):
@@ -317,7 +317,7 @@ def test_a_missing_tile_is_named(tmp_path):
 def test_folder_of_mixed_rasters_is_placed_by_extent(tmp_path):
     from pyproj import Transformer
 
-    from skyline.dem import find_tiles, load_tiles
+    from skyline.geoloc.dem import find_tiles, load_tiles
 
     # one geographic GeoTIFF, named like nothing, spanning 45.5-46.5 N, 7.5-8.5 E
     n = 121
@@ -347,7 +347,7 @@ def test_folder_of_mixed_rasters_is_placed_by_extent(tmp_path):
 
 
 def test_degree_lengths_known_values():
-    from skyline.dem import degree_lengths
+    from skyline.geoloc.dem import degree_lengths
 
     # WGS84 at 45 degrees: 78,846.84 m per degree of longitude; both lengths against
     # short geodesics (Karney's algorithm) at 45 and 47 degrees

@@ -8,12 +8,12 @@ import pandas as pd
 import pytest
 import torch
 
-from skyline import cnn, dcsi
+from skyline.edgeless import cnn, dcsi
 from skyline.cli import main
 from skyline.detection import (METHODS, THESIS_METHODS, PROBE_POINTS, DetectParams, default_model, detect, model_card,
                                parse_method, probe_image)
-from skyline.metrics import mean_abs_error
-from skyline.patches import extract_patches
+from skyline.data.metrics import mean_abs_error
+from skyline.edgeless.patches import extract_patches
 
 from test_dcsi import keypoints, scene
 
@@ -75,8 +75,8 @@ def test_cli_on_real_photo(shared_data, tmp_path):
     assert len(df["rows"][0]) == df["width"][0] == 1388
     assert (tmp_path / "ov" / "R_GImag0001_skyline.png").is_file()
     # the truth of this photo: topmost pixel where the red-line copy differs
-    from skyline.datasets.thesis_gt import red_line_rows
-    from skyline.image import load_image
+    from skyline.data.thesis_gt import red_line_rows
+    from skyline.data.image import load_image
 
     gt, _ = red_line_rows(load_image(photo), load_image(shared_data / "web-dev10" / "ground_truth"
                                                          / "GT_GoogleImage001_Edge.png"))
@@ -197,7 +197,7 @@ def test_package_level_detect_is_callable_in_any_import_order():
     import importlib
 
     import skyline
-    import skyline.detect_cli  # imports the submodule first
+    import skyline.cli.detect  # imports the submodule first
 
     importlib.reload(skyline)
     img = probe_image()

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from skyline import detection as D
-from skyline.image import load_image
-from skyline.metrics import mean_abs_error
+from skyline.data.image import load_image
+from skyline.data.metrics import mean_abs_error
 
 pytestmark = pytest.mark.skipif(not D.CONTEXT_CARD.is_file(), reason="no shipped context network")
 
@@ -46,7 +46,7 @@ def test_context_method_on_constructed_scene():
 
 
 def test_context_method_on_a_real_photo(shared_data):
-    from skyline.datasets.thesis_gt import read
+    from skyline.data.thesis_gt import read
 
     rows, _ = read({"path": str(shared_data / "web-dev10")}, ".")
     rec = rows[0]

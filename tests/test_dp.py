@@ -1,4 +1,4 @@
-"""The multi-stage graph DP (skyline.dp) and Lie et al. (skyline.lie) on hand-built grids."""
+"""The multi-stage graph DP (skyline.dp) and Lie et al. (skyline.edges.lie) on hand-built grids."""
 
 import itertools
 
@@ -8,7 +8,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from skyline.dp import cost_from_nodes, shortest_path
-from skyline.lie import fill_gaps, lie_cost, lie_path
+from skyline.edges.lie import fill_gaps, lie_cost, lie_path
 
 
 def _brute_force(cost, delta, lw):
@@ -190,7 +190,13 @@ def test_one_link_weight_default_everywhere():
     of 3.5.3), so leaving it out never changes the link cost between two entry points."""
     import inspect
 
-    from skyline import confidence, dcsi, dp, lie, partial
+    from skyline.confidence import assess as confidence, partial
+
+    from skyline.edgeless import dcsi
+
+    from skyline import dp
+
+    from skyline.edges import lie
     from skyline.segment import dcsi_dp
 
     funcs = [dp.shortest_path, dcsi.detect_path, partial.partial_path, confidence.verified_path,

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from skyline.edge_classifier import (LinearEdgeSVM, classify_edges, cv_folds, fn_fp,
+from skyline.edges.classifier import (LinearEdgeSVM, classify_edges, cv_folds, fn_fp,
                                      label_edges, train_svm)
 
 
@@ -79,7 +79,7 @@ def test_classify_edges_maps():
 
 
 def test_crossval_descriptors_separates_a_sharp_skyline():
-    from skyline.edge_classifier import crossval_descriptors
+    from skyline.edges.classifier import crossval_descriptors
 
     rng = np.random.default_rng(0)
     samples = []

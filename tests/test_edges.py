@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from skyline.edges import (THESIS_HIGH_THRESHOLDS, auto_thresholds, canny, canny_stack,
+from skyline.edges.msee import (THESIS_HIGH_THRESHOLDS, auto_thresholds, canny, canny_stack,
                            canny_sweep, gaussian_kernels, hysteresis, msee,
                            msee_from_count)
 
@@ -100,8 +100,8 @@ def test_inputs_any_dtype_not_modified():
 
 
 def test_msee_keeps_the_horizon_of_a_real_photo(shared_data):
-    from skyline.datasets.thesis_gt import red_line_rows
-    from skyline.image import load_image
+    from skyline.data.thesis_gt import red_line_rows
+    from skyline.data.image import load_image
     photo = load_image(shared_data / "web-dev10/images/R_GImag0001.png")
     marked = load_image(shared_data / "web-dev10/ground_truth/GT_GoogleImage001_Edge.png")
     gt, _ = red_line_rows(photo, marked)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from skyline.features import (DIMENSIONS, descriptor, hog_descriptor, lbp_descriptor,
+from skyline.edges.features import (DIMENSIONS, descriptor, hog_descriptor, lbp_descriptor,
                               lbp_mapping, parse_kind, windows)
 
 
@@ -103,7 +103,7 @@ def test_sift_sees_the_window():
 
 
 def test_hog_one_cell_shortcut_equals_block_normalization():
-    from skyline.features import _hog_cells_from_hist
+    from skyline.edges.features import _hog_cells_from_hist
     hist = np.random.default_rng(5).random((7, 1, 1, 18)) * np.array([1e-3, 0.1, 5.0])[np.arange(7) % 3, None, None, None]
     np.testing.assert_allclose(_hog_cells_from_hist(hist, 9), _hog_cells_from_hist(hist, 9, one_cell_shortcut=False),
                                rtol=1e-12, atol=1e-15)

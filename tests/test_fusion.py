@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from skyline import dcsi, fusion
+from skyline.edgeless import dcsi, fusion
 from skyline.dp import shortest_path
-from skyline.edges import canny
-from skyline.metrics import mean_abs_error
-from skyline.patches import extract_patches
+from skyline.edges.msee import canny
+from skyline.data.metrics import mean_abs_error
+from skyline.edgeless.patches import extract_patches
 
 from test_dcsi import keypoints, scene
 

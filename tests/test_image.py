@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from skyline.errors import BadInputError
-from skyline.image import load_image, to_gray, to_rgb8
+from skyline.data.image import load_image, to_gray, to_rgb8
 
 
 def test_load_modes(tmp_path):

@@ -3,7 +3,7 @@ import pandas as pd
 import pytest
 
 from skyline.errors import SchemaError
-from skyline.io import (read_manifest, read_paths, read_rasters, read_table, read_table_meta,
+from skyline.data.io import (read_manifest, read_paths, read_rasters, read_table, read_table_meta,
                         write_manifest, write_paths, write_rasters, write_table, atomic_path,
                         iter_rasters)
 
@@ -115,7 +115,7 @@ def test_paths_round_trip(tmp_path):
 
 
 def test_split_timings_moves_wall_clock_columns_out(tmp_path):
-    from skyline.io import read_table, split_timings, write_timings
+    from skyline.data.io import read_table, split_timings, write_timings
 
     df = pd.DataFrame(dict(image_id=["a", "b"], method=["m", "m"], error=[1.0, 2.0],
                            seconds=[0.5, 0.6], seconds_panorama=[1.0, 2.0]))
@@ -132,7 +132,7 @@ def test_skops_bytes_are_the_same_for_the_same_model():
     import skops.io as sio
     from sklearn.ensemble import ExtraTreesClassifier
 
-    from skyline.io import skops_bytes
+    from skyline.data.io import skops_bytes
 
     x = np.random.default_rng(0).normal(size=(100, 3))
     y = x[:, 0] > 0
@@ -170,7 +170,7 @@ def test_writers_take_the_object_then_the_path(tmp_path):
     ``write_rasters`` / ``save_classifiers`` / ``save_network`` is refused, not written
     to a file named after the data."""
     from skyline.segment.training import save_network
-    from skyline.verify import save_classifiers
+    from skyline.confidence.verify import save_classifiers
 
     with pytest.raises(TypeError, match="rasters come first"):
         write_rasters(tmp_path / "x.parquet", {"a": np.zeros((2, 2))})

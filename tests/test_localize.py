@@ -1,4 +1,4 @@
-"""Tests of ``skyline.localize`` (skyline.geolocate) and the ``skyline localize`` command on
+"""Tests of ``skyline.localize`` (skyline.geoloc.localize) and the ``skyline localize`` command on
 a constructed DEM whose skyline is rendered at a known orientation."""
 
 import json
@@ -6,11 +6,11 @@ import json
 import numpy as np
 import pytest
 
-from skyline import geoloc, geolocate
-from skyline.camera import fov_from_focal
-from skyline.dem import DEM, latlon_to_local, load_tiles, write_geotiff
+from skyline.geoloc import search as geoloc, localize as geolocate
+from skyline.geoloc.camera import fov_from_focal
+from skyline.geoloc.dem import DEM, latlon_to_local, load_tiles, write_geotiff
 from skyline.errors import BadInputError
-from skyline.projection import skyline_rows
+from skyline.geoloc.projection import skyline_rows
 
 LAT, LON = 46.5, 8.5
 H, W, FOCAL = 480, 640, 700.0

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from skyline.metrics import dice, extent_errors, mean_abs_error, pixel_accuracy, share_below
+from skyline.data.metrics import dice, extent_errors, mean_abs_error, pixel_accuracy, share_below
 
 
 def test_mean_abs_error_eq_4_1():

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from skyline import partial
-from skyline.dcsi import mdcsi
+from skyline.confidence import partial
+from skyline.edgeless.dcsi import mdcsi
 
 from constructed import H, W, band_map, noise_map  # noqa: E402
 

@@ -1,11 +1,11 @@
-"""Rendered skyline from the panoramic profile (skyline.projection, thesis eq. 7.2)."""
+"""Rendered skyline from the panoramic profile (skyline.geoloc.projection, thesis eq. 7.2)."""
 
 import math
 
 import numpy as np
 import pytest
 
-from skyline import camera, projection, render
+from skyline.geoloc import camera, projection, panorama as render
 
 
 def _synthetic_panorama(n=3600):
@@ -87,7 +87,7 @@ def test_pixel_rows_follow_the_sky_mask_convention():
 
 
 def test_projector_fitness_equals_reference(rng):
-    from skyline import geoloc
+    from skyline.geoloc import search as geoloc
 
     pano = _synthetic_panorama()
     score = rng.random((70, 110))

@@ -1,9 +1,9 @@
-"""PSO (skyline.pso, thesis 7.1.2) and the DCSI fitness (skyline.geoloc, eq. 7.1)."""
+"""PSO (skyline.geoloc.pso, thesis 7.1.2) and the DCSI fitness (skyline.geoloc.search, eq. 7.1)."""
 
 import numpy as np
 import pytest
 
-from skyline import geoloc, projection, pso, render
+from skyline.geoloc import search as geoloc, projection, pso, panorama as render
 
 
 def test_pso_finds_optimum_seeded_and_within_window():

@@ -1,12 +1,12 @@
-"""Panoramic skyline (skyline.render, thesis 7.1.3): analytic cone, renderer agreement."""
+"""Panoramic skyline (skyline.geoloc.panorama, thesis 7.1.3): analytic cone, renderer agreement."""
 
 import math
 
 import numpy as np
 import pytest
 
-from skyline import render
-from skyline.camera import curvature_drop
+from skyline.geoloc import panorama as render
+from skyline.geoloc.camera import curvature_drop
 
 
 def _cone_grid(spacing=100.0, half=12_500.0, apex=(0.0, 10_000.0), height=1500.0,
@@ -105,7 +105,7 @@ def _srtm_tile(repo_root):
 
 def test_renderers_agree_on_srtm(repo_root):
     pytest.importorskip("open3d")
-    from skyline.dem import local_dem, read_hgt
+    from skyline.geoloc.dem import local_dem, read_hgt
 
     dem = read_hgt(_srtm_tile(repo_root))
     ldem = local_dem(dem, 36.28, 137.65, radius_m=8000.0)  # Northern Japanese Alps
@@ -137,8 +137,8 @@ def test_horizon_elevation_interpolates_and_wraps():
 
 
 def test_native_patch_approximates_the_tangent_frame(repo_root):
-    from skyline import geoloc
-    from skyline.dem import bilinear, local_dem, read_hgt
+    from skyline.geoloc import search as geoloc
+    from skyline.geoloc.dem import bilinear, local_dem, read_hgt
 
     dem = read_hgt(_srtm_tile(repo_root))
     lat, lon = 36.41, 137.58
@@ -173,6 +173,6 @@ def test_curvature_and_refraction_by_hand():
         expected = np.degrees(np.arctan((500.0 - drop - 1.7) / 50_000.0))
         assert abs(pano.elevation_deg[0] - expected) < 2e-4
         assert abs(pano.distance_m[0] - 50_000.0) < 1.0
-    from skyline.camera import curvature_drop, fov_from_focal
+    from skyline.geoloc.camera import curvature_drop, fov_from_focal
     assert abs(curvature_drop(50_000.0) - 170.695) < 1e-3
     assert abs(fov_from_focal(1000.0, 1024) - 54.2249) < 1e-3  # 2 atan(0.512)

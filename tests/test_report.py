@@ -1,7 +1,7 @@
 import numpy as np
 import pandas as pd
 
-from skyline.io import write_table
+from skyline.data.io import write_table
 from skyline.report import THESIS_TABLES, collect, ordered_columns, render
 
 

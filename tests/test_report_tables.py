@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 from skyline import thesis
-from skyline.io import read_table, read_table_meta
+from skyline.data.io import read_table, read_table_meta
 from skyline.report import Table, accuracy, edges
 from skyline.report import partial as report_partial
 
@@ -141,7 +141,7 @@ def _separable_paths(seed=0):
 
 
 def test_table_4_7_and_verdicts_on_separable_classes():
-    from skyline import verify
+    from skyline.confidence import verify
     from skyline.report import confidence
 
     paths, good = _separable_paths()
@@ -160,7 +160,7 @@ def test_table_4_7_and_verdicts_on_separable_classes():
 
 
 def test_table_5_1_rejects_the_paths_without_a_horizon():
-    from skyline import verify
+    from skyline.confidence import verify
     from skyline.report import confidence
 
     paths, good = _separable_paths()

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from skyline.sampling import sample_keypoints
+from skyline.edges.sampling import sample_keypoints
 
 
 def _scene(w=200, h=80):

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from skyline.datasets.real import RealPhoto
+from skyline.data.real import RealPhoto
 from skyline.segment import crossval as cv
 
 PP = {"min_object_ratio": 0.5, "hole_connectivity": 4, "object_connectivity": 8}

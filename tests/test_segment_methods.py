@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import torch
 
-from skyline.metrics import mean_abs_error, pixel_accuracy
+from skyline.data.metrics import mean_abs_error, pixel_accuracy
 from skyline.segment import ale, sky_from_rows
 from skyline.segment.fcn import FCN8s, bilinear_kernel
 from skyline.segment.segnet import SegNet
@@ -128,7 +128,7 @@ def test_network_overfits_tiny_set(arch, tmp_path):
 
 
 def test_dcsi_dp_sky_is_above_the_path():
-    from skyline.dcsi import SVMModel
+    from skyline.edgeless.dcsi import SVMModel
     from skyline.segment.dcsi_dp import segment_dcsi
 
     # a linear "horizon" detector: bright 8 rows above the pixel, dark from it down

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from skyline.camera import Camera, curvature_drop
+from skyline.geoloc.camera import Camera, curvature_drop
 from skyline.synth import generate_dataset, merge_preset
 from skyline.synth.raycast import (HeightField, cast, horizon_tangents, raycast_open3d,
                                    skyline_rows, subpixel_skyline)
@@ -149,7 +149,7 @@ def test_same_seed_gives_identical_images(tiny_sets, tmp_path):
 
 def test_geoloc_scenes_from_the_srtm_tile(tmp_path):
     from pathlib import Path
-    from skyline.dem import latlon_to_local, local_dem, read_hgt
+    from skyline.geoloc.dem import latlon_to_local, local_dem, read_hgt
     dem_path = Path(__file__).resolve().parents[1] / "data" / "dem" / "N36E137.hgt"
     preset = merge_preset({"name": "geoloc", "kind": "geoloc",
                            "terrain": {"source": "dem", "path": str(dem_path),

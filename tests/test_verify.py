@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 from scipy.stats import multivariate_normal, norm
 
-from skyline import verify
+from skyline.confidence import verify
 from skyline.errors import BadInputError
 
 GOOD_X = np.array([0.1, 0.2, 0.3])

@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 import workflow_runs as wr
-from skyline.io import TIMING_COLUMNS, read_manifest
+from skyline.data.io import TIMING_COLUMNS, read_manifest
 
 pytestmark = pytest.mark.workflow
 

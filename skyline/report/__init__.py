@@ -28,7 +28,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from ..io import read_table, read_table_meta, write_table
+from skyline.data.io import read_table, read_table_meta, write_table
 
 CHAPTERS = {
     "3": "Chapter 3 - Proposed approaches: edge-based and edge-less skyline detection",
@@ -42,7 +42,7 @@ CHAPTERS = {
 
 @dataclass(frozen=True)
 class Table:
-    """A result table with the metadata :func:`skyline.io.write_table` stores beside it
+    """A result table with the metadata :func:`skyline.data.io.write_table` stores beside it
     (what the table builders of ``skyline.report.*`` return)."""
 
     df: pd.DataFrame
@@ -51,7 +51,7 @@ class Table:
     notes: str = ""
 
     def write(self, path):
-        """Write the table with its metadata (:func:`skyline.io.write_table`)."""
+        """Write the table with its metadata (:func:`skyline.data.io.write_table`)."""
         write_table(self.df, path, title=self.title, thesis_section=self.thesis_section, notes=self.notes)
 
 
@@ -270,7 +270,7 @@ SPEED_NOTE = ("Run times are in results/benchmarks/report/speed.md: wall-clock s
 
 def speed_markdown(paths, title):
     """The run-time page of the report (``results/benchmarks/report/speed.md``): every
-    timing table of ``paths`` (:func:`skyline.io.write_timings`, with its stored title),
+    timing table of ``paths`` (:func:`skyline.data.io.write_timings`, with its stored title),
     in the given order. Wall-clock figures differ from run to run, which is why they are
     not in the report itself."""
     md = [f"# {title}: run times", "",

@@ -7,9 +7,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .. import thesis
-from ..metrics import share_below
-from . import Table
+from skyline import thesis
+from skyline.data.metrics import share_below
+from skyline.report import Table
 
 __all__ = ["error_table", "figure_4_12", "ERROR_TABLE_TITLES", "FIGURE_4_12_BINS"]
 

@@ -1,13 +1,17 @@
 """Tables and figures of the verification of found skylines (thesis 4.5.7, Table 4.7) and
 of the detection of a missing horizon (5.1: Table 5.1, Figures 5.1 / 5.2), from the
-Gaussian verifiers of :mod:`skyline.verify` and the paths they judge."""
+Gaussian verifiers of :mod:`skyline.confidence.verify` and the paths they judge."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from .. import dcsi, thesis, verify
-from . import Table
+from skyline.edgeless import dcsi
+
+from skyline import thesis
+
+from skyline.confidence import verify
+from skyline.report import Table
 
 __all__ = ["table_4_7", "verdicts", "figure_verification", "table_5_1", "evenly", "figure_5_1", "figure_5_2"]
 
@@ -17,7 +21,7 @@ _TWO_D = "2d_mean_std"
 def table_4_7(classifiers, paths, good, method, train_dataset, test_dataset, n_train_good, n_train_faulty,
               good_error_px, priors, covariance, unfit_reason=""):
     """Table 4.7 (thesis 4.5.7): TP / TN / FP / FN (per cent) of each verifier on the
-    test paths, beside the thesis's (:func:`skyline.verify.table_4_7`), with the method
+    test paths, beside the thesis's (:func:`skyline.confidence.verify.table_4_7`), with the method
     and the data sets as columns and the class counts in the notes.
 
     Parameters
@@ -119,7 +123,7 @@ def table_5_1(classifiers, nohorizon, reference, reference_good, method, dataset
     """Table 5.1 (thesis 5.1): per verifier, the share of the paths of images without a
     horizon rejected (beside the thesis's 100 %, :data:`skyline.thesis.NO_HORIZON_5_1`)
     and the share of the true-horizon images of ``reference`` wrongly rejected
-    (:func:`skyline.verify.rejection_rates`).
+    (:func:`skyline.confidence.verify.rejection_rates`).
 
     Parameters
     ----------

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import dcsi
+from skyline.edgeless import dcsi
 
 __all__ = ["evenly_spaced", "figure_3_9", "figure_4_2", "figure_4_11"]
 

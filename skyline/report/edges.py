@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .. import thesis
-from . import Table
+from skyline import thesis
+from skyline.report import Table
 
 __all__ = ["table_4_1", "table_4_2", "table_4_3", "figure_4_1", "figure_3_1", "figure_3_3", "figure_3_6",
            "figure_3_7", "lie_failures", "figure_lie_failures", "NODAL_COST_LABELS", "FEATURE_LABELS"]

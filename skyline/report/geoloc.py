@@ -1,12 +1,12 @@
 """Figures of visual geo-localization (thesis chapter 7): Figure 7.2 (the skyline rendered
 at the PSO solution, alone and over the DCSI), the failures of 7.5 and the PSO
-convergence plot, from the solution tables of :func:`skyline.geoloc.localize_image`."""
+convergence plot, from the solution tables of :func:`skyline.geoloc.search.localize_image`."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from .. import geoloc
+from skyline.geoloc import search as geoloc
 
 __all__ = ["thesis_solutions", "spread", "figure_7_2", "figure_7_5", "figure_pso_convergence"]
 

@@ -1,14 +1,18 @@
 """Table and figures of partial horizon line detection (thesis 5.2): Table 5.2, Figures
-5.3 and 5.4, from the paths of :func:`skyline.partial.partial_path` and their evaluation
-(:func:`skyline.partial.evaluate_partial`)."""
+5.3 and 5.4, from the paths of :func:`skyline.confidence.partial.partial_path` and their evaluation
+(:func:`skyline.confidence.partial.evaluate_partial`)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
 
-from .. import dcsi, partial, thesis
-from . import Table
+from skyline.edgeless import dcsi
+
+from skyline.confidence import partial
+
+from skyline import thesis
+from skyline.report import Table
 
 __all__ = ["table_5_2", "figure_picks", "figure_5_3", "figure_5_4"]
 
@@ -41,7 +45,7 @@ def table_5_2(partial_ev, full_ev, found_min_overlap, good_error_px, m, window, 
     Parameters
     ----------
     partial_ev, full_ev : DataFrame
-        One row per image with the columns of :func:`skyline.partial.evaluate_partial`
+        One row per image with the columns of :func:`skyline.confidence.partial.evaluate_partial`
         (``found``, ``overlap``, ``error``, ``start_error``, ``end_error``): the partial
         paths and the full-width ones.
     found_min_overlap, good_error_px : float

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .. import thesis
-from . import Table
+from skyline import thesis
+from skyline.report import Table
 
 __all__ = ["segmentation_tables", "SEGMENT_TABLES"]
 

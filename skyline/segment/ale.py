@@ -38,8 +38,8 @@ import cv2
 import numpy as np
 from sklearn.ensemble import ExtraTreesClassifier
 
-from ..image import to_rgb8
-from .masks import as_mask, resize_sky, sky_from_rows
+from skyline.data.image import to_rgb8
+from skyline.segment.masks import as_mask, resize_sky, sky_from_rows
 
 __all__ = ["ALEParams", "pixel_features", "feature_names", "sample_pixels", "train_classifier",
            "sky_probability", "boundary_cost", "segment_ale", "work_shape", "resize_image"]
@@ -243,7 +243,7 @@ def segment_ale(classifier, image, params=ALEParams()):
     Returns ``(sky, rows)`` where ``rows`` are the DP boundary rows scaled to the full
     image (``H`` where a whole column is sky).
     """
-    from ..dp import shortest_path
+    from skyline.dp import shortest_path
 
     rgb = to_rgb8(image)
     H, W = rgb.shape[:2]

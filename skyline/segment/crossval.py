@@ -2,7 +2,7 @@
 
 The thesis trains its chapter-6 segmenters on CH1 (6.2) and tests them on CH1 photos
 (6.3.1). Here every method is trained, fold by fold, on the real photos of the other
-folds (whole place groups per fold, :func:`skyline.datasets.split.group_folds`) and
+folds (whole place groups per fold, :func:`skyline.data.split.group_folds`) and
 scored on the photos of its own fold, so no figure comes from a photo (or a place) the
 model was trained on:
 
@@ -24,12 +24,12 @@ import time
 import numpy as np
 import pandas as pd
 
-from . import ale
-from .dcsi_dp import segment_dcsi
-from .evaluate import score_segmentation
-from .masks import rows_from_sky
-from .evaluate import summarize
-from .training import ARCHITECTURES, TrainParams, build_network, prepare_batch, predict_sky, train_network
+from skyline.segment import ale
+from skyline.segment.dcsi_dp import segment_dcsi
+from skyline.segment.evaluate import score_segmentation
+from skyline.segment.masks import rows_from_sky
+from skyline.segment.evaluate import summarize
+from skyline.segment.training import ARCHITECTURES, TrainParams, build_network, prepare_batch, predict_sky, train_network
 
 __all__ = ["train_segmenter", "crossval", "crossval_table", "SCORE_COLUMNS"]
 
@@ -41,11 +41,11 @@ _TRAIN_KEYS = ("epochs", "batch_size", "learning_rate", "weight_decay", "val_fra
 
 
 def _train_dcsi(images, gt_rows, settings, seed):
-    from ..dcsi import train_svm
-    from ..edges import canny
-    from ..image import to_gray
-    from ..patches import extract_patches
-    from ..sampling import sample_keypoints
+    from skyline.edgeless.dcsi import train_svm
+    from skyline.edges.msee import canny
+    from skyline.data.image import to_gray
+    from skyline.edgeless.patches import extract_patches
+    from skyline.edges.sampling import sample_keypoints
 
     xs, ys = [], []
     for k, (image, rows) in enumerate(zip(images, gt_rows)):
@@ -123,7 +123,7 @@ def crossval(photos, folds, methods, settings, postprocessing, seed=0, progress=
 
     Parameters
     ----------
-    photos : list of skyline.datasets.real.RealPhoto
+    photos : list of skyline.data.real.RealPhoto
     folds : ndarray of int
         Fold of each photo (whole place groups per fold).
     methods : list of str
@@ -190,7 +190,7 @@ def crossval_table(scores):
         :data:`skyline.thesis.TABLE_6`), plus a pooled ``all`` data set row when there
         are several sets.
     """
-    from ..thesis import SEGMENT_THESIS_ROW, TABLE_6
+    from skyline.thesis import SEGMENT_THESIS_ROW, TABLE_6
 
     parts = [scores]
     if scores["dataset"].nunique() > 1:

@@ -5,9 +5,9 @@ mask (``raw``, Post-processing I ``pp1``, II ``pp2``; thesis 6.3.5 / 6.3.6) and 
 for each
 
 * ``accuracy`` - the share of correctly labelled pixels, ``N_c / N_t``
-  (:func:`skyline.metrics.pixel_accuracy`; eq. 6.3 averages it over the images);
+  (:func:`skyline.data.metrics.pixel_accuracy`; eq. 6.3 averages it over the images);
 * ``pixel_distance`` - the average absolute error (eq. 4.1,
-  :func:`skyline.metrics.mean_abs_error`) of the mask's skyline, the first non-sky
+  :func:`skyline.data.metrics.mean_abs_error`) of the mask's skyline, the first non-sky
   pixel from the top of each column, against the true per-column skyline. A predicted
   column that is all sky is scored as a skyline at the bottom edge (row ``H``), so a
   method cannot lower its error by leaving columns without a skyline.
@@ -23,9 +23,9 @@ accuracy (eq. 6.3) and mean and standard deviation of the per-image pixel distan
 import numpy as np
 import pandas as pd
 
-from ..metrics import mean_abs_error, pixel_accuracy
-from .masks import as_mask, rows_from_sky
-from .postprocess import POSTPROCESSING, postprocess
+from skyline.data.metrics import mean_abs_error, pixel_accuracy
+from skyline.segment.masks import as_mask, rows_from_sky
+from skyline.segment.postprocess import POSTPROCESSING, postprocess
 
 __all__ = ["score_segmentation", "summarize", "SCORE_COLUMNS"]
 

@@ -22,7 +22,7 @@ region that cannot be reached from the image border through 4-connected sky pixe
 import numpy as np
 from scipy import ndimage
 
-from .masks import as_mask, rows_from_sky, sky_from_rows
+from skyline.segment.masks import as_mask, rows_from_sky, sky_from_rows
 
 __all__ = ["fill_holes", "remove_small_objects", "column_horizon", "postprocess_1",
            "postprocess_2", "postprocess", "POSTPROCESSING"]

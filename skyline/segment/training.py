@@ -17,10 +17,10 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from ..image import to_rgb8
-from .fcn import FCN
-from .masks import resize_sky
-from .segnet import SegNet
+from skyline.data.image import to_rgb8
+from skyline.segment.fcn import FCN
+from skyline.segment.masks import resize_sky
+from skyline.segment.segnet import SegNet
 
 __all__ = ["TrainParams", "ARCHITECTURES", "build_network", "prepare_batch", "train_network",
            "predict_sky_probability", "predict_sky", "save_network", "load_network",
@@ -185,7 +185,7 @@ def save_network(model, path, arch, history=None, extra=None):
     import io
     import os
 
-    from ..io import atomic_path
+    from skyline.data.io import atomic_path
 
     if isinstance(model, (str, os.PathLike)):  # the argument order before (path, arch, model)
         raise TypeError("save_network(model, path, arch): the network comes first, then the path")

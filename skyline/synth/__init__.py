@@ -1,14 +1,14 @@
 """Synthetic mountain scenes with exact ground truth (the embedded default data).
 
-Terrain (:mod:`.terrain`, or a real DEM via :mod:`skyline.dem`) is ray-cast through a
-pinhole camera (:mod:`skyline.camera`, :mod:`.raycast`), shaded with sky, clouds, haze,
+Terrain (:mod:`.terrain`, or a real DEM via :mod:`skyline.geoloc.dem`) is ray-cast through a
+pinhole camera (:mod:`skyline.geoloc.camera`, :mod:`.raycast`), shaded with sky, clouds, haze,
 materials and lighting (:mod:`.scene`) and passed through a camera model
 (:mod:`.camera_fx`). :func:`generate_dataset` renders a preset's data set and returns its
 manifest rows; :mod:`.realism` compares synthetic and real photographs.
 """
 
-from .dataset import DEFAULTS, generate_dataset, merge_preset, render_one
-from .raycast import HeightField, cast, horizon_tangents, skyline_rows, subpixel_skyline
+from skyline.synth.dataset import DEFAULTS, generate_dataset, merge_preset, render_one
+from skyline.synth.raycast import HeightField, cast, horizon_tangents, skyline_rows, subpixel_skyline
 
 __all__ = ["generate_dataset", "merge_preset", "render_one", "DEFAULTS", "HeightField", "cast",
            "horizon_tangents", "skyline_rows", "subpixel_skyline"]

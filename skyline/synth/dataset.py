@@ -45,12 +45,12 @@ import cv2
 import numpy as np
 import pandas as pd
 
-from ..camera import Camera
-from ..dem import fill_voids, local_dem, local_to_latlon, read_dem
-from .camera_fx import apply_camera, sample_camera_fx
-from .raycast import HeightField, cast, horizon_tangents, skyline_rows
-from .scene import BIOMES, SKIES, forest_cover, render, shadow_map
-from .terrain import make_terrain, slope_degrees, value_noise
+from skyline.geoloc.camera import Camera
+from skyline.geoloc.dem import fill_voids, local_dem, local_to_latlon, read_dem
+from skyline.synth.camera_fx import apply_camera, sample_camera_fx
+from skyline.synth.raycast import HeightField, cast, horizon_tangents, skyline_rows
+from skyline.synth.scene import BIOMES, SKIES, forest_cover, render, shadow_map
+from skyline.synth.terrain import make_terrain, slope_degrees, value_noise
 
 __all__ = ["DEFAULTS", "generate_dataset", "render_one", "merge_preset"]
 
@@ -447,7 +447,7 @@ def generate_dataset(preset, n_images, height, width, seed, out_dir, progress=Tr
     """Render ``n_images`` scenes of ``preset`` at ``height x width`` into
     ``out_dir/images/{image_id}.png`` and ``out_dir/masks/{image_id}.png`` (0 = sky,
     255 = ground) and return the manifest rows (all manifest columns except ``split``;
-    schema in :mod:`skyline.io`) plus ``prior_*_deg``, ``dem_path``, ``refraction``,
+    schema in :mod:`skyline.data.io`) plus ``prior_*_deg``, ``dem_path``, ``refraction``,
     ``synth_biome``, ``synth_sky`` and ``terrain_id``.
 
     Deterministic: the same arguments give byte-identical images (each image has its

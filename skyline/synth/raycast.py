@@ -3,7 +3,7 @@
 The renderer works in *vertical planes*: for each azimuth ``a`` (clockwise from north)
 the terrain profile along the horizontal ray from the camera is sampled at distances
 ``d_k`` (fine near the camera, geometric far away), lowered by the earth's curvature
-(:func:`skyline.camera.curvature_drop`), and turned into the running maximum
+(:func:`skyline.geoloc.camera.curvature_drop`), and turned into the running maximum
 ``M_k = max_{l<=k} tan(elev_l)`` of the tangent of the elevation angle under which each
 sample is seen. A ray of elevation ``e`` in that plane hits the terrain at the first
 ``d_k`` with ``M_k >= tan e`` (the ray is above every earlier sample and below this one),
@@ -11,7 +11,7 @@ so per-pixel visibility is a binary search and the *skyline* of the azimuth is
 ``atan(M_last)``: a pixel is terrain exactly when its elevation is at most the skyline
 elevation of its azimuth. This is the classic "horizon / voxel-space" marcher made exact
 for any camera roll and pitch: every pixel ray is mapped to its own azimuth and
-elevation (:func:`skyline.camera.ray_angles`), and the skyline between two sampled
+elevation (:func:`skyline.geoloc.camera.ray_angles`), and the skyline between two sampled
 azimuths is linearly interpolated (they are sampled at 1.2x the pixel pitch).
 
 The terrain is a :class:`HeightField`: a grid (optionally periodic, for procedural
@@ -22,8 +22,13 @@ tree-lined ridges their pixel-scale jagged silhouette.
 open3d's ``RaycastingScene`` on the triangulated grid is the reference implementation
 (:func:`raycast_open3d`); the tests check that both give the same skyline.
 
-Geo-localization (thesis 7.1.3) reuses :func:`horizon_tangents`: the panoramic skyline
-seen from a camera position, computed once, which candidate orientations only project.
+Why a second terrain-horizon engine beside :func:`skyline.geoloc.panorama.panorama`:
+this one renders *photos* (per-pixel visibility for labels and shading, trees, periodic
+procedural terrain, sampled finely near the camera), while geo-localization (thesis
+7.1.3) needs only the horizon angle per bearing of a real DEM, exactly per grid cell and
+fast enough for thousands of candidate orientations: that is
+:mod:`skyline.geoloc.panorama`, which chapter 7 uses. Both apply
+:func:`skyline.geoloc.camera.curvature_drop` and both are checked against open3d.
 """
 
 from __future__ import annotations
@@ -35,7 +40,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from ..camera import Camera, curvature_drop, pixel_rays, ray_angles
+from skyline.geoloc.camera import Camera, curvature_drop, pixel_rays, ray_angles
 
 __all__ = [
     "HeightField",
@@ -523,7 +528,7 @@ def horizon_tangents(field: HeightField, position, azimuths, max_distance=60_000
 
 
 def _pixel_rays(camera: Camera):
-    """:func:`skyline.camera.pixel_rays` of all pixel centres, bit-identical (the same
+    """:func:`skyline.geoloc.camera.pixel_rays` of all pixel centres, bit-identical (the same
     matrix product on the same array; the norm summed in the same order), without
     the meshgrid / stack / ``linalg.norm`` temporaries."""
     h, w = camera.height, camera.width
@@ -610,7 +615,7 @@ def raycast_open3d(field: HeightField, camera: Camera, rows=None, cols=None, sub
     """
     import open3d as o3d
 
-    from ..dem import bilinear
+    from skyline.geoloc.dem import bilinear
 
     base = np.asarray(field.elevation, np.float64)
     k = max(int(subdivide), 1)

@@ -5,7 +5,7 @@ detectors are sensitive to (they classify 16x16 patches around edges, chapter 3)
 
 * colour of the sky and of the ground in bands just above / below the skyline
   (mean RGB in [0, 1], saturation and value of HSV), and their luminance contrast;
-* gradient magnitude (:func:`skyline.edges.gradient_magnitude`, sigma 2 as in 3.1.1) on
+* gradient magnitude (:func:`skyline.edges.msee.gradient_magnitude`, sigma 2 as in 3.1.1) on
   the skyline against its median elsewhere (``grad_ratio``: how much the boundary stands
   out);
 * Canny edge density (MATLAB automatic thresholds, sigma sqrt 2) in the sky and in the
@@ -28,8 +28,8 @@ import cv2
 import numpy as np
 import pandas as pd
 
-from ..edges import canny, gradient_magnitude, msee
-from ..image import to_gray, to_rgb8
+from skyline.edges.msee import canny, gradient_magnitude, msee
+from skyline.data.image import to_gray, to_rgb8
 
 __all__ = ["STATS", "image_statistics", "compare"]
 

@@ -30,8 +30,8 @@ import cv2
 import numba
 import numpy as np
 
-from ..camera import Camera
-from .raycast import HeightField, RayHits, bilinear_at, cast, cell_hash, skyline_rows
+from skyline.geoloc.camera import Camera
+from skyline.synth.raycast import HeightField, RayHits, bilinear_at, cast, cell_hash, skyline_rows
 
 __all__ = ["render", "shadow_map", "world_noise", "forest_cover", "BIOMES", "SKIES"]
 
@@ -404,7 +404,7 @@ def render(field: HeightField, camera: Camera, style: dict, seed: int, shadows=N
     (:func:`skyline.synth.raycast.skyline_rows`): both agree exactly by construction.
     ``style`` is drawn by :mod:`skyline.synth.dataset`.
     """
-    from ..camera import pixel_rays
+    from skyline.geoloc.camera import pixel_rays
 
     if hits is None:
         hits = cast(field, camera, max_distance=style["max_distance"],

@@ -1,0 +1,118 @@
+"""The ``skyline`` command: ``--version``, ``config``, ``datasets``, ``detect`` and ``localize``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from skyline import __version__
+
+
+def _datasets(args):
+    import numpy as np
+
+    from skyline.config import load_config
+    from skyline.data import build_manifest
+    from skyline.data.summary import summarize
+    from skyline.errors import SkylineError
+    from skyline.data.io import read_manifest
+    from skyline.report import table_markdown
+
+    try:
+        config = load_config(args.config[0], overlays=args.config[1:])
+    except SkylineError as exc:
+        print(f"skyline: {exc}", file=sys.stderr)
+        return 2
+    manifests, missing, pending = {}, {}, []
+    for d in config["datasets"]:
+        built = Path(args.results) / "data" / d["name"] / "manifest.parquet"
+        if built.exists():
+            manifests[d["name"]] = read_manifest(built)
+        elif d["kind"] == "synthetic":
+            pending.append((d["name"], d["n_images"]))
+        elif not Path(d["path"]).exists():
+            missing[d["name"]] = f"folder {d['path']} is absent"
+        else:
+            try:
+                manifests[d["name"]], _ = build_manifest(d, built.parent, seed=config["seed"],
+                                                         on_bad_input="skip")
+            except SkylineError as exc:
+                missing[d["name"]] = str(exc)
+    table = summarize(manifests, None, missing)
+    for name, n in pending:
+        table.loc[len(table)] = dict(dataset=name, status="synthetic, not yet rendered", images=n,
+                                     train=0, test=0, with_horizon=0, gt_coverage=np.nan,
+                                     gt_interpolated_columns=0, skipped=0, size="")
+    order = {d["name"]: i for i, d in enumerate(config["datasets"])}
+    table = table.sort_values("dataset", key=lambda c: c.map(order)).reset_index(drop=True)
+    print(table_markdown(table))
+    return 0
+
+
+def _config(args):
+    """Check config files the way the workflow's dry run does, without Snakemake: YAML
+    syntax (file, line, column), the schema and cross-field checks, and the real data
+    sets (required folders present, ``n_train`` within the images their folders hold)."""
+    from skyline.config import load_config
+    from skyline.data import dataset_problems
+    from skyline.errors import SkylineError
+
+    try:
+        config = load_config(args.files[0], overlays=args.files[1:])
+    except SkylineError as exc:
+        print(f"skyline: {exc}", file=sys.stderr)
+        return 2
+    problems = dataset_problems(config["datasets"])
+    if problems:
+        print("skyline: invalid configuration:\n  " + "\n  ".join(problems), file=sys.stderr)
+        return 2
+    print(f"{' + '.join(map(str, args.files))}: valid ({len(config['datasets'])} data sets)")
+    return 0
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(
+        prog="skyline",
+        description="Mountainous skyline detection and visual geo-localization (Ahmad's thesis, reproduced).")
+    parser.add_argument("--version", action="version", version=f"skyline {__version__}")
+    sub = parser.add_subparsers(dest="command")
+    p = sub.add_parser("config", help="check workflow config files (YAML, schema, data set folders and sizes) "
+                       "the way the workflow's dry run does")
+    p.add_argument("files", nargs="*", default=["config.yaml"], metavar="FILE",
+                   help="the workflow config, then overlays in the order of snakemake --configfile "
+                        "(default: config.yaml)")
+    p.set_defaults(func=_config)
+    p = sub.add_parser("datasets", help="list the configured data sets, image counts and ground-truth coverage")
+    p.add_argument("--config", nargs="+", default=["config.yaml"], metavar="FILE",
+                   help="workflow config, then overlays merged over it as snakemake --configfile does "
+                        "(default: config.yaml)")
+    p.add_argument("--results", default="results", help="results folder of the workflow (default: results)")
+    p.set_defaults(func=_datasets)
+    try:
+        from skyline.cli import detect as detect_cli
+    except ImportError:  # the detect command ships with skyline.cli.detect
+        detect_cli = None
+    if detect_cli is not None:
+        detect_cli.add_parser(sub)
+    from skyline.cli import localize as localize_cli
+
+    localize_cli.add_parser(sub)
+    return parser
+
+
+def main(argv=None):
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 0
+    try:
+        return int(args.func(args) or 0)
+    except KeyboardInterrupt:  # Ctrl-C outside a command's own handling: one line, no traceback
+        print("skyline: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,230 @@
+"""The ``skyline localize`` command (registered by :mod:`skyline.cli`): camera orientation
+of photos against a DEM (thesis chapter 7, :func:`skyline.geoloc.localize.localize`).
+
+``skyline localize PHOTO... --lat LAT --lon LON (--focal-px F | --fov-deg A)
+--dem-dir DIR [--height-m 1.7 | --alt-m Z] [--prior YAW,PITCH,ROLL [--window 15,6,6]]
+[--radius-km 80] [--min-distance-m 300] [--missing-tiles error|void]
+[--cap-px 25] [--lens-distortion] [--method M]
+[--out FILE.parquet|.csv|.json] [--overlay DIR]``
+
+All photos share the position and the intrinsics given (one camera place; run once per
+place otherwise). The skyline of each photo is detected with the shipped default model
+(``--method`` picks another), the DEM tiles around the position are read from
+``--dem-dir`` (``.hgt``, ``.hgt.zip``, GeoTIFF in any CRS or VRT, placed by extent;
+:func:`skyline.geoloc.dem.find_tiles`) and stitched; a missing tile
+stops with one line naming it (``N45E008.hgt``) unless ``--missing-tiles void``. Without
+``--prior`` the yaw search covers the full circle.
+
+Output (one row per photo): ``image_id`` (file stem), ``yaw_deg``, ``pitch_deg``,
+``roll_deg`` (:mod:`skyline.geoloc.camera` conventions: yaw clockwise from north, pitch up,
+roll clockwise seen from behind), ``rows`` (the detected skyline, one float per column,
+NaN where none), ``rendered_rows`` (the DEM skyline at the found orientation, NaN where
+the DEM shows no terrain), ``distance_px`` (eq. 7.3: mean absolute row distance between
+the two over the columns where both exist), ``confidence`` (in [0, 1], see
+:mod:`skyline.geoloc.localize`), ``seconds``, then ``trimmed_px`` (the distance the
+search minimized), ``coverage`` (share of the detected columns the DEM renders),
+``fov_deg``, ``alt_m`` (camera height used), ``k1`` (radial lens distortion found,
+division model; 0 without ``--lens-distortion``), ``path``. Parquet keeps the row lists as
+``list<float32>``; CSV holds them as JSON lists, JSON with ``null`` for NaN. Without
+``--out`` one summary line per photo is printed. ``trimmed_px`` is the distance the
+search minimized: capped at ``--cap-px`` (default 25 px) per column, or with
+``--cap-px 0`` the 20 % trimmed mean. ``--overlay DIR`` writes
+``IMAGE_localized.png``: detected skyline in red, rendered DEM skyline in cyan.
+Exit status 0 when every photo was localized, 1 when some could not be (each named, the
+others still written), 2 on bad arguments.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+OUT_SUFFIXES = (".parquet", ".csv", ".json")
+COLUMNS = ["image_id", "yaw_deg", "pitch_deg", "roll_deg", "rows", "rendered_rows",
+           "distance_px", "confidence", "seconds", "trimmed_px", "coverage", "fov_deg",
+           "alt_m", "k1", "path"]
+
+
+def _triple(text):
+    import argparse
+
+    try:
+        vals = [float(v) for v in str(text).split(",")]
+    except ValueError:
+        vals = []
+    if len(vals) != 3 or not all(np.isfinite(vals)):
+        raise argparse.ArgumentTypeError(f"expected three numbers YAW,PITCH,ROLL, got {text!r}")
+    return tuple(vals)
+
+
+def add_parser(subparsers):
+    """Register ``localize`` on an ``argparse`` sub-parser collection."""
+    from skyline.geoloc.camera import EYE_HEIGHT_M
+    from skyline.geoloc.localize import MIN_DISTANCE_M, RADIUS_M
+
+    p = subparsers.add_parser(
+        "localize", help="camera yaw / pitch / roll of photos against a DEM (chapter 7)",
+        description="Orientation of each photo (yaw, pitch, roll) at which the DEM's skyline "
+                    "matches the photo's detected skyline (thesis chapter 7).")
+    p.add_argument("images", nargs="+", metavar="PHOTO", help="photos taken at one position")
+    p.add_argument("--lat", type=float, required=True, help="camera latitude (degrees WGS84)")
+    p.add_argument("--lon", type=float, required=True, help="camera longitude (degrees WGS84)")
+    lens = p.add_mutually_exclusive_group(required=True)
+    lens.add_argument("--focal-px", type=float, help="focal length in pixels")
+    lens.add_argument("--fov-deg", type=float, help="horizontal field of view in degrees")
+    p.add_argument("--dem-dir", type=Path, required=True,
+                   help="folder of DEM rasters: SRTM .hgt / .hgt.zip, GeoTIFF (any CRS), VRT")
+    height = p.add_mutually_exclusive_group()
+    height.add_argument("--height-m", type=float, default=EYE_HEIGHT_M,
+                        help=f"camera height above the DEM ground (default {EYE_HEIGHT_M} m)")
+    height.add_argument("--alt-m", type=float, help="absolute camera height (m, the DEM's datum)")
+    p.add_argument("--prior", type=_triple, metavar="YAW,PITCH,ROLL",
+                   help="rough orientation (degrees); the search stays within --window of it")
+    p.add_argument("--window", type=_triple, default=(15.0, 6.0, 6.0), metavar="DYAW,DPITCH,DROLL",
+                   help="search window half-widths around --prior (default 15,6,6)")
+    p.add_argument("--radius-km", type=float, default=RADIUS_M / 1000.0,
+                   help=f"DEM reach around the camera (default {RADIUS_M / 1000:g} km)")
+    p.add_argument("--min-distance-m", type=float, default=MIN_DISTANCE_M,
+                   help=f"ignore terrain nearer than this (default {MIN_DISTANCE_M:g} m)")
+    p.add_argument("--missing-tiles", choices=("error", "void"), default="error",
+                   help="a needed tile absent from --dem-dir: stop (default) or treat as no terrain")
+    p.add_argument("--cap-px", type=float, default=None, metavar="PX",
+                   help="cap of the capped skyline distance the search minimizes (default "
+                        "25; 0: the 20 %% trimmed distance instead)")
+    p.add_argument("--lens-distortion", dest="distortion", action="store_true",
+                   help="also fit a radial lens distortion k1 (ours; default: the thesis's pinhole camera)")
+    p.add_argument("--method", default="default", help="skyline detection method (skyline detect --method)")
+    p.add_argument("--out", type=Path, help="write the results to FILE.parquet, .csv or .json")
+    p.add_argument("--overlay", type=Path, metavar="DIR",
+                   help="write IMAGE_localized.png (detected skyline red, DEM skyline cyan) into DIR")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+    return p
+
+
+def _overlay(image, rows, rendered, path):
+    import cv2
+
+    from skyline.data.image import to_rgb8
+    from skyline.data.io import atomic_path
+
+    rgb = to_rgb8(image).copy()
+    thick = max(1, int(round(rgb.shape[0] / 400)))
+    for r, colour in ((rendered, (0, 255, 255)), (rows, (255, 0, 0))):
+        r = np.asarray(r, np.float64)
+        ok = np.isfinite(r) & (r > -1e4) & (r < 1e4)
+        # one polyline per run of finite columns
+        edges = np.flatnonzero(np.diff(np.r_[0, ok.astype(np.int8), 0]))
+        for a, b in zip(edges[::2], edges[1::2]):
+            cols = np.arange(a, b)
+            pts = np.stack([cols, np.round(r[cols])], axis=1).astype(np.int32)
+            cv2.polylines(rgb, [pts.reshape(-1, 1, 2)], False, colour, thick)
+    ok, buf = cv2.imencode(".png", cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(buf.tobytes())
+
+
+def write_localizations(records, out):
+    """Write ``skyline localize`` records (module docstring) to ``.parquet`` / ``.csv`` /
+    ``.json``, atomically."""
+    import pandas as pd
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from skyline.data.io import atomic_path
+
+    out = Path(out)
+    suffix = out.suffix.lower()
+    df = pd.DataFrame(records, columns=COLUMNS)
+    if suffix == ".parquet":
+        for c in ("rows", "rendered_rows"):
+            df[c] = [np.asarray(v, np.float32) for v in df[c]]
+        table = pa.Table.from_pandas(df, preserve_index=False)
+        with atomic_path(out) as tmp:
+            pq.write_table(table, tmp)
+        return
+
+    def finite(v):
+        return float(v) if np.isfinite(v) else None
+
+    plain = [{k: ([finite(v) for v in r[k]] if k in ("rows", "rendered_rows")
+                  else finite(r[k]) if isinstance(r[k], float) else r[k]) for k in COLUMNS}
+             for r in records]
+    with atomic_path(out) as tmp:
+        if suffix == ".json":
+            tmp.write_text(json.dumps(plain, indent=1, allow_nan=False))
+        else:
+            flat = pd.DataFrame(plain, columns=COLUMNS)
+            for c in ("rows", "rendered_rows"):
+                flat[c] = [json.dumps(v) for v in flat[c]]
+            flat.to_csv(tmp, index=False)
+
+
+def run(args):
+    """Run ``skyline localize``; returns the exit status."""
+    from tqdm import tqdm
+
+    from skyline.geoloc.dem import load_tiles
+    from skyline.errors import SkylineError
+    from skyline.geoloc.localize import CAP_PX, localize
+    from skyline.data.image import load_image
+
+    if args.out is not None and args.out.suffix.lower() not in OUT_SUFFIXES:
+        print(f"skyline localize: --out must end in {', '.join(OUT_SUFFIXES)}: {args.out}",
+              file=sys.stderr)
+        return 2
+    for name, v in (("--focal-px", args.focal_px), ("--fov-deg", args.fov_deg)):
+        if v is not None and not (v > 0 and (name == "--focal-px" or v < 180)):
+            print(f"skyline localize: {name} must be positive (and a field of view below 180): {v}",
+                  file=sys.stderr)
+            return 2
+    if args.cap_px is not None and not args.cap_px >= 0:
+        print(f"skyline localize: --cap-px must be 0 (trimmed) or positive: {args.cap_px}",
+              file=sys.stderr)
+        return 2
+    radius_m = float(args.radius_km) * 1000.0
+    try:  # the tiles once for every photo of the place
+        dem = load_tiles(args.dem_dir, args.lat, args.lon, radius_m, missing=args.missing_tiles)
+    except SkylineError as exc:
+        print(f"skyline localize: {exc}", file=sys.stderr)
+        return 1
+    records, failed = [], []
+    bar = tqdm(args.images, desc="skyline localize", unit="img", file=sys.stderr,
+               disable=args.quiet or len(args.images) < 2)
+    for name in bar:
+        path = Path(name)
+        try:
+            image = load_image(path)
+            res = localize(image, args.lat, args.lon, focal_px=args.focal_px,
+                           fov_deg=args.fov_deg, dem=dem, height_m=args.height_m,
+                           alt_m=args.alt_m, prior=args.prior, window_deg=args.window,
+                           method=args.method, radius_m=radius_m,
+                           min_distance_m=args.min_distance_m, distortion=args.distortion,
+                           cap_px=(CAP_PX if args.cap_px is None else (args.cap_px or None)),
+                           image_id=path.stem)
+        except (SkylineError, OSError, ValueError) as exc:
+            msg = str(exc) if str(path) in str(exc) else f"{path}: {exc}"
+            failed.append(msg)
+            tqdm.write(f"skyline localize: cannot process {msg}", file=sys.stderr)
+            continue
+        rec = res.as_record()
+        rec["path"] = str(path)
+        records.append(rec)
+        if args.overlay is not None:
+            _overlay(image, res.rows, res.rendered_rows, args.overlay / f"{path.stem}_localized.png")
+        if args.out is None:
+            tqdm.write(f"{path}: yaw {res.yaw_deg:.2f} pitch {res.pitch_deg:.2f} roll "
+                       f"{res.roll_deg:.2f} deg, distance {res.distance_px:.2f} px (trimmed "
+                       f"{res.trimmed_px:.2f}), confidence {res.confidence:.2f}, {res.seconds:.2f} s")
+    if args.out is not None and records:
+        write_localizations(records, args.out)
+    if failed:
+        print(f"skyline localize: {len(failed)} of {len(args.images)} photo(s) could not be localized:",
+              file=sys.stderr)
+        for msg in failed:
+            print(f"  {msg}", file=sys.stderr)
+        return 1
+    return 0

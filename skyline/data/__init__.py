@@ -1,0 +1,19 @@
+"""Dataset adapters: each builds the manifest rows of one data set (DESIGN "Data contracts").
+
+``build_manifest(dataset, out_dir, ...)`` dispatches on ``dataset["kind"]``:
+
+- ``synthetic``: scenes rendered by :mod:`skyline.synth` (exact ground truth);
+- ``thesis-gt``: the thesis's own format, a photo plus a copy with the skyline drawn
+  as a 1-pixel pure red line (:mod:`.thesis_gt`);
+- ``sky-mask``: a folder per photo with a sky mask, 0 = sky (CH1 / GeoPose3K style,
+  :mod:`.sky_mask`);
+- ``ch1``: the native CH1 layout, ``NAME.png`` + ``NAME-mask.png`` + ``NAME.png.txt``
+  (focal length, latitude, longitude; :mod:`.ch1`);
+- ``csv``: photos plus one CSV of per-column rows (:mod:`.percolumn_csv`);
+- ``geopose3k``: GeoPose3K folders with ``info.txt`` camera data (:mod:`.geopose3k`).
+"""
+
+from skyline.data.build import build_manifest, count_images, dataset_problems, BadItem
+from skyline.data.split import assign_split
+
+__all__ = ["build_manifest", "count_images", "dataset_problems", "assign_split", "BadItem"]

@@ -1,0 +1,139 @@
+"""Build the manifest of one configured data set."""
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from skyline.errors import BadInputError, ConfigError
+from skyline.data.split import assign_split
+
+
+@dataclass(frozen=True)
+class BadItem:
+    """An input skipped under ``on_bad_input: skip``: its file and why."""
+
+    path: str
+    reason: str
+
+
+def _adapter(kind):
+    if kind == "thesis-gt":
+        from skyline.data import thesis_gt as mod
+    elif kind == "sky-mask":
+        from skyline.data import sky_mask as mod
+    elif kind == "ch1":
+        from skyline.data import ch1 as mod
+    elif kind == "csv":
+        from skyline.data import percolumn_csv as mod
+    elif kind == "geopose3k":
+        from skyline.data import geopose3k as mod
+    else:
+        raise ConfigError(f"config key 'datasets[].kind': unknown kind {kind!r}")
+    return mod
+
+
+def count_images(dataset):
+    """How many images a real data set offers, by listing its folder(s): no image is
+    decoded, so this is cheap enough for a dry run.
+
+    Parameters
+    ----------
+    dataset : dict
+        A ``datasets[]`` config entry of a real kind (not ``synthetic``).
+
+    Returns
+    -------
+    int
+        The number of manifest rows :func:`build_manifest` would try; an upper bound
+        of the rows it writes (unreadable inputs are skipped under
+        ``on_bad_input: skip``).
+
+    Raises
+    ------
+    BadInputError
+        When a folder of the data set does not exist (named in the message).
+    """
+    return len(_adapter(dataset["kind"]).list_items(dataset))
+
+
+def dataset_problems(datasets):
+    """What makes the real data sets of a config unusable, found before any work: a
+    folder that does not exist (unless the set is ``optional``), and a split that asks
+    for more training images than the folder holds (thesis 4.1: the train / test split
+    of each set). One line each, naming the key, the folder and the counts.
+
+    Images are counted by listing the folders (:func:`count_images`), so this is cheap.
+    Optional sets whose folder is absent are skipped (the workflow leaves them out), as
+    are synthetic ones (their size is the ``n_images`` key, checked by
+    :func:`skyline.config.cross_field_problems`).
+
+    Parameters
+    ----------
+    datasets : list of dict
+        The ``datasets`` list of the config, in its order (the index names the key).
+
+    Returns
+    -------
+    list of str
+        One message per problem, empty when every split fits.
+    """
+    out = []
+    for i, d in enumerate(datasets):
+        if d.get("kind") == "synthetic":
+            continue
+        if not d.get("path") or not Path(d["path"]).is_dir():
+            if not d.get("optional", False):
+                out.append(f"config key 'datasets[{i}].path': folder {d.get('path')} of data set "
+                           f"{d.get('name')!r} does not exist or is not a folder (set optional: "
+                           "true to skip the data set when it is absent)")
+            continue
+        split = d.get("split") or {}
+        if "n_train" not in split:
+            continue
+        try:
+            n = count_images(d)
+        except BadInputError as exc:
+            out.append(f"config key 'datasets[{i}].path': {exc}")
+            continue
+        if split["n_train"] > n:
+            out.append(f"config key 'datasets[{i}].split.n_train': {split['n_train']} exceeds the {n} "
+                       f"images of data set {d.get('name')!r} in {d['path']}")
+    return out
+
+
+def build_manifest(dataset, out_dir, seed=0, synth=None, on_bad_input="error", progress=False):
+    """Manifest rows of ``dataset`` (a ``datasets[]`` config entry) as a DataFrame.
+
+    Synthetic sets are rendered into ``out_dir`` (images and masks); real sets are
+    read where they lie. Returns ``(manifest, bad_items)``; ``bad_items`` lists what
+    ``on_bad_input: skip`` skipped. Raises :class:`BadInputError` naming the file
+    otherwise, and when no image is left.
+    """
+    kind = dataset["kind"]
+    name = dataset["name"]
+    if kind == "synthetic":
+        from skyline.synth import generate_dataset
+
+        synth = synth or {}
+        presets = synth.get("presets", {})
+        if dataset["preset"] not in presets:
+            raise ConfigError(f"config key 'datasets.{name}.preset': unknown preset {dataset['preset']!r}")
+        df = generate_dataset(presets[dataset["preset"]], n_images=int(dataset["n_images"]),
+                              height=int(synth.get("height", 519)), width=int(synth.get("width", 1388)),
+                              seed=int(seed), out_dir=Path(out_dir), progress=progress)
+        bad = []
+    else:
+        rows, bad_pairs = _adapter(kind).read(dataset, Path("."), on_bad_input=on_bad_input)
+        bad = [BadItem(p, r) for p, r in bad_pairs]
+        df = pd.DataFrame.from_records(rows)
+    if df.empty:
+        raise BadInputError(dataset.get("path", out_dir), f"data set {name!r} has no usable image")
+    df = df.sort_values("image_id", kind="stable").reset_index(drop=True)
+    df.insert(1, "split", assign_split(df["image_id"], dataset.get("split"), seed=seed))
+    if "source" not in df.columns:
+        df["source"] = dataset.get("source", name)
+    if "license" not in df.columns:
+        df["license"] = dataset.get("license", "synthetic (CC0)" if kind == "synthetic"
+                                    else "owners' rights; research use only")
+    return df, bad

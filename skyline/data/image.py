@@ -1,0 +1,182 @@
+"""Image loading, checking and conversion for any bit depth and channel layout."""
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from skyline.errors import BadInputError
+
+
+#: Smallest image :func:`check_image` accepts, ``(height, width)``: the thesis's 16x16
+#: patches (3.4.1) need room on both sides of the skyline, and a strip of a few rows has
+#: no skyline to find (a 1388x1 or 3x3 "photo" must not get a ``horizon`` verdict).
+MIN_SIZE = (32, 32)
+#: Largest pixel count :func:`check_image` and ``load_image(max_pixels=...)`` accept: 100
+#: megapixels, about 8 GB of float64 maps in the detector, well above any camera photo.
+MAX_PIXELS = 100_000_000
+#: Image dtypes the library reads (``to_gray`` scales integers by their maximum).
+IMAGE_DTYPES = ("uint8", "uint16", "float16", "float32", "float64")
+
+
+def check_image(image, source="image", min_size=MIN_SIZE, max_pixels=MAX_PIXELS):
+    """Check that ``image`` is a photo the detector can work on; return it as an array.
+
+    Accepted: ``(H, W)`` grey or ``(H, W, C)`` with ``C`` in 1 (grey), 3 (RGB) or 4
+    (RGBA), dtype uint8, uint16 or float (finite values), at least ``min_size`` and at
+    most ``max_pixels`` pixels. Anything else raises :class:`BadInputError` whose message
+    starts with ``source`` (the file name, or ``"image"`` for an array) and says what is
+    wrong, before any work is done (the input is not modified).
+    """
+    if not isinstance(image, np.ndarray):
+        try:
+            image = np.asarray(image)
+        except (ValueError, TypeError) as exc:
+            raise BadInputError(source, f"not an image array ({exc})") from None
+    if image.dtype.name not in IMAGE_DTYPES:
+        raise BadInputError(source, f"image dtype {image.dtype} is not supported "
+                                    f"(use one of {', '.join(IMAGE_DTYPES)})")
+    if image.ndim not in (2, 3) or (image.ndim == 3 and image.shape[2] not in (1, 3, 4)):
+        raise BadInputError(source, f"image shape {image.shape} is not (H, W) grey or (H, W, C) "
+                                    "with 1, 3 or 4 channels")
+    h, w = image.shape[:2]
+    if h * w == 0:
+        raise BadInputError(source, f"image is empty (shape {image.shape})")
+    if h < min_size[0] or w < min_size[1]:
+        raise BadInputError(source, f"image is {h}x{w} pixels, smaller than the minimum "
+                                    f"{min_size[0]}x{min_size[1]} (height x width)")
+    if h * w > max_pixels:
+        raise BadInputError(source, f"image has {h * w} pixels ({h}x{w}), more than the maximum "
+                                    f"{max_pixels}")
+    if image.dtype.kind == "f" and not np.isfinite(image).all():
+        raise BadInputError(source, "image has NaN or infinite values")
+    return image
+
+
+def _header_size(path):
+    """``(width, height)`` from the file header without decoding the pixels (None when
+    Pillow cannot tell), so that a decompression bomb is refused before it is decoded."""
+    try:
+        from PIL import Image
+    except ImportError:  # Pillow comes with matplotlib; without it the decoded size is checked
+        return None
+    try:
+        with Image.open(path) as im:
+            return im.size
+    except Exception:  # noqa: BLE001 - not readable by Pillow: OpenCV decides below
+        return None
+
+
+def load_image(path, max_pixels=None):
+    """Read an image file as stored (grey, RGB, RGBA; 8 or 16 bit).
+
+    Parameters
+    ----------
+    path : str or Path
+    max_pixels : int, optional
+        Refuse images with more pixels, checked from the file header before decoding (a
+        decompression bomb is never decoded).
+
+    Returns
+    -------
+    ndarray (H, W) or (H, W, C)
+        Colour channels in RGB(A) order, the file's dtype.
+
+    Raises
+    ------
+    BadInputError
+        Naming the file when it is missing, a folder, empty, unreadable, truncated or too
+        large.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise BadInputError(path, "is a folder, not an image file")
+    if not path.is_file():
+        raise BadInputError(path, "file does not exist")
+    if path.stat().st_size == 0:
+        raise BadInputError(path, "file is empty")
+    if max_pixels is not None:
+        size = _header_size(path)
+        if size is not None and size[0] * size[1] > max_pixels:
+            raise BadInputError(path, f"image has {size[0] * size[1]} pixels ({size[1]}x{size[0]}), "
+                                      f"more than the maximum {max_pixels}")
+    try:
+        data = np.fromfile(path, dtype=np.uint8)
+    except OSError as exc:
+        raise BadInputError(path, f"cannot be read ({exc.strerror or exc})") from None
+    image = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
+    if image is None or image.size == 0:
+        raise BadInputError(path, "not a readable image (corrupt or unsupported format)")
+    if _looks_truncated(path, data):
+        raise BadInputError(path, "image data is truncated")
+    if image.ndim == 3:
+        if image.shape[2] == 4:
+            image = cv2.cvtColor(image, cv2.COLOR_BGRA2RGBA)
+        elif image.shape[2] == 3:
+            image = cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
+    return image
+
+
+def _looks_truncated(path, data):
+    """OpenCV decodes truncated PNG/JPEG files partially without failing; check the end markers."""
+    suffix = path.suffix.lower()
+    if suffix == ".png":
+        return bytes(data[-8:-4]) != b"IEND"
+    if suffix in (".jpg", ".jpeg"):
+        tail = bytes(data[-4:])
+        return b"\xff\xd9" not in tail
+    return False
+
+
+def to_gray(image):
+    """Convert any image to float64 grey levels in [0, 1].
+
+    Integer images are scaled by their dtype's maximum (so 16-bit inputs work); RGB(A)
+    uses the ITU-R BT.601 luma weights that MATLAB's ``rgb2gray`` uses (the thesis's
+    implementation was in MATLAB); alpha is ignored. Float images are taken as grey
+    levels already (not rescaled).
+
+    Parameters
+    ----------
+    image : array_like (H, W) or (H, W, C)
+        Grey, RGB or RGBA; any integer or float dtype.
+
+    Returns
+    -------
+    ndarray of float64 (H, W)
+        A new array, or for a C-contiguous float64 ``(H, W)`` image a read-only view of
+        it (no copy: the stages of one detection share one conversion).
+    """
+    image = np.asarray(image)
+    if image.dtype == np.float64 and image.ndim == 2 and image.flags.c_contiguous:
+        # already grey: a read-only view instead of a copy, so that the stages of one
+        # detection share one conversion (skyline.detection) and none can modify it
+        view = image.view()
+        view.flags.writeable = False
+        return view
+    if np.issubdtype(image.dtype, np.integer):
+        scaled = image.astype(np.float64) / float(np.iinfo(image.dtype).max)
+    else:
+        scaled = image.astype(np.float64)
+    if scaled.ndim == 3:
+        if scaled.shape[2] == 1:
+            scaled = scaled[..., 0]
+        else:
+            scaled = scaled[..., :3] @ np.array([0.2989, 0.5870, 0.1140])
+    elif scaled.ndim != 2:
+        raise ValueError(f"expected an (H, W) or (H, W, C) image, got shape {image.shape}")
+    return scaled
+
+
+def to_rgb8(image):
+    """Convert any image to uint8 RGB ``(H, W, 3)`` (for overlays and colour features)."""
+    image = np.asarray(image)
+    if np.issubdtype(image.dtype, np.integer) and image.dtype != np.uint8:
+        image = (image.astype(np.float64) / np.iinfo(image.dtype).max * 255.0).round().astype(np.uint8)
+    elif np.issubdtype(image.dtype, np.floating):
+        image = (np.clip(image, 0.0, 1.0) * 255.0).round().astype(np.uint8)
+    if image.ndim == 2:
+        return np.repeat(image[..., None], 3, axis=2)
+    if image.shape[2] == 1:
+        return np.repeat(image, 3, axis=2)
+    return np.ascontiguousarray(image[..., :3])

@@ -1,0 +1,849 @@
+"""Camera orientation of a real photo from its skyline and a DEM: ``skyline.localize``
+(thesis chapter 7 on anyone's photo).
+
+The thesis (7.1) searches yaw, pitch and roll with a particle swarm inside a window
+around the phone's sensor reading, scoring each candidate by the mean DCSI along the
+rendered skyline (eq. 7.1). A photo without a usable compass has no such window. Here
+the yaw search covers the full circle and is driven by the photo's *detected* skyline
+(:func:`skyline.detection.detect`):
+
+1. **Panorama** -- the terrain horizon around the GPS position, once
+   (:func:`skyline.geoloc.search.camera_panorama`: DEM tiles stitched around the camera by
+   :func:`skyline.geoloc.dem.load_tiles`, WGS84 tangent-plane frame, earth curvature with
+   refraction ``k = 0.13``, terrain nearer than ``min_distance_m`` ignored).
+2. **Coarse search over the whole circle** (:func:`coarse_orientations`): the detected
+   skyline, subsampled to ~128 columns, is turned into (azimuth offset, elevation) pairs
+   for each pitch of a coarse grid; for every yaw of a fine grid (a few pixels apart)
+   the profile's elevation at those azimuths is compared with the photo's, the residual
+   is fitted robustly by an offset (the pitch's fine part) and a slope (the roll), and
+   the trimmed mean absolute residual is the cost. Compiled (numba), about 10^5 yaw x
+   pitch cells in a fraction of a second.
+3. **Refinement** (:func:`refine_orientation`): the best few distinct yaw basins are
+   polished by a Nelder-Mead search on the exact projected skyline
+   (:class:`skyline.geoloc.projection.ProfileProjector`, eq. 7.2) minimizing the trimmed row
+   distance (:func:`trimmed_distance`) over the columns where both the photo and the DEM
+   have a skyline -- columns without terrain in the DEM (holes, beyond the tiles) do not
+   count (the thesis's future work, 8.2), and the trimming keeps a foreground object or
+   a wrong detection segment from pulling the answer (7.2.3). By default the distance is
+   *capped* instead (:data:`CAP_PX`): each column counts at most the cap, so a wrong
+   segment costs a bounded amount whatever its share of the view.
+
+The answer carries the eq. 7.3 distance between the rendered and the detected skyline
+and a confidence: how much better the best basin is than the next distinct one
+(``1 - best / second``), times the share of the photo's skyline columns the DEM renders.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+from skyline.geoloc.camera import EYE_HEIGHT_M, REFRACTION, fov_from_focal
+from skyline.geoloc.projection import ProfileProjector
+
+__all__ = [
+    "PhotoLocalization",
+    "trimmed_distance",
+    "coarse_orientations",
+    "refine_orientation",
+    "orient_to_skyline",
+    "localize",
+    "azimuth_samples",
+    "RADIUS_M",
+    "MIN_DISTANCE_M",
+    "TRIM",
+    "CAP_PX",
+    "DISTORTION_GRID",
+    "undistort_rows",
+    "distort_rows",
+    "real_photo_record",
+    "real_tables",
+    "real_timings",
+    "REAL_SEARCHES",
+]
+
+#: DEM reach around the camera (m): CH1 skylines lie up to ~80 km away.
+RADIUS_M = 80_000.0
+#: Terrain nearer than this is ignored (m): a coarse DEM cell next to a camera on a
+#: slope stands too high and hides the view (found when checking real CH1 photos).
+MIN_DISTANCE_M = 300.0
+#: Share of the worst columns left out of the skyline distance.
+TRIM = 0.2
+#: The cap of the capped skyline distance (pixels) the searches use by default
+#: (:func:`trimmed_distance`). Chosen on ch1-dev by grouped cross-validation among
+#: none (the trimmed distance) / 10 / 15 / 25 px: every fold picked 25; out of fold the
+#: no-prior search then lies a median 4.76 px from the truth skyline (trimmed: 4.97 px).
+CAP_PX = 25.0
+
+
+@dataclass(frozen=True)
+class PhotoLocalization:
+    """Result of :func:`localize` / :func:`orient_to_skyline` for one photo.
+
+    ``yaw_deg`` / ``pitch_deg`` / ``roll_deg`` (:mod:`skyline.geoloc.camera` conventions);
+    ``rows`` float32 (W,) the photo's skyline used (detected, NaN where none);
+    ``rendered_rows`` float32 (W,) the DEM skyline at the orientation (NaN where the DEM
+    shows no terrain; rows outside the image are kept); ``distance_px`` eq. 7.3 (mean
+    absolute row distance over the columns where both exist); ``trimmed_px`` the
+    trimmed distance the search minimized; ``coverage`` share of the photo's skyline
+    columns the DEM renders; ``confidence`` in [0, 1]; ``second_px`` the trimmed
+    distance of the best other yaw basin (NaN if none); ``seconds`` total wall time,
+    ``seconds_panorama`` / ``seconds_search`` / ``seconds_detect`` its parts;
+    ``n_evaluations`` exact projections in the refinement; ``k1`` the radial lens
+    distortion found (0 without the ``distortion`` step, :func:`undistort_rows`).
+    """
+
+    yaw_deg: float
+    pitch_deg: float
+    roll_deg: float
+    rows: np.ndarray
+    rendered_rows: np.ndarray
+    distance_px: float
+    trimmed_px: float
+    coverage: float
+    confidence: float
+    second_px: float = float("nan")
+    seconds: float = 0.0
+    seconds_panorama: float = 0.0
+    seconds_search: float = 0.0
+    seconds_detect: float = 0.0
+    n_evaluations: int = 0
+    fov_deg: float = float("nan")
+    alt_m: float = float("nan")
+    image_id: str = ""
+    candidates: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
+    k1: float = 0.0
+
+    @property
+    def orientation(self):
+        return np.array([self.yaw_deg, self.pitch_deg, self.roll_deg])
+
+    def as_record(self):
+        """One output row of ``skyline localize`` (see :mod:`skyline.cli.localize`)."""
+        return dict(image_id=self.image_id, yaw_deg=self.yaw_deg, pitch_deg=self.pitch_deg,
+                    roll_deg=self.roll_deg, rows=self.rows.astype(np.float32),
+                    rendered_rows=self.rendered_rows.astype(np.float32),
+                    distance_px=self.distance_px, confidence=self.confidence,
+                    seconds=self.seconds, trimmed_px=self.trimmed_px, coverage=self.coverage,
+                    fov_deg=self.fov_deg, alt_m=self.alt_m, k1=self.k1)
+
+
+def azimuth_samples(focal_px):
+    """Panorama samples over the circle for a focal length: one per image pixel of
+    azimuth (``2 pi f``), at least 7200 (0.05 degree), at most 36000."""
+    return int(max(7200, min(36000, math.ceil(2.0 * math.pi * float(focal_px)))))
+
+
+# --------------------------------------------------------------------------- distance
+def trimmed_distance(rendered, observed, trim=TRIM, min_coverage=0.5, cap_px=None):
+    """Trimmed mean absolute row distance between rendered and observed skylines.
+
+    Over the columns where both are finite, the ``trim`` share of largest distances is
+    left out and the rest averaged. Returns ``(distance (P,), coverage (P,))``, coverage
+    being the share of the observed columns the rendering reaches; a candidate covering
+    less than ``min_coverage`` gets ``inf``. ``rendered`` (W,) or (P, W).
+
+    ``cap_px`` (ours, a robust loss of 8.2's kind): instead of trimming a fixed share,
+    every observed column counts ``min(|rendered - observed|, cap_px)``, a column the
+    rendering does not reach counts ``cap_px``, averaged over the observed columns. A
+    wrong detection segment then costs at most the cap whatever its share of the view,
+    while the trimmed mean lets more than ``trim`` of wrong columns pull the answer.
+    """
+    r = np.atleast_2d(np.asarray(rendered, np.float64))
+    o = np.asarray(observed, np.float64)
+    n_obs = max(int(np.isfinite(o).sum()), 1)
+    d = np.abs(r - o[None, :])
+    ok = np.isfinite(d)
+    n = ok.sum(axis=1)
+    if cap_px:
+        cap = float(cap_px)
+        cov = n / n_obs
+        dist = (np.where(ok, np.minimum(d, cap), 0.0).sum(axis=1) + cap * (n_obs - n)) / n_obs
+        return np.where((n > 0) & (cov >= float(min_coverage)), dist, np.inf), cov
+    d = np.sort(np.where(ok, d, np.inf), axis=1)
+    keep = np.maximum(np.ceil((1.0 - float(trim)) * n).astype(np.int64), 1)
+    csum = np.cumsum(np.where(np.isfinite(d), d, 0.0), axis=1)
+    idx = np.clip(keep - 1, 0, d.shape[1] - 1)
+    dist = csum[np.arange(len(r)), idx] / keep
+    cov = n / n_obs
+    dist = np.where((n > 0) & (cov >= float(min_coverage)), dist, np.inf)
+    return dist, cov
+
+
+def _mean_abs(a, b):
+    d = np.abs(np.asarray(a, np.float64) - np.asarray(b, np.float64))
+    d = d[np.isfinite(d)]
+    return float(d.mean()) if d.size else float("nan")
+
+
+# --------------------------------------------------------------------------- coarse search
+@njit(cache=True, nogil=True)
+def _coarse_kernel(prof, n_az, az_off, el_obs, yaws_idx_f, trim, max_slope, min_valid, cap):
+    """For every yaw (as a fractional profile index of the image centre) the robust
+    offset + slope fit of ``el_obs - profile(yaw + az_off)``; returns cost, offset,
+    slope per yaw (radians). ``cap`` (radians) finite: the capped cost of
+    :func:`trimmed_distance` (a residual counts at most ``cap``, a column without
+    terrain counts ``cap``; the fit is redone on the residuals below ``cap``); ``inf``:
+    the trimmed mean."""
+    n_y = yaws_idx_f.size
+    k = az_off.size
+    cost = np.full(n_y, np.inf)
+    off = np.zeros(n_y)
+    slope = np.zeros(n_y)
+    res = np.empty(k)
+    xs = np.empty(k)
+    absr = np.empty(k)
+    for t in range(n_y):
+        m = 0
+        for q in range(k):
+            f = yaws_idx_f[t] + az_off[q]
+            f = f - math.floor(f / n_az) * n_az
+            i0 = int(f)
+            if i0 >= n_az:
+                i0 = 0
+            i1 = i0 + 1
+            if i1 >= n_az:
+                i1 = 0
+            u = f - i0
+            e0 = prof[i0]
+            e1 = prof[i1]
+            if e0 != e0 or e1 != e1:
+                continue
+            res[m] = el_obs[q] - (e0 * (1.0 - u) + e1 * u)
+            xs[m] = az_off[q]
+            m += 1
+        if m < min_valid:
+            continue
+        # least squares a + b x, then once more on the (1 - trim) best residuals (and,
+        # capped, once more on the residuals within the cap)
+        a = 0.0
+        b = 0.0
+        n_it = 3 if cap < np.inf else 2
+        for it in range(n_it):
+            sx = 0.0
+            sy = 0.0
+            sxx = 0.0
+            sxy = 0.0
+            cnt = 0.0
+            if it == 0:
+                thr = np.inf
+            elif it == 1:
+                for q in range(m):
+                    absr[q] = abs(res[q] - a - b * xs[q])
+                srt = np.sort(absr[:m])
+                thr = srt[max(int(math.ceil((1.0 - trim) * m)) - 1, 0)]
+            else:
+                thr = cap
+                n_in = 0
+                for q in range(m):
+                    if abs(res[q] - a - b * xs[q]) <= thr:
+                        n_in += 1
+                if n_in < 2:
+                    break
+            for q in range(m):
+                if it > 0 and abs(res[q] - a - b * xs[q]) > thr:
+                    continue
+                sx += xs[q]
+                sy += res[q]
+                sxx += xs[q] * xs[q]
+                sxy += xs[q] * res[q]
+                cnt += 1.0
+            den = cnt * sxx - sx * sx
+            if den > 1e-12:
+                b = (cnt * sxy - sx * sy) / den
+            else:
+                b = 0.0
+            if b > max_slope:
+                b = max_slope
+            elif b < -max_slope:
+                b = -max_slope
+            a = (sy - b * sx) / cnt
+        for q in range(m):
+            absr[q] = abs(res[q] - a - b * xs[q])
+        if cap < np.inf:
+            s = cap * (k - m)
+            for q in range(m):
+                s += min(absr[q], cap)
+            cost[t] = s / k
+        else:
+            srt = np.sort(absr[:m])
+            keep = max(int(math.ceil((1.0 - trim) * m)), 1)
+            s = 0.0
+            for q in range(keep):
+                s += srt[q]
+            cost[t] = s / keep
+        off[t] = a
+        slope[t] = b
+    return cost, off, slope
+
+
+def _angles_of_pixels(cols, rows, height, width, fov_deg, pitch_deg):
+    """Azimuth offset from the yaw and elevation (radians) of pixels seen by a camera of
+    pitch ``pitch_deg`` and no roll (:mod:`skyline.geoloc.camera` conventions)."""
+    f = 0.5 * width / math.tan(math.radians(fov_deg) / 2.0)
+    cx, cy = (width - 1) / 2.0, (height - 1) / 2.0
+    x = (np.asarray(cols, np.float64) - cx) / f
+    y = (np.asarray(rows, np.float64) - cy) / f
+    p = math.radians(pitch_deg)
+    fwd = y * math.sin(p) + math.cos(p)  # horizontal component along the yaw
+    up = math.sin(p) - y * math.cos(p)
+    return np.arctan2(x, fwd), np.arctan2(up, np.hypot(x, fwd))
+
+
+def coarse_orientations(pano, rows, height, width, fov_deg, yaw_range=None,
+                        pitch_range=(-30.0, 30.0), pitch_step_deg=4.0, yaw_step_deg=None,
+                        n_columns=96, trim=TRIM, max_roll_deg=10.0, keep=4,
+                        separation_deg=3.0, cap_px=None):
+    """Best distinct yaw basins of the whole circle (or of ``yaw_range``) for a photo's
+    skyline ``rows`` (module docstring, step 2).
+
+    Returns ``(candidates (k, 3) yaw/pitch/roll degrees, costs (k,) pixels)``, best
+    first; basins are at least ``separation_deg`` of yaw apart. ``yaw_step_deg``
+    default: 3 pixels of the image (0.05 to 0.25 degree). Pitch comes from the pitch
+    grid plus the fitted offset, roll from the fitted slope (clipped to
+    ``max_roll_deg``). ``cap_px``: the capped cost instead of the trimmed one
+    (:func:`trimmed_distance`).
+    """
+    rows = np.asarray(rows, np.float64)
+    cols = np.flatnonzero(np.isfinite(rows))
+    if cols.size < 8:
+        raise ValueError("the photo's skyline has fewer than 8 columns: nothing to align")
+    sel = cols[np.unique(np.linspace(0, cols.size - 1, min(int(n_columns), cols.size)).round().astype(int))]
+    f = 0.5 * width / math.tan(math.radians(fov_deg) / 2.0)
+    if yaw_step_deg is None:
+        yaw_step_deg = float(np.clip(math.degrees(3.0 / f), 0.05, 0.25))
+    if yaw_range is None:
+        yaws = np.arange(0.0, 360.0, yaw_step_deg)
+        circular = True
+    else:
+        yaws = np.arange(yaw_range[0], yaw_range[1] + 1e-9, yaw_step_deg)
+        circular = False
+    n_az = pano.azimuth_deg.size
+    step = 360.0 / n_az
+    prof = np.radians(pano.elevation_deg)
+    pitches = np.arange(pitch_range[0], pitch_range[1] + 1e-9, pitch_step_deg)
+    max_slope = math.tan(math.radians(max_roll_deg))
+    best = np.full(yaws.size, np.inf)
+    best_p = np.zeros(yaws.size)
+    best_r = np.zeros(yaws.size)
+    for p in pitches:
+        az_off, el = _angles_of_pixels(sel, rows[sel], height, width, fov_deg, p)
+        cost, off, slope = _coarse_kernel(prof, float(n_az), np.degrees(az_off) / step,
+                                          el, yaws / step, float(trim), max_slope,
+                                          max(8, sel.size // 2),
+                                          float(cap_px) / f if cap_px else np.inf)
+        better = cost < best
+        best[better] = cost[better]
+        # the offset lifts the profile: the camera looks higher by it
+        best_p[better] = p + np.degrees(-off[better])
+        # a slope of the residual across the view is the roll (camera right side down
+        # = terrain on the right appears higher)
+        best_r[better] = np.degrees(np.arctan(slope[better]))
+    # pixels: angle x focal length
+    cost_px = best * f
+    order = np.argsort(cost_px, kind="stable")
+    picked = []
+    for t in order:
+        if not np.isfinite(cost_px[t]):
+            break
+        y = yaws[t]
+        if all(abs(((y - yaws[u]) + 180.0) % 360.0 - 180.0 if circular else y - yaws[u]) >= separation_deg
+               for u in picked):
+            picked.append(t)
+        if len(picked) >= keep:
+            break
+    cand = np.array([[yaws[t] % 360.0 if circular else yaws[t], best_p[t], best_r[t]] for t in picked])
+    return cand.reshape(-1, 3), cost_px[picked]
+
+
+# --------------------------------------------------------------------------- refinement
+def refine_orientation(projector, rows, start, trim=TRIM, step=(0.4, 0.4, 1.2), bounds=None,
+                       min_step=(0.002, 0.002, 0.01), max_iterations=60, cap_px=None):
+    """Pattern search from ``start`` (yaw, pitch, roll) minimizing
+    :func:`trimmed_distance` of the exact projection
+    (:class:`skyline.geoloc.projection.ProfileProjector`, eq. 7.2) to ``rows``.
+
+    Each iteration projects the 27 points ``x + {-s, 0, s}^3`` in one batch and moves to
+    the best; when the centre stays best the step halves, down to ``min_step``.
+    Deterministic; ``bounds`` ``(lower, upper)`` clip the search (a thesis window).
+    Returns ``(orientation (3,), trimmed distance, evaluations)``.
+    """
+    rows = np.asarray(rows, np.float64)
+    lo = hi = None
+    if bounds is not None:
+        lo, hi = (np.asarray(b, np.float64) for b in bounds)
+    offsets = np.stack(np.meshgrid([-1.0, 0.0, 1.0], [-1.0, 0.0, 1.0], [-1.0, 0.0, 1.0],
+                                   indexing="ij"), axis=-1).reshape(-1, 3)
+    centre = int(np.flatnonzero((offsets == 0).all(axis=1))[0])
+    x = np.asarray(start, np.float64).copy()
+    if lo is not None:
+        x = np.clip(x, lo, hi)
+    s = np.asarray(step, np.float64).copy()
+    s_min = np.asarray(min_step, np.float64)
+    best = np.inf
+    evals = 0
+    for _ in range(int(max_iterations)):
+        pts = x[None, :] + offsets * s[None, :]
+        if lo is not None:
+            pts = np.clip(pts, lo, hi)
+        d, _ = trimmed_distance(projector.rows(pts), rows, trim, cap_px=cap_px)
+        evals += len(pts)
+        k = int(np.argmin(d))
+        if d[k] < best - 1e-9 and k != centre:
+            x, best = pts[k].copy(), float(d[k])
+        else:
+            best = min(best, float(d[centre]))
+            s = s * 0.5
+            if np.all(s < s_min):
+                break
+    return x, best, evals
+
+
+#: Radial distortion coefficients tried by :func:`orient_to_skyline` (division model).
+DISTORTION_GRID = (-0.2, -0.1, -0.05, 0.05, 0.1, 0.2)
+
+
+def undistort_rows(rows, height, width, fov_deg, k1):
+    """A skyline of a photo with radial lens distortion ``k1`` (division model: an
+    undistorted point is ``p_u = p_d / (1 + k1 |p_d|^2)`` in focal-length units about the
+    image centre) as the rows of the distortion-free pinhole image, on its integer
+    columns (NaN outside the span of the photo's skyline)."""
+    rows = np.asarray(rows, np.float64)
+    out = np.full(rows.shape, np.nan)
+    ok = np.isfinite(rows)
+    if k1 == 0.0 or ok.sum() < 2:
+        return rows.copy() if k1 == 0.0 else out
+    f = 0.5 * width / math.tan(math.radians(fov_deg) / 2.0)
+    cx, cy = (width - 1) / 2.0, (height - 1) / 2.0
+    x = (np.flatnonzero(ok) - cx) / f
+    y = (rows[ok] - cy) / f
+    s = 1.0 / (1.0 + k1 * (x * x + y * y))
+    xu, yu = x * s * f + cx, y * s * f + cy
+    # a run of NaN columns stays NaN: interpolate only across neighbouring columns
+    return _resample_columns(xu, yu, out)
+
+
+def distort_rows(rows_u, height, width, fov_deg, k1):
+    """Inverse of :func:`undistort_rows`: pinhole rows -> the photo's rows with radial
+    distortion ``k1`` (the division model solved by fixed-point iteration)."""
+    rows_u = np.asarray(rows_u, np.float64)
+    if k1 == 0.0:
+        return rows_u.copy()
+    out = np.full(rows_u.shape, np.nan)
+    ok = np.isfinite(rows_u)
+    if ok.sum() < 2:
+        return out
+    f = 0.5 * width / math.tan(math.radians(fov_deg) / 2.0)
+    cx, cy = (width - 1) / 2.0, (height - 1) / 2.0
+    xu = (np.flatnonzero(ok) - cx) / f
+    yu = (rows_u[ok] - cy) / f
+    xd, yd = xu.copy(), yu.copy()
+    for _ in range(20):  # p_d = p_u (1 + k1 |p_d|^2)
+        g = 1.0 + k1 * (xd * xd + yd * yd)
+        xd, yd = xu * g, yu * g
+    xd, yd = xd * f + cx, yd * f + cy
+    return _resample_columns(xd, yd, out)
+
+
+def _resample_columns(x, y, out):
+    """Rows ``y`` at moved column positions ``x`` interpolated back onto the integer columns
+    of ``out`` (filled in place and returned); columns across a gap of more than 3 columns
+    stay NaN, so a run of NaN columns is not bridged."""
+    cols = np.arange(out.size, dtype=np.float64)
+    o = np.argsort(x, kind="stable")
+    inside = (cols >= x.min()) & (cols <= x.max())
+    out[inside] = np.interp(cols[inside], x[o], y[o])
+    gap = np.interp(cols[inside], x[o][:-1], np.diff(x[o])) if o.size > 1 else np.zeros(inside.sum())
+    out[np.flatnonzero(inside)[gap > 3.0]] = np.nan
+    return out
+
+
+def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg=None,
+                      pitch_range=(-30.0, 30.0), max_roll_deg=10.0, trim=TRIM, keep=4,
+                      image_id="", distortion=False, cap_px=CAP_PX):
+    """Orientation at which the panorama's skyline best matches the photo's ``rows``.
+
+    Without ``prior`` the yaw search covers the full circle, pitch ``pitch_range``,
+    roll +-``max_roll_deg``. With ``prior`` (yaw, pitch, roll) and ``window_deg``
+    (half-widths, the thesis's search window of 7.1.2) the search stays in that window.
+    With ``distortion`` (ours) the found orientation is refined again for each radial
+    distortion ``k1`` of :data:`DISTORTION_GRID` (:func:`undistort_rows`: consumer
+    lenses bend a skyline by a few pixels at the image sides) and the best ``k1`` kept
+    (0 when none fits better); the rendered skyline is then given in the photo's
+    (distorted) pixels. ``cap_px`` (ours, default :data:`CAP_PX`): the capped distance
+    of :func:`trimmed_distance` in the coarse search and the refinement; ``None``: the
+    trimmed one (``trim``). Returns a :class:`PhotoLocalization` (``seconds_search`` set; no
+    panorama time).
+    """
+    t0 = time.perf_counter()
+    rows = np.asarray(rows, np.float64)
+    proj = ProfileProjector(pano, height, width, fov_deg)
+    bounds = None
+    if prior is not None:
+        prior = np.asarray(prior, np.float64)
+        win = np.broadcast_to(np.asarray(window_deg if window_deg is not None else (15.0, 6.0, 6.0),
+                                         np.float64), (3,))
+        bounds = (prior - win, prior + win)
+        cand, costs = coarse_orientations(
+            pano, rows, height, width, fov_deg, yaw_range=(prior[0] - win[0], prior[0] + win[0]),
+            pitch_range=(prior[1] - win[1], prior[1] + win[1]), trim=trim,
+            max_roll_deg=max(abs(prior[2]) + win[2], 1e-3), keep=keep, cap_px=cap_px)
+    else:
+        bounds = (np.array([-np.inf, pitch_range[0], -max_roll_deg]),
+                  np.array([np.inf, pitch_range[1], max_roll_deg]))
+        cand, costs = coarse_orientations(pano, rows, height, width, fov_deg,
+                                          pitch_range=pitch_range, trim=trim,
+                                          max_roll_deg=max_roll_deg, keep=keep, cap_px=cap_px)
+    if cand.shape[0] == 0:
+        raise ValueError("the DEM renders no skyline where the photo has one (no terrain "
+                         "in view for any yaw)")
+    refined, evals = [], 0
+    for c in cand:
+        x, d, n = refine_orientation(proj, rows, c, trim=trim, bounds=bounds, cap_px=cap_px)
+        refined.append((d, x))
+        evals += n
+    order = sorted(range(len(refined)), key=lambda i: refined[i][0])
+    best_d, best_x = refined[order[0]]
+    # the best other basin (refined candidates that fell into the best one do not count)
+    others = [refined[i][0] for i in order[1:]
+              if abs((refined[i][1][0] - best_x[0] + 180.0) % 360.0 - 180.0) >= 1.0]
+    second = others[0] if others else float("nan")
+    best_x = best_x.copy()
+    k1 = 0.0
+    if distortion:
+        for k in DISTORTION_GRID:
+            u = undistort_rows(rows, height, width, fov_deg, k)
+            x, d, n = refine_orientation(proj, u, best_x, trim=trim, bounds=bounds,
+                                         step=(0.1, 0.1, 0.3), cap_px=cap_px)
+            evals += n
+            if d < best_d - 1e-6:
+                best_d, best_x, k1 = d, x.copy(), float(k)
+    best_x[0] = best_x[0] % 360.0
+    rendered = distort_rows(proj.rows(best_x[None])[0], height, width, fov_deg, k1).astype(np.float32)
+    _, cov = trimmed_distance(rendered, rows, trim)
+    cov = float(cov[0])
+    if np.isfinite(second) and second > 0:
+        uniq = float(np.clip(1.0 - best_d / second, 0.0, 1.0))
+    else:
+        uniq = 1.0 if np.isfinite(best_d) else 0.0
+    table = np.array([[refined[i][1][0] % 360.0, refined[i][1][1], refined[i][1][2], refined[i][0]]
+                      for i in order])
+    return PhotoLocalization(
+        yaw_deg=float(best_x[0]), pitch_deg=float(best_x[1]), roll_deg=float(best_x[2]),
+        rows=rows.astype(np.float32), rendered_rows=rendered,
+        distance_px=_mean_abs(rendered, rows), trimmed_px=float(best_d), coverage=cov,
+        confidence=uniq * min(cov, 1.0), second_px=float(second),
+        seconds_search=time.perf_counter() - t0, n_evaluations=int(evals),
+        fov_deg=float(fov_deg), image_id=str(image_id), candidates=table, k1=k1)
+
+
+# --------------------------------------------------------------------------- the photo
+def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=None,
+             height_m=EYE_HEIGHT_M, alt_m=None, prior=None, window_deg=(15.0, 6.0, 6.0),
+             rows=None, method="default", radius_m=RADIUS_M, min_distance_m=MIN_DISTANCE_M,
+             refraction=REFRACTION, n_azimuths=None, missing="error", trim=TRIM,
+             distortion=False, image_id=None, cap_px=CAP_PX):
+    """Camera orientation of a photo from its GPS position and the DEM (thesis ch. 7).
+
+    Parameters
+    ----------
+    image : (H, W[, C]) array or an image file path
+    lat, lon : camera position (degrees WGS84)
+    focal_px, fov_deg : the focal length in pixels or the horizontal field of view
+        (one of them; :func:`skyline.geoloc.camera.fov_from_focal`)
+    dem_dir : folder of DEM rasters (``.hgt``, ``.hgt.zip``, GeoTIFF in any CRS, VRT;
+        :func:`skyline.geoloc.dem.load_tiles`
+        picks and stitches what the reach ``radius_m`` needs; a missing tile raises
+        :class:`~skyline.errors.BadInputError` naming it, or with ``missing="void"`` is
+        no terrain), or ``dem`` a ready :class:`skyline.geoloc.dem.DEM`
+    height_m : camera height above the DEM's ground at the GPS position (default 1.7 m);
+        ``alt_m`` an absolute camera height instead
+    prior, window_deg : optional (yaw, pitch, roll) and the search window half-widths
+        around it (default (15, 6, 6) degrees); without ``prior`` the yaw search covers
+        the full circle (pitch +-30, roll +-10 degrees)
+    rows : the photo's skyline per column (default: :func:`skyline.detection.detect` with
+        ``method``)
+    radius_m, min_distance_m, refraction, n_azimuths : the panorama
+        (:func:`skyline.geoloc.search.camera_panorama`); ``n_azimuths`` default: one sample
+        per image pixel of azimuth, at least 7200
+    trim : share of worst columns left out of the distance when ``cap_px`` is None
+    cap_px : cap of the capped distance (default :data:`CAP_PX`, ours; None: trimmed;
+        :func:`trimmed_distance`)
+    distortion : also fit a radial lens distortion (ours, off by default: on CH1 it
+        lowers the median distance to the truth 4.97 -> 4.75 px but not the share within
+        6 px, and costs 2x the search; :func:`orient_to_skyline`)
+
+    Returns
+    -------
+    PhotoLocalization
+    """
+    from skyline.geoloc import search as geoloc
+    from skyline.geoloc.dem import load_tiles
+    from skyline.data.image import load_image
+
+    t0 = time.perf_counter()
+    if isinstance(image, (str, Path)):
+        if image_id is None:
+            image_id = Path(image).stem
+        image = load_image(image)
+    image = np.asarray(image)
+    h, w = image.shape[:2]
+    if (focal_px is None) == (fov_deg is None):
+        raise ValueError("give exactly one of focal_px and fov_deg")
+    fov = fov_from_focal(focal_px, w) if focal_px is not None else float(fov_deg)
+    t_det = 0.0
+    if rows is None:
+        from skyline.detection import detect
+
+        det = detect(image, method=method)
+        rows, t_det = det.rows, det.seconds
+    rows = np.asarray(rows, np.float64)
+    if rows.shape != (w,):
+        raise ValueError(f"rows have {rows.shape} entries, the image {w} columns")
+    t1 = time.perf_counter()
+    if dem is None:
+        if dem_dir is None:
+            raise ValueError("give dem_dir (a folder of DEM tiles) or dem")
+        dem = load_tiles(dem_dir, lat, lon, radius_m, missing=missing)
+    z = float(alt_m) if alt_m is not None else geoloc.camera_height(dem, lat, lon, height_m)
+    f = 0.5 * w / math.tan(math.radians(fov) / 2.0)
+    if n_azimuths is None:
+        n_azimuths = azimuth_samples(f)
+    pano = geoloc.camera_panorama(dem, lat, lon, z, radius_m=radius_m, n_azimuths=n_azimuths,
+                                  refraction=refraction, min_distance_m=min_distance_m)
+    t_pano = time.perf_counter() - t1
+    res = orient_to_skyline(pano, rows, h, w, fov, prior=prior,
+                            window_deg=window_deg if prior is not None else None, trim=trim,
+                            cap_px=cap_px,
+                            image_id=image_id or "", distortion=distortion)
+    from dataclasses import replace
+
+    return replace(res, seconds=time.perf_counter() - t0, seconds_panorama=t_pano,
+                   seconds_detect=t_det, alt_m=z)
+
+
+# --------------------------------------------------------------------------- chapter 7 on real photos
+def _angle_err(a, b):
+    d = (np.asarray(a, np.float64) - np.asarray(b, np.float64) + 180.0) % 360.0 - 180.0
+    return np.abs(d)
+
+
+def _view_crosses(lat, lon, azimuths_deg, radius_m, tiles, step_m=1000.0):
+    """Whether any bearing of ``azimuths_deg`` passes over one of the tile names ``tiles``
+    (``N45E008.hgt``) within ``radius_m`` of the camera: points every ``step_m`` along
+    the geodesics of those azimuths on WGS84 (:meth:`pyproj.Geod.fwd`)."""
+    from skyline.geoloc.dem import geod, tile_name
+
+    names = {t.split(".")[0].upper() for t in tiles}
+    if not names:
+        return False
+    d, a = np.meshgrid(np.arange(step_m, radius_m + 1.0, step_m),
+                       np.asarray(azimuths_deg, np.float64))
+    lo, la, _ = geod().fwd(np.full(d.shape, float(lon)), np.full(d.shape, float(lat)), a, d)
+    return any(tile_name(x, y) in names for x, y in zip(np.ravel(la), np.ravel(lo)))
+
+
+def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, prior_noise,
+                      window_deg=(15.0, 6.0, 6.0), reference_max_px=3.0, trim=TRIM,
+                      missing_tiles=(), lat=None, lon=None, radius_m=RADIUS_M, distortion=False,
+                      score=None, pso=None, seed=0, cap_px=CAP_PX):
+    """Chapter 7 on one real photo (7.2): reference orientation, then localization
+    from the photo alone.
+
+    1. **Reference** (the thesis aligned photo and DEM by hand, 7.2.1): the truth skyline
+       of the sky mask ``truth_rows`` (continuous rows: first ground row - 0.5) aligned
+       with the DEM skyline over the whole circle (:func:`orient_to_skyline`). It is kept
+       when its trimmed residual is at most ``reference_max_px`` and the DEM renders at
+       least 80 % of its columns; otherwise ``reason`` says why (a heuristic reading of
+       the evidence): ``"terrain outside the tiles"`` (the view's bearings cross a
+       tile of ``missing_tiles`` within ``radius_m`` of ``lat``, ``lon``),
+       ``"no terrain in view"`` (coverage below 80 %), ``"near terrain: DEM too coarse"``
+       (half the rendered skyline within 3 km: 90 m cells smooth cliffs and ridges a few
+       km away), else ``"skyline unlike the DEM"`` (foreground objects, clouds on the
+       ridge, a wrong GPS position).
+    With ``distortion`` every alignment also fits a radial lens distortion
+    (:func:`orient_to_skyline`; ``ref_k1``, ``{s}_k1``).
+    2. **From the photo alone**: the ``detected_rows`` aligned (a) with no prior on
+       the orientation (full circle) and (b) in the thesis's window ``window_deg`` around
+       a prior = reference + ``prior_noise`` (sensor noise, 7.1.2); ``cap_px`` the
+       capped distance of :func:`trimmed_distance` for both.
+    3. **The thesis's fitness** (with ``score``, the photo's DCSI (H, W)): (c) the PSO on
+       eq. 7.1 in the same window around the same prior (:func:`skyline.geoloc.search.localize`
+       with the ``pso`` keywords and ``seed``): search ``dcsi``.
+
+    Returns a flat dict: ``ref_{yaw,pitch,roll}_deg``, ``ref_px`` (trimmed), ``ref_mean_px``
+    (eq. 7.3), ``ref_coverage``, ``ref_confidence``, ``reference`` (bool), ``reason``; per
+    search ``s`` in (``full``, ``window``): ``{s}_{yaw,pitch,roll}_deg``, ``{s}_px``
+    (eq. 7.3 between its rendered skyline and the detected one), ``{s}_truth_px`` (eq.
+    7.3 against the truth skyline: Table 7.1), ``{s}_{yaw,pitch,roll}_err`` (against the
+    reference; NaN without one), ``{s}_max_err``, ``{s}_confidence``, ``{s}_seconds``,
+    ``{s}_rows`` (rendered skyline); ``detected`` (bool: the detector gave a skyline); with
+    ``score`` the same ``dcsi_*`` columns (``dcsi_px``: eq. 7.3 to the detected skyline;
+    ``dcsi_confidence``: the eq. 7.1 fitness reached).
+    """
+    truth_rows = np.asarray(truth_rows, np.float64)
+    detected_rows = np.asarray(detected_rows, np.float64)
+    rec = {}
+    # the reference criterion is the trimmed residual (``reference_max_px``), so trimmed
+    ref = orient_to_skyline(pano, truth_rows, height, width, fov_deg, trim=trim, distortion=distortion,
+                            cap_px=None)
+    near = float(np.nan)
+    az = (ref.yaw_deg + np.degrees(np.arctan((np.arange(width) - (width - 1) / 2.0)
+                                             / (0.5 * width / math.tan(math.radians(fov_deg) / 2.0)))))
+    idx = np.round(np.mod(az, 360.0) / (360.0 / pano.azimuth_deg.size)).astype(int) % pano.azimuth_deg.size
+    dist = pano.distance_m[idx]
+    if np.isfinite(dist).any():
+        near = float(np.nanmedian(dist))
+    reason = ""
+    if not (ref.trimmed_px <= reference_max_px and ref.coverage >= 0.8):
+        if missing_tiles and lat is not None and _view_crosses(lat, lon, az[::16], radius_m,
+                                                               missing_tiles):
+            reason = "terrain outside the tiles"
+        elif ref.coverage < 0.8:
+            reason = "no terrain in view"
+        elif np.isfinite(near) and near < 3000.0:
+            reason = "near terrain: DEM too coarse"
+        else:
+            reason = "skyline unlike the DEM"
+    kept = reason == ""
+    rec.update(ref_yaw_deg=ref.yaw_deg, ref_pitch_deg=ref.pitch_deg, ref_roll_deg=ref.roll_deg,
+               ref_px=ref.trimmed_px, ref_mean_px=ref.distance_px, ref_coverage=ref.coverage,
+               ref_confidence=ref.confidence, ref_seconds=ref.seconds_search, ref_k1=ref.k1,
+               horizon_distance_m=near, reference=kept, reason=reason,
+               missing_tiles=";".join(missing_tiles), ref_rows=ref.rendered_rows)
+    detected = int(np.isfinite(detected_rows).sum()) >= 8
+    rec["detected"] = detected
+    prior = ref.orientation + np.asarray(prior_noise, np.float64)
+    rec.update(prior_yaw_deg=float(prior[0]), prior_pitch_deg=float(prior[1]),
+               prior_roll_deg=float(prior[2]))
+    for name, kw in (("full", {}), ("window", dict(prior=prior, window_deg=window_deg))):
+        if detected:
+            try:
+                res = orient_to_skyline(pano, detected_rows, height, width, fov_deg, trim=trim,
+                                        distortion=distortion, cap_px=cap_px, **kw)
+            except ValueError:
+                res = None
+        else:
+            res = None
+        if res is None:
+            _no_result(rec, name, width)
+            continue
+        _search_columns(rec, name, res.orientation, res.rendered_rows, ref.orientation, kept,
+                        truth_rows, detected_rows, res.confidence, res.seconds_search, res.k1)
+    if score is not None:
+        from skyline.geoloc.search import localize as pso_localize
+
+        sol = pso_localize(np.asarray(score, np.float64), pano, fov_deg, prior, seed=int(seed),
+                           **{"window_deg": window_deg, **(pso or {})})
+        _search_columns(rec, "dcsi", sol.orientation, sol.rows, ref.orientation, kept, truth_rows,
+                        detected_rows, float(sol.fitness), sol.seconds, 0.0)
+    return rec
+
+
+def _no_result(rec, name, width):
+    """The columns of a search that found nothing (no detected skyline)."""
+    for k in ("yaw", "pitch", "roll"):
+        rec[f"{name}_{k}_deg"] = np.nan
+        rec[f"{name}_{k}_err"] = np.nan
+    rec.update({f"{name}_px": np.nan, f"{name}_truth_px": np.nan, f"{name}_max_err": np.nan,
+                f"{name}_k1": np.nan, f"{name}_confidence": 0.0, f"{name}_seconds": 0.0,
+                f"{name}_rows": np.full(width, np.nan, np.float32)})
+
+
+def _search_columns(rec, name, orientation, rendered, reference, kept, truth_rows, detected_rows,
+                    confidence, seconds, k1):
+    """The columns of one search of :func:`real_photo_record` (``{name}_*``)."""
+    err = _angle_err(orientation, reference)
+    for k, key in enumerate(("yaw", "pitch", "roll")):
+        rec[f"{name}_{key}_deg"] = float(orientation[k])
+        rec[f"{name}_{key}_err"] = float(err[k]) if kept else np.nan
+    rendered = np.asarray(rendered, np.float32)
+    rec.update({f"{name}_px": _mean_abs(rendered, detected_rows),
+                f"{name}_truth_px": _mean_abs(rendered, truth_rows),
+                f"{name}_max_err": float(err.max()) if kept else np.nan,
+                f"{name}_confidence": float(confidence), f"{name}_seconds": float(seconds),
+                f"{name}_k1": float(k1), f"{name}_rows": rendered})
+
+
+def real_timings(solutions):
+    """``(solutions, timings)``: the :func:`real_photo_record` rows without their
+    wall-clock columns (``seconds_panorama`` and every ``*_seconds``), and those columns
+    keyed by ``image_id`` (and ``dataset`` when present) -- timings differ from run to
+    run, results must not (:func:`skyline.data.io.write_timings`). ``solutions`` is not
+    modified; merge the two back on the keys for :func:`real_tables`."""
+    timing = [c for c in solutions.columns if c == "seconds_panorama" or c.endswith("_seconds")]
+    keys = [c for c in ("image_id", "dataset") if c in solutions.columns]
+    return solutions.drop(columns=timing), solutions[keys + timing].reset_index(drop=True)
+
+
+#: The searches of :func:`real_photo_record`: the fitness and the prior of each (the rows
+#: of the real Tables 7.1 / 7.2, one per fitness and prior).
+REAL_SEARCHES = {
+    "full": {"fitness": "detected skyline (eq. 7.3)", "prior": "none (full circle)"},
+    "window": {"fitness": "detected skyline (eq. 7.3)", "prior": "thesis window"},
+    "dcsi": {"fitness": "DCSI (eq. 7.1, PSO)", "prior": "thesis window"},
+}
+
+
+def real_tables(solutions, thresholds=(0.5, 1.0, 2.0), good_px=(4.0, 6.0)):
+    """Tables 7.1 / 7.2 on real photos and a summary, from :func:`real_photo_record` rows
+    (with ``dataset``): returns ``(table_7_1, table_7_2, summary)`` DataFrames.
+
+    Table 7.1: eq. 7.3 between the rendered skyline at the found orientation and the
+    photo's truth skyline, over every photo (the search needs no reference) and over
+    the reference photos. Table 7.2: angle errors against the reference orientation
+    (reference photos only), shares within ``thresholds``. Summary: photos, references
+    kept and the rejection reasons, the accuracy targets (median of the per-photo truth
+    distance, shares within ``good_px``), seconds per photo.
+    """
+    import pandas as pd
+
+    from skyline.geoloc.search import THESIS_TABLE_7_1, THESIS_TABLE_7_2
+
+    t1, t2, ts = [], [], []
+    searches = [s for s in REAL_SEARCHES if f"{s}_truth_px" in solutions.columns]
+    for ds, g in solutions.groupby("dataset", sort=False):
+        ref = g[g["reference"]]
+        for search in searches:
+            what = REAL_SEARCHES[search]
+            for subset, h in (("all photos", g), ("reference photos", ref)):
+                e = h[f"{search}_truth_px"].astype(float)
+                t1.append({"dataset": ds, "search": search, **what, "photos": subset, "n_images": int(e.notna().sum()),
+                           "mean": float(e.mean()), "mean_thesis": THESIS_TABLE_7_1["mean"],
+                           "std": float(e.std(ddof=0)), "std_thesis": THESIS_TABLE_7_1["std"],
+                           "median": float(e.median()),
+                           **{f"within_{t:g}px": float((e <= t).mean()) for t in good_px}})
+            for k in ("yaw", "pitch", "roll"):
+                e = ref[f"{search}_{k}_err"].astype(float)
+                rec = {"dataset": ds, "search": search, **what, "angle": k,
+                       "n_images": int(e.notna().sum()),
+                       "thesis_angle": THESIS_TABLE_7_2[k][0],
+                       "mean": float(e.mean()), "mean_thesis": THESIS_TABLE_7_2[k][1],
+                       "std": float(e.std(ddof=0)), "std_thesis": THESIS_TABLE_7_2[k][2],
+                       "median": float(e.median())}
+                for t in thresholds:
+                    rec[f"within_{t:g}".replace(".", "_")] = float((e <= t).mean()) if len(e) else np.nan
+                t2.append(rec)
+            m = ref[f"{search}_max_err"].astype(float)
+            e = g[f"{search}_truth_px"].astype(float)
+            rec = {"dataset": ds, "search": search, **what, "n_images": int(len(g)),
+                   "n_reference": int(len(ref)),
+                   "median_truth_px": float(e.median()), "median_truth_px_target": 4.0,
+                   "within_6px": float((e <= 6.0).mean()), "within_6px_target": 0.7}
+            for t in thresholds:
+                rec[f"all_angles_within_{t:g}".replace(".", "_")] = float((m <= t).mean()) if len(m) else np.nan
+            rec["seconds_search"] = float(g[f"{search}_seconds"].mean())
+            rec["seconds_panorama"] = float(g["seconds_panorama"].mean())
+            rec["seconds_per_image"] = rec["seconds_search"] + rec["seconds_panorama"]
+            rec["detected"] = int(g["detected"].sum())
+            for reason, n in g.loc[~g["reference"], "reason"].value_counts().items():
+                rec[f"rejected: {reason}"] = int(n)
+            ts.append(rec)
+    ts = pd.DataFrame(ts)
+    ts = ts.fillna({c: 0 for c in ts.columns if c.startswith("rejected")})
+    return pd.DataFrame(t1), pd.DataFrame(t2), ts

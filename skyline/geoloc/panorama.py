@@ -1,0 +1,504 @@
+"""Panoramic skyline of a terrain seen from a viewpoint (thesis section 7.1.3).
+
+The thesis renders a synthetic skyline from the DEM for every candidate orientation
+(eq. 7.2). The terrain horizon seen from a fixed position does not depend on the
+orientation, so we compute it once per camera position as a *panoramic profile*: for
+every azimuth, the elevation angle of the highest terrain point along that bearing.
+Every candidate orientation then only projects this profile (:mod:`skyline.geoloc.projection`),
+which is what makes a PSO run take a fraction of a second (``bench/bench_pso.py``).
+
+Conventions
+-----------
+* The terrain is a regular height grid in a local east-north-up metre frame:
+  ``elevation[i, j]`` is the height (metres) at ``x = x0 + j * dx`` (east) and
+  ``y = y0 + i * dy`` (north); ``dy`` is negative for north-up rasters.
+  ``transform = (x0, dx, y0, dy)``. NaN elevations are voids (no terrain there).
+  :func:`grid_of` reads these from a :class:`skyline.geoloc.dem.LocalDEM`.
+* The viewpoint is ``(x, y, z)`` in the same frame (``z`` in metres, same datum).
+* Azimuth is in degrees clockwise from north (the yaw convention of
+  :mod:`skyline.geoloc.camera`): bearing ``a`` points to ``(east, north) = (sin a, cos a)``.
+* Elevation angle is in degrees above the viewpoint's horizontal plane.
+* Earth curvature and refraction: a point at horizontal distance ``d`` appears lowered
+  by ``d**2 / (2 R) * (1 - k)`` (``R`` the earth radius, ``k`` the refraction
+  coefficient, default :data:`skyline.geoloc.camera.REFRACTION` = 0.13, the standard
+  atmosphere; 0 = geometric), the model of :func:`skyline.geoloc.camera.curvature_drop`.
+
+Two implementations, which the tests require to agree within 0.1 degree:
+
+* :func:`panorama` -- the fast height-field march (compiled with numba). By default
+  (``method="exact"``) it walks the grid cells each bearing crosses; within a cell the
+  terrain height along the bearing is a quadratic of the distance (bilinear cells, or
+  the linear pieces of the mesh's two triangles) and so is the curvature drop, so the
+  largest elevation angle in the cell has a closed form: no sampling error and one step
+  per cell. ``method="sampled"`` samples every ``step`` metres instead (finer near the
+  eye). Both stop early once no terrain could rise above the current maximum.
+* :func:`panorama_raycast` -- the reference: the terrain as a triangle mesh (with the
+  curvature drop applied to its vertices) in an open3d ``RaycastingScene``; for every
+  bearing the horizon angle is the supremum of the elevation angles whose rays hit the
+  terrain, found by bisection (rays below the horizon always hit, rays above never do).
+
+The synthetic scenes have their own renderer (:mod:`skyline.synth.raycast`): it renders
+whole photos pixel by pixel (visibility, trees, periodic terrain), which this module,
+made for the horizon angle per bearing of a DEM only, does not need to do.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from skyline.geoloc.camera import EARTH_RADIUS_M, REFRACTION
+
+try:  # numba is a hard dependency of the fast path; keep import errors readable
+    from numba import njit
+except ImportError:  # pragma: no cover
+    njit = None
+
+__all__ = [
+    "EARTH_RADIUS_M",
+    "Panorama",
+    "grid_of",
+    "panorama",
+    "panorama_raycast",
+    "terrain_mesh",
+    "horizon_elevation",
+]
+
+
+
+@dataclass(frozen=True)
+class Panorama:
+    """The terrain horizon around a viewpoint.
+
+    azimuth_deg : float64 (n,), increasing, uniformly spaced over [0, 360)
+    elevation_deg : float64 (n,), horizon elevation angle per azimuth (NaN where no
+        terrain was found along the bearing)
+    distance_m : float64 (n,), horizontal distance of the horizon point
+    viewpoint : (x, y, z) in the terrain's local frame
+    refraction : the refraction coefficient used
+    """
+
+    azimuth_deg: np.ndarray
+    elevation_deg: np.ndarray
+    distance_m: np.ndarray
+    viewpoint: tuple
+    refraction: float = 0.0
+
+    @property
+    def step_deg(self):
+        return 360.0 / self.azimuth_deg.size
+
+
+def grid_of(dem):
+    """``(elevation, transform)`` of a :class:`skyline.geoloc.dem.LocalDEM` (or compatible object).
+
+    Accepts an object with ``elevation`` (H, W) and either ``transform`` ``(x0, dx, y0,
+    dy)`` or coordinate vectors ``x`` (W,) and ``y`` (H,) of a regular grid.
+    """
+    elevation = np.asarray(dem.elevation)
+    if hasattr(dem, "transform") and dem.transform is not None:
+        return elevation, tuple(float(v) for v in dem.transform)
+    x = np.asarray(dem.x, dtype=np.float64)
+    y = np.asarray(dem.y, dtype=np.float64)
+    return elevation, (float(x[0]), float(x[1] - x[0]), float(y[0]), float(y[1] - y[0]))
+
+
+def _check_grid(elevation, transform):
+    elevation = np.asarray(elevation, dtype=np.float64)
+    if elevation.ndim != 2 or min(elevation.shape) < 2:
+        raise ValueError(f"elevation must be a 2-D grid of at least 2x2, got {elevation.shape}")
+    x0, dx, y0, dy = (float(v) for v in transform)
+    if dx == 0 or dy == 0:
+        raise ValueError(f"grid spacing must be non-zero, got dx={dx}, dy={dy}")
+    return elevation, (x0, dx, y0, dy)
+
+
+def _azimuths(n_azimuths):
+    n = int(n_azimuths)
+    if n < 4:
+        raise ValueError(f"n_azimuths must be at least 4, got {n}")
+    return np.arange(n, dtype=np.float64) * (360.0 / n)
+
+
+def _default_step(transform):
+    return 0.5 * min(abs(transform[1]), abs(transform[3]))
+
+
+def _distances(step, max_distance, min_distance=None, relative_step=0.002):
+    """Sample distances along a bearing: steps of ``relative_step * d`` near the eye
+    (where the elevation angle changes fastest), never longer than ``step``, never
+    shorter than ``step / 50``."""
+    fine = step / 50.0
+    d0 = fine if min_distance is None else max(float(min_distance), 1e-6)
+    if max_distance <= d0:
+        return np.array([d0])
+    # geometric part up to where relative_step * d reaches step, then uniform
+    d_switch = step / relative_step
+    out = []
+    d = d0
+    if d < d_switch:
+        ks = np.arange(int(math.log(min(d_switch, max_distance) / d0) / math.log1p(relative_step)) + 1)
+        geo = d0 * (1.0 + relative_step) ** ks
+        geo = np.maximum(geo, d0 + fine * ks)  # the lower bound of the step
+        geo = geo[geo <= min(d_switch, max_distance)]
+        out.append(geo)
+        d = geo[-1] + step if geo[-1] >= d_switch else geo[-1]
+    if d < max_distance:
+        out.append(np.arange(d, max_distance + 0.5 * step, step))
+    return np.unique(np.concatenate(out))
+
+
+def _default_max_distance(elevation, transform, viewpoint):
+    x0, dx, y0, dy = transform
+    h, w = elevation.shape
+    xs = (x0, x0 + dx * (w - 1))
+    ys = (y0, y0 + dy * (h - 1))
+    vx, vy = viewpoint[0], viewpoint[1]
+    return max(math.hypot(x - vx, y - vy) for x in xs for y in ys)
+
+
+# --------------------------------------------------------------------------- fast march
+if njit is not None:
+
+    @njit(cache=True, nogil=True)
+    def _march(elev, x0, dx, y0, dy, vx, vy, vz, sin_a, cos_a, dists, drops, hmax, triangles):
+        h, w = elev.shape
+        n = sin_a.size
+        out_t = np.full(n, np.nan)
+        out_d = np.full(n, np.nan)
+        for a in range(n):
+            s = sin_a[a]
+            c = cos_a[a]
+            best = -np.inf
+            bestd = np.nan
+            for k in range(dists.size):
+                d = dists[k]
+                # no terrain can beat the current maximum any more (drop only grows)
+                if (hmax - drops[k] - vz) / d <= best:
+                    break
+                fj = (vx + s * d - x0) / dx
+                fi = (vy + c * d - y0) / dy
+                if fj < 0.0 or fi < 0.0 or fj > w - 1 or fi > h - 1:
+                    break
+                j = min(int(fj), w - 2)
+                i = min(int(fi), h - 2)
+                u = fj - j
+                v = fi - i
+                z00 = elev[i, j]
+                z01 = elev[i, j + 1]
+                z10 = elev[i + 1, j]
+                z11 = elev[i + 1, j + 1]
+                if triangles:
+                    # the mesh's split of each cell along the (i, j)-(i+1, j+1) diagonal
+                    if u >= v:
+                        z = z00 + u * (z01 - z00) + v * (z11 - z01)
+                    else:
+                        z = z00 + v * (z10 - z00) + u * (z11 - z10)
+                else:
+                    z = (z00 * (1 - u) * (1 - v) + z01 * u * (1 - v)
+                         + z10 * (1 - u) * v + z11 * u * v)
+                if z != z:  # void
+                    continue
+                t = (z - drops[k] - vz) / d
+                if t > best:
+                    best = t
+                    bestd = d
+            if bestd == bestd:
+                out_t[a] = best
+                out_d[a] = bestd
+        return out_t, out_d
+
+
+if njit is not None:
+
+    @njit(cache=True, nogil=True, inline="always")
+    def _z_at(elev, i, j, u, v, triangles):
+        if u < 0.0:
+            u = 0.0
+        elif u > 1.0:
+            u = 1.0
+        if v < 0.0:
+            v = 0.0
+        elif v > 1.0:
+            v = 1.0
+        z00 = elev[i, j]
+        z01 = elev[i, j + 1]
+        z10 = elev[i + 1, j]
+        z11 = elev[i + 1, j + 1]
+        if triangles:
+            if u >= v:
+                return z00 + u * (z01 - z00) + v * (z11 - z01)
+            return z00 + v * (z10 - z00) + u * (z11 - z10)
+        return (z00 * (1 - u) * (1 - v) + z01 * u * (1 - v)
+                + z10 * (1 - u) * v + z11 * u * v)
+
+    @njit(cache=True, nogil=True, inline="always")
+    def _piece(elev, i, j, pu, qu, pv, qv, a, b, vz, kappa, triangles, best, bestd):
+        """Largest elevation tangent on [a, b] inside cell (i, j), where the terrain
+        along the bearing is exactly quadratic in the distance (bilinear cell, or a
+        linear triangle), minus the quadratic curvature drop."""
+        m = 0.5 * (a + b)
+        za = _z_at(elev, i, j, pu + qu * a, pv + qv * a, triangles)
+        zm = _z_at(elev, i, j, pu + qu * m, pv + qv * m, triangles)
+        zb = _z_at(elev, i, j, pu + qu * b, pv + qv * b, triangles)
+        if za != za or zm != zm or zb != zb:
+            return best, bestd
+        h = b - a
+        ta = (za - vz - kappa * a * a) / a
+        if ta > best:
+            best, bestd = ta, a
+        tb = (zb - vz - kappa * b * b) / b
+        if tb > best:
+            best, bestd = tb, b
+        if h > 1e-3:  # (shorter pieces, at cell corners: their ends suffice)
+            z1 = (zb - za) / h
+            z2 = 4.0 * (za - 2.0 * zm + zb) / (h * h)
+            cc = 0.5 * z2 - kappa
+            aa = zm - z1 * m + 0.5 * z2 * m * m - vz
+            if aa < 0.0 and cc < 0.0:  # t = A/d + B + C d has an interior maximum
+                ds = math.sqrt(aa / cc)
+                if a < ds < b:
+                    ts = aa / ds + (z1 - z2 * m) + cc * ds
+                    if ts > best:
+                        best, bestd = ts, ds
+        return best, bestd
+
+    @njit(cache=True, nogil=True)
+    def _traverse(elev, x0, dx, y0, dy, vx, vy, vz, sin_a, cos_a, d_min, d_max, kappa,
+                  hmax, triangles):
+        h, w = elev.shape
+        n = sin_a.size
+        out_t = np.full(n, np.nan)
+        out_d = np.full(n, np.nan)
+        pj = (vx - x0) / dx
+        pi = (vy - y0) / dy
+        for a_idx in range(n):
+            qj = sin_a[a_idx] / dx
+            qi = cos_a[a_idx] / dy
+            best = -np.inf
+            bestd = np.nan
+            d = d_min
+            fj = pj + qj * d
+            fi = pi + qi * d
+            j = int(math.floor(fj))
+            i = int(math.floor(fi))
+            step_j = 1 if qj > 0 else -1
+            step_i = 1 if qi > 0 else -1
+            while d < d_max:
+                if j < 0 or i < 0 or j > w - 2 or i > h - 2:
+                    break
+                if (hmax - vz - kappa * d * d) / d <= best:
+                    break
+                # distance to the next grid line in j and in i
+                if qj != 0.0:
+                    dj = ((j + (1 if qj > 0 else 0)) - pj) / qj
+                else:
+                    dj = np.inf
+                if qi != 0.0:
+                    di = ((i + (1 if qi > 0 else 0)) - pi) / qi
+                else:
+                    di = np.inf
+                d_next = min(dj, di, d_max)
+                if d_next < d:
+                    d_next = d
+                pu = pj - j
+                pv = pi - i
+                if triangles and qj != qi:
+                    dd = -(pu - pv) / (qj - qi)  # the diagonal u = v
+                    if d < dd < d_next:
+                        best, bestd = _piece(elev, i, j, pu, qj, pv, qi, d, dd, vz, kappa,
+                                             True, best, bestd)
+                        best, bestd = _piece(elev, i, j, pu, qj, pv, qi, dd, d_next, vz,
+                                             kappa, True, best, bestd)
+                    else:
+                        best, bestd = _piece(elev, i, j, pu, qj, pv, qi, d, d_next, vz,
+                                             kappa, True, best, bestd)
+                else:
+                    best, bestd = _piece(elev, i, j, pu, qj, pv, qi, d, d_next, vz, kappa,
+                                         triangles, best, bestd)
+                d = d_next
+                if dj <= di:
+                    j += step_j
+                if di <= dj:
+                    i += step_i
+            if bestd == bestd:
+                out_t[a_idx] = best
+                out_d[a_idx] = bestd
+        return out_t, out_d
+
+
+def panorama(elevation, transform, viewpoint, n_azimuths=3600, max_distance=None,
+             step=None, refraction=REFRACTION, earth_radius=EARTH_RADIUS_M, min_distance=None,
+             interpolation="bilinear", relative_step=0.002, method="exact"):
+    """Horizon elevation angle for every azimuth by a height-field march (thesis 7.1.3).
+
+    Parameters
+    ----------
+    elevation : (H, W) float array, metres, NaN for voids (see the module conventions)
+    transform : ``(x0, dx, y0, dy)`` of the grid
+    viewpoint : ``(x, y, z)`` of the eye in the grid's frame
+    n_azimuths : number of bearings, uniformly over [0, 360)
+    max_distance : farthest terrain considered (metres); default: the whole grid
+    step : (``method="sampled"``) longest sampling step along a bearing (metres);
+        default half the grid spacing. Near the eye the step is ``relative_step *
+        distance`` (so the angular sampling error stays below ~0.1 degree even on
+        45-degree slopes).
+    refraction : refraction coefficient ``k`` of the curvature drop (default 0.13; 0 = none)
+    min_distance : nearest terrain considered; default ``step / 50`` (1/100 of the grid
+        spacing)
+    interpolation : ``"bilinear"`` (as :meth:`skyline.geoloc.dem.LocalDEM.elevation_at`) or
+        ``"triangle"`` (exactly the surface of :func:`terrain_mesh`)
+    method : ``"exact"`` walks the grid cells the bearing crosses (Amanatides-Woo);
+        inside a cell the terrain along the bearing is a quadratic of the distance
+        (bilinear; linear pieces for triangles) and so is the curvature drop, so the
+        largest elevation angle of each cell is found in closed form -- no sampling
+        error, one step per cell. ``"sampled"`` samples every ``step`` metres (finer
+        near the eye, ``relative_step``), the straightforward march.
+
+    Returns
+    -------
+    Panorama
+    """
+    if njit is None:  # pragma: no cover
+        raise ImportError("skyline.geoloc.panorama.panorama needs numba")
+    elevation, transform = _check_grid(elevation, transform)
+    if interpolation not in ("bilinear", "triangle"):
+        raise ValueError(f"interpolation must be 'bilinear' or 'triangle', got {interpolation!r}")
+    vx, vy, vz = (float(v) for v in viewpoint)
+    step = float(step) if step is not None else _default_step(transform)
+    if step <= 0:
+        raise ValueError(f"step must be positive, got {step}")
+    if max_distance is None:
+        max_distance = _default_max_distance(elevation, transform, (vx, vy))
+    dists = _distances(step, float(max_distance), min_distance, relative_step)
+    drops = dists ** 2 / (2.0 * earth_radius) * (1.0 - refraction)
+    az = _azimuths(n_azimuths)
+    rad = np.deg2rad(az)
+    finite = np.isfinite(elevation)
+    hmax = float(elevation[finite].max()) if finite.any() else -np.inf
+    if method == "exact":
+        kappa = (1.0 - refraction) / (2.0 * earth_radius)
+        t, d = _traverse(elevation, *transform, vx, vy, vz, np.sin(rad), np.cos(rad),
+                         float(dists[0]), float(max_distance), kappa, hmax,
+                         interpolation == "triangle")
+    elif method == "sampled":
+        t, d = _march(elevation, *transform, vx, vy, vz, np.sin(rad), np.cos(rad),
+                      dists, drops, hmax, interpolation == "triangle")
+    else:
+        raise ValueError(f"method must be 'exact' or 'sampled', got {method!r}")
+    return Panorama(az, np.rad2deg(np.arctan(t)), d, (vx, vy, vz), float(refraction))
+
+
+# --------------------------------------------------------------------------- reference
+def terrain_mesh(elevation, transform, viewpoint, max_distance=None, refraction=REFRACTION,
+                 earth_radius=EARTH_RADIUS_M):
+    """The terrain as triangles ``(vertices (n, 3) float32, triangles (m, 3) int32)``.
+
+    Vertices are relative to the viewpoint (so the eye is the origin), lowered by the
+    curvature drop of their horizontal distance. Each grid cell is split along its
+    ``(i, j)-(i+1, j+1)`` diagonal; cells touching a void are left out. With
+    ``max_distance`` only the grid's window of that radius around the eye is meshed.
+    """
+    elevation, (x0, dx, y0, dy) = _check_grid(elevation, transform)
+    vx, vy, vz = (float(v) for v in viewpoint)
+    h, w = elevation.shape
+    i0, i1, j0, j1 = 0, h, 0, w
+    if max_distance is not None:
+        jc, ic = (vx - x0) / dx, (vy - y0) / dy
+        rj, ri = max_distance / abs(dx) + 2, max_distance / abs(dy) + 2
+        j0, j1 = max(0, int(jc - rj)), min(w, int(jc + rj) + 2)
+        i0, i1 = max(0, int(ic - ri)), min(h, int(ic + ri) + 2)
+    sub = elevation[i0:i1, j0:j1]
+    hh, ww = sub.shape
+    xs = x0 + dx * np.arange(j0, j1) - vx
+    ys = y0 + dy * np.arange(i0, i1) - vy
+    gx, gy = np.meshgrid(xs, ys)
+    drop = (gx ** 2 + gy ** 2) / (2.0 * earth_radius) * (1.0 - refraction)
+    verts = np.stack([gx, gy, sub - drop - vz], axis=-1).reshape(-1, 3)
+    idx = np.arange(hh * ww).reshape(hh, ww)
+    a, b = idx[:-1, :-1], idx[:-1, 1:]
+    c, d = idx[1:, :-1], idx[1:, 1:]
+    tris = np.concatenate([np.stack([a, b, d], -1).reshape(-1, 3),
+                           np.stack([a, d, c], -1).reshape(-1, 3)])
+    valid = np.isfinite(verts[:, 2])
+    tris = tris[valid[tris].all(axis=1)]
+    verts = np.where(valid[:, None], verts, 0.0)
+    return verts.astype(np.float32), tris.astype(np.int32)
+
+
+def _scene(vertices, triangles):
+    import open3d as o3d
+
+    scene = o3d.t.geometry.RaycastingScene()
+    scene.add_triangles(o3d.core.Tensor(np.ascontiguousarray(vertices, dtype=np.float32)),
+                        o3d.core.Tensor(np.ascontiguousarray(triangles, dtype=np.uint32)))
+    return scene
+
+
+def _cast(scene, directions):
+    """Ray parameter of the first hit for rays from the origin (inf where none)."""
+    import open3d as o3d
+
+    rays = np.zeros((directions.shape[0], 6), dtype=np.float32)
+    rays[:, 3:] = directions
+    return scene.cast_rays(o3d.core.Tensor(rays))["t_hit"].numpy().astype(np.float64)
+
+
+def panorama_raycast(elevation, transform, viewpoint, n_azimuths=3600, max_distance=None,
+                     refraction=REFRACTION, earth_radius=EARTH_RADIUS_M, tolerance_deg=1e-4,
+                     scene=None):
+    """Reference horizon profile by ray casting against the terrain mesh (open3d).
+
+    Same parameters and result as :func:`panorama`. For every bearing, rays from the eye
+    at elevation angles in [-89.9, 89.9] degrees are bisected: a ray that hits the
+    terrain within ``max_distance`` horizontally is below the horizon, one that does not
+    is above it. The horizon distance is that of the last hit. ``scene`` may be a
+    prebuilt ``RaycastingScene`` of :func:`terrain_mesh` (to reuse the mesh).
+    """
+    elevation, transform = _check_grid(elevation, transform)
+    vx, vy, vz = (float(v) for v in viewpoint)
+    if max_distance is None:
+        max_distance = _default_max_distance(elevation, transform, (vx, vy))
+    if scene is None:
+        verts, tris = terrain_mesh(elevation, transform, (vx, vy, vz), max_distance,
+                                   refraction, earth_radius)
+        scene = _scene(verts, tris)
+    az = _azimuths(n_azimuths)
+    rad = np.deg2rad(az)
+    s, c = np.sin(rad), np.cos(rad)
+
+    def hit_distance(e_deg):
+        e = np.deg2rad(e_deg)
+        dirs = np.stack([s * np.cos(e), c * np.cos(e), np.sin(e)], axis=1).astype(np.float32)
+        d = _cast(scene, dirs) * np.cos(e)
+        return np.where(d <= max_distance, d, np.inf)
+
+    lo = np.full(az.size, -89.9)
+    hi = np.full(az.size, 89.9)
+    ok = np.isfinite(hit_distance(lo))
+    while np.max(hi - lo) > tolerance_deg:
+        mid = 0.5 * (lo + hi)
+        hit = np.isfinite(hit_distance(mid))
+        lo = np.where(hit, mid, lo)
+        hi = np.where(hit, hi, mid)
+    dist = hit_distance(lo)
+    elev = np.where(ok, 0.5 * (lo + hi), np.nan)
+    dist = np.where(ok & np.isfinite(dist), dist, np.nan)
+    return Panorama(az, elev, dist, (vx, vy, vz), float(refraction))
+
+
+def horizon_elevation(pano, azimuth_deg):
+    """Horizon elevation (degrees) at arbitrary azimuths, linear between profile samples.
+
+    ``azimuth_deg`` is any array; angles wrap modulo 360.
+    """
+    az = np.mod(np.asarray(azimuth_deg, dtype=np.float64), 360.0)
+    n = pano.azimuth_deg.size
+    f = az / (360.0 / n)
+    i0 = np.floor(f).astype(np.int64) % n
+    i1 = (i0 + 1) % n
+    u = f - np.floor(f)
+    e = pano.elevation_deg
+    return e[i0] * (1.0 - u) + e[i1] * u
