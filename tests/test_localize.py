@@ -249,3 +249,11 @@ def test_real_photo_record_dcsi_fitness_and_timings(pano):
     assert set(t1["fitness"]) == {"detected skyline (eq. 7.3)", "DCSI (eq. 7.1, PSO)"}
     assert len(t2) == 9 and (t2["within_1"] == 1.0).all()
     assert np.isclose(ts.loc[2, "seconds_per_image"], 1.0 + rec["dcsi_seconds"])
+
+
+def test_the_package_exports_localize_and_detect():
+    import skyline
+    from skyline.detection import detect
+    from skyline.geoloc.localize import localize
+
+    assert skyline.localize is localize and skyline.detect is detect
