@@ -140,6 +140,55 @@ def _separable_paths(seed=0):
     return paths, good
 
 
+def test_verification_rates_count_the_known_misclassified_paths():
+    from skyline.confidence import verify
+    from skyline.report import confidence
+
+    paths, good = _separable_paths()
+    clfs = verify.fit_verifiers(paths, good)
+    # 10 test paths: 4 good ones of which 1 lies among the faulty and 1 has no path (both
+    # rejected), 6 faulty ones of which 2 lie among the good (accepted)
+    test = pd.DataFrame({"cost_mean": [0.2, 0.21, 0.8, np.nan, 0.8, 0.81, 0.79, 0.8, 0.2, 0.19],
+                         "cost_std": [0.1, 0.1, 0.4, np.nan, 0.4, 0.41, 0.4, 0.39, 0.1, 0.11]})
+    tgood = np.r_[np.ones(4, bool), np.zeros(6, bool)]
+    t = confidence.verification_rates(clfs, test, tgood)
+    assert list(t["name"]) == ["1d_mean", "1d_std", "2d_mean_std"]
+    np.testing.assert_allclose(t["TP"], 50.0)
+    np.testing.assert_allclose(t["FN"], 50.0)
+    np.testing.assert_allclose(t["TN"], 400 / 6)
+    np.testing.assert_allclose(t["FP"], 200 / 6)
+    np.testing.assert_allclose(t["accuracy"], 60.0)
+    assert (t["n_good"] == 4).all() and (t["n_faulty"] == 6).all()
+    assert t.loc[1, "TP_thesis"] == thesis.TABLE_4_7["1d_std"]["TP"]
+    assert t.loc[0, "classifier"] == verify.LABELS["1d_mean"]
+    # a verifier that could not be trained: NaN rates, its class counts kept
+    u = confidence.verification_rates({k: v for k, v in clfs.items() if k != "1d_std"}, test, tgood)
+    assert list(u["name"]) == ["1d_mean", "1d_std", "2d_mean_std"]
+    assert u.loc[1, ["TP", "TN", "FP", "FN", "accuracy"]].isna().all() and u.loc[1, "n_good"] == 4
+    assert u.loc[2, "TP"] == 50.0
+
+
+def test_rejection_rates_known_shares():
+    from skyline.confidence import verify
+    from skyline.report import confidence
+
+    paths, good = _separable_paths()
+    clfs = verify.fit_verifiers(paths, good)
+    # 5 paths without a horizon, 4 look faulty (rejected), 1 looks good
+    nohorizon = pd.DataFrame({"cost_mean": [0.8, 0.82, 0.79, 0.8, 0.2], "cost_std": [0.4, 0.41, 0.4, 0.39, 0.1]})
+    # 4 reference paths: 2 good-looking (one labelled good), 2 faulty-looking (one labelled good)
+    reference = pd.DataFrame({"cost_mean": [0.2, 0.21, 0.8, 0.81], "cost_std": [0.1, 0.1, 0.4, 0.4]})
+    ref_good = np.array([True, False, True, False])
+    r = confidence.rejection_rates(clfs, nohorizon, reference, ref_good)
+    np.testing.assert_allclose(r["no_horizon_rejected_pct"], 80.0)
+    np.testing.assert_allclose(r["horizon_rejected_pct"], 50.0)
+    np.testing.assert_allclose(r["good_horizon_rejected_pct"], 50.0)
+    assert (r["n_no_horizon"] == 5).all() and (r["n_horizon"] == 4).all() and (r["n_horizon_good"] == 2).all()
+    assert (r["no_horizon_rejected_pct_thesis"] == thesis.NO_HORIZON_5_1["rejected_pct"]).all()
+    u = confidence.rejection_rates({}, nohorizon, reference, np.zeros(4, bool))
+    assert u[["no_horizon_rejected_pct", "horizon_rejected_pct", "good_horizon_rejected_pct"]].isna().all().all()
+
+
 def test_table_4_7_and_verdicts_on_separable_classes():
     from skyline.confidence import verify
     from skyline.report import confidence

@@ -191,29 +191,10 @@ def _stats_table(rng, n_good=30, n_bad=20):
     }), np.r_[np.ones(n_good, bool), np.zeros(n_bad, bool)]
 
 
-def test_table_4_7_has_thesis_columns_and_consistent_rates(rng):
-    train, good = _stats_table(rng)
-    test, tgood = _stats_table(rng, 12, 8)
-    test.loc[0, ["cost_mean", "cost_std"]] = np.nan        # a good image without a path: rejected
-    t = verify.table_4_7(verify.fit_verifiers(train, good), test, tgood)
-    assert list(t["name"]) == ["1d_mean", "1d_std", "2d_mean_std"]
-    assert t.loc[1, "TP_thesis"] == pytest.approx(93.18)
-    np.testing.assert_allclose(t["TP"] + t["FN"], 100.0)
-    np.testing.assert_allclose(t["TN"] + t["FP"], 100.0)
-    assert (t["TP"] <= 100 * 11 / 12 + 1e-9).all() and (t["n_good"] == 12).all()
-
-
-def test_cross_val_rates_and_rejection_rates(rng):
+def test_cross_val_rates(rng):
     train, good = _stats_table(rng)
     cv = verify.cross_val_rates(train, good, n_folds=5)
     assert cv["2d_mean_std"]["accuracy"] > 90
-    clfs = verify.fit_verifiers(train, good)
-    nohorizon = pd.DataFrame({"cost_mean": rng.normal(0.6, 0.05, 10), "cost_std": rng.normal(0.4, 0.03, 10)})
-    ref, ref_good = _stats_table(rng, 10, 5)
-    r = verify.rejection_rates(clfs, nohorizon, ref, ref_good)
-    assert (r["no_horizon_rejected_pct"] == 100.0).all() and (r["n_no_horizon"] == 10).all()
-    assert (r["good_horizon_rejected_pct"] <= r["horizon_rejected_pct"] + 1e-9).all()
-    assert (r["horizon_rejected_pct"] >= 100 * 4 / 15).all()   # about the 5 faulty ones
 
 
 def test_path_errors_from_rows_or_column():

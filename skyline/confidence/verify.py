@@ -43,7 +43,6 @@ from pathlib import Path
 
 import numpy as np
 
-from skyline import thesis
 
 __all__ = [
     "GOOD",
@@ -67,10 +66,7 @@ __all__ = [
     "feature_matrix",
     "confusion_rates",
     "path_errors",
-    "table_4_7",
     "cross_val_rates",
-    "rejection_rates",
-    "TABLE_4_7_THESIS",
     "LABELS",
     "classifiers_to_bytes",
     "classifiers_from_bytes",
@@ -94,9 +90,6 @@ CLASSIFIERS = {
 
 #: Row labels of Table 4.7 for the classifiers of ``CLASSIFIERS``.
 LABELS = {"1d_mean": "1D : mu vector", "1d_std": "1D : sigma vector", "2d_mean_std": "2D : mu & sigma vectors"}
-
-#: Table 4.7 of the thesis (per cent): :data:`skyline.thesis.TABLE_4_7`.
-TABLE_4_7_THESIS = thesis.TABLE_4_7
 
 _LOG_2PI = float(np.log(2.0 * np.pi))
 
@@ -392,33 +385,6 @@ def path_errors(paths, manifest):
     return np.array([mean_abs_error(r, gt[i]) for i, r in zip(paths["image_id"], paths["rows"])])
 
 
-def table_4_7(classifiers, table, good):
-    """Table 4.7: TP / TN / FP / FN (per cent, :func:`confusion_rates`) of every
-    classifier on the paths of ``table`` with labels ``good``, beside the thesis's values
-    (``X_thesis`` columns). A path without a solution (NaN statistics) is rejected. A
-    classifier of ``CLASSIFIERS`` missing from ``classifiers`` (not trainable) gets NaN
-    rates."""
-    good = np.asarray(good, dtype=bool)
-    rows = []
-    names = list(CLASSIFIERS) + [n for n in classifiers if n not in CLASSIFIERS]
-    for name in names:
-        clf = classifiers.get(name)
-        if clf is None:   # not trained (e.g. a class without training paths): NaN rates
-            r = confusion_rates(np.zeros(len(good), bool), good)
-            r.update(TP=np.nan, TN=np.nan, FP=np.nan, FN=np.nan, accuracy=np.nan)
-        else:
-            r = confusion_rates(predict(clf, table) == GOOD, good)
-        row = {"classifier": LABELS.get(name, name), "name": name}
-        for key in ("TP", "TN", "FP", "FN"):
-            row[key] = r[key]
-            row[f"{key}_thesis"] = TABLE_4_7_THESIS.get(name, {}).get(key, float("nan"))
-        row.update(n_good=r["n_good"], n_faulty=r["n_faulty"], accuracy=r["accuracy"])
-        rows.append(row)
-    import pandas as pd
-
-    return pd.DataFrame(rows)
-
-
 def cross_val_rates(table, good, n_folds=5, seed=0, priors="equal", classifiers=None, covariance="full"):
     """Stratified ``n_folds``-fold cross-validated :func:`confusion_rates` of the
     classifiers of :func:`fit_verifiers` on one data set (for the model card):
@@ -449,39 +415,6 @@ def cross_val_rates(table, good, n_folds=5, seed=0, priors="equal", classifiers=
             pred[test] = predict(clf, Xf[test]) == GOOD
         out[name] = confusion_rates(pred, good)
     return out
-
-
-def rejection_rates(classifiers, nohorizon, reference, reference_good):
-    """Thesis 5.1: per classifier, the share (per cent) of the paths of images without a
-    horizon (``nohorizon`` table) rejected as faulty, and of the true-horizon images of
-    ``reference`` wrongly rejected: of all of them, and of those whose path is good
-    (``reference_good``). A classifier of ``CLASSIFIERS`` missing from ``classifiers``
-    gets NaN shares."""
-    import pandas as pd
-
-    reference_good = np.asarray(reference_good, dtype=bool)
-    rows = []
-    names = list(CLASSIFIERS) + [n for n in classifiers if n not in CLASSIFIERS]
-    for name in names:
-        clf = classifiers.get(name)
-        if clf is None:   # not trained: NaN shares
-            rej_nh = np.full(len(nohorizon), np.nan)
-            rej_ref = np.full(len(reference), np.nan)
-        else:
-            rej_nh = (predict(clf, nohorizon) != GOOD).astype(float)
-            rej_ref = (predict(clf, reference) != GOOD).astype(float)
-        rows.append({
-            "classifier": LABELS.get(name, name), "name": name,
-            "no_horizon_rejected_pct": 100.0 * rej_nh.mean() if len(rej_nh) else float("nan"),
-            "no_horizon_rejected_pct_thesis": thesis.NO_HORIZON_5_1["rejected_pct"],
-            "n_no_horizon": int(len(rej_nh)),
-            "horizon_rejected_pct": 100.0 * rej_ref.mean() if len(rej_ref) else float("nan"),
-            "good_horizon_rejected_pct": (100.0 * rej_ref[reference_good].mean()
-                                          if reference_good.any() else float("nan")),
-            "n_horizon": int(len(rej_ref)),
-            "n_horizon_good": int(reference_good.sum()),
-        })
-    return pd.DataFrame(rows)
 
 
 # --------------------------------------------------------------------------- files

@@ -5,6 +5,7 @@ Gaussian verifiers of :mod:`skyline.confidence.verify` and the paths they judge.
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 
 from skyline.edgeless import dcsi
 
@@ -13,15 +14,106 @@ from skyline import thesis
 from skyline.confidence import verify
 from skyline.report import Table
 
-__all__ = ["table_4_7", "verdicts", "figure_verification", "table_5_1", "evenly", "figure_5_1", "figure_5_2"]
+__all__ = ["verification_rates", "rejection_rates", "table_4_7", "verdicts", "figure_verification", "table_5_1", "evenly", "figure_5_1", "figure_5_2"]
 
 _TWO_D = "2d_mean_std"
+
+
+def verification_rates(classifiers, paths, good):
+    """The rates of Table 4.7 (thesis 4.5.7): TP / TN / FP / FN (per cent,
+    :func:`skyline.confidence.verify.confusion_rates`) of every verifier on ``paths``,
+    each beside the thesis's value (``<rate>_thesis``, :data:`skyline.thesis.TABLE_4_7`).
+
+    Parameters
+    ----------
+    classifiers : dict
+        Name -> :class:`skyline.confidence.verify.GaussianClassifier`. A verifier of
+        ``verify.CLASSIFIERS`` missing here (not trainable) gets NaN rates.
+    paths : DataFrame
+        The paths judged (``cost_mean``, ``cost_std``, eqs. 4.4 / 4.5); a path without a
+        solution (NaN statistics) is rejected.
+    good : array of bool
+        Which paths are good (eq. 4.1 error <= 5 px).
+
+    Returns
+    -------
+    DataFrame
+        A row per verifier: ``classifier`` (the thesis's row label), ``name``, ``TP``,
+        ``TP_thesis``, ``TN``, ``TN_thesis``, ``FP``, ``FP_thesis``, ``FN``, ``FN_thesis``,
+        ``n_good``, ``n_faulty``, ``accuracy``.
+    """
+    good = np.asarray(good, dtype=bool)
+    rows = []
+    names = list(verify.CLASSIFIERS) + [n for n in classifiers if n not in verify.CLASSIFIERS]
+    for name in names:
+        clf = classifiers.get(name)
+        if clf is None:   # not trained (e.g. a class without training paths): NaN rates
+            r = verify.confusion_rates(np.zeros(len(good), bool), good)
+            r.update(TP=np.nan, TN=np.nan, FP=np.nan, FN=np.nan, accuracy=np.nan)
+        else:
+            r = verify.confusion_rates(verify.predict(clf, paths) == verify.GOOD, good)
+        row = {"classifier": verify.LABELS.get(name, name), "name": name}
+        for key in ("TP", "TN", "FP", "FN"):
+            row[key] = r[key]
+            row[f"{key}_thesis"] = thesis.TABLE_4_7.get(name, {}).get(key, float("nan"))
+        row.update(n_good=r["n_good"], n_faulty=r["n_faulty"], accuracy=r["accuracy"])
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def rejection_rates(classifiers, nohorizon, reference, reference_good):
+    """The shares of Table 5.1 (thesis 5.1): per verifier, the paths of images without a
+    horizon rejected as faulty (beside the thesis's, :data:`skyline.thesis.NO_HORIZON_5_1`)
+    and the true-horizon paths of ``reference`` wrongly rejected.
+
+    Parameters
+    ----------
+    classifiers : dict
+        Name -> :class:`skyline.confidence.verify.GaussianClassifier`. A verifier of
+        ``verify.CLASSIFIERS`` missing here gets NaN shares.
+    nohorizon, reference : DataFrame
+        The paths (``cost_mean``, ``cost_std``) of the images without a horizon and of
+        reference images with one.
+    reference_good : array of bool
+        Which reference paths are good.
+
+    Returns
+    -------
+    DataFrame
+        A row per verifier: ``classifier``, ``name``, ``no_horizon_rejected_pct`` (per
+        cent), ``no_horizon_rejected_pct_thesis``, ``n_no_horizon``,
+        ``horizon_rejected_pct`` (of all reference paths), ``good_horizon_rejected_pct``
+        (of the good ones), ``n_horizon``, ``n_horizon_good``.
+    """
+    reference_good = np.asarray(reference_good, dtype=bool)
+    rows = []
+    names = list(verify.CLASSIFIERS) + [n for n in classifiers if n not in verify.CLASSIFIERS]
+    for name in names:
+        clf = classifiers.get(name)
+        if clf is None:   # not trained: NaN shares
+            rej_nh = np.full(len(nohorizon), np.nan)
+            rej_ref = np.full(len(reference), np.nan)
+        else:
+            rej_nh = (verify.predict(clf, nohorizon) != verify.GOOD).astype(float)
+            rej_ref = (verify.predict(clf, reference) != verify.GOOD).astype(float)
+        rows.append({
+            "classifier": verify.LABELS.get(name, name), "name": name,
+            "no_horizon_rejected_pct": 100.0 * rej_nh.mean() if len(rej_nh) else float("nan"),
+            "no_horizon_rejected_pct_thesis": thesis.NO_HORIZON_5_1["rejected_pct"],
+            "n_no_horizon": int(len(rej_nh)),
+            "horizon_rejected_pct": 100.0 * rej_ref.mean() if len(rej_ref) else float("nan"),
+            "good_horizon_rejected_pct": (100.0 * rej_ref[reference_good].mean()
+                                          if reference_good.any() else float("nan")),
+            "n_horizon": int(len(rej_ref)),
+            "n_horizon_good": int(reference_good.sum()),
+        })
+    return pd.DataFrame(rows)
 
 
 def table_4_7(classifiers, paths, good, method, train_dataset, test_dataset, n_train_good, n_train_faulty,
               good_error_px, priors, covariance, unfit_reason=""):
     """Table 4.7 (thesis 4.5.7): TP / TN / FP / FN (per cent) of each verifier on the
-    test paths, beside the thesis's (:func:`skyline.confidence.verify.table_4_7`), with the method
+    test paths, beside the thesis's (:func:`verification_rates`), with the method
     and the data sets as columns and the class counts in the notes.
 
     Parameters
@@ -46,7 +138,7 @@ def table_4_7(classifiers, paths, good, method, train_dataset, test_dataset, n_t
     Table
     """
     good = np.asarray(good, dtype=bool)
-    table = verify.table_4_7(classifiers, paths, good)
+    table = verification_rates(classifiers, paths, good)
     table.insert(2, "method", method)
     table.insert(3, "train_dataset", train_dataset)
     table.insert(4, "test_dataset", test_dataset)
@@ -123,7 +215,7 @@ def table_5_1(classifiers, nohorizon, reference, reference_good, method, dataset
     """Table 5.1 (thesis 5.1): per verifier, the share of the paths of images without a
     horizon rejected (beside the thesis's 100 %, :data:`skyline.thesis.NO_HORIZON_5_1`)
     and the share of the true-horizon images of ``reference`` wrongly rejected
-    (:func:`skyline.confidence.verify.rejection_rates`).
+    (:func:`rejection_rates`).
 
     Parameters
     ----------
@@ -142,7 +234,7 @@ def table_5_1(classifiers, nohorizon, reference, reference_good, method, dataset
     -------
     Table
     """
-    table = verify.rejection_rates(classifiers, nohorizon, reference, reference_good)
+    table = rejection_rates(classifiers, nohorizon, reference, reference_good)
     table.insert(2, "method", method)
     table.insert(3, "no_horizon_dataset", dataset)
     table.insert(4, "horizon_dataset", reference_dataset)
