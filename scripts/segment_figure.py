@@ -16,10 +16,10 @@ import cv2  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from skyline.data.sky_mask import read_mask  # noqa: E402
+from skyline.data.sky_mask import read_truth_sky  # noqa: E402
 from skyline.data.image import load_image, to_rgb8  # noqa: E402
 from skyline.data.io import atomic_path, read_manifest, read_rasters  # noqa: E402
-from skyline.segment.masks import resize_sky, truth_sky  # noqa: E402
+from skyline.segment.masks import resize_sky  # noqa: E402
 from skyline.workflow import script_logging, threads  # noqa: E402
 
 PANEL_WIDTH = 240
@@ -58,9 +58,7 @@ with script_logging(snakemake) as log:
     for i, (ds, rec) in enumerate(picks):
         image = to_rgb8(load_image(rec["path"]))
         h, w = image.shape[:2]
-        path = rec.get("sky_mask_path", None)
-        mask = read_mask(path, (h, w)) if isinstance(path, str) and path else None
-        gt = truth_sky(rec["gt_rows"], h, bool(rec["has_horizon"]), mask)
+        gt = read_truth_sky(rec["gt_rows"], rec["has_horizon"], rec.get("sky_mask_path", None), (h, w))
         ph = max(1, int(round(h * PANEL_WIDTH / w)))
         small = cv2.resize(image, (PANEL_WIDTH, ph), interpolation=cv2.INTER_AREA)
         gt_small = resize_sky(gt, (ph, PANEL_WIDTH))

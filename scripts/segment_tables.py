@@ -16,10 +16,9 @@ os.environ.setdefault("OMP_NUM_THREADS", str(snakemake.threads))
 import numpy as np
 import pandas as pd
 
-from skyline.data.sky_mask import read_mask
+from skyline.data.sky_mask import read_truth_sky
 from skyline.data.io import atomic_path, read_manifest, read_rasters, read_table, write_timings
 from skyline.segment.evaluate import score_segmentation, summarize
-from skyline.segment.masks import truth_sky
 from skyline.report.segment import SEGMENT_TABLES, segmentation_tables
 from skyline.workflow import script_logging, threads
 
@@ -39,9 +38,7 @@ with script_logging(snakemake) as log:
         preds = {m: read_rasters(mask_files[ds, m]) for m in methods}
         for rec in test.itertuples(index=False):
             shape = (int(rec.height), int(rec.width))
-            path = getattr(rec, "sky_mask_path", None)
-            mask = read_mask(path, shape) if isinstance(path, str) and path else None
-            gt = truth_sky(rec.gt_rows, rec.height, bool(rec.has_horizon), mask)
+            gt = read_truth_sky(rec.gt_rows, rec.has_horizon, getattr(rec, "sky_mask_path", None), shape)
             for m in methods:
                 if rec.image_id not in preds[m]:
                     raise KeyError(f"{mask_files[ds, m]} lacks image {rec.image_id}")

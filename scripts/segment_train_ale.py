@@ -10,18 +10,11 @@ import time
 
 import pandas as pd
 
-from skyline.data.sky_mask import read_mask
+from skyline.data.sky_mask import read_truth_sky
 from skyline.data.image import load_image
 from skyline.data.io import atomic_path, read_manifest, skops_bytes
 from skyline.segment import ale
-from skyline.segment.masks import truth_sky
 from skyline.workflow import script_logging, threads
-
-
-def _truth(rec, image):
-    path = getattr(rec, "sky_mask_path", None)
-    mask = read_mask(path, image.shape[:2]) if isinstance(path, str) and path else None
-    return truth_sky(rec.gt_rows, image.shape[0], bool(rec.has_horizon), mask)
 
 
 with script_logging(snakemake) as log:
@@ -37,7 +30,7 @@ with script_logging(snakemake) as log:
     for rec in train.itertuples(index=False):
         image = load_image(rec.path)
         images.append(image)
-        skies.append(_truth(rec, image))
+        skies.append(read_truth_sky(rec.gt_rows, rec.has_horizon, getattr(rec, "sky_mask_path", None), image.shape))
     clf, info = ale.train_classifier(images, skies, params)
     seconds = time.perf_counter() - t0
     with atomic_path(snakemake.output.model) as tmp:

@@ -1,6 +1,7 @@
 """The chapter-6 methods on tiny scenes: ALE-style DP, FCN-8s and SegNet training, DCSI + DP."""
 
 import numpy as np
+import pandas as pd
 import pytest
 import torch
 
@@ -160,3 +161,66 @@ def test_saved_network_bytes_do_not_depend_on_the_file_name(tmp_path):
     for k, v in net.state_dict().items():
         assert torch.equal(back.state_dict()[k], v)
     assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_split_config_and_training_input_size():
+    from skyline.segment.training import split_config, training_input_size
+
+    cfg = {"epochs": 3, "learning_rate": 0.01, "work_width": 64, "widths": [4, 8], "head": 8}
+    params, net = split_config(cfg, seed=7)
+    assert (params.epochs, params.learning_rate, params.seed) == (3, 0.01, 7)
+    assert params.batch_size == TrainParams().batch_size       # not in the config: the default
+    assert net == {"widths": [4, 8], "head": 8} and "epochs" in cfg
+    # FCN: the median aspect (0.5, 0.5, 0.75 -> 0.5) at the work width
+    assert training_input_size("fcn8s", cfg, [50, 100, 75], [100, 200, 100]) == ((32, 64), 64)
+    assert training_input_size("fcn8s", {"work_width": 200}, [60], [100]) == ((120, 200), 200)
+    # a thin panorama: at least 32 rows
+    assert training_input_size("fcn32s", {"work_width": 64}, [10], [400]) == ((32, 64), 64)
+    # SegNet: its fixed input size whatever the images
+    assert training_input_size("segnet", {"input_size": [37, 50]}, [10], [400]) == ((37, 50), None)
+
+
+def test_training_card_records_the_final_epoch():
+    from skyline.segment.training import training_card
+
+    net = build_network("segnet", {"widths": [4], "convs": [1]})
+    hist = [dict(epoch=1, train_loss=0.9, val_loss=1.0, val_accuracy=0.5),
+            dict(epoch=2, train_loss=0.4, val_loss=0.6, val_accuracy=0.8)]
+    card = training_card(net, "segnet", {"widths": [4], "epochs": 2}, TrainParams(epochs=2), hist, "web", 5, (37, 50))
+    assert card["model"] == "segment_segnet" and card["method"] == "segnet" and card["train_dataset"] == "web"
+    assert (card["input_height"], card["input_width"], card["n_train_images"], card["epochs"]) == (37, 50, 5, 2)
+    assert (card["final_train_loss"], card["final_val_loss"], card["final_val_accuracy"]) == (0.4, 0.6, 0.8)
+    assert card["n_parameters"] == sum(p.numel() for p in net.parameters()) > 0
+    assert card["params"] == '{"epochs": 2, "widths": [4]}' and card["pretrained"] is False
+
+
+def test_read_truth_sky_prefers_the_mask_file(tmp_path):
+    import cv2
+
+    from skyline.data.sky_mask import read_truth_sky
+
+    rows = np.array([2, np.nan, 0], np.float32)
+    np.testing.assert_array_equal(read_truth_sky(rows, True, None, (4, 3)).sum(axis=0), [2, 4, 0])
+    np.testing.assert_array_equal(read_truth_sky(rows, False, float("nan"), (4, 3)).sum(axis=0), [2, 0, 0])
+    labels = np.full((4, 3), 255, np.uint8)
+    labels[0, :] = 0                                            # 0 = sky: the top row
+    cv2.imwrite(str(tmp_path / "mask.png"), labels)
+    sky = read_truth_sky(rows, True, str(tmp_path / "mask.png"), (4, 3, 3))
+    assert sky.dtype == bool and sky.sum() == 3 and sky[0].all()
+
+
+def test_figure_training_curve_draws_validation_only_when_measured():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from skyline.report.segment import figure_training_curve
+
+    h = pd.DataFrame({"epoch": [1, 2], "train_loss": [0.9, 0.4], "val_loss": [1.0, 0.6], "val_accuracy": [0.5, 0.8]})
+    fig = figure_training_curve(h, "fcn8s", "web", 5, 2)
+    assert len(fig.axes) == 2 and len(fig.axes[0].lines) == 2 and fig.axes[0].get_yscale() == "log"
+    assert "fcn8s trained from scratch on web (5 images, 2 epochs)" == fig.axes[0].get_title()
+    fig2 = figure_training_curve(h.assign(val_loss=np.nan, val_accuracy=np.nan), "segnet", "web", 5, 2)
+    assert len(fig2.axes) == 1 and len(fig2.axes[0].lines) == 1
+    plt.close("all")

@@ -38,6 +38,33 @@ def read_mask(path, shape, sky_value=0):
     return mask == sky_value
 
 
+def read_truth_sky(gt_rows, has_horizon, sky_mask_path, shape):
+    """The true sky mask of a manifest row: its sky mask file if it has one, else drawn
+    from its skyline (:func:`skyline.segment.masks.truth_sky`; thesis 6.3, the CH1 masks).
+
+    Parameters
+    ----------
+    gt_rows : array of float (W,)
+        The row's true skyline (NaN where none).
+    has_horizon : bool
+        Whether the image has a horizon (a column without a skyline is then sky).
+    sky_mask_path : str or None
+        The row's ``sky_mask_path`` (empty, None or NaN: no mask file).
+    shape : tuple of int
+        ``(H, W)`` of the image.
+
+    Returns
+    -------
+    ndarray of bool (H, W)
+        True = sky.
+    """
+    from skyline.segment.masks import truth_sky
+
+    path = sky_mask_path if isinstance(sky_mask_path, str) and sky_mask_path else None
+    mask = read_mask(path, tuple(shape[:2])) if path else None
+    return truth_sky(gt_rows, shape[0], bool(has_horizon), mask)
+
+
 def find_photo(folder, image_name=None):
     names = (image_name,) if image_name else PHOTO_NAMES
     for n in names:

@@ -9,7 +9,7 @@ import pandas as pd
 from skyline import thesis
 from skyline.report import Table
 
-__all__ = ["segmentation_tables", "SEGMENT_TABLES"]
+__all__ = ["segmentation_tables", "SEGMENT_TABLES", "figure_training_curve"]
 
 #: Post-processing -> (output key, title, thesis section) of Tables 6.1-6.3.
 SEGMENT_TABLES = {"pp1": ("t62", "Table 6.2: segmentation after Post-processing I", "6.3.5"),
@@ -72,3 +72,43 @@ def segmentation_tables(summary, methods, train_dataset, datasets):
                             pd_std=np.nan, pd_std_thesis=ts))
         tables[kind] = Table(pd.DataFrame(out), title, section, notes)
     return tables
+
+
+def figure_training_curve(history, arch, train_dataset, n_images, epochs):
+    """The training curve of a segmentation network trained from scratch (thesis 6.2.3 /
+    6.2.4; the thesis fine-tuned published weights and shows none): the training and
+    validation cross-entropy loss per epoch (log scale) and the validation pixel accuracy.
+
+    Parameters
+    ----------
+    history : DataFrame
+        A row per epoch: ``epoch``, ``train_loss``, ``val_loss``, ``val_accuracy`` (NaN
+        without a validation share, then only the training loss is drawn).
+    arch, train_dataset : str
+    n_images, epochs : int
+        The training images and epochs (title).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    h = history
+    fig, ax = plt.subplots(figsize=(6, 3.6))
+    handles = ax.plot(h["epoch"], h["train_loss"], label="training loss")
+    top = ax
+    if np.isfinite(h["val_loss"]).any():
+        handles += ax.plot(h["epoch"], h["val_loss"], label="validation loss")
+        ax2 = ax.twinx()
+        handles += ax2.plot(h["epoch"], h["val_accuracy"], color="tab:green", ls="--",
+                            label="validation pixel accuracy")
+        ax2.set_ylabel("validation pixel accuracy")
+        top = ax2
+    ax.set_xlabel("epoch")
+    ax.set_ylabel("cross-entropy loss")
+    ax.set_yscale("log")
+    ax.set_title(f"{arch} trained from scratch on {train_dataset} ({n_images} images, {int(epochs)} epochs)")
+    top.legend(handles=handles, loc="center right", fontsize=8)
+    fig.tight_layout()
+    return fig

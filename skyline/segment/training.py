@@ -9,6 +9,7 @@ Models are saved as a plain dict ``{"arch", "config", "state_dict", "history"}``
 loads with ``torch.load(..., weights_only=True)`` (no pickled objects).
 """
 
+import json
 import time
 from dataclasses import dataclass
 
@@ -24,7 +25,7 @@ from skyline.segment.segnet import SegNet
 
 __all__ = ["TrainParams", "ARCHITECTURES", "build_network", "prepare_batch", "train_network",
            "predict_sky_probability", "predict_sky", "save_network", "load_network",
-           "network_input_shape"]
+           "network_input_shape", "TRAIN_KEYS", "split_config", "training_input_size", "training_card"]
 
 ARCHITECTURES = {"fcn8s": FCN, "fcn16s": FCN, "fcn32s": FCN, "segnet": SegNet}
 _FCN_STRIDE = {"fcn8s": 8, "fcn16s": 16, "fcn32s": 32}
@@ -41,6 +42,105 @@ class TrainParams:
     val_fraction: float = 0.15
     flip: bool = True
     seed: int = 0
+
+
+#: The keys of a network's configuration that are training parameters (:class:`TrainParams`).
+TRAIN_KEYS = ("epochs", "batch_size", "learning_rate", "weight_decay", "val_fraction")
+
+
+def split_config(config, seed=0):
+    """A network's configuration split into its training parameters and its architecture's.
+
+    Parameters
+    ----------
+    config : dict
+        The config section of one network (thesis 6.2.3 / 6.2.4): :data:`TRAIN_KEYS`,
+        ``work_width`` (FCN) and the keyword arguments of the network.
+    seed : int
+        The training seed.
+
+    Returns
+    -------
+    params : TrainParams
+        The training parameters (defaults where ``config`` has none).
+    network : dict
+        The keyword arguments of :func:`build_network` (``config`` without the training
+        keys and ``work_width``).
+    """
+    params = TrainParams(**{k: config[k] for k in TRAIN_KEYS if k in config}, seed=int(seed))
+    return params, {k: v for k, v in config.items() if k not in TRAIN_KEYS + ("work_width",)}
+
+
+def training_input_size(arch, config, heights, widths):
+    """The size the training images are fed at.
+
+    SegNet works at one fixed input size (thesis 6.2.4, ``config["input_size"]``); FCN
+    takes any size (6.2.3), and is trained at ``config["work_width"]`` with the median
+    aspect ratio of the training images.
+
+    Parameters
+    ----------
+    arch : str
+        ``"segnet"`` or an FCN (``"fcn8s"``, ``"fcn16s"``, ``"fcn32s"``).
+    config : dict
+        The network's config section.
+    heights, widths : array of int
+        The training images' sizes.
+
+    Returns
+    -------
+    input_size : tuple of int
+        ``(h, w)``, ``h`` at least 32.
+    work_width : int or None
+        The width FCN works at (None for SegNet, whose input size is fixed).
+    """
+    if arch == "segnet":
+        return tuple(int(v) for v in config["input_size"]), None
+    work_width = int(config["work_width"])
+    aspect = float(np.median(np.asarray(heights) / np.asarray(widths)))
+    return (max(32, int(round(aspect * work_width))), work_width), work_width
+
+
+def training_card(model, arch, config, params, history, train_dataset, n_train_images, input_size):
+    """The model card of a trained segmentation network (thesis 6.2.3 / 6.2.4).
+
+    Parameters
+    ----------
+    model : torch.nn.Module
+        The trained network.
+    arch : str
+        Its architecture.
+    config : dict
+        Its config section (recorded as sorted JSON).
+    params : TrainParams
+        Its training parameters.
+    history : list of dict
+        :func:`train_network`'s curve without the wall-clock ``seconds`` (``train_loss``,
+        ``val_loss``, ``val_accuracy`` per epoch).
+    train_dataset : str
+    n_train_images : int
+    input_size : tuple of int
+        ``(h, w)`` it was trained at.
+
+    Returns
+    -------
+    dict
+        ``model``, ``method``, ``train_dataset``, ``n_train_images``, ``input_height``,
+        ``input_width``, ``n_parameters``, ``epochs``, the final training / validation loss
+        and validation pixel accuracy, ``pretrained`` (False: no published weights here)
+        and ``params`` (the config as JSON).
+    """
+    last = history[-1]
+    return {
+        "model": f"segment_{arch}", "method": arch, "train_dataset": train_dataset,
+        "n_train_images": int(n_train_images), "input_height": int(input_size[0]),
+        "input_width": int(input_size[1]),
+        "n_parameters": int(sum(p.numel() for p in model.parameters())),
+        "epochs": int(params.epochs), "final_train_loss": float(last["train_loss"]),
+        "final_val_loss": float(last["val_loss"]),
+        "final_val_accuracy": float(last["val_accuracy"]),
+        "pretrained": False,
+        "params": json.dumps(config, sort_keys=True)}
 
 
 def build_network(arch, config=None):
