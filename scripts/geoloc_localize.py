@@ -25,8 +25,6 @@ and ``timings`` (image_id, method, seconds (search), seconds_panorama float64;
 :func:`skyline.data.io.write_timings`).
 """
 
-import time
-
 import numpy as np
 import pandas as pd
 
@@ -47,18 +45,9 @@ with script_logging(snakemake) as log:
     if missing:
         raise BadInputError(manifest_file, f"geo-localization needs manifest column(s) {missing}")
     scores = read_rasters(snakemake.input.rasters) if p.score.startswith("dcsi") else None
-    method = {"dcsi": f"{p.model}-dcsi", "dcsi_contrast": f"{p.model}-dcsi-contrast",
-              "dcsi_reaches": f"{p.model}-dcsi-reaches", "oracle": "oracle"}[p.score]
+    method, search, reach_m = geoloc.experiment_setup(p.score, p.model, p.window_deg, p.pso, p.contrast_px,
+                                                      p.max_distance_m, p.reaches)
     dataset = snakemake.wildcards.dataset
-    search = dict(window_deg=tuple(p.window_deg), **p.pso)
-    if p.score == "dcsi_contrast":
-        search.update(fitness="contrast", contrast_px=float(p.contrast_px))
-    reaches = [float(p.max_distance_m)]
-    if p.score == "dcsi_reaches":
-        reaches += [float(r) for r in p.reaches["max_distance_m"] if float(r) < float(p.max_distance_m)]
-        polish = p.reaches["polish_deg"]
-        search.update(fitness="capped", cap_px=float(p.reaches["cap_px"]),
-                      polish_deg=tuple(polish) if polish is not None else None)
     dems = {}
 
     def dem_of(spec):
@@ -74,29 +63,19 @@ with script_logging(snakemake) as log:
                 raise BadInputError(snakemake.input.rasters, f"no DCSI for image {row.image_id}")
             score = scores[row.image_id].astype(np.float64)
         else:
-            # gt_rows are first terrain rows: the continuous skyline lies half a row above
-            score = geoloc.gaussian_band_score(np.asarray(row.gt_rows) - 0.5, row.height,
-                                               p.oracle_sigma_px)
+            score = geoloc.oracle_score(row.gt_rows, row.height, p.oracle_sigma_px)
         if score.shape != (row.height, row.width):
             raise BadInputError(snakemake.input.get("rasters", manifest_file),
                                 f"score map of {row.image_id} is {score.shape}, the image "
                                 f"{(row.height, row.width)}")
-        t0 = time.perf_counter()
-        panos = [geoloc.photo_panorama(row, dem_of(row.dem_path), refraction=p.refraction,
-                                       radius_m=p.radius_m, max_distance_m=reach,
-                                       n_azimuths=p.n_azimuths, interpolation=p.interpolation,
-                                       resample=p.resample) for reach in reaches]
-        pano = panos if p.score == "dcsi_reaches" else panos[0]
-        t_pano = time.perf_counter() - t0
-        truth = (row.yaw_deg, row.pitch_deg, row.roll_deg)
-        prior = (row.prior_yaw_deg, row.prior_pitch_deg, row.prior_roll_deg)
-        rec = geoloc.experiment_record(score, pano, row.fov_deg, prior, truth, row.gt_rows,
-                                       seed=int(p.seed) * 100_003 + k, **search)
-        rec.update(image_id=row.image_id, method=method, dataset=dataset, seconds_panorama=t_pano)
-        recs.append(rec)
+        rec = geoloc.localize_photo(row, score, dem_of(row.dem_path), reach_m, search,
+                                    seed=int(p.seed) * 100_003 + k, several=p.score == "dcsi_reaches",
+                                    refraction=p.refraction, radius_m=p.radius_m, n_azimuths=p.n_azimuths,
+                                    interpolation=p.interpolation, resample=p.resample)
+        recs.append(dict(image_id=row.image_id, method=method, dataset=dataset, **rec))
         log.info("%s %s: errors yaw %.3f pitch %.3f roll %.3f deg, %.2f px, %.2f s (+%.2f s panorama)",
                  method, row.image_id, rec["yaw_err"], rec["pitch_err"], rec["roll_err"],
-                 rec["pixel_error"], rec["seconds"], t_pano)
+                 rec["pixel_error"], rec["seconds"], rec["seconds_panorama"])
     if not recs:
         raise BadInputError(manifest_file, "the manifest has no images to localize")
     df = pd.DataFrame(recs)

@@ -257,3 +257,59 @@ def test_the_package_exports_localize_and_detect():
     from skyline.geoloc.localize import localize
 
     assert skyline.localize is localize and skyline.detect is detect
+
+
+def test_experiment_setup_of_each_score():
+    reaches = {"max_distance_m": [20_000, 5_000, 90_000], "cap_px": 12, "polish_deg": [1.0, 0.5, 0.5]}
+    pso = {"n_particles": 10, "n_iterations": 5}
+    method, search, reach = geoloc.experiment_setup("dcsi", "svm", [5, 3, 2], pso, 8, 40_000, reaches)
+    assert method == "svm-dcsi" and reach == [40_000.0]
+    assert search == {"window_deg": (5, 3, 2), "n_particles": 10, "n_iterations": 5}
+    method, search, reach = geoloc.experiment_setup("dcsi_contrast", "cnn", [5, 3, 2], pso, 6, 40_000, reaches)
+    assert method == "cnn-dcsi-contrast" and search["fitness"] == "contrast" and search["contrast_px"] == 6.0
+    method, search, reach = geoloc.experiment_setup("dcsi_reaches", "svm", [5, 3, 2], pso, 8, 40_000, reaches)
+    # the full reach first, then the shorter ones only
+    assert method == "svm-dcsi-reaches" and reach == [40_000.0, 20_000.0, 5_000.0]
+    assert (search["fitness"], search["cap_px"], search["polish_deg"]) == ("capped", 12.0, (1.0, 0.5, 0.5))
+    _, search, _ = geoloc.experiment_setup("dcsi_reaches", "svm", [5, 3, 2], pso, 8, 40_000,
+                                           {**reaches, "polish_deg": None})
+    assert search["polish_deg"] is None
+    method, search, reach = geoloc.experiment_setup("oracle", "svm", [5, 3, 2], pso, 8, 40_000, reaches)
+    assert method == "oracle" and "fitness" not in search and reach == [40_000.0]
+    assert pso == {"n_particles": 10, "n_iterations": 5}           # not modified
+    with pytest.raises(ValueError, match="unknown geo-localization score"):
+        geoloc.experiment_setup("edges", "svm", [5, 3, 2], pso, 8, 40_000, reaches)
+
+
+def test_oracle_score_peaks_half_a_row_above_the_first_terrain_row():
+    gt = np.array([10.0, np.nan, 3.0])
+    s = geoloc.oracle_score(gt, 20, 1.5)
+    assert s.shape == (20, 3) and (s[:, 1] == 0).all()
+    # rows 9 and 10 are equally far from 9.5: the two maxima of the first column
+    assert s[9, 0] == pytest.approx(s[10, 0]) and s[9, 0] == s[:, 0].max()
+    assert s[2, 2] == pytest.approx(s[3, 2]) and s[2, 2] == pytest.approx(np.exp(-0.5 * (0.5 / 1.5) ** 2))
+
+
+def test_localize_photo_renders_and_finds_the_oracle_pose(pano):
+    from collections import namedtuple
+
+    dem, _ = pano
+    truth, prior = (120.0, 4.0, 1.0), (121.0, 3.0, 0.5)
+    fov = fov_from_focal(FOCAL, W)
+    z = geoloc.camera_height(dem, LAT, LON)
+    kw = dict(radius_m=30_000, n_azimuths=3600, min_distance_m=geolocate.MIN_DISTANCE_M)
+    pan = geoloc.camera_panorama(dem, LAT, LON, z, **kw)
+    from skyline.geoloc.projection import pixel_rows
+
+    gt = pixel_rows(skyline_rows(pan, truth, H, W, fov), H)
+    Row = namedtuple("Row", "lat lon alt_m fov_deg yaw_deg pitch_deg roll_deg prior_yaw_deg prior_pitch_deg "
+                            "prior_roll_deg gt_rows")
+    row = Row(LAT, LON, z, fov, *truth, *prior, gt)
+    score = geoloc.oracle_score(gt, H, 1.5)
+    search = dict(window_deg=(3.0, 3.0, 3.0), n_particles=20, n_iterations=40)
+    rec = geoloc.localize_photo(row, score, dem, [30_000.0], search, seed=3, **kw)
+    assert rec["seconds_panorama"] > 0 and rec["reach_index"] == 0
+    assert rec["max_err"] < 0.3 and rec["pixel_error"] < 1.0 and rec["prior_max_err"] == pytest.approx(1.0)
+    # the same as rendering the panorama oneself and calling experiment_record
+    ref = geoloc.experiment_record(score, pan, fov, prior, truth, gt, seed=3, **search)
+    assert rec["yaw_deg"] == ref["yaw_deg"] and rec["fitness"] == ref["fitness"]

@@ -60,6 +60,10 @@ __all__ = [
     "prepared_dem",
     "gaussian_band_score",
     "experiment_record",
+    "SCORES",
+    "experiment_setup",
+    "oracle_score",
+    "localize_photo",
     "table_7_1",
     "table_7_2",
     "summary_table",
@@ -480,6 +484,124 @@ def experiment_record(score, pano, fov_deg, prior, truth, gt_rows, seed=0, **sea
         history_pitch=res.pso.history_x[:, 1].astype(np.float64),
         history_roll=res.pso.history_x[:, 2].astype(np.float64),
     )
+    return rec
+
+
+#: The score maps of the experiment: eq. 7.1 on the DCSI (the thesis), on the DCSI's
+#: contrast across the skyline, the capped distance over several reaches (ours) and a
+#: band around the true skyline (isolates the search from the classifier).
+SCORES = ("dcsi", "dcsi_contrast", "dcsi_reaches", "oracle")
+
+
+def experiment_setup(score, model, window_deg, pso, contrast_px, max_distance_m, reaches):
+    """The method name, the search keywords and the horizon reaches of one score map of
+    the geo-localization experiment (thesis 7.2.2; ours where named).
+
+    Parameters
+    ----------
+    score : str
+        One of :data:`SCORES`.
+    model : str
+        The patch classifier of the DCSI (``"svm"`` / ``"cnn"``).
+    window_deg : sequence of float
+        The search window around the prior (yaw, pitch, roll; 7.1.2).
+    pso : dict
+        The :func:`localize` keywords of the swarm (``n_particles``, ``n_iterations`` ...).
+    contrast_px : float
+        The contrast band of ``"dcsi_contrast"`` (:func:`orientation_fitness`).
+    max_distance_m : float
+        The reach of the rendered horizon (7.1.3).
+    reaches : dict
+        ``max_distance_m`` (the shorter reaches searched by ``"dcsi_reaches"``; longer ones
+        are dropped), ``cap_px`` and ``polish_deg`` (:func:`localize_reaches`).
+
+    Returns
+    -------
+    method : str
+        The method name of the results (``"<model>-dcsi"``, ``"<model>-dcsi-contrast"``,
+        ``"<model>-dcsi-reaches"``, ``"oracle"``).
+    search : dict
+        The keywords of :func:`experiment_record`.
+    reach_m : list of float
+        The horizons' reaches, the full one first.
+    """
+    if score not in SCORES:
+        raise ValueError(f"unknown geo-localization score {score!r}; choose one of {list(SCORES)}")
+    method = {"dcsi": f"{model}-dcsi", "dcsi_contrast": f"{model}-dcsi-contrast",
+              "dcsi_reaches": f"{model}-dcsi-reaches", "oracle": "oracle"}[score]
+    search = dict(window_deg=tuple(window_deg), **pso)
+    if score == "dcsi_contrast":
+        search.update(fitness="contrast", contrast_px=float(contrast_px))
+    reach_m = [float(max_distance_m)]
+    if score == "dcsi_reaches":
+        reach_m += [float(r) for r in reaches["max_distance_m"] if float(r) < float(max_distance_m)]
+        polish = reaches["polish_deg"]
+        search.update(fitness="capped", cap_px=float(reaches["cap_px"]),
+                      polish_deg=tuple(polish) if polish is not None else None)
+    return method, search, reach_m
+
+
+def oracle_score(gt_rows, height, sigma):
+    """The oracle score map of the experiment: :func:`gaussian_band_score` around the true
+    skyline, which isolates the search (7.1.2) from the classifier.
+
+    Parameters
+    ----------
+    gt_rows : array of float (W,)
+        The first terrain row per column (NaN where none).
+    height : int
+    sigma : float
+        The band's width in rows.
+
+    Returns
+    -------
+    ndarray of float64 (height, W)
+        Centred half a row above ``gt_rows``: the first terrain rows lie below the
+        continuous skyline.
+    """
+    return gaussian_band_score(np.asarray(gt_rows) - 0.5, height, sigma)
+
+
+def localize_photo(row, score, dem, reach_m, search, seed=0, several=False, **panorama):
+    """One photo of the experiment: its panoramas rendered from the DEM (7.1.3), then
+    :func:`experiment_record` (7.2.2).
+
+    Parameters
+    ----------
+    row : namedtuple
+        A manifest row (``lat``, ``lon``, ``alt_m``, ``fov_deg``, ``yaw_deg`` /
+        ``pitch_deg`` / ``roll_deg``, ``prior_*_deg``, ``gt_rows``; ``refraction`` if
+        recorded, :func:`photo_panorama`).
+    score : ndarray (H, W)
+        Its score map.
+    dem : DEM
+        The void-free DEM around it (:func:`prepared_dem`).
+    reach_m : list of float
+        The horizons' reaches (:func:`experiment_setup`).
+    search : dict
+        The keywords of :func:`experiment_record`.
+    seed : int
+        The swarm's seed.
+    several : bool
+        Search every reach (:func:`localize_reaches`) rather than the first only.
+    **panorama
+        The keywords of :func:`camera_panorama` (``refraction``, ``radius_m``,
+        ``n_azimuths``, ``interpolation``, ``resample``).
+
+    Returns
+    -------
+    dict
+        :func:`experiment_record`'s, and ``seconds_panorama`` (wall clock of the
+        rendering; not a result).
+    """
+    t0 = time.perf_counter()
+    panos = [photo_panorama(row, dem, max_distance_m=reach, **panorama) for reach in reach_m]
+    t_pano = time.perf_counter() - t0
+    truth = (row.yaw_deg, row.pitch_deg, row.roll_deg)
+    prior = (row.prior_yaw_deg, row.prior_pitch_deg, row.prior_roll_deg)
+    rec = experiment_record(score, panos if several else panos[0], row.fov_deg, prior, truth, row.gt_rows,
+                            seed=seed, **search)
+    rec["seconds_panorama"] = t_pano
     return rec
 
 
