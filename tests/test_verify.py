@@ -211,3 +211,58 @@ def test_fit_rejects_labels_outside_the_classes():
     with pytest.raises(ValueError, match="not among the classes"):
         verify.fit_gaussian([[0.0], [1.0], [2.0]], ["good", "faulty", "no_horizon"], features=("cost_mean",),
                             classes=("faulty", "good"))
+
+
+def _three_class_paths(rng, n=20):
+    paths = pd.DataFrame({"method": ["svm-dcsi"] * (2 * n) + ["cnn-dcsi"] * 3,
+                          "error": np.r_[np.full(n, 1.0), np.full(n, 20.0), np.full(3, 1.0)],
+                          "cost_mean": np.r_[rng.normal(0.1, 0.01, n), rng.normal(0.5, 0.01, n), np.zeros(3)],
+                          "cost_std": np.r_[rng.normal(0.05, 0.005, n), rng.normal(0.1, 0.005, n), np.zeros(3)]})
+    nohorizon = pd.DataFrame({"method": ["svm-dcsi"] * (n + 1), "cost_mean": np.r_[rng.normal(0.9, 0.01, n), np.nan],
+                              "cost_std": np.r_[rng.normal(0.4, 0.01, n), np.nan]})
+    return paths, nohorizon
+
+
+def test_three_class_samples_labels_and_drops_missing_paths(rng):
+    paths, nohorizon = _three_class_paths(rng)
+    X, y = verify.three_class_samples([(paths, None)], nohorizon, "svm-dcsi", good_error_px=5.0)
+    assert X.shape == (60, 2) and np.isfinite(X).all()           # the NaN no-horizon path is left out
+    assert list(y) == [verify.GOOD] * 20 + [verify.FAULTY] * 20 + [verify.NO_HORIZON] * 20
+    np.testing.assert_array_equal(X[:20, 0], paths["cost_mean"][:20])
+    # the label follows the eq. 4.1 threshold
+    _, y = verify.three_class_samples([(paths, None)], nohorizon, "svm-dcsi", good_error_px=25.0)
+    assert (y[:40] == verify.GOOD).all()
+    X, y = verify.three_class_samples([(paths, None)], nohorizon, "cnn-dcsi")
+    assert len(X) == 3 and (y == verify.GOOD).all()
+
+
+def test_fit_three_class_on_separated_classes(rng):
+    paths, nohorizon = _three_class_paths(rng)
+    X, y = verify.three_class_samples([(paths, None)], nohorizon, "svm-dcsi")
+    clf, summary = verify.fit_three_class(X, y, seed=0)
+    assert clf.classes == (verify.FAULTY, verify.GOOD, verify.NO_HORIZON)
+    assert summary["classes"] == "faulty,good,no_horizon" and summary["cv5_accuracy"] == 100.0
+    assert summary["n_good"] == summary["n_faulty"] == summary["n_no_horizon"] == 20
+    assert summary["good_cost_mean"] == pytest.approx(X[:20, 0].mean())
+    assert summary["no_horizon_cost_std"] == pytest.approx(X[40:, 1].mean())
+    assert summary["cv5_recall_faulty"] == 100.0
+    assert list(summary)[:2] == ["classes", "cv5_accuracy"]
+    # without the no-horizon paths: two classes
+    clf, summary = verify.fit_three_class(X[:40], y[:40])
+    assert clf.classes == (verify.FAULTY, verify.GOOD) and "n_no_horizon" not in summary
+    with pytest.raises(ValueError, match="need good paths"):
+        verify.fit_three_class(X[20:], y[20:])
+    with pytest.raises(ValueError, match="need good paths"):
+        verify.fit_three_class(X[:20], y[:20])
+
+
+def test_cross_val_predict_leaves_folds_without_a_class_unpredicted():
+    jitter = np.r_[np.linspace(0, 0.1, 10), np.linspace(0, 0.1, 10), 0.0]
+    X = np.c_[np.r_[np.zeros(10), np.ones(10), 5.0] + jitter, np.r_[np.zeros(10), np.ones(10), 5.0] - jitter ** 2]
+    y = np.array(["a"] * 10 + ["b"] * 10 + ["c"], dtype=object)
+    pred = verify.cross_val_predict(X[:20], y[:20], ("a", "b"), n_folds=5, seed=1)
+    assert list(pred) == list(y[:20])
+    # "c" has one sample: its own fold's training part lacks it, so that fold has no prediction
+    pred = verify.cross_val_predict(X, y, ("a", "b", "c"), n_folds=5, seed=1, covariance="pooled")
+    assert pred[20] == "" and (pred == "").sum() == 5
+    assert all(p in ("", t) for p, t in zip(pred, y))

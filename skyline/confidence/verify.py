@@ -67,6 +67,9 @@ __all__ = [
     "confusion_rates",
     "path_errors",
     "cross_val_rates",
+    "three_class_samples",
+    "cross_val_predict",
+    "fit_three_class",
     "LABELS",
     "classifiers_to_bytes",
     "classifiers_from_bytes",
@@ -415,6 +418,120 @@ def cross_val_rates(table, good, n_folds=5, seed=0, priors="equal", classifiers=
             pred[test] = predict(clf, Xf[test]) == GOOD
         out[name] = confusion_rates(pred, good)
     return out
+
+
+def three_class_samples(labelled, nohorizon, method, good_error_px=5.0):
+    """The training samples of a three-class verifier (``skyline detect``): ``good`` /
+    ``faulty`` paths of images with a horizon (eq. 4.1 error <= ``good_error_px``, 4.5.7)
+    and ``no_horizon`` paths of images without one (5.1).
+
+    Parameters
+    ----------
+    labelled : sequence of (DataFrame, DataFrame)
+        ``(paths, manifest)`` of each data set with a horizon: Paths tables (``method``,
+        ``cost_mean``, ``cost_std``, ``rows`` or ``error``) and their manifests
+        (``gt_rows``, :func:`path_errors`).
+    nohorizon : DataFrame
+        The paths of the images without a horizon.
+    method : str
+        The detection method whose paths are used (rows of the ``method`` columns).
+    good_error_px : float
+
+    Returns
+    -------
+    X : ndarray of float64 (n, 2)
+        ``cost_mean``, ``cost_std`` (eqs. 4.4 / 4.5) of the paths with finite statistics.
+    y : ndarray of object (n,)
+        Their classes (:data:`GOOD`, :data:`FAULTY`, :data:`NO_HORIZON`).
+    """
+    X, y = [], []
+    for paths, manifest in labelled:
+        sel = paths[paths["method"] == method].reset_index(drop=True)
+        good = label_good(path_errors(sel, manifest), good_error_px)
+        X.append(feature_matrix(sel))
+        y.append(np.where(good, GOOD, FAULTY))
+    nh = nohorizon[nohorizon["method"] == method]
+    X = np.vstack(X + [feature_matrix(nh)])
+    y = np.concatenate(y + [np.full(len(nh), NO_HORIZON)]).astype(object)
+    ok = np.isfinite(X).all(axis=1)
+    return X[ok], y[ok]
+
+
+def cross_val_predict(X, y, classes, n_folds=5, seed=0, priors="equal", covariance="full"):
+    """Cross-validated predictions of a Gaussian verifier (4.5.7), folds stratified by class.
+
+    Parameters
+    ----------
+    X : ndarray (n, d)
+    y : ndarray (n,)
+        Class names.
+    classes : tuple of str
+        The classes fitted.
+    n_folds : int
+    seed : int
+        The folds' seed.
+    priors, covariance : str
+        As in :func:`fit_gaussian`.
+
+    Returns
+    -------
+    ndarray of object (n,)
+        Each sample's class predicted by the classifier fitted on the other folds; ``""``
+        in a fold whose training part lacks a class (no prediction).
+    """
+    rng = np.random.default_rng(seed)
+    fold = np.empty(len(y), dtype=int)
+    for cls in classes:
+        idx = rng.permutation(np.flatnonzero(y == cls))
+        fold[idx] = np.arange(len(idx)) % n_folds
+    pred = np.full(len(y), "", dtype=object)
+    for f in range(n_folds):
+        tr = fold != f
+        if all((y[tr] == c).any() for c in classes) and (fold == f).any():
+            clf = fit_gaussian(X[tr], y[tr], classes=classes, priors=priors, covariance=covariance)
+            pred[fold == f] = predict(clf, X[fold == f])
+    return pred
+
+
+def fit_three_class(X, y, seed=0, priors="equal", covariance="full"):
+    """The verifier of ``skyline detect``: a 2-D Gaussian classifier (4.5.7) of the classes
+    that have samples among ``good``, ``faulty`` and ``no_horizon`` (5.1), with its 5-fold
+    cross-validated accuracy.
+
+    Parameters
+    ----------
+    X, y : ndarray
+        :func:`three_class_samples`.
+    seed : int
+        The cross-validation folds' seed.
+    priors, covariance : str
+        As in :func:`fit_gaussian`.
+
+    Returns
+    -------
+    clf : GaussianClassifier
+    summary : dict
+        ``classes`` (comma-separated), ``cv5_accuracy`` (per cent) and per class ``n_<c>``,
+        ``<c>_cost_mean``, ``<c>_cost_std`` (the class mean) and ``cv5_recall_<c>``.
+
+    Raises
+    ------
+    ValueError
+        Without good samples or without another class.
+    """
+    # the classes that have paths (a data set where every path is good has no "faulty")
+    classes = tuple(c for c in (FAULTY, GOOD, NO_HORIZON) if (y == c).any())
+    if GOOD not in classes or len(classes) < 2:
+        raise ValueError(f"need good paths and another class, have {classes}")
+    clf = fit_gaussian(X, y, classes=classes, priors=priors, covariance=covariance)
+    pred = cross_val_predict(X, y, classes, 5, seed, priors, covariance)
+    summary = dict(classes=",".join(classes), cv5_accuracy=100.0 * float(np.mean(pred == y)))
+    for c, cls in enumerate(classes):
+        summary[f"n_{cls}"] = int(clf.counts[c])
+        summary[f"{cls}_cost_mean"] = float(clf.means[c, 0])
+        summary[f"{cls}_cost_std"] = float(clf.means[c, 1])
+        summary[f"cv5_recall_{cls}"] = 100.0 * float(np.mean(pred[y == cls] == cls))
+    return clf, summary
 
 
 # --------------------------------------------------------------------------- files
