@@ -68,3 +68,33 @@ def test_classified_variants_prefer_scored_line_and_fill_gaps():
     # border columns are dummy nodes (Canny has no edges there)
     c = classified_edge_cost(ep, dummy_cost=7.0)
     assert np.all(c[:, 0] == 7.0) and np.all(c[:, -1] == 7.0)
+
+
+LIE = dict(delta=1, tog=4, edge_cost=1.0, dummy_cost=10.0, fallback_cost=1e6, canny_sigma=2 ** 0.5,
+           canny_percent_not_edges=0.7)
+COSTS = dict(w1=0.5, w2=0.5, gradient_sigma=2.0, tog=4, edge_cost=1.0, dummy_cost=10.0)
+DP = dict(delta=1, link_weight=0.0, intra_stage=False)   # no smoothing: the paths follow the sine
+
+
+def test_edge_method_paths_follow_the_step_and_fall_back_without_edges():
+    from skyline.edges.paths import EDGE_METHODS, edge_method_paths
+    from skyline.data.metrics import mean_abs_error
+
+    img, rows = _step_image()
+    eplus = np.zeros(img.shape, bool)
+    eplus[rows, np.arange(80)] = True                # the classified edges lie on the skyline
+    scores = np.where(eplus, 1.0, 0.0)
+    before = img.copy()
+    out = edge_method_paths(img, eplus, scores, LIE, COSTS, DP)
+    assert tuple(out) == EDGE_METHODS and np.array_equal(img, before)
+    for name, (r, seconds, fell_back) in out.items():
+        assert mean_abs_error(r.rows, rows) <= 1.0, name
+        assert seconds > 0 and fell_back is False, name
+    # the classified paths: exactly the edges they are given, at the edge cost
+    r = out["cls_edges"][0]
+    np.testing.assert_array_equal(r.rows, rows)
+    # no classified edge at all: the classified methods cross the image at the fallback cost
+    out = edge_method_paths(img, np.zeros(img.shape, bool), np.zeros(img.shape), LIE, COSTS, DP)
+    assert all(out[m][2] for m in ("cls_edges", "cls_scores", "cls_scores_gr"))
+    assert not out["lie"][2] and not out["gr"][2]
+    assert out["cls_edges"][0].total_cost >= LIE["fallback_cost"]
