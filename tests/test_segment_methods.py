@@ -224,3 +224,26 @@ def test_figure_training_curve_draws_validation_only_when_measured():
     fig2 = figure_training_curve(h.assign(val_loss=np.nan, val_accuracy=np.nan), "segnet", "web", 5, 2)
     assert len(fig2.axes) == 1 and len(fig2.axes[0].lines) == 1
     plt.close("all")
+
+
+def test_segment_sky_dispatches_to_each_method():
+    from skyline.segment.predict import segment_sky
+
+    images, skies, rows = _scenes(5)
+    settings = dict(work_width=64, n_rectangles=20, samples_per_image=400, n_trees=20, delta=4)
+    clf, _ = ale.train_classifier(images[:3], skies[:3], ale.ALEParams(**settings, seed=0))
+    sky, prow = segment_sky(images[3], "ale", clf, settings, seed=0)
+    ref_sky, ref_rows = ale.segment_ale(clf, images[3], ale.ALEParams(**settings, seed=0))
+    np.testing.assert_array_equal(sky, ref_sky)
+    np.testing.assert_array_equal(prow, ref_rows)
+    assert prow.dtype == np.float32 and mean_abs_error(prow, rows[3]) < 1.5
+    # a network: the first non-sky row of its mask
+    net = build_network("fcn8s", dict(widths=(4, 4, 8, 8, 8), head=8))
+    sky, prow = segment_sky(images[3], "fcn8s", net, work_width=32)
+    assert sky.shape == images[3].shape[:2] and prow.shape == (64,)
+    from skyline.segment import rows_from_sky
+
+    np.testing.assert_array_equal(prow, rows_from_sky(sky).astype(np.float32))
+    with pytest.raises(ValueError, match="unknown segmentation method"):
+        segment_sky(images[3], "svm", clf)
+
