@@ -11,14 +11,12 @@ against the manifest's ``gt_rows``; NaN without a horizon). The rule
 
 import json
 
-import numpy as np
 import pandas as pd
 
-from skyline.edgeless import dcsi, fusion
-from skyline.detection import DetectParams, detect, parse_method
-from skyline.data.image import load_image, to_gray
+from skyline import selection
+from skyline.edgeless import dcsi
+from skyline.data.image import load_image
 from skyline.data.io import read_manifest, write_paths
-from skyline.data.metrics import mean_abs_error
 from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:
@@ -28,29 +26,14 @@ with script_logging(snakemake) as log:
     p = snakemake.params
     card = json.loads(open(snakemake.input.card).read())
     par = card["parameters"]
-    params = DetectParams(score_norm=par["score_norm"], m=par["m"], c=par["c"], boost=par["boost"], w2=par["w2"],
-                          delta=par["delta"], link_weight=par["link_weight"], partial=p.partial,
-                          max_work_pixels=None)  # score / edges are given at the photo's size
+    params = selection.card_params(par, p.partial)
     models = {k: dcsi.load_model(snakemake.input[k])[0] for k in ("svm", "cnn")}
     man = read_manifest(snakemake.input.manifest)
     man = man[man["split"].isin(list(p.splits))]
     rows = []
     for rec in man.itertuples(index=False):
-        image = load_image(rec.path)
-        gray = to_gray(image)
-        scores, edges = {}, {}
-        for method in p.methods:
-            clf, _, fu = parse_method(method)
-            if clf not in scores:
-                scores[clf] = dcsi.dcsi(gray, models[clf], par["score_norm"])
-            if fu in ("canny", "msee") and fu not in edges:
-                edges[fu] = fusion.edge_map(gray, fu, par)
-            det = detect(image, method, params, model=models[clf], score=scores[clf], edges=edges.get(fu),
-                         verifier=None)
-            gt = np.asarray(rec.gt_rows, dtype=np.float64) if rec.gt_rows is not None else None
-            has_gt = gt is not None and gt.size and np.isfinite(gt).any()
-            rows.append(dict(det.as_record(rec.image_id), dataset=p.dataset,
-                             error=mean_abs_error(det.rows, gt) if has_gt else float("nan")))
+        rows += selection.verifier_paths(load_image(rec.path), rec.gt_rows, p.methods, models, par, params,
+                                         image_id=rec.image_id, labels={"dataset": p.dataset})
     df = pd.DataFrame(rows).drop(columns=["confidence", "verdict", "seconds"])  # timing: the benchmark file
     write_paths(df, snakemake.output.paths)
     log.info("%s: %d paths of %d images (%s)", p.dataset, len(df), len(man), ", ".join(p.methods))

@@ -14,14 +14,17 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
 import pandas as pd
 
-from skyline.detection import PROBE_POINTS, parse_method, probe_image
+from skyline.detection import PROBE_POINTS, DetectParams, detect, parse_method, probe_image
 from skyline.dp import shortest_path
 from skyline.edgeless import dcsi, fusion
+from skyline.data.image import to_gray
 from skyline.data.metrics import mean_abs_error
 
-__all__ = ["candidate_errors", "selection_table", "model_entry", "shipped_card"]
+__all__ = ["candidate_errors", "selection_table", "model_entry", "shipped_card", "card_params",
+           "verifier_paths"]
 
 
 def candidate_errors(gray, gt_rows, models, methods, dcsi_params, fusion_params):
@@ -174,3 +177,71 @@ def shipped_card(table, entries, dcsi_params, fusion_params, select_on, version)
         "selection_datasets": list(select_on),
         "selection": table.to_dict(orient="records"),
     }
+
+
+def card_params(parameters, partial):
+    """The :class:`skyline.detection.DetectParams` of a model card's parameters.
+
+    Parameters
+    ----------
+    parameters : dict
+        The card's ``parameters`` (:func:`shipped_card`).
+    partial : dict or None
+        The visible-extent settings (thesis 5.2).
+
+    Returns
+    -------
+    DetectParams
+        ``score_norm``, ``m``, ``c``, ``boost``, ``w2``, ``delta``, ``link_weight`` of the
+        card, ``partial``, and no working-size bound (the score maps and edges are given
+        at the photo's size).
+    """
+    par = parameters
+    return DetectParams(score_norm=par["score_norm"], m=par["m"], c=par["c"], boost=par["boost"], w2=par["w2"],
+                        delta=par["delta"], link_weight=par["link_weight"], partial=partial, max_work_pixels=None)
+
+
+def verifier_paths(image, gt_rows, methods, models, parameters, params, image_id="", labels=None):
+    """The paths of the selected model on one image, exactly as :func:`skyline.detection.detect`
+    finds them (the visible extent of 5.2, the DP between its columns, the path
+    statistics of eqs. 4.4 / 4.5), unverified: the training material of the verifiers
+    (4.5.7, 5.1).
+
+    Parameters
+    ----------
+    image : ndarray (H, W) or (H, W, C)
+    gt_rows : array (W,) or None
+        The true skyline (None or all NaN: no horizon).
+    methods : sequence of str
+        Thesis methods (:func:`skyline.detection.parse_method`).
+    models : dict
+        ``"svm"`` / ``"cnn"`` -> the patch classifier.
+    parameters : dict
+        The card's parameters (the DCSI's ``score_norm``, the edge maps' settings).
+    params : DetectParams
+        :func:`card_params`.
+    image_id : str
+    labels : dict, optional
+        Further columns of every record (the data set), put before ``error``.
+
+    Returns
+    -------
+    list of dict
+        Per method, :meth:`skyline.detection.Detection.as_record`, ``labels`` and ``error`` (eq. 4.1, NaN without a horizon). The DCSI of a classifier and an
+        edge map are computed once for every method that uses them.
+    """
+    gray = to_gray(image)
+    gt = np.asarray(gt_rows, dtype=np.float64) if gt_rows is not None else None
+    has_gt = gt is not None and gt.size and np.isfinite(gt).any()
+    scores, edges, out = {}, {}, []
+    for method in methods:
+        clf, _, fu = parse_method(method)
+        if clf not in scores:
+            scores[clf] = dcsi.dcsi(gray, models[clf], parameters["score_norm"])
+        if fu in ("canny", "msee") and fu not in edges:
+            edges[fu] = fusion.edge_map(gray, fu, parameters)
+        det = detect(image, method, params, model=models[clf], score=scores[clf], edges=edges.get(fu),
+                     verifier=None)
+        out.append(dict(det.as_record(image_id), **(labels or {}),
+                        error=mean_abs_error(det.rows, gt) if has_gt else float("nan")))
+    return out

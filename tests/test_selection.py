@@ -78,3 +78,28 @@ def test_shipped_card_records_the_winner_and_the_probe_scores(shipped):
     assert card["parameters"]["m"] == p["m"] and card["parameters"]["msee"] == p["msee"]
     assert card["selection"][1] == {"train_set": "a", "method": "svm-dcsi", "score": 2.0}
     assert card["models"] == {"svm": entry}
+
+
+def test_verifier_paths_are_the_unverified_detections(shipped):
+    from skyline.detection import detect
+
+    p, models = shipped
+    models = {"svm": models["ship", "svm"], "cnn": models["ship", "cnn"]}
+    params = selection.card_params(p, None)
+    assert (params.m, params.delta, params.link_weight, params.max_work_pixels) == (p["m"], p["delta"],
+                                                                                   p["link_weight"], None)
+    img, gt = scene(11)
+    methods = ["svm-mdcsi+msee", "cnn-dcsi+canny", "cnn-dcsi"]
+    recs = selection.verifier_paths(img, gt, methods, models, p, params, image_id="x", labels={"dataset": "d"})
+    assert [r["method"] for r in recs] == methods
+    assert list(recs[0])[:2] == ["image_id", "method"] and list(recs[0])[-2:] == ["dataset", "error"]
+    for r in recs:
+        # the DCSI and the edges shared between methods give the paths detect() finds alone
+        det = detect(img, r["method"], params, model=models[r["method"][:3]], verifier=None)
+        np.testing.assert_array_equal(r["rows"], det.rows)
+        assert r["image_id"] == "x" and r["dataset"] == "d" and np.isnan(r["confidence"])
+        assert r["error"] == pytest.approx(mean_abs_error(det.rows, gt)) and r["error"] <= 5.0
+    # no horizon: no error
+    recs = selection.verifier_paths(img, np.full(img.shape[1], np.nan), methods[:1], models, p, params)
+    assert np.isnan(recs[0]["error"]) and recs[0]["image_id"] == ""
+    assert np.isnan(selection.verifier_paths(img, None, methods[:1], models, p, params)[0]["error"])
