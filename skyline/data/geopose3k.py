@@ -16,7 +16,8 @@ import numpy as np
 
 from skyline.errors import BadInputError
 from skyline.data.image import load_image
-from skyline.data.sky_mask import find_photo, mask_rows, read_mask
+# the same layout as a sky-mask set (one folder per photo): the same listing
+from skyline.data.sky_mask import find_photo, list_items, mask_rows, read_mask
 
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
@@ -41,25 +42,6 @@ def parse_info(path):
     if not (-90 <= lat <= 90 and -180 <= lon <= 180):
         raise BadInputError(path, f"latitude/longitude {lat}, {lon} out of range")
     return dict(lat=lat, lon=lon, alt_m=alt, yaw_deg=yaw, pitch_deg=pitch, roll_deg=roll, fov_deg=fov)
-
-
-def list_items(dataset):
-    """The per-photo folders of a GeoPose3K data set, by listing it (nothing is decoded).
-
-    Parameters
-    ----------
-    dataset : dict
-        A ``datasets[]`` config entry with ``path``.
-
-    Returns
-    -------
-    list of Path
-        The sub-folders of ``path``, sorted: one per manifest row :func:`read` would try.
-    """
-    root = Path(dataset["path"])
-    if not root.is_dir():
-        raise BadInputError(root, "folder does not exist")
-    return sorted(p for p in root.iterdir() if p.is_dir())
 
 
 def read(dataset, repo_root, on_bad_input="error"):
