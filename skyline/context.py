@@ -43,7 +43,7 @@ from torch import nn
 from skyline.data.image import to_rgb8
 
 __all__ = ["SkyContextNet", "ContextTrainParams", "work_shape", "sky_probability",
-           "split_cost", "relative_split_cost", "band_cost", "context_cost", "evidence_region", "column_evidence", "train_context_net", "save",
+           "split_cost", "relative_split_cost", "band_cost", "context_cost", "evidence_region", "column_evidence", "train_context_net", "paint_clouds", "paint_haze", "save",
            "load", "to_bytes", "from_bytes"]
 
 _EPS = 1e-4
@@ -367,6 +367,14 @@ class ContextTrainParams:
     below its lowest skyline row (all sky or all ground) and stretched to the crop size,
     so that the network also learns photos without a horizon (5.1), as thin crops look
     at the working width.
+
+    Weather, painted on the photo's own sky and ground so that the labels stay exact
+    (:func:`paint_clouds`, :func:`paint_haze`): a share ``cloud_share`` of the crops gets
+    bright fractal clouds in its sky, often banked on the ridge, and a share
+    ``haze_share`` gets aerial haze that fades the ground below the skyline towards the
+    sky's colour. They teach the network what the real-photo failures were made of: the
+    bright top of a cloud bank is not a ridge, and a pale far ridge is ground (grouped
+    cross-validation on the largest real fold in the README).
     """
 
     work_width: int = 320
@@ -378,9 +386,127 @@ class ContextTrainParams:
     learning_rate: float = 3e-3
     weight_decay: float = 1e-4
     widths: tuple = (12, 24, 32, 48, 64)
+    cloud_share: float = 0.0
+    haze_share: float = 0.0
     seed: int = 0
     threads: int = 0
     extra: dict = field(default_factory=dict)
+
+
+
+def _fractal_noise(shape, rng, base=3, octaves=5, persistence=0.55):
+    """Value noise in [0, 1] of ``shape``: ``octaves`` bicubic-upsampled random grids,
+    the coarsest ``base`` cells tall, each octave twice as fine and ``persistence`` as
+    strong."""
+    h, w = shape
+    f = np.zeros((h, w), np.float32)
+    amp = 1.0
+    for o in range(octaves):
+        gh = base * 2 ** o
+        gw = int(gh * w / h) + 1
+        grid = rng.random((gh + 1, gw + 1)).astype(np.float32)
+        f += amp * cv2.resize(grid, (w, h), interpolation=cv2.INTER_CUBIC)
+        amp *= persistence
+    lo, hi = float(f.min()), float(f.max())
+    return (f - lo) / (hi - lo + 1e-6)
+
+
+def _first_ground_row(sky):
+    """Row of the first ground pixel of each column of a sky fraction map (height when
+    the column is all sky)."""
+    ground = np.asarray(sky) < 0.5
+    first = np.argmax(ground, axis=0).astype(np.float32)
+    first[~ground.any(axis=0)] = ground.shape[0]
+    return first
+
+
+def paint_clouds(rgb, sky, rng):
+    """Paint random clouds into the sky of a photo (training augmentation, ours).
+
+    A fractal noise field thresholded at a random cover gives the cloud opacity; half
+    the time it is made denser towards the skyline, so that clouds bank on the ridge as
+    in the real failures. The cloud is a shaded near-white (bright cumulus to grey
+    overcast). The opacity is multiplied by the sky fraction of each pixel, so ground
+    pixels stay as they are and the sky mask remains the truth.
+
+    Parameters
+    ----------
+    rgb : ndarray of float32, (H, W, 3)
+        Photo in [0, 1].
+    sky : ndarray of float, (H, W)
+        Sky fraction of each pixel (1 sky, 0 ground; a resized mask).
+    rng : numpy.random.Generator
+
+    Returns
+    -------
+    out : ndarray of float32, (H, W, 3)
+        The photo with clouds, in [0, 1]; ``rgb`` is not modified.
+    """
+    x = np.asarray(rgb, dtype=np.float32)
+    s = np.clip(np.asarray(sky, dtype=np.float32), 0.0, 1.0)
+    h, w = s.shape
+    field_ = _fractal_noise((h, w), rng, base=int(rng.integers(2, 5)))
+    cover, soft = rng.uniform(0.25, 0.7), rng.uniform(0.03, 0.3)
+    alpha = np.clip((field_ - cover) / soft, 0.0, 1.0) * rng.uniform(0.6, 1.0)
+    if rng.random() < 0.5:
+        # denser low in the sky: within 20-80 rows above the skyline
+        above = _first_ground_row(s)[None] - np.arange(h, dtype=np.float32)[:, None]
+        alpha = alpha * np.clip(1.0 - above / rng.uniform(20.0, 80.0), 0.2, 1.0)
+    shade = 0.75 + 0.25 * _fractal_noise((h, w), rng, base=4)
+    colour = rng.uniform(0.72, 1.0) * np.array([1.0, rng.uniform(0.985, 1.0), rng.uniform(0.99, 1.04)],
+                                                np.float32)
+    cloud = np.clip(shade[..., None] * colour[None, None], 0.0, 1.0)
+    a = (alpha * s)[..., None].astype(np.float32)
+    return np.clip(x * (1.0 - a) + cloud * a, 0.0, 1.0).astype(np.float32)
+
+
+def paint_haze(rgb, sky, rng):
+    """Fade the ground below the skyline towards the sky's colour (aerial haze; training
+    augmentation, ours).
+
+    The haze weight is ``A exp(-d / L)`` at ``d`` rows below the column's skyline, with a
+    random strength ``A`` in [0.3, 0.85] and depth ``L`` in [8, 60] rows, times the ground
+    fraction of each pixel: sky pixels stay as they are and the far ridge becomes pale, as
+    in the hazy real photos whose ridges were taken for sky.
+
+    Parameters
+    ----------
+    rgb : ndarray of float32, (H, W, 3)
+        Photo in [0, 1].
+    sky : ndarray of float, (H, W)
+        Sky fraction of each pixel.
+    rng : numpy.random.Generator
+
+    Returns
+    -------
+    out : ndarray of float32, (H, W, 3)
+        The hazy photo, in [0, 1]; ``rgb`` is not modified.
+    """
+    x = np.asarray(rgb, dtype=np.float32)
+    s = np.clip(np.asarray(sky, dtype=np.float32), 0.0, 1.0)
+    h, w = s.shape
+    is_sky = s >= 0.5
+    if is_sky.sum() > 20:
+        colour = x[is_sky].mean(axis=0)
+    else:
+        colour = np.array([0.8, 0.85, 0.9], np.float32) * rng.uniform(0.8, 1.1)
+    below = np.clip(np.arange(h, dtype=np.float32)[:, None] - _first_ground_row(s)[None], 0.0, None)
+    haze = rng.uniform(0.3, 0.85) * np.exp(-below / rng.uniform(8.0, 60.0)) * (1.0 - s)
+    a = haze[..., None].astype(np.float32)
+    return np.clip(x * (1.0 - a) + colour[None, None] * a, 0.0, 1.0).astype(np.float32)
+
+
+def _augment_weather(rgb8, sky, params, rng):
+    """Haze then clouds on a uint8 crop, each with its share; no draw from ``rng`` when
+    both shares are 0 (the crops of the plain training stay as they were)."""
+    if not (params.cloud_share or params.haze_share) or not (sky > 0.5).any():
+        return rgb8
+    x = rgb8.astype(np.float32) / 255.0
+    if rng.random() < params.haze_share and (sky < 0.5).any():
+        x = paint_haze(x, sky, rng)
+    if rng.random() < params.cloud_share:
+        x = paint_clouds(x, sky, rng)
+    return np.clip(x * 255.0, 0.0, 255.0).astype(np.uint8)
 
 
 def _augment_colour(rgb, rng):
@@ -462,6 +588,7 @@ def _sample(images, skies, valid, params, rng, bands=None):
     v = v[r0:r0 + ch, c0:c0 + cw]
     if rng.random() < 0.5:
         small, s, v = small[:, ::-1], s[:, ::-1], v[:, ::-1]
+    small = _augment_weather(np.ascontiguousarray(small), np.ascontiguousarray(s), params, rng)
     x = _normalize(_augment_colour(small, rng)).transpose(2, 0, 1)
     return np.ascontiguousarray(x), np.ascontiguousarray(s), np.ascontiguousarray(v)
 

@@ -174,3 +174,57 @@ def test_restricted_edges_equal_full_ones_inside():
     np.testing.assert_array_equal(part.maxima, full.maxima & region)
     np.testing.assert_array_equal(edges.canny_sweep(img, region=np.ones_like(region)), edges.canny_sweep(img))
     assert not edges.msee(img, region=region)[~region].any()
+
+
+def _two_tone(h=64, w=96):
+    """A two-tone photo (blue sky above a sloping ridge, dark green ground) and its sky
+    fraction map."""
+    rows = (20 + 10 * np.arange(w) / w).astype(int)
+    sky = (np.arange(h)[:, None] < rows[None, :]).astype(np.float32)
+    rgb = np.where(sky[..., None] > 0.5, np.array([0.3, 0.5, 0.9], np.float32),
+                   np.array([0.1, 0.3, 0.1], np.float32)).astype(np.float32)
+    return rgb, sky
+
+
+def test_paint_clouds_changes_only_the_sky():
+    rgb, sky = _two_tone()
+    before = rgb.copy()
+    out = C.paint_clouds(rgb, sky, np.random.default_rng(3))
+    np.testing.assert_array_equal(rgb, before)                 # input not modified
+    assert out.shape == rgb.shape and out.dtype == np.float32
+    assert out.min() >= 0.0 and out.max() <= 1.0
+    ground = sky < 0.5
+    np.testing.assert_allclose(out[ground], rgb[ground], atol=1e-6)   # the label stays exact
+    # over many draws the sky gets whiter (clouds are near-white, the sky blue)
+    whiter = [C.paint_clouds(rgb, sky, np.random.default_rng(s))[sky > 0.5][:, 0].mean() for s in range(8)]
+    assert np.mean(whiter) > rgb[sky > 0.5][:, 0].mean() + 0.05
+
+
+def test_paint_haze_fades_the_ground_towards_the_sky_near_the_skyline():
+    rgb, sky = _two_tone()
+    before = rgb.copy()
+    out = C.paint_haze(rgb, sky, np.random.default_rng(5))
+    np.testing.assert_array_equal(rgb, before)
+    np.testing.assert_allclose(out[sky > 0.5], rgb[sky > 0.5], atol=1e-6)   # sky untouched
+    sky_colour = rgb[sky > 0.5].mean(axis=0)
+    col = 10
+    first = int(np.argmax(sky[:, col] < 0.5))
+    d_near = np.abs(out[first, col] - sky_colour).sum()
+    d_far = np.abs(out[-1, col] - sky_colour).sum()
+    d_orig = np.abs(rgb[first, col] - sky_colour).sum()
+    assert d_near < d_orig                                     # the ridge row got paler
+    assert d_near < d_far                                      # haze fades with depth
+
+
+def test_weather_augmentation_off_draws_nothing():
+    """With both shares 0 the training crops are those of the plain training: the
+    augmentation does not even draw from the generator."""
+    rgb8 = (np.random.default_rng(0).random((32, 48, 3)) * 255).astype(np.uint8)
+    sky = np.zeros((32, 48), np.float32); sky[:10] = 1.0
+    rng = np.random.default_rng(7)
+    out = C._augment_weather(rgb8, sky, C.ContextTrainParams(), rng)
+    assert out is rgb8
+    assert rng.random() == np.random.default_rng(7).random()
+    out = C._augment_weather(rgb8, sky, C.ContextTrainParams(cloud_share=1.0, haze_share=1.0),
+                             np.random.default_rng(7))
+    assert out.dtype == np.uint8 and out.shape == rgb8.shape and not np.array_equal(out, rgb8)
