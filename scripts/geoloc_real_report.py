@@ -1,17 +1,15 @@
 """Rule `geoloc_real_report`: Tables 7.1 and 7.2 on real photos beside the thesis's values,
 a summary (references kept and why the others were rejected, the share of photos within
 4 / 6 px) and a figure of rendered against photographed skylines
-(:func:`skyline.geoloc.localize.real_tables`). The seconds per photo (read from the timings of
+(:func:`skyline.report.geoloc.real_tables`, :func:`skyline.report.geoloc.figure_real_skylines`). The seconds per photo (read from the timings of
 rule geoloc_real) go to ``speed`` (``results/benchmarks/tables/``), not into a table."""
 
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-import numpy as np
 import pandas as pd
 
-from skyline.geoloc import localize as geolocate
+from skyline.report import geoloc as report_geoloc
 from skyline.data.image import load_image, to_rgb8
 from skyline.data.io import read_manifest, read_table, split_timings, write_figure, write_table, write_timings
 from skyline.workflow import script_logging
@@ -21,7 +19,7 @@ with script_logging(snakemake) as log:
     sol = pd.concat([pd.read_parquet(f) for f in snakemake.input.solutions], ignore_index=True)
     timings = pd.concat([read_table(f) for f in snakemake.input.timings], ignore_index=True)
     sol = sol.merge(timings, on=["image_id", "dataset"], how="left", validate="one_to_one")
-    t1, t2, ts = geolocate.real_tables(sol, thresholds=tuple(float(t) for t in p.thresholds))
+    t1, t2, ts = report_geoloc.real_tables(sol, thresholds=tuple(float(t) for t in p.thresholds))
     ts, speed = split_timings(ts, ("dataset", "search"))
     write_timings(speed, snakemake.output.speed,
                   title="Chapter 7 on real photos: seconds per photo (seconds_search: the search "
@@ -52,27 +50,7 @@ with script_logging(snakemake) as log:
     # ------------------------------------------------------------ figure
     mans = {ds: read_manifest(m).set_index("image_id")
             for ds, m in zip(p.datasets, snakemake.input.manifests)}
-    ok = sol[np.isfinite(sol["full_truth_px"])].sort_values("full_truth_px", kind="stable")
-    n = min(int(p.n_examples), len(ok))
-    picks = np.unique(np.linspace(0, len(ok) - 1, n).round().astype(int)) if n else []
-    fig, axes = plt.subplots(max(len(picks), 1), 1, figsize=(6.0, 3.6 * max(len(picks), 1)),
-                             squeeze=False)
-    for r, i in enumerate(picks):
-        rec = ok.iloc[i]
-        m = mans[rec["dataset"]].loc[rec["image_id"]]
-        ax = axes[r, 0]
-        ax.imshow(to_rgb8(load_image(m["path"])))
-        cols = np.arange(int(m["width"]))
-        ax.plot(cols, rec["truth_rows"], color="lime", lw=1.0, label="photo (truth)")
-        ax.plot(cols, rec["detected_rows"], color="red", lw=0.8, ls="--", label="photo (detected)")
-        ax.plot(cols, rec["full_rows"], color="cyan", lw=1.0, label="DEM at the found orientation")
-        ax.set_xlim(0, int(m["width"]) - 1)
-        ax.set_ylim(int(m["height"]) - 1, 0)
-        ax.set_title(f"{rec['image_id']}: {rec['full_truth_px']:.1f} px to the truth, yaw "
-                     f"{rec['full_yaw_deg']:.1f} deg" + ("" if rec["reference"] else
-                                                         f" (no reference: {rec['reason']})"),
-                     fontsize=8)
-        ax.axis("off")
-    if len(picks):
-        axes[0, 0].legend(loc="lower left", fontsize=7)
+    picks = report_geoloc.real_examples(sol, p.n_examples)
+    images = [to_rgb8(load_image(mans[ds].loc[i, "path"])) for ds, i in zip(picks["dataset"], picks["image_id"])]
+    fig = report_geoloc.figure_real_skylines(picks, images)
     write_figure(fig, snakemake.output.figure, tight=True)

@@ -2,12 +2,12 @@
 skylines), Table 7.2 (absolute yaw / pitch / roll errors, degrees) and a summary (share of
 images with every angle within each threshold), each with the thesis's values in
 ``_thesis`` columns where the thesis gives them (rows of the DCSI score; the oracle rows
-are ours). The summary's seconds per image (from the timings of rule geoloc_localize) go
-to ``speed``."""
+are ours; :func:`skyline.report.geoloc.experiment_tables`). The summary's seconds per
+image (from the timings of rule geoloc_localize) go to ``speed``."""
 
 import pandas as pd
 
-from skyline.geoloc import search as geoloc
+from skyline.report.geoloc import experiment_tables
 from skyline.data.io import read_table, split_timings, write_table, write_timings
 from skyline.workflow import script_logging
 
@@ -16,15 +16,7 @@ with script_logging(snakemake) as log:
     sol = pd.concat([pd.read_parquet(f) for f in snakemake.input.solutions], ignore_index=True)
     timings = pd.concat([read_table(f) for f in snakemake.input.timings], ignore_index=True)
     sol = sol.merge(timings, on=["image_id", "method"], how="left", validate="one_to_one")
-    thresholds = tuple(float(t) for t in p.thresholds)
-    t1, t2, ts = [], [], []
-    for ds, g in sol.groupby("dataset", sort=False):
-        for out, fn in ((t1, geoloc.table_7_1), (t2, lambda x: geoloc.table_7_2(x, thresholds)),
-                        (ts, lambda x: geoloc.summary_table(x, thresholds))):
-            t = fn(g)
-            t.insert(0, "dataset", ds)
-            out.append(t)
-    t1, t2, ts = (pd.concat(t, ignore_index=True) for t in (t1, t2, ts))
+    t1, t2, ts = experiment_tables(sol, tuple(float(t) for t in p.thresholds))
     ts, speed = split_timings(ts, ("dataset", "method"))
     write_timings(speed, snakemake.output.speed, title="Geo-localization run time, seconds per image "
                   "(seconds_search: projection + scoring + swarm; seconds_panorama: the horizon "

@@ -244,7 +244,9 @@ def test_real_photo_record_dcsi_fitness_and_timings(pano):
     assert set(timings.columns) == {"image_id", "dataset", "seconds_panorama", "ref_seconds",
                                     "full_seconds", "window_seconds", "dcsi_seconds"}
     assert "full_seconds" in sol.columns  # the input is not modified
-    t1, t2, ts = geolocate.real_tables(res.merge(timings, on=["image_id", "dataset"]))
+    from skyline.report.geoloc import real_tables
+
+    t1, t2, ts = real_tables(res.merge(timings, on=["image_id", "dataset"]))
     assert list(ts["search"]) == ["full", "window", "dcsi"]
     assert set(t1["fitness"]) == {"detected skyline (eq. 7.3)", "DCSI (eq. 7.1, PSO)"}
     assert len(t2) == 9 and (t2["within_1"] == 1.0).all()

@@ -102,10 +102,9 @@ def test_coarse_sweep_seeds_the_swarm():
     assert np.all(geoloc.angle_errors(res.orientation, truth) < 0.1)
 
 
-def test_experiment_record_and_tables():
+def test_experiment_record_finds_the_truth_of_a_band_score():
     pano = _panorama()
     h, w, fov = 64, 100, 45.0
-    recs = []
     for k, (truth, offset) in enumerate([((20.0, 3.0, 0.5), (1.0, -1.0, 1.0)),
                                          ((140.0, 2.0, -1.0), (-2.0, 1.0, 0.5))]):
         line = projection.skyline_rows(pano, truth, h, w, fov)
@@ -114,23 +113,13 @@ def test_experiment_record_and_tables():
         rec = geoloc.experiment_record(score, pano, fov, np.add(truth, offset), truth, gt,
                                        seed=k, window_deg=(4, 4, 4), n_particles=20,
                                        n_iterations=50)
-        rec.update(method="svm-dcsi", dataset="t", image_id=str(k), seconds_panorama=0.1)
-        recs.append(rec)
         assert rec["render_floor_px"] == 0.0
+        assert rec["prior_max_err"] == pytest.approx(np.abs(offset).max())
+        assert [rec[f"prior_{a}_deg"] - rec[f"true_{a}_deg"] for a in geoloc.ANGLES] == pytest.approx(offset)
         assert rec["pixel_error"] < 0.5 and rec["max_err"] < 0.2
         assert rec["fitness"] >= rec["fitness_truth"] - 1e-3
         assert len(rec["history_yaw"]) == len(rec["history_fitness"]) == 51
-    import pandas as pd
-
-    sol = pd.DataFrame(recs)
-    t1 = geoloc.table_7_1(sol)
-    assert t1.loc[0, "mean_thesis"] == 10.27 and t1.loc[0, "mean"] == pytest.approx(sol["pixel_error"].mean())
-    t2 = geoloc.table_7_2(sol)
-    assert list(t2["angle"]) == ["yaw", "pitch", "roll"] and (t2["within_1"] == 1.0).all()
-    assert t2.loc[0, "prior_mean"] == pytest.approx(1.5)
-    s = geoloc.summary_table(sol)
-    assert s.loc[0, "all_within_1"] == 1.0 and s.loc[0, "seconds_per_image"] > 0.1
-
+    # the tables of such records: skyline.report.geoloc (tests/test_report_tables.py)
 
 def test_contrast_fitness_ignores_a_saturated_sky():
     pano = _panorama()

@@ -306,6 +306,104 @@ def test_geoloc_figures():
     plt.close(fig)
 
 
+def _experiment_records():
+    """Two data sets: eq. 7.1 on the DCSI (the thesis's rows) and the oracle band (ours)."""
+    rows = []
+    for ds, method, errs in (("a", "svm-dcsi", [1.0, 3.0]), ("a", "oracle", [0.2, 0.4]),
+                             ("b", "svm-dcsi", [2.0, 2.0, 8.0])):
+        for k, e in enumerate(errs):
+            rows.append(dict(dataset=ds, method=method, image_id=f"{ds}{method}{k}", pixel_error=e,
+                             render_floor_px=0.5, yaw_err=e / 4, pitch_err=e / 8, roll_err=0.1, max_err=e / 4,
+                             prior_yaw_deg=359.0, true_yaw_deg=1.0, prior_pitch_deg=1.0, true_pitch_deg=0.0,
+                             prior_roll_deg=0.0, true_roll_deg=0.0, prior_max_err=2.0, seconds=1.0,
+                             seconds_panorama=0.5, n_evaluations=100 * (k + 1), fitness=0.7,
+                             fitness_truth=0.6 if k == 0 else 0.8))
+    return pd.DataFrame(rows)
+
+
+def test_geoloc_tables_7_1_7_2_and_summary_beside_the_thesis():
+    from skyline.report import geoloc as report_geoloc
+
+    sol = _experiment_records()
+    a = sol[sol["dataset"] == "a"]
+    t1 = report_geoloc.table_7_1(a).set_index("method")
+    assert t1.loc["svm-dcsi", "mean"] == 2.0 and t1.loc["svm-dcsi", "std"] == 1.0   # population std
+    assert t1.loc["svm-dcsi", "mean_thesis"] == thesis.TABLE_7_1["mean"] == 10.27
+    assert np.isnan(t1.loc["oracle", "mean_thesis"]) and t1.loc["oracle", "median"] == pytest.approx(0.3)
+    assert t1.loc["oracle", "render_floor_px"] == 0.5 and t1.loc["oracle", "n_images"] == 2
+    t2 = report_geoloc.table_7_2(a, (0.5, 1.0))
+    assert list(t2["angle"]) == ["yaw", "pitch", "roll"] * 2
+    yaw = t2.iloc[0]
+    assert (yaw["thesis_angle"], yaw["mean_thesis"], yaw["std_thesis"]) == thesis.TABLE_7_2["yaw"]
+    assert yaw["mean"] == 0.5 and yaw["within_0_5"] == 0.5 and yaw["within_1"] == 1.0
+    assert yaw["prior_mean"] == pytest.approx(2.0)                    # 359 vs 1 degree wraps to 2
+    assert np.isnan(t2.iloc[3]["mean_thesis"]) and t2.iloc[4]["prior_mean"] == 1.0
+    s = report_geoloc.summary_table(a, (0.5, 1.0)).set_index("method")
+    assert s.loc["svm-dcsi", "all_within_0_5"] == 0.5 and s.loc["svm-dcsi", "all_within_1"] == 1.0
+    assert s.loc["oracle", "all_within_0_5"] == 1.0 and s.loc["svm-dcsi", "prior_all_within_1"] == 0.0
+    assert s.loc["svm-dcsi", "seconds_per_image"] == 1.5 and s.loc["svm-dcsi", "n_evaluations"] == 150.0
+    assert s.loc["svm-dcsi", "search_reached_truth"] == 0.5          # the second image's truth scores higher
+    assert np.isnan(report_geoloc.summary_table(a.drop(columns="seconds_panorama"))["seconds_panorama"]).all()
+    assert report_geoloc.method_is_thesis("cnn-dcsi") and not report_geoloc.method_is_thesis("svm-dcsi-contrast")
+    # every data set's tables, stacked with the data set first
+    t1, t2, ts = report_geoloc.experiment_tables(sol, (0.5, 1.0))
+    assert list(t1.columns[:2]) == ["dataset", "method"] and list(t1["dataset"]) == ["a", "a", "b"]
+    assert t1.iloc[2]["mean"] == 4.0 and len(t2) == 9 and list(ts["n_images"]) == [2, 2, 3]
+    pd.testing.assert_frame_equal(t1[t1["dataset"] == "b"].drop(columns="dataset").reset_index(drop=True),
+                                  report_geoloc.table_7_1(sol[sol["dataset"] == "b"]))
+
+
+def _real_records():
+    """Three real photos of one data set: two with a reference, one rejected."""
+    rows = []
+    for k, (kept, px, err) in enumerate([(True, 2.0, 0.4), (True, 7.0, 1.5), (False, 3.0, np.nan)]):
+        rec = dict(dataset="ch1", image_id=str(k), reference=kept, reason="" if kept else "no terrain in view",
+                   detected=k != 2, seconds_panorama=2.0)
+        for s in ("full", "window"):
+            rec.update({f"{s}_truth_px": px, f"{s}_yaw_err": err, f"{s}_pitch_err": err / 2,
+                        f"{s}_roll_err": 0.1 if kept else np.nan, f"{s}_max_err": err, f"{s}_seconds": 1.0})
+        rows.append(rec)
+    return pd.DataFrame(rows)
+
+
+def test_real_tables_per_search_and_photo_subset():
+    from skyline.report import geoloc as report_geoloc
+
+    t1, t2, ts = report_geoloc.real_tables(_real_records(), thresholds=(0.5, 1.0, 2.0))
+    # the dcsi search is absent from the records: no rows for it
+    assert list(ts["search"]) == ["full", "window"] and set(t1["prior"]) == {"none (full circle)", "thesis window"}
+    full = t1[t1["search"] == "full"].set_index("photos")
+    assert full.loc["all photos", "n_images"] == 3 and full.loc["all photos", "mean"] == 4.0
+    assert full.loc["reference photos", "mean"] == 4.5 and full.loc["all photos", "within_6px"] == pytest.approx(2 / 3)
+    assert full.loc["all photos", "mean_thesis"] == thesis.TABLE_7_1["mean"]
+    yaw = t2[(t2["search"] == "full") & (t2["angle"] == "yaw")].iloc[0]
+    assert yaw["n_images"] == 2 and yaw["within_0_5"] == 0.5 and yaw["within_2"] == 1.0
+    assert yaw["mean_thesis"] == thesis.TABLE_7_2["yaw"][1] and yaw["thesis_angle"] == "X-angle"
+    s = ts.iloc[0]
+    assert (s["n_images"], s["n_reference"], s["detected"], s["rejected: no terrain in view"]) == (3, 2, 2, 1)
+    assert s["median_truth_px"] == 3.0 and s["all_angles_within_1"] == 0.5 and s["seconds_per_image"] == 3.0
+
+
+def test_real_examples_and_their_figure():
+    from skyline.report import geoloc as report_geoloc
+
+    sol = pd.DataFrame(dict(image_id=list("abcd"), full_truth_px=[5.0, np.nan, 1.0, 3.0], full_yaw_deg=10.0,
+                            reference=[True, True, True, False], reason=["", "", "", "skyline unlike the DEM"],
+                            truth_rows=[np.full(30, 10.0)] * 4, detected_rows=[np.full(30, 11.0)] * 4,
+                            full_rows=[np.full(30, 12.0)] * 4))
+    picks = report_geoloc.real_examples(sol, 2)
+    assert list(picks["image_id"]) == ["c", "a"]                       # best and worst, no failed search
+    assert list(report_geoloc.real_examples(sol, 9)["image_id"]) == ["c", "d", "a"]
+    fig = report_geoloc.figure_real_skylines(report_geoloc.real_examples(sol, 3), [np.zeros((20, 30, 3), np.uint8)] * 3)
+    assert len(fig.axes) == 3 and fig.axes[0].get_title() == "c: 1.0 px to the truth, yaw 10.0 deg"
+    assert fig.axes[1].get_title().endswith("(no reference: skyline unlike the DEM)")
+    assert [ln.get_ydata()[0] for ln in fig.axes[0].lines] == [10.0, 11.0, 12.0]
+    plt.close(fig)
+    fig = report_geoloc.figure_real_skylines(report_geoloc.real_examples(sol, 0), [])
+    assert len(fig.axes) == 1
+    plt.close(fig)
+
+
 def test_segmentation_tables_pair_our_methods_with_the_thesis_rows():
     from skyline.report.segment import segmentation_tables
 

@@ -62,9 +62,7 @@ __all__ = [
     "undistort_rows",
     "distort_rows",
     "real_photo_record",
-    "real_tables",
     "real_timings",
-    "REAL_SEARCHES",
 ]
 
 #: DEM reach around the camera (m): CH1 skylines lie up to ~80 km away.
@@ -775,75 +773,8 @@ def real_timings(solutions):
     wall-clock columns (``seconds_panorama`` and every ``*_seconds``), and those columns
     keyed by ``image_id`` (and ``dataset`` when present) -- timings differ from run to
     run, results must not (:func:`skyline.data.io.write_timings`). ``solutions`` is not
-    modified; merge the two back on the keys for :func:`real_tables`."""
+    modified; merge the two back on the keys for
+    :func:`skyline.report.geoloc.real_tables`."""
     timing = [c for c in solutions.columns if c == "seconds_panorama" or c.endswith("_seconds")]
     keys = [c for c in ("image_id", "dataset") if c in solutions.columns]
     return solutions.drop(columns=timing), solutions[keys + timing].reset_index(drop=True)
-
-
-#: The searches of :func:`real_photo_record`: the fitness and the prior of each (the rows
-#: of the real Tables 7.1 / 7.2, one per fitness and prior).
-REAL_SEARCHES = {
-    "full": {"fitness": "detected skyline (eq. 7.3)", "prior": "none (full circle)"},
-    "window": {"fitness": "detected skyline (eq. 7.3)", "prior": "thesis window"},
-    "dcsi": {"fitness": "DCSI (eq. 7.1, PSO)", "prior": "thesis window"},
-}
-
-
-def real_tables(solutions, thresholds=(0.5, 1.0, 2.0), good_px=(4.0, 6.0)):
-    """Tables 7.1 / 7.2 on real photos and a summary, from :func:`real_photo_record` rows
-    (with ``dataset``): returns ``(table_7_1, table_7_2, summary)`` DataFrames.
-
-    Table 7.1: eq. 7.3 between the rendered skyline at the found orientation and the
-    photo's truth skyline, over every photo (the search needs no reference) and over
-    the reference photos. Table 7.2: angle errors against the reference orientation
-    (reference photos only), shares within ``thresholds``. Summary: photos, references
-    kept and the rejection reasons, the accuracy targets (median of the per-photo truth
-    distance, shares within ``good_px``), seconds per photo.
-    """
-    import pandas as pd
-
-    from skyline.geoloc.search import THESIS_TABLE_7_1, THESIS_TABLE_7_2
-
-    t1, t2, ts = [], [], []
-    searches = [s for s in REAL_SEARCHES if f"{s}_truth_px" in solutions.columns]
-    for ds, g in solutions.groupby("dataset", sort=False):
-        ref = g[g["reference"]]
-        for search in searches:
-            what = REAL_SEARCHES[search]
-            for subset, h in (("all photos", g), ("reference photos", ref)):
-                e = h[f"{search}_truth_px"].astype(float)
-                t1.append({"dataset": ds, "search": search, **what, "photos": subset, "n_images": int(e.notna().sum()),
-                           "mean": float(e.mean()), "mean_thesis": THESIS_TABLE_7_1["mean"],
-                           "std": float(e.std(ddof=0)), "std_thesis": THESIS_TABLE_7_1["std"],
-                           "median": float(e.median()),
-                           **{f"within_{t:g}px": float((e <= t).mean()) for t in good_px}})
-            for k in ("yaw", "pitch", "roll"):
-                e = ref[f"{search}_{k}_err"].astype(float)
-                rec = {"dataset": ds, "search": search, **what, "angle": k,
-                       "n_images": int(e.notna().sum()),
-                       "thesis_angle": THESIS_TABLE_7_2[k][0],
-                       "mean": float(e.mean()), "mean_thesis": THESIS_TABLE_7_2[k][1],
-                       "std": float(e.std(ddof=0)), "std_thesis": THESIS_TABLE_7_2[k][2],
-                       "median": float(e.median())}
-                for t in thresholds:
-                    rec[f"within_{t:g}".replace(".", "_")] = float((e <= t).mean()) if len(e) else np.nan
-                t2.append(rec)
-            m = ref[f"{search}_max_err"].astype(float)
-            e = g[f"{search}_truth_px"].astype(float)
-            rec = {"dataset": ds, "search": search, **what, "n_images": int(len(g)),
-                   "n_reference": int(len(ref)),
-                   "median_truth_px": float(e.median()), "median_truth_px_target": 4.0,
-                   "within_6px": float((e <= 6.0).mean()), "within_6px_target": 0.7}
-            for t in thresholds:
-                rec[f"all_angles_within_{t:g}".replace(".", "_")] = float((m <= t).mean()) if len(m) else np.nan
-            rec["seconds_search"] = float(g[f"{search}_seconds"].mean())
-            rec["seconds_panorama"] = float(g["seconds_panorama"].mean())
-            rec["seconds_per_image"] = rec["seconds_search"] + rec["seconds_panorama"]
-            rec["detected"] = int(g["detected"].sum())
-            for reason, n in g.loc[~g["reference"], "reason"].value_counts().items():
-                rec[f"rejected: {reason}"] = int(n)
-            ts.append(rec)
-    ts = pd.DataFrame(ts)
-    ts = ts.fillna({c: 0 for c in ts.columns if c.startswith("rejected")})
-    return pd.DataFrame(t1), pd.DataFrame(t2), ts

@@ -35,7 +35,6 @@ import numpy as np
 
 from skyline.geoloc import panorama as render
 
-from skyline import thesis
 from skyline.geoloc.camera import EYE_HEIGHT_M, REFRACTION
 from skyline.edgeless.dcsi import score_to_cost
 from skyline.geoloc.dem import DEM, degree_lengths, fill_voids, ground_height, local_dem, stitch
@@ -64,9 +63,7 @@ __all__ = [
     "experiment_setup",
     "oracle_score",
     "localize_photo",
-    "table_7_1",
-    "table_7_2",
-    "summary_table",
+    "ANGLES",
 ]
 
 
@@ -413,9 +410,7 @@ def gaussian_band_score(gt_rows, height, sigma=2.0):
 
 
 # --------------------------------------------------------------------------- experiment
-# Tables 7.1 / 7.2 of the thesis (skyline.thesis; 7.2 read as yaw / pitch / roll).
-THESIS_TABLE_7_1 = thesis.TABLE_7_1
-THESIS_TABLE_7_2 = thesis.TABLE_7_2
+#: The orientation angles of the records, in the order of an orientation vector (7.1.3).
 ANGLES = ("yaw", "pitch", "roll")
 
 
@@ -603,72 +598,3 @@ def localize_photo(row, score, dem, reach_m, search, seed=0, several=False, **pa
                             seed=seed, **search)
     rec["seconds_panorama"] = t_pano
     return rec
-
-
-def table_7_1(solutions):
-    """Table 7.1: mean / std of the pixel distance (eq. 7.3) per score (``method``)."""
-    import pandas as pd
-
-    out = []
-    for method, g in solutions.groupby("method", sort=False):
-        e = g["pixel_error"].astype(float)
-        thesis = method_is_thesis(method)
-        out.append({"method": method, "n_images": int(len(g)),
-                    "mean": float(e.mean()), "mean_thesis": THESIS_TABLE_7_1["mean"] if thesis else np.nan,
-                    "std": float(e.std(ddof=0)), "std_thesis": THESIS_TABLE_7_1["std"] if thesis else np.nan,
-                    "median": float(e.median()),
-                    "render_floor_px": float(g["render_floor_px"].mean())})
-    return pd.DataFrame(out)
-
-
-def method_is_thesis(method):
-    """The rows that carry the thesis's values: eq. 7.1 on the DCSI (``<model>-dcsi``),
-    not our contrast variant nor the oracle band."""
-    return str(method).endswith("-dcsi")
-
-
-def table_7_2(solutions, thresholds=(0.5, 1.0)):
-    """Table 7.2: mean / std of the absolute yaw, pitch and roll errors (degrees), with
-    the share of images whose angle error is within each threshold."""
-    import pandas as pd
-
-    out = []
-    for method, g in solutions.groupby("method", sort=False):
-        thesis = method_is_thesis(method)
-        for name in ANGLES:
-            e = g[f"{name}_err"].astype(float)
-            label, m, s = THESIS_TABLE_7_2[name]
-            rec = {"method": method, "angle": name, "thesis_angle": label,
-                   "mean": float(e.mean()), "mean_thesis": m if thesis else np.nan,
-                   "std": float(e.std(ddof=0)), "std_thesis": s if thesis else np.nan,
-                   "median": float(e.median()),
-                   "prior_mean": float(angle_errors(g[f"prior_{name}_deg"], g[f"true_{name}_deg"]).mean())}
-            for t in thresholds:
-                rec[f"within_{t:g}".replace(".", "_")] = float(np.mean(e <= t))
-            out.append(rec)
-    return pd.DataFrame(out)
-
-
-def summary_table(solutions, thresholds=(0.5, 1.0)):
-    """Per score: share of images with *every* angle within each threshold, seconds per
-    image (search and panorama), evaluations, and how often the search found a fitness
-    at least that of the true orientation (failures beyond that are the score map's)."""
-    import pandas as pd
-
-    out = []
-    for method, g in solutions.groupby("method", sort=False):
-        rec = {"method": method, "n_images": int(len(g))}
-        for t in thresholds:
-            rec[f"all_within_{t:g}".replace(".", "_")] = float(np.mean(g["max_err"] <= t))
-        rec.update(
-            prior_all_within_1=float(np.mean(g["prior_max_err"] <= 1.0)),
-            seconds_search=float(g["seconds"].mean()),
-            seconds_panorama=float(g["seconds_panorama"].mean()) if "seconds_panorama" in g else np.nan,
-            seconds_per_image=float((g["seconds"] + g.get("seconds_panorama", 0.0)).mean()),
-            n_evaluations=float(g["n_evaluations"].mean()),
-            search_reached_truth=float(np.mean(g["fitness"] >= g["fitness_truth"] - 1e-9)),
-            fitness=float(g["fitness"].mean()),
-            fitness_truth=float(g["fitness_truth"].mean()),
-        )
-        out.append(rec)
-    return pd.DataFrame(out)
