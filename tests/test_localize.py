@@ -315,3 +315,62 @@ def test_localize_photo_renders_and_finds_the_oracle_pose(pano):
     # the same as rendering the panorama oneself and calling experiment_record
     ref = geoloc.experiment_record(score, pan, fov, prior, truth, gt, seed=3, **search)
     assert rec["yaw_deg"] == ref["yaw_deg"] and rec["fitness"] == ref["fitness"]
+
+
+def test_localize_real_photos_of_a_manifest(tiles, pano):
+    """Chapter 7 on a constructed data set: two photos of the constructed DEM at known
+    orientations (one with its detection in the cross-validation records, one
+    without), one without GPS; the reference of each is the truth, the detected photo
+    is found from its skyline, the prior noise is the seeded one of its manifest
+    position, and the rows come out in manifest order with their timings apart."""
+    import pandas as pd
+
+    _, pan = pano
+    fov = fov_from_focal(FOCAL, W)
+    truths = [(37.0, 2.0, 0.0), (0.0, 0.0, 0.0), (212.5, -6.0, 3.0)]
+    gts = []
+    for t in truths:
+        rows = skyline_rows(pan, t, H, W, fov).astype(np.float64)
+        rows[(rows < 0) | (rows > H - 1)] = np.nan
+        gts.append(np.ceil(rows).astype(np.float32))              # first ground row
+    man = pd.DataFrame(dict(image_id=["a", "nogps", "c"], path=["a.png", "b.png", "c.png"], height=H, width=W,
+                            gt_rows=gts, lat=[LAT, np.nan, LAT], lon=[LON, np.nan, LON], focal_px=FOCAL))
+    cv = pd.DataFrame(dict(dataset=["d", "d", "other"], method=["m", "x", "m"], image_id=["a", "c", "c"],
+                           group=["g1", "g2", "g3"], rows=[gts[0] - 0.5, gts[2] - 0.5, gts[2] - 0.5]))
+    kw = dict(dataset="d", radius_m=30_000, prior_sigma_deg=(1.0, 0.5, 0.5), seed=4)
+    shapes = []
+
+    def score_of(row):
+        shapes.append(row.image_id)
+        return geoloc.gaussian_band_score(np.asarray(row.gt_rows, np.float64) - 0.5, H, sigma=2.0)
+
+    df = geolocate.localize_real_photos(man, cv, "m", tiles, score_of=score_of,
+                                        pso=dict(n_particles=20, n_iterations=40), **kw)
+    assert list(df["image_id"]) == ["a", "c"] and list(df.columns[:3]) == ["image_id", "dataset", "group"]
+    assert list(df["group"]) == ["g1", ""] and shapes == ["a", "c"]   # "c" has no record of method "m" in "d"
+    assert list(df["detected"]) == [True, False] and np.isnan(df.loc[1, "detected_rows"]).all()
+    for i, k in ((0, 0), (1, 2)):
+        ref = np.array([df.loc[i, f"ref_{a}_deg"] for a in ("yaw", "pitch", "roll")])
+        err = np.abs((ref - np.array(truths[k]) + 180) % 360 - 180)
+        assert df.loc[i, "reference"] and err.max() < 0.1
+        # the prior: the reference plus the seeded noise of the photo's manifest position
+        noise = np.random.default_rng([4, k]).normal(0.0, (1.0, 0.5, 0.5))
+        prior = [df.loc[i, f"prior_{a}_deg"] for a in ("yaw", "pitch", "roll")]
+        assert np.allclose(prior, ref + noise)
+    assert df.loc[0, "full_max_err"] < 0.1 and df.loc[0, "full_truth_px"] < 1.0
+    assert np.isnan(df.loc[1, "full_max_err"]) and df.loc[0, "dcsi_max_err"] < 0.5
+    assert df.loc[0, "fov_deg"] == pytest.approx(fov) and df.loc[0, "alt_m"] == df.loc[1, "alt_m"]
+    assert df.loc[0, "truth_rows"].dtype == np.float32 and np.allclose(df.loc[0, "truth_rows"], gts[0] - 0.5,
+                                                                       equal_nan=True)
+    res, timings = geolocate.real_timings(df)
+    assert list(timings["image_id"]) == ["a", "c"] and "seconds_panorama" in timings
+    # same inputs, same rows (timings aside)
+    again, _ = geolocate.real_timings(geolocate.localize_real_photos(man, cv, "m", tiles, **kw))
+    pd.testing.assert_frame_equal(res.drop(columns=[c for c in res if c.startswith("dcsi_")]), again)
+    with pytest.raises(BadInputError, match="man.parquet.*GPS column 'lat'"):
+        geolocate.localize_real_photos(man.drop(columns="lat"), cv, "m", tiles, source="man.parquet", **kw)
+    with pytest.raises(BadInputError, match="a.png.*image is \\(4, 4\\)"):
+        geolocate.localize_real_photos(man, cv, "m", tiles, score_of=lambda row: np.zeros((4, 4)), **kw)
+    half = man.iloc[[0, 2]].assign(lat=[LAT, np.nan], lon=[np.nan, LON])   # no photo has both
+    with pytest.raises(BadInputError, match="no photo with a GPS position"):
+        geolocate.localize_real_photos(half, cv, "m", tiles, **kw)

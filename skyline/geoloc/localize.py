@@ -62,6 +62,7 @@ __all__ = [
     "undistort_rows",
     "distort_rows",
     "real_photo_record",
+    "localize_real_photos",
     "real_timings",
 ]
 
@@ -741,6 +742,154 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
         _search_columns(rec, "dcsi", sol.orientation, sol.rows, ref.orientation, kept, truth_rows,
                         detected_rows, float(sol.fitness), sol.seconds, 0.0)
     return rec
+
+
+def localize_real_photos(manifest, crossval, method, dem_dir, *, dataset="", source="manifest",
+                         radius_m=RADIUS_M, missing_tiles="error", eye_height_m=EYE_HEIGHT_M,
+                         refraction=REFRACTION, min_distance_m=MIN_DISTANCE_M,
+                         prior_sigma_deg=(0.0, 0.0, 0.0), seed=0, window_deg=(15.0, 6.0, 6.0),
+                         reference_max_px=3.0, trim=TRIM, distortion=False, cap_px=CAP_PX,
+                         score_of=None, pso=None):
+    """Chapter 7 on the real photos of a data set with GPS and focal length (thesis 7.2):
+    :func:`real_photo_record` of every photo against the DEM tiles of ``dem_dir``.
+
+    Per photo: the field of view from ``focal_px`` (else ``fov_deg``), the tiles of its
+    reach (:func:`skyline.geoloc.dem.load_tiles`, read once per set of tiles), the
+    camera ``eye_height_m`` above the DEM and its panorama
+    (:func:`skyline.geoloc.search.camera_panorama`, one sample per image pixel of
+    azimuth: :func:`azimuth_samples`; rendered once per position), the truth skyline
+    as the continuous boundary (first ground row - 0.5), the photo's detected skyline
+    from ``crossval`` (out of fold, so no photo is localized by a detector trained on
+    it; all NaN when the photo has no record there) and the sensor noise of the prior,
+    ``normal(0, prior_sigma_deg)`` drawn from ``default_rng([seed, k])`` for the photo's
+    manifest position ``k``; the PSO's seed is ``seed * 100003 + k``. Photos without a
+    GPS position are skipped (logged). Deterministic: same inputs, same rows.
+
+    Parameters
+    ----------
+    manifest : pandas.DataFrame
+        The data set's manifest (:func:`skyline.data.io.read_manifest`): ``image_id``,
+        ``path``, ``height``, ``width``, ``gt_rows``, ``lat`` / ``lon`` (degrees WGS84),
+        ``focal_px`` (pixels) or ``fov_deg`` (degrees).
+    crossval : pandas.DataFrame
+        Records of :func:`skyline.crossval.crossval`: ``dataset``, ``method``,
+        ``image_id``, ``group`` (camera place) and ``rows`` (the detected skyline, one row
+        per column).
+    method : str
+        The detection method of ``crossval`` whose skylines are aligned.
+    dem_dir : str or Path
+        Folder of DEM rasters (``.hgt``, ``.hgt.zip``, GeoTIFF, VRT).
+    dataset : str
+        The data set's name (the ``dataset`` of ``crossval`` and of the rows).
+    source : str or Path
+        What an error names when the manifest has no GPS (its file).
+    radius_m, min_distance_m, refraction : float
+        The panorama's reach and nearest terrain (m) and the refraction coefficient.
+    missing_tiles : {"error", "void"}
+        A tile of the reach missing from ``dem_dir``: an error naming it, or no terrain.
+    eye_height_m : float
+        The camera's height above the DEM at its GPS position (m).
+    prior_sigma_deg : sequence of 3 float
+        The standard deviations (degrees) of the prior's yaw, pitch and roll noise.
+    seed : int
+        The seed of the prior noise and the PSO.
+    window_deg, reference_max_px, trim, distortion, cap_px, pso
+        :func:`real_photo_record`'s.
+    score_of : callable, optional
+        ``score_of(row) -> (H, W)`` the photo's DCSI for a manifest row (a namedtuple),
+        for the thesis's fitness (search ``dcsi``); None: that search is left out.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per photo with a GPS position, in manifest order: ``image_id``,
+        ``dataset``, ``group`` ("" without a crossval record), then the columns of
+        :func:`real_photo_record`, ``lat``, ``lon``, ``fov_deg``, ``alt_m`` (camera height,
+        m), ``seconds_panorama``, ``truth_rows`` and ``detected_rows``; every ``*_rows``
+        float32 (W,). The wall-clock columns come apart with :func:`real_timings`.
+
+    Raises
+    ------
+    BadInputError
+        Naming ``source`` when the manifest has no GPS column or no photo a GPS position;
+        naming a photo whose DCSI is not of the manifest's size; naming a missing tile.
+    """
+    import logging
+
+    import pandas as pd
+
+    from skyline.errors import BadInputError
+    from skyline.geoloc import search as geoloc
+    from skyline.geoloc.dem import find_tiles, load_tiles
+
+    log = logging.getLogger(__name__)
+    for col in ("lat", "lon"):
+        if col not in manifest.columns or manifest[col].isna().all():
+            raise BadInputError(source, f"chapter 7 on real photos needs GPS column {col!r}")
+    cv = crossval[(crossval["dataset"] == dataset) & (crossval["method"] == method)].set_index("image_id")
+    sigma = np.asarray(prior_sigma_deg, np.float64)
+    dems, panos, recs = {}, {}, []
+    for k, row in enumerate(manifest.itertuples(index=False)):
+        if not (np.isfinite(row.lat) and np.isfinite(row.lon)):
+            log.warning("%s: no GPS position, skipped", row.image_id)
+            continue
+        focal = getattr(row, "focal_px", np.nan)
+        fov = fov_from_focal(focal, row.width) if np.isfinite(focal) else float(row.fov_deg)
+        f = 0.5 * row.width / np.tan(np.radians(fov) / 2.0)
+        paths, missing = find_tiles(dem_dir, row.lat, row.lon, radius_m)
+        t0 = time.perf_counter()
+        key = tuple(sorted(str(x) for x in paths))
+        if key not in dems:
+            dems[key] = load_tiles(dem_dir, row.lat, row.lon, radius_m, missing=missing_tiles)
+        dem = dems[key]
+        n_az = azimuth_samples(f)
+        pkey = (round(float(row.lat), 7), round(float(row.lon), 7), n_az)
+        if pkey not in panos:
+            z = geoloc.camera_height(dem, row.lat, row.lon, eye_height_m)
+            panos[pkey] = (z, geoloc.camera_panorama(dem, row.lat, row.lon, z, radius_m=radius_m,
+                                                     n_azimuths=n_az, refraction=refraction,
+                                                     min_distance_m=min_distance_m))
+        z, pano = panos[pkey]
+        t_pano = time.perf_counter() - t0
+        truth = np.asarray(row.gt_rows, np.float64) - 0.5  # first ground row -> the boundary
+        known = row.image_id in cv.index
+        detected = np.asarray(cv.loc[row.image_id, "rows"], np.float64) if known else np.full(row.width, np.nan)
+        noise = np.random.default_rng([int(seed), k]).normal(0.0, sigma)
+        score = None
+        if score_of is not None:
+            score = score_of(row)
+            if np.shape(score) != (row.height, row.width):
+                raise BadInputError(row.path, f"image is {np.shape(score)}, the manifest says "
+                                              f"{(row.height, row.width)}")
+        rec = real_photo_record(pano, truth, detected, row.height, row.width, fov, noise,
+                                window_deg=tuple(window_deg), reference_max_px=reference_max_px,
+                                trim=trim, missing_tiles=tuple(missing), lat=row.lat, lon=row.lon,
+                                radius_m=radius_m, distortion=bool(distortion), score=score,
+                                pso=dict(pso or {}), seed=int(seed) * 100_003 + k, cap_px=cap_px)
+        rec.update(image_id=row.image_id, dataset=dataset,
+                   group=str(cv.loc[row.image_id, "group"]) if known else "",
+                   lat=float(row.lat), lon=float(row.lon), fov_deg=fov, alt_m=z,
+                   seconds_panorama=t_pano, truth_rows=truth.astype(np.float32),
+                   detected_rows=detected.astype(np.float32))
+        recs.append(rec)
+        log.info("%s: reference %.2f px (%s); full circle %.2f px to truth, errors %.2f deg; "
+                 "window %.2f px, %.2f deg; DCSI window %.2f px, %.2f deg; panorama %.2f s, "
+                 "searches %.2f / %.2f / %.2f s",
+                 row.image_id, rec["ref_px"], rec["reason"] or "kept", rec["full_truth_px"],
+                 rec["full_max_err"], rec["window_truth_px"], rec["window_max_err"],
+                 rec.get("dcsi_truth_px", np.nan), rec.get("dcsi_max_err", np.nan), t_pano,
+                 rec["full_seconds"], rec["window_seconds"], rec.get("dcsi_seconds", np.nan))
+    if not recs:
+        raise BadInputError(source, "no photo with a GPS position to localize")
+    df = pd.DataFrame(recs)
+    for c in [c for c in df.columns if c.endswith("_rows")]:
+        df[c] = [np.asarray(v, np.float32) for v in df[c]]
+    first = ["image_id", "dataset", "group"]
+    df = df[first + [c for c in df.columns if c not in first]]
+    log.info("%s: %d photos, %d references; full circle: median %.2f px to truth, %.0f %% within 6 px",
+             dataset, len(df), int(df["reference"].sum()), float(df["full_truth_px"].median()),
+             100 * float((df["full_truth_px"] <= 6).mean()))
+    return df
 
 
 def _no_result(rec, name, width):
