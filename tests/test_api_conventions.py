@@ -120,3 +120,180 @@ def test_writers_take_the_object_before_the_path():
             if not params or params[0] in ("path", "out", "dest", "filename"):
                 bad.append(f"{name}.{fname}{tuple(params)}")
     assert bad == []
+
+
+# --------------------------------------------------------------------------- numpydoc
+#: The packages and modules whose public API is held to numpydoc docstrings (all of
+#: ``skyline/`` once every package is written; the rest is listed in CONTRIBUTING.md).
+NUMPYDOC_CHECKED = ("skyline/geoloc/", "skyline/report/geoloc.py")
+
+_SECTION = re.compile(r"^[ \t]*([A-Z][A-Za-z ]+)[ \t]*\n[ \t]*-{3,}[ \t]*$", re.M)
+
+
+def _sections(doc):
+    """Section title -> its text, of a numpydoc docstring."""
+    heads = list(_SECTION.finditer(doc))
+    return {m.group(1).strip(): doc[m.end(): heads[k + 1].start() if k + 1 < len(heads) else len(doc)]
+            for k, m in enumerate(heads)}
+
+
+def _arguments(fn):
+    a = fn.args
+    names = [x.arg for x in a.posonlyargs + a.args + a.kwonlyargs]
+    names += [x.arg for x in (a.vararg, a.kwarg) if x is not None]
+    return [n for n in names if n not in ("self", "cls")]
+
+
+def _returns_value(fn):
+    """Whether ``fn`` itself (not a function nested in it) returns a value or yields."""
+    todo, found = list(fn.body), False
+    while todo:
+        node = todo.pop()
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda, ast.ClassDef)):
+            continue
+        if isinstance(node, ast.Return) and node.value is not None and not (
+                isinstance(node.value, ast.Constant) and node.value.value is None):
+            found = True
+        if isinstance(node, (ast.Yield, ast.YieldFrom)):
+            found = True
+        todo.extend(ast.iter_child_nodes(node))
+    return found
+
+
+def _public_api(tree):
+    """``(qualified name, node)`` of the public functions, classes and methods of a module
+    (properties are documented by their one-line docstring)."""
+    for node in tree.body:
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)) and not node.name.startswith("_"):
+            yield node.name, node
+            if isinstance(node, ast.ClassDef):
+                for m in node.body:
+                    if (isinstance(m, (ast.FunctionDef, ast.AsyncFunctionDef)) and not m.name.startswith("_")
+                            and not any(isinstance(d, ast.Name) and d.id in ("property", "cached_property")
+                                        or isinstance(d, ast.Attribute) and d.attr in ("setter", "cached_property")
+                                        for d in m.decorator_list)):
+                        yield f"{node.name}.{m.name}", m
+
+
+def numpydoc_gaps(source):
+    """What the public API of a module's ``source`` lacks of a numpydoc docstring: a
+    docstring; for a function or method, a ``Parameters`` section naming every argument
+    (other than ``self`` / ``cls``) when it takes any, and a ``Returns`` (or
+    ``Yields``) section when it returns a value. A list of ``"name: what"``."""
+    gaps = []
+    for name, node in _public_api(ast.parse(source)):
+        doc = ast.get_docstring(node)
+        if not doc:
+            gaps.append(f"{name}: no docstring")
+            continue
+        if isinstance(node, ast.ClassDef):
+            continue
+        sections = _sections(doc)
+        args = _arguments(node)
+        if args:
+            if "Parameters" not in sections:
+                gaps.append(f"{name}: no Parameters")
+            else:
+                missing = [a for a in args if not re.search(rf"(?<![\w.]){re.escape(a)}\b", sections["Parameters"])]
+                if missing:
+                    gaps.append(f"{name}: Parameters lacks {', '.join(missing)}")
+        if _returns_value(node) and not ({"Returns", "Yields"} & set(sections)):
+            gaps.append(f"{name}: no Returns")
+    return gaps
+
+
+def test_numpydoc_scan_finds_what_it_must():
+    """The scanner on a constructed module (else the test below could pass by finding
+    nothing): every kind of gap, and what is complete or exempt."""
+    source = '''
+def good(image, *, sigma=1.0, **kw):
+    """Summary.
+
+    Parameters
+    ----------
+    image : ndarray (H, W)
+    sigma : float
+    **kw
+        Passed on.
+
+    Returns
+    -------
+    ndarray
+    """
+    def inner():
+        return 1
+    return image
+
+def no_doc(x):
+    return x
+
+def no_params(x):
+    """Summary.
+
+    Returns
+    -------
+    int
+    """
+    return x
+
+def partial_params(x, y_value):
+    """Summary.
+
+    Parameters
+    ----------
+    x : float
+        Not y, nor y_valu.
+    """
+
+def no_returns(x):
+    """Summary.
+
+    Parameters
+    ----------
+    x : float
+    """
+    if x:
+        return None
+    yield x
+
+def no_args():
+    """Summary, nothing returned."""
+    def nested():
+        return 2
+
+def _private(x):
+    return x
+
+class Thing:
+    """A class."""
+
+    @property
+    def size(self):
+        """Its size."""
+        return 1
+
+    def method(self, k):
+        """Summary.
+
+        Parameters
+        ----------
+        k : int
+        """
+
+    def _hidden(self):
+        return 0
+
+class Bare:
+    pass
+'''
+    assert numpydoc_gaps(source) == [
+        "no_doc: no docstring", "no_params: no Parameters", "partial_params: Parameters lacks y_value",
+        "no_returns: no Returns", "Bare: no docstring"]
+
+
+def test_public_api_has_numpydoc_docstrings():
+    files = [p for p in sorted(PACKAGE.rglob("*.py"))
+             if any(p.relative_to(REPO).as_posix().startswith(c) for c in NUMPYDOC_CHECKED)]
+    assert len(files) >= len(NUMPYDOC_CHECKED)
+    gaps = [f"{p.relative_to(REPO)}: {g}" for p in files for g in numpydoc_gaps(p.read_text(encoding="utf-8"))]
+    assert gaps == []

@@ -129,16 +129,38 @@ class Camera:
         return rotation_matrix(self.yaw_deg, self.pitch_deg, self.roll_deg)
 
     def with_pose(self, **changes) -> "Camera":
-        """A copy with some fields changed (e.g. ``cam.with_pose(yaw_deg=10)``)."""
+        """A copy of the camera with some fields changed (``cam.with_pose(yaw_deg=10)``).
+
+        Parameters
+        ----------
+        **changes
+            Field name -> new value (``yaw_deg``, ``pitch_deg``, ``roll_deg`` in degrees,
+            ``position`` ENU metres, ...).
+
+        Returns
+        -------
+        Camera
+            The new camera; this one is unchanged (frozen).
+        """
         return replace(self, **changes)
 
 
 def rotation_matrix(yaw_deg, pitch_deg, roll_deg) -> np.ndarray:
-    """Camera-to-world rotation ``R`` (columns: right, down, forward in ENU).
+    """Camera-to-world rotation ``R`` of an orientation (thesis 7.1.3's ``X = [yaw, pitch, roll]``).
 
     ``forward = (sin y cos p, cos y cos p, sin p)``; with zero roll ``right`` is
     horizontal, ``(cos y, -sin y, 0)``; roll turns right/up about forward (module
     docstring).
+
+    Parameters
+    ----------
+    yaw_deg, pitch_deg, roll_deg : float
+        Yaw clockwise from north, pitch up from the horizontal, roll (degrees).
+
+    Returns
+    -------
+    ndarray of float64 (3, 3)
+        Columns: the camera's right, down and forward axes in ENU.
     """
     y, p, r = np.radians([yaw_deg, pitch_deg, roll_deg])
     fwd = np.array([np.sin(y) * np.cos(p), np.cos(y) * np.cos(p), np.sin(p)])
@@ -150,13 +172,22 @@ def rotation_matrix(yaw_deg, pitch_deg, roll_deg) -> np.ndarray:
 
 
 def project_points(camera: Camera, points):
-    """Project world points ``(N, 3)`` (ENU metres) into the image.
+    """Project world points into the image (the pinhole model of eq. 7.2).
 
-    Returns ``(cols, rows, depth)`` as float64 ``(N,)`` arrays; ``depth`` is the
-    coordinate along the optical axis (metres), and ``cols`` / ``rows`` are NaN for
-    points with ``depth <= 0`` (behind the camera). Points are not clipped to the image.
-    Earth curvature is not applied here: lower far points by :func:`curvature_drop`
-    first when needed.
+    Points are not clipped to the image. Earth curvature is not applied here: lower far
+    points by :func:`curvature_drop` first when needed.
+
+    Parameters
+    ----------
+    camera : Camera
+    points : array_like (N, 3)
+        World points, ENU metres.
+
+    Returns
+    -------
+    cols, rows, depth : ndarray of float64 (N,)
+        Pixel coordinates and the coordinate along the optical axis (metres); ``cols`` /
+        ``rows`` are NaN for points with ``depth <= 0`` (behind the camera).
     """
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     pc = (pts - camera.position) @ camera.R  # (R.T @ v) for each row v
@@ -170,10 +201,18 @@ def project_points(camera: Camera, points):
 
 
 def pixel_rays(camera: Camera, rows=None, cols=None) -> np.ndarray:
-    """Unit ray directions (ENU) through pixel centres: ``(H, W, 3)`` float64.
+    """Unit ray directions (ENU) through pixels of the camera.
 
-    With ``rows`` / ``cols`` (broadcastable arrays of pixel coordinates, may be
-    fractional) the rays through those points, shape ``broadcast(rows, cols) + (3,)``.
+    Parameters
+    ----------
+    camera : Camera
+    rows, cols : array_like, optional
+        Broadcastable pixel coordinates (may be fractional); default every pixel centre.
+
+    Returns
+    -------
+    ndarray of float64
+        ``(H, W, 3)`` by default, else ``broadcast(rows, cols).shape + (3,)``: unit vectors.
     """
     if rows is None and cols is None:
         rows, cols = np.meshgrid(np.arange(camera.height, dtype=np.float64),
@@ -187,9 +226,17 @@ def pixel_rays(camera: Camera, rows=None, cols=None) -> np.ndarray:
 
 
 def ray_angles(rays):
-    """Azimuth (clockwise from north) and elevation of unit rays, in radians.
+    """Azimuth (clockwise from north) and elevation of unit rays.
 
-    Azimuth in ``(-pi, pi]``, elevation in ``[-pi/2, pi/2]``.
+    Parameters
+    ----------
+    rays : array_like (..., 3)
+        Unit ENU directions.
+
+    Returns
+    -------
+    azimuth, elevation : ndarray of float64 (...)
+        Radians; azimuth in ``(-pi, pi]``, elevation in ``[-pi/2, pi/2]``.
     """
     rays = np.asarray(rays, dtype=np.float64)
     az = np.arctan2(rays[..., 0], rays[..., 1])
@@ -198,18 +245,48 @@ def ray_angles(rays):
 
 
 def curvature_drop(distance_m, refraction=REFRACTION):
-    """Apparent drop (m) of terrain at horizontal distance ``distance_m`` due to the
-    earth's curvature, reduced by atmospheric refraction coefficient ``refraction``:
-    ``(1 - k) d^2 / (2 R)``. 0.13 is the standard terrestrial refraction coefficient.
+    """Apparent drop of terrain due to the earth's curvature, reduced by refraction (7.1.3).
+
+    ``(1 - k) d^2 / (2 R)`` with ``R`` :data:`EARTH_RADIUS_M`; 0.13 is the standard
+    terrestrial refraction coefficient.
+
+    Parameters
+    ----------
+    distance_m : array_like
+        Horizontal distance from the camera (m).
+    refraction : float
+        The refraction coefficient ``k`` (0: geometric curvature only).
+
+    Returns
+    -------
+    ndarray of float64
+        The drop (m), of the shape of ``distance_m``.
     """
     d = np.asarray(distance_m, dtype=np.float64)
     return (1.0 - float(refraction)) * d * d / (2.0 * EARTH_RADIUS_M)
 
 
 def fov_from_focal(focal_px, width):
-    """Horizontal field of view (degrees) of a pinhole camera of focal length
-    ``focal_px`` pixels and image width ``width``: ``2 atan(width / (2 f))``, the inverse
-    of :attr:`Camera.focal_px`."""
+    """Horizontal field of view of a pinhole camera: ``2 atan(width / (2 f))``, the inverse
+    of :attr:`Camera.focal_px`.
+
+    Parameters
+    ----------
+    focal_px : float
+        Focal length in pixels (> 0).
+    width : int
+        Image width in pixels.
+
+    Returns
+    -------
+    float
+        The field of view in degrees.
+
+    Raises
+    ------
+    ValueError
+        When ``focal_px`` is not positive.
+    """
     f = float(focal_px)
     if not f > 0:
         raise ValueError(f"focal length must be positive, got {focal_px}")

@@ -104,12 +104,35 @@ class DEM:
         return bool(np.isnan(self.elevation).any())
 
     def xy_to_index(self, x, y):
-        """Fractional ``(row, col)`` of coordinates ``(x, y)``."""
+        """Fractional grid position of coordinates.
+
+        Parameters
+        ----------
+        x, y : array_like
+            Longitude / latitude (degrees) of a geographic DEM, easting / northing (m) of a
+            projected one.
+
+        Returns
+        -------
+        row, col : ndarray of float64
+            Fractional row and column (pixel centres at integers).
+        """
         return ((np.asarray(y, np.float64) - self.y0) / self.dy,
                 (np.asarray(x, np.float64) - self.x0) / self.dx)
 
     def elevation_at(self, x, y):
-        """Bilinear elevation at coordinates ``(x, y)`` (NaN outside or next to voids)."""
+        """Bilinear elevation at coordinates (:func:`bilinear`).
+
+        Parameters
+        ----------
+        x, y : array_like
+            Longitude / latitude (degrees), or easting / northing (m) of a projected DEM.
+
+        Returns
+        -------
+        ndarray of float64
+            Heights (m); NaN outside the grid or next to voids.
+        """
         r, c = self.xy_to_index(x, y)
         return bilinear(self.elevation, r, c)
 
@@ -134,15 +157,38 @@ class LocalDEM:
         return self.elevation.shape
 
     def elevation_at(self, x, y):
-        """Bilinear elevation (m) at east/north coordinates ``(x, y)``; NaN outside."""
+        """Bilinear elevation at east / north coordinates of the local frame.
+
+        Parameters
+        ----------
+        x, y : array_like
+            East and north (m) from the frame's origin.
+
+        Returns
+        -------
+        ndarray of float64
+            Heights (m); NaN outside the grid.
+        """
         c = (np.asarray(x, np.float64) - self.x[0]) / (self.x[1] - self.x[0])
         r = (np.asarray(y, np.float64) - self.y[0]) / (self.y[1] - self.y[0])
         return bilinear(self.elevation, r, c)
 
 
 def bilinear(grid, rows, cols):
-    """Bilinear interpolation of ``grid`` at fractional ``(rows, cols)``; NaN outside
-    (and wherever a corner used is NaN). Compiled; float64 result."""
+    """Bilinear interpolation of a grid at fractional positions (compiled).
+
+    Parameters
+    ----------
+    grid : array_like (H, W)
+        float32 or float64 values, NaN = void.
+    rows, cols : array_like
+        Broadcastable fractional rows and columns (cell centres at integers).
+
+    Returns
+    -------
+    ndarray of float64
+        Of the broadcast shape; NaN outside the grid and wherever a corner used is NaN.
+    """
     grid = np.asarray(grid)
     rows, cols = np.broadcast_arrays(np.asarray(rows, np.float64), np.asarray(cols, np.float64))
     shape = rows.shape
@@ -209,14 +255,21 @@ def read_dem(path) -> DEM:
     of thesis 7.1.3's GPS positions). A raster without any CRS (a bare world file) is
     taken as WGS84 when its extent is a longitude / latitude one, else refused.
 
+    Parameters
+    ----------
+    path : str or Path
+        The raster file or GDAL path.
+
     Returns
     -------
-    DEM with ``elevation`` float32 and ``(x0, y0)`` the centre of the north-west pixel.
+    DEM
+        ``elevation`` float32 (NaN voids), ``(x0, y0)`` the centre of the north-west pixel.
 
     Raises
     ------
-    BadInputError naming the file: missing, unreadable, several bands, rotated without
-    a CRS, or projected without a CRS.
+    BadInputError
+        Naming the file: missing, unreadable, several bands, rotated without a CRS, or
+        projected without a CRS.
     """
     import rasterio
     from rasterio.vrt import WarpedVRT
@@ -256,9 +309,24 @@ def read_dem(path) -> DEM:
 
 
 def read_hgt(path) -> DEM:
-    """Read an SRTM tile (``.hgt`` or ``.hgt.zip``, SRTM1 3601x3601 or SRTM3 1201x1201)
-    with :func:`read_dem`, after checking the file is named as one (``N36E137.hgt``:
-    GDAL's SRTM driver takes the south-west corner from the name)."""
+    """Read an SRTM tile with :func:`read_dem`, after checking the file is named as one.
+
+    GDAL's SRTM driver takes the south-west corner from the name (``N36E137.hgt``).
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.hgt`` or ``.hgt.zip`` file (SRTM1 3601x3601 or SRTM3 1201x1201).
+
+    Returns
+    -------
+    DEM
+
+    Raises
+    ------
+    BadInputError
+        Naming the file when its name is not an SRTM tile's (or :func:`read_dem`'s).
+    """
     p = Path(path)
     if not _HGT_NAME.match(p.name.split(".")[0]):
         raise BadInputError(path, "an SRTM tile name must look like N36E137.hgt")
@@ -274,9 +342,18 @@ def _affine(x0, y0, dx, dy):
 
 
 def write_geotiff(dem: DEM, path, nodata=-32768.0):
-    """Write ``dem`` as a single-band float32 GeoTIFF (deflate-compressed, NaN voids
-    stored as ``nodata``) in its CRS, atomically: :func:`read_dem` reads it back
-    unchanged."""
+    """Write a DEM as a single-band float32 GeoTIFF, atomically: :func:`read_dem` reads it
+    back unchanged.
+
+    Parameters
+    ----------
+    dem : DEM
+        Written in its CRS, deflate-compressed.
+    path : str or Path
+        The ``.tif`` file.
+    nodata : float
+        The value NaN voids are stored as.
+    """
     import rasterio
 
     from skyline.data.io import atomic_path
@@ -292,10 +369,28 @@ def write_geotiff(dem: DEM, path, nodata=-32768.0):
 
 # --------------------------------------------------------------------------- voids
 def fill_voids(elevation, iterations=None):
-    """Fill NaN voids smoothly: start from the nearest valid value, then relax the void
-    pixels towards the harmonic (Laplace) interpolation of their rim by Jacobi
-    iterations. Valid pixels are unchanged; the input is not modified.
-    Returns float32; an all-void input raises ``ValueError``.
+    """Fill NaN voids smoothly (thesis 7.2.1: SRTM tiles have voids on steep terrain).
+
+    Start from the nearest valid value, then relax the void pixels towards the harmonic
+    (Laplace) interpolation of their rim by Jacobi iterations. Valid pixels are unchanged;
+    the input is not modified.
+
+    Parameters
+    ----------
+    elevation : array_like (H, W)
+        Heights (m), NaN = void.
+    iterations : int, optional
+        Jacobi iterations; default enough for the voids' size.
+
+    Returns
+    -------
+    ndarray of float32 (H, W)
+        Without NaN.
+
+    Raises
+    ------
+    ValueError
+        When the grid is entirely void.
     """
     elev = np.array(elevation, dtype=np.float32, copy=True)
     void = ~np.isfinite(elev)
@@ -324,9 +419,25 @@ def fill_voids(elevation, iterations=None):
 
 # --------------------------------------------------------------------------- stitching
 def stitch(dems) -> DEM:
-    """Mosaic DEMs on the same grid spacing (e.g. neighbouring SRTM tiles, whose edge
-    rows/columns are shared) into one DEM covering all of them. Where tiles overlap the
-    first valid value wins; uncovered cells are NaN.
+    """Mosaic DEMs on the same grid spacing into one DEM covering all of them.
+
+    Neighbouring SRTM tiles share their edge rows / columns; where tiles overlap the first
+    valid value wins; uncovered cells are NaN.
+
+    Parameters
+    ----------
+    dems : iterable of DEM
+        At least one, all of one spacing and one CRS.
+
+    Returns
+    -------
+    DEM
+        Its ``source`` joins the tiles' sources.
+
+    Raises
+    ------
+    ValueError
+        When no DEM is given or their spacings or CRS differ.
     """
     dems = list(dems)
     if not dems:
@@ -360,8 +471,13 @@ _GEOD = None
 
 
 def geod():
-    """The WGS84 ellipsoid of :class:`pyproj.Geod` (geodesic azimuths and distances,
-    Karney's algorithm), built once."""
+    """The WGS84 ellipsoid of :class:`pyproj.Geod` (geodesic azimuths and distances, Karney's
+    algorithm), built once.
+
+    Returns
+    -------
+    pyproj.Geod
+    """
     global _GEOD
     if _GEOD is None:
         from pyproj import Geod
@@ -383,8 +499,18 @@ def _enu_transformer(lat0, lon0):
 
 
 def degree_lengths(lat):
-    """Metres per degree of latitude and of longitude at ``lat`` on WGS84 (the meridian
-    and prime-vertical radii of curvature): the cell size of a geographic grid."""
+    """Metres per degree of latitude and of longitude on WGS84: the cell size of a geographic
+    grid (the meridian and prime-vertical radii of curvature).
+
+    Parameters
+    ----------
+    lat : float or array_like
+        Latitude (degrees).
+
+    Returns
+    -------
+    m_per_deg_lat, m_per_deg_lon : float or ndarray of float64
+    """
     la = np.radians(lat)
     w = np.sqrt(1.0 - _E2 * np.sin(la) ** 2)
     return (np.pi / 180.0 * WGS84_A * (1.0 - _E2) / w ** 3,
@@ -392,9 +518,23 @@ def degree_lengths(lat):
 
 
 def latlon_to_local(lat, lon, lat0, lon0):
-    """East/north metres of ``(lat, lon)`` in the tangent-plane frame at ``(lat0, lon0)``
-    (module docstring): the ENU east / north of the ellipsoid point (pyproj ``cart`` +
-    ``topocentric``), exact on WGS84."""
+    """East / north metres of geodetic points in the tangent-plane frame at an origin.
+
+    The ENU east / north of the ellipsoid point (pyproj ``cart`` + ``topocentric``),
+    exact on WGS84 (module docstring).
+
+    Parameters
+    ----------
+    lat, lon : array_like
+        Broadcastable latitudes / longitudes (degrees).
+    lat0, lon0 : float
+        The frame's origin (degrees), the camera.
+
+    Returns
+    -------
+    east, north : ndarray of float64
+        Metres, of the broadcast shape.
+    """
     lat, lon = np.broadcast_arrays(np.asarray(lat, np.float64), np.asarray(lon, np.float64))
     e, n, _ = _enu_transformer(float(lat0), float(lon0)).transform(lon, lat, np.zeros(lat.shape))
     return np.asarray(e, np.float64), np.asarray(n, np.float64)
@@ -402,13 +542,25 @@ def latlon_to_local(lat, lon, lat0, lon0):
 
 def local_to_latlon(east, north, lat0, lon0):
     """Inverse of :func:`latlon_to_local`: the ellipsoid point straight below (along the
-    origin's up axis) the tangent-plane point ``(east, north)``, as geodetic latitude /
-    longitude.
+    origin's up axis) a tangent-plane point, as geodetic latitude / longitude.
 
     The up coordinate of that point is found by Newton steps on its ellipsoidal height
     (inverse pyproj pipeline), starting from the sphere's ``-(e^2 + n^2) / 2R``: the
     height changes by ``cos(d / R)`` per metre of up, so two steps leave less than a
-    micrometre at 100 km."""
+    micrometre at 100 km.
+
+    Parameters
+    ----------
+    east, north : array_like
+        Broadcastable tangent-plane coordinates (m).
+    lat0, lon0 : float
+        The frame's origin (degrees).
+
+    Returns
+    -------
+    lat, lon : ndarray of float64
+        Degrees, of the broadcast shape.
+    """
     east, north = np.broadcast_arrays(np.asarray(east, np.float64), np.asarray(north, np.float64))
     tr = _enu_transformer(float(lat0), float(lon0))
     d2 = east * east + north * north
@@ -440,13 +592,28 @@ def _grid_indices(dem, coords, lat0, lon0, every=8):
 
 
 def local_dem(dem: DEM, lat0, lon0, radius_m=30_000.0, spacing_m=None, fill=True) -> LocalDEM:
-    """Resample ``dem`` onto a square east/north grid of half-width ``radius_m`` around
-    ``(lat0, lon0)``, in the WGS84 tangent-plane frame at that origin (module docstring:
-    grid lines through the origin are true bearings). For a projected DEM (``crs == "projected"``, e.g. UTM) pass the
-    projected centre as ``lat0 = northing``, ``lon0 = easting``.
+    """Resample a DEM onto a square east / north grid around a camera (thesis 7.1.3's patch).
 
-    ``spacing_m`` defaults to the DEM's own spacing. Voids are filled first
-    (:func:`fill_voids`) when ``fill``; cells outside the DEM are NaN.
+    The grid is the WGS84 tangent-plane frame at the origin (module docstring: grid lines
+    through the origin are true bearings). For a projected DEM (``crs == "projected"``,
+    e.g. UTM) pass the projected centre as ``lat0 = northing``, ``lon0 = easting``.
+
+    Parameters
+    ----------
+    dem : DEM
+    lat0, lon0 : float
+        The origin (degrees; northing / easting of a projected DEM).
+    radius_m : float
+        Half-width of the grid (m).
+    spacing_m : float, optional
+        Cell size (m); default the DEM's own spacing at the origin.
+    fill : bool
+        Fill the DEM's voids first (:func:`fill_voids`).
+
+    Returns
+    -------
+    LocalDEM
+        Cells outside the DEM are NaN.
     """
     elev = fill_voids(dem.elevation) if (fill and dem.has_voids) else dem.elevation
     geographic = dem.crs == "EPSG:4326"
@@ -469,8 +636,24 @@ def local_dem(dem: DEM, lat0, lon0, radius_m=30_000.0, spacing_m=None, fill=True
 
 
 def ground_height(dem: DEM, lat, lon):
-    """DEM height (m) at ``(lat, lon)`` (bilinear); a position outside the DEM or on a void
-    raises :class:`~skyline.errors.BadInputError` naming the DEM."""
+    """DEM height at a GPS position (bilinear), the base of the camera height.
+
+    Parameters
+    ----------
+    dem : DEM
+    lat, lon : float
+        Degrees.
+
+    Returns
+    -------
+    float
+        Metres.
+
+    Raises
+    ------
+    BadInputError
+        Naming the DEM when the position is outside it or on a void.
+    """
     h = float(dem.elevation_at(lon, lat))
     if not np.isfinite(h):
         raise BadInputError(dem.source.split(";")[0] or "DEM",
@@ -480,8 +663,18 @@ def ground_height(dem: DEM, lat, lon):
 
 # --------------------------------------------------------------------------- tiles
 def tile_name(lat, lon):
-    """SRTM name of the 1x1 degree tile holding ``(lat, lon)``: its south-west corner,
-    e.g. ``tile_name(46.5, 8.2) == "N46E008"``."""
+    """SRTM name of the 1x1 degree tile holding a position: its south-west corner.
+
+    Parameters
+    ----------
+    lat, lon : float
+        Degrees.
+
+    Returns
+    -------
+    str
+        E.g. ``tile_name(46.5, 8.2) == "N46E008"``.
+    """
     la, lo = int(np.floor(lat)), int(np.floor(lon))
     return f"{'N' if la >= 0 else 'S'}{abs(la):02d}{'E' if lo >= 0 else 'W'}{abs(lo):03d}"
 
@@ -500,9 +693,20 @@ def _reach_box(lat, lon, radius_m):
 
 
 def tiles_for(lat, lon, radius_m):
-    """Names of the 1x1 degree tiles (:func:`tile_name`) touching the square of half-width
-    ``radius_m`` (m) around ``(lat, lon)`` -- the DEM's reach from a camera --, sorted
-    north to south, west to east."""
+    """Names of the 1x1 degree tiles (:func:`tile_name`) a camera's DEM reach touches.
+
+    Parameters
+    ----------
+    lat, lon : float
+        The camera (degrees).
+    radius_m : float
+        Half-width (m) of the square around it.
+
+    Returns
+    -------
+    list of str
+        Sorted north to south, west to east.
+    """
     s, n, w, e = _reach_box(lat, lon, radius_m)
     lats = range(int(np.floor(n)), int(np.floor(s)) - 1, -1)
     lons = range(int(np.floor(w)), int(np.floor(e)) + 1)
@@ -515,11 +719,27 @@ def _is_dem_file(path):
 
 
 def dem_extent(path):
-    """``(west, south, east, north)`` degrees WGS84 of the pixel *centres* of a DEM file
-    (the area it has values for), from its header alone (rasterio; a projected raster's
-    bounds are transformed with :func:`rasterio.warp.transform_bounds`). An SRTM tile
-    (``N46E008.hgt``, ``.hgt.zip``) is placed by its name without opening it, as GDAL's
-    SRTM driver does, so a folder of the world's 14,000 tiles is indexed at once."""
+    """The area a DEM file has values for, from its header alone.
+
+    A projected raster's bounds are transformed with
+    :func:`rasterio.warp.transform_bounds`. An SRTM tile (``N46E008.hgt``, ``.hgt.zip``)
+    is placed by its name without opening it, as GDAL's SRTM driver does, so a folder of
+    the world's 14,000 tiles is indexed at once.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    tuple of 4 float
+        ``(west, south, east, north)``, degrees WGS84, of the pixel *centres*.
+
+    Raises
+    ------
+    BadInputError
+        Naming the file when it cannot be read.
+    """
     import rasterio
     from rasterio.warp import transform_bounds
 
@@ -544,14 +764,33 @@ def dem_extent(path):
 
 
 def find_tiles(folder, lat, lon, radius_m):
-    """The DEM files of ``folder`` a camera at ``(lat, lon)`` needs up to ``radius_m``.
+    """The DEM files of a folder a camera needs up to its reach.
 
     Every raster of the folder (``.hgt``, ``.hgt.zip``, ``.tif`` / ``.tiff`` in any CRS,
     ``.vrt``; :data:`DEM_SUFFIXES`) is placed by its extent (:func:`dem_extent`, read
     from the header), not its name. The reach (:func:`tiles_for`) is cut into its 1x1
-    degree tiles; a tile is covered when the files' union holds a 5x5 grid of points
-    over its part of the reach. Returns ``(paths, missing)``: the files overlapping the
-    reach, and the SRTM names (``N45E008.hgt``) of the tiles no file covers.
+    degree tiles; a tile is covered when the files' union holds a 5x5 grid of points over
+    its part of the reach.
+
+    Parameters
+    ----------
+    folder : str or Path
+    lat, lon : float
+        The camera (degrees).
+    radius_m : float
+        The reach (m).
+
+    Returns
+    -------
+    paths : list of Path
+        The files overlapping the reach.
+    missing : list of str
+        The SRTM names (``N45E008.hgt``) of the tiles no file covers.
+
+    Raises
+    ------
+    BadInputError
+        When the folder does not exist.
     """
     folder = Path(folder)
     if not folder.is_dir():
@@ -601,16 +840,32 @@ def _on_grid(dem: DEM, ref: DEM) -> DEM:
 
 
 def load_tiles(folder, lat, lon, radius_m, missing="error"):
-    """One DEM holding every file a camera at ``(lat, lon)`` needs up to ``radius_m``
-    (:func:`find_tiles`), each read (:func:`read_dem`) and void-filled
-    (:func:`fill_voids`) on its own, then :func:`stitch`-ed; files on another grid
-    (another spacing, or a warped projected GeoTIFF) are first resampled onto the
-    finest one's lattice.
+    """One DEM holding every file a camera needs up to its reach (:func:`find_tiles`).
 
-    ``missing="error"`` (default) raises :class:`~skyline.errors.BadInputError` naming
-    the missing tile(s) (``N45E008.hgt``); ``missing="void"`` leaves them NaN -- no
-    terrain there, never flat ground -- and reads what exists. Returns the
-    :class:`DEM`; its ``source`` lists the files read.
+    Each file is read (:func:`read_dem`) and void-filled (:func:`fill_voids`) on its own,
+    then :func:`stitch`-ed; files on another grid (another spacing, or a warped projected
+    GeoTIFF) are first resampled onto the finest one's lattice.
+
+    Parameters
+    ----------
+    folder : str or Path
+    lat, lon : float
+        The camera (degrees).
+    radius_m : float
+        The reach (m).
+    missing : {"error", "void"}
+        ``"error"`` raises naming the missing tile(s) (``N45E008.hgt``); ``"void"``
+        leaves them NaN -- no terrain there, never flat ground -- and reads what exists.
+
+    Returns
+    -------
+    DEM
+        Its ``source`` lists the files read.
+
+    Raises
+    ------
+    BadInputError
+        A missing tile (``missing="error"``), or no file covering the camera.
     """
     if missing not in ("error", "void"):
         raise ValueError(f"missing must be 'error' or 'void', got {missing!r}")

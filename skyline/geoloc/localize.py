@@ -123,7 +123,15 @@ class PhotoLocalization:
         return np.array([self.yaw_deg, self.pitch_deg, self.roll_deg])
 
     def as_record(self):
-        """One output row of ``skyline localize`` (see :mod:`skyline.cli.localize`)."""
+        """One output row of ``skyline localize`` (see :mod:`skyline.cli.localize`).
+
+        Returns
+        -------
+        dict
+            ``image_id``, the angles (degrees), ``rows`` / ``rendered_rows`` float32 (W,),
+            ``distance_px``, ``confidence``, ``seconds``, ``trimmed_px``, ``coverage``,
+            ``fov_deg``, ``alt_m`` and ``k1``.
+        """
         return dict(image_id=self.image_id, yaw_deg=self.yaw_deg, pitch_deg=self.pitch_deg,
                     roll_deg=self.roll_deg, rows=self.rows.astype(np.float32),
                     rendered_rows=self.rendered_rows.astype(np.float32),
@@ -133,8 +141,18 @@ class PhotoLocalization:
 
 
 def azimuth_samples(focal_px):
-    """Panorama samples over the circle for a focal length: one per image pixel of
-    azimuth (``2 pi f``), at least 7200 (0.05 degree), at most 36000."""
+    """Panorama samples over the circle for a focal length: one per image pixel of azimuth
+    (``2 pi f``), at least 7200 (0.05 degree), at most 36000.
+
+    Parameters
+    ----------
+    focal_px : float
+        Focal length in pixels.
+
+    Returns
+    -------
+    int
+    """
     return int(max(7200, min(36000, math.ceil(2.0 * math.pi * float(focal_px)))))
 
 
@@ -152,6 +170,26 @@ def trimmed_distance(rendered, observed, trim=TRIM, min_coverage=0.5, cap_px=Non
     rendering does not reach counts ``cap_px``, averaged over the observed columns. A
     wrong detection segment then costs at most the cap whatever its share of the view,
     while the trimmed mean lets more than ``trim`` of wrong columns pull the answer.
+
+    Parameters
+    ----------
+    rendered : array_like (W,) or (P, W)
+        Rendered skyline rows of one or ``P`` candidates (NaN = no terrain).
+    observed : array_like (W,)
+        The photo's skyline rows (NaN = none).
+    trim : float
+        Share of the largest column distances left out (ignored with ``cap_px``).
+    min_coverage : float
+        Least share of the observed columns a candidate must reach.
+    cap_px : float, optional
+        The cap (pixels) of the capped distance; None: the trimmed mean.
+
+    Returns
+    -------
+    distance : ndarray of float64 (P,)
+        Pixels; ``inf`` for a candidate covering less than ``min_coverage``.
+    coverage : ndarray of float64 (P,)
+        Share of the observed columns the rendering reaches.
     """
     r = np.atleast_2d(np.asarray(rendered, np.float64))
     o = np.asarray(observed, np.float64)
@@ -307,6 +345,46 @@ def coarse_orientations(pano, rows, height, width, fov_deg, yaw_range=None,
     grid plus the fitted offset, roll from the fitted slope (clipped to
     ``max_roll_deg``). ``cap_px``: the capped cost instead of the trimmed one
     (:func:`trimmed_distance`).
+
+    Parameters
+    ----------
+    pano : skyline.geoloc.panorama.Panorama
+    rows : array_like (W,)
+        The photo's skyline (continuous rows, NaN = none; at least 8 columns).
+    height, width : int
+        Image size.
+    fov_deg : float
+        Horizontal field of view.
+    yaw_range : (float, float), optional
+        Yaw interval (degrees); default the full circle.
+    pitch_range : (float, float)
+        Pitch interval (degrees) of the coarse pitch grid.
+    pitch_step_deg, yaw_step_deg : float
+        Grid steps (degrees).
+    n_columns : int
+        The skyline is subsampled to about this many columns.
+    trim : float
+        Share of worst columns left out of the trimmed cost.
+    max_roll_deg : float
+        Bound of the fitted roll (degrees).
+    keep : int
+        How many basins.
+    separation_deg : float
+        Least yaw distance between two basins (degrees).
+    cap_px : float, optional
+        The capped cost's cap (pixels).
+
+    Returns
+    -------
+    candidates : ndarray of float64 (k, 3)
+        Yaw, pitch, roll (degrees) of the ``k <= keep`` basins, best first.
+    costs : ndarray of float64 (k,)
+        Their costs in pixels.
+
+    Raises
+    ------
+    ValueError
+        When the skyline has fewer than 8 columns.
     """
     rows = np.asarray(rows, np.float64)
     cols = np.flatnonzero(np.isfinite(rows))
@@ -371,6 +449,31 @@ def refine_orientation(projector, rows, start, trim=TRIM, step=(0.4, 0.4, 1.2), 
     the best; when the centre stays best the step halves, down to ``min_step``.
     Deterministic; ``bounds`` ``(lower, upper)`` clip the search (a thesis window).
     Returns ``(orientation (3,), trimmed distance, evaluations)``.
+
+    Parameters
+    ----------
+    projector : skyline.geoloc.projection.ProfileProjector
+    rows : array_like (W,)
+        The photo's skyline.
+    start : array_like (3,)
+        Yaw, pitch, roll (degrees) to start from.
+    trim : float
+        As :func:`trimmed_distance`.
+    step, min_step : sequence of 3 float
+        First and smallest steps (degrees).
+    bounds : (array_like (3,), array_like (3,)), optional
+        Lower and upper bounds.
+    max_iterations : int
+    cap_px : float, optional
+        As :func:`trimmed_distance`.
+
+    Returns
+    -------
+    orientation : ndarray of float64 (3,)
+    distance : float
+        Its :func:`trimmed_distance` (pixels).
+    evaluations : int
+        Projections computed.
     """
     rows = np.asarray(rows, np.float64)
     lo = hi = None
@@ -411,7 +514,23 @@ def undistort_rows(rows, height, width, fov_deg, k1):
     """A skyline of a photo with radial lens distortion ``k1`` (division model: an
     undistorted point is ``p_u = p_d / (1 + k1 |p_d|^2)`` in focal-length units about the
     image centre) as the rows of the distortion-free pinhole image, on its integer
-    columns (NaN outside the span of the photo's skyline)."""
+    columns (NaN outside the span of the photo's skyline).
+
+    Parameters
+    ----------
+    rows : array_like (W,)
+        The photo's skyline rows (NaN = none).
+    height, width : int
+        Image size.
+    fov_deg : float
+        Horizontal field of view.
+    k1 : float
+        Radial distortion coefficient (0: the rows unchanged).
+
+    Returns
+    -------
+    ndarray of float64 (W,)
+    """
     rows = np.asarray(rows, np.float64)
     out = np.full(rows.shape, np.nan)
     ok = np.isfinite(rows)
@@ -429,7 +548,24 @@ def undistort_rows(rows, height, width, fov_deg, k1):
 
 def distort_rows(rows_u, height, width, fov_deg, k1):
     """Inverse of :func:`undistort_rows`: pinhole rows -> the photo's rows with radial
-    distortion ``k1`` (the division model solved by fixed-point iteration)."""
+    distortion ``k1`` (the division model solved by fixed-point iteration).
+
+    Parameters
+    ----------
+    rows_u : array_like (W,)
+        Skyline rows of the pinhole image (NaN = none).
+    height, width : int
+        Image size.
+    fov_deg : float
+        Horizontal field of view.
+    k1 : float
+        Radial distortion coefficient (0: the rows unchanged).
+
+    Returns
+    -------
+    ndarray of float64 (W,)
+        The photo's rows on its integer columns (NaN outside the span).
+    """
     rows_u = np.asarray(rows_u, np.float64)
     if k1 == 0.0:
         return rows_u.copy()
@@ -478,6 +614,46 @@ def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg
     of :func:`trimmed_distance` in the coarse search and the refinement; ``None``: the
     trimmed one (``trim``). Returns a :class:`PhotoLocalization` (``seconds_search`` set; no
     panorama time).
+
+    Parameters
+    ----------
+    pano : skyline.geoloc.panorama.Panorama
+        From the camera's position.
+    rows : array_like (W,)
+        The photo's skyline (continuous rows, NaN = none).
+    height, width : int
+        Image size.
+    fov_deg : float
+        Horizontal field of view.
+    prior : array_like (3,), optional
+        Yaw, pitch, roll (degrees) of the window's centre.
+    window_deg : array_like (3,), optional
+        The window's half-widths (default (15, 6, 6) degrees with ``prior``).
+    pitch_range : (float, float)
+        Pitch interval without a prior (degrees).
+    max_roll_deg : float
+        Roll bound without a prior (degrees).
+    trim : float
+        Share of worst columns left out of the trimmed distance.
+    keep : int
+        Yaw basins refined.
+    image_id : str
+        Carried into the result.
+    distortion : bool
+        Also fit a radial lens distortion (ours).
+    cap_px : float, optional
+        As :func:`trimmed_distance`.
+
+    Returns
+    -------
+    PhotoLocalization
+        ``seconds_search`` set; ``candidates`` the refined basins (yaw, pitch, roll,
+        distance), best first.
+
+    Raises
+    ------
+    ValueError
+        When the DEM renders no skyline where the photo has one.
     """
     t0 = time.perf_counter()
     rows = np.asarray(rows, np.float64)
@@ -576,6 +752,8 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
     distortion : also fit a radial lens distortion (ours, off by default: on CH1 it
         lowers the median distance to the truth 4.97 -> 4.75 px but not the share within
         6 px, and costs 2x the search; :func:`orient_to_skyline`)
+    image_id : str, optional
+        The photo's name in the result (default the file's stem when ``image`` is a path).
 
     Returns
     -------
@@ -684,6 +862,46 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
     ``{s}_rows`` (rendered skyline); ``detected`` (bool: the detector gave a skyline); with
     ``score`` the same ``dcsi_*`` columns (``dcsi_px``: eq. 7.3 to the detected skyline;
     ``dcsi_confidence``: the eq. 7.1 fitness reached).
+
+    Parameters
+    ----------
+    pano : skyline.geoloc.panorama.Panorama
+        From the photo's GPS position.
+    truth_rows, detected_rows : array_like (W,)
+        The truth (continuous) and the detected skyline (NaN = none).
+    height, width : int
+        Image size.
+    fov_deg : float
+        Horizontal field of view.
+    prior_noise : array_like (3,)
+        The sensor noise (degrees) added to the reference to make the prior.
+    window_deg : sequence of 3 float
+        The thesis's search window half-widths (degrees).
+    reference_max_px : float
+        Largest trimmed residual of a kept reference (pixels).
+    trim : float
+        Share of worst columns left out of the trimmed distance.
+    missing_tiles : sequence of str
+        DEM tiles absent from the folder (for the rejection reason).
+    lat, lon : float, optional
+        The camera (degrees), to tell whether the view crosses a missing tile.
+    radius_m : float
+        The DEM reach (m).
+    distortion : bool
+        Fit a radial lens distortion in every alignment.
+    score : ndarray (H, W), optional
+        The photo's DCSI for the PSO search ``dcsi``.
+    pso : dict, optional
+        :func:`skyline.geoloc.search.localize` keywords.
+    seed : int
+        The PSO's seed.
+    cap_px : float, optional
+        The capped distance of the two detected-skyline searches.
+
+    Returns
+    -------
+    dict
+        The flat record described above.
     """
     truth_rows = np.asarray(truth_rows, np.float64)
     detected_rows = np.asarray(detected_rows, np.float64)
@@ -918,12 +1136,22 @@ def _search_columns(rec, name, orientation, rendered, reference, kept, truth_row
 
 
 def real_timings(solutions):
-    """``(solutions, timings)``: the :func:`real_photo_record` rows without their
-    wall-clock columns (``seconds_panorama`` and every ``*_seconds``), and those columns
-    keyed by ``image_id`` (and ``dataset`` when present) -- timings differ from run to
-    run, results must not (:func:`skyline.data.io.write_timings`). ``solutions`` is not
-    modified; merge the two back on the keys for
-    :func:`skyline.report.geoloc.real_tables`."""
+    """Split the wall-clock columns off :func:`real_photo_record` rows: timings differ from
+    run to run, results must not (:func:`skyline.data.io.write_timings`).
+
+    Parameters
+    ----------
+    solutions : pandas.DataFrame
+        Rows of :func:`real_photo_record` (or :func:`localize_real_photos`); not modified.
+
+    Returns
+    -------
+    solutions : pandas.DataFrame
+        Without ``seconds_panorama`` and every ``*_seconds`` column.
+    timings : pandas.DataFrame
+        Those columns keyed by ``image_id`` (and ``dataset`` when present); merge the two
+        back on the keys for :func:`skyline.report.geoloc.real_tables`.
+    """
     timing = [c for c in solutions.columns if c == "seconds_panorama" or c.endswith("_seconds")]
     keys = [c for c in ("image_id", "dataset") if c in solutions.columns]
     return solutions.drop(columns=timing), solutions[keys + timing].reset_index(drop=True)

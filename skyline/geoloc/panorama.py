@@ -92,10 +92,19 @@ class Panorama:
 
 
 def grid_of(dem):
-    """``(elevation, transform)`` of a :class:`skyline.geoloc.dem.LocalDEM` (or compatible object).
+    """The elevation grid and its transform of a DEM on a regular metre grid.
 
-    Accepts an object with ``elevation`` (H, W) and either ``transform`` ``(x0, dx, y0,
-    dy)`` or coordinate vectors ``x`` (W,) and ``y`` (H,) of a regular grid.
+    Parameters
+    ----------
+    dem : skyline.geoloc.dem.LocalDEM or compatible
+        An object with ``elevation`` (H, W) and either ``transform`` ``(x0, dx, y0, dy)``
+        or coordinate vectors ``x`` (W,) and ``y`` (H,) of a regular grid (metres).
+
+    Returns
+    -------
+    elevation : ndarray (H, W)
+    transform : tuple of 4 float
+        ``(x0, dx, y0, dy)``: the east / north coordinate of the first cell and the steps.
     """
     elevation = np.asarray(dem.elevation)
     if hasattr(dem, "transform") and dem.transform is not None:
@@ -346,6 +355,8 @@ def panorama(elevation, transform, viewpoint, n_azimuths=3600, max_distance=None
         distance`` (so the angular sampling error stays below ~0.1 degree even on
         45-degree slopes).
     refraction : refraction coefficient ``k`` of the curvature drop (default 0.13; 0 = none)
+    earth_radius : the earth's radius of the curvature drop (m, default
+        :data:`skyline.geoloc.camera.EARTH_RADIUS_M`)
     min_distance : nearest terrain considered; default ``step / 50`` (1/100 of the grid
         spacing)
     interpolation : ``"bilinear"`` (as :meth:`skyline.geoloc.dem.LocalDEM.elevation_at`) or
@@ -394,12 +405,31 @@ def panorama(elevation, transform, viewpoint, n_azimuths=3600, max_distance=None
 # --------------------------------------------------------------------------- reference
 def terrain_mesh(elevation, transform, viewpoint, max_distance=None, refraction=REFRACTION,
                  earth_radius=EARTH_RADIUS_M):
-    """The terrain as triangles ``(vertices (n, 3) float32, triangles (m, 3) int32)``.
+    """The terrain as triangles, for the ray-casting reference (:func:`panorama_raycast`).
 
     Vertices are relative to the viewpoint (so the eye is the origin), lowered by the
-    curvature drop of their horizontal distance. Each grid cell is split along its
-    ``(i, j)-(i+1, j+1)`` diagonal; cells touching a void are left out. With
-    ``max_distance`` only the grid's window of that radius around the eye is meshed.
+    curvature drop of their horizontal distance (7.1.3). Each grid cell is split along its
+    ``(i, j)-(i+1, j+1)`` diagonal; cells touching a void are left out.
+
+    Parameters
+    ----------
+    elevation : array_like (H, W)
+        Heights (m), NaN = void.
+    transform : tuple of 4 float
+        ``(x0, dx, y0, dy)`` of the grid (m, :func:`grid_of`).
+    viewpoint : sequence of 3 float
+        The eye's east, north, height (m).
+    max_distance : float, optional
+        Mesh only the grid's window of this radius (m) around the eye.
+    refraction : float
+        Refraction coefficient of the curvature drop.
+    earth_radius : float
+        Earth radius (m).
+
+    Returns
+    -------
+    vertices : ndarray of float32 (n, 3)
+    triangles : ndarray of int32 (m, 3)
     """
     elevation, (x0, dx, y0, dy) = _check_grid(elevation, transform)
     vx, vy, vz = (float(v) for v in viewpoint)
@@ -451,11 +481,24 @@ def panorama_raycast(elevation, transform, viewpoint, n_azimuths=3600, max_dista
                      scene=None):
     """Reference horizon profile by ray casting against the terrain mesh (open3d).
 
-    Same parameters and result as :func:`panorama`. For every bearing, rays from the eye
-    at elevation angles in [-89.9, 89.9] degrees are bisected: a ray that hits the
-    terrain within ``max_distance`` horizontally is below the horizon, one that does not
-    is above it. The horizon distance is that of the last hit. ``scene`` may be a
-    prebuilt ``RaycastingScene`` of :func:`terrain_mesh` (to reuse the mesh).
+    For every bearing, rays from the eye at elevation angles in [-89.9, 89.9] degrees are
+    bisected: a ray that hits the terrain within ``max_distance`` horizontally is below
+    the horizon, one that does not is above it. The horizon distance is that of the last
+    hit. The reference that :func:`panorama` is tested against.
+
+    Parameters
+    ----------
+    elevation, transform, viewpoint, n_azimuths, max_distance, refraction, earth_radius
+        As :func:`panorama`.
+    tolerance_deg : float
+        The bisection stops below this elevation interval (degrees).
+    scene : open3d.t.geometry.RaycastingScene, optional
+        A prebuilt scene of :func:`terrain_mesh` (to reuse the mesh).
+
+    Returns
+    -------
+    Panorama
+        As :func:`panorama`.
     """
     elevation, transform = _check_grid(elevation, transform)
     vx, vy, vz = (float(v) for v in viewpoint)
@@ -490,9 +533,19 @@ def panorama_raycast(elevation, transform, viewpoint, n_azimuths=3600, max_dista
 
 
 def horizon_elevation(pano, azimuth_deg):
-    """Horizon elevation (degrees) at arbitrary azimuths, linear between profile samples.
+    """Horizon elevation at arbitrary azimuths, linear between the profile's samples.
 
-    ``azimuth_deg`` is any array; angles wrap modulo 360.
+    Parameters
+    ----------
+    pano : Panorama
+    azimuth_deg : array_like
+        Azimuths (degrees clockwise from north); they wrap modulo 360.
+
+    Returns
+    -------
+    ndarray of float64
+        Elevation angles (degrees), of the shape of ``azimuth_deg``; NaN where the profile
+        has no terrain.
     """
     az = np.mod(np.asarray(azimuth_deg, dtype=np.float64), 360.0)
     n = pano.azimuth_deg.size

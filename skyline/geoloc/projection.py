@@ -32,16 +32,36 @@ __all__ = ["profile_directions", "rotation_matrices", "skyline_rows", "camera_sk
 
 
 def profile_directions(pano):
-    """Unit ENU directions ``(n, 3)`` of the horizon points of a :class:`Panorama`."""
+    """Unit ENU directions of the horizon points of a panorama (the points eq. 7.2 projects).
+
+    Parameters
+    ----------
+    pano : skyline.geoloc.panorama.Panorama
+
+    Returns
+    -------
+    ndarray of float64 (n, 3)
+        One direction per azimuth sample; NaN where the profile has no terrain.
+    """
     a = np.deg2rad(pano.azimuth_deg)
     e = np.deg2rad(pano.elevation_deg)
     return np.stack([np.sin(a) * np.cos(e), np.cos(a) * np.cos(e), np.sin(e)], axis=1)
 
 
 def rotation_matrices(orientations):
-    """Camera-to-world rotations ``(P, 3, 3)`` of ``(P, 3)`` yaw/pitch/roll in degrees.
+    """Camera-to-world rotations of many orientations.
 
-    Vectorized form of :func:`skyline.geoloc.camera.rotation_matrix` (the tests check they agree).
+    Vectorized form of :func:`skyline.geoloc.camera.rotation_matrix` (the tests check they
+    agree).
+
+    Parameters
+    ----------
+    orientations : array_like (P, 3) or (3,)
+        Yaw, pitch, roll in degrees.
+
+    Returns
+    -------
+    ndarray of float64 (P, 3, 3)
     """
     o = np.radians(np.atleast_2d(np.asarray(orientations, dtype=np.float64)))
     y, p, r = o[:, 0], o[:, 1], o[:, 2]
@@ -158,18 +178,43 @@ def skyline_rows(pano, orientations, height, width, fov_deg, directions=None):
 
 
 def camera_skyline_rows(pano, camera):
-    """:func:`skyline_rows` for a :class:`skyline.geoloc.camera.Camera` (its orientation and
-    intrinsics; the panorama must be computed from the camera's position)."""
+    """:func:`skyline_rows` for a camera: its orientation and intrinsics.
+
+    Parameters
+    ----------
+    pano : skyline.geoloc.panorama.Panorama
+        The panorama computed from the camera's position.
+    camera : skyline.geoloc.camera.Camera
+
+    Returns
+    -------
+    ndarray of float32 (W,)
+        The rendered skyline row per column (NaN where no terrain).
+    """
     return skyline_rows(pano, (camera.yaw_deg, camera.pitch_deg, camera.roll_deg),
                         camera.height, camera.width, camera.fov_deg)
 
 
 
 def pixel_rows(rows, height):
-    """The skyline as image pixels: in each column the first row whose pixel centre lies
-    on or below the continuous skyline row (``ceil(rows)``), i.e. the first terrain row
-    of the rendered sky mask -- the convention of the ground truth ``gt_rows``. NaN where
-    the column shows no sky-to-terrain boundary (skyline above the image or below it).
+    """The skyline as image pixels: per column the first row whose pixel centre lies on or
+    below the continuous skyline row (``ceil(rows)``).
+
+    That is the first terrain row of the rendered sky mask, the convention of the ground
+    truth ``gt_rows`` (eq. 7.3 compares like with like).
+
+    Parameters
+    ----------
+    rows : array_like (W,)
+        Continuous skyline rows (NaN = none).
+    height : int
+        Image height.
+
+    Returns
+    -------
+    ndarray of float32 (W,)
+        NaN where the column shows no sky-to-terrain boundary (skyline above the image or
+        below it).
     """
     r = np.ceil(np.asarray(rows, dtype=np.float64) - 1e-9)
     ok = np.isfinite(r) & (r >= 1) & (r <= int(height) - 1)
@@ -228,6 +273,20 @@ class ProfileProjector:
         self.dirs = np.ascontiguousarray(np.where(self.valid[:, None], dirs, 0.0))
 
     def rows(self, orientations):
+        """The rendered skylines of many orientations (eq. 7.2), the panorama's directions
+        projected and rasterized per column.
+
+        Parameters
+        ----------
+        orientations : array_like (P, 3) or (3,)
+            Yaw, pitch, roll in degrees.
+
+        Returns
+        -------
+        ndarray of float64 (P, W)
+            The continuous skyline row per column; NaN where no terrain projects into the
+            column (rows outside the image are kept).
+        """
         rots = np.ascontiguousarray(rotation_matrices(orientations))
         k_first, k_count = _azimuth_spans(rots, self.dirs.shape[0], self.height, self.width,
                                           self.f, self.cx, self.cy)
@@ -237,6 +296,23 @@ class ProfileProjector:
         return out
 
     def fitness(self, orientations, score, below_px=0.0):
+        """The fitness of many orientations: eq. 7.1 on ``score`` along their rendered skylines
+        (:meth:`rows`), or our contrast variant.
+
+        Parameters
+        ----------
+        orientations : array_like (P, 3) or (3,)
+            Yaw, pitch, roll in degrees.
+        score : ndarray of float64 (H, W)
+            The DCSI, contiguous.
+        below_px : float
+            0: eq. 7.1; > 0: the score on the skyline minus the score that many rows below it
+            (:func:`skyline.geoloc.search.orientation_fitness` ``"contrast"``).
+
+        Returns
+        -------
+        ndarray of float64 (P,)
+        """
         rows = self.rows(orientations)
         out = np.empty(rows.shape[0])
         _score_rows(rows, score, out, float(below_px))

@@ -50,7 +50,24 @@ class PSOResult:
 
 
 def window_bounds(center, half_width):
-    """``(lower, upper)`` of the search window ``center +- half_width`` (thesis 7.1.2)."""
+    """The search window ``center +- half_width`` (thesis 7.1.2).
+
+    Parameters
+    ----------
+    center : array_like (3,)
+        The prior yaw, pitch, roll (degrees).
+    half_width : float or array_like (3,)
+        Non-negative half-widths (degrees).
+
+    Returns
+    -------
+    lower, upper : ndarray of float64 (3,)
+
+    Raises
+    ------
+    ValueError
+        When a half-width is negative.
+    """
     c = np.asarray(center, dtype=np.float64)
     h = np.broadcast_to(np.asarray(half_width, dtype=np.float64), c.shape)
     if np.any(h < 0):

@@ -109,7 +109,22 @@ def skyline_fitness(score, rows):
 
 def dcsi_skyline(score, delta=1, link_weight=0.0):
     """The DCSI's own skyline: the thesis's shortest path through ``1 - S`` (3.5.3,
-    :func:`skyline.dp.shortest_path`), one row per column (float64, pixel rows)."""
+    :func:`skyline.dp.shortest_path`).
+
+    Parameters
+    ----------
+    score : ndarray (H, W)
+        The DCSI in [0, 1].
+    delta : int
+        DP neighbourhood (rows).
+    link_weight : float
+        DP link cost per row of displacement.
+
+    Returns
+    -------
+    ndarray of float64 (W,)
+        One pixel row per column.
+    """
     res = shortest_path(score_to_cost(score), delta=int(delta), link_weight=float(link_weight))
     return np.asarray(res.rows, dtype=np.float64)
 
@@ -134,6 +149,32 @@ def orientation_fitness(score, pano, fov_deg, variant="thesis", contrast_px=8.0,
     pull the skyline by as much as it gains there; here it can cost at most
     ``cap_px`` per column, so the orientation follows the columns that agree.
     The panorama's directions are computed once; each call only projects and scores.
+
+    Parameters
+    ----------
+    score : ndarray (H, W)
+        The photo's DCSI, higher = more horizon-like.
+    pano : skyline.geoloc.panorama.Panorama
+        From the camera's position.
+    fov_deg : float
+        Horizontal field of view.
+    variant : {"thesis", "contrast", "capped"}
+    contrast_px : float
+        Rows below the skyline of the contrast variant.
+    cap_px : float
+        The cap (pixels) of the capped variant.
+    detected : array_like (W,), optional
+        The skyline of the capped variant (default the DCSI's DP skyline).
+
+    Returns
+    -------
+    callable
+        ``fitness(orientations (P, 3) degrees) -> (P,)`` float64, higher is better.
+
+    Raises
+    ------
+    ValueError
+        An unknown variant, or a capped one without a positive cap.
     """
     if variant not in ("thesis", "contrast", "capped"):
         raise ValueError(f"fitness variant must be 'thesis', 'contrast' or 'capped', got {variant!r}")
@@ -161,11 +202,27 @@ def orientation_fitness(score, pano, fov_deg, variant="thesis", contrast_px=8.0,
 
 
 def coarse_sweep(fitness, lower, upper, step_deg, roll=None, keep=8):
-    """Grid search over yaw and pitch (roll fixed) to seed the swarm.
+    """Grid search over yaw and pitch (roll fixed) to seed the swarm (ours, beside 7.1.2).
 
-    The window ``[lower, upper]`` is gridded with ``step_deg`` in yaw and pitch at roll
-    ``roll`` (default: the window's centre); returns the ``keep`` best grid points as a
-    ``(keep, 3)`` array, best first, and the number of evaluations.
+    Parameters
+    ----------
+    fitness : callable
+        ``fitness(orientations (P, 3)) -> (P,)`` (:func:`orientation_fitness`).
+    lower, upper : array_like (3,)
+        The search window (degrees).
+    step_deg : float
+        Grid step in yaw and pitch (degrees, > 0).
+    roll : float, optional
+        The roll of the grid (default the window's centre).
+    keep : int
+        How many grid points to return.
+
+    Returns
+    -------
+    points : ndarray of float64 (keep, 3)
+        The best grid points, best first.
+    n_evaluations : int
+        Grid points evaluated.
     """
     lower = np.asarray(lower, dtype=np.float64)
     upper = np.asarray(upper, dtype=np.float64)
@@ -213,7 +270,8 @@ def localize(score, pano, fov_deg, prior, window_deg=(5.0, 5.0, 5.0), n_particle
     fov_deg : horizontal field of view
     prior : (3,) rough yaw, pitch, roll (degrees) from the device's sensors
     window_deg : half-widths of the search window around the prior (7.1.2)
-    n_particles ... tol : :func:`skyline.geoloc.pso.pso_maximize` parameters
+    n_particles, n_iterations, inertia, cognitive, social, max_velocity, restarts, patience, tol
+        The swarm's parameters (:func:`skyline.geoloc.pso.pso_maximize`).
     sweep_step_deg : > 0 seeds each swarm with the ``sweep_keep`` best points of a
         yaw/pitch grid of that step at the prior roll (:func:`coarse_sweep`); 0 = the
         thesis's purely random swarm
@@ -274,6 +332,31 @@ def localize_reaches(score, panos, fov_deg, prior, fitness="capped", cap_px=CAP_
 
     Returns ``(Localization, index of the winning panorama)``; ``seconds`` and
     ``n_evaluations`` add up every search.
+
+    Parameters
+    ----------
+    score : ndarray (H, W)
+        The photo's DCSI.
+    panos : sequence of skyline.geoloc.panorama.Panorama
+        The same camera's horizons of different reaches, the full one first.
+    fov_deg : float
+        Horizontal field of view.
+    prior : array_like (3,)
+        Yaw, pitch, roll (degrees) of the window's centre.
+    fitness : str
+        The :func:`orientation_fitness` variant of the search.
+    cap_px : float
+        Its cap (pixels).
+    polish_deg : array_like (3,), optional
+        Half-widths of the polish window (degrees); None: no polish.
+    **search
+        :func:`localize` keywords.
+
+    Returns
+    -------
+    localization : Localization
+    index : int
+        The winning panorama.
     """
     panos = list(panos)
     if not panos:
@@ -300,16 +383,35 @@ def localize_reaches(score, panos, fov_deg, prior, fitness="capped", cap_px=CAP_
 
 
 def angle_errors(estimate, truth):
-    """Absolute yaw, pitch, roll errors in degrees (yaw and roll wrapped to [0, 180])."""
+    """Absolute yaw, pitch, roll errors, wrapped to [0, 180] degrees (Table 7.2).
+
+    Parameters
+    ----------
+    estimate, truth : array_like (..., 3)
+        Orientations (degrees).
+
+    Returns
+    -------
+    ndarray of float64 (..., 3)
+    """
     d = np.asarray(estimate, dtype=np.float64) - np.asarray(truth, dtype=np.float64)
     d = (d + 180.0) % 360.0 - 180.0
     return np.abs(d)
 
 
 def prepared_dem(dems):
-    """One void-free DEM from the tiles covering a view (thesis 7.2.1: a mountain may
-    span several DEM slices): :func:`skyline.geoloc.dem.stitch` then
-    :func:`skyline.geoloc.dem.fill_voids`. ``dems`` is a list of :class:`skyline.geoloc.dem.DEM`."""
+    """One void-free DEM from the tiles covering a view (thesis 7.2.1: a mountain may span
+    several DEM slices): :func:`skyline.geoloc.dem.stitch` then
+    :func:`skyline.geoloc.dem.fill_voids`.
+
+    Parameters
+    ----------
+    dems : iterable of skyline.geoloc.dem.DEM
+
+    Returns
+    -------
+    skyline.geoloc.dem.DEM
+    """
     dems = list(dems)
     d = stitch(dems) if len(dems) > 1 else dems[0]
     if d.has_voids:
@@ -330,6 +432,19 @@ def native_patch(dem: DEM, lat, lon, radius_m):
     (``resample=True``, the tangent-plane frame of :mod:`skyline.geoloc.dem`) has true
     bearings. Projected DEMs (``crs == "projected"``) are cut the same way, with ``lat``
     / ``lon`` their northing / easting. Returns ``None`` when the window misses the DEM.
+
+    Parameters
+    ----------
+    dem : skyline.geoloc.dem.DEM
+    lat, lon : float
+        The camera (degrees; northing / easting of a projected DEM).
+    radius_m : float
+        Half-width of the window (m).
+
+    Returns
+    -------
+    (elevation, transform) or None
+        The window (a view of ``dem.elevation``) and its ``(x0, dx, y0, dy)`` in metres.
     """
     if dem.crs == "EPSG:4326":
         sy, sx = degree_lengths(lat)
@@ -367,6 +482,34 @@ def camera_panorama(dem: DEM, lat, lon, alt_m, radius_m=40_000.0, n_azimuths=720
     standing 1.7 m above it; otherwise the DEM's own grid (:func:`native_patch`:
     faster, but its bearings bend far from the camera). For a projected DEM pass the
     camera's northing / easting as ``lat`` / ``lon``.
+
+    Parameters
+    ----------
+    dem : skyline.geoloc.dem.DEM
+    lat, lon : float
+        The camera (degrees).
+    alt_m : float
+        Its height (m, the DEM's datum).
+    radius_m : float
+        Half-width of the patch (m).
+    n_azimuths : int
+        Profile samples over the circle.
+    refraction : float
+        Refraction coefficient.
+    spacing_m : float, optional
+        Cell size of the resampled patch (m).
+    interpolation : {"bilinear", "triangle"}
+        The terrain surface between grid nodes.
+    max_distance_m, min_distance_m : float, optional
+        Farthest and nearest terrain marched (m).
+    resample : bool
+        Resample onto the tangent-plane grid (true bearings), else :func:`native_patch`.
+    method : str
+        The :func:`skyline.geoloc.panorama.panorama` engine.
+
+    Returns
+    -------
+    skyline.geoloc.panorama.Panorama
     """
     patch = None if resample else native_patch(dem, lat, lon, radius_m)
     if patch is None:
@@ -380,17 +523,44 @@ def camera_panorama(dem: DEM, lat, lon, alt_m, radius_m=40_000.0, n_azimuths=720
 
 
 def camera_height(dem: DEM, lat, lon, eye_height_m=EYE_HEIGHT_M):
-    """Camera height above the DEM datum: the DEM's height at the GPS position plus
-    ``eye_height_m`` (default 1.7 m, :data:`skyline.geoloc.camera.EYE_HEIGHT_M`); CH1 and most
-    phone photos give no usable altitude."""
+    """Camera height above the DEM datum: the DEM's height at the GPS position plus the eye
+    height (CH1 and most phone photos give no usable altitude).
+
+    Parameters
+    ----------
+    dem : skyline.geoloc.dem.DEM
+    lat, lon : float
+        The GPS position (degrees).
+    eye_height_m : float
+        Above the ground (m, default :data:`skyline.geoloc.camera.EYE_HEIGHT_M`).
+
+    Returns
+    -------
+    float
+        Metres.
+    """
     return ground_height(dem, lat, lon) + float(eye_height_m)
 
 
 def photo_panorama(row, dem: DEM, refraction=REFRACTION, **kwargs):
-    """:func:`camera_panorama` at a manifest row's GPS position (``lat``, ``lon``,
-    ``alt_m``). The row's own ``refraction`` (synthetic scenes record the one they were
-    rendered with) wins over ``refraction`` when it is finite; ``kwargs`` go to
-    :func:`camera_panorama`."""
+    """:func:`camera_panorama` at a manifest row's GPS position.
+
+    The row's own ``refraction`` (synthetic scenes record the one they were rendered with)
+    wins over ``refraction`` when it is finite.
+
+    Parameters
+    ----------
+    row : namedtuple
+        A manifest row with ``lat``, ``lon``, ``alt_m`` (and optionally ``refraction``).
+    dem : skyline.geoloc.dem.DEM
+    refraction : float
+    **kwargs
+        :func:`camera_panorama` keywords.
+
+    Returns
+    -------
+    skyline.geoloc.panorama.Panorama
+    """
     own = getattr(row, "refraction", None)
     if own is not None and np.isfinite(own):
         refraction = own
@@ -398,10 +568,22 @@ def photo_panorama(row, dem: DEM, refraction=REFRACTION, **kwargs):
 
 
 def gaussian_band_score(gt_rows, height, sigma=2.0):
-    """A synthetic score map: a Gaussian band of width ``sigma`` rows around a skyline.
+    """A synthetic score map: a Gaussian band around a skyline, to develop and test the
+    search without a classifier (and the "oracle" score of the experiment).
 
-    Used to develop and test the search without a classifier (and as the "oracle score"
-    variant of the experiment); columns without a skyline score 0.
+    Parameters
+    ----------
+    gt_rows : array_like (W,)
+        The skyline rows (NaN = none).
+    height : int
+        Rows of the map.
+    sigma : float
+        The band's standard deviation (rows).
+
+    Returns
+    -------
+    ndarray of float64 (height, W)
+        In [0, 1]; columns without a skyline score 0.
     """
     g = np.asarray(gt_rows, dtype=np.float64)
     i = np.arange(int(height), dtype=np.float64)[:, None]
@@ -431,6 +613,28 @@ def experiment_record(score, pano, fov_deg, prior, truth, gt_rows, seed=0, **sea
     the truth is a failure of the score map, not of the search), ``seconds``,
     ``n_evaluations``, ``rows`` and the convergence history (``history_fitness``,
     ``history_yaw`` ...).
+
+    Parameters
+    ----------
+    score : ndarray (H, W)
+        The image's score map.
+    pano : Panorama or list of Panorama
+        From the camera's position (a list: several reaches, the full one first).
+    fov_deg : float
+        Horizontal field of view.
+    prior, truth : array_like (3,)
+        Prior and true yaw, pitch, roll (degrees).
+    gt_rows : array_like (W,)
+        The true skyline as first terrain rows.
+    seed : int
+        The swarm's seed.
+    **search
+        :func:`localize` (or :func:`localize_reaches`) keywords.
+
+    Returns
+    -------
+    dict
+        The flat record described above.
     """
     from skyline.data.metrics import mean_abs_error
 

@@ -279,8 +279,23 @@ def real_tables(solutions, thresholds=(0.5, 1.0, 2.0), good_px=(4.0, 6.0)):
 
 # --------------------------------------------------------------------------- figures
 def thesis_solutions(solutions, model):
-    """The solutions of the thesis's fitness (eq. 7.1 on the ``model`` DCSI, method
-    ``<model>-dcsi``; else the first method present), best pixel error first."""
+    """The solutions of the thesis's fitness, best pixel error first (the rows Figures 7.2
+    and 7.5 show).
+
+    Parameters
+    ----------
+    solutions : pandas.DataFrame
+        Records of :func:`skyline.geoloc.search.experiment_record` with ``method`` and
+        ``pixel_error``.
+    model : str
+        The DCSI's classifier (``"svm"`` / ``"cnn"``): method ``<model>-dcsi`` (eq. 7.1).
+
+    Returns
+    -------
+    pandas.DataFrame
+        That method's rows (else the first method present), sorted by ``pixel_error``,
+        index reset.
+    """
     main = solutions[solutions["method"] == f"{model}-dcsi"]
     if main.empty:
         main = solutions[solutions["method"] == solutions["method"].iloc[0]]
@@ -288,20 +303,43 @@ def thesis_solutions(solutions, model):
 
 
 def spread(n_rows, n):
-    """Indices of ``n`` rows of ``n_rows`` spread between (not at) the best and the worst;
-    all rows when there are two or fewer."""
+    """Indices of rows spread between (not at) the best and the worst of a sorted table.
+
+    Parameters
+    ----------
+    n_rows : int
+        Rows of the table.
+    n : int
+        How many to pick.
+
+    Returns
+    -------
+    ndarray of int
+        At most ``n`` distinct indices, ascending; all rows when there are two or fewer.
+    """
     n = min(int(n), n_rows)
     return (np.unique(np.linspace(0, n_rows - 1, n + 2)[1:-1].round().astype(int)) if n_rows > 2
             else np.arange(n_rows))
 
 
 def figure_7_2(picks, truths, scores):
-    """Figure 7.2 (thesis 7.1): per solution (rows of ``picks``: ``image_id``, ``rows``,
-    ``yaw_deg``, ``pitch_deg``, ``roll_deg``, ``pixel_error``, ``max_err``), the skyline
-    rendered at it (left) and over the photo's DCSI with the truth (right).
+    """Figure 7.2 (thesis 7.1): per solution, the skyline rendered at it (left) and over the
+    photo's DCSI with the truth (right).
 
-    ``truths`` holds the photos' manifest rows (``height``, ``width``, ``gt_rows``) and
-    ``scores`` their DCSIs, both in the order of ``picks``. Returns the figure.
+    Parameters
+    ----------
+    picks : sequence of mapping
+        Solutions (``image_id``, ``rows``, ``yaw_deg``, ``pitch_deg``, ``roll_deg``,
+        ``pixel_error``, ``max_err``).
+    truths : sequence of mapping
+        The photos' manifest rows (``height``, ``width``, ``gt_rows``), in the order of
+        ``picks``.
+    scores : sequence of ndarray (H, W)
+        Their DCSIs, in the same order.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     import matplotlib.pyplot as plt
 
@@ -331,9 +369,23 @@ def figure_7_2(picks, truths, scores):
 
 
 def figure_7_5(worst, truths, images):
-    """Figure 7.5 (thesis 7.5): the worst solutions (rows of ``worst``) over their photos
-    (``images``, RGB, with the manifest rows ``truths``), with their angle errors and the
-    fitness found against the fitness at the truth. Returns the figure."""
+    """Figure 7.5 (thesis 7.5): the worst solutions over their photos, with their angle
+    errors and the fitness found against the fitness at the truth.
+
+    Parameters
+    ----------
+    worst : sequence of mapping
+        Solutions (``image_id``, ``rows``, ``pixel_error``, ``yaw_err`` / ``pitch_err`` /
+        ``roll_err``, ``fitness``, ``fitness_truth``).
+    truths : sequence of mapping
+        The photos' manifest rows (``gt_rows``), in the order of ``worst``.
+    images : sequence of ndarray (H, W, 3)
+        The photos, RGB.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(len(worst), 2, figsize=(8.5, 2.6 * max(len(worst), 1)), squeeze=False)
@@ -360,8 +412,19 @@ def figure_7_5(worst, truths, images):
 def figure_pso_convergence(solutions):
     """The PSO convergence (thesis 7.1.2) per fitness method: the best fitness (eq. 7.1)
     after each iteration of every photo (thin) and its median (thick), and the largest
-    angle error of the best particle (median and interquartile range, log scale), from
-    the ``history_*`` columns of the solutions. Returns the figure."""
+    angle error of the best particle (median and interquartile range, log scale).
+
+    Parameters
+    ----------
+    solutions : pandas.DataFrame
+        Records of :func:`skyline.geoloc.search.experiment_record`: ``method``,
+        ``history_fitness``, ``history_yaw`` / ``history_pitch`` / ``history_roll`` and the
+        true angles.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     import matplotlib.pyplot as plt
 
     sol = solutions
