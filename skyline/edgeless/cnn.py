@@ -66,7 +66,18 @@ class PatchCNN(nn.Module):
         self.act = _ACTS[activation]
 
     def forward(self, x):
-        """``x``: ``(n, 1, 16, 16)`` normalized patches -> ``(n,)`` logits."""
+        """Logits of normalized patches (the per-patch network of 3.4.1).
+
+        Parameters
+        ----------
+        x : torch.Tensor (n, 1, 16, 16)
+            Normalized patches.
+
+        Returns
+        -------
+        torch.Tensor (n,)
+            One logit per patch (> 0 = horizon).
+        """
         x = F.avg_pool2d(self.act(self.conv1(x)), 2)
         x = F.avg_pool2d(self.act(self.conv2(x)), 2)
         return self.fc(x.flatten(1))[:, 0]
@@ -89,6 +100,24 @@ def dense_logits(model, padded, chunk_rows=256):
     to bound memory; exact, not an approximation. The feature maps are kept channels-last
     (the layout in which torch's CPU convolutions of few channels are fastest) and the
     pooling's 1/4 factors are folded into the weights of the layer after each pooling.
+
+    Parameters
+    ----------
+    model : PatchCNN
+    padded : array_like (H + 15, W + 15)
+        Normalized intensities of the padded image.
+    chunk_rows : int
+        Output rows per band.
+
+    Returns
+    -------
+    ndarray of float64 (H, W)
+        The logit of the patch of every pixel.
+
+    Raises
+    ------
+    ValueError
+        When ``padded`` is smaller than one patch.
     """
     model.eval()
     padded = np.asarray(padded, dtype=np.float32)
@@ -111,7 +140,20 @@ def dense_logits(model, padded, chunk_rows=256):
 
 @torch.no_grad()
 def patch_logits(model, patches, batch=8192):
-    """Per-patch reference: ``patches`` ``(n, 256)`` normalized -> ``(n,)`` float64 logits."""
+    """Per-patch reference of :func:`dense_logits`: the network on each patch.
+
+    Parameters
+    ----------
+    model : PatchCNN
+    patches : array_like (n, 256)
+        Normalized patches, row-major.
+    batch : int
+        Patches per forward pass.
+
+    Returns
+    -------
+    ndarray of float64 (n,)
+    """
     model.eval()
     patches = np.asarray(patches, dtype=np.float32).reshape(-1, 1, PATCH_SIZE, PATCH_SIZE)
     out = np.empty(len(patches), dtype=np.float64)
@@ -138,6 +180,30 @@ def train(patches, labels, *, epochs=60, batch_size=64, lr=0.01, weight_decay=0.
     Mini-batch Adam on the logistic loss, a fixed number of ``epochs``. Seeded: the same
     data and seed give the same weights (torch's CPU kernels are deterministic here).
     ``threads`` sets ``torch.set_num_threads`` for the duration of the call.
+
+    Parameters
+    ----------
+    patches : array_like (n, 256)
+        Normalized patches.
+    labels : array_like of bool (n,)
+        True = horizon.
+    epochs, batch_size : int
+    lr, weight_decay : float
+        Adam's learning rate and weight decay.
+    activation : str
+        The hidden layers' activation (``"sigmoid"``, the thesis's; ``"tanh"``, ``"relu"``).
+    seed : int
+    threads : int, optional
+
+    Returns
+    -------
+    TrainResult
+        The model, its training accuracy, the loss per epoch and the seconds.
+
+    Raises
+    ------
+    ValueError
+        When patches and labels are empty or of different lengths.
     """
     x = torch.from_numpy(np.asarray(patches, dtype=np.float32).reshape(-1, 1, PATCH_SIZE, PATCH_SIZE))
     y = torch.from_numpy(np.asarray(labels, dtype=np.float32).reshape(-1))
@@ -179,15 +245,41 @@ def train(patches, labels, *, epochs=60, batch_size=64, lr=0.01, weight_decay=0.
 
 
 def to_bytes(model, meta=None):
-    """Serialize ``model`` as a torch ``state_dict`` file whose header holds JSON ``meta``
-    (:func:`skyline.data.io.state_dict_to_bytes`)."""
+    """Serialize a model as a torch ``state_dict`` file whose header holds JSON ``meta``
+    (:func:`skyline.data.io.state_dict_to_bytes`).
+
+    Parameters
+    ----------
+    model : PatchCNN
+    meta : dict, optional
+        JSON-serializable facts to keep beside the weights.
+
+    Returns
+    -------
+    bytes
+    """
     from skyline.data.io import state_dict_to_bytes
 
     return state_dict_to_bytes(model.state_dict(), {"config": model.config, "meta": meta or {}})
 
 
 def from_bytes(data):
-    """Inverse of :func:`to_bytes`: ``(model, meta)``; loads with ``weights_only=True``."""
+    """Inverse of :func:`to_bytes`; loads with ``weights_only=True``.
+
+    Parameters
+    ----------
+    data : bytes
+
+    Returns
+    -------
+    model : PatchCNN
+    meta : dict
+
+    Raises
+    ------
+    ValueError
+        When the data is not a patch CNN's.
+    """
     from skyline.data.io import state_dict_from_bytes
 
     state, header = state_dict_from_bytes(data)
@@ -207,7 +299,14 @@ def from_bytes(data):
 
 
 def save(model, path, meta=None):
-    """Write ``model`` to ``path`` (a ``state_dict`` file, see :func:`to_bytes`)."""
+    """Write a model atomically (a ``state_dict`` file, see :func:`to_bytes`).
+
+    Parameters
+    ----------
+    model : PatchCNN
+    path : str or Path
+    meta : dict, optional
+    """
     from skyline.data.io import atomic_path
 
     with atomic_path(path) as tmp:
@@ -215,7 +314,17 @@ def save(model, path, meta=None):
 
 
 def load(path):
-    """Read a model written by :func:`save`: ``(model, meta)``."""
+    """Read a model written by :func:`save`.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    model : PatchCNN
+    meta : dict
+    """
     from pathlib import Path
 
     return from_bytes(Path(path).read_bytes())

@@ -85,7 +85,16 @@ class SVMModel:
     meta: dict = field(default_factory=dict, compare=False)
 
     def decision(self, patches):
-        """Decision values of normalized patches ``(n, 256)`` (the per-patch classifier)."""
+        """Decision values of normalized patches (the per-patch linear SVM of 3.4).
+
+        Parameters
+        ----------
+        patches : array_like (n, 256)
+
+        Returns
+        -------
+        ndarray of float64 (n,)
+        """
         return np.asarray(patches, dtype=np.float64) @ self.coef + self.intercept
 
     @property
@@ -180,8 +189,17 @@ def _cnn():
 
 
 def is_cnn(model):
-    """Whether ``model`` is a :class:`skyline.edgeless.cnn.PatchCNN` (thesis 3.4.1), without importing
-    torch when no CNN was ever loaded (then it cannot be one)."""
+    """Whether a patch classifier is a :class:`skyline.edgeless.cnn.PatchCNN` (thesis 3.4.1),
+    without importing torch when no CNN was ever loaded (then it cannot be one).
+
+    Parameters
+    ----------
+    model : object
+
+    Returns
+    -------
+    bool
+    """
     cnn = sys.modules.get(f"{__package__}.cnn")  # not imported -> model cannot be a CNN
     return cnn is not None and isinstance(model, cnn.PatchCNN)
 
@@ -191,8 +209,19 @@ def _normalization(model):
 
 
 def block_spans(region, block=64):
-    """Row span ``[r0, r1)`` of ``region`` in every ``block`` columns, int (n_blocks, 2)
-    (``(0, 0)`` for a block without any pixel of the region)."""
+    """Row span of a region in every block of columns (where the DCSI needs computing).
+
+    Parameters
+    ----------
+    region : array_like of bool (H, W)
+    block : int
+        Columns per block.
+
+    Returns
+    -------
+    ndarray of int64 (n_blocks, 2)
+        ``[r0, r1)`` per block; ``(0, 0)`` for a block without any pixel of the region.
+    """
     region = np.asarray(region, dtype=bool)
     w = region.shape[1]
     spans = np.zeros(((w + block - 1) // block, 2), dtype=np.int64)
@@ -266,6 +295,17 @@ def decision_reference(image, model, points=None):
     For each pixel the 16x16 patch is extracted, normalized and fed to the classifier.
     With ``points`` (int ``(n, 2)`` as ``(row, col)``) returns ``(n,)`` values there;
     without, the full ``(H, W)`` image, one classifier call per image row.
+
+    Parameters
+    ----------
+    image : ndarray (H, W) or (H, W, C)
+    model : SVMModel or skyline.edgeless.cnn.PatchCNN
+    points : array_like of int (n, 2), optional
+
+    Returns
+    -------
+    ndarray of float64
+        ``(n,)`` or ``(H, W)``.
     """
     gray = to_gray(image)
     norm = _normalization(model)

@@ -39,6 +39,16 @@ def boosted_score(score, edges, boost=0.5):
 
     ``score``: DCSI ``(H, W)`` in [0, 1]; ``edges``: bool ``(H, W)`` (Canny for eq. 4.2,
     MSEE for eq. 4.3); ``boost``: the constant ``b``. Returns a new float64 array.
+
+    Parameters
+    ----------
+    score : array_like (H, W)
+    edges : array_like of bool (H, W)
+    boost : float
+
+    Returns
+    -------
+    ndarray of float64 (H, W)
     """
     score = np.asarray(score, dtype=np.float64)
     edges = np.asarray(edges, dtype=bool)
@@ -47,13 +57,47 @@ def boosted_score(score, edges, boost=0.5):
 
 
 def boosted_cost(score, edges, boost=0.5):
-    """Nodal cost of eqs. 4.2 / 4.3 for the shortest path: ``(1 + b) - (S + b E)``."""
+    """Nodal cost of eqs. 4.2 / 4.3 for the shortest path: ``(1 + b) - (S + b E)``, in [0, 1 + b].
+
+    Parameters
+    ----------
+    score : array_like (H, W)
+        DCSI in [0, 1].
+    edges : array_like of bool (H, W)
+        Canny (eq. 4.2) or MSEE (eq. 4.3) edges.
+    boost : float
+        The constant ``b``.
+
+    Returns
+    -------
+    ndarray of float64 (H, W)
+        Lower = more horizon-like.
+    """
     return (1.0 + float(boost)) - boosted_score(score, edges, boost)
 
 
 def gradient_fused_cost(score, gr, w2=0.5):
     """Nodal cost of DCSI + G_r (eq. 3.11 with ``S`` the DCSI, 4.5.5):
-    ``w2 (1 - S) + (1 - w2) G_r``; ``gr`` is the eq. 3.8 cost map in [0, 1]."""
+    ``w2 (1 - S) + (1 - w2) G_r``.
+
+    Parameters
+    ----------
+    score : array_like (H, W)
+        DCSI in [0, 1].
+    gr : array_like (H, W)
+        The eq. 3.8 cost map in [0, 1] (finite).
+    w2 : float
+        Weight of the DCSI.
+
+    Returns
+    -------
+    ndarray of float64 (H, W)
+
+    Raises
+    ------
+    ValueError
+        When the shapes differ or ``gr`` is not finite.
+    """
     score = np.asarray(score, dtype=np.float64)
     gr = np.asarray(gr, dtype=np.float64)
     _check_same_shape(score, gr, "G_r")
@@ -63,8 +107,29 @@ def gradient_fused_cost(score, gr, w2=0.5):
 
 
 def fused_cost(kind, score, *, edges=None, gr=None, boost=0.5, w2=0.5):
-    """Dispatch by fusion ``kind``: ``"gr"`` (needs ``gr``), ``"msee"`` / ``"canny"``
-    (need ``edges``)."""
+    """The nodal cost of a fusion of 4.5.5, by kind.
+
+    Parameters
+    ----------
+    kind : {"gr", "msee", "canny"}
+    score : array_like (H, W)
+        DCSI in [0, 1].
+    edges : array_like of bool (H, W), optional
+        Needed by ``"msee"`` / ``"canny"``.
+    gr : array_like (H, W), optional
+        Needed by ``"gr"``.
+    boost, w2 : float
+        :func:`boosted_cost`'s and :func:`gradient_fused_cost`'s.
+
+    Returns
+    -------
+    ndarray of float64 (H, W)
+
+    Raises
+    ------
+    ValueError
+        An unknown kind or a missing map.
+    """
     if kind == "gr":
         if gr is None:
             raise ValueError("fusion 'gr' needs the G_r cost map")
@@ -80,7 +145,20 @@ def edge_map(gray, kind, params=None, region=None):
     """The edge map a fusion boosts: ``"canny"`` (MATLAB-style Canny, eq. 4.2) or
     ``"msee"`` (eq. 3.1, for eq. 4.3), from :mod:`skyline.edges.msee`; ``params`` holds
     keyword arguments of that function under the key ``kind``. ``region`` (bool (H, W)):
-    edges only there (the MSEE sweep is restricted to it, Canny edges are masked)."""
+    edges only there (the MSEE sweep is restricted to it, Canny edges are masked).
+
+    Parameters
+    ----------
+    gray : ndarray (H, W)
+    kind : {"canny", "msee"}
+    params : dict, optional
+        ``{kind: keyword arguments}``.
+    region : array_like of bool (H, W), optional
+
+    Returns
+    -------
+    ndarray of bool (H, W)
+    """
     from skyline.edges import msee as edges
 
     kw = dict((params or {}).get(kind, {}) or {})
@@ -93,8 +171,18 @@ def edge_map(gray, kind, params=None, region=None):
 
 
 def gr_map(gray, params=None):
-    """The gradient nodal cost G_r of eq. 3.8 (:mod:`skyline.edges.costs`); ``params["gr"]``
-    holds its keyword arguments."""
+    """The gradient nodal cost G_r of eq. 3.8 (:func:`skyline.edges.costs.gradient_cost`).
+
+    Parameters
+    ----------
+    gray : ndarray (H, W)
+    params : dict, optional
+        ``params["gr"]`` holds its keyword arguments.
+
+    Returns
+    -------
+    ndarray of float64 (H, W)
+    """
     from skyline.edges import costs
 
     kw = dict((params or {}).get("gr", {}) or {})

@@ -58,10 +58,22 @@ FLAT_EPS = 1e-6
 
 
 def pad(gray):
-    """Pad a grey image by edge replication so every pixel has a 16x16 patch.
+    """Pad a grey image by edge replication so every pixel has a 16x16 patch (3.5.1).
 
-    Returns ``(H + 15, W + 15)`` float64; the patch of pixel ``(r, c)`` is
-    ``padded[r:r+16, c:c+16]``.
+    The patch of pixel ``(r, c)`` is ``padded[r:r+16, c:c+16]``.
+
+    Parameters
+    ----------
+    gray : array_like (H, W)
+
+    Returns
+    -------
+    ndarray of float64 (H + 15, W + 15)
+
+    Raises
+    ------
+    ValueError
+        When the image is not 2-D.
     """
     gray = np.asarray(gray, dtype=np.float64)
     if gray.ndim != 2:
@@ -74,6 +86,15 @@ def normalize_patches(patches, normalization="global"):
 
     See the module docstring for the three normalizations (thesis 3.4.1: "We normalize
     pixel intensities between -1 and 1").
+
+    Parameters
+    ----------
+    patches : array_like (n, 256)
+    normalization : {"global", "minmax", "zscore"}
+
+    Returns
+    -------
+    ndarray of float64 (n, 256)
     """
     x = np.array(patches, dtype=np.float64)  # copy: inputs are never modified
     if normalization == "global":
@@ -102,6 +123,17 @@ def extract_patches(image, points, normalization="global"):
     float grey image in [0, 1]. ``points``: int ``(n, 2)`` as ``(row, col)`` inside the
     image. Returns float64 ``(n, 256)``, row-major patches (see the module docstring for
     the geometry and the border handling).
+
+    Parameters
+    ----------
+    image : ndarray (H, W) or (H, W, C)
+    points : array_like of int (n, 2)
+    normalization : {"global", "minmax", "zscore"}
+        :func:`normalize_patches`.
+
+    Returns
+    -------
+    ndarray of float64 (n, 256)
     """
     gray = to_gray(image)
     points = np.asarray(points, dtype=np.int64).reshape(-1, 2)
@@ -122,6 +154,18 @@ def patches_at_row(padded, row, normalization="global"):
 
     Returns ``(W, 256)``; used by the per-patch reference DCSI (one classifier call per
     image row).
+
+    Parameters
+    ----------
+    padded : ndarray (H + 15, W + 15)
+        A :func:`pad`-ded grey image.
+    row : int
+        The image row.
+    normalization : {"global", "minmax", "zscore"}
+
+    Returns
+    -------
+    ndarray of float64 (W, 256)
     """
     band = padded[row:row + PATCH_SIZE]
     width = padded.shape[1] - PATCH_SIZE + 1

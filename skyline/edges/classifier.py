@@ -28,7 +28,32 @@ __all__ = ["train_svm", "cv_folds", "fn_fp", "label_edges", "classify_edges", "c
 
 
 def train_svm(features, labels, C=1.0, max_iter=20000, seed=0):
-    """Standardization + linear SVM fitted on ``features`` (n, d) and bool ``labels``."""
+    """Standardization + linear SVM, the edge classifier of thesis 3.1.4.
+
+    Parameters
+    ----------
+    features : array_like (n, d)
+        Descriptors (:func:`skyline.edges.features.descriptor`).
+    labels : array_like of bool (n,)
+        True = horizon edge; both classes needed.
+    C : float
+        The SVM's regularization.
+    max_iter : int
+        Solver iterations.
+    seed : int
+        The solver's seed.
+
+    Returns
+    -------
+    sklearn.pipeline.Pipeline
+        ``StandardScaler`` then ``LinearSVC`` (:meth:`LinearEdgeSVM.from_pipeline` makes it
+        a plain-array model).
+
+    Raises
+    ------
+    ValueError
+        When one class is missing.
+    """
     features = np.asarray(features, dtype=np.float64)
     labels = np.asarray(labels, dtype=bool)
     if labels.all() or not labels.any():
@@ -50,6 +75,23 @@ def cv_folds(image_ids, n_folds=5, seed=0):
 
     The images are shuffled with ``seed`` and cut into ``n_folds`` chunks; fold ``f``
     trains on chunk ``f`` and tests on all the others (45 images: 9 train / 36 test).
+
+    Parameters
+    ----------
+    image_ids : iterable of str
+    n_folds : int
+    seed : int
+        The shuffle's seed.
+
+    Returns
+    -------
+    list of (list of str, list of str)
+        ``(train_ids, test_ids)`` per fold, each sorted.
+
+    Raises
+    ------
+    ValueError
+        With fewer images than folds.
     """
     ids = np.array(sorted(map(str, image_ids)))
     if len(ids) < n_folds:
@@ -60,8 +102,19 @@ def cv_folds(image_ids, n_folds=5, seed=0):
 
 
 def fn_fp(labels, predicted):
-    """``(%FN, %FP)``: missed horizon edges among horizon edges, accepted non-horizon
-    edges among non-horizon edges (NaN when a class is empty)."""
+    """Error rates of the edge classifier (Table 4.2): missed horizon edges among horizon
+    edges and accepted non-horizon edges among non-horizon edges.
+
+    Parameters
+    ----------
+    labels, predicted : array_like of bool (n,)
+        True and predicted horizon labels.
+
+    Returns
+    -------
+    fn, fp : float
+        Percentages; NaN when a class is empty.
+    """
     labels = np.asarray(labels, dtype=bool)
     predicted = np.asarray(predicted, dtype=bool)
     npos, nneg = labels.sum(), (~labels).sum()
@@ -76,6 +129,27 @@ def label_edges(gt_rows, edges, tolerance=2, margin=5, max_neg=None, seed=0):
     Returns ``(points, labels)``: every edge pixel within ``tolerance`` rows of the
     truth (label True) and the edge pixels farther than ``margin`` rows (False; a random
     subset of ``max_neg`` when given). Columns without truth give negatives only.
+
+    Parameters
+    ----------
+    gt_rows : array_like (W,)
+        True skyline rows (NaN = none).
+    edges : ndarray of bool (H, W)
+        The MSEE map.
+    tolerance : float
+        Largest row distance of a horizon edge.
+    margin : float
+        Least row distance of a non-horizon edge.
+    max_neg : int, optional
+        Negatives kept at most (a random subset).
+    seed : int
+        Seed of that subset.
+
+    Returns
+    -------
+    points : ndarray of int64 (n, 2)
+        ``(row, col)``, positives first.
+    labels : ndarray of bool (n,)
     """
     edges = np.asarray(edges, dtype=bool)
     gt = np.asarray(gt_rows, dtype=np.float64)
@@ -98,6 +172,21 @@ def classify_edges(image, edges, model, kind="sift-hog"):
 
     Returns ``(edges_plus, decision)``: bool ``E_+`` (eq. 3.3) and the float64 decision
     value map (NaN off ``edges``).
+
+    Parameters
+    ----------
+    image : ndarray (H, W) or (H, W, C)
+    edges : ndarray of bool (H, W)
+        The MSEE map.
+    model : LinearEdgeSVM or sklearn pipeline
+        With ``decision_function``.
+    kind : str
+        The descriptor the model was trained on.
+
+    Returns
+    -------
+    edges_plus : ndarray of bool (H, W)
+    decision : ndarray of float64 (H, W)
     """
     edges = np.asarray(edges, dtype=bool)
     decision = np.full(edges.shape, np.nan)
@@ -123,25 +212,75 @@ class LinearEdgeSVM:
 
     @classmethod
     def from_pipeline(cls, model, kind="sift-hog"):
+        """The plain-array model of a fitted :func:`train_svm` pipeline (saved without pickle).
+
+        Parameters
+        ----------
+        model : sklearn.pipeline.Pipeline
+            ``StandardScaler`` then ``LinearSVC``.
+        kind : str
+            The descriptor it was trained on.
+
+        Returns
+        -------
+        LinearEdgeSVM
+            Same decision values (a zero scale becomes 1, as the scaler does).
+        """
         scaler, svm = model[0], model[-1]
         scale = np.where(scaler.scale_ == 0, 1.0, scaler.scale_)
         return cls(scaler.mean_, scale, svm.coef_, svm.intercept_, kind)
 
     def to_arrays(self):
-        """The arrays to store (``np.savez(path, **model.to_arrays())``)."""
+        """The arrays to store (``np.savez(path, **model.to_arrays())``).
+
+        Returns
+        -------
+        dict of str to ndarray
+            ``mean``, ``scale``, ``coef``, ``intercept``, ``kind``.
+        """
         return {"mean": self.mean, "scale": self.scale, "coef": self.coef,
                 "intercept": np.array([self.intercept]), "kind": np.array(self.kind)}
 
     @classmethod
     def from_arrays(cls, arrays):
+        """The model from the arrays of :meth:`to_arrays` (an ``np.load`` of them).
+
+        Parameters
+        ----------
+        arrays : mapping of str to ndarray
+
+        Returns
+        -------
+        LinearEdgeSVM
+        """
         return cls(arrays["mean"], arrays["scale"], arrays["coef"], arrays["intercept"],
                    str(np.asarray(arrays["kind"])))
 
     def decision_function(self, features):
+        """Signed distances to the SVM's hyperplane (higher = horizon).
+
+        Parameters
+        ----------
+        features : array_like (n, d)
+
+        Returns
+        -------
+        ndarray of float64 (n,)
+        """
         x = (np.asarray(features, dtype=np.float64) - self.mean) / self.scale
         return x @ self.coef + self.intercept
 
     def predict(self, features):
+        """Horizon labels: a positive decision value (thesis eq. 3.3).
+
+        Parameters
+        ----------
+        features : array_like (n, d)
+
+        Returns
+        -------
+        ndarray of bool (n,)
+        """
         return self.decision_function(features) > 0
 
 

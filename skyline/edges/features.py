@@ -63,7 +63,23 @@ WINDOW = 16
 
 
 def parse_kind(kind):
-    """``"sift-hog"`` -> ``("sift", "hog")``; the order is always SIFT, LBP, HOG."""
+    """The descriptors of a descriptor name, in the order SIFT, LBP, HOG (thesis 3.1.3).
+
+    Parameters
+    ----------
+    kind : str
+        Names of :data:`DESCRIPTORS` joined by ``-`` (or ``+``), e.g. ``"sift-hog"``.
+
+    Returns
+    -------
+    tuple of str
+        E.g. ``("sift", "hog")``.
+
+    Raises
+    ------
+    ValueError
+        An unknown or repeated name.
+    """
     parts = [p.strip().lower() for p in str(kind).replace("+", "-").split("-") if p.strip()]
     if not parts or any(p not in DESCRIPTORS for p in parts) or len(set(parts)) != len(parts):
         raise ValueError(f"unknown descriptor {kind!r}; use names of {DESCRIPTORS} joined by '-'")
@@ -71,7 +87,20 @@ def parse_kind(kind):
 
 
 def windows(gray, points, size=WINDOW):
-    """``(n, size, size)`` windows of ``gray`` around ``points`` (border replicated)."""
+    """Windows of a grey image around points (border replicated).
+
+    Parameters
+    ----------
+    gray : ndarray (H, W)
+    points : array_like of int (n, 2)
+        ``(row, col)`` centres.
+    size : int
+        Window side (pixels).
+
+    Returns
+    -------
+    ndarray of float64 (n, size, size)
+    """
     gray = np.asarray(gray, dtype=np.float64)
     points = np.asarray(points, dtype=np.int64).reshape(-1, 2)
     half = size // 2
@@ -84,7 +113,13 @@ def windows(gray, points, size=WINDOW):
 
 # --------------------------------------------------------------------------- LBP
 def lbp_mapping():
-    """The 256 -> 58 quantization of vlfeat's uniform LBP (see the module docstring)."""
+    """The 256 -> 58 quantization of vlfeat's uniform LBP (see the module docstring).
+
+    Returns
+    -------
+    ndarray of int64 (256,)
+        The class of each 8-bit pattern.
+    """
     mapping = np.full(256, 57, dtype=np.int64)
     mapping[0x00] = 56
     mapping[0xFF] = 56
@@ -132,6 +167,17 @@ def lbp_descriptor(wins, cell_size=WINDOW):
 
     ``cell_size`` as in ``vl_lbp(window, cell_size)``: ``floor(size / cell_size)`` cells
     per side; the default gives one cell (58 values) for a 16x16 window.
+
+    Parameters
+    ----------
+    wins : ndarray (n, h, w) or (h, w)
+        Grey windows.
+    cell_size : int
+        Cell side (pixels).
+
+    Returns
+    -------
+    ndarray of float64 (n, cells_y * cells_x * 58)
     """
     wins = np.asarray(wins, dtype=np.float64)
     if wins.ndim == 2:
@@ -170,6 +216,19 @@ def hog_descriptor(wins, cell_size=WINDOW, num_orientations=9):
 
     ``cell_size`` as in ``vl_hog(window, cell_size)``: ``(size + cell_size // 2) //
     cell_size`` cells per side; the default gives one cell (31 values) for 16x16.
+
+    Parameters
+    ----------
+    wins : ndarray (n, h, w) or (h, w)
+        Grey windows (at least 4x4).
+    cell_size : int
+        Cell side (pixels).
+    num_orientations : int
+        Orientation bins ``O``.
+
+    Returns
+    -------
+    ndarray of float64 (n, cells_y * cells_x * (3 O + 4))
     """
     wins = np.asarray(wins, dtype=np.float64)
     if wins.ndim == 2:
@@ -279,7 +338,21 @@ def _hog_cells_from_hist(hist, no, one_cell_shortcut=True):
 
 # --------------------------------------------------------------------------- SIFT
 def sift_descriptor(gray, points, window=WINDOW):
-    """OpenCV SIFT descriptors (128-D) at ``points``, upright, covering ``window`` px."""
+    """OpenCV SIFT descriptors at points, upright, covering ``window`` pixels.
+
+    Parameters
+    ----------
+    gray : ndarray (H, W)
+        Grey image in [0, 1].
+    points : array_like of int (n, 2)
+        ``(row, col)`` key points.
+    window : int
+        Side (pixels) the descriptor covers.
+
+    Returns
+    -------
+    ndarray of float64 (n, 128)
+    """
     gray = np.asarray(gray, dtype=np.float64)
     points = np.asarray(points, dtype=np.int64).reshape(-1, 2)
     if len(points) == 0:
@@ -295,8 +368,23 @@ def sift_descriptor(gray, points, window=WINDOW):
 
 
 def descriptor(image, points, kind="sift-hog"):
-    """Descriptor ``kind`` (``"sift"``, ``"lbp"``, ``"hog"`` or a ``-`` joined
-    concatenation, thesis 3.1.3) of the 16x16 windows at ``points``, float32 ``(n, d)``."""
+    """Descriptor ``kind`` of the 16x16 windows at points (thesis 3.1.3).
+
+    Parameters
+    ----------
+    image : ndarray (H, W) or (H, W, C)
+        Any image :func:`skyline.data.image.to_gray` takes.
+    points : array_like of int (n, 2)
+        ``(row, col)`` key points.
+    kind : str
+        ``"sift"``, ``"lbp"``, ``"hog"`` or a ``-`` joined concatenation
+        (:func:`parse_kind`).
+
+    Returns
+    -------
+    ndarray of float32 (n, d)
+        ``d`` the sum of the parts' :data:`DIMENSIONS`.
+    """
     parts = parse_kind(kind)
     gray = to_gray(image)
     points = np.asarray(points, dtype=np.int64).reshape(-1, 2)

@@ -57,7 +57,24 @@ THESIS_HIGH_THRESHOLDS = tuple(round(0.05 * i, 2) for i in range(1, 20))
 
 
 def gaussian_kernels(sigma):
-    """MATLAB's 1-D Gaussian and derivative-of-Gaussian kernels of ``edge(..., 'canny')``."""
+    """MATLAB's 1-D Gaussian and derivative-of-Gaussian kernels of ``edge(..., 'canny')``.
+
+    Parameters
+    ----------
+    sigma : float
+        Standard deviation (pixels, > 0); the kernels reach ``ceil(4 sigma)`` each side.
+
+    Returns
+    -------
+    g, dg : ndarray of float64 (2 ceil(4 sigma) + 1,)
+        The Gaussian (sums to 1) and its derivative (positive and negative parts each
+        normalized to 1, as MATLAB does).
+
+    Raises
+    ------
+    ValueError
+        When ``sigma`` is not positive.
+    """
     sigma = float(sigma)
     if not sigma > 0:
         raise ValueError(f"sigma must be > 0, got {sigma}")
@@ -77,6 +94,17 @@ def smoothed_gradient(gray, sigma=2.0):
 
     ``dx`` is the derivative along columns (to the right), ``dy`` along rows (down).
     Convolution with replicated borders, as ``imfilter(..., 'conv', 'replicate')``.
+
+    Parameters
+    ----------
+    gray : ndarray (H, W)
+        Float grey image (:func:`skyline.data.image.to_gray`).
+    sigma : float
+        The Gaussian's standard deviation (pixels).
+
+    Returns
+    -------
+    dx, dy : ndarray of float64 (H, W)
     """
     gray = np.ascontiguousarray(gray, dtype=np.float64)
     g, dg = gaussian_kernels(sigma)
@@ -89,7 +117,21 @@ def smoothed_gradient(gray, sigma=2.0):
 
 
 def gradient_magnitude(gray, sigma=2.0):
-    """Gradient magnitude normalized by its maximum (MATLAB Canny), in [0, 1]."""
+    """Gradient magnitude normalized by its maximum (MATLAB Canny; thesis eq. 3.6's
+    gradient).
+
+    Parameters
+    ----------
+    gray : ndarray (H, W)
+        Float grey image (:func:`skyline.data.image.to_gray`).
+    sigma : float
+        The smoothing Gaussian's standard deviation (pixels).
+
+    Returns
+    -------
+    ndarray of float64 (H, W)
+        In [0, 1].
+    """
     return _magnitude(*smoothed_gradient(gray, sigma))
 
 
@@ -168,6 +210,19 @@ def local_maxima(dx, dy, mag, region=None):
     c-1)`` with weight ``|dy/dx|``; the others likewise). Border pixels are excluded.
     Pixels with a zero gradient are never maxima (they fall in no sector). ``region``
     (bool (H, W), optional): only its pixels are tested (the others are not maxima).
+
+    Parameters
+    ----------
+    dx, dy : ndarray (H, W)
+        The smoothed gradients (:func:`smoothed_gradient`).
+    mag : ndarray (H, W)
+        The gradient magnitude.
+    region : ndarray of bool (H, W), optional
+        Pixels to test.
+
+    Returns
+    -------
+    ndarray of bool (H, W)
     """
     dx = np.ascontiguousarray(dx, dtype=np.float64)
     dy = np.ascontiguousarray(dy, dtype=np.float64)
@@ -180,7 +235,23 @@ def local_maxima(dx, dy, mag, region=None):
 
 
 def hysteresis(mag, maxima, low, high):
-    """Edges: 8-connected components of ``maxima & (mag > low)`` holding a pixel ``> high``."""
+    """Canny's hysteresis: the 8-connected components of ``maxima & (mag > low)`` holding a
+    pixel ``> high``.
+
+    Parameters
+    ----------
+    mag : ndarray (H, W)
+        Normalized gradient magnitude.
+    maxima : ndarray of bool (H, W)
+        Local maxima (:func:`local_maxima`).
+    low, high : float
+        Thresholds (fractions of the maximum magnitude).
+
+    Returns
+    -------
+    ndarray of bool (H, W)
+        The edges.
+    """
     weak = maxima & (mag > low)
     if not weak.any():
         return weak
@@ -193,7 +264,21 @@ def hysteresis(mag, maxima, low, high):
 
 
 def auto_thresholds(mag, percent_not_edges=0.7, ratio=0.4):
-    """MATLAB's automatic Canny thresholds (``selectThresholds``) on a normalized magnitude."""
+    """MATLAB's automatic Canny thresholds (``selectThresholds``) on a normalized magnitude.
+
+    Parameters
+    ----------
+    mag : ndarray (H, W)
+        Gradient magnitude in [0, 1].
+    percent_not_edges : float
+        Share of pixels below the high threshold (MATLAB's 0.7).
+    ratio : float
+        The low threshold as a share of the high one.
+
+    Returns
+    -------
+    low, high : float
+    """
     counts = np.bincount(np.round(mag.ravel() * 63).astype(np.int64), minlength=64)
     high = (np.flatnonzero(np.cumsum(counts) > percent_not_edges * mag.size)[0] + 1) / 64.0
     return ratio * high, high
@@ -205,6 +290,29 @@ def canny(image, sigma=2.0, high=None, low=None, ratio=0.4, percent_not_edges=0.
     ``high`` / ``low`` are fractions of the maximum gradient magnitude; ``low`` defaults
     to ``ratio * high``; with ``high=None`` both are chosen automatically as MATLAB does.
     MATLAB's default call ``edge(I, 'canny')`` is ``canny(I, sigma=sqrt(2))``.
+
+    Parameters
+    ----------
+    image : ndarray (H, W) or (H, W, C)
+        Any image :func:`skyline.data.image.to_gray` takes.
+    sigma : float
+        The smoothing Gaussian's standard deviation (pixels).
+    high, low : float, optional
+        Hysteresis thresholds (fractions of the maximum magnitude).
+    ratio : float
+        ``low / high`` when ``low`` is not given.
+    percent_not_edges : float
+        Of the automatic thresholds (:func:`auto_thresholds`).
+
+    Returns
+    -------
+    ndarray of bool (H, W)
+        The edge map ``E`` (eq. 2.1).
+
+    Raises
+    ------
+    ValueError
+        Unless ``0 <= low < high <= 1``.
     """
     gray = to_gray(image)
     dx, dy = smoothed_gradient(gray, sigma)
@@ -229,8 +337,22 @@ class CannyStack:
 
 
 def canny_stack(image, sigma=2.0, region=None):
-    """Smoothing, gradients and non-maximum suppression, computed once per image
-    (the suppression only inside ``region`` when one is given)."""
+    """Smoothing, gradients and non-maximum suppression, computed once per image for a
+    threshold sweep.
+
+    Parameters
+    ----------
+    image : ndarray (H, W) or (H, W, C)
+        Any image :func:`skyline.data.image.to_gray` takes.
+    sigma : float
+        The smoothing Gaussian's standard deviation (pixels).
+    region : ndarray of bool (H, W), optional
+        Suppression only inside it.
+
+    Returns
+    -------
+    CannyStack
+    """
     gray = to_gray(image)
     dx, dy = smoothed_gradient(gray, sigma)
     mag = _magnitude(dx, dy)
@@ -341,6 +463,25 @@ def canny_sweep(image, sigma=2.0, highs=THESIS_HIGH_THRESHOLDS, ratio=0.4, stack
     ``region`` (bool (H, W), optional): only local maxima inside it take part (edges
     are the Canny edges of the image restricted to the region; the magnitude is still
     normalized by the whole image's maximum, so thresholds mean the same).
+
+    Parameters
+    ----------
+    image : ndarray (H, W) or (H, W, C)
+        Any image :func:`skyline.data.image.to_gray` takes (unused with ``stack``).
+    sigma : float
+        The smoothing Gaussian's standard deviation (pixels).
+    highs : sequence of float
+        High thresholds of the sweep (at most 255; default the thesis's).
+    ratio : float
+        Low threshold as a share of each high one.
+    stack : CannyStack, optional
+        Precomputed :func:`canny_stack`.
+    region : ndarray of bool (H, W), optional
+
+    Returns
+    -------
+    ndarray of uint8 (H, W)
+        ``sum_n E_n`` per pixel.
     """
     if stack is None:
         stack = canny_stack(image, sigma, region)
@@ -370,6 +511,18 @@ def msee_from_count(count, k=3, variant="thesis"):
     ``"consecutive"``: an edge for ``k`` consecutive thresholds, as the text of 3.1.1
     words it, i.e. ``sum_n E_n >= k`` (the maps are nested, so the surviving thresholds
     are always consecutive).
+
+    Parameters
+    ----------
+    count : array_like of int (H, W)
+        The sweep count (:func:`canny_sweep`).
+    k : int
+        The stability threshold of eq. 3.1.
+    variant : {"thesis", "consecutive"}
+
+    Returns
+    -------
+    ndarray of bool (H, W)
     """
     if variant == "thesis":
         return np.asarray(count) > int(k)
@@ -382,5 +535,26 @@ def msee(image, sigma=2.0, k=3, highs=THESIS_HIGH_THRESHOLDS, ratio=0.4, variant
     """Maximally Stable Extremal Edges of an image (thesis eq. 3.1), bool (H, W).
 
     ``region``: restrict the sweep to these pixels (:func:`canny_sweep`).
+
+    Parameters
+    ----------
+    image : ndarray (H, W) or (H, W, C)
+        Any image :func:`skyline.data.image.to_gray` takes.
+    sigma : float
+        Canny's smoothing (pixels).
+    k : int
+        The stability threshold of eq. 3.1.
+    highs : sequence of float
+        High thresholds of the sweep.
+    ratio : float
+        Low threshold as a share of each high one.
+    variant : {"thesis", "consecutive"}
+        :func:`msee_from_count`.
+    region : ndarray of bool (H, W), optional
+
+    Returns
+    -------
+    ndarray of bool (H, W)
+        The MSEE map.
     """
     return msee_from_count(canny_sweep(image, sigma, highs, ratio, region=region), k, variant)

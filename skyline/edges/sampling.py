@@ -24,6 +24,18 @@ def positive_points(gt_rows, n_pos=343):
     Columns are ``n_pos`` evenly spaced positions over the columns that have a skyline
     (NaN columns are skipped); rows are the rounded ground truth. Fewer points are
     returned when the skyline spans fewer than ``n_pos`` columns.
+
+    Parameters
+    ----------
+    gt_rows : array_like (W,)
+        True skyline rows (NaN = none).
+    n_pos : int
+        How many points.
+
+    Returns
+    -------
+    ndarray of int64 (n, 2)
+        ``(row, col)`` points, ``n <= n_pos``.
     """
     gt = np.asarray(gt_rows, dtype=np.float64)
     cols = np.flatnonzero(np.isfinite(gt))
@@ -35,7 +47,23 @@ def positive_points(gt_rows, n_pos=343):
 
 
 def negative_candidates(gt_rows, edges, margin):
-    """Edge pixels farther than ``margin`` rows from the ground truth of their column."""
+    """Edge pixels farther than ``margin`` rows from the ground truth of their column: the
+    pool of non-horizon training points (thesis 4.1).
+
+    Parameters
+    ----------
+    gt_rows : array_like (W,)
+        True skyline rows (NaN = none: every edge of the column qualifies).
+    edges : ndarray of bool (H, W)
+        The MSEE map.
+    margin : float
+        Least row distance to the truth.
+
+    Returns
+    -------
+    ndarray of int64 (n, 2)
+        ``(row, col)`` points in row-major order.
+    """
     edges = np.asarray(edges, dtype=bool)
     gt = np.asarray(gt_rows, dtype=np.float64)
     if gt.shape != (edges.shape[1],):
