@@ -136,6 +136,8 @@ def assess(score, result, verifier, *, threshold=0.5, extent=True, window=3, rel
         Parameters of :func:`skyline.confidence.partial.visible_extent`.
     clip : bool
         Score paths cheaper than the typical good one as the typical good one (ours).
+    classifier : str
+        The classifier of a verifier dict to use (default :data:`DEFAULT_CLASSIFIER`).
     typicality : float or None
         Chi-square quantile of the good class beyond which the confidence shrinks
         (module docstring; ours); None: the posterior alone.
@@ -351,6 +353,18 @@ def assess_context(evidence, rows, height, *, threshold=0.5, no_horizon_share=0.
     rows : ndarray (W,)
         The full-width path.
     height : int
+        Image height.
+    threshold : float
+        Minimum confidence of the ``horizon`` verdict.
+    no_horizon_share : float
+        Share of all-sky or all-ground columns that makes the verdict ``no_horizon``.
+    min_run : float
+        Shortest side run cut from the extent, as a share of the width
+        (:func:`context_extent`).
+    agreement_floor : float
+        The agreement mapped to confidence 0.
+    border_tol, border_share : float
+        :func:`follows_border`'s ``tol`` and ``share``.
 
     Returns
     -------

@@ -44,8 +44,22 @@ __all__ = [
 
 
 def column_profile(score):
-    """Average classification score of every column of an (m)DCSI (Figure 5.3 c):
-    float64 ``(W,)``. NaN pixels are ignored (a column of NaN gives 0)."""
+    """Average classification score of every column of an (m)DCSI (thesis 5.2, Figure 5.3 c).
+
+    Parameters
+    ----------
+    score : array_like (H, W)
+        NaN pixels are ignored (a column of NaN gives 0).
+
+    Returns
+    -------
+    ndarray of float64 (W,)
+
+    Raises
+    ------
+    ValueError
+        When ``score`` is not a non-empty 2-D array.
+    """
     score = np.asarray(score, dtype=np.float64)
     if score.ndim != 2 or score.size == 0:
         raise ValueError(f"score must be a non-empty (H, W) array, got shape {score.shape}")
@@ -56,8 +70,19 @@ def column_profile(score):
 
 
 def smooth_profile(profile, window=3):
-    """Moving average over ``window`` columns (thesis: 1x3), normalized at the borders
-    (each output is the mean of the columns of its window that exist)."""
+    """Moving average over ``window`` columns (thesis 5.2: 1x3), normalized at the borders
+    (each output is the mean of the columns of its window that exist).
+
+    Parameters
+    ----------
+    profile : array_like (W,)
+    window : int
+        Odd, positive.
+
+    Returns
+    -------
+    ndarray of float64 (W,)
+    """
     p = np.asarray(profile, dtype=np.float64)
     window = int(window)
     if window < 1 or window % 2 == 0:
@@ -71,9 +96,20 @@ def smooth_profile(profile, window=3):
 
 
 def local_maxima(profile):
-    """Indices ``j`` where ``profile[j]`` is at least each existing neighbour
-    (``profile[j-1]``, ``profile[j+1]``); the border columns compare with their one
-    neighbour, and every column of a flat top is a maximum."""
+    """Local maxima of a column profile (thesis 5.2's end-point candidates).
+
+    A column is one where ``profile[j]`` is at least each existing neighbour; the border
+    columns compare with their one neighbour, and every column of a flat top is a maximum.
+
+    Parameters
+    ----------
+    profile : array_like (W,)
+
+    Returns
+    -------
+    ndarray of int64
+        Column indices, ascending.
+    """
     p = np.asarray(profile, dtype=np.float64)
     if p.size == 0:
         return np.zeros(0, dtype=np.int64)
@@ -94,6 +130,23 @@ def visible_extent(score, window=3, rel_level=0.5, min_contrast=0.25, snap="peak
     Returns ``(0, W - 1)`` when the column profile has no contrast (a full-width
     horizon, or none at all: the verifier decides that) and ``(-1, -1)`` when the map
     is all zero.
+
+    Parameters
+    ----------
+    score : array_like (H, W)
+        The mDCSI.
+    window : int
+        Smoothing of the column profile (:func:`smooth_profile`).
+    rel_level : float
+        An end point's least profile level, ``lo + rel_level (hi - lo)``.
+    min_contrast : float
+        Least relative contrast ``(hi - lo) / hi`` of the profile (its 95th and 5th
+        percentiles) for an extent to be cut.
+    snap : {"peak", "level"}
+
+    Returns
+    -------
+    start_col, end_col : int
     """
     score = np.asarray(score, dtype=np.float64)
     p = smooth_profile(column_profile(score), window)
@@ -128,6 +181,20 @@ def partial_path(score, delta=1, link_weight=0.0, window=3, rel_level=0.5, min_c
     scores reversed); ``delta`` / ``link_weight`` as in :func:`skyline.dp.shortest_path`.
     Returns :class:`skyline.dp.DPResult` (rows NaN outside the extent; all NaN and
     ``found`` False when the map is empty).
+
+    Parameters
+    ----------
+    score : array_like (H, W)
+        The mDCSI.
+    delta : int
+    link_weight : float
+    window, rel_level, min_contrast, snap
+        :func:`visible_extent`'s.
+    cost : array_like (H, W), optional
+
+    Returns
+    -------
+    skyline.dp.DPResult
     """
     from skyline.dp import DPResult, shortest_path
 
@@ -144,14 +211,34 @@ def partial_path(score, delta=1, link_weight=0.0, window=3, rel_level=0.5, min_c
 
 
 def true_extent(gt_rows):
-    """First and last column where the ground truth has a skyline; ``(-1, -1)`` if none."""
+    """First and last column where a skyline has a row (the truth's extent, 5.2.1).
+
+    Parameters
+    ----------
+    gt_rows : array_like (W,)
+
+    Returns
+    -------
+    start, end : int
+        ``(-1, -1)`` if none.
+    """
     cols = np.flatnonzero(np.isfinite(np.asarray(gt_rows, dtype=np.float64)))
     return (int(cols[0]), int(cols[-1])) if cols.size else (-1, -1)
 
 
 def endpoint_errors(extent, gt_extent):
-    """Absolute column errors ``(|start - start_gt|, |end - end_gt|)``; NaN when either
-    extent is empty."""
+    """Absolute column errors of an extent's end points (5.2.1).
+
+    Parameters
+    ----------
+    extent, gt_extent : (int, int)
+        Detected and true inclusive column ranges (``(-1, -1)`` = empty).
+
+    Returns
+    -------
+    start_error, end_error : float
+        Columns; NaN when either extent is empty.
+    """
     (s, e), (gs, ge) = extent, gt_extent
     if s < 0 or gs < 0:
         return float("nan"), float("nan")
@@ -159,7 +246,18 @@ def endpoint_errors(extent, gt_extent):
 
 
 def extent_overlap(extent, gt_extent):
-    """Intersection over union of two inclusive column ranges (0 when either is empty)."""
+    """Intersection over union of two inclusive column ranges.
+
+    Parameters
+    ----------
+    extent, gt_extent : (int, int)
+        ``(-1, -1)`` = empty.
+
+    Returns
+    -------
+    float
+        In [0, 1]; 0 when either is empty.
+    """
     (s, e), (gs, ge) = extent, gt_extent
     if s < 0 or gs < 0:
         return 0.0
@@ -177,6 +275,17 @@ def evaluate_partial(rows, gt_rows, good_error_px=5.0, min_overlap=0.5):
     ``good_error_px``. Returns a dict with ``found``, ``overlap``, ``error`` (px),
     ``start_error`` / ``end_error`` (columns), the extents, and ``extra_cols`` /
     ``missed_cols`` (columns detected without truth / truth left undetected).
+
+    Parameters
+    ----------
+    rows, gt_rows : array_like (W,)
+        Detected and true skylines (NaN outside their extents).
+    good_error_px : float
+    min_overlap : float
+
+    Returns
+    -------
+    dict
     """
     from skyline.data.metrics import extent_errors, mean_abs_error
 

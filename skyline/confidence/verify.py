@@ -149,6 +149,29 @@ def fit_gaussian(X, y, features=FEATURES, classes=None, priors="equal", covarian
     model stays usable. ``priors``: ``"equal"`` (default), ``"empirical"`` (training
     frequencies) or a sequence of ``k`` values. Rows with a NaN feature are rejected:
     drop paths without a solution before fitting.
+
+    Parameters
+    ----------
+    X : array_like (n, d)
+        Samples, the columns in the order of ``features``.
+    y : array_like (n,)
+        Class names or booleans.
+    features : sequence of str
+        The feature names of the columns (``cost_mean``, ``cost_std``).
+    classes : sequence of str, optional
+    priors : "equal", "empirical" or sequence of float
+    covariance : {"full", "pooled"}
+    min_var : float
+        Diagonal regularization of a singular covariance (times the feature scale).
+
+    Returns
+    -------
+    GaussianClassifier
+
+    Raises
+    ------
+    ValueError
+        A bad option, a class without samples, or a NaN feature.
     """
     if covariance not in ("full", "pooled"):
         raise ValueError(f"covariance must be 'full' or 'pooled', got {covariance!r}")
@@ -199,13 +222,34 @@ def fit_gaussian(X, y, features=FEATURES, classes=None, priors="equal", covarian
 
 
 def feature_matrix(table, features=FEATURES):
-    """``(n, d)`` float64 matrix of the named path statistics of a Paths table (a
-    DataFrame or a mapping of columns)."""
+    """The named path statistics of a Paths table as a matrix (thesis 4.5.7's features).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame or mapping of str to array_like
+        A Paths table (``cost_mean``, ``cost_std`` ...).
+    features : sequence of str
+        The columns, in order.
+
+    Returns
+    -------
+    ndarray of float64 (n, d)
+    """
     return np.column_stack([np.asarray(table[f], dtype=np.float64) for f in features])
 
 
 def trainable(good, min_per_class=1):
-    """Whether labels ``good`` hold at least ``min_per_class`` good and faulty paths."""
+    """Whether labels hold enough good and faulty paths to fit a verifier.
+
+    Parameters
+    ----------
+    good : array_like of bool (n,)
+    min_per_class : int
+
+    Returns
+    -------
+    bool
+    """
     good = np.asarray(good, dtype=bool)
     return int(good.sum()) >= min_per_class and int((~good).sum()) >= min_per_class
 
@@ -216,6 +260,22 @@ def fit_verifiers(table, good, priors="equal", classifiers=None, covariance="ful
     ``table``: Paths table (``cost_mean``, ``cost_std`` columns); ``good``: bool per row
     (:func:`label_good`). Rows with a NaN statistic (no path found) are left out.
     Returns ``{name: GaussianClassifier}`` for the names of ``CLASSIFIERS``.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A Paths table.
+    good : array_like of bool (n,)
+        Per row.
+    priors : "equal", "empirical" or sequence of float
+        :func:`fit_gaussian`'s.
+    classifiers : dict of str to sequence of str, optional
+        Name -> features (default :data:`CLASSIFIERS`).
+    covariance : {"full", "pooled"}
+
+    Returns
+    -------
+    dict of str to GaussianClassifier
     """
     classifiers = CLASSIFIERS if classifiers is None else classifiers
     good = np.asarray(good, dtype=bool)
@@ -240,6 +300,18 @@ def log_discriminants(clf, X):
     """``g_k(x)`` (module docstring) for every sample and class: ``(n, k)``.
 
     ``X``: ``(n, d)`` in the order of ``clf.features``, or a table with those columns.
+
+    Parameters
+    ----------
+    clf : GaussianClassifier
+    X : array_like (n, d) or table
+        Samples in the order of ``clf.features``, or a table (DataFrame / mapping) with
+        those columns.
+
+    Returns
+    -------
+    ndarray of float64 (n, k)
+        Columns in ``clf.classes`` order; NaN rows where an input is NaN.
     """
     X = _inputs(clf, X)
     d = clf.n_features
@@ -257,8 +329,20 @@ def log_discriminants(clf, X):
 
 
 def predict_proba(clf, X):
-    """Posterior class probabilities ``(n, k)`` (columns in ``clf.classes`` order);
-    rows with a NaN input are NaN."""
+    """Posterior class probabilities of samples (Bayes' rule on :func:`log_discriminants`).
+
+    Parameters
+    ----------
+    clf : GaussianClassifier
+    X : array_like (n, d) or table
+        Samples in the order of ``clf.features``, or a table (DataFrame / mapping) with
+        those columns.
+
+    Returns
+    -------
+    ndarray of float64 (n, k)
+        Columns in ``clf.classes`` order; rows with a NaN input are NaN.
+    """
     g = log_discriminants(clf, X)
     top = np.max(g, axis=1, keepdims=True)
     e = np.exp(g - top)
@@ -266,8 +350,20 @@ def predict_proba(clf, X):
 
 
 def predict(clf, X):
-    """The maximum-posterior class name of every sample (object array; ``None`` where an
-    input is NaN)."""
+    """The maximum-posterior class of every sample (Table 4.7's decision).
+
+    Parameters
+    ----------
+    clf : GaussianClassifier
+    X : array_like (n, d) or table
+        Samples in the order of ``clf.features``, or a table (DataFrame / mapping) with
+        those columns.
+
+    Returns
+    -------
+    ndarray of object (n,)
+        Class names; ``None`` where an input is NaN.
+    """
     g = log_discriminants(clf, X)
     valid = np.isfinite(g).all(axis=1)
     out = np.empty(len(g), dtype=object)
@@ -277,13 +373,41 @@ def predict(clf, X):
 
 
 def probability_of(clf, X, cls=GOOD):
-    """Posterior probability of class ``cls`` for every sample, ``(n,)``."""
+    """Posterior probability of one class for every sample.
+
+    Parameters
+    ----------
+    clf : GaussianClassifier
+    X : array_like (n, d) or table
+        Samples in the order of ``clf.features``, or a table (DataFrame / mapping) with
+        those columns.
+    cls : str
+        A class of ``clf`` (default ``"good"``).
+
+    Returns
+    -------
+    ndarray of float64 (n,)
+    """
     return predict_proba(clf, X)[:, clf.classes.index(cls)]
 
 
 def log_odds(clf, X, positive=GOOD, negative=FAULTY):
-    """``g_positive - g_negative``: > 0 where ``positive`` wins over ``negative``;
-    its zero level is the decision boundary of a two-class classifier."""
+    """``g_positive - g_negative`` of every sample: > 0 where ``positive`` wins over
+    ``negative``; its zero level is the decision boundary of a two-class classifier.
+
+    Parameters
+    ----------
+    clf : GaussianClassifier
+    X : array_like (n, d) or table
+        Samples in the order of ``clf.features``, or a table (DataFrame / mapping) with
+        those columns.
+    positive, negative : str
+        Classes of ``clf``.
+
+    Returns
+    -------
+    ndarray of float64 (n,)
+    """
     g = log_discriminants(clf, X)
     return g[:, clf.classes.index(positive)] - g[:, clf.classes.index(negative)]
 
@@ -297,6 +421,19 @@ def clip_below_class_mean(clf, X, cls=GOOD):
     solutions "result in comparatively big values for mean and standard deviation"), so
     :func:`skyline.confidence.assess.assess` scores such a path as the typical good one. The
     thesis classifier (Table 4.7) does not clip.
+
+    Parameters
+    ----------
+    clf : GaussianClassifier
+    X : array_like (n, d) or table
+        Samples in the order of ``clf.features``, or a table (DataFrame / mapping) with
+        those columns.
+    cls : str
+        The class whose mean is the floor.
+
+    Returns
+    -------
+    ndarray of float64 (n, d)
     """
     X = _inputs(clf, X)
     return np.maximum(X, clf.means[clf.classes.index(cls)][None, :])
@@ -305,7 +442,25 @@ def clip_below_class_mean(clf, X, cls=GOOD):
 def thresholds_1d(clf, positive=GOOD, negative=FAULTY):
     """Decision points of a 1-D two-class classifier: the real roots of
     ``g_positive(x) = g_negative(x)`` (a quadratic in ``x``; one root when the variances
-    are equal), sorted. Empty when one class wins everywhere."""
+    are equal), sorted. Empty when one class wins everywhere.
+
+    Parameters
+    ----------
+    clf : GaussianClassifier
+        One feature.
+    positive, negative : str
+        Classes of ``clf``.
+
+    Returns
+    -------
+    ndarray of float64
+        0, 1 or 2 values.
+
+    Raises
+    ------
+    ValueError
+        When ``clf`` has more than one feature.
+    """
     if clf.n_features != 1:
         raise ValueError("thresholds_1d needs a 1-D classifier")
     i, j = clf.classes.index(positive), clf.classes.index(negative)
@@ -329,7 +484,21 @@ def thresholds_1d(clf, positive=GOOD, negative=FAULTY):
 def decision_grid(clf, mean_values, std_values, positive=GOOD, negative=FAULTY):
     """Log-odds of ``clf`` on the (cost_mean, cost_std) grid ``len(std_values) x
     len(mean_values)`` (for the boundary figure: its zero contour). A 1-D classifier
-    reads only its own feature, so its boundaries are vertical or horizontal lines."""
+    reads only its own feature, so its boundaries are vertical or horizontal lines.
+
+    Parameters
+    ----------
+    clf : GaussianClassifier
+        On ``cost_mean`` and / or ``cost_std``.
+    mean_values, std_values : array_like (m,), (s,)
+        The grid's axes.
+    positive, negative : str
+        Classes of ``clf``.
+
+    Returns
+    -------
+    ndarray of float64 (s, m)
+    """
     mm, ss = np.meshgrid(np.asarray(mean_values, float), np.asarray(std_values, float))
     grid = {"cost_mean": mm.ravel(), "cost_std": ss.ravel()}
     X = np.column_stack([grid[f] for f in clf.features])
@@ -339,7 +508,18 @@ def decision_grid(clf, mean_values, std_values, positive=GOOD, negative=FAULTY):
 # --------------------------------------------------------------------------- evaluation
 def label_good(errors, good_error_px=5.0):
     """Thesis 4.5.7 labels: a solution is good when its eq. 4.1 error is ``<= 5`` px
-    (``good_error_px``), faulty otherwise (a NaN error, i.e. no path, is faulty)."""
+    (``good_error_px``), faulty otherwise (a NaN error, i.e. no path, is faulty).
+
+    Parameters
+    ----------
+    errors : array_like (n,)
+        Eq. 4.1 errors (pixels; NaN = no path).
+    good_error_px : float
+
+    Returns
+    -------
+    ndarray of bool (n,)
+    """
     errors = np.asarray(errors, dtype=np.float64)
     return np.isfinite(errors) & (errors <= float(good_error_px))
 
@@ -350,6 +530,21 @@ def confusion_rates(pred_good, true_good):
     ``TN`` = faulty rejected and ``FP`` = faulty accepted (per cent of the faulty ones),
     so ``TP + FN = 100`` and ``TN + FP = 100``. Also returns the counts ``n_good``,
     ``n_faulty`` and ``accuracy`` (per cent of all). A rate of a class with no sample is NaN.
+
+    Parameters
+    ----------
+    pred_good, true_good : array_like of bool (n,)
+        Accepted by the verifier / truly good.
+
+    Returns
+    -------
+    dict
+        ``TP``, ``FN``, ``TN``, ``FP``, ``accuracy`` (per cent), ``n_good``, ``n_faulty``.
+
+    Raises
+    ------
+    ValueError
+        When the shapes differ.
     """
     pred_good = np.asarray(pred_good, dtype=bool)
     true_good = np.asarray(true_good, dtype=bool)
@@ -376,7 +571,24 @@ def confusion_rates(pred_good, true_good):
 def path_errors(paths, manifest):
     """Eq. 4.1 error of every path of a Paths table against a manifest's ``gt_rows``
     (aligned to ``paths``' rows; NaN where the image has no truth or no path). Uses the
-    table's ``error`` column when it has one."""
+    table's ``error`` column when it has one.
+
+    Parameters
+    ----------
+    paths : pandas.DataFrame
+        A Paths table (``image_id``, ``rows``; optionally ``error``).
+    manifest : pandas.DataFrame
+        With ``image_id`` and ``gt_rows``.
+
+    Returns
+    -------
+    ndarray of float64 (n,)
+
+    Raises
+    ------
+    ValueError
+        When a path's image is not in the manifest.
+    """
     if "error" in paths.columns:
         return np.asarray(paths["error"], dtype=np.float64)
     from skyline.data.metrics import mean_abs_error
@@ -391,7 +603,22 @@ def path_errors(paths, manifest):
 def cross_val_rates(table, good, n_folds=5, seed=0, priors="equal", classifiers=None, covariance="full"):
     """Stratified ``n_folds``-fold cross-validated :func:`confusion_rates` of the
     classifiers of :func:`fit_verifiers` on one data set (for the model card):
-    ``{name: rates}``. Folds too small to hold both classes are merged by the split."""
+    ``{name: rates}``. Folds too small to hold both classes are merged by the split.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A Paths table.
+    good : array_like of bool (n,)
+    n_folds, seed : int
+    priors, classifiers, covariance
+        :func:`fit_verifiers`'s.
+
+    Returns
+    -------
+    dict of str to dict
+        Per classifier, :func:`confusion_rates` of the out-of-fold predictions.
+    """
     classifiers = CLASSIFIERS if classifiers is None else classifiers
     good = np.asarray(good, dtype=bool)
     X = feature_matrix(table, FEATURES)
@@ -546,7 +773,19 @@ def _header(classifiers, meta):
 
 
 def classifiers_to_bytes(classifiers, meta=None):
-    """Serialize ``{name: GaussianClassifier}`` as an ``.npz`` of plain arrays."""
+    """Serialize verifiers as an ``.npz`` of plain arrays (no pickle) with a JSON header.
+
+    Parameters
+    ----------
+    classifiers : dict of str to GaussianClassifier
+        Names without ``/``.
+    meta : dict, optional
+        JSON-serializable facts kept in the header.
+
+    Returns
+    -------
+    bytes
+    """
     arrays = {}
     for n, c in classifiers.items():
         if "/" in n:
@@ -563,7 +802,24 @@ def classifiers_to_bytes(classifiers, meta=None):
 
 
 def classifiers_from_bytes(data, source="<bytes>"):
-    """Inverse of :func:`classifiers_to_bytes`: ``({name: GaussianClassifier}, meta)``."""
+    """Inverse of :func:`classifiers_to_bytes`.
+
+    Parameters
+    ----------
+    data : bytes
+    source : str
+        What an error names (the file).
+
+    Returns
+    -------
+    classifiers : dict of str to GaussianClassifier
+    meta : dict
+
+    Raises
+    ------
+    BadInputError
+        Naming ``source`` when the data is not a verification model.
+    """
     from skyline.errors import BadInputError
 
     try:
