@@ -94,6 +94,18 @@ class SkyContextNet(nn.Module):
         return F.interpolate(x, size=ref.shape[-2:], mode="bilinear", align_corners=False)
 
     def forward(self, x):
+        """Sky logits of a batch of photos.
+
+        Parameters
+        ----------
+        x : torch.Tensor (n, 3, h, w)
+            Photos at the work resolution (:func:`work_shape`), normalized as in training.
+
+        Returns
+        -------
+        torch.Tensor (n, h, w)
+            One sky logit per pixel.
+        """
         e0 = self.enc0(x)
         e1 = self.enc1(e0)
         e2 = self.enc2(e1)
@@ -108,8 +120,19 @@ class SkyContextNet(nn.Module):
 
 
 def work_shape(shape, work_width=320):
-    """``(h, w)`` a photo of ``shape`` is classified at: width ``work_width``, aspect kept
-    (at least 16 rows)."""
+    """The size a photo is classified at by the context network: width ``work_width``, aspect
+    kept (at least 16 rows).
+
+    Parameters
+    ----------
+    shape : tuple of int
+        ``(H, W[, C])`` of the photo.
+    work_width : int
+
+    Returns
+    -------
+    h, w : int
+    """
     H, W = int(shape[0]), int(shape[1])
     w = int(work_width)
     h = max(16, int(round(H * w / float(W))))
@@ -240,7 +263,22 @@ def _relative_split(ls, lg, rows_per_unit):
 
 
 def band_cost(split, tau=8.0, margin=0.0):
-    """Band nodal cost ``clip((s - margin) / tau, 0, 1)`` of a :func:`relative_split_cost`."""
+    """Band nodal cost ``clip((s - margin) / tau, 0, 1)`` of a :func:`relative_split_cost` (ours).
+
+    Parameters
+    ----------
+    split : array_like (H, W)
+        Split cost above each column's best split (nats).
+    tau : float
+        Nats at which the cost saturates.
+    margin : float
+        Split cost (nats) up to which the band costs 0.
+
+    Returns
+    -------
+    ndarray of float64 (H, W)
+        In [0, 1].
+    """
     return np.clip((np.asarray(split, dtype=np.float64) - float(margin)) / float(tau), 0.0, 1.0)
 
 
@@ -545,8 +583,18 @@ def train_context_net(images, skies, valid=None, params=ContextTrainParams(), lo
 
 # --------------------------------------------------------------------------- files
 def to_bytes(model, meta=None):
-    """Serialize ``model`` as a ``state_dict`` file whose header holds JSON ``meta``
-    (:func:`skyline.data.io.state_dict_to_bytes`)."""
+    """Serialize a context network as a ``state_dict`` file whose header holds JSON ``meta``
+    (:func:`skyline.data.io.state_dict_to_bytes`).
+
+    Parameters
+    ----------
+    model : SkyContextNet
+    meta : dict, optional
+
+    Returns
+    -------
+    bytes
+    """
     from skyline.data.io import state_dict_to_bytes
 
     return state_dict_to_bytes(model.state_dict(), {"kind": "sky-context-net", "config": model.config,
@@ -554,7 +602,24 @@ def to_bytes(model, meta=None):
 
 
 def from_bytes(data, source="<bytes>"):
-    """Inverse of :func:`to_bytes`: ``(model, meta)``; loads with ``weights_only=True``."""
+    """Inverse of :func:`to_bytes`; loads with ``weights_only=True``.
+
+    Parameters
+    ----------
+    data : bytes
+    source : str
+        What an error names (the file).
+
+    Returns
+    -------
+    model : SkyContextNet
+    meta : dict
+
+    Raises
+    ------
+    ValueError
+        Naming ``source`` when the data is not a context network's.
+    """
     from skyline.errors import SchemaError
     from skyline.data.io import state_dict_from_bytes
 
@@ -578,7 +643,14 @@ def from_bytes(data, source="<bytes>"):
 
 
 def save(model, path, meta=None):
-    """Write ``model`` to ``path`` atomically (see :func:`to_bytes`)."""
+    """Write a context network atomically (see :func:`to_bytes`).
+
+    Parameters
+    ----------
+    model : SkyContextNet
+    path : str or Path
+    meta : dict, optional
+    """
     from skyline.data.io import atomic_path
 
     with atomic_path(path) as tmp:
@@ -586,7 +658,17 @@ def save(model, path, meta=None):
 
 
 def load(path):
-    """Read a model written by :func:`save`: ``(model, meta)``."""
+    """Read a context network written by :func:`save`.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    model : SkyContextNet
+    meta : dict
+    """
     from pathlib import Path
 
     return from_bytes(Path(path).read_bytes(), source=str(path))

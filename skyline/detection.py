@@ -90,7 +90,13 @@ PROBE_POINTS = ((0, 0), (5, 17), (18, 30), (21, 40), (30, 63), (39, 11))
 
 def probe_image():
     """A fixed analytic 40x64 test image (a bright sky over a ridge over textured ground)
-    on which the model card records each shipped model's raw scores (:data:`PROBE_POINTS`)."""
+    on which the model card records each shipped model's raw scores (:data:`PROBE_POINTS`).
+
+    Returns
+    -------
+    ndarray of float64 (40, 64)
+        Grey values in [0, 1].
+    """
     r, c = np.mgrid[0:40, 0:64].astype(np.float64)
     ridge = 18 + 5 * np.sin(c / 7.0)
     sky = 0.8 + 0.05 * np.cos(c / 5.0) - 0.002 * r
@@ -125,7 +131,19 @@ class Detection:
 
     def as_record(self, image_id=""):
         """One row of the Paths contract (``skyline.data.io.write_paths``), plus
-        ``confidence`` and ``verdict``."""
+        ``confidence`` and ``verdict``.
+
+        Parameters
+        ----------
+        image_id : str
+            The row's ``image_id``.
+
+        Returns
+        -------
+        dict
+            ``image_id``, ``method``, ``rows`` float32 (W,), ``start_col``, ``end_col``,
+            ``cost_mean``, ``cost_std``, ``seconds``, ``confidence``, ``verdict``.
+        """
         return dict(image_id=str(image_id), method=self.method, rows=self.rows,
                     start_col=self.start_col, end_col=self.end_col, cost_mean=self.cost_mean,
                     cost_std=self.cost_std, seconds=self.seconds, confidence=self.confidence,
@@ -133,7 +151,27 @@ class Detection:
 
 
 def parse_method(method):
-    """``"svm-dcsi+canny"`` -> ``("svm", "dcsi", "canny")`` (fusion ``None`` if absent)."""
+    """The parts of a thesis method name (4.5.5: classifier, score map, fusion).
+
+    Parameters
+    ----------
+    method : str
+        E.g. ``"svm-dcsi+canny"``, ``"cnn-mdcsi"``.
+
+    Returns
+    -------
+    classifier : str
+        ``"svm"`` or ``"cnn"``.
+    score : str
+        ``"dcsi"`` or ``"mdcsi"``.
+    fusion : str or None
+        ``"canny"``, ``"msee"``, ``"gr"``, or None if absent.
+
+    Raises
+    ------
+    ValueError
+        An unknown method.
+    """
     m = _METHOD_RE.match(str(method))
     if not m:
         raise ValueError(f"unknown method {method!r}; use 'default' or one of {', '.join(METHODS)}")
@@ -142,7 +180,19 @@ def parse_method(method):
 
 @functools.lru_cache(maxsize=1)
 def model_card():
-    """The shipped model card (``skyline/models/model_card.json``) as a dict."""
+    """The shipped model card (``skyline/models/model_card.json``) as a dict.
+
+    Returns
+    -------
+    dict
+        Its ``models`` (file and facts per classifier), ``parameters`` and the
+        cross-validation figures.
+
+    Raises
+    ------
+    FileNotFoundError
+        When the card is missing.
+    """
     if not CARD.is_file():
         raise FileNotFoundError(f"{CARD}: the shipped model card is missing "
                                 "(the workflow rule `export_model` writes it)")
@@ -151,7 +201,21 @@ def model_card():
 
 @functools.lru_cache(maxsize=4)
 def default_model(kind="svm"):
-    """The shipped model of classifier ``kind`` (``"svm"`` or ``"cnn"``)."""
+    """The shipped patch classifier of a kind (3.4), as the model card names it.
+
+    Parameters
+    ----------
+    kind : {"svm", "cnn"}
+
+    Returns
+    -------
+    skyline.edgeless.dcsi.SVMModel or skyline.edgeless.cnn.PatchCNN
+
+    Raises
+    ------
+    ValueError
+        When the card ships no model of that kind.
+    """
     card = model_card()
     entry = card["models"].get(kind)
     if entry is None:
@@ -161,8 +225,14 @@ def default_model(kind="svm"):
 
 
 def shipped_verifiers():
-    """The shipped verifiers ``({method: GaussianClassifier}, meta)`` of
-    :data:`VERIFIERS` (``({}, {})`` when the file is absent); read without pickle."""
+    """The shipped verifiers of :data:`VERIFIERS`, read without pickle (4.5.7).
+
+    Returns
+    -------
+    verifiers : dict of str to GaussianClassifier
+        By method; ``{}`` when the file is absent.
+    meta : dict
+    """
     return _shipped_verifiers(VERIFIERS)
 
 
@@ -203,7 +273,13 @@ CONTEXT_CARD = MODELS_DIR / "context_card.json"
 
 @functools.lru_cache(maxsize=1)
 def context_card():
-    """The shipped context network's card as a dict (``{}`` when there is none)."""
+    """The shipped context network's card.
+
+    Returns
+    -------
+    dict
+        ``{}`` when there is none.
+    """
     if not CONTEXT_CARD.is_file():
         return {}
     return json.loads(CONTEXT_CARD.read_text())
@@ -215,7 +291,12 @@ def shipped_parameters():
     keyword arguments of the edge maps under ``canny`` / ``msee`` / ``gr``), with the
     context card's parameters under ``context``, and its method as ``method`` when it won
     the grouped cross-validation on real photos (``context_card()["default"]``; the thesis
-    method is then ``thesis_method``). :class:`DetectParams` fields left None take these."""
+    method is then ``thesis_method``). :class:`DetectParams` fields left None take these.
+
+    Returns
+    -------
+    dict
+    """
     try:
         p = dict(model_card().get("parameters", {}))
     except FileNotFoundError:
@@ -230,8 +311,24 @@ def shipped_parameters():
 
 
 def parse_context(method):
-    """``"ctx+svm-dcsi+canny"`` -> ``(True, "svm-dcsi+canny")``; a thesis method ->
-    ``(False, method)``. Raises ValueError for an unknown method."""
+    """Split a method name into its context flag and its base method.
+
+    Parameters
+    ----------
+    method : str
+        ``"ctx+svm-dcsi+canny"``, ``"ctx+bnd+canny"`` or a thesis method.
+
+    Returns
+    -------
+    context : bool
+    base : str
+        The method without ``ctx+``.
+
+    Raises
+    ------
+    ValueError
+        An unknown method.
+    """
     method = str(method)
     if method.startswith("ctx+"):
         base = method[4:]
@@ -245,7 +342,18 @@ def parse_context(method):
 
 @functools.lru_cache(maxsize=1)
 def default_context_model():
-    """The shipped sky context network (:mod:`skyline.context`) and its metadata."""
+    """The shipped sky context network (:mod:`skyline.context`) and its metadata.
+
+    Returns
+    -------
+    model : skyline.context.SkyContextNet
+    meta : dict
+
+    Raises
+    ------
+    ValueError
+        When no context network ships.
+    """
     from skyline import context as _context
 
     card = context_card()
@@ -256,8 +364,19 @@ def default_context_model():
 
 
 def boundary_score(p_sky):
-    """The context network's own boundary score in [0, 1]: the drop of ``p_sky`` from one
-    row to the next, ``max(0, p[i-1] - p[i])``, divided by its column maximum (ours)."""
+    """The context network's own boundary score (ours): the drop of ``p_sky`` from one row to
+    the next, ``max(0, p[i-1] - p[i])``, divided by its column maximum.
+
+    Parameters
+    ----------
+    p_sky : array_like (H, W)
+        Sky probabilities.
+
+    Returns
+    -------
+    ndarray of float64 (H, W)
+        In [0, 1], higher = more horizon-like.
+    """
     p = np.asarray(p_sky, dtype=np.float64)
     d = np.zeros_like(p)
     d[1:] = np.clip(p[:-1] - p[1:], 0.0, None)
@@ -337,7 +456,12 @@ class DetectParams:
 
     def overrides_cost(self):
         """Whether a field of :attr:`COST_FIELDS` is set: the nodal costs then differ from
-        those the shipped verifiers were trained on (4.5.7), which do not judge them."""
+        those the shipped verifiers were trained on (4.5.7), which do not judge them.
+
+        Returns
+        -------
+        bool
+        """
         return any(getattr(self, f) is not None for f in self.COST_FIELDS)
 
     @classmethod
@@ -346,7 +470,24 @@ class DetectParams:
         (``weight``, ``tau``, ``margin``, ``flip``, ``work_width``, ``threshold``,
         ``agreement_floor``, ``no_horizon_share``, ``min_run``, ``evidence_nats``; None
         values keep the shipped one, except ``evidence_nats: None``, the whole image),
-        plus further fields as keywords."""
+        plus further fields as keywords.
+
+        Parameters
+        ----------
+        context : dict
+            Context parameters by the card's names.
+        **kwargs
+            Further :class:`DetectParams` fields.
+
+        Returns
+        -------
+        DetectParams
+
+        Raises
+        ------
+        ValueError
+            An unknown context parameter.
+        """
         unknown = sorted(set(context) - set(_CONTEXT_FIELDS))
         if unknown:
             raise ValueError(f"unknown context parameter(s) {', '.join(unknown)}; "
@@ -360,7 +501,18 @@ class DetectParams:
 def working_shape(shape, max_pixels=DEFAULT_MAX_WORK_PIXELS):
     """``(h, w)`` a photo of ``shape`` is detected at: its own when it has at most
     ``max_pixels`` pixels (or ``max_pixels`` is None), else scaled by
-    ``sqrt(max_pixels / (H W))`` (aspect kept, at least 32x32)."""
+    ``sqrt(max_pixels / (H W))`` (aspect kept, at least 32x32).
+
+    Parameters
+    ----------
+    shape : tuple of int
+        ``(H, W[, C])`` of the photo.
+    max_pixels : int or None
+
+    Returns
+    -------
+    h, w : int
+    """
     H, W = int(shape[0]), int(shape[1])
     if max_pixels is None or H * W <= int(max_pixels):
         return H, W
