@@ -109,6 +109,34 @@ def build_manifest(dataset, out_dir, seed=0, synth=None, on_bad_input="error", p
     read where they lie. Returns ``(manifest, bad_items)``; ``bad_items`` lists what
     ``on_bad_input: skip`` skipped. Raises :class:`BadInputError` naming the file
     otherwise, and when no image is left.
+
+    Parameters
+    ----------
+    dataset : dict
+        The ``datasets[]`` config entry (``name``, ``kind``, ...).
+    out_dir : str or Path
+        Where a synthetic set's images and masks are written.
+    seed : int
+        The master seed of synthetic sets.
+    synth : dict, optional
+        The config's ``synth`` section (its ``presets``).
+    on_bad_input : {"error", "skip"}
+    progress : bool
+        Log rendering progress.
+
+    Returns
+    -------
+    manifest : pandas.DataFrame
+        The manifest contract of :mod:`skyline.data.io`.
+    bad_items : list of BadItem
+        ``path`` and ``reason`` of each skipped input.
+
+    Raises
+    ------
+    ConfigError
+        An unknown preset or kind.
+    BadInputError
+        Naming the file, or the data set when no image is left.
     """
     kind = dataset["kind"]
     name = dataset["name"]

@@ -58,6 +58,15 @@ def read_meta(path):
 
     Raises :class:`BadInputError` naming the file when it is missing, has fewer than
     three numeric lines, or holds an impossible value.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    dict
+        ``focal_px`` (pixels), ``lat``, ``lon`` (degrees).
     """
     path = Path(path)
     if not path.is_file():
@@ -76,7 +85,20 @@ def read_meta(path):
 
 
 def fov_from_focal(focal_px, width):
-    """Horizontal field of view (deg) of a pinhole camera: ``2 atan(W / 2f)``."""
+    """Horizontal field of view of a pinhole camera: ``2 atan(W / 2f)``.
+
+    Parameters
+    ----------
+    focal_px : float
+        Focal length (pixels).
+    width : int
+        Image width (pixels).
+
+    Returns
+    -------
+    float
+        Degrees.
+    """
     return math.degrees(2.0 * math.atan(0.5 * float(width) / float(focal_px)))
 
 
@@ -102,7 +124,30 @@ def list_items(dataset):
 
 
 def read(dataset, repo_root, on_bad_input="error"):
-    """Manifest rows of a CH1 folder (see the module docstring); ``(rows, bad)``."""
+    """Manifest rows of a CH1 folder (photo, sky mask and metadata per image; module docstring) (thesis 4.1's data sets read where they lie).
+
+    Parameters
+    ----------
+    dataset : dict
+        Its ``datasets[]`` config entry (``path``, ``mask_threshold``).
+    repo_root : str or Path
+        The repository (relative paths are resolved from it).
+    on_bad_input : {"error", "skip"}
+        A bad photo or truth file: raise naming it, or skip it and list it.
+
+    Returns
+    -------
+    rows : list of dict
+        One manifest row per image (``image_id``, ``path``, ``height``, ``width``,
+        ``has_horizon``, ``gt_rows`` ...; the manifest contract of :mod:`skyline.data.io`).
+    bad : list of (str, str)
+        ``(path, reason)`` of what was skipped.
+
+    Raises
+    ------
+    BadInputError
+        Naming the file, with ``on_bad_input="error"``.
+    """
     threshold = int(dataset.get("mask_threshold", 128))
     rows, bad = [], []
     for photo_path in list_items(dataset):

@@ -121,6 +121,18 @@ def plan_collection(root, size):
         When ``root`` is not given (the config key ``collection``).
     BadInputError
         When ``root`` is not a folder or holds no photo.
+
+    Parameters
+    ----------
+    root : str or Path
+        The collection's folder.
+    size : int
+        Photos per shard, about.
+
+    Returns
+    -------
+    list of list of str
+        Per shard, its photos' paths relative to ``root``.
     """
     from skyline.collection import shard_photos
 
@@ -134,8 +146,19 @@ def plan_collection(root, size):
 
 
 def shard_files(root, photos):
-    """The files a shard is detected from: its photos and their truth masks (paths joined
-    to ``root``), so that a changed file reruns its shard."""
+    """The files a shard is detected from: its photos and their truth masks (paths joined to
+    ``root``), so that a changed file reruns its shard.
+
+    Parameters
+    ----------
+    root : str or Path
+    photos : sequence of str
+        The shard's photos relative to ``root``.
+
+    Returns
+    -------
+    list of str
+    """
     files = []
     for photo in photos:
         files.append(str(Path(root) / photo))

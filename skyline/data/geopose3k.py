@@ -23,7 +23,23 @@ _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
 
 def parse_info(path):
-    """Camera of a GeoPose3K ``info.txt``: dict of lat, lon, alt_m, yaw/pitch/roll/fov in degrees."""
+    """Camera of a GeoPose3K ``info.txt``.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    dict
+        ``lat``, ``lon`` (degrees), ``alt_m``, ``yaw_deg``, ``pitch_deg``, ``roll_deg``,
+        ``fov_deg`` (degrees).
+
+    Raises
+    ------
+    BadInputError
+        Naming the file when it holds fewer than seven numbers or an impossible angle.
+    """
     text = Path(path).read_text(errors="replace")
     lines = [ln for ln in text.splitlines() if ln.strip()]
     numbers = []
@@ -45,7 +61,30 @@ def parse_info(path):
 
 
 def read(dataset, repo_root, on_bad_input="error"):
-    """Manifest rows and bad items of a GeoPose3K data set; ``(rows, bad)``."""
+    """Manifest rows of a GeoPose3K data set (a folder per photo with its sky mask and ``info.txt``) (thesis 4.1's data sets read where they lie).
+
+    Parameters
+    ----------
+    dataset : dict
+        Its ``datasets[]`` config entry (``path``, ``mask_name``, ``sky_value``, ``image_name``).
+    repo_root : str or Path
+        The repository (relative paths are resolved from it).
+    on_bad_input : {"error", "skip"}
+        A bad photo or truth file: raise naming it, or skip it and list it.
+
+    Returns
+    -------
+    rows : list of dict
+        One manifest row per image (``image_id``, ``path``, ``height``, ``width``,
+        ``has_horizon``, ``gt_rows`` ...; the manifest contract of :mod:`skyline.data.io`).
+    bad : list of (str, str)
+        ``(path, reason)`` of what was skipped.
+
+    Raises
+    ------
+    BadInputError
+        Naming the file, with ``on_bad_input="error"``.
+    """
     mask_name = dataset.get("mask_name", "mask.png")
     sky_value = int(dataset.get("sky_value", 0))
     rows, bad = [], []

@@ -27,6 +27,21 @@ def check_image(image, source="image", min_size=MIN_SIZE, max_pixels=MAX_PIXELS)
     most ``max_pixels`` pixels. Anything else raises :class:`BadInputError` whose message
     starts with ``source`` (the file name, or ``"image"`` for an array) and says what is
     wrong, before any work is done (the input is not modified).
+
+    Parameters
+    ----------
+    image : array_like
+    source : str
+        What an error names.
+    min_size : int
+        Least height and width (pixels).
+    max_pixels : int
+        Most pixels.
+
+    Returns
+    -------
+    ndarray
+        The image (not a copy when it was an array).
     """
     if not isinstance(image, np.ndarray):
         try:
@@ -169,7 +184,18 @@ def to_gray(image):
 
 
 def to_rgb8(image):
-    """Convert any image to uint8 RGB ``(H, W, 3)`` (for overlays and colour features)."""
+    """Convert any image to uint8 RGB (for overlays and colour features).
+
+    Parameters
+    ----------
+    image : array_like (H, W) or (H, W, C)
+        Grey, RGB or RGBA; uint8, other integers (scaled by their maximum) or float in
+        [0, 1].
+
+    Returns
+    -------
+    ndarray of uint8 (H, W, 3)
+    """
     image = np.asarray(image)
     if np.issubdtype(image.dtype, np.integer) and image.dtype != np.uint8:
         image = (image.astype(np.float64) / np.iinfo(image.dtype).max * 255.0).round().astype(np.uint8)

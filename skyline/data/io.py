@@ -207,7 +207,19 @@ def atomic_path(path):
 # --------------------------------------------------------------------------- torch models
 def state_dict_to_bytes(state, header):
     """A torch ``state_dict`` file (bytes) carrying the JSON ``header`` as a uint8 tensor
-    ``__header__``: loadable with ``torch.load(weights_only=True)``, no pickled objects."""
+    ``__header__``: loadable with ``torch.load(weights_only=True)``, no pickled objects.
+
+    Parameters
+    ----------
+    state : dict of str to torch.Tensor
+        A model's ``state_dict``.
+    header : dict
+        JSON-serializable.
+
+    Returns
+    -------
+    bytes
+    """
     import io as _io
     import json
 
@@ -228,6 +240,20 @@ def state_dict_from_bytes(data):
     tensors with a JSON object as ``__header__``, and finite floating-point weights.
     Anything else raises :class:`SchemaError` with one line saying what is wrong (never
     PyTorch's own advice to load with ``weights_only=False``, which would run pickled code).
+
+    Parameters
+    ----------
+    data : bytes
+
+    Returns
+    -------
+    state : dict of str to torch.Tensor
+        Without ``__header__``.
+    header : dict
+
+    Raises
+    ------
+    SchemaError
     """
     import io as _io
     import json
@@ -267,6 +293,15 @@ def skops_bytes(obj):
     bytes. Here the ids are renumbered in schema order (``__id__`` values, the ``content`` of
     cached nodes, the array file names) and every entry gets the zip epoch; the file loads
     with ``skops.io.load`` as before.
+
+    Parameters
+    ----------
+    obj : object
+        A fitted scikit-learn estimator or pipeline.
+
+    Returns
+    -------
+    bytes
     """
     import io as _io
     import zipfile
@@ -409,7 +444,27 @@ def encode_raster(raster):
 
 
 def decode_raster(data, dtype, scale=1.0, offset=0.0):
-    """Inverse of :func:`encode_raster`."""
+    """Inverse of :func:`encode_raster`.
+
+    Parameters
+    ----------
+    data : bytes
+        The PNG.
+    dtype : str or numpy.dtype
+        The raster's dtype.
+    scale, offset : float
+        ``value = offset + scale * q`` of the stored codes ``q``.
+
+    Returns
+    -------
+    ndarray (H, W)
+        Of ``dtype``; NaN where a float raster was NaN.
+
+    Raises
+    ------
+    SchemaError
+        When the data is not a PNG.
+    """
     q = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_UNCHANGED)
     if q is None:
         raise SchemaError("raster data is not a PNG")

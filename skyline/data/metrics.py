@@ -50,7 +50,18 @@ def mean_abs_error(rows, gt_rows):
 
 
 def extent_errors(rows, gt_rows):
-    """Columns detected where there is no truth, and true columns left undetected."""
+    """Columns detected where there is no truth, and true columns left undetected (the
+    extent's errors beside eq. 4.1's).
+
+    Parameters
+    ----------
+    rows, gt_rows : array_like (W,)
+        Detected and true skylines (NaN = none).
+
+    Returns
+    -------
+    extra, missed : int
+    """
     rows = np.asarray(rows, dtype=np.float64)
     gt_rows = np.asarray(gt_rows, dtype=np.float64)
     return (int(np.sum(np.isfinite(rows) & ~np.isfinite(gt_rows))),

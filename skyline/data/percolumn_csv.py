@@ -37,7 +37,30 @@ def list_items(dataset):
 
 
 def read(dataset, repo_root, on_bad_input="error"):
-    """Manifest rows and bad items of a csv data set; ``(rows, bad)``."""
+    """Manifest rows of a per-column CSV data set (photos and a CSV of ``image``, ``col``, ``row``) (thesis 4.1's data sets read where they lie).
+
+    Parameters
+    ----------
+    dataset : dict
+        Its ``datasets[]`` config entry (``path``, ``ground_truth``).
+    repo_root : str or Path
+        The repository (relative paths are resolved from it).
+    on_bad_input : {"error", "skip"}
+        A bad photo or truth file: raise naming it, or skip it and list it.
+
+    Returns
+    -------
+    rows : list of dict
+        One manifest row per image (``image_id``, ``path``, ``height``, ``width``,
+        ``has_horizon``, ``gt_rows`` ...; the manifest contract of :mod:`skyline.data.io`).
+    bad : list of (str, str)
+        ``(path, reason)`` of what was skipped.
+
+    Raises
+    ------
+    BadInputError
+        Naming the file, with ``on_bad_input="error"``.
+    """
     root = Path(dataset["path"])
     csv_path = root / dataset.get("ground_truth", "ground_truth.csv")
     photos = list_items(dataset)

@@ -46,7 +46,17 @@ class RealPhoto:
 
 def canonical_name(image_id):
     """A name for matching one photo across data sets: ``eth_ch1_2011-10-01_171312_01024``
-    and ``2011-10-01_17.13.12_01024`` both become ``2011100117131201024``."""
+    and ``2011-10-01_17.13.12_01024`` both become ``2011100117131201024``.
+
+    Parameters
+    ----------
+    image_id : str
+
+    Returns
+    -------
+    str
+        Digits and letters only, lower case.
+    """
     s = re.sub(r"^eth_ch1_", "", str(image_id))
     return re.sub(r"[^0-9A-Za-z]", "", s).lower()
 

@@ -19,7 +19,17 @@ def mask_rows(sky):
     """First non-sky row per column of a boolean sky mask (NaN where the column is all sky).
 
     Columns that are all ground have row 0 (the skyline is at the top edge or above the
-    image)."""
+    image).
+
+    Parameters
+    ----------
+    sky : array_like of bool (H, W)
+        True = sky.
+
+    Returns
+    -------
+    ndarray of float32 (W,)
+    """
     sky = np.asarray(sky, dtype=bool)
     ground = ~sky
     rows = np.argmax(ground, axis=0).astype(np.float32)
@@ -28,7 +38,26 @@ def mask_rows(sky):
 
 
 def read_mask(path, shape, sky_value=0):
-    """Read a sky mask as bool (True = sky) and check it has the photo's ``shape``."""
+    """Read a sky mask and check it has the photo's size.
+
+    Parameters
+    ----------
+    path : str or Path
+    shape : (int, int)
+        The photo's ``(H, W)``.
+    sky_value : int
+        The mask value of sky pixels (0 in CH1 / GeoPose3K).
+
+    Returns
+    -------
+    ndarray of bool (H, W)
+        True = sky.
+
+    Raises
+    ------
+    BadInputError
+        Naming the file when it cannot be read or its size differs.
+    """
     mask = load_image(path)
     if mask.ndim == 3:
         mask = mask[..., 0]
@@ -66,6 +95,23 @@ def read_truth_sky(gt_rows, has_horizon, sky_mask_path, shape):
 
 
 def find_photo(folder, image_name=None):
+    """The photo of a data set's folder.
+
+    Parameters
+    ----------
+    folder : Path
+    image_name : str, optional
+        Its file name; default the first of :data:`PHOTO_NAMES` present.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    BadInputError
+        Naming the folder when it holds no such photo.
+    """
     names = (image_name,) if image_name else PHOTO_NAMES
     for n in names:
         if (folder / n).is_file():
@@ -93,7 +139,30 @@ def list_items(dataset):
 
 
 def read(dataset, repo_root, on_bad_input="error"):
-    """Manifest rows and bad items of a sky-mask data set; ``(rows, bad)``."""
+    """Manifest rows of a sky-mask data set (a folder per photo with its mask) (thesis 4.1's data sets read where they lie).
+
+    Parameters
+    ----------
+    dataset : dict
+        Its ``datasets[]`` config entry (``path``, ``mask_name``, ``sky_value``, ``image_name``).
+    repo_root : str or Path
+        The repository (relative paths are resolved from it).
+    on_bad_input : {"error", "skip"}
+        A bad photo or truth file: raise naming it, or skip it and list it.
+
+    Returns
+    -------
+    rows : list of dict
+        One manifest row per image (``image_id``, ``path``, ``height``, ``width``,
+        ``has_horizon``, ``gt_rows`` ...; the manifest contract of :mod:`skyline.data.io`).
+    bad : list of (str, str)
+        ``(path, reason)`` of what was skipped.
+
+    Raises
+    ------
+    BadInputError
+        Naming the file, with ``on_bad_input="error"``.
+    """
     mask_name = dataset.get("mask_name", "mask.png")
     sky_value = int(dataset.get("sky_value", 0))
     rows, bad = [], []

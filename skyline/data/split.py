@@ -11,6 +11,19 @@ def assign_split(image_ids, rule, seed=0):
     Modes: ``all_test``, ``all_train``, ``random`` (``n_train`` images, or a
     ``fraction``, drawn with ``seed`` from the ids sorted, so the split does not depend
     on file-system order), ``list`` (``train_ids``).
+
+    Parameters
+    ----------
+    image_ids : sequence of str
+    rule : dict or None
+        ``mode`` and its keys (``n_train`` / ``fraction``, ``train_ids``); None:
+        ``all_test``.
+    seed : int
+
+    Returns
+    -------
+    list of str
+        ``"train"`` or ``"test"`` per id, in the order of ``image_ids``.
     """
     ids = [str(i) for i in image_ids]
     rule = dict(rule or {"mode": "all_test"})
@@ -83,7 +96,20 @@ def location_groups(lat, lon, radius_m=2000.0):
 def group_folds(groups, n_folds=5, seed=0):
     """Fold index (0 .. n_folds-1) of every item, whole groups per fold, the folds balanced
     by item count (largest groups first, each to the currently smallest fold; ties of
-    equal size ordered by a seeded shuffle)."""
+    equal size ordered by a seeded shuffle).
+
+    Parameters
+    ----------
+    groups : array_like (n,)
+        A group label per item (camera places).
+    n_folds : int
+        At most the number of groups.
+    seed : int
+
+    Returns
+    -------
+    ndarray of int64 (n,)
+    """
     groups = np.asarray(groups)
     uniq, counts = np.unique(groups, return_counts=True)
     n_folds = max(1, min(int(n_folds), len(uniq)))

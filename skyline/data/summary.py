@@ -9,6 +9,20 @@ def summarize(manifests, bad=None, missing=None):
 
     ``manifests``: ``{name: manifest DataFrame}``; ``bad``: ``{name: DataFrame of skipped
     inputs}``; ``missing``: ``{name: reason}`` for configured sets that are absent.
+
+    Parameters
+    ----------
+    manifests : dict of str to pandas.DataFrame
+    bad : dict of str to pandas.DataFrame, optional
+    missing : dict of str to str, optional
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``dataset``, ``status``, ``images``, ``train``, ``test``, ``with_horizon``,
+        ``gt_coverage`` (mean share of columns with truth), ``gt_interpolated_columns``,
+        ``skipped`` and ``size`` (the image sizes); an absent set has the status
+        ``missing: <reason>``.
     """
     bad = bad or {}
     records = []

@@ -24,7 +24,18 @@ def _number(name):
 
 
 def pair_files(image_dir, gt_dir):
-    """Pair photos with their red-line copies by the last number in the file name."""
+    """Pair photos with their red-line copies by the last number in the file name (the
+    thesis's layout, ``GT_*_Edge.bmp``).
+
+    Parameters
+    ----------
+    image_dir, gt_dir : str or Path
+
+    Returns
+    -------
+    list of (Path, Path or None)
+        Per photo, its ground-truth image (None when none has its number).
+    """
     images = sorted(p for p in Path(image_dir).iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
     gts = {}
     for p in sorted(Path(gt_dir).iterdir()):
@@ -42,6 +53,20 @@ def red_line_rows(photo, marked, gt_path="ground truth"):
 
     Returns ``(rows float32 (W,), n_interpolated)``. Raises :class:`BadInputError` when
     the sizes differ or no red line is found.
+
+    Parameters
+    ----------
+    photo : array_like (H, W, C)
+    marked : array_like (H, W, 3+)
+        The copy with the skyline drawn in red.
+    gt_path : str
+        What an error names.
+
+    Returns
+    -------
+    rows : ndarray of float32 (W,)
+    n_interpolated : int
+        Columns without red filled by interpolation.
     """
     photo = np.asarray(photo)
     marked = np.asarray(marked)
@@ -93,7 +118,30 @@ def list_items(dataset):
 
 
 def read(dataset, repo_root, on_bad_input="error"):
-    """Manifest rows and bad items of a thesis-gt data set."""
+    """Manifest rows of a thesis-layout data set (photos and red-line ground-truth images) (thesis 4.1's data sets read where they lie).
+
+    Parameters
+    ----------
+    dataset : dict
+        Its ``datasets[]`` config entry (``path``, ``ground_truth``).
+    repo_root : str or Path
+        The repository (relative paths are resolved from it).
+    on_bad_input : {"error", "skip"}
+        A bad photo or truth file: raise naming it, or skip it and list it.
+
+    Returns
+    -------
+    rows : list of dict
+        One manifest row per image (``image_id``, ``path``, ``height``, ``width``,
+        ``has_horizon``, ``gt_rows`` ...; the manifest contract of :mod:`skyline.data.io`).
+    bad : list of (str, str)
+        ``(path, reason)`` of what was skipped.
+
+    Raises
+    ------
+    BadInputError
+        Naming the file, with ``on_bad_input="error"``.
+    """
     gt_dir = Path(dataset["path"]) / dataset.get("ground_truth", "ground_truth")
     rows, bad = [], []
     for img_path, gt_path in list_items(dataset):
