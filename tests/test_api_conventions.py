@@ -299,3 +299,37 @@ def test_public_api_has_numpydoc_docstrings():
     assert len(files) >= len(NUMPYDOC_CHECKED)
     gaps = [f"{p.relative_to(REPO)}: {g}" for p in files for g in numpydoc_gaps(p.read_text(encoding="utf-8"))]
     assert gaps == []
+
+
+def test_contributing_names_existing_paths_and_every_module():
+    """CONTRIBUTING.md's tree holds every module of skyline/, and every repository path
+    and ``skyline.`` name it cites exists."""
+    import glob
+    import importlib
+
+    text = (REPO / "CONTRIBUTING.md").read_text(encoding="utf-8")
+    tree = text[text.index("```\nskyline/"):]
+    tree = tree[: tree.index("```", 4)]
+    words = set(re.findall(r"[A-Za-z_][A-Za-z_0-9]*", tree))
+    unnamed = [p.relative_to(REPO).as_posix() for p in sorted(PACKAGE.rglob("*.py"))
+               if "__pycache__" not in p.parts and p.stem not in words]
+    unnamed += [p.relative_to(REPO).as_posix() for p in sorted(PACKAGE.iterdir())
+                if p.is_dir() and p.name != "__pycache__" and f"{p.name}/" not in tree]
+    assert unnamed == []
+    paths = set(re.findall(r"`((?:skyline|rules|scripts|tests|bench|report|envs|profiles)/[^`\s]*)`", text))
+    missing = [p for p in sorted(paths) if not glob.glob(str(REPO / p.split("{")[0]))]
+    names = set(re.findall(r"`(skyline(?:\.[A-Za-z_][A-Za-z_0-9]*)+)", text))
+    for name in sorted(names):
+        parts = name.split(".")
+        for k in range(len(parts), 0, -1):
+            try:
+                obj = importlib.import_module(".".join(parts[:k]))
+                break
+            except ModuleNotFoundError:
+                continue
+        try:
+            for attr in parts[k:]:
+                obj = getattr(obj, attr)
+        except AttributeError:
+            missing.append(name)
+    assert len(paths) > 5 and len(names) > 20 and missing == []
