@@ -26,7 +26,25 @@ def _hash(photo):
 
 
 def is_boundary(photo, size):
-    """Whether a shard ends after ``photo`` (a 1 in ``size`` chance from its path hash)."""
+    """Whether a shard ends after a photo: a 1 in ``size`` chance from its path's hash, so a
+    photo added to a collection moves only the shard it lands in.
+
+    Parameters
+    ----------
+    photo : str
+        The photo's path relative to the collection.
+    size : int
+        The mean shard size (>= 1).
+
+    Returns
+    -------
+    bool
+
+    Raises
+    ------
+    ValueError
+        When ``size < 1``.
+    """
     size = int(size)
     if size < 1:
         raise ValueError(f"shard size must be >= 1, got {size}")
@@ -69,8 +87,22 @@ def shard_photos(photos, size=200):
 
 
 def least_confident(detections, n):
-    """The ``n`` least confident rows of a collection detections table (an unverified
-    NaN confidence counts as the least), ties broken by ``source_path``."""
+    """The least confident rows of a collection's detections (its summary figure shows them).
+
+    An unverified (NaN) confidence counts as the least; ties are broken by
+    ``source_path``.
+
+    Parameters
+    ----------
+    detections : pandas.DataFrame
+        A collection detections table (``confidence``, ``source_path`` ...).
+    n : int
+
+    Returns
+    -------
+    pandas.DataFrame
+        At most ``n`` rows, least confident first.
+    """
     key = detections["confidence"].astype(float).fillna(-1.0)
     order = np.lexsort((detections["source_path"].astype(str).to_numpy(), key.to_numpy()))
     return detections.iloc[order[: int(n)]]

@@ -39,6 +39,16 @@ def crop_sky_ground(image, gt_rows, margin=3, min_rows=32):
     The sky crop is the band above the highest truth row (less ``margin``), the ground
     crop the band below the lowest; a crop shorter than ``min_rows`` is None.
 
+    Parameters
+    ----------
+    image : ndarray (H, W[, C])
+    gt_rows : array_like (W,)
+        The true skyline (NaN = none).
+    margin : int
+        Rows kept clear of the skyline.
+    min_rows : int
+        Shortest crop kept.
+
     Returns
     -------
     sky, ground : ndarray or None
@@ -149,6 +159,14 @@ def path_statistics(photos, method, good_error_px=5.0):
     path's ``cost_mean`` / ``cost_std`` are the features of the thesis's verifiers
     (4.5.7, 5.1).
 
+    Parameters
+    ----------
+    photos : list of skyline.data.real.RealPhoto
+    method : str
+        A thesis method (:func:`skyline.detection.parse_method`).
+    good_error_px : float
+        Largest eq. 4.1 error of a good path (4.5.7).
+
     Returns
     -------
     DataFrame
@@ -177,7 +195,25 @@ def path_statistics(photos, method, good_error_px=5.0):
 
 def fit_real_verifier(stats, priors="equal", covariance="full"):
     """A 2-D Gaussian verifier (4.5.7) with the classes ``good``, ``faulty`` and
-    ``no_horizon`` (5.1) fitted to :func:`path_statistics` of real photos."""
+    ``no_horizon`` (5.1) fitted to :func:`path_statistics` of real photos; a class with
+    fewer than 3 paths is left out.
+
+    Parameters
+    ----------
+    stats : pandas.DataFrame
+        Rows of :func:`path_statistics`.
+    priors, covariance
+        :func:`skyline.confidence.verify.fit_gaussian`'s.
+
+    Returns
+    -------
+    skyline.confidence.verify.GaussianClassifier
+
+    Raises
+    ------
+    ValueError
+        With fewer than 3 good paths.
+    """
     from skyline.confidence.verify import FAULTY, FEATURES, GOOD, NO_HORIZON, fit_gaussian
 
     ok = np.isfinite(stats[list(FEATURES)].to_numpy(dtype=np.float64)).all(axis=1)
@@ -198,6 +234,22 @@ def verifier_crossval(photos, folds, method, good_error_px=5.0, priors="equal", 
     of the photos of the other folds and judges the photos of its own fold and their
     crops with :func:`skyline.detection.detect` (verdict and extent as shipped); a fold whose
     training paths hold fewer than 3 good ones is left unverified.
+
+    Parameters
+    ----------
+    photos : list of skyline.data.real.RealPhoto
+    folds : ndarray of int
+        Fold of each photo.
+    method : str
+        A thesis method.
+    good_error_px : float
+        Largest eq. 4.1 error of a good path.
+    priors, covariance
+        :func:`fit_real_verifier`'s.
+    stats : pandas.DataFrame, optional
+        Precomputed :func:`path_statistics` of ``photos``.
+    progress : callable, optional
+        Called with a message string.
 
     Returns
     -------
@@ -246,6 +298,17 @@ def summary_table(records):
     ``harmed`` (photos made worse by verdict and extent, :data:`HARM_TOLERANCE_PX`),
     ``nohorizon_crops`` (share of sky-only and ground-only crops answered ``no_horizon``)
     and ``n_crops``.
+
+    Parameters
+    ----------
+    records : pandas.DataFrame
+        Rows of :func:`crossval` (``dataset``, ``method``, ``error``, ``error_full``,
+        ``verdict``, ``kind`` ...).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per data set and method, sorted by them.
     """
     rows = []
     for (ds, method), g in records.groupby(["dataset", "method"], sort=True):
@@ -311,8 +374,18 @@ def failure_gallery(records, images, method, n=6):
 
 
 def error_figure(records):
-    """Figure: the cumulative distribution of the per-photo error (eq. 4.1) of every
-    method, one panel per data set (a rejected horizon counts as an infinite error)."""
+    """The cumulative distribution of the per-photo error (eq. 4.1) of every method, one
+    panel per data set (a rejected horizon counts as an infinite error).
+
+    Parameters
+    ----------
+    records : pandas.DataFrame
+        Rows of :func:`crossval` (``dataset``, ``method``, ``error``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     import matplotlib.pyplot as plt
 
     sets = sorted(records["dataset"].unique())
@@ -337,10 +410,24 @@ def error_figure(records):
 
 
 def choose_default(table, method):
-    """Whether ``method`` wins the default of ``skyline detect`` against the other method
-    of a :func:`summary_table`, over all the real photos measured: a lower mean error
-    (eq. 4.1, rejected horizons counted, every photo weighted alike) and no fewer photos
-    within 5 px. The per-set figures are in the reason. Returns ``(won, reason)``."""
+    """Whether a method wins the default of ``skyline detect`` against the other method of a
+    :func:`summary_table`, over all the real photos measured: a lower mean error (eq. 4.1,
+    rejected horizons counted, every photo weighted alike) and no fewer photos within
+    5 px.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A :func:`summary_table` of two methods.
+    method : str
+        The candidate.
+
+    Returns
+    -------
+    won : bool
+    reason : str
+        The figures per data set.
+    """
     other = sorted(set(table["method"]) - {method})
     if not other:
         return False, "no baseline measured"

@@ -28,6 +28,16 @@ def script_logging(smk):
     Use as ``with script_logging(snakemake): ...``. The exception is re-raised so the job
     fails (and Snakemake removes its outputs); its traceback is in the log and its
     message on stderr, where it names the bad file or key.
+
+    Parameters
+    ----------
+    smk : snakemake.script.Snakemake
+        The ``snakemake`` object of a ``script:``.
+
+    Yields
+    ------
+    logging.Logger
+        The rule's logger (``skyline.rule.<rule>``).
     """
     log_path = smk.log[0] if len(smk.log) else None
     handlers = [logging.StreamHandler(sys.stderr)]
@@ -43,7 +53,19 @@ def script_logging(smk):
 
 
 def threads(smk, default=1):
-    """Limit numpy/torch threads to the job's ``threads:``."""
+    """Limit numpy / torch threads to the job's ``threads:``.
+
+    Parameters
+    ----------
+    smk : snakemake.script.Snakemake
+    default : int
+        When the job has no ``threads``.
+
+    Returns
+    -------
+    int
+        The thread count set.
+    """
     n = int(getattr(smk, "threads", default) or default)
     try:
         import threadpoolctl
@@ -63,6 +85,11 @@ def read_benchmarks(root):
 
     The project writes benchmarks to ``results/benchmarks/{rule}/{wildcards}.tsv``
     (CONTRIBUTING.md), so the first folder below ``root`` names the rule.
+
+    Parameters
+    ----------
+    root : str or Path
+        The benchmarks folder.
 
     Returns
     -------
@@ -113,6 +140,11 @@ def read_job_records(metadata_dir):
     Snakemake keeps one record per output file (rule, input files, the job's start
     time and the output's modification time as its end); the records of one job share
     its rule and ``job_hash``. Incomplete records and records without times are left out.
+
+    Parameters
+    ----------
+    metadata_dir : str or Path
+        ``.snakemake/metadata`` of the run's folder.
 
     Returns
     -------
@@ -169,6 +201,11 @@ def read_snakemake_runs(log_dir):
     Snakemake names each run's log by its local start time and writes ``Provided
     cores: N`` into it; runs without that line (dry runs, runs stopped before
     scheduling, remote executors) are left out.
+
+    Parameters
+    ----------
+    log_dir : str or Path
+        ``.snakemake/log`` of the run's folder.
 
     Returns
     -------

@@ -127,7 +127,8 @@ def test_writers_take_the_object_before_the_path():
 #: ``skyline/`` once every package is written; the rest is listed in CONTRIBUTING.md).
 NUMPYDOC_CHECKED = ("skyline/geoloc/", "skyline/report/geoloc.py", "skyline/edges/", "skyline/edgeless/",
                     "skyline/dp.py", "skyline/confidence/", "skyline/detection.py",
-                    "skyline/context.py", "skyline/data/")
+                    "skyline/context.py", "skyline/data/", "skyline/crossval.py", "skyline/collection.py",
+                    "skyline/workflow.py")
 
 _SECTION = re.compile(r"^[ \t]*([A-Z][A-Za-z ]+)[ \t]*\n[ \t]*-{3,}[ \t]*$", re.M)
 

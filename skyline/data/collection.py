@@ -115,13 +115,6 @@ def plan_collection(root, size):
     """The shards of the collection in folder ``root``: :func:`find_photos` split by
     :func:`skyline.collection.shard_photos` into shards of about ``size`` photos.
 
-    Raises
-    ------
-    ConfigError
-        When ``root`` is not given (the config key ``collection``).
-    BadInputError
-        When ``root`` is not a folder or holds no photo.
-
     Parameters
     ----------
     root : str or Path
@@ -131,8 +124,16 @@ def plan_collection(root, size):
 
     Returns
     -------
-    list of list of str
-        Per shard, its photos' paths relative to ``root``.
+    dict of str to list of str
+        Shard name -> its photos' paths relative to ``root``
+        (:func:`skyline.collection.shard_photos`).
+
+    Raises
+    ------
+    ConfigError
+        When ``root`` is not given (the config key ``collection``).
+    BadInputError
+        When ``root`` is not a folder or holds no photo.
     """
     from skyline.collection import shard_photos
 
