@@ -66,7 +66,19 @@ class ALEParams:
 
 
 def work_shape(shape, work_width):
-    """Working ``(h, w)`` of an image of ``shape`` resized to width ``work_width``."""
+    """Working size of an image resized to a width, aspect kept (never enlarged).
+
+    Parameters
+    ----------
+    shape : tuple of int
+        ``(H, W[, C])``.
+    work_width : int or None
+        Target width; None or 0: the image's own.
+
+    Returns
+    -------
+    h, w : int
+    """
     h, w = int(shape[0]), int(shape[1])
     ww = int(min(work_width, w)) if work_width else w
     hh = max(1, int(round(h * ww / w)))
@@ -74,7 +86,20 @@ def work_shape(shape, work_width):
 
 
 def resize_image(image, shape):
-    """uint8 RGB image resized to ``shape = (h, w)`` (area interpolation when shrinking)."""
+    """An image as uint8 RGB of a given size (area interpolation when shrinking).
+
+    Parameters
+    ----------
+    image : ndarray (H, W[, C])
+        Any image :func:`skyline.data.image.to_rgb8` takes.
+    shape : (int, int)
+        ``(h, w)``.
+
+    Returns
+    -------
+    ndarray of uint8 (h, w, 3)
+        A copy.
+    """
     rgb = to_rgb8(image)
     h, w = shape
     if rgb.shape[:2] == (h, w):
@@ -95,6 +120,18 @@ def _rectangles(n, frac, seed):
 
 
 def feature_names(params=ALEParams()):
+    """Names of the per-pixel features of :func:`pixel_features` (6.2.2: colour, texture and
+    the context rectangles), in their order.
+
+    Parameters
+    ----------
+    params : ALEParams
+        The method's parameters.
+
+    Returns
+    -------
+    list of str
+    """
     names = ["L", "a", "b", "sat", "val", "r_chroma", "g_chroma", "b_minus_r", "row"]
     for s in params.sigmas:
         names += [f"gradmag_s{s:g}", f"dy_s{s:g}", f"log_s{s:g}", f"std_s{s:g}"]
@@ -109,6 +146,8 @@ def pixel_features(image, params=ALEParams()):
     Parameters
     ----------
     image : (h, w) or (h, w, C) image, already at working resolution.
+    params : ALEParams
+        Its ``sigmas``, ``n_rectangles``, ``rect_max_frac`` and ``seed``.
 
     Returns
     -------
@@ -154,7 +193,19 @@ def pixel_features(image, params=ALEParams()):
 
 
 def sample_pixels(sky, n, rng):
-    """Indices ``(rows, cols)`` of up to ``n`` training pixels, half sky and half ground."""
+    """Training pixels of one image: up to ``n``, half sky and half ground.
+
+    Parameters
+    ----------
+    sky : array_like of bool (h, w)
+        True = sky.
+    n : int
+    rng : numpy.random.Generator
+
+    Returns
+    -------
+    rows, cols : ndarray of int64
+    """
     sky = as_mask(sky)
     out_r, out_c = [], []
     for cls in (True, False):
@@ -176,6 +227,19 @@ def train_classifier(images, skies, params=ALEParams()):
     ``params.samples_per_image`` pixels (half sky, half ground) sampled.
 
     Returns ``(classifier, info)``; ``info`` has the training sample count and accuracy.
+
+    Parameters
+    ----------
+    images : sequence of ndarray (H, W[, C])
+    skies : sequence of array_like of bool (H, W)
+        Their true sky masks.
+    params : ALEParams
+        The method's parameters.
+
+    Returns
+    -------
+    classifier : sklearn.ensemble.ExtraTreesClassifier
+    info : dict
     """
     rng = np.random.default_rng(params.seed)
     xs, ys = [], []
@@ -203,7 +267,20 @@ def train_classifier(images, skies, params=ALEParams()):
 
 
 def sky_probability(classifier, image, params=ALEParams()):
-    """``p_sky`` (h, w) float64 of a working-size image."""
+    """Sky probability of every pixel of a working-size image.
+
+    Parameters
+    ----------
+    classifier : sklearn classifier
+        Of :func:`train_classifier`.
+    image : ndarray (h, w[, C])
+    params : ALEParams
+        The method's parameters.
+
+    Returns
+    -------
+    ndarray of float64 (h, w)
+    """
     feats = pixel_features(image, params)
     h, w, f = feats.shape
     classes = list(classifier.classes_)
@@ -217,6 +294,18 @@ def boundary_cost(p_sky, gray=None, grad_weight=5.0):
     Row ``r`` of the result is the cost of "rows < r sky, rows >= r ground": the data
     term from cumulative sums of ``-log p`` minus ``grad_weight`` times the normalized
     vertical gradient of ``gray`` between rows ``r - 1`` and ``r`` (0 at ``r = 0, h``).
+
+    Parameters
+    ----------
+    p_sky : array_like (h, w)
+        Sky probabilities.
+    gray : array_like (h, w), optional
+        Grey image in [0, 1] for the gradient term.
+    grad_weight : float
+
+    Returns
+    -------
+    ndarray of float64 (h + 1, w)
     """
     p = np.clip(np.asarray(p_sky, dtype=np.float64), _EPS, 1.0 - _EPS)
     h, w = p.shape
@@ -242,6 +331,19 @@ def segment_ale(classifier, image, params=ALEParams()):
 
     Returns ``(sky, rows)`` where ``rows`` are the DP boundary rows scaled to the full
     image (``H`` where a whole column is sky).
+
+    Parameters
+    ----------
+    classifier : sklearn classifier
+        Of :func:`train_classifier`.
+    image : ndarray (H, W[, C])
+    params : ALEParams
+        The method's parameters.
+
+    Returns
+    -------
+    sky : ndarray of bool (H, W)
+    rows : ndarray of float32 (W,)
     """
     from skyline.dp import shortest_path
 

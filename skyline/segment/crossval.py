@@ -108,6 +108,11 @@ def train_segmenter(method, images, skies, gt_rows, settings, seed=0):
     settings : dict
         The method's config section (``segment.dcsi`` / ``ale`` / ``fcn`` / ``segnet``).
     seed : int
+
+    Returns
+    -------
+    callable
+        ``segment(image) -> (sky (H, W) bool, rows (W,) float32)``.
     """
     if method == "dcsi":
         return _train_dcsi(images, gt_rows, settings, seed)

@@ -41,6 +41,9 @@ def score_segmentation(sky, gt_sky, gt_rows, min_ratio=0.5, hole_connectivity=4,
     sky : bool (H, W), the method's raw sky mask (True = sky).
     gt_sky : bool (H, W), the true sky mask.
     gt_rows : float (W,), the true skyline (NaN where a column has none).
+    min_ratio, hole_connectivity, object_connectivity : the post-processings' parameters
+        (:func:`skyline.segment.postprocess.postprocess`).
+    kinds : the post-processings scored (default :data:`skyline.segment.postprocess.POSTPROCESSING`).
 
     Returns
     -------
@@ -70,6 +73,14 @@ def summarize(scores):
     row per (dataset, method, postprocessing) with ``n_images``, ``accuracy`` (eq. 6.3),
     ``pd_mean``, ``pd_std`` (population std over images; images without a scorable column
     are left out of the pixel distance and counted in ``pd_missing``).
+
+    Parameters
+    ----------
+    scores : pandas.DataFrame
+
+    Returns
+    -------
+    pandas.DataFrame
     """
     keys = ["dataset", "method", "postprocessing"]
 

@@ -32,7 +32,19 @@ __all__ = ["FCN", "FCN8s", "bilinear_kernel"]
 
 
 def bilinear_kernel(channels, size):
-    """Weights of a ``ConvTranspose2d(channels, channels, size)`` doing bilinear upsampling."""
+    """Weights of a ``ConvTranspose2d(channels, channels, size)`` that upsamples bilinearly
+    (FCN's initialization of its upsampling layers, 6.1.2).
+
+    Parameters
+    ----------
+    channels : int
+    size : int
+        Kernel side.
+
+    Returns
+    -------
+    torch.Tensor (channels, channels, size, size)
+    """
     factor = (size + 1) // 2
     center = factor - 1 if size % 2 == 1 else factor - 0.5
     og = np.ogrid[:size, :size]
@@ -106,6 +118,17 @@ class FCN(nn.Module):
         self.register_buffer("std", torch.full((1, 3, 1, 1), 0.25))
 
     def forward(self, x):
+        """Class logits of a batch of images (6.1.2: the skip connections of FCN-8s / 16s / 32s).
+
+        Parameters
+        ----------
+        x : torch.Tensor (n, 3, h, w)
+            RGB in [0, 1]; padded to the network's stride inside, cropped back.
+
+        Returns
+        -------
+        torch.Tensor (n, n_classes, h, w)
+        """
         h, w = x.shape[-2:]
         ph = (-h) % self.STRIDE
         pw = (-w) % self.STRIDE

@@ -30,6 +30,21 @@ def sky_from_labels(labels, sky_value=0):
     """Boolean sky mask from a label image where ``sky_value`` (CH1: ``0``) means sky.
 
     RGB(A) label images count as sky where every colour channel equals ``sky_value``.
+
+    Parameters
+    ----------
+    labels : array_like (H, W) or (H, W, C)
+    sky_value : int
+
+    Returns
+    -------
+    ndarray of bool (H, W)
+        True = sky.
+
+    Raises
+    ------
+    ValueError
+        When ``labels`` is neither 2-D nor 3-D.
     """
     labels = np.asarray(labels)
     if labels.ndim == 3:
@@ -40,7 +55,18 @@ def sky_from_labels(labels, sky_value=0):
 
 
 def labels_from_sky(sky, sky_value=0, ground_value=255):
-    """uint8 label image in the CH1 convention (``0`` = sky, ``255`` = ground)."""
+    """uint8 label image in the CH1 convention (``0`` = sky, ``255`` = ground).
+
+    Parameters
+    ----------
+    sky : array_like of bool (H, W)
+        True = sky.
+    sky_value, ground_value : int
+
+    Returns
+    -------
+    ndarray of uint8 (H, W)
+    """
     sky = as_mask(sky)
     return np.where(sky, np.uint8(sky_value), np.uint8(ground_value))
 
@@ -74,6 +100,10 @@ def sky_from_rows(rows, height, nan_as="sky"):
     height : int, mask height H.
     nan_as : "sky" | "ground", what a column without a skyline (NaN) becomes. "sky"
         is the inverse of :func:`rows_from_sky`'s NaN.
+
+    Returns
+    -------
+    ndarray of bool (height, W)
     """
     rows = np.asarray(rows, dtype=np.float64)
     if rows.ndim != 1:
@@ -89,7 +119,20 @@ def sky_from_rows(rows, height, nan_as="sky"):
 
 
 def resize_sky(sky, shape):
-    """Resize a sky mask to ``shape = (H, W)`` by nearest-neighbour sampling of pixel centres."""
+    """Resize a sky mask by nearest-neighbour sampling of pixel centres.
+
+    Parameters
+    ----------
+    sky : array_like of bool (H, W)
+        True = sky.
+    shape : (int, int)
+        ``(H', W')``.
+
+    Returns
+    -------
+    ndarray of bool (H', W')
+        A copy.
+    """
     sky = as_mask(sky)
     h, w = sky.shape
     H, W = int(shape[0]), int(shape[1])
@@ -136,6 +179,10 @@ def truth_sky(gt_rows, height, has_horizon=True, mask=None):
         (the skyline left the frame at the bottom) and non-sky when it has none.
     mask : optional bool (H, W) sky mask (e.g. read from ``sky_mask_path``); returned as
         a copy when given.
+
+    Returns
+    -------
+    ndarray of bool (height, W)
     """
     if mask is not None:
         mask = as_mask(mask)

@@ -43,6 +43,16 @@ def fill_holes(sky, connectivity=4):
 
     A hole is a connected sky region (``connectivity`` 4 or 8) that does not touch the
     image border.
+
+    Parameters
+    ----------
+    sky : array_like of bool (H, W)
+        True = sky.
+    connectivity : {4, 8}
+
+    Returns
+    -------
+    ndarray of bool (H, W)
     """
     sky = as_mask(sky)
     ground = ndimage.binary_fill_holes(~sky, structure=_structure(connectivity))
@@ -55,6 +65,17 @@ def remove_small_objects(sky, min_ratio=0.5, connectivity=8):
     Objects are connected non-sky components (``connectivity`` 4 or 8); an object with
     area strictly below ``min_ratio * max_area`` becomes sky. A mask without non-sky
     pixels is returned unchanged.
+
+    Parameters
+    ----------
+    sky : array_like of bool (H, W)
+        True = sky.
+    min_ratio : float
+    connectivity : {4, 8}
+
+    Returns
+    -------
+    ndarray of bool (H, W)
     """
     sky = as_mask(sky)
     labels, n = ndimage.label(~sky, structure=_structure(connectivity))
@@ -68,25 +89,80 @@ def remove_small_objects(sky, min_ratio=0.5, connectivity=8):
 
 
 def column_horizon(sky):
-    """Everything below the first non-sky pixel of each column becomes non-sky (6.3.6)."""
+    """Everything below the first non-sky pixel of each column becomes non-sky (6.3.6).
+
+    Parameters
+    ----------
+    sky : array_like of bool (H, W)
+        True = sky.
+
+    Returns
+    -------
+    ndarray of bool (H, W)
+    """
     sky = as_mask(sky)
     return sky_from_rows(rows_from_sky(sky), sky.shape[0], nan_as="sky")
 
 
 def postprocess_1(sky, min_ratio=0.5, hole_connectivity=4, object_connectivity=8):
-    """Post-processing I (thesis 6.3.5): fill holes, then remove small non-sky objects."""
+    """Post-processing I (thesis 6.3.5): fill holes, then remove small non-sky objects.
+
+    Parameters
+    ----------
+    sky : array_like of bool (H, W)
+        True = sky.
+    min_ratio : float
+        :func:`remove_small_objects`'s.
+    hole_connectivity, object_connectivity : {4, 8}
+        Of :func:`fill_holes` and :func:`remove_small_objects`.
+
+    Returns
+    -------
+    ndarray of bool (H, W)
+    """
     filled = fill_holes(sky, connectivity=hole_connectivity)
     return remove_small_objects(filled, min_ratio=min_ratio, connectivity=object_connectivity)
 
 
 def postprocess_2(sky, min_ratio=0.5, object_connectivity=8):
-    """Post-processing II (thesis 6.3.6): remove small non-sky objects, then column horizon."""
+    """Post-processing II (thesis 6.3.6): remove small non-sky objects, then the column
+    horizon.
+
+    Parameters
+    ----------
+    sky : array_like of bool (H, W)
+        True = sky.
+    min_ratio : float
+    object_connectivity : {4, 8}
+
+    Returns
+    -------
+    ndarray of bool (H, W)
+    """
     cleaned = remove_small_objects(sky, min_ratio=min_ratio, connectivity=object_connectivity)
     return column_horizon(cleaned)
 
 
 def postprocess(sky, kind, min_ratio=0.5, hole_connectivity=4, object_connectivity=8):
-    """Dispatch by name: ``"raw"`` (a copy), ``"pp1"`` or ``"pp2"``."""
+    """A post-processing of chapter 6 by name: ``"raw"`` (a copy), ``"pp1"`` or ``"pp2"``.
+
+    Parameters
+    ----------
+    sky : array_like of bool (H, W)
+        True = sky.
+    kind : {"raw", "pp1", "pp2"}
+    min_ratio, hole_connectivity, object_connectivity
+        :func:`postprocess_1`'s and :func:`postprocess_2`'s.
+
+    Returns
+    -------
+    ndarray of bool (H, W)
+
+    Raises
+    ------
+    ValueError
+        An unknown kind.
+    """
     if kind == "raw":
         return as_mask(sky).copy()
     if kind == "pp1":

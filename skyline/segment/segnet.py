@@ -68,6 +68,17 @@ class SegNet(nn.Module):
         self.register_buffer("std", torch.full((1, 3, 1, 1), 0.25))
 
     def forward(self, x):
+        """Class logits of a batch of images (6.1.3: max-unpooling with the encoder's indices).
+
+        Parameters
+        ----------
+        x : torch.Tensor (n, 3, h, w)
+            RGB in [0, 1].
+
+        Returns
+        -------
+        torch.Tensor (n, n_classes, h, w)
+        """
         x = (x - self.mean) / self.std
         indices, sizes = [], []
         for enc in self.encoders:

@@ -144,7 +144,23 @@ def training_card(model, arch, config, params, history, train_dataset, n_train_i
 
 
 def build_network(arch, config=None):
-    """A fresh network ``arch`` ("fcn8s" | "fcn16s" | "fcn32s" | "segnet") with ``config`` kwargs."""
+    """A fresh segmentation network of chapter 6.
+
+    Parameters
+    ----------
+    arch : {"fcn8s", "fcn16s", "fcn32s", "segnet"}
+    config : dict, optional
+        The network's keyword arguments.
+
+    Returns
+    -------
+    torch.nn.Module
+
+    Raises
+    ------
+    ValueError
+        An unknown network or an FCN fusion stride not its own.
+    """
     if arch not in ARCHITECTURES:
         raise ValueError(f"unknown network {arch!r}; choose one of {sorted(ARCHITECTURES)}")
     config = dict(config or {})
@@ -156,7 +172,20 @@ def build_network(arch, config=None):
 
 
 def network_input_shape(model, shape, work_width=None):
-    """``(h, w)`` the image of ``shape`` is fed at: SegNet's fixed size, or FCN's width."""
+    """The size an image is fed to a network at: SegNet's fixed size, or FCN's width (aspect
+    kept).
+
+    Parameters
+    ----------
+    model : FCN or SegNet
+    shape : tuple of int
+        ``(H, W[, C])``.
+    work_width : int, optional
+
+    Returns
+    -------
+    h, w : int
+    """
     if isinstance(model, SegNet):
         return tuple(model.config["input_size"])
     h, w = int(shape[0]), int(shape[1])
@@ -175,7 +204,22 @@ def _resize_rgb(image, shape):
 
 
 def prepare_batch(images, skies, shape):
-    """Stack images and sky masks resized to ``shape`` as tensors (x float in [0, 1], y int64)."""
+    """Stack images and sky masks resized to one size as training tensors.
+
+    Parameters
+    ----------
+    images : sequence of ndarray (H, W[, C])
+    skies : sequence of array_like of bool (H, W)
+    shape : (int, int)
+        ``(h, w)``.
+
+    Returns
+    -------
+    x : torch.Tensor of float32 (n, 3, h, w)
+        In [0, 1].
+    y : torch.Tensor of int64 (n, h, w)
+        1 = sky.
+    """
     xs, ys = [], []
     for image, sky in zip(images, skies):
         xs.append(_resize_rgb(image, shape).astype(np.float32) / 255.0)
@@ -192,6 +236,19 @@ def train_network(model, x, y, params=TrainParams(), log=None):
     when fewer than 4 images). The input normalization buffers are set from the training
     images. Returns the history: a list of dicts with ``epoch``, ``train_loss``,
     ``val_loss``, ``val_accuracy`` (NaN without validation) and ``seconds``.
+
+    Parameters
+    ----------
+    model : torch.nn.Module
+    x : torch.Tensor (N, 3, H, W)
+    y : torch.Tensor (N, H, W)
+    params : TrainParams
+    log : callable, optional
+        Called with each epoch's history record.
+
+    Returns
+    -------
+    list of dict
     """
     torch.manual_seed(params.seed)
     gen = torch.Generator().manual_seed(params.seed)
@@ -247,6 +304,16 @@ def predict_sky_probability(model, image, work_width=None):
 
     The image is resized to the network's input (SegNet: its fixed size; FCN: width
     ``work_width``, aspect kept) and the class probabilities resized back bilinearly.
+
+    Parameters
+    ----------
+    model : FCN or SegNet
+    image : ndarray (H, W[, C])
+    work_width : int, optional
+
+    Returns
+    -------
+    ndarray of float32 (H, W)
     """
     rgb = to_rgb8(image)
     H, W = rgb.shape[:2]
@@ -261,7 +328,19 @@ def predict_sky_probability(model, image, work_width=None):
 
 
 def predict_sky(model, image, work_width=None):
-    """Boolean sky mask (H, W) of one image: ``p_sky > 0.5`` (the softmax argmax)."""
+    """Sky mask of one image: ``p_sky > 0.5`` (the softmax argmax).
+
+    Parameters
+    ----------
+    model : FCN or SegNet
+    image : ndarray (H, W[, C])
+    work_width : int, optional
+        FCN's input width.
+
+    Returns
+    -------
+    ndarray of bool (H, W)
+    """
     return predict_sky_probability(model, image, work_width) > 0.5
 
 
@@ -299,7 +378,19 @@ def save_network(model, path, arch, history=None, extra=None):
 
 
 def load_network(path):
-    """Load a network saved by :func:`save_network` (``weights_only=True``); returns (model, blob)."""
+    """Load a network saved by :func:`save_network` (``weights_only=True``).
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    model : torch.nn.Module
+        In eval mode.
+    blob : dict
+        The file's ``arch``, ``config``, ``state_dict`` and metadata.
+    """
     blob = torch.load(path, map_location="cpu", weights_only=True)
     model = build_network(blob["arch"], blob["config"])
     model.load_state_dict(blob["state_dict"])
