@@ -51,7 +51,13 @@ class Table:
     notes: str = ""
 
     def write(self, path):
-        """Write the table with its metadata (:func:`skyline.data.io.write_table`)."""
+        """Write the table with its metadata (:func:`skyline.data.io.write_table`).
+
+        Parameters
+        ----------
+        path : str or Path
+            The ``.parquet`` file.
+        """
         write_table(self.df, path, title=self.title, thesis_section=self.thesis_section, notes=self.notes)
 
 
@@ -159,7 +165,17 @@ def _fmt(v):
 
 
 def ordered_columns(df):
-    """Columns with each ``X_thesis`` moved right after ``X``."""
+    """The columns of a table with each ``X_thesis`` moved right after ``X`` (ours beside the
+    thesis's).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+
+    Returns
+    -------
+    list of str
+    """
     cols = [c for c in df.columns if not c.endswith("_thesis")]
     out = []
     for c in cols:
@@ -179,6 +195,16 @@ def _header(c, df):
 
 
 def table_markdown(df):
+    """A table as Markdown, each ``X_thesis`` column right after ``X``.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+
+    Returns
+    -------
+    str
+    """
     cols = ordered_columns(df)
     lines = ["| " + " | ".join(_header(c, df) for c in cols) + " |",
              "|" + "|".join("---" for _ in cols) + "|"]
@@ -188,6 +214,16 @@ def table_markdown(df):
 
 
 def table_html(df):
+    """A table as an HTML ``<table>``, the thesis's columns shaded (class ``thesis``).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+
+    Returns
+    -------
+    str
+    """
     cols = ordered_columns(df)
     head = "".join(f'<th class="{"thesis" if c.endswith("_thesis") else ""}">{html.escape(_header(c, df))}</th>'
                    for c in cols)
@@ -210,6 +246,17 @@ def collect(tables_dir, figures_dir, extra_tables=(), extra_figures=()):
     Returns ``(sections, missing)`` where ``sections`` maps chapter -> list of
     ``("table", name, title, notes, df)`` / ``("figure", name, title, path)`` and
     ``missing`` lists ``(chapter, name, title)`` of expected items not produced.
+
+    Parameters
+    ----------
+    tables_dir, figures_dir : str or Path or None
+    extra_tables, extra_figures : sequence of str or Path
+        The rules' own outputs.
+
+    Returns
+    -------
+    sections : dict
+    missing : list of tuple
     """
     found_tables = set(Path(tables_dir).glob("*.parquet")) if tables_dir is not None else set()
     found_figures = set(Path(figures_dir).glob("*.png")) if figures_dir is not None else set()
@@ -272,7 +319,20 @@ def speed_markdown(paths, title):
     """The run-time page of the report (``results/benchmarks/report/speed.md``): every
     timing table of ``paths`` (:func:`skyline.data.io.write_timings`, with its stored title),
     in the given order. Wall-clock figures differ from run to run, which is why they are
-    not in the report itself."""
+    not in the report itself.
+
+    Parameters
+    ----------
+    paths : sequence of str or Path
+        Timing tables.
+    title : str
+        The report's title.
+
+    Returns
+    -------
+    str
+        The Markdown page.
+    """
     md = [f"# {title}: run times", "",
           "Wall-clock seconds measured by this run (they differ from run to run). Snakemake's "
           "benchmark file of every job is in results/benchmarks/RULE/.", ""]
@@ -289,7 +349,21 @@ def render(sections, missing, title, skipped=None, md_dir=None):
     """The self-contained HTML report and its Markdown twin, as ``(markdown, html)``.
 
     ``md_dir`` is the folder the Markdown file will live in (figure links are made
-    relative to it)."""
+    relative to it).
+
+    Parameters
+    ----------
+    sections, missing
+        Of :func:`collect`.
+    title : str
+    skipped : pandas.DataFrame, optional
+        Inputs skipped by ``on_bad_input: skip`` (``dataset``, ``path``, ``reason``).
+    md_dir : str or Path, optional
+
+    Returns
+    -------
+    markdown, html : str
+    """
     skipped = skipped if skipped is not None else pd.DataFrame(columns=["dataset", "path", "reason"])
     md = [f"# {title}", "",
           "Every table is recomputed by the pipeline; where the thesis gives a value it is "

@@ -154,7 +154,23 @@ def table_4_7(classifiers, paths, good, method, train_dataset, test_dataset, n_t
 
 def verdicts(classifiers, paths, errors, good):
     """The verdicts on ``paths`` (a copy): ``error``, ``good``, one ``accept_<name>`` per
-    classifier and ``confidence``, the 2-D verifier's posterior of "good" (NaN without it)."""
+    classifier and ``confidence``, the 2-D verifier's posterior of "good" (NaN without it).
+
+    Parameters
+    ----------
+    classifiers : dict of str to skyline.confidence.verify.GaussianClassifier
+        The verifiers of Table 4.7 by name.
+    paths : pandas.DataFrame
+        A Paths table (``cost_mean``, ``cost_std``).
+    errors : array_like (n,)
+        Eq. 4.1 errors of the paths.
+    good : array_like of bool (n,)
+        :func:`skyline.confidence.verify.label_good`.
+
+    Returns
+    -------
+    pandas.DataFrame
+    """
     out = paths.copy()
     out["error"] = errors
     out["good"] = good
@@ -168,7 +184,27 @@ def figure_verification(classifiers, train, train_good, test, good, method, trai
                         good_error_px, unfit_reason=""):
     """Good and faulty paths of the training and the test set in the (cost mean, cost
     std) plane (eqs. 4.4 / 4.5), with the decision boundaries of the 2-D verifier (black)
-    and of the 1-D ones (dashed: mean, dotted: std). Returns the figure."""
+    and of the 1-D ones (dashed: mean, dotted: std). Returns the figure.
+
+    Parameters
+    ----------
+    classifiers : dict of str to skyline.confidence.verify.GaussianClassifier
+        The verifiers of Table 4.7 by name.
+    train, test : pandas.DataFrame
+        The training and test paths (``cost_mean``, ``cost_std``).
+    train_good, good : array_like of bool
+        Their labels.
+    method : str
+    train_dataset, test_dataset : str
+    good_error_px : float
+        The label's error threshold (for the legend).
+    unfit_reason : str
+        Why no verifier was fitted (shown instead of boundaries).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
 
@@ -249,7 +285,18 @@ def table_5_1(classifiers, nohorizon, reference, reference_good, method, dataset
 
 
 def evenly(ids, n):
-    """``n`` of ``ids`` (in their order) spread evenly from the first to the last."""
+    """Items of a list spread evenly from the first to the last.
+
+    Parameters
+    ----------
+    ids : iterable
+    n : int
+
+    Returns
+    -------
+    list
+        At most ``n`` items, in their order.
+    """
     ids = list(ids)
     idx = np.unique(np.linspace(0, len(ids) - 1, min(n, len(ids))).round().astype(int)) if ids else []
     return [ids[i] for i in idx]
@@ -270,6 +317,22 @@ def figure_5_1(classifiers, reference, reference_good, nohorizon, ref_examples, 
 
     ``ref_examples`` / ``nh_examples`` map ``image_id`` -> ``(rgb photo, DCSI)``;
     ``reference`` / ``nohorizon`` are the two sets' paths. Returns the figure.
+
+    Parameters
+    ----------
+    classifiers : dict of str to skyline.confidence.verify.GaussianClassifier
+        The verifiers of Table 4.7 by name.
+    reference, nohorizon : pandas.DataFrame
+        Paths of the set with and the set without a horizon.
+    reference_good : array_like of bool
+        Labels of ``reference``.
+    ref_examples, nh_examples : dict
+    dataset, reference_dataset : str
+    m, c : float
+        The mDCSI's parameters (eq. 3.13).
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     import matplotlib.pyplot as plt
 
@@ -317,6 +380,19 @@ def figure_5_2(classifiers, nohorizon, examples, dataset, method, m, c):
 
     ``examples`` maps ``image_id`` -> ``(rgb photo, DCSI)``; ``nohorizon`` holds the
     paths (``image_id``, ``rows``, ``cost_mean``, ``cost_std``). Returns the figure.
+
+    Parameters
+    ----------
+    classifiers : dict of str to skyline.confidence.verify.GaussianClassifier
+        The verifiers of Table 4.7 by name.
+    nohorizon : pandas.DataFrame
+    examples : dict
+    dataset, method : str
+    m, c : float
+        The mDCSI's parameters (eq. 3.13).
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     import matplotlib.pyplot as plt
 

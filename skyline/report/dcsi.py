@@ -12,7 +12,18 @@ __all__ = ["evenly_spaced", "figure_3_9", "figure_4_2", "figure_4_11"]
 
 
 def evenly_spaced(n_rows, n):
-    """Indices of ``min(n, n_rows)`` of ``n_rows`` rows spread from the first to the last."""
+    """Indices of rows spread from the first to the last of a table.
+
+    Parameters
+    ----------
+    n_rows : int
+    n : int
+
+    Returns
+    -------
+    ndarray of int
+        At most ``min(n, n_rows)`` distinct indices, ascending.
+    """
     return np.unique(np.linspace(0, n_rows - 1, min(n, n_rows)).round().astype(int))
 
 
@@ -20,7 +31,17 @@ def figure_3_9(examples, m, c):
     """Figure 3.9 (thesis 3.5): per example (a dict with ``dataset``, ``image_id``,
     ``rgb``, ``svm`` (its SVM-DCSI) and ``rows`` (the skyline found in its mDCSI)), the
     photo, the DCSI, the mDCSI (eq. 3.13 with ``m``, ``c``) and the skyline over the
-    photo. Returns the figure."""
+    photo. Returns the figure.
+
+    Parameters
+    ----------
+    examples : sequence of dict
+    m, c : float
+        The mDCSI's parameters (eq. 3.13).
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     import matplotlib.pyplot as plt
 
     n = len(examples)
@@ -44,7 +65,16 @@ def figure_3_9(examples, m, c):
 
 def figure_4_2(examples):
     """Figure 4.2 (thesis 4.3): per example (``dataset``, ``image_id``, ``rgb``, ``svm``,
-    ``cnn``), the photo beside its SVM-DCSI and its CNN-DCSI. Returns the figure."""
+    ``cnn``), the photo beside its SVM-DCSI and its CNN-DCSI. Returns the figure.
+
+    Parameters
+    ----------
+    examples : sequence of dict
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     import matplotlib.pyplot as plt
 
     n = len(examples)
@@ -67,7 +97,19 @@ def figure_4_11(examples, boost, dataset):
     """Figure 4.11 (thesis 4.5.5): per example (a dict with ``image_id``, ``rgb``,
     ``score`` (DCSI), ``edges`` (MSEE), ``fused`` (the boosted score, eq. 4.3, in
     [0, 1 + ``boost``]) and ``rows`` (the skyline found)), the query photo, DCSI, edges,
-    fused DCSI and the detected skyline. Returns the figure."""
+    fused DCSI and the detected skyline. Returns the figure.
+
+    Parameters
+    ----------
+    examples : sequence of dict
+    boost : float
+        The constant ``b`` of eq. 4.3.
+    dataset : str
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(len(examples), 5, figsize=(16, 1.9 * len(examples) + 0.4), squeeze=False)

@@ -120,7 +120,17 @@ def table_4_2(results, kinds, dimensions, notes=""):
 
 def figure_4_1(table):
     """Figure 4.1 (thesis 4.2.2): mean % FP and % FN per descriptor, ours beside the
-    thesis's, from the frame of :func:`table_4_2`. Returns the matplotlib figure."""
+    thesis's, from the frame of :func:`table_4_2`. Returns the matplotlib figure.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        Table 4.2's frame (``fp_mean``, ``fp_std``, ``fn_mean``, ``fn_std`` and the thesis's).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(9, 4))
@@ -217,7 +227,20 @@ def _show(ax, img, title, cmap=None):
 
 def figure_3_1(rgb, canny_edges, msee, image_id, k):
     """Figure 3.1 (thesis 3.1.1): a photo (RGB uint8), its plain Canny edges (bool), the
-    edges MSEE discards and the MSEE edges (bool, eq. 3.1 with ``k``). Returns the figure."""
+    edges MSEE discards and the MSEE edges (bool, eq. 3.1 with ``k``). Returns the figure.
+
+    Parameters
+    ----------
+    rgb : ndarray of uint8 (H, W, 3)
+    canny_edges, msee : array_like of bool (H, W)
+    image_id : str
+    k : int
+        The stability threshold of eq. 3.1 (for the title).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     import matplotlib.pyplot as plt
 
     plain, m = np.asarray(canny_edges, bool), np.asarray(msee, bool)
@@ -232,7 +255,18 @@ def figure_3_1(rgb, canny_edges, msee, image_id, k):
 
 def figure_3_3(rgb, keypoints, image_id):
     """Figure 3.3 (thesis 3.1.2): the horizon (red) and non-horizon (blue) training key
-    points (``row``, ``col``, bool ``label``) of one photo. Returns the figure."""
+    points (``row``, ``col``, bool ``label``) of one photo. Returns the figure.
+
+    Parameters
+    ----------
+    rgb : ndarray of uint8 (H, W, 3)
+    keypoints : pandas.DataFrame
+    image_id : str
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     import matplotlib.pyplot as plt
 
     k = keypoints
@@ -245,7 +279,21 @@ def figure_3_3(rgb, keypoints, image_id):
 
 def figure_3_6(rgb, msee, eplus, image_id, descriptor):
     """Figure 3.6 (thesis 3.2.1): a photo, its MSEE edges and the MSEE+ edges the edge
-    classifier (``descriptor``) keeps. Returns the figure."""
+    classifier (``descriptor``) keeps. Returns the figure.
+
+    Parameters
+    ----------
+    rgb : ndarray of uint8 (H, W, 3)
+    msee, eplus : array_like of bool (H, W)
+        The MSEE and the classified (eq. 3.3) edges.
+    image_id : str
+    descriptor : str
+        The classifier's descriptor (for the title).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     import matplotlib.pyplot as plt
 
     m, eplus = np.asarray(msee, bool), np.asarray(eplus, bool)
@@ -259,7 +307,20 @@ def figure_3_6(rgb, msee, eplus, image_id, descriptor):
 def figure_3_7(gr, scores, eplus, w2):
     """Figure 3.7 (thesis 3.3): the nodal costs G_r (eq. 3.8), the classifier scores S on
     the MSEE+ edges (eq. 3.10) and their mix ``w2 S + (1 - w2) G_r`` (eq. 3.11). Returns
-    the figure."""
+    the figure.
+
+    Parameters
+    ----------
+    gr : ndarray (H, W)
+    scores : ndarray (H, W)
+        Reversed classifier scores (:func:`skyline.edges.costs.normalize_scores`).
+    eplus : array_like of bool (H, W)
+    w2 : float
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     import matplotlib.pyplot as plt
 
     eplus = np.asarray(eplus, bool)
@@ -274,7 +335,19 @@ def figure_3_7(gr, scores, eplus, w2):
 
 def lie_failures(candidates, key, n):
     """The ``n`` candidates (dicts) with the largest finite ``key``: ``"err"`` (the eq.
-    4.1 error of Lie et al.) or ``"above"`` (how far its path runs above the truth)."""
+    4.1 error of Lie et al.) or ``"above"`` (how far its path runs above the truth).
+
+    Parameters
+    ----------
+    candidates : sequence of dict
+    key : {"err", "above"}
+    n : int
+
+    Returns
+    -------
+    list of dict
+        Largest ``key`` first.
+    """
     return sorted([c for c in candidates if np.isfinite(c[key])], key=lambda c: -c[key])[:n]
 
 
@@ -282,7 +355,18 @@ def figure_lie_failures(picks, images, title):
     """Figures 4.3 / 4.5 (thesis 4.4): per failure of Lie et al. (a dict with ``ds``,
     ``image_id``, ``gt``, ``lie``, ``dcsi`` rows and ``err``), its path above and the
     edge-less SVM-DCSI path of the same photo below, over the photo (``images``: RGB per
-    pick, in order). Returns the figure."""
+    pick, in order). Returns the figure.
+
+    Parameters
+    ----------
+    picks : sequence of dict
+    images : sequence of ndarray (H, W, 3)
+    title : str
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     import matplotlib.pyplot as plt
 
     n = max(len(picks), 1)

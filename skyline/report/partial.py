@@ -72,7 +72,18 @@ def table_5_2(partial_ev, full_ev, found_min_overlap, good_error_px, m, window, 
 
 def figure_picks(paths, n):
     """The ``image_id`` of ``n`` images spread from the narrowest to the widest true
-    extent (``gt_end_col - gt_start_col``; ties by ``image_id``) of ``paths``."""
+    extent (``gt_end_col - gt_start_col``; ties by ``image_id``) of ``paths``.
+
+    Parameters
+    ----------
+    paths : pandas.DataFrame
+        Partial paths with ``image_id``, ``gt_start_col``, ``gt_end_col``.
+    n : int
+
+    Returns
+    -------
+    list of str
+    """
     ranked = paths.assign(width=paths["gt_end_col"] - paths["gt_start_col"]).sort_values(["width", "image_id"])
     ids = ranked["image_id"].tolist()
     n = min(int(n), len(ids))
@@ -92,6 +103,20 @@ def figure_5_3(score, path, image_id, m, c, window, rel_level, min_contrast, sna
 
     ``score`` is the image's DCSI, ``path`` its row of the partial paths (``gt_start_col``,
     ``gt_end_col``); ``score=None`` gives an empty figure (no image). Returns the figure.
+
+    Parameters
+    ----------
+    score : ndarray (H, W) or None
+    path : mapping
+    image_id : str
+    m, c : float
+        The mDCSI's parameters (eq. 3.13).
+    window, rel_level, min_contrast, snap
+        :func:`skyline.confidence.partial.visible_extent`'s.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     import matplotlib.pyplot as plt
 
