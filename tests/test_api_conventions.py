@@ -128,7 +128,8 @@ def test_writers_take_the_object_before_the_path():
 NUMPYDOC_CHECKED = ("skyline/geoloc/", "skyline/report/geoloc.py", "skyline/edges/", "skyline/edgeless/",
                     "skyline/dp.py", "skyline/confidence/", "skyline/detection.py",
                     "skyline/context.py", "skyline/data/", "skyline/crossval.py", "skyline/collection.py",
-                    "skyline/workflow.py", "skyline/segment/", "skyline/report/")
+                    "skyline/workflow.py", "skyline/segment/", "skyline/report/",
+                    "skyline/synth/")
 
 _SECTION = re.compile(r"^[ \t]*([A-Z][A-Za-z ]+)[ \t]*\n[ \t]*-{3,}[ \t]*$", re.M)
 

@@ -19,7 +19,20 @@ __all__ = ["apply_camera", "sample_camera_fx"]
 
 
 def sample_camera_fx(rng, strength=1.0):
-    """Draw camera-model parameters; ``strength`` scales how far they stray from ideal."""
+    """Draw camera-model parameters; ``strength`` scales how far they stray from ideal.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+    strength : float
+        0: an ideal camera; 1: the presets' usual spread.
+
+    Returns
+    -------
+    dict
+        The camera model: exposure ``ev``, ``key``, white balance ``wb``, ``vignette``,
+        ``blur``, ``noise``, ``sharpen``, ``jpeg`` quality (0 = none), ``contrast`` ...
+    """
     s = float(strength)
     return dict(
         ev=float(rng.normal(0.0, 0.35 * s)),
@@ -58,8 +71,20 @@ def _tone_lut(img):
 
 
 def apply_camera(linear, fx):
-    """Apply the camera model ``fx`` (from :func:`sample_camera_fx`) to a linear RGB
-    float image; returns uint8 RGB ``(H, W, 3)``."""
+    """Apply a camera model (exposure, white balance, vignetting, blur, noise, sharpening,
+    tone curve, JPEG) to a linear RGB image.
+
+    Parameters
+    ----------
+    linear : array_like (H, W, 3)
+        Linear scene radiance (float).
+    fx : dict
+        A camera model of :func:`sample_camera_fx`.
+
+    Returns
+    -------
+    ndarray of uint8 (H, W, 3)
+    """
     img = np.asarray(linear, np.float32).copy()
     h, w = img.shape[:2]
     if fx["vignette"] > 0:

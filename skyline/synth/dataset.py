@@ -82,7 +82,19 @@ DEFAULTS = {
 
 
 def merge_preset(preset):
-    """``DEFAULTS`` updated by ``preset`` (nested dictionaries merged key by key)."""
+    """``DEFAULTS`` updated by ``preset`` (nested dictionaries merged key by key).
+
+    Parameters
+    ----------
+    preset : dict or None
+        A ``synth.presets`` config entry.
+
+    Returns
+    -------
+    dict
+        A new dict (``DEFAULTS`` is not modified); ``biomes`` and ``skies`` are replaced,
+        not merged.
+    """
     out = copy.deepcopy(DEFAULTS)
     for k, v in (preset or {}).items():
         if isinstance(v, dict) and isinstance(out.get(k), dict) and k not in ("biomes", "skies"):
@@ -400,7 +412,25 @@ def _terr_height(terr, x, y):
 # --------------------------------------------------------------------------- one image
 def render_one(p, terr, h, w, seed, pos_xy=None, max_tries=8):
     """Render one scene of merged preset ``p`` on terrain ``terr``; returns a dict with
-    image (uint8 RGB), mask (uint8, 0 sky / 255 ground), gt_rows, camera, style."""
+    image (uint8 RGB), mask (uint8, 0 sky / 255 ground), gt_rows, camera, style.
+
+    Parameters
+    ----------
+    p : dict
+        A merged preset (:func:`merge_preset`).
+    terr : HeightField
+    h, w : int
+        Image size.
+    seed : int
+    pos_xy : (float, float), optional
+        The camera's east / north on the first try.
+    max_tries : int
+        Scenes drawn until one fits the preset's kind.
+
+    Returns
+    -------
+    dict
+    """
     kind = p["kind"]
     rng = np.random.default_rng(seed)
     for attempt in range(max_tries):
@@ -452,6 +482,20 @@ def generate_dataset(preset, n_images, height, width, seed, out_dir, progress=Tr
 
     Deterministic: the same arguments give byte-identical images (each image has its
     own seed derived from ``seed``, the preset name and its index).
+
+    Parameters
+    ----------
+    preset : dict
+        A ``synth.presets`` entry (with its ``name``).
+    n_images, height, width : int
+    seed : int
+    out_dir : str or Path
+    progress : bool
+        Log progress.
+
+    Returns
+    -------
+    pandas.DataFrame
     """
     p = merge_preset(preset)
     out_dir = Path(out_dir)

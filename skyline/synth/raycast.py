@@ -85,7 +85,17 @@ class HeightField:
 
     def surface_info(self, x, y):
         """For 1-D point arrays: float32 (n, 5) of terrain height, terrain gradient
-        (d/dx, d/dy), tree height and tree-crown slope magnitude."""
+        (d/dx, d/dy), tree height and tree-crown slope magnitude.
+
+        Parameters
+        ----------
+        x, y : array_like (n,)
+            East / north (m).
+
+        Returns
+        -------
+        ndarray of float32 (n, 5)
+        """
         cover, th = self._cover()
         return _surface_info(np.ascontiguousarray(self.elevation, np.float32), cover,
                              float(self.x0), float(self.y0), float(self.spacing),
@@ -95,7 +105,19 @@ class HeightField:
                              np.ascontiguousarray(y, np.float64))
 
     def elevation_at(self, x, y, trees=True):
-        """Height (m) at east/north ``(x, y)`` (arrays), trees included when ``trees``."""
+        """Height at east / north coordinates, trees included when ``trees``.
+
+        Parameters
+        ----------
+        x, y : array_like
+            Broadcastable east / north (m).
+        trees : bool
+
+        Returns
+        -------
+        ndarray of float32
+            Metres, of the broadcast shape.
+        """
         x = np.asarray(x, np.float64)
         y = np.asarray(y, np.float64)
         shape = np.broadcast(x, y).shape
@@ -490,6 +512,20 @@ def sample_distances(spacing, max_distance, min_distance=0.5, near_ratio=0.02,
     camera, at most ``spacing/4`` apart at medium range, and geometric with
     ``far_ratio`` far away (there the grid-line crossings, which :func:`horizon_tangents`
     samples as well, are denser than these stored samples).
+
+    Parameters
+    ----------
+    spacing : float
+        The grid spacing (m).
+    max_distance, min_distance : float
+        The range (m).
+    near_ratio, far_ratio : float
+        Geometric growth of the steps near and far.
+
+    Returns
+    -------
+    ndarray of float64 (n_d,)
+        Ascending distances (m).
     """
     # (cached: every cast and horizon query of a data set asks for the same samples;
     # typed, so the arithmetic stays that of the argument types)
@@ -513,6 +549,27 @@ def horizon_tangents(field: HeightField, position, azimuths, max_distance=60_000
     distances ``d`` (float64 ``(n_d,)``) seen from ``position`` (x, y, z) along each
     azimuth (radians, clockwise from north). ``np.arctan(M[:, -1])`` is the panoramic
     skyline elevation (radians) of each azimuth.
+
+    Parameters
+    ----------
+    field : HeightField
+        The terrain.
+    position : sequence of 3 float
+        The eye's east, north, height (m).
+    azimuths : array_like (n_az,)
+        Radians clockwise from north.
+    max_distance : float
+        Farthest terrain (m).
+    curvature : bool
+        Lower far terrain by the earth's curvature (with ``refraction``).
+    refraction : float
+    distances : array_like, optional
+        The sample distances (default :func:`sample_distances`).
+
+    Returns
+    -------
+    M : ndarray of float32 (n_az, n_d)
+    d : ndarray of float64 (n_d,)
     """
     if distances is None:
         distances = sample_distances(field.spacing, max_distance)
@@ -553,6 +610,22 @@ def cast(field: HeightField, camera: Camera, max_distance=60_000.0, curvature=Tr
 
     Exact up to the sampling of the terrain profiles (module docstring): a pixel is
     terrain iff its elevation is at most the skyline elevation of its azimuth.
+
+    Parameters
+    ----------
+    field : HeightField
+        The terrain.
+    camera : skyline.geoloc.camera.Camera
+    max_distance : float
+        Farthest terrain (m).
+    curvature : bool
+    refraction : float
+    oversample : float
+        Azimuth samples per pixel of the horizon profile.
+
+    Returns
+    -------
+    RayHits
     """
     rays = _pixel_rays(camera)
     az, el = ray_angles(rays)
@@ -582,6 +655,14 @@ def skyline_rows(terrain):
     """Per-column skyline row of a terrain mask (True = terrain): the first terrain row
     from the top, NaN where a column has no sky-to-terrain boundary in view (all sky, or
     terrain already in row 0). Returns float32 ``(W,)``.
+
+    Parameters
+    ----------
+    terrain : array_like of bool (H, W)
+
+    Returns
+    -------
+    ndarray of float32 (W,)
     """
     terrain = np.asarray(terrain, bool)
     any_t = terrain.any(axis=0)
@@ -592,7 +673,17 @@ def skyline_rows(terrain):
 
 def subpixel_skyline(margin):
     """Sub-pixel skyline row per column from a margin map (sign change from sky to
-    terrain, linearly interpolated between pixel centres); NaN where none."""
+    terrain, linearly interpolated between pixel centres); NaN where none.
+
+    Parameters
+    ----------
+    margin : array_like (H, W)
+        Signed pixel margin, positive = terrain (:class:`RayHits` ``margin``).
+
+    Returns
+    -------
+    ndarray of float64 (W,)
+    """
     margin = np.asarray(margin, np.float64)
     terrain = margin >= 0
     first = skyline_rows(terrain)
@@ -612,6 +703,20 @@ def raycast_open3d(field: HeightField, camera: Camera, rows=None, cols=None, sub
     where a ray misses. No trees, no curvature, non-periodic grid. Each grid cell is
     split into ``subdivide**2`` bilinearly interpolated sub-cells, so that the triangle
     mesh follows the bilinear surface the marcher samples.
+
+    Parameters
+    ----------
+    field : HeightField
+        The terrain.
+    camera : skyline.geoloc.camera.Camera
+    rows, cols : array_like, optional
+        Pixel coordinates.
+    subdivide : int
+
+    Returns
+    -------
+    ndarray of float64
+        Hit distances along the rays (m), of the shape of the pixels.
     """
     import open3d as o3d
 

@@ -57,6 +57,18 @@ def image_statistics(image, gt_rows, band_px=12, gap_px=3, max_width=700):
 
     Images wider than ``max_width`` are resized first (and the skyline with them), so
     that photos of any size are compared at a comparable scale.
+
+    Parameters
+    ----------
+    image : ndarray (H, W[, C])
+    gt_rows : array_like (W,)
+    band_px, gap_px : int
+        The bands above and below the skyline the statistics compare, and their gap.
+    max_width : int
+
+    Returns
+    -------
+    dict
     """
     rgb = to_rgb8(image)
     gt = np.asarray(gt_rows, np.float64)
@@ -115,7 +127,18 @@ def image_statistics(image, gt_rows, band_px=12, gap_px=3, max_width=700):
 def compare(per_image: pd.DataFrame) -> pd.DataFrame:
     """Aggregate :func:`image_statistics` rows (with columns ``dataset`` and ``kind`` =
     synthetic | real) per data set; add ``z_<stat>`` against the pooled real photos and
-    ``realism_gap`` = mean |z| (NaN when there are no real photos)."""
+    ``realism_gap`` = mean |z| (NaN when there are no real photos).
+
+    Parameters
+    ----------
+    per_image : pandas.DataFrame
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per data set: ``dataset``, ``kind``, ``n_images``, the mean statistics,
+        ``z_<stat>`` and ``realism_gap``.
+    """
     agg = per_image.groupby(["dataset", "kind"], sort=False)[STATS].mean().reset_index()
     agg.insert(2, "n_images", per_image.groupby(["dataset", "kind"], sort=False).size().values)
     real = per_image[per_image["kind"] == "real"]

@@ -105,7 +105,24 @@ def _fbm_points(xs, ys, cell, seed, octaves, gain, stretch):
 
 def world_noise(x, y, cell, seed, octaves=3, gain=0.5, stretch=1.0):
     """Value-noise fBm in [-1, 1] at world (or any 2-D) coordinates; ``cell`` = size of
-    the coarsest octave, ``stretch`` > 1 elongates features along x."""
+    the coarsest octave, ``stretch`` > 1 elongates features along x.
+
+    Parameters
+    ----------
+    x, y : array_like
+        Coordinates (same shape).
+    cell : float
+    seed : int
+    octaves : int
+    gain : float
+        Amplitude ratio between octaves.
+    stretch : float
+
+    Returns
+    -------
+    ndarray of float64
+        Of the shape of ``x``.
+    """
     x = np.asarray(x, np.float64)
     shape = x.shape
     out = _fbm_points(np.ascontiguousarray(x.ravel()),
@@ -147,7 +164,23 @@ def _shadow_kernel(grid, spacing, x0, y0, periodic, outside, stride, sun_az, sun
 
 def shadow_map(field: HeightField, sun_az, sun_el, stride=4, max_dist=12_000.0):
     """Cast shadows of the terrain: 1 = lit, 0 = in shadow, on the grid every ``stride``
-    nodes (slightly blurred: soft penumbrae)."""
+    nodes (slightly blurred: soft penumbrae).
+
+    Parameters
+    ----------
+    field : HeightField
+        The terrain.
+    sun_az, sun_el : float
+        The sun's azimuth and elevation (radians).
+    stride : int
+    max_dist : float
+        Farthest shadow caster (m).
+
+    Returns
+    -------
+    ndarray of float32
+        The coarse grid of lit shares.
+    """
     sm = _shadow_kernel(np.ascontiguousarray(field.elevation, np.float32), float(field.spacing),
                         float(field.x0), float(field.y0), bool(field.periodic),
                         float(field.outside), int(stride), float(sun_az),
@@ -157,7 +190,21 @@ def shadow_map(field: HeightField, sun_az, sun_el, stride=4, max_dist=12_000.0):
 
 def forest_cover(elevation, slope_deg, treeline_m, density, noise):
     """Forest cover in [0, 1] on the terrain grid: below the tree line, on slopes under
-    ~35 degrees, patchy by ``noise`` ([-1, 1] grid)."""
+    ~35 degrees, patchy by ``noise`` ([-1, 1] grid).
+
+    Parameters
+    ----------
+    elevation, slope_deg : ndarray (H, W)
+        Heights (m) and slopes (degrees) of the grid.
+    treeline_m : float
+    density : float
+        Cover in [0, 1] where trees grow.
+    noise : ndarray (H, W)
+
+    Returns
+    -------
+    ndarray of float32 (H, W)
+    """
     below = _smoothstep(treeline_m + 120.0, treeline_m - 150.0, elevation + 150.0 * noise)
     gentle = 1.0 - _smoothstep(30.0, 42.0, slope_deg)
     patch = np.clip(0.55 + 0.9 * noise, 0.0, 1.0)
@@ -403,6 +450,24 @@ def render(field: HeightField, camera: Camera, style: dict, seed: int, shadows=N
     from the first terrain pixel of each column, and ``gt_rows`` its first terrain row
     (:func:`skyline.synth.raycast.skyline_rows`): both agree exactly by construction.
     ``style`` is drawn by :mod:`skyline.synth.dataset`.
+
+    Parameters
+    ----------
+    field : HeightField
+        The terrain.
+    camera : skyline.geoloc.camera.Camera
+    style : dict
+    seed : int
+    shadows : ndarray, optional
+        A precomputed :func:`shadow_map`.
+    hits : RayHits, optional
+        A precomputed :func:`skyline.synth.raycast.cast`.
+
+    Returns
+    -------
+    image_linear : ndarray of float32 (H, W, 3)
+    terrain : ndarray of bool (H, W)
+    gt_rows : ndarray of float32 (W,)
     """
     from skyline.geoloc.camera import pixel_rays
 

@@ -21,7 +21,18 @@ __all__ = ["value_noise", "fbm", "ridged_multifractal", "make_terrain", "slope_d
 def value_noise(size, cells, rng):
     """Periodic bicubic value noise on a ``size x size`` grid with ``cells`` lattice
     cells per period; values roughly in [-1, 1], zero mean. ``size`` must be a multiple
-    of ``cells`` (or ``cells >= size``, then it is white noise)."""
+    of ``cells`` (or ``cells >= size``, then it is white noise).
+
+    Parameters
+    ----------
+    size : int
+    cells : int
+    rng : numpy.random.Generator
+
+    Returns
+    -------
+    ndarray of float32 (size, size)
+    """
     cells = int(cells)
     if cells >= size:
         return rng.uniform(-1.0, 1.0, (size, size)).astype(np.float32)
@@ -46,7 +57,21 @@ def _warp(field, amount_px, rng):
 
 def fbm(size, rng, base_cells=4, octaves=7, gain=0.5):
     """Fractal Brownian motion; ``gain`` (0.35 smooth .. 0.65 rough) is the roughness.
-    Normalized to [0, 1]."""
+    Normalized to [0, 1].
+
+    Parameters
+    ----------
+    size : int
+    rng : numpy.random.Generator
+    base_cells : int
+        Lattice cells of the coarsest octave.
+    octaves : int
+    gain : float
+
+    Returns
+    -------
+    ndarray of float32 (size, size)
+    """
     out = np.zeros((size, size), np.float32)
     amp = 1.0
     cells = base_cells
@@ -60,7 +85,23 @@ def fbm(size, rng, base_cells=4, octaves=7, gain=0.5):
 
 def ridged_multifractal(size, rng, base_cells=4, octaves=7, gain=2.0, offset=1.0, H=0.9):
     """Musgrave's ridged multifractal; ``H`` is the fractal increment (larger = smoother).
-    Normalized to [0, 1]."""
+    Normalized to [0, 1].
+
+    Parameters
+    ----------
+    size : int
+    rng : numpy.random.Generator
+    base_cells : int
+        Lattice cells of the coarsest octave.
+    octaves : int
+    gain, offset : float
+        Musgrave's weighting gain and ridge offset.
+    H : float
+
+    Returns
+    -------
+    ndarray of float32 (size, size)
+    """
     lac = 2.0
     signal = offset - np.abs(value_noise(size, base_cells, rng))
     signal = signal * signal
@@ -87,6 +128,24 @@ def make_terrain(size, spacing, rng, relief_m=1500.0, base_m=500.0, ridged=0.6,
     domain warp as a fraction of the tile; ``terraces`` > 0 quantizes elevations into
     that many smooth benches (mesas); ``valley_power`` > 1 flattens valley floors;
     ``feature_m`` is the size of the largest landforms (the coarsest octave).
+
+    Parameters
+    ----------
+    size : int
+        Grid nodes per side.
+    spacing : float
+        Metres between nodes.
+    rng : numpy.random.Generator
+    relief_m, base_m : float
+        Height range above the base, and the base height (m).
+    ridged, roughness, warp : float
+    terraces : int
+    valley_power : float
+    feature_m : float
+
+    Returns
+    -------
+    ndarray of float32 (size, size)
     """
     base_cells = max(2, int(round(size * spacing / float(feature_m))))
     while size % base_cells:
@@ -111,7 +170,23 @@ def make_terrain(size, spacing, rng, relief_m=1500.0, base_m=500.0, ridged=0.6,
 
 
 def slope_degrees(elevation, spacing, periodic=True):
-    """Terrain slope in degrees from central differences (periodic or edge)."""
+    """Terrain slope in degrees from central differences (periodic or one-sided at the
+    edges).
+
+    Parameters
+    ----------
+    elevation : array_like (H, W)
+        Heights (m).
+    spacing : float
+        Metres between nodes.
+    periodic : bool
+        Wrap at the edges (a periodic tile).
+
+    Returns
+    -------
+    ndarray (H, W)
+        Degrees.
+    """
     e = np.asarray(elevation, np.float32)
     if periodic:
         gx = (np.roll(e, -1, 1) - np.roll(e, 1, 1)) / (2 * spacing)
