@@ -123,13 +123,8 @@ def test_writers_take_the_object_before_the_path():
 
 
 # --------------------------------------------------------------------------- numpydoc
-#: The packages and modules whose public API is held to numpydoc docstrings (all of
-#: ``skyline/`` once every package is written; the rest is listed in CONTRIBUTING.md).
-NUMPYDOC_CHECKED = ("skyline/geoloc/", "skyline/report/geoloc.py", "skyline/edges/", "skyline/edgeless/",
-                    "skyline/dp.py", "skyline/confidence/", "skyline/detection.py",
-                    "skyline/context.py", "skyline/data/", "skyline/crossval.py", "skyline/collection.py",
-                    "skyline/workflow.py", "skyline/segment/", "skyline/report/",
-                    "skyline/synth/")
+#: Where the public API is held to numpydoc docstrings: the whole library.
+NUMPYDOC_CHECKED = ("skyline/",)
 
 _SECTION = re.compile(r"^[ \t]*([A-Z][A-Za-z ]+)[ \t]*\n[ \t]*-{3,}[ \t]*$", re.M)
 

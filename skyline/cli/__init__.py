@@ -72,6 +72,14 @@ def _config(args):
 
 
 def build_parser():
+    """The ``skyline`` command's argument parser: ``--version`` and the sub-commands
+    ``config``, ``datasets``, ``detect`` (:mod:`skyline.cli.detect`) and ``localize``
+    (:mod:`skyline.cli.localize`).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+    """
     parser = argparse.ArgumentParser(
         prog="skyline",
         description="Mountainous skyline detection and visual geo-localization (Ahmad's thesis, reproduced).")
@@ -102,6 +110,19 @@ def build_parser():
 
 
 def main(argv=None):
+    """Run the ``skyline`` command.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status: the sub-command's, 0 after printing the help when none is given,
+        130 when interrupted.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):

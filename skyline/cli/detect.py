@@ -47,7 +47,18 @@ OUT_SUFFIXES = (".parquet", ".csv", ".json")
 
 
 def add_parser(subparsers):
-    """Register ``detect`` on an ``argparse`` sub-parser collection."""
+    """Register ``detect`` on the command's sub-parsers.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``skyline`` command's sub-parsers (:func:`skyline.cli.build_parser`).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``detect`` parser (its ``func`` is :func:`run`).
+    """
     from skyline.detection import METHODS
 
     p = subparsers.add_parser(
@@ -110,7 +121,19 @@ def _writable_folder(folder):
 def check_outputs(out=None, overlay=None):
     """Check the output locations before any work: ``out`` is a file with a known suffix
     whose folder is writable, ``overlay`` a writable folder (created when absent).
-    Returns the list of problems, each one line naming the path (empty when all is well)."""
+    Returns the list of problems, each one line naming the path (empty when all is well).
+
+    Parameters
+    ----------
+    out : str or Path, optional
+        The ``--out`` file.
+    overlay : str or Path, optional
+        The ``--overlay`` folder.
+
+    Returns
+    -------
+    list of str
+    """
     problems = []
     if out is not None:
         out = Path(out)
@@ -137,7 +160,17 @@ def image_ids(paths):
     """One ``image_id`` per input path: the file stem, and for a stem seen before in the
     batch (the same name in another folder, ``a.png`` beside ``a.jpg``) the stem with the
     smallest suffix ``-2``, ``-3``, ... that no other input uses, so that ids and overlay
-    files stay distinct."""
+    files stay distinct.
+
+    Parameters
+    ----------
+    paths : sequence of str or Path
+
+    Returns
+    -------
+    list of str
+        In the order of ``paths``.
+    """
     stems = [Path(p).stem for p in paths]
     all_stems, taken, ids = set(stems), set(), []
     for stem in stems:
@@ -154,7 +187,17 @@ def image_ids(paths):
 
 def partial_path(out):
     """Where the finished results of an interrupted run go: ``X.partial.parquet`` beside
-    ``X.parquet``, so that the requested file never holds an incomplete batch."""
+    ``X.parquet``, so that the requested file never holds an incomplete batch.
+
+    Parameters
+    ----------
+    out : str or Path
+        The requested ``--out`` file.
+
+    Returns
+    -------
+    Path
+    """
     out = Path(out)
     return out.with_name(f"{out.stem}.partial{out.suffix}")
 
@@ -203,7 +246,17 @@ def _write(records, out):
 
 def run(args):
     """Run ``skyline detect``; returns the exit status (0 all processed, 1 some image
-    failed or the results could not be written, 2 bad arguments, 130 interrupted)."""
+    failed or the results could not be written, 2 bad arguments, 130 interrupted).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed ``detect`` arguments.
+
+    Returns
+    -------
+    int
+    """
     import signal
     import threading
     import time

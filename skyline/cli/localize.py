@@ -61,7 +61,18 @@ def _triple(text):
 
 
 def add_parser(subparsers):
-    """Register ``localize`` on an ``argparse`` sub-parser collection."""
+    """Register ``localize`` on the command's sub-parsers.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``skyline`` command's sub-parsers (:func:`skyline.cli.build_parser`).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``localize`` parser (its ``func`` is :func:`run`).
+    """
     from skyline.geoloc.camera import EYE_HEIGHT_M
     from skyline.geoloc.localize import MIN_DISTANCE_M, RADIUS_M
 
@@ -129,7 +140,15 @@ def _overlay(image, rows, rendered, path):
 
 def write_localizations(records, out):
     """Write ``skyline localize`` records (module docstring) to ``.parquet`` / ``.csv`` /
-    ``.json``, atomically."""
+    ``.json``, atomically.
+
+    Parameters
+    ----------
+    records : sequence of dict
+        :meth:`skyline.geoloc.localize.PhotoLocalization.as_record` rows.
+    out : str or Path
+        The file; its suffix chooses the format.
+    """
     import pandas as pd
     import pyarrow as pa
     import pyarrow.parquet as pq
@@ -164,7 +183,19 @@ def write_localizations(records, out):
 
 
 def run(args):
-    """Run ``skyline localize``; returns the exit status."""
+    """Run ``skyline localize`` on every photo of the arguments.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed ``localize`` arguments.
+
+    Returns
+    -------
+    int
+        The exit status: 0 all localized, 1 a photo failed or the results could not be
+        written, 2 bad arguments.
+    """
     from tqdm import tqdm
 
     from skyline.geoloc.dem import load_tiles
