@@ -185,8 +185,9 @@ def model_card():
     Returns
     -------
     dict
-        Its ``models`` (file and facts per classifier), ``parameters`` and the
-        cross-validation figures.
+        Its ``models`` (file, training facts and probe scores per classifier),
+        ``parameters``, the ``selection`` of the default method on ``selection_datasets``
+        and the ``verifiers``.
 
     Raises
     ------
