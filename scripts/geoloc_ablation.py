@@ -3,7 +3,8 @@ coarse yaw/pitch sweep needed (7.1.2)? Every search variant of ``geoloc.ablation
 (overrides of ``geoloc.pso``) runs on every photo, on the DCSI and on the oracle band,
 from the same panorama; one row per (score, variant): share of images with every angle
 within each threshold, share where the swarm reached the fitness of the true
-orientation and fitness evaluations per image; the seconds per image go to ``speed``.
+orientation and fitness evaluations per image (:func:`skyline.report.geoloc.ablation_table`);
+the seconds per image go to ``speed``.
 """
 
 import numpy as np
@@ -11,6 +12,7 @@ import pandas as pd
 
 from skyline.geoloc import search as geoloc
 from skyline.geoloc.dem import read_dem
+from skyline.report.geoloc import ablation_table
 from skyline.data.io import read_manifest, read_rasters, split_timings, write_table, write_timings
 from skyline.workflow import script_logging
 
@@ -46,18 +48,7 @@ with script_logging(snakemake) as log:
                 recs.append(dict(method=method, variant=name, max_err=rec["max_err"],
                                  reached=rec["fitness"] >= rec["fitness_truth"] - 1e-9,
                                  n_evaluations=rec["n_evaluations"], seconds=rec["seconds"]))
-    df = pd.DataFrame(recs)
-    out = []
-    for (method, name), g in df.groupby(["method", "variant"], sort=False):
-        r = {"method": method, "variant": name, "n_images": int(len(g))}
-        for t in p.thresholds:
-            r[f"all_within_{t:g}".replace(".", "_")] = float(np.mean(g["max_err"] <= t))
-        r.update(all_within_0_1=float(np.mean(g["max_err"] <= 0.1)),
-                 search_reached_truth=float(g["reached"].mean()),
-                 n_evaluations=float(g["n_evaluations"].mean()),
-                 seconds_search=float(g["seconds"].mean()))
-        out.append(r)
-    table = pd.DataFrame(out)
+    table = ablation_table(pd.DataFrame(recs), p.thresholds)
     log.info("search variants:\n%s", table.to_string())
     table, speed = split_timings(table, ("method", "variant"))
     write_timings(speed, snakemake.output.speed, title="PSO search variants, seconds per image")

@@ -353,6 +353,22 @@ def test_geoloc_tables_7_1_7_2_and_summary_beside_the_thesis():
                                   report_geoloc.table_7_1(sol[sol["dataset"] == "b"]))
 
 
+def test_ablation_table_per_score_and_variant():
+    from skyline.report import geoloc as report_geoloc
+
+    recs = pd.DataFrame(dict(method=["svm-dcsi"] * 4 + ["oracle"] * 2,
+                             variant=["thesis", "thesis", "restarts", "restarts", "thesis", "thesis"],
+                             max_err=[0.05, 2.0, 0.3, 0.8, 0.01, 0.02], reached=[True, False, True, True, True, True],
+                             n_evaluations=[100, 300, 500, 700, 100, 100], seconds=[1.0, 2.0, 3.0, 4.0, 0.5, 0.5]))
+    t = report_geoloc.ablation_table(recs, thresholds=(0.5, 1.0))
+    assert list(zip(t["method"], t["variant"])) == [("svm-dcsi", "thesis"), ("svm-dcsi", "restarts"), ("oracle", "thesis")]
+    first = t.iloc[0]
+    assert (first["all_within_0_5"], first["all_within_1"], first["all_within_0_1"]) == (0.5, 0.5, 0.5)
+    assert first["search_reached_truth"] == 0.5 and first["n_evaluations"] == 200.0 and first["seconds_search"] == 1.5
+    assert t.iloc[1]["all_within_0_5"] == 0.5 and t.iloc[1]["all_within_1"] == 1.0 and t.iloc[1]["all_within_0_1"] == 0.0
+    assert t.iloc[2]["n_images"] == 2 and t.iloc[2]["all_within_0_1"] == 1.0
+
+
 def _real_records():
     """Three real photos of one data set: two with a reference, one rejected."""
     rows = []

@@ -16,7 +16,7 @@ import numpy as np
 from skyline import thesis
 from skyline.geoloc import search as geoloc
 
-__all__ = ["table_7_1", "method_is_thesis", "table_7_2", "summary_table", "experiment_tables",
+__all__ = ["table_7_1", "method_is_thesis", "table_7_2", "summary_table", "experiment_tables", "ablation_table",
            "REAL_SEARCHES", "real_tables", "thesis_solutions", "spread", "figure_7_2",
            "figure_7_5", "figure_pso_convergence", "real_examples", "figure_real_skylines"]
 
@@ -186,6 +186,43 @@ def experiment_tables(solutions, thresholds=(0.5, 1.0)):
             t.insert(0, "dataset", ds)
             out.append(t)
     return tuple(pd.concat(t, ignore_index=True) for t in parts)
+
+
+def ablation_table(records, thresholds=(0.5, 1.0)):
+    """The PSO search variants against each other (thesis 7.1.2 gives one swarm; ours:
+    restarts, a coarse yaw / pitch sweep), per score map and variant.
+
+    Parameters
+    ----------
+    records : pandas.DataFrame
+        One row per photo, score map and variant: ``method`` (the score map),
+        ``variant``, ``max_err`` (largest angle error, degrees), ``reached`` (bool: the
+        swarm's fitness is at least that of the true orientation), ``n_evaluations`` and
+        ``seconds`` (the search).
+    thresholds : sequence of float
+        Angle errors (degrees) whose shares are reported.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per method and variant, in order of appearance: ``method``, ``variant``,
+        ``n_images``, ``all_within_<t>`` (share of photos with every angle within ``t``;
+        and within 0.1 degree), ``search_reached_truth``, the mean ``n_evaluations`` and
+        ``seconds_search``.
+    """
+    import pandas as pd
+
+    out = []
+    for (method, name), g in records.groupby(["method", "variant"], sort=False):
+        r = {"method": method, "variant": name, "n_images": int(len(g))}
+        for t in thresholds:
+            r[f"all_within_{t:g}".replace(".", "_")] = float(np.mean(g["max_err"] <= t))
+        r.update(all_within_0_1=float(np.mean(g["max_err"] <= 0.1)),
+                 search_reached_truth=float(g["reached"].mean()),
+                 n_evaluations=float(g["n_evaluations"].mean()),
+                 seconds_search=float(g["seconds"].mean()))
+        out.append(r)
+    return pd.DataFrame(out)
 
 
 # --------------------------------------------------------------------------- real photos
