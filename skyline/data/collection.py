@@ -115,6 +115,19 @@ def plan_collection(root, size):
     """The shards of the collection in folder ``root``: :func:`find_photos` split by
     :func:`skyline.collection.shard_photos` into shards of about ``size`` photos.
 
+    Parameters
+    ----------
+    root : str or Path
+        The collection's folder.
+    size : int
+        Photos per shard, about.
+
+    Returns
+    -------
+    dict of str to list of str
+        Shard name -> its photos' paths relative to ``root``
+        (:func:`skyline.collection.shard_photos`).
+
     Raises
     ------
     ConfigError
@@ -134,8 +147,19 @@ def plan_collection(root, size):
 
 
 def shard_files(root, photos):
-    """The files a shard is detected from: its photos and their truth masks (paths joined
-    to ``root``), so that a changed file reruns its shard."""
+    """The files a shard is detected from: its photos and their truth masks (paths joined to
+    ``root``), so that a changed file reruns its shard.
+
+    Parameters
+    ----------
+    root : str or Path
+    photos : sequence of str
+        The shard's photos relative to ``root``.
+
+    Returns
+    -------
+    list of str
+    """
     files = []
     for photo in photos:
         files.append(str(Path(root) / photo))

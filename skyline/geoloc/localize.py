@@ -62,9 +62,8 @@ __all__ = [
     "undistort_rows",
     "distort_rows",
     "real_photo_record",
-    "real_tables",
+    "localize_real_photos",
     "real_timings",
-    "REAL_SEARCHES",
 ]
 
 #: DEM reach around the camera (m): CH1 skylines lie up to ~80 km away.
@@ -124,7 +123,15 @@ class PhotoLocalization:
         return np.array([self.yaw_deg, self.pitch_deg, self.roll_deg])
 
     def as_record(self):
-        """One output row of ``skyline localize`` (see :mod:`skyline.cli.localize`)."""
+        """One output row of ``skyline localize`` (see :mod:`skyline.cli.localize`).
+
+        Returns
+        -------
+        dict
+            ``image_id``, the angles (degrees), ``rows`` / ``rendered_rows`` float32 (W,),
+            ``distance_px``, ``confidence``, ``seconds``, ``trimmed_px``, ``coverage``,
+            ``fov_deg``, ``alt_m`` and ``k1``.
+        """
         return dict(image_id=self.image_id, yaw_deg=self.yaw_deg, pitch_deg=self.pitch_deg,
                     roll_deg=self.roll_deg, rows=self.rows.astype(np.float32),
                     rendered_rows=self.rendered_rows.astype(np.float32),
@@ -134,8 +141,18 @@ class PhotoLocalization:
 
 
 def azimuth_samples(focal_px):
-    """Panorama samples over the circle for a focal length: one per image pixel of
-    azimuth (``2 pi f``), at least 7200 (0.05 degree), at most 36000."""
+    """Panorama samples over the circle for a focal length: one per image pixel of azimuth
+    (``2 pi f``), at least 7200 (0.05 degree), at most 36000.
+
+    Parameters
+    ----------
+    focal_px : float
+        Focal length in pixels.
+
+    Returns
+    -------
+    int
+    """
     return int(max(7200, min(36000, math.ceil(2.0 * math.pi * float(focal_px)))))
 
 
@@ -153,6 +170,26 @@ def trimmed_distance(rendered, observed, trim=TRIM, min_coverage=0.5, cap_px=Non
     rendering does not reach counts ``cap_px``, averaged over the observed columns. A
     wrong detection segment then costs at most the cap whatever its share of the view,
     while the trimmed mean lets more than ``trim`` of wrong columns pull the answer.
+
+    Parameters
+    ----------
+    rendered : array_like (W,) or (P, W)
+        Rendered skyline rows of one or ``P`` candidates (NaN = no terrain).
+    observed : array_like (W,)
+        The photo's skyline rows (NaN = none).
+    trim : float
+        Share of the largest column distances left out (ignored with ``cap_px``).
+    min_coverage : float
+        Least share of the observed columns a candidate must reach.
+    cap_px : float, optional
+        The cap (pixels) of the capped distance; None: the trimmed mean.
+
+    Returns
+    -------
+    distance : ndarray of float64 (P,)
+        Pixels; ``inf`` for a candidate covering less than ``min_coverage``.
+    coverage : ndarray of float64 (P,)
+        Share of the observed columns the rendering reaches.
     """
     r = np.atleast_2d(np.asarray(rendered, np.float64))
     o = np.asarray(observed, np.float64)
@@ -308,6 +345,46 @@ def coarse_orientations(pano, rows, height, width, fov_deg, yaw_range=None,
     grid plus the fitted offset, roll from the fitted slope (clipped to
     ``max_roll_deg``). ``cap_px``: the capped cost instead of the trimmed one
     (:func:`trimmed_distance`).
+
+    Parameters
+    ----------
+    pano : skyline.geoloc.panorama.Panorama
+    rows : array_like (W,)
+        The photo's skyline (continuous rows, NaN = none; at least 8 columns).
+    height, width : int
+        Image size.
+    fov_deg : float
+        Horizontal field of view.
+    yaw_range : (float, float), optional
+        Yaw interval (degrees); default the full circle.
+    pitch_range : (float, float)
+        Pitch interval (degrees) of the coarse pitch grid.
+    pitch_step_deg, yaw_step_deg : float
+        Grid steps (degrees).
+    n_columns : int
+        The skyline is subsampled to about this many columns.
+    trim : float
+        Share of worst columns left out of the trimmed cost.
+    max_roll_deg : float
+        Bound of the fitted roll (degrees).
+    keep : int
+        How many basins.
+    separation_deg : float
+        Least yaw distance between two basins (degrees).
+    cap_px : float, optional
+        The capped cost's cap (pixels).
+
+    Returns
+    -------
+    candidates : ndarray of float64 (k, 3)
+        Yaw, pitch, roll (degrees) of the ``k <= keep`` basins, best first.
+    costs : ndarray of float64 (k,)
+        Their costs in pixels.
+
+    Raises
+    ------
+    ValueError
+        When the skyline has fewer than 8 columns.
     """
     rows = np.asarray(rows, np.float64)
     cols = np.flatnonzero(np.isfinite(rows))
@@ -372,6 +449,31 @@ def refine_orientation(projector, rows, start, trim=TRIM, step=(0.4, 0.4, 1.2), 
     the best; when the centre stays best the step halves, down to ``min_step``.
     Deterministic; ``bounds`` ``(lower, upper)`` clip the search (a thesis window).
     Returns ``(orientation (3,), trimmed distance, evaluations)``.
+
+    Parameters
+    ----------
+    projector : skyline.geoloc.projection.ProfileProjector
+    rows : array_like (W,)
+        The photo's skyline.
+    start : array_like (3,)
+        Yaw, pitch, roll (degrees) to start from.
+    trim : float
+        As :func:`trimmed_distance`.
+    step, min_step : sequence of 3 float
+        First and smallest steps (degrees).
+    bounds : (array_like (3,), array_like (3,)), optional
+        Lower and upper bounds.
+    max_iterations : int
+    cap_px : float, optional
+        As :func:`trimmed_distance`.
+
+    Returns
+    -------
+    orientation : ndarray of float64 (3,)
+    distance : float
+        Its :func:`trimmed_distance` (pixels).
+    evaluations : int
+        Projections computed.
     """
     rows = np.asarray(rows, np.float64)
     lo = hi = None
@@ -412,7 +514,23 @@ def undistort_rows(rows, height, width, fov_deg, k1):
     """A skyline of a photo with radial lens distortion ``k1`` (division model: an
     undistorted point is ``p_u = p_d / (1 + k1 |p_d|^2)`` in focal-length units about the
     image centre) as the rows of the distortion-free pinhole image, on its integer
-    columns (NaN outside the span of the photo's skyline)."""
+    columns (NaN outside the span of the photo's skyline).
+
+    Parameters
+    ----------
+    rows : array_like (W,)
+        The photo's skyline rows (NaN = none).
+    height, width : int
+        Image size.
+    fov_deg : float
+        Horizontal field of view.
+    k1 : float
+        Radial distortion coefficient (0: the rows unchanged).
+
+    Returns
+    -------
+    ndarray of float64 (W,)
+    """
     rows = np.asarray(rows, np.float64)
     out = np.full(rows.shape, np.nan)
     ok = np.isfinite(rows)
@@ -430,7 +548,24 @@ def undistort_rows(rows, height, width, fov_deg, k1):
 
 def distort_rows(rows_u, height, width, fov_deg, k1):
     """Inverse of :func:`undistort_rows`: pinhole rows -> the photo's rows with radial
-    distortion ``k1`` (the division model solved by fixed-point iteration)."""
+    distortion ``k1`` (the division model solved by fixed-point iteration).
+
+    Parameters
+    ----------
+    rows_u : array_like (W,)
+        Skyline rows of the pinhole image (NaN = none).
+    height, width : int
+        Image size.
+    fov_deg : float
+        Horizontal field of view.
+    k1 : float
+        Radial distortion coefficient (0: the rows unchanged).
+
+    Returns
+    -------
+    ndarray of float64 (W,)
+        The photo's rows on its integer columns (NaN outside the span).
+    """
     rows_u = np.asarray(rows_u, np.float64)
     if k1 == 0.0:
         return rows_u.copy()
@@ -479,6 +614,46 @@ def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg
     of :func:`trimmed_distance` in the coarse search and the refinement; ``None``: the
     trimmed one (``trim``). Returns a :class:`PhotoLocalization` (``seconds_search`` set; no
     panorama time).
+
+    Parameters
+    ----------
+    pano : skyline.geoloc.panorama.Panorama
+        From the camera's position.
+    rows : array_like (W,)
+        The photo's skyline (continuous rows, NaN = none).
+    height, width : int
+        Image size.
+    fov_deg : float
+        Horizontal field of view.
+    prior : array_like (3,), optional
+        Yaw, pitch, roll (degrees) of the window's centre.
+    window_deg : array_like (3,), optional
+        The window's half-widths (default (15, 6, 6) degrees with ``prior``).
+    pitch_range : (float, float)
+        Pitch interval without a prior (degrees).
+    max_roll_deg : float
+        Roll bound without a prior (degrees).
+    trim : float
+        Share of worst columns left out of the trimmed distance.
+    keep : int
+        Yaw basins refined.
+    image_id : str
+        Carried into the result.
+    distortion : bool
+        Also fit a radial lens distortion (ours).
+    cap_px : float, optional
+        As :func:`trimmed_distance`.
+
+    Returns
+    -------
+    PhotoLocalization
+        ``seconds_search`` set; ``candidates`` the refined basins (yaw, pitch, roll,
+        distance), best first.
+
+    Raises
+    ------
+    ValueError
+        When the DEM renders no skyline where the photo has one.
     """
     t0 = time.perf_counter()
     rows = np.asarray(rows, np.float64)
@@ -577,6 +752,8 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
     distortion : also fit a radial lens distortion (ours, off by default: on CH1 it
         lowers the median distance to the truth 4.97 -> 4.75 px but not the share within
         6 px, and costs 2x the search; :func:`orient_to_skyline`)
+    image_id : str, optional
+        The photo's name in the result (default the file's stem when ``image`` is a path).
 
     Returns
     -------
@@ -685,6 +862,46 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
     ``{s}_rows`` (rendered skyline); ``detected`` (bool: the detector gave a skyline); with
     ``score`` the same ``dcsi_*`` columns (``dcsi_px``: eq. 7.3 to the detected skyline;
     ``dcsi_confidence``: the eq. 7.1 fitness reached).
+
+    Parameters
+    ----------
+    pano : skyline.geoloc.panorama.Panorama
+        From the photo's GPS position.
+    truth_rows, detected_rows : array_like (W,)
+        The truth (continuous) and the detected skyline (NaN = none).
+    height, width : int
+        Image size.
+    fov_deg : float
+        Horizontal field of view.
+    prior_noise : array_like (3,)
+        The sensor noise (degrees) added to the reference to make the prior.
+    window_deg : sequence of 3 float
+        The thesis's search window half-widths (degrees).
+    reference_max_px : float
+        Largest trimmed residual of a kept reference (pixels).
+    trim : float
+        Share of worst columns left out of the trimmed distance.
+    missing_tiles : sequence of str
+        DEM tiles absent from the folder (for the rejection reason).
+    lat, lon : float, optional
+        The camera (degrees), to tell whether the view crosses a missing tile.
+    radius_m : float
+        The DEM reach (m).
+    distortion : bool
+        Fit a radial lens distortion in every alignment.
+    score : ndarray (H, W), optional
+        The photo's DCSI for the PSO search ``dcsi``.
+    pso : dict, optional
+        :func:`skyline.geoloc.search.localize` keywords.
+    seed : int
+        The PSO's seed.
+    cap_px : float, optional
+        The capped distance of the two detected-skyline searches.
+
+    Returns
+    -------
+    dict
+        The flat record described above.
     """
     truth_rows = np.asarray(truth_rows, np.float64)
     detected_rows = np.asarray(detected_rows, np.float64)
@@ -745,6 +962,154 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
     return rec
 
 
+def localize_real_photos(manifest, crossval, method, dem_dir, *, dataset="", source="manifest",
+                         radius_m=RADIUS_M, missing_tiles="error", eye_height_m=EYE_HEIGHT_M,
+                         refraction=REFRACTION, min_distance_m=MIN_DISTANCE_M,
+                         prior_sigma_deg=(0.0, 0.0, 0.0), seed=0, window_deg=(15.0, 6.0, 6.0),
+                         reference_max_px=3.0, trim=TRIM, distortion=False, cap_px=CAP_PX,
+                         score_of=None, pso=None):
+    """Chapter 7 on the real photos of a data set with GPS and focal length (thesis 7.2):
+    :func:`real_photo_record` of every photo against the DEM tiles of ``dem_dir``.
+
+    Per photo: the field of view from ``focal_px`` (else ``fov_deg``), the tiles of its
+    reach (:func:`skyline.geoloc.dem.load_tiles`, read once per set of tiles), the
+    camera ``eye_height_m`` above the DEM and its panorama
+    (:func:`skyline.geoloc.search.camera_panorama`, one sample per image pixel of
+    azimuth: :func:`azimuth_samples`; rendered once per position), the truth skyline
+    as the continuous boundary (first ground row - 0.5), the photo's detected skyline
+    from ``crossval`` (out of fold, so no photo is localized by a detector trained on
+    it; all NaN when the photo has no record there) and the sensor noise of the prior,
+    ``normal(0, prior_sigma_deg)`` drawn from ``default_rng([seed, k])`` for the photo's
+    manifest position ``k``; the PSO's seed is ``seed * 100003 + k``. Photos without a
+    GPS position are skipped (logged). Deterministic: same inputs, same rows.
+
+    Parameters
+    ----------
+    manifest : pandas.DataFrame
+        The data set's manifest (:func:`skyline.data.io.read_manifest`): ``image_id``,
+        ``path``, ``height``, ``width``, ``gt_rows``, ``lat`` / ``lon`` (degrees WGS84),
+        ``focal_px`` (pixels) or ``fov_deg`` (degrees).
+    crossval : pandas.DataFrame
+        Records of :func:`skyline.crossval.crossval`: ``dataset``, ``method``,
+        ``image_id``, ``group`` (camera place) and ``rows`` (the detected skyline, one row
+        per column).
+    method : str
+        The detection method of ``crossval`` whose skylines are aligned.
+    dem_dir : str or Path
+        Folder of DEM rasters (``.hgt``, ``.hgt.zip``, GeoTIFF, VRT).
+    dataset : str
+        The data set's name (the ``dataset`` of ``crossval`` and of the rows).
+    source : str or Path
+        What an error names when the manifest has no GPS (its file).
+    radius_m, min_distance_m, refraction : float
+        The panorama's reach and nearest terrain (m) and the refraction coefficient.
+    missing_tiles : {"error", "void"}
+        A tile of the reach missing from ``dem_dir``: an error naming it, or no terrain.
+    eye_height_m : float
+        The camera's height above the DEM at its GPS position (m).
+    prior_sigma_deg : sequence of 3 float
+        The standard deviations (degrees) of the prior's yaw, pitch and roll noise.
+    seed : int
+        The seed of the prior noise and the PSO.
+    window_deg, reference_max_px, trim, distortion, cap_px, pso
+        :func:`real_photo_record`'s.
+    score_of : callable, optional
+        ``score_of(row) -> (H, W)`` the photo's DCSI for a manifest row (a namedtuple),
+        for the thesis's fitness (search ``dcsi``); None: that search is left out.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per photo with a GPS position, in manifest order: ``image_id``,
+        ``dataset``, ``group`` ("" without a crossval record), then the columns of
+        :func:`real_photo_record`, ``lat``, ``lon``, ``fov_deg``, ``alt_m`` (camera height,
+        m), ``seconds_panorama``, ``truth_rows`` and ``detected_rows``; every ``*_rows``
+        float32 (W,). The wall-clock columns come apart with :func:`real_timings`.
+
+    Raises
+    ------
+    BadInputError
+        Naming ``source`` when the manifest has no GPS column or no photo a GPS position;
+        naming a photo whose DCSI is not of the manifest's size; naming a missing tile.
+    """
+    import logging
+
+    import pandas as pd
+
+    from skyline.errors import BadInputError
+    from skyline.geoloc import search as geoloc
+    from skyline.geoloc.dem import find_tiles, load_tiles
+
+    log = logging.getLogger(__name__)
+    for col in ("lat", "lon"):
+        if col not in manifest.columns or manifest[col].isna().all():
+            raise BadInputError(source, f"chapter 7 on real photos needs GPS column {col!r}")
+    cv = crossval[(crossval["dataset"] == dataset) & (crossval["method"] == method)].set_index("image_id")
+    sigma = np.asarray(prior_sigma_deg, np.float64)
+    dems, panos, recs = {}, {}, []
+    for k, row in enumerate(manifest.itertuples(index=False)):
+        if not (np.isfinite(row.lat) and np.isfinite(row.lon)):
+            log.warning("%s: no GPS position, skipped", row.image_id)
+            continue
+        focal = getattr(row, "focal_px", np.nan)
+        fov = fov_from_focal(focal, row.width) if np.isfinite(focal) else float(row.fov_deg)
+        f = 0.5 * row.width / np.tan(np.radians(fov) / 2.0)
+        paths, missing = find_tiles(dem_dir, row.lat, row.lon, radius_m)
+        t0 = time.perf_counter()
+        key = tuple(sorted(str(x) for x in paths))
+        if key not in dems:
+            dems[key] = load_tiles(dem_dir, row.lat, row.lon, radius_m, missing=missing_tiles)
+        dem = dems[key]
+        n_az = azimuth_samples(f)
+        pkey = (round(float(row.lat), 7), round(float(row.lon), 7), n_az)
+        if pkey not in panos:
+            z = geoloc.camera_height(dem, row.lat, row.lon, eye_height_m)
+            panos[pkey] = (z, geoloc.camera_panorama(dem, row.lat, row.lon, z, radius_m=radius_m,
+                                                     n_azimuths=n_az, refraction=refraction,
+                                                     min_distance_m=min_distance_m))
+        z, pano = panos[pkey]
+        t_pano = time.perf_counter() - t0
+        truth = np.asarray(row.gt_rows, np.float64) - 0.5  # first ground row -> the boundary
+        known = row.image_id in cv.index
+        detected = np.asarray(cv.loc[row.image_id, "rows"], np.float64) if known else np.full(row.width, np.nan)
+        noise = np.random.default_rng([int(seed), k]).normal(0.0, sigma)
+        score = None
+        if score_of is not None:
+            score = score_of(row)
+            if np.shape(score) != (row.height, row.width):
+                raise BadInputError(row.path, f"image is {np.shape(score)}, the manifest says "
+                                              f"{(row.height, row.width)}")
+        rec = real_photo_record(pano, truth, detected, row.height, row.width, fov, noise,
+                                window_deg=tuple(window_deg), reference_max_px=reference_max_px,
+                                trim=trim, missing_tiles=tuple(missing), lat=row.lat, lon=row.lon,
+                                radius_m=radius_m, distortion=bool(distortion), score=score,
+                                pso=dict(pso or {}), seed=int(seed) * 100_003 + k, cap_px=cap_px)
+        rec.update(image_id=row.image_id, dataset=dataset,
+                   group=str(cv.loc[row.image_id, "group"]) if known else "",
+                   lat=float(row.lat), lon=float(row.lon), fov_deg=fov, alt_m=z,
+                   seconds_panorama=t_pano, truth_rows=truth.astype(np.float32),
+                   detected_rows=detected.astype(np.float32))
+        recs.append(rec)
+        log.info("%s: reference %.2f px (%s); full circle %.2f px to truth, errors %.2f deg; "
+                 "window %.2f px, %.2f deg; DCSI window %.2f px, %.2f deg; panorama %.2f s, "
+                 "searches %.2f / %.2f / %.2f s",
+                 row.image_id, rec["ref_px"], rec["reason"] or "kept", rec["full_truth_px"],
+                 rec["full_max_err"], rec["window_truth_px"], rec["window_max_err"],
+                 rec.get("dcsi_truth_px", np.nan), rec.get("dcsi_max_err", np.nan), t_pano,
+                 rec["full_seconds"], rec["window_seconds"], rec.get("dcsi_seconds", np.nan))
+    if not recs:
+        raise BadInputError(source, "no photo with a GPS position to localize")
+    df = pd.DataFrame(recs)
+    for c in [c for c in df.columns if c.endswith("_rows")]:
+        df[c] = [np.asarray(v, np.float32) for v in df[c]]
+    first = ["image_id", "dataset", "group"]
+    df = df[first + [c for c in df.columns if c not in first]]
+    log.info("%s: %d photos, %d references; full circle: median %.2f px to truth, %.0f %% within 6 px",
+             dataset, len(df), int(df["reference"].sum()), float(df["full_truth_px"].median()),
+             100 * float((df["full_truth_px"] <= 6).mean()))
+    return df
+
+
 def _no_result(rec, name, width):
     """The columns of a search that found nothing (no detected skyline)."""
     for k in ("yaw", "pitch", "roll"):
@@ -771,79 +1136,22 @@ def _search_columns(rec, name, orientation, rendered, reference, kept, truth_row
 
 
 def real_timings(solutions):
-    """``(solutions, timings)``: the :func:`real_photo_record` rows without their
-    wall-clock columns (``seconds_panorama`` and every ``*_seconds``), and those columns
-    keyed by ``image_id`` (and ``dataset`` when present) -- timings differ from run to
-    run, results must not (:func:`skyline.data.io.write_timings`). ``solutions`` is not
-    modified; merge the two back on the keys for :func:`real_tables`."""
+    """Split the wall-clock columns off :func:`real_photo_record` rows: timings differ from
+    run to run, results must not (:func:`skyline.data.io.write_timings`).
+
+    Parameters
+    ----------
+    solutions : pandas.DataFrame
+        Rows of :func:`real_photo_record` (or :func:`localize_real_photos`); not modified.
+
+    Returns
+    -------
+    solutions : pandas.DataFrame
+        Without ``seconds_panorama`` and every ``*_seconds`` column.
+    timings : pandas.DataFrame
+        Those columns keyed by ``image_id`` (and ``dataset`` when present); merge the two
+        back on the keys for :func:`skyline.report.geoloc.real_tables`.
+    """
     timing = [c for c in solutions.columns if c == "seconds_panorama" or c.endswith("_seconds")]
     keys = [c for c in ("image_id", "dataset") if c in solutions.columns]
     return solutions.drop(columns=timing), solutions[keys + timing].reset_index(drop=True)
-
-
-#: The searches of :func:`real_photo_record`: the fitness and the prior of each (the rows
-#: of the real Tables 7.1 / 7.2, one per fitness and prior).
-REAL_SEARCHES = {
-    "full": {"fitness": "detected skyline (eq. 7.3)", "prior": "none (full circle)"},
-    "window": {"fitness": "detected skyline (eq. 7.3)", "prior": "thesis window"},
-    "dcsi": {"fitness": "DCSI (eq. 7.1, PSO)", "prior": "thesis window"},
-}
-
-
-def real_tables(solutions, thresholds=(0.5, 1.0, 2.0), good_px=(4.0, 6.0)):
-    """Tables 7.1 / 7.2 on real photos and a summary, from :func:`real_photo_record` rows
-    (with ``dataset``): returns ``(table_7_1, table_7_2, summary)`` DataFrames.
-
-    Table 7.1: eq. 7.3 between the rendered skyline at the found orientation and the
-    photo's truth skyline, over every photo (the search needs no reference) and over
-    the reference photos. Table 7.2: angle errors against the reference orientation
-    (reference photos only), shares within ``thresholds``. Summary: photos, references
-    kept and the rejection reasons, the accuracy targets (median of the per-photo truth
-    distance, shares within ``good_px``), seconds per photo.
-    """
-    import pandas as pd
-
-    from skyline.geoloc.search import THESIS_TABLE_7_1, THESIS_TABLE_7_2
-
-    t1, t2, ts = [], [], []
-    searches = [s for s in REAL_SEARCHES if f"{s}_truth_px" in solutions.columns]
-    for ds, g in solutions.groupby("dataset", sort=False):
-        ref = g[g["reference"]]
-        for search in searches:
-            what = REAL_SEARCHES[search]
-            for subset, h in (("all photos", g), ("reference photos", ref)):
-                e = h[f"{search}_truth_px"].astype(float)
-                t1.append({"dataset": ds, "search": search, **what, "photos": subset, "n_images": int(e.notna().sum()),
-                           "mean": float(e.mean()), "mean_thesis": THESIS_TABLE_7_1["mean"],
-                           "std": float(e.std(ddof=0)), "std_thesis": THESIS_TABLE_7_1["std"],
-                           "median": float(e.median()),
-                           **{f"within_{t:g}px": float((e <= t).mean()) for t in good_px}})
-            for k in ("yaw", "pitch", "roll"):
-                e = ref[f"{search}_{k}_err"].astype(float)
-                rec = {"dataset": ds, "search": search, **what, "angle": k,
-                       "n_images": int(e.notna().sum()),
-                       "thesis_angle": THESIS_TABLE_7_2[k][0],
-                       "mean": float(e.mean()), "mean_thesis": THESIS_TABLE_7_2[k][1],
-                       "std": float(e.std(ddof=0)), "std_thesis": THESIS_TABLE_7_2[k][2],
-                       "median": float(e.median())}
-                for t in thresholds:
-                    rec[f"within_{t:g}".replace(".", "_")] = float((e <= t).mean()) if len(e) else np.nan
-                t2.append(rec)
-            m = ref[f"{search}_max_err"].astype(float)
-            e = g[f"{search}_truth_px"].astype(float)
-            rec = {"dataset": ds, "search": search, **what, "n_images": int(len(g)),
-                   "n_reference": int(len(ref)),
-                   "median_truth_px": float(e.median()), "median_truth_px_target": 4.0,
-                   "within_6px": float((e <= 6.0).mean()), "within_6px_target": 0.7}
-            for t in thresholds:
-                rec[f"all_angles_within_{t:g}".replace(".", "_")] = float((m <= t).mean()) if len(m) else np.nan
-            rec["seconds_search"] = float(g[f"{search}_seconds"].mean())
-            rec["seconds_panorama"] = float(g["seconds_panorama"].mean())
-            rec["seconds_per_image"] = rec["seconds_search"] + rec["seconds_panorama"]
-            rec["detected"] = int(g["detected"].sum())
-            for reason, n in g.loc[~g["reference"], "reason"].value_counts().items():
-                rec[f"rejected: {reason}"] = int(n)
-            ts.append(rec)
-    ts = pd.DataFrame(ts)
-    ts = ts.fillna({c: 0 for c in ts.columns if c.startswith("rejected")})
-    return pd.DataFrame(t1), pd.DataFrame(t2), ts
