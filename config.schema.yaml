@@ -415,6 +415,8 @@ properties:
           widths: {type: array, minItems: 5, maxItems: 5, items: {type: integer, minimum: 1}}
           crop: {type: array, minItems: 2, maxItems: 2, items: {type: integer, minimum: 32}}
           pure_share: {type: number, minimum: 0, maximum: 1}
+          cloud_share: {type: number, minimum: 0, maximum: 1, description: "share of crops with clouds painted into their sky"}
+          haze_share: {type: number, minimum: 0, maximum: 1, description: "share of crops with haze over the ground below the skyline"}
           scale_range: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0}}
           batch_size: {type: integer, minimum: 1}
           steps: {type: integer, minimum: 1}

@@ -340,6 +340,9 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
     widths: [16, 24, 32, 48, 64]
     crop: [128, 192]
     pure_share: 0.2     # share of crops without a horizon (all sky / all ground bands)
+    cloud_share: 0.5    # share of crops with clouds painted into their sky (skyline.context.paint_clouds)
+    haze_share: 0.3     # share of crops with haze over the ground below the skyline (paint_haze);
+                        #   largest fold (52 CH1 photos of one place): mean 13.6 -> 9.1 px, < 5 px 62 -> 67 %
     scale_range: [0.8, 1.25]
     batch_size: 12
     steps: 2000
