@@ -19,9 +19,10 @@ import workflow_runs as wr
 REPO = Path(__file__).resolve().parent.parent
 SHARED_DATA = Path(os.environ.get("SKYLINE_SHARED_DATA", REPO.parent / "shared" / "data"))
 
-# Keep torch and BLAS to one thread in tests: the machine has two cores and the suite
-# must stay fast and deterministic.
+# Keep torch, BLAS and numba to one thread in tests: the machine has two cores and the suite
+# must stay fast and deterministic (set before numba is first imported).
 os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 #: Background runs by fixture name, in the order they start (the shortest first, so
 #: that its tests, which come earlier in the suite, wait least).
@@ -44,8 +45,10 @@ def _start(name):
         run = wr.BackgroundRun(wr.collection_command(workdir, photos), workdir, (workdir, photos, names))
     else:
         workdir = base / name
-        wr.write_tiny_config(workdir)
-        run = wr.BackgroundRun(wr.tiny_command(workdir), workdir, workdir)
+        tiny = wr.write_tiny_config(workdir)
+        # the second run waits for the first to render its data sets (tests/workflow_runs.py)
+        after = wr.data_sets_rendered(_start("tiny_run"), tiny) if name == "tiny_run_again" else None
+        run = wr.BackgroundRun(wr.tiny_command(workdir), workdir, workdir, after=after)
     _RUNS[name] = run
     return run
 
@@ -76,8 +79,9 @@ def tiny_run():
 
 @pytest.fixture(scope="session")
 def tiny_run_again():
-    """A second, independent run of the tiny config in another fresh folder (started at
-    the same time as ``tiny_run``): the byte-identity check of the same config and seed."""
+    """A second, independent run of the tiny config in another fresh folder (started once
+    ``tiny_run`` has rendered its data sets): the byte-identity check of the same config
+    and seed."""
     return _start("tiny_run_again").wait()
 
 

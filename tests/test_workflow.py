@@ -120,8 +120,8 @@ def test_run_time_table_covers_every_job(tiny_run):
 
 
 def test_same_config_and_seed_give_byte_identical_results(tiny_run, tiny_run_again):
-    """A second run of the tiny config in a fresh folder (``tiny_run_again``, run at the
-    same time as the first) gives the same bytes in every result file, the rendered data
+    """A second run of the tiny config in a fresh folder (``tiny_run_again``, run beside
+    the first) gives the same bytes in every result file, the rendered data
     sets included (logs and benchmarks/ hold wall-clock times)."""
     first, again = _result_hashes(tiny_run), _result_hashes(tiny_run_again)
     assert sorted(first) == sorted(again)

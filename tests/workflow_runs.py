@@ -3,7 +3,8 @@ tests are collected (tests/conftest.py), so that they run while the library test
 
 A run is a ``snakemake`` process in its own folder and process group; a test that needs
 it waits for it (:meth:`BackgroundRun.wait`). The tiny config is run twice, in two
-fresh folders at the same time: the second run is the byte-identity check of
+fresh folders, the second starting once the first has rendered its data sets (so the
+numba kernels are compiled once): the second run is the byte-identity check of
 test_workflow.py. The collection target runs once on constructed photos
 (test_collection_workflow.py).
 """
@@ -13,6 +14,8 @@ import re
 import signal
 import subprocess
 import sys
+import threading
+import time
 from pathlib import Path
 
 import yaml
@@ -23,23 +26,30 @@ REPO = Path(__file__).resolve().parent.parent
 SNAKEMAKE = Path(sys.executable).with_name("snakemake")
 #: Photos per shard of the collection runs (test_collection_workflow.py).
 COLLECTION_SHARD = 4
-# Single-threaded BLAS / torch (the machine has 2 cores) and a fixed hash seed: the same
-# environment for every run of the suite.
-ENV = dict(os.environ, OMP_NUM_THREADS="1", PYTHONHASHSEED="0")
+# Single-threaded BLAS / torch / numba (the machine has 2 cores, shared by the runs and the
+# library tests) and a fixed hash seed: the same environment for every run of the suite.
+# numba's parallel kernels (the renderer) give the same bytes on any number of threads; on
+# 2 threads beside other work their OpenMP barriers spin (a tiny data set: 3.8 -> 2.8 CPU s).
+ENV = dict(os.environ, OMP_NUM_THREADS="1", NUMBA_NUM_THREADS="1", PYTHONHASHSEED="0")
+#: Every job of the suite's runs is single-threaded (``--max-threads 1``): two runs and the
+#: library tests share the 2 cores, so a job of ``threads: 2`` (torch) would find its second
+#: thread busy elsewhere and burn CPU waiting for it -- measured on the tiny config:
+#: context_crossval 36 CPU s with 2 threads, 7 with one; the whole run 285 -> 218 CPU s.
+JOB_THREADS = ("--max-threads", "1")
 
 
 def tiny_command(workdir, *args):
     """``snakemake`` on the tiny config overlay ``workdir/tiny.yaml``, in ``workdir``."""
     return [str(SNAKEMAKE), "-s", str(REPO / "Snakefile"), "-d", str(workdir),
             "--configfile", str(REPO / "config.yaml"), str(Path(workdir) / "tiny.yaml"),
-            "--cores", "2", "--quiet", "rules", *args]
+            "--cores", "2", *JOB_THREADS, "--quiet", "rules", *args]
 
 
 def collection_command(workdir, photos, *args):
     """``snakemake detect_collection`` on the photos folder ``photos``, in ``workdir``."""
     return [str(SNAKEMAKE), "detect_collection", "-s", str(REPO / "Snakefile"), "-d", str(workdir),
-            "--configfile", str(REPO / "config.yaml"), "--cores", "2", "--quiet", "rules",
-            "--config", f"collection={photos}", f"collection_shard={COLLECTION_SHARD}", *args]
+            "--configfile", str(REPO / "config.yaml"), "--cores", "2", *JOB_THREADS, "--quiet",
+            "rules", "--config", f"collection={photos}", f"collection_shard={COLLECTION_SHARD}", *args]
 
 
 def run(cmd, check=True, timeout=900):
@@ -57,10 +67,23 @@ def planned_jobs(out):
 
 
 def write_tiny_config(workdir):
-    """``workdir/tiny.yaml``: tests/data/tiny_config.yaml."""
+    """``workdir/tiny.yaml``: tests/data/tiny_config.yaml; returns the config."""
     workdir.mkdir(parents=True, exist_ok=True)
     tiny = yaml.safe_load((REPO / "tests" / "data" / "tiny_config.yaml").read_text())
     (workdir / "tiny.yaml").write_text(yaml.safe_dump(tiny))
+    return tiny
+
+
+def data_sets_rendered(run, tiny):
+    """A function telling whether ``run`` (of the tiny config ``tiny``) has written the
+    manifests of all its data sets, or has ended.
+
+    The second tiny run starts then: by that time the first has compiled and cached the
+    numba kernels of the renderer (``cache=True``), which two runs starting together
+    would each compile (about 30 CPU s of the 56 s a cold tiny run spends compiling).
+    """
+    manifests = [run.workdir / "results" / "data" / d["name"] / "manifest.parquet" for d in tiny["datasets"]]
+    return lambda: run.done() or all(m.is_file() for m in manifests)
 
 
 def write_collection_photos(photos):
@@ -72,17 +95,44 @@ def write_collection_photos(photos):
 
 
 class BackgroundRun:
-    """``cmd`` running in its own process group, its output in ``workdir/run.{out,err}``."""
+    """``cmd`` running in its own process group, its output in ``workdir/run.{out,err}``.
 
-    def __init__(self, cmd, workdir, value=None, timeout=1200):
+    With ``after`` (a function of no arguments), the run starts only once ``after()`` is
+    true (polled in a thread), so that it can wait for another run to reach a point.
+    """
+
+    def __init__(self, cmd, workdir, value=None, timeout=1200, after=None):
         self.cmd, self.workdir, self.value, self.timeout = cmd, Path(workdir), value, timeout
+        self.proc = None
+        self._stopped = False
+        self._lock = threading.Lock()
+        self._gate = None
+        if after is None:
+            self._launch()
+        else:
+            self._gate = threading.Thread(target=self._launch_when, args=(after,), daemon=True)
+            self._gate.start()
+
+    def _launch(self):
         self._out = open(self.workdir / "run.out", "w")
         self._err = open(self.workdir / "run.err", "w")
-        self.proc = subprocess.Popen(cmd, stdout=self._out, stderr=self._err, text=True, env=ENV,
+        self.proc = subprocess.Popen(self.cmd, stdout=self._out, stderr=self._err, text=True, env=ENV,
                                      start_new_session=True)
+
+    def _launch_when(self, ready):
+        while not self._stopped and not ready():
+            time.sleep(0.5)
+        with self._lock:
+            if not self._stopped:
+                self._launch()
 
     def wait(self):
         """Wait for the run; its ``value`` on success, else an AssertionError with the output."""
+        if self._gate is not None:
+            self._gate.join(timeout=self.timeout)
+            if self.proc is None:
+                self.stop()
+                raise AssertionError(f"{' '.join(self.cmd[1:])} did not start in {self.timeout} s")
         try:
             rc = self.proc.wait(timeout=self.timeout)
         except subprocess.TimeoutExpired:
@@ -97,8 +147,16 @@ class BackgroundRun:
             raise AssertionError(f"{' '.join(self.cmd[1:])} failed ({rc}):\n{out}\n{err}")
         return self.value
 
+    def done(self):
+        """Whether the run has started and ended."""
+        return self.proc is not None and self.proc.poll() is not None
+
     def stop(self):
         """End the run and the jobs it started (its process group) if still running."""
+        with self._lock:
+            self._stopped = True
+        if self.proc is None:
+            return
         if self.proc.poll() is None:
             try:
                 os.killpg(self.proc.pid, signal.SIGTERM)
