@@ -3,8 +3,6 @@
 # data set (photos rendered from real SRTM terrain at known poses, noisy priors; 7.2).
 # Tables 7.1 / 7.2 plus a summary, the convergence plot, Figure 7.2 and failures (7.5).
 
-from skyline.geoloc.dem import DEM_SUFFIXES
-
 GEOLOC = config["geoloc"]
 GEOLOC_DATASETS = have(*GEOLOC["datasets"])
 GEOLOC_SCORES = list(GEOLOC["scores"])
@@ -158,6 +156,9 @@ GEOLOC_REAL_DATASETS = [ds for ds in have(*GEOLOC_REAL["datasets"]) if ds in con
 
 
 if GEOLOC_REAL_DATASETS:
+    # imported here: skyline.geoloc.dem loads numba and scipy (0.5 CPU s), which every
+    # parse of the Snakefile (each dry run, each workflow test) would pay otherwise
+    from skyline.geoloc.dem import DEM_SUFFIXES
 
     rule geoloc_real:
         input:

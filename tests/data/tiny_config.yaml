@@ -24,6 +24,9 @@ segment:
   segnet: {epochs: 1, input_size: [48, 64]}
   crossval: {datasets: [alps], methods: [dcsi, fcn8s], n_folds: 2, radius_m: 2000}
 geoloc:
+  # the thesis's fitness and ours (the reaches search); dcsi_contrast and the oracle band are
+  # the same rule on other scores (the ablation still runs the oracle): one job each saved
+  scores: [dcsi, dcsi_reaches]
   radius_m: 10000
   max_distance_m: 10000
   n_azimuths: 1800
