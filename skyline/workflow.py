@@ -84,7 +84,7 @@ def read_benchmarks(root):
     """Every Snakemake benchmark file under ``root`` (``results/benchmarks``), one row per job.
 
     The project writes benchmarks to ``results/benchmarks/{rule}/{wildcards}.tsv``
-    (CONTRIBUTING.md), so the first folder below ``root`` names the rule.
+    (docs/architecture.md, "Workflow paths"), so the first folder below ``root`` names the rule.
 
     Parameters
     ----------

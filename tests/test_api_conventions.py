@@ -298,14 +298,15 @@ def test_public_api_has_numpydoc_docstrings():
     assert gaps == []
 
 
-def test_contributing_names_existing_paths_and_every_module():
-    """CONTRIBUTING.md's tree holds every module of skyline/, and every repository path
-    and ``skyline.`` name it cites exists."""
+def test_architecture_names_existing_paths_and_every_module():
+    """docs/architecture.md's tree holds every module of skyline/, and every repository
+    path and ``skyline.`` name it or CONTRIBUTING.md cites exists."""
     import glob
     import importlib
 
-    text = (REPO / "CONTRIBUTING.md").read_text(encoding="utf-8")
-    tree = text[text.index("```\nskyline/"):]
+    arch = (REPO / "docs" / "architecture.md").read_text(encoding="utf-8")
+    text = arch + (REPO / "CONTRIBUTING.md").read_text(encoding="utf-8")
+    tree = arch[arch.index("```\nskyline/"):]
     tree = tree[: tree.index("```", 4)]
     words = set(re.findall(r"[A-Za-z_][A-Za-z_0-9]*", tree))
     unnamed = [p.relative_to(REPO).as_posix() for p in sorted(PACKAGE.rglob("*.py"))
