@@ -41,6 +41,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from skyline.data.image import to_rgb8
+from skyline.segment.masks import rows_from_sky
 
 __all__ = ["SkyContextNet", "ContextTrainParams", "work_shape", "sky_probability",
            "split_cost", "relative_split_cost", "band_cost", "context_cost", "evidence_region", "column_evidence", "train_context_net", "paint_clouds", "paint_haze", "save",
@@ -449,15 +450,6 @@ def _fractal_noise(shape, rng, base=3, octaves=5, persistence=0.55):
     return (f - lo) / (hi - lo + 1e-6)
 
 
-def _first_ground_row(sky):
-    """Row of the first ground pixel of each column of a sky fraction map (height when
-    the column is all sky)."""
-    ground = np.asarray(sky) < 0.5
-    first = np.argmax(ground, axis=0).astype(np.float32)
-    first[~ground.any(axis=0)] = ground.shape[0]
-    return first
-
-
 def paint_clouds(rgb, sky, rng):
     """Paint random clouds into the sky of a photo (training augmentation, ours).
 
@@ -488,7 +480,7 @@ def paint_clouds(rgb, sky, rng):
     alpha = np.clip((field_ - cover) / soft, 0.0, 1.0) * rng.uniform(0.6, 1.0)
     if rng.random() < 0.5:
         # denser low in the sky: within 20-80 rows above the skyline
-        above = _first_ground_row(s)[None] - np.arange(h, dtype=np.float32)[:, None]
+        above = rows_from_sky(s >= 0.5, all_sky=h)[None] - np.arange(h, dtype=np.float32)[:, None]
         alpha = alpha * np.clip(1.0 - above / rng.uniform(20.0, 80.0), 0.2, 1.0)
     shade = 0.75 + 0.25 * _fractal_noise((h, w), rng, base=4)
     colour = rng.uniform(0.72, 1.0) * np.array([1.0, rng.uniform(0.985, 1.0), rng.uniform(0.99, 1.04)],
@@ -528,7 +520,7 @@ def paint_haze(rgb, sky, rng):
         colour = x[is_sky].mean(axis=0)
     else:
         colour = np.array([0.8, 0.85, 0.9], np.float32) * rng.uniform(0.8, 1.1)
-    below = np.clip(np.arange(h, dtype=np.float32)[:, None] - _first_ground_row(s)[None], 0.0, None)
+    below = np.clip(np.arange(h, dtype=np.float32)[:, None] - rows_from_sky(is_sky, all_sky=h)[None], 0.0, None)
     haze = rng.uniform(0.3, 0.85) * np.exp(-below / rng.uniform(8.0, 60.0)) * (1.0 - s)
     a = haze[..., None].astype(np.float32)
     return np.clip(x * (1.0 - a) + colour[None, None] * a, 0.0, 1.0).astype(np.float32)
