@@ -403,6 +403,7 @@ properties:
       threshold: {type: number, minimum: 0, maximum: 1}
       agreement_floor: {type: number, minimum: 0, exclusiveMaximum: 1}
       no_horizon_share: {type: number, exclusiveMinimum: 0, maximum: 1}
+      confident: {type: [number, "null"], minimum: 0.5, exclusiveMaximum: 1, description: "network probability of confident sky (1 - it: ground) for a column to hold a skyline; null = 0.5 level"}
       min_run: {type: number, minimum: 0, maximum: 1}
       evidence_nats: {type: [number, "null"], exclusiveMinimum: 0, description: "fine evidence only within this many nats of the network's best split; null = whole photo"}
       baseline: {type: string}

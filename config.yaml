@@ -328,7 +328,10 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
                         #   largest fold: mean error 8.5 -> 8.0 px)
   threshold: 0.5        # confidence of the `horizon` verdict
   agreement_floor: 0.85 # path / network agreement mapped to confidence 0 (1.0 -> 1)
-  no_horizon_share: 0.9 # no_horizon only when this share of columns is all sky or all ground
+  no_horizon_share: 0.9 # no_horizon only when this share of columns holds no skyline:
+  confident: 0.9        #   no pixels (3 %) of confident sky (p >= 0.9) or of confident ground
+                        #   (p <= 0.1). Largest fold: crops answered no_horizon 61 -> 91 %, no
+                        #   photo lost (null: the 0.5 level, the previous rule)
   min_run: 0.05         # the extent is cut only at side runs of at least this share of the width
   evidence_nats: 128   # the DCSI and MSEE are computed only within this many nats of the network's
                         #   best split (skyline.context.evidence_region; null: the whole photo).
@@ -345,7 +348,7 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
                         #   largest fold (52 CH1 photos of one place): mean 13.6 -> 9.1 px, < 5 px 62 -> 67 %
     scale_range: [0.8, 1.25]
     batch_size: 12
-    steps: 2000
+    steps: 4000         # largest fold: 2000 -> 4000 steps, mean 9.1 -> 8.6 px, < 5 px 67 -> 73 %
     learning_rate: 0.004
     weight_decay: 0.0001
 

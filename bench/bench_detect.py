@@ -103,7 +103,7 @@ def breakdown(paths, method):
         results = [fuse_dp(i) for i in range(len(paths))]
 
         def verdict(i):
-            ev = _context.column_evidence(psky[i], results[i].rows)
+            ev = _context.column_evidence(psky[i], results[i].rows, confident=cp.get("confident"))
             kw = {k: cp[k] for k in ("no_horizon_share", "min_run", "agreement_floor") if k in cp}
             a = _confidence.assess_context(ev, results[i].rows, grays[i].shape[0],
                                            threshold=float(cp.get("threshold", 0.5)), **kw)

@@ -186,8 +186,8 @@ def verify_common_params(verify, seed):
 
 def context_params():
     """The detection parameters of the context method from the config."""
-    keys = ("weight", "tau", "margin", "flip", "threshold", "agreement_floor", "no_horizon_share", "min_run",
-            "evidence_nats")
+    keys = ("weight", "tau", "margin", "flip", "threshold", "agreement_floor", "no_horizon_share", "confident",
+            "min_run", "evidence_nats")
     return {k: config["context"].get(k) for k in keys}
 
 

@@ -353,16 +353,33 @@ def evidence_region(split, nats=64.0, block=64, pad=8):
 @dataclass(frozen=True)
 class ColumnEvidence:
     """What the network says of each column: ``sky_col`` / ``ground_col`` True where the
-    column is all sky / all ground (no skyline in it), and the share of pixels on the
-    path's side that agree with the network (``agreement``, NaN without a path)."""
+    column is all sky / all ground (no skyline in it), ``skyline_col`` True where it holds
+    both confident sky and confident ground (a skyline in it, :func:`column_evidence`),
+    and the share of pixels on the path's side that agree with the network
+    (``agreement``, NaN without a path)."""
 
     sky_col: np.ndarray
     ground_col: np.ndarray
     agreement: np.ndarray
+    skyline_col: np.ndarray = None
+
+    def __post_init__(self):
+        if self.skyline_col is None:
+            object.__setattr__(self, "skyline_col", ~(np.asarray(self.sky_col, bool) | np.asarray(self.ground_col, bool)))
 
 
-def column_evidence(p_sky, rows=None, level=0.5, share=0.97):
+def column_evidence(p_sky, rows=None, level=0.5, share=0.97, confident=None):
     """Per-column evidence of the network for the verdict and the visible extent.
+
+    A column is all sky (all ground) when at least ``share`` of its pixels are above
+    (below) ``level``: the strong evidence that cuts the extent. Whether a column holds a
+    skyline at all (``skyline_col``, for the ``no_horizon`` verdict) asks more of the
+    network: at least ``1 - share`` of its pixels must be *confident* sky
+    (``p_sky >= confident``) and as many confident ground (``p_sky <= 1 - confident``).
+    A photo without a horizon is where the network errs towards the middle: bright snow
+    at the top of a ground-only photo, dark cloud at the bottom of a sky-only one, both
+    at probabilities between 0.5 and 0.9, while a real skyline has both sides at
+    0.99 (ours; sky-only and ground-only crops of the largest real fold, README).
 
     Parameters
     ----------
@@ -374,6 +391,10 @@ def column_evidence(p_sky, rows=None, level=0.5, share=0.97):
         Sky above this probability.
     share : float
         A column is all sky (all ground) when at least this share of its pixels is.
+    confident : float, optional
+        Probability of confident sky (``1 - confident``: of confident ground) for
+        ``skyline_col``; None: ``level``, a column holds a skyline when it is neither all
+        sky nor all ground.
 
     Returns
     -------
@@ -390,7 +411,15 @@ def column_evidence(p_sky, rows=None, level=0.5, share=0.97):
         ii = np.arange(H)[:, None]
         above = ii < np.where(ok, r, 0)[None, :]
         agreement = np.where(ok, (sky == above).mean(axis=0), np.nan)
-    return ColumnEvidence(sky_col=frac >= share, ground_col=frac <= 1.0 - share, agreement=agreement)
+    sky_col, ground_col = frac >= share, frac <= 1.0 - share
+    if confident is None:
+        skyline_col = ~(sky_col | ground_col)
+    else:
+        if not 0.5 <= float(confident) < 1.0:
+            raise ValueError(f"confident must be in [0.5, 1), got {confident}")
+        need = 1.0 - share
+        skyline_col = ((p >= confident).mean(axis=0) >= need) & ((p <= 1.0 - confident).mean(axis=0) >= need)
+    return ColumnEvidence(sky_col=sky_col, ground_col=ground_col, agreement=agreement, skyline_col=skyline_col)
 
 
 # --------------------------------------------------------------------------- training

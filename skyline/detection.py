@@ -394,7 +394,7 @@ DEFAULT_MAX_WORK_PIXELS = 4_000_000
 _CONTEXT_FIELDS = {"weight": "ctx_weight", "tau": "ctx_tau", "margin": "ctx_margin", "flip": "ctx_flip",
                    "work_width": "ctx_work_width", "threshold": "threshold",
                    "agreement_floor": "agreement_floor", "no_horizon_share": "no_horizon_share",
-                   "min_run": "min_run", "evidence_nats": "evidence_nats"}
+                   "confident": "confident", "min_run": "min_run", "evidence_nats": "evidence_nats"}
 
 
 @dataclass(frozen=True)
@@ -417,7 +417,7 @@ class DetectParams:
     ``ctx_margin``: weight, band width and free margin of the band cost
     (:func:`skyline.context.band_cost`); ``ctx_flip``: test-time mirroring;
     ``ctx_work_width``: width the network sees; ``agreement_floor`` /
-    ``no_horizon_share`` / ``min_run``: the verdict
+    ``no_horizon_share`` / ``confident`` / ``min_run``: the verdict
     (:func:`skyline.confidence.assess.assess_context`); ``evidence_nats``: the DCSI and edges
     are computed only within that many nats of the network's best split
     (:func:`skyline.context.evidence_region`; ``math.inf``: the whole image).
@@ -444,6 +444,7 @@ class DetectParams:
     ctx_work_width: int | None = None
     agreement_floor: float | None = None
     no_horizon_share: float | None = None
+    confident: float | None = None
     min_run: float | None = None
     evidence_nats: float | None = None
     max_work_pixels: int | None = DEFAULT_MAX_WORK_PIXELS
@@ -469,7 +470,7 @@ class DetectParams:
     def from_context(cls, context, **kwargs):
         """Parameters from a dict keyed like the context card's ``parameters``
         (``weight``, ``tau``, ``margin``, ``flip``, ``work_width``, ``threshold``,
-        ``agreement_floor``, ``no_horizon_share``, ``min_run``, ``evidence_nats``; None
+        ``agreement_floor``, ``no_horizon_share``, ``confident``, ``min_run``, ``evidence_nats``; None
         values keep the shipped one, except ``evidence_nats: None``, the whole image),
         plus further fields as keywords.
 
@@ -749,7 +750,8 @@ def _detect_context(image, gray, method, base, model, p, params, *, edges, score
         _, cost = thesis_cost(gray, base, model, p, params, score=score, edges=edges, region=region)
     cost = cost + weight * band
     res = shortest_path(cost, delta=delta, link_weight=link_weight)
-    ev = _context.column_evidence(p_sky, res.rows)
+    # the card of a network exported before `confident` existed: the old rule (None)
+    ev = _context.column_evidence(p_sky, res.rows, confident=ctx["confident"])
     if verifier is None:
         a = _confidence.Assessment(float("nan"), "horizon" if res.found else "no_horizon",
                                    0 if res.found else -1, W - 1 if res.found else -1)

@@ -72,9 +72,10 @@ def test_context_verdict_never_cuts_a_full_width_skyline():
     p[:, :6] = 0.6                                             # unsure, not all sky
     p += rng.normal(0, 0.05, p.shape)
     p = np.clip(p, 0, 1)
-    a = conf.assess_context(C.column_evidence(p, rows), rows, h)
-    assert a.verdict == "horizon" and (a.start_col, a.end_col) == (0, w - 1)
-    assert a.confidence > 0.5
+    for confident in (None, 0.9):
+        a = conf.assess_context(C.column_evidence(p, rows, confident=confident), rows, h)
+        assert a.verdict == "horizon" and (a.start_col, a.end_col) == (0, w - 1)
+        assert a.confidence > 0.5
     np.testing.assert_array_equal(conf.apply_extent(rows, a), rows.astype(np.float32))
 
 
@@ -90,6 +91,35 @@ def test_context_verdict_no_horizon_on_strong_evidence():
     unsure = np.full((h, w), 0.5)
     a = conf.assess_context(C.column_evidence(unsure, np.zeros(w)), np.zeros(w), h)
     assert a.verdict == "no_horizon"
+
+
+def test_confident_evidence_rejects_crops_keeps_thin_skies():
+    """Sky-only and ground-only crops where the network drifts towards the middle (bright
+    snow at the top at p = 0.7, dark cloud at the bottom at p = 0.3) hold no skyline to
+    the confident rule, though the 0.5 level sees one in every column; a real skyline,
+    even under a thin band of sky, keeps its verdict."""
+    h, w = 100, 120
+    ground = np.full((h, w), 0.02)
+    ground[:10] = 0.7                                          # spurious sky on top
+    path = np.full(w, 9.0)
+    old = C.column_evidence(ground, path)
+    assert old.skyline_col.all()                               # 10 % "sky": not all ground
+    assert conf.assess_context(old, path, h).verdict != "no_horizon"
+    new = C.column_evidence(ground, path, confident=0.9)
+    assert not new.skyline_col.any()
+    assert conf.assess_context(new, path, h).verdict == "no_horizon"
+    sky = np.full((h, w), 0.97)
+    sky[85:] = 0.3                                             # spurious ground below
+    path = np.full(w, 85.0)
+    assert conf.assess_context(C.column_evidence(sky, path, confident=0.9), path, h).verdict == "no_horizon"
+    # the extent's all-sky / all-ground columns do not change with `confident`
+    np.testing.assert_array_equal(C.column_evidence(sky, path, confident=0.9).sky_col,
+                                  C.column_evidence(sky, path).sky_col)
+    thin = _p_sky(np.full(w, 5.0), h, 0.995)                   # 5 % of the rows are sky
+    a = conf.assess_context(C.column_evidence(thin, np.full(w, 5.0), confident=0.9), np.full(w, 5.0), h)
+    assert a.verdict == "horizon" and (a.start_col, a.end_col) == (0, w - 1)
+    with pytest.raises(ValueError, match="confident"):
+        C.column_evidence(thin, confident=0.3)
 
 
 def test_boundary_score():

@@ -338,9 +338,10 @@ def assess_context(evidence, rows, height, *, threshold=0.5, no_horizon_share=0.
     The extent is cut and ``no_horizon`` answered only on strong evidence, so that a
     correct full-width skyline is never thrown away:
 
-    * ``no_horizon`` when at least ``no_horizon_share`` of the columns are all sky or all
-      ground to the network, or the path follows the top or bottom border
-      (:func:`follows_border`);
+    * ``no_horizon`` when at least ``no_horizon_share`` of the columns hold no skyline to
+      the network (``evidence.skyline_col`` False: no confident sky or no confident
+      ground in them, :func:`skyline.context.column_evidence`), or the path follows the
+      top or bottom border (:func:`follows_border`);
     * the extent is cut only at runs at the image's sides (:func:`context_extent`);
     * ``confidence`` is the mean agreement between the path and the network's
       segmentation over the extent, mapped linearly from ``agreement_floor`` (0) to 1
@@ -357,7 +358,7 @@ def assess_context(evidence, rows, height, *, threshold=0.5, no_horizon_share=0.
     threshold : float
         Minimum confidence of the ``horizon`` verdict.
     no_horizon_share : float
-        Share of all-sky or all-ground columns that makes the verdict ``no_horizon``.
+        Share of columns without a skyline that makes the verdict ``no_horizon``.
     min_run : float
         Shortest side run cut from the extent, as a share of the width
         (:func:`context_extent`).
@@ -371,10 +372,10 @@ def assess_context(evidence, rows, height, *, threshold=0.5, no_horizon_share=0.
     Assessment
     """
     rows = np.asarray(rows, dtype=np.float64)
-    none = np.asarray(evidence.sky_col, bool) | np.asarray(evidence.ground_col, bool)
     if not np.isfinite(rows).any():
         return Assessment(0.0, "no_horizon", -1, -1)
-    if none.mean() >= no_horizon_share or follows_border(rows, height, border_tol, border_share):
+    no_skyline = ~np.asarray(evidence.skyline_col, bool)
+    if no_skyline.mean() >= no_horizon_share or follows_border(rows, height, border_tol, border_share):
         return Assessment(0.0, "no_horizon", -1, -1)
     start, end = context_extent(evidence, min_run)
     if start < 0:
