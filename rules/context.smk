@@ -8,9 +8,41 @@ CONTEXT_SETS = [d for d in CONTEXT["datasets"] if d in DATASETS]
 
 if CONTEXT_SETS:
 
+    # One job per fold: the network of fold k, trained on the photos of the other folds
+    # (a change of the detection or verdict parameters reruns only context_crossval)
+    rule context_fold_net:
+        input:
+            manifests=[manifest_path(ds) for ds in CONTEXT_SETS],
+        output:
+            net="results/models/context/folds/fold_{fold}.pt",
+            history="results/models/context/folds/fold_{fold}_history.parquet",
+        wildcard_constraints:
+            fold=r"\d+",
+        params:
+            datasets=CONTEXT_SETS,
+            train=CONTEXT["train"],
+            radius_m=CONTEXT["radius_m"],
+            n_folds=CONTEXT["n_folds"],
+            fold=lambda w: int(w.fold),
+            seed=config["seed"],
+        log:
+            "results/logs/context_fold_net/fold_{fold}.log",
+        benchmark:
+            "results/benchmarks/context_fold_net/fold_{fold}.tsv"
+        conda:
+            ENV
+        # one thread: two trainings side by side use 2 cores better than one on both,
+        # and the bytes do not depend on --cores
+        threads: 1
+        message:
+            "Training the sky context network of fold {wildcards.fold} (the other folds' photos)"
+        script:
+            "../scripts/context_train.py"
+
     rule context_crossval:
         input:
             manifests=[manifest_path(ds) for ds in CONTEXT_SETS],
+            nets=expand("results/models/context/folds/fold_{fold}.pt", fold=range(CONTEXT["n_folds"])),
         output:
             records="results/context/crossval.parquet",
             timings="results/benchmarks/context_crossval/all.timings.parquet",
@@ -61,7 +93,7 @@ if CONTEXT_SETS:
             "results/benchmarks/context_net/all.tsv"
         conda:
             ENV
-        threads: 2
+        threads: 1
         message:
             "Training the sky context network on every real photo of {params.datasets}"
         script:

@@ -1,5 +1,5 @@
 """Rule `context_crossval`: grouped cross-validation of the context-aware detector on the
-real photos (skyline.crossval), beside the shipped thesis method on the same photos. The
+real photos (skyline.crossval) with the fold networks of rule `context_fold_net`, beside the shipped thesis method on the same photos. The
 seconds of each detection go to ``timings`` (dataset, image_id, method, fold, seconds)."""
 
 import pandas as pd
@@ -23,9 +23,16 @@ with script_logging(snakemake) as log:
     baseline = model_card()["parameters"]["method"] if p.baseline == "default" else p.baseline
     log.info("%d photos in %d place groups, %d folds; %s against %s", len(photos),
              len({ph.group for ph in photos}), len(set(folds)), p.method, baseline)
+    # the fold networks of rule context_fold_net (same photos, groups, seed and training)
+    nets = {}
+    for f in snakemake.input.nets:
+        net, meta = context.load(f)
+        nets[int(meta["fold"])] = net
+    if sorted(nets) != sorted(set(folds.tolist())):
+        raise ValueError(f"fold networks {sorted(nets)} do not match the folds {sorted(set(folds.tolist()))}")
     records, _ = crossval.crossval(photos, folds, params, method=p.method,
                                    params=DetectParams.from_context(dict(p.detect, work_width=params.work_width)),
-                                   baseline=baseline, progress=log.info)
+                                   baseline=baseline, progress=log.info, nets=nets)
     # the baseline again, judged by verifiers fitted to real paths of the other folds
     real_verified, _ = crossval.verifier_crossval(photos, folds, baseline, progress=log.info)
     records = pd.concat([records, real_verified], ignore_index=True)

@@ -25,7 +25,7 @@ import pandas as pd
 from skyline import context as _context
 from skyline.data.metrics import mean_abs_error
 
-__all__ = ["crop_sky_ground", "crossval", "path_statistics", "fit_real_verifier", "verifier_crossval",
+__all__ = ["crop_sky_ground", "crossval", "fold_network", "path_statistics", "fit_real_verifier", "verifier_crossval",
            "summary_table", "failure_gallery", "error_figure", "choose_default", "HARM_TOLERANCE_PX"]
 
 #: A photo is harmed by the confidence layer when its error with verdict and extent is
@@ -86,7 +86,7 @@ def _evaluate(p, fold, method, detect_one):
 
 
 def crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", params=None, baseline=None,
-             progress=None):
+             progress=None, nets=None):
     """Grouped cross-validation of a context-aware detector (module docstring).
 
     Parameters
@@ -105,6 +105,10 @@ def crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", params=Non
         the same photos, with its shipped verifier and extent (5.2).
     progress : callable, optional
         Called with a message string.
+    nets : dict of int -> SkyContextNet, optional
+        The network of each fold, already trained on the photos of the other folds with
+        ``train_params`` (the workflow trains them in jobs of their own, rule
+        `context_fold_net`); a fold missing from it is trained here.
 
     Returns
     -------
@@ -122,21 +126,19 @@ def crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", params=Non
     from skyline.detection import DetectParams, detect
 
     folds = np.asarray(folds)
+    given = {} if nets is None else {int(k): v for k, v in nets.items()}
     recs, nets = [], {}
     for k in np.unique(folds):
-        train = [p for p, f in zip(photos, folds) if f != k]
-        test = [p for p, f in zip(photos, folds) if f == k]
-        if progress:
-            progress(f"fold {k}: training on {len(train)} photos, testing on {len(test)}")
         t0 = time.perf_counter()
-        net, _ = _context.train_context_net([p.image for p in train], [p.sky for p in train],
-                                            [p.valid for p in train], train_params)
+        net = given.get(int(k))
+        if net is None:
+            net = fold_network(photos, folds, k, train_params, progress=progress)
         nets[int(k)] = net
 
         def ctx_one(image, verified, net=net):
             return detect(image, method, params, context_model=net, verifier="shipped" if verified else None)
 
-        for p in test:
+        for p in (p for p, f in zip(photos, folds) if f == k):
             recs.append(_evaluate(p, k, method, ctx_one))
         if progress:
             progress(f"fold {k}: done in {time.perf_counter() - t0:.0f} s")
@@ -149,6 +151,39 @@ def crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", params=Non
         for p, k in zip(photos, folds):
             recs.append(_evaluate(p, k, baseline, base_one))
     return pd.DataFrame.from_records(recs), nets
+
+
+def fold_network(photos, folds, fold, train_params, progress=None, log=None):
+    """The sky network of one fold of :func:`crossval`: trained on the photos of every
+    other fold (ours).
+
+    Parameters
+    ----------
+    photos : list of skyline.data.real.RealPhoto
+    folds : ndarray of int
+        Fold of each photo.
+    fold : int
+        The held-out fold.
+    train_params : skyline.context.ContextTrainParams
+    progress : callable, optional
+        Called with a message string.
+    log : callable, optional
+        :func:`skyline.context.train_context_net`'s, called with each record of the
+        loss history.
+
+    Returns
+    -------
+    skyline.context.SkyContextNet
+    """
+    folds = np.asarray(folds)
+    if int(fold) not in set(folds.tolist()):
+        raise ValueError(f"fold {fold} holds no photo (folds {sorted(set(folds.tolist()))})")
+    train = [p for p, f in zip(photos, folds) if f != fold]
+    if progress:
+        progress(f"fold {fold}: training on {len(train)} photos, testing on {int((folds == fold).sum())}")
+    net, _ = _context.train_context_net([p.image for p in train], [p.sky for p in train],
+                                        [p.valid for p in train], train_params, log=log)
+    return net
 
 
 def path_statistics(photos, method, good_error_px=5.0):

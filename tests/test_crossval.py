@@ -80,3 +80,47 @@ def test_fit_real_verifier_separates_its_classes():
     assert set(crossval.fit_real_verifier(few).classes) == {"good", "faulty"}
     with pytest.raises(ValueError, match="too few good"):
         crossval.fit_real_verifier(stats[stats["label"] != "good"])
+
+
+def _photos():
+    from skyline.data.real import RealPhoto
+
+    out = []
+    for i in range(4):
+        rng = np.random.default_rng(i)
+        h, w = 48, 64
+        rows = (20 + 4 * np.sin(np.arange(w) / 7 + i)).round()
+        sky = np.arange(h)[:, None] < rows[None, :]
+        img = np.where(sky[..., None], [140, 180, 240], [80, 70, 50]) + rng.normal(0, 4, (h, w, 3))
+        out.append(RealPhoto("d", f"p{i}", np.clip(img, 0, 255).astype(np.uint8), rows.astype(np.float32),
+                             sky, np.ones_like(sky), np.nan, np.nan, group=i // 2))
+    return out
+
+
+def test_fold_network_trains_on_the_other_folds_and_crossval_reuses_given_nets(monkeypatch):
+    from skyline import context
+
+    photos, folds = _photos(), np.array([0, 0, 1, 1])
+    params = context.ContextTrainParams(work_width=64, crop=(32, 48), batch_size=2, steps=2,
+                                        widths=(4, 4, 4, 4, 4), threads=1)
+    seen = []
+    real_train = context.train_context_net
+
+    def spy(images, skies, valid=None, params=params, log=None):
+        seen.append([int(im[0, 0, 0]) for im in images])
+        return real_train(images, skies, valid, params, log)
+
+    monkeypatch.setattr(context, "train_context_net", spy)
+    net = crossval.fold_network(photos, folds, 1, params)
+    assert seen == [[int(p.image[0, 0, 0]) for p in photos[:2]]]       # the photos of fold 0 only
+    with pytest.raises(ValueError, match="fold 2 holds no photo"):
+        crossval.fold_network(photos, folds, 2, params)
+
+    def no_training(*a, **k):
+        raise AssertionError("a given fold network was trained again")
+
+    monkeypatch.setattr(context, "train_context_net", no_training)
+    recs, nets = crossval.crossval(photos, folds, params, method="ctx+bnd+canny", nets={0: net, 1: net})
+    assert nets[0] is net and nets[1] is net
+    assert sorted(recs["image_id"]) == ["p0", "p1", "p2", "p3"]
+    assert recs.set_index("image_id")["fold"].to_dict() == {"p0": 0, "p1": 0, "p2": 1, "p3": 1}

@@ -22,6 +22,8 @@ set-resources:
     runtime: 180
   context_net:
     runtime: 60
+  context_fold_net:
+    runtime: 60
 # Without slurmdbd (no `sacct`), query the job states with squeue and keep finished jobs
 # visible for longer than the status interval (slurm.conf MinJobAge >= 120 s):
 # slurm-status-command: squeue
