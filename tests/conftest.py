@@ -46,9 +46,13 @@ def _start(name):
     else:
         workdir = base / name
         tiny = wr.write_tiny_config(workdir)
-        # the second run waits for the first to render its data sets (tests/workflow_runs.py)
-        after = wr.data_sets_rendered(_start("tiny_run"), tiny) if name == "tiny_run_again" else None
-        run = wr.BackgroundRun(wr.tiny_command(workdir), workdir, workdir, after=after)
+        # the first run renders one data set alone first, the second waits for the first to
+        # render all of them: the renderer's numba kernels are compiled once (workflow_runs.py)
+        if name == "tiny_run_again":
+            after, first = wr.data_sets_rendered(_start("tiny_run"), tiny), None
+        else:
+            after, first = None, wr.first_data_set_command(workdir, tiny)
+        run = wr.BackgroundRun(wr.tiny_command(workdir), workdir, workdir, after=after, first=first)
     _RUNS[name] = run
     return run
 

@@ -3,9 +3,10 @@ tests are collected (tests/conftest.py), so that they run while the library test
 
 A run is a ``snakemake`` process in its own folder and process group; a test that needs
 it waits for it (:meth:`BackgroundRun.wait`). The tiny config is run twice, in two
-fresh folders, the second starting once the first has rendered its data sets (so the
-numba kernels are compiled once): the second run is the byte-identity check of
-test_workflow.py. The collection target runs once on constructed photos
+fresh folders: the first renders its first data set alone before the rest (so the
+renderer's numba kernels are compiled once, not by two jobs at once), the second starts
+once the first has rendered all its data sets (every kernel of the renderer cached); the
+second run is the byte-identity check of test_workflow.py. The collection target runs once on constructed photos
 (test_collection_workflow.py).
 """
 
@@ -74,6 +75,17 @@ def write_tiny_config(workdir):
     return tiny
 
 
+def first_data_set_command(workdir, tiny):
+    """``snakemake`` rendering only the first data set of the tiny config ``tiny``.
+
+    Run before the whole tiny run on a cold numba cache (a fresh clone), so that one job
+    compiles the renderer's kernels and writes them to the cache: two data sets rendering
+    side by side would each compile them (measured on a cold cache: 22 CPU s for each of
+    the two first render jobs, 2.5-3 s for a render job with the kernels cached).
+    """
+    return tiny_command(workdir, f"results/data/{tiny['datasets'][0]['name']}/manifest.parquet")
+
+
 def data_sets_rendered(run, tiny):
     """A function telling whether ``run`` (of the tiny config ``tiny``) has written the
     manifests of all its data sets, or has ended.
@@ -98,39 +110,51 @@ class BackgroundRun:
     """``cmd`` running in its own process group, its output in ``workdir/run.{out,err}``.
 
     With ``after`` (a function of no arguments), the run starts only once ``after()`` is
-    true (polled in a thread), so that it can wait for another run to reach a point.
+    true (polled in a thread), so that it can wait for another run to reach a point. With
+    ``first`` (a command), that command runs to its end before ``cmd`` (in the same folder,
+    its output in the same files); when it fails, ``cmd`` never starts and :meth:`wait`
+    reports the failure.
     """
 
-    def __init__(self, cmd, workdir, value=None, timeout=1200, after=None):
+    def __init__(self, cmd, workdir, value=None, timeout=1200, after=None, first=None):
         self.cmd, self.workdir, self.value, self.timeout = cmd, Path(workdir), value, timeout
         self.proc = None
         self._stopped = False
         self._lock = threading.Lock()
         self._gate = None
-        if after is None:
-            self._launch()
-        else:
-            self._gate = threading.Thread(target=self._launch_when, args=(after,), daemon=True)
-            self._gate.start()
-
-    def _launch(self):
+        self._ended = threading.Event()  # set once no further command of this run will start
         self._out = open(self.workdir / "run.out", "w")
         self._err = open(self.workdir / "run.err", "w")
-        self.proc = subprocess.Popen(self.cmd, stdout=self._out, stderr=self._err, text=True, env=ENV,
+        if after is None and first is None:
+            self._launch(cmd)
+            self._ended.set()
+        else:
+            self._gate = threading.Thread(target=self._launch_when, args=(after, first), daemon=True)
+            self._gate.start()
+
+    def _launch(self, cmd):
+        self.proc = subprocess.Popen(cmd, stdout=self._out, stderr=self._err, text=True, env=ENV,
                                      start_new_session=True)
 
-    def _launch_when(self, ready):
-        while not self._stopped and not ready():
-            time.sleep(0.5)
-        with self._lock:
-            if not self._stopped:
-                self._launch()
+    def _launch_when(self, ready, first):
+        try:
+            while ready is not None and not self._stopped and not ready():
+                time.sleep(0.5)
+            for cmd in ([first] if first is not None else []) + [self.cmd]:
+                with self._lock:
+                    if self._stopped:
+                        return
+                    self._launch(cmd)
+                if cmd is not self.cmd and self.proc.wait() != 0:
+                    return
+        finally:
+            self._ended.set()
 
     def wait(self):
         """Wait for the run; its ``value`` on success, else an AssertionError with the output."""
         if self._gate is not None:
             self._gate.join(timeout=self.timeout)
-            if self.proc is None:
+            if self._gate.is_alive() or self.proc is None:
                 self.stop()
                 raise AssertionError(f"{' '.join(self.cmd[1:])} did not start in {self.timeout} s")
         try:
@@ -144,12 +168,12 @@ class BackgroundRun:
         if rc != 0:
             out = (self.workdir / "run.out").read_text()[-4000:]
             err = (self.workdir / "run.err").read_text()[-6000:]
-            raise AssertionError(f"{' '.join(self.cmd[1:])} failed ({rc}):\n{out}\n{err}")
+            raise AssertionError(f"{' '.join(self.proc.args[1:])} failed ({rc}):\n{out}\n{err}")
         return self.value
 
     def done(self):
-        """Whether the run has started and ended."""
-        return self.proc is not None and self.proc.poll() is not None
+        """Whether the run has started and ended (its last command, or a failed ``first``)."""
+        return self._ended.is_set() and self.proc is not None and self.proc.poll() is not None
 
     def stop(self):
         """End the run and the jobs it started (its process group) if still running."""

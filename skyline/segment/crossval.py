@@ -24,7 +24,6 @@ import time
 import numpy as np
 import pandas as pd
 
-from skyline.segment import ale
 from skyline.segment.dcsi_dp import segment_dcsi
 from skyline.segment.evaluate import score_segmentation
 from skyline.segment.masks import rows_from_sky
@@ -66,6 +65,9 @@ def _train_dcsi(images, gt_rows, settings, seed):
 
 
 def _train_ale(images, skies, settings, seed):
+    # scikit-learn takes about a CPU second to import: only a run that compares ALE pays it
+    from skyline.segment import ale
+
     params = ale.ALEParams(**settings, seed=seed)
     clf, _ = ale.train_classifier(images, skies, params)
     return lambda image: ale.segment_ale(clf, image, params)
