@@ -12,6 +12,11 @@ synth:
   height: 96
   width: 256
   realism: {n_images: 2, gallery_per_dataset: 1}
+# Tables 4.1 and 4.3-4.6 on one data set (web) instead of two: the same table code with one
+# column, and four jobs fewer (the svm and cnn DCSIs, the fused and the edge paths of basalt)
+edges: {table_datasets: [web]}
+costs: {table_datasets: [web]}
+dcsi: {table_datasets: [web]}
 edge_svm:
   n_folds: 2
   eval_max_neg: 200
