@@ -83,7 +83,10 @@ def first_data_set_command(workdir, tiny):
     side by side would each compile them (measured on a cold cache: 22 CPU s for each of
     the two first render jobs, 2.5-3 s for a render job with the kernels cached).
     """
-    return tiny_command(workdir, f"results/data/{tiny['datasets'][0]['name']}/manifest.parquet")
+    cmd = tiny_command(workdir)
+    # the target before the options (--quiet takes every word after it)
+    cmd.insert(1, f"results/data/{tiny['datasets'][0]['name']}/manifest.parquet")
+    return cmd
 
 
 def data_sets_rendered(run, tiny):
