@@ -183,6 +183,36 @@ def test_lens_distortion_round_trip_and_recovery(pano):
     assert geolocate.orient_to_skyline(pan, pin, H, W, fov, distortion=True).k1 == 0.0
 
 
+def test_focal_length_fit_recovers_a_wrong_focal_length(pano):
+    """A photo taken at a focal length 5 % longer than the stated one (as the 943 px of 53
+    ch1-dev photos): with the stated focal length the best orientation leaves a residual
+    growing towards the image sides; fitting the focal length (ours) recovers it, the
+    orientation and a sub-pixel residual."""
+    from skyline.geoloc.projection import ProfileProjector
+
+    _, pan = pano
+    fov = fov_from_focal(FOCAL, W)
+    truth = (120.0, 4.0, 1.0)
+    photo = skyline_rows(pan, truth, H, W, fov_from_focal(1.05 * FOCAL, W)).astype(np.float64)
+    photo[(photo < 0) | (photo > H - 1)] = np.nan
+    # the projector's own focal multiple is the scaled camera
+    proj = ProfileProjector(pan, H, W, fov)
+    np.testing.assert_allclose(proj.rows(np.array([truth]), 1.05)[0], photo, atol=1e-3)
+    plain = geolocate.orient_to_skyline(pan, photo, H, W, fov)
+    res = geolocate.orient_to_skyline(pan, photo, H, W, fov, focal_range=0.1)
+    assert plain.focal_scale == 1.0 and abs(res.focal_scale - 1.05) < 0.002
+    assert np.isclose(res.fov_deg, fov_from_focal(res.focal_scale * FOCAL, W))
+    err = np.abs((res.orientation - np.array(truth) + 180) % 360 - 180)
+    assert err.max() < 0.05, res.orientation
+    assert plain.distance_px > 1.0 and res.distance_px < 0.1 * plain.distance_px, (
+        plain.distance_px, res.distance_px)
+    # the bound holds, and a photo at the stated focal length keeps it
+    tight = geolocate.orient_to_skyline(pan, photo, H, W, fov, focal_range=0.02)
+    assert 1.0 < tight.focal_scale <= 1.02 + 1e-12
+    pin = skyline_rows(pan, truth, H, W, fov).astype(np.float64)
+    assert abs(geolocate.orient_to_skyline(pan, pin, H, W, fov, focal_range=0.1).focal_scale - 1.0) < 0.002
+
+
 def test_capped_distance_known_values():
     obs = np.array([10.0, 10.0, 10.0, 10.0, 10.0, np.nan])
     rend = np.array([[11.0, 9.0, 10.0, 10.0, 60.0, 10.0],      # one outlier: counts the cap

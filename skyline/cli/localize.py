@@ -4,7 +4,7 @@ of photos against a DEM (thesis chapter 7, :func:`skyline.geoloc.localize.locali
 ``skyline localize PHOTO... --lat LAT --lon LON (--focal-px F | --fov-deg A)
 --dem-dir DIR [--height-m 1.7 | --alt-m Z] [--prior YAW,PITCH,ROLL [--window 15,6,6]]
 [--radius-km 80] [--min-distance-m 300] [--missing-tiles error|void]
-[--cap-px 25] [--lens-distortion] [--method M]
+[--cap-px 25] [--lens-distortion] [--focal-range 0.1] [--method M]
 [--out FILE.parquet|.csv|.json] [--overlay DIR]``
 
 All photos share the position and the intrinsics given (one camera place; run once per
@@ -24,7 +24,8 @@ the two over the columns where both exist), ``confidence`` (in [0, 1], see
 :mod:`skyline.geoloc.localize`), ``seconds``, then ``trimmed_px`` (the distance the
 search minimized), ``coverage`` (share of the detected columns the DEM renders),
 ``fov_deg``, ``alt_m`` (camera height used), ``k1`` (radial lens distortion found,
-division model; 0 without ``--lens-distortion``), ``path``. Parquet keeps the row lists as
+division model; 0 without ``--lens-distortion``), ``focal_scale`` (the focal length
+found as a multiple of the given one; 1 without ``--focal-range``), ``path``. Parquet keeps the row lists as
 ``list<float32>``; CSV holds them as JSON lists, JSON with ``null`` for NaN. Without
 ``--out`` one summary line per photo is printed. ``trimmed_px`` is the distance the
 search minimized: capped at ``--cap-px`` (default 25 px) per column, or with
@@ -45,7 +46,7 @@ import numpy as np
 OUT_SUFFIXES = (".parquet", ".csv", ".json")
 COLUMNS = ["image_id", "yaw_deg", "pitch_deg", "roll_deg", "rows", "rendered_rows",
            "distance_px", "confidence", "seconds", "trimmed_px", "coverage", "fov_deg",
-           "alt_m", "k1", "path"]
+           "alt_m", "k1", "focal_scale", "path"]
 
 
 def _triple(text):
@@ -107,6 +108,9 @@ def add_parser(subparsers):
                         "25; 0: the 20 %% trimmed distance instead)")
     p.add_argument("--lens-distortion", dest="distortion", action="store_true",
                    help="also fit a radial lens distortion k1 (ours; default: the thesis's pinhole camera)")
+    p.add_argument("--focal-range", type=float, default=0.0, metavar="R",
+                   help="also fit the focal length within this relative change of the given one "
+                        "(ours, e.g. 0.1 for an EXIF or default focal length; default 0: as given)")
     p.add_argument("--method", default="default", help="skyline detection method (skyline detect --method)")
     p.add_argument("--out", type=Path, help="write the results to FILE.parquet, .csv or .json")
     p.add_argument("--overlay", type=Path, metavar="DIR",
@@ -212,6 +216,10 @@ def run(args):
             print(f"skyline localize: {name} must be positive (and a field of view below 180): {v}",
                   file=sys.stderr)
             return 2
+    if not 0.0 <= args.focal_range < 0.5:
+        print(f"skyline localize: --focal-range must be in [0, 0.5): {args.focal_range}",
+              file=sys.stderr)
+        return 2
     if args.cap_px is not None and not args.cap_px >= 0:
         print(f"skyline localize: --cap-px must be 0 (trimmed) or positive: {args.cap_px}",
               file=sys.stderr)
@@ -235,7 +243,7 @@ def run(args):
                            method=args.method, radius_m=radius_m,
                            min_distance_m=args.min_distance_m, distortion=args.distortion,
                            cap_px=(CAP_PX if args.cap_px is None else (args.cap_px or None)),
-                           image_id=path.stem)
+                           focal_range=args.focal_range or None, image_id=path.stem)
         except (SkylineError, OSError, ValueError) as exc:
             msg = str(exc) if str(path) in str(exc) else f"{path}: {exc}"
             failed.append(msg)

@@ -51,6 +51,7 @@ __all__ = [
     "trimmed_distance",
     "coarse_orientations",
     "refine_orientation",
+    "refine_focal",
     "orient_to_skyline",
     "localize",
     "azimuth_samples",
@@ -94,7 +95,10 @@ class PhotoLocalization:
     distance of the best other yaw basin (NaN if none); ``seconds`` total wall time,
     ``seconds_panorama`` / ``seconds_search`` / ``seconds_detect`` its parts;
     ``n_evaluations`` exact projections in the refinement; ``k1`` the radial lens
-    distortion found (0 without the ``distortion`` step, :func:`undistort_rows`).
+    distortion found (0 without the ``distortion`` step, :func:`undistort_rows`);
+    ``focal_scale`` the focal length found as a multiple of the stated one (1 without
+    the focal step, :func:`refine_focal`; ``fov_deg`` is then the field of view of the
+    focal length found).
     """
 
     yaw_deg: float
@@ -117,6 +121,7 @@ class PhotoLocalization:
     image_id: str = ""
     candidates: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
     k1: float = 0.0
+    focal_scale: float = 1.0
 
     @property
     def orientation(self):
@@ -130,14 +135,15 @@ class PhotoLocalization:
         dict
             ``image_id``, the angles (degrees), ``rows`` / ``rendered_rows`` float32 (W,),
             ``distance_px``, ``confidence``, ``seconds``, ``trimmed_px``, ``coverage``,
-            ``fov_deg``, ``alt_m`` and ``k1``.
+            ``fov_deg``, ``alt_m``, ``k1`` and ``focal_scale``.
         """
         return dict(image_id=self.image_id, yaw_deg=self.yaw_deg, pitch_deg=self.pitch_deg,
                     roll_deg=self.roll_deg, rows=self.rows.astype(np.float32),
                     rendered_rows=self.rendered_rows.astype(np.float32),
                     distance_px=self.distance_px, confidence=self.confidence,
                     seconds=self.seconds, trimmed_px=self.trimmed_px, coverage=self.coverage,
-                    fov_deg=self.fov_deg, alt_m=self.alt_m, k1=self.k1)
+                    fov_deg=self.fov_deg, alt_m=self.alt_m, k1=self.k1,
+                    focal_scale=self.focal_scale)
 
 
 def azimuth_samples(focal_px):
@@ -476,11 +482,23 @@ def refine_orientation(projector, rows, start, trim=TRIM, step=(0.4, 0.4, 1.2), 
         Projections computed.
     """
     rows = np.asarray(rows, np.float64)
+
+    def cost(pts):
+        return trimmed_distance(projector.rows(pts), rows, trim, cap_px=cap_px)[0]
+
+    return _pattern_search(cost, start, step, min_step, bounds, max_iterations)
+
+
+def _pattern_search(cost, start, step, min_step, bounds, max_iterations):
+    """The batched pattern search of :func:`refine_orientation` in any dimension ``n``:
+    ``cost`` of the ``3^n`` points ``x + {-s, 0, s}^n`` at once, move to the best, halve
+    the step when the centre stays best."""
+    n = len(start)
     lo = hi = None
     if bounds is not None:
         lo, hi = (np.asarray(b, np.float64) for b in bounds)
-    offsets = np.stack(np.meshgrid([-1.0, 0.0, 1.0], [-1.0, 0.0, 1.0], [-1.0, 0.0, 1.0],
-                                   indexing="ij"), axis=-1).reshape(-1, 3)
+    offsets = np.stack(np.meshgrid(*([[-1.0, 0.0, 1.0]] * n), indexing="ij"),
+                       axis=-1).reshape(-1, n)
     centre = int(np.flatnonzero((offsets == 0).all(axis=1))[0])
     x = np.asarray(start, np.float64).copy()
     if lo is not None:
@@ -493,7 +511,7 @@ def refine_orientation(projector, rows, start, trim=TRIM, step=(0.4, 0.4, 1.2), 
         pts = x[None, :] + offsets * s[None, :]
         if lo is not None:
             pts = np.clip(pts, lo, hi)
-        d, _ = trimmed_distance(projector.rows(pts), rows, trim, cap_px=cap_px)
+        d = cost(pts)
         evals += len(pts)
         k = int(np.argmin(d))
         if d[k] < best - 1e-9 and k != centre:
@@ -504,6 +522,64 @@ def refine_orientation(projector, rows, start, trim=TRIM, step=(0.4, 0.4, 1.2), 
             if np.all(s < s_min):
                 break
     return x, best, evals
+
+
+def refine_focal(projector, rows, start, focal_range=0.1, trim=TRIM, step=(0.1, 0.1, 0.3, 0.02),
+                 bounds=None, min_step=(0.002, 0.002, 0.01, 0.0002), max_iterations=60,
+                 cap_px=None):
+    """:func:`refine_orientation` with the focal length as a fourth unknown (ours): the
+    pattern search over yaw, pitch, roll and the focal length's multiple ``s`` of the
+    projector's, ``|s - 1| <= focal_range``.
+
+    The thesis's camera has a known focal length (7.2.1). A photo's stated focal length is
+    often only roughly right: 53 of the 98 ch1-dev photos carry the same 943 px (a 57-degree
+    field of view) whatever the camera, and their truth skylines align with the DEM best at
+    a focal length a median 4 % longer. A wrong focal length stretches the rendered skyline
+    about the image centre, which no orientation can undo: a column ``c`` from the centre
+    is off by ``(s - 1) c`` pixels (20 px at the side of a 1024 px photo for 4 %).
+
+    Parameters
+    ----------
+    projector : skyline.geoloc.projection.ProfileProjector
+        With the stated focal length.
+    rows : array_like (W,)
+        The photo's skyline.
+    start : array_like (3,)
+        Yaw, pitch, roll (degrees) to start from (the focal length starts at the stated one).
+    focal_range : float
+        The largest relative change of the focal length.
+    trim : float
+        As :func:`trimmed_distance`.
+    step, min_step : sequence of 4 float
+        First and smallest steps (degrees, and the focal multiple).
+    bounds : (array_like (3,), array_like (3,)), optional
+        Bounds of the orientation.
+    max_iterations : int
+    cap_px : float, optional
+        As :func:`trimmed_distance`.
+
+    Returns
+    -------
+    orientation : ndarray of float64 (3,)
+    focal_scale : float
+        The focal length found, as a multiple of the projector's.
+    distance : float
+        Its :func:`trimmed_distance` (pixels).
+    evaluations : int
+        Projections computed.
+    """
+    rows = np.asarray(rows, np.float64)
+    r = float(focal_range)
+    lo = np.r_[bounds[0], 1.0 - r] if bounds is not None else np.array([-np.inf] * 3 + [1.0 - r])
+    hi = np.r_[bounds[1], 1.0 + r] if bounds is not None else np.array([np.inf] * 3 + [1.0 + r])
+
+    def cost(pts):
+        return trimmed_distance(projector.rows(pts[:, :3], pts[:, 3]), rows, trim,
+                                cap_px=cap_px)[0]
+
+    x, d, n = _pattern_search(cost, np.r_[np.asarray(start, np.float64)[:3], 1.0], step,
+                              min_step, (lo, hi), max_iterations)
+    return x[:3], float(x[3]), d, n
 
 
 #: Radial distortion coefficients tried by :func:`orient_to_skyline` (division model).
@@ -600,7 +676,7 @@ def _resample_columns(x, y, out):
 
 def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg=None,
                       pitch_range=(-30.0, 30.0), max_roll_deg=10.0, trim=TRIM, keep=4,
-                      image_id="", distortion=False, cap_px=CAP_PX):
+                      image_id="", distortion=False, cap_px=CAP_PX, focal_range=None):
     """Orientation at which the panorama's skyline best matches the photo's ``rows``.
 
     Without ``prior`` the yaw search covers the full circle, pitch ``pitch_range``,
@@ -612,8 +688,10 @@ def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg
     (0 when none fits better); the rendered skyline is then given in the photo's
     (distorted) pixels. ``cap_px`` (ours, default :data:`CAP_PX`): the capped distance
     of :func:`trimmed_distance` in the coarse search and the refinement; ``None``: the
-    trimmed one (``trim``). Returns a :class:`PhotoLocalization` (``seconds_search`` set; no
-    panorama time).
+    trimmed one (``trim``). With ``focal_range`` (ours) the best basin is refined once more
+    with the focal length as a fourth unknown within ``1 +- focal_range`` of the stated one
+    (:func:`refine_focal`), before the distortion step. Returns a
+    :class:`PhotoLocalization` (``seconds_search`` set; no panorama time).
 
     Parameters
     ----------
@@ -643,11 +721,15 @@ def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg
         Also fit a radial lens distortion (ours).
     cap_px : float, optional
         As :func:`trimmed_distance`.
+    focal_range : float, optional
+        Fit the focal length too, within this relative change (ours, :func:`refine_focal`);
+        None: the stated focal length (the thesis's camera).
 
     Returns
     -------
     PhotoLocalization
-        ``seconds_search`` set; ``candidates`` the refined basins (yaw, pitch, roll,
+        ``seconds_search`` set; ``focal_scale`` the focal length found as a multiple of
+        the stated one (1 without ``focal_range``); ``candidates`` the refined basins (yaw, pitch, roll,
         distance), best first.
 
     Raises
@@ -689,6 +771,15 @@ def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg
               if abs((refined[i][1][0] - best_x[0] + 180.0) % 360.0 - 180.0) >= 1.0]
     second = others[0] if others else float("nan")
     best_x = best_x.copy()
+    scale = 1.0
+    if focal_range:
+        x, sc, d, n = refine_focal(proj, rows, best_x, float(focal_range), trim=trim,
+                                   bounds=bounds, cap_px=cap_px)
+        evals += n
+        if d < best_d - 1e-6:
+            best_d, best_x, scale = d, x.copy(), sc
+            fov_deg = fov_from_focal(scale * proj.f, width)
+            proj = ProfileProjector(pano, height, width, fov_deg)
     k1 = 0.0
     if distortion:
         for k in DISTORTION_GRID:
@@ -714,7 +805,8 @@ def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg
         distance_px=_mean_abs(rendered, rows), trimmed_px=float(best_d), coverage=cov,
         confidence=uniq * min(cov, 1.0), second_px=float(second),
         seconds_search=time.perf_counter() - t0, n_evaluations=int(evals),
-        fov_deg=float(fov_deg), image_id=str(image_id), candidates=table, k1=k1)
+        fov_deg=float(fov_deg), image_id=str(image_id), candidates=table, k1=k1,
+        focal_scale=float(scale))
 
 
 # --------------------------------------------------------------------------- the photo
@@ -722,7 +814,7 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
              height_m=EYE_HEIGHT_M, alt_m=None, prior=None, window_deg=(15.0, 6.0, 6.0),
              rows=None, method="default", radius_m=RADIUS_M, min_distance_m=MIN_DISTANCE_M,
              refraction=REFRACTION, n_azimuths=None, missing="error", trim=TRIM,
-             distortion=False, image_id=None, cap_px=CAP_PX):
+             distortion=False, image_id=None, cap_px=CAP_PX, focal_range=None):
     """Camera orientation of a photo from its GPS position and the DEM (thesis ch. 7).
 
     Parameters
@@ -754,6 +846,9 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
         6 px, and costs 2x the search; :func:`orient_to_skyline`)
     image_id : str, optional
         The photo's name in the result (default the file's stem when ``image`` is a path).
+    focal_range : float, optional
+        Also fit the focal length within this relative change of the stated one (ours,
+        :func:`refine_focal`; for a focal length known only roughly, e.g. from EXIF).
 
     Returns
     -------
@@ -797,7 +892,8 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
     res = orient_to_skyline(pano, rows, h, w, fov, prior=prior,
                             window_deg=window_deg if prior is not None else None, trim=trim,
                             cap_px=cap_px,
-                            image_id=image_id or "", distortion=distortion)
+                            image_id=image_id or "", distortion=distortion,
+                            focal_range=focal_range)
     from dataclasses import replace
 
     return replace(res, seconds=time.perf_counter() - t0, seconds_panorama=t_pano,
@@ -828,7 +924,7 @@ def _view_crosses(lat, lon, azimuths_deg, radius_m, tiles, step_m=1000.0):
 def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, prior_noise,
                       window_deg=(15.0, 6.0, 6.0), reference_max_px=3.0, trim=TRIM,
                       missing_tiles=(), lat=None, lon=None, radius_m=RADIUS_M, distortion=False,
-                      score=None, pso=None, seed=0, cap_px=CAP_PX):
+                      score=None, pso=None, seed=0, cap_px=CAP_PX, focal_range=None):
     """Chapter 7 on one real photo (7.2): reference orientation, then localization
     from the photo alone.
 
@@ -844,7 +940,9 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
        km away), else ``"skyline unlike the DEM"`` (foreground objects, clouds on the
        ridge, a wrong GPS position).
     With ``distortion`` every alignment also fits a radial lens distortion
-    (:func:`orient_to_skyline`; ``ref_k1``, ``{s}_k1``).
+    (:func:`orient_to_skyline`; ``ref_k1``, ``{s}_k1``), with ``focal_range`` the focal
+    length (:func:`refine_focal`; ``ref_focal_scale``, ``{s}_focal_scale``: the focal
+    length found as a multiple of the stated one).
     2. **From the photo alone**: the ``detected_rows`` aligned (a) with no prior on
        the orientation (full circle) and (b) in the thesis's window ``window_deg`` around
        a prior = reference + ``prior_noise`` (sensor noise, 7.1.2); ``cap_px`` the
@@ -897,6 +995,8 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
         The PSO's seed.
     cap_px : float, optional
         The capped distance of the two detected-skyline searches.
+    focal_range : float, optional
+        Fit the focal length in every alignment, within this relative change (ours).
 
     Returns
     -------
@@ -908,7 +1008,7 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
     rec = {}
     # the reference criterion is the trimmed residual (``reference_max_px``), so trimmed
     ref = orient_to_skyline(pano, truth_rows, height, width, fov_deg, trim=trim, distortion=distortion,
-                            cap_px=None)
+                            cap_px=None, focal_range=focal_range)
     near = float(np.nan)
     az = (ref.yaw_deg + np.degrees(np.arctan((np.arange(width) - (width - 1) / 2.0)
                                              / (0.5 * width / math.tan(math.radians(fov_deg) / 2.0)))))
@@ -932,7 +1032,8 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
                ref_px=ref.trimmed_px, ref_mean_px=ref.distance_px, ref_coverage=ref.coverage,
                ref_confidence=ref.confidence, ref_seconds=ref.seconds_search, ref_k1=ref.k1,
                horizon_distance_m=near, reference=kept, reason=reason,
-               missing_tiles=";".join(missing_tiles), ref_rows=ref.rendered_rows)
+               missing_tiles=";".join(missing_tiles), ref_rows=ref.rendered_rows,
+               ref_focal_scale=ref.focal_scale)
     detected = int(np.isfinite(detected_rows).sum()) >= 8
     rec["detected"] = detected
     prior = ref.orientation + np.asarray(prior_noise, np.float64)
@@ -942,7 +1043,8 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
         if detected:
             try:
                 res = orient_to_skyline(pano, detected_rows, height, width, fov_deg, trim=trim,
-                                        distortion=distortion, cap_px=cap_px, **kw)
+                                        distortion=distortion, cap_px=cap_px,
+                                        focal_range=focal_range, **kw)
             except ValueError:
                 res = None
         else:
@@ -951,14 +1053,15 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
             _no_result(rec, name, width)
             continue
         _search_columns(rec, name, res.orientation, res.rendered_rows, ref.orientation, kept,
-                        truth_rows, detected_rows, res.confidence, res.seconds_search, res.k1)
+                        truth_rows, detected_rows, res.confidence, res.seconds_search, res.k1,
+                        res.focal_scale)
     if score is not None:
         from skyline.geoloc.search import localize as pso_localize
 
         sol = pso_localize(np.asarray(score, np.float64), pano, fov_deg, prior, seed=int(seed),
                            **{"window_deg": window_deg, **(pso or {})})
         _search_columns(rec, "dcsi", sol.orientation, sol.rows, ref.orientation, kept, truth_rows,
-                        detected_rows, float(sol.fitness), sol.seconds, 0.0)
+                        detected_rows, float(sol.fitness), sol.seconds, 0.0, 1.0)
     return rec
 
 
@@ -967,7 +1070,7 @@ def localize_real_photos(manifest, crossval, method, dem_dir, *, dataset="", sou
                          refraction=REFRACTION, min_distance_m=MIN_DISTANCE_M,
                          prior_sigma_deg=(0.0, 0.0, 0.0), seed=0, window_deg=(15.0, 6.0, 6.0),
                          reference_max_px=3.0, trim=TRIM, distortion=False, cap_px=CAP_PX,
-                         score_of=None, pso=None):
+                         score_of=None, pso=None, focal_range=None):
     """Chapter 7 on the real photos of a data set with GPS and focal length (thesis 7.2):
     :func:`real_photo_record` of every photo against the DEM tiles of ``dem_dir``.
 
@@ -1011,7 +1114,7 @@ def localize_real_photos(manifest, crossval, method, dem_dir, *, dataset="", sou
         The standard deviations (degrees) of the prior's yaw, pitch and roll noise.
     seed : int
         The seed of the prior noise and the PSO.
-    window_deg, reference_max_px, trim, distortion, cap_px, pso
+    window_deg, reference_max_px, trim, distortion, cap_px, pso, focal_range
         :func:`real_photo_record`'s.
     score_of : callable, optional
         ``score_of(row) -> (H, W)`` the photo's DCSI for a manifest row (a namedtuple),
@@ -1083,7 +1186,8 @@ def localize_real_photos(manifest, crossval, method, dem_dir, *, dataset="", sou
                                 window_deg=tuple(window_deg), reference_max_px=reference_max_px,
                                 trim=trim, missing_tiles=tuple(missing), lat=row.lat, lon=row.lon,
                                 radius_m=radius_m, distortion=bool(distortion), score=score,
-                                pso=dict(pso or {}), seed=int(seed) * 100_003 + k, cap_px=cap_px)
+                                pso=dict(pso or {}), seed=int(seed) * 100_003 + k, cap_px=cap_px,
+                                focal_range=focal_range)
         rec.update(image_id=row.image_id, dataset=dataset,
                    group=str(cv.loc[row.image_id, "group"]) if known else "",
                    lat=float(row.lat), lon=float(row.lon), fov_deg=fov, alt_m=z,
@@ -1116,12 +1220,12 @@ def _no_result(rec, name, width):
         rec[f"{name}_{k}_deg"] = np.nan
         rec[f"{name}_{k}_err"] = np.nan
     rec.update({f"{name}_px": np.nan, f"{name}_truth_px": np.nan, f"{name}_max_err": np.nan,
-                f"{name}_k1": np.nan, f"{name}_confidence": 0.0, f"{name}_seconds": 0.0,
+                f"{name}_k1": np.nan, f"{name}_focal_scale": np.nan, f"{name}_confidence": 0.0, f"{name}_seconds": 0.0,
                 f"{name}_rows": np.full(width, np.nan, np.float32)})
 
 
 def _search_columns(rec, name, orientation, rendered, reference, kept, truth_rows, detected_rows,
-                    confidence, seconds, k1):
+                    confidence, seconds, k1, focal_scale):
     """The columns of one search of :func:`real_photo_record` (``{name}_*``)."""
     err = _angle_err(orientation, reference)
     for k, key in enumerate(("yaw", "pitch", "roll")):
@@ -1132,7 +1236,8 @@ def _search_columns(rec, name, orientation, rendered, reference, kept, truth_row
                 f"{name}_truth_px": _mean_abs(rendered, truth_rows),
                 f"{name}_max_err": float(err.max()) if kept else np.nan,
                 f"{name}_confidence": float(confidence), f"{name}_seconds": float(seconds),
-                f"{name}_k1": float(k1), f"{name}_rows": rendered})
+                f"{name}_k1": float(k1), f"{name}_focal_scale": float(focal_scale),
+                f"{name}_rows": rendered})
 
 
 def real_timings(solutions):

@@ -74,10 +74,11 @@ def rotation_matrices(orientations):
 
 
 @njit(cache=True, nogil=True)
-def _rasterize(dirs, valid, rots, k_first, k_count, width, f, cx, cy, out):
+def _rasterize(dirs, valid, rots, k_first, k_count, width, fs, cx, cy, out):
     n = dirs.shape[0]
     for p in range(rots.shape[0]):
         r = rots[p]
+        f = fs[p]
         prev_ok = False
         pc = 0.0
         pr = 0.0
@@ -172,7 +173,7 @@ def skyline_rows(pano, orientations, height, width, fov_deg, directions=None):
     k_first, k_count = _azimuth_spans(rots, dirs.shape[0], int(height), int(width), f, cx, cy)
     out = np.full((rots.shape[0], int(width)), np.nan)
     _rasterize(np.ascontiguousarray(dirs), valid, np.ascontiguousarray(rots), k_first,
-               k_count, int(width), float(f), float(cx), float(cy), out)
+               k_count, int(width), np.full(rots.shape[0], float(f)), float(cx), float(cy), out)
     out = out.astype(np.float32)
     return out[0] if single else out
 
@@ -272,7 +273,7 @@ class ProfileProjector:
         self.valid = np.isfinite(dirs).all(axis=1)
         self.dirs = np.ascontiguousarray(np.where(self.valid[:, None], dirs, 0.0))
 
-    def rows(self, orientations):
+    def rows(self, orientations, focal_scale=None):
         """The rendered skylines of many orientations (eq. 7.2), the panorama's directions
         projected and rasterized per column.
 
@@ -280,6 +281,10 @@ class ProfileProjector:
         ----------
         orientations : array_like (P, 3) or (3,)
             Yaw, pitch, roll in degrees.
+        focal_scale : float or array_like (P,), optional
+            Each candidate's focal length as a multiple of the projector's (a camera whose
+            focal length is only roughly known, :func:`skyline.geoloc.localize.refine_orientation`
+            ``focal_bounds``); default 1.
 
         Returns
         -------
@@ -288,11 +293,15 @@ class ProfileProjector:
             column (rows outside the image are kept).
         """
         rots = np.ascontiguousarray(rotation_matrices(orientations))
+        fs = np.broadcast_to(self.f * (1.0 if focal_scale is None else
+                                       np.asarray(focal_scale, np.float64)),
+                             (rots.shape[0],)).astype(np.float64)
+        # the shortest focal length sees the widest span of azimuths: one span for all
         k_first, k_count = _azimuth_spans(rots, self.dirs.shape[0], self.height, self.width,
-                                          self.f, self.cx, self.cy)
+                                          float(fs.min()), self.cx, self.cy)
         out = np.full((rots.shape[0], self.width), np.nan)
-        _rasterize(self.dirs, self.valid, rots, k_first, k_count, self.width, self.f,
-                   self.cx, self.cy, out)
+        _rasterize(self.dirs, self.valid, rots, k_first, k_count, self.width,
+                   np.ascontiguousarray(fs), self.cx, self.cy, out)
         return out
 
     def fitness(self, orientations, score, below_px=0.0):
