@@ -366,7 +366,7 @@ def test_localize_real_photos_of_a_manifest(tiles, pano):
     man = pd.DataFrame(dict(image_id=["a", "nogps", "c"], path=["a.png", "b.png", "c.png"], height=H, width=W,
                             gt_rows=gts, lat=[LAT, np.nan, LAT], lon=[LON, np.nan, LON], focal_px=FOCAL))
     cv = pd.DataFrame(dict(dataset=["d", "d", "other"], method=["m", "x", "m"], image_id=["a", "c", "c"],
-                           group=["g1", "g2", "g3"], rows=[gts[0] - 0.5, gts[2] - 0.5, gts[2] - 0.5]))
+                           group=["g1", "g2", "g3"], rows=[gts[0], gts[2], gts[2]]))  # as detected
     kw = dict(dataset="d", radius_m=30_000, prior_sigma_deg=(1.0, 0.5, 0.5), seed=4)
     shapes = []
 
@@ -387,7 +387,10 @@ def test_localize_real_photos_of_a_manifest(tiles, pano):
         noise = np.random.default_rng([4, k]).normal(0.0, (1.0, 0.5, 0.5))
         prior = [df.loc[i, f"prior_{a}_deg"] for a in ("yaw", "pitch", "roll")]
         assert np.allclose(prior, ref + noise)
-    assert df.loc[0, "full_max_err"] < 0.1 and df.loc[0, "full_truth_px"] < 1.0
+    # the detected rows (first ground rows) are moved to the boundary, like the truth: no
+    # half-row offset left between the rendered skyline and the truth (0.5 px without)
+    assert df.loc[0, "full_max_err"] < 0.1 and df.loc[0, "full_truth_px"] < 0.35
+    assert np.allclose(df.loc[0, "detected_rows"], gts[0] - 0.5, equal_nan=True)
     assert np.isnan(df.loc[1, "full_max_err"]) and df.loc[0, "dcsi_max_err"] < 0.5
     assert df.loc[0, "fov_deg"] == pytest.approx(fov) and df.loc[0, "alt_m"] == df.loc[1, "alt_m"]
     assert df.loc[0, "truth_rows"].dtype == np.float32 and np.allclose(df.loc[0, "truth_rows"], gts[0] - 0.5,

@@ -17,7 +17,8 @@ stops with one line naming it (``N45E008.hgt``) unless ``--missing-tiles void``.
 
 Output (one row per photo): ``image_id`` (file stem), ``yaw_deg``, ``pitch_deg``,
 ``roll_deg`` (:mod:`skyline.geoloc.camera` conventions: yaw clockwise from north, pitch up,
-roll clockwise seen from behind), ``rows`` (the detected skyline, one float per column,
+roll clockwise seen from behind), ``rows`` (the detected skyline as the continuous boundary: the detector's first ground
+row - 0.5, one float per column,
 NaN where none), ``rendered_rows`` (the DEM skyline at the found orientation, NaN where
 the DEM shows no terrain), ``distance_px`` (eq. 7.3: mean absolute row distance between
 the two over the columns where both exist), ``confidence`` (in [0, 1], see

@@ -833,8 +833,9 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
     prior, window_deg : optional (yaw, pitch, roll) and the search window half-widths
         around it (default (15, 6, 6) degrees); without ``prior`` the yaw search covers
         the full circle (pitch +-30, roll +-10 degrees)
-    rows : the photo's skyline per column (default: :func:`skyline.detection.detect` with
-        ``method``)
+    rows : the photo's skyline per column as continuous boundary rows (default:
+        :func:`skyline.detection.detect` with ``method``, whose first-ground-row output is
+        moved half a row up to the boundary; the result's ``rows`` are these)
     radius_m, min_distance_m, refraction, n_azimuths : the panorama
         (:func:`skyline.geoloc.search.camera_panorama`); ``n_azimuths`` default: one sample
         per image pixel of azimuth, at least 7200
@@ -873,7 +874,9 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
         from skyline.detection import detect
 
         det = detect(image, method=method)
-        rows, t_det = det.rows, det.seconds
+        # the detector's row is the first ground row (gt_rows); the rendered skyline is the
+        # continuous boundary, half a row above it
+        rows, t_det = np.asarray(det.rows, np.float64) - 0.5, det.seconds
     rows = np.asarray(rows, np.float64)
     if rows.shape != (w,):
         raise ValueError(f"rows have {rows.shape} entries, the image {w} columns")
@@ -1080,7 +1083,7 @@ def localize_real_photos(manifest, crossval, method, dem_dir, *, dataset="", sou
     (:func:`skyline.geoloc.search.camera_panorama`, one sample per image pixel of
     azimuth: :func:`azimuth_samples`; rendered once per position), the truth skyline
     as the continuous boundary (first ground row - 0.5), the photo's detected skyline
-    from ``crossval`` (out of fold, so no photo is localized by a detector trained on
+    from ``crossval`` (the detector's rows, in the ``gt_rows`` convention, likewise - 0.5; out of fold, so no photo is localized by a detector trained on
     it; all NaN when the photo has no record there) and the sensor noise of the prior,
     ``normal(0, prior_sigma_deg)`` drawn from ``default_rng([seed, k])`` for the photo's
     manifest position ``k``; the PSO's seed is ``seed * 100003 + k``. Photos without a
@@ -1095,7 +1098,7 @@ def localize_real_photos(manifest, crossval, method, dem_dir, *, dataset="", sou
     crossval : pandas.DataFrame
         Records of :func:`skyline.crossval.crossval`: ``dataset``, ``method``,
         ``image_id``, ``group`` (camera place) and ``rows`` (the detected skyline, one row
-        per column).
+        per column, as a detector gives it: the first ground row, ``gt_rows``'s convention).
     method : str
         The detection method of ``crossval`` whose skylines are aligned.
     dem_dir : str or Path
@@ -1174,7 +1177,11 @@ def localize_real_photos(manifest, crossval, method, dem_dir, *, dataset="", sou
         t_pano = time.perf_counter() - t0
         truth = np.asarray(row.gt_rows, np.float64) - 0.5  # first ground row -> the boundary
         known = row.image_id in cv.index
-        detected = np.asarray(cv.loc[row.image_id, "rows"], np.float64) if known else np.full(row.width, np.nan)
+        # a detector's rows follow gt_rows (the first ground row): the boundary is half a
+        # row above it, as for the truth (ch1-dev: the out-of-fold detections lie a median
+        # 0.50 px below the truth boundary)
+        detected = (np.asarray(cv.loc[row.image_id, "rows"], np.float64) - 0.5 if known
+                    else np.full(row.width, np.nan))
         noise = np.random.default_rng([int(seed), k]).normal(0.0, sigma)
         score = None
         if score_of is not None:
