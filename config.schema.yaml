@@ -609,7 +609,7 @@ properties:
         additionalProperties: false
         required: [datasets, dem_dir, radius_m, missing_tiles, min_distance_m, eye_height_m,
                    trim, distortion, reference_max_px, prior_sigma_deg, thresholds_deg, figure_examples,
-                   cap_px, dcsi]
+                   cap_px, dcsi, focal_range]
         properties:
           datasets: {type: array, items: {type: string}}
           dem_dir: {type: string}
@@ -619,6 +619,7 @@ properties:
           eye_height_m: {type: number, minimum: 0}
           trim: {type: number, minimum: 0, maximum: 0.9}
           distortion: {type: boolean}
+          focal_range: {type: [number, "null"], minimum: 0, exclusiveMaximum: 0.5}
           cap_px: {type: [number, "null"], exclusiveMinimum: 0}
           dcsi: {type: boolean}
           reference_max_px: {type: number, exclusiveMinimum: 0}

@@ -509,6 +509,13 @@ geoloc:                       # camera orientation by PSO against a DEM (thesis 
                               #   to every alignment. Measured on ch1-dev: median distance to the
                               #   truth 4.97 -> 4.75 px, within 6 px 58 -> 57 %, references 66 -> 73,
                               #   2x the search time: off, the thesis's pinhole camera
+    focal_range: 0.1          # ours: every alignment also fits the focal length within +-10 %
+                              #   of the stated one (53 of the 98 photos carry the same 943 px);
+                              #   null = the stated focal length (the thesis's camera). On
+                              #   ch1-dev: render floor (truth skyline, eq. 7.3) median 4.36 ->
+                              #   3.40 px, within 6 px 77 -> 82 %; no prior 4.61 -> 4.12 px,
+                              #   61 -> 67 %; references 66 -> 78; +0.1 s per search; grouped
+                              #   CV by place: every fold picks it over null
     reference_max_px: 3.0     # keep a reference orientation when the truth skyline aligns with
                               #   the DEM within this trimmed distance (and 80 % of its columns)
     prior_sigma_deg: [5.0, 2.0, 2.0]  # sensor noise of the window search's prior (yaw, pitch,

@@ -184,6 +184,7 @@ if GEOLOC_REAL_DATASETS:
             trim=GEOLOC_REAL["trim"],
             cap_px=GEOLOC_REAL["cap_px"],
             distortion=GEOLOC_REAL["distortion"],
+            focal_range=GEOLOC_REAL["focal_range"],
             dcsi=GEOLOC_REAL["dcsi"],
             score_norm=config["dcsi"]["score_norm"],
             pso=GEOLOC["pso"],

@@ -45,7 +45,7 @@ with script_logging(snakemake) as log:
         missing_tiles=p.missing_tiles, eye_height_m=p.eye_height_m, refraction=p.refraction,
         min_distance_m=p.min_distance_m, prior_sigma_deg=p.prior_sigma_deg, seed=int(p.seed),
         window_deg=tuple(p.window_deg), reference_max_px=p.reference_max_px, trim=p.trim,
-        distortion=bool(p.distortion), cap_px=p.cap_px, score_of=score_of if model is not None else None,
+        distortion=bool(p.distortion), cap_px=p.cap_px, focal_range=p.focal_range or None, score_of=score_of if model is not None else None,
         pso=dict(p.pso))
     df, timings = real_timings(df)
     write_timings(timings, snakemake.output.timings,
