@@ -158,6 +158,21 @@ def test_cli_localize_writes_one_row_per_photo(tiles, pano, tmp_path):
     assert r0["trimmed_px"] != df.loc[0, "trimmed_px"]  # another distance was minimized
     assert main(["localize", str(path), "--lat", str(LAT), "--lon", str(LON), "--fov-deg",
                  str(fov), "--dem-dir", str(tiles), "--cap-px", "-3", "--quiet"]) == 2
+    # a photo taken at 1.05x the focal length given: --focal-range finds it; a range of
+    # 0.5 or more is a bad argument
+    long = tmp_path / "long.png"
+    cv2.imwrite(str(long), _scene_image(skyline_rows(pan, truth, H, W, fov_from_focal(1.05 * FOCAL, W))
+                                        .astype(np.float64))[..., ::-1])
+    pqf = tmp_path / "posef.parquet"
+    assert main(["localize", str(long), "--lat", str(LAT), "--lon", str(LON), "--focal-px",
+                 str(FOCAL), "--dem-dir", str(tiles), "--radius-km", "30", "--out", str(pqf),
+                 "--focal-range", "0.1", "--quiet"]) == 0
+    rf = pd.read_parquet(pqf).iloc[0]
+    assert abs(rf["focal_scale"] - 1.05) < 0.005 and df.loc[0, "focal_scale"] == 1.0
+    assert np.abs((np.array([rf["yaw_deg"], rf["pitch_deg"], rf["roll_deg"]]) - np.array(truth) + 180)
+                  % 360 - 180).max() < 0.1
+    assert main(["localize", str(path), "--lat", str(LAT), "--lon", str(LON), "--fov-deg",
+                 str(fov), "--dem-dir", str(tiles), "--focal-range", "0.7", "--quiet"]) == 2
 
 
 def test_lens_distortion_round_trip_and_recovery(pano):
