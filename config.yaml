@@ -514,8 +514,10 @@ geoloc:                       # camera orientation by PSO against a DEM (thesis 
                               #   null = the stated focal length (the thesis's camera). On
                               #   ch1-dev: render floor (truth skyline, eq. 7.3) median 4.36 ->
                               #   3.40 px, within 6 px 77 -> 82 %; no prior 4.61 -> 4.12 px,
-                              #   61 -> 67 %; references 66 -> 78; +0.1 s per search; grouped
-                              #   CV by place: every fold picks it over null
+                              #   61 -> 67 %; references 66 -> 78; +0.1 s per search. Grouped
+                              #   CV by place among null / 0.05 / 0.1 / 0.15 with this release's
+                              #   skylines: 4 folds pick 0.1, one 0.05; out of fold no prior
+                              #   4.21 px, 71 % within 6 px (null: 4.58 px, 63 %)
     reference_max_px: 3.0     # keep a reference orientation when the truth skyline aligns with
                               #   the DEM within this trimmed distance (and 80 % of its columns)
     prior_sigma_deg: [5.0, 2.0, 2.0]  # sensor noise of the window search's prior (yaw, pitch,
