@@ -361,11 +361,7 @@ class ColumnEvidence:
     sky_col: np.ndarray
     ground_col: np.ndarray
     agreement: np.ndarray
-    skyline_col: np.ndarray = None
-
-    def __post_init__(self):
-        if self.skyline_col is None:
-            object.__setattr__(self, "skyline_col", ~(np.asarray(self.sky_col, bool) | np.asarray(self.ground_col, bool)))
+    skyline_col: np.ndarray
 
 
 def column_evidence(p_sky, rows=None, level=0.5, share=0.97, confident=None):
