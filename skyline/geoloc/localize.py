@@ -582,6 +582,13 @@ def refine_focal(projector, rows, start, focal_range=0.1, trim=TRIM, step=(0.1, 
     return x[:3], float(x[3]), d, n
 
 
+def _boundary_rows(rows):
+    """A skyline in the ``gt_rows`` convention (the first ground row of each column, as
+    the truth and every detector give it) as the continuous sky / ground boundary the
+    rendered skyline is: half a row above."""
+    return np.asarray(rows, np.float64) - 0.5
+
+
 #: Radial distortion coefficients tried by :func:`orient_to_skyline` (division model).
 DISTORTION_GRID = (-0.2, -0.1, -0.05, 0.05, 0.1, 0.2)
 
@@ -874,9 +881,7 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
         from skyline.detection import detect
 
         det = detect(image, method=method)
-        # the detector's row is the first ground row (gt_rows); the rendered skyline is the
-        # continuous boundary, half a row above it
-        rows, t_det = np.asarray(det.rows, np.float64) - 0.5, det.seconds
+        rows, t_det = _boundary_rows(det.rows), det.seconds
     rows = np.asarray(rows, np.float64)
     if rows.shape != (w,):
         raise ValueError(f"rows have {rows.shape} entries, the image {w} columns")
@@ -1175,12 +1180,11 @@ def localize_real_photos(manifest, crossval, method, dem_dir, *, dataset="", sou
                                                      min_distance_m=min_distance_m))
         z, pano = panos[pkey]
         t_pano = time.perf_counter() - t0
-        truth = np.asarray(row.gt_rows, np.float64) - 0.5  # first ground row -> the boundary
+        truth = _boundary_rows(row.gt_rows)
         known = row.image_id in cv.index
-        # a detector's rows follow gt_rows (the first ground row): the boundary is half a
-        # row above it, as for the truth (ch1-dev: the out-of-fold detections lie a median
-        # 0.50 px below the truth boundary)
-        detected = (np.asarray(cv.loc[row.image_id, "rows"], np.float64) - 0.5 if known
+        # ch1-dev: the out-of-fold detections lie a median 0.50 px below the truth boundary
+        # when left as first ground rows
+        detected = (_boundary_rows(cv.loc[row.image_id, "rows"]) if known
                     else np.full(row.width, np.nan))
         noise = np.random.default_rng([int(seed), k]).normal(0.0, sigma)
         score = None
