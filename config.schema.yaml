@@ -397,6 +397,7 @@ properties:
       n_folds: {type: integer, minimum: 2}
       method: {type: string, pattern: "^ctx\\+", description: "a ctx+ method of skyline.detect"}
       weight: {type: number, minimum: 0}
+      weight_grid: {type: array, minItems: 1, items: {type: number, minimum: 0}, description: "band weights of the nested grouped CV of rule context_crossval"}
       tau: {type: number, exclusiveMinimum: 0}
       margin: {type: number, minimum: 0}
       flip: {type: boolean}

@@ -319,7 +319,11 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
   radius_m: 2000        # photos within this distance share a place group, so one fold
   n_folds: 5            # grouped cross-validation: every real-photo figure comes from it
   method: ctx+cnn-dcsi+msee   # the base cost: the shipped thesis default (4.5.5)
-  weight: 0.5           # weight of the band cost against the base cost
+  weight: 0.25          # weight of the band cost against the base cost: chosen by nested grouped CV
+                        #   over weight_grid (results/tables/table_context_weight.parquet; 4 of 5
+                        #   folds choose 0.25, one 0.3); 0.5 lets a confidently wrong network
+                        #   (haze taken for sky) override a clear ridge: CH1 mean 15.7 -> 7.0 px
+  weight_grid: [0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5]  # band weights of the nested CV (rule context_crossval)
   tau: 8.0              # nats (network pixels) above margin at which the band cost is 1
   margin: 8.0           # nats above a column's best split that cost nothing (the DCSI and edges
                         #   place the skyline inside). weight / tau / margin / base method chosen
@@ -333,9 +337,11 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
                         #   (p <= 0.1). Largest fold: crops answered no_horizon 61 -> 91 %, no
                         #   photo lost (null: the 0.5 level, the previous rule)
   min_run: 0.05         # the extent is cut only at side runs of at least this share of the width
-  evidence_nats: 128   # the DCSI and MSEE are computed only within this many nats of the network's
+  evidence_nats: 256   # the DCSI and MSEE are computed only within this many nats of the network's
                         #   best split (skyline.context.evidence_region; null: the whole photo).
-                        #   Largest fold: mean 8.13 -> 8.20 px, ~30 % of the DCSI pixels
+                        #   At weight 0.25 the path may leave a wrong network's band: 128 nats
+                        #   cut the true ridge of the hazy dsc02715 out (CH1 mean 8.5 px, 256:
+                        #   7.0 px, whole photo 7.0 px; +5 % time against 128)
   baseline: default     # the shipped thesis method the context method must beat to become the default
   failure_examples: 6   # photos in the gallery of the worst real failures
   train:                # SkyContextNet training (ours; from scratch on the CPU)

@@ -47,6 +47,7 @@ if CONTEXT_SETS:
             records="results/context/crossval.parquet",
             timings="results/benchmarks/context_crossval/all.timings.parquet",
             table="results/tables/table_context_cv.parquet",
+            weights="results/tables/table_context_weight.parquet",
             figure=report("results/figures/fig_4_real_failures.png", category="Real photos",
                           caption="../report/fig_4_real_failures.rst"),
             errors=report("results/figures/fig_4_real_errors.png", category="Real photos",
@@ -60,6 +61,7 @@ if CONTEXT_SETS:
             radius_m=CONTEXT["radius_m"],
             n_folds=CONTEXT["n_folds"],
             failure_examples=CONTEXT["failure_examples"],
+            weight_grid=CONTEXT["weight_grid"],
             seed=config["seed"],
         log:
             "results/logs/context_crossval/all.log",
@@ -73,7 +75,7 @@ if CONTEXT_SETS:
         script:
             "../scripts/context_crossval.py"
 
-    REPORT_TABLES.extend(str_outputs(rules.context_crossval.output.table))
+    REPORT_TABLES.extend(str_outputs(rules.context_crossval.output.table, rules.context_crossval.output.weights))
     REPORT_FIGURES.extend(str_outputs(rules.context_crossval.output.figure, rules.context_crossval.output.errors))
 
     # The shipped network: trained on every real photo (runs beside the cross-validation)

@@ -30,9 +30,21 @@ with script_logging(snakemake) as log:
         nets[int(meta["fold"])] = net
     if sorted(nets) != sorted(set(folds.tolist())):
         raise ValueError(f"fold networks {sorted(nets)} do not match the folds {sorted(set(folds.tolist()))}")
-    records, _ = crossval.crossval(photos, folds, params, method=p.method,
-                                   params=DetectParams.from_context(dict(p.detect, work_width=params.work_width)),
+    detect_params = DetectParams.from_context(dict(p.detect, work_width=params.work_width))
+    records, _ = crossval.crossval(photos, folds, params, method=p.method, params=detect_params,
                                    baseline=baseline, progress=log.info, nets=nets)
+    # the band weight by nested grouped CV: each fold's choice made on the other folds
+    weights = crossval.weight_table(crossval.weight_crossval(photos, folds, nets, p.weight_grid, method=p.method,
+                                                             params=detect_params, progress=log.info))
+    write_table(weights, snakemake.output.weights, title="Real photos: the band weight by nested grouped CV",
+                thesis_section="ours (context-aware detection)",
+                notes=f"{p.method} without verification (full-width paths), each photo with its fold's "
+                      f"network. 'grid': every weight over all photos, and how many folds choose it; "
+                      f"'nested': each fold detected at the weight with the lowest mean error (eq. 4.1) "
+                      f"on the other folds' photos. The config uses weight {p.detect['weight']}.")
+    for rec in weights[weights["dataset"] == "all"].itertuples(index=False):
+        log.info("weight %s (%s): mean %.2f px, < 5 px %.0f%%, chosen by %d folds", rec.weight, rec.selection,
+                 rec.mean_px, 100 * rec.share_5px, rec.folds_choosing)
     # the baseline again, judged by verifiers fitted to real paths of the other folds
     real_verified, _ = crossval.verifier_crossval(photos, folds, baseline, progress=log.info)
     records = pd.concat([records, real_verified], ignore_index=True)

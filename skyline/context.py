@@ -364,6 +364,13 @@ class ColumnEvidence:
     skyline_col: np.ndarray
 
 
+def _top_sky(sky):
+    """The pixels of ``sky`` connected (4-neighbours) to a sky pixel of the top row."""
+    n, labels = cv2.connectedComponents(sky.astype(np.uint8), connectivity=4)
+    top = np.unique(labels[0][sky[0]])
+    return np.isin(labels, top) & sky
+
+
 def column_evidence(p_sky, rows=None, level=0.5, share=0.97, confident=None):
     """Per-column evidence of the network for the verdict and the visible extent.
 
@@ -382,7 +389,12 @@ def column_evidence(p_sky, rows=None, level=0.5, share=0.97, confident=None):
     p_sky : ndarray (H, W)
     rows : ndarray (W,), optional
         A skyline (NaN where none): ``agreement`` is the share of the column's pixels
-        whose network label (``p_sky > level``) agrees with the side of the path.
+        whose network label agrees with the side of the path. The label is the sky the
+        skyline bounds: pixels above ``level`` connected (4-neighbours) to the sky of the
+        image's top row. Sky-like blobs that the ground encloses (bright snow in the
+        foreground, a lake) lie below any skyline and do not count against a right path:
+        on the cross-validated real photos the confidence's AUC of paths within 5 px rose
+        from 0.81 to 0.86 and correct paths answered ``horizon`` from 94 to 99 % (README).
     level : float
         Sky above this probability.
     share : float
@@ -406,7 +418,7 @@ def column_evidence(p_sky, rows=None, level=0.5, share=0.97, confident=None):
         ok = np.isfinite(r)
         ii = np.arange(H)[:, None]
         above = ii < np.where(ok, r, 0)[None, :]
-        agreement = np.where(ok, (sky == above).mean(axis=0), np.nan)
+        agreement = np.where(ok, (_top_sky(sky) == above).mean(axis=0), np.nan)
     sky_col, ground_col = frac >= share, frac <= 1.0 - share
     if confident is None:
         skyline_col = ~(sky_col | ground_col)

@@ -26,7 +26,7 @@ from skyline import context as _context
 from skyline.data.metrics import mean_abs_error
 
 __all__ = ["crop_sky_ground", "crossval", "fold_network", "path_statistics", "fit_real_verifier", "verifier_crossval",
-           "summary_table", "failure_gallery", "error_figure", "choose_default", "HARM_TOLERANCE_PX"]
+           "weight_crossval", "weight_table", "summary_table", "failure_gallery", "error_figure", "choose_default", "HARM_TOLERANCE_PX"]
 
 #: A photo is harmed by the confidence layer when its error with verdict and extent is
 #: worse than the full-width path's by more than this (or a true horizon is rejected).
@@ -321,6 +321,110 @@ def verifier_crossval(photos, folds, method, good_error_px=5.0, priors="equal", 
             if f == k:
                 recs.append(_evaluate(p, k, name, one))
     return pd.DataFrame.from_records(recs), stats
+
+
+def weight_crossval(photos, folds, nets, weights, method="ctx+cnn-dcsi+msee", params=None, progress=None):
+    """Out-of-fold full-width error of a context method for every band weight (ours).
+
+    The weight of the band cost against the thesis cost (``context.weight``) decides how
+    far the DCSI and the edges may pull the path from the network's split: too high and
+    a confidently wrong network (haze taken for sky, cloud banks taken for ground) wins
+    over a clear ridge, too low and bright cloud edges win over the network. Each photo is
+    detected with the network of its own fold (trained on the other folds) at every
+    weight, so :func:`weight_table` can choose the weight by nested grouped
+    cross-validation.
+
+    Parameters
+    ----------
+    photos : list of skyline.data.real.RealPhoto
+    folds : ndarray of int
+        Fold of each photo (:func:`crossval`).
+    nets : dict of int -> SkyContextNet
+        The network of each fold (trained without that fold's photos).
+    weights : sequence of float
+        Band weights tried.
+    method : str
+        A ``ctx+`` method of :func:`skyline.detection.detect`.
+    params : skyline.detection.DetectParams, optional
+        The other detection parameters (``ctx_weight`` is replaced).
+    progress : callable, optional
+        Called with a message string.
+
+    Returns
+    -------
+    DataFrame
+        One row per photo and weight: ``dataset``, ``image_id``, ``group``, ``fold``,
+        ``weight``, ``error_full`` (eq. 4.1 of the full-width path, no verification).
+    """
+    from dataclasses import replace
+
+    from skyline.detection import DetectParams, detect
+
+    base = DetectParams() if params is None else params
+    weights = [float(w) for w in weights]
+    if not weights or min(weights) < 0:
+        raise ValueError(f"weights must be a non-empty list of numbers >= 0, got {weights}")
+    folds = np.asarray(folds)
+    missing = sorted(set(int(k) for k in np.unique(folds)) - set(int(k) for k in nets))
+    if missing:
+        raise ValueError(f"no network for fold(s) {missing}")
+    recs = []
+    for p, k in zip(photos, folds):
+        for w in weights:
+            res = detect(p.image, method, replace(base, ctx_weight=w),
+                         context_model=nets[int(k)], verifier=None)
+            recs.append(dict(dataset=p.dataset, image_id=p.image_id, group=int(p.group), fold=int(k),
+                             weight=w, error_full=float(mean_abs_error(res.rows, p.gt_rows))))
+    if progress:
+        progress(f"band weights {weights}: {len(photos)} photos each")
+    return pd.DataFrame.from_records(recs)
+
+
+def weight_table(records):
+    """The band weight by nested grouped cross-validation, from :func:`weight_crossval`.
+
+    For each fold, the weight with the lowest mean error over the photos of the *other*
+    folds (every photo weighted alike) is chosen and applied to the fold's photos: the
+    rows ``selection == "nested"`` give these out-of-fold figures, honest for the whole
+    selection. The rows ``selection == "grid"`` give every weight's figures over all
+    photos, and ``folds_choosing`` how many folds chose it.
+
+    Parameters
+    ----------
+    records : DataFrame
+        :func:`weight_crossval` rows.
+
+    Returns
+    -------
+    DataFrame
+        ``selection``, ``weight`` (NaN for the nested rows), ``dataset`` (``"all"``: every
+        photo), ``n_images``, ``mean_px``, ``median_px``, ``share_1_5px``, ``share_5px``,
+        ``folds_choosing``.
+    """
+    r = records
+    chosen = {}
+    for k in sorted(r["fold"].unique()):
+        other = r[r["fold"] != k].groupby("weight")["error_full"].mean()
+        if other.empty:
+            raise ValueError(f"fold {k} is the only fold: no other fold to choose its weight on")
+        chosen[int(k)] = float(other.idxmin())   # idxmin: the smallest weight on a tie (sorted)
+    nested = r[r["weight"] == r["fold"].map(chosen)]
+
+    def figures(g):
+        e = g["error_full"].to_numpy(dtype=np.float64)
+        return dict(n_images=int(len(e)), mean_px=float(np.mean(e)), median_px=float(np.median(e)),
+                    share_1_5px=float(np.mean(e < 1.5)), share_5px=float(np.mean(e < 5.0)))
+
+    rows = []
+    votes = pd.Series(list(chosen.values())).value_counts()
+    for w, g in r.groupby("weight", sort=True):
+        for ds, h in [("all", g)] + list(g.groupby("dataset", sort=True)):
+            rows.append(dict(selection="grid", weight=float(w), dataset=ds, **figures(h),
+                             folds_choosing=int(votes.get(float(w), 0))))
+    for ds, h in [("all", nested)] + list(nested.groupby("dataset", sort=True)):
+        rows.append(dict(selection="nested", weight=float("nan"), dataset=ds, **figures(h),
+                         folds_choosing=len(chosen)))
+    return pd.DataFrame.from_records(rows)
 
 
 def summary_table(records):

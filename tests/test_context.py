@@ -52,6 +52,21 @@ def test_column_evidence_and_extent():
     assert conf.context_extent(ev2, min_run=0.05) == (0, 99)
 
 
+def test_agreement_ignores_sky_enclosed_by_the_ground():
+    rows = np.full(80, 25.0)
+    p = _p_sky(rows, 60)
+    p[45:55, 10:70] = 0.95          # bright snow below the skyline that the network takes for sky
+    ev = C.column_evidence(p, rows)
+    np.testing.assert_allclose(ev.agreement, 1.0)      # the right path is not blamed for it
+    # but sky the path cuts off from the top is counted: a path 10 rows too high disagrees
+    high = C.column_evidence(p, rows - 10)
+    np.testing.assert_allclose(high.agreement, 50 / 60)
+    # a gap joining the blob to the sky above makes it the sky the skyline bounds
+    p[25:45, 40] = 0.95
+    joined = C.column_evidence(p, rows)
+    assert joined.agreement[40] < 1.0 and joined.agreement[39] < 1.0 and joined.agreement[5] == 1.0
+
+
 def test_follows_border():
     assert conf.follows_border(np.zeros(50), 40)
     assert conf.follows_border(np.full(50, 39.0), 40)

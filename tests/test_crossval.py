@@ -124,3 +124,63 @@ def test_fold_network_trains_on_the_other_folds_and_crossval_reuses_given_nets(m
     assert nets[0] is net and nets[1] is net
     assert sorted(recs["image_id"]) == ["p0", "p1", "p2", "p3"]
     assert recs.set_index("image_id")["fold"].to_dict() == {"p0": 0, "p1": 0, "p2": 1, "p3": 1}
+
+
+def _weight_records():
+    # fold 0 photos favour weight 0.5, fold 1 and fold 2 photos weight 0.25
+    err = {(0, 0.25): [9.0, 1.0], (0, 0.5): [1.0, 1.0], (1, 0.25): [1.0, 2.0], (1, 0.5): [30.0, 2.0],
+           (2, 0.25): [0.5, 6.0], (2, 0.5): [0.5, 7.0]}
+    rows = []
+    for (k, w), es in err.items():
+        for i, e in enumerate(es):
+            rows.append(dict(dataset="a" if i == 0 else "b", image_id=f"f{k}i{i}", group=k, fold=k,
+                             weight=w, error_full=e))
+    return pd.DataFrame(rows)
+
+
+def test_weight_table_chooses_each_folds_weight_on_the_other_folds():
+    t = crossval.weight_table(_weight_records())
+    nested = t[t["selection"] == "nested"].set_index("dataset")
+    # fold 0 is judged on folds 1, 2 (0.25: mean 2.375, 0.5: 9.875) -> 0.25: errors 9, 1;
+    # fold 1 on folds 0, 2 (0.25: 4.125, 0.5: 2.375) -> 0.5: errors 30, 2;
+    # fold 2 on folds 0, 1 (0.25: 3.25, 0.5: 8.5) -> 0.25: errors 0.5, 6
+    assert nested.loc["all", "mean_px"] == pytest.approx(np.mean([9, 1, 30, 2, 0.5, 6]))
+    assert nested.loc["a", "n_images"] == 3 and nested.loc["a", "share_5px"] == pytest.approx(1 / 3)
+    grid = t[(t["selection"] == "grid") & (t["dataset"] == "all")].set_index("weight")
+    assert grid.loc[0.25, "folds_choosing"] == 2 and grid.loc[0.5, "folds_choosing"] == 1
+    assert grid.loc[0.5, "mean_px"] == pytest.approx(np.mean([1, 1, 30, 2, 0.5, 7]))
+    with pytest.raises(ValueError, match="only fold"):
+        crossval.weight_table(_weight_records().query("fold == 0"))
+
+
+def test_weight_crossval_equals_the_crossval_full_width_path(monkeypatch):
+    from skyline import context
+    from skyline.detection import DetectParams
+
+    photos, folds = _photos(), np.array([0, 0, 1, 1])
+    truth = {p.image.tobytes(): p.gt_rows for p in photos}
+
+    def wrong_by_12_rows(image, model, work_width=320, full_size=True, flip=False):
+        # a network sure that the skyline lies 12 rows below the true one (the edges' ridge)
+        rows = truth[np.ascontiguousarray(image).tobytes()]
+        return (np.arange(image.shape[0])[:, None] < rows[None, :] + 12).astype(np.float32)
+
+    monkeypatch.setattr(context, "sky_probability", wrong_by_12_rows)
+    params = context.ContextTrainParams(work_width=64, crop=(32, 48), batch_size=2, steps=2,
+                                        widths=(4, 4, 4, 4, 4), threads=1)
+    nets = {k: crossval.fold_network(photos, folds, k, params) for k in (0, 1)}
+    w = crossval.weight_crossval(photos, folds, nets, [0.0, 0.5, 4.0], method="ctx+cnn-dcsi+msee",
+                                 params=DetectParams(ctx_work_width=64, ctx_weight=1.0))
+    assert len(w) == 12 and sorted(w["weight"].unique()) == [0.0, 0.5, 4.0]
+    assert w.set_index("image_id")["fold"].to_dict() == {"p0": 0, "p1": 0, "p2": 1, "p3": 1}
+    by = w.groupby("weight")["error_full"].mean()
+    assert by[0.0] < 1.5 and by[4.0] > 10    # the edges alone, the network's split alone
+    for wt in (0.0, 4.0):   # each weight's path is the crossval's full-width path at that weight
+        recs, _ = crossval.crossval(photos, folds, params, method="ctx+cnn-dcsi+msee",
+                                    params=DetectParams(ctx_work_width=64, ctx_weight=wt), nets=nets)
+        assert np.allclose(recs.sort_values("image_id")["error_full"],
+                           w[w["weight"] == wt].sort_values("image_id")["error_full"])
+    with pytest.raises(ValueError, match="no network for fold"):
+        crossval.weight_crossval(photos, folds, {0: nets[0]}, [0.5], method="ctx+cnn-dcsi+msee")
+    with pytest.raises(ValueError, match="weights"):
+        crossval.weight_crossval(photos, folds, nets, [], method="ctx+cnn-dcsi+msee")

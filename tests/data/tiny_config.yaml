@@ -43,4 +43,5 @@ context:
   datasets: [alps, web]
   n_folds: 2
   failure_examples: 2
+  weight_grid: [0.25, 0.5]
   train: {steps: 10, batch_size: 2, crop: [48, 96], work_width: 128, widths: [4, 8, 8, 8, 8]}
