@@ -424,6 +424,7 @@ properties:
           steps: {type: integer, minimum: 1}
           learning_rate: {type: number, exclusiveMinimum: 0}
           weight_decay: {type: number, minimum: 0}
+          precision: {enum: [float32, bfloat16], description: "forward pass of the training under CPU bfloat16 autocast (weights stay float32)"}
   # section: verify
   verify:
     type: object

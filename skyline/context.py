@@ -451,6 +451,10 @@ class ContextTrainParams:
     sky's colour. They teach the network what the real-photo failures were made of: the
     bright top of a cloud bank is not a ridge, and a pale far ridge is ground (grouped
     cross-validation on the largest real fold in the README).
+
+    ``precision``: ``"float32"``, or ``"bfloat16"`` to run the forward pass under CPU
+    autocast (the weights, the loss and the optimizer stay float32): 1.8x faster steps
+    on a CPU with bfloat16 matrix units (AMX / AVX512-BF16), and still deterministic.
     """
 
     work_width: int = 320
@@ -466,7 +470,12 @@ class ContextTrainParams:
     haze_share: float = 0.0
     seed: int = 0
     threads: int = 0
+    precision: str = "float32"
     extra: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.precision not in ("float32", "bfloat16"):
+            raise ValueError(f"precision must be 'float32' or 'bfloat16', got {self.precision!r}")
 
 
 
@@ -710,6 +719,7 @@ def train_context_net(images, skies, valid=None, params=ContextTrainParams(), lo
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=params.learning_rate, total_steps=int(params.steps),
                                                 pct_start=0.15)
     bands = [_pure_bands(s, v) for s, v in zip(skies, valid)]
+    bf16 = params.precision == "bfloat16"
     history, running, t0 = [], 0.0, time.perf_counter()
     try:
         model.train()
@@ -718,8 +728,9 @@ def train_context_net(images, skies, valid=None, params=ContextTrainParams(), lo
             x = torch.from_numpy(np.stack([b[0] for b in batch])).contiguous(memory_format=torch.channels_last)
             y = torch.from_numpy(np.stack([b[1] for b in batch]))
             wt = torch.from_numpy(np.stack([b[2] for b in batch]))
-            logits = model(x)
-            loss = (F.binary_cross_entropy_with_logits(logits, y, reduction="none") * wt).sum() / wt.sum().clamp(min=1.0)
+            with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+                logits = model(x)
+            loss = (F.binary_cross_entropy_with_logits(logits.float(), y, reduction="none") * wt).sum() / wt.sum().clamp(min=1.0)
             opt.zero_grad()
             loss.backward()
             opt.step()

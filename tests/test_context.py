@@ -179,6 +179,27 @@ def test_training_learns_and_round_trips(tmp_path):
     assert res.verdict == "horizon" and np.nanmean(np.abs(res.rows - rows)) < 2.0
 
 
+def test_bfloat16_training_learns_deterministically_and_keeps_float32_weights():
+    imgs, skies = zip(*[_scene(seed=s)[:2] for s in range(4)])
+    params = C.ContextTrainParams(work_width=96, crop=(48, 64), batch_size=4, steps=200, widths=(4, 8, 8, 8, 8),
+                                  threads=1, learning_rate=1e-2, precision="bfloat16")
+    model, hist = C.train_context_net(imgs, skies, params=params)
+    assert hist[-1]["loss"] < hist[0]["loss"]
+    assert all(t.dtype == torch.float32 for t in model.state_dict().values() if t.is_floating_point())
+    img, sky, _ = _scene(seed=9)
+    p = C.sky_probability(img, model, work_width=96)
+    assert ((p > 0.5) == sky).mean() > 0.9
+    short = C.ContextTrainParams(**{**params.__dict__, "steps": 10})
+    one, _ = C.train_context_net(imgs, skies, params=short)
+    two, _ = C.train_context_net(imgs, skies, params=short)
+    f32, _ = C.train_context_net(imgs, skies, params=C.ContextTrainParams(**{**short.__dict__, "precision": "float32"}))
+    q = C.sky_probability(img, one, 96)
+    np.testing.assert_array_equal(C.sky_probability(img, two, 96), q)
+    assert not np.array_equal(C.sky_probability(img, f32, 96), q)     # the precision is used
+    with pytest.raises(ValueError, match="precision"):
+        C.ContextTrainParams(precision="float16")
+
+
 def test_load_rejects_other_files(tmp_path):
     bad = tmp_path / "x.pt"
     bad.write_bytes(b"not a torch file")
