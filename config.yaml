@@ -357,6 +357,10 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
     steps: 4000         # largest fold: 2000 -> 4000 steps, mean 9.1 -> 8.6 px, < 5 px 67 -> 73 %
     learning_rate: 0.004
     weight_decay: 0.0001
+    precision: float32  # bfloat16: the forward pass under CPU autocast, 1.6-1.8x faster trainings on
+                        #   AMX CPUs. Measured on folds 0 and 3 (67 photos): < 5 px 73 / 60 % against
+                        #   77 / 60 %, mean 8.8 / 8.9 px against 7.2 / 7.1 px (a few hard photos
+                        #   flip, within the run-to-run spread, but worse on both): not the default
 
 # section: verify
 verify:                 # verification, no-horizon and partial horizons (thesis 4.5.7, 5)
