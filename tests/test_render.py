@@ -129,6 +129,25 @@ def test_voids_and_inputs_unchanged():
         render.panorama(z, tr, (0, 0, 0), interpolation="cubic")
 
 
+@pytest.mark.parametrize("method", ["exact", "sampled"])
+def test_a_window_of_a_larger_grid_gives_the_panorama_of_its_copy(method):
+    # a strided view (a DEM window, every other row) must give the same bytes as the same
+    # values in a fresh C-ordered grid, and the view's parent stays unchanged
+    z, tr = _cone_grid(spacing=100.0)
+    z[40:50, 60:70] = np.nan
+    parent = np.vstack([z, z[:1]]).repeat(2, axis=0)
+    window = parent[0:-2:2]
+    assert not window.flags.c_contiguous and np.array_equal(window, z, equal_nan=True)
+    before = parent.copy()
+    eye = (300.0, -700.0, 250.0)
+    a = render.panorama(window, tr, eye, n_azimuths=360, method=method)
+    b = render.panorama(np.array(z), tr, eye, n_azimuths=360, method=method)
+    assert a.elevation_deg.tobytes() == b.elevation_deg.tobytes()
+    assert a.distance_m.tobytes() == b.distance_m.tobytes()
+    assert np.array_equal(parent, before, equal_nan=True)
+    assert np.isfinite(a.elevation_deg).all()
+
+
 def test_horizon_elevation_interpolates_and_wraps():
     az = np.arange(4) * 90.0
     pano = render.Panorama(az, np.array([0.0, 1.0, 2.0, 3.0]), np.ones(4), (0, 0, 0))

@@ -115,7 +115,10 @@ def grid_of(dem):
 
 
 def _check_grid(elevation, transform):
-    elevation = np.asarray(elevation, dtype=np.float64)
+    # C order always: a window of a larger DEM (a strided view) would otherwise compile a
+    # second ('A' layout) copy of each march kernel, about 3 CPU s each on a cold cache, for
+    # the same values (the two layouts give the same bytes)
+    elevation = np.ascontiguousarray(elevation, dtype=np.float64)
     if elevation.ndim != 2 or min(elevation.shape) < 2:
         raise ValueError(f"elevation must be a 2-D grid of at least 2x2, got {elevation.shape}")
     x0, dx, y0, dy = (float(v) for v in transform)
