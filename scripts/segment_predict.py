@@ -16,9 +16,9 @@ import time
 import numpy as np
 import pandas as pd
 
-from skyline.errors import BadInputError
 from skyline.data.image import load_image
-from skyline.data.io import read_manifest, split_timings, write_paths, write_rasters, write_timings
+from skyline.data.io import (load_skops, read_manifest, split_timings, write_paths, write_rasters,
+                              write_timings)
 from skyline.segment.predict import NETWORKS, segment_sky
 from skyline.workflow import script_logging, threads
 
@@ -28,19 +28,14 @@ ALE_TRUSTED = ["sklearn.tree._tree.Tree"]
 
 def _load(method, model_path, n_threads):
     """The method's model and the width it works at."""
-    # skops (scikit-learn) and torch take about 3.5 and 2 CPU seconds to import, more
+    # skops (scikit-learn) and torch take about 2.3 and 1.5 CPU seconds to import, more
     # than a tiny data set takes to segment: only what the method needs
     if method == "dcsi":
         from skyline.edgeless.dcsi import load_model
 
         return load_model(model_path)[0], None
     if method == "ale":
-        import skops.io as sio
-
-        untrusted = set(sio.get_untrusted_types(file=model_path)) - set(ALE_TRUSTED)
-        if untrusted:
-            raise BadInputError(model_path, f"unexpected types in the model file: {sorted(untrusted)}")
-        return sio.load(model_path, trusted=ALE_TRUSTED), None
+        return load_skops(model_path, ALE_TRUSTED), None
     if method in NETWORKS:
         import torch
 

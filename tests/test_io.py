@@ -128,11 +128,32 @@ def test_split_timings_moves_wall_clock_columns_out(tmp_path):
     pd.testing.assert_frame_equal(read_table(tmp_path / "t.parquet"), timings)
 
 
-def test_skops_bytes_are_the_same_for_the_same_model():
+# one ExtraTreesClassifier written by skops_bytes and read back by load_skops, in a fresh
+# process: the bytes it writes, and whether torch got imported
+_SKOPS_CHILD = """
+import sys
+import numpy as np
+from sklearn.ensemble import ExtraTreesClassifier
+from skyline.data.io import load_skops, skops_bytes
+x = np.random.default_rng(0).normal(size=(100, 3))
+clf = ExtraTreesClassifier(n_estimators=3, random_state=0).fit(x, x[:, 0] > 0)
+with open(sys.argv[1], "wb") as fh:
+    fh.write(skops_bytes(clf))
+back = load_skops(sys.argv[1], ["sklearn.tree._tree.Tree"])
+assert np.array_equal(back.predict_proba(x), clf.predict_proba(x))
+print("torch imported" if "torch" in sys.modules else "no torch")
+"""
+
+
+def test_skops_bytes_are_the_same_for_the_same_model(tmp_path):
+    import subprocess
+    import sys
+
     import skops.io as sio
     from sklearn.ensemble import ExtraTreesClassifier
 
-    from skyline.data.io import skops_bytes
+    from skyline.data.io import load_skops, skops_bytes
+    from skyline.errors import BadInputError
 
     x = np.random.default_rng(0).normal(size=(100, 3))
     y = x[:, 0] > 0
@@ -140,8 +161,18 @@ def test_skops_bytes_are_the_same_for_the_same_model():
     assert sio.dumps(a) != sio.dumps(b)  # skops names arrays by id(): why skops_bytes exists
     data = skops_bytes(a)
     assert data == skops_bytes(b)
-    back = sio.loads(data, trusted=sio.get_untrusted_types(data=data))
+    # the same model written in a process that never imports torch (the ALE jobs): the
+    # same bytes, read back by load_skops to the same probabilities
+    child = tmp_path / "child.skops"
+    out = subprocess.run([sys.executable, "-c", _SKOPS_CHILD, str(child)], capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.split() == ["no", "torch"]
+    assert child.read_bytes() == data
+    back = load_skops(child, ["sklearn.tree._tree.Tree"])
     np.testing.assert_array_equal(back.predict_proba(x), a.predict_proba(x))
+    with pytest.raises(BadInputError, match="unexpected types"):
+        load_skops(child, [])
 
 
 def test_table_round_trip_and_meta(tmp_path):

@@ -51,8 +51,10 @@ Timings (``results/benchmarks/...parquet``): wall-clock columns (:data:`TIMING_C
 from __future__ import annotations
 
 import contextlib
+import importlib.abc
 import json
 import os
+import sys
 import tempfile
 from pathlib import Path
 
@@ -62,7 +64,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from skyline.errors import SchemaError
+from skyline.errors import BadInputError, SchemaError
 
 __all__ = [
     "atomic_path",
@@ -92,6 +94,7 @@ __all__ = [
     "state_dict_to_bytes",
     "state_dict_from_bytes",
     "skops_bytes",
+    "load_skops",
 ]
 
 _NAN_CODE = 65535
@@ -284,6 +287,71 @@ def state_dict_from_bytes(data):
 
 
 # --------------------------------------------------------------------------- skops models
+class _SkipTorchAdapter(importlib.abc.MetaPathFinder):
+    """Refuses the import of scikit-learn's vendored torch adapter (and nothing else)."""
+
+    name = "sklearn.externals.array_api_compat.torch"
+
+    def find_spec(self, fullname, path=None, target=None):
+        if fullname == self.name:
+            raise ImportError(f"{fullname}: not imported while skops lists the sklearn types")
+        return None
+
+
+def _skops_io():
+    """``skops.io``, imported without importing torch.
+
+    On import, ``skops.io`` lists every scikit-learn estimator (``all_estimators``), which
+    walks all of sklearn's packages, the vendored array-API adapter for torch among them:
+    that imports torch (about 0.8 of the 3 CPU seconds the import takes) in jobs that have
+    no use for it (the ALE rules). The walk skips a package that fails to import, and
+    the adapter holds no estimator, so skops lists the same types and writes and reads
+    the same files; the adapter imports as usual if anything asks for it later.
+    """
+    if "skops.io" in sys.modules or "torch" in sys.modules:
+        import skops.io as sio
+
+        return sio
+    finder = _SkipTorchAdapter()
+    sys.meta_path.insert(0, finder)
+    try:
+        import skops.io as sio
+    finally:
+        sys.meta_path.remove(finder)
+    return sio
+
+
+def load_skops(path, trusted):
+    """The scikit-learn object in the ``skops`` file ``path``, refusing unexpected types.
+
+    The file is the one :func:`skops_bytes` writes (the ALE pixel classifier, thesis
+    6.2.2). ``skops`` is imported without torch (:func:`_skops_io`).
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.skops`` file.
+    trusted : sequence of str
+        The non-default type names the file may hold (for an ExtraTreesClassifier
+        ``["sklearn.tree._tree.Tree"]``).
+
+    Returns
+    -------
+    object
+        The fitted estimator.
+
+    Raises
+    ------
+    BadInputError
+        When the file holds a type outside the defaults and ``trusted``.
+    """
+    sio = _skops_io()
+    untrusted = set(sio.get_untrusted_types(file=path)) - set(trusted)
+    if untrusted:
+        raise BadInputError(path, f"unexpected types in the model file: {sorted(untrusted)}")
+    return sio.load(path, trusted=list(trusted))
+
+
 def skops_bytes(obj):
     """A ``skops`` file (bytes) of the scikit-learn object ``obj`` that is the same for
     the same model in any run.
@@ -306,8 +374,7 @@ def skops_bytes(obj):
     import io as _io
     import zipfile
 
-    import skops.io as sio
-
+    sio = _skops_io()
     raw = zipfile.ZipFile(_io.BytesIO(sio.dumps(obj)))
     schema = json.loads(raw.read("schema.json"))
     ids, files = {}, {}
