@@ -1,5 +1,7 @@
 """Configuration loading and validation against ``config.schema.yaml`` (JSON Schema 2020-12)."""
 
+import copy
+import functools
 from pathlib import Path
 
 import jsonschema
@@ -55,10 +57,8 @@ def validate_config(config, schema_path):
         With every problem, one line each naming its key (for example ``config key
         'edges.sigma': -1 is less than the minimum of 0``).
     """
-    schema = yaml.safe_load(Path(schema_path).read_text())
-    validator_cls = jsonschema.validators.validator_for(schema)
-    validator_cls.check_schema(schema)
-    validator = validator_cls(schema)
+    path = Path(schema_path)
+    schema, validator = _schema_validator(str(path.resolve()), path.stat().st_mtime_ns)
     errors = sorted(validator.iter_errors(config), key=lambda e: list(map(str, e.absolute_path)))
     messages = [_describe(e, config) for e in errors]
     if not messages:
@@ -136,12 +136,26 @@ def cross_field_problems(config):
     return out
 
 
+@functools.lru_cache(maxsize=4)
+def _schema_validator(path, mtime_ns):
+    """The schema at ``path`` (as of ``mtime_ns``), checked, and its validator.
+
+    Read once per process: the checks of the schema itself and the pure-Python YAML parser
+    took 0.2 CPU s a call, and the tests and the CLI validate many configs.
+    """
+    schema = yaml.load(Path(path).read_text(), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+    validator_cls = jsonschema.validators.validator_for(schema)
+    validator_cls.check_schema(schema)
+    return schema, validator_cls(schema)
+
+
 def _fill_defaults(instance, schema):
     if not isinstance(instance, dict) or not isinstance(schema, dict):
         return
     for key, sub in schema.get("properties", {}).items():
         if key not in instance and isinstance(sub, dict) and "default" in sub:
-            instance[key] = sub["default"]
+            # a copy: the schema is shared by every config validated in this process
+            instance[key] = copy.deepcopy(sub["default"])
         if key in instance:
             if isinstance(instance[key], dict):
                 _fill_defaults(instance[key], sub)

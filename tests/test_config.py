@@ -1,4 +1,5 @@
 import copy
+import os
 
 import pytest
 import yaml
@@ -83,3 +84,22 @@ def test_merge_config_merges_mappings_and_replaces_the_rest():
     assert merged == {"seed": 0, "edges": {"sigma": 2.0, "high_max": 0.9}, "datasets": [{"name": "c"}],
                       "new": {"x": 1}}
     assert base["edges"] == {"sigma": 1.0, "high_max": 0.9} and len(base["datasets"]) == 2  # inputs kept
+
+
+def test_schema_read_once_defaults_copied_and_an_edited_schema_read_again(tmp_path):
+    # the schema is cached per process (by path and mtime): a default filled into one config
+    # is that config's own object, and an edited schema file is read again
+    schema = {"$schema": "https://json-schema.org/draft/2020-12/schema", "type": "object",
+              "properties": {"datasets": {"type": "array"},
+                             "sizes": {"type": "array", "default": [1, 2]}}}
+    path = tmp_path / "schema.yaml"
+    path.write_text(yaml.safe_dump(schema))
+    first = validate_config({"datasets": []}, path)
+    first["sizes"].append(3)
+    assert validate_config({"datasets": []}, path)["sizes"] == [1, 2]
+    schema["properties"]["sizes"]["default"] = [5]
+    path.write_text(yaml.safe_dump(schema))
+    os.utime(path, ns=(path.stat().st_atime_ns, path.stat().st_mtime_ns + 10**9))
+    assert validate_config({"datasets": []}, path)["sizes"] == [5]
+    with pytest.raises(ConfigError, match="'sizes'"):
+        validate_config({"datasets": [], "sizes": "x"}, path)
