@@ -42,7 +42,11 @@ def _start(name):
         photos, workdir = base / "photos", base / "collection"
         names = wr.write_collection_photos(photos)
         workdir.mkdir()
-        run = wr.BackgroundRun(wr.collection_command(workdir, photos), workdir, (workdir, photos, names))
+        # one job at a time: on a cold numba cache (a fresh clone) two shards side by side
+        # would each compile the detection kernels (about 3 CPU s), and the run has the
+        # time while the tiny runs go on
+        run = wr.BackgroundRun(wr.collection_command(workdir, photos, cores=1), workdir,
+                               (workdir, photos, names))
     else:
         workdir = base / name
         tiny = wr.write_tiny_config(workdir)

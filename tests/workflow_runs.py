@@ -46,10 +46,10 @@ def tiny_command(workdir, *args):
             "--cores", "2", *JOB_THREADS, "--quiet", "rules", *args]
 
 
-def collection_command(workdir, photos, *args):
+def collection_command(workdir, photos, *args, cores=2):
     """``snakemake detect_collection`` on the photos folder ``photos``, in ``workdir``."""
     return [str(SNAKEMAKE), "detect_collection", "-s", str(REPO / "Snakefile"), "-d", str(workdir),
-            "--configfile", str(REPO / "config.yaml"), "--cores", "2", *JOB_THREADS, "--quiet",
+            "--configfile", str(REPO / "config.yaml"), "--cores", str(cores), *JOB_THREADS, "--quiet",
             "rules", "--config", f"collection={photos}", f"collection_shard={COLLECTION_SHARD}", *args]
 
 
