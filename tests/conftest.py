@@ -1,7 +1,8 @@
 """Shared fixtures. Tests that need the real photos take ``shared_data`` and skip without it.
 
 The workflow runs (``tiny_run``, ``tiny_run_again``, ``collection_run``) start in the
-background as soon as the tests are collected, and only when a collected test uses them:
+background as soon as the tests are collected, and only when a collected test uses them
+(for the whole suite, ``make test``, before collecting):
 they take most of the suite's CPU time, and running them beside the single-threaded
 library tests keeps both cores busy (tests/workflow_runs.py).
 """
@@ -59,6 +60,23 @@ def _start(name):
         run = wr.BackgroundRun(wr.tiny_command(workdir), workdir, workdir, after=after, first=first)
     _RUNS[name] = run
     return run
+
+
+def _whole_suite(config):
+    """Whether this session is the whole suite (``make test``: no paths, no selection)."""
+    opt = config.option
+    selected = (opt.markexpr or opt.keyword or opt.deselect or opt.collectonly
+                or getattr(opt, "lf", False))  # --lf: only with the cache plugin
+    return (config.args_source == pytest.Config.ArgsSource.TESTPATHS and not selected
+            and not os.environ.get("PYTEST_XDIST_WORKER"))
+
+
+def pytest_sessionstart(session):
+    # The whole suite needs every run: start them before collecting, which takes about
+    # 7 s of one core (importing every test module) while the other would wait.
+    if _whole_suite(session.config):
+        for name in _RUN_ORDER:
+            _start(name)
 
 
 def pytest_collection_finish(session):
