@@ -407,6 +407,7 @@ properties:
       confident: {type: [number, "null"], minimum: 0.5, exclusiveMaximum: 1, description: "network probability of confident sky (1 - it: ground) for a column to hold a skyline; null = 0.5 level"}
       min_run: {type: number, minimum: 0, maximum: 1}
       evidence_nats: {type: [number, "null"], exclusiveMinimum: 0, description: "fine evidence only within this many nats of the network's best split; null = whole photo"}
+      basin_nats: {type: [number, "null"], exclusiveMinimum: 0, description: "and within this many nats of the network's other local splits; null = the best split's band only"}
       baseline: {type: string}
       failure_examples: {type: integer, minimum: 1}
       train:

@@ -337,11 +337,13 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
                         #   (p <= 0.1). Largest fold: crops answered no_horizon 61 -> 91 %, no
                         #   photo lost (null: the 0.5 level, the previous rule)
   min_run: 0.05         # the extent is cut only at side runs of at least this share of the width
-  evidence_nats: 256   # the DCSI and MSEE are computed only within this many nats of the network's
-                        #   best split (skyline.context.evidence_region; null: the whole photo).
-                        #   At weight 0.25 the path may leave a wrong network's band: 128 nats
-                        #   cut the true ridge of the hazy dsc02715 out (CH1 mean 8.5 px, 256:
-                        #   7.0 px, whole photo 7.0 px; +5 % time against 128)
+  evidence_nats: 128   # the DCSI and MSEE are computed only within this many nats of the network's
+                        #   best split (skyline.context.evidence_region; null: the whole photo)
+  basin_nats: 8         # ... and within this many nats of the split cost's other local minima (the
+                        #   network's second split: with a band weight of 0.25 the path may take it).
+                        #   Real photos, grouped CV: CH1 mean 8.5 px with 128 nats alone (the hazy
+                        #   dsc02715 loses its ridge), 7.0 px with the basins, as with 256 nats or
+                        #   the whole photo; 46 % of a Web photo's pixels (256 nats: 66 %, 18 % slower)
   baseline: default     # the shipped thesis method the context method must beat to become the default
   failure_examples: 6   # photos in the gallery of the worst real failures
   train:                # SkyContextNet training (ours; from scratch on the CPU)

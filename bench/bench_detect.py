@@ -69,7 +69,9 @@ def breakdown(paths, method):
             ps = cv2.resize(small[i], (w, h), interpolation=cv2.INTER_LINEAR)
             split = _context.relative_split_cost(ps, rows_per_unit=h / small[i].shape[0])
             nats = cp.get("evidence_nats")
-            region = None if nats is None else _context.evidence_region(split, float(nats))
+            basin = cp.get("basin_nats")
+            region = None if nats is None else _context.evidence_region(
+                split, float(nats), basin_nats=None if basin is None else float(basin))
             return ps, _context.band_cost(split, tau=float(cp.get("tau", 4.0)), margin=float(cp.get("margin", 0.0))), region
 
         stages["band cost + region"] = _best(band, range(len(paths)))

@@ -310,7 +310,7 @@ def context_cost(p_sky, tau=8.0, rows_per_unit=1.0, margin=0.0):
     return band_cost(relative_split_cost(p_sky, rows_per_unit), tau, margin)
 
 
-def evidence_region(split, nats=64.0, block=64, pad=8):
+def evidence_region(split, nats=64.0, block=64, pad=8, basin_nats=None):
     """Where the fine evidence (DCSI, MSEE) is worth computing: a block-wise row hull.
 
     Far from the network's best split the band cost is saturated (1) and the thesis
@@ -320,6 +320,17 @@ def evidence_region(split, nats=64.0, block=64, pad=8):
     columns and by ``pad`` rows. Measured on the out-of-fold maps of the largest
     cross-validation fold (52 CH1 photos): 18.5 % of the pixels, mean error 8.517 px
     against 8.508 px with the full images, median 1.92 against 1.95 px.
+
+    The network's *second* split counts too (``basin_nats``, ours): rows within
+    ``basin_nats`` of the lowest split cost within ``H / 16`` rows of them (the basin of
+    a local minimum of the column's split cost), when that cost is within ``8 * nats`` of
+    the best split. A network that takes hazy foreground slopes for sky puts its best
+    split at the bottom of the photo and the true ridge in such a basin; with the band
+    weight low enough for the DCSI and the edges to win there, they must be computed
+    there. On the 111 cross-validated real photos: the CH1 mean of the full-width path
+    8.5 px with ``nats = 128`` alone, 7.0 px with ``basin_nats = 8`` (as with 256 nats or
+    the whole photo), at 36 % of a CH1 photo's pixels and 46 % of a Web photo's (256 nats:
+    49 % and 66 %).
 
     Parameters
     ----------
@@ -332,16 +343,25 @@ def evidence_region(split, nats=64.0, block=64, pad=8):
         Columns per block sharing one row span.
     pad : int
         Rows added above and below each span.
+    basin_nats : float, optional
+        Also the rows within this many nats of a local minimum of the split cost (see
+        above); None: the best split's band only.
 
     Returns
     -------
     region : ndarray of bool (H, W)
     """
+    from scipy.ndimage import minimum_filter1d
+
     split = np.asarray(split)
     H, W = split.shape
     if not np.isfinite(nats):
         return np.ones((H, W), dtype=bool)
     inside = split < float(nats)
+    if basin_nats is not None:
+        k = max(3, H // 16)
+        low = minimum_filter1d(split, size=2 * k + 1, axis=0, mode="nearest")
+        inside |= (split - low < float(basin_nats)) & (split < 8.0 * float(nats))
     region = np.zeros((H, W), dtype=bool)
     for c0 in range(0, W, int(block)):
         rows = np.flatnonzero(inside[:, c0:c0 + int(block)].any(axis=1))

@@ -394,7 +394,8 @@ DEFAULT_MAX_WORK_PIXELS = 4_000_000
 _CONTEXT_FIELDS = {"weight": "ctx_weight", "tau": "ctx_tau", "margin": "ctx_margin", "flip": "ctx_flip",
                    "work_width": "ctx_work_width", "threshold": "threshold",
                    "agreement_floor": "agreement_floor", "no_horizon_share": "no_horizon_share",
-                   "confident": "confident", "min_run": "min_run", "evidence_nats": "evidence_nats"}
+                   "confident": "confident", "min_run": "min_run", "evidence_nats": "evidence_nats",
+                   "basin_nats": "basin_nats"}
 
 
 @dataclass(frozen=True)
@@ -420,7 +421,8 @@ class DetectParams:
     ``no_horizon_share`` / ``confident`` / ``min_run``: the verdict
     (:func:`skyline.confidence.assess.assess_context`); ``evidence_nats``: the DCSI and edges
     are computed only within that many nats of the network's best split
-    (:func:`skyline.context.evidence_region`; ``math.inf``: the whole image).
+    (:func:`skyline.context.evidence_region`; ``math.inf``: the whole image);
+    ``basin_nats``: and within that many nats of the network's other local splits.
 
     Any method: ``max_work_pixels``: a photo of more pixels is detected at this many
     (:func:`working_shape`, resized with area averaging) and its rows are mapped back to
@@ -447,6 +449,7 @@ class DetectParams:
     confident: float | None = None
     min_run: float | None = None
     evidence_nats: float | None = None
+    basin_nats: float | None = None
     max_work_pixels: int | None = DEFAULT_MAX_WORK_PIXELS
 
     #: the fields that change the nodal cost scale of a thesis method
@@ -470,7 +473,7 @@ class DetectParams:
     def from_context(cls, context, **kwargs):
         """Parameters from a dict keyed like the context card's ``parameters``
         (``weight``, ``tau``, ``margin``, ``flip``, ``work_width``, ``threshold``,
-        ``agreement_floor``, ``no_horizon_share``, ``confident``, ``min_run``, ``evidence_nats``; None
+        ``agreement_floor``, ``no_horizon_share``, ``confident``, ``min_run``, ``evidence_nats``, ``basin_nats``; None
         values keep the shipped one, except ``evidence_nats: None``, the whole image),
         plus further fields as keywords.
 
@@ -739,7 +742,9 @@ def _detect_context(image, gray, method, base, model, p, params, *, edges, score
     band = _context.band_cost(split, tau=tau, margin=float(ctx["margin"] or 0.0))
     # the fine evidence only where the band leaves the decision to it (evidence_region)
     nats = ctx["evidence_nats"]
-    region = None if nats is None else _context.evidence_region(split, float(nats))
+    basin = ctx["basin_nats"]   # None in the card of a network exported before it existed
+    region = None if nats is None else _context.evidence_region(split, float(nats),
+                                                                 basin_nats=None if basin is None else float(basin))
     if region is not None and region.all():
         region = None
     if base.startswith("bnd+"):

@@ -294,3 +294,17 @@ def test_weather_augmentation_off_draws_nothing():
     out = C._augment_weather(rgb8, sky, C.ContextTrainParams(cloud_share=1.0, haze_share=1.0),
                              np.random.default_rng(7))
     assert out.dtype == np.uint8 and out.shape == rgb8.shape and not np.array_equal(out, rgb8)
+
+
+def test_evidence_region_keeps_the_basin_of_a_second_split():
+    # a column with its best split at row 70 and a second, 150 nats worse, at row 20
+    h, w = 96, 64
+    r = np.arange(h)[:, None].astype(float)
+    split = np.minimum(4.0 * np.abs(r - 70.0), 150.0 + 4.0 * np.abs(r - 20.0)) * np.ones((1, w))
+    best = C.evidence_region(split, nats=128.0, pad=0)
+    assert not best[20].any() and best[70].all()            # 128 nats: the second split is cut out
+    both = C.evidence_region(split, nats=128.0, pad=0, basin_nats=8.0)
+    assert both[20].all() and both[70].all()
+    # a basin far above the best split (beyond 8 x nats) is not evidence worth computing
+    far = np.minimum(4.0 * np.abs(r - 70.0), 2000.0 + 4.0 * np.abs(r - 20.0)) * np.ones((1, w))
+    assert not C.evidence_region(far, nats=128.0, pad=0, basin_nats=8.0)[20].any()
