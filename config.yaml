@@ -319,10 +319,11 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
   radius_m: 2000        # photos within this distance share a place group, so one fold
   n_folds: 5            # grouped cross-validation: every real-photo figure comes from it
   method: ctx+cnn-dcsi+msee   # the base cost: the shipped thesis default (4.5.5)
-  weight: 0.25          # weight of the band cost against the base cost: chosen by nested grouped CV
-                        #   over weight_grid (results/tables/table_context_weight.parquet; 4 of 5
-                        #   folds choose 0.25, one 0.3); 0.5 lets a confidently wrong network
-                        #   (haze taken for sky) override a clear ridge: CH1 mean 15.7 -> 7.0 px
+  weight: 0.25          # weight of the band cost against the base cost: chosen by grouped CV over
+                        #   weight_grid (results/tables/table_context_weight.parquet): 0.2 and 0.25
+                        #   tie (CH1 7.0 px, 74-75 % < 5 px); out of fold, each fold choosing on the
+                        #   others (three pick 0.2, two 0.1): CH1 7.7 px, 70 %. At 0.5 a confidently
+                        #   wrong network (haze taken for sky) overrides a clear ridge: CH1 15.7 px
   weight_grid: [0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5]  # band weights of the nested CV (rule context_crossval)
   tau: 8.0              # nats (network pixels) above margin at which the band cost is 1
   margin: 8.0           # nats above a column's best split that cost nothing (the DCSI and edges
