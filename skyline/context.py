@@ -345,7 +345,7 @@ def evidence_region(split, nats=64.0, block=64, pad=8, basin_nats=None):
         Rows added above and below each span.
     basin_nats : float, optional
         Also the rows within this many nats of a local minimum of the split cost (see
-        above); None: the best split's band only.
+        above; looked for in every 4th column); None: the best split's band only.
 
     Returns
     -------
@@ -359,9 +359,12 @@ def evidence_region(split, nats=64.0, block=64, pad=8, basin_nats=None):
         return np.ones((H, W), dtype=bool)
     inside = split < float(nats)
     if basin_nats is not None:
+        # every 4th column: the hull below takes the rows of a whole block, and the split
+        # of an upsampled network map varies slowly along the row (4x less work)
         k = max(3, H // 16)
-        low = minimum_filter1d(split, size=2 * k + 1, axis=0, mode="nearest")
-        inside |= (split - low < float(basin_nats)) & (split < 8.0 * float(nats))
+        sub = split[:, ::4]
+        low = minimum_filter1d(sub, size=2 * k + 1, axis=0, mode="nearest")
+        inside[:, ::4] |= (sub - low < float(basin_nats)) & (sub < 8.0 * float(nats))
     region = np.zeros((H, W), dtype=bool)
     for c0 in range(0, W, int(block)):
         rows = np.flatnonzero(inside[:, c0:c0 + int(block)].any(axis=1))
