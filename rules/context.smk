@@ -52,6 +52,8 @@ if CONTEXT_SETS:
                           caption="../report/fig_4_real_failures.rst"),
             errors=report("results/figures/fig_4_real_errors.png", category="Real photos",
                           caption="../report/fig_4_real_errors.rst"),
+            weight_figure=report("results/figures/fig_4_real_weight.png", category="Real photos",
+                                 caption="../report/fig_4_real_weight.rst"),
         params:
             datasets=CONTEXT_SETS,
             method=CONTEXT["method"],
@@ -76,7 +78,8 @@ if CONTEXT_SETS:
             "../scripts/context_crossval.py"
 
     REPORT_TABLES.extend(str_outputs(rules.context_crossval.output.table, rules.context_crossval.output.weights))
-    REPORT_FIGURES.extend(str_outputs(rules.context_crossval.output.figure, rules.context_crossval.output.errors))
+    REPORT_FIGURES.extend(str_outputs(rules.context_crossval.output.figure, rules.context_crossval.output.errors,
+                                      rules.context_crossval.output.weight_figure))
 
     # The shipped network: trained on every real photo (runs beside the cross-validation)
     rule context_net:

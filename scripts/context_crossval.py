@@ -42,6 +42,7 @@ with script_logging(snakemake) as log:
                       f"network. 'grid': every weight over all photos, and how many folds choose it; "
                       f"'nested': each fold detected at the weight with the lowest mean error (eq. 4.1) "
                       f"on the other folds' photos. The config uses weight {p.detect['weight']}.")
+    write_figure(crossval.weight_figure(weights), snakemake.output.weight_figure)
     for rec in weights[weights["dataset"] == "all"].itertuples(index=False):
         log.info("weight %s (%s): mean %.2f px, < 5 px %.0f%%, chosen by %d folds", rec.weight, rec.selection,
                  rec.mean_px, 100 * rec.share_5px, rec.folds_choosing)

@@ -26,7 +26,7 @@ from skyline import context as _context
 from skyline.data.metrics import mean_abs_error
 
 __all__ = ["crop_sky_ground", "crossval", "fold_network", "path_statistics", "fit_real_verifier", "verifier_crossval",
-           "weight_crossval", "weight_table", "summary_table", "failure_gallery", "error_figure", "choose_default", "HARM_TOLERANCE_PX"]
+           "weight_crossval", "weight_table", "weight_figure", "summary_table", "failure_gallery", "error_figure", "choose_default", "HARM_TOLERANCE_PX"]
 
 #: A photo is harmed by the confidence layer when its error with verdict and extent is
 #: worse than the full-width path's by more than this (or a true horizon is rejected).
@@ -425,6 +425,44 @@ def weight_table(records):
         rows.append(dict(selection="nested", weight=float("nan"), dataset=ds, **figures(h),
                          folds_choosing=len(chosen)))
     return pd.DataFrame.from_records(rows)
+
+
+def weight_figure(table):
+    """Figure: the out-of-fold mean error and share within 5 px of each band weight, one
+    line per data set, the nested selection's figures as dashed levels (:func:`weight_table`).
+
+    Parameters
+    ----------
+    table : DataFrame
+        :func:`weight_table`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    grid = table[table["selection"] == "grid"]
+    nested = table[table["selection"] == "nested"].set_index("dataset")
+    fig, axes = plt.subplots(1, 2, figsize=(9.5, 3.2))
+    for ds, g in grid.groupby("dataset", sort=True):
+        g = g.sort_values("weight")
+        for ax, col in zip(axes, ("mean_px", "share_5px")):
+            line, = ax.plot(g["weight"], g[col], marker="o", ms=3, label=f"{ds} ({int(g['n_images'].iloc[0])})")
+            if ds in nested.index:
+                ax.axhline(nested.loc[ds, col], color=line.get_color(), ls="--", lw=0.7)
+    axes[0].set_ylabel("mean error (px, eq. 4.1)")
+    axes[0].set_yscale("log")
+    axes[1].set_ylabel("share of photos within 5 px")
+    axes[1].set_ylim(0, 1.02)
+    for ax in axes:
+        ax.set_xlabel("band weight (context.weight)")
+        ax.grid(alpha=0.3)
+    axes[1].legend(fontsize=7, loc="lower right")
+    fig.suptitle("Band weight by grouped CV (full-width paths; dashed: each fold at the weight best on the "
+                 "other folds)", fontsize=8)
+    fig.tight_layout()
+    return fig
 
 
 def summary_table(records):

@@ -151,6 +151,11 @@ def test_weight_table_chooses_each_folds_weight_on_the_other_folds():
     assert grid.loc[0.5, "mean_px"] == pytest.approx(np.mean([1, 1, 30, 2, 0.5, 7]))
     with pytest.raises(ValueError, match="only fold"):
         crossval.weight_table(_weight_records().query("fold == 0"))
+    fig = crossval.weight_figure(t)
+    ax = fig.axes[0]
+    assert len(ax.lines) == 3 + 3          # data sets all / a / b, each with its nested level
+    (all_line,) = [ln for ln in ax.lines if ln.get_label().startswith("all")]
+    np.testing.assert_allclose(all_line.get_ydata(), grid["mean_px"].to_numpy())
 
 
 def test_weight_crossval_equals_the_crossval_full_width_path(monkeypatch):
