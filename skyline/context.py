@@ -345,7 +345,7 @@ def evidence_region(split, nats=64.0, block=64, pad=8, basin_nats=None):
         Rows added above and below each span.
     basin_nats : float, optional
         Also the rows within this many nats of a local minimum of the split cost (see
-        above; looked for in every 4th column); None: the best split's band only.
+        above; looked for in every 4th column); None or 0: the best split's band only.
 
     Returns
     -------
@@ -358,7 +358,7 @@ def evidence_region(split, nats=64.0, block=64, pad=8, basin_nats=None):
     if not np.isfinite(nats):
         return np.ones((H, W), dtype=bool)
     inside = split < float(nats)
-    if basin_nats is not None:
+    if basin_nats:
         # every 4th column: the hull below takes the rows of a whole block, and the split
         # of an upsampled network map varies slowly along the row (4x less work)
         k = max(3, H // 16)

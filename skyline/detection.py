@@ -422,7 +422,7 @@ class DetectParams:
     (:func:`skyline.confidence.assess.assess_context`); ``evidence_nats``: the DCSI and edges
     are computed only within that many nats of the network's best split
     (:func:`skyline.context.evidence_region`; ``math.inf``: the whole image);
-    ``basin_nats``: and within that many nats of the network's other local splits.
+    ``basin_nats``: and within that many nats of the network's other local splits (0: none).
 
     Any method: ``max_work_pixels``: a photo of more pixels is detected at this many
     (:func:`working_shape`, resized with area averaging) and its rows are mapped back to
@@ -474,7 +474,8 @@ class DetectParams:
         """Parameters from a dict keyed like the context card's ``parameters``
         (``weight``, ``tau``, ``margin``, ``flip``, ``work_width``, ``threshold``,
         ``agreement_floor``, ``no_horizon_share``, ``confident``, ``min_run``, ``evidence_nats``, ``basin_nats``; None
-        values keep the shipped one, except ``evidence_nats: None``, the whole image),
+        values keep the shipped one, except ``evidence_nats: None``, the whole image, and
+        ``basin_nats: None``, no basins),
         plus further fields as keywords.
 
         Parameters
@@ -500,6 +501,8 @@ class DetectParams:
         kw = {_CONTEXT_FIELDS[k]: v for k, v in context.items() if v is not None}
         if "evidence_nats" in context and context["evidence_nats"] is None:
             kw["evidence_nats"] = math.inf
+        if "basin_nats" in context and context["basin_nats"] is None:
+            kw["basin_nats"] = 0.0   # the config's null: no basins (None would take the card's)
         return cls(**kw, **kwargs)
 
 

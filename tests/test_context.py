@@ -305,6 +305,7 @@ def test_evidence_region_keeps_the_basin_of_a_second_split():
     assert not best[20].any() and best[70].all()            # 128 nats: the second split is cut out
     both = C.evidence_region(split, nats=128.0, pad=0, basin_nats=8.0)
     assert both[20].all() and both[70].all()
+    np.testing.assert_array_equal(C.evidence_region(split, nats=128.0, pad=0, basin_nats=0.0), best)
     # a basin far above the best split (beyond 8 x nats) is not evidence worth computing
     far = np.minimum(4.0 * np.abs(r - 70.0), 2000.0 + 4.0 * np.abs(r - 20.0)) * np.ones((1, w))
     assert not C.evidence_region(far, nats=128.0, pad=0, basin_nats=8.0)[20].any()

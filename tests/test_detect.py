@@ -218,6 +218,9 @@ def test_detect_params_are_one_frozen_value():
     assert params.overrides_cost() and not DetectParams(partial=False, threshold=0.9).overrides_cost()
     assert DetectParams.from_context({"weight": 0.25, "evidence_nats": None}) == DetectParams(
         ctx_weight=0.25, evidence_nats=math.inf)
+    # a null basin_nats switches the basins off instead of taking the card's value
+    assert DetectParams.from_context({"basin_nats": None}).basin_nats == 0.0
+    assert DetectParams.from_context({"basin_nats": 8}).basin_nats == 8
     with pytest.raises(ValueError, match="wieght"):
         DetectParams.from_context({"wieght": 0.25})
     with pytest.raises(ValueError, match="max_work_pixels"):
