@@ -233,26 +233,32 @@ def relative_split_cost(p_sky, rows_per_unit=1.0):
         ``(S - min_r S) / rows_per_unit`` (:func:`split_cost`), 0 at each column's most
         likely split.
     """
-    p = np.clip(np.asarray(p_sky, dtype=np.float64), _EPS, 1.0 - _EPS)
-    # the logs as split_cost takes them; the sums, the scaling and the column minimum in one
-    # compiled pass (the same additions in the same order: equal to split_cost bit for bit)
-    return _relative_split(-np.log(p), -np.log1p(-p), float(rows_per_unit))
+    p = np.array(p_sky, dtype=np.float64)   # a copy: clipped and logged in place below
+    np.clip(p, _EPS, 1.0 - _EPS, out=p)
+    log_sky = np.log(p)
+    log_ground = np.log1p(np.negative(p, out=p), out=p)
+    # the logs as split_cost takes them (negated inside: a - b equals a + (-b) exactly);
+    # the sums, the scaling and the column minimum in one compiled pass, written over
+    # log_sky (the same additions in the same order: equal to split_cost bit for bit)
+    return _relative_split(log_sky, log_ground, float(rows_per_unit))
 
 
-@numba.njit(cache=True)
-def _relative_split(ls, lg, rows_per_unit):
-    h, w = ls.shape
-    s = np.empty((h, w))
+@numba.njit(cache=True, nogil=True)
+def _relative_split(log_sky, log_ground, rows_per_unit):
+    # log_sky = log p, log_ground = log(1 - p): split_cost's ls and lg negated; the result
+    # overwrites log_sky (each cell is read before it is written)
+    h, w = log_sky.shape
+    s = log_sky
     acc = np.zeros(w)
     for r in range(h):  # sum_{i<r} ls: the running sum minus its last term, as cumsum - ls
         for j in range(w):
-            acc[j] += ls[r, j]
-            s[r, j] = acc[j] - ls[r, j]
+            acc[j] -= log_sky[r, j]
+            s[r, j] = acc[j] + log_sky[r, j]
     acc[:] = 0.0
     low = np.full(w, np.inf)
     for r in range(h - 1, -1, -1):  # + sum_{i>=r} lg, then / rows_per_unit
         for j in range(w):
-            acc[j] += lg[r, j]
+            acc[j] -= log_ground[r, j]
             v = (s[r, j] + acc[j]) / rows_per_unit
             s[r, j] = v
             if v < low[j]:
@@ -280,7 +286,9 @@ def band_cost(split, tau=8.0, margin=0.0):
     ndarray of float64 (H, W)
         In [0, 1].
     """
-    return np.clip((np.asarray(split, dtype=np.float64) - float(margin)) / float(tau), 0.0, 1.0)
+    out = np.subtract(np.asarray(split, dtype=np.float64), float(margin))   # one new array,
+    out /= float(tau)                                                     # scaled and clipped
+    return np.clip(out, 0.0, 1.0, out=out)                                # in place
 
 
 def context_cost(p_sky, tau=8.0, rows_per_unit=1.0, margin=0.0):
@@ -387,11 +395,49 @@ class ColumnEvidence:
     skyline_col: np.ndarray
 
 
-def _top_sky(sky):
-    """The pixels of ``sky`` connected (4-neighbours) to a sky pixel of the top row."""
-    n, labels = cv2.connectedComponents(sky.astype(np.uint8), connectivity=4)
-    top = np.unique(labels[0][sky[0]])
-    return np.isin(labels, top) & sky
+def _threshold(dtype, value, op):
+    """The threshold in ``dtype`` for which ``p <op> t`` equals ``p <op> value`` in float64.
+
+    A float32 map compared with the float64 ``value`` directly would be converted pixel by
+    pixel; the nearest float32 on the right side of ``value`` gives the same answer for
+    every float32 ``p`` at a quarter of the memory traffic.
+    """
+    v = np.float64(value)
+    if dtype != np.float32:
+        return v
+    t = np.float32(v)
+    if op == "gt" and np.float64(t) < v:      # p > v  <=>  p > the float32 just below v
+        return t
+    if op == "gt":                              # t >= v: p > v <=> p >= next float32 above v
+        return np.nextafter(t, np.float32(-np.inf)) if np.float64(t) > v else t
+    if op == "ge" and np.float64(t) < v:        # p >= v <=> p >= next float32 above t
+        return np.nextafter(t, np.float32(np.inf))
+    if op == "le" and np.float64(t) > v:        # p <= v <=> p <= next float32 below t
+        return np.nextafter(t, np.float32(-np.inf))
+    return t
+
+
+def _top_sky_counts(sky, k):
+    """Per column, the pixels of ``sky`` connected (4-neighbours) to a sky pixel of the top
+    row: how many lie in the first ``k[j]`` rows of column ``j``, and how many in all."""
+    n, labels = cv2.connectedComponents(sky.view(np.uint8), connectivity=4)
+    keep = np.zeros(n, dtype=np.bool_)   # by label: the components that reach the top row
+    keep[labels[0][sky[0]]] = True       # (label 0 is the background, never sky)
+    return _count_kept(labels, keep, np.asarray(k, dtype=np.int64))
+
+
+@numba.njit(cache=True, nogil=True)
+def _count_kept(labels, keep, k):
+    h, w = labels.shape
+    above = np.zeros(w, dtype=np.int64)
+    total = np.zeros(w, dtype=np.int64)
+    for i in range(h):
+        for j in range(w):
+            if keep[labels[i, j]]:
+                total[j] += 1
+                if i < k[j]:
+                    above[j] += 1
+    return above, total
 
 
 def column_evidence(p_sky, rows=None, level=0.5, share=0.97, confident=None):
@@ -431,17 +477,22 @@ def column_evidence(p_sky, rows=None, level=0.5, share=0.97, confident=None):
     -------
     ColumnEvidence
     """
-    p = np.asarray(p_sky, dtype=np.float64)
+    p = np.asarray(p_sky)
+    if p.dtype != np.float32:   # a network map is float32: compared as it is (below)
+        p = p.astype(np.float64)
     H, W = p.shape
-    sky = p > level
-    frac = sky.mean(axis=0)
+    # shares as counts / H: the same values as the means of the boolean maps, fewer passes
+    sky = p > _threshold(p.dtype, level, "gt")
+    frac = np.count_nonzero(sky, axis=0) / H
     agreement = np.full(W, np.nan)
     if rows is not None:
         r = np.asarray(rows, dtype=np.float64)
         ok = np.isfinite(r)
-        ii = np.arange(H)[:, None]
-        above = ii < np.where(ok, r, 0)[None, :]
-        agreement = np.where(ok, (_top_sky(sky) == above).mean(axis=0), np.nan)
+        # pixel i is above the path when i < r, i.e. the first ceil(r) rows of the column;
+        # agreement = (sky among them + not-sky below them) / H, from one cumulative count
+        k = np.clip(np.ceil(np.where(ok, r, 0.0)), 0, H).astype(np.int64)
+        above_sky, all_sky = _top_sky_counts(sky, k)
+        agreement = np.where(ok, (2 * above_sky + (H - k) - all_sky) / H, np.nan)
     sky_col, ground_col = frac >= share, frac <= 1.0 - share
     if confident is None:
         skyline_col = ~(sky_col | ground_col)
@@ -449,7 +500,9 @@ def column_evidence(p_sky, rows=None, level=0.5, share=0.97, confident=None):
         if not 0.5 <= float(confident) < 1.0:
             raise ValueError(f"confident must be in [0.5, 1), got {confident}")
         need = 1.0 - share
-        skyline_col = ((p >= confident).mean(axis=0) >= need) & ((p <= 1.0 - confident).mean(axis=0) >= need)
+        n_sky = np.count_nonzero(p >= _threshold(p.dtype, confident, "ge"), axis=0)
+        n_ground = np.count_nonzero(p <= _threshold(p.dtype, 1.0 - confident, "le"), axis=0)
+        skyline_col = (n_sky / H >= need) & (n_ground / H >= need)
     return ColumnEvidence(sky_col=sky_col, ground_col=ground_col, agreement=agreement, skyline_col=skyline_col)
 
 

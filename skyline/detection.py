@@ -756,7 +756,8 @@ def _detect_context(image, gray, method, base, model, p, params, *, edges, score
         cost = _fusion.boosted_cost(boundary_score(p_sky), e, float(_value(params, "boost", p, default=0.5)))
     else:
         _, cost = thesis_cost(gray, base, model, p, params, score=score, edges=edges, region=region)
-    cost = cost + weight * band
+    # cost + weight * band, in place (both are this call's own arrays)
+    cost = np.add(cost, np.multiply(band, weight, out=band), out=cost if cost.dtype == np.float64 else None)
     res = shortest_path(cost, delta=delta, link_weight=link_weight)
     # the card of a network exported before `confident` existed: the old rule (None)
     ev = _context.column_evidence(p_sky, res.rows, confident=ctx["confident"])

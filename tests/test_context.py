@@ -67,6 +67,61 @@ def test_agreement_ignores_sky_enclosed_by_the_ground():
     assert joined.agreement[40] < 1.0 and joined.agreement[39] < 1.0 and joined.agreement[5] == 1.0
 
 
+def _evidence_reference(p, rows, level=0.5, share=0.97, confident=0.9):
+    """column_evidence by its definition, in float64, pixel by pixel (no shortcuts)."""
+    from scipy.ndimage import label
+
+    p = np.asarray(p, dtype=np.float64)
+    H, W = p.shape
+    sky = p > level
+    lab, _ = label(sky, structure=[[0, 1, 0], [1, 1, 1], [0, 1, 0]])
+    top = np.isin(lab, np.unique(lab[0][sky[0]])) & sky
+    above = np.arange(H)[:, None] < np.where(np.isfinite(rows), rows, 0)[None, :]
+    agreement = np.where(np.isfinite(rows), (top == above).mean(axis=0), np.nan)
+    frac = sky.mean(axis=0)
+    need = 1 - share
+    skyline = ((p >= confident).mean(axis=0) >= need) & ((p <= 1 - confident).mean(axis=0) >= need)
+    return frac >= share, frac <= 1 - share, agreement, skyline
+
+
+def test_column_evidence_float32_map_equals_float64_definition():
+    # a float32 network map holding values on either side of the thresholds' float32
+    # neighbours: the float32 comparisons must answer as float64 ones would
+    rng = np.random.default_rng(3)
+    H, W = 50, 40
+    special = np.array([0.5, 0.9, 0.1], dtype=np.float32)
+    near = np.concatenate([special, np.nextafter(special, np.float32(0)), np.nextafter(special, np.float32(1))])
+    p = rng.choice(np.concatenate([near, rng.random(20).astype(np.float32)]), size=(H, W)).astype(np.float32)
+    p[:15] = np.maximum(p[:15], np.float32(0.9))     # sky at the top, ground at the bottom: skylines
+    p[35:] = np.minimum(p[35:], np.float32(0.1))
+    p[20:24, 5:30] = 0.95                            # a blob the ground encloses (or not, by chance)
+    rows = rng.uniform(-3, H + 3, W)
+    rows[[4, 17]] = np.nan
+    rows[6] = 12.0                                   # an integer row: i < 12 is 12 rows
+    for share in (0.97, 0.5):
+        ev = C.column_evidence(p, rows, share=share, confident=0.9)
+        ref = _evidence_reference(p, rows, share=share)
+        np.testing.assert_array_equal(ev.sky_col, ref[0])
+        np.testing.assert_array_equal(ev.ground_col, ref[1])
+        np.testing.assert_array_equal(ev.agreement, ref[2])
+        np.testing.assert_array_equal(ev.skyline_col, ref[3])
+        ev64 = C.column_evidence(p.astype(np.float64), rows, share=share, confident=0.9)
+        for a, b in zip((ev.sky_col, ev.ground_col, ev.agreement, ev.skyline_col),
+                        (ev64.sky_col, ev64.ground_col, ev64.agreement, ev64.skyline_col)):
+            np.testing.assert_array_equal(a, b)
+
+
+def test_relative_split_cost_equals_split_cost():
+    rng = np.random.default_rng(0)
+    p = rng.random((40, 30)).astype(np.float32)
+    p[0, 0], p[5, 5] = 0.0, 1.0                      # clipped at _EPS
+    s = C.split_cost(p)
+    for rpu in (1.0, 2.5):
+        rel = C.relative_split_cost(p, rows_per_unit=rpu)
+        np.testing.assert_array_equal(rel, s / rpu - (s / rpu).min(axis=0))
+    assert p.dtype == np.float32 and p[0, 0] == 0.0  # the input is not modified
+
+
 def test_follows_border():
     assert conf.follows_border(np.zeros(50), 40)
     assert conf.follows_border(np.full(50, 39.0), 40)

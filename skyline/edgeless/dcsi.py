@@ -350,14 +350,18 @@ def raw_to_score(raw, model, score_norm="minmax"):
         return _normalized(raw, model, score_norm)
     if not known.any():
         raise ValueError("no classifier output to normalize")
-    out = np.zeros(raw.shape)  # not computed (outside a region): no horizon evidence
-    out[known] = _normalized(raw[known], model, score_norm)  # only the computed pixels
+    # the computed pixels only set the min-max range; the map is then normalized whole
+    # (elementwise: the same values as normalizing the computed pixels alone) and the
+    # pixels not computed (outside a region) get 0, no horizon evidence
+    out = _normalized(raw, model, score_norm, float(np.nanmin(raw)), float(np.nanmax(raw)))
+    out[~known] = 0.0
     return out
 
 
-def _normalized(values, model, score_norm):
+def _normalized(values, model, score_norm, lo=None, hi=None):
     if score_norm == "minmax":
-        lo, hi = float(np.min(values)), float(np.max(values))
+        if lo is None:
+            lo, hi = float(np.min(values)), float(np.max(values))
         if hi - lo <= 0:
             return np.full(values.shape, 0.5)
         return (values - lo) / (hi - lo)
