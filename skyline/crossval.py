@@ -356,9 +356,7 @@ def weight_crossval(photos, folds, nets, weights, method="ctx+cnn-dcsi+msee", pa
         One row per photo and weight: ``dataset``, ``image_id``, ``group``, ``fold``,
         ``weight``, ``error_full`` (eq. 4.1 of the full-width path, no verification).
     """
-    from dataclasses import replace
-
-    from skyline.detection import DetectParams, detect
+    from skyline.detection import DetectParams, detect_band_weights
 
     base = DetectParams() if params is None else params
     weights = [float(w) for w in weights]
@@ -370,9 +368,9 @@ def weight_crossval(photos, folds, nets, weights, method="ctx+cnn-dcsi+msee", pa
         raise ValueError(f"no network for fold(s) {missing}")
     recs = []
     for p, k in zip(photos, folds):
-        for w in weights:
-            res = detect(p.image, method, replace(base, ctx_weight=w),
-                         context_model=nets[int(k)], verifier=None)
+        # the costs once per photo, the DP per weight (equal to detect at each weight)
+        dets = detect_band_weights(p.image, weights, method, base, context_model=nets[int(k)])
+        for w, res in zip(weights, dets):
             recs.append(dict(dataset=p.dataset, image_id=p.image_id, group=int(p.group), fold=int(k),
                              weight=w, error_full=float(mean_abs_error(res.rows, p.gt_rows))))
     if progress:

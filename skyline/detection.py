@@ -68,7 +68,7 @@ from skyline.confidence import partial as _partial
 from skyline.confidence import verify as _verify
 from skyline.data.image import MAX_PIXELS, check_image, load_image, to_gray
 
-__all__ = ["Detection", "DetectParams", "DEFAULT_MAX_WORK_PIXELS", "detect", "shipped_parameters", "working_shape", "parse_method", "parse_context", "default_context_model", "boundary_score", "default_model", "model_card", "METHODS",
+__all__ = ["Detection", "DetectParams", "DEFAULT_MAX_WORK_PIXELS", "detect", "detect_band_weights", "shipped_parameters", "working_shape", "parse_method", "parse_context", "default_context_model", "boundary_score", "default_model", "model_card", "METHODS",
            "MODELS_DIR", "VERIFIERS", "shipped_verifiers", "probe_image", "PROBE_POINTS"]
 
 MODELS_DIR = Path(__file__).resolve().parent / "models"
@@ -722,21 +722,26 @@ def thesis_cost(gray, method, model=None, p=None, params=None, *, score=None, ed
     return score, cost
 
 
-def _detect_context(image, gray, method, base, model, p, params, *, edges, score, context_model, verifier):
-    """:func:`detect` for a ``ctx+`` method (module docstring); ``seconds`` left 0."""
+def _context_fields(p, params):
+    """The context parameters: ``params``' fields, else the shipped card's."""
+    cp = p.get("context", {})
+    return {k: (cp.get(k) if getattr(params, f) is None else getattr(params, f)) for k, f in _CONTEXT_FIELDS.items()}
+
+
+def _context_costs(image, gray, base, model, p, params, *, edges, score, context_model):
+    """The cost stage of a ``ctx+`` method: ``(base cost, band cost, p_sky)``, all (H, W).
+
+    Everything of :func:`detect` that does not depend on the band weight: the sky
+    network, the band cost and the evidence region, the DCSI and the edges.
+    """
     import cv2
 
     from skyline import context as _context
-    from skyline.dp import shortest_path
 
-    cp = p.get("context", {})
-    ctx = {k: (cp.get(k) if getattr(params, f) is None else getattr(params, f)) for k, f in _CONTEXT_FIELDS.items()}
+    ctx = _context_fields(p, params)
     net = context_model if context_model is not None else default_context_model()[0]
     work_width = int(ctx["work_width"] if ctx["work_width"] is not None else 256)
-    weight = float(ctx["weight"] if ctx["weight"] is not None else 1.0)
     tau = float(ctx["tau"] if ctx["tau"] is not None else 4.0)
-    delta = int(_value(params, "delta", p, default=1))
-    link_weight = float(_value(params, "link_weight", p, default=0.0))
 
     H, W = gray.shape
     p_small = _context.sky_probability(image, net, work_width, full_size=False, flip=bool(ctx["flip"]))
@@ -756,9 +761,19 @@ def _detect_context(image, gray, method, base, model, p, params, *, edges, score
         cost = _fusion.boosted_cost(boundary_score(p_sky), e, float(_value(params, "boost", p, default=0.5)))
     else:
         _, cost = thesis_cost(gray, base, model, p, params, score=score, edges=edges, region=region)
-    # cost + weight * band, in place (both are this call's own arrays)
-    cost = np.add(cost, np.multiply(band, weight, out=band), out=cost if cost.dtype == np.float64 else None)
-    res = shortest_path(cost, delta=delta, link_weight=link_weight)
+    return np.asarray(cost, dtype=np.float64), band, p_sky
+
+
+def _context_path(cost, p_sky, method, p, params, *, verifier):
+    """The path stage of a ``ctx+`` method: the DP on the fused ``cost``, the verdict and
+    the extent; ``seconds`` left 0."""
+    from skyline import context as _context
+    from skyline.dp import shortest_path
+
+    ctx = _context_fields(p, params)
+    H, W = cost.shape
+    res = shortest_path(cost, delta=int(_value(params, "delta", p, default=1)),
+                        link_weight=float(_value(params, "link_weight", p, default=0.0)))
     # the card of a network exported before `confident` existed: the old rule (None)
     ev = _context.column_evidence(p_sky, res.rows, confident=ctx["confident"])
     if verifier is None:
@@ -772,3 +787,75 @@ def _detect_context(image, gray, method, base, model, p, params, *, edges, score
     return Detection(rows=rows, method=method, cost_mean=res.cost_mean, cost_std=res.cost_std,
                      total_cost=res.total_cost, start_col=a.start_col, end_col=a.end_col,
                      seconds=0.0, confidence=a.confidence, verdict=a.verdict)
+
+
+def _band_weight(p, params):
+    w = _context_fields(p, params)["weight"]
+    return float(w if w is not None else 1.0)
+
+
+def _detect_context(image, gray, method, base, model, p, params, *, edges, score, context_model, verifier):
+    """:func:`detect` for a ``ctx+`` method (module docstring); ``seconds`` left 0."""
+    cost, band, p_sky = _context_costs(image, gray, base, model, p, params, edges=edges, score=score,
+                                       context_model=context_model)
+    # cost + weight * band, in place (both are this call's own arrays)
+    cost = np.add(cost, np.multiply(band, _band_weight(p, params), out=band), out=cost)
+    return _context_path(cost, p_sky, method, p, params, verifier=verifier)
+
+
+def detect_band_weights(image, weights, method="default", params=None, *, context_model=None):
+    """Full-width detections of a ``ctx+`` method at several band weights (ours).
+
+    The same as ``detect(image, method, replace(params, ctx_weight=w),
+    context_model=context_model, verifier=None)`` for each ``w`` in ``weights``, bit for
+    bit, but the sky network, the DCSI and the edges (everything but the DP and the
+    verdict) are computed once: the band weight's grouped cross-validation
+    (:func:`skyline.crossval.weight_crossval`) runs each photo at every weight of
+    ``context.weight_grid``.
+
+    Parameters
+    ----------
+    image : ndarray or str or Path
+        The photo (:func:`detect`).
+    weights : sequence of float
+        Band weights (``DetectParams.ctx_weight``), each >= 0.
+    method : str
+        ``"default"`` (the shipped card's, a ``ctx+`` method) or a ``ctx+`` method.
+    params : DetectParams, optional
+        The other parameters (``ctx_weight`` is ignored).
+    context_model : SkyContextNet, optional
+        The sky network (default: the shipped one).
+
+    Returns
+    -------
+    list of Detection
+        One per weight, in order (no verification: ``confidence`` NaN).
+    """
+    params = DetectParams() if params is None else params
+    weights = [float(w) for w in weights]
+    if any(not w >= 0 for w in weights):
+        raise ValueError(f"band weights must be >= 0, got {weights}")
+    source = str(image) if isinstance(image, (str, Path)) else "image"
+    if isinstance(image, (str, Path)):
+        image = load_image(image, max_pixels=MAX_PIXELS)
+    image = check_image(image, source)
+    p = shipped_parameters()
+    if method == "default":
+        method = p.get("method", "svm-dcsi+canny")
+    use_ctx, base = parse_context(method)
+    if not use_ctx:
+        raise ValueError(f"band weights need a ctx+ method, got {method!r}")
+    shape = image.shape[:2]
+    small = working_shape(shape, params.max_work_pixels)
+    if small != shape:
+        import cv2
+
+        image = cv2.resize(image, (small[1], small[0]), interpolation=cv2.INTER_AREA)
+    gray = to_gray(image)
+    cost, band, p_sky = _context_costs(image, gray, base, None, p, params, edges=None, score=None,
+                                       context_model=context_model)
+    out = []
+    for w in weights:
+        det = _context_path(cost + w * band, p_sky, method, p, params, verifier=None)
+        out.append(_to_photo_size(det, small, shape) if small != shape else det)
+    return out

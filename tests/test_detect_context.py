@@ -54,3 +54,30 @@ def test_context_method_on_a_real_photo(shared_data):
     assert res.verdict == "horizon" and np.isfinite(res.rows).all()
     # a cloud on the ridge costs this photo ~5 px (the report's failure gallery shows such cases)
     assert mean_abs_error(res.rows, rec["gt_rows"]) < 10.0
+
+
+def test_band_weights_equal_detect_at_each_weight():
+    from dataclasses import asdict, replace
+
+    rng = np.random.default_rng(1)
+    h, w = 160, 320
+    rows = (70 + 20 * np.sin(np.arange(w) / 30)).round()
+    sky = np.arange(h)[:, None] < rows[None, :]
+    img = np.where(sky[..., None], [0.6, 0.7, 0.9], [0.3, 0.25, 0.2]) + rng.normal(0, 0.03, (h, w, 3))
+    img[40:55, 100:200] = [0.85, 0.85, 0.85]          # a cloud: weights move the path differently
+    img = (np.clip(img, 0, 1) * 255).astype(np.uint8)
+    method = D.context_card()["method"]
+    params = D.DetectParams(max_work_pixels=20_000)    # also through the bounded working size
+    weights = [0.0, 0.25, 3.0]
+    dets = D.detect_band_weights(img, weights, method, params)
+    assert len(dets) == len(weights)
+    for wt, det in zip(weights, dets):
+        ref = D.detect(img, method, replace(params, ctx_weight=wt), verifier=None)
+        a, b = asdict(det), asdict(ref)
+        a.pop("seconds"), b.pop("seconds")
+        np.testing.assert_array_equal(a.pop("rows"), b.pop("rows"))
+        assert a == b or all(x == y or (x != x and y != y) for x, y in zip(a.values(), b.values()))
+    with pytest.raises(ValueError, match="ctx"):
+        D.detect_band_weights(img, [0.5], "cnn-dcsi+msee")
+    with pytest.raises(ValueError, match=">= 0"):
+        D.detect_band_weights(img, [-1.0], method)
