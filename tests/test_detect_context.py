@@ -81,3 +81,38 @@ def test_band_weights_equal_detect_at_each_weight():
         D.detect_band_weights(img, [0.5], "cnn-dcsi+msee")
     with pytest.raises(ValueError, match=">= 0"):
         D.detect_band_weights(img, [-1.0], method)
+
+
+def test_edge_thread_gives_the_serial_result_and_survives_errors(monkeypatch):
+    import torch
+    from dataclasses import asdict
+
+    rng = np.random.default_rng(2)
+    h, w = 150, 300
+    rows = (60 + 15 * np.cos(np.arange(w) / 25)).round()
+    sky = np.arange(h)[:, None] < rows[None, :]
+    img = np.where(sky[..., None], [0.6, 0.7, 0.9], [0.3, 0.25, 0.2]) + rng.normal(0, 0.03, (h, w, 3))
+    img = (np.clip(img, 0, 1) * 255).astype(np.uint8)
+    method = D.context_card()["method"]
+    old = torch.get_num_threads()
+    torch.set_num_threads(2)   # the edge thread runs only beside a 2-thread torch
+    try:
+        monkeypatch.setenv("SKYLINE_EDGE_THREAD", "0")
+        serial = asdict(D.detect(img, method))
+        monkeypatch.setenv("SKYLINE_EDGE_THREAD", "1")
+        assert D._edge_worker() is not None
+        threaded = asdict(D.detect(img, method))
+        for k in serial:
+            if k != "seconds":
+                np.testing.assert_array_equal(np.asarray(threaded[k]), np.asarray(serial[k]))
+
+        class Broken(torch.nn.Module):     # fails before the evidence region exists
+            def forward(self, x):
+                raise RuntimeError("broken network")
+        with pytest.raises(RuntimeError, match="broken network"):
+            D.detect(img, method, context_model=Broken())
+        # the worker is not left waiting for that region: the next photo goes through
+        again = asdict(D.detect(img, method))
+        np.testing.assert_array_equal(again["rows"], serial["rows"])
+    finally:
+        torch.set_num_threads(old)

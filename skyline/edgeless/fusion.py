@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["boosted_score", "boosted_cost", "gradient_fused_cost", "fused_cost", "edge_map",
+__all__ = ["boosted_score", "boosted_cost", "gradient_fused_cost", "fused_cost", "edge_map", "edge_gradients",
            "gr_map", "FUSIONS"]
 
 FUSIONS = ("gr", "msee", "canny")
@@ -141,7 +141,31 @@ def fused_cost(kind, score, *, edges=None, gr=None, boost=0.5, w2=0.5):
     raise ValueError(f"fusion kind must be one of {FUSIONS}, got {kind!r}")
 
 
-def edge_map(gray, kind, params=None, region=None):
+def edge_gradients(gray, kind, params=None):
+    """The part of :func:`edge_map` that does not depend on a region (None for Canny).
+
+    Parameters
+    ----------
+    gray : ndarray (H, W)
+    kind : {"canny", "msee"}
+    params : dict, optional
+        ``{kind: keyword arguments}`` (:func:`edge_map`).
+
+    Returns
+    -------
+    tuple of ndarray or None
+        :func:`skyline.edges.msee.canny_gradients` at the MSEE's ``sigma``, for
+        :func:`edge_map`'s ``gradients``.
+    """
+    from skyline.edges import msee as edges
+
+    if kind != "msee":
+        return None
+    kw = dict((params or {}).get(kind, {}) or {})
+    return edges.canny_gradients(gray, **{k: v for k, v in kw.items() if k == "sigma"})
+
+
+def edge_map(gray, kind, params=None, region=None, gradients=None):
     """The edge map a fusion boosts: ``"canny"`` (MATLAB-style Canny, eq. 4.2) or
     ``"msee"`` (eq. 3.1, for eq. 4.3), from :mod:`skyline.edges.msee`; ``params`` holds
     keyword arguments of that function under the key ``kind``. ``region`` (bool (H, W)):
@@ -154,6 +178,8 @@ def edge_map(gray, kind, params=None, region=None):
     params : dict, optional
         ``{kind: keyword arguments}``.
     region : array_like of bool (H, W), optional
+    gradients : tuple of ndarray, optional
+        :func:`edge_gradients` of ``gray`` (MSEE only).
 
     Returns
     -------
@@ -166,7 +192,7 @@ def edge_map(gray, kind, params=None, region=None):
         e = np.asarray(edges.canny(gray, **kw), dtype=bool)
         return e if region is None else e & np.asarray(region, dtype=bool)
     if kind == "msee":
-        return np.asarray(edges.msee(gray, **kw, region=region), dtype=bool)
+        return np.asarray(edges.msee(gray, **kw, region=region, gradients=gradients), dtype=bool)
     raise ValueError(f"edge fusion kind must be 'canny' or 'msee', got {kind!r}")
 
 

@@ -41,6 +41,7 @@ __all__ = [
     "gaussian_kernels",
     "smoothed_gradient",
     "gradient_magnitude",
+    "canny_gradients",
     "local_maxima",
     "hysteresis",
     "auto_thresholds",
@@ -336,9 +337,9 @@ class CannyStack:
     dy: np.ndarray
 
 
-def canny_stack(image, sigma=2.0, region=None):
-    """Smoothing, gradients and non-maximum suppression, computed once per image for a
-    threshold sweep.
+def canny_gradients(image, sigma=2.0):
+    """Smoothed gradients and their normalized magnitude: the part of :func:`canny_stack`
+    that does not depend on a region.
 
     Parameters
     ----------
@@ -346,16 +347,36 @@ def canny_stack(image, sigma=2.0, region=None):
         Any image :func:`skyline.data.image.to_gray` takes.
     sigma : float
         The smoothing Gaussian's standard deviation (pixels).
+
+    Returns
+    -------
+    dx, dy, magnitude : ndarray of float64 (H, W)
+        :func:`smoothed_gradient` and :func:`gradient_magnitude`.
+    """
+    dx, dy = smoothed_gradient(to_gray(image), sigma)
+    return dx, dy, _magnitude(dx, dy)
+
+
+def canny_stack(image, sigma=2.0, region=None, gradients=None):
+    """Smoothing, gradients and non-maximum suppression, computed once per image for a
+    threshold sweep.
+
+    Parameters
+    ----------
+    image : ndarray (H, W) or (H, W, C)
+        Any image :func:`skyline.data.image.to_gray` takes (unused with ``gradients``).
+    sigma : float
+        The smoothing Gaussian's standard deviation (pixels).
     region : ndarray of bool (H, W), optional
         Suppression only inside it.
+    gradients : tuple of ndarray, optional
+        Precomputed :func:`canny_gradients` of ``image`` at ``sigma``.
 
     Returns
     -------
     CannyStack
     """
-    gray = to_gray(image)
-    dx, dy = smoothed_gradient(gray, sigma)
-    mag = _magnitude(dx, dy)
+    dx, dy, mag = canny_gradients(image, sigma) if gradients is None else gradients
     return CannyStack(mag, local_maxima(dx, dy, mag, region), dx, dy)
 
 
@@ -531,7 +552,8 @@ def msee_from_count(count, k=3, variant="thesis"):
     raise ValueError(f"variant must be 'thesis' or 'consecutive', got {variant!r}")
 
 
-def msee(image, sigma=2.0, k=3, highs=THESIS_HIGH_THRESHOLDS, ratio=0.4, variant="thesis", region=None):
+def msee(image, sigma=2.0, k=3, highs=THESIS_HIGH_THRESHOLDS, ratio=0.4, variant="thesis", region=None,
+         gradients=None):
     """Maximally Stable Extremal Edges of an image (thesis eq. 3.1), bool (H, W).
 
     ``region``: restrict the sweep to these pixels (:func:`canny_sweep`).
@@ -551,10 +573,14 @@ def msee(image, sigma=2.0, k=3, highs=THESIS_HIGH_THRESHOLDS, ratio=0.4, variant
     variant : {"thesis", "consecutive"}
         :func:`msee_from_count`.
     region : ndarray of bool (H, W), optional
+    gradients : tuple of ndarray, optional
+        Precomputed :func:`canny_gradients` of ``image`` at ``sigma`` (they do not depend
+        on ``region``: :mod:`skyline.detection` computes them while the sky network runs).
 
     Returns
     -------
     ndarray of bool (H, W)
         The MSEE map.
     """
-    return msee_from_count(canny_sweep(image, sigma, highs, ratio, region=region), k, variant)
+    stack = None if gradients is None else canny_stack(image, sigma, region, gradients)
+    return msee_from_count(canny_sweep(image, sigma, highs, ratio, stack=stack, region=region), k, variant)
