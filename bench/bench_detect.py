@@ -9,7 +9,7 @@ process; on a machine shared with other work the CPU time is the steadier figure
 default and of every method with the shipped models, load included; then the default
 method stage by stage as :func:`skyline.detection.detect` runs it (load, grey, sky net,
 band cost + evidence region, DCSI, edges, fusion + DP, verdict); then the fast paths of this release against their references, measured in
-the same run, as ratios. torch threads: ``OMP_NUM_THREADS`` (default 2). The target of
+the same run, as ratios; the default as a batch runs it (the next photo decoded while one is detected, :func:`skyline.data.image.read_ahead`) and without the edge thread (``SKYLINE_EDGE_THREAD=0``). torch threads: ``OMP_NUM_THREADS`` (default 2). The target of
 the default is <= 0.1 s per 519x1388 photo on 2 cores.
 """
 
@@ -31,7 +31,7 @@ from skyline.edgeless import fusion as _fusion
 from skyline.detection import (METHODS, default_context_model, default_model, detect, parse_context,
                                parse_method, shipped_parameters)
 from skyline.dp import shortest_path
-from skyline.data.image import load_image, to_gray
+from skyline.data.image import load_image, read_ahead, to_gray
 
 torch.set_num_threads(int(os.environ.get("OMP_NUM_THREADS", "2")))
 
@@ -140,6 +140,22 @@ def _score_reference(raw):
     return out
 
 
+def _evidence_reference(p_sky, rows, level=0.5, share=0.97, confident=0.9):
+    # column_evidence before: float64 map, means of boolean maps, np.isin of the top labels
+    p = np.asarray(p_sky, dtype=np.float64)
+    H, W = p.shape
+    sky = p > level
+    frac = sky.mean(axis=0)
+    n, labels = cv2.connectedComponents(sky.astype(np.uint8), connectivity=4)
+    top = np.isin(labels, np.unique(labels[0][sky[0]])) & sky
+    ok = np.isfinite(rows)
+    above = np.arange(H)[:, None] < np.where(ok, rows, 0)[None, :]
+    agreement = np.where(ok, (top == above).mean(axis=0), np.nan)
+    need = 1.0 - share
+    skyline = ((p >= confident).mean(axis=0) >= need) & ((p <= 1.0 - confident).mean(axis=0) >= need)
+    return frac >= share, frac <= 1 - share, agreement, skyline
+
+
 def _gray_reference(gray):
     return gray.astype(np.float64)  # to_gray of a float64 grey before: a copy
 
@@ -157,12 +173,16 @@ def ratios(paths):
         raw = rng.normal(size=g.shape)
         raw[~region] = np.nan
         raws.append(raw)
+    paths_rows = [np.argmin(_context.relative_split_cost(m, 5.0), axis=0).astype(np.float64) for m in maps]
     out = {
         "DCSI normalization (region)": (_best(lambda r: _dcsi.raw_to_score(r, model, "minmax"), raws),
                                         _best(_score_reference, raws)),
         "grey of a grey (view)": (_best(to_gray, grays), _best(_gray_reference, grays)),
         "split cost (fused pass)": (_best(lambda m: _context.relative_split_cost(m, 5.0), maps),
                                     _best(lambda m: _split_reference(m, 5.0), maps)),
+        "column evidence (counts)": (_best(lambda i: _context.column_evidence(maps[i], paths_rows[i], confident=0.9),
+                                           range(len(maps))),
+                                     _best(lambda i: _evidence_reference(maps[i], paths_rows[i]), range(len(maps)))),
         "gradient magnitude (fused)": (_best(lambda g: _edges.gradient_magnitude(g), grays),
                                        _best(lambda g: _magnitude_reference(*_edges.smoothed_gradient(g, 2.0)),
                                              grays)),
@@ -190,6 +210,14 @@ def main(paths):
             print(f"{method:<24} skipped: {exc}")
             continue
         print(f"{method:<24} {w:8.3f} {c:8.3f}")
+    # the default as a batch runs it (skyline detect, the collection shards: the next photo
+    # decoded while this one is detected), and without the edge thread (serial stages)
+    w, c = _best(lambda _: [detect(im) for _, im, _ in read_ahead(paths)], [0])
+    print(f"{'default, batch':<24} {w / len(paths):8.3f} {c / len(paths):8.3f}  (read_ahead: decoding overlapped)")
+    os.environ["SKYLINE_EDGE_THREAD"] = "0"
+    w, c = _best(lambda q: detect(load_image(q)), paths)
+    del os.environ["SKYLINE_EDGE_THREAD"]
+    print(f"{'default, serial':<24} {w:8.3f} {c:8.3f}  (SKYLINE_EDGE_THREAD=0: no edge thread)")
     print(f"\nbreakdown of the default ({default}), s / image:")
     print(f"  {'stage':<24} {'wall':>7} {'CPU':>7}")
     for stage, (w, c) in breakdown(paths, default).items():
