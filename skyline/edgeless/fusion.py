@@ -53,7 +53,8 @@ def boosted_score(score, edges, boost=0.5):
     score = np.asarray(score, dtype=np.float64)
     edges = np.asarray(edges, dtype=bool)
     _check_same_shape(score, edges, "edges")
-    return score + float(boost) * edges
+    out = np.multiply(edges, float(boost), dtype=np.float64)   # b E, then + S in place (the
+    return np.add(out, score, out=out)                          # same sum: IEEE + commutes)
 
 
 def boosted_cost(score, edges, boost=0.5):
@@ -73,7 +74,8 @@ def boosted_cost(score, edges, boost=0.5):
     ndarray of float64 (H, W)
         Lower = more horizon-like.
     """
-    return (1.0 + float(boost)) - boosted_score(score, edges, boost)
+    fused = boosted_score(score, edges, boost)              # a new array: subtracted in place
+    return np.subtract(1.0 + float(boost), fused, out=fused)
 
 
 def gradient_fused_cost(score, gr, w2=0.5):
