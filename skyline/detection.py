@@ -742,41 +742,30 @@ def _context_costs(image, gray, base, model, p, params, *, edges, score, context
 
     H, W = gray.shape
     fusion = base[4:] if base.startswith("bnd+") else parse_method(base)[2]
+    p_small = _context.sky_probability(image, net, work_width, full_size=False, flip=bool(ctx["flip"]))
+    # the MSEE's gradients need only the photo: a worker computes them while this thread
+    # computes the band cost and the evidence region (no torch running: no contention)
     worker = _edge_worker() if fusion == "msee" and edges is None else None
-    if worker is not None:
-        from concurrent.futures import Future
-
-        region_ready = Future()
-        edges_job = worker.submit(_edges_after, gray, fusion, p, region_ready)
-    try:
-        p_small = _context.sky_probability(image, net, work_width, full_size=False, flip=bool(ctx["flip"]))
-        p_sky = cv2.resize(p_small, (W, H), interpolation=cv2.INTER_LINEAR) if p_small.shape != (H, W) else p_small
-        split = _context.relative_split_cost(p_sky, rows_per_unit=H / p_small.shape[0])
-        band = _context.band_cost(split, tau=tau, margin=float(ctx["margin"] or 0.0))
-        # the fine evidence only where the band leaves the decision to it (evidence_region)
-        nats = ctx["evidence_nats"]
-        basin = ctx["basin_nats"]   # None in the card of a network exported before it existed
-        region = None if nats is None else _context.evidence_region(
-            split, float(nats), basin_nats=None if basin is None else float(basin))
-        if region is not None and region.all():
-            region = None
-        if worker is not None:
-            region_ready.set_result(region)   # the worker's sweep runs beside the DCSI
-        if base.startswith("bnd+"):
-            e = edges_job.result() if worker is not None else (
-                _fusion.edge_map(gray, fusion, p, region=region) if edges is None else edges)
-            cost = _fusion.boosted_cost(boundary_score(p_sky), e, float(_value(params, "boost", p, default=0.5)))
-        else:
-            if worker is not None:
-                clf = parse_method(base)[0]
-                if model is not None and (clf == "cnn") != _dcsi.is_cnn(model):
-                    raise ValueError(f"method {base!r} needs a {clf} model")
-                score = _thesis_dcsi(gray, clf, model, p, params, region) if score is None else score
-                edges = edges_job.result()
-            _, cost = thesis_cost(gray, base, model, p, params, score=score, edges=edges, region=region)
-    finally:
-        if worker is not None and not region_ready.done():
-            region_ready.cancel()   # an error before the region: the worker's job ends too
+    gradients = worker.submit(_fusion.edge_gradients, gray, fusion, p) if worker is not None else None
+    p_sky = cv2.resize(p_small, (W, H), interpolation=cv2.INTER_LINEAR) if p_small.shape != (H, W) else p_small
+    split = _context.relative_split_cost(p_sky, rows_per_unit=H / p_small.shape[0])
+    band = _context.band_cost(split, tau=tau, margin=float(ctx["margin"] or 0.0))
+    # the fine evidence only where the band leaves the decision to it (evidence_region)
+    nats = ctx["evidence_nats"]
+    basin = ctx["basin_nats"]   # None in the card of a network exported before it existed
+    region = None if nats is None else _context.evidence_region(split, float(nats),
+                                                                 basin_nats=None if basin is None else float(basin))
+    if region is not None and region.all():
+        region = None
+    if gradients is not None:
+        # the sweep here, not in the worker beside the DCSI: with torch on both cores that
+        # measured no faster (median) and 5 % more CPU (README, "Benchmarks")
+        edges = _fusion.edge_map(gray, fusion, p, region=region, gradients=gradients.result())
+    if base.startswith("bnd+"):
+        e = _fusion.edge_map(gray, fusion, p, region=region) if edges is None else edges
+        cost = _fusion.boosted_cost(boundary_score(p_sky), e, float(_value(params, "boost", p, default=0.5)))
+    else:
+        _, cost = thesis_cost(gray, base, model, p, params, score=score, edges=edges, region=region)
     return np.asarray(cost, dtype=np.float64), band, p_sky
 
 
@@ -824,8 +813,8 @@ _EDGE_WORKER = []   # the one worker thread of _edge_worker, created on first us
 def _edge_worker():
     """A thread for the edges beside the torch stages, or None.
 
-    The MSEE's gradients need only the photo and run while the sky network and the band
-    cost are computed; its sweep needs the evidence region and runs beside the DCSI. The
+    The MSEE's gradients need only the photo: they are computed while the band cost and
+    the evidence region are (serial numpy / numba work, no torch running beside it). The
     numba / OpenCV kernels release the GIL, and the results are those of the serial order
     bit for bit. Used when torch has at least 2 threads (a job given one core runs
     serially) and not switched off by ``SKYLINE_EDGE_THREAD=0``.
@@ -841,13 +830,6 @@ def _edge_worker():
 
         _EDGE_WORKER.append(ThreadPoolExecutor(max_workers=1, thread_name_prefix="skyline-edges"))
     return _EDGE_WORKER[0]
-
-
-def _edges_after(gray, fusion, p, region_ready):
-    """The worker's edge map: the gradients now, the region-restricted rest once
-    ``region_ready`` (a Future) holds the evidence region."""
-    gradients = _fusion.edge_gradients(gray, fusion, p)
-    return _fusion.edge_map(gray, fusion, p, region=region_ready.result(), gradients=gradients)
 
 
 def _detect_context(image, gray, method, base, model, p, params, *, edges, score, context_model, verifier):

@@ -106,12 +106,13 @@ def test_edge_thread_gives_the_serial_result_and_survives_errors(monkeypatch):
             if k != "seconds":
                 np.testing.assert_array_equal(np.asarray(threaded[k]), np.asarray(serial[k]))
 
-        class Broken(torch.nn.Module):     # fails before the evidence region exists
-            def forward(self, x):
-                raise RuntimeError("broken network")
-        with pytest.raises(RuntimeError, match="broken network"):
-            D.detect(img, method, context_model=Broken())
-        # the worker is not left waiting for that region: the next photo goes through
+        def broken(*args, **kwargs):      # an error in the worker reaches the caller
+            raise RuntimeError("broken gradients")
+        with monkeypatch.context() as m:
+            m.setattr(D._fusion, "edge_gradients", broken)
+            with pytest.raises(RuntimeError, match="broken gradients"):
+                D.detect(img, method)
+        # and the worker goes on with the next photo
         again = asdict(D.detect(img, method))
         np.testing.assert_array_equal(again["rows"], serial["rows"])
     finally:
