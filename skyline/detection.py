@@ -807,7 +807,7 @@ def _thesis_dcsi(gray, clf, model, p, params, region):
     return _dcsi.dcsi(gray, model, norm, region=region)
 
 
-_EDGE_WORKER = []   # the one worker thread of _edge_worker, created on first use
+_EDGE_WORKER = {}   # process id -> the one worker thread of _edge_worker, created on first use
 
 
 def _edge_worker():
@@ -825,11 +825,15 @@ def _edge_worker():
 
     if os.environ.get("SKYLINE_EDGE_THREAD", "1") == "0" or torch.get_num_threads() < 2:
         return None
-    if not _EDGE_WORKER:
+    pid = os.getpid()
+    if pid not in _EDGE_WORKER:
+        # per process: a forked child (multiprocessing) inherits the executor but not its
+        # thread, and would wait for it forever
         from concurrent.futures import ThreadPoolExecutor
 
-        _EDGE_WORKER.append(ThreadPoolExecutor(max_workers=1, thread_name_prefix="skyline-edges"))
-    return _EDGE_WORKER[0]
+        _EDGE_WORKER.clear()
+        _EDGE_WORKER[pid] = ThreadPoolExecutor(max_workers=1, thread_name_prefix="skyline-edges")
+    return _EDGE_WORKER[pid]
 
 
 def _detect_context(image, gray, method, base, model, p, params, *, edges, score, context_model, verifier):

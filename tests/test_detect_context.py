@@ -117,3 +117,24 @@ def test_edge_thread_gives_the_serial_result_and_survives_errors(monkeypatch):
         np.testing.assert_array_equal(again["rows"], serial["rows"])
     finally:
         torch.set_num_threads(old)
+
+
+def _edge_job_in_child():
+    worker = D._edge_worker()
+    return worker.submit(sum, [3, 4]).result(timeout=20)
+
+
+def test_edge_thread_in_a_forked_child():
+    # a forked child inherits the parent's executor but not its thread: it must get its own
+    import multiprocessing
+
+    import torch
+
+    old = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        assert D._edge_worker().submit(sum, [1, 2]).result(timeout=20) == 3   # the parent's thread runs
+        with multiprocessing.get_context("fork").Pool(1) as pool:
+            assert pool.apply_async(_edge_job_in_child).get(timeout=60) == 7
+    finally:
+        torch.set_num_threads(old)
