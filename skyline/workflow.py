@@ -7,6 +7,7 @@ of Snakemake imports.
 
 import base64
 import contextlib
+import gc
 import json
 import logging
 import re
@@ -25,9 +26,16 @@ from skyline.errors import BadInputError
 def script_logging(smk):
     """Route logging and any exception of a rule's script into the rule's ``log:`` file.
 
-    Use as ``with script_logging(snakemake): ...``. The exception is re-raised so the job
-    fails (and Snakemake removes its outputs); its traceback is in the log and its
-    message on stderr, where it names the bad file or key.
+    Use as ``with script_logging(snakemake): ...``, the script's last statement. The
+    exception is re-raised so the job fails (and Snakemake removes its outputs); its
+    traceback is in the log and its message on stderr, where it names the bad file or key.
+
+    In a Snakemake job (``smk`` is Snakemake's own object, so the process is the job's and
+    ends with the script) every object alive at the end is frozen (:func:`gc.freeze`):
+    the interpreter's final garbage collections would otherwise walk every object the
+    imports made, 0.1-0.5 CPU s a job (torch 0.5, numba with a kernel 0.3, pandas 0.15;
+    26 of the 132 CPU s of the tiny config's jobs). Objects are still released as the
+    interpreter shuts down, files closed and buffers flushed as usual.
 
     Parameters
     ----------
@@ -50,6 +58,27 @@ def script_logging(smk):
     except BaseException as exc:
         logging.getLogger("skyline").error("%s failed: %s\n%s", smk.rule, exc, traceback.format_exc())
         raise
+    finally:
+        if ends_with_script(smk):
+            gc.freeze()
+
+
+def ends_with_script(smk):
+    """Whether ``smk`` is the ``snakemake`` object of a Snakemake job, whose process runs
+    the one script and ends with it (not a stand-in object of a test running a script in
+    its own process).
+
+    Parameters
+    ----------
+    smk : object
+        The ``snakemake`` object a script got.
+
+    Returns
+    -------
+    bool
+        True when ``smk`` is an instance of a Snakemake class.
+    """
+    return type(smk).__module__.partition(".")[0] == "snakemake"
 
 
 def threads(smk, default=1):

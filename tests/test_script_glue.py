@@ -1,0 +1,70 @@
+"""skyline.workflow.script_logging, the frame of every rule's script: its log file, the
+failure that names the rule, and the objects frozen at the end of a Snakemake job (so the
+job's interpreter skips walking them in its final garbage collections)."""
+
+import subprocess
+import sys
+import textwrap
+from types import SimpleNamespace
+
+import pytest
+
+from skyline.workflow import ends_with_script
+
+# A script's frame in a fresh interpreter, as in a Snakemake job: Snakemake's own object
+# (the one its `script:` preamble unpickles) or a stand-in; prints the frozen object count.
+JOB = textwrap.dedent("""
+    import gc, logging, sys
+    from snakemake.iocontainers import (InputFiles, Log, OutputFiles, Params, ResourceList,
+                                        Snakemake, Wildcards)
+    from skyline.workflow import script_logging
+
+    log, kind, fail = sys.argv[1], sys.argv[2], sys.argv[3] == "fail"
+    if kind == "snakemake":
+        smk = Snakemake(InputFiles(), OutputFiles(), Params(), Wildcards(), 1, ResourceList(),
+                        Log([log]), {}, "tiny_rule", None, ".")
+    else:
+        from types import SimpleNamespace
+        smk = SimpleNamespace(log=[log], rule="tiny_rule", threads=1)
+    try:
+        with script_logging(smk) as logger:
+            logger.info("working")
+            if fail:
+                raise ValueError("bad key 'x'")
+    finally:
+        print(gc.get_freeze_count(), flush=True)
+""")
+
+
+def _job(tmp_path, kind, fail=False):
+    log = tmp_path / f"{kind}.log"
+    out = subprocess.run([sys.executable, "-c", JOB, str(log), kind, "fail" if fail else "ok"],
+                         capture_output=True, text=True, timeout=120)
+    return out, int(out.stdout.strip().splitlines()[-1]), log.read_text()
+
+
+@pytest.mark.parametrize("fail", [False, True])
+def test_a_snakemake_job_ends_with_its_objects_frozen(tmp_path, fail):
+    out, frozen, log = _job(tmp_path, "snakemake", fail)
+    assert (out.returncode != 0) == fail
+    # every object of the imports (snakemake, logging, numpy through skyline.workflow)
+    assert frozen > 10_000
+    assert "skyline.rule.tiny_rule: working" in log
+    if fail:
+        assert "tiny_rule failed: bad key 'x'" in log and "Traceback" in log
+        assert "ValueError: bad key 'x'" in out.stderr
+
+
+def test_a_stand_in_object_freezes_nothing(tmp_path):
+    # a test running a script in its own process (tests/test_confidence.py) goes on after it
+    out, frozen, log = _job(tmp_path, "stand-in")
+    assert out.returncode == 0 and frozen == 0
+    assert "skyline.rule.tiny_rule: working" in log
+
+
+def test_ends_with_script_knows_snakemakes_object():
+    from snakemake.iocontainers import Snakemake
+
+    assert ends_with_script(Snakemake.__new__(Snakemake))
+    assert not ends_with_script(SimpleNamespace(log=[], rule="r"))
+    assert not ends_with_script(None)
