@@ -71,6 +71,9 @@ REFRACTION = 0.13
 #: Default camera height above the ground (m): a standing person's eyes.
 EYE_HEIGHT_M = 1.7
 
+#: The orientation angles of a camera pose, in the order of an orientation vector (7.1.3).
+ANGLES = ("yaw", "pitch", "roll")
+
 
 @dataclass(frozen=True)
 class Camera:
@@ -291,3 +294,20 @@ def fov_from_focal(focal_px, width):
     if not f > 0:
         raise ValueError(f"focal length must be positive, got {focal_px}")
     return float(np.degrees(2.0 * np.arctan(0.5 * float(width) / f)))
+
+
+def angle_errors(estimate, truth):
+    """Absolute yaw, pitch, roll errors, wrapped to [0, 180] degrees (Table 7.2).
+
+    Parameters
+    ----------
+    estimate, truth : array_like (..., 3)
+        Orientations (degrees).
+
+    Returns
+    -------
+    ndarray of float64 (..., 3)
+    """
+    d = np.asarray(estimate, dtype=np.float64) - np.asarray(truth, dtype=np.float64)
+    d = (d + 180.0) % 360.0 - 180.0
+    return np.abs(d)

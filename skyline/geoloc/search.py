@@ -35,7 +35,7 @@ import numpy as np
 
 from skyline.geoloc import panorama as render
 
-from skyline.geoloc.camera import EYE_HEIGHT_M, REFRACTION
+from skyline.geoloc.camera import ANGLES, EYE_HEIGHT_M, REFRACTION, angle_errors
 from skyline.edgeless.dcsi import score_to_cost
 from skyline.geoloc.dem import DEM, degree_lengths, fill_voids, ground_height, local_dem, stitch
 from skyline.dp import shortest_path
@@ -382,23 +382,6 @@ def localize_reaches(score, panos, fov_deg, prior, fitness="capped", cap_px=CAP_
                         pso=res.pso, n_evaluations=int(evals), seconds=float(seconds)), best
 
 
-def angle_errors(estimate, truth):
-    """Absolute yaw, pitch, roll errors, wrapped to [0, 180] degrees (Table 7.2).
-
-    Parameters
-    ----------
-    estimate, truth : array_like (..., 3)
-        Orientations (degrees).
-
-    Returns
-    -------
-    ndarray of float64 (..., 3)
-    """
-    d = np.asarray(estimate, dtype=np.float64) - np.asarray(truth, dtype=np.float64)
-    d = (d + 180.0) % 360.0 - 180.0
-    return np.abs(d)
-
-
 def prepared_dem(dems):
     """One void-free DEM from the tiles covering a view (thesis 7.2.1: a mountain may span
     several DEM slices): :func:`skyline.geoloc.dem.stitch` then
@@ -592,10 +575,6 @@ def gaussian_band_score(gt_rows, height, sigma=2.0):
 
 
 # --------------------------------------------------------------------------- experiment
-#: The orientation angles of the records, in the order of an orientation vector (7.1.3).
-ANGLES = ("yaw", "pitch", "roll")
-
-
 def experiment_record(score, pano, fov_deg, prior, truth, gt_rows, seed=0, **search):
     """Localize one image and measure it against its true pose (thesis 7.2.2).
 

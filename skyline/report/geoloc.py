@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from skyline import thesis
-from skyline.geoloc import search as geoloc
+from skyline.geoloc.camera import ANGLES, angle_errors
 
 __all__ = ["table_7_1", "method_is_thesis", "table_7_2", "summary_table", "experiment_tables", "ablation_table",
            "REAL_SEARCHES", "real_tables", "thesis_solutions", "spread", "figure_7_2",
@@ -98,15 +98,14 @@ def table_7_2(solutions, thresholds=(0.5, 1.0)):
     out = []
     for method, g in solutions.groupby("method", sort=False):
         ours = not method_is_thesis(method)
-        for name in geoloc.ANGLES:
+        for name in ANGLES:
             e = g[f"{name}_err"].astype(float)
             label, m, s = thesis.TABLE_7_2[name]
             rec = {"method": method, "angle": name, "thesis_angle": label,
                    "mean": float(e.mean()), "mean_thesis": np.nan if ours else m,
                    "std": float(e.std(ddof=0)), "std_thesis": np.nan if ours else s,
                    "median": float(e.median()),
-                   "prior_mean": float(geoloc.angle_errors(g[f"prior_{name}_deg"],
-                                                           g[f"true_{name}_deg"]).mean())}
+                   "prior_mean": float(angle_errors(g[f"prior_{name}_deg"], g[f"true_{name}_deg"]).mean())}
             for t in thresholds:
                 rec[f"within_{t:g}".replace(".", "_")] = float(np.mean(e <= t))
             out.append(rec)
@@ -476,7 +475,7 @@ def figure_pso_convergence(solutions):
         for _, rec in g.iterrows():
             est = np.stack([rec["history_yaw"], rec["history_pitch"], rec["history_roll"]], axis=1)
             truth = np.array([rec["true_yaw_deg"], rec["true_pitch_deg"], rec["true_roll_deg"]])
-            e = geoloc.angle_errors(est, truth).max(axis=1)
+            e = angle_errors(est, truth).max(axis=1)
             errs.append(np.pad(e, (0, length - len(e)), mode="edge"))
         E = np.array(errs)
         it = np.arange(length)
