@@ -7,6 +7,7 @@ they take most of the suite's CPU time, and running them beside the single-threa
 library tests keeps both cores busy (tests/workflow_runs.py).
 """
 
+import gc
 import os
 import shutil
 import tempfile
@@ -95,6 +96,13 @@ def pytest_sessionfinish(session, exitstatus):
         run.stop()
     for base in _BASE:
         shutil.rmtree(base, ignore_errors=True)
+
+
+def pytest_unconfigure(config):
+    # The session's process ends next: its final garbage collections would walk every
+    # object the tests' imports made (torch, scikit-learn, the whole library: 0.8 CPU s);
+    # frozen ones are skipped (as in skyline.workflow.script_logging for the jobs).
+    gc.freeze()
 
 
 @pytest.fixture(scope="session")
