@@ -43,32 +43,3 @@ def test_truncated_png_detected(tmp_path):
     p.write_bytes(p.read_bytes()[:-100])
     with pytest.raises(BadInputError, match="t.png"):
         load_image(p)
-
-
-def test_read_ahead_keeps_order_and_yields_errors(tmp_path):
-    import cv2
-
-    from skyline.data.image import read_ahead
-    from skyline.errors import BadInputError
-
-    paths = []
-    for i in range(4):
-        p = tmp_path / f"p{i}.png"
-        cv2.imwrite(str(p), np.full((40, 50, 3), 10 * i, np.uint8))
-        paths.append(p)
-    (tmp_path / "bad.png").write_bytes(b"not a png")
-    (tmp_path / "tiny.png").write_bytes(cv2.imencode(".png", np.zeros((8, 8), np.uint8))[1].tobytes())
-    order = [paths[0], tmp_path / "bad.png", paths[1], tmp_path / "missing.png", tmp_path / "tiny.png",
-             paths[2], paths[3]]
-    got = list(read_ahead(order))
-    assert [g[0] for g in got] == order
-    for path, image, error in got:
-        if path.stem.startswith("p"):
-            assert error is None and image.shape == (40, 50, 3) and image[0, 0, 0] == 10 * int(path.stem[1])
-        else:
-            assert image is None and isinstance(error, BadInputError) and str(path) in str(error)
-    # a batch stopped early: the reader is closed without waiting for the rest
-    it = read_ahead(paths)
-    next(it)
-    it.close()
-    assert list(read_ahead([])) == []

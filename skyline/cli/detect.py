@@ -266,7 +266,7 @@ def run(args):
     from skyline.edgeless.dcsi import load_model
     from skyline.detection import DEFAULT_MAX_WORK_PIXELS, DetectParams, detect
     from skyline.errors import SkylineError
-    from skyline.data.image import MAX_PIXELS, read_ahead
+    from skyline.data.image import MAX_PIXELS, check_image, load_image
 
     problems = check_outputs(args.out, args.overlay)
     if problems:
@@ -297,24 +297,18 @@ def run(args):
         # starts, which inherit the mask) it would interrupt their system calls mid-work.
         signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
         try:
-            # the next photo is decoded in a thread while this one is detected
-            photos = read_ahead(args.images, max_pixels=MAX_PIXELS)
-            try:
-                for (name, image_id), (path, image, error) in zip(bar, photos):
-                    if stop.is_set():
-                        return
-                    _one(path, image_id, image, error)
-            finally:
-                photos.close()
+            for name, image_id in bar:
+                if stop.is_set():
+                    return
+                _one(Path(name), image_id)
         except BaseException as exc:  # noqa: BLE001 - re-raised by the main thread
             crashed.append(exc)
         finally:
             done.set()
 
-    def _one(path, image_id, image, error):
+    def _one(path, image_id):
         try:
-            if error is not None:
-                raise error
+            image = check_image(load_image(path, max_pixels=MAX_PIXELS), str(path))
             det = detect(image, args.method, params, model=model)
         except (SkylineError, OSError, ValueError) as exc:
             msg = str(exc) if str(path) in str(exc) else f"{path}: {exc}"

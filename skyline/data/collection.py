@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from skyline.errors import BadInputError, ConfigError, SkylineError
-from skyline.data.image import load_image, read_ahead
+from skyline.data.image import load_image
 from skyline.data.metrics import mean_abs_error
 from skyline.data.ch1 import mask_truth
 from skyline.data.sky_mask import PHOTO_NAMES
@@ -211,12 +211,10 @@ def detect_photos(root, photos, method="default", shard="", progress=None):
 
     root = Path(root)
     records, bad = [], []
-    # the next photo is decoded in a thread while this one is detected
-    reader = read_ahead([root / photo for photo in photos])
-    for i, (photo, (path, image, error)) in enumerate(zip(photos, reader)):
+    for i, photo in enumerate(photos):
+        path = root / photo
         try:
-            if error is not None:
-                raise error
+            image = load_image(path)
             det = detect(image, method=method)
         except (SkylineError, OSError, ValueError) as exc:
             reason = exc.reason if isinstance(exc, BadInputError) else f"{type(exc).__name__}: {exc}"

@@ -132,53 +132,6 @@ def load_image(path, max_pixels=None):
     return image
 
 
-def read_ahead(paths, max_pixels=None):
-    """Read images one ahead: yields ``(path, image, error)`` for each of ``paths``.
-
-    The next file is read and decoded (:func:`load_image`, then :func:`check_image`) in a
-    thread while the caller works on the current one: a batch's decoding (about 14 ms of
-    a 519x1388 PNG) hides behind its detections. OpenCV's decoders release the GIL.
-
-    Parameters
-    ----------
-    paths : iterable of str or Path
-    max_pixels : int, optional
-        :func:`load_image`'s and :func:`check_image`'s limit (None: the default).
-
-    Yields
-    ------
-    path : Path
-    image : ndarray or None
-        None when the file could not be read.
-    error : Exception or None
-        Why it could not be read (:class:`skyline.errors.BadInputError`, ``OSError``,
-        ``ValueError``); the batch goes on.
-    """
-    from concurrent.futures import ThreadPoolExecutor
-
-    def read(path):
-        try:
-            return check_image(load_image(path, max_pixels=max_pixels), str(path),
-                               **({} if max_pixels is None else {"max_pixels": max_pixels})), None
-        except (BadInputError, OSError, ValueError) as exc:
-            return None, exc
-
-    paths = [Path(q) for q in paths]
-    if not paths:
-        return
-    pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="skyline-read")
-    try:
-        job = pool.submit(read, paths[0])
-        for i, path in enumerate(paths):
-            image, error = job.result()
-            if i + 1 < len(paths):
-                job = pool.submit(read, paths[i + 1])
-            yield path, image, error
-            image = None   # not kept alive by the generator while the caller goes on
-    finally:
-        pool.shutdown(wait=False, cancel_futures=True)
-
-
 def _looks_truncated(path, data):
     """OpenCV decodes truncated PNG/JPEG files partially without failing; check the end markers."""
     suffix = path.suffix.lower()
