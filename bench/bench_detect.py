@@ -9,7 +9,7 @@ process; on a machine shared with other work the CPU time is the steadier figure
 default and of every method with the shipped models, load included; then the default
 method stage by stage as :func:`skyline.detection.detect` runs it (load, grey, sky net,
 band cost + evidence region, DCSI, edges, fusion + DP, verdict); then the fast paths of this release against their references, measured in
-the same run, as ratios; the default as a batch runs it (the next photo decoded while one is detected, :func:`skyline.data.image.read_ahead`) and without the edge thread (``SKYLINE_EDGE_THREAD=0``). torch threads: ``OMP_NUM_THREADS`` (default 2). The target of
+the same run, as ratios; the default without the edge thread (``SKYLINE_EDGE_THREAD=0``). torch threads: ``OMP_NUM_THREADS`` (default 2). The target of
 the default is <= 0.1 s per 519x1388 photo on 2 cores.
 """
 
@@ -31,7 +31,7 @@ from skyline.edgeless import fusion as _fusion
 from skyline.detection import (METHODS, default_context_model, default_model, detect, parse_context,
                                parse_method, shipped_parameters)
 from skyline.dp import shortest_path
-from skyline.data.image import load_image, read_ahead, to_gray
+from skyline.data.image import load_image, to_gray
 
 torch.set_num_threads(int(os.environ.get("OMP_NUM_THREADS", "2")))
 
@@ -210,10 +210,7 @@ def main(paths):
             print(f"{method:<24} skipped: {exc}")
             continue
         print(f"{method:<24} {w:8.3f} {c:8.3f}")
-    # the default as a batch runs it (skyline detect, the collection shards: the next photo
-    # decoded while this one is detected), and without the edge thread (serial stages)
-    w, c = _best(lambda _: [detect(im) for _, im, _ in read_ahead(paths)], [0])
-    print(f"{'default, batch':<24} {w / len(paths):8.3f} {c / len(paths):8.3f}  (read_ahead: decoding overlapped)")
+    # the default without the edge thread (every stage in turn)
     os.environ["SKYLINE_EDGE_THREAD"] = "0"
     w, c = _best(lambda q: detect(load_image(q)), paths)
     del os.environ["SKYLINE_EDGE_THREAD"]
