@@ -399,22 +399,16 @@ def _threshold(dtype, value, op):
     """The threshold in ``dtype`` for which ``p <op> t`` equals ``p <op> value`` in float64.
 
     A float32 map compared with the float64 ``value`` directly would be converted pixel by
-    pixel; the nearest float32 on the right side of ``value`` gives the same answer for
-    every float32 ``p`` at a quarter of the memory traffic.
+    pixel. For float32 ``p``: ``p > v`` and ``p <= v`` hold exactly when they hold for the
+    largest float32 not above ``v``, ``p >= v`` for the smallest not below it.
     """
     v = np.float64(value)
     if dtype != np.float32:
         return v
     t = np.float32(v)
-    if op == "gt" and np.float64(t) < v:      # p > v  <=>  p > the float32 just below v
-        return t
-    if op == "gt":                              # t >= v: p > v <=> p >= next float32 above v
-        return np.nextafter(t, np.float32(-np.inf)) if np.float64(t) > v else t
-    if op == "ge" and np.float64(t) < v:        # p >= v <=> p >= next float32 above t
-        return np.nextafter(t, np.float32(np.inf))
-    if op == "le" and np.float64(t) > v:        # p <= v <=> p <= next float32 below t
-        return np.nextafter(t, np.float32(-np.inf))
-    return t
+    if op == "ge":
+        return t if np.float64(t) >= v else np.nextafter(t, np.float32(np.inf))
+    return t if np.float64(t) <= v else np.nextafter(t, np.float32(-np.inf))   # "gt", "le"
 
 
 def _top_sky_counts(sky, k):

@@ -589,11 +589,7 @@ def detect(image, method="default", params=None, *, model=None, context_model=No
     params = DetectParams() if params is None else params
     if not isinstance(params, DetectParams):
         raise TypeError(f"params must be a DetectParams, got {type(params).__name__}")
-    # refuse what is no photo before any work (skyline.data.image.check_image: shape, dtype, size)
-    source = str(image) if isinstance(image, (str, Path)) else "image"
-    if isinstance(image, (str, Path)):
-        image = load_image(image, max_pixels=MAX_PIXELS)
-    image = check_image(image, source)
+    image, source = _checked_photo(image)
     t0 = time.perf_counter()
     p = shipped_parameters()
     if method == "default":
@@ -608,9 +604,7 @@ def detect(image, method="default", params=None, *, model=None, context_model=No
             raise ValueError(f"{source}: score / edges / gr are given at {shape[0]}x{shape[1]}, but the photo is "
                              f"detected at {small[0]}x{small[1]} (max_work_pixels={params.max_work_pixels}); "
                              "pass params=DetectParams(max_work_pixels=None)")
-        import cv2
-
-        image = cv2.resize(image, (small[1], small[0]), interpolation=cv2.INTER_AREA)
+        image = _to_work_size(image, small)
     gray = to_gray(image)  # the one grey conversion of the call: every stage takes it
     if use_ctx:
         det = _detect_context(image, gray, method, base, model, p, params, edges=edges, score=score,
@@ -620,6 +614,24 @@ def detect(image, method="default", params=None, *, model=None, context_model=No
     if small != shape:
         det = _to_photo_size(det, small, shape)
     return replace(det, seconds=time.perf_counter() - t0)
+
+
+def _checked_photo(image):
+    """``(image, source)``: the photo read if a path, refused if it is no photo before any
+    work (:func:`skyline.data.image.check_image`: shape, dtype, size)."""
+    source = str(image) if isinstance(image, (str, Path)) else "image"
+    if isinstance(image, (str, Path)):
+        image = load_image(image, max_pixels=MAX_PIXELS)
+    return check_image(image, source), source
+
+
+def _to_work_size(image, small):
+    """The photo area-averaged to the working size ``small`` (:func:`working_shape`)."""
+    if image.shape[:2] == tuple(small):
+        return image
+    import cv2
+
+    return cv2.resize(image, (small[1], small[0]), interpolation=cv2.INTER_AREA)
 
 
 def _value(params, name, p, key=None, default=None):
@@ -877,10 +889,7 @@ def detect_band_weights(image, weights, method="default", params=None, *, contex
     weights = [float(w) for w in weights]
     if any(not w >= 0 for w in weights):
         raise ValueError(f"band weights must be >= 0, got {weights}")
-    source = str(image) if isinstance(image, (str, Path)) else "image"
-    if isinstance(image, (str, Path)):
-        image = load_image(image, max_pixels=MAX_PIXELS)
-    image = check_image(image, source)
+    image, _ = _checked_photo(image)
     p = shipped_parameters()
     if method == "default":
         method = p.get("method", "svm-dcsi+canny")
@@ -889,10 +898,7 @@ def detect_band_weights(image, weights, method="default", params=None, *, contex
         raise ValueError(f"band weights need a ctx+ method, got {method!r}")
     shape = image.shape[:2]
     small = working_shape(shape, params.max_work_pixels)
-    if small != shape:
-        import cv2
-
-        image = cv2.resize(image, (small[1], small[0]), interpolation=cv2.INTER_AREA)
+    image = _to_work_size(image, small)
     gray = to_gray(image)
     cost, band, p_sky = _context_costs(image, gray, base, None, p, params, edges=None, score=None,
                                        context_model=context_model)

@@ -315,9 +315,7 @@ def canny(image, sigma=2.0, high=None, low=None, ratio=0.4, percent_not_edges=0.
     ValueError
         Unless ``0 <= low < high <= 1``.
     """
-    gray = to_gray(image)
-    dx, dy = smoothed_gradient(gray, sigma)
-    mag = _magnitude(dx, dy)
+    dx, dy, mag = canny_gradients(image, sigma)
     if high is None:
         low, high = auto_thresholds(mag, percent_not_edges, ratio)
     elif low is None:
@@ -575,7 +573,7 @@ def msee(image, sigma=2.0, k=3, highs=THESIS_HIGH_THRESHOLDS, ratio=0.4, variant
     region : ndarray of bool (H, W), optional
     gradients : tuple of ndarray, optional
         Precomputed :func:`canny_gradients` of ``image`` at ``sigma`` (they do not depend
-        on ``region``: :mod:`skyline.detection` computes them while the sky network runs).
+        on ``region``: :mod:`skyline.detection` computes them while the band cost is).
 
     Returns
     -------
