@@ -1,12 +1,14 @@
 """Rule `collection_figure`: confidence and error histograms of a collection and a contact
 sheet of its least confident photos (skyline.collection.summary_figure)."""
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 from pathlib import Path
 
 from skyline.collection import least_confident, summary_figure
 from skyline.data.image import load_image
 from skyline.data.io import read_collection, read_table, write_figure
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     detections = read_collection(snakemake.input.detections)

@@ -1,10 +1,12 @@
 """Rule `collection_merge`: the shards of a collection merged into one detections table
 (sorted by photo path) and one list of bad inputs."""
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import pandas as pd
 
 from skyline.data.io import read_collection, read_table, write_collection, write_table
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     parts = [read_collection(f) for f in snakemake.input.detections]

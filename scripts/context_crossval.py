@@ -2,6 +2,9 @@
 real photos (skyline.crossval) with the fold networks of rule `context_fold_net`, beside the shipped thesis method on the same photos. The
 seconds of each detection go to ``timings`` (dataset, image_id, method, fold, seconds)."""
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging, threads
+
 import pandas as pd
 import torch
 
@@ -10,7 +13,6 @@ from skyline.data.real import photo_set
 from skyline.data.split import group_folds
 from skyline.detection import DetectParams, model_card
 from skyline.data.io import read_manifest, split_timings, write_figure, write_paths, write_table, write_timings
-from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:
     p = snakemake.params

@@ -3,13 +3,15 @@ card; the context method becomes the default of `skyline detect` only if it beat
 shipped thesis method on the grouped cross-validated figures (table_context_cv,
 skyline.crossval.choose_default)."""
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import json
 import shutil
 
 from skyline import context
 from skyline.crossval import choose_default
 from skyline.data.io import atomic_path, read_table
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params

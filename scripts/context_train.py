@@ -3,6 +3,9 @@ photo of the data sets (photos of the held-out CH1 places excluded, skyline.data
 for one fold of the grouped cross-validation (params.fold), on the photos of the other
 folds (skyline.crossval.fold_network)."""
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging, threads
+
 import pandas as pd
 import torch
 
@@ -11,7 +14,6 @@ from skyline.data.real import photo_set
 from skyline.data.split import group_folds
 from skyline.data.io import read_manifest, write_table
 from skyline.errors import ConfigError
-from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:
     p = snakemake.params

@@ -1,12 +1,14 @@
 """Rule `manifest`: build results/data/{dataset}/manifest.parquet."""
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging, threads
+
 from pathlib import Path
 
 import pandas as pd
 
 from skyline.data import build_manifest
 from skyline.data.io import atomic_path, write_manifest
-from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:
     threads(snakemake)

@@ -1,12 +1,14 @@
 """Rule `dataset_summary`: one row per configured data set (results/tables/datasets.parquet)."""
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 from pathlib import Path
 
 import pandas as pd
 
 from skyline.data.summary import summarize
 from skyline.data.io import read_manifest, write_table
-from skyline.workflow import script_logging
 
 with script_logging(snakemake):
     manifests = {Path(p).parent.name: read_manifest(p) for p in snakemake.input.manifests}

@@ -2,6 +2,9 @@
 Figure 4.2 (test images, SVM-DCSIs, CNN-DCSIs), on a few test images of each data set,
 drawn by :mod:`skyline.report.dcsi`."""
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -9,7 +12,6 @@ matplotlib.use("Agg")
 from skyline.data.image import load_image, to_rgb8
 from skyline.data.io import read_manifest, read_paths, read_rasters, write_figure
 from skyline.report import dcsi as report_dcsi
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params

@@ -7,6 +7,9 @@ contract plus ``error``: mean absolute error against the manifest's truth, eq. 4
 ``split``); the seconds per image and path go to ``timings`` (image_id, method, seconds).
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging, threads
+
 import time
 
 import numpy as np
@@ -18,7 +21,6 @@ from skyline.dp import shortest_path
 from skyline.data.image import load_image, to_gray
 from skyline.data.io import read_manifest, split_timings, write_paths, write_rasters, write_timings
 from skyline.data.metrics import mean_abs_error
-from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:
     n = threads(snakemake)

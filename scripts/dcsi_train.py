@@ -6,6 +6,9 @@ training data set, images, key points, parameters and training accuracy (the tra
 time is in the rule's benchmark file and log: it would make the files differ run to run).
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging, threads
+
 import json
 import time
 
@@ -16,7 +19,6 @@ from skyline.edgeless import dcsi
 from skyline.data.image import load_image
 from skyline.data.io import atomic_path, read_manifest
 from skyline.edgeless.patches import extract_patches
-from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:
     n_threads = threads(snakemake)

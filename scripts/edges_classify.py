@@ -5,13 +5,15 @@ rasters of the reversed normalized scores S of eq. 3.10 on the MSEE pixels, in [
 0 = most horizon-like; NaN elsewhere).
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import numpy as np
 
 from skyline.edges.costs import normalize_scores
 from skyline.edges.classifier import LinearEdgeSVM, classify_edges
 from skyline.data.image import load_image
 from skyline.data.io import read_manifest, read_rasters, write_rasters
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     with np.load(snakemake.input.model) as z:

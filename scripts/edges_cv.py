@@ -7,6 +7,9 @@ classifies the labelled MSEE pixels of the other 36 images. Outputs: Table 4.2 (
 ``cv_results.parquet`` (fold int, feature str, fn_pct, fp_pct, n_pos, n_neg).
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -18,7 +21,6 @@ from skyline.edges.features import DIMENSIONS
 from skyline.data.image import load_image
 from skyline.data.io import atomic_path, read_manifest, read_rasters
 from skyline.report import edges as report_edges
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params

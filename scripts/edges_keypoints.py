@@ -5,12 +5,14 @@ int32, label bool (True = horizon); 343 positives uniformly along the truth and 
 negatives among the MSEE edges outside the margin, per training image.
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import numpy as np
 import pandas as pd
 
 from skyline.data.io import atomic_path, read_manifest, read_rasters
 from skyline.edges.sampling import sample_keypoints
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params

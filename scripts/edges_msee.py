@@ -9,6 +9,9 @@ n_msee int64) and ``timings`` (image_id, seconds float64 -- the 19-threshold MSE
 :func:`skyline.data.io.write_timings`).
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import time
 
 import numpy as np
@@ -17,7 +20,6 @@ import pandas as pd
 from skyline.edges.msee import canny, canny_stack, canny_sweep, msee_from_count
 from skyline.data.image import load_image
 from skyline.data.io import atomic_path, read_manifest, split_timings, write_rasters, write_timings
-from skyline.workflow import script_logging
 
 
 def sweep_highs(e):

@@ -10,6 +10,9 @@ eq. 3.10) and ``cls_scores_gr`` (S with G_r, eq. 3.11). The seconds of each path
 ``timings`` (image_id, method, seconds; :func:`skyline.data.io.write_timings`).
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import numpy as np
 import pandas as pd
 
@@ -17,7 +20,6 @@ from skyline.data.image import load_image
 from skyline.data.io import read_manifest, read_rasters, split_timings, write_paths, write_timings
 from skyline.data.metrics import mean_abs_error
 from skyline.edges.paths import EDGE_METHODS, edge_method_paths
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params

@@ -2,6 +2,9 @@
 trained on the key points of the training images; saved as plain arrays (.npz) with a
 Parquet model card (training data, parameters, training accuracy)."""
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import numpy as np
 import pandas as pd
 
@@ -9,7 +12,6 @@ from skyline.edges.classifier import LinearEdgeSVM, train_svm
 from skyline.edges.features import descriptor
 from skyline.data.image import load_image
 from skyline.data.io import atomic_path, read_manifest
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params

@@ -2,11 +2,13 @@
 and Table 4.3 (eq. 4.1 errors of Lie et al. and the nodal costs of 3.3 on the test
 splits), built by :mod:`skyline.report.edges`."""
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import pandas as pd
 
 from skyline.data.io import read_manifest, read_paths, read_table
 from skyline.report import edges
-from skyline.workflow import script_logging
 
 
 with script_logging(snakemake) as log:

@@ -13,6 +13,9 @@ reproduce them). The candidates' errors also go to
 (``results/benchmarks/tables/detect_selection.parquet``).
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging, threads
+
 import json
 import shutil
 
@@ -22,7 +25,6 @@ from skyline import __version__, selection
 from skyline.edgeless import dcsi
 from skyline.data.image import load_image, to_gray
 from skyline.data.io import atomic_path, read_manifest, split_timings, write_table, write_timings
-from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:
     n = threads(snakemake)

@@ -9,6 +9,9 @@ ids, the labelling rule (eq. 4.1 error <= good_error_px), the class counts and m
 the 5-fold cross-validated accuracy per method, and the verdict threshold.
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import json
 import shutil
 
@@ -16,7 +19,6 @@ import pandas as pd
 
 from skyline.confidence import verify
 from skyline.data.io import atomic_path, read_paths
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params

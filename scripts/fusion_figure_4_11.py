@@ -2,6 +2,9 @@
 image, (b) DCSI, (c) MSEE edges, (d) fused DCSI (eq. 4.3), (e) detected skyline, drawn
 by :func:`skyline.report.dcsi.figure_4_11`."""
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -12,7 +15,6 @@ from skyline.dp import shortest_path
 from skyline.data.image import load_image, to_gray, to_rgb8
 from skyline.data.io import atomic_path, read_manifest
 from skyline.report import dcsi as report_dcsi
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params

@@ -3,6 +3,9 @@ fusion (SVM-DCSI + Canny edges) on the CH1-role data set (thesis Figure 4.12, 4.
 its shares beside the thesis's in ``results/tables/figure_4_12.parquet``
 (:func:`skyline.report.accuracy.figure_4_12`)."""
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -12,7 +15,6 @@ import numpy as np
 from skyline.data.io import atomic_path, read_manifest, read_paths
 from skyline.data.metrics import mean_abs_error
 from skyline.report.accuracy import figure_4_12
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params

@@ -7,6 +7,9 @@ then the delta = 1 DP of 3.5.3. Writes one paths file per fusion,
 ``error`` (eq. 4.1) and ``split``); the seconds per image and fusion go to ``timings``.
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging, threads
+
 import time
 
 import pandas as pd
@@ -17,7 +20,6 @@ from skyline.dp import shortest_path
 from skyline.data.image import load_image, to_gray
 from skyline.data.io import read_manifest, split_timings, write_paths, write_timings
 from skyline.data.metrics import mean_abs_error
-from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:
     n = threads(snakemake)

@@ -7,6 +7,9 @@ orientation and fitness evaluations per image (:func:`skyline.report.geoloc.abla
 the seconds per image go to ``speed``.
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import numpy as np
 import pandas as pd
 
@@ -14,7 +17,6 @@ from skyline.geoloc import search as geoloc
 from skyline.geoloc.dem import read_dem
 from skyline.report.geoloc import ablation_table
 from skyline.data.io import read_manifest, read_rasters, split_timings, write_table, write_timings
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params

@@ -2,6 +2,9 @@
 over the DCSI), the failure examples of 7.5 (the worst solutions over their photos) and
 the PSO convergence plot (best fitness and angle error after each iteration)."""
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -10,7 +13,6 @@ import pandas as pd
 from skyline.data.image import load_image, to_rgb8
 from skyline.data.io import read_manifest, read_rasters, write_figure
 from skyline.report import geoloc as report_geoloc
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params

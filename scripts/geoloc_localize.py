@@ -25,6 +25,9 @@ and ``timings`` (image_id, method, seconds (search), seconds_panorama float64;
 :func:`skyline.data.io.write_timings`).
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import numpy as np
 import pandas as pd
 
@@ -32,7 +35,6 @@ from skyline.geoloc import search as geoloc
 from skyline.geoloc.dem import read_dem
 from skyline.errors import BadInputError
 from skyline.data.io import atomic_path, read_manifest, read_rasters, split_timings, write_timings
-from skyline.workflow import script_logging
 
 REQUIRED = ["lat", "lon", "alt_m", "fov_deg", "yaw_deg", "pitch_deg", "roll_deg",
             "prior_yaw_deg", "prior_pitch_deg", "prior_roll_deg", "dem_path"]

@@ -22,13 +22,15 @@ dataset, group (camera place), lat, lon, fov_deg, alt_m, the columns of
 so the solutions are byte-identical from run to run.
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import pandas as pd
 
 from skyline.edgeless import dcsi
 from skyline.geoloc.localize import localize_real_photos, real_timings
 from skyline.data.image import load_image, to_gray
 from skyline.data.io import atomic_path, read_manifest, write_timings
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params

@@ -4,6 +4,9 @@ a summary (references kept and why the others were rejected, the share of photos
 (:func:`skyline.report.geoloc.real_tables`, :func:`skyline.report.geoloc.figure_real_skylines`). The seconds per photo (read from the timings of
 rule geoloc_real) go to ``speed`` (``results/benchmarks/tables/``), not into a table."""
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -12,7 +15,6 @@ import pandas as pd
 from skyline.report import geoloc as report_geoloc
 from skyline.data.image import load_image, to_rgb8
 from skyline.data.io import read_manifest, read_table, split_timings, write_figure, write_table, write_timings
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params

@@ -5,11 +5,13 @@ images with every angle within each threshold), each with the thesis's values in
 are ours; :func:`skyline.report.geoloc.experiment_tables`). The summary's seconds per
 image (from the timings of rule geoloc_localize) go to ``speed``."""
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import pandas as pd
 
 from skyline.report.geoloc import experiment_tables
 from skyline.data.io import read_table, split_timings, write_table, write_timings
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params

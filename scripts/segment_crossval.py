@@ -2,13 +2,15 @@
 (skyline.segment.crossval): every chapter-6 method trained on the photos of the other
 folds (whole camera places per fold) and scored on its own fold."""
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging, threads
+
 import torch
 
 from skyline.data.real import photo_set
 from skyline.data.split import group_folds
 from skyline.data.io import read_manifest, write_table
 from skyline.segment import crossval
-from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:
     p = snakemake.params

@@ -4,6 +4,9 @@ One row per example test image (drawn round-robin from the test data sets, seede
 column 0 the photo, then one column per method's raw segmentation overlaid on it.
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging, threads  # noqa: E402
+
 import os
 
 # OpenMP (scikit-learn, torch) must not spin more threads than the job was given
@@ -20,7 +23,6 @@ from skyline.data.sky_mask import read_truth_sky  # noqa: E402
 from skyline.data.image import load_image, to_rgb8  # noqa: E402
 from skyline.data.io import atomic_path, read_manifest, read_rasters  # noqa: E402
 from skyline.segment.masks import resize_sky  # noqa: E402
-from skyline.workflow import script_logging, threads  # noqa: E402
 
 PANEL_WIDTH = 240
 LABELS = {"dcsi": "DCSI + DP", "ale": "ALE-style", "fcn8s": "FCN-8s (scratch)",

@@ -6,6 +6,9 @@ column that is all sky has NaN); the seconds each image took go to ``timings``
 (image_id, method, seconds; :func:`skyline.data.io.write_timings`).
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging, threads
+
 import os
 
 # OpenMP (scikit-learn, torch) must not spin more threads than the job was given
@@ -20,7 +23,6 @@ from skyline.data.image import load_image
 from skyline.data.io import (load_skops, read_manifest, split_timings, write_paths, write_rasters,
                               write_timings)
 from skyline.segment.predict import NETWORKS, segment_sky
-from skyline.workflow import script_logging, threads
 
 # the only non-default type an ExtraTreesClassifier file holds
 ALE_TRUSTED = ["sklearn.tree._tree.Tree"]

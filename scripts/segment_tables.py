@@ -7,6 +7,9 @@ followed by the thesis rows we cannot reproduce (pretrained networks). The secon
 image of each method (from the timings of rule segment_predict) go to ``speed``.
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging, threads
+
 import os
 
 # OpenMP (scikit-learn, torch) must not spin more threads than the job was given
@@ -20,7 +23,6 @@ from skyline.data.sky_mask import read_truth_sky
 from skyline.data.io import atomic_path, read_manifest, read_rasters, read_table, write_timings
 from skyline.segment.evaluate import score_segmentation, summarize
 from skyline.report.segment import SEGMENT_TABLES, segmentation_tables
-from skyline.workflow import script_logging, threads
 
 
 with script_logging(snakemake) as log:

@@ -1,5 +1,8 @@
 """Rule `segment_train_ale`: the ALE-style pixel classifier on the training split (thesis 6.2.2)."""
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging, threads
+
 import os
 
 # OpenMP (scikit-learn, torch) must not spin more threads than the job was given
@@ -14,7 +17,6 @@ from skyline.data.sky_mask import read_truth_sky
 from skyline.data.image import load_image
 from skyline.data.io import atomic_path, read_manifest, skops_bytes
 from skyline.segment import ale
-from skyline.workflow import script_logging, threads
 
 
 with script_logging(snakemake) as log:

@@ -4,6 +4,9 @@ Positives along the true skyline, as many negatives at random edge (Canny) locat
 away from it, 16x16 normalized intensity patches, a linear SVM.
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging, threads
+
 import os
 
 # OpenMP (scikit-learn, torch) must not spin more threads than the job was given
@@ -21,7 +24,6 @@ from skyline.data.image import load_image, to_gray
 from skyline.data.io import atomic_path, read_manifest
 from skyline.edgeless.patches import extract_patches
 from skyline.edges.sampling import sample_keypoints
-from skyline.workflow import script_logging, threads
 
 with script_logging(snakemake) as log:
     threads(snakemake)

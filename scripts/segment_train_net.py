@@ -3,6 +3,9 @@
 Writes the model (torch state_dict, weights_only), a model card and the training curve.
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging, threads  # noqa: E402
+
 import os
 
 # OpenMP (scikit-learn, torch) must not spin more threads than the job was given
@@ -23,7 +26,6 @@ from skyline.data.io import atomic_path, read_manifest  # noqa: E402
 from skyline.report.segment import figure_training_curve  # noqa: E402
 from skyline.segment.training import (build_network, prepare_batch, save_network, split_config,  # noqa: E402
                                       train_network, training_card, training_input_size)
-from skyline.workflow import script_logging, threads  # noqa: E402
 
 with script_logging(snakemake) as log:
     n_threads = threads(snakemake)

@@ -1,5 +1,8 @@
 """Rule `synth_gallery`: example images of every data set, synthetic beside real."""
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging  # noqa: E402
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -8,7 +11,6 @@ import numpy as np  # noqa: E402
 
 from skyline.data.image import load_image, to_rgb8  # noqa: E402
 from skyline.data.io import atomic_path, read_manifest  # noqa: E402
-from skyline.workflow import script_logging  # noqa: E402
 
 with script_logging(snakemake) as log:
     p = snakemake.params

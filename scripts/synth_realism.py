@@ -11,13 +11,15 @@ results/tables/synth_realism.parquet
     real photos in units of their standard deviation) and ``realism_gap`` (mean |z|).
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import numpy as np
 import pandas as pd
 
 from skyline.data.image import load_image
 from skyline.data.io import atomic_path, read_manifest, write_table
 from skyline.synth.realism import compare, image_statistics
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params

@@ -13,11 +13,13 @@ Inputs: ``paths`` / ``manifests`` (lists, or single files) of the good / faulty 
 and ``nohorizon`` (list or file) of the no-horizon data.
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import pandas as pd
 
 from skyline.confidence import verify
 from skyline.data.io import read_manifest, read_paths, write_table
-from skyline.workflow import script_logging
 
 
 def _files(x):

@@ -10,6 +10,9 @@ and 5.2 (no-horizon images, DCSI, mDCSI and the path DP found, with its verdict)
 :mod:`skyline.report.confidence`.
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -18,7 +21,6 @@ from skyline.confidence import verify
 from skyline.data.image import load_image, to_rgb8
 from skyline.data.io import read_manifest, read_paths, read_rasters, write_figure
 from skyline.report import confidence
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params

@@ -10,6 +10,9 @@ Figures 5.3 (the steps on one image) and 5.4 (examples), built by
 :mod:`skyline.report.partial`.
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import time
 
 import matplotlib
@@ -24,7 +27,6 @@ from skyline.data.image import load_image, to_rgb8
 from skyline.data.io import (iter_rasters, read_manifest, read_paths, read_rasters, split_timings, write_figure,
                         write_paths, write_timings)
 from skyline.report import partial as report_partial
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params

@@ -9,6 +9,9 @@ beside the thesis's values), the per-path verdicts (paths contract plus ``error`
 plane with the three decision boundaries, built by :mod:`skyline.report.confidence`.
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -17,7 +20,6 @@ import matplotlib.pyplot as plt
 from skyline.confidence import verify
 from skyline.data.io import atomic_path, read_manifest, read_paths, write_paths
 from skyline.report import confidence
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params

@@ -8,12 +8,14 @@ training data, class counts, means and standard deviations, the training-set rat
 5-fold cross-validated rates.
 """
 
+# first: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging
+
 import numpy as np
 import pandas as pd
 
 from skyline.confidence import verify
 from skyline.data.io import read_manifest, read_paths, write_table
-from skyline.workflow import script_logging
 
 with script_logging(snakemake) as log:
     p = snakemake.params

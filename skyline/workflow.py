@@ -5,19 +5,29 @@ The only module that knows about the ``snakemake`` object and Snakemake's own fi
 of Snakemake imports.
 """
 
-import base64
-import contextlib
 import gc
-import json
-import logging
-import re
 import sys
-import traceback
-from datetime import datetime
-from pathlib import Path
 
-import numpy as np
-import pandas as pd
+# A Snakemake job's process runs one script, which imports this module first (the preamble
+# has put the job's `snakemake` object into __main__). Its imports (pandas, numba, torch,
+# matplotlib, the library) make a million objects and no garbage; the collector would walk
+# them over and over as they are made: 0.1 CPU s a job with pandas alone, 0.3 with torch.
+# It is paused until the script's own work begins (script_logging), which freezes what the
+# imports made and starts it again.
+if type(getattr(sys.modules.get("__main__"), "snakemake", None)).__module__.partition(".")[0] == "snakemake":
+    gc.disable()
+
+import base64  # noqa: E402  (after the pause, on purpose)
+import contextlib  # noqa: E402
+import json  # noqa: E402
+import logging  # noqa: E402
+import re  # noqa: E402
+import traceback  # noqa: E402
+from datetime import datetime  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
 
 from skyline.errors import BadInputError
 
@@ -47,6 +57,10 @@ def script_logging(smk):
     logging.Logger
         The rule's logger (``skyline.rule.<rule>``).
     """
+    if ends_with_script(smk):
+        # the imports are done: what they made is never garbage (see the top of the module)
+        gc.freeze()
+        gc.enable()
     log_path = smk.log[0] if len(smk.log) else None
     handlers = [logging.StreamHandler(sys.stderr)]
     if log_path:

@@ -8,15 +8,22 @@ library tests keeps both cores busy (tests/workflow_runs.py).
 """
 
 import gc
-import os
-import shutil
-import tempfile
-from pathlib import Path
 
-import numpy as np
-import pytest
+# Collecting imports every test module (torch, scikit-learn, the whole library): a million
+# objects and no garbage, which the collector would walk over and over as they are made.
+# It is paused until the collection ends, and what the imports made is then frozen, so that
+# the collections during the tests skip it too (as skyline.workflow does for a job).
+gc.disable()
 
-import workflow_runs as wr
+import os  # noqa: E402
+import shutil  # noqa: E402
+import tempfile  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+import workflow_runs as wr  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent
 SHARED_DATA = Path(os.environ.get("SKYLINE_SHARED_DATA", REPO.parent / "shared" / "data"))
@@ -81,6 +88,8 @@ def pytest_sessionstart(session):
 
 
 def pytest_collection_finish(session):
+    gc.freeze()  # the imports of collection are done (top of this module)
+    gc.enable()
     # Under pytest-xdist every worker collects every test: each would start every run,
     # so there the runs start when a test first asks for them.
     if session.config.option.collectonly or os.environ.get("PYTEST_XDIST_WORKER"):

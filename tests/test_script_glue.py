@@ -68,3 +68,46 @@ def test_ends_with_script_knows_snakemakes_object():
     assert ends_with_script(Snakemake.__new__(Snakemake))
     assert not ends_with_script(SimpleNamespace(log=[], rule="r"))
     assert not ends_with_script(None)
+
+
+# The preamble of a Snakemake `script:` puts the job's object into __main__ before the
+# script's first line; the script's first import is skyline.workflow.
+PAUSE = textwrap.dedent("""
+    import gc, sys
+    if sys.argv[1] == "snakemake":
+        from snakemake.iocontainers import (InputFiles, Log, OutputFiles, Params, ResourceList,
+                                            Snakemake, Wildcards)
+        snakemake = Snakemake(InputFiles(), OutputFiles(), Params(), Wildcards(), 1, ResourceList(),
+                              Log([]), {}, "tiny_rule", None, ".")
+    else:
+        from types import SimpleNamespace
+        snakemake = SimpleNamespace(log=[], rule="tiny_rule", threads=1)
+    from skyline.workflow import script_logging
+    import pandas  # a job's imports
+    during = gc.isenabled()
+    with script_logging(snakemake):
+        inside, frozen = gc.isenabled(), gc.get_freeze_count()
+    print(during, inside, frozen)
+""")
+
+
+@pytest.mark.parametrize("kind", ["snakemake", "stand-in"])
+def test_a_jobs_imports_run_without_the_collector(kind):
+    out = subprocess.run([sys.executable, "-c", PAUSE, kind], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    during, inside, frozen = out.stdout.split()
+    # a job: paused through the imports, running again (the imports frozen) in the script
+    if kind == "snakemake":
+        assert (during, inside) == ("False", "True") and int(frozen) > 50_000
+    else:  # any other process is left alone
+        assert (during, inside, frozen) == ("True", "True", "0")
+
+
+def test_every_script_imports_the_workflow_glue_first(repo_root):
+    # else the imports before it run with the collector (0.1-0.3 CPU s a job)
+    import ast
+
+    for path in sorted((repo_root / "scripts").glob("*.py")):
+        tree = ast.parse(path.read_text())
+        first = next(n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom)))
+        assert isinstance(first, ast.ImportFrom) and first.module == "skyline.workflow", path.name
