@@ -35,3 +35,38 @@ def test_datasets_bad_config(tmp_path, capsys):
     cfg.write_text("seed: 0\ndatasets: []\n")
     assert main(["datasets", "--config", str(cfg)]) == 2
     assert "datasets" in capsys.readouterr().err
+
+
+def test_a_command_runs_its_imports_without_the_collector(tmp_path, monkeypatch):
+    """main() pauses the garbage collector; the first image restarts it (imports_done),
+    freezing what the imports made; it is running again when main() returns."""
+    import gc
+
+    import cv2
+    import numpy as np
+
+    from skyline.cli import imports_done
+    from skyline.data.io import read_detections
+
+    import skyline.detection as detection
+
+    seen = []
+    real = detection.detect
+
+    def spy(*args, **kwargs):
+        seen.append(gc.isenabled())
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(detection, "detect", spy)
+
+    img = np.zeros((60, 120, 3), np.uint8)
+    img[:25] = (235, 200, 150)   # sky above row 25, ground below
+    img[25:] = (40, 90, 50)
+    paths = [tmp_path / "a.png", tmp_path / "b.png"]
+    for p in paths:
+        cv2.imwrite(str(p), img)
+    assert main(["detect", *map(str, paths), "--out", str(tmp_path / "d.parquet"), "--quiet"]) == 0
+    # the first image was detected with the collector paused, the second with it running
+    assert seen == [False, True] and gc.isenabled()
+    assert len(read_detections(tmp_path / "d.parquet")) == 2
+    assert imports_done() is False  # running already: nothing to do

@@ -263,6 +263,7 @@ def run(args):
 
     from tqdm import tqdm
 
+    from skyline.cli import imports_done
     from skyline.edgeless.dcsi import load_model
     from skyline.detection import DEFAULT_MAX_WORK_PIXELS, DetectParams, detect
     from skyline.errors import SkylineError
@@ -315,6 +316,8 @@ def run(args):
             failed.append(msg)
             tqdm.write(f"skyline detect: cannot process {msg}", file=sys.stderr)
             return
+        finally:
+            imports_done()
         if stop.is_set():  # interrupted during this image: it is not reported
             return
         rec = det.as_record(image_id)

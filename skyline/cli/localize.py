@@ -203,6 +203,7 @@ def run(args):
     """
     from tqdm import tqdm
 
+    from skyline.cli import imports_done
     from skyline.geoloc.dem import load_tiles
     from skyline.errors import SkylineError
     from skyline.geoloc.localize import CAP_PX, localize
@@ -250,6 +251,8 @@ def run(args):
             failed.append(msg)
             tqdm.write(f"skyline localize: cannot process {msg}", file=sys.stderr)
             continue
+        finally:
+            imports_done()
         rec = res.as_record()
         rec["path"] = str(path)
         records.append(rec)
