@@ -2,6 +2,13 @@
 # and Visual Geo-Localization", as a workflow. `snakemake --cores 2` runs everything and
 # writes results/report/index.html; see README.md.
 
+# Snakemake's own imports made most of this process's objects, which live as long as it does:
+# frozen, the garbage collector no longer walks them again and again while the rules are
+# read and the DAG is built (a dry run of the tiny test config: 1.7 -> 1.4 CPU s).
+import gc as _gc
+
+_gc.freeze()
+
 # A YAML syntax error in the workflow's config is reported with its file and line
 # (Snakemake's own message names neither). Files given with --configfile are parsed by
 # Snakemake before this line; `skyline datasets --config FILE` locates their errors.
