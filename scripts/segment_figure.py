@@ -4,13 +4,13 @@ One row per example test image (drawn round-robin from the test data sets, seede
 column 0 the photo, then one column per method's raw segmentation overlaid on it.
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging, threads  # noqa: E402
-
 import os
 
 # OpenMP (scikit-learn, torch) must not spin more threads than the job was given
 os.environ.setdefault("OMP_NUM_THREADS", str(snakemake.threads))
+
+# then, before the library: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging, threads
 
 import matplotlib
 

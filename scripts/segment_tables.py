@@ -7,13 +7,13 @@ followed by the thesis rows we cannot reproduce (pretrained networks). The secon
 image of each method (from the timings of rule segment_predict) go to ``speed``.
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging, threads
-
 import os
 
 # OpenMP (scikit-learn, torch) must not spin more threads than the job was given
 os.environ.setdefault("OMP_NUM_THREADS", str(snakemake.threads))
+
+# then, before the library: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging, threads
 
 
 import numpy as np

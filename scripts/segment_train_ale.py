@@ -1,12 +1,12 @@
 """Rule `segment_train_ale`: the ALE-style pixel classifier on the training split (thesis 6.2.2)."""
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging, threads
-
 import os
 
 # OpenMP (scikit-learn, torch) must not spin more threads than the job was given
 os.environ.setdefault("OMP_NUM_THREADS", str(snakemake.threads))
+
+# then, before the library: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging, threads
 
 import json
 import time

@@ -4,13 +4,13 @@ Positives along the true skyline, as many negatives at random edge (Canny) locat
 away from it, 16x16 normalized intensity patches, a linear SVM.
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging, threads
-
 import os
 
 # OpenMP (scikit-learn, torch) must not spin more threads than the job was given
 os.environ.setdefault("OMP_NUM_THREADS", str(snakemake.threads))
+
+# then, before the library: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging, threads
 
 import json
 import time

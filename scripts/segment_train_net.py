@@ -3,13 +3,13 @@
 Writes the model (torch state_dict, weights_only), a model card and the training curve.
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging, threads  # noqa: E402
-
 import os
 
 # OpenMP (scikit-learn, torch) must not spin more threads than the job was given
 os.environ.setdefault("OMP_NUM_THREADS", str(snakemake.threads))
+
+# then, before the library: a job's imports run without the garbage collector (skyline.workflow)
+from skyline.workflow import script_logging, threads
 
 import time
 

@@ -8,13 +8,32 @@ of Snakemake imports.
 import gc
 import sys
 
-# A Snakemake job's process runs one script, which imports this module first (the preamble
-# has put the job's `snakemake` object into __main__). Its imports (pandas, numba, torch,
-# matplotlib, the library) make a million objects and no garbage; the collector would walk
-# them over and over as they are made: 0.1 CPU s a job with pandas alone, 0.3 with torch.
-# It is paused until the script's own work begins (script_logging), which freezes what the
-# imports made and starts it again.
-if type(getattr(sys.modules.get("__main__"), "snakemake", None)).__module__.partition(".")[0] == "snakemake":
+
+def ends_with_script(smk):
+    """Whether ``smk`` is the ``snakemake`` object of a Snakemake job, whose process runs
+    the one script and ends with it (not a stand-in object of a test running a script in
+    its own process).
+
+    Parameters
+    ----------
+    smk : object
+        The ``snakemake`` object a script got.
+
+    Returns
+    -------
+    bool
+        True when ``smk`` is an instance of a Snakemake class.
+    """
+    return type(smk).__module__.partition(".")[0] == "snakemake"
+
+
+# A Snakemake job's process runs one script, which imports this module before the rest of
+# the library (the preamble has put the job's `snakemake` object into __main__). Its imports
+# (pandas, numba, torch, matplotlib, the library) make a million objects and no garbage; the
+# collector would walk them over and over as they are made: 0.1 CPU s a job with pandas
+# alone, 0.3 with torch. It is paused until the script's own work begins (script_logging),
+# which freezes what the imports made and starts it again.
+if ends_with_script(getattr(sys.modules.get("__main__"), "snakemake", None)):
     gc.disable()
 
 import base64  # noqa: E402  (after the pause, on purpose)
@@ -75,24 +94,6 @@ def script_logging(smk):
     finally:
         if ends_with_script(smk):
             gc.freeze()
-
-
-def ends_with_script(smk):
-    """Whether ``smk`` is the ``snakemake`` object of a Snakemake job, whose process runs
-    the one script and ends with it (not a stand-in object of a test running a script in
-    its own process).
-
-    Parameters
-    ----------
-    smk : object
-        The ``snakemake`` object a script got.
-
-    Returns
-    -------
-    bool
-        True when ``smk`` is an instance of a Snakemake class.
-    """
-    return type(smk).__module__.partition(".")[0] == "snakemake"
 
 
 def threads(smk, default=1):

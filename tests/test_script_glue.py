@@ -103,11 +103,21 @@ def test_a_jobs_imports_run_without_the_collector(kind):
         assert (during, inside, frozen) == ("True", "True", "0")
 
 
+def _top_modules(node):
+    import ast
+
+    if isinstance(node, ast.Import):
+        return [a.name.split(".")[0] for a in node.names]
+    return [(node.module or "").split(".")[0]]
+
+
 def test_every_script_imports_the_workflow_glue_first(repo_root):
-    # else the imports before it run with the collector (0.1-0.3 CPU s a job)
+    # else the imports before it run with the collector (0.1-0.3 CPU s a job); only the
+    # standard library may come before it (os, to set OMP_NUM_THREADS before numpy loads)
     import ast
 
     for path in sorted((repo_root / "scripts").glob("*.py")):
         tree = ast.parse(path.read_text())
-        first = next(n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom)))
+        first = next(n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))
+                     and not set(_top_modules(n)) <= sys.stdlib_module_names)
         assert isinstance(first, ast.ImportFrom) and first.module == "skyline.workflow", path.name
