@@ -348,9 +348,9 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
   baseline: default     # the shipped thesis method the context method must beat to become the default
   failure_examples: 6   # photos in the gallery of the worst real failures
   train:                # SkyContextNet training (ours; from scratch on the CPU)
-    work_width: 256     # photos are classified at this width
+    work_width: 384     # photos are classified at this width (256 -> 384: see the README)
     widths: [16, 24, 32, 48, 64]
-    crop: [128, 192]
+    crop: [192, 288]    # training crops, the same share of the photo at 384 as 128x192 at 256
     pure_share: 0.2     # share of crops without a horizon (all sky / all ground bands)
     cloud_share: 0.5    # share of crops with clouds painted into their sky (skyline.context.paint_clouds)
     haze_share: 0.3     # share of crops with haze over the ground below the skyline (paint_haze);
