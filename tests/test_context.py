@@ -229,8 +229,9 @@ def test_training_learns_and_round_trips(tmp_path):
     back, meta = C.load(tmp_path / "net.pt")
     assert meta == {"note": "test"}
     np.testing.assert_array_equal(C.sky_probability(img, back, 96), p)
-    # the context method end to end with this network finds the constructed skyline
-    res = detect(img, "ctx+bnd+canny", DetectParams(ctx_weight=1.0), context_model=back)
+    # the context method end to end with this network, at the width it was trained at (the
+    # shipped network's width comes from its card), finds the constructed skyline
+    res = detect(img, "ctx+bnd+canny", DetectParams(ctx_weight=1.0, ctx_work_width=96), context_model=back)
     assert res.verdict == "horizon" and np.nanmean(np.abs(res.rows - rows)) < 2.0
 
 
