@@ -320,10 +320,10 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
   n_folds: 5            # grouped cross-validation: every real-photo figure comes from it
   method: ctx+cnn-dcsi+msee   # the base cost: the shipped thesis default (4.5.5)
   weight: 0.25          # weight of the band cost against the base cost: chosen by grouped CV over
-                        #   weight_grid (results/tables/table_context_weight.parquet): 0.2 and 0.25
-                        #   tie (CH1 7.0 px, 74-75 % < 5 px); out of fold, each fold choosing on the
-                        #   others (three pick 0.2, two 0.1): CH1 7.7 px, 70 %. At 0.5 a confidently
-                        #   wrong network (haze taken for sky) overrides a clear ridge: CH1 15.7 px
+                        #   weight_grid (results/tables/table_context_weight.parquet): the best (CH1
+                        #   7.0 px, 78 % < 5 px); out of fold, each fold choosing on the others
+                        #   (three pick 0.25, one 0.1, one 0.3): CH1 7.5 px, 73 %. At 0.5 a confidently
+                        #   wrong network overrides a clear ridge (web-dev10 4.1 px, CH1 7.7 px)
   weight_grid: [0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5]  # band weights of the nested CV (rule context_crossval)
   tau: 8.0              # nats (network pixels) above margin at which the band cost is 1
   margin: 8.0           # nats above a column's best split that cost nothing (the DCSI and edges
@@ -348,7 +348,9 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
   baseline: default     # the shipped thesis method the context method must beat to become the default
   failure_examples: 6   # photos in the gallery of the worst real failures
   train:                # SkyContextNet training (ours; from scratch on the CPU)
-    work_width: 384     # photos are classified at this width (256 -> 384: see the README)
+    work_width: 384     # photos are classified at this width. 256 -> 384, grouped CV: CH1 < 5 px
+                        #   74 -> 78 %, median 2.11 -> 1.93 px; web-dev10 0.23 -> 0.29 px; crops
+                        #   no_horizon 90 -> 86 % (README, "Real photos")
     widths: [16, 24, 32, 48, 64]
     crop: [192, 288]    # training crops, the same share of the photo at 384 as 128x192 at 256
     pure_share: 0.2     # share of crops without a horizon (all sky / all ground bands)
