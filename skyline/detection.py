@@ -567,7 +567,9 @@ def detect(image, method="default", params=None, *, model=None, context_model=No
     model : SVMModel or PatchCNN, optional
         The patch classifier (3.4.1); default: the shipped one of the method's classifier.
     context_model : SkyContextNet, optional
-        The sky network of a ``ctx+`` method (default: the shipped one).
+        The sky network of a ``ctx+`` method (default: the shipped one). It is run at
+        ``params.ctx_work_width``, else at the shipped network's width (384 px): pass the
+        width a network of your own was trained at.
     verifier : "shipped" or GaussianClassifier or dict or path or None
         ``"shipped"``: the shipped verifier of the method, used only with the shipped
         model, cost parameters and no precomputed maps; a classifier / dict / ``.npz``
