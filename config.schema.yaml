@@ -410,6 +410,13 @@ properties:
       basin_nats: {type: [number, "null"], exclusiveMinimum: 0, description: "and within this many nats of the network's other local splits; null = the best split's band only"}
       baseline: {type: string}
       failure_examples: {type: integer, minimum: 1}
+      patches:
+        type: object
+        additionalProperties: false
+        description: "the DCSI's patch CNN of the ctx method, trained on the real photos' key points (other settings: config cnn)"
+        properties:
+          epochs: {type: integer, minimum: 1}
+          max_patches: {type: integer, minimum: 0, description: "0: every key point"}
       train:
         type: object
         additionalProperties: false

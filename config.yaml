@@ -347,6 +347,12 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
                         #   the whole photo; 46 % of a Web photo's pixels (256 nats: 66 %, 18 % slower)
   baseline: default     # the shipped thesis method the context method must beat to become the default
   failure_examples: 6   # photos in the gallery of the worst real failures
+  patches:              # the DCSI's patch CNN (3.4.1) of the ctx method, trained on the key points
+                        #   (config sampling: 343 + 343 a photo, negatives on the MSEE edges) of
+                        #   the real photos, one per fold (rule context_fold_cnn); other settings
+                        #   as config cnn. The thesis's CNN is trained on rendered scenes
+    epochs: 20
+    max_patches: 0      # every key point (about 66 000 a fold)
   train:                # SkyContextNet training (ours; from scratch on the CPU)
     work_width: 384     # photos are classified at this width. 256 -> 384, grouped CV: CH1 < 5 px
                         #   74 -> 78 %, median 2.11 -> 1.93 px; web-dev10 0.23 -> 0.29 px; crops

@@ -39,10 +39,41 @@ if CONTEXT_SETS:
         script:
             "../scripts/context_train.py"
 
+    # The DCSI's patch CNN of fold k, trained on the key points of the other folds' photos
+    # (the thesis's is trained on rendered scenes); about a minute each
+    rule context_fold_cnn:
+        input:
+            manifests=[manifest_path(ds) for ds in CONTEXT_SETS],
+        output:
+            model="results/models/context/folds/cnn_fold_{fold}.pt",
+        wildcard_constraints:
+            fold=r"\d+",
+        params:
+            datasets=CONTEXT_SETS,
+            patches=CONTEXT["patches"],
+            cnn=config["cnn"],
+            sampling=config["sampling"],
+            radius_m=CONTEXT["radius_m"],
+            n_folds=CONTEXT["n_folds"],
+            fold=lambda w: int(w.fold),
+            seed=config["seed"],
+        log:
+            "results/logs/context_fold_cnn/fold_{fold}.log",
+        benchmark:
+            "results/benchmarks/context_fold_cnn/fold_{fold}.tsv"
+        conda:
+            ENV
+        threads: 2
+        message:
+            "Training the patch CNN of fold {wildcards.fold} on the other folds' real key points"
+        script:
+            "../scripts/context_train_cnn.py"
+
     rule context_crossval:
         input:
             manifests=[manifest_path(ds) for ds in CONTEXT_SETS],
             nets=expand("results/models/context/folds/fold_{fold}.pt", fold=range(CONTEXT["n_folds"])),
+            cnns=expand("results/models/context/folds/cnn_fold_{fold}.pt", fold=range(CONTEXT["n_folds"])),
         output:
             records="results/context/crossval.parquet",
             timings="results/benchmarks/context_crossval/all.timings.parquet",
@@ -104,15 +135,43 @@ if CONTEXT_SETS:
         script:
             "../scripts/context_train.py"
 
+    # The shipped patch CNN of the context method: the key points of every real photo
+    rule context_cnn:
+        input:
+            manifests=[manifest_path(ds) for ds in CONTEXT_SETS],
+        output:
+            model="results/models/context/cnn_patches.pt",
+        params:
+            datasets=CONTEXT_SETS,
+            patches=CONTEXT["patches"],
+            cnn=config["cnn"],
+            sampling=config["sampling"],
+            radius_m=CONTEXT["radius_m"],
+            n_folds=CONTEXT["n_folds"],
+            seed=config["seed"],
+        log:
+            "results/logs/context_cnn/all.log",
+        benchmark:
+            "results/benchmarks/context_cnn/all.tsv"
+        conda:
+            ENV
+        threads: 2
+        message:
+            "Training the patch CNN of the context method on every real photo of {params.datasets}"
+        script:
+            "../scripts/context_train_cnn.py"
+
     # Not part of `all`: it writes into the package (`snakemake --cores 2 export_context`).
     rule export_context:
         input:
             manifests=[manifest_path(ds) for ds in CONTEXT_SETS],
             net="results/models/context/context_net.pt",
             history="results/models/context/context_net_history.parquet",
+            cnn="results/models/context/cnn_patches.pt",
             table="results/tables/table_context_cv.parquet",
         output:
             net="skyline/models/context_net.pt",
+            cnn="skyline/models/context_cnn_patches.pt",
             card="skyline/models/context_card.json",
         params:
             datasets=CONTEXT_SETS,

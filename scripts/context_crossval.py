@@ -12,6 +12,7 @@ from skyline import context, crossval
 from skyline.data.real import photo_set
 from skyline.data.split import group_folds
 from skyline.detection import DetectParams, model_card
+from skyline.edgeless import dcsi
 from skyline.data.io import read_manifest, split_timings, write_figure, write_paths, write_table, write_timings
 
 with script_logging(snakemake) as log:
@@ -32,12 +33,20 @@ with script_logging(snakemake) as log:
         nets[int(meta["fold"])] = net
     if sorted(nets) != sorted(set(folds.tolist())):
         raise ValueError(f"fold networks {sorted(nets)} do not match the folds {sorted(set(folds.tolist()))}")
+    # the DCSI's patch CNN of each fold (rule context_fold_cnn: the other folds' key points)
+    patch_models = {}
+    for f in snakemake.input.cnns:
+        model, meta = dcsi.load_model(f)
+        patch_models[int(meta["fold"])] = model
+    if sorted(patch_models) != sorted(nets):
+        raise ValueError(f"fold patch CNNs {sorted(patch_models)} do not match the folds {sorted(nets)}")
     detect_params = DetectParams.from_context(dict(p.detect, work_width=params.work_width))
     records, _ = crossval.crossval(photos, folds, params, method=p.method, params=detect_params,
-                                   baseline=baseline, progress=log.info, nets=nets)
+                                   baseline=baseline, progress=log.info, nets=nets, patch_models=patch_models)
     # the band weight by nested grouped CV: each fold's choice made on the other folds
     weights = crossval.weight_table(crossval.weight_crossval(photos, folds, nets, p.weight_grid, method=p.method,
-                                                             params=detect_params, progress=log.info))
+                                                             params=detect_params, progress=log.info,
+                                                             patch_models=patch_models))
     write_table(weights, snakemake.output.weights, title="Real photos: the band weight by nested grouped CV",
                 thesis_section="ours (context-aware detection)",
                 notes=f"{p.method} without verification (full-width paths), each photo with its fold's "
@@ -57,8 +66,8 @@ with script_logging(snakemake) as log:
     table = crossval.summary_table(records)
     write_table(table, snakemake.output.table, title="Real photos: grouped cross-validation",
                 thesis_section="4.5.6, 4.5.7 (ours: context-aware detection)",
-                notes=f"{p.method}: one network per fold, trained on the other folds (places within "
-                      f"{p.radius_m:g} m share a fold); {baseline}: the shipped thesis models (trained on "
+                notes=f"{p.method}: one sky network and one patch CNN per fold, trained on the other folds "
+                      f"(places within {p.radius_m:g} m share a fold); {baseline}: the shipped thesis models (trained on "
                       "synthetic scenes only); '(real verifier)': the same paths judged by a 2-D Gaussian "
                       "verifier (good / faulty / no_horizon) fitted to the real paths of the other folds. Errors by eq. 4.1; a rejected true horizon counts as "
                       "half the image height.")

@@ -25,7 +25,7 @@ import pandas as pd
 from skyline import context as _context
 from skyline.data.metrics import mean_abs_error
 
-__all__ = ["crop_sky_ground", "crossval", "fold_network", "path_statistics", "fit_real_verifier", "verifier_crossval",
+__all__ = ["crop_sky_ground", "crossval", "fold_network", "fold_patch_cnn", "path_statistics", "fit_real_verifier", "verifier_crossval",
            "weight_crossval", "weight_table", "weight_figure", "summary_table", "failure_gallery", "error_figure", "choose_default", "HARM_TOLERANCE_PX"]
 
 #: A photo is harmed by the confidence layer when its error with verdict and extent is
@@ -86,7 +86,7 @@ def _evaluate(p, fold, method, detect_one):
 
 
 def crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", params=None, baseline=None,
-             progress=None, nets=None):
+             progress=None, nets=None, patch_models=None):
     """Grouped cross-validation of a context-aware detector (module docstring).
 
     Parameters
@@ -109,6 +109,10 @@ def crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", params=Non
         The network of each fold, already trained on the photos of the other folds with
         ``train_params`` (the workflow trains them in jobs of their own, rule
         `context_fold_net`); a fold missing from it is trained here.
+    patch_models : dict of int -> PatchCNN, optional
+        The DCSI's patch classifier of each fold, trained on the key points of the other
+        folds' photos (:func:`fold_patch_cnn`, rule `context_fold_cnn`); without it (or for
+        a fold missing from it) the shipped one.
 
     Returns
     -------
@@ -135,8 +139,11 @@ def crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", params=Non
             net = fold_network(photos, folds, k, train_params, progress=progress)
         nets[int(k)] = net
 
-        def ctx_one(image, verified, net=net):
-            return detect(image, method, params, context_model=net, verifier="shipped" if verified else None)
+        patches = _fold_patches(patch_models, k, method)
+
+        def ctx_one(image, verified, net=net, patches=patches):
+            return detect(image, method, params, model=patches, context_model=net,
+                          verifier="shipped" if verified else None)
 
         for p in (p for p, f in zip(photos, folds) if f == k):
             recs.append(_evaluate(p, k, method, ctx_one))
@@ -151,6 +158,18 @@ def crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", params=Non
         for p, k in zip(photos, folds):
             recs.append(_evaluate(p, k, baseline, base_one))
     return pd.DataFrame.from_records(recs), nets
+
+
+def _fold_patches(patch_models, fold, method):
+    """The patch classifier of a fold: its own, else the thesis's shipped one (trained on
+    rendered scenes only), never the shipped real-photo CNN, which saw every fold."""
+    from skyline.detection import default_model, parse_context, parse_method
+
+    given = (patch_models or {}).get(int(fold))
+    if given is not None:
+        return given
+    base = parse_context(method)[1]
+    return None if base.startswith("bnd+") else default_model(parse_method(base)[0])
 
 
 def fold_network(photos, folds, fold, train_params, progress=None, log=None):
@@ -184,6 +203,44 @@ def fold_network(photos, folds, fold, train_params, progress=None, log=None):
     net, _ = _context.train_context_net([p.image for p in train], [p.sky for p in train],
                                         [p.valid for p in train], train_params, log=log)
     return net
+
+
+def fold_patch_cnn(photos, folds, fold, sampling=None, cnn_params=None, seed=0, threads=None, progress=None):
+    """The DCSI's patch CNN of one fold of :func:`crossval`: trained on the key points of
+    the photos of every other fold (ours; :func:`skyline.edgeless.cnn.train_on_photos`).
+
+    Parameters
+    ----------
+    photos : list of skyline.data.real.RealPhoto
+    folds : ndarray of int
+        Fold of each photo.
+    fold : int or None
+        The held-out fold; None: train on every photo (the shipped model).
+    sampling : dict, optional
+        ``n_pos``, ``n_neg``, ``margin`` of the key points (config ``sampling``).
+    cnn_params : dict, optional
+        Keyword arguments of :func:`skyline.edgeless.cnn.train_on_photos` (``epochs``,
+        ``batch_size``, ``lr``, ``weight_decay``, ``activation``, ``max_patches``).
+    seed : int
+    threads : int, optional
+    progress : callable, optional
+
+    Returns
+    -------
+    skyline.edgeless.cnn.TrainResult
+    """
+    from skyline.edgeless.cnn import train_on_photos
+
+    folds = np.asarray(folds)
+    if fold is not None and int(fold) not in set(folds.tolist()):
+        raise ValueError(f"fold {fold} holds no photo (folds {sorted(set(folds.tolist()))})")
+    train = [p for p, f in zip(photos, folds) if fold is None or f != fold]
+    if progress:
+        progress(f"patch CNN of fold {fold}: key points of {len(train)} photos")
+    s = dict(sampling or {})
+    return train_on_photos([p.image for p in train], [p.gt_rows for p in train],
+                           n_pos=int(s.get("n_pos", 343)), n_neg=int(s.get("n_neg", 343)),
+                           margin=s.get("margin", 5), seed=seed, threads=threads, **(cnn_params or {}))
 
 
 def path_statistics(photos, method, good_error_px=5.0):
@@ -323,7 +380,8 @@ def verifier_crossval(photos, folds, method, good_error_px=5.0, priors="equal", 
     return pd.DataFrame.from_records(recs), stats
 
 
-def weight_crossval(photos, folds, nets, weights, method="ctx+cnn-dcsi+msee", params=None, progress=None):
+def weight_crossval(photos, folds, nets, weights, method="ctx+cnn-dcsi+msee", params=None, progress=None,
+                    patch_models=None):
     """Out-of-fold full-width error of a context method for every band weight (ours).
 
     The weight of the band cost against the thesis cost (``context.weight``) decides how
@@ -349,6 +407,8 @@ def weight_crossval(photos, folds, nets, weights, method="ctx+cnn-dcsi+msee", pa
         The other detection parameters (``ctx_weight`` is replaced).
     progress : callable, optional
         Called with a message string.
+    patch_models : dict of int -> PatchCNN, optional
+        The DCSI's patch classifier of each fold (:func:`crossval`).
 
     Returns
     -------
@@ -369,7 +429,8 @@ def weight_crossval(photos, folds, nets, weights, method="ctx+cnn-dcsi+msee", pa
     recs = []
     for p, k in zip(photos, folds):
         # the costs once per photo, the DP per weight (equal to detect at each weight)
-        dets = detect_band_weights(p.image, weights, method, base, context_model=nets[int(k)])
+        dets = detect_band_weights(p.image, weights, method, base, model=_fold_patches(patch_models, k, method),
+                                   context_model=nets[int(k)])
         for w, res in zip(weights, dets):
             recs.append(dict(dataset=p.dataset, image_id=p.image_id, group=int(p.group), fold=int(k),
                              weight=w, error_full=float(mean_abs_error(res.rows, p.gt_rows))))

@@ -68,7 +68,7 @@ from skyline.confidence import partial as _partial
 from skyline.confidence import verify as _verify
 from skyline.data.image import MAX_PIXELS, check_image, load_image, to_gray
 
-__all__ = ["Detection", "DetectParams", "DEFAULT_MAX_WORK_PIXELS", "detect", "detect_band_weights", "shipped_parameters", "working_shape", "parse_method", "parse_context", "default_context_model", "boundary_score", "default_model", "model_card", "METHODS",
+__all__ = ["Detection", "DetectParams", "DEFAULT_MAX_WORK_PIXELS", "detect", "detect_band_weights", "shipped_parameters", "working_shape", "parse_method", "parse_context", "default_context_model", "default_context_patches", "boundary_score", "default_model", "model_card", "METHODS",
            "MODELS_DIR", "VERIFIERS", "shipped_verifiers", "probe_image", "PROBE_POINTS"]
 
 MODELS_DIR = Path(__file__).resolve().parent / "models"
@@ -364,6 +364,26 @@ def default_context_model():
     return _context.load(MODELS_DIR / card["file"])
 
 
+@functools.lru_cache(maxsize=1)
+def default_context_patches():
+    """The patch CNN of the DCSI in the shipped ``ctx+`` methods, or None.
+
+    The context card names it (``patch_file``) when the rule ``export_context`` exported
+    one trained on the real photos' key points (rule ``context_cnn``; ours: the thesis's
+    CNN is trained on rendered scenes). Without it the ``ctx+`` methods use the shipped
+    thesis model (:func:`default_model`).
+
+    Returns
+    -------
+    skyline.edgeless.cnn.PatchCNN or None
+    """
+    name = context_card().get("patch_file")
+    if not name:
+        return None
+    model, _ = _dcsi.load_model(MODELS_DIR / name)
+    return model
+
+
 def boundary_score(p_sky):
     """The context network's own boundary score (ours): the drop of ``p_sky`` from one row to
     the next, ``max(0, p[i-1] - p[i])``, divided by its column maximum.
@@ -565,7 +585,9 @@ def detect(image, method="default", params=None, *, model=None, context_model=No
     params : DetectParams, optional
         Parameters; the shipped ones when None (or for every field left None).
     model : SVMModel or PatchCNN, optional
-        The patch classifier (3.4.1); default: the shipped one of the method's classifier.
+        The patch classifier (3.4.1); default: the shipped one of the method's classifier,
+        for a ``ctx+cnn-*`` method the CNN trained on real photos
+        (:func:`default_context_patches`) when the context card ships one.
     context_model : SkyContextNet, optional
         The sky network of a ``ctx+`` method (default: the shipped one). It is run at
         ``params.ctx_work_width``, else at the shipped network's width (384 px): pass the
@@ -779,6 +801,8 @@ def _context_costs(image, gray, base, model, p, params, *, edges, score, context
         e = _fusion.edge_map(gray, fusion, p, region=region) if edges is None else edges
         cost = _fusion.boosted_cost(boundary_score(p_sky), e, float(_value(params, "boost", p, default=0.5)))
     else:
+        if model is None and score is None and parse_method(base)[0] == "cnn":
+            model = default_context_patches()   # trained on real photos; None: the thesis's
         _, cost = thesis_cost(gray, base, model, p, params, score=score, edges=edges, region=region)
     return np.asarray(cost, dtype=np.float64), band, p_sky
 
@@ -859,11 +883,11 @@ def _detect_context(image, gray, method, base, model, p, params, *, edges, score
     return _context_path(cost, p_sky, method, p, params, verifier=verifier)
 
 
-def detect_band_weights(image, weights, method="default", params=None, *, context_model=None):
+def detect_band_weights(image, weights, method="default", params=None, *, model=None, context_model=None):
     """Full-width detections of a ``ctx+`` method at several band weights (ours).
 
     The same as ``detect(image, method, replace(params, ctx_weight=w),
-    context_model=context_model, verifier=None)`` for each ``w`` in ``weights``, bit for
+    model=model, context_model=context_model, verifier=None)`` for each ``w`` in ``weights``, bit for
     bit, but the sky network, the DCSI and the edges (everything but the DP and the
     verdict) are computed once: the band weight's grouped cross-validation
     (:func:`skyline.crossval.weight_crossval`) runs each photo at every weight of
@@ -879,6 +903,8 @@ def detect_band_weights(image, weights, method="default", params=None, *, contex
         ``"default"`` (the shipped card's, a ``ctx+`` method) or a ``ctx+`` method.
     params : DetectParams, optional
         The other parameters (``ctx_weight`` is ignored).
+    model : PatchCNN or SVMModel, optional
+        The patch classifier of the DCSI (default: the shipped one of the ``ctx+`` methods).
     context_model : SkyContextNet, optional
         The sky network (default: the shipped one).
 
@@ -902,7 +928,7 @@ def detect_band_weights(image, weights, method="default", params=None, *, contex
     small = working_shape(shape, params.max_work_pixels)
     image = _to_work_size(image, small)
     gray = to_gray(image)
-    cost, band, p_sky = _context_costs(image, gray, base, None, p, params, edges=None, score=None,
+    cost, band, p_sky = _context_costs(image, gray, base, model, p, params, edges=None, score=None,
                                        context_model=context_model)
     out = []
     for w in weights:

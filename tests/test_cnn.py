@@ -9,6 +9,7 @@ from skyline.edgeless import cnn, dcsi
 from skyline.data.metrics import mean_abs_error
 from skyline.edgeless.patches import extract_patches
 
+from constructed import ridge_photo
 from test_dcsi import keypoints, random_points, scene
 
 torch.set_num_threads(1)
@@ -63,3 +64,56 @@ def test_training_is_seeded_and_detects_constructed_skyline(tmp_path):
                                   dcsi.decision_values(test_img, a.model))
     state = torch.load(tmp_path / "c.pt", weights_only=True)
     assert "conv1.weight" in state
+
+
+def cloudy_ridge(rng):
+    """A constructed photo with a white cloud bank in the sky and a snow field on the
+    ground, whose edges are the negatives a patch classifier must learn (real photos'
+    cloud tops and snow lines)."""
+    rgb, mask, rows = ridge_photo(rng)
+    top = int(rng.integers(4, 10))
+    rgb = rgb.copy()
+    rgb[top:top + 12, 30:290] = 250
+    snow = int(rows.max()) + 12 + int(rng.integers(0, 6))
+    rgb[snow:snow + 10, 20:300] = 235
+    return rgb, mask, rows
+
+
+def test_keypoint_patches_of_photos():
+    from skyline.edgeless.patches import keypoint_patches
+
+    rng = np.random.default_rng(4)
+    photos = [cloudy_ridge(rng) for _ in range(2)]
+    images, truths = [p[0] for p in photos], [p[2] for p in photos]
+    x, y = keypoint_patches(images, truths, n_pos=40, n_neg=30, seed=1)
+    assert x.shape == (len(y), 256) and x.min() >= -1 and x.max() <= 1
+    # 40 positives and 30 negatives (on the cloud's and the snow's MSEE edges) per photo
+    assert y.sum() == 80 and (~y).sum() == 60
+    neg = x[~y].reshape(-1, 16, 16)
+    assert (neg.max(axis=(1, 2)) > 0.8).all()      # every negative touches the cloud or the snow
+    # a positive straddles the ridge: bright sky in its upper half, dark ground below
+    pos = x[y].reshape(-1, 16, 16)
+    assert (pos[:, :6].mean(axis=(1, 2)) > pos[:, 10:].mean(axis=(1, 2)) + 0.3).mean() > 0.9
+    x2, y2 = keypoint_patches(images, truths, n_pos=40, n_neg=30, seed=1)
+    np.testing.assert_array_equal(x, x2)
+    np.testing.assert_array_equal(y, y2)
+    with pytest.raises(ValueError, match="2 images and 1 truths"):
+        keypoint_patches(images, truths[:1])
+
+
+def test_train_on_photos_learns_the_ridges():
+    rng = np.random.default_rng(7)
+    photos = [cloudy_ridge(rng) for _ in range(4)]
+    res = cnn.train_on_photos([p[0] for p in photos[:3]], [p[2] for p in photos[:3]], n_pos=120, n_neg=120,
+                              max_patches=500, epochs=15, seed=2, threads=1)
+    again = cnn.train_on_photos([p[0] for p in photos[:3]], [p[2] for p in photos[:3]], n_pos=120, n_neg=120,
+                                max_patches=500, epochs=15, seed=2, threads=1)
+    for pa, pb in zip(res.model.parameters(), again.model.parameters()):
+        torch.testing.assert_close(pa, pb, rtol=0, atol=0)
+    assert res.train_accuracy > 0.9
+    # the key points of a photo it did not train on: the ridge told from cloud and snow edges
+    from skyline.edgeless.patches import keypoint_patches
+
+    x, y = keypoint_patches([photos[3][0]], [photos[3][2]], n_pos=120, n_neg=120, seed=9)
+    pred = cnn.patch_logits(res.model, x.astype(np.float32)) > 0
+    assert (pred == y).mean() > 0.9 and (~y).sum() > 50

@@ -189,3 +189,33 @@ def test_weight_crossval_equals_the_crossval_full_width_path(monkeypatch):
         crossval.weight_crossval(photos, folds, {0: nets[0]}, [0.5], method="ctx+cnn-dcsi+msee")
     with pytest.raises(ValueError, match="weights"):
         crossval.weight_crossval(photos, folds, nets, [], method="ctx+cnn-dcsi+msee")
+
+
+def test_fold_patch_cnn_trains_on_the_other_folds_and_crossval_never_uses_the_real_shipped_cnn(monkeypatch):
+    from skyline.detection import default_model
+    from skyline.edgeless import cnn
+
+    photos, folds = _photos(), np.array([0, 0, 1, 1])
+    seen = []
+
+    def spy(images, gt_rows, **kw):
+        seen.append(([int(im[0, 0, 0]) for im in images], kw))
+        return "trained"
+
+    monkeypatch.setattr(cnn, "train_on_photos", spy)
+    assert crossval.fold_patch_cnn(photos, folds, 0, sampling={"n_pos": 7, "n_neg": 5, "margin": 3},
+                                   cnn_params={"epochs": 2}, seed=4) == "trained"
+    images, kw = seen[-1]
+    assert images == [int(p.image[0, 0, 0]) for p in photos[2:]]     # fold 1's photos only
+    assert (kw["n_pos"], kw["n_neg"], kw["margin"], kw["epochs"], kw["seed"]) == (7, 5, 3, 2, 4)
+    crossval.fold_patch_cnn(photos, folds, None)                      # the shipped one: every photo
+    assert len(seen[-1][0]) == 4
+    with pytest.raises(ValueError, match="fold 3 holds no photo"):
+        crossval.fold_patch_cnn(photos, folds, 3)
+    # a fold without its own patch CNN is detected with the thesis's (trained on rendered
+    # scenes), never with the shipped real-photo CNN, which saw every fold's photos
+    mine = object()
+    assert crossval._fold_patches({0: mine}, 0, "ctx+cnn-dcsi+msee") is mine
+    assert crossval._fold_patches({0: mine}, 1, "ctx+cnn-dcsi+msee") is default_model("cnn")
+    assert crossval._fold_patches(None, 1, "ctx+svm-dcsi+canny") is default_model("svm")
+    assert crossval._fold_patches(None, 1, "ctx+bnd+canny") is None

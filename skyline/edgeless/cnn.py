@@ -36,7 +36,7 @@ from torch import nn
 
 from skyline.edgeless.patches import PATCH_SIZE
 
-__all__ = ["PatchCNN", "TrainResult", "train", "patch_logits", "dense_logits", "save", "load",
+__all__ = ["PatchCNN", "TrainResult", "train", "train_on_photos", "patch_logits", "dense_logits", "save", "load",
            "to_bytes", "from_bytes"]
 
 log = logging.getLogger(__name__)
@@ -242,6 +242,48 @@ def train(patches, labels, *, epochs=60, batch_size=64, lr=0.01, weight_decay=0.
              len(x), epochs, losses[-1] if losses else float("nan"), acc, seconds)
     return TrainResult(model=model, train_accuracy=acc, losses=tuple(losses), seconds=seconds,
                        seed=int(seed))
+
+
+def train_on_photos(images, gt_rows, *, n_pos=343, n_neg=343, margin=5, max_patches=0, epochs=40,
+                    batch_size=64, lr=0.01, weight_decay=0.0, activation="sigmoid", msee_params=None,
+                    seed=0, threads=None):
+    """Train the 3.4.1 CNN on the key points of photos with a known skyline (ours: the
+    thesis trains it on 9 rendered images; here on real photos).
+
+    The patches are :func:`skyline.edgeless.patches.keypoint_patches` of the photos
+    (global normalization, so the model runs fully convolutionally); with
+    ``max_patches`` a seeded random subset of them is kept. Training is :func:`train`.
+
+    Parameters
+    ----------
+    images : sequence of ndarray (H, W[, C])
+    gt_rows : sequence of array_like (W,)
+        The true skyline of each photo (NaN = none).
+    n_pos, n_neg, margin : int
+        The key points per photo (:func:`skyline.edges.sampling.sample_keypoints`).
+    max_patches : int
+        Train on at most this many patches (0: all).
+    epochs, batch_size, lr, weight_decay, activation
+        :func:`train`'s.
+    msee_params : dict, optional
+        :func:`skyline.edges.msee.msee`'s keyword arguments (the negatives' edges).
+    seed : int
+        Seeds the key points, the subset and the training.
+    threads : int, optional
+
+    Returns
+    -------
+    TrainResult
+    """
+    from skyline.edgeless.patches import keypoint_patches
+
+    x, y = keypoint_patches(images, gt_rows, n_pos=n_pos, n_neg=n_neg, margin=margin,
+                            normalization="global", msee_params=msee_params, seed=seed)
+    if max_patches and len(y) > int(max_patches):
+        keep = np.sort(np.random.default_rng(int(seed)).choice(len(y), size=int(max_patches), replace=False))
+        x, y = x[keep], y[keep]
+    return train(x, y, epochs=epochs, batch_size=batch_size, lr=lr, weight_decay=weight_decay,
+                 activation=activation, seed=seed, threads=threads)
 
 
 def to_bytes(model, meta=None):

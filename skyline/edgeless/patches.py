@@ -46,6 +46,7 @@ __all__ = [
     "normalize_patches",
     "extract_patches",
     "patches_at_row",
+    "keypoint_patches",
 ]
 
 PATCH_SIZE = 16
@@ -171,3 +172,54 @@ def patches_at_row(padded, row, normalization="global"):
     width = padded.shape[1] - PATCH_SIZE + 1
     win = np.lib.stride_tricks.sliding_window_view(band, (PATCH_SIZE, PATCH_SIZE))[0]
     return normalize_patches(win.reshape(width, PATCH_SIZE * PATCH_SIZE), normalization)
+
+
+def keypoint_patches(images, gt_rows, *, n_pos=343, n_neg=343, margin=5, normalization="global",
+                     msee_params=None, seed=0):
+    """The training patches of photos with a known skyline (thesis 3.1.2, 3.4.1).
+
+    For photo ``i``: ``n_pos`` positives uniformly along its truth and ``n_neg`` negatives
+    among its MSEE edges (eq. 3.1) more than ``margin`` rows from the truth
+    (:func:`skyline.edges.sampling.sample_keypoints`, seeded with ``seed * 1000003 + i``
+    as the workflow's key points), each cut as a 16x16 patch (:func:`extract_patches`).
+    On real photos the negatives are the edges that fool a patch classifier there: cloud
+    tops, snow lines, cable-car wires.
+
+    Parameters
+    ----------
+    images : sequence of ndarray (H, W[, C])
+    gt_rows : sequence of array_like (W,)
+        The true skyline of each photo (NaN = no truth in that column).
+    n_pos, n_neg : int
+        Key points per photo (343 + 343, thesis 4.1).
+    margin : float
+        Negatives lie more than this many rows from the truth.
+    normalization : {"global", "minmax", "zscore"}
+    msee_params : dict, optional
+        Keyword arguments of :func:`skyline.edges.msee.msee` (default: the thesis's).
+    seed : int
+
+    Returns
+    -------
+    patches : ndarray of float64 (n, 256)
+    labels : ndarray of bool (n,)
+        True for horizon key points.
+
+    Raises
+    ------
+    ValueError
+        When ``images`` and ``gt_rows`` differ in length or hold no photo.
+    """
+    from skyline.edges.msee import msee
+    from skyline.edges.sampling import sample_keypoints
+
+    if len(images) != len(gt_rows) or len(images) == 0:
+        raise ValueError(f"{len(images)} images and {len(gt_rows)} truths: need as many, at least one")
+    xs, ys = [], []
+    for i, (image, gt) in enumerate(zip(images, gt_rows)):
+        edges = msee(image, **(msee_params or {}))
+        pts, lab = sample_keypoints(gt, edges, n_pos=n_pos, n_neg=n_neg, margin=margin,
+                                    seed=int(seed) * 1000003 + i)
+        xs.append(extract_patches(image, pts, normalization))
+        ys.append(lab)
+    return np.concatenate(xs), np.concatenate(ys)

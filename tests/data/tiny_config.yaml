@@ -44,4 +44,5 @@ context:
   n_folds: 2
   failure_examples: 2
   weight_grid: [0.25, 0.5]
+  patches: {epochs: 1, max_patches: 2000}
   train: {steps: 10, batch_size: 2, crop: [48, 96], work_width: 128, widths: [4, 8, 8, 8, 8]}
