@@ -319,11 +319,11 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
   radius_m: 2000        # photos within this distance share a place group, so one fold
   n_folds: 5            # grouped cross-validation: every real-photo figure comes from it
   method: ctx+cnn-dcsi+msee   # the base cost: the shipped thesis default (4.5.5)
-  weight: 0.25          # weight of the band cost against the base cost: chosen by grouped CV over
-                        #   weight_grid (results/tables/table_context_weight.parquet): the best (CH1
-                        #   7.0 px, 78 % < 5 px); out of fold, each fold choosing on the others
-                        #   (three pick 0.25, one 0.1, one 0.3): CH1 7.5 px, 73 %. At 0.5 a confidently
-                        #   wrong network overrides a clear ridge (web-dev10 4.1 px, CH1 7.7 px)
+  weight: 0.2           # weight of the band cost against the base cost: chosen by nested grouped CV
+                        #   over weight_grid (results/tables/table_context_weight.parquet). With the
+                        #   real-photo patch CNN every fold picks 0.2 on the other folds: CH1 5.7 px
+                        #   full width (0.25: 6.6 px), 77 % < 5 px. At 0.5 a confidently wrong
+                        #   network overrides a clear ridge (web-dev10 4.0 px, CH1 7.7 px)
   weight_grid: [0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5]  # band weights of the nested CV (rule context_crossval)
   tau: 8.0              # nats (network pixels) above margin at which the band cost is 1
   margin: 8.0           # nats above a column's best split that cost nothing (the DCSI and edges
@@ -351,7 +351,7 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
                         #   (config sampling: 343 + 343 a photo, negatives on the MSEE edges) of
                         #   the real photos, one per fold (rule context_fold_cnn); other settings
                         #   as config cnn. The thesis's CNN is trained on rendered scenes
-    epochs: 20
+    epochs: 40          # as config cnn (20: the same within the spread, CH1 5.8 px either way)
     max_patches: 0      # every key point (about 66 000 a fold)
   train:                # SkyContextNet training (ours; from scratch on the CPU)
     work_width: 384     # photos are classified at this width. 256 -> 384, grouped CV: CH1 < 5 px

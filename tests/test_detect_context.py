@@ -56,6 +56,36 @@ def test_context_method_on_a_real_photo(shared_data):
     assert mean_abs_error(res.rows, rec["gt_rows"]) < 10.0
 
 
+def test_ctx_methods_use_the_shipped_real_photo_patch_cnn():
+    from skyline.edgeless import dcsi
+
+    card = D.context_card()
+    assert card["patch_file"] and (D.MODELS_DIR / card["patch_file"]).is_file()
+    real, thesis = D.default_context_patches(), D.default_model("cnn")
+    assert dcsi.is_cnn(real) and real is not thesis
+    rng = np.random.default_rng(3)
+    h, w = 160, 320
+    rows = (70 + 20 * np.sin(np.arange(w) / 30)).round()
+    sky = np.arange(h)[:, None] < rows[None, :]
+    img = np.where(sky[..., None], [0.6, 0.7, 0.9], [0.3, 0.25, 0.2]) + rng.normal(0, 0.03, (h, w, 3))
+    img[40:55, 100:200] = [0.85, 0.85, 0.85]
+    img = (np.clip(img, 0, 1) * 255).astype(np.uint8)
+    # two different classifiers: their DCSIs differ
+    assert np.abs(dcsi.dcsi(img, real) - dcsi.dcsi(img, thesis)).max() > 0.05
+    # a ctx+cnn method without model= runs the real-photo CNN, bit for bit; the same
+    # method with the thesis's CNN passed is another detection (its costs differ)
+    for verifier in ("shipped", None):
+        a = D.detect(img, "ctx+cnn-dcsi+msee", verifier=verifier)
+        b = D.detect(img, "ctx+cnn-dcsi+msee", model=real, verifier=verifier)
+        np.testing.assert_array_equal(a.rows, b.rows)
+        assert (a.total_cost, a.verdict) == (b.total_cost, b.verdict)
+    c = D.detect(img, "ctx+cnn-dcsi+msee", model=thesis, verifier=None)
+    assert c.total_cost != a.total_cost
+    # the thesis methods keep the thesis's CNN
+    t1, t2 = D.detect(img, "cnn-dcsi+msee", verifier=None), D.detect(img, "cnn-dcsi+msee", model=thesis, verifier=None)
+    assert t1.total_cost == t2.total_cost
+
+
 def test_band_weights_equal_detect_at_each_weight():
     from dataclasses import asdict, replace
 
