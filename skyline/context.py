@@ -69,14 +69,22 @@ class SkyContextNet(nn.Module):
     ----------
     widths : tuple of 5 int
         Channels at strides 2, 4, 8, 16 and 32.
+    work_width : int, optional
+        The photo width it was trained at and is to be run at (``ContextTrainParams.
+        work_width``; :func:`train_context_net` sets it). It travels in the file's header,
+        so :func:`skyline.detection.detect` runs a network of one's own at its width;
+        None for a file written before it was stored (the shipped card gives that width).
     """
 
-    def __init__(self, widths=(12, 24, 32, 48, 64)):
+    def __init__(self, widths=(12, 24, 32, 48, 64), work_width=None):
         super().__init__()
         w = tuple(int(v) for v in widths)
         if len(w) != 5:
             raise ValueError(f"widths must have 5 entries, got {w}")
-        self.config = dict(widths=list(w))
+        if work_width is not None and int(work_width) < 32:
+            raise ValueError(f"work_width must be at least 32, got {work_width}")
+        self.work_width = None if work_width is None else int(work_width)
+        self.config = dict(widths=list(w), **({} if work_width is None else {"work_width": self.work_width}))
         self.enc0 = nn.Sequential(_block(3, w[0], 2), _block(w[0], w[0]))
         self.enc1 = nn.Sequential(_block(w[0], w[1], 2), _block(w[1], w[1]))
         self.enc2 = nn.Sequential(_block(w[1], w[2], 2), _block(w[2], w[2]))
@@ -784,7 +792,7 @@ def train_context_net(images, skies, valid=None, params=ContextTrainParams(), lo
     rng = np.random.default_rng(int(params.seed))
     torch.manual_seed(int(params.seed))
     # channels-last convolutions train ~1.8x faster on the CPU than the default layout
-    model = SkyContextNet(params.widths).to(memory_format=torch.channels_last)
+    model = SkyContextNet(params.widths, work_width=params.work_width).to(memory_format=torch.channels_last)
     opt = torch.optim.AdamW(model.parameters(), lr=params.learning_rate, weight_decay=params.weight_decay)
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=params.learning_rate, total_steps=int(params.steps),
                                                 pct_start=0.15)

@@ -590,8 +590,9 @@ def detect(image, method="default", params=None, *, model=None, context_model=No
         (:func:`default_context_patches`) when the context card ships one.
     context_model : SkyContextNet, optional
         The sky network of a ``ctx+`` method (default: the shipped one). It is run at
-        ``params.ctx_work_width``, else at the shipped network's width (384 px): pass the
-        width a network of your own was trained at.
+        ``params.ctx_work_width``, else at the width it was trained at (its
+        ``work_width``, stored in its file by :func:`skyline.context.train_context_net`),
+        else at the shipped network's width (384 px).
     verifier : "shipped" or GaussianClassifier or dict or path or None
         ``"shipped"``: the shipped verifier of the method, used only with the shipped
         model, cost parameters and no precomputed maps; a classifier / dict / ``.npz``
@@ -773,7 +774,11 @@ def _context_costs(image, gray, base, model, p, params, *, edges, score, context
 
     ctx = _context_fields(p, params)
     net = context_model if context_model is not None else default_context_model()[0]
-    work_width = int(ctx["work_width"] if ctx["work_width"] is not None else 256)
+    # the width: given in params, else the network's own (trained at it), else the card's
+    own = getattr(net, "work_width", None) if context_model is not None else None
+    width = params.ctx_work_width if params.ctx_work_width is not None else own
+    width = ctx["work_width"] if width is None else width
+    work_width = int(width if width is not None else 256)
     tau = float(ctx["tau"] if ctx["tau"] is not None else 4.0)
 
     H, W = gray.shape

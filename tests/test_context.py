@@ -227,12 +227,22 @@ def test_training_learns_and_round_trips(tmp_path):
     assert p.shape == sky.shape and ((p > 0.5) == sky).mean() > 0.9
     C.save(model, tmp_path / "net.pt", meta={"note": "test"})
     back, meta = C.load(tmp_path / "net.pt")
-    assert meta == {"note": "test"}
+    assert meta == {"note": "test"} and model.work_width == back.work_width == 96
     np.testing.assert_array_equal(C.sky_probability(img, back, 96), p)
-    # the context method end to end with this network, at the width it was trained at (the
-    # shipped network's width comes from its card), finds the constructed skyline
-    res = detect(img, "ctx+bnd+canny", DetectParams(ctx_weight=1.0, ctx_work_width=96), context_model=back)
+    # the context method end to end with this network runs it at the width it was trained
+    # at, stored in its file (not the shipped card's 384 px), and finds the constructed skyline
+    res = detect(img, "ctx+bnd+canny", DetectParams(ctx_weight=1.0), context_model=back)
     assert res.verdict == "horizon" and np.nanmean(np.abs(res.rows - rows)) < 2.0
+    same = detect(img, "ctx+bnd+canny", DetectParams(ctx_weight=1.0, ctx_work_width=96), context_model=back)
+    np.testing.assert_array_equal(same.rows, res.rows)
+    assert same.total_cost == res.total_cost
+    for width in (64, 384):                            # an explicit width still wins
+        other = detect(img, "ctx+bnd+canny", DetectParams(ctx_weight=1.0, ctx_work_width=width), context_model=back)
+        assert other.total_cost != res.total_cost
+    # a file of a network without a stored width (as the shipped one) loads with None
+    old = C.SkyContextNet((4, 8, 8, 8, 8))
+    C.save(old, tmp_path / "old.pt")
+    assert C.load(tmp_path / "old.pt")[0].work_width is None and "work_width" not in old.config
 
 
 def test_bfloat16_training_learns_deterministically_and_keeps_float32_weights():
