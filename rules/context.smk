@@ -40,7 +40,7 @@ if CONTEXT_SETS:
             "../scripts/context_train.py"
 
     # The DCSI's patch CNN of fold k, trained on the key points of the other folds' photos
-    # (the thesis's is trained on rendered scenes); about a minute each
+    # (the thesis's is trained on rendered scenes); 95-100 s each on 2 cores
     rule context_fold_cnn:
         input:
             manifests=[manifest_path(ds) for ds in CONTEXT_SETS],
@@ -53,6 +53,7 @@ if CONTEXT_SETS:
             patches=CONTEXT["patches"],
             cnn=config["cnn"],
             sampling=config["sampling"],
+            edges=config["edges"],
             radius_m=CONTEXT["radius_m"],
             n_folds=CONTEXT["n_folds"],
             fold=lambda w: int(w.fold),
@@ -146,8 +147,7 @@ if CONTEXT_SETS:
             patches=CONTEXT["patches"],
             cnn=config["cnn"],
             sampling=config["sampling"],
-            radius_m=CONTEXT["radius_m"],
-            n_folds=CONTEXT["n_folds"],
+            edges=config["edges"],
             seed=config["seed"],
         log:
             "results/logs/context_cnn/all.log",

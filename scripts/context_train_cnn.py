@@ -1,32 +1,40 @@
 """Rules `context_cnn` and `context_fold_cnn`: train the DCSI's patch CNN (thesis 3.4.1) of
 the context method on the key points of every real photo (photos of the held-out CH1
 places excluded, skyline.data.real), or, for one fold of the grouped cross-validation
-(params.fold), on those of the other folds' photos (skyline.crossval.fold_patch_cnn)."""
+(params.fold), on those of the other folds' photos (skyline.crossval.fold_patch_cnn). The
+negatives lie on the MSEE edges of the config's `edges` section."""
 
 # first: a job's imports run without the garbage collector (skyline.workflow)
 from skyline.workflow import script_logging, threads
+
+import numpy as np
 
 from skyline import crossval
 from skyline.data.real import photo_set
 from skyline.data.split import group_folds
 from skyline.data.io import read_manifest
 from skyline.edgeless import dcsi
+from skyline.edges.msee import msee_kwargs
 from skyline.errors import ConfigError
 
 with script_logging(snakemake) as log:
     p = snakemake.params
     manifests = {ds: read_manifest(f) for ds, f in zip(p.datasets, snakemake.input.manifests)}
     fold = getattr(p, "fold", None)
-    photos = photo_set(manifests, radius_m=p.radius_m)
-    folds = group_folds([ph.group for ph in photos], p.n_folds, seed=p.seed)
-    if fold is not None and int(fold) >= len(set(folds.tolist())):
-        raise ConfigError(f"context.n_folds: fold {fold} is empty: the photos of {', '.join(p.datasets)} "
-                          f"form only {len(set(folds.tolist()))} place groups; lower context.n_folds")
+    if fold is None:   # every photo: no place groups needed
+        photos = photo_set(manifests)
+        folds = np.zeros(len(photos), dtype=int)
+    else:              # the folds of rule context_crossval: the same photos, groups and seed
+        photos = photo_set(manifests, radius_m=p.radius_m)
+        folds = group_folds([ph.group for ph in photos], p.n_folds, seed=p.seed)
+        if int(fold) >= len(set(folds.tolist())):
+            raise ConfigError(f"context.n_folds: fold {fold} is empty: the photos of {', '.join(p.datasets)} "
+                              f"form only {len(set(folds.tolist()))} place groups; lower context.n_folds")
     cnn_params = {k: p.cnn[k] for k in ("batch_size", "lr", "weight_decay", "activation")}
     cnn_params.update(epochs=int(p.patches["epochs"]), max_patches=int(p.patches.get("max_patches", 0) or 0))
     res = crossval.fold_patch_cnn(photos, folds, None if fold is None else int(fold), sampling=p.sampling,
-                                  cnn_params=cnn_params, seed=p.seed, threads=threads(snakemake, 2),
-                                  progress=log.info)
+                                  cnn_params=cnn_params, msee_params=msee_kwargs(p.edges), seed=p.seed,
+                                  threads=threads(snakemake, 2), progress=log.info)
     kept = [ph for ph, f in zip(photos, folds) if fold is None or f != int(fold)]
     meta = {"model": "cnn", "kind": "cnn", "thesis_section": "3.4.1 (trained on real photos: ours)",
             "train_datasets": list(p.datasets), **({} if fold is None else {"fold": int(fold)}),

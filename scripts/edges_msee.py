@@ -17,19 +17,13 @@ import time
 import numpy as np
 import pandas as pd
 
-from skyline.edges.msee import canny, canny_stack, canny_sweep, msee_from_count
+from skyline.edges.msee import canny, canny_stack, canny_sweep, msee_from_count, sweep_highs
 from skyline.data.image import load_image
 from skyline.data.io import atomic_path, read_manifest, split_timings, write_rasters, write_timings
 
-
-def sweep_highs(e):
-    n = int(round((e["high_max"] - e["high_min"]) / e["high_step"])) + 1
-    return [round(e["high_min"] + i * e["high_step"], 10) for i in range(n)]
-
-
 with script_logging(snakemake) as log:
     e = snakemake.params.edges
-    highs = sweep_highs(e)
+    highs = sweep_highs(e["high_min"], e["high_max"], e["high_step"])
     man = read_manifest(snakemake.input.manifest)
     msee_maps, counts, stats = {}, {}, []
     for rec in man.itertuples(index=False):

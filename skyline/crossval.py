@@ -112,7 +112,8 @@ def crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", params=Non
     patch_models : dict of int -> PatchCNN, optional
         The DCSI's patch classifier of each fold, trained on the key points of the other
         folds' photos (:func:`fold_patch_cnn`, rule `context_fold_cnn`); without it (or for
-        a fold missing from it) the shipped one.
+        a fold missing from it) the thesis's shipped one, trained on rendered scenes (never
+        the shipped real-photo CNN, which saw every fold).
 
     Returns
     -------
@@ -205,7 +206,8 @@ def fold_network(photos, folds, fold, train_params, progress=None, log=None):
     return net
 
 
-def fold_patch_cnn(photos, folds, fold, sampling=None, cnn_params=None, seed=0, threads=None, progress=None):
+def fold_patch_cnn(photos, folds, fold, sampling=None, cnn_params=None, msee_params=None, seed=0, threads=None,
+                   progress=None):
     """The DCSI's patch CNN of one fold of :func:`crossval`: trained on the key points of
     the photos of every other fold (ours; :func:`skyline.edgeless.cnn.train_on_photos`).
 
@@ -221,6 +223,9 @@ def fold_patch_cnn(photos, folds, fold, sampling=None, cnn_params=None, seed=0, 
     cnn_params : dict, optional
         Keyword arguments of :func:`skyline.edgeless.cnn.train_on_photos` (``epochs``,
         ``batch_size``, ``lr``, ``weight_decay``, ``activation``, ``max_patches``).
+    msee_params : dict, optional
+        :func:`skyline.edges.msee.msee`'s keyword arguments (the negatives' edges;
+        :func:`skyline.edges.msee.msee_kwargs` of the config).
     seed : int
     threads : int, optional
     progress : callable, optional
@@ -240,7 +245,8 @@ def fold_patch_cnn(photos, folds, fold, sampling=None, cnn_params=None, seed=0, 
     s = dict(sampling or {})
     return train_on_photos([p.image for p in train], [p.gt_rows for p in train],
                            n_pos=int(s.get("n_pos", 343)), n_neg=int(s.get("n_neg", 343)),
-                           margin=s.get("margin", 5), seed=seed, threads=threads, **(cnn_params or {}))
+                           margin=s.get("margin", 5), msee_params=msee_params, seed=seed, threads=threads,
+                           **(cnn_params or {}))
 
 
 def path_statistics(photos, method, good_error_px=5.0):

@@ -111,3 +111,18 @@ def test_msee_keeps_the_horizon_of_a_real_photo(shared_data):
     r = np.round(gt).astype(int)
     near = [m[max(0, r[j] - 2):r[j] + 3, j].any() for j in range(2, len(gt) - 2)]
     assert np.mean(near) > 0.9                             # while the horizon survives
+
+
+def test_sweep_highs_and_msee_kwargs_of_the_config():
+    from skyline.edges.msee import THESIS_HIGH_THRESHOLDS, msee, msee_kwargs, sweep_highs
+
+    assert tuple(sweep_highs()) == THESIS_HIGH_THRESHOLDS and len(THESIS_HIGH_THRESHOLDS) == 19
+    assert sweep_highs(0.1, 0.5, 0.2) == [0.1, 0.3, 0.5]
+    edges = {"sigma": 1.5, "high_min": 0.1, "high_max": 0.9, "high_step": 0.1, "low_ratio": 0.5, "k": 2}
+    kw = msee_kwargs(edges)
+    assert kw == {"sigma": 1.5, "k": 2, "highs": tuple(sweep_highs(0.1, 0.9, 0.1)), "ratio": 0.5,
+                  "variant": "thesis"}
+    rng = np.random.default_rng(0)
+    img = np.clip(np.where(np.arange(40)[:, None] < 18, 0.8, 0.3) + rng.normal(0, 0.05, (40, 60)), 0, 1)
+    np.testing.assert_array_equal(msee(img, **kw), msee(img, sigma=1.5, k=2, highs=kw["highs"], ratio=0.5))
+    assert not np.array_equal(msee(img, **kw), msee(img))       # the config's values are used

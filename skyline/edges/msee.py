@@ -51,10 +51,45 @@ __all__ = [
     "canny_sweep",
     "msee",
     "msee_from_count",
+    "sweep_highs",
+    "msee_kwargs",
 ]
 
 #: High thresholds of the MSEE sweep (thesis 3.1.1): 0.05 .. 0.95 in steps of 0.05.
 THESIS_HIGH_THRESHOLDS = tuple(round(0.05 * i, 2) for i in range(1, 20))
+
+
+def sweep_highs(high_min=0.05, high_max=0.95, high_step=0.05):
+    """The high thresholds of the MSEE sweep, ``high_min`` to ``high_max`` in steps of
+    ``high_step`` (thesis 3.1.1: :data:`THESIS_HIGH_THRESHOLDS`).
+
+    Parameters
+    ----------
+    high_min, high_max, high_step : float
+
+    Returns
+    -------
+    list of float
+    """
+    n = int(round((high_max - high_min) / high_step)) + 1
+    return [round(high_min + i * high_step, 10) for i in range(n)]
+
+
+def msee_kwargs(edges):
+    """The keyword arguments of :func:`msee` from the config section ``edges`` (``sigma``,
+    ``high_min`` / ``high_max`` / ``high_step``, ``low_ratio``, ``k``, ``msee_variant``).
+
+    Parameters
+    ----------
+    edges : dict
+
+    Returns
+    -------
+    dict
+    """
+    return dict(sigma=float(edges["sigma"]), k=int(edges["k"]),
+                highs=tuple(sweep_highs(edges["high_min"], edges["high_max"], edges["high_step"])),
+                ratio=float(edges["low_ratio"]), variant=edges.get("msee_variant", "thesis"))
 
 
 def gaussian_kernels(sigma):
