@@ -408,6 +408,7 @@ properties:
       min_run: {type: number, minimum: 0, maximum: 1}
       evidence_nats: {type: [number, "null"], exclusiveMinimum: 0, description: "fine evidence only within this many nats of the network's best split; null = whole photo"}
       basin_nats: {type: [number, "null"], exclusiveMinimum: 0, description: "and within this many nats of the network's other local splits; null = the best split's band only"}
+      intra_stage: {type: boolean, description: "the DP may walk up or down inside a column (thesis 4.4.2), following cliffs steeper than one row per column"}
       baseline: {type: string}
       failure_examples: {type: integer, minimum: 1}
       patches:

@@ -345,6 +345,10 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
                         #   Real photos, grouped CV: CH1 mean 8.5 px with 128 nats alone (the hazy
                         #   dsc02715 loses its ridge), 7.0 px with the basins, as with 256 nats or
                         #   the whole photo; 46 % of a Web photo's pixels (256 nats: 66 %, 18 % slower)
+  intra_stage: true     # the DP may also walk up or down inside a column (thesis 4.4.2's variant), so
+                        #   a cliff steeper than one row per column is followed, not cut across.
+                        #   Out-of-fold costs, weight 0.2: CH1 full width 5.7 -> 5.3 px, median
+                        #   1.88 -> 1.55 px, within 1.5 px 42 -> 49 % (28 photos better, 2 worse)
   baseline: default     # the shipped thesis method the context method must beat to become the default
   failure_examples: 6   # photos in the gallery of the worst real failures
   patches:              # the DCSI's patch CNN (3.4.1) of the ctx method, trained on the key points

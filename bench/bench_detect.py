@@ -98,7 +98,8 @@ def breakdown(paths, method):
         cost = _fusion.boosted_cost(s, e, float(p.get("boost", 0.5))) if e is not None else _dcsi.score_to_cost(s)
         if bands[i] is not None:
             cost = cost + float(cp.get("weight", 1.0)) * bands[i]
-        return shortest_path(cost, delta=int(p.get("delta", 1)), link_weight=float(p.get("link_weight", 0.0)))
+        return shortest_path(cost, delta=int(p.get("delta", 1)), link_weight=float(p.get("link_weight", 0.0)),
+                             intra_stage=bool(use_ctx and cp.get("intra_stage")))
 
     stages["fusion + DP"] = _best(fuse_dp, range(len(paths)))
     if use_ctx:

@@ -187,7 +187,7 @@ def verify_common_params(verify, seed):
 def context_params():
     """The detection parameters of the context method from the config."""
     keys = ("weight", "tau", "margin", "flip", "threshold", "agreement_floor", "no_horizon_share", "confident",
-            "min_run", "evidence_nats", "basin_nats")
+            "min_run", "evidence_nats", "basin_nats", "intra_stage")
     return {k: config["context"].get(k) for k in keys}
 
 

@@ -415,7 +415,7 @@ _CONTEXT_FIELDS = {"weight": "ctx_weight", "tau": "ctx_tau", "margin": "ctx_marg
                    "work_width": "ctx_work_width", "threshold": "threshold",
                    "agreement_floor": "agreement_floor", "no_horizon_share": "no_horizon_share",
                    "confident": "confident", "min_run": "min_run", "evidence_nats": "evidence_nats",
-                   "basin_nats": "basin_nats"}
+                   "basin_nats": "basin_nats", "intra_stage": "ctx_intra_stage"}
 
 
 @dataclass(frozen=True)
@@ -442,7 +442,10 @@ class DetectParams:
     (:func:`skyline.confidence.assess.assess_context`); ``evidence_nats``: the DCSI and edges
     are computed only within that many nats of the network's best split
     (:func:`skyline.context.evidence_region`; ``math.inf``: the whole image);
-    ``basin_nats``: and within that many nats of the network's other local splits (0: none).
+    ``basin_nats``: and within that many nats of the network's other local splits (0: none);
+    ``ctx_intra_stage``: the DP may also walk up or down inside a column (thesis 4.4.2's
+    variant, :func:`skyline.dp.shortest_path`), so a cliff steeper than one row per column
+    is followed instead of cut across.
 
     Any method: ``max_work_pixels``: a photo of more pixels is detected at this many
     (:func:`working_shape`, resized with area averaging) and its rows are mapped back to
@@ -470,6 +473,7 @@ class DetectParams:
     min_run: float | None = None
     evidence_nats: float | None = None
     basin_nats: float | None = None
+    ctx_intra_stage: bool | None = None
     max_work_pixels: int | None = DEFAULT_MAX_WORK_PIXELS
 
     #: the fields that change the nodal cost scale of a thesis method
@@ -493,7 +497,7 @@ class DetectParams:
     def from_context(cls, context, **kwargs):
         """Parameters from a dict keyed like the context card's ``parameters``
         (``weight``, ``tau``, ``margin``, ``flip``, ``work_width``, ``threshold``,
-        ``agreement_floor``, ``no_horizon_share``, ``confident``, ``min_run``, ``evidence_nats``, ``basin_nats``; None
+        ``agreement_floor``, ``no_horizon_share``, ``confident``, ``min_run``, ``evidence_nats``, ``basin_nats``, ``intra_stage``; None
         values keep the shipped one, except ``evidence_nats: None``, the whole image, and
         ``basin_nats: None``, no basins),
         plus further fields as keywords.
@@ -820,8 +824,11 @@ def _context_path(cost, p_sky, method, p, params, *, verifier):
 
     ctx = _context_fields(p, params)
     H, W = cost.shape
+    # intra-stage links (thesis 4.4.2) follow cliffs steeper than delta rows per column; a
+    # card written before they existed (None): the plain multi-stage graph
     res = shortest_path(cost, delta=int(_value(params, "delta", p, default=1)),
-                        link_weight=float(_value(params, "link_weight", p, default=0.0)))
+                        link_weight=float(_value(params, "link_weight", p, default=0.0)),
+                        intra_stage=bool(ctx["intra_stage"]))
     # the card of a network exported before `confident` existed: the old rule (None)
     ev = _context.column_evidence(p_sky, res.rows, confident=ctx["confident"])
     if verifier is None:

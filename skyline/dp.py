@@ -77,39 +77,47 @@ class DPResult:
 
 
 @numba.njit(cache=True)
-def _vertical_passes(a, col_cost, lw, entry, down, down_e, up, up_e, out):
+def _vertical_passes(a, col_cost, lw, entry, down, down_e, out):
     """Exact shortest walk inside one stage (intra-stage links, thesis 4.4.2).
 
     ``a[i]`` is the cost of entering the stage at row ``i`` (its nodal cost included).
     Writes into ``out`` the cost of leaving the stage at each row; ``entry[i]`` receives
-    the row at which the optimal walk ending at ``i`` entered the stage. ``down``,
-    ``down_e``, ``up``, ``up_e`` are work buffers of length H.
+    the row at which the optimal walk ending at ``i`` entered the stage. ``down`` and
+    ``down_e`` are work buffers of length H (the downward walks; the upward ones are
+    compared as they are found).
     """
     h = a.shape[0]
+    prev = np.inf
+    prev_e = -1
     for i in range(h):
-        down[i] = a[i]
-        down_e[i] = i
-        if i > 0:
-            v = down[i - 1] + lw + col_cost[i]
-            if v < down[i]:
-                down[i] = v
-                down_e[i] = down_e[i - 1]
+        v = prev + lw + col_cost[i]
+        if v < a[i]:
+            down_e[i] = prev_e
+        else:
+            v = a[i]
+            down_e[i] = i
+        down[i] = v
+        prev = v
+        prev_e = down_e[i]
+    # the upward pass and the choice in one sweep: down[i] is final when row i is reached
+    prev = np.inf
+    prev_e = -1
     for i in range(h - 1, -1, -1):
-        up[i] = a[i]
-        up_e[i] = i
-        if i < h - 1:
-            v = up[i + 1] + lw + col_cost[i]
-            if v < up[i]:
-                up[i] = v
-                up_e[i] = up_e[i + 1]
-    for i in range(h):
+        v = prev + lw + col_cost[i]
+        if v < a[i]:
+            e = prev_e
+        else:
+            v = a[i]
+            e = i
+        prev = v
+        prev_e = e
         # prefer the walk that entered higher up on ties (up-walks enter below i)
-        if down[i] <= up[i]:
+        if down[i] <= v:
             out[i] = down[i]
             entry[i] = down_e[i]
         else:
-            out[i] = up[i]
-            entry[i] = up_e[i]
+            out[i] = v
+            entry[i] = e
     return out
 
 
@@ -133,13 +141,11 @@ def _dp_forward(cost, delta, lw, intra, c0, c1):
         if intra:
             entry[0, i] = i
     down = np.empty(h)
-    up = np.empty(h)
     down_e = np.empty(h, np.int32)
-    up_e = np.empty(h, np.int32)
     nd = np.empty(h)
     if intra:
         nd[:] = d
-        _vertical_passes(nd, d.copy(), lw, entry[0], down, down_e, up, up_e, d)
+        _vertical_passes(nd, d.copy(), lw, entry[0], down, down_e, d)
     for jj in range(1, n):
         for i in range(h):
             col[i] = cost[i, c0 + jj]
@@ -184,7 +190,7 @@ def _dp_forward(cost, delta, lw, intra, c0, c1):
                 nd[i] = best + col[i]
                 bj[i] = arg
         if intra:
-            _vertical_passes(nd, col, lw, entry[jj], down, down_e, up, up_e, d)
+            _vertical_passes(nd, col, lw, entry[jj], down, down_e, d)
         else:
             d[:] = nd
     return d, back, entry

@@ -45,6 +45,27 @@ def test_context_method_on_constructed_scene():
     assert mean_abs_error(narrow.rows, rows) < 2.0
 
 
+def test_intra_stage_links_follow_a_steep_slope():
+    # a ridge rising 60 rows over 30 columns: at one row per column the plain DP must cut
+    # across sky or rock for 60 columns; with intra-stage links it climbs with the slope
+    rng = np.random.default_rng(1)
+    h, w = 200, 400
+    rows = np.clip(130.0 - 2.0 * (np.arange(w) - 180), 70, 130)
+    sky = np.arange(h)[:, None] < rows[None, :]
+    img = np.where(sky[..., None], [0.55, 0.7, 0.95], [0.25, 0.3, 0.2]) + rng.normal(0, 0.02, (h, w, 3))
+    img = (np.clip(img, 0, 1) * 255).astype(np.uint8)
+    method = D.context_card()["method"]
+    climb = D.detect(img, method, D.DetectParams(ctx_intra_stage=True), verifier=None)
+    cut = D.detect(img, method, D.DetectParams(ctx_intra_stage=False), verifier=None)
+    err_climb = np.abs(climb.rows - rows)
+    err_cut = np.abs(cut.rows - rows)
+    assert err_climb.mean() < 1.0 and err_climb.max() < 15
+    assert err_cut.mean() > 2.0 and err_cut.max() > 25   # 1 row per column: 15 columns early
+    # the shipped card switches the links on
+    assert D.context_card()["parameters"]["intra_stage"] is True
+    np.testing.assert_array_equal(D.detect(img, method, verifier=None).rows, climb.rows)
+
+
 def test_context_method_on_a_real_photo(shared_data):
     from skyline.data.thesis_gt import read
 
