@@ -83,26 +83,42 @@ def _vertical_passes(a, col_cost, lw, entry, down, down_e, out):
     ``a[i]`` is the cost of entering the stage at row ``i`` (its nodal cost included).
     Writes into ``out`` the cost of leaving the stage at each row; ``entry[i]`` receives
     the row at which the optimal walk ending at ``i`` entered the stage. ``down`` and
-    ``down_e`` are work buffers of length H (the downward walks; the upward ones are
-    compared as they are found).
+    ``down_e`` are work buffers of length H (the downward walks, :func:`_down_pass`; the
+    upward ones are compared as they are found, :func:`_up_pass`).
     """
-    h = a.shape[0]
+    _down_pass(a, col_cost, lw, down, down_e)
+    return _up_pass(a, col_cost, lw, entry, down, down_e, out)
+
+
+@numba.njit(cache=True, inline="always")
+def _down_step(i, a_i, col_i, lw, prev, prev_e, down, down_e):
+    """Row ``i`` of the downward walks: enter at ``i`` (cost ``a_i``) or come down from
+    ``i - 1`` (``prev``, entered at ``prev_e``); ties enter here. Returns the new pair."""
+    v = prev + lw + col_i
+    if v < a_i:
+        e = prev_e
+    else:
+        v = a_i
+        e = i
+    down[i] = v
+    down_e[i] = e
+    return v, e
+
+
+@numba.njit(cache=True)
+def _down_pass(a, col_cost, lw, down, down_e):
     prev = np.inf
     prev_e = -1
-    for i in range(h):
-        v = prev + lw + col_cost[i]
-        if v < a[i]:
-            down_e[i] = prev_e
-        else:
-            v = a[i]
-            down_e[i] = i
-        down[i] = v
-        prev = v
-        prev_e = down_e[i]
-    # the upward pass and the choice in one sweep: down[i] is final when row i is reached
+    for i in range(a.shape[0]):
+        prev, prev_e = _down_step(i, a[i], col_cost[i], lw, prev, prev_e, down, down_e)
+
+
+@numba.njit(cache=True)
+def _up_pass(a, col_cost, lw, entry, down, down_e, out):
+    # the upward walks and the choice in one sweep: down[i] is final when row i is reached
     prev = np.inf
     prev_e = -1
-    for i in range(h - 1, -1, -1):
+    for i in range(a.shape[0] - 1, -1, -1):
         v = prev + lw + col_cost[i]
         if v < a[i]:
             e = prev_e
@@ -151,7 +167,11 @@ def _dp_forward(cost, delta, lw, intra, c0, c1):
             col[i] = cost[i, c0 + jj]
         bj = back[jj]
         if delta == 1:
-            # the thesis's neighbourhood (3.5.3), unrolled: up, same, down in that order
+            # the thesis's neighbourhood (3.5.3), unrolled: up, same, down in that order;
+            # with intra-stage links the downward walks are found in the same sweep (their
+            # chain of dependent additions then overlaps the independent neighbour choices)
+            prev = np.inf
+            prev_e = -1
             for i in range(h):
                 best = np.inf
                 arg = -1
@@ -169,6 +189,8 @@ def _dp_forward(cost, delta, lw, intra, c0, c1):
                         arg = i + 1
                 nd[i] = best + col[i]
                 bj[i] = arg
+                if intra:
+                    prev, prev_e = _down_step(i, nd[i], col[i], lw, prev, prev_e, down, down_e)
         else:
             for i in range(h):
                 lo = i - delta
@@ -189,7 +211,9 @@ def _dp_forward(cost, delta, lw, intra, c0, c1):
                         arg = k
                 nd[i] = best + col[i]
                 bj[i] = arg
-        if intra:
+        if intra and delta == 1:
+            _up_pass(nd, col, lw, entry[jj], down, down_e, d)
+        elif intra:
             _vertical_passes(nd, col, lw, entry[jj], down, down_e, d)
         else:
             d[:] = nd

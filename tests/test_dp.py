@@ -68,12 +68,13 @@ def test_matches_brute_force(seed):
 
 
 @pytest.mark.parametrize("seed", range(4))
-def test_intra_stage_matches_dijkstra(seed):
+@pytest.mark.parametrize("delta, lw", [(1, 1.0), (1, 0.0), (2, 0.5)])   # delta 1: the fused sweep
+def test_intra_stage_matches_dijkstra(seed, delta, lw):
     rng = np.random.default_rng(100 + seed)
     cost = rng.random((7, 6)) * 4
     cost[rng.random(cost.shape) < 0.25] = np.inf
-    ref = _dijkstra_intra(cost, 1, 1.0)
-    res = shortest_path(cost, delta=1, link_weight=1.0, intra_stage=True)
+    ref = _dijkstra_intra(cost, delta, lw)
+    res = shortest_path(cost, delta=delta, link_weight=lw, intra_stage=True)
     if np.isinf(ref):
         assert not res.found
     else:
@@ -82,7 +83,8 @@ def test_intra_stage_matches_dijkstra(seed):
         visited = sum(cost[min(a, b):max(a, b) + 1, j].sum() for j, (a, b) in enumerate(res.spans.astype(int)))
         links = sum(abs(b - a) for a, b in res.spans.astype(int))
         links += sum(abs(res.spans[j + 1, 0] - res.spans[j, 1]) for j in range(5))
-        assert visited + links == pytest.approx(res.total_cost)
+        assert visited + lw * links == pytest.approx(res.total_cost)
+        assert all(abs(res.spans[j + 1, 0] - res.spans[j, 1]) <= delta for j in range(5))
 
 
 def test_steep_peak_only_intra_stage_follows():
