@@ -321,9 +321,10 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
   method: ctx+cnn-dcsi+msee   # the base cost: the shipped thesis default (4.5.5)
   weight: 0.2           # weight of the band cost against the base cost: chosen by nested grouped CV
                         #   over weight_grid (results/tables/table_context_weight.parquet). With the
-                        #   real-photo patch CNN every fold picks 0.2 on the other folds: CH1 5.7 px
-                        #   full width (0.25: 6.6 px), 77 % < 5 px. At 0.5 a confidently wrong
-                        #   network overrides a clear ridge (web-dev10 4.0 px, CH1 7.7 px)
+                        #   real-photo patch CNN and the intra-stage links three folds pick 0.2 on
+                        #   the other folds, two 0.15: CH1 5.3 px full width at either (0.25: 6.1
+                        #   px), nested 5.36 px, 78 % < 5 px. At 0.5 a confidently wrong
+                        #   network overrides a clear ridge (web-dev10 4.0 px, CH1 7.3 px)
   weight_grid: [0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5]  # band weights of the nested CV (rule context_crossval)
   tau: 8.0              # nats (network pixels) above margin at which the band cost is 1
   margin: 8.0           # nats above a column's best split that cost nothing (the DCSI and edges
