@@ -91,18 +91,14 @@ def _vertical_passes(a, col_cost, lw, entry, down, down_e, out):
 
 
 @numba.njit(cache=True, inline="always")
-def _down_step(i, a_i, col_i, lw, prev, prev_e, down, down_e):
-    """Row ``i`` of the downward walks: enter at ``i`` (cost ``a_i``) or come down from
-    ``i - 1`` (``prev``, entered at ``prev_e``); ties enter here. Returns the new pair."""
+def _walk_step(i, a_i, col_i, lw, prev, prev_e):
+    """One row of a walk along a stage: enter at row ``i`` (cost ``a_i``) or arrive from the
+    neighbouring row (``prev``, entered at ``prev_e``); ties enter here. Returns the
+    cost and entry row of the best walk ending at ``i`` from that side."""
     v = prev + lw + col_i
     if v < a_i:
-        e = prev_e
-    else:
-        v = a_i
-        e = i
-    down[i] = v
-    down_e[i] = e
-    return v, e
+        return v, prev_e
+    return a_i, i
 
 
 @numba.njit(cache=True)
@@ -110,7 +106,9 @@ def _down_pass(a, col_cost, lw, down, down_e):
     prev = np.inf
     prev_e = -1
     for i in range(a.shape[0]):
-        prev, prev_e = _down_step(i, a[i], col_cost[i], lw, prev, prev_e, down, down_e)
+        prev, prev_e = _walk_step(i, a[i], col_cost[i], lw, prev, prev_e)
+        down[i] = prev
+        down_e[i] = prev_e
 
 
 @numba.njit(cache=True)
@@ -119,21 +117,14 @@ def _up_pass(a, col_cost, lw, entry, down, down_e, out):
     prev = np.inf
     prev_e = -1
     for i in range(a.shape[0] - 1, -1, -1):
-        v = prev + lw + col_cost[i]
-        if v < a[i]:
-            e = prev_e
-        else:
-            v = a[i]
-            e = i
-        prev = v
-        prev_e = e
+        prev, prev_e = _walk_step(i, a[i], col_cost[i], lw, prev, prev_e)
         # prefer the walk that entered higher up on ties (up-walks enter below i)
-        if down[i] <= v:
+        if down[i] <= prev:
             out[i] = down[i]
             entry[i] = down_e[i]
         else:
-            out[i] = v
-            entry[i] = e
+            out[i] = prev
+            entry[i] = prev_e
     return out
 
 
@@ -190,7 +181,9 @@ def _dp_forward(cost, delta, lw, intra, c0, c1):
                 nd[i] = best + col[i]
                 bj[i] = arg
                 if intra:
-                    prev, prev_e = _down_step(i, nd[i], col[i], lw, prev, prev_e, down, down_e)
+                    prev, prev_e = _walk_step(i, nd[i], col[i], lw, prev, prev_e)
+                    down[i] = prev
+                    down_e[i] = prev_e
         else:
             for i in range(h):
                 lo = i - delta
