@@ -28,8 +28,8 @@ from skyline import context as _context
 from skyline.edgeless import dcsi as _dcsi
 from skyline.edges import msee as _edges
 from skyline.edgeless import fusion as _fusion
-from skyline.detection import (METHODS, default_context_model, default_model, detect, parse_context,
-                               parse_method, shipped_parameters)
+from skyline.detection import (METHODS, default_context_model, default_context_patches, default_model, detect,
+                               parse_context, parse_method, shipped_parameters)
 from skyline.dp import shortest_path
 from skyline.data.image import load_image, to_gray
 
@@ -80,7 +80,9 @@ def breakdown(paths, method):
     fusion = base.split("+")[-1] if "+" in base else None
     if not base.startswith("bnd+"):
         clf, _, fusion = parse_method(base)
-        model = default_model(clf)
+        # the patch classifier detect runs: for ctx+cnn the real-photo CNN the card ships
+        model = default_context_patches() if use_ctx and clf == "cnn" else None
+        model = default_model(clf) if model is None else model
         norm = p.get("score_norm", "minmax")
         norm = norm.get(clf, "minmax") if isinstance(norm, dict) else norm
         stages["DCSI"] = _best(lambda i: _dcsi.dcsi(grays[i], model, norm, region=regions[i]), range(len(paths)))
