@@ -70,3 +70,24 @@ def test_a_command_runs_its_imports_without_the_collector(tmp_path, monkeypatch)
     assert seen == [False, True] and gc.isenabled()
     assert len(read_detections(tmp_path / "d.parquet")) == 2
     assert imports_done() is False  # running already: nothing to do
+
+
+def test_detect_reads_a_sideways_stored_phone_photo_upright(tmp_path):
+    """A JPEG stored sideways with EXIF orientation 6 (a phone's way) is detected as shown:
+    the skyline of the upright 60x120 scene, not of the 120x60 stored pixels."""
+    import numpy as np
+    from PIL import Image
+
+    from skyline.data.io import read_detections
+
+    shown = np.zeros((60, 120, 3), np.uint8)
+    shown[:25] = (235, 200, 150)   # sky above row 25, ground below
+    shown[25:] = (40, 90, 50)
+    exif = Image.Exif()
+    exif[0x0112] = 6
+    Image.fromarray(np.ascontiguousarray(np.rot90(shown, 1))).save(tmp_path / "p.jpg", exif=exif, quality=95)
+    assert main(["detect", str(tmp_path / "p.jpg"), "--out", str(tmp_path / "d.parquet"), "--quiet",
+                 "--method", "cnn-dcsi+msee"]) == 0
+    rows = np.asarray(read_detections(tmp_path / "d.parquet").iloc[0]["rows"], float)
+    assert len(rows) == 120
+    assert abs(np.nanmedian(rows) - 25) <= 2

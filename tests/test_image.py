@@ -43,3 +43,56 @@ def test_truncated_png_detected(tmp_path):
     p.write_bytes(p.read_bytes()[:-100])
     with pytest.raises(BadInputError, match="t.png"):
         load_image(p)
+
+
+def _exif_file(path, rgb, orientation, **save):
+    from PIL import Image
+    im = Image.fromarray(rgb)
+    exif = Image.Exif()
+    exif[0x0112] = orientation
+    im.save(path, exif=exif, **save)
+
+
+@pytest.mark.parametrize("orientation", range(1, 9))
+def test_exif_orientation_turns_photo_upright(tmp_path, orientation):
+    """Every EXIF orientation gives the pixels a viewer shows: Pillow's exif_transpose is
+    the independent reference (a lossless PNG, so equal to the bit)."""
+    from PIL import Image, ImageOps
+    rng = np.random.default_rng(orientation)
+    stored = rng.integers(0, 256, (6, 9, 3), dtype=np.uint8)   # not square: turns show
+    path = tmp_path / f"o{orientation}.png"
+    _exif_file(path, stored, orientation)
+    with Image.open(path) as im:
+        shown = np.asarray(ImageOps.exif_transpose(im).convert("RGB"))
+    got = load_image(path)
+    assert got.flags.c_contiguous
+    np.testing.assert_array_equal(got, shown)
+    np.testing.assert_array_equal(load_image(path, orient=False), stored)
+    assert got.shape[:2] == ((9, 6) if orientation >= 5 else (6, 9))
+
+
+def test_exif_orientation_of_a_phone_jpeg(tmp_path):
+    """A photo stored sideways (orientation 6, as phones store portrait shots) is read
+    upright: its sky, painted at the top of the upright photo, comes out at the top."""
+    upright_rgb = np.zeros((60, 40, 3), np.uint8)
+    upright_rgb[:20] = (90, 150, 250)   # sky at the top
+    upright_rgb[20:] = (60, 70, 40)     # ground below
+    stored = np.rot90(upright_rgb, 1)   # the sensor's pixels: turned counter-clockwise
+    path = tmp_path / "phone.jpg"
+    _exif_file(path, np.ascontiguousarray(stored), 6, quality=95)
+    got = load_image(path)
+    assert got.shape == (60, 40, 3)
+    # away from the edge (JPEG's chroma subsampling blurs it): within a few levels
+    assert np.abs(got[:16].astype(int) - upright_rgb[:16]).max() < 12
+    assert np.abs(got[24:].astype(int) - upright_rgb[24:]).max() < 12
+
+
+def test_unknown_or_missing_orientation_keeps_pixels(tmp_path):
+    from skyline.data.image import exif_orientation, upright
+    rgb = np.arange(2 * 3 * 3, dtype=np.uint8).reshape(2, 3, 3)
+    cv2.imwrite(str(tmp_path / "plain.png"), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
+    assert exif_orientation(tmp_path / "plain.png") == 1
+    _exif_file(tmp_path / "odd.png", rgb, 9)
+    assert exif_orientation(tmp_path / "odd.png") == 1
+    np.testing.assert_array_equal(load_image(tmp_path / "odd.png"), rgb)
+    assert upright(rgb, 1) is rgb

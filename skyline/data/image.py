@@ -82,8 +82,72 @@ def _header_size(path):
         return None
 
 
-def load_image(path, max_pixels=None):
-    """Read an image file as stored (grey, RGB, RGBA; 8 or 16 bit).
+#: The EXIF orientation tag (0x0112) and, for each of its values 2-8, the numpy steps that
+#: turn the stored pixels upright as a viewer shows them (EXIF 2.3, 4.6.4 A; the same
+#: mapping as Pillow's ``ImageOps.exif_transpose``). ``np.rot90`` turns counter-clockwise.
+_ORIENTATION_TAG = 0x0112
+_UPRIGHT = {
+    2: lambda a: a[:, ::-1],                  # mirrored left-right
+    3: lambda a: a[::-1, ::-1],               # turned 180 degrees
+    4: lambda a: a[::-1],                     # mirrored top-bottom
+    5: lambda a: np.swapaxes(a, 0, 1),        # mirrored along the main diagonal
+    6: lambda a: np.rot90(a, -1),             # stored turned 90 degrees counter-clockwise
+    7: lambda a: np.swapaxes(a, 0, 1)[::-1, ::-1],
+    8: lambda a: np.rot90(a, 1),              # stored turned 90 degrees clockwise
+}
+
+
+def exif_orientation(path):
+    """The EXIF orientation of an image file (1-8), 1 when it has none or cannot tell.
+
+    Phone cameras store a photo as the sensor saw it and record in this tag how it must be
+    turned to stand upright; a skyline searched in the stored pixels of a photo taken in
+    portrait would be searched sideways.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    int
+    """
+    try:
+        from PIL import Image
+    except ImportError:  # Pillow comes with matplotlib; without it the pixels are used as stored
+        return 1
+    try:
+        with Image.open(path) as im:
+            value = im.getexif().get(_ORIENTATION_TAG, 1)
+    except Exception:  # noqa: BLE001 - no readable EXIF: the pixels as stored
+        return 1
+    try:
+        value = int(value)
+    except (TypeError, ValueError):
+        return 1
+    return value if 1 <= value <= 8 else 1
+
+
+def upright(image, orientation):
+    """``image`` turned upright for its EXIF ``orientation`` (1-8; 1 and unknown values:
+    unchanged). Returns a new C-contiguous array unless nothing is to be done.
+
+    Parameters
+    ----------
+    image : ndarray (H, W) or (H, W, C)
+    orientation : int
+
+    Returns
+    -------
+    ndarray
+    """
+    step = _UPRIGHT.get(int(orientation))
+    return image if step is None else np.ascontiguousarray(step(image))
+
+
+def load_image(path, max_pixels=None, orient=True):
+    """Read an image file (grey, RGB, RGBA; 8 or 16 bit), turned upright by its EXIF
+    orientation as a photo viewer shows it.
 
     Parameters
     ----------
@@ -91,6 +155,10 @@ def load_image(path, max_pixels=None):
     max_pixels : int, optional
         Refuse images with more pixels, checked from the file header before decoding (a
         decompression bomb is never decoded).
+    orient : bool
+        Apply the file's EXIF orientation (:func:`exif_orientation`, :func:`upright`), so
+        that rows and columns are those of the photo as it is shown; False: the pixels
+        as stored.
 
     Returns
     -------
@@ -129,6 +197,10 @@ def load_image(path, max_pixels=None):
             image = cv2.cvtColor(image, cv2.COLOR_BGRA2RGBA)
         elif image.shape[2] == 3:
             image = cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
+    # IMREAD_UNCHANGED keeps the bit depth and alpha but, unlike IMREAD_COLOR, ignores the
+    # EXIF orientation: applied here, the same for every depth and channel layout
+    if orient:
+        image = upright(image, exif_orientation(path))
     return image
 
 
