@@ -418,6 +418,7 @@ properties:
         properties:
           epochs: {type: integer, minimum: 1}
           max_patches: {type: integer, minimum: 0, description: "0: every key point"}
+          clahe_clip: {type: [number, "null"], exclusiveMinimum: 0, description: "the patch CNN is trained and run on the grey equalized by CLAHE with this clip limit; null = the plain grey"}
       train:
         type: object
         additionalProperties: false

@@ -319,13 +319,12 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
   radius_m: 2000        # photos within this distance share a place group, so one fold
   n_folds: 5            # grouped cross-validation: every real-photo figure comes from it
   method: ctx+cnn-dcsi+msee   # the base cost: the shipped thesis default (4.5.5)
-  weight: 0.2           # weight of the band cost against the base cost: chosen by nested grouped CV
+  weight: 0.05          # weight of the band cost against the base cost: chosen by nested grouped CV
                         #   over weight_grid (results/tables/table_context_weight.parquet). With the
-                        #   real-photo patch CNN and the intra-stage links three folds pick 0.2 on
-                        #   the other folds, two 0.15: CH1 5.3 px full width at either (0.25: 6.1
-                        #   px), nested 5.36 px, 78 % < 5 px. At 0.5 a confidently wrong
-                        #   network overrides a clear ridge (web-dev10 4.0 px, CH1 7.3 px)
-  weight_grid: [0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5]  # band weights of the nested CV (rule context_crossval)
+                        #   DCSI on the CLAHE grey (patches.clahe_clip) every fold picks 0.05 on the
+                        #   other folds (0.2 before it, when three folds picked 0.2 and two 0.15).
+                        #   At 0.5 a confidently wrong network overrides a clear ridge
+  weight_grid: [0.0, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5]  # band weights of the nested CV (rule context_crossval)
   tau: 8.0              # nats (network pixels) above margin at which the band cost is 1
   margin: 8.0           # nats above a column's best split that cost nothing (the DCSI and edges
                         #   place the skyline inside). weight / tau / margin / base method chosen
@@ -358,6 +357,10 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
                         #   as config cnn. The thesis's CNN is trained on rendered scenes
     epochs: 40          # as config cnn (20: the same within the spread, CH1 5.8 px either way)
     max_patches: 0      # every key point (about 66 000 a fold)
+    clahe_clip: 2.0     # its patches are cut from the grey after CLAHE (8x8 tiles, clip 2; ours), in
+                        #   training and in detect: a faint far ridge gets the contrast of a near one.
+                        #   Out-of-fold, nested band weight: CH1 5.36 -> 4.41 px, < 5 px 77.6 -> 81.6 %;
+                        #   null: the plain grey
   train:                # SkyContextNet training (ours; from scratch on the CPU)
     work_width: 384     # photos are classified at this width. 256 -> 384, grouped CV: CH1 < 5 px
                         #   74 -> 78 %, median 2.11 -> 1.93 px; web-dev10 0.23 -> 0.29 px; crops

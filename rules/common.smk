@@ -188,7 +188,9 @@ def context_params():
     """The detection parameters of the context method from the config."""
     keys = ("weight", "tau", "margin", "flip", "threshold", "agreement_floor", "no_horizon_share", "confident",
             "min_run", "evidence_nats", "basin_nats", "intra_stage")
-    return {k: config["context"].get(k) for k in keys}
+    # the DCSI's input belongs to the patch CNN: set in `patches`, used by detection too
+    return {**{k: config["context"].get(k) for k in keys},
+            "clahe_clip": config["context"].get("patches", {}).get("clahe_clip")}
 
 
 # rules/segment.smk

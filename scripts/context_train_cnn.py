@@ -32,6 +32,8 @@ with script_logging(snakemake) as log:
                               f"form only {len(set(folds.tolist()))} place groups; lower context.n_folds")
     cnn_params = {k: p.cnn[k] for k in ("batch_size", "lr", "weight_decay", "activation")}
     cnn_params.update(epochs=int(p.patches["epochs"]), max_patches=int(p.patches.get("max_patches", 0) or 0))
+    # the patches of the equalized grey the context method's DCSI sees (null: the photo's own)
+    cnn_params.update(clahe_clip=p.patches.get("clahe_clip"))
     res = crossval.fold_patch_cnn(photos, folds, None if fold is None else int(fold), sampling=p.sampling,
                                   cnn_params=cnn_params, msee_params=msee_kwargs(p.edges), seed=p.seed,
                                   threads=threads(snakemake, 2), progress=log.info)

@@ -66,7 +66,7 @@ from skyline.edgeless import dcsi as _dcsi
 from skyline.edgeless import fusion as _fusion
 from skyline.confidence import partial as _partial
 from skyline.confidence import verify as _verify
-from skyline.data.image import MAX_PIXELS, check_image, load_image, to_gray
+from skyline.data.image import MAX_PIXELS, check_image, clahe, load_image, to_gray
 
 __all__ = ["Detection", "DetectParams", "DEFAULT_MAX_WORK_PIXELS", "detect", "detect_band_weights", "shipped_parameters", "working_shape", "parse_method", "parse_context", "default_context_model", "default_context_patches", "boundary_score", "default_model", "model_card", "METHODS",
            "MODELS_DIR", "VERIFIERS", "shipped_verifiers", "probe_image", "PROBE_POINTS"]
@@ -415,7 +415,7 @@ _CONTEXT_FIELDS = {"weight": "ctx_weight", "tau": "ctx_tau", "margin": "ctx_marg
                    "work_width": "ctx_work_width", "threshold": "threshold",
                    "agreement_floor": "agreement_floor", "no_horizon_share": "no_horizon_share",
                    "confident": "confident", "min_run": "min_run", "evidence_nats": "evidence_nats",
-                   "basin_nats": "basin_nats", "intra_stage": "ctx_intra_stage"}
+                   "basin_nats": "basin_nats", "intra_stage": "ctx_intra_stage", "clahe_clip": "ctx_clahe_clip"}
 
 
 @dataclass(frozen=True)
@@ -445,7 +445,10 @@ class DetectParams:
     ``basin_nats``: and within that many nats of the network's other local splits (0: none);
     ``ctx_intra_stage``: the DP may also walk up or down inside a column (thesis 4.4.2's
     variant, :func:`skyline.dp.shortest_path`), so a cliff steeper than one row per column
-    is followed instead of cut across.
+    is followed instead of cut across. ``ctx_clahe_clip``: the DCSI of a ``ctx+cnn-*``
+    method is computed on the grey equalized by :func:`skyline.data.image.clahe` with this
+    clip limit, as the card's patch CNN was trained (0: on the plain grey; the edges always
+    see the plain grey).
 
     Any method: ``max_work_pixels``: a photo of more pixels is detected at this many
     (:func:`working_shape`, resized with area averaging) and its rows are mapped back to
@@ -474,6 +477,7 @@ class DetectParams:
     evidence_nats: float | None = None
     basin_nats: float | None = None
     ctx_intra_stage: bool | None = None
+    ctx_clahe_clip: float | None = None
     max_work_pixels: int | None = DEFAULT_MAX_WORK_PIXELS
 
     #: the fields that change the nodal cost scale of a thesis method
@@ -497,7 +501,7 @@ class DetectParams:
     def from_context(cls, context, **kwargs):
         """Parameters from a dict keyed like the context card's ``parameters``
         (``weight``, ``tau``, ``margin``, ``flip``, ``work_width``, ``threshold``,
-        ``agreement_floor``, ``no_horizon_share``, ``confident``, ``min_run``, ``evidence_nats``, ``basin_nats``, ``intra_stage``; None
+        ``agreement_floor``, ``no_horizon_share``, ``confident``, ``min_run``, ``evidence_nats``, ``basin_nats``, ``intra_stage``, ``clahe_clip``; None
         values keep the shipped one, except ``evidence_nats: None``, the whole image, and
         ``basin_nats: None``, no basins),
         plus further fields as keywords.
@@ -810,8 +814,14 @@ def _context_costs(image, gray, base, model, p, params, *, edges, score, context
         e = _fusion.edge_map(gray, fusion, p, region=region) if edges is None else edges
         cost = _fusion.boosted_cost(boundary_score(p_sky), e, float(_value(params, "boost", p, default=0.5)))
     else:
-        if model is None and score is None and parse_method(base)[0] == "cnn":
+        clf = parse_method(base)[0]
+        if model is None and score is None and clf == "cnn":
             model = default_context_patches()   # trained on real photos; None: the thesis's
+        clip = ctx["clahe_clip"]   # None in a card written before it existed: the plain grey
+        if score is None and clf == "cnn" and clip is not None and float(clip) > 0:
+            # the patch CNN sees the equalized grey it was trained on: a faint far ridge gets
+            # the contrast of a near one (README, "Real photos"); the edges keep the plain grey
+            score = _thesis_dcsi(clahe(gray, float(clip)), clf, model, p, params, region)
         _, cost = thesis_cost(gray, base, model, p, params, score=score, edges=edges, region=region)
     return np.asarray(cost, dtype=np.float64), band, p_sky
 

@@ -255,6 +255,42 @@ def to_gray(image):
     return scaled
 
 
+def clahe(gray, clip_limit=2.0, tiles=8):
+    """Contrast-limited adaptive histogram equalization of a grey image (Zuiderveld 1994).
+
+    The grey levels are quantized to 8 bits and equalized in ``tiles`` x ``tiles`` tiles
+    of the image, each tile's histogram clipped at ``clip_limit`` times its mean bin before
+    its mapping is built, the mappings blended bilinearly between tile centres (OpenCV's
+    ``createCLAHE``). A faint far ridge whose grey differs from the sky by a few levels
+    gets the contrast of a near one, while a tile of flat sky stays flat (the clip).
+    Ours: the context method's patch CNN sees the equalized grey (README, "Real photos").
+
+    Parameters
+    ----------
+    gray : array_like (H, W)
+        Grey levels in [0, 1] (:func:`to_gray`).
+    clip_limit : float
+        Histogram clip, in multiples of the mean bin count (> 0).
+    tiles : int
+        Tiles per side.
+
+    Returns
+    -------
+    ndarray of float64 (H, W)
+        Equalized grey levels in [0, 1] (multiples of 1/255); a new array.
+    """
+    if not float(clip_limit) > 0:
+        raise ValueError(f"clip_limit must be > 0, got {clip_limit}")
+    if int(tiles) < 1:
+        raise ValueError(f"tiles must be >= 1, got {tiles}")
+    g = np.asarray(gray, dtype=np.float64)
+    if g.ndim != 2:
+        raise ValueError(f"expected a grey (H, W) image, got shape {g.shape}")
+    g8 = np.clip(g * 255.0 + 0.5, 0, 255).astype(np.uint8)   # rounded to the nearest level
+    out = cv2.createCLAHE(clipLimit=float(clip_limit), tileGridSize=(int(tiles), int(tiles))).apply(g8)
+    return out.astype(np.float64) / 255.0
+
+
 def to_rgb8(image):
     """Convert any image to uint8 RGB (for overlays and colour features).
 

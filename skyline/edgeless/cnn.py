@@ -246,7 +246,7 @@ def train(patches, labels, *, epochs=60, batch_size=64, lr=0.01, weight_decay=0.
 
 def train_on_photos(images, gt_rows, *, n_pos=343, n_neg=343, margin=5, max_patches=0, epochs=40,
                     batch_size=64, lr=0.01, weight_decay=0.0, activation="sigmoid", msee_params=None,
-                    seed=0, threads=None):
+                    seed=0, threads=None, clahe_clip=None):
     """Train the 3.4.1 CNN on the key points of photos with a known skyline (ours: the
     thesis trains it on 9 rendered images; here on real photos).
 
@@ -270,6 +270,9 @@ def train_on_photos(images, gt_rows, *, n_pos=343, n_neg=343, margin=5, max_patc
     seed : int
         Seeds the key points, the subset and the training.
     threads : int, optional
+    clahe_clip : float, optional
+        Patches of the CLAHE-equalized grey (:func:`skyline.data.image.clahe`), as the
+        context method's DCSI then sees it; None: of the photo as it is.
 
     Returns
     -------
@@ -278,7 +281,8 @@ def train_on_photos(images, gt_rows, *, n_pos=343, n_neg=343, margin=5, max_patc
     from skyline.edgeless.patches import keypoint_patches
 
     x, y = keypoint_patches(images, gt_rows, n_pos=n_pos, n_neg=n_neg, margin=margin,
-                            normalization="global", msee_params=msee_params, seed=seed)
+                            normalization="global", msee_params=msee_params, seed=seed,
+                            clahe_clip=clahe_clip)
     if max_patches and len(y) > int(max_patches):
         keep = np.sort(np.random.default_rng(int(seed)).choice(len(y), size=int(max_patches), replace=False))
         x, y = x[keep], y[keep]

@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from skyline.data.image import to_gray
+from skyline.data.image import clahe, to_gray
 
 __all__ = [
     "PATCH_SIZE",
@@ -175,7 +175,7 @@ def patches_at_row(padded, row, normalization="global"):
 
 
 def keypoint_patches(images, gt_rows, *, n_pos=343, n_neg=343, margin=5, normalization="global",
-                     msee_params=None, seed=0):
+                     msee_params=None, seed=0, clahe_clip=None):
     """The training patches of photos with a known skyline (thesis 3.1.2, 3.4.1).
 
     For photo ``i``: ``n_pos`` positives uniformly along its truth and ``n_neg`` negatives
@@ -198,6 +198,10 @@ def keypoint_patches(images, gt_rows, *, n_pos=343, n_neg=343, margin=5, normali
     msee_params : dict, optional
         Keyword arguments of :func:`skyline.edges.msee.msee` (default: the thesis's).
     seed : int
+    clahe_clip : float, optional
+        Cut the patches from the photo's grey equalized by
+        :func:`skyline.data.image.clahe` with this clip limit (ours); the key points
+        stay those of the photo itself (its MSEE edges). None: the photo as it is.
 
     Returns
     -------
@@ -220,6 +224,8 @@ def keypoint_patches(images, gt_rows, *, n_pos=343, n_neg=343, margin=5, normali
         edges = msee(image, **(msee_params or {}))
         pts, lab = sample_keypoints(gt, edges, n_pos=n_pos, n_neg=n_neg, margin=margin,
                                     seed=int(seed) * 1000003 + i)
+        if clahe_clip is not None:
+            image = clahe(to_gray(image), clahe_clip)
         xs.append(extract_patches(image, pts, normalization))
         ys.append(lab)
     return np.concatenate(xs), np.concatenate(ys)
