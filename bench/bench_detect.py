@@ -31,7 +31,7 @@ from skyline.edgeless import fusion as _fusion
 from skyline.detection import (METHODS, default_context_model, default_context_patches, default_model, detect,
                                parse_context, parse_method, shipped_parameters)
 from skyline.dp import shortest_path
-from skyline.data.image import load_image, to_gray
+from skyline.data.image import clahe, load_image, to_gray
 
 torch.set_num_threads(int(os.environ.get("OMP_NUM_THREADS", "2")))
 
@@ -85,13 +85,18 @@ def breakdown(paths, method):
         model = default_model(clf) if model is None else model
         norm = p.get("score_norm", "minmax")
         norm = norm.get(clf, "minmax") if isinstance(norm, dict) else norm
-        stages["DCSI"] = _best(lambda i: _dcsi.dcsi(grays[i], model, norm, region=regions[i]), range(len(paths)))
+        # a ctx+cnn method's DCSI sees the CLAHE grey its patch CNN was trained on (card clahe_clip)
+        clip = cp.get("clahe_clip") if use_ctx and clf == "cnn" else None
+        dgrays = [clahe(g, float(clip)) for g in grays] if clip else grays
+        if clip:
+            stages["CLAHE"] = _best(lambda i: clahe(grays[i], float(clip)), range(len(paths)))
+        stages["DCSI"] = _best(lambda i: _dcsi.dcsi(dgrays[i], model, norm, region=regions[i]), range(len(paths)))
     if fusion in ("canny", "msee"):
         stages[f"edges ({fusion})"] = _best(lambda i: _fusion.edge_map(grays[i], fusion, p, region=regions[i]),
                                             range(len(paths)))
     costs = []
     for i in range(len(paths)):
-        s = _dcsi.dcsi(grays[i], model, norm, region=regions[i]) if "DCSI" in stages else np.zeros(grays[i].shape)
+        s = _dcsi.dcsi(dgrays[i], model, norm, region=regions[i]) if "DCSI" in stages else np.zeros(grays[i].shape)
         e = _fusion.edge_map(grays[i], fusion, p, region=regions[i]) if fusion in ("canny", "msee") else None
         costs.append((s, e))
 

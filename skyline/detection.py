@@ -486,6 +486,8 @@ class DetectParams:
     def __post_init__(self):
         if self.max_work_pixels is not None and not int(self.max_work_pixels) >= 32 * 32:
             raise ValueError(f"max_work_pixels must be None or at least {32 * 32}, got {self.max_work_pixels}")
+        if self.ctx_clahe_clip is not None and not float(self.ctx_clahe_clip) >= 0:
+            raise ValueError(f"ctx_clahe_clip must be None, 0 (the plain grey) or a clip limit > 0, got {self.ctx_clahe_clip}")
 
     def overrides_cost(self):
         """Whether a field of :attr:`COST_FIELDS` is set: the nodal costs then differ from

@@ -99,6 +99,17 @@ def test_keypoint_patches_of_photos():
     np.testing.assert_array_equal(y, y2)
     with pytest.raises(ValueError, match="2 images and 1 truths"):
         keypoint_patches(images, truths[:1])
+    # with clahe_clip: the same key points (of the photo's own MSEE edges), the patches
+    # cut from its equalized grey, where the faint contrasts are stronger
+    from skyline.data.image import clahe, to_gray
+    from skyline.edges.msee import msee
+    from skyline.edges.sampling import sample_keypoints
+
+    xc, yc = keypoint_patches(images, truths, n_pos=40, n_neg=30, seed=1, clahe_clip=2.0)
+    np.testing.assert_array_equal(yc, y)
+    assert np.abs(xc - x).max() > 0.05
+    pts, _ = sample_keypoints(truths[0], msee(images[0]), n_pos=40, n_neg=30, margin=5, seed=1 * 1000003)
+    np.testing.assert_array_equal(xc[:70], extract_patches(clahe(to_gray(images[0]), 2.0), pts, "global"))
 
 
 def test_train_on_photos_learns_the_ridges():

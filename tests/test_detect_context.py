@@ -60,10 +60,39 @@ def test_intra_stage_links_follow_a_steep_slope():
     err_climb = np.abs(climb.rows - rows)
     err_cut = np.abs(cut.rows - rows)
     assert err_climb.mean() < 1.0 and err_climb.max() < 15
-    assert err_cut.mean() > 2.0 and err_cut.max() > 25   # 1 row per column: 15 columns early
+    # at most 1 row per column the 60 rows need 60 columns, the ridge takes 30: some column
+    # is at least 15 rows off, whatever the costs
+    assert err_cut.max() >= 15 and err_cut.mean() > 1.5 and err_cut.mean() > 2 * err_climb.mean()
     # the shipped card switches the links on
     assert D.context_card()["parameters"]["intra_stage"] is True
     np.testing.assert_array_equal(D.detect(img, method, verifier=None).rows, climb.rows)
+
+
+def test_dcsi_on_the_equalized_grey_as_the_card_says(monkeypatch):
+    # the card's patch CNN is trained on CLAHE patches: detect runs its DCSI on the
+    # equalized grey by default; 0 switches it off, as a card written before it existed does
+    rng = np.random.default_rng(2)
+    h, w = 160, 320
+    far = (60 + 10 * np.sin(np.arange(w) / 25)).round()
+    near = far + 30
+    ii = np.arange(h)[:, None]
+    img = np.where(ii < far[None, :], 0.80, np.where(ii < near[None, :], 0.74, 0.3))
+    img = np.repeat(img[..., None], 3, axis=2) + rng.normal(0, 0.01, (h, w, 3))
+    img = (np.clip(img, 0, 1) * 255).astype(np.uint8)
+    method = D.context_card()["method"]
+    clip = D.context_card()["parameters"]["clahe_clip"]
+    assert clip == 2.0
+    default = D.detect(img, method, verifier=None)
+    explicit = D.detect(img, method, D.DetectParams(ctx_clahe_clip=clip), verifier=None)
+    plain = D.detect(img, method, D.DetectParams(ctx_clahe_clip=0), verifier=None)
+    np.testing.assert_array_equal(default.rows, explicit.rows)
+    assert default.total_cost == explicit.total_cost and plain.total_cost != default.total_cost
+    card = D.context_card()
+    old = dict(card, parameters={k: v for k, v in card["parameters"].items() if k != "clahe_clip"})
+    monkeypatch.setattr(D, "context_card", lambda: old)
+    before = D.detect(img, method, verifier=None)
+    np.testing.assert_array_equal(before.rows, plain.rows)
+    assert before.total_cost == plain.total_cost
 
 
 def test_context_method_on_a_real_photo(shared_data):

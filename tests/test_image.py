@@ -96,3 +96,32 @@ def test_unknown_or_missing_orientation_keeps_pixels(tmp_path):
     assert exif_orientation(tmp_path / "odd.png") == 1
     np.testing.assert_array_equal(load_image(tmp_path / "odd.png"), rgb)
     assert upright(rgb, 1) is rgb
+
+
+def test_clahe_lifts_a_faint_step_and_keeps_flat_tiles_flat():
+    """A faint far ridge 5 grey levels under the sky, above a dark near ridge: after CLAHE
+    its step is stronger, in levels and against the dark ridge's (the DCSI is min-max
+    normalized per photo); a flat image stays flat; the input is not modified."""
+    from skyline.data.image import clahe
+
+    rng = np.random.default_rng(0)
+    g = np.full((64, 96), 150.0)
+    g[24:] = 145.0   # the faint far ridge
+    g[44:] = 40.0    # the dark near one
+    g = (g + rng.normal(0, 1.5, g.shape)) / 255.0
+    before = g.copy()
+    out = clahe(g, 2.0)
+    np.testing.assert_array_equal(g, before)
+    assert out.dtype == np.float64 and out.shape == g.shape and 0 <= out.min() and out.max() <= 1
+
+    def steps(a):
+        return a[16:24].mean() - a[24:32].mean(), a[36:44].mean() - a[44:52].mean()
+
+    (f0, s0), (f1, s1) = steps(g), steps(out)
+    assert f1 > 1.4 * f0 and f1 / s1 > 1.3 * (f0 / s0)
+    flat = clahe(np.full((64, 96), 0.4), 2.0)
+    assert np.ptp(flat) == 0
+    with pytest.raises(ValueError, match="clip_limit"):
+        clahe(g, 0)
+    with pytest.raises(ValueError, match="grey"):
+        clahe(np.zeros((4, 4, 3)), 2.0)
