@@ -118,7 +118,17 @@ def exif_orientation(path):
         return 1
     try:
         with Image.open(path) as im:
-            value = im.getexif().get(_ORIENTATION_TAG, 1)
+            if im.format in ("PNG", "WEBP"):
+                # their getexif() decodes the whole image to look for a late chunk (16 ms
+                # a Web photo); the EXIF chunk before the pixels is read with the header
+                raw = im.info.get("exif")
+                if not raw:
+                    return 1
+                exif = Image.Exif()
+                exif.load(raw)
+            else:   # JPEG, TIFF, ...: the tags come with the header
+                exif = im.getexif()
+            value = exif.get(_ORIENTATION_TAG, 1)
     except Exception:  # noqa: BLE001 - no readable EXIF: the pixels as stored
         return 1
     try:
