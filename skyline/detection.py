@@ -798,6 +798,14 @@ def _context_costs(image, gray, base, model, p, params, *, edges, score, context
     # computes the band cost and the evidence region (no torch running: no contention)
     worker = _edge_worker() if fusion == "msee" and edges is None else None
     gradients = worker.submit(_fusion.edge_gradients, gray, fusion, p) if worker is not None else None
+    # the DCSI of a ctx+cnn method sees the equalized grey its patch CNN was trained on (a
+    # faint far ridge gets the contrast of a near one; README, "Real photos"); the edges
+    # keep the plain grey. None in a card written before it existed: the plain grey
+    clf = None if base.startswith("bnd+") else parse_method(base)[0]
+    clip = ctx["clahe_clip"]
+    equalize = score is None and clf == "cnn" and clip is not None and float(clip) > 0
+    # queued behind the gradients, it too overlaps the band cost (OpenCV releases the GIL)
+    equalized = worker.submit(clahe, gray, float(clip)) if equalize and worker is not None else None
     p_sky = cv2.resize(p_small, (W, H), interpolation=cv2.INTER_LINEAR) if p_small.shape != (H, W) else p_small
     split = _context.relative_split_cost(p_sky, rows_per_unit=H / p_small.shape[0])
     band = _context.band_cost(split, tau=tau, margin=float(ctx["margin"] or 0.0))
@@ -816,14 +824,11 @@ def _context_costs(image, gray, base, model, p, params, *, edges, score, context
         e = _fusion.edge_map(gray, fusion, p, region=region) if edges is None else edges
         cost = _fusion.boosted_cost(boundary_score(p_sky), e, float(_value(params, "boost", p, default=0.5)))
     else:
-        clf = parse_method(base)[0]
         if model is None and score is None and clf == "cnn":
             model = default_context_patches()   # trained on real photos; None: the thesis's
-        clip = ctx["clahe_clip"]   # None in a card written before it existed: the plain grey
-        if score is None and clf == "cnn" and clip is not None and float(clip) > 0:
-            # the patch CNN sees the equalized grey it was trained on: a faint far ridge gets
-            # the contrast of a near one (README, "Real photos"); the edges keep the plain grey
-            score = _thesis_dcsi(clahe(gray, float(clip)), clf, model, p, params, region)
+        if equalize:
+            eq = equalized.result() if equalized is not None else clahe(gray, float(clip))
+            score = _thesis_dcsi(eq, clf, model, p, params, region)
         _, cost = thesis_cost(gray, base, model, p, params, score=score, edges=edges, region=region)
     return np.asarray(cost, dtype=np.float64), band, p_sky
 
