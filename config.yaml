@@ -322,7 +322,7 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
   weight: 0.05          # weight of the band cost against the base cost: chosen by nested grouped CV
                         #   over weight_grid (results/tables/table_context_weight.parquet). With the
                         #   DCSI on the CLAHE grey (patches.clahe_clip) every fold picks 0.05 on the
-                        #   other folds, with the clip (0.2 before it: three folds 0.2, two 0.15).
+                        #   other folds (0.2 before it, when three folds picked 0.2 and two 0.15).
                         #   At 0.5 a confidently wrong network overrides a clear ridge
   weight_grid: [0.0, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5]  # band weights of the nested CV (rule context_crossval)
   tau: 8.0              # nats (network pixels) above margin at which the band cost is 1
@@ -357,10 +357,10 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
                         #   as config cnn. The thesis's CNN is trained on rendered scenes
     epochs: 40          # as config cnn (20: the same within the spread, CH1 5.8 px either way)
     max_patches: 0      # every key point (about 66 000 a fold)
-    clahe_clip: 1.0     # its patches are cut from the grey after CLAHE (8x8 tiles, clip 1; ours), in
+    clahe_clip: 2.0     # its patches are cut from the grey after CLAHE (8x8 tiles, clip 2; ours), in
                         #   training and in detect: a faint far ridge gets the contrast of a near one.
-                        #   Nested grouped CV over clips 1 / 2 / 4 and the band weights: every fold
-                        #   picks 1 and 0.05; CH1 5.36 -> 3.83 px, < 5 px 77.6 -> 82.7 %; null: the plain grey
+                        #   Out-of-fold, nested band weight: CH1 5.36 -> 4.41 px, < 5 px 77.6 -> 81.6 %;
+                        #   null: the plain grey
   train:                # SkyContextNet training (ours; from scratch on the CPU)
     work_width: 384     # photos are classified at this width. 256 -> 384, grouped CV: CH1 < 5 px
                         #   74 -> 78 %, median 2.11 -> 1.93 px; web-dev10 0.23 -> 0.29 px; crops

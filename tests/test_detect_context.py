@@ -81,7 +81,7 @@ def test_dcsi_on_the_equalized_grey_as_the_card_says(monkeypatch):
     img = (np.clip(img, 0, 1) * 255).astype(np.uint8)
     method = D.context_card()["method"]
     clip = D.context_card()["parameters"]["clahe_clip"]
-    assert clip > 0
+    assert clip == 2.0
     default = D.detect(img, method, verifier=None)
     explicit = D.detect(img, method, D.DetectParams(ctx_clahe_clip=clip), verifier=None)
     plain = D.detect(img, method, D.DetectParams(ctx_clahe_clip=0), verifier=None)
