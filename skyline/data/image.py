@@ -68,20 +68,6 @@ def check_image(image, source="image", min_size=MIN_SIZE, max_pixels=MAX_PIXELS)
     return image
 
 
-def _header_size(path):
-    """``(width, height)`` from the file header without decoding the pixels (None when
-    Pillow cannot tell), so that a decompression bomb is refused before it is decoded."""
-    try:
-        from PIL import Image
-    except ImportError:  # Pillow comes with matplotlib; without it the decoded size is checked
-        return None
-    try:
-        with Image.open(path) as im:
-            return im.size
-    except Exception:  # noqa: BLE001 - not readable by Pillow: OpenCV decides below
-        return None
-
-
 #: The EXIF orientation tag (0x0112) and, for each of its values 2-8, the numpy steps that
 #: turn the stored pixels upright as a viewer shows them (EXIF 2.3, 4.6.4 A; the same
 #: mapping as Pillow's ``ImageOps.exif_transpose``). ``np.rot90`` turns counter-clockwise.
@@ -95,6 +81,47 @@ _UPRIGHT = {
     7: lambda a: np.swapaxes(a, 0, 1)[::-1, ::-1],
     8: lambda a: np.rot90(a, 1),              # stored turned 90 degrees clockwise
 }
+
+
+def _exif_value(im):
+    """The orientation tag (1-8) of an open Pillow image, 1 when it has none."""
+    from PIL import Image
+
+    if im.format in ("PNG", "WEBP"):
+        # their getexif() decodes the whole image to look for a late chunk (16 ms a Web
+        # photo); the EXIF chunk before the pixels is read with the header
+        raw = im.info.get("exif")
+        if not raw:
+            return 1
+        exif = Image.Exif()
+        exif.load(raw)
+    else:   # JPEG, TIFF, ...: the tags come with the header
+        exif = im.getexif()
+    try:
+        value = int(exif.get(_ORIENTATION_TAG, 1))
+    except (TypeError, ValueError):
+        return 1
+    return value if 1 <= value <= 8 else 1
+
+
+def _header(path):
+    """``((width, height), orientation)`` from one read of the file header, without
+    decoding the pixels: the size refuses a decompression bomb before it is decoded, the
+    orientation turns the photo upright after. ``(None, 1)`` when Pillow cannot tell."""
+    try:
+        from PIL import Image
+    except ImportError:  # Pillow comes with matplotlib; without it: decoded size, as stored
+        return None, 1
+    try:
+        with Image.open(path) as im:
+            size = im.size
+            try:
+                orientation = _exif_value(im)
+            except Exception:  # noqa: BLE001 - unreadable EXIF: the pixels as stored
+                orientation = 1
+            return size, orientation
+    except Exception:  # noqa: BLE001 - not readable by Pillow: OpenCV decides below
+        return None, 1
 
 
 def exif_orientation(path):
@@ -112,30 +139,7 @@ def exif_orientation(path):
     -------
     int
     """
-    try:
-        from PIL import Image
-    except ImportError:  # Pillow comes with matplotlib; without it the pixels are used as stored
-        return 1
-    try:
-        with Image.open(path) as im:
-            if im.format in ("PNG", "WEBP"):
-                # their getexif() decodes the whole image to look for a late chunk (16 ms
-                # a Web photo); the EXIF chunk before the pixels is read with the header
-                raw = im.info.get("exif")
-                if not raw:
-                    return 1
-                exif = Image.Exif()
-                exif.load(raw)
-            else:   # JPEG, TIFF, ...: the tags come with the header
-                exif = im.getexif()
-            value = exif.get(_ORIENTATION_TAG, 1)
-    except Exception:  # noqa: BLE001 - no readable EXIF: the pixels as stored
-        return 1
-    try:
-        value = int(value)
-    except (TypeError, ValueError):
-        return 1
-    return value if 1 <= value <= 8 else 1
+    return _header(path)[1]
 
 
 def upright(image, orientation):
@@ -188,8 +192,9 @@ def load_image(path, max_pixels=None, orient=True):
         raise BadInputError(path, "file does not exist")
     if path.stat().st_size == 0:
         raise BadInputError(path, "file is empty")
+    # one header read for both the size check and the orientation
+    size, orientation = _header(path) if (max_pixels is not None or orient) else (None, 1)
     if max_pixels is not None:
-        size = _header_size(path)
         if size is not None and size[0] * size[1] > max_pixels:
             raise BadInputError(path, f"image has {size[0] * size[1]} pixels ({size[1]}x{size[0]}), "
                                       f"more than the maximum {max_pixels}")
@@ -210,7 +215,7 @@ def load_image(path, max_pixels=None, orient=True):
     # IMREAD_UNCHANGED keeps the bit depth and alpha but, unlike IMREAD_COLOR, ignores the
     # EXIF orientation: applied here, the same for every depth and channel layout
     if orient:
-        image = upright(image, exif_orientation(path))
+        image = upright(image, orientation)
     return image
 
 
