@@ -4,7 +4,7 @@ For a few ch1-dev photos (their truth skyline from the sky mask, so the timing i
 search's alone) against the Alpine SRTM tiles, measured in the same run:
 
 1. the panorama (tiles read and stitched, 80 km reach, resampled, marched);
-2. the full-circle search of :func:`skyline.geoloc.localize.orient_to_skyline` (no prior; the
+2. the full-circle search of :func:`skyline.geoloc.orient.orient_to_skyline` (no prior; the
    trimmed distance, as the reference below);
 3. the reference: a brute-force grid over the whole circle -- yaw every 0.25 degree,
    pitch every degree over +-30, roll 0, each cell projected exactly and scored by the
@@ -42,6 +42,9 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from skyline.geoloc import search as geoloc, localize as geolocate# noqa: E402
+from skyline.geoloc.fitness import trimmed_distance
+from skyline.geoloc.orient import azimuth_samples, orient_to_skyline, refine_orientation
+from skyline.geoloc.panorama import camera_height, camera_panorama
 from skyline.geoloc.camera import fov_from_focal  # noqa: E402
 from skyline.cli import main as skyline_main  # noqa: E402
 from skyline.geoloc.dem import load_tiles  # noqa: E402
@@ -74,11 +77,11 @@ def brute_force(pano, rows, h, w, fov):
     grid = np.stack([gy.ravel(), gp.ravel(), np.zeros(gy.size)], axis=1)
     best, best_x = np.inf, None
     for chunk in np.array_split(grid, max(1, len(grid) // 512)):
-        d, _ = geolocate.trimmed_distance(proj.rows(chunk), rows)
+        d, _ = trimmed_distance(proj.rows(chunk), rows)
         k = int(np.argmin(d))
         if d[k] < best:
             best, best_x = float(d[k]), chunk[k]
-    x, d, _ = geolocate.refine_orientation(proj, rows, best_x)
+    x, d, _ = refine_orientation(proj, rows, best_x)
     return x, d
 
 
@@ -110,14 +113,14 @@ def main():
         fov = fov_from_focal(f, w)
         t0 = time.perf_counter()
         dem = load_tiles(DATA / "dem" / "alps", lat, lon, geolocate.RADIUS_M, missing="void")
-        z = geoloc.camera_height(dem, lat, lon)
-        pano = geoloc.camera_panorama(dem, lat, lon, z, radius_m=geolocate.RADIUS_M,
-                                      n_azimuths=geolocate.azimuth_samples(f),
+        z = camera_height(dem, lat, lon)
+        pano = camera_panorama(dem, lat, lon, z, radius_m=geolocate.RADIUS_M,
+                                      n_azimuths=azimuth_samples(f),
                                       min_distance_m=geolocate.MIN_DISTANCE_M)
         t_pano.append(time.perf_counter() - t0)
-        geolocate.orient_to_skyline(pano, rows, h, w, fov, cap_px=None)  # compile once
+        orient_to_skyline(pano, rows, h, w, fov, cap_px=None)  # compile once
         t0 = time.perf_counter()
-        fast = geolocate.orient_to_skyline(pano, rows, h, w, fov, cap_px=None)
+        fast = orient_to_skyline(pano, rows, h, w, fov, cap_px=None)
         t_fast.append(time.perf_counter() - t0)
         t0 = time.perf_counter()
         bx, bd = brute_force(pano, rows, h, w, fov)
@@ -126,7 +129,7 @@ def main():
         same.append(dyaw < 0.1 or fast.trimmed_px <= bd + 1e-6)
         prior = fast.orientation + np.array([5.0, 2.0, 1.0])
         t0 = time.perf_counter()
-        win = geolocate.orient_to_skyline(pano, rows, h, w, fov, prior=prior, window_deg=(15.0, 6.0, 6.0),
+        win = orient_to_skyline(pano, rows, h, w, fov, prior=prior, window_deg=(15.0, 6.0, 6.0),
                                           cap_px=None)
         t_win.append(time.perf_counter() - t0)
         print(f"{name}: panorama {t_pano[-1]:.2f} s; full circle {t_fast[-1]:.2f} s "

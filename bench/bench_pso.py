@@ -26,6 +26,9 @@ sys.path.insert(0, str(REPO))
 import numpy as np  # noqa: E402
 
 from skyline.geoloc import search as geoloc, projection, panorama as render# noqa: E402
+from skyline.experiments.geoloc import gaussian_band_score
+from skyline.geoloc.camera import angle_errors
+from skyline.geoloc.fitness import orientation_fitness, skyline_fitness
 from skyline.geoloc.camera import Camera, pixel_rays  # noqa: E402
 from skyline.geoloc.dem import local_dem, read_hgt  # noqa: E402
 
@@ -100,8 +103,8 @@ def main():
     truth = np.array([135.0, 0.0, 1.0])  # pitched to put the skyline mid-image
     truth[1] = float(np.nanmedian(render.horizon_elevation(pano, 135.0 + np.linspace(-25, 25, 51))))
     gt = projection.skyline_rows(pano, truth, H, W, FOV)
-    score = geoloc.gaussian_band_score(gt, H, 2.0)
-    fit = geoloc.orientation_fitness(score, pano, FOV)
+    score = gaussian_band_score(gt, H, 2.0)
+    fit = orientation_fitness(score, pano, FOV)
     one = truth[None, :] + 0.3
     fit(one)  # compile
     t_profile = best_of(lambda: fit(one), repeat=5, number=200)
@@ -111,7 +114,7 @@ def main():
 
     def o3d_eval():
         rows = open3d_skyline_rows(scene, cam, max_range=2 * RADIUS)
-        return geoloc.skyline_fitness(score, rows)
+        return skyline_fitness(score, rows)
 
     rows_ref = open3d_skyline_rows(scene, cam, max_range=2 * RADIUS)
     pano_tri = render.panorama(elevation, tr, eye, n_azimuths=7200, max_distance=RADIUS,
@@ -132,14 +135,14 @@ def main():
         t = np.array([rng.uniform(0, 360), 0.0, rng.uniform(-3, 3)])
         t[1] = float(np.nanmedian(render.horizon_elevation(pano, t[0] + np.linspace(-25, 25, 51))))
         g = projection.skyline_rows(pano, t, H, W, FOV)
-        s = geoloc.gaussian_band_score(g, H, 2.0)
+        s = gaussian_band_score(g, H, 2.0)
         prior = t + rng.normal(0, 1.0, 3) * np.array([5.0, 2.0, 2.0])
         t0 = time.perf_counter()
-        res = geoloc.localize(s, pano, FOV, prior, seed=k, **SEARCH)
+        res = geoloc.pso_orientation(s, pano, FOV, prior, seed=k, **SEARCH)
         secs.append(time.perf_counter() - t0)
-        errs.append(geoloc.angle_errors(res.orientation, t).max())
+        errs.append(angle_errors(res.orientation, t).max())
         t0 = time.perf_counter()
-        geoloc.localize(s, pano, FOV, prior, seed=k, **{**SEARCH, "restarts": 1, "patience": 0})
+        geoloc.pso_orientation(s, pano, FOV, prior, seed=k, **{**SEARCH, "restarts": 1, "patience": 0})
         secs1.append(time.perf_counter() - t0)
     print(f"whole PSO run ({H}x{W}, 3 swarms): {np.mean(secs):.3f} s per image (max "
           f"{np.max(secs):.3f} s; within 1 s: {np.max(secs) < 1.0}); largest angle error "

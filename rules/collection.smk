@@ -6,7 +6,7 @@
 # Shards are content-defined (skyline.collection): adding photos reruns only the shards
 # they join, then the merge and the figure. Bad photos are listed, never fatal.
 
-from skyline.data.collection import plan_collection, shard_files
+from skyline.collection import plan_collection, shard_files
 from skyline.errors import SkylineError
 
 COLLECTION_ENV = "../envs/skyline.yaml"

@@ -182,7 +182,7 @@ REPORT_FIGURES.extend(str_outputs(rules.segment_figure.output.figure,
 
 
 # Chapter 6 on real photos: every method trained fold by fold on the other folds' photos
-# (grouped by camera place) and scored on its own fold (skyline.segment.crossval).
+# (grouped by camera place) and scored on its own fold (skyline.experiments.segment_crossval).
 SEG_CV = SEG["crossval"]
 SEG_CV_SETS = have(*SEG_CV["datasets"])
 

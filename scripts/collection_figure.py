@@ -1,8 +1,8 @@
 """Rule `collection_figure`: confidence and error histograms of a collection and a contact
 sheet of its least confident photos (skyline.collection.summary_figure)."""
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 from pathlib import Path
 

@@ -1,8 +1,8 @@
 """Rule `collection_merge`: the shards of a collection merged into one detections table
 (sorted by photo path) and one list of bad inputs."""
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import pandas as pd
 

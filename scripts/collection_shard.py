@@ -1,13 +1,13 @@
 """Rule `collection_shard`: the skyline of every photo of one collection shard
-(skyline.data.collection.detect_photos); bad photos listed, never fatal. The seconds
+(skyline.collection.detect_photos); bad photos listed, never fatal. The seconds
 per photo go to ``timings`` (source_path, seconds), not into the detections."""
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging, threads
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging, threads
 
 import torch
 
-from skyline.data.collection import detect_photos
+from skyline.collection import detect_photos
 from skyline.data.io import split_timings, write_collection, write_table, write_timings
 
 with script_logging(snakemake) as log:

@@ -1,14 +1,15 @@
 """Rule `context_crossval`: grouped cross-validation of the context-aware detector on the
-real photos (skyline.crossval) with the fold networks of rule `context_fold_net`, beside the shipped thesis method on the same photos. The
+real photos (skyline.experiments.crossval) with the fold networks of rule `context_fold_net`, beside the shipped thesis method on the same photos. The
 seconds of each detection go to ``timings`` (dataset, image_id, method, fold, seconds)."""
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging, threads
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging, threads
 
 import pandas as pd
 import torch
 
-from skyline import context, crossval
+from skyline import context
+from skyline.experiments import crossval
 from skyline.data.real import photo_set
 from skyline.data.split import group_folds
 from skyline.detection import DetectParams, model_card

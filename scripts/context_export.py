@@ -1,16 +1,16 @@
 """Rule `export_context`: copy the sky context network into skyline/models/ and write its
 card; the context method becomes the default of `skyline detect` only if it beats the
 shipped thesis method on the grouped cross-validated figures (table_context_cv,
-skyline.crossval.choose_default)."""
+skyline.experiments.crossval.choose_default)."""
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import json
 import shutil
 
 from skyline import context
-from skyline.crossval import choose_default
+from skyline.experiments.crossval import choose_default
 from skyline.data.io import atomic_path, read_table
 from skyline.edgeless import dcsi
 

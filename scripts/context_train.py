@@ -1,15 +1,16 @@
 """Rules `context_net` and `context_fold_net`: train the sky context network on every real
 photo of the data sets (photos of the held-out CH1 places excluded, skyline.data.real), or,
 for one fold of the grouped cross-validation (params.fold), on the photos of the other
-folds (skyline.crossval.fold_network)."""
+folds (skyline.experiments.crossval.fold_network)."""
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging, threads
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging, threads
 
 import pandas as pd
 import torch
 
-from skyline import context, crossval
+from skyline import context
+from skyline.experiments import crossval
 from skyline.data.real import photo_set
 from skyline.data.split import group_folds
 from skyline.data.io import read_manifest, write_table

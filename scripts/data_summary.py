@@ -1,7 +1,7 @@
 """Rule `dataset_summary`: one row per configured data set (results/tables/datasets.parquet)."""
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 from pathlib import Path
 

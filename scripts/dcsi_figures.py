@@ -1,9 +1,9 @@
 """Rule `dcsi_figures`: Figure 3.9 (test images, DCSIs, mDCSIs, detected skylines) and
 Figure 4.2 (test images, SVM-DCSIs, CNN-DCSIs), on a few test images of each data set,
-drawn by :mod:`skyline.report.dcsi`."""
+drawn by :mod:`skyline.experiments.report.dcsi`."""
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import matplotlib
 
@@ -11,7 +11,7 @@ matplotlib.use("Agg")
 
 from skyline.data.image import load_image, to_rgb8
 from skyline.data.io import read_manifest, read_paths, read_rasters, write_figure
-from skyline.report import dcsi as report_dcsi
+from skyline.experiments.report import dcsi as report_dcsi
 
 with script_logging(snakemake) as log:
     p = snakemake.params

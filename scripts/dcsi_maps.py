@@ -7,8 +7,8 @@ contract plus ``error``: mean absolute error against the manifest's truth, eq. 4
 ``split``); the seconds per image and path go to ``timings`` (image_id, method, seconds).
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging, threads
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging, threads
 
 import time
 

@@ -1,15 +1,15 @@
 """Rules `dcsi_table` (Tables 4.4 / 4.5) and `fusion_table_4_6`: average absolute errors
 (eq. 4.1) per approach and data set over the test images, beside the thesis's values
-(:func:`skyline.report.accuracy.error_table`)."""
+(:func:`skyline.experiments.report.accuracy.error_table`)."""
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import numpy as np
 
 from skyline.data.io import read_manifest, read_paths
 from skyline.data.metrics import mean_abs_error
-from skyline.report.accuracy import error_table
+from skyline.experiments.report.accuracy import error_table
 
 with script_logging(snakemake) as log:
     p = snakemake.params

@@ -6,8 +6,8 @@ training data set, images, key points, parameters and training accuracy (the tra
 time is in the rule's benchmark file and log: it would make the files differ run to run).
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging, threads
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging, threads
 
 import json
 import time

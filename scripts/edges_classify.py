@@ -5,8 +5,8 @@ rasters of the reversed normalized scores S of eq. 3.10 on the MSEE pixels, in [
 0 = most horizon-like; NaN elsewhere).
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import numpy as np
 

@@ -7,8 +7,8 @@ classifies the labelled MSEE pixels of the other 36 images. Outputs: Table 4.2 (
 ``cv_results.parquet`` (fold int, feature str, fn_pct, fp_pct, n_pos, n_neg).
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import matplotlib
 
@@ -20,7 +20,7 @@ from skyline.edges.classifier import crossval_descriptors
 from skyline.edges.features import DIMENSIONS
 from skyline.data.image import load_image
 from skyline.data.io import atomic_path, read_manifest, read_rasters
-from skyline.report import edges as report_edges
+from skyline.experiments.report import edges as report_edges
 
 with script_logging(snakemake) as log:
     p = snakemake.params

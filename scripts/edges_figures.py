@@ -3,8 +3,8 @@
 4.4.1 (Figure 4.3: edge gaps; Figure 4.5: the bias to the top), each beside the
 edge-less (SVM-DCSI) skyline of the same image."""
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import matplotlib
 
@@ -16,7 +16,7 @@ from skyline.edges.costs import gradient_cost
 from skyline.edges.msee import canny
 from skyline.data.image import load_image, to_rgb8
 from skyline.data.io import read_manifest, read_paths, read_rasters, write_figure
-from skyline.report import edges as report_edges
+from skyline.experiments.report import edges as report_edges
 
 with script_logging(snakemake) as log:
     p = snakemake.params

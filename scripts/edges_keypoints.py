@@ -5,8 +5,8 @@ int32, label bool (True = horizon); 343 positives uniformly along the truth and 
 negatives among the MSEE edges outside the margin, per training image.
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import numpy as np
 import pandas as pd

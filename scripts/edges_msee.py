@@ -9,8 +9,8 @@ n_msee int64) and ``timings`` (image_id, seconds float64 -- the 19-threshold MSE
 :func:`skyline.data.io.write_timings`).
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import time
 

@@ -10,8 +10,8 @@ eq. 3.10) and ``cls_scores_gr`` (S with G_r, eq. 3.11). The seconds of each path
 ``timings`` (image_id, method, seconds; :func:`skyline.data.io.write_timings`).
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import numpy as np
 import pandas as pd

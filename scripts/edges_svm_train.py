@@ -2,8 +2,8 @@
 trained on the key points of the training images; saved as plain arrays (.npz) with a
 Parquet model card (training data, parameters, training accuracy)."""
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import numpy as np
 import pandas as pd

@@ -1,14 +1,14 @@
 """Rules `edges_table_4_1` and `edges_table_4_3`: Table 4.1 (MSEE against plain Canny)
 and Table 4.3 (eq. 4.1 errors of Lie et al. and the nodal costs of 3.3 on the test
-splits), built by :mod:`skyline.report.edges`."""
+splits), built by :mod:`skyline.experiments.report.edges`."""
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import pandas as pd
 
 from skyline.data.io import read_manifest, read_paths, read_table
-from skyline.report import edges
+from skyline.experiments.report import edges
 
 
 with script_logging(snakemake) as log:

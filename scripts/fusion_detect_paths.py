@@ -9,14 +9,14 @@ against the manifest's ``gt_rows``; NaN without a horizon). The rule
 `detect_verifiers` trains the shipped verifiers on them.
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging, threads
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging, threads
 
 import json
 
 import pandas as pd
 
-from skyline import selection
+from skyline.experiments import selection
 from skyline.edgeless import dcsi
 from skyline.data.image import load_image
 from skyline.data.io import read_manifest, write_paths

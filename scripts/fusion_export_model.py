@@ -13,15 +13,16 @@ reproduce them). The candidates' errors also go to
 (``results/benchmarks/tables/detect_selection.parquet``).
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging, threads
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging, threads
 
 import json
 import shutil
 
 import pandas as pd
 
-from skyline import __version__, selection
+from skyline import __version__
+from skyline.experiments import selection
 from skyline.edgeless import dcsi
 from skyline.data.image import load_image, to_gray
 from skyline.data.io import atomic_path, read_manifest, split_timings, write_table, write_timings

@@ -9,8 +9,8 @@ ids, the labelling rule (eq. 4.1 error <= good_error_px), the class counts and m
 the 5-fold cross-validated accuracy per method, and the verdict threshold.
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import json
 import shutil

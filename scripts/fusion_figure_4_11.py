@@ -1,9 +1,9 @@
 """Rule `fusion_figure_4_11`: the steps of the fusion (thesis Figure 4.11): (a) query
 image, (b) DCSI, (c) MSEE edges, (d) fused DCSI (eq. 4.3), (e) detected skyline, drawn
-by :func:`skyline.report.dcsi.figure_4_11`."""
+by :func:`skyline.experiments.report.dcsi.figure_4_11`."""
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import matplotlib
 
@@ -14,7 +14,7 @@ from skyline.edgeless import dcsi, fusion
 from skyline.dp import shortest_path
 from skyline.data.image import load_image, to_gray, to_rgb8
 from skyline.data.io import atomic_path, read_manifest
-from skyline.report import dcsi as report_dcsi
+from skyline.experiments.report import dcsi as report_dcsi
 
 with script_logging(snakemake) as log:
     p = snakemake.params

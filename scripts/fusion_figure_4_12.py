@@ -1,10 +1,10 @@
 """Rule `fusion_figure_4_12`: distribution of the per-image average absolute error of the
 fusion (SVM-DCSI + Canny edges) on the CH1-role data set (thesis Figure 4.12, 4.5.6), and
 its shares beside the thesis's in ``results/tables/figure_4_12.parquet``
-(:func:`skyline.report.accuracy.figure_4_12`)."""
+(:func:`skyline.experiments.report.accuracy.figure_4_12`)."""
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import matplotlib
 
@@ -14,7 +14,7 @@ import numpy as np
 
 from skyline.data.io import atomic_path, read_manifest, read_paths
 from skyline.data.metrics import mean_abs_error
-from skyline.report.accuracy import figure_4_12
+from skyline.experiments.report.accuracy import figure_4_12
 
 with script_logging(snakemake) as log:
     p = snakemake.params

@@ -7,8 +7,8 @@ then the delta = 1 DP of 3.5.3. Writes one paths file per fusion,
 ``error`` (eq. 4.1) and ``split``); the seconds per image and fusion go to ``timings``.
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging, threads
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging, threads
 
 import time
 

@@ -3,19 +3,21 @@ coarse yaw/pitch sweep needed (7.1.2)? Every search variant of ``geoloc.ablation
 (overrides of ``geoloc.pso``) runs on every photo, on the DCSI and on the oracle band,
 from the same panorama; one row per (score, variant): share of images with every angle
 within each threshold, share where the swarm reached the fitness of the true
-orientation and fitness evaluations per image (:func:`skyline.report.geoloc.ablation_table`);
+orientation and fitness evaluations per image (:func:`skyline.experiments.report.geoloc.ablation_table`);
 the seconds per image go to ``speed``.
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import numpy as np
 import pandas as pd
 
 from skyline.geoloc import search as geoloc
+from skyline.experiments.geoloc import experiment_record, gaussian_band_score
+from skyline.geoloc.panorama import photo_panorama, prepared_dem
 from skyline.geoloc.dem import read_dem
-from skyline.report.geoloc import ablation_table
+from skyline.experiments.report.geoloc import ablation_table
 from skyline.data.io import read_manifest, read_rasters, split_timings, write_table, write_timings
 
 with script_logging(snakemake) as log:
@@ -27,24 +29,24 @@ with script_logging(snakemake) as log:
     def dem_of(spec):
         """Read, stitch (tiles separated by ';') and void-fill each DEM once."""
         if spec not in dems:
-            dems[spec] = geoloc.prepared_dem(read_dem(s) for s in str(spec).split(";") if s)
+            dems[spec] = prepared_dem(read_dem(s) for s in str(spec).split(";") if s)
         return dems[spec]
 
     variants = {name: {**p.pso, **(over or {})} for name, over in p.ablation.items()}
     recs = []
     for k, row in enumerate(man.itertuples(index=False)):
-        pano = geoloc.photo_panorama(row, dem_of(row.dem_path), refraction=p.refraction,
+        pano = photo_panorama(row, dem_of(row.dem_path), refraction=p.refraction,
                                      radius_m=p.radius_m, max_distance_m=p.max_distance_m,
                                      n_azimuths=p.n_azimuths, interpolation=p.interpolation,
                                      resample=p.resample)
         scores = {f"{p.model}-dcsi": dcsi[row.image_id].astype(np.float64),
-                  "oracle": geoloc.gaussian_band_score(np.asarray(row.gt_rows) - 0.5,
+                  "oracle": gaussian_band_score(np.asarray(row.gt_rows) - 0.5,
                                                        row.height, p.oracle_sigma_px)}
         truth = (row.yaw_deg, row.pitch_deg, row.roll_deg)
         prior = (row.prior_yaw_deg, row.prior_pitch_deg, row.prior_roll_deg)
         for method, score in scores.items():
             for name, search in variants.items():
-                rec = geoloc.experiment_record(score, pano, row.fov_deg, prior, truth,
+                rec = experiment_record(score, pano, row.fov_deg, prior, truth,
                                                row.gt_rows, seed=int(p.seed) * 100_003 + k,
                                                window_deg=tuple(p.window_deg), **search)
                 recs.append(dict(method=method, variant=name, max_err=rec["max_err"],

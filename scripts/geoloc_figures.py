@@ -2,8 +2,8 @@
 over the DCSI), the failure examples of 7.5 (the worst solutions over their photos) and
 the PSO convergence plot (best fitness and angle error after each iteration)."""
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import matplotlib
 
@@ -12,7 +12,7 @@ import pandas as pd
 
 from skyline.data.image import load_image, to_rgb8
 from skyline.data.io import read_manifest, read_rasters, write_figure
-from skyline.report import geoloc as report_geoloc
+from skyline.experiments.report import geoloc as report_geoloc
 
 with script_logging(snakemake) as log:
     p = snakemake.params

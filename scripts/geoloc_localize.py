@@ -5,9 +5,9 @@ For each manifest row (camera ``lat``/``lon``/``alt_m``/``fov_deg``, true
 the panoramic horizon is rendered once from the DEM (7.1.3), then the swarm searches the
 window around the prior for the orientation whose rendered skyline has the highest mean
 score (eq. 7.1) on either the image's DCSI (``score = dcsi``, the thesis), the DCSI
-contrast across the skyline (``dcsi_contrast``, ours: :func:`skyline.geoloc.search.orientation_fitness`)
+contrast across the skyline (``dcsi_contrast``, ours: :func:`skyline.geoloc.fitness.orientation_fitness`)
 a Gaussian band around the true skyline (``score = oracle``: isolates the search from
-the classifier), or (``dcsi_reaches``, ours: :func:`skyline.geoloc.search.localize_reaches`) the
+the classifier), or (``dcsi_reaches``, ours: :func:`skyline.geoloc.search.pso_orientation_reaches`) the
 capped distance to the DCSI's skyline against horizons marched to ``max_distance_m`` and
 to each shorter ``reaches.max_distance_m`` (haze hides far ridges), the best polished on
 eq. 7.1; its panorama seconds cover every reach, ``reach_index`` (0 = the full reach)
@@ -25,13 +25,15 @@ and ``timings`` (image_id, method, seconds (search), seconds_panorama float64;
 :func:`skyline.data.io.write_timings`).
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import numpy as np
 import pandas as pd
 
 from skyline.geoloc import search as geoloc
+from skyline.experiments.geoloc import experiment_setup, localize_photo, oracle_score
+from skyline.geoloc.panorama import prepared_dem
 from skyline.geoloc.dem import read_dem
 from skyline.errors import BadInputError
 from skyline.data.io import atomic_path, read_manifest, read_rasters, split_timings, write_timings
@@ -47,7 +49,7 @@ with script_logging(snakemake) as log:
     if missing:
         raise BadInputError(manifest_file, f"geo-localization needs manifest column(s) {missing}")
     scores = read_rasters(snakemake.input.rasters) if p.score.startswith("dcsi") else None
-    method, search, reach_m = geoloc.experiment_setup(p.score, p.model, p.window_deg, p.pso, p.contrast_px,
+    method, search, reach_m = experiment_setup(p.score, p.model, p.window_deg, p.pso, p.contrast_px,
                                                       p.max_distance_m, p.reaches)
     dataset = snakemake.wildcards.dataset
     dems = {}
@@ -55,7 +57,7 @@ with script_logging(snakemake) as log:
     def dem_of(spec):
         """Read, stitch (tiles separated by ';') and void-fill each DEM once."""
         if spec not in dems:
-            dems[spec] = geoloc.prepared_dem(read_dem(s) for s in str(spec).split(";") if s)
+            dems[spec] = prepared_dem(read_dem(s) for s in str(spec).split(";") if s)
         return dems[spec]
 
     recs = []
@@ -65,12 +67,12 @@ with script_logging(snakemake) as log:
                 raise BadInputError(snakemake.input.rasters, f"no DCSI for image {row.image_id}")
             score = scores[row.image_id].astype(np.float64)
         else:
-            score = geoloc.oracle_score(row.gt_rows, row.height, p.oracle_sigma_px)
+            score = oracle_score(row.gt_rows, row.height, p.oracle_sigma_px)
         if score.shape != (row.height, row.width):
             raise BadInputError(snakemake.input.get("rasters", manifest_file),
                                 f"score map of {row.image_id} is {score.shape}, the image "
                                 f"{(row.height, row.width)}")
-        rec = geoloc.localize_photo(row, score, dem_of(row.dem_path), reach_m, search,
+        rec = localize_photo(row, score, dem_of(row.dem_path), reach_m, search,
                                     seed=int(p.seed) * 100_003 + k, several=p.score == "dcsi_reaches",
                                     refraction=p.refraction, radius_m=p.radius_m, n_azimuths=p.n_azimuths,
                                     interpolation=p.interpolation, resample=p.resample)

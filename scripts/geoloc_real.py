@@ -1,8 +1,8 @@
 """Rule `geoloc_real`: chapter 7 on the real photos of a data set with GPS and focal
 length (CH1) against the SRTM tiles of ``geoloc.real.dem_dir`` (7.2).
 
-For each photo (:func:`skyline.geoloc.localize.localize_real_photos`, one
-:func:`skyline.geoloc.localize.real_photo_record` per photo): the reference orientation
+For each photo (:func:`skyline.experiments.geoloc.localize_real_photos`, one
+:func:`skyline.experiments.geoloc.real_photo_record` per photo): the reference orientation
 (truth skyline of the sky mask aligned with the DEM skyline over the whole circle, kept
 when its residual is small), then the orientation from the photo alone -- its detected
 skyline, the out-of-fold result of the grouped cross-validation (``rows`` of
@@ -14,21 +14,21 @@ synthetic training set, so never on these photos) in the same window.
 
 Writes ``results/geoloc_real/{dataset}/solutions.parquet``, one row per photo: image_id,
 dataset, group (camera place), lat, lon, fov_deg, alt_m, the columns of
-:func:`skyline.geoloc.localize.real_photo_record` (``ref_*``, ``reference``, ``reason``,
+:func:`skyline.experiments.geoloc.real_photo_record` (``ref_*``, ``reference``, ``reason``,
 ``full_*``, ``window_*``, ``prior_*``; ``*_rows`` list<float32>), ``truth_rows`` and
 ``detected_rows`` list<float32>. The wall-clock seconds (``seconds_panorama``, the
 ``*_seconds`` of each search) go to ``timings`` (``results/benchmarks/geoloc_real/
-{dataset}.timings.parquet``, keyed by image_id, :func:`skyline.geoloc.localize.real_timings`),
+{dataset}.timings.parquet``, keyed by image_id, :func:`skyline.experiments.geoloc.real_timings`),
 so the solutions are byte-identical from run to run.
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import pandas as pd
 
 from skyline.edgeless import dcsi
-from skyline.geoloc.localize import localize_real_photos, real_timings
+from skyline.experiments.geoloc import localize_real_photos, real_timings
 from skyline.data.image import load_image, to_gray
 from skyline.data.io import atomic_path, read_manifest, write_timings
 

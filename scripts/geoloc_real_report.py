@@ -1,18 +1,18 @@
 """Rule `geoloc_real_report`: Tables 7.1 and 7.2 on real photos beside the thesis's values,
 a summary (references kept and why the others were rejected, the share of photos within
 4 / 6 px) and a figure of rendered against photographed skylines
-(:func:`skyline.report.geoloc.real_tables`, :func:`skyline.report.geoloc.figure_real_skylines`). The seconds per photo (read from the timings of
+(:func:`skyline.experiments.report.geoloc.real_tables`, :func:`skyline.experiments.report.geoloc.figure_real_skylines`). The seconds per photo (read from the timings of
 rule geoloc_real) go to ``speed`` (``results/benchmarks/tables/``), not into a table."""
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import matplotlib
 
 matplotlib.use("Agg")
 import pandas as pd
 
-from skyline.report import geoloc as report_geoloc
+from skyline.experiments.report import geoloc as report_geoloc
 from skyline.data.image import load_image, to_rgb8
 from skyline.data.io import read_manifest, read_table, split_timings, write_figure, write_table, write_timings
 

@@ -2,15 +2,15 @@
 skylines), Table 7.2 (absolute yaw / pitch / roll errors, degrees) and a summary (share of
 images with every angle within each threshold), each with the thesis's values in
 ``_thesis`` columns where the thesis gives them (rows of the DCSI score; the oracle rows
-are ours; :func:`skyline.report.geoloc.experiment_tables`). The summary's seconds per
+are ours; :func:`skyline.experiments.report.geoloc.experiment_tables`). The summary's seconds per
 image (from the timings of rule geoloc_localize) go to ``speed``."""
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import pandas as pd
 
-from skyline.report.geoloc import experiment_tables
+from skyline.experiments.report.geoloc import experiment_tables
 from skyline.data.io import read_table, split_timings, write_table, write_timings
 
 with script_logging(snakemake) as log:

@@ -2,15 +2,15 @@
 byte-identical for the same config and seed, and the run times of the stages
 (results/benchmarks/report/speed.md, from the timing tables of results/benchmarks/)."""
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 from pathlib import Path
 
 import pandas as pd
 
 from skyline.data.io import atomic_path
-from skyline.report import collect, render, speed_markdown
+from skyline.experiments.report import collect, render, speed_markdown
 
 with script_logging(snakemake) as log:
     out_md = Path(snakemake.output.md)

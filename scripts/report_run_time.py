@@ -9,11 +9,11 @@ the wall and idle core time of the runs (start / end / inputs of every job from
 run, so the table lives under results/benchmarks/, outside the byte-identical results.
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import read_benchmarks, read_job_records, read_snakemake_runs, script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import read_benchmarks, read_job_records, read_snakemake_runs, script_logging
 
 from skyline.data.io import write_timings
-from skyline.run_time import critical_path, run_time_table
+from skyline.experiments.run_time import critical_path, run_time_table
 
 with script_logging(snakemake) as log:
     benchmarks = read_benchmarks(snakemake.params.benchmarks)

@@ -1,16 +1,16 @@
 """Rule `segment_crossval`: Tables 6.1 - 6.3 on real photos by grouped cross-validation
-(skyline.segment.crossval): every chapter-6 method trained on the photos of the other
+(skyline.experiments.segment_crossval): every chapter-6 method trained on the photos of the other
 folds (whole camera places per fold) and scored on its own fold."""
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging, threads
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging, threads
 
 import torch
 
 from skyline.data.real import photo_set
 from skyline.data.split import group_folds
 from skyline.data.io import read_manifest, write_table
-from skyline.segment import crossval
+from skyline.experiments import segment_crossval as crossval
 
 with script_logging(snakemake) as log:
     p = snakemake.params

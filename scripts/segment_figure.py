@@ -9,8 +9,8 @@ import os
 # OpenMP (scikit-learn, torch) must not spin more threads than the job was given
 os.environ.setdefault("OMP_NUM_THREADS", str(snakemake.threads))
 
-# then, before the library: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging, threads
+# then, before the library: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging, threads
 
 import matplotlib
 
@@ -22,7 +22,7 @@ import numpy as np  # noqa: E402
 from skyline.data.sky_mask import read_truth_sky  # noqa: E402
 from skyline.data.image import load_image, to_rgb8  # noqa: E402
 from skyline.data.io import atomic_path, read_manifest, read_rasters  # noqa: E402
-from skyline.segment.masks import resize_sky  # noqa: E402
+from skyline.data.masks import resize_sky  # noqa: E402
 
 PANEL_WIDTH = 240
 LABELS = {"dcsi": "DCSI + DP", "ale": "ALE-style", "fcn8s": "FCN-8s (scratch)",

@@ -12,8 +12,8 @@ import os
 # OpenMP (scikit-learn, torch) must not spin more threads than the job was given
 os.environ.setdefault("OMP_NUM_THREADS", str(snakemake.threads))
 
-# then, before the library: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging, threads
+# then, before the library: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging, threads
 
 
 import numpy as np
@@ -22,7 +22,7 @@ import pandas as pd
 from skyline.data.sky_mask import read_truth_sky
 from skyline.data.io import atomic_path, read_manifest, read_rasters, read_table, write_timings
 from skyline.segment.evaluate import score_segmentation, summarize
-from skyline.report.segment import SEGMENT_TABLES, segmentation_tables
+from skyline.experiments.report.segment import SEGMENT_TABLES, segmentation_tables
 
 
 with script_logging(snakemake) as log:

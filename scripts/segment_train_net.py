@@ -8,8 +8,8 @@ import os
 # OpenMP (scikit-learn, torch) must not spin more threads than the job was given
 os.environ.setdefault("OMP_NUM_THREADS", str(snakemake.threads))
 
-# then, before the library: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging, threads
+# then, before the library: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging, threads
 
 import time
 
@@ -23,7 +23,7 @@ import torch  # noqa: E402
 from skyline.data.sky_mask import read_truth_sky  # noqa: E402
 from skyline.data.image import load_image  # noqa: E402
 from skyline.data.io import atomic_path, read_manifest  # noqa: E402
-from skyline.report.segment import figure_training_curve  # noqa: E402
+from skyline.experiments.report.segment import figure_training_curve  # noqa: E402
 from skyline.segment.training import (build_network, prepare_batch, save_network, split_config,  # noqa: E402
                                       train_network, training_card, training_input_size)
 

@@ -4,22 +4,22 @@ Outputs
 -------
 results/synth/realism_per_image.parquet
     one row per measured image: dataset str, kind str (synthetic | real), image_id str,
-    and the float64 statistics of :data:`skyline.synth.realism.STATS`.
+    and the float64 statistics of :data:`skyline.experiments.realism.STATS`.
 results/tables/synth_realism.parquet
-    one row per data set (:func:`skyline.synth.realism.compare`): dataset, kind,
+    one row per data set (:func:`skyline.experiments.realism.compare`): dataset, kind,
     n_images, the mean of every statistic, ``z_<stat>`` (difference from the pooled
     real photos in units of their standard deviation) and ``realism_gap`` (mean |z|).
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import numpy as np
 import pandas as pd
 
 from skyline.data.image import load_image
 from skyline.data.io import atomic_path, read_manifest, write_table
-from skyline.synth.realism import compare, image_statistics
+from skyline.experiments.realism import compare, image_statistics
 
 with script_logging(snakemake) as log:
     p = snakemake.params
@@ -42,6 +42,6 @@ with script_logging(snakemake) as log:
     table = compare(per_image)
     write_table(table, snakemake.output.table, title="Realism of the synthetic scenes",
                 thesis_section="4.1 (data sets; ours: synthetic stand-ins)",
-                notes="Means per data set of statistics near the skyline (skyline.synth.realism); "
+                notes="Means per data set of statistics near the skyline (skyline.experiments.realism); "
                       "z_* = (synthetic - real mean) / real std over the real photos; "
                       "realism_gap = mean |z| (0 = like the real photos).")

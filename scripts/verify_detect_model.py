@@ -13,8 +13,8 @@ Inputs: ``paths`` / ``manifests`` (lists, or single files) of the good / faulty 
 and ``nohorizon`` (list or file) of the no-horizon data.
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import pandas as pd
 

@@ -7,11 +7,11 @@ classified faulty is a correctly rejected image. The same classifiers applied to
 true-horizon images of the reference set give the share wrongly rejected. Writes
 ``table_5_1`` and Figures 5.1 (images with / without a horizon, their DCSIs and mDCSIs)
 and 5.2 (no-horizon images, DCSI, mDCSI and the path DP found, with its verdict), built by
-:mod:`skyline.report.confidence`.
+:mod:`skyline.experiments.report.confidence`.
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import matplotlib
 
@@ -20,7 +20,7 @@ matplotlib.use("Agg")
 from skyline.confidence import verify
 from skyline.data.image import load_image, to_rgb8
 from skyline.data.io import read_manifest, read_paths, read_rasters, write_figure
-from skyline.report import confidence
+from skyline.experiments.report import confidence
 
 with script_logging(snakemake) as log:
     p = snakemake.params

@@ -7,11 +7,11 @@ For every image of the partial set: the mDCSI (eq. 3.13) of its DCSI, the column
 ``overlap``, ``start_error``, ``end_error``), ``table_5_2`` (share found beside the
 thesis's; end-point errors in columns; the full-width DP of the same mDCSI beside it), and
 Figures 5.3 (the steps on one image) and 5.4 (examples), built by
-:mod:`skyline.report.partial`.
+:mod:`skyline.experiments.report.partial`.
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import time
 
@@ -26,7 +26,7 @@ from skyline.confidence import partial
 from skyline.data.image import load_image, to_rgb8
 from skyline.data.io import (iter_rasters, read_manifest, read_paths, read_rasters, split_timings, write_figure,
                         write_paths, write_timings)
-from skyline.report import partial as report_partial
+from skyline.experiments.report import partial as report_partial
 
 with script_logging(snakemake) as log:
     p = snakemake.params

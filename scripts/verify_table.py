@@ -6,11 +6,11 @@ error is at most ``good_error_px``. Writes the table (TP / TN / FP / FN in per c
 beside the thesis's values), the per-path verdicts (paths contract plus ``error``,
 ``good`` and one ``accept_{classifier}`` column per classifier, and ``confidence``, the
 2-D posterior of "good"), and a figure of both classes in the (cost_mean, cost_std)
-plane with the three decision boundaries, built by :mod:`skyline.report.confidence`.
+plane with the three decision boundaries, built by :mod:`skyline.experiments.report.confidence`.
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import matplotlib
 
@@ -19,7 +19,7 @@ import matplotlib.pyplot as plt
 
 from skyline.confidence import verify
 from skyline.data.io import atomic_path, read_manifest, read_paths, write_paths
-from skyline.report import confidence
+from skyline.experiments.report import confidence
 
 with script_logging(snakemake) as log:
     p = snakemake.params

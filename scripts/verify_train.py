@@ -8,8 +8,8 @@ training data, class counts, means and standard deviations, the training-set rat
 5-fold cross-validated rates.
 """
 
-# first: a job's imports run without the garbage collector (skyline.workflow)
-from skyline.workflow import script_logging
+# first: a job's imports run without the garbage collector (skyline.experiments.workflow)
+from skyline.experiments.workflow import script_logging
 
 import numpy as np
 import pandas as pd

@@ -1,6 +1,6 @@
-"""Photo collections in shards: which photos go into which job, and the summary figure
-(workflow target ``detect_collection``; the photos are found and detected by
-:mod:`skyline.data.collection`).
+"""Photo collections in shards: which photos go into which job, the detection of a shard
+and the summary figure (workflow target ``detect_collection``, ``rules/collection.smk``;
+the photos of a folder and their truth are found by :mod:`skyline.data.collection`).
 
 Sharding is content-defined, so that adding photos to a folder reruns only the shards
 they fall into. The photos are sorted by path and a shard ends after every photo whose
@@ -15,10 +15,20 @@ would instead move every later photo into another shard.)
 from __future__ import annotations
 
 import hashlib
+from pathlib import Path, PurePosixPath
 
 import numpy as np
+import pandas as pd
 
-__all__ = ["is_boundary", "shard_photos", "least_confident", "summary_figure"]
+from skyline.errors import BadInputError, ConfigError, SkylineError
+from skyline.data.ch1 import mask_truth
+from skyline.data.collection import BAD_COLUMNS, find_photos, truth_file
+from skyline.data.image import load_image
+from skyline.data.io import COLLECTION_COLUMNS
+from skyline.data.metrics import mean_abs_error
+
+__all__ = ["is_boundary", "shard_photos", "plan_collection", "shard_files", "detect_photos",
+           "least_confident", "summary_figure"]
 
 
 def _hash(photo):
@@ -171,3 +181,129 @@ def summary_figure(detections, images, n_bad=0):
                  fontsize=10)
     fig.tight_layout()
     return fig
+
+
+def plan_collection(root, size):
+    """The shards of the collection in folder ``root``: :func:`find_photos` split by
+    :func:`skyline.collection.shard_photos` into shards of about ``size`` photos.
+
+    Parameters
+    ----------
+    root : str or Path
+        The collection's folder.
+    size : int
+        Photos per shard, about.
+
+    Returns
+    -------
+    dict of str to list of str
+        Shard name -> its photos' paths relative to ``root``
+        (:func:`skyline.collection.shard_photos`).
+
+    Raises
+    ------
+    ConfigError
+        When ``root`` is not given (the config key ``collection``).
+    BadInputError
+        When ``root`` is not a folder or holds no photo.
+    """
+    if not root:
+        raise ConfigError("config key 'collection' is not set: run "
+                          "`snakemake detect_collection --config collection=DIR`")
+    photos = find_photos(root)
+    if not photos:
+        raise BadInputError(root, "no photos in the collection folder")
+    return shard_photos(photos, size)
+
+
+def shard_files(root, photos):
+    """The files a shard is detected from: its photos and their truth masks (paths joined to
+    ``root``), so that a changed file reruns its shard.
+
+    Parameters
+    ----------
+    root : str or Path
+    photos : sequence of str
+        The shard's photos relative to ``root``.
+
+    Returns
+    -------
+    list of str
+    """
+    files = []
+    for photo in photos:
+        files.append(str(Path(root) / photo))
+        truth = truth_file(root, photo)
+        if truth is not None:
+            files.append(str(Path(root) / truth))
+    return files
+
+
+def _record(det, photo, path, image, shard):
+    rec = det.as_record(str(PurePosixPath(photo).with_suffix("")))
+    rec.update(path=str(path), height=int(image.shape[0]), width=int(image.shape[1]),
+               source_path=photo, shard=shard)
+    return rec
+
+
+def detect_photos(root, photos, method="default", shard="", progress=None):
+    """Detect the skyline of each photo of a collection (``skyline.detect``), scoring it
+    against its truth where there is one (thesis eq. 4.1).
+
+    A photo that cannot be read or processed does not stop the others: it is listed in
+    the second table with the reason. A truth mask that cannot be read (or has another
+    size than its photo) is listed too; its photo keeps its detection, with no error.
+
+    Parameters
+    ----------
+    root : path-like
+        The collection folder.
+    photos : sequence of str
+        POSIX paths relative to ``root`` (:func:`find_photos`).
+    method : str
+        The ``skyline.detect`` method (``"default"``: the shipped default).
+    shard : str
+        Recorded in the ``shard`` column.
+    progress : callable, optional
+        Called with a message every 25 photos.
+
+    Returns
+    -------
+    detections : DataFrame
+        One row per processed photo: the collection detections schema of
+        :mod:`skyline.data.io` (``write_collection``) plus ``seconds``, the wall time of the
+        detection (kept out of the written file: :func:`skyline.data.io.split_timings`).
+    bad : DataFrame
+        ``path`` (relative to ``root``), ``reason``: what could not be processed.
+    """
+    from skyline.detection import detect  # torch and the models: only when photos are detected
+
+    root = Path(root)
+    records, bad = [], []
+    for i, photo in enumerate(photos):
+        path = root / photo
+        try:
+            image = load_image(path)
+            det = detect(image, method=method)
+        except (SkylineError, OSError, ValueError) as exc:
+            reason = exc.reason if isinstance(exc, BadInputError) else f"{type(exc).__name__}: {exc}"
+            bad.append(dict(path=photo, reason=reason))
+            continue
+        rec = _record(det, photo, path, image, shard)
+        rec.update(truth_path=None, error=float("nan"))
+        truth = truth_file(root, photo)
+        if truth is not None:
+            try:
+                mask = load_image(root / truth)
+                if mask.shape[:2] != image.shape[:2]:
+                    raise BadInputError(root / truth, f"mask size {mask.shape[1]}x{mask.shape[0]} differs "
+                                                      f"from its photo's {image.shape[1]}x{image.shape[0]}")
+                gt_rows, _ = mask_truth(mask)
+                rec.update(truth_path=truth, error=mean_abs_error(det.rows, gt_rows))
+            except BadInputError as exc:
+                bad.append(dict(path=truth, reason=f"truth of {photo}: {exc.reason}"))
+        records.append(rec)
+        if progress is not None and (i + 1) % 25 == 0:
+            progress(f"{i + 1} of {len(photos)} photos")
+    detections = pd.DataFrame.from_records(records, columns=list(COLLECTION_COLUMNS) + ["seconds"])
+    return detections, pd.DataFrame.from_records(bad, columns=BAD_COLUMNS)

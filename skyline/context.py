@@ -41,7 +41,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from skyline.data.image import to_rgb8
-from skyline.segment.masks import rows_from_sky
+from skyline.data.masks import rows_from_sky
 
 __all__ = ["SkyContextNet", "ContextTrainParams", "work_shape", "sky_probability",
            "split_cost", "relative_split_cost", "band_cost", "context_cost", "evidence_region", "column_evidence", "train_context_net", "paint_clouds", "paint_haze", "save",

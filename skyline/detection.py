@@ -919,7 +919,7 @@ def detect_band_weights(image, weights, method="default", params=None, *, model=
     model=model, context_model=context_model, verifier=None)`` for each ``w`` in ``weights``, bit for
     bit, but the sky network, the DCSI and the edges (everything but the DP and the
     verdict) are computed once: the band weight's grouped cross-validation
-    (:func:`skyline.crossval.weight_crossval`) runs each photo at every weight of
+    (:func:`skyline.experiments.crossval.weight_crossval`) runs each photo at every weight of
     ``context.weight_grid``.
 
     Parameters

@@ -12,7 +12,7 @@ import gc
 # Collecting imports every test module (torch, scikit-learn, the whole library): a million
 # objects and no garbage, which the collector would walk over and over as they are made.
 # It is paused until the collection ends, and what the imports made is then frozen, so that
-# the collections during the tests skip it too (as skyline.workflow does for a job).
+# the collections during the tests skip it too (as skyline.experiments.workflow does for a job).
 gc.disable()
 
 import os  # noqa: E402
@@ -110,7 +110,7 @@ def pytest_sessionfinish(session, exitstatus):
 def pytest_unconfigure(config):
     # The session's process ends next: its final garbage collections would walk every
     # object the tests' imports made (torch, scikit-learn, the whole library: 0.8 CPU s);
-    # frozen ones are skipped (as in skyline.workflow.script_logging for the jobs).
+    # frozen ones are skipped (as in skyline.experiments.workflow.script_logging for the jobs).
     gc.freeze()
 
 

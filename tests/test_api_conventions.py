@@ -83,11 +83,11 @@ def test_private_name_scan_finds_what_it_must(tmp_path):
     """The scanner itself, on a constructed module of skyline.segment (else the test
     below could pass by finding nothing)."""
     probe = tmp_path / "probe.py"
-    probe.write_text("from .masks import _hidden, rows_from_sky\nfrom ..edgeless import dcsi as d\n"
-                     "from . import masks\nimport skyline.dp as dp\nx = d._is_cnn\ny = masks._other\n"
+    probe.write_text("from ..data.masks import _hidden, rows_from_sky\nfrom ..edgeless import dcsi as d\n"
+                     "from ..data import masks\nimport skyline.dp as dp\nx = d._is_cnn\ny = masks._other\n"
                      "z = d.mdcsi\nw = dp._dp_forward\nv = skyline.data.io._check\n")
     assert private_uses(probe, "skyline.segment.probe") == {
-        "skyline.segment.masks._hidden", "skyline.edgeless.dcsi._is_cnn", "skyline.segment.masks._other",
+        "skyline.data.masks._hidden", "skyline.edgeless.dcsi._is_cnn", "skyline.data.masks._other",
         "skyline.dp._dp_forward", "skyline.data.io._check"}
 
 

@@ -7,8 +7,9 @@ import pandas as pd
 import pytest
 
 from constructed import ridge_photo, write_ridge_collection
-from skyline.collection import is_boundary, least_confident, shard_photos, summary_figure
-from skyline.data.collection import detect_photos, find_photos, plan_collection, shard_files, truth_file
+from skyline.collection import (detect_photos, is_boundary, least_confident, plan_collection, shard_files,
+                                shard_photos, summary_figure)
+from skyline.data.collection import find_photos, truth_file
 from skyline.errors import BadInputError, ConfigError, SchemaError
 from skyline.data.io import COLLECTION_COLUMNS, DETECT_COLUMNS, read_collection, write_collection
 

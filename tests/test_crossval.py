@@ -5,8 +5,8 @@ import pandas as pd
 
 import pytest
 
-from skyline import crossval
-from skyline.crossval import HARM_TOLERANCE_PX, choose_default, crop_sky_ground, summary_table
+from skyline.experiments import crossval
+from skyline.experiments.crossval import HARM_TOLERANCE_PX, choose_default, crop_sky_ground, summary_table
 
 
 def _records():

@@ -280,6 +280,7 @@ def _corner_tiles(folder, n=241, skip=()):
 
 def test_tiles_across_a_corner_give_the_known_horizon(tmp_path):
     from skyline.geoloc import search as geoloc
+    from skyline.geoloc.panorama import camera_panorama
     from skyline.geoloc.dem import load_tiles, tile_name, tiles_for
 
     assert tile_name(46.5, 8.2) == "N46E008" and tile_name(-0.5, -70.1) == "S01W071"
@@ -288,7 +289,7 @@ def test_tiles_across_a_corner_give_the_known_horizon(tmp_path):
     _corner_tiles(tmp_path)
     dem = load_tiles(tmp_path, 46.0, 8.0, 35_000)
     assert dem.shape == (481, 481) and np.isclose(dem.x0, 7.0) and np.isclose(dem.y0, 47.0)
-    pano = geoloc.camera_panorama(dem, 46.0, 8.0, 1.7, radius_m=35_000, n_azimuths=720)
+    pano = camera_panorama(dem, 46.0, 8.0, 1.7, radius_m=35_000, n_azimuths=720)
     # the ring's near top edge at 30 km (up to one 463 m tile cell plus one 322 m cell of
     # the resampled grid farther): curvature and refraction drop (1 - 0.13) d^2 / (2 R)
     def angle(d):

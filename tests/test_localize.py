@@ -7,6 +7,10 @@ import numpy as np
 import pytest
 
 from skyline.geoloc import search as geoloc, localize as geolocate
+from skyline.experiments.geoloc import experiment_record, experiment_setup, gaussian_band_score, localize_photo, localize_real_photos, oracle_score, real_photo_record, real_timings
+from skyline.geoloc.fitness import trimmed_distance
+from skyline.geoloc.orient import distort_rows, orient_to_skyline, undistort_rows
+from skyline.geoloc.panorama import camera_height, camera_panorama
 from skyline.geoloc.camera import fov_from_focal
 from skyline.geoloc.dem import DEM, latlon_to_local, load_tiles, write_geotiff
 from skyline.errors import BadInputError
@@ -45,8 +49,8 @@ def tiles(tmp_path_factory):
 @pytest.fixture(scope="module")
 def pano(tiles):
     dem = load_tiles(tiles, LAT, LON, 30_000)
-    z = geoloc.camera_height(dem, LAT, LON)
-    return dem, geoloc.camera_panorama(dem, LAT, LON, z, radius_m=30_000, n_azimuths=7200,
+    z = camera_height(dem, LAT, LON)
+    return dem, camera_panorama(dem, LAT, LON, z, radius_m=30_000, n_azimuths=7200,
                                        min_distance_m=geolocate.MIN_DISTANCE_M)
 
 
@@ -54,10 +58,10 @@ def test_trimmed_distance_known_values():
     obs = np.array([10.0, 10.0, 10.0, 10.0, 10.0, np.nan])
     rend = np.array([[11.0, 9.0, 10.0, 10.0, 60.0, 10.0],     # one outlier, trimmed
                      [np.nan, np.nan, np.nan, np.nan, 12.0, 1.0]])  # covers 1 of 5 columns
-    d, cov = geolocate.trimmed_distance(rend, obs, trim=0.2)
+    d, cov = trimmed_distance(rend, obs, trim=0.2)
     assert np.isclose(d[0], 0.5) and np.isclose(cov[0], 1.0)  # (1 + 1 + 0 + 0) / 4
     assert np.isinf(d[1]) and np.isclose(cov[1], 0.2)
-    d, _ = geolocate.trimmed_distance(rend[0], obs, trim=0.0)
+    d, _ = trimmed_distance(rend[0], obs, trim=0.0)
     assert np.isclose(d[0], 10.4)
 
 
@@ -70,7 +74,7 @@ def test_full_circle_recovers_a_rendered_orientation(pano, truth):
     assert np.isfinite(rows).mean() > 0.9
     # as a detector would see it: whole pixels (the first terrain row), half a row up
     obs = np.ceil(rows) - 0.5
-    res = geolocate.orient_to_skyline(pan, obs, H, W, fov)
+    res = orient_to_skyline(pan, obs, H, W, fov)
     err = np.abs((res.orientation - np.array(truth) + 180) % 360 - 180)
     assert err.max() < 0.1, (res.orientation, truth)
     assert res.distance_px < 1.0 and res.coverage > 0.99 and res.confidence > 0.3
@@ -177,10 +181,10 @@ def test_cli_localize_writes_one_row_per_photo(tiles, pano, tmp_path):
 
 def test_lens_distortion_round_trip_and_recovery(pano):
     rows = 200.0 + 30.0 * np.sin(np.arange(W) / 50.0)
-    u = geolocate.undistort_rows(rows, H, W, 50.0, 0.1)
+    u = undistort_rows(rows, H, W, 50.0, 0.1)
     # division model: points move towards the centre for k1 > 0 (the first column leaves)
     assert np.isnan(u[0]) and abs(u[20] - rows[20]) > 1.0 and abs(u[W // 2] - rows[W // 2]) < 0.2
-    back = geolocate.distort_rows(u, H, W, 50.0, 0.1)
+    back = distort_rows(u, H, W, 50.0, 0.1)
     ok = np.isfinite(back)
     assert ok.sum() >= W - 4 and np.abs(back[ok] - rows[ok]).max() < 0.01
     # a photo through a lens with k1 = 0.1: the search finds the lens and the orientation
@@ -188,14 +192,14 @@ def test_lens_distortion_round_trip_and_recovery(pano):
     fov = fov_from_focal(FOCAL, W)
     truth = (120.0, 4.0, 1.0)
     pin = skyline_rows(pan, truth, H, W, fov).astype(np.float64)
-    photo = geolocate.distort_rows(pin, H, W, fov, 0.1)
-    plain = geolocate.orient_to_skyline(pan, photo, H, W, fov)
-    res = geolocate.orient_to_skyline(pan, photo, H, W, fov, distortion=True)
+    photo = distort_rows(pin, H, W, fov, 0.1)
+    plain = orient_to_skyline(pan, photo, H, W, fov)
+    res = orient_to_skyline(pan, photo, H, W, fov, distortion=True)
     assert res.k1 == 0.1 and plain.k1 == 0.0
     err = np.abs((res.orientation - np.array(truth) + 180) % 360 - 180)
     assert err.max() < 0.1 and res.distance_px < 0.5 * plain.distance_px
     # on a distortion-free skyline the lens stays 0
-    assert geolocate.orient_to_skyline(pan, pin, H, W, fov, distortion=True).k1 == 0.0
+    assert orient_to_skyline(pan, pin, H, W, fov, distortion=True).k1 == 0.0
 
 
 def test_focal_length_fit_recovers_a_wrong_focal_length(pano):
@@ -213,8 +217,8 @@ def test_focal_length_fit_recovers_a_wrong_focal_length(pano):
     # the projector's own focal multiple is the scaled camera
     proj = ProfileProjector(pan, H, W, fov)
     np.testing.assert_allclose(proj.rows(np.array([truth]), 1.05)[0], photo, atol=1e-3)
-    plain = geolocate.orient_to_skyline(pan, photo, H, W, fov)
-    res = geolocate.orient_to_skyline(pan, photo, H, W, fov, focal_range=0.1)
+    plain = orient_to_skyline(pan, photo, H, W, fov)
+    res = orient_to_skyline(pan, photo, H, W, fov, focal_range=0.1)
     assert plain.focal_scale == 1.0 and abs(res.focal_scale - 1.05) < 0.002
     assert np.isclose(res.fov_deg, fov_from_focal(res.focal_scale * FOCAL, W))
     err = np.abs((res.orientation - np.array(truth) + 180) % 360 - 180)
@@ -222,10 +226,10 @@ def test_focal_length_fit_recovers_a_wrong_focal_length(pano):
     assert plain.distance_px > 1.0 and res.distance_px < 0.1 * plain.distance_px, (
         plain.distance_px, res.distance_px)
     # the bound holds, and a photo at the stated focal length keeps it
-    tight = geolocate.orient_to_skyline(pan, photo, H, W, fov, focal_range=0.02)
+    tight = orient_to_skyline(pan, photo, H, W, fov, focal_range=0.02)
     assert 1.0 < tight.focal_scale <= 1.02 + 1e-12
     pin = skyline_rows(pan, truth, H, W, fov).astype(np.float64)
-    assert abs(geolocate.orient_to_skyline(pan, pin, H, W, fov, focal_range=0.1).focal_scale - 1.0) < 0.002
+    assert abs(orient_to_skyline(pan, pin, H, W, fov, focal_range=0.1).focal_scale - 1.0) < 0.002
 
 
 def test_capped_distance_known_values():
@@ -233,12 +237,12 @@ def test_capped_distance_known_values():
     rend = np.array([[11.0, 9.0, 10.0, 10.0, 60.0, 10.0],      # one outlier: counts the cap
                      [np.nan, 10.0, 10.0, 10.0, 13.0, np.nan],  # one column unreached: the cap
                      [np.nan, np.nan, np.nan, np.nan, 12.0, 1.0]])  # 1 of 5: too little
-    d, cov = geolocate.trimmed_distance(rend, obs, cap_px=8.0)
+    d, cov = trimmed_distance(rend, obs, cap_px=8.0)
     assert np.isclose(d[0], (1 + 1 + 0 + 0 + 8) / 5) and np.isclose(cov[0], 1.0)
     assert np.isclose(d[1], (8 + 0 + 0 + 0 + 3) / 5) and np.isclose(cov[1], 0.8)
     assert np.isinf(d[2])
     # a cap above every distance: the plain mean (eq. 7.3)
-    assert np.isclose(geolocate.trimmed_distance(rend[0], obs, cap_px=100.0)[0][0], 10.4)
+    assert np.isclose(trimmed_distance(rend[0], obs, cap_px=100.0)[0][0], 10.4)
 
 
 def test_capped_search_recovers_a_skyline_wrong_on_a_third(pano):
@@ -253,7 +257,7 @@ def test_capped_search_recovers_a_skyline_wrong_on_a_third(pano):
     obs = np.ceil(rows) - 0.5
     obs[400:613] = np.clip(obs[400:613] - 40.0 - 0.2 * np.arange(213), 0, None)
     for window in ({}, dict(prior=truth + (5.0, 2.0, 1.0), window_deg=(15.0, 6.0, 6.0))):
-        res = geolocate.orient_to_skyline(pan, obs, H, W, fov, cap_px=10.0, **window)
+        res = orient_to_skyline(pan, obs, H, W, fov, cap_px=10.0, **window)
         err = np.abs((res.orientation - truth + 180) % 360 - 180)
         assert err.max() < 0.1, (res.orientation, window)
         # the rendered skyline follows the terrain, not the cloud
@@ -273,8 +277,8 @@ def test_real_photo_record_dcsi_fitness_and_timings(pano):
     rows = skyline_rows(pan, truth, H, W, fov).astype(np.float64)
     rows[(rows < 0) | (rows > H - 1)] = np.nan
     obs = np.ceil(rows) - 0.5
-    score = geoloc.gaussian_band_score(obs, H, sigma=2.0)
-    rec = geolocate.real_photo_record(pan, obs, obs, H, W, fov, (3.0, -1.0, 1.0), score=score,
+    score = gaussian_band_score(obs, H, sigma=2.0)
+    rec = real_photo_record(pan, obs, obs, H, W, fov, (3.0, -1.0, 1.0), score=score,
                                       pso=dict(n_particles=30, n_iterations=100, restarts=2,
                                                patience=10, tol=1e-6), seed=5)
     assert rec["reference"] and abs(rec["ref_yaw_deg"] - 37.0) < 0.1
@@ -284,12 +288,12 @@ def test_real_photo_record_dcsi_fitness_and_timings(pano):
         assert rec[f"{s}_seconds"] > 0
     assert rec["dcsi_confidence"] > 0.8  # eq. 7.1: the band's score along the skyline
     sol = pd.DataFrame([dict(rec, image_id="a", dataset="d", seconds_panorama=1.0)])
-    res, timings = geolocate.real_timings(sol)
+    res, timings = real_timings(sol)
     assert not [c for c in res.columns if "seconds" in c]
     assert set(timings.columns) == {"image_id", "dataset", "seconds_panorama", "ref_seconds",
                                     "full_seconds", "window_seconds", "dcsi_seconds"}
     assert "full_seconds" in sol.columns  # the input is not modified
-    from skyline.report.geoloc import real_tables
+    from skyline.experiments.report.geoloc import real_tables
 
     t1, t2, ts = real_tables(res.merge(timings, on=["image_id", "dataset"]))
     assert list(ts["search"]) == ["full", "window", "dcsi"]
@@ -309,28 +313,28 @@ def test_the_package_exports_localize_and_detect():
 def test_experiment_setup_of_each_score():
     reaches = {"max_distance_m": [20_000, 5_000, 90_000], "cap_px": 12, "polish_deg": [1.0, 0.5, 0.5]}
     pso = {"n_particles": 10, "n_iterations": 5}
-    method, search, reach = geoloc.experiment_setup("dcsi", "svm", [5, 3, 2], pso, 8, 40_000, reaches)
+    method, search, reach = experiment_setup("dcsi", "svm", [5, 3, 2], pso, 8, 40_000, reaches)
     assert method == "svm-dcsi" and reach == [40_000.0]
     assert search == {"window_deg": (5, 3, 2), "n_particles": 10, "n_iterations": 5}
-    method, search, reach = geoloc.experiment_setup("dcsi_contrast", "cnn", [5, 3, 2], pso, 6, 40_000, reaches)
+    method, search, reach = experiment_setup("dcsi_contrast", "cnn", [5, 3, 2], pso, 6, 40_000, reaches)
     assert method == "cnn-dcsi-contrast" and search["fitness"] == "contrast" and search["contrast_px"] == 6.0
-    method, search, reach = geoloc.experiment_setup("dcsi_reaches", "svm", [5, 3, 2], pso, 8, 40_000, reaches)
+    method, search, reach = experiment_setup("dcsi_reaches", "svm", [5, 3, 2], pso, 8, 40_000, reaches)
     # the full reach first, then the shorter ones only
     assert method == "svm-dcsi-reaches" and reach == [40_000.0, 20_000.0, 5_000.0]
     assert (search["fitness"], search["cap_px"], search["polish_deg"]) == ("capped", 12.0, (1.0, 0.5, 0.5))
-    _, search, _ = geoloc.experiment_setup("dcsi_reaches", "svm", [5, 3, 2], pso, 8, 40_000,
+    _, search, _ = experiment_setup("dcsi_reaches", "svm", [5, 3, 2], pso, 8, 40_000,
                                            {**reaches, "polish_deg": None})
     assert search["polish_deg"] is None
-    method, search, reach = geoloc.experiment_setup("oracle", "svm", [5, 3, 2], pso, 8, 40_000, reaches)
+    method, search, reach = experiment_setup("oracle", "svm", [5, 3, 2], pso, 8, 40_000, reaches)
     assert method == "oracle" and "fitness" not in search and reach == [40_000.0]
     assert pso == {"n_particles": 10, "n_iterations": 5}           # not modified
     with pytest.raises(ValueError, match="unknown geo-localization score"):
-        geoloc.experiment_setup("edges", "svm", [5, 3, 2], pso, 8, 40_000, reaches)
+        experiment_setup("edges", "svm", [5, 3, 2], pso, 8, 40_000, reaches)
 
 
 def test_oracle_score_peaks_half_a_row_above_the_first_terrain_row():
     gt = np.array([10.0, np.nan, 3.0])
-    s = geoloc.oracle_score(gt, 20, 1.5)
+    s = oracle_score(gt, 20, 1.5)
     assert s.shape == (20, 3) and (s[:, 1] == 0).all()
     # rows 9 and 10 are equally far from 9.5: the two maxima of the first column
     assert s[9, 0] == pytest.approx(s[10, 0]) and s[9, 0] == s[:, 0].max()
@@ -343,22 +347,22 @@ def test_localize_photo_renders_and_finds_the_oracle_pose(pano):
     dem, _ = pano
     truth, prior = (120.0, 4.0, 1.0), (121.0, 3.0, 0.5)
     fov = fov_from_focal(FOCAL, W)
-    z = geoloc.camera_height(dem, LAT, LON)
+    z = camera_height(dem, LAT, LON)
     kw = dict(radius_m=30_000, n_azimuths=3600, min_distance_m=geolocate.MIN_DISTANCE_M)
-    pan = geoloc.camera_panorama(dem, LAT, LON, z, **kw)
+    pan = camera_panorama(dem, LAT, LON, z, **kw)
     from skyline.geoloc.projection import pixel_rows
 
     gt = pixel_rows(skyline_rows(pan, truth, H, W, fov), H)
     Row = namedtuple("Row", "lat lon alt_m fov_deg yaw_deg pitch_deg roll_deg prior_yaw_deg prior_pitch_deg "
                             "prior_roll_deg gt_rows")
     row = Row(LAT, LON, z, fov, *truth, *prior, gt)
-    score = geoloc.oracle_score(gt, H, 1.5)
+    score = oracle_score(gt, H, 1.5)
     search = dict(window_deg=(3.0, 3.0, 3.0), n_particles=20, n_iterations=40)
-    rec = geoloc.localize_photo(row, score, dem, [30_000.0], search, seed=3, **kw)
+    rec = localize_photo(row, score, dem, [30_000.0], search, seed=3, **kw)
     assert rec["seconds_panorama"] > 0 and rec["reach_index"] == 0
     assert rec["max_err"] < 0.3 and rec["pixel_error"] < 1.0 and rec["prior_max_err"] == pytest.approx(1.0)
     # the same as rendering the panorama oneself and calling experiment_record
-    ref = geoloc.experiment_record(score, pan, fov, prior, truth, gt, seed=3, **search)
+    ref = experiment_record(score, pan, fov, prior, truth, gt, seed=3, **search)
     assert rec["yaw_deg"] == ref["yaw_deg"] and rec["fitness"] == ref["fitness"]
 
 
@@ -387,9 +391,9 @@ def test_localize_real_photos_of_a_manifest(tiles, pano):
 
     def score_of(row):
         shapes.append(row.image_id)
-        return geoloc.gaussian_band_score(np.asarray(row.gt_rows, np.float64) - 0.5, H, sigma=2.0)
+        return gaussian_band_score(np.asarray(row.gt_rows, np.float64) - 0.5, H, sigma=2.0)
 
-    df = geolocate.localize_real_photos(man, cv, "m", tiles, score_of=score_of,
+    df = localize_real_photos(man, cv, "m", tiles, score_of=score_of,
                                         pso=dict(n_particles=20, n_iterations=40), **kw)
     assert list(df["image_id"]) == ["a", "c"] and list(df.columns[:3]) == ["image_id", "dataset", "group"]
     assert list(df["group"]) == ["g1", ""] and shapes == ["a", "c"]   # "c" has no record of method "m" in "d"
@@ -410,15 +414,15 @@ def test_localize_real_photos_of_a_manifest(tiles, pano):
     assert df.loc[0, "fov_deg"] == pytest.approx(fov) and df.loc[0, "alt_m"] == df.loc[1, "alt_m"]
     assert df.loc[0, "truth_rows"].dtype == np.float32 and np.allclose(df.loc[0, "truth_rows"], gts[0] - 0.5,
                                                                        equal_nan=True)
-    res, timings = geolocate.real_timings(df)
+    res, timings = real_timings(df)
     assert list(timings["image_id"]) == ["a", "c"] and "seconds_panorama" in timings
     # same inputs, same rows (timings aside)
-    again, _ = geolocate.real_timings(geolocate.localize_real_photos(man, cv, "m", tiles, **kw))
+    again, _ = real_timings(localize_real_photos(man, cv, "m", tiles, **kw))
     pd.testing.assert_frame_equal(res.drop(columns=[c for c in res if c.startswith("dcsi_")]), again)
     with pytest.raises(BadInputError, match="man.parquet.*GPS column 'lat'"):
-        geolocate.localize_real_photos(man.drop(columns="lat"), cv, "m", tiles, source="man.parquet", **kw)
+        localize_real_photos(man.drop(columns="lat"), cv, "m", tiles, source="man.parquet", **kw)
     with pytest.raises(BadInputError, match="a.png.*image is \\(4, 4\\)"):
-        geolocate.localize_real_photos(man, cv, "m", tiles, score_of=lambda row: np.zeros((4, 4)), **kw)
+        localize_real_photos(man, cv, "m", tiles, score_of=lambda row: np.zeros((4, 4)), **kw)
     half = man.iloc[[0, 2]].assign(lat=[LAT, np.nan], lon=[np.nan, LON])   # no photo has both
     with pytest.raises(BadInputError, match="no photo with a GPS position"):
-        geolocate.localize_real_photos(half, cv, "m", tiles, **kw)
+        localize_real_photos(half, cv, "m", tiles, **kw)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from skyline.geoloc import camera, projection, panorama as render
+from skyline.geoloc.fitness import skyline_fitness
 
 
 def _synthetic_panorama(n=3600):
@@ -95,5 +96,5 @@ def test_projector_fitness_equals_reference(rng):
     proj = projection.ProfileProjector(pano, 70, 110, 50.0)
     np.testing.assert_allclose(proj.rows(many), projection.skyline_rows(pano, many, 70, 110, 50.0),
                                atol=1e-4)
-    ref = geoloc.skyline_fitness(score, proj.rows(many))
+    ref = skyline_fitness(score, proj.rows(many))
     np.testing.assert_allclose(proj.fitness(many, score), ref, rtol=1e-12)

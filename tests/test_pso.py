@@ -4,6 +4,9 @@ import numpy as np
 import pytest
 
 from skyline.geoloc import search as geoloc, projection, pso, panorama as render
+from skyline.experiments.geoloc import experiment_record, gaussian_band_score
+from skyline.geoloc.camera import ANGLES, angle_errors
+from skyline.geoloc.fitness import dcsi_skyline, orientation_fitness, skyline_fitness
 
 
 def test_pso_finds_optimum_seeded_and_within_window():
@@ -46,17 +49,17 @@ def test_skyline_fitness_eq_7_1():
     score = np.zeros((10, 4))
     score[3, :] = 1.0
     score[4, :] = 0.5
-    assert geoloc.skyline_fitness(score, np.array([3.0, 3.0, 3.0, 3.0])) == 1.0
-    assert geoloc.skyline_fitness(score, np.array([3.5, 3.5, 3.5, 3.5])) == pytest.approx(0.75)
+    assert skyline_fitness(score, np.array([3.0, 3.0, 3.0, 3.0])) == 1.0
+    assert skyline_fitness(score, np.array([3.5, 3.5, 3.5, 3.5])) == pytest.approx(0.75)
     # columns outside the image score 0, columns without a skyline are not counted
-    assert geoloc.skyline_fitness(score, np.array([3.0, 3.0, -2.0, 11.0])) == pytest.approx(0.5)
-    assert geoloc.skyline_fitness(score, np.array([3.0, np.nan, np.nan, 4.0])) == pytest.approx(0.75)
-    many = geoloc.skyline_fitness(score, np.array([[3.0] * 4, [np.nan] * 4]))
+    assert skyline_fitness(score, np.array([3.0, 3.0, -2.0, 11.0])) == pytest.approx(0.5)
+    assert skyline_fitness(score, np.array([3.0, np.nan, np.nan, 4.0])) == pytest.approx(0.75)
+    many = skyline_fitness(score, np.array([[3.0] * 4, [np.nan] * 4]))
     np.testing.assert_allclose(many, [1.0, 0.0])
 
 
 def test_angle_errors_wrap():
-    np.testing.assert_allclose(geoloc.angle_errors([359.0, 1.0, -179.0], [1.0, -1.0, 179.0]),
+    np.testing.assert_allclose(angle_errors([359.0, 1.0, -179.0], [1.0, -1.0, 179.0]),
                                [2.0, 2.0, 2.0])
 
 
@@ -74,11 +77,11 @@ def test_localize_recovers_orientation_on_synthetic_score(truth, offset):
     pano = _panorama()
     h, w, fov = 96, 160, 50.0
     gt = projection.skyline_rows(pano, truth, h, w, fov)
-    score = geoloc.gaussian_band_score(gt, h, sigma=1.5)
+    score = gaussian_band_score(gt, h, sigma=1.5)
     prior = np.asarray(truth) + np.asarray(offset)
-    res = geoloc.localize(score, pano, fov, prior, window_deg=(5.0, 5.0, 5.0), n_particles=30,
+    res = geoloc.pso_orientation(score, pano, fov, prior, window_deg=(5.0, 5.0, 5.0), n_particles=30,
                           n_iterations=100, seed=0)
-    err = geoloc.angle_errors(res.orientation, truth)
+    err = angle_errors(res.orientation, truth)
     assert np.all(err < 0.1), err
     assert res.fitness > 0.95
     assert np.nanmean(np.abs(res.rows - gt)) < 0.5
@@ -90,16 +93,16 @@ def test_coarse_sweep_seeds_the_swarm():
     pano = _panorama()
     truth = (100.0, 3.0, 0.0)
     gt = projection.skyline_rows(pano, truth, 80, 120, 40.0)
-    score = geoloc.gaussian_band_score(gt, 80, sigma=1.0)
-    fit = geoloc.orientation_fitness(score, pano, 40.0)
+    score = gaussian_band_score(gt, 80, sigma=1.0)
+    fit = orientation_fitness(score, pano, 40.0)
     lo, hi = pso.window_bounds([103.0, 1.0, 0.0], [5.0, 5.0, 5.0])
     best, n = geoloc.coarse_sweep(fit, lo, hi, 0.5, keep=4)
     assert best.shape == (4, 3) and n == 21 * 21
     assert abs(best[0, 0] - 100.0) <= 0.5 and abs(best[0, 1] - 3.0) <= 0.5
-    res = geoloc.localize(score, pano, 40.0, (103.0, 1.0, 0.0), sweep_step_deg=0.5,
+    res = geoloc.pso_orientation(score, pano, 40.0, (103.0, 1.0, 0.0), sweep_step_deg=0.5,
                           n_particles=20, n_iterations=60, seed=1)
     assert res.n_evaluations == n + 20 * 61
-    assert np.all(geoloc.angle_errors(res.orientation, truth) < 0.1)
+    assert np.all(angle_errors(res.orientation, truth) < 0.1)
 
 
 def test_experiment_record_finds_the_truth_of_a_band_score():
@@ -109,17 +112,17 @@ def test_experiment_record_finds_the_truth_of_a_band_score():
                                          ((140.0, 2.0, -1.0), (-2.0, 1.0, 0.5))]):
         line = projection.skyline_rows(pano, truth, h, w, fov)
         gt = projection.pixel_rows(line, h)  # the truth as first terrain rows
-        score = geoloc.gaussian_band_score(line, h, sigma=1.5)
-        rec = geoloc.experiment_record(score, pano, fov, np.add(truth, offset), truth, gt,
+        score = gaussian_band_score(line, h, sigma=1.5)
+        rec = experiment_record(score, pano, fov, np.add(truth, offset), truth, gt,
                                        seed=k, window_deg=(4, 4, 4), n_particles=20,
                                        n_iterations=50)
         assert rec["render_floor_px"] == 0.0
         assert rec["prior_max_err"] == pytest.approx(np.abs(offset).max())
-        assert [rec[f"prior_{a}_deg"] - rec[f"true_{a}_deg"] for a in geoloc.ANGLES] == pytest.approx(offset)
+        assert [rec[f"prior_{a}_deg"] - rec[f"true_{a}_deg"] for a in ANGLES] == pytest.approx(offset)
         assert rec["pixel_error"] < 0.5 and rec["max_err"] < 0.2
         assert rec["fitness"] >= rec["fitness_truth"] - 1e-3
         assert len(rec["history_yaw"]) == len(rec["history_fitness"]) == 51
-    # the tables of such records: skyline.report.geoloc (tests/test_report_tables.py)
+    # the tables of such records: skyline.experiments.report.geoloc (tests/test_report_tables.py)
 
 def test_contrast_fitness_ignores_a_saturated_sky():
     pano = _panorama()
@@ -128,19 +131,19 @@ def test_contrast_fitness_ignores_a_saturated_sky():
     gt = projection.skyline_rows(pano, truth, h, w, fov)
     rows_i = np.arange(h)[:, None]
     score = (rows_i <= gt[None, :]).astype(float)  # a classifier that calls all sky horizon
-    thesis = geoloc.orientation_fitness(score, pano, fov)
-    contrast = geoloc.orientation_fitness(score, pano, fov, "contrast", contrast_px=6.0)
+    thesis = orientation_fitness(score, pano, fov)
+    contrast = orientation_fitness(score, pano, fov, "contrast", contrast_px=6.0)
     up = np.array([[60.0, 0.0, 0.0]])  # pitched down: the skyline rises into the sky
     assert thesis(up)[0] >= thesis(np.array([truth]))[0]  # eq. 7.1 cannot tell them apart
     assert contrast(np.array([truth]))[0] > 0.4 > 0.1 > contrast(up)[0]
-    res = geoloc.localize(score, pano, fov, (62.0, 4.5, 1.0), window_deg=(4, 4, 4), seed=0,
+    res = geoloc.pso_orientation(score, pano, fov, (62.0, 4.5, 1.0), window_deg=(4, 4, 4), seed=0,
                           n_particles=20, n_iterations=60, fitness="contrast", contrast_px=6.0)
     # on a step-shaped map the contrast is maximal on a plateau up to contrast_px above
     # the sky's lower edge: the solution lies there, not anywhere in the sky
     above = gt - res.rows
     assert res.fitness > 0.9 and -1.0 <= np.nanmedian(above) <= 7.0 and np.nanmax(np.abs(above)) < 12
     with pytest.raises(ValueError):
-        geoloc.orientation_fitness(score, pano, fov, "other")
+        orientation_fitness(score, pano, fov, "other")
 
 
 def _wrong_segment_dcsi(pano, truth, wrong, h, w, fov, cols):
@@ -148,8 +151,8 @@ def _wrong_segment_dcsi(pano, truth, wrong, h, w, fov, cols):
     the skyline of the ``wrong`` orientation (thesis 7.2.3: a cloud edge scored high)."""
     true_line = projection.skyline_rows(pano, truth, h, w, fov)
     wrong_line = projection.skyline_rows(pano, wrong, h, w, fov)
-    score = 0.3 * geoloc.gaussian_band_score(true_line, h, sigma=1.5)
-    bright = geoloc.gaussian_band_score(wrong_line, h, sigma=1.5)
+    score = 0.3 * gaussian_band_score(true_line, h, sigma=1.5)
+    bright = gaussian_band_score(wrong_line, h, sigma=1.5)
     score[:, cols] = np.maximum(score[:, cols], bright[:, cols])
     return score
 
@@ -162,12 +165,12 @@ def test_capped_fitness_ranks_the_truth_above_a_wrong_confident_segment():
     score = _wrong_segment_dcsi(pano, truth, wrong, h, w, fov, np.arange(100, 160))
     both = np.stack([truth, wrong])
     # eq. 7.1 prefers the bright segment (37 % of the columns at score 1) ...
-    thesis = geoloc.orientation_fitness(score, pano, fov)(both)
+    thesis = orientation_fitness(score, pano, fov)(both)
     assert thesis[1] > thesis[0]
     # ... the capped distance to the DCSI's skyline the 63 % of columns that agree
-    capped = geoloc.orientation_fitness(score, pano, fov, "capped", cap_px=5.0)(both)
+    capped = orientation_fitness(score, pano, fov, "capped", cap_px=5.0)(both)
     assert capped[0] > capped[1]
-    det = geoloc.dcsi_skyline(score)
+    det = dcsi_skyline(score)
     assert det.shape == (w,) and np.all(np.isfinite(det))
 
 
@@ -190,25 +193,25 @@ def test_localize_reaches_finds_the_hazy_horizon():
     seen = projection.skyline_rows(near, truth, h, w, fov)
     hidden = projection.skyline_rows(panos[0], truth, h, w, fov)
     assert np.nanmean(np.abs(seen - hidden) > 3) > 0.4  # the far ridge rules half the view
-    score = geoloc.gaussian_band_score(seen, h, sigma=1.5)
+    score = gaussian_band_score(seen, h, sigma=1.5)
     prior = truth + np.array([2.0, -1.5, 1.0])
     kw = dict(window_deg=(5.0, 5.0, 5.0), n_particles=30, n_iterations=100, restarts=2, seed=0)
     # the full reach alone: the thesis's fitness fits the far ridge somewhere wrong
-    alone = geoloc.localize(score, panos[0], fov, prior, **kw)
-    assert geoloc.angle_errors(alone.orientation, truth).max() > 0.5
-    res, k = geoloc.localize_reaches(score, panos, fov, prior, cap_px=10.0, **kw)
+    alone = geoloc.pso_orientation(score, panos[0], fov, prior, **kw)
+    assert angle_errors(alone.orientation, truth).max() > 0.5
+    res, k = geoloc.pso_orientation_reaches(score, panos, fov, prior, cap_px=10.0, **kw)
     assert k == 1
-    err = geoloc.angle_errors(res.orientation, truth)
+    err = angle_errors(res.orientation, truth)
     assert np.all(err < 0.1), err
     assert res.n_evaluations > alone.n_evaluations
-    rec = geoloc.experiment_record(score, panos, fov, prior, truth, projection.pixel_rows(seen, h),
+    rec = experiment_record(score, panos, fov, prior, truth, projection.pixel_rows(seen, h),
                                    cap_px=10.0, **kw)
     assert rec["reach_index"] == 1 and rec["max_err"] < 0.1
     # the truth's own render floor comes from the full reach, which the photo does not show
     assert rec["render_floor_px"] > 3.0
     assert rec["pixel_error"] == pytest.approx(rec["render_floor_px"], abs=1.0)
     with pytest.raises(ValueError, match="at least one"):
-        geoloc.localize_reaches(score, [], fov, prior)
+        geoloc.pso_orientation_reaches(score, [], fov, prior)
 
 
 def test_capped_fitness_counts_columns_without_terrain():
@@ -216,7 +219,7 @@ def test_capped_fitness_counts_columns_without_terrain():
     h, w, fov = 96, 160, 50.0
     truth = np.array([37.0, 2.5, 0.0])
     det = projection.skyline_rows(pano, truth, h, w, fov)
-    score = geoloc.gaussian_band_score(det, h, sigma=1.5)
+    score = gaussian_band_score(det, h, sigma=1.5)
     # a DEM hole: no terrain over 10 degrees of azimuth inside the view
     elev = pano.elevation_deg.copy()
     elev[(pano.azimuth_deg > 30.0) & (pano.azimuth_deg < 40.0)] = np.nan
@@ -225,11 +228,11 @@ def test_capped_fitness_counts_columns_without_terrain():
     n_hole = int(np.sum(np.isfinite(det) & ~np.isfinite(rows)))
     assert 0 < n_hole < w
     cap = 12.0
-    got = geoloc.orientation_fitness(score, holed, fov, "capped", cap_px=cap, detected=det)(truth[None])[0]
+    got = orientation_fitness(score, holed, fov, "capped", cap_px=cap, detected=det)(truth[None])[0]
     # every column of the hole counts the cap, the others match exactly
     assert got == pytest.approx(-cap * n_hole / np.isfinite(det).sum(), abs=1e-6)
     # eq. 7.1 leaves those columns out, so the hole barely costs it (near-perfect score)
-    assert geoloc.orientation_fitness(score, holed, fov)(truth[None])[0] > 0.9
+    assert orientation_fitness(score, holed, fov)(truth[None])[0] > 0.9
     assert n_hole / np.isfinite(det).sum() > 0.15
     with pytest.raises(ValueError, match="cap_px"):
-        geoloc.orientation_fitness(score, pano, fov, "capped", cap_px=0)
+        orientation_fitness(score, pano, fov, "capped", cap_px=0)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from skyline.geoloc import panorama as render
+from skyline.geoloc.panorama import camera_panorama, native_patch
 from skyline.geoloc.camera import curvature_drop
 
 
@@ -162,7 +163,7 @@ def test_native_patch_approximates_the_tangent_frame(repo_root):
     dem = read_hgt(_srtm_tile(repo_root))
     lat, lon = 36.41, 137.58
     ldem = local_dem(dem, lat, lon, radius_m=3000.0)
-    elevation, (x0, dx, y0, dy) = geoloc.native_patch(dem, lat, lon, 3000.0)
+    elevation, (x0, dx, y0, dy) = native_patch(dem, lat, lon, 3000.0)
     gx, gy = np.meshgrid(ldem.x, ldem.y)
     native = bilinear(elevation, (gy - y0) / dy, (gx - x0) / dx)
     # the equirectangular cut agrees with the tangent-plane frame near the camera (within
@@ -171,8 +172,8 @@ def test_native_patch_approximates_the_tangent_frame(repo_root):
     # both surfaces give the same far horizon
     kw = dict(n_azimuths=360, radius_m=3000.0, refraction=0.13)
     z = float(ldem.elevation_at(0.0, 0.0)) + 50.0
-    a = geoloc.camera_panorama(dem, lat, lon, z, resample=True, **kw)
-    b = geoloc.camera_panorama(dem, lat, lon, z, resample=False, **kw)
+    a = camera_panorama(dem, lat, lon, z, resample=True, **kw)
+    b = camera_panorama(dem, lat, lon, z, resample=False, **kw)
     far = (a.distance_m > 1500.0) & (b.distance_m > 1500.0)
     assert far.sum() > 30
     assert np.median(np.abs(a.elevation_deg - b.elevation_deg)[far]) < 0.05

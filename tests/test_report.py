@@ -2,7 +2,7 @@ import numpy as np
 import pandas as pd
 
 from skyline.data.io import write_table
-from skyline.report import THESIS_TABLES, collect, ordered_columns, render
+from skyline.experiments.report import THESIS_TABLES, collect, ordered_columns, render
 
 
 def _png(path):

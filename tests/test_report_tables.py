@@ -1,4 +1,4 @@
-"""Table and figure builders of skyline.report on constructed inputs with known answers."""
+"""Table and figure builders of skyline.experiments.report on constructed inputs with known answers."""
 
 import matplotlib
 
@@ -8,10 +8,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from skyline import thesis
+from skyline.experiments import thesis
 from skyline.data.io import read_table, read_table_meta
-from skyline.report import Table, accuracy, edges
-from skyline.report import partial as report_partial
+from skyline.experiments.report import Table, accuracy, edges
+from skyline.experiments.report import partial as report_partial
 
 
 def test_table_4_1_reduction_beside_the_thesis():
@@ -142,7 +142,7 @@ def _separable_paths(seed=0):
 
 def test_verification_rates_count_the_known_misclassified_paths():
     from skyline.confidence import verify
-    from skyline.report import confidence
+    from skyline.experiments.report import confidence
 
     paths, good = _separable_paths()
     clfs = verify.fit_verifiers(paths, good)
@@ -170,7 +170,7 @@ def test_verification_rates_count_the_known_misclassified_paths():
 
 def test_rejection_rates_known_shares():
     from skyline.confidence import verify
-    from skyline.report import confidence
+    from skyline.experiments.report import confidence
 
     paths, good = _separable_paths()
     clfs = verify.fit_verifiers(paths, good)
@@ -191,7 +191,7 @@ def test_rejection_rates_known_shares():
 
 def test_table_4_7_and_verdicts_on_separable_classes():
     from skyline.confidence import verify
-    from skyline.report import confidence
+    from skyline.experiments.report import confidence
 
     paths, good = _separable_paths()
     clfs = verify.fit_verifiers(paths, good)
@@ -210,7 +210,7 @@ def test_table_4_7_and_verdicts_on_separable_classes():
 
 def test_table_5_1_rejects_the_paths_without_a_horizon():
     from skyline.confidence import verify
-    from skyline.report import confidence
+    from skyline.experiments.report import confidence
 
     paths, good = _separable_paths()
     clfs = verify.fit_verifiers(paths, good)
@@ -280,7 +280,7 @@ def _solutions():
 
 
 def test_geoloc_figures():
-    from skyline.report import geoloc as report_geoloc
+    from skyline.experiments.report import geoloc as report_geoloc
 
     sol = _solutions()
     main = report_geoloc.thesis_solutions(sol, "svm")
@@ -322,7 +322,7 @@ def _experiment_records():
 
 
 def test_geoloc_tables_7_1_7_2_and_summary_beside_the_thesis():
-    from skyline.report import geoloc as report_geoloc
+    from skyline.experiments.report import geoloc as report_geoloc
 
     sol = _experiment_records()
     a = sol[sol["dataset"] == "a"]
@@ -354,7 +354,7 @@ def test_geoloc_tables_7_1_7_2_and_summary_beside_the_thesis():
 
 
 def test_ablation_table_per_score_and_variant():
-    from skyline.report import geoloc as report_geoloc
+    from skyline.experiments.report import geoloc as report_geoloc
 
     recs = pd.DataFrame(dict(method=["svm-dcsi"] * 4 + ["oracle"] * 2,
                              variant=["thesis", "thesis", "restarts", "restarts", "thesis", "thesis"],
@@ -383,7 +383,7 @@ def _real_records():
 
 
 def test_real_tables_per_search_and_photo_subset():
-    from skyline.report import geoloc as report_geoloc
+    from skyline.experiments.report import geoloc as report_geoloc
 
     t1, t2, ts = report_geoloc.real_tables(_real_records(), thresholds=(0.5, 1.0, 2.0))
     # the dcsi search is absent from the records: no rows for it
@@ -401,7 +401,7 @@ def test_real_tables_per_search_and_photo_subset():
 
 
 def test_real_examples_and_their_figure():
-    from skyline.report import geoloc as report_geoloc
+    from skyline.experiments.report import geoloc as report_geoloc
 
     sol = pd.DataFrame(dict(image_id=list("abcd"), full_truth_px=[5.0, np.nan, 1.0, 3.0], full_yaw_deg=10.0,
                             reference=[True, True, True, False], reason=["", "", "", "skyline unlike the DEM"],
@@ -421,7 +421,7 @@ def test_real_examples_and_their_figure():
 
 
 def test_segmentation_tables_pair_our_methods_with_the_thesis_rows():
-    from skyline.report.segment import segmentation_tables
+    from skyline.experiments.report.segment import segmentation_tables
 
     summary = pd.DataFrame([dict(dataset="alps", method=m, postprocessing=pp, n_images=4, accuracy=0.9 + 0.01 * i,
                                  pd_mean=10.0, pd_std=2.0)
@@ -439,7 +439,7 @@ def test_segmentation_tables_pair_our_methods_with_the_thesis_rows():
 
 
 def test_dcsi_figures():
-    from skyline.report import dcsi as report_dcsi
+    from skyline.experiments.report import dcsi as report_dcsi
 
     assert report_dcsi.evenly_spaced(10, 3).tolist() == [0, 4, 9] and report_dcsi.evenly_spaced(2, 5).tolist() == [0, 1]
     ex = dict(dataset="web", image_id="a", rgb=np.zeros((20, 30, 3), np.uint8), svm=np.full((20, 30), 0.5),
@@ -455,7 +455,7 @@ def test_dcsi_figures():
 
 
 def test_figure_4_11_panels():
-    from skyline.report import dcsi as report_dcsi
+    from skyline.experiments.report import dcsi as report_dcsi
 
     ex = dict(image_id="a", rgb=np.zeros((20, 30, 3), np.uint8), score=np.full((20, 30), 0.5),
               edges=np.eye(20, 30, dtype=bool), fused=np.full((20, 30), 1.5), rows=np.full(30, 10.0))

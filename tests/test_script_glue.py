@@ -1,4 +1,4 @@
-"""skyline.workflow.script_logging, the frame of every rule's script: its log file, the
+"""skyline.experiments.workflow.script_logging, the frame of every rule's script: its log file, the
 failure that names the rule, and the objects frozen at the end of a Snakemake job (so the
 job's interpreter skips walking them in its final garbage collections)."""
 
@@ -9,7 +9,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from skyline.workflow import ends_with_script
+from skyline.experiments.workflow import ends_with_script
 
 # A script's frame in a fresh interpreter, as in a Snakemake job: Snakemake's own object
 # (the one its `script:` preamble unpickles) or a stand-in; prints the frozen object count.
@@ -17,7 +17,7 @@ JOB = textwrap.dedent("""
     import gc, logging, sys
     from snakemake.iocontainers import (InputFiles, Log, OutputFiles, Params, ResourceList,
                                         Snakemake, Wildcards)
-    from skyline.workflow import script_logging
+    from skyline.experiments.workflow import script_logging
 
     log, kind, fail = sys.argv[1], sys.argv[2], sys.argv[3] == "fail"
     if kind == "snakemake":
@@ -47,7 +47,7 @@ def _job(tmp_path, kind, fail=False):
 def test_a_snakemake_job_ends_with_its_objects_frozen(tmp_path, fail):
     out, frozen, log = _job(tmp_path, "snakemake", fail)
     assert (out.returncode != 0) == fail
-    # every object of the imports (snakemake, logging, numpy through skyline.workflow)
+    # every object of the imports (snakemake, logging, numpy through skyline.experiments.workflow)
     assert frozen > 10_000
     assert "skyline.rule.tiny_rule: working" in log
     if fail:
@@ -71,7 +71,7 @@ def test_ends_with_script_knows_snakemakes_object():
 
 
 # The preamble of a Snakemake `script:` puts the job's object into __main__ before the
-# script's first line; the script's first import is skyline.workflow.
+# script's first line; the script's first import is skyline.experiments.workflow.
 PAUSE = textwrap.dedent("""
     import gc, sys
     if sys.argv[1] == "snakemake":
@@ -82,7 +82,7 @@ PAUSE = textwrap.dedent("""
     else:
         from types import SimpleNamespace
         snakemake = SimpleNamespace(log=[], rule="tiny_rule", threads=1)
-    from skyline.workflow import script_logging
+    from skyline.experiments.workflow import script_logging
     import pandas  # a job's imports
     during = gc.isenabled()
     with script_logging(snakemake):
@@ -120,4 +120,4 @@ def test_every_script_imports_the_workflow_glue_first(repo_root):
         tree = ast.parse(path.read_text())
         first = next(n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))
                      and not set(_top_modules(n)) <= sys.stdlib_module_names)
-        assert isinstance(first, ast.ImportFrom) and first.module == "skyline.workflow", path.name
+        assert isinstance(first, ast.ImportFrom) and first.module == "skyline.experiments.workflow", path.name

@@ -175,7 +175,7 @@ def test_score_segmentation_and_summary():
 
 
 def test_truth_sky_from_mask_or_rows():
-    from skyline.segment.masks import truth_sky
+    from skyline.data.masks import truth_sky
 
     rows = np.array([2, np.nan, 0], np.float32)
     np.testing.assert_array_equal(truth_sky(rows, 4).sum(axis=0), [2, 4, 0])

@@ -1,10 +1,10 @@
-"""Chapter 6 by grouped cross-validation (skyline.segment.crossval) on constructed photos."""
+"""Chapter 6 by grouped cross-validation (skyline.experiments.segment_crossval) on constructed photos."""
 
 import numpy as np
 import pytest
 
 from skyline.data.real import RealPhoto
-from skyline.segment import crossval as cv
+from skyline.experiments import segment_crossval as cv
 
 PP = {"min_object_ratio": 0.5, "hole_connectivity": 4, "object_connectivity": 8}
 SETTINGS = {

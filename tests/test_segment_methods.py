@@ -215,7 +215,7 @@ def test_figure_training_curve_draws_validation_only_when_measured():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from skyline.report.segment import figure_training_curve
+    from skyline.experiments.report.segment import figure_training_curve
 
     h = pd.DataFrame({"epoch": [1, 2], "train_loss": [0.9, 0.4], "val_loss": [1.0, 0.6], "val_accuracy": [0.5, 0.8]})
     fig = figure_training_curve(h, "fcn8s", "web", 5, 2)

@@ -1,11 +1,11 @@
-"""skyline.selection: the choice of the shipped `skyline detect` model."""
+"""skyline.experiments.selection: the choice of the shipped `skyline detect` model."""
 
 import numpy as np
 import pandas as pd
 import pytest
 import torch
 
-from skyline import selection
+from skyline.experiments import selection
 from skyline.data.image import to_gray
 from skyline.data.metrics import mean_abs_error
 from skyline.detection import PROBE_POINTS, default_model, probe_image, shipped_parameters, thesis_cost

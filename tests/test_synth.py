@@ -169,7 +169,7 @@ def test_geoloc_scenes_from_the_srtm_tile(tmp_path):
 
 def test_realism_statistics_on_a_known_image():
     import pandas as pd
-    from skyline.synth.realism import compare, image_statistics
+    from skyline.experiments.realism import compare, image_statistics
     h, w = 64, 160
     img = np.zeros((h, w, 3), np.uint8)
     gt = (24 + 6 * np.sin(np.arange(w) / 15.0)).astype(np.float32)

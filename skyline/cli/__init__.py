@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from skyline import __version__
+from skyline.cli.startup import imports_done
 
 
 def _datasets(args):
@@ -18,7 +19,7 @@ def _datasets(args):
     from skyline.data.summary import summarize
     from skyline.errors import SkylineError
     from skyline.data.io import read_manifest
-    from skyline.report import table_markdown
+    from skyline.data.tables import table_markdown
 
     try:
         config = load_config(args.config[0], overlays=args.config[1:])
@@ -108,27 +109,6 @@ def build_parser():
 
     localize_cli.add_parser(sub)
     return parser
-
-
-def imports_done():
-    """Start the garbage collector again once a command's first image has imported and
-    loaded everything it needs (torch, the models, the compiled kernels).
-
-    :func:`main` runs a command with the collector paused: those imports make a million
-    objects and no garbage, and collecting while they are made cost 0.35 of the 2.8 s of a
-    one-photo ``skyline detect``. What they made is frozen (never walked again), and the
-    collector runs as usual for the images that follow. A no-op when it is already running.
-
-    Returns
-    -------
-    bool
-        True when this call started it again.
-    """
-    if gc.isenabled():
-        return False
-    gc.freeze()
-    gc.enable()
-    return True
 
 
 def main(argv=None):

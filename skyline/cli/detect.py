@@ -263,7 +263,7 @@ def run(args):
 
     from tqdm import tqdm
 
-    from skyline.cli import imports_done
+    from skyline.cli.startup import imports_done
     from skyline.edgeless.dcsi import load_model
     from skyline.detection import DEFAULT_MAX_WORK_PIXELS, DetectParams, detect
     from skyline.errors import SkylineError

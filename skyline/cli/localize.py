@@ -150,7 +150,7 @@ def write_localizations(records, out):
     Parameters
     ----------
     records : sequence of dict
-        :meth:`skyline.geoloc.localize.PhotoLocalization.as_record` rows.
+        :meth:`skyline.geoloc.orient.PhotoLocalization.as_record` rows.
     out : str or Path
         The file; its suffix chooses the format.
     """
@@ -203,7 +203,7 @@ def run(args):
     """
     from tqdm import tqdm
 
-    from skyline.cli import imports_done
+    from skyline.cli.startup import imports_done
     from skyline.geoloc.dem import load_tiles
     from skyline.errors import SkylineError
     from skyline.geoloc.localize import CAP_PX, localize

@@ -2,7 +2,8 @@
 
 ``build_manifest(dataset, out_dir, ...)`` dispatches on ``dataset["kind"]``:
 
-- ``synthetic``: scenes rendered by :mod:`skyline.synth` (exact ground truth);
+- ``synthetic``: scenes rendered by :func:`skyline.synth.synthetic_manifest` (exact ground
+  truth; the renderer lies above this package, so it is called from there);
 - ``thesis-gt``: the thesis's own format, a photo plus a copy with the skyline drawn
   as a 1-pixel pure red line (:mod:`.thesis_gt`);
 - ``sky-mask``: a folder per photo with a sky mask, 0 = sky (CH1 / GeoPose3K style,
@@ -13,7 +14,7 @@
 - ``geopose3k``: GeoPose3K folders with ``info.txt`` camera data (:mod:`.geopose3k`).
 """
 
-from skyline.data.build import build_manifest, count_images, dataset_problems, BadItem
+from skyline.data.build import BadItem, build_manifest, count_images, dataset_problems, finish_manifest
 from skyline.data.split import assign_split
 
-__all__ = ["build_manifest", "count_images", "dataset_problems", "assign_split", "BadItem"]
+__all__ = ["build_manifest", "finish_manifest", "count_images", "dataset_problems", "assign_split", "BadItem"]

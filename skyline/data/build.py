@@ -102,27 +102,24 @@ def dataset_problems(datasets):
     return out
 
 
-def build_manifest(dataset, out_dir, seed=0, synth=None, on_bad_input="error", progress=False):
-    """Manifest rows of ``dataset`` (a ``datasets[]`` config entry) as a DataFrame.
+def build_manifest(dataset, out_dir, seed=0, on_bad_input="error"):
+    """Manifest rows of the real data set ``dataset`` (a ``datasets[]`` config entry) as a
+    DataFrame, read where its photos lie.
 
-    Synthetic sets are rendered into ``out_dir`` (images and masks); real sets are
-    read where they lie. Returns ``(manifest, bad_items)``; ``bad_items`` lists what
-    ``on_bad_input: skip`` skipped. Raises :class:`BadInputError` naming the file
-    otherwise, and when no image is left.
+    Synthetic sets are rendered by :func:`skyline.synth.synthetic_manifest`, which ends in
+    :func:`finish_manifest` as this does. Returns ``(manifest, bad_items)``; ``bad_items``
+    lists what ``on_bad_input: skip`` skipped. Raises :class:`BadInputError` naming the
+    file otherwise, and when no image is left.
 
     Parameters
     ----------
     dataset : dict
-        The ``datasets[]`` config entry (``name``, ``kind``, ...).
+        The ``datasets[]`` config entry (``name``, ``kind``, ``path``, ...).
     out_dir : str or Path
-        Where a synthetic set's images and masks are written.
+        The data set's results folder (named when the set has no usable image).
     seed : int
-        The master seed of synthetic sets.
-    synth : dict, optional
-        The config's ``synth`` section (its ``presets``).
+        The seed of the train / test split.
     on_bad_input : {"error", "skip"}
-    progress : bool
-        Log rendering progress.
 
     Returns
     -------
@@ -134,27 +131,44 @@ def build_manifest(dataset, out_dir, seed=0, synth=None, on_bad_input="error", p
     Raises
     ------
     ConfigError
-        An unknown preset or kind.
+        An unknown kind, or ``synthetic``.
     BadInputError
         Naming the file, or the data set when no image is left.
     """
-    kind = dataset["kind"]
-    name = dataset["name"]
-    if kind == "synthetic":
-        from skyline.synth import generate_dataset
+    if dataset["kind"] == "synthetic":
+        raise ConfigError(f"config key 'datasets.{dataset['name']}.kind': synthetic sets are rendered "
+                          "by skyline.synth.synthetic_manifest")
+    rows, bad_pairs = _adapter(dataset["kind"]).read(dataset, Path("."), on_bad_input=on_bad_input)
+    df = finish_manifest(pd.DataFrame.from_records(rows), dataset, out_dir, seed=seed)
+    return df, [BadItem(p, r) for p, r in bad_pairs]
 
-        synth = synth or {}
-        presets = synth.get("presets", {})
-        if dataset["preset"] not in presets:
-            raise ConfigError(f"config key 'datasets.{name}.preset': unknown preset {dataset['preset']!r}")
-        df = generate_dataset(presets[dataset["preset"]], n_images=int(dataset["n_images"]),
-                              height=int(synth.get("height", 519)), width=int(synth.get("width", 1388)),
-                              seed=int(seed), out_dir=Path(out_dir), progress=progress)
-        bad = []
-    else:
-        rows, bad_pairs = _adapter(kind).read(dataset, Path("."), on_bad_input=on_bad_input)
-        bad = [BadItem(p, r) for p, r in bad_pairs]
-        df = pd.DataFrame.from_records(rows)
+
+def finish_manifest(df, dataset, out_dir, seed=0):
+    """The manifest of a data set from its rows: sorted by ``image_id``, with the train /
+    test ``split`` of the config (thesis 4.1), ``source`` and ``license``.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        One row per image (the adapters' or the renderer's records).
+    dataset : dict
+        The ``datasets[]`` config entry.
+    out_dir : str or Path
+        Named when ``df`` is empty.
+    seed : int
+        The seed of the random split.
+
+    Returns
+    -------
+    pandas.DataFrame
+        A new frame; ``df`` is not modified.
+
+    Raises
+    ------
+    BadInputError
+        When ``df`` is empty (the data set has no usable image).
+    """
+    name = dataset["name"]
     if df.empty:
         raise BadInputError(dataset.get("path", out_dir), f"data set {name!r} has no usable image")
     df = df.sort_values("image_id", kind="stable").reset_index(drop=True)
@@ -162,6 +176,6 @@ def build_manifest(dataset, out_dir, seed=0, synth=None, on_bad_input="error", p
     if "source" not in df.columns:
         df["source"] = dataset.get("source", name)
     if "license" not in df.columns:
-        df["license"] = dataset.get("license", "synthetic (CC0)" if kind == "synthetic"
+        df["license"] = dataset.get("license", "synthetic (CC0)" if dataset["kind"] == "synthetic"
                                     else "owners' rights; research use only")
-    return df, bad
+    return df

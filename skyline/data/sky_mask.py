@@ -69,7 +69,7 @@ def read_mask(path, shape, sky_value=0):
 
 def read_truth_sky(gt_rows, has_horizon, sky_mask_path, shape):
     """The true sky mask of a manifest row: its sky mask file if it has one, else drawn
-    from its skyline (:func:`skyline.segment.masks.truth_sky`; thesis 6.3, the CH1 masks).
+    from its skyline (:func:`skyline.data.masks.truth_sky`; thesis 6.3, the CH1 masks).
 
     Parameters
     ----------
@@ -87,7 +87,7 @@ def read_truth_sky(gt_rows, has_horizon, sky_mask_path, shape):
     ndarray of bool (H, W)
         True = sky.
     """
-    from skyline.segment.masks import truth_sky
+    from skyline.data.masks import truth_sky
 
     path = sky_mask_path if isinstance(sky_mask_path, str) and sky_mask_path else None
     mask = read_mask(path, tuple(shape[:2])) if path else None

@@ -49,7 +49,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from skyline.geoloc.camera import EARTH_RADIUS_M, REFRACTION
+from skyline.geoloc.camera import EARTH_RADIUS_M, EYE_HEIGHT_M, REFRACTION
+from skyline.geoloc.dem import DEM, degree_lengths, fill_voids, ground_height, local_dem, stitch
 
 try:  # numba is a hard dependency of the fast path; keep import errors readable
     from numba import njit
@@ -64,6 +65,11 @@ __all__ = [
     "panorama_raycast",
     "terrain_mesh",
     "horizon_elevation",
+    "camera_panorama",
+    "camera_height",
+    "photo_panorama",
+    "native_patch",
+    "prepared_dem",
 ]
 
 
@@ -558,3 +564,171 @@ def horizon_elevation(pano, azimuth_deg):
     u = f - np.floor(f)
     e = pano.elevation_deg
     return e[i0] * (1.0 - u) + e[i1] * u
+
+
+def prepared_dem(dems):
+    """One void-free DEM from the tiles covering a view (thesis 7.2.1: a mountain may span
+    several DEM slices): :func:`skyline.geoloc.dem.stitch` then
+    :func:`skyline.geoloc.dem.fill_voids`.
+
+    Parameters
+    ----------
+    dems : iterable of skyline.geoloc.dem.DEM
+
+    Returns
+    -------
+    skyline.geoloc.dem.DEM
+    """
+    dems = list(dems)
+    d = stitch(dems) if len(dems) > 1 else dems[0]
+    if d.has_voids:
+        d = DEM(fill_voids(d.elevation), d.x0, d.y0, d.dx, d.dy, d.crs, d.source)
+    return d
+
+
+def native_patch(dem: DEM, lat, lon, radius_m):
+    """The DEM's own grid around ``(lat, lon)`` as ``(elevation, transform)`` in an
+    equirectangular metre frame (camera at the origin), without resampling.
+
+    ``east = N cos(lat0) (lon - lon0)``, ``north = M (lat - lat0)`` (``M``, ``N`` the
+    WGS84 radii of curvature at the camera) is an affine map of longitude and latitude,
+    so a geographic grid stays a regular grid in it: only the window of half-width
+    ``radius_m`` is cut out (a view, no copy). It is exact at the camera but bends
+    bearings far from it (0.10 degree at 20 km, 0.42 degree at 80 km on diagonals at
+    46.9 N): use it for speed on short reaches only; :func:`camera_panorama`'s default
+    (``resample=True``, the tangent-plane frame of :mod:`skyline.geoloc.dem`) has true
+    bearings. Projected DEMs (``crs == "projected"``) are cut the same way, with ``lat``
+    / ``lon`` their northing / easting. Returns ``None`` when the window misses the DEM.
+
+    Parameters
+    ----------
+    dem : skyline.geoloc.dem.DEM
+    lat, lon : float
+        The camera (degrees; northing / easting of a projected DEM).
+    radius_m : float
+        Half-width of the window (m).
+
+    Returns
+    -------
+    (elevation, transform) or None
+        The window (a view of ``dem.elevation``) and its ``(x0, dx, y0, dy)`` in metres.
+    """
+    if dem.crs == "EPSG:4326":
+        sy, sx = degree_lengths(lat)
+        x0, y0 = (dem.x0 - lon) * sx, (dem.y0 - lat) * sy
+        dx, dy = dem.dx * sx, dem.dy * sy
+    else:
+        x0, y0, dx, dy = dem.x0 - lon, dem.y0 - lat, dem.dx, dem.dy
+    h, w = dem.shape
+    jc, ic = -x0 / dx, -y0 / dy
+    rj, ri = radius_m / abs(dx) + 1, radius_m / abs(dy) + 1
+    j0, j1 = max(0, int(np.floor(jc - rj))), min(w, int(np.ceil(jc + rj)) + 1)
+    i0, i1 = max(0, int(np.floor(ic - ri))), min(h, int(np.ceil(ic + ri)) + 1)
+    if j1 - j0 < 2 or i1 - i0 < 2:
+        return None
+    return dem.elevation[i0:i1, j0:j1], (x0 + j0 * dx, dx, y0 + i0 * dy, dy)
+
+
+def camera_panorama(dem: DEM, lat, lon, alt_m, radius_m=40_000.0, n_azimuths=7200,
+                    refraction=REFRACTION, spacing_m=None, interpolation="bilinear",
+                    max_distance_m=None, resample=True, method="exact", min_distance_m=None):
+    """Panoramic horizon profile seen from a GPS position (thesis 7.1.3).
+
+    The restricted DEM patch ``P`` of 7.1.3 -- half-width ``radius_m`` around the camera
+    in the tangent-plane frame of :mod:`skyline.geoloc.dem` (camera at the origin, true
+    bearings) -- is marched (:func:`skyline.geoloc.panorama.panorama`) from height ``alt_m``
+    (same datum as the DEM) from ``min_distance_m`` (default: from the eye; ~300 m
+    ignores the one or two 90 m cells around a camera on a slope, which a coarse DEM
+    puts too high and which then hide the view) up to ``max_distance_m`` (default: the
+    patch's corners). Earth curvature and refraction: terrain at distance ``d`` drops
+    by ``(1 - k) d^2 / (2 R)`` (:func:`skyline.geoloc.camera.curvature_drop`, ``k =
+    refraction``, default 0.13). ``dem`` must be stitched and void-filled as needed
+    (:func:`skyline.geoloc.dem.load_tiles`); NaN cells are no terrain. With ``resample``
+    (default) the patch is :func:`skyline.geoloc.dem.local_dem` resampled at ``spacing_m`` --
+    the surface the geoloc photos were rendered from, which matters next to a camera
+    standing 1.7 m above it; otherwise the DEM's own grid (:func:`native_patch`:
+    faster, but its bearings bend far from the camera). For a projected DEM pass the
+    camera's northing / easting as ``lat`` / ``lon``.
+
+    Parameters
+    ----------
+    dem : skyline.geoloc.dem.DEM
+    lat, lon : float
+        The camera (degrees).
+    alt_m : float
+        Its height (m, the DEM's datum).
+    radius_m : float
+        Half-width of the patch (m).
+    n_azimuths : int
+        Profile samples over the circle.
+    refraction : float
+        Refraction coefficient.
+    spacing_m : float, optional
+        Cell size of the resampled patch (m).
+    interpolation : {"bilinear", "triangle"}
+        The terrain surface between grid nodes.
+    max_distance_m, min_distance_m : float, optional
+        Farthest and nearest terrain marched (m).
+    resample : bool
+        Resample onto the tangent-plane grid (true bearings), else :func:`native_patch`.
+    method : str
+        The :func:`skyline.geoloc.panorama.panorama` engine.
+
+    Returns
+    -------
+    skyline.geoloc.panorama.Panorama
+    """
+    patch = None if resample else native_patch(dem, lat, lon, radius_m)
+    if patch is None:
+        ldem = local_dem(dem, lat, lon, radius_m=radius_m, spacing_m=spacing_m, fill=False)
+        patch = grid_of(ldem)
+    elevation, transform = patch
+    return panorama(elevation, transform, (0.0, 0.0, float(alt_m)),
+                           n_azimuths=n_azimuths, max_distance=max_distance_m,
+                           refraction=refraction, interpolation=interpolation,
+                           method=method, min_distance=min_distance_m)
+
+
+def camera_height(dem: DEM, lat, lon, eye_height_m=EYE_HEIGHT_M):
+    """Camera height above the DEM datum: the DEM's height at the GPS position plus the eye
+    height (CH1 and most phone photos give no usable altitude).
+
+    Parameters
+    ----------
+    dem : skyline.geoloc.dem.DEM
+    lat, lon : float
+        The GPS position (degrees).
+    eye_height_m : float
+        Above the ground (m, default :data:`skyline.geoloc.camera.EYE_HEIGHT_M`).
+
+    Returns
+    -------
+    float
+        Metres.
+    """
+    return ground_height(dem, lat, lon) + float(eye_height_m)
+
+
+def photo_panorama(row, dem: DEM, refraction=REFRACTION, **kwargs):
+    """:func:`camera_panorama` at a manifest row's GPS position.
+
+    The row's own ``refraction`` (synthetic scenes record the one they were rendered with)
+    wins over ``refraction`` when it is finite.
+
+    Parameters
+    ----------
+    row : namedtuple
+        A manifest row with ``lat``, ``lon``, ``alt_m`` (and optionally ``refraction``).
+    dem : skyline.geoloc.dem.DEM
+    refraction : float
+    **kwargs
+        :func:`camera_panorama` keywords.
+
+    Returns
+    -------
+    skyline.geoloc.panorama.Panorama
+    """
+    own = getattr(row, "refraction", None)
+    if own is not None and np.isfinite(own):
+        refraction = own
+    return camera_panorama(dem, row.lat, row.lon, row.alt_m, refraction=float(refraction), **kwargs)

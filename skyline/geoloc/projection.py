@@ -236,7 +236,7 @@ def _sample(score, r, j):
 
 @njit(cache=True, nogil=True)
 def _score_rows(rows, score, out, below):
-    """Eq. 7.1 per orientation (see :func:`skyline.geoloc.search.skyline_fitness`); with
+    """Eq. 7.1 per orientation (see :func:`skyline.geoloc.fitness.skyline_fitness`); with
     ``below > 0`` the score ``below`` rows under the skyline is subtracted."""
     h, w = score.shape
     for p in range(rows.shape[0]):
@@ -260,7 +260,7 @@ class ProfileProjector:
     one camera, with the profile's directions and the intrinsics prepared once.
 
     ``rows(orientations) -> (P, W) float64``; ``fitness(orientations, score) -> (P,)``
-    equals :func:`skyline.geoloc.search.skyline_fitness` of those rows (compiled, no
+    equals :func:`skyline.geoloc.fitness.skyline_fitness` of those rows (compiled, no
     temporaries).
     """
 
@@ -283,7 +283,7 @@ class ProfileProjector:
             Yaw, pitch, roll in degrees.
         focal_scale : float or array_like (P,), optional
             Each candidate's focal length as a multiple of the projector's (a camera whose
-            focal length is only roughly known, :func:`skyline.geoloc.localize.refine_orientation`
+            focal length is only roughly known, :func:`skyline.geoloc.orient.refine_orientation`
             ``focal_bounds``); default 1.
 
         Returns
@@ -316,7 +316,7 @@ class ProfileProjector:
             The DCSI, contiguous.
         below_px : float
             0: eq. 7.1; > 0: the score on the skyline minus the score that many rows below it
-            (:func:`skyline.geoloc.search.orientation_fitness` ``"contrast"``).
+            (:func:`skyline.geoloc.fitness.orientation_fitness` ``"contrast"``).
 
         Returns
         -------

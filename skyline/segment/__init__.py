@@ -1,6 +1,6 @@
 """Sky segmentation: the comparison of thesis chapter 6.
 
-Masks are boolean, ``True`` = sky (see :mod:`skyline.segment.masks` for the conventions
+Masks are boolean, ``True`` = sky (see :mod:`skyline.data.masks` for the conventions
 and the conversions to CH1 label images, ``0`` = sky, and to per-column skylines).
 
 Modules
@@ -15,7 +15,7 @@ training    training / inference / saving of the networks (torch, CPU)
 evaluate    accuracy (eq. 6.3) and pixel distance (eq. 4.1), Tables 6.1 - 6.3
 """
 
-from skyline.segment.masks import labels_from_sky, resize_sky, rows_from_sky, sky_from_labels, sky_from_rows
+from skyline.data.masks import labels_from_sky, resize_sky, rows_from_sky, sky_from_labels, sky_from_rows
 from skyline.segment.postprocess import (column_horizon, fill_holes, postprocess, postprocess_1, postprocess_2,
                           remove_small_objects)
 

@@ -39,7 +39,7 @@ import numpy as np
 from sklearn.ensemble import ExtraTreesClassifier
 
 from skyline.data.image import to_rgb8
-from skyline.segment.masks import as_mask, resize_sky, sky_from_rows
+from skyline.data.masks import as_mask, resize_sky, sky_from_rows
 
 __all__ = ["ALEParams", "pixel_features", "feature_names", "sample_pixels", "train_classifier",
            "sky_probability", "boundary_cost", "segment_ale", "work_shape", "resize_image"]

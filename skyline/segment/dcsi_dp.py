@@ -5,12 +5,12 @@ normalized intensity patches of the training split) is taken as a dense graph an
 shortest path from the left-most to the right-most column (thesis 3.5.3,
 :func:`skyline.edgeless.dcsi.detect_path`) is the skyline; every pixel above the path is sky,
 the path and everything below it non-sky (the path row is the first non-sky row, as in
-:mod:`skyline.segment.masks`).
+:mod:`skyline.data.masks`).
 """
 
 import numpy as np
 
-from skyline.segment.masks import sky_from_rows
+from skyline.data.masks import sky_from_rows
 
 __all__ = ["segment_dcsi"]
 

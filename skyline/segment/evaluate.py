@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 
 from skyline.data.metrics import mean_abs_error, pixel_accuracy
-from skyline.segment.masks import as_mask, rows_from_sky
+from skyline.data.masks import as_mask, rows_from_sky
 from skyline.segment.postprocess import POSTPROCESSING, postprocess
 
 __all__ = ["score_segmentation", "summarize", "SCORE_COLUMNS"]

@@ -1,6 +1,6 @@
 """Post-processing of binary sky segmentations (thesis 6.3.4 - 6.3.6).
 
-All functions take a boolean sky mask (True = sky, see :mod:`skyline.segment.masks`)
+All functions take a boolean sky mask (True = sky, see :mod:`skyline.data.masks`)
 and return a new one; the input is never modified.
 
 * :func:`fill_holes` - "sky areas that are fully surrounded by non-sky areas are
@@ -22,7 +22,7 @@ region that cannot be reached from the image border through 4-connected sky pixe
 import numpy as np
 from scipy import ndimage
 
-from skyline.segment.masks import as_mask, rows_from_sky, sky_from_rows
+from skyline.data.masks import as_mask, rows_from_sky, sky_from_rows
 
 __all__ = ["fill_holes", "remove_small_objects", "column_horizon", "postprocess_1",
            "postprocess_2", "postprocess", "POSTPROCESSING"]

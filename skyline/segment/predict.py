@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from skyline.segment.masks import rows_from_sky
+from skyline.data.masks import rows_from_sky
 
 __all__ = ["NETWORKS", "SEGMENT_METHODS", "segment_sky"]
 

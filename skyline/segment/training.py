@@ -20,7 +20,7 @@ import torch.nn.functional as F
 
 from skyline.data.image import to_rgb8
 from skyline.segment.fcn import FCN
-from skyline.segment.masks import resize_sky
+from skyline.data.masks import resize_sky
 from skyline.segment.segnet import SegNet
 
 __all__ = ["TrainParams", "ARCHITECTURES", "build_network", "prepare_batch", "train_network",

@@ -600,3 +600,47 @@ def _pick_geo_position(dem, p, rng, n_cand=40):
     score = np.where(np.isfinite(prom), prom + 0.05 * z, -np.inf)
     k = int(np.argmax(score))
     return float(lat[k]), float(lon[k])
+
+
+def synthetic_manifest(dataset, out_dir, seed=0, synth=None, progress=False):
+    """Render the synthetic data set ``dataset`` (a ``datasets[]`` config entry of kind
+    ``synthetic``) into ``out_dir`` and return its manifest (the real kinds are read by
+    :func:`skyline.data.build_manifest`).
+
+    Parameters
+    ----------
+    dataset : dict
+        ``name``, ``preset``, ``n_images``, optional ``split``.
+    out_dir : str or Path
+        Where the images and masks are written.
+    seed : int
+        The master seed (scenes and the random split).
+    synth : dict, optional
+        The config's ``synth`` section: ``presets``, ``height``, ``width``.
+    progress : bool
+        Log rendering progress.
+
+    Returns
+    -------
+    manifest : pandas.DataFrame
+        The manifest contract of :mod:`skyline.data.io`.
+    bad_items : list
+        Always empty (rendered scenes cannot be bad); the same pair as
+        :func:`skyline.data.build_manifest` returns.
+
+    Raises
+    ------
+    ConfigError
+        An unknown preset.
+    """
+    from skyline.data.build import finish_manifest
+    from skyline.errors import ConfigError
+
+    synth = synth or {}
+    presets = synth.get("presets", {})
+    if dataset["preset"] not in presets:
+        raise ConfigError(f"config key 'datasets.{dataset['name']}.preset': unknown preset {dataset['preset']!r}")
+    df = generate_dataset(presets[dataset["preset"]], n_images=int(dataset["n_images"]),
+                          height=int(synth.get("height", 519)), width=int(synth.get("width", 1388)),
+                          seed=int(seed), out_dir=Path(out_dir), progress=progress)
+    return finish_manifest(df, dataset, out_dir, seed=seed), []

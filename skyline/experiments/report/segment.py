@@ -1,13 +1,13 @@
 """Tables 6.1-6.3 of the sky segmentation comparison (thesis chapter 6), beside the
-thesis's rows (:data:`skyline.thesis.TABLE_6`)."""
+thesis's rows (:data:`skyline.experiments.thesis.TABLE_6`)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
 
-from skyline import thesis
-from skyline.report import Table
+from skyline.experiments import thesis
+from skyline.experiments.report import Table
 
 __all__ = ["segmentation_tables", "SEGMENT_TABLES", "figure_training_curve"]
 
@@ -20,7 +20,7 @@ SEGMENT_TABLES = {"pp1": ("t62", "Table 6.2: segmentation after Post-processing 
 def segmentation_tables(summary, methods, train_dataset, datasets):
     """Tables 6.1 (raw), 6.2 (post-processing I) and 6.3 (II): per data set and method
     the pixel accuracy and the pixel distance (mean, std) beside the thesis's row that
-    the method reproduces (:data:`skyline.thesis.SEGMENT_THESIS_ROW`), followed by the
+    the method reproduces (:data:`skyline.experiments.thesis.SEGMENT_THESIS_ROW`), followed by the
     thesis's rows we do not reproduce (pretrained networks) with no value of ours.
 
     Parameters
@@ -38,7 +38,7 @@ def segmentation_tables(summary, methods, train_dataset, datasets):
     Returns
     -------
     dict
-        Post-processing (``raw``, ``pp1``, ``pp2``) -> :class:`skyline.report.Table`, in
+        Post-processing (``raw``, ``pp1``, ``pp2``) -> :class:`skyline.experiments.report.Table`, in
         the order of :data:`SEGMENT_TABLES`.
     """
     rows_of = thesis.SEGMENT_THESIS_ROW

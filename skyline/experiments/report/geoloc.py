@@ -2,8 +2,8 @@
 
 Tables 7.1 / 7.2 and the summary of the synthetic experiment (:func:`table_7_1`,
 :func:`table_7_2`, :func:`summary_table`, per data set :func:`experiment_tables`), from the
-records of :func:`skyline.geoloc.search.localize_photo`; the same tables on real photos
-(:func:`real_tables`) from the records of :func:`skyline.geoloc.localize.real_photo_record`;
+records of :func:`skyline.experiments.geoloc.localize_photo`; the same tables on real photos
+(:func:`real_tables`) from the records of :func:`skyline.experiments.geoloc.real_photo_record`;
 Figure 7.2 (the skyline rendered at the PSO solution, alone and over the DCSI), the
 failures of 7.5, the PSO convergence plot and the real photos' skylines
 (:func:`figure_real_skylines`).
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from skyline import thesis
+from skyline.experiments import thesis
 from skyline.geoloc.camera import ANGLES, angle_errors
 
 __all__ = ["table_7_1", "method_is_thesis", "table_7_2", "summary_table", "experiment_tables", "ablation_table",
@@ -28,7 +28,7 @@ def method_is_thesis(method):
     Parameters
     ----------
     method : str
-        A method name of the experiment (:func:`skyline.geoloc.search.experiment_setup`).
+        A method name of the experiment (:func:`skyline.experiments.geoloc.experiment_setup`).
 
     Returns
     -------
@@ -47,14 +47,14 @@ def table_7_1(solutions):
     ----------
     solutions : pandas.DataFrame
         One row per image and method: ``method``, ``pixel_error`` and ``render_floor_px``
-        (pixels) of :func:`skyline.geoloc.search.experiment_record`.
+        (pixels) of :func:`skyline.experiments.geoloc.experiment_record`.
 
     Returns
     -------
     pandas.DataFrame
         One row per method, in order of appearance: ``method``, ``n_images``, ``mean``,
         ``std`` (population), ``median`` of ``pixel_error``, ``mean_thesis`` /
-        ``std_thesis`` (:data:`skyline.thesis.TABLE_7_1` on the thesis's rows, NaN on
+        ``std_thesis`` (:data:`skyline.experiments.thesis.TABLE_7_1` on the thesis's rows, NaN on
         ours) and the mean ``render_floor_px``.
     """
     import pandas as pd
@@ -79,8 +79,8 @@ def table_7_2(solutions, thresholds=(0.5, 1.0)):
     ----------
     solutions : pandas.DataFrame
         One row per image and method: ``method``, ``{angle}_err``, ``prior_{angle}_deg``
-        and ``true_{angle}_deg`` for each angle of :data:`skyline.geoloc.search.ANGLES`
-        (degrees, :func:`skyline.geoloc.search.experiment_record`).
+        and ``true_{angle}_deg`` for each angle of :data:`skyline.geoloc.camera.ANGLES`
+        (degrees, :func:`skyline.experiments.geoloc.experiment_record`).
     thresholds : sequence of float
         Angle errors (degrees) whose shares are reported.
 
@@ -89,7 +89,7 @@ def table_7_2(solutions, thresholds=(0.5, 1.0)):
     pandas.DataFrame
         One row per method and angle: ``method``, ``angle``, ``thesis_angle`` (the
         thesis's label, X- / Y- / Z-angle), ``mean`` / ``std`` (population) / ``median`` of
-        the error beside ``mean_thesis`` / ``std_thesis`` (:data:`skyline.thesis.TABLE_7_2`,
+        the error beside ``mean_thesis`` / ``std_thesis`` (:data:`skyline.experiments.thesis.TABLE_7_2`,
         NaN on our methods), ``prior_mean`` (the prior's mean error) and ``within_<t>``
         (share of images with an error of at most ``t``; ``0.5`` is written ``0_5``).
     """
@@ -122,7 +122,7 @@ def summary_table(solutions, thresholds=(0.5, 1.0)):
         One row per image and method: ``method``, ``max_err`` / ``prior_max_err``
         (largest angle error of the estimate / of the prior, degrees), ``seconds`` (the
         search), optional ``seconds_panorama``, ``n_evaluations``, ``fitness`` and
-        ``fitness_truth`` (:func:`skyline.geoloc.search.experiment_record`).
+        ``fitness_truth`` (:func:`skyline.experiments.geoloc.experiment_record`).
     thresholds : sequence of float
         Angle errors (degrees) whose shares are reported.
 
@@ -225,7 +225,7 @@ def ablation_table(records, thresholds=(0.5, 1.0)):
 
 
 # --------------------------------------------------------------------------- real photos
-#: The searches of :func:`skyline.geoloc.localize.real_photo_record`: the fitness and
+#: The searches of :func:`skyline.experiments.geoloc.real_photo_record`: the fitness and
 #: the prior of each (the rows of the real Tables 7.1 / 7.2, one per fitness and prior).
 REAL_SEARCHES = {
     "full": {"fitness": "detected skyline (eq. 7.3)", "prior": "none (full circle)"},
@@ -247,7 +247,7 @@ def real_tables(solutions, thresholds=(0.5, 1.0, 2.0), good_px=(4.0, 6.0)):
     Parameters
     ----------
     solutions : pandas.DataFrame
-        Rows of :func:`skyline.geoloc.localize.real_photo_record` with ``dataset``,
+        Rows of :func:`skyline.experiments.geoloc.real_photo_record` with ``dataset``,
         ``reference``, ``reason``, ``detected``, ``seconds_panorama`` and, per search of
         :data:`REAL_SEARCHES` present, ``{s}_truth_px`` (pixels), ``{s}_{angle}_err`` /
         ``{s}_max_err`` (degrees) and ``{s}_seconds``.
@@ -261,8 +261,8 @@ def real_tables(solutions, thresholds=(0.5, 1.0, 2.0), good_px=(4.0, 6.0)):
     table_7_1, table_7_2, summary : pandas.DataFrame
         Per data set and search (with its ``fitness`` and ``prior``): Table 7.1 for
         ``photos`` "all photos" and "reference photos" (``mean`` / ``std`` / ``median``
-        beside ``mean_thesis`` / ``std_thesis`` of :data:`skyline.thesis.TABLE_7_1`);
-        Table 7.2 per angle beside :data:`skyline.thesis.TABLE_7_2`; the summary with
+        beside ``mean_thesis`` / ``std_thesis`` of :data:`skyline.experiments.thesis.TABLE_7_1`);
+        Table 7.2 per angle beside :data:`skyline.experiments.thesis.TABLE_7_2`; the summary with
         ``n_images``, ``n_reference``, ``median_truth_px``, ``within_6px`` and their
         targets, ``all_angles_within_<t>``, the seconds and ``rejected: <reason>``
         counts.
@@ -321,7 +321,7 @@ def thesis_solutions(solutions, model):
     Parameters
     ----------
     solutions : pandas.DataFrame
-        Records of :func:`skyline.geoloc.search.experiment_record` with ``method`` and
+        Records of :func:`skyline.experiments.geoloc.experiment_record` with ``method`` and
         ``pixel_error``.
     model : str
         The DCSI's classifier (``"svm"`` / ``"cnn"``): method ``<model>-dcsi`` (eq. 7.1).
@@ -453,7 +453,7 @@ def figure_pso_convergence(solutions):
     Parameters
     ----------
     solutions : pandas.DataFrame
-        Records of :func:`skyline.geoloc.search.experiment_record`: ``method``,
+        Records of :func:`skyline.experiments.geoloc.experiment_record`: ``method``,
         ``history_fitness``, ``history_yaw`` / ``history_pitch`` / ``history_roll`` and the
         true angles.
 
@@ -506,7 +506,7 @@ def real_examples(solutions, n):
     Parameters
     ----------
     solutions : pandas.DataFrame
-        Rows of :func:`skyline.geoloc.localize.real_photo_record` with ``full_truth_px``.
+        Rows of :func:`skyline.experiments.geoloc.real_photo_record` with ``full_truth_px``.
     n : int
         How many photos at most.
 

@@ -1,15 +1,15 @@
 """Error tables of the edge-less method and the fusion (thesis 4.3, 4.5): Tables 4.4-4.6
 and Figure 4.12, from per-image eq. 4.1 errors, beside the thesis's values
-(:mod:`skyline.thesis`)."""
+(:mod:`skyline.experiments.thesis`)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
 
-from skyline import thesis
+from skyline.experiments import thesis
 from skyline.data.metrics import share_below
-from skyline.report import Table
+from skyline.experiments.report import Table
 
 __all__ = ["error_table", "figure_4_12", "ERROR_TABLE_TITLES", "FIGURE_4_12_BINS"]
 
@@ -53,7 +53,7 @@ def error_table(table, errors, rows, datasets):
     References
     ----------
     Thesis Tables 4.4 (4.3.1), 4.5 (4.5.1), 4.6 (4.5.5); values in
-    :data:`skyline.thesis.TABLES_4_4_TO_4_6`.
+    :data:`skyline.experiments.thesis.TABLES_4_4_TO_4_6`.
     """
     values = thesis.TABLES_4_4_TO_4_6.get(table, {})
     records = []
@@ -93,7 +93,7 @@ def figure_4_12(errors, dataset, method):
     -------
     (matplotlib.figure.Figure, Table)
         The histogram over :data:`FIGURE_4_12_BINS` and the table ``measure``,
-        ``value``, ``value_thesis`` (:data:`skyline.thesis.FIGURE_4_12`).
+        ``value``, ``value_thesis`` (:data:`skyline.experiments.thesis.FIGURE_4_12`).
     """
     import matplotlib.pyplot as plt
 

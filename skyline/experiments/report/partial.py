@@ -11,8 +11,8 @@ from skyline.edgeless import dcsi
 
 from skyline.confidence import partial
 
-from skyline import thesis
-from skyline.report import Table
+from skyline.experiments import thesis
+from skyline.experiments.report import Table
 
 __all__ = ["table_5_2", "figure_picks", "figure_5_3", "figure_5_4"]
 
@@ -57,7 +57,7 @@ def table_5_2(partial_ev, full_ev, found_min_overlap, good_error_px, m, window, 
     -------
     Table
         Two rows; ``found`` / ``found_pct`` beside the thesis's 35 of 40
-        (:data:`skyline.thesis.PARTIAL_5_2`) on the first.
+        (:data:`skyline.experiments.thesis.PARTIAL_5_2`) on the first.
     """
     df = pd.DataFrame([
         _summary("partial: start / end from the mDCSI column means (5.2)", partial_ev, True),

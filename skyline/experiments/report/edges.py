@@ -2,8 +2,8 @@
 Figures 3.1, 3.3, 3.6, 3.7, 4.1 and the failures of Lie et al. (Figures 4.3 / 4.5).
 
 Each builder takes the measured results as DataFrames and returns a
-:class:`skyline.report.Table` (the frame, its title, thesis section and notes) with the
-thesis's values (:mod:`skyline.thesis`) in ``X_thesis`` columns beside ours.
+:class:`skyline.experiments.report.Table` (the frame, its title, thesis section and notes) with the
+thesis's values (:mod:`skyline.experiments.thesis`) in ``X_thesis`` columns beside ours.
 """
 
 from __future__ import annotations
@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from skyline import thesis
-from skyline.report import Table
+from skyline.experiments import thesis
+from skyline.experiments.report import Table
 
 __all__ = ["table_4_1", "table_4_2", "table_4_3", "figure_4_1", "figure_3_1", "figure_3_3", "figure_3_6",
            "figure_3_7", "lie_failures", "figure_lie_failures", "NODAL_COST_LABELS", "FEATURE_LABELS"]
@@ -56,7 +56,7 @@ def table_4_1(stats, seconds):
 
     References
     ----------
-    Thesis Table 4.1; values in :data:`skyline.thesis.TABLE_4_1`.
+    Thesis Table 4.1; values in :data:`skyline.experiments.thesis.TABLE_4_1`.
     """
     rows, speed = [], []
     for ds, st in stats.items():
@@ -104,7 +104,7 @@ def table_4_2(results, kinds, dimensions, notes=""):
 
     References
     ----------
-    Thesis Table 4.2; values in :data:`skyline.thesis.TABLE_4_2`.
+    Thesis Table 4.2; values in :data:`skyline.experiments.thesis.TABLE_4_2`.
     """
     rows = []
     for kind in kinds:
@@ -173,7 +173,7 @@ def table_4_3(errors, fallbacks, datasets, methods, descriptor):
 
     References
     ----------
-    Thesis Table 4.3; values in :data:`skyline.thesis.TABLE_4_3`.
+    Thesis Table 4.3; values in :data:`skyline.experiments.thesis.TABLE_4_3`.
     """
     d = descriptor.upper().replace("-", "+")
     rows = {m: {"nodal_cost": NODAL_COST_LABELS[m].format(d=d)} for m in methods}

@@ -9,10 +9,10 @@ import pandas as pd
 
 from skyline.edgeless import dcsi
 
-from skyline import thesis
+from skyline.experiments import thesis
 
 from skyline.confidence import verify
-from skyline.report import Table
+from skyline.experiments.report import Table
 
 __all__ = ["verification_rates", "rejection_rates", "table_4_7", "verdicts", "figure_verification", "table_5_1", "evenly", "figure_5_1", "figure_5_2"]
 
@@ -22,7 +22,7 @@ _TWO_D = "2d_mean_std"
 def verification_rates(classifiers, paths, good):
     """The rates of Table 4.7 (thesis 4.5.7): TP / TN / FP / FN (per cent,
     :func:`skyline.confidence.verify.confusion_rates`) of every verifier on ``paths``,
-    each beside the thesis's value (``<rate>_thesis``, :data:`skyline.thesis.TABLE_4_7`).
+    each beside the thesis's value (``<rate>_thesis``, :data:`skyline.experiments.thesis.TABLE_4_7`).
 
     Parameters
     ----------
@@ -63,7 +63,7 @@ def verification_rates(classifiers, paths, good):
 
 def rejection_rates(classifiers, nohorizon, reference, reference_good):
     """The shares of Table 5.1 (thesis 5.1): per verifier, the paths of images without a
-    horizon rejected as faulty (beside the thesis's, :data:`skyline.thesis.NO_HORIZON_5_1`)
+    horizon rejected as faulty (beside the thesis's, :data:`skyline.experiments.thesis.NO_HORIZON_5_1`)
     and the true-horizon paths of ``reference`` wrongly rejected.
 
     Parameters
@@ -249,7 +249,7 @@ def figure_verification(classifiers, train, train_good, test, good, method, trai
 def table_5_1(classifiers, nohorizon, reference, reference_good, method, dataset, reference_dataset,
               train_dataset, good_error_px, unfit_reason=""):
     """Table 5.1 (thesis 5.1): per verifier, the share of the paths of images without a
-    horizon rejected (beside the thesis's 100 %, :data:`skyline.thesis.NO_HORIZON_5_1`)
+    horizon rejected (beside the thesis's 100 %, :data:`skyline.experiments.thesis.NO_HORIZON_5_1`)
     and the share of the true-horizon images of ``reference`` wrongly rejected
     (:func:`rejection_rates`).
 

@@ -7,20 +7,19 @@ as data URIs so ``index.html`` is a single self-contained file. Whatever the the
 but the run did not produce is listed as missing, by name.
 
 The tables and figures themselves are built by the chapter modules, which the rules'
-scripts call: :mod:`skyline.report.edges` (Tables 4.1-4.3, Figures 3.1-3.7, 4.1, 4.3,
-4.5), :mod:`skyline.report.dcsi` (Figures 3.9, 4.2, 4.11), :mod:`skyline.report.accuracy`
-(Tables 4.4-4.6, Figure 4.12), :mod:`skyline.report.confidence` (Table 4.7, Table 5.1,
-Figures 5.1 / 5.2), :mod:`skyline.report.partial` (Table 5.2, Figures 5.3 / 5.4),
-:mod:`skyline.report.segment` (Tables 6.1-6.3) and :mod:`skyline.report.geoloc` (Figures
+scripts call: :mod:`skyline.experiments.report.edges` (Tables 4.1-4.3, Figures 3.1-3.7, 4.1, 4.3,
+4.5), :mod:`skyline.experiments.report.dcsi` (Figures 3.9, 4.2, 4.11), :mod:`skyline.experiments.report.accuracy`
+(Tables 4.4-4.6, Figure 4.12), :mod:`skyline.experiments.report.confidence` (Table 4.7, Table 5.1,
+Figures 5.1 / 5.2), :mod:`skyline.experiments.report.partial` (Table 5.2, Figures 5.3 / 5.4),
+:mod:`skyline.experiments.report.segment` (Tables 6.1-6.3) and :mod:`skyline.experiments.report.geoloc` (Figures
 7.2, 7.5). A table builder returns a :class:`Table`; its thesis values come from
-:mod:`skyline.thesis`.
+:mod:`skyline.experiments.thesis`.
 """
 
 from __future__ import annotations
 
 import base64
 import html
-import math
 import os
 import re
 from dataclasses import dataclass
@@ -29,6 +28,7 @@ from pathlib import Path
 import pandas as pd
 
 from skyline.data.io import read_table, read_table_meta, write_table
+from skyline.data.tables import cell_text, column_header, ordered_columns, table_markdown
 
 CHAPTERS = {
     "3": "Chapter 3 - Proposed approaches: edge-based and edge-less skyline detection",
@@ -43,7 +43,7 @@ CHAPTERS = {
 @dataclass(frozen=True)
 class Table:
     """A result table with the metadata :func:`skyline.data.io.write_table` stores beside it
-    (what the table builders of ``skyline.report.*`` return)."""
+    (what the table builders of ``skyline.experiments.report.*`` return)."""
 
     df: pd.DataFrame
     title: str
@@ -152,67 +152,6 @@ def _figure_key(path):
     return f"fig_{m.group(1)}_{m.group(2)}" if m else None
 
 
-def _fmt(v):
-    if isinstance(v, float):
-        if math.isnan(v):
-            return ""
-        if v != 0 and (abs(v) >= 1e5 or abs(v) < 1e-3):
-            return f"{v:.3g}"
-        return f"{v:.4g}" if abs(v) < 100 else f"{v:.1f}"
-    if isinstance(v, (list, tuple)):
-        return ", ".join(_fmt(x) for x in v)
-    return str(v)
-
-
-def ordered_columns(df):
-    """The columns of a table with each ``X_thesis`` moved right after ``X`` (ours beside the
-    thesis's).
-
-    Parameters
-    ----------
-    df : pandas.DataFrame
-
-    Returns
-    -------
-    list of str
-    """
-    cols = [c for c in df.columns if not c.endswith("_thesis")]
-    out = []
-    for c in cols:
-        out.append(c)
-        if f"{c}_thesis" in df.columns:
-            out.append(f"{c}_thesis")
-    out += [c for c in df.columns if c not in out]
-    return out
-
-
-def _header(c, df):
-    if c.endswith("_thesis"):
-        return f"{c[: -len('_thesis')]} (thesis)"
-    if f"{c}_thesis" in df.columns:
-        return f"{c} (ours)"
-    return c
-
-
-def table_markdown(df):
-    """A table as Markdown, each ``X_thesis`` column right after ``X``.
-
-    Parameters
-    ----------
-    df : pandas.DataFrame
-
-    Returns
-    -------
-    str
-    """
-    cols = ordered_columns(df)
-    lines = ["| " + " | ".join(_header(c, df) for c in cols) + " |",
-             "|" + "|".join("---" for _ in cols) + "|"]
-    for rec in df[cols].itertuples(index=False):
-        lines.append("| " + " | ".join(_fmt(v).replace("|", "/") for v in rec) + " |")
-    return "\n".join(lines)
-
-
 def table_html(df):
     """A table as an HTML ``<table>``, the thesis's columns shaded (class ``thesis``).
 
@@ -225,11 +164,11 @@ def table_html(df):
     str
     """
     cols = ordered_columns(df)
-    head = "".join(f'<th class="{"thesis" if c.endswith("_thesis") else ""}">{html.escape(_header(c, df))}</th>'
+    head = "".join(f'<th class="{"thesis" if c.endswith("_thesis") else ""}">{html.escape(column_header(c, df))}</th>'
                    for c in cols)
     body = []
     for rec in df[cols].itertuples(index=False):
-        cells = "".join(f'<td class="{"thesis" if c.endswith("_thesis") else ""}">{html.escape(_fmt(v))}</td>'
+        cells = "".join(f'<td class="{"thesis" if c.endswith("_thesis") else ""}">{html.escape(cell_text(v))}</td>'
                         for c, v in zip(cols, rec))
         body.append(f"<tr>{cells}</tr>")
     return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"

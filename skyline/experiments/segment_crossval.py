@@ -26,7 +26,7 @@ import pandas as pd
 
 from skyline.segment.dcsi_dp import segment_dcsi
 from skyline.segment.evaluate import score_segmentation
-from skyline.segment.masks import rows_from_sky
+from skyline.data.masks import rows_from_sky
 from skyline.segment.evaluate import summarize
 from skyline.segment.training import ARCHITECTURES, TrainParams, build_network, prepare_batch, predict_sky, train_network
 
@@ -194,10 +194,10 @@ def crossval_table(scores):
         ``accuracy`` (eq. 6.3), ``pd_mean`` / ``pd_std`` (eq. 4.1 on the first non-sky
         pixel per column), ``pd_missing``, and the thesis's values of the same approach and
         post-processing (``accuracy_thesis``, ``pd_mean_thesis``, ``pd_std_thesis``;
-        :data:`skyline.thesis.TABLE_6`), plus a pooled ``all`` data set row when there
+        :data:`skyline.experiments.thesis.TABLE_6`), plus a pooled ``all`` data set row when there
         are several sets.
     """
-    from skyline.thesis import SEGMENT_THESIS_ROW, TABLE_6
+    from skyline.experiments.thesis import SEGMENT_THESIS_ROW, TABLE_6
 
     parts = [scores]
     if scores["dataset"].nunique() > 1:
