@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 CORES ?= 2
 STAMP := $(VENV)/.installed
 
-.PHONY: all setup test report clean-results lint
+.PHONY: all setup test report clean-results lint format
 
 all: setup
 	$(BIN)/snakemake --cores $(CORES)
@@ -26,8 +26,17 @@ test: setup
 report: setup
 	$(BIN)/snakemake --cores $(CORES) --report results/report/snakemake-report.html
 
+# the workflow's rule files (snakemake --lint) and the Python code (ruff: lint and format,
+# configured in pyproject.toml)
 lint: setup
 	$(BIN)/snakemake --lint
+	$(BIN)/ruff check skyline scripts bench tests
+	$(BIN)/ruff format --check skyline scripts bench tests
+
+# rewrite the Python code in the project's format (ruff format) and apply ruff's safe fixes
+format: setup
+	$(BIN)/ruff check --fix skyline scripts bench tests
+	$(BIN)/ruff format skyline scripts bench tests
 
 clean-results:
 	rm -rf results/* .snakemake

@@ -41,7 +41,7 @@ import tempfile  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from skyline.geoloc import search as geoloc, localize as geolocate# noqa: E402
+from skyline.geoloc import localize as geolocate# noqa: E402
 from skyline.geoloc.fitness import trimmed_distance
 from skyline.geoloc.orient import azimuth_samples, orient_to_skyline, refine_orientation
 from skyline.geoloc.panorama import camera_height, camera_panorama

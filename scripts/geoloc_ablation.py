@@ -13,7 +13,6 @@ from skyline.experiments.workflow import script_logging
 import numpy as np
 import pandas as pd
 
-from skyline.geoloc import search as geoloc
 from skyline.experiments.geoloc import experiment_record, gaussian_band_score
 from skyline.geoloc.panorama import photo_panorama, prepared_dem
 from skyline.geoloc.dem import read_dem

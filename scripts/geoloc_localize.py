@@ -31,7 +31,6 @@ from skyline.experiments.workflow import script_logging
 import numpy as np
 import pandas as pd
 
-from skyline.geoloc import search as geoloc
 from skyline.experiments.geoloc import experiment_setup, localize_photo, oracle_score
 from skyline.geoloc.panorama import prepared_dem
 from skyline.geoloc.dem import read_dem

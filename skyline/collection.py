@@ -20,12 +20,12 @@ from pathlib import Path, PurePosixPath
 import numpy as np
 import pandas as pd
 
-from skyline.errors import BadInputError, ConfigError, SkylineError
 from skyline.data.ch1 import mask_truth
 from skyline.data.collection import BAD_COLUMNS, find_photos, truth_file
 from skyline.data.image import load_image
 from skyline.data.io import COLLECTION_COLUMNS
 from skyline.data.metrics import mean_abs_error
+from skyline.errors import BadInputError, ConfigError, SkylineError
 
 __all__ = ["is_boundary", "shard_photos", "plan_collection", "shard_files", "detect_photos",
            "least_confident", "summary_figure"]

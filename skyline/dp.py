@@ -278,6 +278,18 @@ def shortest_path(cost, delta=1, link_weight=0.0, intra_stage=False, start_col=0
     DPResult
         ``rows`` etc. are NaN outside the column range; when no finite path exists every
         row is NaN, ``total_cost`` is ``inf`` and ``cost_mean`` / ``cost_std`` are NaN.
+
+    Examples
+    --------
+    A cheap valley through a uniform cost: the path follows it, one row per column at most
+    (``delta=1``), and stops at the cost's last column.
+
+    >>> import numpy as np
+    >>> cost = np.ones((5, 6))
+    >>> cost[[1, 1, 2, 3, 3, 2], np.arange(6)] = 0.0
+    >>> result = shortest_path(cost)
+    >>> result.rows.tolist(), float(result.total_cost)
+    ([1.0, 1.0, 2.0, 3.0, 3.0, 2.0], 0.0)
     """
     cost = np.ascontiguousarray(cost, dtype=np.float64)
     if cost.ndim != 2 or cost.shape[0] == 0 or cost.shape[1] == 0:

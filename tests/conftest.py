@@ -22,7 +22,6 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
-
 import workflow_runs as wr  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent

@@ -54,8 +54,9 @@ def write_ridge_collection(folder, n, seed=0, h=128, w=320, start=0):
     """Write ``n`` :func:`ridge_photo` photos in the CH1 layout (``NAME.png`` beside
     ``NAME-mask.png``) into ``folder``, spread over sub-folders of 50 photos; returns
     their paths relative to ``folder``. Photo ``k`` is the same for the same ``seed``."""
-    import cv2
     from pathlib import Path
+
+    import cv2
 
     folder = Path(folder)
     out = []

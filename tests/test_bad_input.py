@@ -19,12 +19,12 @@ import pytest
 import yaml
 
 from skyline.cli import main
-from skyline.config import load_config, validate_config
-from skyline.edgeless.dcsi import load_model, model_to_bytes
-from skyline.detection import detect
 from skyline.cli.detect import image_ids, partial_path
-from skyline.errors import BadInputError, ConfigError
+from skyline.config import load_config, validate_config
 from skyline.data.image import check_image
+from skyline.detection import detect
+from skyline.edgeless.dcsi import load_model, model_to_bytes
+from skyline.errors import BadInputError, ConfigError
 
 REPO = Path(__file__).resolve().parent.parent
 SCHEMA = REPO / "config.schema.yaml"
@@ -235,8 +235,8 @@ def _svm_npz(**arrays):
 def test_models_are_validated_by_content_at_load(capsys, tmp_path, photo, name, data, reason):
     import torch
 
-    from skyline.edgeless.cnn import PatchCNN
     from skyline.data.io import state_dict_to_bytes
+    from skyline.edgeless.cnn import PatchCNN
 
     payload = {
         "wrong keys": lambda: _svm_npz(coef=None, intercept=None, platt=None, header=None, w=np.ones(3)),

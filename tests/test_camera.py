@@ -3,8 +3,14 @@
 import numpy as np
 import pytest
 
-from skyline.geoloc.camera import (Camera, curvature_drop, pixel_rays, project_points, ray_angles,
-                            rotation_matrix)
+from skyline.geoloc.camera import (
+    Camera,
+    curvature_drop,
+    pixel_rays,
+    project_points,
+    ray_angles,
+    rotation_matrix,
+)
 
 
 def test_rotation_is_orthonormal_and_axes_follow_conventions():

@@ -9,10 +9,10 @@ import pytest
 
 from skyline.data import build_manifest
 from skyline.data.ch1 import fov_from_focal, mask_truth, read_meta
+from skyline.data.io import read_manifest, write_manifest
 from skyline.data.real import canonical_name, photo_set
 from skyline.data.split import group_folds, location_groups
 from skyline.errors import BadInputError
-from skyline.data.io import read_manifest, write_manifest
 
 
 def _ch1_photo(root, name, h=40, w=50, rgb_mask=False, focal=800.0, lat=46.5, lon=8.0, meta=True):

@@ -45,10 +45,9 @@ def test_a_command_runs_its_imports_without_the_collector(tmp_path, monkeypatch)
     import cv2
     import numpy as np
 
+    import skyline.detection as detection
     from skyline.cli import imports_done
     from skyline.data.io import read_detections
-
-    import skyline.detection as detection
 
     seen = []
     real = detection.detect

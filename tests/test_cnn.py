@@ -4,13 +4,12 @@ training; state_dict round trip with weights_only=True."""
 import numpy as np
 import pytest
 import torch
-
-from skyline.edgeless import cnn, dcsi
-from skyline.data.metrics import mean_abs_error
-from skyline.edgeless.patches import extract_patches
-
 from constructed import ridge_photo
 from test_dcsi import keypoints, random_points, scene
+
+from skyline.data.metrics import mean_abs_error
+from skyline.edgeless import cnn, dcsi
+from skyline.edgeless.patches import extract_patches
 
 torch.set_num_threads(1)
 

@@ -5,13 +5,20 @@ import cv2
 import numpy as np
 import pandas as pd
 import pytest
-
 from constructed import ridge_photo, write_ridge_collection
-from skyline.collection import (detect_photos, is_boundary, least_confident, plan_collection, shard_files,
-                                shard_photos, summary_figure)
+
+from skyline.collection import (
+    detect_photos,
+    is_boundary,
+    least_confident,
+    plan_collection,
+    shard_files,
+    shard_photos,
+    summary_figure,
+)
 from skyline.data.collection import find_photos, truth_file
-from skyline.errors import BadInputError, ConfigError, SchemaError
 from skyline.data.io import COLLECTION_COLUMNS, DETECT_COLUMNS, read_collection, write_collection
+from skyline.errors import BadInputError, ConfigError, SchemaError
 
 
 def _names(n, prefix="a"):

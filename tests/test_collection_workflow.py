@@ -7,9 +7,9 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
-
 import workflow_runs as wr
 from constructed import ridge_photo
+
 from skyline.collection import is_boundary, shard_photos
 from skyline.data.io import COLLECTION_COLUMNS, read_collection, read_table
 

@@ -2,12 +2,12 @@
 
 import numpy as np
 import pytest
-
-from skyline.confidence import assess as confidence, partial, verify
-from skyline.edgeless.dcsi import mdcsi
-from skyline.dp import shortest_path
-
 from constructed import H, W, band_map, noise_map  # noqa: E402
+
+from skyline.confidence import assess as confidence
+from skyline.confidence import partial, verify
+from skyline.dp import shortest_path
+from skyline.edgeless.dcsi import mdcsi
 
 
 def broken_band_map(rng, noise=0.3, h=H, w=W):

@@ -3,9 +3,14 @@
 import numpy as np
 import pytest
 
-from skyline.edges.costs import (classified_edge_cost, gradient_cost, normalize_scores,
-                           score_cost, score_gradient_cost)
 from skyline.dp import shortest_path
+from skyline.edges.costs import (
+    classified_edge_cost,
+    gradient_cost,
+    normalize_scores,
+    score_cost,
+    score_gradient_cost,
+)
 
 
 def _step_image():
@@ -77,8 +82,8 @@ DP = dict(delta=1, link_weight=0.0, intra_stage=False)   # no smoothing: the pat
 
 
 def test_edge_method_paths_follow_the_step_and_fall_back_without_edges():
-    from skyline.edges.paths import EDGE_METHODS, edge_method_paths
     from skyline.data.metrics import mean_abs_error
+    from skyline.edges.paths import EDGE_METHODS, edge_method_paths
 
     img, rows = _step_image()
     eplus = np.zeros(img.shape, bool)

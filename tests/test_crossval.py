@@ -2,11 +2,15 @@
 
 import numpy as np
 import pandas as pd
-
 import pytest
 
 from skyline.experiments import crossval
-from skyline.experiments.crossval import HARM_TOLERANCE_PX, choose_default, crop_sky_ground, summary_table
+from skyline.experiments.crossval import (
+    HARM_TOLERANCE_PX,
+    choose_default,
+    crop_sky_ground,
+    summary_table,
+)
 
 
 def _records():

@@ -7,10 +7,10 @@ import pytest
 
 from skyline.data import assign_split, build_manifest
 from skyline.data.geopose3k import parse_info
+from skyline.data.io import read_manifest, write_manifest
 from skyline.data.sky_mask import mask_rows
 from skyline.data.thesis_gt import red_line_rows
 from skyline.errors import BadInputError, ConfigError
-from skyline.data.io import read_manifest, write_manifest
 
 
 def _write(path, rgb):

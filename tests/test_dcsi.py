@@ -4,10 +4,16 @@ a constructed skyline is detected within 1 px."""
 import numpy as np
 import pytest
 
-from skyline.edgeless import dcsi
 from skyline.data.metrics import mean_abs_error
-from skyline.edgeless.patches import (PAD_AFTER, PAD_BEFORE, PATCH_SIZE, extract_patches,
-                             normalize_patches, pad)
+from skyline.edgeless import dcsi
+from skyline.edgeless.patches import (
+    PAD_AFTER,
+    PAD_BEFORE,
+    PATCH_SIZE,
+    extract_patches,
+    normalize_patches,
+    pad,
+)
 
 
 def scene(seed, h=64, w=160):

@@ -3,9 +3,19 @@
 import numpy as np
 import pytest
 
-from skyline.geoloc.dem import (DEM, fill_voids, geod, latlon_to_local, local_dem, local_to_latlon,
-                         read_dem, read_hgt, stitch, write_geotiff)
 from skyline.errors import BadInputError
+from skyline.geoloc.dem import (
+    DEM,
+    fill_voids,
+    geod,
+    latlon_to_local,
+    local_dem,
+    local_to_latlon,
+    read_dem,
+    read_hgt,
+    stitch,
+    write_geotiff,
+)
 
 rasterio = pytest.importorskip("rasterio")
 
@@ -279,9 +289,8 @@ def _corner_tiles(folder, n=241, skip=()):
 
 
 def test_tiles_across_a_corner_give_the_known_horizon(tmp_path):
-    from skyline.geoloc import search as geoloc
-    from skyline.geoloc.panorama import camera_panorama
     from skyline.geoloc.dem import load_tiles, tile_name, tiles_for
+    from skyline.geoloc.panorama import camera_panorama
 
     assert tile_name(46.5, 8.2) == "N46E008" and tile_name(-0.5, -70.1) == "S01W071"
     assert tiles_for(46.0, 8.0, 35_000) == ["N46E007", "N46E008", "N45E007", "N45E008"]

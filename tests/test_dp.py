@@ -31,16 +31,24 @@ def _dijkstra_intra(cost, delta, lw):
     src, sink = 0, h * w + 1
     a, b, wt = [], [], []
     for i in range(h):
-        a.append(src); b.append(node(i, 0)); wt.append(cost[i, 0])
-        a.append(node(i, w - 1)); b.append(sink); wt.append(1e-12)
+        a.append(src)
+        b.append(node(i, 0))
+        wt.append(cost[i, 0])
+        a.append(node(i, w - 1))
+        b.append(sink)
+        wt.append(1e-12)
     for j in range(w):
         for i in range(h):
             if j + 1 < w:
                 for k in range(max(0, i - delta), min(h, i + delta + 1)):
-                    a.append(node(i, j)); b.append(node(k, j + 1)); wt.append(cost[k, j + 1] + lw * abs(i - k) + 1e-12)
+                    a.append(node(i, j))
+                    b.append(node(k, j + 1))
+                    wt.append(cost[k, j + 1] + lw * abs(i - k) + 1e-12)
             for k in (i - 1, i + 1):
                 if 0 <= k < h:
-                    a.append(node(i, j)); b.append(node(k, j)); wt.append(cost[k, j] + lw + 1e-12)
+                    a.append(node(i, j))
+                    b.append(node(k, j))
+                    wt.append(cost[k, j] + lw + 1e-12)
     g = coo_matrix((wt, (a, b)), shape=(sink + 1, sink + 1)).tocsr()
     return dijkstra(g, indices=src)[sink]
 
@@ -192,12 +200,10 @@ def test_one_link_weight_default_everywhere():
     of 3.5.3), so leaving it out never changes the link cost between two entry points."""
     import inspect
 
-    from skyline.confidence import assess as confidence, partial
-
-    from skyline.edgeless import dcsi
-
     from skyline import dp
-
+    from skyline.confidence import assess as confidence
+    from skyline.confidence import partial
+    from skyline.edgeless import dcsi
     from skyline.edges import lie
     from skyline.segment import dcsi_dp
 

@@ -3,8 +3,14 @@
 import numpy as np
 import pytest
 
-from skyline.edges.classifier import (LinearEdgeSVM, classify_edges, cv_folds, fn_fp,
-                                     label_edges, train_svm)
+from skyline.edges.classifier import (
+    LinearEdgeSVM,
+    classify_edges,
+    cv_folds,
+    fn_fp,
+    label_edges,
+    train_svm,
+)
 
 
 def test_cv_folds_disjoint_and_complete():

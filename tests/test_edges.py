@@ -3,9 +3,17 @@
 import numpy as np
 import pytest
 
-from skyline.edges.msee import (THESIS_HIGH_THRESHOLDS, auto_thresholds, canny, canny_stack,
-                           canny_sweep, gaussian_kernels, hysteresis, msee,
-                           msee_from_count)
+from skyline.edges.msee import (
+    THESIS_HIGH_THRESHOLDS,
+    auto_thresholds,
+    canny,
+    canny_stack,
+    canny_sweep,
+    gaussian_kernels,
+    hysteresis,
+    msee,
+    msee_from_count,
+)
 
 
 def test_kernels_follow_matlab():
@@ -100,8 +108,8 @@ def test_inputs_any_dtype_not_modified():
 
 
 def test_msee_keeps_the_horizon_of_a_real_photo(shared_data):
-    from skyline.data.thesis_gt import red_line_rows
     from skyline.data.image import load_image
+    from skyline.data.thesis_gt import red_line_rows
     photo = load_image(shared_data / "web-dev10/images/R_GImag0001.png")
     marked = load_image(shared_data / "web-dev10/ground_truth/GT_GoogleImage001_Edge.png")
     gt, _ = red_line_rows(photo, marked)

@@ -3,8 +3,15 @@
 import numpy as np
 import pytest
 
-from skyline.edges.features import (DIMENSIONS, descriptor, hog_descriptor, lbp_descriptor,
-                              lbp_mapping, parse_kind, windows)
+from skyline.edges.features import (
+    DIMENSIONS,
+    descriptor,
+    hog_descriptor,
+    lbp_descriptor,
+    lbp_mapping,
+    parse_kind,
+    windows,
+)
 
 
 def test_lbp_mapping_hand_cases():

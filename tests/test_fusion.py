@@ -2,14 +2,13 @@
 
 import numpy as np
 import pytest
-
-from skyline.edgeless import dcsi, fusion
-from skyline.dp import shortest_path
-from skyline.edges.msee import canny
-from skyline.data.metrics import mean_abs_error
-from skyline.edgeless.patches import extract_patches
-
 from test_dcsi import keypoints, scene
+
+from skyline.data.metrics import mean_abs_error
+from skyline.dp import shortest_path
+from skyline.edgeless import dcsi, fusion
+from skyline.edgeless.patches import extract_patches
+from skyline.edges.msee import canny
 
 
 def test_boost_equations():

@@ -2,8 +2,8 @@ import cv2
 import numpy as np
 import pytest
 
-from skyline.errors import BadInputError
 from skyline.data.image import load_image, to_gray, to_rgb8
+from skyline.errors import BadInputError
 
 
 def test_load_modes(tmp_path):

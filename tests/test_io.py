@@ -2,10 +2,20 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from skyline.data.io import (
+    atomic_path,
+    iter_rasters,
+    read_manifest,
+    read_paths,
+    read_rasters,
+    read_table,
+    read_table_meta,
+    write_manifest,
+    write_paths,
+    write_rasters,
+    write_table,
+)
 from skyline.errors import SchemaError
-from skyline.data.io import (read_manifest, read_paths, read_rasters, read_table, read_table_meta,
-                        write_manifest, write_paths, write_rasters, write_table, atomic_path,
-                        iter_rasters)
 
 
 @pytest.mark.parametrize("dtype", ["bool", "uint8", "uint16", "int32", "float32", "float64"])
@@ -200,8 +210,8 @@ def test_writers_take_the_object_then_the_path(tmp_path):
     """``write_*(obj, path)`` / ``save_*(obj, path)`` everywhere; the old order of
     ``write_rasters`` / ``save_classifiers`` / ``save_network`` is refused, not written
     to a file named after the data."""
-    from skyline.segment.training import save_network
     from skyline.confidence.verify import save_classifiers
+    from skyline.segment.training import save_network
 
     with pytest.raises(TypeError, match="rasters come first"):
         write_rasters(tmp_path / "x.parquet", {"a": np.zeros((2, 2))})

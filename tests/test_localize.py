@@ -6,14 +6,23 @@ import json
 import numpy as np
 import pytest
 
-from skyline.geoloc import search as geoloc, localize as geolocate
-from skyline.experiments.geoloc import experiment_record, experiment_setup, gaussian_band_score, localize_photo, localize_real_photos, oracle_score, real_photo_record, real_timings
+from skyline.errors import BadInputError
+from skyline.experiments.geoloc import (
+    experiment_record,
+    experiment_setup,
+    gaussian_band_score,
+    localize_photo,
+    localize_real_photos,
+    oracle_score,
+    real_photo_record,
+    real_timings,
+)
+from skyline.geoloc import localize as geolocate
+from skyline.geoloc.camera import fov_from_focal
+from skyline.geoloc.dem import DEM, latlon_to_local, load_tiles, write_geotiff
 from skyline.geoloc.fitness import trimmed_distance
 from skyline.geoloc.orient import distort_rows, orient_to_skyline, undistort_rows
 from skyline.geoloc.panorama import camera_height, camera_panorama
-from skyline.geoloc.camera import fov_from_focal
-from skyline.geoloc.dem import DEM, latlon_to_local, load_tiles, write_geotiff
-from skyline.errors import BadInputError
 from skyline.geoloc.projection import skyline_rows
 
 LAT, LON = 46.5, 8.5

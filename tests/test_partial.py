@@ -2,11 +2,10 @@
 
 import numpy as np
 import pytest
+from constructed import H, W, band_map, noise_map  # noqa: E402
 
 from skyline.confidence import partial
 from skyline.edgeless.dcsi import mdcsi
-
-from constructed import H, W, band_map, noise_map  # noqa: E402
 
 
 def test_column_profile_and_1x3_smoothing_by_hand():

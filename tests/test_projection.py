@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from skyline.geoloc import camera, projection, panorama as render
+from skyline.geoloc import camera, projection
+from skyline.geoloc import panorama as render
 from skyline.geoloc.fitness import skyline_fitness
 
 
@@ -88,7 +89,6 @@ def test_pixel_rows_follow_the_sky_mask_convention():
 
 
 def test_projector_fitness_equals_reference(rng):
-    from skyline.geoloc import search as geoloc
 
     pano = _synthetic_panorama()
     score = rng.random((70, 110))

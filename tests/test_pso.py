@@ -3,8 +3,10 @@
 import numpy as np
 import pytest
 
-from skyline.geoloc import search as geoloc, projection, pso, panorama as render
 from skyline.experiments.geoloc import experiment_record, gaussian_band_score
+from skyline.geoloc import panorama as render
+from skyline.geoloc import projection, pso
+from skyline.geoloc import search as geoloc
 from skyline.geoloc.camera import ANGLES, angle_errors
 from skyline.geoloc.fitness import dcsi_skyline, orientation_fitness, skyline_fitness
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from skyline.geoloc import panorama as render
-from skyline.geoloc.panorama import camera_panorama, native_patch
 from skyline.geoloc.camera import curvature_drop
+from skyline.geoloc.panorama import camera_panorama, native_patch
 
 
 def _cone_grid(spacing=100.0, half=12_500.0, apex=(0.0, 10_000.0), height=1500.0,
@@ -157,7 +157,6 @@ def test_horizon_elevation_interpolates_and_wraps():
 
 
 def test_native_patch_approximates_the_tangent_frame(repo_root):
-    from skyline.geoloc import search as geoloc
     from skyline.geoloc.dem import bilinear, local_dem, read_hgt
 
     dem = read_hgt(_srtm_tile(repo_root))

@@ -8,8 +8,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from skyline.experiments import thesis
 from skyline.data.io import read_table, read_table_meta
+from skyline.experiments import thesis
 from skyline.experiments.report import Table, accuracy, edges
 from skyline.experiments.report import partial as report_partial
 

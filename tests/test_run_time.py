@@ -10,8 +10,14 @@ import pandas as pd
 import pytest
 
 from skyline.errors import BadInputError
-from skyline.experiments.run_time import (SUMMARY_ROWS, assign_runs, critical_path, idle_core_seconds, job_graph,
-                              run_time_table)
+from skyline.experiments.run_time import (
+    SUMMARY_ROWS,
+    assign_runs,
+    critical_path,
+    idle_core_seconds,
+    job_graph,
+    run_time_table,
+)
 from skyline.experiments.workflow import read_benchmarks, read_job_records, read_snakemake_runs
 
 T0 = 1_800_000_000.0

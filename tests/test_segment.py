@@ -4,9 +4,18 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from skyline.segment import (column_horizon, fill_holes, labels_from_sky, postprocess_1,
-                             postprocess_2, remove_small_objects, resize_sky, rows_from_sky,
-                             sky_from_labels, sky_from_rows)
+from skyline.segment import (
+    column_horizon,
+    fill_holes,
+    labels_from_sky,
+    postprocess_1,
+    postprocess_2,
+    remove_small_objects,
+    resize_sky,
+    rows_from_sky,
+    sky_from_labels,
+    sky_from_rows,
+)
 from skyline.segment.evaluate import score_segmentation, summarize
 
 

@@ -9,8 +9,15 @@ from skyline.data.metrics import mean_abs_error, pixel_accuracy
 from skyline.segment import ale, sky_from_rows
 from skyline.segment.fcn import FCN8s, bilinear_kernel
 from skyline.segment.segnet import SegNet
-from skyline.segment.training import (TrainParams, build_network, load_network, predict_sky,
-                                      prepare_batch, save_network, train_network)
+from skyline.segment.training import (
+    TrainParams,
+    build_network,
+    load_network,
+    predict_sky,
+    prepare_batch,
+    save_network,
+    train_network,
+)
 
 
 @pytest.fixture(autouse=True)
@@ -26,7 +33,7 @@ def _scenes(n, h=48, w=64, seed=0):
     """Blue-ish smooth sky over a brown textured ridge with a known skyline."""
     rng = np.random.default_rng(seed)
     images, skies, rows_all = [], [], []
-    for k in range(n):
+    for _ in range(n):
         cols = np.arange(w)
         rows = h * (0.45 + 0.15 * np.sin(cols / w * 2 * np.pi * rng.uniform(0.5, 1.5) + rng.uniform(0, 6)))
         rows = np.round(rows).astype(np.float32)

@@ -4,15 +4,20 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
+from test_dcsi import scene
 
-from skyline.experiments import selection
 from skyline.data.image import to_gray
 from skyline.data.metrics import mean_abs_error
-from skyline.detection import PROBE_POINTS, default_model, probe_image, shipped_parameters, thesis_cost
+from skyline.detection import (
+    PROBE_POINTS,
+    default_model,
+    probe_image,
+    shipped_parameters,
+    thesis_cost,
+)
 from skyline.dp import shortest_path
 from skyline.edgeless import dcsi
-
-from test_dcsi import scene
+from skyline.experiments import selection
 
 torch.set_num_threads(1)
 

@@ -5,8 +5,14 @@ import pytest
 
 from skyline.geoloc.camera import Camera, curvature_drop
 from skyline.synth import generate_dataset, merge_preset
-from skyline.synth.raycast import (HeightField, cast, horizon_tangents, raycast_open3d,
-                                   skyline_rows, subpixel_skyline)
+from skyline.synth.raycast import (
+    HeightField,
+    cast,
+    horizon_tangents,
+    raycast_open3d,
+    skyline_rows,
+    subpixel_skyline,
+)
 from skyline.synth.terrain import make_terrain
 
 
@@ -103,7 +109,7 @@ def tiny_sets(tmp_path_factory):
 
 def test_mask_and_skyline_agree_everywhere(tiny_sets):
     import cv2
-    for name, (df, _) in tiny_sets.items():
+    for df, _ in tiny_sets.values():
         for rec in df.itertuples():
             mask = cv2.imread(rec.sky_mask_path, cv2.IMREAD_UNCHANGED)
             img = cv2.imread(rec.path, cv2.IMREAD_UNCHANGED)
@@ -149,7 +155,8 @@ def test_same_seed_gives_identical_images(tiny_sets, tmp_path):
 
 def test_geoloc_scenes_from_the_srtm_tile(tmp_path):
     from pathlib import Path
-    from skyline.geoloc.dem import latlon_to_local, local_dem, read_hgt
+
+    from skyline.geoloc.dem import read_hgt
     dem_path = Path(__file__).resolve().parents[1] / "data" / "dem" / "N36E137.hgt"
     preset = merge_preset({"name": "geoloc", "kind": "geoloc",
                            "terrain": {"source": "dem", "path": str(dem_path),
@@ -169,6 +176,7 @@ def test_geoloc_scenes_from_the_srtm_tile(tmp_path):
 
 def test_realism_statistics_on_a_known_image():
     import pandas as pd
+
     from skyline.experiments.realism import compare, image_statistics
     h, w = 64, 160
     img = np.zeros((h, w, 3), np.uint8)

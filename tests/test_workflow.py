@@ -5,9 +5,9 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+import workflow_runs as wr
 import yaml
 
-import workflow_runs as wr
 from skyline.data.io import TIMING_COLUMNS, read_manifest
 
 pytestmark = pytest.mark.workflow

@@ -20,7 +20,6 @@ import time
 from pathlib import Path
 
 import yaml
-
 from constructed import write_ridge_collection
 
 REPO = Path(__file__).resolve().parent.parent

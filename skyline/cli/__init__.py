@@ -16,10 +16,10 @@ def _datasets(args):
 
     from skyline.config import load_config
     from skyline.data import build_manifest
-    from skyline.data.summary import summarize
-    from skyline.errors import SkylineError
     from skyline.data.io import read_manifest
+    from skyline.data.summary import summarize
     from skyline.data.tables import table_markdown
+    from skyline.errors import SkylineError
 
     try:
         config = load_config(args.config[0], overlays=args.config[1:])

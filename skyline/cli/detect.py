@@ -259,15 +259,14 @@ def run(args):
     """
     import signal
     import threading
-    import time
 
     from tqdm import tqdm
 
     from skyline.cli.startup import imports_done
-    from skyline.edgeless.dcsi import load_model
-    from skyline.detection import DEFAULT_MAX_WORK_PIXELS, DetectParams, detect
-    from skyline.errors import SkylineError
     from skyline.data.image import MAX_PIXELS, check_image, load_image
+    from skyline.detection import DEFAULT_MAX_WORK_PIXELS, DetectParams, detect
+    from skyline.edgeless.dcsi import load_model
+    from skyline.errors import SkylineError
 
     problems = check_outputs(args.out, args.overlay)
     if problems:

@@ -204,10 +204,10 @@ def run(args):
     from tqdm import tqdm
 
     from skyline.cli.startup import imports_done
-    from skyline.geoloc.dem import load_tiles
-    from skyline.errors import SkylineError
-    from skyline.geoloc.localize import CAP_PX, localize
     from skyline.data.image import load_image
+    from skyline.errors import SkylineError
+    from skyline.geoloc.dem import load_tiles
+    from skyline.geoloc.localize import CAP_PX, localize
 
     if args.out is not None and args.out.suffix.lower() not in OUT_SUFFIXES:
         print(f"skyline localize: --out must end in {', '.join(OUT_SUFFIXES)}: {args.out}",

@@ -248,8 +248,8 @@ def verified_path(score, cost, verifier, *, delta=1, link_weight=0.0, m=75, c=0.
     """
     from dataclasses import replace
 
-    from skyline.edgeless.dcsi import mdcsi
     from skyline.dp import shortest_path
+    from skyline.edgeless.dcsi import mdcsi
 
     score = np.asarray(score, dtype=np.float64)
     cost = np.asarray(cost, dtype=np.float64)

@@ -43,7 +43,6 @@ from pathlib import Path
 
 import numpy as np
 
-
 __all__ = [
     "GOOD",
     "FAULTY",

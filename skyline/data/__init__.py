@@ -14,7 +14,13 @@
 - ``geopose3k``: GeoPose3K folders with ``info.txt`` camera data (:mod:`.geopose3k`).
 """
 
-from skyline.data.build import BadItem, build_manifest, count_images, dataset_problems, finish_manifest
+from skyline.data.build import (
+    BadItem,
+    build_manifest,
+    count_images,
+    dataset_problems,
+    finish_manifest,
+)
 from skyline.data.split import assign_split
 
 __all__ = ["build_manifest", "finish_manifest", "count_images", "dataset_problems", "assign_split", "BadItem"]

@@ -5,8 +5,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from skyline.errors import BadInputError, ConfigError
 from skyline.data.split import assign_split
+from skyline.errors import BadInputError, ConfigError
 
 
 @dataclass(frozen=True)
@@ -134,6 +134,29 @@ def build_manifest(dataset, out_dir, seed=0, on_bad_input="error"):
         An unknown kind, or ``synthetic``.
     BadInputError
         Naming the file, or the data set when no image is left.
+
+    Examples
+    --------
+    A CH1-style folder of one photo, its sky mask (0 = sky) and its camera file:
+
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import cv2
+    >>> import numpy as np
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> folder = Path(tmp.name)
+    >>> photo = np.full((40, 64, 3), 200, np.uint8)
+    >>> photo[25:] = 60
+    >>> mask = np.where(np.arange(40)[:, None] >= 25, 255, 0).astype(np.uint8).repeat(64, 1)
+    >>> cv2.imwrite(str(folder / "IMG_1.png"), photo), cv2.imwrite(str(folder / "IMG_1-mask.png"), mask)
+    (True, True)
+    >>> _ = (folder / "IMG_1.png.txt").write_text("700\\n46.5\\n8.5\\n")
+    >>> manifest, skipped = build_manifest({"name": "mine", "kind": "ch1", "path": str(folder)}, folder)
+    >>> manifest[["image_id", "split", "width", "height", "has_horizon", "lat"]].to_dict("records")
+    [{'image_id': 'IMG_1', 'split': 'test', 'width': 64, 'height': 40, 'has_horizon': True, 'lat': 46.5}]
+    >>> float(manifest.loc[0, "gt_rows"][0]), skipped
+    (25.0, [])
+    >>> tmp.cleanup()
     """
     if dataset["kind"] == "synthetic":
         raise ConfigError(f"config key 'datasets.{dataset['name']}.kind': synthetic sets are rendered "

@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from skyline.errors import BadInputError
 from skyline.data.image import load_image
+from skyline.errors import BadInputError
 
 MASK_SUFFIX = "-mask.png"
 META_SUFFIX = ".txt"

@@ -16,9 +16,8 @@ from __future__ import annotations
 
 from pathlib import Path, PurePosixPath
 
-
-from skyline.errors import BadInputError
 from skyline.data.sky_mask import PHOTO_NAMES
+from skyline.errors import BadInputError
 
 __all__ = ["PHOTO_SUFFIXES", "find_photos", "truth_file", "BAD_COLUMNS"]
 

@@ -14,10 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
-from skyline.errors import BadInputError
 from skyline.data.image import load_image
+
 # the same layout as a sky-mask set (one folder per photo): the same listing
 from skyline.data.sky_mask import find_photo, list_items, mask_rows, read_mask
+from skyline.errors import BadInputError
 
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 

@@ -7,7 +7,6 @@ import numpy as np
 
 from skyline.errors import BadInputError
 
-
 #: Smallest image :func:`check_image` accepts, ``(height, width)``: the thesis's 16x16
 #: patches (3.4.1) need room on both sides of the skyline, and a strip of a few rows has
 #: no skyline to find (a 1388x1 or 3x3 "photo" must not get a ``horizon`` verdict).

@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from skyline.errors import BadInputError
 from skyline.data.image import load_image
 from skyline.data.thesis_gt import IMAGE_SUFFIXES
+from skyline.errors import BadInputError
 
 
 def list_items(dataset):

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from skyline.errors import BadInputError
 from skyline.data.image import load_image
+from skyline.errors import BadInputError
 
 PHOTO_NAMES = ("original.png", "original.jpg", "photo.jpg", "photo.png", "image.png", "image.jpg")
 

@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from skyline.errors import BadInputError
 from skyline.data.image import load_image
+from skyline.errors import BadInputError
 
 IMAGE_SUFFIXES = {".png", ".bmp", ".jpg", ".jpeg", ".tif", ".tiff"}
 

@@ -220,7 +220,7 @@ def train(patches, labels, *, epochs=60, batch_size=64, lr=0.01, weight_decay=0.
         opt = torch.optim.Adam(model.parameters(), lr=lr, weight_decay=weight_decay)
         losses = []
         n = len(x)
-        for epoch in range(int(epochs)):
+        for _epoch in range(int(epochs)):
             model.train()
             perm = torch.randperm(n, generator=gen)
             total = 0.0

@@ -44,7 +44,14 @@ import cv2
 import numpy as np
 
 from skyline.data.image import to_gray
-from skyline.edgeless.patches import FLAT_EPS, NORMALIZATIONS, PATCH_SIZE, extract_patches, pad, patches_at_row
+from skyline.edgeless.patches import (
+    FLAT_EPS,
+    NORMALIZATIONS,
+    PATCH_SIZE,
+    extract_patches,
+    pad,
+    patches_at_row,
+)
 
 __all__ = [
     "SVMModel",

@@ -26,9 +26,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from skyline.edges.msee import gradient_magnitude
 from skyline.data.image import to_gray
 from skyline.edges.lie import lie_cost
+from skyline.edges.msee import gradient_magnitude
 
 __all__ = ["normalize01", "gradient_cost", "normalize_scores", "classified_edge_cost",
            "score_cost", "score_gradient_cost", "COST_METHODS"]

@@ -273,8 +273,8 @@ def path_statistics(photos, method, good_error_px=5.0):
         (``good`` when the error is at most ``good_error_px``, else ``faulty``;
         ``no_horizon`` for a crop).
     """
-    from skyline.detection import detect
     from skyline.confidence.verify import FAULTY, GOOD, NO_HORIZON
+    from skyline.detection import detect
 
     recs = []
     for p in photos:

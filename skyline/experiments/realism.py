@@ -28,8 +28,8 @@ import cv2
 import numpy as np
 import pandas as pd
 
-from skyline.edges.msee import canny, gradient_magnitude, msee
 from skyline.data.image import to_gray, to_rgb8
+from skyline.edges.msee import canny, gradient_magnitude, msee
 
 __all__ = ["STATS", "image_statistics", "compare"]
 

@@ -24,11 +24,17 @@ import time
 import numpy as np
 import pandas as pd
 
-from skyline.segment.dcsi_dp import segment_dcsi
-from skyline.segment.evaluate import score_segmentation
 from skyline.data.masks import rows_from_sky
-from skyline.segment.evaluate import summarize
-from skyline.segment.training import ARCHITECTURES, TrainParams, build_network, prepare_batch, predict_sky, train_network
+from skyline.segment.dcsi_dp import segment_dcsi
+from skyline.segment.evaluate import score_segmentation, summarize
+from skyline.segment.training import (
+    ARCHITECTURES,
+    TrainParams,
+    build_network,
+    predict_sky,
+    prepare_batch,
+    train_network,
+)
 
 __all__ = ["train_segmenter", "crossval", "crossval_table", "SCORE_COLUMNS"]
 
@@ -40,10 +46,10 @@ _TRAIN_KEYS = ("epochs", "batch_size", "learning_rate", "weight_decay", "val_fra
 
 
 def _train_dcsi(images, gt_rows, settings, seed):
-    from skyline.edgeless.dcsi import train_svm
-    from skyline.edges.msee import canny
     from skyline.data.image import to_gray
+    from skyline.edgeless.dcsi import train_svm
     from skyline.edgeless.patches import extract_patches
+    from skyline.edges.msee import canny
     from skyline.edges.sampling import sample_keypoints
 
     xs, ys = [], []

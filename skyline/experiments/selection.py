@@ -17,11 +17,11 @@ import time
 import numpy as np
 import pandas as pd
 
+from skyline.data.image import to_gray
+from skyline.data.metrics import mean_abs_error
 from skyline.detection import PROBE_POINTS, DetectParams, detect, parse_method, probe_image
 from skyline.dp import shortest_path
 from skyline.edgeless import dcsi, fusion
-from skyline.data.image import to_gray
-from skyline.data.metrics import mean_abs_error
 
 __all__ = ["candidate_errors", "selection_table", "model_entry", "shipped_card", "card_params",
            "verifier_paths"]

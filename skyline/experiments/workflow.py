@@ -48,7 +48,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from skyline.errors import BadInputError
+from skyline.errors import BadInputError  # noqa: E402
 
 
 @contextlib.contextmanager

@@ -131,7 +131,7 @@ class Camera:
         """:func:`rotation_matrix` of this camera (camera -> world)."""
         return rotation_matrix(self.yaw_deg, self.pitch_deg, self.roll_deg)
 
-    def with_pose(self, **changes) -> "Camera":
+    def with_pose(self, **changes) -> Camera:
         """A copy of the camera with some fields changed (``cam.with_pose(yaw_deg=10)``).
 
         Parameters

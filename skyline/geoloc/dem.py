@@ -270,6 +270,25 @@ def read_dem(path) -> DEM:
     BadInputError
         Naming the file: missing, unreadable, several bands, rotated without a CRS, or
         projected without a CRS.
+
+    Examples
+    --------
+    A GeoTIFF written by :func:`write_geotiff` reads back with its grid and voids:
+
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> heights = np.arange(12, dtype=np.float32).reshape(3, 4)
+    >>> heights[0, 0] = np.nan
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> path = Path(folder.name) / "N46E008.tif"
+    >>> write_geotiff(DEM(heights, 8.0, 47.0, 0.25, -0.25), path)
+    >>> dem = read_dem(path)
+    >>> dem.shape, dem.crs, (dem.x0, dem.y0, dem.dx, dem.dy), dem.has_voids
+    ((3, 4), 'EPSG:4326', (8.0, 47.0, 0.25, -0.25), True)
+    >>> float(dem.elevation_at(8.75, 46.5))
+    11.0
+    >>> folder.cleanup()
     """
     import rasterio
     from rasterio.vrt import WarpedVRT

@@ -44,7 +44,12 @@ import numpy as np
 
 from skyline.geoloc.camera import EYE_HEIGHT_M, REFRACTION, fov_from_focal
 from skyline.geoloc.fitness import CAP_PX, TRIM
-from skyline.geoloc.orient import PhotoLocalization, azimuth_samples, boundary_rows, orient_to_skyline
+from skyline.geoloc.orient import (
+    PhotoLocalization,
+    azimuth_samples,
+    boundary_rows,
+    orient_to_skyline,
+)
 from skyline.geoloc.panorama import camera_height, camera_panorama
 
 __all__ = ["localize", "PhotoLocalization", "RADIUS_M", "MIN_DISTANCE_M"]
@@ -101,9 +106,33 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
     Returns
     -------
     PhotoLocalization
+
+    Examples
+    --------
+    A terrain of five peaks around a camera at 46.5 N, 8.5 E, and the skyline the camera
+    sees at yaw 60, pitch 2 and roll 1 degrees (rendered from the same DEM, as a detector
+    would give it through ``rows``): the search over the full circle finds the orientation.
+
+    >>> import numpy as np
+    >>> from skyline.geoloc.dem import DEM, latlon_to_local
+    >>> from skyline.geoloc.panorama import camera_height, camera_panorama
+    >>> from skyline.geoloc.projection import skyline_rows
+    >>> lat, lon = np.meshgrid(47 - np.arange(301) / 300, 8 + np.arange(301) / 300, indexing="ij")
+    >>> east, north = latlon_to_local(lat, lon, 46.5, 8.5)
+    >>> peaks = [(9e3, 12e3, 1500), (-14e3, 3e3, 1200), (4e3, -15e3, 1800), (-6e3, -9e3, 900),
+    ...          (15e3, -2e3, 1100)]
+    >>> z = 500 + sum(h * np.exp(-((east - x) ** 2 + (north - y) ** 2) / (2 * 2500.0**2))
+    ...               for x, y, h in peaks)
+    >>> dem = DEM(z.astype(np.float32), 8.0, 47.0, 1 / 300, -1 / 300)
+    >>> pano = camera_panorama(dem, 46.5, 8.5, camera_height(dem, 46.5, 8.5), radius_m=30_000)
+    >>> rows = skyline_rows(pano, (60.0, 2.0, 1.0), 480, 640, 50.0)
+    >>> photo = np.zeros((480, 640), np.uint8)
+    >>> res = localize(photo, 46.5, 8.5, fov_deg=50.0, dem=dem, rows=rows, radius_m=30_000)
+    >>> [round(float(a), 1) for a in res.orientation], bool(res.distance_px < 0.1)
+    ([60.0, 2.0, 1.0], True)
     """
-    from skyline.geoloc.dem import load_tiles
     from skyline.data.image import load_image
+    from skyline.geoloc.dem import load_tiles
 
     t0 = time.perf_counter()
     if isinstance(image, (str, Path)):

@@ -33,8 +33,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from skyline.geoloc.orient import coarse_orientations
 from skyline.geoloc.fitness import CAP_PX, dcsi_skyline, orientation_fitness
+from skyline.geoloc.orient import coarse_orientations
 from skyline.geoloc.projection import skyline_rows
 from skyline.geoloc.pso import PSOResult, pso_maximize, window_bounds
 

@@ -23,8 +23,8 @@ accuracy (eq. 6.3) and mean and standard deviation of the per-image pixel distan
 import numpy as np
 import pandas as pd
 
-from skyline.data.metrics import mean_abs_error, pixel_accuracy
 from skyline.data.masks import as_mask, rows_from_sky
+from skyline.data.metrics import mean_abs_error, pixel_accuracy
 from skyline.segment.postprocess import POSTPROCESSING, postprocess
 
 __all__ = ["score_segmentation", "summarize", "SCORE_COLUMNS"]

@@ -25,8 +25,8 @@ Class 1 is sky, class 0 non-sky.
 
 import numpy as np
 import torch
-from torch import nn
 import torch.nn.functional as F
+from torch import nn
 
 __all__ = ["FCN", "FCN8s", "bilinear_kernel"]
 

@@ -15,8 +15,8 @@ to each image's size (see :func:`skyline.segment.training.predict_sky`). Class 1
 """
 
 import torch
-from torch import nn
 import torch.nn.functional as F
+from torch import nn
 
 __all__ = ["SegNet"]
 

@@ -19,8 +19,8 @@ import torch
 import torch.nn.functional as F
 
 from skyline.data.image import to_rgb8
-from skyline.segment.fcn import FCN
 from skyline.data.masks import resize_sky
+from skyline.segment.fcn import FCN
 from skyline.segment.segnet import SegNet
 
 __all__ = ["TrainParams", "ARCHITECTURES", "build_network", "prepare_batch", "train_network",

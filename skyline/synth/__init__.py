@@ -7,8 +7,20 @@ materials and lighting (:mod:`.scene`) and passed through a camera model
 manifest rows; :func:`synthetic_manifest` makes them the manifest of a configured data set.
 """
 
-from skyline.synth.dataset import DEFAULTS, generate_dataset, merge_preset, render_one, synthetic_manifest
-from skyline.synth.raycast import HeightField, cast, horizon_tangents, skyline_rows, subpixel_skyline
+from skyline.synth.dataset import (
+           DEFAULTS,
+           generate_dataset,
+           merge_preset,
+           render_one,
+           synthetic_manifest,
+)
+from skyline.synth.raycast import (
+           HeightField,
+           cast,
+           horizon_tangents,
+           skyline_rows,
+           subpixel_skyline,
+)
 
 __all__ = ["generate_dataset", "synthetic_manifest", "merge_preset", "render_one", "DEFAULTS", "HeightField", "cast",
            "horizon_tangents", "skyline_rows", "subpixel_skyline"]

@@ -7,8 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from skyline.experiments import thesis
 from skyline.data.metrics import share_below
+from skyline.experiments import thesis
 from skyline.experiments.report import Table
 
 __all__ = ["error_table", "figure_4_12", "ERROR_TABLE_TITLES", "FIGURE_4_12_BINS"]

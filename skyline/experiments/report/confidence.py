@@ -7,11 +7,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from skyline.edgeless import dcsi
-
-from skyline.experiments import thesis
-
 from skyline.confidence import verify
+from skyline.edgeless import dcsi
+from skyline.experiments import thesis
 from skyline.experiments.report import Table
 
 __all__ = ["verification_rates", "rejection_rates", "table_4_7", "verdicts", "figure_verification", "table_5_1", "evenly", "figure_5_1", "figure_5_2"]

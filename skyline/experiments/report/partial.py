@@ -7,10 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from skyline.edgeless import dcsi
-
 from skyline.confidence import partial
-
+from skyline.edgeless import dcsi
 from skyline.experiments import thesis
 from skyline.experiments.report import Table
 
