@@ -42,7 +42,7 @@ with script_logging(snakemake) as log:
     if sorted(patch_models) != sorted(nets):
         raise ValueError(f"fold patch CNNs {sorted(patch_models)} do not match the folds {sorted(nets)}")
     detect_params = DetectParams.from_context(dict(p.detect, work_width=params.work_width))
-    records, _ = crossval.crossval(photos, folds, params, method=p.method, params=detect_params,
+    records, _ = crossval.context_crossval(photos, folds, params, method=p.method, params=detect_params,
                                    baseline=baseline, progress=log.info, nets=nets, patch_models=patch_models)
     # the band weight by nested grouped CV: each fold's choice made on the other folds
     weights = crossval.weight_table(crossval.weight_crossval(photos, folds, nets, p.weight_grid, method=p.method,

@@ -20,7 +20,7 @@ with script_logging(snakemake) as log:
     folds = group_folds([ph.group for ph in photos], p.n_folds, seed=p.seed)
     log.info("%d photos in %d place groups, %d folds; methods %s", len(photos),
              len({ph.group for ph in photos}), len(set(folds)), ", ".join(p.methods))
-    scores, seconds = crossval.crossval(photos, folds, list(p.methods), dict(p.settings),
+    scores, seconds = crossval.segmentation_crossval(photos, folds, list(p.methods), dict(p.settings),
                                         dict(p.postprocessing), seed=p.seed, progress=log.info)
     log.info("seconds per fold and method:\n%s", seconds.to_string(index=False))
     write_table(scores, snakemake.output.scores, title="Chapter 6 on real photos: per-photo scores",

@@ -124,7 +124,7 @@ def test_fold_network_trains_on_the_other_folds_and_crossval_reuses_given_nets(m
         raise AssertionError("a given fold network was trained again")
 
     monkeypatch.setattr(context, "train_context_net", no_training)
-    recs, nets = crossval.crossval(photos, folds, params, method="ctx+bnd+canny", nets={0: net, 1: net})
+    recs, nets = crossval.context_crossval(photos, folds, params, method="ctx+bnd+canny", nets={0: net, 1: net})
     assert nets[0] is net and nets[1] is net
     assert sorted(recs["image_id"]) == ["p0", "p1", "p2", "p3"]
     assert recs.set_index("image_id")["fold"].to_dict() == {"p0": 0, "p1": 0, "p2": 1, "p3": 1}
@@ -185,7 +185,7 @@ def test_weight_crossval_equals_the_crossval_full_width_path(monkeypatch):
     by = w.groupby("weight")["error_full"].mean()
     assert by[0.0] < 1.5 and by[4.0] > 10    # the edges alone, the network's split alone
     for wt in (0.0, 4.0):   # each weight's path is the crossval's full-width path at that weight
-        recs, _ = crossval.crossval(photos, folds, params, method="ctx+cnn-dcsi+msee",
+        recs, _ = crossval.context_crossval(photos, folds, params, method="ctx+cnn-dcsi+msee",
                                     params=DetectParams(ctx_work_width=64, ctx_weight=wt), nets=nets)
         assert np.allclose(recs.sort_values("image_id")["error_full"],
                            w[w["weight"] == wt].sort_values("image_id")["error_full"])

@@ -30,7 +30,7 @@ def _photo(seed, group):
 def test_grouped_crossval_scores_every_photo_once_per_method():
     photos = [_photo(s, g) for s, g in ((0, 0), (1, 0), (2, 1), (3, 1))]
     folds = np.array([0, 0, 1, 1])
-    scores, seconds = cv.crossval(photos, folds, ["dcsi", "ale"], SETTINGS, PP, seed=0)
+    scores, seconds = cv.segmentation_crossval(photos, folds, ["dcsi", "ale"], SETTINGS, PP, seed=0)
     assert list(scores.columns) == list(cv.SCORE_COLUMNS)
     # 4 photos x 2 methods x 3 post-processings, each photo scored in its own fold
     assert len(scores) == 24
@@ -42,7 +42,7 @@ def test_grouped_crossval_scores_every_photo_once_per_method():
     assert (raw.loc[raw["method"] == "ale", "accuracy"] > 0.95).all()
     assert set(seconds["method"]) == {"dcsi", "ale"} and len(seconds) == 4
     # same seed, same scores (timings kept apart)
-    again, _ = cv.crossval(photos, folds, ["dcsi", "ale"], SETTINGS, PP, seed=0)
+    again, _ = cv.segmentation_crossval(photos, folds, ["dcsi", "ale"], SETTINGS, PP, seed=0)
     assert again.equals(scores)
     table = cv.crossval_table(scores)
     assert len(table) == 6 and {"accuracy_thesis", "pd_mean_thesis"} <= set(table.columns)
@@ -54,7 +54,7 @@ def test_grouped_crossval_scores_every_photo_once_per_method():
 def test_crossval_rejects_mismatched_folds_and_unknown_methods():
     photos = [_photo(0, 0), _photo(1, 1)]
     with pytest.raises(ValueError, match="folds for"):
-        cv.crossval(photos, [0], ["dcsi"], SETTINGS, PP)
+        cv.segmentation_crossval(photos, [0], ["dcsi"], SETTINGS, PP)
     with pytest.raises(ValueError, match="unknown segmentation method"):
         cv.train_segmenter("unet", [p.image for p in photos], [p.sky for p in photos],
                            [p.gt_rows for p in photos], {})

@@ -1,7 +1,7 @@
 """Honest accuracy on real photos: cross-validation grouped by camera place.
 
 The context network (:mod:`skyline.context`) is trained on real photos, so its accuracy
-on real photos may only be measured on photos of places it never saw. :func:`crossval`
+on real photos may only be measured on photos of places it never saw. :func:`context_crossval`
 splits the photos into folds of whole place groups
 (:func:`skyline.data.split.location_groups`: photos within ~2 km share a group;
 :func:`skyline.data.split.group_folds`), trains one network per fold on the other
@@ -85,7 +85,7 @@ def _evaluate(p, fold, method, detect_one):
     return _record(p, fold, method, res, full, crops)
 
 
-def crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", params=None, baseline=None,
+def context_crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", params=None, baseline=None,
              progress=None, nets=None, patch_models=None):
     """Grouped cross-validation of a context-aware detector (module docstring).
 
@@ -174,7 +174,7 @@ def _fold_patches(patch_models, fold, method):
 
 
 def fold_network(photos, folds, fold, train_params, progress=None, log=None):
-    """The sky network of one fold of :func:`crossval`: trained on the photos of every
+    """The sky network of one fold of :func:`context_crossval`: trained on the photos of every
     other fold (ours).
 
     Parameters
@@ -208,7 +208,7 @@ def fold_network(photos, folds, fold, train_params, progress=None, log=None):
 
 def fold_patch_cnn(photos, folds, fold, sampling=None, cnn_params=None, msee_params=None, seed=0, threads=None,
                    progress=None):
-    """The DCSI's patch CNN of one fold of :func:`crossval`: trained on the key points of
+    """The DCSI's patch CNN of one fold of :func:`context_crossval`: trained on the key points of
     the photos of every other fold (ours; :func:`skyline.edgeless.cnn.train_on_photos`).
 
     Parameters
@@ -352,7 +352,7 @@ def verifier_crossval(photos, folds, method, good_error_px=5.0, priors="equal", 
     Returns
     -------
     records : DataFrame
-        As :func:`crossval`'s, with ``method`` = ``"<method> (real verifier)"``.
+        As :func:`context_crossval`'s, with ``method`` = ``"<method> (real verifier)"``.
     stats : DataFrame
         The :func:`path_statistics` used.
     """
@@ -402,7 +402,7 @@ def weight_crossval(photos, folds, nets, weights, method="ctx+cnn-dcsi+msee", pa
     ----------
     photos : list of skyline.data.real.RealPhoto
     folds : ndarray of int
-        Fold of each photo (:func:`crossval`).
+        Fold of each photo (:func:`context_crossval`).
     nets : dict of int -> SkyContextNet
         The network of each fold (trained without that fold's photos).
     weights : sequence of float
@@ -414,7 +414,7 @@ def weight_crossval(photos, folds, nets, weights, method="ctx+cnn-dcsi+msee", pa
     progress : callable, optional
         Called with a message string.
     patch_models : dict of int -> PatchCNN, optional
-        The DCSI's patch classifier of each fold (:func:`crossval`).
+        The DCSI's patch classifier of each fold (:func:`context_crossval`).
 
     Returns
     -------
@@ -544,7 +544,7 @@ def summary_table(records):
     Parameters
     ----------
     records : pandas.DataFrame
-        Rows of :func:`crossval` (``dataset``, ``method``, ``error``, ``error_full``,
+        Rows of :func:`context_crossval` (``dataset``, ``method``, ``error``, ``error_full``,
         ``verdict``, ``kind`` ...).
 
     Returns
@@ -579,7 +579,7 @@ def failure_gallery(records, images, method, n=6):
     Parameters
     ----------
     records : DataFrame
-        :func:`crossval` records.
+        :func:`context_crossval` records.
     images : dict of str -> (image, gt_rows)
         The photos by ``image_id``.
     method : str
@@ -622,7 +622,7 @@ def error_figure(records):
     Parameters
     ----------
     records : pandas.DataFrame
-        Rows of :func:`crossval` (``dataset``, ``method``, ``error``).
+        Rows of :func:`context_crossval` (``dataset``, ``method``, ``error``).
 
     Returns
     -------

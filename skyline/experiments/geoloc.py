@@ -450,7 +450,7 @@ def localize_real_photos(manifest, crossval, method, dem_dir, *, dataset="", sou
         ``path``, ``height``, ``width``, ``gt_rows``, ``lat`` / ``lon`` (degrees WGS84),
         ``focal_px`` (pixels) or ``fov_deg`` (degrees).
     crossval : pandas.DataFrame
-        Records of :func:`skyline.experiments.crossval.crossval`: ``dataset``, ``method``,
+        Records of :func:`skyline.experiments.crossval.context_crossval`: ``dataset``, ``method``,
         ``image_id``, ``group`` (camera place) and ``rows`` (the detected skyline, one row
         per column, as a detector gives it: the first ground row, ``gt_rows``'s convention).
     method : str

@@ -38,7 +38,7 @@ from skyline.segment.training import (
 
 __all__ = ["train_segmenter", "crossval", "crossval_table", "SCORE_COLUMNS"]
 
-#: Columns of the per-photo score table :func:`crossval` returns.
+#: Columns of the per-photo score table :func:`segmentation_crossval` returns.
 SCORE_COLUMNS = ("dataset", "image_id", "group", "fold", "method", "postprocessing", "accuracy",
                  "pixel_distance")
 
@@ -131,7 +131,7 @@ def train_segmenter(method, images, skies, gt_rows, settings, seed=0):
     raise ValueError(f"unknown segmentation method {method!r}")
 
 
-def crossval(photos, folds, methods, settings, postprocessing, seed=0, progress=None):
+def segmentation_crossval(photos, folds, methods, settings, postprocessing, seed=0, progress=None):
     """Grouped cross-validation of the chapter-6 segmenters on real photos (module docstring).
 
     Parameters
@@ -191,7 +191,7 @@ def crossval_table(scores):
     Parameters
     ----------
     scores : DataFrame
-        :func:`crossval`'s per-photo scores.
+        :func:`segmentation_crossval`'s per-photo scores.
 
     Returns
     -------
