@@ -1,23 +1,29 @@
-# skyline configuration. Every parameter has the thesis value as its default; the
-# comment cites the thesis section. Validated against config.schema.yaml before any
-# job runs: an unknown key, a wrong type or an out-of-range value stops the run with
-# a message naming the key.
+# skyline configuration. Each comment says what a parameter means, its unit, and where its
+# default comes from: a thesis section ("3.5.3", "eq. 4.2"), or "ours" (not in the thesis)
+# with the docs page that measured it. Where the thesis gives a value it is the default.
+# Validated against config.schema.yaml before any job runs: an unknown key, a wrong type
+# or an out-of-range value stops the run with a message naming the key. Units: px = image
+# pixels (rows or columns), deg = degrees, m = metres, nats = natural-log likelihood units,
+# share = a fraction in [0, 1].
 
-seed: 0                 # master seed: same config + seed -> identical outputs
-on_bad_input: error     # error: stop naming the file | skip: skip it and list it in the report
+seed: 0                 # master seed of every random draw: same config + seed -> identical outputs
+on_bad_input: error     # a corrupt or unreadable input: error = stop naming the file | skip = skip
+                        #   it and list it in the report (docs/own-data.md, "Bad input")
 
-# Photo collections (ours; rules/collection.smk, not part of `all`):
+# Photo collections (ours; rules/collection.smk, not part of `all`; docs/collections.md):
 #   snakemake --cores 2 detect_collection --config collection=DIR collection_shard=K
-collection: null        # folder of photos, searched recursively (any image format)
-collection_shard: 200   # mean photos per shard, one job each (content-defined: adding
-                        #   photos reruns only the shards they join)
-collection_method: default  # skyline.detect method (default: the shipped default)
-collection_examples: 12 # least confident photos on the summary's contact sheet
+collection: null        # folder of photos, searched recursively (any image format); null = none
+collection_shard: 200   # mean photos per shard (count), one job each; content-defined shards, so
+                        #   adding photos reruns only the shards they join
+collection_method: default  # skyline.detect method (default: the shipped default of skyline detect)
+collection_examples: 12 # least confident photos on the summary's contact sheet (count)
 
-# Data sets (thesis 4.1). kind: synthetic (rendered, skyline/synth), thesis-gt (photo +
-# copy with the skyline drawn in red), sky-mask (0 = sky), csv (per-column rows),
-# geopose3k (folders with info.txt). optional: true skips a set whose path is absent.
-# split: mode all_test | all_train | random (n_train or fraction, seeded) | list (train_ids).
+# Data sets (thesis 4.1; layouts in docs/own-data.md). kind: synthetic (rendered,
+# skyline/synth), thesis-gt (photo + copy with the skyline drawn in red), sky-mask (0 = sky),
+# ch1 (the native CH1 layout), csv (per-column rows), geopose3k (folders with info.txt).
+# optional: true skips a set whose path is absent. n_images: scenes rendered (count).
+# split: mode all_test | all_train | random (n_train images or a fraction, seeded) | list (train_ids).
+# The real sets read the optional development data folder ../shared/data (never committed).
 datasets:
   - name: basalt        # Basalt Hills role: 45 homogeneous images, 9 for training (4.1)
     kind: synthetic
@@ -61,6 +67,7 @@ datasets:
     split: {mode: all_test}
   - name: ch1-dev       # 98 real CH1 photos (Baatz et al. 2012; thesis 4.1): sky masks, GPS,
     kind: ch1           #   focal length. For the full CH1 download, point path at its folder
+                        #   (docs/context-detector.md, "Targets")
     path: ../shared/data/ch1-dev
     optional: true
     split: {mode: all_test}   # real-data figures come from grouped cross-validation
@@ -70,17 +77,20 @@ datasets:
 # Stage sections follow. Each belongs to one stage (rules/<stage>.smk).
 
 # section: synth
-# Synthetic scenes (skyline/synth, DESIGN "Data"): the embedded default data. Each preset
-# plays the role of one thesis data set (4.1, 5.1, 5.2, 7.2.1) at the thesis resolution
-# 519x1388 (4.1). Values [lo, hi] are drawn uniformly per scene; biomes / skies are
-# categorical weights; keys left out take skyline.synth.DEFAULTS (documented there).
+# Synthetic scenes (ours, skyline/synth): the embedded default data. Each preset plays the
+# role of one thesis data set (4.1, 5.1, 5.2, 7.2.1) at the thesis resolution 519x1388 (4.1).
+# Values [lo, hi] are drawn uniformly per scene; biomes / skies are categorical weights; keys
+# left out take skyline.synth.DEFAULTS; every key, its unit and meaning are documented in the
+# docstring of skyline/synth/dataset.py (heights and distances in m, angles in deg, treeline /
+# snowline as shares of the terrain's elevation range, skyline_at as a share of the image
+# height). The preset values are ours, chosen to look like the thesis's data sets.
 synth:
-  height: 519           # thesis 4.1: all images 519x1388
-  width: 1388
-  realism:              # realism report (rules/synth.smk, skyline.synth.realism)
-    n_images: 12        # images measured per data set
-    band_px: 12         # height of the sky / ground bands beside the skyline
-    gallery_per_dataset: 3
+  height: 519           # image height, px (thesis 4.1: all images 519x1388)
+  width: 1388           # image width, px (4.1)
+  realism:              # realism report, ours (rules/synth.smk, skyline.experiments.realism)
+    n_images: 12        # images measured per data set (count)
+    band_px: 12         # height of the sky / ground bands beside the skyline, px
+    gallery_per_dataset: 3  # images per data set in the gallery figure (count)
   presets:
     basalt:             # Basalt Hills role (4.1): one homogeneous arid hill region seen
       name: basalt      # from a ground robot; the thesis trains on 9 of its 45 images
@@ -182,59 +192,61 @@ synth:
 
 # section: edges
 edges:                  # Canny with MATLAB semantics and MSEE (thesis 3.1.1, 4.2.1)
-  sigma: 2.0            # Canny sigma of the MSEE sweep (3.1.1: "sigma = 2 ... optimal")
-  high_min: 0.05        # high threshold swept 0.05 .. 0.95 (3.1.1)
-  high_max: 0.95
-  high_step: 0.05
-  low_ratio: 0.4        # low threshold = 0.4 x high (3.1.1)
-  k: 3                  # MSEE: an edge in more than k of the maps (eq. 3.1, k = 3)
+  sigma: 2.0            # Gaussian sigma of the MSEE sweep's Canny, px (3.1.1: "sigma = 2 ... optimal")
+  high_min: 0.05        # Canny high threshold swept from high_min to high_max in steps of high_step,
+  high_max: 0.95        #   as a share of the largest gradient magnitude (3.1.1: 0.05 .. 0.95,
+  high_step: 0.05       #   19 maps)
+  low_ratio: 0.4        # low threshold as a share of the high one (3.1.1: 0.4 x high)
+  k: 3                  # MSEE: a pixel is an edge in more than k of the maps (count; eq. 3.1, k = 3)
   msee_variant: thesis  # thesis: sum > k (eq. 3.1) | consecutive: k consecutive maps (3.1.1 text)
-  baseline_sigma: 1.4142135623730951  # "plain Canny" of Table 4.1: MATLAB edge(I, 'canny')
-  baseline_percent_not_edges: 0.7     #   defaults (sigma sqrt 2, automatic thresholds)
+  baseline_sigma: 1.4142135623730951  # "plain Canny" of Table 4.1, px: MATLAB edge(I, 'canny')
+  baseline_percent_not_edges: 0.7     #   defaults (sigma sqrt 2; automatic thresholds leaving
+                                      #   this share of pixels below the high threshold)
   table_datasets: [basalt, web, web-dev10]   # Table 4.1 rows (absent sets are skipped)
   figure_dataset: basalt                     # Figures 3.1, 3.3, 3.6
 # section: sampling
 sampling:               # training key points (3.1.2, 4.1)
-  n_pos: 343            # positives per training image, uniform along the truth (4.1)
-  n_neg: 343            # negatives per image, random non-horizon MSEE edges (4.1)
-  margin: 5             # negatives lie more than this many rows from the truth (6.2.1)
+  n_pos: 343            # positives per training image (count), uniform along the truth (4.1)
+  n_neg: 343            # negatives per image (count), random non-horizon MSEE edges (4.1)
+  margin: 5             # negatives lie more than this many rows from the truth, px (6.2.1)
 # section: features
 features:               # descriptors on 16x16 windows (3.1.3), vlfeat definitions
   descriptors: [sift, lbp, hog, sift-lbp, sift-hog, lbp-hog, sift-lbp-hog]  # Table 4.2 rows
 # section: dp
-dp:                     # multi-stage graph (2.1.1, 3.3.1)
-  delta: 1              # neighbourhood of a node in the next stage (3.5.3: delta = 1)
-  link_weight: 1.0      # link cost |i - k| (eq. 2.3)
-  intra_stage: false    # links within a stage (4.4.2 variant; the thesis runs without)
+dp:                     # multi-stage graph of the edge-based method (2.1.1, 3.3.1)
+  delta: 1              # rows a path may move between neighbouring columns, px (3.5.3: delta = 1)
+  link_weight: 1.0      # cost per row moved, |i - k| (eq. 2.3)
+  intra_stage: false    # links within a column (4.4.2's variant; the thesis runs without)
 # section: lie
 lie:                    # Lie et al. [3] baseline (2.1.1)
-  delta: 1              # as in Figure 2.1 (the thesis gives no other value)
-  tog: 4                # tolerance of gap, as in Figure 2.1
+  delta: 1              # rows a path may move per column, px; as in Figure 2.1 (no other value given)
+  tog: 4                # tolerance of gap: columns a path may bridge without edges, px (Figure 2.1)
   edge_cost: 1.0        # low cost l of an edge node (eq. 2.2)
-  dummy_cost: 10.0      # "high cost" of a gap-filling dummy node
-  fallback_cost: 1000000.0  # non-edge cost when no finite path exists (eq. 2.2 has infinity)
-  canny_sigma: 1.4142135623730951   # edge map: MATLAB edge(I, 'canny') defaults
-  canny_percent_not_edges: 0.7
+  dummy_cost: 10.0      # "high cost" of a gap-filling dummy node (2.1.1 gives no value; ours)
+  fallback_cost: 1000000.0  # non-edge cost when no finite path exists (eq. 2.2 has infinity; ours)
+  canny_sigma: 1.4142135623730951   # edge map, px: MATLAB edge(I, 'canny') defaults (sigma sqrt 2,
+  canny_percent_not_edges: 0.7      #   this share of pixels below the automatic high threshold)
 # section: costs
 costs:                  # nodal costs of the edge-based method (3.3), Table 4.3
-  w1: 0.5               # G_r weight (eq. 3.8, w1 = 0.5)
-  w2: 0.5               # scores + G_r weight (eq. 3.11, w2 = 0.5)
-  gradient_sigma: 2.0   # smoothing of the gradient Gamma (eq. 3.6), as the MSEE Canny
-  tog: 4                # gap filling on the classified edges (3.2.2), as Lie et al.
+  w1: 0.5               # weight of G_r's two terms, share (eq. 3.8, w1 = 0.5)
+  w2: 0.5               # weight of the scores against G_r, share (eq. 3.11, w2 = 0.5)
+  gradient_sigma: 2.0   # Gaussian smoothing of the gradient Gamma, px (eq. 3.6; ours: as the MSEE Canny)
+  tog: 4                # gap filling on the classified edges, columns (3.2.2; as Lie et al.)
   edge_cost: 1.0        # l on E_+ (eq. 3.4)
-  dummy_cost: 10.0
+  dummy_cost: 10.0      # cost of a gap-filling dummy node (as Lie et al.; ours)
   table_datasets: [basalt, web, web-dev10]   # Table 4.3 columns (basalt: test split)
-  failure_examples: 4   # Lie et al. failures shown (Figures 4.3 / 4.5)
+  failure_examples: 4   # Lie et al. failures shown (Figures 4.3 / 4.5; count)
 # section: edge_svm
 edge_svm:               # edge classifiers (3.1.3, 4.2.2)
   train_dataset: basalt # the 9 Basalt Hills training images (4.1)
   descriptor: sift-hog  # the chosen classifier (4.2.2: SIFT-HOG)
-  C: 1.0                # linear SVM on standardized features (MATLAB svmtrain defaults)
-  max_iter: 20000
+  C: 1.0                # soft-margin constant of the linear SVM on standardized features
+                        #   (MATLAB svmtrain defaults, which the thesis used)
+  max_iter: 20000       # solver iterations (ours: enough to converge on every fold)
   cv_dataset: basalt    # 5-fold CV: 9 train / 36 test images per fold (4.2.2)
-  n_folds: 5
-  eval_tolerance: 2     # an MSEE pixel within 2 rows of the truth is a horizon edge
-  eval_max_neg: 1500    # non-horizon MSEE pixels evaluated per test image (random subset)
+  n_folds: 5            # folds of Table 4.2's cross-validation (4.2.2)
+  eval_tolerance: 2     # an MSEE pixel within this many rows of the truth is a horizon edge, px (ours)
+  eval_max_neg: 1500    # non-horizon MSEE pixels evaluated per test image (random subset; ours)
 
 # section: patches
 patches:                # 16x16 intensity patches of the edge-less classifiers (3.4.1)
@@ -246,24 +258,25 @@ svm:
 # section: cnn
 cnn:                    # C(4@5x5)-S(2x2)-C(8@3x3)-S(2x2) of 3.4.1; training is ours
   activation: sigmoid   # as in the CNN toolbox the thesis cites [27]
-  epochs: 40
-  batch_size: 64
-  lr: 0.01              # Adam
-  weight_decay: 0.0
-  max_patches: 10000    # ours, CPU budget: larger training sets are subsampled (seeded)
+  epochs: 40            # passes over the training patches (ours)
+  batch_size: 64        # patches per step (ours)
+  lr: 0.01              # Adam learning rate (ours)
+  weight_decay: 0.0     # L2 weight decay (ours)
+  max_patches: 10000    # ours, CPU budget: larger training sets are subsampled (seeded; count)
 # section: dcsi
 dcsi:
   train_dataset: basalt # "only 9 images for training" of Basalt Hills (3.4.1, 4.1)
-  score_norm:           # scores "normalized in the interval [0, 1]" (3.5.1; how is not said):
-    svm: sigmoid        # Platt-scaled decision values (measured best on real photos)
+  score_norm:           # scores "normalized in the interval [0, 1]" (3.5.1; how is not said; ours,
+                        #   docs/results.md, "Where the thesis is silent"):
+    svm: sigmoid        # Platt-scaled decision values
     cnn: minmax         # logits rescaled per image (the CNN's probabilities saturate)
-  m: 75                 # mDCSI keeps the m highest scores per column: 50-100 (3.5.2)
+  m: 75                 # mDCSI keeps the m highest scores per column (count; 3.5.2: 50-100)
   c: 0.0                # "a very low score c" for the other pixels (eq. 3.13)
-  delta: 1              # nodes i-1, i, i+1 of the next stage (3.5.3)
+  delta: 1              # nodes i-1, i, i+1 of the next stage, px (3.5.3)
   link_weight: 0.0      # 3.5.3 text: links "with zero costs"; eq. 3.15 writes |i-k| (= 1.0)
   table_datasets: [basalt, web, web-dev10, alps5]   # columns of Tables 4.4-4.6 (when present)
   figure_datasets: [web, web-dev10]                 # Figures 3.9 / 4.2
-  figure_images: 3
+  figure_images: 3      # example images per figure (count)
   table_4_4:            # row label -> method (results/paths/{dataset}/{method}.parquet)
     Lie et al. [3]: lie
     G_r: gr
@@ -282,8 +295,8 @@ fusion:                 # fusion of DCSI and edges / gradients (4.5.5)
   classifiers: [svm]    # SVM-DCSI + ... (Table 4.6); add cnn for the CNN variants
   kinds: [canny, msee, gr]
   map: dcsi             # fuse the full DCSI (Table 4.6); mdcsi: eq. 3.13 first
-  boost: 0.5            # b of eqs. 4.2 / 4.3: no value in the thesis; of 0.2 / 0.5 / 1.0, 0.5
-                        # was best or equal on web-dev10 (with link_weight 0)
+  boost: 0.5            # b of eqs. 4.2 / 4.3, the score boost on edge pixels: no value in the
+                        #   thesis; ours, chosen on web-dev10 (docs/results.md, "Where the thesis is silent")
   w2: 0.5               # eq. 3.11 weight of the score against G_r (3.3.4)
   canny: {}             # keyword arguments of skyline.edges.msee.canny (MATLAB defaults, sigma 2)
   msee: {}              # keyword arguments of skyline.edges.msee.msee (eq. 3.1 defaults)
@@ -312,74 +325,68 @@ detect:                 # the shipped model of `skyline detect` (rule export_mod
   partial: true                      # visible extent (5.2) before the DP, as skyline.detect does
 
 # section: context
-context:                # context-aware detector (ours, beyond the thesis; skyline.context):
-                        # a small sky network on the downscaled photo adds a band cost to the
-                        # DP, and gives the verdict and the extent (rules/context.smk)
+context:                # context-aware detector (ours, beyond the thesis; skyline.context,
+                        # rules/context.smk): a small sky network on the downscaled photo adds a
+                        # band cost to the DP and gives the verdict and the extent. Every default
+                        # below is ours, measured by grouped cross-validation on the real photos:
+                        # docs/context-detector.md; the variants left out: docs/experiments.md
   datasets: [ch1-dev, web-dev10, alps5]  # real photos it is trained and cross-validated on
-  radius_m: 2000        # photos within this distance share a place group, so one fold
-  n_folds: 5            # grouped cross-validation: every real-photo figure comes from it
-  method: ctx+cnn-dcsi+msee   # the base cost: the shipped thesis default (4.5.5)
-  weight: 0.05          # weight of the band cost against the base cost: chosen by nested grouped CV
-                        #   over weight_grid (results/tables/table_context_weight.parquet). With the
-                        #   DCSI on the CLAHE grey (patches.clahe_clip) every fold picks 0.05 on the
-                        #   other folds (0.2 before it, when three folds picked 0.2 and two 0.15).
-                        #   At 0.5 a confidently wrong network overrides a clear ridge
+  radius_m: 2000        # photos within this distance share a camera place, so one fold, m
+  n_folds: 5            # folds of whole places of the grouped cross-validation (count)
+  method: ctx+cnn-dcsi+msee   # ctx+ and the base cost: the thesis's CNN-DCSI + MSEE fusion (4.5.5)
+  weight: 0.05          # weight of the band cost against the base cost (per column, the band
+                        #   cost being in [0, 1]): chosen by nested grouped CV over weight_grid
+                        #   (results/tables/table_context_weight.parquet; docs/context-detector.md,
+                        #   "The band weight")
   weight_grid: [0.0, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5]  # band weights of the nested CV (rule context_crossval)
-  tau: 8.0              # nats (network pixels) above margin at which the band cost is 1
-  margin: 8.0           # nats above a column's best split that cost nothing (the DCSI and edges
-                        #   place the skyline inside). weight / tau / margin / base method chosen
-                        #   on the out-of-fold maps of the largest fold (52 CH1 photos of one place)
-  flip: true            # average the network's map with that of the mirrored photo (+12 ms;
-                        #   largest fold: mean error 8.5 -> 8.0 px)
-  threshold: 0.5        # confidence of the `horizon` verdict
-  agreement_floor: 0.85 # path / network agreement mapped to confidence 0 (1.0 -> 1)
-  no_horizon_share: 0.9 # no_horizon only when this share of columns holds no skyline:
-  confident: 0.9        #   no pixels (3 %) of confident sky (p >= 0.9) or of confident ground
-                        #   (p <= 0.1). Largest fold: crops answered no_horizon 61 -> 91 %, no
-                        #   photo lost (null: the 0.5 level, the previous rule)
-  min_run: 0.05         # the extent is cut only at side runs of at least this share of the width
+  tau: 8.0              # split cost above margin at which the band cost reaches 1, nats (summed over
+                        #   the network's pixels of a column)
+  margin: 8.0           # split cost above a column's best split that costs nothing, nats (the DCSI
+                        #   and edges place the skyline inside); tau / margin first chosen on the
+                        #   largest fold (docs/experiments.md, "The band weight over time")
+  flip: true            # average the network's map with that of the mirrored photo (+12 ms a photo)
+  threshold: 0.5        # confidence from which the verdict is `horizon`
+  agreement_floor: 0.85 # share of the photo where path and network agree that maps to confidence 0
+                        #   (full agreement: 1)
+  no_horizon_share: 0.9 # no_horizon only when this share of the columns holds no skyline: a column
+  confident: 0.9        #   holds one when 3 % of its pixels are confident sky (p >= confident) and
+                        #   3 % confident ground (p <= 1 - confident); a probability. null: the 0.5
+                        #   level (docs/context-detector.md, "The method")
+  min_run: 0.05         # the extent is cut only at side runs of skyline-less columns of at least this
+                        #   share of the width
   evidence_nats: 128   # the DCSI and MSEE are computed only within this many nats of the network's
                         #   best split (skyline.context.evidence_region; null: the whole photo)
   basin_nats: 8         # ... and within this many nats of the split cost's other local minima (the
-                        #   network's second split: with a band weight of 0.25 the path may take it).
-                        #   Real photos, grouped CV: CH1 mean 8.5 px with 128 nats alone (the hazy
-                        #   dsc02715 loses its ridge), 7.0 px with the basins, as with 256 nats or
-                        #   the whole photo; 46 % of a Web photo's pixels (256 nats: 66 %, 18 % slower)
+                        #   network's second split, which a low band weight lets the path take); null:
+                        #   no basins
   intra_stage: true     # the DP may also walk up or down inside a column (thesis 4.4.2's variant), so
-                        #   a cliff steeper than one row per column is followed, not cut across.
-                        #   Out-of-fold costs, weight 0.2: CH1 full width 5.7 -> 5.3 px, median
-                        #   1.88 -> 1.55 px, within 1.5 px 42 -> 49 % (28 photos better, 2 worse)
+                        #   a cliff steeper than one row per column is followed, not cut across
   baseline: default     # the shipped thesis method the context method must beat to become the default
-  failure_examples: 6   # photos in the gallery of the worst real failures
+  failure_examples: 6   # photos in the gallery of the worst real failures (count)
   patches:              # the DCSI's patch CNN (3.4.1) of the ctx method, trained on the key points
                         #   (config sampling: 343 + 343 a photo, negatives on the MSEE edges) of
                         #   the real photos, one per fold (rule context_fold_cnn); other settings
                         #   as config cnn. The thesis's CNN is trained on rendered scenes
-    epochs: 40          # as config cnn (20: the same within the spread, CH1 5.8 px either way)
-    max_patches: 0      # every key point (about 66 000 a fold)
-    clahe_clip: 2.0     # its patches are cut from the grey after CLAHE (8x8 tiles, clip 2; ours), in
-                        #   training and in detect: a faint far ridge gets the contrast of a near one.
-                        #   Out-of-fold, nested band weight: CH1 5.36 -> 4.41 px, < 5 px 77.6 -> 81.6 %;
-                        #   null: the plain grey
+    epochs: 40          # passes over the key points, as config cnn
+    max_patches: 0      # patches per training (count); 0 = every key point (about 66 000 a fold)
+    clahe_clip: 2.0     # its patches are cut from the grey after CLAHE (8x8 tiles; OpenCV's clip
+                        #   limit), in training and in detect: a faint far ridge gets the contrast of
+                        #   a near one; null: the plain grey
   train:                # SkyContextNet training (ours; from scratch on the CPU)
-    work_width: 384     # photos are classified at this width. 256 -> 384, grouped CV: CH1 < 5 px
-                        #   74 -> 78 %, median 2.11 -> 1.93 px; web-dev10 0.23 -> 0.29 px; crops
-                        #   no_horizon 90 -> 86 % (README, "Real photos")
-    widths: [16, 24, 32, 48, 64]
-    crop: [192, 288]    # training crops, the same share of the photo at 384 as 128x192 at 256
+    work_width: 384     # photos are classified at this width, px (aspect kept)
+    widths: [16, 24, 32, 48, 64]  # channels of the encoder's stages (count)
+    crop: [192, 288]    # training crops (height, width), px: the same share of the photo at 384 as
+                        #   128x192 at 256
     pure_share: 0.2     # share of crops without a horizon (all sky / all ground bands)
     cloud_share: 0.5    # share of crops with clouds painted into their sky (skyline.context.paint_clouds)
-    haze_share: 0.3     # share of crops with haze over the ground below the skyline (paint_haze);
-                        #   largest fold (52 CH1 photos of one place): mean 13.6 -> 9.1 px, < 5 px 62 -> 67 %
-    scale_range: [0.8, 1.25]
-    batch_size: 12
-    steps: 4000         # largest fold: 2000 -> 4000 steps, mean 9.1 -> 8.6 px, < 5 px 67 -> 73 %
-    learning_rate: 0.004
-    weight_decay: 0.0001
-    precision: float32  # bfloat16: the forward pass under CPU autocast, 1.6-1.8x faster trainings on
-                        #   AMX CPUs. Measured on folds 0 and 3 (67 photos): < 5 px 73 / 60 % against
-                        #   77 / 60 %, mean 8.8 / 8.9 px against 7.2 / 7.1 px (a few hard photos
-                        #   flip, within the run-to-run spread, but worse on both): not the default
+    haze_share: 0.3     # share of crops with haze over the ground below the skyline (paint_haze)
+    scale_range: [0.8, 1.25]  # random zoom of the training crops (scale factor)
+    batch_size: 12      # crops per step (count)
+    steps: 4000         # training steps (count)
+    learning_rate: 0.004  # Adam learning rate
+    weight_decay: 0.0001  # L2 weight decay
+    precision: float32  # float32 | bfloat16 (the forward pass under CPU autocast, 1.6-1.8x faster
+                        #   on AMX CPUs; measured worse: docs/experiments.md)
 
 # section: verify
 verify:                 # verification, no-horizon and partial horizons (thesis 4.5.7, 5)
@@ -387,22 +394,22 @@ verify:                 # verification, no-horizon and partial horizons (thesis 
   test_dataset: [ch1-dev, alps]  # ... and tested on CH1 (the real photos when present, else the
                         #   synthetic Switzerland role): Table 4.7
   method: svm-dcsi+canny  # the fusion paths verified in 4.5.7 ("cost follows from eq. 4.2")
-  good_error_px: 5.0    # good solution: eq. 4.1 error <= 5 px, faulty above (4.5.7)
+  good_error_px: 5.0    # good solution: eq. 4.1 error <= this, faulty above, px (4.5.7: 5 px)
   priors: equal         # class priors (none in the thesis): equal (MATLAB classify's default) | empirical
   covariance: full      # per-class covariances (quadratic) | pooled (one shared); not in the thesis
-  threshold: 0.5        # confidence of the `horizon` verdict (Bayes decision)
+  threshold: 0.5        # confidence (a probability) from which the verdict is `horizon` (Bayes decision)
   nohorizon_dataset: nohorizon   # 5.1: images without a horizon, all should be rejected
   nohorizon_method: svm-mdcsi    # 5.1: "DCSIs ... based on the original edge-less approach"
   nohorizon_reference: alps      # true-horizon images whose wrong rejections are counted
   partial_dataset: partial       # 5.2 (the thesis finds 35 of 40)
   partial_model: svm    # the classifier whose mDCSI gives the extent (5.2: edge-less)
-  window: 3             # 1x3 averaging of the mDCSI column means (5.2)
+  window: 3             # averaging window of the mDCSI column means, columns (5.2: 1x3)
   rel_level: 0.5        # ours (no value in 5.2): a local maximum counts from lo + 0.5 (hi - lo)
   min_contrast: 0.25    # ours: a profile with (hi - lo) / hi below it spans the full width
   snap: peak            # 5.2: end points at the local maxima | level (ours: walk out to the level)
   found_min_overlap: 0.5  # ours: found = extent IoU >= 0.5 and error <= good_error_px on it
   detect_methods: [svm-dcsi+canny, svm-mdcsi]  # 3-class verifiers (good / faulty / no_horizon) for `skyline detect`
-  figure_images: 3      # example rows of Figures 5.1 - 5.4
+  figure_images: 3      # example rows of Figures 5.1 - 5.4 (count)
 
 # section: segment
 segment:                # sky segmentation: DCSI against FCN, SegNet and ALE (thesis 6)
@@ -412,8 +419,8 @@ segment:                # sky segmentation: DCSI against FCN, SegNet and ALE (th
   crossval:                   # Tables 6.1 - 6.3 on real photos, trained on them (6.2: CH1)
     datasets: [ch1-dev]       # real sets with sky masks (absent sets are skipped)
     methods: [dcsi, ale, fcn8s, fcn32s, segnet]
-    n_folds: 5                # folds of whole camera places
-    radius_m: 2000            # photos within this distance share a place
+    n_folds: 5                # folds of whole camera places (count; ours, as context.n_folds)
+    radius_m: 2000            # photos within this distance share a place, m (ours)
   postprocessing:
     min_object_ratio: 0.5     # non-sky objects below 50% of the largest become sky (6.3.5)
     hole_connectivity: 4      # holes: sky not 4-connected to the border (MATLAB imfill)
@@ -427,12 +434,12 @@ segment:                # sky segmentation: DCSI against FCN, SegNet and ALE (th
     delta: 1                  # DP neighbourhood (3.5.3)
     link_weight: 0.0          # as the dcsi stage: 3.5.3 "zero costs" (eq. 3.15: 1.0)
   ale:                        # ALE-style after Saurer et al. (6.1.1, 6.2.2)
-    work_width: 200           # ours: images are classified at this width
+    work_width: 200           # ours: images are classified at this width, px
     n_rectangles: 200         # random context rectangles (6.2.2: 200)
-    rect_max_frac: 0.25       # ours: rectangle sizes / offsets, share of the image
-    samples_per_image: 1000   # ours: training pixels per image (half sky, half ground)
-    n_trees: 50               # ours: extremely randomized trees of the pixel classifier
-    max_depth: 16             # ours
+    rect_max_frac: 0.25       # ours: largest rectangle size / offset, share of the image
+    samples_per_image: 1000   # ours: training pixels per image (half sky, half ground; count)
+    n_trees: 50               # ours: extremely randomized trees of the pixel classifier (count)
+    max_depth: 16             # ours: depth of each tree
     delta: 10                 # ours: DP neighbourhood, working-resolution rows
     link_weight: 0.5          # ours: smoothness cost per row of jump
     grad_weight: 5.0          # ours: reward for a gradient orthogonal to the skyline
@@ -440,22 +447,22 @@ segment:                # sky segmentation: DCSI against FCN, SegNet and ALE (th
     widths: [16, 32, 48, 64, 96]  # ours: VGG16 has 64, 128, 256, 512, 512
     head: 128                 # ours: conv6/conv7 channels (VGG16: 4096)
     dropout: 0.5              # dropout after conv6 / conv7 (6.1.2: 50%)
-    work_width: 256           # ours: images resized to this width, aspect kept (any size)
+    work_width: 256           # ours: images resized to this width, px, aspect kept (any size)
     epochs: 20                # ours: CPU budget (the thesis fine-tuned in Caffe)
-    batch_size: 8
-    learning_rate: 0.002
-    weight_decay: 0.0001
-    val_fraction: 0.15
+    batch_size: 8             # ours: images per step
+    learning_rate: 0.002      # ours: Adam learning rate
+    weight_decay: 0.0001      # ours: L2 weight decay
+    val_fraction: 0.15        # ours: share of the training images held out for validation
   segnet:                     # SegNet-style encoder-decoder, from scratch (6.1.3)
     widths: [16, 32, 64, 64]  # ours: VGG16 encoder has 64, 128, 256, 512, 512
     convs: [2, 2, 3, 3]       # convolutions per module (VGG16: 2, 2, 3, 3, 3)
-    input_size: [120, 160]    # fixed (H, W) (6.2.4: 360x480, here scaled by 1/3)
+    input_size: [120, 160]    # fixed (H, W), px (6.2.4: 360x480, here scaled by 1/3)
     epochs: 20                # ours: CPU budget (the thesis fine-tuned in Caffe)
-    batch_size: 8
-    learning_rate: 0.002
-    weight_decay: 0.0001
-    val_fraction: 0.15
-  figure_examples: 6          # rows of the Figure 6.3 grid
+    batch_size: 8             # ours: images per step
+    learning_rate: 0.002      # ours: Adam learning rate
+    weight_decay: 0.0001      # ours: L2 weight decay
+    val_fraction: 0.15        # ours: share of the training images held out for validation
+  figure_examples: 6          # rows of the Figure 6.3 grid (count)
 
 # section: geoloc
 geoloc:                       # camera orientation by PSO against a DEM (thesis ch. 7)
@@ -469,91 +476,85 @@ geoloc:                       # camera orientation by PSO against a DEM (thesis 
                               #   DCSI's skyline against horizons of several reaches (haze);
                               #   oracle: eq. 7.1 on a Gaussian band around the true skyline
                               #   (the search alone, an upper bound)
-  contrast_px: 16.0           # measured on the 50 geoloc photos: 8 -> 0.86, 16 -> 0.89,
-                              #   24 -> 0.84 of images with every angle within 1 deg
-  oracle_sigma_px: 2.0        # width of the oracle band (rows)
+  contrast_px: 16.0           # rows below the skyline whose DCSI dcsi_contrast subtracts, px (ours,
+                              #   chosen on the 50 geoloc photos: docs/experiments.md)
+  oracle_sigma_px: 2.0        # width (sigma) of the oracle's Gaussian band, px
   reaches:                    # score dcsi_reaches (ours; thesis 7.2.3's failures): in haze the
                               #   photo's skyline is a nearer ridge that the full-reach horizon
                               #   hides, so the search also runs on horizons marched only this
-                              #   far and keeps the best (skyline.geoloc.search.localize_reaches)
-    max_distance_m: [20000, 10000, 5000]  # besides geoloc.max_distance_m
-    cap_px: 10.0              # fitness: minus the capped distance to the DCSI's DP skyline
+                              #   far and keeps the best (skyline.geoloc.search.pso_orientation_reaches;
+                              #   docs/results.md, "Hazy horizons and a capped fitness")
+    max_distance_m: [20000, 10000, 5000]  # reaches of the extra horizons, m, besides geoloc.max_distance_m
+    cap_px: 10.0              # fitness: minus the capped distance to the DCSI's DP skyline, px
                               #   (a column counts at most cap_px; one without terrain cap_px)
-    polish_deg: [0.5, 0.3, 0.5]  # then eq. 7.1 in this window around the winner (sub-pixel);
-                              #   null = no polish
-  radius_m: 40000             # half-width of the DEM patch around the GPS position (7.1.3)
-  max_distance_m: 40000       # farthest terrain on the skyline (as the geoloc photos' renderer,
-                              #   synth.presets.geoloc.render.max_distance_m)
-  n_azimuths: 7200            # panoramic profile samples (0.05 deg, below a pixel)
-  refraction: 0.13            # standard terrestrial refraction (0 = geometric curvature only);
-                              #   a manifest column `refraction` overrides it per image
+    polish_deg: [0.5, 0.3, 0.5]  # then eq. 7.1 in this window around the winner, yaw / pitch / roll
+                              #   half-widths, deg (sub-pixel); null = no polish
+  radius_m: 40000             # half-width of the DEM patch around the GPS position, m (7.1.3)
+  max_distance_m: 40000       # farthest terrain on the skyline, m (ours: as the geoloc photos'
+                              #   renderer, synth.presets.geoloc.render.max_distance_m)
+  n_azimuths: 7200            # panoramic profile samples over 360 deg (count; 0.05 deg, below a pixel)
+  refraction: 0.13            # refraction coefficient k of the curvature drop (1 - k) d^2 / (2 R):
+                              #   the standard terrestrial value; 0 = geometric curvature only; a
+                              #   manifest column `refraction` overrides it per image
   interpolation: bilinear     # DEM surface between grid nodes: bilinear | triangle (mesh)
   resample: true              # true: resample the DEM onto the local metric grid (skyline.geoloc.dem,
                               #   the photos' surface); false: march the DEM's own grid
-  window_deg: [15.0, 6.0, 6.0] # search window half-widths around the prior yaw, pitch, roll
-                              #   (7.1.2 gives no size; 3 sigma of the geoloc priors' noise)
+  window_deg: [15.0, 6.0, 6.0] # search window half-widths around the prior yaw, pitch, roll, deg
+                              #   (7.1.2 gives no size; ours: 3 sigma of the geoloc priors' noise)
   pso:                        # 7.1.2 gives no constants: Clerc & Kennedy's constriction values
-    n_particles: 30
-    n_iterations: 100
-    inertia: 0.7298
-    cognitive: 1.49618
-    social: 1.49618
-    max_velocity: 0.2         # fraction of the window width per iteration
-    restarts: 3               # independent swarms, best kept. Measured on 23 geoloc poses at
-                              #   519x1388 (search alone, oracle band): 1 swarm 22/23 within
-                              #   0.1 deg, 3 swarms 23/23; the thesis's single swarm = 1
-    sweep_step_deg: 0.0       # > 0: seed the swarms from a coarse yaw/pitch grid; measured:
-                              #   no gain (22/23), so off
-    sweep_keep: 8
+    n_particles: 30           # particles per swarm (count)
+    n_iterations: 100         # iterations per swarm at most (count)
+    inertia: 0.7298           # velocity inertia (Clerc & Kennedy)
+    cognitive: 1.49618        # pull towards a particle's own best (Clerc & Kennedy)
+    social: 1.49618           # pull towards the swarm's best (Clerc & Kennedy)
+    max_velocity: 0.2         # largest step per iteration, share of the window width
+    restarts: 3               # independent swarms, best kept (ours; the thesis's single swarm = 1;
+                              #   measured: docs/experiments.md, "Chapter 7 search parameters")
+    sweep_step_deg: 0.0       # > 0: seed the swarms from a coarse yaw / pitch grid of this step, deg;
+                              #   0 = off (measured no gain: docs/experiments.md)
+    sweep_keep: 8             # grid cells seeding the swarms when the sweep is on (count)
     patience: 10              # stop a swarm after this many iterations without a gain above
-    tol: 1.0e-6               #   tol (0 = run every iteration); cuts ~45% of the evaluations
+    tol: 1.0e-6               #   tol in fitness (0 = run every iteration; ours)
   ablation:                   # search variants measured against each other (table_7_search_*):
     thesis: {restarts: 1, patience: 0}                       # one swarm, every iteration
     restarts: {}                                             # the default above
     sweep: {restarts: 1, patience: 0, sweep_step_deg: 0.5}   # one swarm seeded by a sweep
-  thresholds_deg: [0.5, 1.0]  # shares of images with every angle within these errors
-  figure_examples: 3          # rows of Figure 7.2
-  failure_examples: 4         # rows of the failure figure (7.5)
-  real:                       # chapter 7 on real photos (issue 13; rules geoloc_real*), when the
-                              #   data set and the tiles are present (like the other real sets)
+  thresholds_deg: [0.5, 1.0]  # shares of images with every angle within these errors, deg
+  figure_examples: 3          # rows of Figure 7.2 (count)
+  failure_examples: 4         # rows of the failure figure (7.5; count)
+  real:                       # chapter 7 on real photos (ours; rules geoloc_real*), when the data
+                              #   set and the tiles are present; docs/geolocalization.md
     datasets: [ch1-dev]       # photos with GPS and focal length; their detected skyline is the
                               #   out-of-fold one of context_crossval (context.method)
     dem_dir: ../shared/data/dem/alps  # DEM rasters (.hgt, .hgt.zip, GeoTIFF any CRS, VRT), placed by extent
-    radius_m: 80000           # DEM reach around the camera (7.1.3's patch); CH1 skylines reach ~80 km
+    radius_m: 80000           # DEM reach around the camera, m (7.1.3's patch); CH1 skylines reach ~80 km
     missing_tiles: void       # a needed tile absent: void = no terrain there (and the photo's
                               #   reference is rejected as "terrain outside the tiles"), error = stop
-    min_distance_m: 300       # ignore terrain nearer than this: one or two 90 m cells next to a
-                              #   camera on a slope stand too high and hide the view
-    eye_height_m: 1.7         # camera above the DEM at the GPS position (CH1 gives no altitude)
-    trim: 0.2                 # share of worst columns left out of the skyline distance (7.2.3)
+    min_distance_m: 300       # ignore terrain nearer than this, m (ours): one or two 90 m cells next
+                              #   to a camera on a slope stand too high and hide the view
+    eye_height_m: 1.7         # camera above the DEM at the GPS position, m (CH1 gives no altitude)
+    trim: 0.2                 # share of worst columns left out of the trimmed skyline distance (7.2.3)
     cap_px: 25.0              # ours: the searches minimize the capped distance (a column counts
-                              #   at most cap_px, one without terrain cap_px); null = the trimmed
-                              #   one (trim). Chosen by grouped CV on ch1-dev among null / 10 /
-                              #   15 / 25 (every fold: 25); out of fold no prior: median 4.76 px
-                              #   to the truth, 60 % within 6 px (trimmed: 4.97 px, 58 %)
+                              #   at most cap_px, one without terrain cap_px), px; null = the trimmed
+                              #   one (trim). Chosen by grouped CV on ch1-dev among null / 10 / 15 / 25
+                              #   (docs/geolocalization.md, "The cap")
     dcsi: true                # also the thesis's fitness: PSO on eq. 7.1 over the photo's DCSI
                               #   (geoloc.model, trained on the synthetic training set: never on
                               #   these photos) in the thesis window, rows "dcsi" of the tables
     distortion: false         # true (ours): also fit a radial lens distortion k1 (division model)
-                              #   to every alignment. Measured on ch1-dev: median distance to the
-                              #   truth 4.97 -> 4.75 px, within 6 px 58 -> 57 %, references 66 -> 73,
-                              #   2x the search time: off, the thesis's pinhole camera
-    focal_range: 0.1          # ours: every alignment also fits the focal length within +-10 %
-                              #   of the stated one (53 of the 98 photos carry the same 943 px);
-                              #   null = the stated focal length (the thesis's camera). On
-                              #   ch1-dev: render floor (truth skyline, eq. 7.3) median 4.36 ->
-                              #   3.40 px, within 6 px 77 -> 82 %; no prior 4.61 -> 4.12 px,
-                              #   61 -> 67 %; references 66 -> 78; +0.1 s per search. Grouped
-                              #   CV by place among null / 0.05 / 0.1 / 0.15 with this release's
-                              #   skylines: 4 folds pick 0.1, one 0.05; out of fold no prior
-                              #   4.21 px, 71 % within 6 px (null: 4.58 px, 63 %)
+                              #   to every alignment; false = the thesis's pinhole camera (measured:
+                              #   docs/experiments.md, "Chapter 7 options measured")
+    focal_range: 0.1          # ours: every alignment also fits the focal length within +-this share
+                              #   of the stated one (53 of the 98 CH1 photos carry the same 943 px);
+                              #   null = the stated focal length (the thesis's camera). Chosen by
+                              #   grouped CV by place (docs/experiments.md, "Chapter 7 options measured")
     reference_max_px: 3.0     # keep a reference orientation when the truth skyline aligns with
-                              #   the DEM within this trimmed distance (and 80 % of its columns)
+                              #   the DEM within this trimmed distance, px (and 80 % of its columns; ours)
     prior_sigma_deg: [5.0, 2.0, 2.0]  # sensor noise of the window search's prior (yaw, pitch,
-                              #   roll; as the synthetic geoloc set), searched in window_deg
-    thresholds_deg: [0.5, 1.0, 2.0]   # shares of reference photos within these angle errors
-    figure_examples: 6        # rows of the rendered-against-photographed figure
+                              #   roll), deg (ours: as the synthetic geoloc set), searched in window_deg
+    thresholds_deg: [0.5, 1.0, 2.0]   # shares of reference photos within these angle errors, deg
+    figure_examples: 6        # rows of the rendered-against-photographed figure (count)
 
 report:
   title: "skyline: reproduction of Ahmad, Machine Learning based Mountainous Skyline Detection and Visual Geo-Localization"
-  examples: 4           # example images per figure grid
+  examples: 4           # example images per figure grid (count)
