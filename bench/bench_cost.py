@@ -3,7 +3,7 @@
     .venv/bin/python bench/bench_cost.py [PHOTO] [--sizes 0.25,0.5,1,2,4,16] [--out DIR]
 
 One real photo (default: the first of ``web-dev10`` in the real-data folder
-``SKYLINE_SHARED_DATA``, see the README's "Tests") is resized (area
+``SKYLINE_SHARED_DATA``, see docs/testing.md, "Development data") is resized (area
 averaging down, bicubic up; aspect kept) to each size in megapixels and detected with the
 shipped default method in a fresh Python process per size and mode, so that the peak
 resident memory (``resource.getrusage(RUSAGE_SELF).ru_maxrss``: numpy, OpenCV and torch

@@ -10,7 +10,7 @@ Prints, measured in this run, the seconds of
   normalized and classified per pixel), timed on a random sample of pixels and scaled to the whole image,
 and the speed ratios. Threads: OMP / torch as set by the environment (default 2 here).
 Default image: a web-dev10 photo of the real-data folder (``SKYLINE_SHARED_DATA``, see
-the README's "Tests") when present, else a textured random image.
+docs/testing.md, "Development data") when present, else a textured random image.
 """
 
 import os

@@ -17,7 +17,7 @@ geographic GeoTIFF and a UTM 32N GeoTIFF of the same tile are also read
 
 Run: ``OMP_NUM_THREADS=1 .venv/bin/python bench/bench_dem.py [N_POSITIONS]``
 (needs ``ch1-dev`` and ``dem/alps`` in the real-data folder ``SKYLINE_SHARED_DATA``,
-see the README's "Tests").
+see docs/testing.md, "Development data").
 """
 
 import os

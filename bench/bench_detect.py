@@ -3,7 +3,7 @@
     .venv/bin/python bench/bench_detect.py [IMAGES...]
 
 Default images: the 519x1388 photos of ``web-dev10`` in the real-data folder
-(``SKYLINE_SHARED_DATA``, see the README's "Tests"). Prints, per image (best
+(``SKYLINE_SHARED_DATA``, see docs/testing.md, "Development data"). Prints, per image (best
 of 3 passes), the wall and the CPU seconds (``time.process_time``: all threads of the
 process; on a machine shared with other work the CPU time is the steadier figure) of the
 default and of every method with the shipped models, load included; then the default

@@ -24,7 +24,7 @@ search's alone) against the Alpine SRTM tiles, measured in the same run:
 
 Run: ``OMP_NUM_THREADS=1 .venv/bin/python bench/bench_localize.py [N_PHOTOS]``
 (needs ``ch1-dev`` and ``dem/alps`` in the real-data folder ``SKYLINE_SHARED_DATA``,
-see the README's "Tests").
+see docs/testing.md, "Development data").
 """
 
 import os

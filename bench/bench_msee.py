@@ -9,7 +9,7 @@ Prints, measured in this run (best of 5, after compiling):
   its own smoothing, NMS and connected-components hysteresis, and their sum;
 * the ratio, and a check that both give the same MSEE image.
 The target is <= 150 ms for the fast path. Default image: a web-dev10 photo of the
-real-data folder (``SKYLINE_SHARED_DATA``, see the README's "Tests") when present, else
+real-data folder (``SKYLINE_SHARED_DATA``, see docs/testing.md, "Development data") when present, else
 a synthetic scene.
 """
 

@@ -1,4 +1,4 @@
-"""Speed of the geo-localization search (DESIGN "Performance principles").
+"""Speed of the geo-localization search (CONTRIBUTING.md, "Library conventions").
 
 Prints, measured in the same run on real SRTM terrain (data/dem/N36E137.hgt, or the
 ``dem/`` folder of the real-data folder ``SKYLINE_SHARED_DATA`` when the committed tile

@@ -1,6 +1,6 @@
 # Photo collections (a webcam archive, a survey, GeoPose3K): every photo of a folder,
 # recursively, detected with the shipped default of `skyline detect`, in shards of
-# about `collection_shard` photos, one job per shard (DESIGN: a job is a shard, never a
+# about `collection_shard` photos, one job per shard (CONTRIBUTING.md, "Workflow conventions": a job is a shard, never a
 # photo). Not part of `all`:
 #   snakemake --cores N detect_collection --config collection=DIR collection_shard=K
 # Shards are content-defined (skyline.collection): adding photos reruns only the shards

@@ -1,4 +1,4 @@
-# Manifests of every data set (DESIGN "Data contracts"): synthetic scenes are rendered
+# Manifests of every data set (docs/outputs.md): synthetic scenes are rendered
 # here (images and masks are outputs, so a rerun replaces them whole), real data sets
 # are read where they lie.
 

@@ -1,4 +1,4 @@
-"""Every bad or odd input (README "Bad input") gets a correct result or exactly one line of error
+"""Every bad or odd input (docs/own-data.md, "Bad input") gets a correct result or exactly one line of error
 naming the file or config key: checked for the exit status, the message, the absence of
 a traceback and of any half-written output file."""
 

@@ -1,4 +1,4 @@
-"""Dataset adapters: each builds the manifest rows of one data set (DESIGN "Data contracts").
+"""Dataset adapters: each builds the manifest rows of one data set (docs/outputs.md).
 
 ``build_manifest(dataset, out_dir, ...)`` dispatches on ``dataset["kind"]``:
 

@@ -277,7 +277,7 @@ def clahe(gray, clip_limit=2.0, tiles=8):
     its mapping is built, the mappings blended bilinearly between tile centres (OpenCV's
     ``createCLAHE``). A faint far ridge whose grey differs from the sky by a few levels
     gets the contrast of a near one, while a tile of flat sky stays flat (the clip).
-    Ours: the context method's patch CNN sees the equalized grey (README, "Real photos").
+    Ours: the context method's patch CNN sees the equalized grey (docs/context-detector.md).
 
     Parameters
     ----------

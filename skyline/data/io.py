@@ -1,4 +1,4 @@
-"""The Parquet data contracts of the pipeline (README "Outputs").
+"""The Parquet data contracts of the pipeline (docs/outputs.md).
 
 Every tabular output is a Parquet file readable with plain ``pandas.read_parquet``. This
 module is the only code that knows the encodings; each writer checks its schema before

@@ -5,7 +5,7 @@ scores *every* pixel; the score image ``S(i, j)`` in [0, 1] (higher = more horiz
 is the DCSI (3.5.1), the mDCSI keeps the ``m`` highest scores per column (eq. 3.13), and
 a shortest path through ``1 - S`` (eqs. 3.12 / 3.14, link cost eq. 3.15) is the skyline.
 
-Fast exact paths (DESIGN.md, "Performance principles"), each tested equal to the
+Fast exact paths (CONTRIBUTING.md, "Library conventions"), each tested equal to the
 per-patch reference (extract the patch, call the classifier) within 1e-5:
 
 * **Linear SVM** — ``d = w . x' + b`` on the normalized patch ``x'``. With the
