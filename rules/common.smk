@@ -185,12 +185,12 @@ def verify_common_params(verify, seed):
 
 
 def context_params():
-    """The detection parameters of the context method from the config."""
-    keys = ("weight", "tau", "margin", "flip", "threshold", "agreement_floor", "no_horizon_share", "confident",
-            "min_run", "evidence_nats", "basin_nats", "intra_stage")
-    # the DCSI's input belongs to the patch CNN: set in `patches`, used by detection too
-    return {**{k: config["context"].get(k) for k in keys},
-            "clahe_clip": config["context"].get("patches", {}).get("clahe_clip")}
+    """The detection parameters of the context method from the config, keyed as the
+    context card keys them (skyline.detection.CONTEXT_PARAMETERS: the one table of their
+    config keys, card keys and DetectParams fields)."""
+    from skyline.detection import context_config
+
+    return context_config(config["context"])
 
 
 # rules/segment.smk

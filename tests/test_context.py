@@ -354,11 +354,10 @@ def test_weather_augmentation_off_draws_nothing():
     rgb8 = (np.random.default_rng(0).random((32, 48, 3)) * 255).astype(np.uint8)
     sky = np.zeros((32, 48), np.float32); sky[:10] = 1.0
     rng = np.random.default_rng(7)
-    out = C._augment_weather(rgb8, sky, C.ContextTrainParams(), rng)
+    out = C.augment_weather(rgb8, sky, rng)
     assert out is rgb8
     assert rng.random() == np.random.default_rng(7).random()
-    out = C._augment_weather(rgb8, sky, C.ContextTrainParams(cloud_share=1.0, haze_share=1.0),
-                             np.random.default_rng(7))
+    out = C.augment_weather(rgb8, sky, np.random.default_rng(7), cloud_share=1.0, haze_share=1.0)
     assert out.dtype == np.uint8 and out.shape == rgb8.shape and not np.array_equal(out, rgb8)
 
 

@@ -229,6 +229,75 @@ def test_detect_params_are_one_frozen_value():
         detect(probe_image(), "svm-dcsi", {"m": 10})
 
 
+def test_one_table_names_the_context_parameters_everywhere(repo_root):
+    """The table's keys are the context card's and the config's, its fields DetectParams's,
+    and the workflow reads the config through it."""
+    from dataclasses import fields
+
+    from skyline.config import read_yaml
+    from skyline.detection import CONTEXT_PARAMETERS, THESIS_PARAMETERS, ResolvedParams, context_card, context_config
+
+    keys = [p.key for p in CONTEXT_PARAMETERS]
+    own = {f.name for f in fields(DetectParams)}
+    assert len(set(keys)) == len(keys) and {p.field for p in CONTEXT_PARAMETERS + THESIS_PARAMETERS} <= own
+    assert set(DetectParams.COST_FIELDS) == {p.field for p in THESIS_PARAMETERS}
+    assert own <= {f.name for f in fields(ResolvedParams)}
+    if context_card():
+        assert set(context_card()["parameters"]) == set(keys)
+    section = read_yaml(repo_root / "config.yaml")["context"]
+    from_config = context_config(section)
+    assert list(from_config) == [p.key for p in CONTEXT_PARAMETERS if p.config is not None]
+    assert "work_width" not in from_config and from_config["clahe_clip"] == section["patches"]["clahe_clip"]
+    assert all(from_config[k] == section[k] for k in from_config if k != "clahe_clip")
+    assert "context_config(config[\"context\"])" in (repo_root / "rules" / "common.smk").read_text()
+
+
+def test_params_resolve_once_into_a_complete_value():
+    import dataclasses
+    import math
+
+    from skyline.detection import ResolvedParams, shipped_parameters, verifier_threshold
+
+    card = shipped_parameters()
+    may_be_none = {"confident", "max_work_pixels", "classifier", "score_map", "fusion"}
+    for method in ("default", "svm-dcsi+canny", "cnn-mdcsi+gr", "ctx+cnn-dcsi+msee", "ctx+bnd+msee"):
+        r = DetectParams().resolve(method)
+        assert isinstance(r, ResolvedParams) and r.method in METHODS
+        assert all(getattr(r, f.name) is not None for f in dataclasses.fields(r) if f.name not in may_be_none)
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            r.m = 3
+    assert DetectParams().resolve().method == card["method"]
+    # the value set wins, then the card, then the fallback of a card without it
+    r = DetectParams(ctx_weight=0.3, m=10).resolve("ctx+cnn-dcsi+msee")
+    assert (r.ctx_weight, r.m, r.context, r.base, r.classifier, r.fusion) == (0.3, 10, True, "cnn-dcsi+msee", "cnn", "msee")
+    if "context" in card:
+        assert r.ctx_tau == card["context"]["tau"] and r.ctx_work_width == card["context"]["work_width"]
+    old = DetectParams().resolve("ctx+svm-dcsi", {"method": "svm-dcsi"})
+    assert (old.ctx_weight, old.ctx_tau, old.ctx_margin, old.ctx_work_width, old.threshold) == (1.0, 4.0, 0.0, 256, 0.5)
+    assert (old.evidence_nats, old.basin_nats, old.confident, old.ctx_clahe_clip) == (math.inf, 0.0, None, 0.0)
+    assert (old.m, old.c, old.delta, old.score_norm, old.ctx_flip, old.ctx_intra_stage) == (75, 0.0, 1, "minmax", False, False)
+    # a network of one's own runs at its width unless ctx_work_width says otherwise
+    assert DetectParams().resolve("ctx+svm-dcsi", net_width=200).ctx_work_width == 200
+    assert DetectParams(ctx_work_width=300).resolve("ctx+svm-dcsi", net_width=200).ctx_work_width == 300
+    # a thesis method's threshold is the shipped verifiers' (read only when it is verified)
+    assert DetectParams().resolve("svm-dcsi").threshold == verifier_threshold()
+    assert math.isnan(DetectParams().resolve("svm-dcsi", verified=False).threshold)
+    assert DetectParams(threshold=0.7).resolve("svm-dcsi", verified=False).threshold == 0.7
+    # score_norm by classifier
+    by_kind = DetectParams(score_norm={"svm": "sigmoid"})
+    assert (by_kind.resolve("svm-dcsi").score_norm, by_kind.resolve("cnn-dcsi").score_norm) == ("sigmoid", "minmax")
+    with pytest.raises(ValueError, match="unknown method"):
+        DetectParams().resolve("svm-foo")
+
+
+def test_shipped_files_are_where_the_cards_say():
+    from skyline.detection import MODELS_DIR, shipped_files
+
+    files = shipped_files()
+    assert {"model_card", "verifiers", "svm", "cnn"} <= set(files)
+    assert all(path.parent == MODELS_DIR and path.is_file() for path in files.values())
+
+
 def test_a_cost_override_drops_the_shipped_verifier():
     img, _ = clean_scene()
     shipped = detect(img, method="svm-dcsi+canny")

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from skyline import detection as D
+from skyline.detection import contextual, models
 from skyline.data.image import load_image
 from skyline.data.metrics import mean_abs_error
 
@@ -89,7 +90,7 @@ def test_dcsi_on_the_equalized_grey_as_the_card_says(monkeypatch):
     assert default.total_cost == explicit.total_cost and plain.total_cost != default.total_cost
     card = D.context_card()
     old = dict(card, parameters={k: v for k, v in card["parameters"].items() if k != "clahe_clip"})
-    monkeypatch.setattr(D, "context_card", lambda: old)
+    monkeypatch.setattr(models, "context_card", lambda: old)   # the card shipped_parameters reads
     before = D.detect(img, method, verifier=None)
     np.testing.assert_array_equal(before.rows, plain.rows)
     assert before.total_cost == plain.total_cost
@@ -165,6 +166,8 @@ def test_band_weights_equal_detect_at_each_weight():
 
 def test_edge_thread_gives_the_serial_result_and_survives_errors(monkeypatch):
     import torch
+
+    from skyline.edgeless import fusion
     from dataclasses import asdict
 
     rng = np.random.default_rng(2)
@@ -180,7 +183,7 @@ def test_edge_thread_gives_the_serial_result_and_survives_errors(monkeypatch):
         monkeypatch.setenv("SKYLINE_EDGE_THREAD", "0")
         serial = asdict(D.detect(img, method))
         monkeypatch.setenv("SKYLINE_EDGE_THREAD", "1")
-        assert D._edge_worker() is not None
+        assert contextual.edge_worker() is not None
         threaded = asdict(D.detect(img, method))
         for k in serial:
             if k != "seconds":
@@ -189,7 +192,7 @@ def test_edge_thread_gives_the_serial_result_and_survives_errors(monkeypatch):
         def broken(*args, **kwargs):      # an error in the worker reaches the caller
             raise RuntimeError("broken gradients")
         with monkeypatch.context() as m:
-            m.setattr(D._fusion, "edge_gradients", broken)
+            m.setattr(fusion, "edge_gradients", broken)
             with pytest.raises(RuntimeError, match="broken gradients"):
                 D.detect(img, method)
         # and the worker goes on with the next photo
@@ -200,7 +203,7 @@ def test_edge_thread_gives_the_serial_result_and_survives_errors(monkeypatch):
 
 
 def _edge_job_in_child():
-    worker = D._edge_worker()
+    worker = contextual.edge_worker()
     return worker.submit(sum, [3, 4]).result(timeout=20)
 
 
@@ -213,7 +216,7 @@ def test_edge_thread_in_a_forked_child():
     old = torch.get_num_threads()
     torch.set_num_threads(2)
     try:
-        assert D._edge_worker().submit(sum, [1, 2]).result(timeout=20) == 3   # the parent's thread runs
+        assert contextual.edge_worker().submit(sum, [1, 2]).result(timeout=20) == 3   # the parent's thread runs
         with multiprocessing.get_context("fork").Pool(1) as pool:
             assert pool.apply_async(_edge_job_in_child).get(timeout=60) == 7
     finally:

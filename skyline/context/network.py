@@ -1,0 +1,281 @@
+"""The sky context network (ours, beyond the thesis): :class:`SkyContextNet`, the sky
+probability of every pixel of a photo (:func:`sky_probability`) and its files.
+
+A 16x16 patch cannot tell the bright top of a cloud from a snowy ridge; the whole image
+can. :class:`SkyContextNet` is a small encoder-decoder (U-Net style, with dilated
+convolutions and an image-level pooled feature at the bottom, so every output pixel sees
+the whole photo) that predicts the sky probability ``p_sky`` of every pixel of the photo
+downscaled to ``work_width`` columns (:func:`work_shape`).
+
+Models are saved as a ``state_dict`` with a JSON header (:func:`save` / :func:`load`,
+loaded with ``weights_only=True``).
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from skyline.data.image import to_rgb8
+
+__all__ = ["SkyContextNet", "work_shape", "normalize_rgb", "sky_probability", "save", "load", "to_bytes",
+           "from_bytes"]
+
+_STRIDE = 32          # the network downsamples 5 times: inputs are padded to a multiple
+
+
+def _block(cin, cout, stride=1, dilation=1):
+    return nn.Sequential(
+        nn.Conv2d(cin, cout, 3, stride=stride, padding=dilation, dilation=dilation, bias=False),
+        nn.BatchNorm2d(cout), nn.ReLU(inplace=True))
+
+
+class SkyContextNet(nn.Module):
+    """Encoder-decoder sky segmenter: one sky logit per pixel of the input.
+
+    The first convolution has stride 2 and the decoder stops at half the input
+    resolution (its logits are upsampled bilinearly): the band cost needs the right
+    ridge, not the exact pixel, which the DCSI and the edges give; this costs a third of
+    a full-resolution decoder.
+
+    Parameters
+    ----------
+    widths : tuple of 5 int
+        Channels at strides 2, 4, 8, 16 and 32.
+    work_width : int, optional
+        The photo width it was trained at and is to be run at (``ContextTrainParams.
+        work_width``; :func:`train_context_net` sets it). It travels in the file's header,
+        so :func:`skyline.detection.detect` runs a network of one's own at its width;
+        None for a file written before it was stored (the shipped card gives that width).
+    """
+
+    def __init__(self, widths=(12, 24, 32, 48, 64), work_width=None):
+        super().__init__()
+        w = tuple(int(v) for v in widths)
+        if len(w) != 5:
+            raise ValueError(f"widths must have 5 entries, got {w}")
+        if work_width is not None and int(work_width) < 32:
+            raise ValueError(f"work_width must be at least 32, got {work_width}")
+        self.work_width = None if work_width is None else int(work_width)
+        self.config = dict(widths=list(w), **({} if work_width is None else {"work_width": self.work_width}))
+        self.enc0 = nn.Sequential(_block(3, w[0], 2), _block(w[0], w[0]))
+        self.enc1 = nn.Sequential(_block(w[0], w[1], 2), _block(w[1], w[1]))
+        self.enc2 = nn.Sequential(_block(w[1], w[2], 2), _block(w[2], w[2]))
+        self.enc3 = nn.Sequential(_block(w[2], w[3], 2), _block(w[3], w[3]))
+        self.enc4 = nn.Sequential(_block(w[3], w[4], 2), _block(w[4], w[4], dilation=2),
+                                  _block(w[4], w[4], dilation=4))
+        self.glob = nn.Linear(w[4], w[4])   # image-level context, added to every position
+        self.dec3 = _block(w[4] + w[3], w[3])
+        self.dec2 = _block(w[3] + w[2], w[2])
+        self.dec1 = _block(w[2] + w[1], w[1])
+        self.dec0 = _block(w[1] + w[0], w[0])
+        self.head = nn.Conv2d(w[0], 1, 1)
+
+    @staticmethod
+    def _up(x, ref):
+        return F.interpolate(x, size=ref.shape[-2:], mode="bilinear", align_corners=False)
+
+    def forward(self, x):
+        """Sky logits of a batch of photos.
+
+        Parameters
+        ----------
+        x : torch.Tensor (n, 3, h, w)
+            Photos at the work resolution (:func:`work_shape`), normalized as in training.
+
+        Returns
+        -------
+        torch.Tensor (n, h, w)
+            One sky logit per pixel.
+        """
+        e0 = self.enc0(x)
+        e1 = self.enc1(e0)
+        e2 = self.enc2(e1)
+        e3 = self.enc3(e2)
+        e4 = self.enc4(e3)
+        e4 = e4 + torch.relu(self.glob(e4.mean(dim=(2, 3))))[:, :, None, None]
+        d = self.dec3(torch.cat([self._up(e4, e3), e3], 1))
+        d = self.dec2(torch.cat([self._up(d, e2), e2], 1))
+        d = self.dec1(torch.cat([self._up(d, e1), e1], 1))
+        d = self.dec0(torch.cat([self._up(d, e0), e0], 1))
+        return F.interpolate(self.head(d), size=x.shape[-2:], mode="bilinear", align_corners=False)[:, 0]
+
+
+def work_shape(shape, work_width=320):
+    """The size a photo is classified at by the context network: width ``work_width``, aspect
+    kept (at least 16 rows).
+
+    Parameters
+    ----------
+    shape : tuple of int
+        ``(H, W[, C])`` of the photo.
+    work_width : int
+
+    Returns
+    -------
+    h, w : int
+    """
+    H, W = int(shape[0]), int(shape[1])
+    w = int(work_width)
+    h = max(16, int(round(H * w / float(W))))
+    return h, w
+
+
+
+def normalize_rgb(rgb_float):
+    """The network's input scaling, in training and in :func:`sky_probability` alike.
+
+    Parameters
+    ----------
+    rgb_float : ndarray of float (..., 3)
+        RGB in [0, 1].
+
+    Returns
+    -------
+    ndarray
+        Roughly zero mean and unit spread: ``(rgb - 0.45) / 0.25``.
+    """
+    return (rgb_float - 0.45) / 0.25
+
+
+def _to_input(rgb_small):
+    x = torch.from_numpy(normalize_rgb(rgb_small.astype(np.float32) / 255.0)).permute(2, 0, 1)[None]
+    h, w = x.shape[-2:]
+    ph, pw = (-h) % _STRIDE, (-w) % _STRIDE
+    if ph or pw:
+        x = F.pad(x, (0, pw, 0, ph), mode="replicate")
+    return x, h, w
+
+
+def sky_probability(image, model, work_width=320, full_size=True, flip=False):
+    """``p_sky`` of every pixel of ``image``.
+
+    Parameters
+    ----------
+    image : ndarray
+        A photo of any layout and dtype (:func:`skyline.data.image.to_rgb8`).
+    model : SkyContextNet
+    work_width : int
+        The photo is resized to this width (aspect kept) before the network.
+    full_size : bool
+        True: the map is resized back bilinearly to the photo's size; False: the map at
+        the working size.
+    flip : bool
+        Also classify the mirrored photo and average the two maps (test-time
+        augmentation; measured on the largest cross-validation fold: mean error 8.5 ->
+        8.0 px).
+
+    Returns
+    -------
+    p_sky : ndarray of float32, (H, W) or the working size
+    """
+    rgb = to_rgb8(image)
+    H, W = rgb.shape[:2]
+    h, w = work_shape((H, W), work_width)
+    small = cv2.resize(rgb, (w, h), interpolation=cv2.INTER_AREA)
+    x, h, w = _to_input(small)
+    model.eval()
+    with torch.no_grad():
+        p = torch.sigmoid(model(x))[0, :h, :w].numpy().astype(np.float32)
+        if flip:
+            xf, _, _ = _to_input(np.ascontiguousarray(small[:, ::-1]))
+            pf = torch.sigmoid(model(xf))[0, :h, :w].numpy().astype(np.float32)
+            p = 0.5 * (p + pf[:, ::-1])
+    if full_size and p.shape != (H, W):
+        p = cv2.resize(p, (W, H), interpolation=cv2.INTER_LINEAR)
+    return p
+
+
+def to_bytes(model, meta=None):
+    """Serialize a context network as a ``state_dict`` file whose header holds JSON ``meta``
+    (:func:`skyline.data.io.state_dict_to_bytes`).
+
+    Parameters
+    ----------
+    model : SkyContextNet
+    meta : dict, optional
+
+    Returns
+    -------
+    bytes
+    """
+    from skyline.data.io import state_dict_to_bytes
+
+    return state_dict_to_bytes(model.state_dict(), {"kind": "sky-context-net", "config": model.config,
+                                                    "meta": meta or {}})
+
+
+def from_bytes(data, source="<bytes>"):
+    """Inverse of :func:`to_bytes`; loads with ``weights_only=True``.
+
+    Parameters
+    ----------
+    data : bytes
+    source : str
+        What an error names (the file).
+
+    Returns
+    -------
+    model : SkyContextNet
+    meta : dict
+
+    Raises
+    ------
+    ValueError
+        Naming ``source`` when the data is not a context network's.
+    """
+    from skyline.errors import SchemaError
+    from skyline.data.io import state_dict_from_bytes
+
+    try:
+        state, header = state_dict_from_bytes(data)
+    except Exception as exc:  # noqa: BLE001 - any failure means: not a context-net file
+        why = str(exc) if isinstance(exc, SchemaError) else type(exc).__name__
+        raise ValueError(f"{source}: not a sky context network file ({why})") from None
+    if header.get("kind") != "sky-context-net":
+        raise ValueError(f"{source}: not a sky context network file (header kind {header.get('kind')!r})")
+    try:
+        model = SkyContextNet(**header["config"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ValueError(f"{source}: header config is not a SkyContextNet ({exc})") from None
+    try:
+        model.load_state_dict(state)
+    except RuntimeError:
+        raise ValueError(f"{source}: weights do not fit a SkyContextNet{tuple(header['config']['widths'])}") from None
+    model.eval()
+    return model, header.get("meta", {})
+
+
+def save(model, path, meta=None):
+    """Write a context network atomically (see :func:`to_bytes`).
+
+    Parameters
+    ----------
+    model : SkyContextNet
+    path : str or Path
+    meta : dict, optional
+    """
+    from skyline.data.io import atomic_path
+
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(to_bytes(model, meta))
+
+
+def load(path):
+    """Read a context network written by :func:`save`.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    model : SkyContextNet
+    meta : dict
+    """
+    from pathlib import Path
+
+    return from_bytes(Path(path).read_bytes(), source=str(path))
