@@ -312,10 +312,10 @@ class ResolvedParams:
 
     The fields of :class:`DetectParams` keep their names and meanings; ``score_norm`` is
     the method's classifier's (a str), ``threshold`` the method family's (thesis: the
-    shipped verifiers', NaN when unverified; ``ctx+``: the context card's). Only two may
-    hold None, as a value of its own: ``confident`` (a card that predates it: the previous
-    no-horizon rule of :func:`skyline.context.column_evidence`) and ``max_work_pixels``
-    (the photo's own size).
+    shipped verifiers', NaN when unverified; ``ctx+``: the context card's). Of the
+    parameters only two may hold None, as a value of its own: ``confident`` (a card that
+    predates it: the previous no-horizon rule of :func:`skyline.context.column_evidence`)
+    and ``max_work_pixels`` (the photo's own size).
 
     ``method``: the full name (``"default"`` resolved); ``context``: a ``ctx+`` method;
     ``base``: the method without ``ctx+``; ``classifier`` / ``score_map`` / ``fusion``: its

@@ -57,7 +57,9 @@ def thesis_cost(gray, method, model=None, p=None, params=None, *, score=None, ed
 
 
 def score_and_cost(gray, params, model=None, *, score=None, edges=None, gr=None, region=None):
-    """:func:`thesis_cost` with resolved parameters; for a ``ctx+`` method, its base's.
+    """The score map (3.5.1, eq. 3.13) and the nodal cost (eqs. 3.12 / 3.14, the fusions of
+    4.5.5: eqs. 4.2 / 4.3 / 3.11) of :func:`thesis_cost`, from resolved parameters; for a
+    ``ctx+`` method, those of its base method.
 
     Parameters
     ----------
