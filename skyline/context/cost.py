@@ -285,7 +285,7 @@ def column_evidence(p_sky, rows=None, level=0.5, share=0.97, confident=None):
     A photo without a horizon is where the network errs towards the middle: bright snow
     at the top of a ground-only photo, dark cloud at the bottom of a sky-only one, both
     at probabilities between 0.5 and 0.9, while a real skyline has both sides at
-    0.99 (ours; sky-only and ground-only crops of the largest real fold, README).
+    0.99 (ours; sky-only and ground-only crops of the largest real fold, docs/experiments.md).
 
     Parameters
     ----------
@@ -297,7 +297,7 @@ def column_evidence(p_sky, rows=None, level=0.5, share=0.97, confident=None):
         image's top row. Sky-like blobs that the ground encloses (bright snow in the
         foreground, a lake) lie below any skyline and do not count against a right path:
         on the cross-validated real photos the confidence's AUC of paths within 5 px rose
-        from 0.81 to 0.86 and correct paths answered ``horizon`` from 94 to 99 % (README).
+        from 0.81 to 0.86 and correct paths answered ``horizon`` from 94 to 99 % (docs/experiments.md).
     level : float
         Sky above this probability.
     share : float

@@ -37,7 +37,7 @@ class ContextTrainParams:
     ``haze_share`` gets aerial haze that fades the ground below the skyline towards the
     sky's colour. They teach the network what the real-photo failures were made of: the
     bright top of a cloud bank is not a ridge, and a pale far ridge is ground (grouped
-    cross-validation on the largest real fold in the README).
+    cross-validation on the largest real fold, docs/experiments.md).
 
     ``precision``: ``"float32"``, or ``"bfloat16"`` to run the forward pass under CPU
     autocast (the weights, the loss and the optimizer stay float32): 1.8x faster steps

@@ -88,7 +88,7 @@ def context_costs(image, gray, params, model=None, *, edges=None, score=None, co
     worker = edge_worker() if fusion == "msee" and edges is None else None
     gradients = worker.submit(_fusion.edge_gradients, gray, fusion, params.edge_params) if worker is not None else None
     # the DCSI of a ctx+cnn method sees the equalized grey its patch CNN was trained on (a
-    # faint far ridge gets the contrast of a near one; README, "Real photos"); the edges
+    # faint far ridge gets the contrast of a near one; docs/context-detector.md); the edges
     # keep the plain grey. 0 (a card written before it existed): the plain grey
     clf = params.classifier
     clip = params.ctx_clahe_clip
@@ -107,7 +107,7 @@ def context_costs(image, gray, params, model=None, *, edges=None, score=None, co
             region = None
     if gradients is not None:
         # the sweep here, not in the worker beside the DCSI: with torch on both cores that
-        # measured no faster (median) and 5 % more CPU (README, "Benchmarks")
+        # measured no faster (median) and 5 % more CPU (docs/performance.md)
         edges = _fusion.edge_map(gray, fusion, params.edge_params, region=region, gradients=gradients.result())
     if clf is None:   # bnd+: the network's boundary score fused with edges
         e = _fusion.edge_map(gray, fusion, params.edge_params, region=region) if edges is None else edges

@@ -14,7 +14,7 @@ __all__ = ["DEFAULT_MAX_WORK_PIXELS", "working_shape", "to_work_size", "to_photo
 #: Default bound of the working resolution (pixels): a larger photo is detected at this
 #: many pixels (aspect kept) and its rows are mapped back to its own size. 4 MP leaves
 #: every photo of the real sets (CH1 ~0.75 MP, Web 0.72 MP, the Alps photos up to
-#: 3.1 MP) at its own size; the cost curve is in bench/bench_cost.py and the README.
+#: 3.1 MP) at its own size; the cost curve is in bench/bench_cost.py and docs/performance.md.
 DEFAULT_MAX_WORK_PIXELS = 4_000_000
 
 
