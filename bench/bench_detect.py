@@ -28,8 +28,8 @@ from skyline import context as _context
 from skyline.edgeless import dcsi as _dcsi
 from skyline.edges import msee as _edges
 from skyline.edgeless import fusion as _fusion
-from skyline.detection import (METHODS, default_context_model, default_context_patches, default_model, detect,
-                               parse_context, parse_method, shipped_parameters)
+from skyline.detection import (METHODS, DetectParams, default_context_model, default_context_patches,
+                               default_model, detect)
 from skyline.dp import shortest_path
 from skyline.data.image import clahe, load_image, to_gray
 
@@ -49,17 +49,16 @@ def _best(fn, items, repeat=3):
 
 
 def breakdown(paths, method):
-    """(wall, CPU) seconds per image of each stage of ``method`` as detect runs it."""
-    p = shipped_parameters()
-    use_ctx, base = parse_context(method)
-    cp = p.get("context", {})
+    """(wall, CPU) seconds per image of each stage of ``method`` as detect runs it, with the
+    parameters detect resolves for it (:meth:`skyline.detection.DetectParams.resolve`)."""
+    r = DetectParams().resolve(method, verified=False)
     images = [load_image(q) for q in paths]
     grays = [to_gray(im) for im in images]
     stages = {"load": _best(load_image, paths), "grey": _best(to_gray, images)}
     regions, bands, psky = [None] * len(paths), [None] * len(paths), [None] * len(paths)
-    if use_ctx:
+    if r.context:
         net = default_context_model()[0]
-        ww, flip = int(cp.get("work_width", 256)), bool(cp.get("flip", False))
+        ww, flip = r.ctx_work_width, r.ctx_flip
         stages["sky net"] = _best(lambda im: _context.sky_probability(im, net, ww, full_size=False, flip=flip),
                                   images)
         small = [_context.sky_probability(im, net, ww, full_size=False, flip=flip) for im in images]
@@ -68,55 +67,53 @@ def breakdown(paths, method):
             h, w = grays[i].shape
             ps = cv2.resize(small[i], (w, h), interpolation=cv2.INTER_LINEAR)
             split = _context.relative_split_cost(ps, rows_per_unit=h / small[i].shape[0])
-            nats = cp.get("evidence_nats")
-            basin = cp.get("basin_nats")
-            region = None if nats is None else _context.evidence_region(
-                split, float(nats), basin_nats=None if basin is None else float(basin))
-            return ps, _context.band_cost(split, tau=float(cp.get("tau", 4.0)), margin=float(cp.get("margin", 0.0))), region
+            region = None if not np.isfinite(r.evidence_nats) else _context.evidence_region(
+                split, r.evidence_nats, basin_nats=r.basin_nats)
+            return ps, _context.band_cost(split, tau=r.ctx_tau, margin=r.ctx_margin), region
 
         stages["band cost + region"] = _best(band, range(len(paths)))
         psky, bands, regions = zip(*[band(i) for i in range(len(paths))])
-        print(f"evidence region: {100 * np.mean([r.mean() for r in regions if r is not None]):.0f} % of the pixels")
-    fusion = base.split("+")[-1] if "+" in base else None
-    if not base.startswith("bnd+"):
-        clf, _, fusion = parse_method(base)
+        print(f"evidence region: {100 * np.mean([g.mean() for g in regions if g is not None]):.0f} % of the pixels")
+    fusion, clf = r.fusion, r.classifier
+    dgrays = grays
+    if clf is not None:
         # the patch classifier detect runs: for ctx+cnn the real-photo CNN the card ships
-        model = default_context_patches() if use_ctx and clf == "cnn" else None
+        model = default_context_patches() if r.context and clf == "cnn" else None
         model = default_model(clf) if model is None else model
-        norm = p.get("score_norm", "minmax")
-        norm = norm.get(clf, "minmax") if isinstance(norm, dict) else norm
         # a ctx+cnn method's DCSI sees the CLAHE grey its patch CNN was trained on (card clahe_clip)
-        clip = cp.get("clahe_clip") if use_ctx and clf == "cnn" else None
-        dgrays = [clahe(g, float(clip)) for g in grays] if clip else grays
+        clip = r.ctx_clahe_clip if r.context and clf == "cnn" else 0.0
         if clip:
-            stages["CLAHE"] = _best(lambda i: clahe(grays[i], float(clip)), range(len(paths)))
-        stages["DCSI"] = _best(lambda i: _dcsi.dcsi(dgrays[i], model, norm, region=regions[i]), range(len(paths)))
+            dgrays = [clahe(g, clip) for g in grays]
+            stages["CLAHE"] = _best(lambda i: clahe(grays[i], clip), range(len(paths)))
+        stages["DCSI"] = _best(lambda i: _dcsi.dcsi(dgrays[i], model, r.score_norm, region=regions[i]),
+                               range(len(paths)))
     if fusion in ("canny", "msee"):
-        stages[f"edges ({fusion})"] = _best(lambda i: _fusion.edge_map(grays[i], fusion, p, region=regions[i]),
-                                            range(len(paths)))
+        stages[f"edges ({fusion})"] = _best(
+            lambda i: _fusion.edge_map(grays[i], fusion, r.edge_params, region=regions[i]), range(len(paths)))
     costs = []
     for i in range(len(paths)):
-        s = _dcsi.dcsi(dgrays[i], model, norm, region=regions[i]) if "DCSI" in stages else np.zeros(grays[i].shape)
-        e = _fusion.edge_map(grays[i], fusion, p, region=regions[i]) if fusion in ("canny", "msee") else None
+        s = (_dcsi.dcsi(dgrays[i], model, r.score_norm, region=regions[i]) if "DCSI" in stages
+             else np.zeros(grays[i].shape))
+        e = _fusion.edge_map(grays[i], fusion, r.edge_params, region=regions[i]) if fusion in ("canny", "msee") else None
         costs.append((s, e))
 
     def fuse_dp(i):
         s, e = costs[i]
-        cost = _fusion.boosted_cost(s, e, float(p.get("boost", 0.5))) if e is not None else _dcsi.score_to_cost(s)
+        cost = _fusion.boosted_cost(s, e, r.boost) if e is not None else _dcsi.score_to_cost(s)
         if bands[i] is not None:
-            cost = cost + float(cp.get("weight", 1.0)) * bands[i]
-        return shortest_path(cost, delta=int(p.get("delta", 1)), link_weight=float(p.get("link_weight", 0.0)),
-                             intra_stage=bool(use_ctx and cp.get("intra_stage")))
+            cost = cost + r.ctx_weight * bands[i]
+        return shortest_path(cost, delta=r.delta, link_weight=r.link_weight,
+                             intra_stage=bool(r.context and r.ctx_intra_stage))
 
     stages["fusion + DP"] = _best(fuse_dp, range(len(paths)))
-    if use_ctx:
+    if r.context:
         results = [fuse_dp(i) for i in range(len(paths))]
 
         def verdict(i):
-            ev = _context.column_evidence(psky[i], results[i].rows, confident=cp.get("confident"))
-            kw = {k: cp[k] for k in ("no_horizon_share", "min_run", "agreement_floor") if k in cp}
-            a = _confidence.assess_context(ev, results[i].rows, grays[i].shape[0],
-                                           threshold=float(cp.get("threshold", 0.5)), **kw)
+            ev = _context.column_evidence(psky[i], results[i].rows, confident=r.confident)
+            a = _confidence.assess_context(ev, results[i].rows, grays[i].shape[0], threshold=r.threshold,
+                                           no_horizon_share=r.no_horizon_share, min_run=r.min_run,
+                                           agreement_floor=r.agreement_floor)
             return _confidence.apply_extent(results[i].rows, a)
 
         stages["verdict"] = _best(verdict, range(len(paths)))
@@ -204,7 +201,7 @@ def main(paths):
     paths = paths or sorted(glob.glob(str(web / "*.png")))
     if not paths:
         sys.exit(f"no images given and {web} is absent")
-    default = shipped_parameters().get("method")
+    default = DetectParams().resolve().method
     for q in paths[:1]:
         detect(load_image(q))  # warm-up (numba, torch)
     print(f"{len(paths)} images, torch threads {torch.get_num_threads()}, default method {default}, "
