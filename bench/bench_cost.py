@@ -61,9 +61,21 @@ def child(photo, megapixels, mode):
     det = detect(big, params=params)
     wall, cpu = time.perf_counter() - t, time.process_time() - c
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux
-    print(json.dumps(dict(mode=mode, megapixels=megapixels, height=big.shape[0], width=big.shape[1],
-                          wall_s=wall, cpu_s=cpu, peak_mb=peak / 1024.0, peak_above_warmup_mb=(peak - base) / 1024.0,
-                          found=bool(np.isfinite(det.rows).any()))))
+    print(
+        json.dumps(
+            dict(
+                mode=mode,
+                megapixels=megapixels,
+                height=big.shape[0],
+                width=big.shape[1],
+                wall_s=wall,
+                cpu_s=cpu,
+                peak_mb=peak / 1024.0,
+                peak_above_warmup_mb=(peak - base) / 1024.0,
+                found=bool(np.isfinite(det.rows).any()),
+            )
+        )
+    )
 
 
 def exponent(pixels, values):
@@ -95,24 +107,34 @@ def main(argv=None):
     sizes = [float(s) for s in args.sizes.split(",")]
     rows = []
     print(f"{photo}; load average {os.getloadavg()[0]:.1f}")
-    print(f"{'mode':<8} {'MP':>6} {'size':>11} {'wall s':>8} {'CPU s':>8} {'peak MB':>8} {'+MB':>7}")
+    print(
+        f"{'mode':<8} {'MP':>6} {'size':>11} {'wall s':>8} {'CPU s':>8} {'peak MB':>8} {'+MB':>7}"
+    )
     for mode in args.modes.split(","):
         for mp in sizes:
-            out = subprocess.run([sys.executable, __file__, photo, "--child", str(mp), mode],
-                                 capture_output=True, text=True, env=os.environ)
+            out = subprocess.run(
+                [sys.executable, __file__, photo, "--child", str(mp), mode],
+                capture_output=True,
+                text=True,
+                env=os.environ,
+            )
             if out.returncode:
                 sys.exit(f"{mode} {mp} MP failed:\n{out.stderr[-2000:]}")
             r = json.loads(out.stdout.strip().splitlines()[-1])
             rows.append(r)
-            print(f"{mode:<8} {mp:6.2f} {r['height']:>5}x{r['width']:<5} {r['wall_s']:8.3f} {r['cpu_s']:8.3f} "
-                  f"{r['peak_mb']:8.0f} {r['peak_above_warmup_mb']:7.0f}")
+            print(
+                f"{mode:<8} {mp:6.2f} {r['height']:>5}x{r['width']:<5} {r['wall_s']:8.3f} {r['cpu_s']:8.3f} "
+                f"{r['peak_mb']:8.0f} {r['peak_above_warmup_mb']:7.0f}"
+            )
     df = pd.DataFrame(rows)
     df["pixels"] = df["height"] * df["width"]
     full = df[df["mode"] == "full"]
     if len(full) >= 2:
-        print(f"\nfull size: cost ~ pixels^k, k = {exponent(full.pixels, full.cpu_s):.2f} (CPU s), "
-              f"{exponent(full.pixels, full.wall_s):.2f} (wall s), "
-              f"{exponent(full.pixels, full.peak_above_warmup_mb.clip(lower=1.0)):.2f} (memory above warm-up)")
+        print(
+            f"\nfull size: cost ~ pixels^k, k = {exponent(full.pixels, full.cpu_s):.2f} (CPU s), "
+            f"{exponent(full.pixels, full.wall_s):.2f} (wall s), "
+            f"{exponent(full.pixels, full.peak_above_warmup_mb.clip(lower=1.0)):.2f} (memory above warm-up)"
+        )
         per_mp = full.cpu_s / (full.pixels / 1e6)
         print(f"CPU s per megapixel: {per_mp.min():.3f} - {per_mp.max():.3f}")
     args.out.mkdir(parents=True, exist_ok=True)

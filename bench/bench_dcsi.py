@@ -26,7 +26,11 @@ from skyline.data.image import load_image, to_gray
 from skyline.edgeless.patches import normalize_patches, pad
 
 torch.set_num_threads(int(os.environ.get("OMP_NUM_THREADS", "2")))
-DATA = Path(os.environ.get("SKYLINE_SHARED_DATA", Path(__file__).resolve().parent.parent.parent / "shared" / "data"))
+DATA = Path(
+    os.environ.get(
+        "SKYLINE_SHARED_DATA", Path(__file__).resolve().parent.parent.parent / "shared" / "data"
+    )
+)
 DEFAULT = DATA / "web-dev10" / "images" / "R_GImag0001.png"
 
 
@@ -47,15 +51,24 @@ def main(path=None):
         gray = np.random.default_rng(0).random((519, 1388))
     h, w = gray.shape
     rng = np.random.default_rng(0)
-    svm = {norm: dcsi.SVMModel(coef=rng.normal(size=256) / 16, intercept=0.1, normalization=norm)
-           for norm in ("global", "minmax")}
+    svm = {
+        norm: dcsi.SVMModel(coef=rng.normal(size=256) / 16, intercept=0.1, normalization=norm)
+        for norm in ("global", "minmax")
+    }
     torch.manual_seed(0)
     net = cnn.PatchCNN()
     sample = np.stack([rng.integers(0, h, 2000), rng.integers(0, w, 2000)], axis=1)
-    print(f"image {h}x{w} ({path if os.path.exists(path) else 'random'}), torch threads {torch.get_num_threads()}")
-    print(f"{'classifier':<14}{'fast s':>9}{'row-ref s':>11}{'pixel-ref s':>13}{'x row-ref':>11}{'x pixel-ref':>13}")
-    for name, model, n_pix in [("svm global", svm["global"], 2000), ("svm minmax", svm["minmax"], 2000),
-                               ("cnn", net, 500)]:
+    print(
+        f"image {h}x{w} ({path if os.path.exists(path) else 'random'}), torch threads {torch.get_num_threads()}"
+    )
+    print(
+        f"{'classifier':<14}{'fast s':>9}{'row-ref s':>11}{'pixel-ref s':>13}{'x row-ref':>11}{'x pixel-ref':>13}"
+    )
+    for name, model, n_pix in [
+        ("svm global", svm["global"], 2000),
+        ("svm minmax", svm["minmax"], 2000),
+        ("cnn", net, 500),
+    ]:
         dcsi.decision_values(gray, model)  # warm-up
         fast = best(lambda: dcsi.decision_values(gray, model))
         row = best(lambda: dcsi.decision_reference(gray, model), n=1)
@@ -66,14 +79,16 @@ def main(path=None):
 
         def per_pixel():
             for r, c in pts:
-                x = normalize_patches(padded[r:r + 16, c:c + 16].reshape(1, 256), norm)
+                x = normalize_patches(padded[r : r + 16, c : c + 16].reshape(1, 256), norm)
                 if name == "cnn":
                     cnn.patch_logits(net, x)
                 else:
                     model.decision(x)
 
         pix = best(per_pixel, n=1) / len(pts) * h * w
-        print(f"{name:<14}{fast:>9.4f}{row:>11.3f}{pix:>13.1f}{row / fast:>11.1f}{pix / fast:>13.0f}")
+        print(
+            f"{name:<14}{fast:>9.4f}{row:>11.3f}{pix:>13.1f}{row / fast:>11.1f}{pix / fast:>13.0f}"
+        )
 
 
 if __name__ == "__main__":

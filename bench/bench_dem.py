@@ -32,7 +32,7 @@ sys.path.insert(0, str(REPO))
 
 import numpy as np  # noqa: E402
 
-from skyline.geoloc import localize as geolocate, panorama as render# noqa: E402
+from skyline.geoloc import localize as geolocate, panorama as render  # noqa: E402
 from skyline.geoloc.dem import load_tiles, local_dem, local_to_latlon, read_dem, write_geotiff  # noqa: E402
 
 DATA = Path(os.environ.get("SKYLINE_SHARED_DATA", REPO.parent / "shared" / "data"))
@@ -66,16 +66,27 @@ def main():
         _, t_pyproj = best_of(lambda: local_to_latlon(ce, cn, lat, lon))
         elevation, transform = render.grid_of(ldem)
         z = float(dem.elevation_at(lon, lat)) + 1.7
-        _, t_march = best_of(lambda: render.panorama(elevation, transform, (0.0, 0.0, z),
-                                                     n_azimuths=7200, refraction=0.13,
-                                                     min_distance=geolocate.MIN_DISTANCE_M))
+        _, t_march = best_of(
+            lambda: render.panorama(
+                elevation,
+                transform,
+                (0.0, 0.0, z),
+                n_azimuths=7200,
+                refraction=0.13,
+                min_distance=geolocate.MIN_DISTANCE_M,
+            )
+        )
         ratios.append((t_load / t_march, t_frame / t_march))
-        print(f"{name}: {len(dem.source.split(';'))} tiles {dem.shape} read + stitched "
-              f"{t_load:.3f} s; tangent plane {ldem.shape} {t_frame:.3f} s (pyproj "
-              f"{t_pyproj:.3f} s); march "
-              f"{t_march:.3f} s; ratios {ratios[-1][0]:.2f} / {ratios[-1][1]:.2f}")
-    print(f"mean ratio to the march: read + stitch {np.mean([a for a, _ in ratios]):.2f}, "
-          f"tangent plane {np.mean([b for _, b in ratios]):.2f}")
+        print(
+            f"{name}: {len(dem.source.split(';'))} tiles {dem.shape} read + stitched "
+            f"{t_load:.3f} s; tangent plane {ldem.shape} {t_frame:.3f} s (pyproj "
+            f"{t_pyproj:.3f} s); march "
+            f"{t_march:.3f} s; ratios {ratios[-1][0]:.2f} / {ratios[-1][1]:.2f}"
+        )
+    print(
+        f"mean ratio to the march: read + stitch {np.mean([a for a, _ in ratios]):.2f}, "
+        f"tangent plane {np.mean([b for _, b in ratios]):.2f}"
+    )
     # a projected input: the same tile as geographic and as UTM 32N GeoTIFF
     from rasterio.warp import Resampling, reproject
     import rasterio
@@ -88,17 +99,37 @@ def main():
         with rasterio.open(geo) as g:
             from rasterio.warp import calculate_default_transform
 
-            tr, w, h = calculate_default_transform(g.crs, "EPSG:32632", g.width, g.height, *g.bounds)
+            tr, w, h = calculate_default_transform(
+                g.crs, "EPSG:32632", g.width, g.height, *g.bounds
+            )
             out = np.full((h, w), -32768.0, np.float32)
-            reproject(rasterio.band(g, 1), out, dst_transform=tr, dst_crs="EPSG:32632",
-                      dst_nodata=-32768.0, resampling=Resampling.bilinear)
-        with rasterio.open(utm, "w", driver="GTiff", height=h, width=w, count=1, dtype="float32",
-                           crs="EPSG:32632", transform=tr, nodata=-32768.0) as dst:
+            reproject(
+                rasterio.band(g, 1),
+                out,
+                dst_transform=tr,
+                dst_crs="EPSG:32632",
+                dst_nodata=-32768.0,
+                resampling=Resampling.bilinear,
+            )
+        with rasterio.open(
+            utm,
+            "w",
+            driver="GTiff",
+            height=h,
+            width=w,
+            count=1,
+            dtype="float32",
+            crs="EPSG:32632",
+            transform=tr,
+            nodata=-32768.0,
+        ) as dst:
             dst.write(out, 1)
         _, t_geo = best_of(lambda: read_dem(geo))
         _, t_utm = best_of(lambda: read_dem(utm))
-    print(f"read_dem of one tile: geographic GeoTIFF {t_geo:.3f} s, UTM 32N GeoTIFF warped "
-          f"to WGS84 {t_utm:.3f} s (ratio {t_utm / t_geo:.1f}x)")
+    print(
+        f"read_dem of one tile: geographic GeoTIFF {t_geo:.3f} s, UTM 32N GeoTIFF warped "
+        f"to WGS84 {t_utm:.3f} s (ratio {t_utm / t_geo:.1f}x)"
+    )
 
 
 if __name__ == "__main__":

@@ -28,8 +28,14 @@ from skyline import context as _context
 from skyline.edgeless import dcsi as _dcsi
 from skyline.edges import msee as _edges
 from skyline.edgeless import fusion as _fusion
-from skyline.detection import (METHODS, DetectParams, default_context_model, default_context_patches,
-                               default_model, detect)
+from skyline.detection import (
+    METHODS,
+    DetectParams,
+    default_context_model,
+    default_context_patches,
+    default_model,
+    detect,
+)
 from skyline.dp import shortest_path
 from skyline.data.image import clahe, load_image, to_gray
 
@@ -59,21 +65,27 @@ def breakdown(paths, method):
     if r.context:
         net = default_context_model()[0]
         ww, flip = r.ctx_work_width, r.ctx_flip
-        stages["sky net"] = _best(lambda im: _context.sky_probability(im, net, ww, full_size=False, flip=flip),
-                                  images)
+        stages["sky net"] = _best(
+            lambda im: _context.sky_probability(im, net, ww, full_size=False, flip=flip), images
+        )
         small = [_context.sky_probability(im, net, ww, full_size=False, flip=flip) for im in images]
 
         def band(i):
             h, w = grays[i].shape
             ps = cv2.resize(small[i], (w, h), interpolation=cv2.INTER_LINEAR)
             split = _context.relative_split_cost(ps, rows_per_unit=h / small[i].shape[0])
-            region = None if not np.isfinite(r.evidence_nats) else _context.evidence_region(
-                split, r.evidence_nats, basin_nats=r.basin_nats)
+            region = (
+                None
+                if not np.isfinite(r.evidence_nats)
+                else _context.evidence_region(split, r.evidence_nats, basin_nats=r.basin_nats)
+            )
             return ps, _context.band_cost(split, tau=r.ctx_tau, margin=r.ctx_margin), region
 
         stages["band cost + region"] = _best(band, range(len(paths)))
         psky, bands, regions = zip(*[band(i) for i in range(len(paths))])
-        print(f"evidence region: {100 * np.mean([g.mean() for g in regions if g is not None]):.0f} % of the pixels")
+        print(
+            f"evidence region: {100 * np.mean([g.mean() for g in regions if g is not None]):.0f} % of the pixels"
+        )
     fusion, clf = r.fusion, r.classifier
     dgrays = grays
     if clf is not None:
@@ -85,16 +97,27 @@ def breakdown(paths, method):
         if clip:
             dgrays = [clahe(g, clip) for g in grays]
             stages["CLAHE"] = _best(lambda i: clahe(grays[i], clip), range(len(paths)))
-        stages["DCSI"] = _best(lambda i: _dcsi.dcsi(dgrays[i], model, r.score_norm, region=regions[i]),
-                               range(len(paths)))
+        stages["DCSI"] = _best(
+            lambda i: _dcsi.dcsi(dgrays[i], model, r.score_norm, region=regions[i]),
+            range(len(paths)),
+        )
     if fusion in ("canny", "msee"):
         stages[f"edges ({fusion})"] = _best(
-            lambda i: _fusion.edge_map(grays[i], fusion, r.edge_params, region=regions[i]), range(len(paths)))
+            lambda i: _fusion.edge_map(grays[i], fusion, r.edge_params, region=regions[i]),
+            range(len(paths)),
+        )
     costs = []
     for i in range(len(paths)):
-        s = (_dcsi.dcsi(dgrays[i], model, r.score_norm, region=regions[i]) if "DCSI" in stages
-             else np.zeros(grays[i].shape))
-        e = _fusion.edge_map(grays[i], fusion, r.edge_params, region=regions[i]) if fusion in ("canny", "msee") else None
+        s = (
+            _dcsi.dcsi(dgrays[i], model, r.score_norm, region=regions[i])
+            if "DCSI" in stages
+            else np.zeros(grays[i].shape)
+        )
+        e = (
+            _fusion.edge_map(grays[i], fusion, r.edge_params, region=regions[i])
+            if fusion in ("canny", "msee")
+            else None
+        )
         costs.append((s, e))
 
     def fuse_dp(i):
@@ -102,8 +125,12 @@ def breakdown(paths, method):
         cost = _fusion.boosted_cost(s, e, r.boost) if e is not None else _dcsi.score_to_cost(s)
         if bands[i] is not None:
             cost = cost + r.ctx_weight * bands[i]
-        return shortest_path(cost, delta=r.delta, link_weight=r.link_weight,
-                             intra_stage=bool(r.context and r.ctx_intra_stage))
+        return shortest_path(
+            cost,
+            delta=r.delta,
+            link_weight=r.link_weight,
+            intra_stage=bool(r.context and r.ctx_intra_stage),
+        )
 
     stages["fusion + DP"] = _best(fuse_dp, range(len(paths)))
     if r.context:
@@ -111,9 +138,15 @@ def breakdown(paths, method):
 
         def verdict(i):
             ev = _context.column_evidence(psky[i], results[i].rows, confident=r.confident)
-            a = _confidence.assess_context(ev, results[i].rows, grays[i].shape[0], threshold=r.threshold,
-                                           no_horizon_share=r.no_horizon_share, min_run=r.min_run,
-                                           agreement_floor=r.agreement_floor)
+            a = _confidence.assess_context(
+                ev,
+                results[i].rows,
+                grays[i].shape[0],
+                threshold=r.threshold,
+                no_horizon_share=r.no_horizon_share,
+                min_run=r.min_run,
+                agreement_floor=r.agreement_floor,
+            )
             return _confidence.apply_extent(results[i].rows, a)
 
         stages["verdict"] = _best(verdict, range(len(paths)))
@@ -157,7 +190,9 @@ def _evidence_reference(p_sky, rows, level=0.5, share=0.97, confident=0.9):
     above = np.arange(H)[:, None] < np.where(ok, rows, 0)[None, :]
     agreement = np.where(ok, (top == above).mean(axis=0), np.nan)
     need = 1.0 - share
-    skyline = ((p >= confident).mean(axis=0) >= need) & ((p <= 1.0 - confident).mean(axis=0) >= need)
+    skyline = ((p >= confident).mean(axis=0) >= need) & (
+        (p <= 1.0 - confident).mean(axis=0) >= need
+    )
     return frac >= share, frac <= 1 - share, agreement, skyline
 
 
@@ -170,7 +205,10 @@ def ratios(paths):
     images = [load_image(q) for q in paths]
     grays = [to_gray(im) for im in images]
     rng = np.random.default_rng(0)
-    maps = [cv2.resize(rng.random((g.shape[0] // 5, 256)).astype(np.float32), g.shape[::-1]) for g in grays]
+    maps = [
+        cv2.resize(rng.random((g.shape[0] // 5, 256)).astype(np.float32), g.shape[::-1])
+        for g in grays
+    ]
     model = default_model("cnn")
     raws = []
     for g, m in zip(grays, maps):
@@ -178,25 +216,40 @@ def ratios(paths):
         raw = rng.normal(size=g.shape)
         raw[~region] = np.nan
         raws.append(raw)
-    paths_rows = [np.argmin(_context.relative_split_cost(m, 5.0), axis=0).astype(np.float64) for m in maps]
+    paths_rows = [
+        np.argmin(_context.relative_split_cost(m, 5.0), axis=0).astype(np.float64) for m in maps
+    ]
     out = {
-        "DCSI normalization (region)": (_best(lambda r: _dcsi.raw_to_score(r, model, "minmax"), raws),
-                                        _best(_score_reference, raws)),
+        "DCSI normalization (region)": (
+            _best(lambda r: _dcsi.raw_to_score(r, model, "minmax"), raws),
+            _best(_score_reference, raws),
+        ),
         "grey of a grey (view)": (_best(to_gray, grays), _best(_gray_reference, grays)),
-        "split cost (fused pass)": (_best(lambda m: _context.relative_split_cost(m, 5.0), maps),
-                                    _best(lambda m: _split_reference(m, 5.0), maps)),
-        "column evidence (counts)": (_best(lambda i: _context.column_evidence(maps[i], paths_rows[i], confident=0.9),
-                                           range(len(maps))),
-                                     _best(lambda i: _evidence_reference(maps[i], paths_rows[i]), range(len(maps)))),
-        "gradient magnitude (fused)": (_best(lambda g: _edges.gradient_magnitude(g), grays),
-                                       _best(lambda g: _magnitude_reference(*_edges.smoothed_gradient(g, 2.0)),
-                                             grays)),
+        "split cost (fused pass)": (
+            _best(lambda m: _context.relative_split_cost(m, 5.0), maps),
+            _best(lambda m: _split_reference(m, 5.0), maps),
+        ),
+        "column evidence (counts)": (
+            _best(
+                lambda i: _context.column_evidence(maps[i], paths_rows[i], confident=0.9),
+                range(len(maps)),
+            ),
+            _best(lambda i: _evidence_reference(maps[i], paths_rows[i]), range(len(maps))),
+        ),
+        "gradient magnitude (fused)": (
+            _best(lambda g: _edges.gradient_magnitude(g), grays),
+            _best(lambda g: _magnitude_reference(*_edges.smoothed_gradient(g, 2.0)), grays),
+        ),
     }
     return out
 
 
 def main(paths):
-    web = Path(os.environ.get("SKYLINE_SHARED_DATA", Path(__file__).resolve().parent.parent.parent / "shared" / "data"))
+    web = Path(
+        os.environ.get(
+            "SKYLINE_SHARED_DATA", Path(__file__).resolve().parent.parent.parent / "shared" / "data"
+        )
+    )
     web = web / "web-dev10" / "images"
     paths = paths or sorted(glob.glob(str(web / "*.png")))
     if not paths:
@@ -204,8 +257,10 @@ def main(paths):
     default = DetectParams().resolve().method
     for q in paths[:1]:
         detect(load_image(q))  # warm-up (numba, torch)
-    print(f"{len(paths)} images, torch threads {torch.get_num_threads()}, default method {default}, "
-          f"load average {os.getloadavg()[0]:.1f}")
+    print(
+        f"{len(paths)} images, torch threads {torch.get_num_threads()}, default method {default}, "
+        f"load average {os.getloadavg()[0]:.1f}"
+    )
     print(f"{'method':<24} {'wall s':>8} {'CPU s':>8}  per image, load included")
     methods = ["default"] + [m for m in METHODS if not m.endswith("+gr")]
     for method in methods:
@@ -225,7 +280,9 @@ def main(paths):
     for stage, (w, c) in breakdown(paths, default).items():
         print(f"  {stage:<24} {w:7.4f} {c:7.4f}")
     print("\nfast paths against their references (same run), s / image:")
-    print(f"  {'':<28} {'fast wall':>9} {'ref wall':>9} {'ratio':>6} {'fast CPU':>9} {'ref CPU':>9} {'ratio':>6}")
+    print(
+        f"  {'':<28} {'fast wall':>9} {'ref wall':>9} {'ratio':>6} {'fast CPU':>9} {'ref CPU':>9} {'ratio':>6}"
+    )
     for name, ((fw, fc), (rw, rc)) in ratios(paths).items():
         print(f"  {name:<28} {fw:9.4f} {rw:9.4f} {rw / fw:6.2f} {fc:9.4f} {rc:9.4f} {rc / fc:6.2f}")
 

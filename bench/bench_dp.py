@@ -57,7 +57,7 @@ def main():
     rng = np.random.default_rng(0)
     big = rng.random((519, 1388))
     small = rng.random((100, 200))
-    shortest_path(small, link_weight=1.0)              # compile (cached on disk after the first run)
+    shortest_path(small, link_weight=1.0)  # compile (cached on disk after the first run)
     shortest_path(small, link_weight=1.0, intra_stage=True)
     t_big = best_ms(lambda: shortest_path(big, link_weight=1.0))
     t_big_intra = best_ms(lambda: shortest_path(big, link_weight=1.0, intra_stage=True))
@@ -71,9 +71,13 @@ def main():
     t_py_big = t_py_small * scale
     print(f"shortest_path 519x1388 dense, delta=1:          {t_big:8.2f} ms (target <= 20 ms)")
     print(f"shortest_path 519x1388 dense, intra-stage links: {t_big_intra:8.2f} ms")
-    print(f"pure-Python DP 100x200: {t_py_small:8.1f} ms; shortest_path 100x200: {t_small:.3f} ms; "
-          f"ratio {t_py_small / t_small:.0f}x (same cost: {ours:.6f})")
-    print(f"pure-Python DP extrapolated to 519x1388: {t_py_big / 1e3:.2f} s; ratio {t_py_big / t_big:.0f}x")
+    print(
+        f"pure-Python DP 100x200: {t_py_small:8.1f} ms; shortest_path 100x200: {t_small:.3f} ms; "
+        f"ratio {t_py_small / t_small:.0f}x (same cost: {ours:.6f})"
+    )
+    print(
+        f"pure-Python DP extrapolated to 519x1388: {t_py_big / 1e3:.2f} s; ratio {t_py_big / t_big:.0f}x"
+    )
 
 
 if __name__ == "__main__":

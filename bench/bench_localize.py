@@ -41,7 +41,7 @@ import tempfile  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from skyline.geoloc import localize as geolocate# noqa: E402
+from skyline.geoloc import localize as geolocate  # noqa: E402
 from skyline.geoloc.fitness import trimmed_distance
 from skyline.geoloc.orient import azimuth_samples, orient_to_skyline, refine_orientation
 from skyline.geoloc.panorama import camera_height, camera_panorama
@@ -58,7 +58,7 @@ def photos(n):
 
     folder = DATA / "ch1-dev"
     out = []
-    for txt in sorted(folder.glob("*.png.txt"))[:: 7][:n]:
+    for txt in sorted(folder.glob("*.png.txt"))[::7][:n]:
         lines = txt.read_text().split()
         f, lat, lon = float(lines[0]), float(lines[1]), float(lines[2])
         mask = cv2.imread(str(txt.with_name(txt.name[:-8] + "-mask.png")), cv2.IMREAD_GRAYSCALE)
@@ -90,9 +90,23 @@ def cli_seconds(name, f, lat, lon, prior=None):
     ch1-dev photo."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "pose.parquet"
-        argv = ["localize", str(DATA / "ch1-dev" / f"{name}.png"), "--lat", repr(lat), "--lon",
-                repr(lon), "--focal-px", repr(f), "--dem-dir", str(DATA / "dem" / "alps"),
-                "--missing-tiles", "void", "--quiet", "--out", str(out)]
+        argv = [
+            "localize",
+            str(DATA / "ch1-dev" / f"{name}.png"),
+            "--lat",
+            repr(lat),
+            "--lon",
+            repr(lon),
+            "--focal-px",
+            repr(f),
+            "--dem-dir",
+            str(DATA / "dem" / "alps"),
+            "--missing-tiles",
+            "void",
+            "--quiet",
+            "--out",
+            str(out),
+        ]
         if prior is not None:
             argv += ["--prior", ",".join(f"{v:.4f}" for v in prior), "--window", "15,6,6"]
         w0, c0 = time.perf_counter(), time.process_time()
@@ -114,9 +128,15 @@ def main():
         t0 = time.perf_counter()
         dem = load_tiles(DATA / "dem" / "alps", lat, lon, geolocate.RADIUS_M, missing="void")
         z = camera_height(dem, lat, lon)
-        pano = camera_panorama(dem, lat, lon, z, radius_m=geolocate.RADIUS_M,
-                                      n_azimuths=azimuth_samples(f),
-                                      min_distance_m=geolocate.MIN_DISTANCE_M)
+        pano = camera_panorama(
+            dem,
+            lat,
+            lon,
+            z,
+            radius_m=geolocate.RADIUS_M,
+            n_azimuths=azimuth_samples(f),
+            min_distance_m=geolocate.MIN_DISTANCE_M,
+        )
         t_pano.append(time.perf_counter() - t0)
         orient_to_skyline(pano, rows, h, w, fov, cap_px=None)  # compile once
         t0 = time.perf_counter()
@@ -129,17 +149,22 @@ def main():
         same.append(dyaw < 0.1 or fast.trimmed_px <= bd + 1e-6)
         prior = fast.orientation + np.array([5.0, 2.0, 1.0])
         t0 = time.perf_counter()
-        win = orient_to_skyline(pano, rows, h, w, fov, prior=prior, window_deg=(15.0, 6.0, 6.0),
-                                          cap_px=None)
+        win = orient_to_skyline(
+            pano, rows, h, w, fov, prior=prior, window_deg=(15.0, 6.0, 6.0), cap_px=None
+        )
         t_win.append(time.perf_counter() - t0)
-        print(f"{name}: panorama {t_pano[-1]:.2f} s; full circle {t_fast[-1]:.2f} s "
-              f"({fast.trimmed_px:.2f} px at yaw {fast.yaw_deg:.2f}); brute force {t_brute[-1]:.1f} s "
-              f"({bd:.2f} px at yaw {bx[0]:.2f}); window {t_win[-1]:.2f} s "
-              f"(yaw {win.yaw_deg:.2f})")
-    print(f"\nmean over {len(t_fast)} photos: panorama {np.mean(t_pano):.2f} s, full-circle search "
-          f"{np.mean(t_fast):.2f} s, brute force {np.mean(t_brute):.1f} s "
-          f"(ratio {np.mean(t_brute) / np.mean(t_fast):.0f}x), thesis-window search "
-          f"{np.mean(t_win):.2f} s; same answer as brute force (or better): {sum(same)}/{len(same)}")
+        print(
+            f"{name}: panorama {t_pano[-1]:.2f} s; full circle {t_fast[-1]:.2f} s "
+            f"({fast.trimmed_px:.2f} px at yaw {fast.yaw_deg:.2f}); brute force {t_brute[-1]:.1f} s "
+            f"({bd:.2f} px at yaw {bx[0]:.2f}); window {t_win[-1]:.2f} s "
+            f"(yaw {win.yaw_deg:.2f})"
+        )
+    print(
+        f"\nmean over {len(t_fast)} photos: panorama {np.mean(t_pano):.2f} s, full-circle search "
+        f"{np.mean(t_fast):.2f} s, brute force {np.mean(t_brute):.1f} s "
+        f"(ratio {np.mean(t_brute) / np.mean(t_fast):.0f}x), thesis-window search "
+        f"{np.mean(t_win):.2f} s; same answer as brute force (or better): {sum(same)}/{len(same)}"
+    )
 
     # 5. the command end to end, one photo per call
     sample = photos(n)
@@ -150,13 +175,17 @@ def main():
         full.append((wall, cpu))
         prior = (row["yaw_deg"] + 5.0, row["pitch_deg"] + 2.0, row["roll_deg"] + 1.0)
         window.append(cli_seconds(name, f, lat, lon, prior)[:2])
-        print(f"{name}: skyline localize no prior {full[-1][0]:.2f} s wall / {full[-1][1]:.2f} s CPU; "
-              f"window {window[-1][0]:.2f} s wall / {window[-1][1]:.2f} s CPU")
+        print(
+            f"{name}: skyline localize no prior {full[-1][0]:.2f} s wall / {full[-1][1]:.2f} s CPU; "
+            f"window {window[-1][0]:.2f} s wall / {window[-1][1]:.2f} s CPU"
+        )
     full, window = np.array(full), np.array(window)
-    print(f"\nskyline localize per photo over {len(full)} photos (targets: window <= 1 s, no prior "
-          f"<= 3 s): no prior {full[:, 0].mean():.2f} s wall / {full[:, 1].mean():.2f} s CPU, "
-          f"thesis window {window[:, 0].mean():.2f} s wall / {window[:, 1].mean():.2f} s CPU "
-          f"(load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
+    print(
+        f"\nskyline localize per photo over {len(full)} photos (targets: window <= 1 s, no prior "
+        f"<= 3 s): no prior {full[:, 0].mean():.2f} s wall / {full[:, 1].mean():.2f} s CPU, "
+        f"thesis window {window[:, 0].mean():.2f} s wall / {window[:, 1].mean():.2f} s CPU "
+        f"(load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)"
+    )
 
 
 if __name__ == "__main__":

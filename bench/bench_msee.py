@@ -23,7 +23,11 @@ import numpy as np
 from skyline.edges.msee import THESIS_HIGH_THRESHOLDS, canny, canny_stack, canny_sweep, msee
 from skyline.data.image import load_image, to_gray
 
-DATA = Path(os.environ.get("SKYLINE_SHARED_DATA", Path(__file__).resolve().parent.parent.parent / "shared" / "data"))
+DATA = Path(
+    os.environ.get(
+        "SKYLINE_SHARED_DATA", Path(__file__).resolve().parent.parent.parent / "shared" / "data"
+    )
+)
 DEFAULT = DATA / "web-dev10" / "images" / "R_GImag0001.png"
 
 
@@ -48,7 +52,7 @@ def main():
     path = Path(sys.argv[1]) if len(sys.argv) > 1 else DEFAULT
     gray = to_gray(load_image(path)) if path.is_file() else synthetic()
     print(f"image: {path if path.is_file() else 'synthetic'} {gray.shape}")
-    msee(gray[:64, :64])                                # compile
+    msee(gray[:64, :64])  # compile
     fast = best_ms(lambda: msee(gray))
     st = canny_stack(gray)
     t_stack = best_ms(lambda: canny_stack(gray))
@@ -62,9 +66,13 @@ def main():
 
     ref = best_ms(reference, n=2)
     same = np.array_equal(reference(), msee(gray))
-    print(f"MSEE fast path (19 thresholds): {fast:8.1f} ms (target <= 150 ms) "
-          f"= gradients + NMS {t_stack:.1f} ms + all hystereses {t_sweep:.1f} ms")
-    print(f"19 separate Canny runs:         {ref:8.1f} ms; ratio {ref / fast:.1f}x; identical MSEE: {same}")
+    print(
+        f"MSEE fast path (19 thresholds): {fast:8.1f} ms (target <= 150 ms) "
+        f"= gradients + NMS {t_stack:.1f} ms + all hystereses {t_sweep:.1f} ms"
+    )
+    print(
+        f"19 separate Canny runs:         {ref:8.1f} ms; ratio {ref / fast:.1f}x; identical MSEE: {same}"
+    )
 
 
 if __name__ == "__main__":

@@ -25,7 +25,7 @@ sys.path.insert(0, str(REPO))
 
 import numpy as np  # noqa: E402
 
-from skyline.geoloc import search as geoloc, projection, panorama as render# noqa: E402
+from skyline.geoloc import search as geoloc, projection, panorama as render  # noqa: E402
 from skyline.experiments.geoloc import gaussian_band_score
 from skyline.geoloc.camera import angle_errors
 from skyline.geoloc.fitness import orientation_fitness, skyline_fitness
@@ -34,8 +34,9 @@ from skyline.geoloc.dem import local_dem, read_hgt  # noqa: E402
 
 H, W, FOV = 519, 1388, 55.0  # the geoloc photos (thesis image size)
 RADIUS = 40_000.0
-SEARCH = dict(window_deg=(15.0, 6.0, 6.0), n_particles=30, n_iterations=100, restarts=3,
-              patience=10, tol=1e-6)  # config.yaml geoloc defaults
+SEARCH = dict(
+    window_deg=(15.0, 6.0, 6.0), n_particles=30, n_iterations=100, restarts=3, patience=10, tol=1e-6
+)  # config.yaml geoloc defaults
 
 
 def tile():
@@ -60,8 +61,8 @@ def open3d_skyline_rows(scene, camera, max_range, iterations=14):
     """Reference renderer: per column, bisect the row of the topmost terrain pixel ray."""
     import open3d as o3d
 
-    lo = np.full(camera.width, -0.5 * camera.height)   # sky side
-    hi = np.full(camera.width, 1.5 * camera.height)    # terrain side
+    lo = np.full(camera.width, -0.5 * camera.height)  # sky side
+    hi = np.full(camera.width, 1.5 * camera.height)  # terrain side
     cols = np.arange(camera.width, dtype=np.float64)
     for _ in range(iterations):
         mid = 0.5 * (lo + hi)
@@ -86,20 +87,31 @@ def main():
     eye = (0.0, 0.0, z)
 
     render.panorama(elevation, tr, eye, n_azimuths=360, max_distance=RADIUS)  # compile
-    t_march = best_of(lambda: render.panorama(elevation, tr, eye, n_azimuths=7200,
-                                              max_distance=RADIUS, refraction=0.13), repeat=3)
+    t_march = best_of(
+        lambda: render.panorama(
+            elevation, tr, eye, n_azimuths=7200, max_distance=RADIUS, refraction=0.13
+        ),
+        repeat=3,
+    )
     t0 = time.perf_counter()
     verts, tris = render.terrain_mesh(elevation, tr, eye, RADIUS, refraction=0.13)
     scene = o3d.t.geometry.RaycastingScene()
     scene.add_triangles(o3d.core.Tensor(verts), o3d.core.Tensor(tris.astype(np.uint32)))
     t_mesh = time.perf_counter() - t0
-    t_ray = best_of(lambda: render.panorama_raycast(elevation, tr, eye, n_azimuths=7200,
-                                                    max_distance=RADIUS, refraction=0.13,
-                                                    scene=scene), repeat=1)
-    print(f"panorama (7200 azimuths, {RADIUS / 1000:.0f} km): march {t_march * 1e3:.1f} ms, "
-          f"open3d {t_ray * 1e3:.1f} ms (+{t_mesh * 1e3:.0f} ms mesh): ratio {t_ray / t_march:.1f}x")
+    t_ray = best_of(
+        lambda: render.panorama_raycast(
+            elevation, tr, eye, n_azimuths=7200, max_distance=RADIUS, refraction=0.13, scene=scene
+        ),
+        repeat=1,
+    )
+    print(
+        f"panorama (7200 azimuths, {RADIUS / 1000:.0f} km): march {t_march * 1e3:.1f} ms, "
+        f"open3d {t_ray * 1e3:.1f} ms (+{t_mesh * 1e3:.0f} ms mesh): ratio {t_ray / t_march:.1f}x"
+    )
 
-    pano = render.panorama(elevation, tr, eye, n_azimuths=7200, max_distance=RADIUS, refraction=0.13)
+    pano = render.panorama(
+        elevation, tr, eye, n_azimuths=7200, max_distance=RADIUS, refraction=0.13
+    )
     truth = np.array([135.0, 0.0, 1.0])  # pitched to put the skyline mid-image
     truth[1] = float(np.nanmedian(render.horizon_elevation(pano, 135.0 + np.linspace(-25, 25, 51))))
     gt = projection.skyline_rows(pano, truth, H, W, FOV)
@@ -117,17 +129,28 @@ def main():
         return skyline_fitness(score, rows)
 
     rows_ref = open3d_skyline_rows(scene, cam, max_range=2 * RADIUS)
-    pano_tri = render.panorama(elevation, tr, eye, n_azimuths=7200, max_distance=RADIUS,
-                               refraction=0.13, interpolation="triangle")  # the mesh's surface
+    pano_tri = render.panorama(
+        elevation,
+        tr,
+        eye,
+        n_azimuths=7200,
+        max_distance=RADIUS,
+        refraction=0.13,
+        interpolation="triangle",
+    )  # the mesh's surface
     rows_fast = projection.skyline_rows(pano_tri, one[0], H, W, FOV)
     t_o3d = best_of(o3d_eval, repeat=3)
-    print(f"one fitness evaluation ({H}x{W}): profile {t_profile * 1e6:.0f} us, open3d re-render "
-          f"{t_o3d * 1e3:.1f} ms: ratio {t_o3d / t_profile:.0f}x "
-          f"(skylines differ by {np.nanmean(np.abs(rows_ref - rows_fast)):.2f} px on average)")
+    print(
+        f"one fitness evaluation ({H}x{W}): profile {t_profile * 1e6:.0f} us, open3d re-render "
+        f"{t_o3d * 1e3:.1f} ms: ratio {t_o3d / t_profile:.0f}x "
+        f"(skylines differ by {np.nanmean(np.abs(rows_ref - rows_fast)):.2f} px on average)"
+    )
     swarm = truth[None, :] + np.random.default_rng(0).normal(0, 1, (30, 3))
     t_swarm = best_of(lambda: fit(swarm), repeat=5, number=20)
-    print(f"one swarm of 30 from the profile: {t_swarm * 1e3:.2f} ms "
-          f"({t_swarm / 30 * 1e6:.0f} us per particle; open3d: {30 * t_o3d * 1e3:.0f} ms)")
+    print(
+        f"one swarm of 30 from the profile: {t_swarm * 1e3:.2f} ms "
+        f"({t_swarm / 30 * 1e6:.0f} us per particle; open3d: {30 * t_o3d * 1e3:.0f} ms)"
+    )
 
     rng = np.random.default_rng(1)
     secs, secs1, errs = [], [], []
@@ -142,12 +165,16 @@ def main():
         secs.append(time.perf_counter() - t0)
         errs.append(angle_errors(res.orientation, t).max())
         t0 = time.perf_counter()
-        geoloc.pso_orientation(s, pano, FOV, prior, seed=k, **{**SEARCH, "restarts": 1, "patience": 0})
+        geoloc.pso_orientation(
+            s, pano, FOV, prior, seed=k, **{**SEARCH, "restarts": 1, "patience": 0}
+        )
         secs1.append(time.perf_counter() - t0)
-    print(f"whole PSO run ({H}x{W}, 3 swarms): {np.mean(secs):.3f} s per image (max "
-          f"{np.max(secs):.3f} s; within 1 s: {np.max(secs) < 1.0}); largest angle error "
-          f"{np.max(errs):.3f} deg; one thesis swarm (30 x 100): {np.mean(secs1):.3f} s; "
-          f"+ {t_march:.2f} s panorama once per position")
+    print(
+        f"whole PSO run ({H}x{W}, 3 swarms): {np.mean(secs):.3f} s per image (max "
+        f"{np.max(secs):.3f} s; within 1 s: {np.max(secs) < 1.0}); largest angle error "
+        f"{np.max(errs):.3f} deg; one thesis swarm (30 x 100): {np.mean(secs1):.3f} s; "
+        f"+ {t_march:.2f} s panorama once per position"
+    )
 
 
 if __name__ == "__main__":

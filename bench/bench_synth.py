@@ -43,10 +43,13 @@ def main():
     h, w = syn.get("height", 519), syn.get("width", 1388)
     # warm up numba (compiled once per machine, cached on disk)
     with tempfile.TemporaryDirectory() as tmp:
-        generate_dataset(merge_preset({"terrain": {"size": 128}}), 1, 32, 64, 0, tmp, progress=False)
+        generate_dataset(
+            merge_preset({"terrain": {"size": 128}}), 1, 32, 64, 0, tmp, progress=False
+        )
     total = 0.0
     total_cpu = 0.0
     import numba
+
     print(f"numba threads: {numba.get_num_threads()}")
     print(f"{'preset':10s} {'s/image':>8s} {'cpu s/img':>9s} {'images':>7s} {'total s':>8s}")
     with tempfile.TemporaryDirectory() as tmp:
@@ -62,10 +65,12 @@ def main():
             total_cpu += cpu * count
             print(f"{name:10s} {per:8.2f} {cpu:9.2f} {count:7d} {per * count:8.1f}")
     n_all = sum(counts.values())
-    print(f"all {n_all} images: {total:.0f} s wall as measured here (one job at a time); "
-          f"{total_cpu:.0f} CPU s in all, i.e. about {total_cpu / args.cores:.0f} s on "
-          f"{args.cores} otherwise idle cores; budget 300 s (load average now "
-          f"{os.getloadavg()[0]:.1f})")
+    print(
+        f"all {n_all} images: {total:.0f} s wall as measured here (one job at a time); "
+        f"{total_cpu:.0f} CPU s in all, i.e. about {total_cpu / args.cores:.0f} s on "
+        f"{args.cores} otherwise idle cores; budget 300 s (load average now "
+        f"{os.getloadavg()[0]:.1f})"
+    )
 
     # fast path vs reference: the marcher against open3d's RaycastingScene
     rng = np.random.default_rng(0)
@@ -79,8 +84,10 @@ def main():
     t = raycast_open3d(field, cam, subdivide=1)
     t_ref = time.perf_counter() - t0
     agree = float((np.isfinite(t) == hits.terrain).mean())
-    print(f"ray casting {h}x{w} on a 512^2 grid: marcher {t_ours:.3f} s, open3d {t_ref:.3f} s "
-          f"(incl. BVH build), ratio {t_ref / t_ours:.1f}x; pixel masks agree on {agree:.4%}")
+    print(
+        f"ray casting {h}x{w} on a 512^2 grid: marcher {t_ours:.3f} s, open3d {t_ref:.3f} s "
+        f"(incl. BVH build), ratio {t_ref / t_ours:.1f}x; pixel masks agree on {agree:.4%}"
+    )
 
 
 if __name__ == "__main__":

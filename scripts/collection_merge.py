@@ -14,9 +14,19 @@ with script_logging(snakemake) as log:
     bad = pd.concat([read_table(f) for f in snakemake.input.bad], ignore_index=True)
     bad = bad.sort_values(["path", "reason"], kind="stable").reset_index(drop=True)
     write_collection(detections.reset_index(drop=True), snakemake.output.detections)
-    write_table(bad, snakemake.output.bad, title="Collection: photos not processed",
-                notes=f"paths relative to {snakemake.params.root}")
+    write_table(
+        bad,
+        snakemake.output.bad,
+        title="Collection: photos not processed",
+        notes=f"paths relative to {snakemake.params.root}",
+    )
     truth = detections["error"].notna()
-    log.info("%d photos in %d shards, %d bad inputs; verdicts %s; %d with truth, median error %.2f px",
-             len(detections), len(parts), len(bad), detections["verdict"].value_counts().to_dict(),
-             int(truth.sum()), detections.loc[truth, "error"].median() if truth.any() else float("nan"))
+    log.info(
+        "%d photos in %d shards, %d bad inputs; verdicts %s; %d with truth, median error %.2f px",
+        len(detections),
+        len(parts),
+        len(bad),
+        detections["verdict"].value_counts().to_dict(),
+        int(truth.sum()),
+        detections.loc[truth, "error"].median() if truth.any() else float("nan"),
+    )

@@ -14,12 +14,21 @@ with script_logging(snakemake) as log:
     p = snakemake.params
     torch.set_num_threads(threads(snakemake, 2))
     shard = snakemake.wildcards.shard
-    detections, bad = detect_photos(p.root, p.photos, method=p.method, shard=shard, progress=log.info)
+    detections, bad = detect_photos(
+        p.root, p.photos, method=p.method, shard=shard, progress=log.info
+    )
     for rec in bad.itertuples(index=False):
         log.warning("cannot process %s: %s", rec.path, rec.reason)
     detections, timings = split_timings(detections, ("source_path",))
     write_collection(detections, snakemake.output.detections)
-    write_timings(timings, snakemake.output.timings, title=f"seconds per photo of collection shard {shard}")
+    write_timings(
+        timings, snakemake.output.timings, title=f"seconds per photo of collection shard {shard}"
+    )
     write_table(bad, snakemake.output.bad, title=f"Collection shard {shard}: photos not processed")
-    log.info("shard %s: %d photos detected, %d listed as bad, %.3f s per photo", shard,
-             len(detections), len(bad), timings["seconds"].mean() if len(timings) else float("nan"))
+    log.info(
+        "shard %s: %d photos detected, %d listed as bad, %.3f s per photo",
+        shard,
+        len(detections),
+        len(bad),
+        timings["seconds"].mean() if len(timings) else float("nan"),
+    )

@@ -25,16 +25,19 @@ with script_logging(snakemake) as log:
         "file": snakemake.output.net.split("/")[-1],
         "patch_file": snakemake.output.cnn.split("/")[-1],
         "description": "Sky context network of the ctx+ methods of `skyline detect` (skyline.context) "
-                       "and the patch CNN of their DCSI (patch_file): both trained from scratch on every "
-                       "real photo of train_datasets (photos of the held-out CH1 places excluded); the figures are from grouped cross-validation "
-                       "(one network and one patch CNN per fold, never tested on a place it trained on).",
+        "and the patch CNN of their DCSI (patch_file): both trained from scratch on every "
+        "real photo of train_datasets (photos of the held-out CH1 places excluded); the figures are from grouped cross-validation "
+        "(one network and one patch CNN per fold, never tested on a place it trained on).",
         "method": p.method,
         "default": bool(default),
         "default_reason": why,
         "train_datasets": list(p.datasets),
         "train_images": meta.get("train_images", {}),
-        "training": {**p.train, "seed": p.seed,
-                     "final_loss": float(history["loss"].iloc[-1]) if len(history) else None},
+        "training": {
+            **p.train,
+            "seed": p.seed,
+            "final_loss": float(history["loss"].iloc[-1]) if len(history) else None,
+        },
         "parameters": {**p.detect, "work_width": p.train["work_width"]},
         "patches": {k: v for k, v in patch_meta.items() if k != "train_images"},
         "crossval": table.to_dict(orient="records"),

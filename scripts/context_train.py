@@ -32,22 +32,38 @@ with script_logging(snakemake) as log:
 
     if fold is None:
         log.info("training on %d photos of %s", len(photos), ", ".join(p.datasets))
-        net, history = context.train_context_net([ph.image for ph in photos], [ph.sky for ph in photos],
-                                                 [ph.valid for ph in photos], params, log=record)
+        net, history = context.train_context_net(
+            [ph.image for ph in photos],
+            [ph.sky for ph in photos],
+            [ph.valid for ph in photos],
+            params,
+            log=record,
+        )
         kept = photos
     else:
         # the folds of rule context_crossval: the same photos, groups and seed
         folds = group_folds([ph.group for ph in photos], p.n_folds, seed=p.seed)
         if int(fold) >= len(set(folds.tolist())):
-            raise ConfigError(f"context.n_folds: fold {fold} is empty: the photos of {', '.join(p.datasets)} "
-                              f"form only {len(set(folds.tolist()))} place groups; lower context.n_folds")
+            raise ConfigError(
+                f"context.n_folds: fold {fold} is empty: the photos of {', '.join(p.datasets)} "
+                f"form only {len(set(folds.tolist()))} place groups; lower context.n_folds"
+            )
         net = crossval.fold_network(photos, folds, int(fold), params, progress=log.info, log=record)
         kept = [ph for ph, f in zip(photos, folds) if f != int(fold)]
-    context.save(net, snakemake.output.net,
-                 meta={"train_datasets": list(p.datasets), **({} if fold is None else {"fold": int(fold)}),
-                       "train_images": {ds: sorted(ph.image_id for ph in kept if ph.dataset == ds)
-                                        for ds in p.datasets}})
+    context.save(
+        net,
+        snakemake.output.net,
+        meta={
+            "train_datasets": list(p.datasets),
+            **({} if fold is None else {"fold": int(fold)}),
+            "train_images": {
+                ds: sorted(ph.image_id for ph in kept if ph.dataset == ds) for ds in p.datasets
+            },
+        },
+    )
     # the loss curve without its timings, so the same seed gives the same bytes
-    write_table(pd.DataFrame(history, columns=["step", "loss", "seconds"]).drop(columns=["seconds"]),
-                snakemake.output.history,
-                title="Sky context network: training loss per 100 steps")
+    write_table(
+        pd.DataFrame(history, columns=["step", "loss", "seconds"]).drop(columns=["seconds"]),
+        snakemake.output.history,
+        title="Sky context network: training loss per 100 steps",
+    )

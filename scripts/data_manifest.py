@@ -16,16 +16,29 @@ with script_logging(snakemake) as log:
     out = Path(snakemake.output.manifest)
     dataset = snakemake.params.dataset
     if dataset["kind"] == "synthetic":
-        df, bad = synthetic_manifest(dataset, out.parent, seed=snakemake.params.seed,
-                                     synth=snakemake.params.synth, progress=True)
+        df, bad = synthetic_manifest(
+            dataset,
+            out.parent,
+            seed=snakemake.params.seed,
+            synth=snakemake.params.synth,
+            progress=True,
+        )
     else:
-        df, bad = build_manifest(dataset, out.parent, seed=snakemake.params.seed,
-                                 on_bad_input=snakemake.params.on_bad_input)
+        df, bad = build_manifest(
+            dataset,
+            out.parent,
+            seed=snakemake.params.seed,
+            on_bad_input=snakemake.params.on_bad_input,
+        )
     for item in bad:
         log.warning("skipped %s: %s", item.path, item.reason)
     write_manifest(df, out)
-    bad_df = pd.DataFrame({"path": [b.path for b in bad], "reason": [b.reason for b in bad]},
-                          columns=["path", "reason"]).astype(str)
+    bad_df = pd.DataFrame(
+        {"path": [b.path for b in bad], "reason": [b.reason for b in bad]},
+        columns=["path", "reason"],
+    ).astype(str)
     with atomic_path(snakemake.output.bad) as tmp:
         bad_df.to_parquet(tmp, index=False)
-    log.info("%d images (%d train), %d skipped", len(df), int((df["split"] == "train").sum()), len(bad))
+    log.info(
+        "%d images (%d train), %d skipped", len(df), int((df["split"] == "train").sum()), len(bad)
+    )

@@ -14,5 +14,10 @@ with script_logging(snakemake):
     manifests = {Path(p).parent.name: read_manifest(p) for p in snakemake.input.manifests}
     bad = {Path(p).parent.name: pd.read_parquet(p) for p in snakemake.input.bad}
     table = summarize(manifests, bad, snakemake.params.missing)
-    write_table(table, snakemake.output[0], title="Data sets", thesis_section="4.1",
-                notes="Images per data set, their split and ground-truth coverage.")
+    write_table(
+        table,
+        snakemake.output[0],
+        title="Data sets",
+        thesis_section="4.1",
+        notes="Images per data set, their split and ground-truth coverage.",
+    )

@@ -26,10 +26,21 @@ with script_logging(snakemake) as log:
         cnn = read_rasters(snakemake.input.cnn[i], ids)
         paths = read_paths(snakemake.input.svm_paths[i]).set_index("image_id")
         path_of = dict(zip(test["image_id"], test["path"]))
-        examples += [dict(dataset=ds, image_id=k, rgb=to_rgb8(load_image(path_of[k])), svm=svm[k], cnn=cnn[k],
-                          rows=paths.loc[k, "rows"]) for k in ids]
+        examples += [
+            dict(
+                dataset=ds,
+                image_id=k,
+                rgb=to_rgb8(load_image(path_of[k])),
+                svm=svm[k],
+                cnn=cnn[k],
+                rows=paths.loc[k, "rows"],
+            )
+            for k in ids
+        ]
     if not examples:
         raise ValueError("no test images to draw")
-    write_figure(report_dcsi.figure_3_9(examples, p.dcsi["m"], p.dcsi["c"]), snakemake.output.fig_3_9)
+    write_figure(
+        report_dcsi.figure_3_9(examples, p.dcsi["m"], p.dcsi["c"]), snakemake.output.fig_3_9
+    )
     write_figure(report_dcsi.figure_4_2(examples), snakemake.output.fig_4_2)
     log.info("drew %d images", len(examples))

@@ -36,7 +36,9 @@ with script_logging(snakemake) as log:
     def maps():
         """Yield (image_id, DCSI) one at a time (rasters are encoded as they come, so
         memory stays constant), recording both paths on the way."""
-        for rec in tqdm(manifest.itertuples(index=False), total=len(manifest), desc=f"DCSI {p.model}"):
+        for rec in tqdm(
+            manifest.itertuples(index=False), total=len(manifest), desc=f"DCSI {p.model}"
+        ):
             gray = to_gray(load_image(rec.path))
             t0 = time.perf_counter()
             score = dcsi.dcsi(gray, model, p.dcsi["score_norm"])
@@ -44,13 +46,23 @@ with script_logging(snakemake) as log:
             for kind in ("dcsi", "mdcsi"):
                 t1 = time.perf_counter()
                 s = score if kind == "dcsi" else dcsi.mdcsi(score, m=p.dcsi["m"], c=p.dcsi["c"])
-                res = shortest_path(dcsi.score_to_cost(s), delta=p.dcsi["delta"],
-                                    link_weight=p.dcsi["link_weight"])
-                recs[kind].append(dict(image_id=rec.image_id, method=f"{p.model}-{kind}", rows=res.rows,
-                                       start_col=res.start_col, end_col=res.end_col,
-                                       cost_mean=res.cost_mean, cost_std=res.cost_std,
-                                       seconds=t_map + time.perf_counter() - t1,
-                                       error=mean_abs_error(res.rows, rec.gt_rows), split=rec.split))
+                res = shortest_path(
+                    dcsi.score_to_cost(s), delta=p.dcsi["delta"], link_weight=p.dcsi["link_weight"]
+                )
+                recs[kind].append(
+                    dict(
+                        image_id=rec.image_id,
+                        method=f"{p.model}-{kind}",
+                        rows=res.rows,
+                        start_col=res.start_col,
+                        end_col=res.end_col,
+                        cost_mean=res.cost_mean,
+                        cost_std=res.cost_std,
+                        seconds=t_map + time.perf_counter() - t1,
+                        error=mean_abs_error(res.rows, rec.gt_rows),
+                        split=rec.split,
+                    )
+                )
             yield rec.image_id, score.astype(np.float32)
 
     write_rasters(maps(), snakemake.output.rasters, model=p.model, score_norm=p.dcsi["score_norm"])
@@ -60,7 +72,16 @@ with script_logging(snakemake) as log:
         write_paths(df, snakemake.output[kind])
         timings.append(t)
         test = df[df["split"] == "test"]["error"]
-        log.info("%s-%s on %s: mean error %.3f px over %d test images", p.model, kind,
-                 p.dataset, test.mean(), test.notna().sum())
-    write_timings(pd.concat(timings, ignore_index=True), snakemake.output.timings,
-                  title=f"seconds per image of the {p.model} DCSI paths")
+        log.info(
+            "%s-%s on %s: mean error %.3f px over %d test images",
+            p.model,
+            kind,
+            p.dataset,
+            test.mean(),
+            test.notna().sum(),
+        )
+    write_timings(
+        pd.concat(timings, ignore_index=True),
+        snakemake.output.timings,
+        title=f"seconds per image of the {p.model} DCSI paths",
+    )

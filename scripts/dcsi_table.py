@@ -23,7 +23,9 @@ with script_logging(snakemake) as log:
         gt = truth[ds]
         paths = read_paths(path)
         paths = paths[paths["image_id"].isin(gt)]
-        errors[ds, method] = np.array([mean_abs_error(r, gt[i]) for i, r in zip(paths["image_id"], paths["rows"])])
+        errors[ds, method] = np.array(
+            [mean_abs_error(r, gt[i]) for i, r in zip(paths["image_id"], paths["rows"])]
+        )
     table = error_table(p.table, errors, p.rows, p.datasets)
     table.write(snakemake.output[0])
     log.info("\n%s", table.df.to_string())

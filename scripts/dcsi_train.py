@@ -61,17 +61,35 @@ with script_logging(snakemake) as log:
             x, y = x[keep], y[keep]
             log.info("CNN trains on a random %d of the patches (cnn.max_patches)", cap)
         if p.normalization != "global":
-            raise ValueError("the CNN runs fully convolutionally only with patches.normalization: global")
-        res = cnn.train(x, y, epochs=p.cnn["epochs"], batch_size=p.cnn["batch_size"], lr=p.cnn["lr"],
-                        weight_decay=p.cnn["weight_decay"], activation=p.cnn["activation"],
-                        seed=p.seed, threads=n_threads)
+            raise ValueError(
+                "the CNN runs fully convolutionally only with patches.normalization: global"
+            )
+        res = cnn.train(
+            x,
+            y,
+            epochs=p.cnn["epochs"],
+            batch_size=p.cnn["batch_size"],
+            lr=p.cnn["lr"],
+            weight_decay=p.cnn["weight_decay"],
+            activation=p.cnn["activation"],
+            seed=p.seed,
+            threads=n_threads,
+        )
         model, acc = res.model, res.train_accuracy
         params = {**p.cnn, "normalization": "global", "n_used": int(len(y))}
     seconds = time.perf_counter() - t0
-    card = {"model": p.model, "kind": p.kind, "train_dataset": p.train_dataset,
-            "train_images": sorted(used), "n_keypoints": int(len(y)),
-            "n_positive": int(y.sum()), "train_accuracy": float(acc),
-            "seed": int(p.seed), "parameters": params, "thesis_section": "3.4.1"}
+    card = {
+        "model": p.model,
+        "kind": p.kind,
+        "train_dataset": p.train_dataset,
+        "train_images": sorted(used),
+        "n_keypoints": int(len(y)),
+        "n_positive": int(y.sum()),
+        "train_accuracy": float(acc),
+        "seed": int(p.seed),
+        "parameters": params,
+        "thesis_section": "3.4.1",
+    }
     dcsi.save_model(model, snakemake.output.model, meta=card)
     row = {k: (json.dumps(v) if isinstance(v, (list, dict)) else v) for k, v in card.items()}
     with atomic_path(snakemake.output.card) as tmp:

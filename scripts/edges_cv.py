@@ -28,24 +28,46 @@ with script_logging(snakemake) as log:
     man = read_manifest(snakemake.input.manifest)
     msee = read_rasters(snakemake.input.msee)
     kinds = list(p.descriptors)
-    samples = ((rec.image_id, load_image(rec.path), rec.gt_rows, msee[rec.image_id])
-               for rec in man.itertuples(index=False))
-    folds, results = crossval_descriptors(samples, kinds, n_folds=es["n_folds"], n_pos=s["n_pos"],
-                                          n_neg=s["n_neg"], margin=s["margin"], tolerance=es["eval_tolerance"],
-                                          max_neg=es["eval_max_neg"], C=es["C"], max_iter=es["max_iter"],
-                                          seed=p.seed)
+    samples = (
+        (rec.image_id, load_image(rec.path), rec.gt_rows, msee[rec.image_id])
+        for rec in man.itertuples(index=False)
+    )
+    folds, results = crossval_descriptors(
+        samples,
+        kinds,
+        n_folds=es["n_folds"],
+        n_pos=s["n_pos"],
+        n_neg=s["n_neg"],
+        margin=s["margin"],
+        tolerance=es["eval_tolerance"],
+        max_neg=es["eval_max_neg"],
+        C=es["C"],
+        max_iter=es["max_iter"],
+        seed=p.seed,
+    )
     for r in results:
-        log.info("fold %d %-13s %%FN %6.2f %%FP %6.2f", r["fold"], r["feature"], r["fn_pct"], r["fp_pct"])
-    fold_rows = [dict(fold=f, image_id=i, role=role) for f, (tr, te) in enumerate(folds)
-                 for role, ids in (("train", tr), ("test", te)) for i in ids]
+        log.info(
+            "fold %d %-13s %%FN %6.2f %%FP %6.2f", r["fold"], r["feature"], r["fn_pct"], r["fp_pct"]
+        )
+    fold_rows = [
+        dict(fold=f, image_id=i, role=role)
+        for f, (tr, te) in enumerate(folds)
+        for role, ids in (("train", tr), ("test", te))
+        for i in ids
+    ]
     res = pd.DataFrame(results)
     n_tr, n_te = len(folds[0][0]), len(folds[0][1])
     table = report_edges.table_4_2(
-        res, kinds, DIMENSIONS,
-        notes=(f"{es['n_folds']}-fold cross validation on {p.dataset} ({n_tr} train / {n_te} test "
-               f"images per fold); linear SVMs on standardized features; MSEE pixels within "
-               f"{es['eval_tolerance']} rows of the truth are horizon edges, farther than "
-               f"{s['margin']} rows non-horizon (at most {es['eval_max_neg']} per image)."))
+        res,
+        kinds,
+        DIMENSIONS,
+        notes=(
+            f"{es['n_folds']}-fold cross validation on {p.dataset} ({n_tr} train / {n_te} test "
+            f"images per fold); linear SVMs on standardized features; MSEE pixels within "
+            f"{es['eval_tolerance']} rows of the truth are horizon edges, farther than "
+            f"{s['margin']} rows non-horizon (at most {es['eval_max_neg']} per image)."
+        ),
+    )
     table.write(snakemake.output.table)
     with atomic_path(snakemake.output.folds) as tmp:
         pd.DataFrame(fold_rows).to_parquet(tmp, index=False)

@@ -23,15 +23,34 @@ with script_logging(snakemake) as log:
     edges = read_rasters(snakemake.input.msee, train["image_id"])
     frames = []
     for i, rec in enumerate(train.itertuples(index=False)):
-        pts, lab = sample_keypoints(rec.gt_rows, edges[rec.image_id], n_pos=p.sampling["n_pos"],
-                                    n_neg=p.sampling["n_neg"], margin=p.sampling["margin"],
-                                    seed=p.seed * 1000003 + i)
-        frames.append(pd.DataFrame({"image_id": rec.image_id, "row": pts[:, 0].astype(np.int32),
-                                    "col": pts[:, 1].astype(np.int32), "label": lab}))
+        pts, lab = sample_keypoints(
+            rec.gt_rows,
+            edges[rec.image_id],
+            n_pos=p.sampling["n_pos"],
+            n_neg=p.sampling["n_neg"],
+            margin=p.sampling["margin"],
+            seed=p.seed * 1000003 + i,
+        )
+        frames.append(
+            pd.DataFrame(
+                {
+                    "image_id": rec.image_id,
+                    "row": pts[:, 0].astype(np.int32),
+                    "col": pts[:, 1].astype(np.int32),
+                    "label": lab,
+                }
+            )
+        )
         if lab.sum() < p.sampling["n_pos"] or (~lab).sum() < p.sampling["n_neg"]:
-            log.warning("%s: only %d positive / %d negative key points", rec.image_id,
-                        lab.sum(), (~lab).sum())
+            log.warning(
+                "%s: only %d positive / %d negative key points",
+                rec.image_id,
+                lab.sum(),
+                (~lab).sum(),
+            )
     df = pd.concat(frames, ignore_index=True)
-    log.info("%d key points (%d horizon) from %d training images", len(df), df["label"].sum(), len(train))
+    log.info(
+        "%d key points (%d horizon) from %d training images", len(df), df["label"].sum(), len(train)
+    )
     with atomic_path(snakemake.output[0]) as tmp:
         df.to_parquet(tmp, index=False)

@@ -33,21 +33,40 @@ with script_logging(snakemake) as log:
         count = canny_sweep(image, highs=highs, ratio=e["low_ratio"], stack=stack)
         m = msee_from_count(count, e["k"], e.get("msee_variant", "thesis"))
         seconds = time.perf_counter() - t0
-        plain = canny(image, sigma=e["baseline_sigma"], ratio=e["low_ratio"],
-                      percent_not_edges=e["baseline_percent_not_edges"])
+        plain = canny(
+            image,
+            sigma=e["baseline_sigma"],
+            ratio=e["low_ratio"],
+            percent_not_edges=e["baseline_percent_not_edges"],
+        )
         msee_maps[rec.image_id] = m
         counts[rec.image_id] = count
-        stats.append(dict(image_id=rec.image_id, n_canny=int(plain.sum()),
-                          n_canny_first=int((count > 0).sum()), n_msee=int(m.sum()),
-                          seconds=seconds))
-    log.info("MSEE of %d images, %.1f ms each", len(stats),
-             1e3 * np.mean([s["seconds"] for s in stats]) if stats else 0.0)
-    meta = dict(sigma=e["sigma"], highs=highs, low_ratio=e["low_ratio"], k=e["k"],
-                variant=e.get("msee_variant", "thesis"))
+        stats.append(
+            dict(
+                image_id=rec.image_id,
+                n_canny=int(plain.sum()),
+                n_canny_first=int((count > 0).sum()),
+                n_msee=int(m.sum()),
+                seconds=seconds,
+            )
+        )
+    log.info(
+        "MSEE of %d images, %.1f ms each",
+        len(stats),
+        1e3 * np.mean([s["seconds"] for s in stats]) if stats else 0.0,
+    )
+    meta = dict(
+        sigma=e["sigma"],
+        highs=highs,
+        low_ratio=e["low_ratio"],
+        k=e["k"],
+        variant=e.get("msee_variant", "thesis"),
+    )
     write_rasters(msee_maps, snakemake.output.msee, **meta)
     write_rasters(counts, snakemake.output.sweep, **meta)
-    df, timings = split_timings(pd.DataFrame(stats, columns=["image_id", "n_canny", "n_canny_first",
-                                                             "n_msee", "seconds"]))
+    df, timings = split_timings(
+        pd.DataFrame(stats, columns=["image_id", "n_canny", "n_canny_first", "n_msee", "seconds"])
+    )
     with atomic_path(snakemake.output.stats) as tmp:
         df.to_parquet(tmp, index=False)
     write_timings(timings, snakemake.output.timings, title="seconds of the MSEE sweep per image")

@@ -30,14 +30,30 @@ with script_logging(snakemake) as log:
     n_fallback = 0
     for rec in man.itertuples(index=False):
         image = load_image(rec.path)
-        results = edge_method_paths(image, eplus[rec.image_id], scores[rec.image_id].astype(np.float64),
-                                    p.lie, p.costs, p.dp)
+        results = edge_method_paths(
+            image,
+            eplus[rec.image_id],
+            scores[rec.image_id].astype(np.float64),
+            p.lie,
+            p.costs,
+            p.dp,
+        )
         n_fallback += int(results["lie"][2])
         for name, (r, sec, fell_back) in results.items():
-            out[name].append(dict(image_id=rec.image_id, method=name, rows=r.rows,
-                                  start_col=r.start_col, end_col=r.end_col, cost_mean=r.cost_mean,
-                                  cost_std=r.cost_std, seconds=sec,
-                                  error=mean_abs_error(r.rows, rec.gt_rows), fallback=bool(fell_back)))
+            out[name].append(
+                dict(
+                    image_id=rec.image_id,
+                    method=name,
+                    rows=r.rows,
+                    start_col=r.start_col,
+                    end_col=r.end_col,
+                    cost_mean=r.cost_mean,
+                    cost_std=r.cost_std,
+                    seconds=sec,
+                    error=mean_abs_error(r.rows, rec.gt_rows),
+                    fallback=bool(fell_back),
+                )
+            )
     log.info("%d images; Lie et al. needed the fallback cost on %d", len(man), n_fallback)
     timings = []
     for name in EDGE_METHODS:
@@ -45,5 +61,8 @@ with script_logging(snakemake) as log:
         log.info("%-14s mean error %.3f", name, df["error"].mean() if len(df) else float("nan"))
         write_paths(df, getattr(snakemake.output, name))
         timings.append(t)
-    write_timings(pd.concat(timings, ignore_index=True), snakemake.output.timings,
-                  title="seconds per image and method of rule edges_paths")
+    write_timings(
+        pd.concat(timings, ignore_index=True),
+        snakemake.output.timings,
+        title="seconds per image and method of rule edges_paths",
+    )

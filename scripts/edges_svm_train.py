@@ -31,9 +31,22 @@ with script_logging(snakemake) as log:
     with atomic_path(snakemake.output.model) as tmp:
         with open(tmp, "wb") as fh:
             np.savez(fh, **lin.to_arrays())
-    card = pd.DataFrame([dict(model="edge_svm", descriptor=kind, dimension=int(x.shape[1]),
-                              train_dataset=p.train_dataset, n_images=int(kp["image_id"].nunique()),
-                              n_samples=int(len(y)), n_positive=int(y.sum()), C=float(p.edge_svm["C"]),
-                              standardized=True, train_accuracy=acc, seed=int(p.seed))])
+    card = pd.DataFrame(
+        [
+            dict(
+                model="edge_svm",
+                descriptor=kind,
+                dimension=int(x.shape[1]),
+                train_dataset=p.train_dataset,
+                n_images=int(kp["image_id"].nunique()),
+                n_samples=int(len(y)),
+                n_positive=int(y.sum()),
+                C=float(p.edge_svm["C"]),
+                standardized=True,
+                train_accuracy=acc,
+                seed=int(p.seed),
+            )
+        ]
+    )
     with atomic_path(snakemake.output.card) as tmp:
         card.to_parquet(tmp, index=False)

@@ -15,7 +15,9 @@ with script_logging(snakemake) as log:
     p = snakemake.params
     if p.table == "table_4_1":
         stats = {ds: pd.read_parquet(f) for ds, f in zip(p.datasets, snakemake.input.stats)}
-        seconds = {ds: read_table(f)["seconds"] for ds, f in zip(p.datasets, snakemake.input.timings)}
+        seconds = {
+            ds: read_table(f)["seconds"] for ds, f in zip(p.datasets, snakemake.input.timings)
+        }
         table, speed = edges.table_4_1(stats, seconds)
         speed.write(snakemake.output.speed)
         table.write(snakemake.output.table)

@@ -34,8 +34,18 @@ with script_logging(snakemake) as log:
     man = man[man["split"].isin(list(p.splits))]
     rows = []
     for rec in man.itertuples(index=False):
-        rows += selection.verifier_paths(load_image(rec.path), rec.gt_rows, p.methods, models, par, params,
-                                         image_id=rec.image_id, labels={"dataset": p.dataset})
-    df = pd.DataFrame(rows).drop(columns=["confidence", "verdict", "seconds"])  # timing: the benchmark file
+        rows += selection.verifier_paths(
+            load_image(rec.path),
+            rec.gt_rows,
+            p.methods,
+            models,
+            par,
+            params,
+            image_id=rec.image_id,
+            labels={"dataset": p.dataset},
+        )
+    df = pd.DataFrame(rows).drop(
+        columns=["confidence", "verdict", "seconds"]
+    )  # timing: the benchmark file
     write_paths(df, snakemake.output.paths)
     log.info("%s: %d paths of %d images (%s)", p.dataset, len(df), len(man), ", ".join(p.methods))

@@ -34,7 +34,9 @@ with script_logging(snakemake) as log:
     torch.set_num_threads(n)
     p = snakemake.params
     models, trained = {}, {}
-    for (trainset, kind), path, card_path in zip(p.candidates, snakemake.input.models, snakemake.input.cards):
+    for (trainset, kind), path, card_path in zip(
+        p.candidates, snakemake.input.models, snakemake.input.cards
+    ):
         model, _ = dcsi.load_model(path)
         card = pd.read_parquet(card_path).iloc[0].to_dict()
         card = {k: (v.item() if hasattr(v, "item") else v) for k, v in card.items()}
@@ -48,25 +50,45 @@ with script_logging(snakemake) as log:
         man = read_manifest(man_path)
         for rec in man[man["split"] == "test"].itertuples(index=False):
             gray = to_gray(load_image(rec.path))
-            for r in selection.candidate_errors(gray, rec.gt_rows, models, p.methods, p.dcsi, p.fusion):
-                rows.append(dict(train_set=r["train_set"], method=r["method"], dataset=ds, image_id=rec.image_id,
-                                 error=r["error"], seconds=r["seconds"]))
+            for r in selection.candidate_errors(
+                gray, rec.gt_rows, models, p.methods, p.dcsi, p.fusion
+            ):
+                rows.append(
+                    dict(
+                        train_set=r["train_set"],
+                        method=r["method"],
+                        dataset=ds,
+                        image_id=rec.image_id,
+                        error=r["error"],
+                        seconds=r["seconds"],
+                    )
+                )
     table = selection.selection_table(pd.DataFrame(rows))
     table, speed = split_timings(table, ("train_set", "method"))
     write_timings(speed, snakemake.output.speed, title="seconds per image of the detect candidates")
     best = table.iloc[0]
-    write_table(table, snakemake.output.table, title="Choice of the shipped `skyline detect` model",
-                thesis_section="4.5.5",
-                notes=f"score = average over {', '.join(p.select_on)} of the mean error (eq. 4.1) per "
-                      f"data set; winner: {best['method']} trained on {best['train_set']}")
+    write_table(
+        table,
+        snakemake.output.table,
+        title="Choice of the shipped `skyline detect` model",
+        thesis_section="4.5.5",
+        notes=f"score = average over {', '.join(p.select_on)} of the mean error (eq. 4.1) per "
+        f"data set; winner: {best['method']} trained on {best['train_set']}",
+    )
     entries = {}
     for kind in ("svm", "cnn"):
         path, card = trained[best["train_set"], kind]
         shutil.copyfile(path, snakemake.output[kind])
-        entries[kind] = selection.model_entry(models[best["train_set"], kind],
-                                              snakemake.output[kind].split("/")[-1], card)
+        entries[kind] = selection.model_entry(
+            models[best["train_set"], kind], snakemake.output[kind].split("/")[-1], card
+        )
     out = selection.shipped_card(table, entries, p.dcsi, p.fusion, p.select_on, __version__)
     with atomic_path(snakemake.output.card) as tmp:
         tmp.write_text(json.dumps(out, indent=1, default=str))
     log.info("\n%s", table.to_string())
-    log.info("shipped: %s trained on %s (score %.3f px)", best["method"], best["train_set"], best["score"])
+    log.info(
+        "shipped: %s trained on %s (score %.3f px)",
+        best["method"],
+        best["train_set"],
+        best["score"],
+    )

@@ -33,16 +33,19 @@ with script_logging(snakemake) as log:
             images[str(ds)] = sorted(set(map(str, ids)))
     per_method = {}
     for rec in table.to_dict(orient="records"):
-        per_method[rec["method"]] = {k: (v.item() if hasattr(v, "item") else v) for k, v in rec.items()
-                                     if k != "method" and not (isinstance(v, float) and v != v)}
+        per_method[rec["method"]] = {
+            k: (v.item() if hasattr(v, "item") else v)
+            for k, v in rec.items()
+            if k != "method" and not (isinstance(v, float) and v != v)
+        }
     card["verifiers"] = {
         "file": out.verifiers.split("/")[-1],
         "description": "Path verifiers of `skyline detect` (skyline.confidence.assess.assess): per method a "
-                       "2-D Gaussian classifier on the mean and standard deviation of the nodal costs "
-                       "along the path over the visible extent (eqs. 4.4 / 4.5, 4.5.7), classes good / "
-                       "faulty (eq. 4.1 error <= good_error_px) from the selected model's paths on "
-                       "the train data sets and no_horizon from its paths on images without a "
-                       "horizon (5.1).",
+        "2-D Gaussian classifier on the mean and standard deviation of the nodal costs "
+        "along the path over the visible extent (eqs. 4.4 / 4.5, 4.5.7), classes good / "
+        "faulty (eq. 4.1 error <= good_error_px) from the selected model's paths on "
+        "the train data sets and no_horizon from its paths on images without a "
+        "horizon (5.1).",
         "methods": sorted(classifiers),
         "train_datasets": list(p.verifier_datasets),
         "train_splits": list(p.verifier_splits),
@@ -59,4 +62,8 @@ with script_logging(snakemake) as log:
         shutil.copyfile(inp[kind], out[kind])
     with atomic_path(out.card) as tmp:
         tmp.write_text(json.dumps(card, indent=1, default=str))
-    log.info("shipped %s with verifiers for %s", card["parameters"]["method"], ", ".join(sorted(classifiers)))
+    log.info(
+        "shipped %s with verifiers for %s",
+        card["parameters"]["method"],
+        ", ".join(sorted(classifiers)),
+    )

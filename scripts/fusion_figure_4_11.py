@@ -28,9 +28,21 @@ with script_logging(snakemake) as log:
         gray = to_gray(image)
         s = dcsi.dcsi(gray, model, p.dcsi["score_norm"])
         e = fusion.edge_map(gray, "msee", p.fusion)
-        res = shortest_path(fusion.boosted_cost(s, e, boost), delta=p.dcsi["delta"], link_weight=p.dcsi["link_weight"])
-        examples.append(dict(image_id=rec.image_id, rgb=to_rgb8(image), score=s, edges=e,
-                             fused=fusion.boosted_score(s, e, boost), rows=res.rows))
+        res = shortest_path(
+            fusion.boosted_cost(s, e, boost),
+            delta=p.dcsi["delta"],
+            link_weight=p.dcsi["link_weight"],
+        )
+        examples.append(
+            dict(
+                image_id=rec.image_id,
+                rgb=to_rgb8(image),
+                score=s,
+                edges=e,
+                fused=fusion.boosted_score(s, e, boost),
+                rows=res.rows,
+            )
+        )
     fig = report_dcsi.figure_4_11(examples, boost, p.dataset)
     with atomic_path(snakemake.output[0]) as tmp:
         fig.savefig(tmp, format="png", dpi=110)

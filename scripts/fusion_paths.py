@@ -32,7 +32,9 @@ with script_logging(snakemake) as log:
     manifest = read_manifest(snakemake.input.manifest)
     kinds = list(p.kinds)
     recs = {k: [] for k in kinds}
-    for rec in tqdm(manifest.itertuples(index=False), total=len(manifest), desc=f"fusion {p.dataset}"):
+    for rec in tqdm(
+        manifest.itertuples(index=False), total=len(manifest), desc=f"fusion {p.dataset}"
+    ):
         gray = to_gray(load_image(rec.path))
         t0 = time.perf_counter()
         score = dcsi.dcsi(gray, model, p.dcsi["score_norm"])
@@ -42,22 +44,44 @@ with script_logging(snakemake) as log:
         for kind in kinds:
             t1 = time.perf_counter()
             if kind == "gr":
-                cost = fusion.gradient_fused_cost(score, fusion.gr_map(gray, p.fusion), p.fusion["w2"])
+                cost = fusion.gradient_fused_cost(
+                    score, fusion.gr_map(gray, p.fusion), p.fusion["w2"]
+                )
             else:
-                cost = fusion.boosted_cost(score, fusion.edge_map(gray, kind, p.fusion), p.fusion["boost"])
+                cost = fusion.boosted_cost(
+                    score, fusion.edge_map(gray, kind, p.fusion), p.fusion["boost"]
+                )
             res = shortest_path(cost, delta=p.dcsi["delta"], link_weight=p.dcsi["link_weight"])
-            recs[kind].append(dict(image_id=rec.image_id, method=f"{p.model}-dcsi+{kind}", rows=res.rows,
-                                   start_col=res.start_col, end_col=res.end_col,
-                                   cost_mean=res.cost_mean, cost_std=res.cost_std,
-                                   seconds=t_map + time.perf_counter() - t1,
-                                   error=mean_abs_error(res.rows, rec.gt_rows), split=rec.split))
+            recs[kind].append(
+                dict(
+                    image_id=rec.image_id,
+                    method=f"{p.model}-dcsi+{kind}",
+                    rows=res.rows,
+                    start_col=res.start_col,
+                    end_col=res.end_col,
+                    cost_mean=res.cost_mean,
+                    cost_std=res.cost_std,
+                    seconds=t_map + time.perf_counter() - t1,
+                    error=mean_abs_error(res.rows, rec.gt_rows),
+                    split=rec.split,
+                )
+            )
     timings = []
     for kind in kinds:
         df, t = split_timings(pd.DataFrame(recs[kind]), ("image_id", "method"))
         write_paths(df, snakemake.output[kind])
         timings.append(t)
         test = df[df["split"] == "test"]["error"]
-        log.info("%s-dcsi+%s on %s: mean error %.3f px over %d test images", p.model, kind,
-                 p.dataset, test.mean(), test.notna().sum())
-    write_timings(pd.concat(timings, ignore_index=True), snakemake.output.timings,
-                  title=f"seconds per image of the {p.model} fusion paths")
+        log.info(
+            "%s-dcsi+%s on %s: mean error %.3f px over %d test images",
+            p.model,
+            kind,
+            p.dataset,
+            test.mean(),
+            test.notna().sum(),
+        )
+    write_timings(
+        pd.concat(timings, ignore_index=True),
+        snakemake.output.timings,
+        title=f"seconds per image of the {p.model} fusion paths",
+    )

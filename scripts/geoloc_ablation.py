@@ -34,29 +34,57 @@ with script_logging(snakemake) as log:
     variants = {name: {**p.pso, **(over or {})} for name, over in p.ablation.items()}
     recs = []
     for k, row in enumerate(man.itertuples(index=False)):
-        pano = photo_panorama(row, dem_of(row.dem_path), refraction=p.refraction,
-                                     radius_m=p.radius_m, max_distance_m=p.max_distance_m,
-                                     n_azimuths=p.n_azimuths, interpolation=p.interpolation,
-                                     resample=p.resample)
-        scores = {f"{p.model}-dcsi": dcsi[row.image_id].astype(np.float64),
-                  "oracle": gaussian_band_score(np.asarray(row.gt_rows) - 0.5,
-                                                       row.height, p.oracle_sigma_px)}
+        pano = photo_panorama(
+            row,
+            dem_of(row.dem_path),
+            refraction=p.refraction,
+            radius_m=p.radius_m,
+            max_distance_m=p.max_distance_m,
+            n_azimuths=p.n_azimuths,
+            interpolation=p.interpolation,
+            resample=p.resample,
+        )
+        scores = {
+            f"{p.model}-dcsi": dcsi[row.image_id].astype(np.float64),
+            "oracle": gaussian_band_score(
+                np.asarray(row.gt_rows) - 0.5, row.height, p.oracle_sigma_px
+            ),
+        }
         truth = (row.yaw_deg, row.pitch_deg, row.roll_deg)
         prior = (row.prior_yaw_deg, row.prior_pitch_deg, row.prior_roll_deg)
         for method, score in scores.items():
             for name, search in variants.items():
-                rec = experiment_record(score, pano, row.fov_deg, prior, truth,
-                                               row.gt_rows, seed=int(p.seed) * 100_003 + k,
-                                               window_deg=tuple(p.window_deg), **search)
-                recs.append(dict(method=method, variant=name, max_err=rec["max_err"],
-                                 reached=rec["fitness"] >= rec["fitness_truth"] - 1e-9,
-                                 n_evaluations=rec["n_evaluations"], seconds=rec["seconds"]))
+                rec = experiment_record(
+                    score,
+                    pano,
+                    row.fov_deg,
+                    prior,
+                    truth,
+                    row.gt_rows,
+                    seed=int(p.seed) * 100_003 + k,
+                    window_deg=tuple(p.window_deg),
+                    **search,
+                )
+                recs.append(
+                    dict(
+                        method=method,
+                        variant=name,
+                        max_err=rec["max_err"],
+                        reached=rec["fitness"] >= rec["fitness_truth"] - 1e-9,
+                        n_evaluations=rec["n_evaluations"],
+                        seconds=rec["seconds"],
+                    )
+                )
     table = ablation_table(pd.DataFrame(recs), p.thresholds)
     log.info("search variants:\n%s", table.to_string())
     table, speed = split_timings(table, ("method", "variant"))
     write_timings(speed, snakemake.output.speed, title="PSO search variants, seconds per image")
-    write_table(table, snakemake.output.table, title="PSO search variants: single swarm (thesis), "
-                "restarts, coarse yaw/pitch sweep", thesis_section="7.1.2",
-                notes="Each variant overrides geoloc.pso; all start from the same panorama "
-                      "and prior. search_reached_truth: the swarm's fitness is at least that "
-                      "of the true orientation.")
+    write_table(
+        table,
+        snakemake.output.table,
+        title="PSO search variants: single swarm (thesis), restarts, coarse yaw/pitch sweep",
+        thesis_section="7.1.2",
+        notes="Each variant overrides geoloc.pso; all start from the same panorama "
+        "and prior. search_reached_truth: the swarm's fitness is at least that "
+        "of the true orientation.",
+    )

@@ -17,8 +17,10 @@ from skyline.experiments.report import geoloc as report_geoloc
 with script_logging(snakemake) as log:
     p = snakemake.params
     sol = pd.concat([pd.read_parquet(f) for f in snakemake.input.solutions], ignore_index=True)
-    mans = {ds: read_manifest(m).set_index("image_id")
-            for ds, m in zip(p.datasets, snakemake.input.manifests)}
+    mans = {
+        ds: read_manifest(m).set_index("image_id")
+        for ds, m in zip(p.datasets, snakemake.input.manifests)
+    }
     main = report_geoloc.thesis_solutions(sol, p.model)
 
     def dcsi_of(ds, image_id):
@@ -26,7 +28,9 @@ with script_logging(snakemake) as log:
 
     picks = [main.iloc[i] for i in report_geoloc.spread(len(main), p.n_examples)]
     truths = [mans[rec["dataset"]].loc[rec["image_id"]] for rec in picks]
-    fig = report_geoloc.figure_7_2(picks, truths, [dcsi_of(rec["dataset"], rec["image_id"]) for rec in picks])
+    fig = report_geoloc.figure_7_2(
+        picks, truths, [dcsi_of(rec["dataset"], rec["image_id"]) for rec in picks]
+    )
     write_figure(fig, snakemake.output.figure_7_2)
 
     worst = [rec for _, rec in main.iloc[::-1].head(int(p.n_failures)).iterrows()]

@@ -37,8 +37,19 @@ from skyline.geoloc.dem import read_dem
 from skyline.errors import BadInputError
 from skyline.data.io import atomic_path, read_manifest, read_rasters, split_timings, write_timings
 
-REQUIRED = ["lat", "lon", "alt_m", "fov_deg", "yaw_deg", "pitch_deg", "roll_deg",
-            "prior_yaw_deg", "prior_pitch_deg", "prior_roll_deg", "dem_path"]
+REQUIRED = [
+    "lat",
+    "lon",
+    "alt_m",
+    "fov_deg",
+    "yaw_deg",
+    "pitch_deg",
+    "roll_deg",
+    "prior_yaw_deg",
+    "prior_pitch_deg",
+    "prior_roll_deg",
+    "dem_path",
+]
 
 with script_logging(snakemake) as log:
     p = snakemake.params
@@ -48,8 +59,9 @@ with script_logging(snakemake) as log:
     if missing:
         raise BadInputError(manifest_file, f"geo-localization needs manifest column(s) {missing}")
     scores = read_rasters(snakemake.input.rasters) if p.score.startswith("dcsi") else None
-    method, search, reach_m = experiment_setup(p.score, p.model, p.window_deg, p.pso, p.contrast_px,
-                                                      p.max_distance_m, p.reaches)
+    method, search, reach_m = experiment_setup(
+        p.score, p.model, p.window_deg, p.pso, p.contrast_px, p.max_distance_m, p.reaches
+    )
     dataset = snakemake.wildcards.dataset
     dems = {}
 
@@ -68,26 +80,53 @@ with script_logging(snakemake) as log:
         else:
             score = oracle_score(row.gt_rows, row.height, p.oracle_sigma_px)
         if score.shape != (row.height, row.width):
-            raise BadInputError(snakemake.input.get("rasters", manifest_file),
-                                f"score map of {row.image_id} is {score.shape}, the image "
-                                f"{(row.height, row.width)}")
-        rec = localize_photo(row, score, dem_of(row.dem_path), reach_m, search,
-                                    seed=int(p.seed) * 100_003 + k, several=p.score == "dcsi_reaches",
-                                    refraction=p.refraction, radius_m=p.radius_m, n_azimuths=p.n_azimuths,
-                                    interpolation=p.interpolation, resample=p.resample)
+            raise BadInputError(
+                snakemake.input.get("rasters", manifest_file),
+                f"score map of {row.image_id} is {score.shape}, the image "
+                f"{(row.height, row.width)}",
+            )
+        rec = localize_photo(
+            row,
+            score,
+            dem_of(row.dem_path),
+            reach_m,
+            search,
+            seed=int(p.seed) * 100_003 + k,
+            several=p.score == "dcsi_reaches",
+            refraction=p.refraction,
+            radius_m=p.radius_m,
+            n_azimuths=p.n_azimuths,
+            interpolation=p.interpolation,
+            resample=p.resample,
+        )
         recs.append(dict(image_id=row.image_id, method=method, dataset=dataset, **rec))
-        log.info("%s %s: errors yaw %.3f pitch %.3f roll %.3f deg, %.2f px, %.2f s (+%.2f s panorama)",
-                 method, row.image_id, rec["yaw_err"], rec["pitch_err"], rec["roll_err"],
-                 rec["pixel_error"], rec["seconds"], rec["seconds_panorama"])
+        log.info(
+            "%s %s: errors yaw %.3f pitch %.3f roll %.3f deg, %.2f px, %.2f s (+%.2f s panorama)",
+            method,
+            row.image_id,
+            rec["yaw_err"],
+            rec["pitch_err"],
+            rec["roll_err"],
+            rec["pixel_error"],
+            rec["seconds"],
+            rec["seconds_panorama"],
+        )
     if not recs:
         raise BadInputError(manifest_file, "the manifest has no images to localize")
     df = pd.DataFrame(recs)
     first = ["image_id", "method", "dataset"]
     df = df[first + [c for c in df.columns if c not in first]]
-    log.info("%s on %s: %d images, every angle within 1 deg: %.2f, mean pixel error %.2f",
-             method, dataset, len(df), float(np.mean(df["max_err"] <= 1.0)),
-             float(df["pixel_error"].mean()))
+    log.info(
+        "%s on %s: %d images, every angle within 1 deg: %.2f, mean pixel error %.2f",
+        method,
+        dataset,
+        len(df),
+        float(np.mean(df["max_err"] <= 1.0)),
+        float(df["pixel_error"].mean()),
+    )
     df, timings = split_timings(df, ("image_id", "method"))
     with atomic_path(snakemake.output.solutions) as tmp:
         df.to_parquet(tmp, index=False)
-    write_timings(timings, snakemake.output.timings, title=f"seconds per image of the {method} search")
+    write_timings(
+        timings, snakemake.output.timings, title=f"seconds per image of the {method} search"
+    )

@@ -42,16 +42,34 @@ with script_logging(snakemake) as log:
         return dcsi.dcsi(to_gray(load_image(row.path)), model, p.score_norm)
 
     df = localize_real_photos(
-        read_manifest(snakemake.input.manifest), pd.read_parquet(snakemake.input.crossval), p.method,
-        p.dem_dir, dataset=dataset, source=snakemake.input.manifest, radius_m=p.radius_m,
-        missing_tiles=p.missing_tiles, eye_height_m=p.eye_height_m, refraction=p.refraction,
-        min_distance_m=p.min_distance_m, prior_sigma_deg=p.prior_sigma_deg, seed=int(p.seed),
-        window_deg=tuple(p.window_deg), reference_max_px=p.reference_max_px, trim=p.trim,
-        distortion=bool(p.distortion), cap_px=p.cap_px, focal_range=p.focal_range or None, score_of=score_of if model is not None else None,
-        pso=dict(p.pso))
+        read_manifest(snakemake.input.manifest),
+        pd.read_parquet(snakemake.input.crossval),
+        p.method,
+        p.dem_dir,
+        dataset=dataset,
+        source=snakemake.input.manifest,
+        radius_m=p.radius_m,
+        missing_tiles=p.missing_tiles,
+        eye_height_m=p.eye_height_m,
+        refraction=p.refraction,
+        min_distance_m=p.min_distance_m,
+        prior_sigma_deg=p.prior_sigma_deg,
+        seed=int(p.seed),
+        window_deg=tuple(p.window_deg),
+        reference_max_px=p.reference_max_px,
+        trim=p.trim,
+        distortion=bool(p.distortion),
+        cap_px=p.cap_px,
+        focal_range=p.focal_range or None,
+        score_of=score_of if model is not None else None,
+        pso=dict(p.pso),
+    )
     df, timings = real_timings(df)
-    write_timings(timings, snakemake.output.timings,
-                  title=f"Chapter 7 on the real {dataset} photos: seconds per photo (panorama, "
-                        "reference alignment, searches)")
+    write_timings(
+        timings,
+        snakemake.output.timings,
+        title=f"Chapter 7 on the real {dataset} photos: seconds per photo (panorama, "
+        "reference alignment, searches)",
+    )
     with atomic_path(snakemake.output.solutions) as tmp:
         df.to_parquet(tmp, index=False)

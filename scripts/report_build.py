@@ -23,11 +23,15 @@ with script_logging(snakemake) as log:
             df.insert(0, "dataset", Path(p).parent.name)
             skipped.append(df)
     skipped = pd.concat(skipped, ignore_index=True) if skipped else None
-    md, html = render(sections, missing, snakemake.params.title, skipped=skipped, md_dir=out_md.parent)
+    md, html = render(
+        sections, missing, snakemake.params.title, skipped=skipped, md_dir=out_md.parent
+    )
     with atomic_path(out_md) as tmp:
         tmp.write_text(md)
     with atomic_path(snakemake.output.html) as tmp:
         tmp.write_text(html)
     with atomic_path(snakemake.output.speed) as tmp:
         tmp.write_text(speed_markdown(snakemake.input.speed, snakemake.params.title))
-    log.info("report: %d sections, %d missing items", sum(map(len, sections.values())), len(missing))
+    log.info(
+        "report: %d sections, %d missing items", sum(map(len, sections.values())), len(missing)
+    )

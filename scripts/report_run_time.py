@@ -10,7 +10,12 @@ run, so the table lives under results/benchmarks/, outside the byte-identical re
 """
 
 # first: a job's imports run without the garbage collector (skyline.experiments.workflow)
-from skyline.experiments.workflow import read_benchmarks, read_job_records, read_snakemake_runs, script_logging
+from skyline.experiments.workflow import (
+    read_benchmarks,
+    read_job_records,
+    read_snakemake_runs,
+    script_logging,
+)
 
 from skyline.data.io import write_timings
 from skyline.experiments.run_time import critical_path, run_time_table
@@ -20,8 +25,17 @@ with script_logging(snakemake) as log:
     jobs = read_job_records(snakemake.params.metadata)
     runs = read_snakemake_runs(snakemake.params.logs)
     table = run_time_table(benchmarks, jobs, runs)
-    write_timings(table, snakemake.output.table,
-                  title="Run time per rule, the critical path and the idle core time")
+    write_timings(
+        table,
+        snakemake.output.table,
+        title="Run time per rule, the critical path and the idle core time",
+    )
     path, seconds = critical_path(jobs)
-    log.info("run time: %d benchmark files, %d job records, %d runs; critical path %.0f s: %s",
-             len(benchmarks), len(jobs), len(runs), seconds, " -> ".join(path))
+    log.info(
+        "run time: %d benchmark files, %d job records, %d runs; critical path %.0f s: %s",
+        len(benchmarks),
+        len(jobs),
+        len(runs),
+        seconds,
+        " -> ".join(path),
+    )

@@ -25,8 +25,14 @@ from skyline.data.io import atomic_path, read_manifest, read_rasters  # noqa: E4
 from skyline.data.masks import resize_sky  # noqa: E402
 
 PANEL_WIDTH = 240
-LABELS = {"dcsi": "DCSI + DP", "ale": "ALE-style", "fcn8s": "FCN-8s (scratch)",
-          "fcn16s": "FCN-16s (scratch)", "fcn32s": "FCN-32s (scratch)", "segnet": "SegNet (scratch)"}
+LABELS = {
+    "dcsi": "DCSI + DP",
+    "ale": "ALE-style",
+    "fcn8s": "FCN-8s (scratch)",
+    "fcn16s": "FCN-16s (scratch)",
+    "fcn32s": "FCN-32s (scratch)",
+    "segnet": "SegNet (scratch)",
+}
 
 
 def overlay(rgb, pred, gt):
@@ -60,7 +66,9 @@ with script_logging(snakemake) as log:
     for i, (ds, rec) in enumerate(picks):
         image = to_rgb8(load_image(rec["path"]))
         h, w = image.shape[:2]
-        gt = read_truth_sky(rec["gt_rows"], rec["has_horizon"], rec.get("sky_mask_path", None), (h, w))
+        gt = read_truth_sky(
+            rec["gt_rows"], rec["has_horizon"], rec.get("sky_mask_path", None), (h, w)
+        )
         ph = max(1, int(round(h * PANEL_WIDTH / w)))
         small = cv2.resize(image, (PANEL_WIDTH, ph), interpolation=cv2.INTER_AREA)
         gt_small = resize_sky(gt, (ph, PANEL_WIDTH))
@@ -68,8 +76,9 @@ with script_logging(snakemake) as log:
         axes[i, 0].set_title(f"{ds}: {rec['image_id']}"[:34], fontsize=6)
         for j, m in enumerate(methods, start=1):
             if (ds, m) not in cache:
-                cache[(ds, m)] = read_rasters(mask_files[ds, m],
-                                              image_ids=list(pools[ds]["image_id"][:len(picks)]))
+                cache[(ds, m)] = read_rasters(
+                    mask_files[ds, m], image_ids=list(pools[ds]["image_id"][: len(picks)])
+                )
             pred = resize_sky(cache[(ds, m)][rec["image_id"]], (ph, PANEL_WIDTH))
             axes[i, j].imshow(overlay(small, pred, gt_small))
             acc = float(np.mean(cache[(ds, m)][rec["image_id"]] == gt))

@@ -20,8 +20,14 @@ import numpy as np
 import pandas as pd
 
 from skyline.data.image import load_image
-from skyline.data.io import (load_skops, read_manifest, split_timings, write_paths, write_rasters,
-                              write_timings)
+from skyline.data.io import (
+    load_skops,
+    read_manifest,
+    split_timings,
+    write_paths,
+    write_rasters,
+    write_timings,
+)
 from skyline.segment.predict import NETWORKS, segment_sky
 
 # the only non-default type an ExtraTreesClassifier file holds
@@ -63,14 +69,41 @@ with script_logging(snakemake) as log:
         sky, rows = segment_sky(image, method, model, settings, seed, work_width)
         seconds = time.perf_counter() - t0
         masks[rec.image_id] = sky
-        recs.append(dict(image_id=rec.image_id, method=f"segment_{method}", rows=rows,
-                         start_col=0, end_col=sky.shape[1] - 1, cost_mean=np.nan, cost_std=np.nan,
-                         seconds=seconds))
+        recs.append(
+            dict(
+                image_id=rec.image_id,
+                method=f"segment_{method}",
+                rows=rows,
+                start_col=0,
+                end_col=sky.shape[1] - 1,
+                cost_mean=np.nan,
+                cost_std=np.nan,
+                seconds=seconds,
+            )
+        )
     write_rasters(masks, snakemake.output.masks, method=method, convention="True = sky")
-    paths, timings = split_timings(pd.DataFrame.from_records(
-        recs, columns=["image_id", "method", "rows", "start_col", "end_col", "cost_mean", "cost_std",
-                       "seconds"]), ("image_id", "method"))
+    paths, timings = split_timings(
+        pd.DataFrame.from_records(
+            recs,
+            columns=[
+                "image_id",
+                "method",
+                "rows",
+                "start_col",
+                "end_col",
+                "cost_mean",
+                "cost_std",
+                "seconds",
+            ],
+        ),
+        ("image_id", "method"),
+    )
     write_paths(paths, snakemake.output.paths)
     write_timings(timings, snakemake.output.timings, title=f"seconds per image of segment_{method}")
-    log.info("%s on %s: %d images, %.3f s per image", method, snakemake.wildcards.dataset,
-             len(recs), float(timings["seconds"].mean()) if len(recs) else float("nan"))
+    log.info(
+        "%s on %s: %d images, %.3f s per image",
+        method,
+        snakemake.wildcards.dataset,
+        len(recs),
+        float(timings["seconds"].mean()) if len(recs) else float("nan"),
+    )

@@ -40,19 +40,27 @@ with script_logging(snakemake) as log:
         preds = {m: read_rasters(mask_files[ds, m]) for m in methods}
         for rec in test.itertuples(index=False):
             shape = (int(rec.height), int(rec.width))
-            gt = read_truth_sky(rec.gt_rows, rec.has_horizon, getattr(rec, "sky_mask_path", None), shape)
+            gt = read_truth_sky(
+                rec.gt_rows, rec.has_horizon, getattr(rec, "sky_mask_path", None), shape
+            )
             for m in methods:
                 if rec.image_id not in preds[m]:
                     raise KeyError(f"{mask_files[ds, m]} lacks image {rec.image_id}")
-                recs, _ = score_segmentation(preds[m][rec.image_id], gt, rec.gt_rows,
-                                             min_ratio=pp["min_object_ratio"],
-                                             hole_connectivity=pp["hole_connectivity"],
-                                             object_connectivity=pp["object_connectivity"])
+                recs, _ = score_segmentation(
+                    preds[m][rec.image_id],
+                    gt,
+                    rec.gt_rows,
+                    min_ratio=pp["min_object_ratio"],
+                    hole_connectivity=pp["hole_connectivity"],
+                    object_connectivity=pp["object_connectivity"],
+                )
                 for r in recs:
                     rows.append(dict(dataset=ds, method=m, image_id=rec.image_id, **r))
         log.info("%s: scored %d test images x %d methods", ds, len(test), len(methods))
-    scores = pd.DataFrame(rows, columns=["dataset", "method", "image_id",
-                                         "postprocessing", "accuracy", "pixel_distance"])
+    scores = pd.DataFrame(
+        rows,
+        columns=["dataset", "method", "image_id", "postprocessing", "accuracy", "pixel_distance"],
+    )
     with atomic_path(snakemake.output.scores) as tmp:
         scores.to_parquet(tmp, index=False)
     summary = summarize(scores)
@@ -60,11 +68,22 @@ with script_logging(snakemake) as log:
     for ds in datasets:
         for m in methods:
             t = read_table(timing_files[ds, m])
-            speed.append(dict(dataset=ds, method=m, n_images=int(len(t)),
-                              seconds_per_image=float(t["seconds"].mean()) if len(t) else np.nan))
-    write_timings(pd.DataFrame(speed), snakemake.output.speed,
-                  title="Run time of the segmentation methods (Tables 6.1-6.3), seconds per image")
+            speed.append(
+                dict(
+                    dataset=ds,
+                    method=m,
+                    n_images=int(len(t)),
+                    seconds_per_image=float(t["seconds"].mean()) if len(t) else np.nan,
+                )
+            )
+    write_timings(
+        pd.DataFrame(speed),
+        snakemake.output.speed,
+        title="Run time of the segmentation methods (Tables 6.1-6.3), seconds per image",
+    )
 
-    for kind, table in segmentation_tables(summary, methods, snakemake.params.train_dataset, datasets).items():
+    for kind, table in segmentation_tables(
+        summary, methods, snakemake.params.train_dataset, datasets
+    ).items():
         table.write(getattr(snakemake.output, SEGMENT_TABLES[kind][0]))
         log.info("%s\n%s", table.title, table.df.to_string(index=False))

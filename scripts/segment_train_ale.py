@@ -32,16 +32,33 @@ with script_logging(snakemake) as log:
     for rec in train.itertuples(index=False):
         image = load_image(rec.path)
         images.append(image)
-        skies.append(read_truth_sky(rec.gt_rows, rec.has_horizon, getattr(rec, "sky_mask_path", None), image.shape))
+        skies.append(
+            read_truth_sky(
+                rec.gt_rows, rec.has_horizon, getattr(rec, "sky_mask_path", None), image.shape
+            )
+        )
     clf, info = ale.train_classifier(images, skies, params)
     seconds = time.perf_counter() - t0
     with atomic_path(snakemake.output.model) as tmp:
         tmp.write_bytes(skops_bytes(clf))  # skops's own dump differs run to run
-    card = pd.DataFrame([{
-        "model": "segment_ale", "method": "ale", "train_dataset": snakemake.params.train_dataset,
-        "n_train_images": int(len(train)), **info,  # seconds: in the log and benchmark file
-        "params": json.dumps(cfg, sort_keys=True)}])
+    card = pd.DataFrame(
+        [
+            {
+                "model": "segment_ale",
+                "method": "ale",
+                "train_dataset": snakemake.params.train_dataset,
+                "n_train_images": int(len(train)),
+                **info,  # seconds: in the log and benchmark file
+                "params": json.dumps(cfg, sort_keys=True),
+            }
+        ]
+    )
     with atomic_path(snakemake.output.card) as tmp:
         card.to_parquet(tmp, index=False)
-    log.info("ALE classifier: %d images, %d pixels, train accuracy %.3f, %.1f s", len(train),
-             info["n_samples"], info["train_accuracy"], seconds)
+    log.info(
+        "ALE classifier: %d images, %d pixels, train accuracy %.3f, %.1f s",
+        len(train),
+        info["n_samples"],
+        info["train_accuracy"],
+        seconds,
+    )

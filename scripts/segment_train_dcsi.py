@@ -37,22 +37,40 @@ with script_logging(snakemake) as log:
     xs, ys = [], []
     for k, rec in enumerate(train.itertuples(index=False)):
         gray = to_gray(load_image(rec.path))
-        points, labels = sample_keypoints(rec.gt_rows, canny(gray), n_pos=p["n_pos"],
-                                          n_neg=p["n_neg"], seed=seed + k)
+        points, labels = sample_keypoints(
+            rec.gt_rows, canny(gray), n_pos=p["n_pos"], n_neg=p["n_neg"], seed=seed + k
+        )
         xs.append(extract_patches(gray, points, p["normalization"]))
         ys.append(labels)
     x, y = np.concatenate(xs), np.concatenate(ys)
     model = train_svm(x, y, C=p["C"], normalization=p["normalization"], seed=seed)
     seconds = time.perf_counter() - t0
-    meta = {"train_dataset": snakemake.params.train_dataset, "n_images": int(len(train)),
-            "params": p}
+    meta = {
+        "train_dataset": snakemake.params.train_dataset,
+        "n_images": int(len(train)),
+        "params": p,
+    }
     save_model(model, snakemake.output.model, meta)
-    card = pd.DataFrame([{
-        "model": "segment_dcsi", "method": "dcsi", "train_dataset": snakemake.params.train_dataset,
-        "n_train_images": int(len(train)), "n_samples": int(len(y)),
-        "n_positive": int(y.sum()), "train_accuracy": float(model.meta["train_accuracy"]),
-        "params": json.dumps(p, sort_keys=True)}])  # seconds: in the log and benchmark file
+    card = pd.DataFrame(
+        [
+            {
+                "model": "segment_dcsi",
+                "method": "dcsi",
+                "train_dataset": snakemake.params.train_dataset,
+                "n_train_images": int(len(train)),
+                "n_samples": int(len(y)),
+                "n_positive": int(y.sum()),
+                "train_accuracy": float(model.meta["train_accuracy"]),
+                "params": json.dumps(p, sort_keys=True),
+            }
+        ]
+    )  # seconds: in the log and benchmark file
     with atomic_path(snakemake.output.card) as tmp:
         card.to_parquet(tmp, index=False)
-    log.info("DCSI SVM: %d images, %d patches, train accuracy %.3f, %.1f s", len(train), len(y),
-             model.meta["train_accuracy"], seconds)
+    log.info(
+        "DCSI SVM: %d images, %d patches, train accuracy %.3f, %.1f s",
+        len(train),
+        len(y),
+        model.meta["train_accuracy"],
+        seconds,
+    )

@@ -24,8 +24,15 @@ from skyline.data.sky_mask import read_truth_sky  # noqa: E402
 from skyline.data.image import load_image  # noqa: E402
 from skyline.data.io import atomic_path, read_manifest  # noqa: E402
 from skyline.experiments.report.segment import figure_training_curve  # noqa: E402
-from skyline.segment.training import (build_network, prepare_batch, save_network, split_config,  # noqa: E402
-                                      train_network, training_card, training_input_size)
+from skyline.segment.training import (
+    build_network,
+    prepare_batch,
+    save_network,
+    split_config,  # noqa: E402
+    train_network,
+    training_card,
+    training_input_size,
+)
 
 with script_logging(snakemake) as log:
     n_threads = threads(snakemake)
@@ -45,24 +52,53 @@ with script_logging(snakemake) as log:
     for rec in train.itertuples(index=False):
         image = load_image(rec.path)
         images.append(image)
-        skies.append(read_truth_sky(rec.gt_rows, rec.has_horizon, getattr(rec, "sky_mask_path", None),
-                                    image.shape))
+        skies.append(
+            read_truth_sky(
+                rec.gt_rows, rec.has_horizon, getattr(rec, "sky_mask_path", None), image.shape
+            )
+        )
     x, y = prepare_batch(images, skies, input_size)
     t0 = time.perf_counter()
-    hist = train_network(model, x, y, tp, log=lambda r: log.info(
-        "epoch %(epoch)d train loss %(train_loss).4f val loss %(val_loss).4f "
-        "val acc %(val_accuracy).4f (%(seconds).0f s)", r))
+    hist = train_network(
+        model,
+        x,
+        y,
+        tp,
+        log=lambda r: log.info(
+            "epoch %(epoch)d train loss %(train_loss).4f val loss %(val_loss).4f "
+            "val acc %(val_accuracy).4f (%(seconds).0f s)",
+            r,
+        ),
+    )
     seconds = time.perf_counter() - t0
     # the wall-clock seconds of each epoch stay in the log: the model file must not vary
     hist = [{k: v for k, v in r.items() if k != "seconds"} for r in hist]
-    save_network(model, snakemake.output.model, arch, hist,
-                 extra={"work_width": work_width, "train_dataset": snakemake.params.train_dataset})
-    card = pd.DataFrame([training_card(model, arch, cfg, tp, hist, snakemake.params.train_dataset, len(train),
-                                       input_size)])
+    save_network(
+        model,
+        snakemake.output.model,
+        arch,
+        hist,
+        extra={"work_width": work_width, "train_dataset": snakemake.params.train_dataset},
+    )
+    card = pd.DataFrame(
+        [
+            training_card(
+                model, arch, cfg, tp, hist, snakemake.params.train_dataset, len(train), input_size
+            )
+        ]
+    )
     with atomic_path(snakemake.output.card) as tmp:
         card.to_parquet(tmp, index=False)
-    fig = figure_training_curve(pd.DataFrame(hist), arch, snakemake.params.train_dataset, len(train), tp.epochs)
+    fig = figure_training_curve(
+        pd.DataFrame(hist), arch, snakemake.params.train_dataset, len(train), tp.epochs
+    )
     with atomic_path(snakemake.output.curve) as tmp:
         fig.savefig(tmp, format="png", dpi=110)
     plt.close(fig)
-    log.info("%s: %d epochs in %.1f s, final train loss %.4f", arch, tp.epochs, seconds, hist[-1]["train_loss"])
+    log.info(
+        "%s: %d epochs in %.1f s, final train loss %.4f",
+        arch,
+        tp.epochs,
+        seconds,
+        hist[-1]["train_loss"],
+    )

@@ -16,8 +16,9 @@ with script_logging(snakemake) as log:
     p = snakemake.params
     k = int(p.per_dataset)
     names = list(p.datasets)
-    fig, axes = plt.subplots(len(names), k, figsize=(4.2 * k, 1.75 * len(names) + 0.3),
-                             squeeze=False)
+    fig, axes = plt.subplots(
+        len(names), k, figsize=(4.2 * k, 1.75 * len(names) + 0.3), squeeze=False
+    )
     for i, (name, path) in enumerate(zip(names, snakemake.input.manifests)):
         df = read_manifest(path)
         rng = np.random.default_rng([int(p.seed), i])
@@ -36,8 +37,10 @@ with script_logging(snakemake) as log:
                 ax.set_ylabel(name, fontsize=9)
             ax.set_title(str(rec["image_id"]), fontsize=7)
         log.info("%s: %d examples", name, len(take))
-    fig.suptitle("Synthetic presets (rows 1..) beside the real photos (web-dev10, alps5, when present)",
-                 fontsize=9)
+    fig.suptitle(
+        "Synthetic presets (rows 1..) beside the real photos (web-dev10, alps5, when present)",
+        fontsize=9,
+    )
     fig.tight_layout()
     with atomic_path(snakemake.output.figure) as tmp:
         fig.savefig(tmp, dpi=110, format="png")

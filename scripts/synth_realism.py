@@ -40,8 +40,12 @@ with script_logging(snakemake) as log:
     with atomic_path(snakemake.output.per_image) as tmp:
         per_image.to_parquet(tmp, index=False)
     table = compare(per_image)
-    write_table(table, snakemake.output.table, title="Realism of the synthetic scenes",
-                thesis_section="4.1 (data sets; ours: synthetic stand-ins)",
-                notes="Means per data set of statistics near the skyline (skyline.experiments.realism); "
-                      "z_* = (synthetic - real mean) / real std over the real photos; "
-                      "realism_gap = mean |z| (0 = like the real photos).")
+    write_table(
+        table,
+        snakemake.output.table,
+        title="Realism of the synthetic scenes",
+        thesis_section="4.1 (data sets; ours: synthetic stand-ins)",
+        notes="Means per data set of statistics near the skyline (skyline.experiments.realism); "
+        "z_* = (synthetic - real mean) / real std over the real photos; "
+        "realism_gap = mean |z| (0 = like the real photos).",
+    )

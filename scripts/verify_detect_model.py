@@ -43,16 +43,32 @@ with script_logging(snakemake) as log:
         if len(clf.classes) < 3:
             log.warning("detect verifier %s has only the classes %s", method, clf.classes)
         classifiers[method] = clf
-        row = dict(method=method, train_dataset=str(p.dataset), nohorizon_dataset=str(p.nohorizon_dataset),
-                   good_error_px=float(p.good_error_px), priors=str(p.priors), covariance=str(p.covariance),
-                   **summary)
+        row = dict(
+            method=method,
+            train_dataset=str(p.dataset),
+            nohorizon_dataset=str(p.nohorizon_dataset),
+            good_error_px=float(p.good_error_px),
+            priors=str(p.priors),
+            covariance=str(p.covariance),
+            **summary,
+        )
         log.info("detect verifier %s: %s", method, row)
         rows.append(row)
-    meta = dict(methods=methods, train_dataset=str(p.dataset), nohorizon_dataset=str(p.nohorizon_dataset),
-                good_error_px=float(p.good_error_px), priors=p.priors, covariance=p.covariance,
-                features=list(verify.FEATURES))
+    meta = dict(
+        methods=methods,
+        train_dataset=str(p.dataset),
+        nohorizon_dataset=str(p.nohorizon_dataset),
+        good_error_px=float(p.good_error_px),
+        priors=p.priors,
+        covariance=p.covariance,
+        features=list(verify.FEATURES),
+    )
     if len(methods) == 1:
         meta["method"] = methods[0]
     verify.save_classifiers(classifiers, snakemake.output.model, meta)
-    write_table(pd.DataFrame(rows), snakemake.output.card,
-                title="`skyline detect` verifiers (good / faulty / no_horizon)", thesis_section="4.5.7, 5.1")
+    write_table(
+        pd.DataFrame(rows),
+        snakemake.output.card,
+        title="`skyline detect` verifiers (good / faulty / no_horizon)",
+        thesis_section="4.5.7, 5.1",
+    )

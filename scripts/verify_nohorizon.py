@@ -34,21 +34,43 @@ with script_logging(snakemake) as log:
     ref = ref[ref["image_id"].isin(with_horizon)].reset_index(drop=True)
     ref_good = verify.label_good(verify.path_errors(ref, ref_man), p.good_error_px)
     if nh_man["has_horizon"].any():
-        log.warning("%d images of %s have a horizon; they are left out of the rejection share",
-                    int(nh_man["has_horizon"].sum()), p.dataset)
-        nh = nh[nh["image_id"].isin(set(nh_man.loc[~nh_man["has_horizon"], "image_id"]))].reset_index(drop=True)
+        log.warning(
+            "%d images of %s have a horizon; they are left out of the rejection share",
+            int(nh_man["has_horizon"].sum()),
+            p.dataset,
+        )
+        nh = nh[
+            nh["image_id"].isin(set(nh_man.loc[~nh_man["has_horizon"], "image_id"]))
+        ].reset_index(drop=True)
 
-    table = confidence.table_5_1(clfs, nh, ref, ref_good, p.method, p.dataset, p.reference,
-                                 meta.get("train_dataset", "?"), p.good_error_px, meta.get("unfit_reason", ""))
+    table = confidence.table_5_1(
+        clfs,
+        nh,
+        ref,
+        ref_good,
+        p.method,
+        p.dataset,
+        p.reference,
+        meta.get("train_dataset", "?"),
+        p.good_error_px,
+        meta.get("unfit_reason", ""),
+    )
     for rec in table.df.itertuples():
-        log.info("%s: %.1f %% of %d no-horizon images rejected; %.1f %% of %d horizon images rejected",
-                 rec.name, rec.no_horizon_rejected_pct, rec.n_no_horizon, rec.horizon_rejected_pct,
-                 rec.n_horizon)
+        log.info(
+            "%s: %.1f %% of %d no-horizon images rejected; %.1f %% of %d horizon images rejected",
+            rec.name,
+            rec.no_horizon_rejected_pct,
+            rec.n_no_horizon,
+            rec.horizon_rejected_pct,
+            rec.n_horizon,
+        )
     table.write(snakemake.output.table)
 
     n = int(p.n_images)
     nh_ids = confidence.evenly(nh["image_id"], n)
-    ref_ids = confidence.evenly(ref.loc[ref_good, "image_id"] if ref_good.any() else ref["image_id"], n)
+    ref_ids = confidence.evenly(
+        ref.loc[ref_good, "image_id"] if ref_good.any() else ref["image_id"], n
+    )
     nh_maps = read_rasters(snakemake.input.rasters, nh_ids)
     ref_maps = read_rasters(snakemake.input.ref_rasters, ref_ids)
     path_nh = dict(zip(nh_man["image_id"], nh_man["path"]))
@@ -56,6 +78,13 @@ with script_logging(snakemake) as log:
     nh_examples = {i: (to_rgb8(load_image(path_nh[i])), nh_maps[i]) for i in nh_ids}
     ref_examples = {i: (to_rgb8(load_image(path_ref[i])), ref_maps[i]) for i in ref_ids}
     m, c = p.dcsi["m"], p.dcsi["c"]
-    write_figure(confidence.figure_5_1(clfs, ref, ref_good, nh, ref_examples, nh_examples, p.dataset,
-                                       p.reference, m, c), snakemake.output.fig_5_1)
-    write_figure(confidence.figure_5_2(clfs, nh, nh_examples, p.dataset, p.method, m, c), snakemake.output.fig_5_2)
+    write_figure(
+        confidence.figure_5_1(
+            clfs, ref, ref_good, nh, ref_examples, nh_examples, p.dataset, p.reference, m, c
+        ),
+        snakemake.output.fig_5_1,
+    )
+    write_figure(
+        confidence.figure_5_2(clfs, nh, nh_examples, p.dataset, p.method, m, c),
+        snakemake.output.fig_5_2,
+    )

@@ -25,24 +25,54 @@ with script_logging(snakemake) as log:
     p = snakemake.params
     clfs, meta = verify.load_classifiers(snakemake.input.model)
     train = read_paths(snakemake.input.train_paths)
-    train_good = verify.label_good(verify.path_errors(train, read_manifest(snakemake.input.train_manifest)),
-                                   p.good_error_px)
+    train_good = verify.label_good(
+        verify.path_errors(train, read_manifest(snakemake.input.train_manifest)), p.good_error_px
+    )
     test = read_paths(snakemake.input.paths)
     errors = verify.path_errors(test, read_manifest(snakemake.input.manifest))
     good = verify.label_good(errors, p.good_error_px)
     unfit = meta.get("unfit_reason", "")
 
-    table = confidence.table_4_7(clfs, test, good, p.method, p.train_dataset, p.test_dataset,
-                                 int(train_good.sum()), int((~train_good).sum()), p.good_error_px, p.priors,
-                                 p.covariance, unfit)
+    table = confidence.table_4_7(
+        clfs,
+        test,
+        good,
+        p.method,
+        p.train_dataset,
+        p.test_dataset,
+        int(train_good.sum()),
+        int((~train_good).sum()),
+        p.good_error_px,
+        p.priors,
+        p.covariance,
+        unfit,
+    )
     for rec in table.df.itertuples():
-        log.info("%s: TP %.2f TN %.2f FP %.2f FN %.2f (thesis TP %.2f TN %.2f)", rec.name, rec.TP,
-                 rec.TN, rec.FP, rec.FN, rec.TP_thesis, rec.TN_thesis)
+        log.info(
+            "%s: TP %.2f TN %.2f FP %.2f FN %.2f (thesis TP %.2f TN %.2f)",
+            rec.name,
+            rec.TP,
+            rec.TN,
+            rec.FP,
+            rec.FN,
+            rec.TP_thesis,
+            rec.TN_thesis,
+        )
     table.write(snakemake.output.table)
     write_paths(confidence.verdicts(clfs, test, errors, good), snakemake.output.verdicts)
 
-    fig = confidence.figure_verification(clfs, train, train_good, test, good, p.method, p.train_dataset,
-                                         p.test_dataset, p.good_error_px, unfit)
+    fig = confidence.figure_verification(
+        clfs,
+        train,
+        train_good,
+        test,
+        good,
+        p.method,
+        p.train_dataset,
+        p.test_dataset,
+        p.good_error_px,
+        unfit,
+    )
     with atomic_path(snakemake.output.figure) as tmp:
         fig.savefig(tmp, format="png", dpi=110)
     plt.close(fig)

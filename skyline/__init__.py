@@ -13,8 +13,12 @@ segmentation and camera orientation by PSO against a DEM.
 __version__ = "0.1.0"
 
 # Imported on first use, so that `import skyline` does not import torch and the models.
-_LAZY = {"detect": ("detection", "detect"), "DetectParams": ("detection", "DetectParams"),
-         "Detection": ("detection", "Detection"), "localize": ("geoloc.localize", "localize")}
+_LAZY = {
+    "detect": ("detection", "detect"),
+    "DetectParams": ("detection", "DetectParams"),
+    "Detection": ("detection", "Detection"),
+    "localize": ("geoloc.localize", "localize"),
+}
 
 
 def __getattr__(name):

@@ -27,8 +27,15 @@ from skyline.data.io import COLLECTION_COLUMNS
 from skyline.data.metrics import mean_abs_error
 from skyline.errors import BadInputError, ConfigError, SkylineError
 
-__all__ = ["is_boundary", "shard_photos", "plan_collection", "shard_files", "detect_photos",
-           "least_confident", "summary_figure"]
+__all__ = [
+    "is_boundary",
+    "shard_photos",
+    "plan_collection",
+    "shard_files",
+    "detect_photos",
+    "least_confident",
+    "summary_figure",
+]
 
 
 def _hash(photo):
@@ -162,8 +169,11 @@ def summary_figure(detections, images, n_bad=0):
         ax.hist(np.clip(err, 0, 50), bins=np.linspace(0, 50, 26), color="tab:red", alpha=0.7)
         ax.set_xlabel("average absolute error (px, eq. 4.1; >= 50 in the last bin)")
         ax.set_ylabel("photos")
-        ax.set_title(f"{err.size} photos with truth: median {np.median(err):.2f} px, "
-                     f"{100 * np.mean(err < 5):.0f} % < 5 px", fontsize=9)
+        ax.set_title(
+            f"{err.size} photos with truth: median {np.median(err):.2f} px, "
+            f"{100 * np.mean(err < 5):.0f} % < 5 px",
+            fontsize=9,
+        )
     else:
         ax.axis("off")
         ax.text(0.5, 0.5, "no photo has truth (a sky mask beside it)", ha="center", va="center")
@@ -177,8 +187,9 @@ def summary_figure(detections, images, n_bad=0):
         ax.plot(np.arange(rows.size), rows, color="red", lw=0.8)
         err_txt = f", {rec['error']:.1f} px" if np.isfinite(rec["error"]) else ""
         ax.set_title(f"{source}\n{rec['verdict']} ({rec['confidence']:.2f}){err_txt}", fontsize=7)
-    fig.suptitle("Collection: confidence, error where truth exists, the least confident photos",
-                 fontsize=10)
+    fig.suptitle(
+        "Collection: confidence, error where truth exists, the least confident photos", fontsize=10
+    )
     fig.tight_layout()
     return fig
 
@@ -208,8 +219,10 @@ def plan_collection(root, size):
         When ``root`` is not a folder or holds no photo.
     """
     if not root:
-        raise ConfigError("config key 'collection' is not set: run "
-                          "`snakemake detect_collection --config collection=DIR`")
+        raise ConfigError(
+            "config key 'collection' is not set: run "
+            "`snakemake detect_collection --config collection=DIR`"
+        )
     photos = find_photos(root)
     if not photos:
         raise BadInputError(root, "no photos in the collection folder")
@@ -241,8 +254,13 @@ def shard_files(root, photos):
 
 def _record(det, photo, path, image, shard):
     rec = det.as_record(str(PurePosixPath(photo).with_suffix("")))
-    rec.update(path=str(path), height=int(image.shape[0]), width=int(image.shape[1]),
-               source_path=photo, shard=shard)
+    rec.update(
+        path=str(path),
+        height=int(image.shape[0]),
+        width=int(image.shape[1]),
+        source_path=photo,
+        shard=shard,
+    )
     return rec
 
 
@@ -286,7 +304,9 @@ def detect_photos(root, photos, method="default", shard="", progress=None):
             image = load_image(path)
             det = detect(image, method=method)
         except (SkylineError, OSError, ValueError) as exc:
-            reason = exc.reason if isinstance(exc, BadInputError) else f"{type(exc).__name__}: {exc}"
+            reason = (
+                exc.reason if isinstance(exc, BadInputError) else f"{type(exc).__name__}: {exc}"
+            )
             bad.append(dict(path=photo, reason=reason))
             continue
         rec = _record(det, photo, path, image, shard)
@@ -296,8 +316,11 @@ def detect_photos(root, photos, method="default", shard="", progress=None):
             try:
                 mask = load_image(root / truth)
                 if mask.shape[:2] != image.shape[:2]:
-                    raise BadInputError(root / truth, f"mask size {mask.shape[1]}x{mask.shape[0]} differs "
-                                                      f"from its photo's {image.shape[1]}x{image.shape[0]}")
+                    raise BadInputError(
+                        root / truth,
+                        f"mask size {mask.shape[1]}x{mask.shape[0]} differs "
+                        f"from its photo's {image.shape[1]}x{image.shape[0]}",
+                    )
                 gt_rows, _ = mask_truth(mask)
                 rec.update(truth_path=truth, error=mean_abs_error(det.rows, gt_rows))
             except BadInputError as exc:

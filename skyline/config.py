@@ -9,7 +9,14 @@ import yaml
 
 from skyline.errors import ConfigError
 
-__all__ = ["load_config", "merge_config", "read_yaml", "validate_config", "cross_field_problems", "dataset_config"]
+__all__ = [
+    "load_config",
+    "merge_config",
+    "read_yaml",
+    "validate_config",
+    "cross_field_problems",
+    "dataset_config",
+]
 
 
 def _key_path(error):
@@ -69,8 +76,10 @@ def validate_config(config, schema_path):
         presets = (config.get("synth") or {}).get("presets")
         for i, d in enumerate(config["datasets"]):
             if d["kind"] == "synthetic" and presets is not None and d["preset"] not in presets:
-                messages.append(f"config key 'datasets[{i}].preset': {d['preset']!r} is not a "
-                                f"preset of synth.presets ({', '.join(sorted(presets))})")
+                messages.append(
+                    f"config key 'datasets[{i}].preset': {d['preset']!r} is not a "
+                    f"preset of synth.presets ({', '.join(sorted(presets))})"
+                )
         messages += cross_field_problems(config)
     if messages:
         raise ConfigError("invalid configuration:\n  " + "\n  ".join(messages))
@@ -84,8 +93,11 @@ def _ranges(tree, key):
     if isinstance(tree, dict):
         for k, v in tree.items():
             yield from _ranges(v, f"{key}.{k}")
-    elif (isinstance(tree, list) and len(tree) == 2
-          and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in tree)):
+    elif (
+        isinstance(tree, list)
+        and len(tree) == 2
+        and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in tree)
+    ):
         yield key, tree
 
 
@@ -110,9 +122,11 @@ def cross_field_problems(config):
     out = []
     edges = config.get("edges") or {}
     if "high_min" in edges and "high_max" in edges and edges["high_min"] > edges["high_max"]:
-        out.append(f"config keys 'edges.high_min' ({edges['high_min']}) and 'edges.high_max' "
-                   f"({edges['high_max']}): high_min must not exceed high_max (the Canny sweep "
-                   "would be empty)")
+        out.append(
+            f"config keys 'edges.high_min' ({edges['high_min']}) and 'edges.high_max' "
+            f"({edges['high_max']}): high_min must not exceed high_max (the Canny sweep "
+            "would be empty)"
+        )
     for i, d in enumerate(config.get("datasets") or []):
         split = d.get("split") or {}
         key = f"datasets[{i}].split"
@@ -121,15 +135,25 @@ def cross_field_problems(config):
         if split.get("mode") == "random" and "n_train" in split and "fraction" in split:
             out.append(f"config key '{key}': give n_train or fraction, not both")
         if split.get("mode") == "list" and not split.get("train_ids"):
-            out.append(f"config key '{key}.train_ids': mode list needs the ids of the training images")
-        if (d.get("kind") == "synthetic" and "n_train" in split and "n_images" in d
-                and split["n_train"] > d["n_images"]):
-            out.append(f"config key '{key}.n_train': {split['n_train']} exceeds "
-                       f"'datasets[{i}].n_images' ({d['n_images']}) of data set {d.get('name')!r}")
+            out.append(
+                f"config key '{key}.train_ids': mode list needs the ids of the training images"
+            )
+        if (
+            d.get("kind") == "synthetic"
+            and "n_train" in split
+            and "n_images" in d
+            and split["n_train"] > d["n_images"]
+        ):
+            out.append(
+                f"config key '{key}.n_train': {split['n_train']} exceeds "
+                f"'datasets[{i}].n_images' ({d['n_images']}) of data set {d.get('name')!r}"
+            )
     for name, preset in ((config.get("synth") or {}).get("presets") or {}).items():
         for key, (lo, hi) in _ranges(preset, f"synth.presets.{name}"):
             if lo > hi:
-                out.append(f"config key '{key}': range [{lo}, {hi}] has its low end above its high end")
+                out.append(
+                    f"config key '{key}': range [{lo}, {hi}] has its low end above its high end"
+                )
     window = (config.get("verify") or {}).get("window")
     if isinstance(window, int) and window % 2 == 0:
         out.append(f"config key 'verify.window': {window} must be odd")
@@ -201,7 +225,9 @@ def read_yaml(path):
     if config is None:
         return {}
     if not isinstance(config, dict):
-        raise ConfigError(f"{path}: a config must be a mapping of keys, got a {type(config).__name__}")
+        raise ConfigError(
+            f"{path}: a config must be a mapping of keys, got a {type(config).__name__}"
+        )
     return config
 
 
@@ -283,5 +309,7 @@ def dataset_config(config, name):
     for d in config["datasets"]:
         if d["name"] == name:
             return d
-    raise ConfigError(f"config key 'datasets': no dataset named {name!r} "
-                      f"(have {[d['name'] for d in config['datasets']]})")
+    raise ConfigError(
+        f"config key 'datasets': no dataset named {name!r} "
+        f"(have {[d['name'] for d in config['datasets']]})"
+    )

@@ -138,7 +138,7 @@ def _dp_forward(cost, delta, lw, intra, c0, c1):
     """
     h = cost.shape[0]
     n = c1 - c0 + 1
-    back = np.empty((n, h), np.int32)      # predecessor row (previous stage) of the entry node
+    back = np.empty((n, h), np.int32)  # predecessor row (previous stage) of the entry node
     entry = np.empty((n, h) if intra else (1, 1), np.int32)  # entry row of the walk exiting at i
     d = np.empty(h)
     col = np.empty(h)
@@ -315,13 +315,16 @@ def shortest_path(cost, delta=1, link_weight=0.0, intra_stage=False, start_col=0
     rows = np.full(w, np.nan, dtype=np.float32)
     node_costs = np.full(w, np.nan, dtype=np.float64)
     spans = np.full((w, 2), np.nan, dtype=np.float32)
-    exit_row = int(np.argmin(d))          # first minimum: the upper row on ties
+    exit_row = int(np.argmin(d))  # first minimum: the upper row on ties
     total = float(d[exit_row])
     if not np.isfinite(total):
-        return DPResult(rows, node_costs, float("inf"), float("nan"), float("nan"),
-                        start_col, end_col, spans)
+        return DPResult(
+            rows, node_costs, float("inf"), float("nan"), float("nan"), start_col, end_col, spans
+        )
 
-    mean, std = _backtrack(cost, back, entry, bool(intra_stage), exit_row, start_col, rows, node_costs, spans)
+    mean, std = _backtrack(
+        cost, back, entry, bool(intra_stage), exit_row, start_col, rows, node_costs, spans
+    )
     return DPResult(rows, node_costs, total, mean, std, start_col, end_col, spans)
 
 

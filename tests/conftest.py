@@ -53,8 +53,9 @@ def _start(name):
         # one job at a time: on a cold numba cache (a fresh clone) two shards side by side
         # would each compile the detection kernels (about 3 CPU s), and the run has the
         # time while the tiny runs go on
-        run = wr.BackgroundRun(wr.collection_command(workdir, photos, cores=1), workdir,
-                               (workdir, photos, names))
+        run = wr.BackgroundRun(
+            wr.collection_command(workdir, photos, cores=1), workdir, (workdir, photos, names)
+        )
     else:
         workdir = base / name
         tiny = wr.write_tiny_config(workdir)
@@ -72,10 +73,14 @@ def _start(name):
 def _whole_suite(config):
     """Whether this session is the whole suite (``make test``: no paths, no selection)."""
     opt = config.option
-    selected = (opt.markexpr or opt.keyword or opt.deselect or opt.collectonly
-                or getattr(opt, "lf", False))  # --lf: only with the cache plugin
-    return (config.args_source == pytest.Config.ArgsSource.TESTPATHS and not selected
-            and not os.environ.get("PYTEST_XDIST_WORKER"))
+    selected = (
+        opt.markexpr or opt.keyword or opt.deselect or opt.collectonly or getattr(opt, "lf", False)
+    )  # --lf: only with the cache plugin
+    return (
+        config.args_source == pytest.Config.ArgsSource.TESTPATHS
+        and not selected
+        and not os.environ.get("PYTEST_XDIST_WORKER")
+    )
 
 
 def pytest_sessionstart(session):

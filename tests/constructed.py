@@ -12,7 +12,7 @@ def band_map(rng, cols=None, noise=0.3, sigma=1.5, h=H, w=W):
     i = np.arange(h)[:, None]
     j = np.arange(w)
     rows = h * 0.4 + 6 * np.sin(j / w * 2 * np.pi * rng.uniform(0.5, 1.5) + rng.uniform(0, 6))
-    s = np.exp(-(i - rows[None, :]) ** 2 / (2 * sigma ** 2))
+    s = np.exp(-((i - rows[None, :]) ** 2) / (2 * sigma**2))
     if cols is not None:
         s = s * ((j >= cols[0]) & (j <= cols[1]))[None, :]
         rows = np.where((j >= cols[0]) & (j <= cols[1]), rows, np.nan)
@@ -33,17 +33,27 @@ def ridge_photo(rng, h=128, w=320):
     walk = np.convolve(walk - walk.mean(), np.ones(9) / 9, mode="same")
     ridge = h * rng.uniform(0.3, 0.55) + walk
     for _ in range(3):
-        ridge = ridge + rng.uniform(1, max(2.0, 0.08 * h)) * np.sin(j / w * 2 * np.pi * rng.uniform(0.5, 3) + rng.uniform(0, 6))
+        ridge = ridge + rng.uniform(1, max(2.0, 0.08 * h)) * np.sin(
+            j / w * 2 * np.pi * rng.uniform(0.5, 3) + rng.uniform(0, 6)
+        )
     ridge = np.clip(ridge, 4, h - 5)
     i = np.arange(h)[:, None]
     ground = i >= np.ceil(ridge)[None, :]
     sky_top, sky_low = rng.uniform(0.35, 0.6), rng.uniform(0.75, 0.95)
     t = i / h
-    sky = np.stack([sky_top + (sky_low - sky_top) * t * 0.8, sky_top + (sky_low - sky_top) * t * 0.9,
-                    np.full_like(t, 0.95, dtype=float)], axis=-1) * np.ones((1, w, 1))
+    sky = np.stack(
+        [
+            sky_top + (sky_low - sky_top) * t * 0.8,
+            sky_top + (sky_low - sky_top) * t * 0.9,
+            np.full_like(t, 0.95, dtype=float),
+        ],
+        axis=-1,
+    ) * np.ones((1, w, 1))
     base = rng.uniform(0.15, 0.4, 3) * np.array([1.0, 1.1, 0.8])
     tex = rng.normal(0, 0.05, (h, w, 1)) + 0.08 * (i / h)[..., None]
-    img = np.where(ground[..., None], np.clip(base + tex, 0, 1), sky + rng.normal(0, 0.01, (h, w, 3)))
+    img = np.where(
+        ground[..., None], np.clip(base + tex, 0, 1), sky + rng.normal(0, 0.01, (h, w, 3))
+    )
     rgb = np.clip(img * 255, 0, 255).round().astype(np.uint8)
     mask = np.where(ground, 255, 0).astype(np.uint8)
     rows = np.argmax(ground, axis=0).astype(np.float64)

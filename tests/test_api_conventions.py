@@ -11,8 +11,11 @@ import pytest
 
 REPO = Path(__file__).resolve().parent.parent
 PACKAGE = REPO / "skyline"
-SOURCES = sorted(PACKAGE.rglob("*.py")) + sorted((REPO / "scripts").glob("*.py")) + sorted((REPO / "bench").glob("*.py"))
-
+SOURCES = (
+    sorted(PACKAGE.rglob("*.py"))
+    + sorted((REPO / "scripts").glob("*.py"))
+    + sorted((REPO / "bench").glob("*.py"))
+)
 
 
 def _module_name(path):
@@ -58,14 +61,22 @@ def private_uses(path, here=None):
                 full = f"{source}.{alias.name}"
                 if _is_skyline_module(full):
                     modules[alias.asname or alias.name] = full
-                elif alias.name.startswith("_") and not alias.name.startswith("__") and source != here:
+                elif (
+                    alias.name.startswith("_")
+                    and not alias.name.startswith("__")
+                    and source != here
+                ):
                     found.add(full)
         elif isinstance(node, ast.Import):
             for alias in node.names:
                 if _is_skyline_module(alias.name) and alias.asname:
                     modules[alias.asname] = alias.name
     for node in ast.walk(tree):
-        if isinstance(node, ast.Attribute) and node.attr.startswith("_") and not node.attr.startswith("__"):
+        if (
+            isinstance(node, ast.Attribute)
+            and node.attr.startswith("_")
+            and not node.attr.startswith("__")
+        ):
             chain, value = [], node.value
             while isinstance(value, ast.Attribute):
                 chain.append(value.attr)
@@ -83,12 +94,18 @@ def test_private_name_scan_finds_what_it_must(tmp_path):
     """The scanner itself, on a constructed module of skyline.segment (else the test
     below could pass by finding nothing)."""
     probe = tmp_path / "probe.py"
-    probe.write_text("from ..data.masks import _hidden, rows_from_sky\nfrom ..edgeless import dcsi as d\n"
-                     "from ..data import masks\nimport skyline.dp as dp\nx = d._is_cnn\ny = masks._other\n"
-                     "z = d.mdcsi\nw = dp._dp_forward\nv = skyline.data.io._check\n")
+    probe.write_text(
+        "from ..data.masks import _hidden, rows_from_sky\nfrom ..edgeless import dcsi as d\n"
+        "from ..data import masks\nimport skyline.dp as dp\nx = d._is_cnn\ny = masks._other\n"
+        "z = d.mdcsi\nw = dp._dp_forward\nv = skyline.data.io._check\n"
+    )
     assert private_uses(probe, "skyline.segment.probe") == {
-        "skyline.data.masks._hidden", "skyline.edgeless.dcsi._is_cnn", "skyline.data.masks._other",
-        "skyline.dp._dp_forward", "skyline.data.io._check"}
+        "skyline.data.masks._hidden",
+        "skyline.edgeless.dcsi._is_cnn",
+        "skyline.data.masks._other",
+        "skyline.dp._dp_forward",
+        "skyline.data.io._check",
+    }
 
 
 def test_no_module_uses_another_modules_private_names():
@@ -96,11 +113,16 @@ def test_no_module_uses_another_modules_private_names():
     assert uses == set()
 
 
-@pytest.mark.parametrize("pattern", [r"\.\./shared", r"/work/", r"\bissues? #?\d+", r"\bthe issue\b"])
+@pytest.mark.parametrize(
+    "pattern", [r"\.\./shared", r"/work/", r"\bissues? #?\d+", r"\bthe issue\b"]
+)
 def test_no_outside_paths_or_tracker_references_in_code(pattern):
-    hits = [f"{p.relative_to(REPO)}:{i}" for p in SOURCES
-            for i, line in enumerate(p.read_text(encoding="utf-8").splitlines(), 1)
-            if re.search(pattern, line, re.IGNORECASE)]
+    hits = [
+        f"{p.relative_to(REPO)}:{i}"
+        for p in SOURCES
+        for i, line in enumerate(p.read_text(encoding="utf-8").splitlines(), 1)
+        if re.search(pattern, line, re.IGNORECASE)
+    ]
     assert hits == []
 
 
@@ -132,8 +154,10 @@ _SECTION = re.compile(r"^[ \t]*([A-Z][A-Za-z ]+)[ \t]*\n[ \t]*-{3,}[ \t]*$", re.
 def _sections(doc):
     """Section title -> its text, of a numpydoc docstring."""
     heads = list(_SECTION.finditer(doc))
-    return {m.group(1).strip(): doc[m.end(): heads[k + 1].start() if k + 1 < len(heads) else len(doc)]
-            for k, m in enumerate(heads)}
+    return {
+        m.group(1).strip(): doc[m.end() : heads[k + 1].start() if k + 1 < len(heads) else len(doc)]
+        for k, m in enumerate(heads)
+    }
 
 
 def _arguments(fn):
@@ -150,8 +174,11 @@ def _returns_value(fn):
         node = todo.pop()
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda, ast.ClassDef)):
             continue
-        if isinstance(node, ast.Return) and node.value is not None and not (
-                isinstance(node.value, ast.Constant) and node.value.value is None):
+        if (
+            isinstance(node, ast.Return)
+            and node.value is not None
+            and not (isinstance(node.value, ast.Constant) and node.value.value is None)
+        ):
             found = True
         if isinstance(node, (ast.Yield, ast.YieldFrom)):
             found = True
@@ -163,14 +190,23 @@ def _public_api(tree):
     """``(qualified name, node)`` of the public functions, classes and methods of a module
     (properties are documented by their one-line docstring)."""
     for node in tree.body:
-        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)) and not node.name.startswith("_"):
+        if isinstance(
+            node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)
+        ) and not node.name.startswith("_"):
             yield node.name, node
             if isinstance(node, ast.ClassDef):
                 for m in node.body:
-                    if (isinstance(m, (ast.FunctionDef, ast.AsyncFunctionDef)) and not m.name.startswith("_")
-                            and not any(isinstance(d, ast.Name) and d.id in ("property", "cached_property")
-                                        or isinstance(d, ast.Attribute) and d.attr in ("setter", "cached_property")
-                                        for d in m.decorator_list)):
+                    if (
+                        isinstance(m, (ast.FunctionDef, ast.AsyncFunctionDef))
+                        and not m.name.startswith("_")
+                        and not any(
+                            isinstance(d, ast.Name)
+                            and d.id in ("property", "cached_property")
+                            or isinstance(d, ast.Attribute)
+                            and d.attr in ("setter", "cached_property")
+                            for d in m.decorator_list
+                        )
+                    ):
                         yield f"{node.name}.{m.name}", m
 
 
@@ -193,7 +229,11 @@ def numpydoc_gaps(source):
             if "Parameters" not in sections:
                 gaps.append(f"{name}: no Parameters")
             else:
-                missing = [a for a in args if not re.search(rf"(?<![\w.]){re.escape(a)}\b", sections["Parameters"])]
+                missing = [
+                    a
+                    for a in args
+                    if not re.search(rf"(?<![\w.]){re.escape(a)}\b", sections["Parameters"])
+                ]
                 if missing:
                     gaps.append(f"{name}: Parameters lacks {', '.join(missing)}")
         if _returns_value(node) and not ({"Returns", "Yields"} & set(sections)):
@@ -286,15 +326,26 @@ class Bare:
     pass
 '''
     assert numpydoc_gaps(source) == [
-        "no_doc: no docstring", "no_params: no Parameters", "partial_params: Parameters lacks y_value",
-        "no_returns: no Returns", "Bare: no docstring"]
+        "no_doc: no docstring",
+        "no_params: no Parameters",
+        "partial_params: Parameters lacks y_value",
+        "no_returns: no Returns",
+        "Bare: no docstring",
+    ]
 
 
 def test_public_api_has_numpydoc_docstrings():
-    files = [p for p in sorted(PACKAGE.rglob("*.py"))
-             if any(p.relative_to(REPO).as_posix().startswith(c) for c in NUMPYDOC_CHECKED)]
+    files = [
+        p
+        for p in sorted(PACKAGE.rglob("*.py"))
+        if any(p.relative_to(REPO).as_posix().startswith(c) for c in NUMPYDOC_CHECKED)
+    ]
     assert len(files) >= len(NUMPYDOC_CHECKED)
-    gaps = [f"{p.relative_to(REPO)}: {g}" for p in files for g in numpydoc_gaps(p.read_text(encoding="utf-8"))]
+    gaps = [
+        f"{p.relative_to(REPO)}: {g}"
+        for p in files
+        for g in numpydoc_gaps(p.read_text(encoding="utf-8"))
+    ]
     assert gaps == []
 
 
@@ -306,15 +357,23 @@ def test_architecture_names_existing_paths_and_every_module():
 
     arch = (REPO / "docs" / "architecture.md").read_text(encoding="utf-8")
     text = arch + (REPO / "CONTRIBUTING.md").read_text(encoding="utf-8")
-    tree = arch[arch.index("```\nskyline/"):]
+    tree = arch[arch.index("```\nskyline/") :]
     tree = tree[: tree.index("```", 4)]
     words = set(re.findall(r"[A-Za-z_][A-Za-z_0-9]*", tree))
-    unnamed = [p.relative_to(REPO).as_posix() for p in sorted(PACKAGE.rglob("*.py"))
-               if "__pycache__" not in p.parts and p.stem not in words]
-    unnamed += [p.relative_to(REPO).as_posix() for p in sorted(PACKAGE.iterdir())
-                if p.is_dir() and p.name != "__pycache__" and f"{p.name}/" not in tree]
+    unnamed = [
+        p.relative_to(REPO).as_posix()
+        for p in sorted(PACKAGE.rglob("*.py"))
+        if "__pycache__" not in p.parts and p.stem not in words
+    ]
+    unnamed += [
+        p.relative_to(REPO).as_posix()
+        for p in sorted(PACKAGE.iterdir())
+        if p.is_dir() and p.name != "__pycache__" and f"{p.name}/" not in tree
+    ]
     assert unnamed == []
-    paths = set(re.findall(r"`((?:skyline|rules|scripts|tests|bench|report|envs|profiles)/[^`\s]*)`", text))
+    paths = set(
+        re.findall(r"`((?:skyline|rules|scripts|tests|bench|report|envs|profiles)/[^`\s]*)`", text)
+    )
     missing = [p for p in sorted(paths) if not glob.glob(str(REPO / p.split("{")[0]))]
     names = set(re.findall(r"`(skyline(?:\.[A-Za-z_][A-Za-z_0-9]*)+)", text))
     for name in sorted(names):

@@ -127,21 +127,34 @@ def test_no_cycles_between_first_level_units(graph):
 
 
 def test_the_library_never_imports_the_reproduction(graph):
-    wrong = sorted(f"{a} -> {b}" for a, bs in graph.items() for b in bs
-                   if not a.startswith("skyline.experiments") and b.startswith("skyline.experiments"))
+    wrong = sorted(
+        f"{a} -> {b}"
+        for a, bs in graph.items()
+        for b in bs
+        if not a.startswith("skyline.experiments") and b.startswith("skyline.experiments")
+    )
     assert wrong == []
 
 
 def test_data_is_the_bottom_layer(graph):
-    wrong = sorted(f"{a} -> {b}" for a, bs in graph.items() if a.startswith("skyline.data")
-                   for b in bs if not (b.startswith("skyline.data") or b == "skyline.errors"))
+    wrong = sorted(
+        f"{a} -> {b}"
+        for a, bs in graph.items()
+        if a.startswith("skyline.data")
+        for b in bs
+        if not (b.startswith("skyline.data") or b == "skyline.errors")
+    )
     assert wrong == []
 
 
 def test_layers_have_an_order(graph):
     """The first-level units sort into layers, each importing only those below it."""
     order = list(graphlib.TopologicalSorter(unit_graph(graph)).static_order())
-    assert order.index("skyline.data") < order.index("skyline.geoloc") < order.index("skyline.experiments")
+    assert (
+        order.index("skyline.data")
+        < order.index("skyline.geoloc")
+        < order.index("skyline.experiments")
+    )
 
 
 def test_the_checks_find_what_they_look_for(tmp_path):

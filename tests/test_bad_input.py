@@ -54,7 +54,11 @@ def run_cli(capsys, *argv):
 
 def leftovers(folder):
     """Temporary files of the atomic writers left in ``folder`` (a half-written output)."""
-    return [p.name for p in Path(folder).rglob("*") if p.name.endswith(".tmp") or "skyline-write-test" in p.name]
+    return [
+        p.name
+        for p in Path(folder).rglob("*")
+        if p.name.endswith(".tmp") or "skyline-write-test" in p.name
+    ]
 
 
 def unwritable_folder(tmp_path):
@@ -107,8 +111,19 @@ def test_a_failed_overlay_does_not_abort_the_batch(capsys, tmp_path):
     ov = tmp_path / "ov"
     (ov / "a_skyline.png").mkdir(parents=True)  # the overlay of a.png cannot be written
     res = tmp_path / "res.json"
-    status, _, err = run_cli(capsys, "detect", tmp_path / "a.png", tmp_path / "b.png",
-                             "--overlay", ov, "--out", res, "--quiet", "--method", "svm-dcsi")
+    status, _, err = run_cli(
+        capsys,
+        "detect",
+        tmp_path / "a.png",
+        tmp_path / "b.png",
+        "--overlay",
+        ov,
+        "--out",
+        res,
+        "--quiet",
+        "--method",
+        "svm-dcsi",
+    )
     assert status == 1
     assert len(err) == 2 and "a_skyline.png" in err[0] and "cannot write the overlay" in err[0]
     assert [r["image_id"] for r in json.loads(res.read_text())] == ["a", "b"]
@@ -126,15 +141,34 @@ def test_ctrl_c_keeps_finished_results_flagged_partial(tmp_path):
         images.append(str(p))
     out, ov = tmp_path / "res.parquet", tmp_path / "ov"
     env = dict(os.environ, PYTHONPATH=str(REPO), OMP_NUM_THREADS="1")
-    proc = subprocess.Popen([sys.executable, "-m", "skyline.cli", "detect", *images, "--out", str(out),
-                             "--overlay", str(ov), "--quiet", "--method", "cnn-dcsi+msee"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
-                            # a job started in the background of a non-interactive shell
-                            # (as CI may run us) inherits SIGINT ignored: restore it, as a
-                            # terminal gives it to a user's command
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "skyline.cli",
+            "detect",
+            *images,
+            "--out",
+            str(out),
+            "--overlay",
+            str(ov),
+            "--quiet",
+            "--method",
+            "cnn-dcsi+msee",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+        # a job started in the background of a non-interactive shell
+        # (as CI may run us) inherits SIGINT ignored: restore it, as a
+        # terminal gives it to a user's command
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.monotonic() + 120
-    while not list(ov.glob("*_skyline.png")) and time.monotonic() < deadline and proc.poll() is None:
+    while (
+        not list(ov.glob("*_skyline.png")) and time.monotonic() < deadline and proc.poll() is None
+    ):
         time.sleep(0.05)
     assert proc.poll() is None, "the batch ended before it could be interrupted"
     proc.send_signal(signal.SIGINT)
@@ -159,13 +193,18 @@ def test_tiny_and_one_row_images_never_get_a_horizon(capsys, tmp_path, shape):
     res = tmp_path / "res.parquet"
     status, _, err = run_cli(capsys, "detect", path, "--out", res, "--quiet")
     assert status == 1 and len(err) == 1
-    assert str(path) in err[0] and f"{shape[0]}x{shape[1]} pixels, smaller than the minimum 32x32" in err[0]
+    assert (
+        str(path) in err[0]
+        and f"{shape[0]}x{shape[1]} pixels, smaller than the minimum 32x32" in err[0]
+    )
     assert not res.exists() and leftovers(tmp_path) == []
 
 
 def test_a_folder_given_as_image(capsys, tmp_path):
     status, _, err = run_cli(capsys, "detect", tmp_path, "--quiet")
-    assert status == 1 and err == [f"skyline detect: cannot process {tmp_path}: is a folder, not an image file"]
+    assert status == 1 and err == [
+        f"skyline detect: cannot process {tmp_path}: is a folder, not an image file"
+    ]
 
 
 def test_pixel_limit_is_checked_from_the_header(tmp_path, monkeypatch):
@@ -174,7 +213,10 @@ def test_pixel_limit_is_checked_from_the_header(tmp_path, monkeypatch):
 
     path = tmp_path / "big.png"
     cv2.imwrite(str(path), np.zeros((200, 300), np.uint8))
-    with pytest.raises(BadInputError, match=r"big.png: image has 60000 pixels \(200x300\), more than the maximum 59999"):
+    with pytest.raises(
+        BadInputError,
+        match=r"big.png: image has 60000 pixels \(200x300\), more than the maximum 59999",
+    ):
         load_image(path, max_pixels=59_999)
     assert load_image(path, max_pixels=60_000).shape == (200, 300)
     with pytest.raises(BadInputError, match="more than the maximum 100"):
@@ -182,18 +224,21 @@ def test_pixel_limit_is_checked_from_the_header(tmp_path, monkeypatch):
     assert image_mod.MAX_PIXELS == 100_000_000
 
 
-@pytest.mark.parametrize("array,reason", [
-    (np.zeros((0, 0), np.uint8), r"image is empty \(shape \(0, 0\)\)"),
-    (np.zeros((64, 0, 3), np.uint8), "image is empty"),
-    (np.zeros((64, 64, 2), np.uint8), r"shape \(64, 64, 2\) is not .* 1, 3 or 4 channels"),
-    (np.zeros((64,), np.uint8), r"shape \(64,\) is not"),
-    (np.zeros((2, 2), np.uint8), "2x2 pixels, smaller than the minimum 32x32"),
-    (np.zeros((64, 64), bool), "dtype bool is not supported"),
-    (np.zeros((64, 64), np.int64), "dtype int64 is not supported"),
-    (np.zeros((64, 64), complex), "dtype complex128 is not supported"),
-    (np.array([["a"] * 64] * 64, dtype=object), "dtype object is not supported"),
-    (np.full((64, 64), np.nan), "NaN or infinite values"),
-])
+@pytest.mark.parametrize(
+    "array,reason",
+    [
+        (np.zeros((0, 0), np.uint8), r"image is empty \(shape \(0, 0\)\)"),
+        (np.zeros((64, 0, 3), np.uint8), "image is empty"),
+        (np.zeros((64, 64, 2), np.uint8), r"shape \(64, 64, 2\) is not .* 1, 3 or 4 channels"),
+        (np.zeros((64,), np.uint8), r"shape \(64,\) is not"),
+        (np.zeros((2, 2), np.uint8), "2x2 pixels, smaller than the minimum 32x32"),
+        (np.zeros((64, 64), bool), "dtype bool is not supported"),
+        (np.zeros((64, 64), np.int64), "dtype int64 is not supported"),
+        (np.zeros((64, 64), complex), "dtype complex128 is not supported"),
+        (np.array([["a"] * 64] * 64, dtype=object), "dtype object is not supported"),
+        (np.full((64, 64), np.nan), "NaN or infinite values"),
+    ],
+)
 def test_arrays_are_checked_in_the_python_api(array, reason):
     with pytest.raises(BadInputError, match=f"^image: .*{reason}"):
         detect(array, method="svm-dcsi")
@@ -204,15 +249,25 @@ def test_arrays_are_checked_in_the_python_api(array, reason):
 
 
 def test_accepted_layouts_pass_the_check():
-    for a in (np.zeros((32, 32), np.uint8), np.zeros((40, 50, 1), np.uint16),
-              np.zeros((40, 50, 3), np.float32), np.zeros((40, 50, 4), np.uint8)):
+    for a in (
+        np.zeros((32, 32), np.uint8),
+        np.zeros((40, 50, 1), np.uint16),
+        np.zeros((40, 50, 3), np.float32),
+        np.zeros((40, 50, 4), np.uint8),
+    ):
         assert check_image(a) is a
 
 
 # --------------------------------------------------------------------------- models
 def _svm_npz(**arrays):
-    base = dict(coef=np.zeros(256), intercept=np.float64(0.0), platt=np.array([1.0, 0.0]),
-                header=np.frombuffer(json.dumps({"kind": "svm", "normalization": "global"}).encode(), np.uint8))
+    base = dict(
+        coef=np.zeros(256),
+        intercept=np.float64(0.0),
+        platt=np.array([1.0, 0.0]),
+        header=np.frombuffer(
+            json.dumps({"kind": "svm", "normalization": "global"}).encode(), np.uint8
+        ),
+    )
     base.update(arrays)
     base = {k: v for k, v in base.items() if v is not None}
     buf = io.BytesIO()
@@ -220,18 +275,25 @@ def _svm_npz(**arrays):
     return buf.getvalue()
 
 
-@pytest.mark.parametrize("name,data,reason", [
-    ("wrongkeys.npz", "wrong keys", r"without the SVM array\(s\) \['coef', 'intercept', 'platt', 'header'\]"),
-    ("three.npz", "three coefficients", r"coef \(3,\).*expected \(256,\)"),
-    ("nan.npz", "nan weights", "'coef' is not all finite"),
-    ("norm.npz", "bad normalization", "normalization 'median' is not one of"),
-    ("random.pt", "random bytes", r"not a zip archive"),
-    ("zip.pt", "a plain zip", "neither an .npz SVM nor a torch state_dict"),
-    ("noheader.pt", "state dict without header", "without the skyline header"),
-    ("wrongstate.pt", "state dict of another network", "do not fit a PatchCNN"),
-    ("nanweights.pt", "NaN CNN weights", "has NaN or infinite values"),
-    ("svm_named.pt", "an SVM under a .pt name", None),
-])
+@pytest.mark.parametrize(
+    "name,data,reason",
+    [
+        (
+            "wrongkeys.npz",
+            "wrong keys",
+            r"without the SVM array\(s\) \['coef', 'intercept', 'platt', 'header'\]",
+        ),
+        ("three.npz", "three coefficients", r"coef \(3,\).*expected \(256,\)"),
+        ("nan.npz", "nan weights", "'coef' is not all finite"),
+        ("norm.npz", "bad normalization", "normalization 'median' is not one of"),
+        ("random.pt", "random bytes", r"not a zip archive"),
+        ("zip.pt", "a plain zip", "neither an .npz SVM nor a torch state_dict"),
+        ("noheader.pt", "state dict without header", "without the skyline header"),
+        ("wrongstate.pt", "state dict of another network", "do not fit a PatchCNN"),
+        ("nanweights.pt", "NaN CNN weights", "has NaN or infinite values"),
+        ("svm_named.pt", "an SVM under a .pt name", None),
+    ],
+)
 def test_models_are_validated_by_content_at_load(capsys, tmp_path, photo, name, data, reason):
     import torch
 
@@ -239,18 +301,28 @@ def test_models_are_validated_by_content_at_load(capsys, tmp_path, photo, name, 
     from skyline.edgeless.cnn import PatchCNN
 
     payload = {
-        "wrong keys": lambda: _svm_npz(coef=None, intercept=None, platt=None, header=None, w=np.ones(3)),
+        "wrong keys": lambda: _svm_npz(
+            coef=None, intercept=None, platt=None, header=None, w=np.ones(3)
+        ),
         "three coefficients": lambda: _svm_npz(coef=np.ones(3)),
         "nan weights": lambda: _svm_npz(coef=np.full(256, np.nan)),
-        "bad normalization": lambda: _svm_npz(header=np.frombuffer(
-            json.dumps({"kind": "svm", "normalization": "median"}).encode(), np.uint8)),
-        "random bytes": lambda: np.random.default_rng(0).integers(0, 256, 4000, dtype=np.uint8).tobytes(),
+        "bad normalization": lambda: _svm_npz(
+            header=np.frombuffer(
+                json.dumps({"kind": "svm", "normalization": "median"}).encode(), np.uint8
+            )
+        ),
+        "random bytes": lambda: (
+            np.random.default_rng(0).integers(0, 256, 4000, dtype=np.uint8).tobytes()
+        ),
         "a plain zip": lambda: _zip_bytes(),
         "state dict without header": lambda: _torch_bytes({"w": torch.zeros(3)}),
-        "state dict of another network": lambda: state_dict_to_bytes({"w": torch.zeros(3)}, {"config": {}}),
+        "state dict of another network": lambda: state_dict_to_bytes(
+            {"w": torch.zeros(3)}, {"config": {}}
+        ),
         "NaN CNN weights": lambda: state_dict_to_bytes(
             {k: torch.full_like(v, float("nan")) for k, v in PatchCNN().state_dict().items()},
-            {"config": PatchCNN().config}),
+            {"config": PatchCNN().config},
+        ),
         "an SVM under a .pt name": lambda: _svm_npz(),
     }[data]()
     path = tmp_path / name
@@ -293,11 +365,15 @@ def test_a_pickle_payload_is_refused_without_running(tmp_path):
             return (os.mkdir, (str(marker),))
 
     buf = io.BytesIO()
-    torch.save({"__header__": torch.zeros(2, dtype=torch.uint8), "x": Payload()}, buf,
-               pickle_module=pickle)
+    torch.save(
+        {"__header__": torch.zeros(2, dtype=torch.uint8), "x": Payload()}, buf, pickle_module=pickle
+    )
     path = tmp_path / "evil.pt"
     path.write_bytes(buf.getvalue())
-    with pytest.raises(BadInputError, match=r"evil.pt: not a skyline model file \(not a torch state_dict file \(UnpicklingError\)\)"):
+    with pytest.raises(
+        BadInputError,
+        match=r"evil.pt: not a skyline model file \(not a torch state_dict file \(UnpicklingError\)\)",
+    ):
         load_model(path)
     assert not marker.exists()
 
@@ -310,7 +386,9 @@ def test_verifier_and_context_files_are_checked(tmp_path):
     bad.write_bytes(b"not a zip at all")
     with pytest.raises(BadInputError, match="v.npz: not a skyline verification model"):
         load_classifiers(bad)
-    with pytest.raises(ValueError, match=r"v.npz: not a sky context network file \(not a torch state_dict file"):
+    with pytest.raises(
+        ValueError, match=r"v.npz: not a sky context network file \(not a torch state_dict file"
+    ):
         context.load(bad)
     svm = tmp_path / "svm.pt"
     svm.write_bytes(_svm_npz())
@@ -321,12 +399,19 @@ def test_verifier_and_context_files_are_checked(tmp_path):
 def test_a_saved_model_roundtrips(tmp_path):
     from skyline.edgeless.dcsi import SVMModel
 
-    model = SVMModel(coef=np.arange(256.0), intercept=0.5, normalization="zscore", platt_a=2.0, platt_b=-1.0)
+    model = SVMModel(
+        coef=np.arange(256.0), intercept=0.5, normalization="zscore", platt_a=2.0, platt_b=-1.0
+    )
     path = tmp_path / "m.npz"
     path.write_bytes(model_to_bytes(model))
     back, _ = load_model(path)
     np.testing.assert_array_equal(back.coef, model.coef)
-    assert (back.intercept, back.normalization, back.platt_a, back.platt_b) == (0.5, "zscore", 2.0, -1.0)
+    assert (back.intercept, back.normalization, back.platt_a, back.platt_b) == (
+        0.5,
+        "zscore",
+        2.0,
+        -1.0,
+    )
 
 
 # --------------------------------------------------------------------------- unique ids
@@ -337,15 +422,20 @@ def test_repeated_file_names_get_distinct_ids_and_overlays(capsys, tmp_path):
     cv2.imwrite(str(tmp_path / "img.jpg"), scene())
     inputs = [tmp_path / "d1" / "img.png", tmp_path / "d2" / "img.png", tmp_path / "img.jpg"]
     res, ov = tmp_path / "res.parquet", tmp_path / "ov"
-    status, _, err = run_cli(capsys, "detect", *inputs, "--out", res, "--overlay", ov, "--quiet",
-                             "--method", "svm-dcsi")
+    status, _, err = run_cli(
+        capsys, "detect", *inputs, "--out", res, "--overlay", ov, "--quiet", "--method", "svm-dcsi"
+    )
     assert status == 0 and len(err) == 1 and "img" in err[0] and "repeat" in err[0]
     df = pd.read_parquet(res)
     assert list(df["image_id"]) == ["img", "img-2", "img-3"]
     assert list(df["path"]) == [str(p) for p in inputs]
     a, b = (cv2.imread(str(ov / f"{i}_skyline.png")) for i in ("img", "img-2"))
     assert a is not None and b is not None and not np.array_equal(a, b)
-    assert sorted(p.name for p in ov.iterdir()) == ["img-2_skyline.png", "img-3_skyline.png", "img_skyline.png"]
+    assert sorted(p.name for p in ov.iterdir()) == [
+        "img-2_skyline.png",
+        "img-3_skyline.png",
+        "img_skyline.png",
+    ]
 
 
 def test_image_ids_never_collide():
@@ -365,14 +455,23 @@ def _config(**changes):
     return config
 
 
-@pytest.mark.parametrize("changes,keys", [
-    ({"edges.high_min": 0.6, "edges.high_max": 0.3}, ["'edges.high_min'", "'edges.high_max'"]),
-    ({"datasets.0.split": {"mode": "random", "n_train": 46}}, ["'datasets[0].split.n_train'", "'datasets[0].n_images'"]),
-    ({"datasets.0.split": {"mode": "random"}}, ["'datasets[0].split'", "n_train or fraction"]),
-    ({"datasets.1.split": {"mode": "list"}}, ["'datasets[1].split.train_ids'"]),
-    ({"synth.presets.basalt.camera.fov_deg": [62.0, 55.0]}, ["'synth.presets.basalt.camera.fov_deg'"]),
-    ({"verify.window": 10}, ["'verify.window'", "odd"]),
-])
+@pytest.mark.parametrize(
+    "changes,keys",
+    [
+        ({"edges.high_min": 0.6, "edges.high_max": 0.3}, ["'edges.high_min'", "'edges.high_max'"]),
+        (
+            {"datasets.0.split": {"mode": "random", "n_train": 46}},
+            ["'datasets[0].split.n_train'", "'datasets[0].n_images'"],
+        ),
+        ({"datasets.0.split": {"mode": "random"}}, ["'datasets[0].split'", "n_train or fraction"]),
+        ({"datasets.1.split": {"mode": "list"}}, ["'datasets[1].split.train_ids'"]),
+        (
+            {"synth.presets.basalt.camera.fov_deg": [62.0, 55.0]},
+            ["'synth.presets.basalt.camera.fov_deg'"],
+        ),
+        ({"verify.window": 10}, ["'verify.window'", "odd"]),
+    ],
+)
 def test_cross_field_checks(changes, keys):
     with pytest.raises(ConfigError) as exc:
         validate_config(_config(**changes), SCHEMA)
@@ -398,8 +497,10 @@ def test_yaml_errors_of_overlays_name_file_and_line(capsys, tmp_path):
     base, overlay = tmp_path / "config.yaml", tmp_path / "overlay.yaml"
     base.write_text((REPO / "config.yaml").read_text())
     overlay.write_text("edges:\n  sigma: [1\n  high_max: 0.3\n")
-    for argv in (["config", base, overlay], ["datasets", "--config", base, overlay,
-                                             "--results", tmp_path / "results"]):
+    for argv in (
+        ["config", base, overlay],
+        ["datasets", "--config", base, overlay, "--results", tmp_path / "results"],
+    ):
         status, out, err = run_cli(capsys, *argv)
         assert status == 2 and out == "" and len(err) == 1, err
         assert err[0].startswith(f"skyline: {overlay}, line 3, column 11: YAML syntax error")
@@ -418,7 +519,12 @@ def test_config_check_merges_overlays_and_names_keys(capsys, tmp_path):
     assert status == 0 and err == [] and out.startswith(f"{base}: valid")
     overlay.write_text("edges: {high_min: 0.99}\n")  # merged over edges: high_max stays 0.95
     status, out, err = run_cli(capsys, "config", base, overlay)
-    assert status == 2 and out == "" and "'edges.high_min' (0.99)" in err[1] and "'edges.high_max'" in err[1]
+    assert (
+        status == 2
+        and out == ""
+        and "'edges.high_min' (0.99)" in err[1]
+        and "'edges.high_max'" in err[1]
+    )
 
 
 def small_real_set(root, kind, n):
@@ -458,16 +564,30 @@ def test_n_train_of_a_real_set_is_checked_by_counting_its_folder(tmp_path, kind)
     too_many = dict(d, split={"mode": "random", "n_train": 4})
     assert dataset_problems([fits]) == []
     assert dataset_problems([fits, too_many]) == [
-        f"config key 'datasets[1].split.n_train': 4 exceeds the 3 images of data set 'mine' in {d['path']}"]
+        f"config key 'datasets[1].split.n_train': 4 exceeds the 3 images of data set 'mine' in {d['path']}"
+    ]
 
 
 def test_absent_real_folders_are_problems_unless_optional(tmp_path):
     from skyline.data import dataset_problems
 
-    absent = dict(name="gone", kind="sky-mask", path=str(tmp_path / "absent"), split={"mode": "random", "n_train": 2})
-    synthetic = dict(name="s", kind="synthetic", preset="basalt", n_images=2, split={"mode": "random", "n_train": 2})
+    absent = dict(
+        name="gone",
+        kind="sky-mask",
+        path=str(tmp_path / "absent"),
+        split={"mode": "random", "n_train": 2},
+    )
+    synthetic = dict(
+        name="s",
+        kind="synthetic",
+        preset="basalt",
+        n_images=2,
+        split={"mode": "random", "n_train": 2},
+    )
     (problem,) = dataset_problems([synthetic, absent])
-    assert problem.startswith(f"config key 'datasets[1].path': folder {tmp_path / 'absent'} of data set 'gone'")
+    assert problem.startswith(
+        f"config key 'datasets[1].path': folder {tmp_path / 'absent'} of data set 'gone'"
+    )
     assert dataset_problems([synthetic, dict(absent, optional=True)]) == []
 
 
@@ -479,7 +599,17 @@ def _dry_run(workdir, config_text=None, overlay=None):
     is the workflow's config; ``overlay`` is given with --configfile)."""
     if config_text is not None:
         (workdir / "config.yaml").write_text(config_text)
-    args = [str(SNAKEMAKE), "-s", str(REPO / "Snakefile"), "-d", str(workdir), "--cores", "1", "-n", "--quiet"]
+    args = [
+        str(SNAKEMAKE),
+        "-s",
+        str(REPO / "Snakefile"),
+        "-d",
+        str(workdir),
+        "--cores",
+        "1",
+        "-n",
+        "--quiet",
+    ]
     if overlay is not None:
         (workdir / "overlay.yaml").write_text(yaml.safe_dump(overlay))
         args += ["--configfile", str(workdir / "config.yaml"), str(workdir / "overlay.yaml")]
@@ -506,17 +636,40 @@ def test_dry_run_names_yaml_line_and_required_missing_folders(tmp_path):
     msg = out.stdout + out.stderr
     assert out.returncode != 0 and "'edges.high_min'" in msg and "Traceback" not in msg
     # n_train above the images of a real set: known from listing its folder at the dry run
-    small = dict(small_real_set(tmp_path / "small", "ch1", 3), split={"mode": "random", "n_train": 5})
+    small = dict(
+        small_real_set(tmp_path / "small", "ch1", 3), split={"mode": "random", "n_train": 5}
+    )
     out = _dry_run(tmp_path, text, overlay={"datasets": cfg["datasets"] + [small]})
     msg = out.stdout + out.stderr
     assert out.returncode != 0 and "Traceback" not in msg, msg
-    assert f"config key 'datasets[{len(cfg['datasets'])}].split.n_train': 5 exceeds the 3 images" in msg
+    assert (
+        f"config key 'datasets[{len(cfg['datasets'])}].split.n_train': 5 exceeds the 3 images"
+        in msg
+    )
     # a YAML error in an overlay: Snakemake parses --configfile files before the Snakefile
     # runs, so its own message (no file, no line) is what a plain snakemake run prints;
     # `skyline config` names both (test_yaml_errors_of_overlays_name_file_and_line)
     (tmp_path / "broken.yaml").write_text("edges:\n  sigma: [1\n  high_max: 0.3\n")
-    args = [str(SNAKEMAKE), "-s", str(REPO / "Snakefile"), "-d", str(tmp_path), "--cores", "1", "-n", "--quiet",
-            "--configfile", str(tmp_path / "config.yaml"), str(tmp_path / "broken.yaml")]
-    out = subprocess.run(args, capture_output=True, text=True, env=dict(os.environ, PYTHONPATH=str(REPO)), timeout=300)
+    args = [
+        str(SNAKEMAKE),
+        "-s",
+        str(REPO / "Snakefile"),
+        "-d",
+        str(tmp_path),
+        "--cores",
+        "1",
+        "-n",
+        "--quiet",
+        "--configfile",
+        str(tmp_path / "config.yaml"),
+        str(tmp_path / "broken.yaml"),
+    ]
+    out = subprocess.run(
+        args,
+        capture_output=True,
+        text=True,
+        env=dict(os.environ, PYTHONPATH=str(REPO)),
+        timeout=300,
+    )
     msg = out.stdout + out.stderr
     assert out.returncode != 0 and "not valid JSON or YAML" in msg and "Traceback" not in msg

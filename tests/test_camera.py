@@ -18,7 +18,7 @@ def test_rotation_is_orthonormal_and_axes_follow_conventions():
     np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
     assert np.isclose(np.linalg.det(R), 1.0)
     R0 = rotation_matrix(90.0, 0.0, 0.0)  # looking east
-    np.testing.assert_allclose(R0[:, 2], [1, 0, 0], atol=1e-12)   # forward = east
+    np.testing.assert_allclose(R0[:, 2], [1, 0, 0], atol=1e-12)  # forward = east
     np.testing.assert_allclose(R0[:, 0], [0, -1, 0], atol=1e-12)  # right = south
     np.testing.assert_allclose(R0[:, 1], [0, 0, -1], atol=1e-12)  # down = down
     # positive roll: the right axis goes down
@@ -46,8 +46,17 @@ def test_flat_plane_horizon_row_from_pitch_and_focal_length():
 
 
 def test_projection_round_trip_with_roll():
-    cam = Camera(height=90, width=160, fov_deg=70.0, yaw_deg=123.0, pitch_deg=-7.0,
-                 roll_deg=4.0, x=10.0, y=-20.0, z=300.0)
+    cam = Camera(
+        height=90,
+        width=160,
+        fov_deg=70.0,
+        yaw_deg=123.0,
+        pitch_deg=-7.0,
+        roll_deg=4.0,
+        x=10.0,
+        y=-20.0,
+        z=300.0,
+    )
     rng = np.random.default_rng(0)
     rows = rng.uniform(0, 89, 50)
     cols = rng.uniform(0, 159, 50)

@@ -21,34 +21,38 @@ def _ch1_photo(root, name, h=40, w=50, rgb_mask=False, focal=800.0, lat=46.5, lo
     cv2.imwrite(str(root / f"{name}.png"), photo)
     rows = (15 + 5 * np.sin(np.arange(w) / 5)).round().astype(int)
     mask = np.where(np.arange(h)[:, None] >= rows[None, :], 255, 0).astype(np.uint8)
-    mask[:, -1] = 0                             # the annotation border: an all-sky column
-    mask[rows[3], 3] = 127                      # below the threshold: still sky
+    mask[:, -1] = 0  # the annotation border: an all-sky column
+    mask[rows[3], 3] = 127  # below the threshold: still sky
     if rgb_mask:
         mask = np.repeat(mask[..., None], 3, axis=2)
     cv2.imwrite(str(root / f"{name}-mask.png"), mask)
     if meta:
         # the height written is one less than the photo's (as in 9 CH1 files)
-        (root / f"{name}.png.txt").write_text(f"{focal}\n{lat}\n{lon}\n-1\n{w}\n{h - 1}\n{name}.png\n")
+        (root / f"{name}.png.txt").write_text(
+            f"{focal}\n{lat}\n{lon}\n-1\n{w}\n{h - 1}\n{name}.png\n"
+        )
     return rows
 
 
 def test_ch1_reader(tmp_path):
     rows_a = _ch1_photo(tmp_path, "IMG_0001_01024")
     _ch1_photo(tmp_path, "IMG_0002_01024", rgb_mask=True, focal=1000.0, lat=46.51, lon=8.01)
-    df, bad = build_manifest(dict(name="c", kind="ch1", path=str(tmp_path), split={"mode": "all_test"}), tmp_path)
+    df, bad = build_manifest(
+        dict(name="c", kind="ch1", path=str(tmp_path), split={"mode": "all_test"}), tmp_path
+    )
     assert bad == [] and list(df.image_id) == ["IMG_0001_01024", "IMG_0002_01024"]
     a = df.iloc[0]
     gt = np.asarray(a.gt_rows)
-    assert np.isnan(gt[-1])                                  # all-sky column: no truth
-    assert gt[3] == rows_a[3] + 1                            # 127 < 128 is sky
+    assert np.isnan(gt[-1])  # all-sky column: no truth
+    assert gt[3] == rows_a[3] + 1  # 127 < 128 is sky
     np.testing.assert_array_equal(gt[:-1][np.arange(49) != 3], rows_a[:-1][np.arange(49) != 3])
-    assert a.height == 40 and a.width == 50                  # the photo's size, not the file's
+    assert a.height == 40 and a.width == 50  # the photo's size, not the file's
     assert a.focal_px == 800.0 and a.lat == 46.5 and a.lon == 8.0
     assert math.isclose(a.fov_deg, math.degrees(2 * math.atan(25 / 800.0)))
     assert bool(a.has_horizon)
     b = df.iloc[1]
-    assert np.isnan(np.asarray(b.gt_rows)[-1]) and b.focal_px == 1000.0   # RGB mask read too
-    write_manifest(df, tmp_path / "m.parquet")                # the manifest contract holds
+    assert np.isnan(np.asarray(b.gt_rows)[-1]) and b.focal_px == 1000.0  # RGB mask read too
+    write_manifest(df, tmp_path / "m.parquet")  # the manifest contract holds
     back = read_manifest(tmp_path / "m.parquet")
     assert back.focal_px.tolist() == [800.0, 1000.0]
 
@@ -97,28 +101,49 @@ def test_location_groups_and_folds():
     folds = group_folds(np.array([0, 0, 0, 1, 2, 3, 3]), n_folds=3)
     for grp in (0, 3):
         sel = np.array([0, 0, 0, 1, 2, 3, 3]) == grp
-        assert len(set(folds[sel])) == 1                      # a place never spans folds
+        assert len(set(folds[sel])) == 1  # a place never spans folds
     assert sorted(np.bincount(folds).tolist()) == [2, 2, 3]
 
 
 def test_photo_set_dedupes_and_excludes():
-    m1 = pd.DataFrame(dict(image_id=["2011-10-01_17.13.12_01024"], path=["x"], gt_rows=[np.zeros(3)],
-                           lat=[46.0], lon=[8.0]))
-    m2 = pd.DataFrame(dict(image_id=["eth_ch1_2011-10-01_171312_01024", "eth_ch1_99_01024", "weisshorn"],
-                           path=["x", "y", "z"], gt_rows=[np.zeros(3)] * 3))
+    m1 = pd.DataFrame(
+        dict(
+            image_id=["2011-10-01_17.13.12_01024"],
+            path=["x"],
+            gt_rows=[np.zeros(3)],
+            lat=[46.0],
+            lon=[8.0],
+        )
+    )
+    m2 = pd.DataFrame(
+        dict(
+            image_id=["eth_ch1_2011-10-01_171312_01024", "eth_ch1_99_01024", "weisshorn"],
+            path=["x", "y", "z"],
+            gt_rows=[np.zeros(3)] * 3,
+        )
+    )
     assert canonical_name(m2.image_id[0]) == canonical_name(m1.image_id[0])
     photos = photo_set({"ch1": m1, "alps": m2}, load=False)
-    assert [(p.dataset, p.image_id) for p in photos] == [("ch1", "2011-10-01_17.13.12_01024"),
-                                                          ("alps", "weisshorn")]
+    assert [(p.dataset, p.image_id) for p in photos] == [
+        ("ch1", "2011-10-01_17.13.12_01024"),
+        ("alps", "weisshorn"),
+    ]
     assert photos[0].group != photos[1].group
 
 
 def test_ch1_dev_reads(shared_data, tmp_path):
-    df, bad = build_manifest(dict(name="ch1-dev", kind="ch1", path=str(shared_data / "ch1-dev"),
-                                  split={"mode": "all_test"}), tmp_path)
+    df, bad = build_manifest(
+        dict(
+            name="ch1-dev",
+            kind="ch1",
+            path=str(shared_data / "ch1-dev"),
+            split={"mode": "all_test"},
+        ),
+        tmp_path,
+    )
     assert len(df) == 98 and bad == []
     assert df.has_horizon.all()
     assert ((df.height >= 683) & (df.width == 1024)).all()
     n_nan = df.gt_rows.map(lambda r: int(np.isnan(r).sum()))
-    assert (n_nan <= 1).all() and (n_nan == 1).sum() >= 90     # only the annotation border
+    assert (n_nan <= 1).all() and (n_nan == 1).sum() >= 90  # only the annotation border
     assert df.lat.between(46.0, 47.3).all() and df.focal_px.between(700, 5200).all()

@@ -6,7 +6,9 @@ from skyline.cli import main
 
 
 def test_version():
-    out = subprocess.run([sys.executable, "-m", "skyline.cli", "--version"], capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "skyline.cli", "--version"], capture_output=True, text=True
+    )
     assert out.returncode == 0 and __version__ in out.stdout
 
 
@@ -14,13 +16,17 @@ def test_datasets_command(repo_root, capsys, tmp_path, monkeypatch):
     # a synthetic set and the smallest real one (5 photos, read where they lie, or listed
     # as absent): the default config would decode all 113 real photos (~8 CPU s)
     overlay = tmp_path / "two_sets.yaml"
-    overlay.write_text("datasets:\n"
-                       "  - {name: basalt, kind: synthetic, preset: basalt, n_images: 45,"
-                       " split: {mode: random, n_train: 9}}\n"
-                       "  - {name: alps5, kind: sky-mask, path: ../shared/data/alps5, optional: true,"
-                       " split: {mode: all_test}}\n")
+    overlay.write_text(
+        "datasets:\n"
+        "  - {name: basalt, kind: synthetic, preset: basalt, n_images: 45,"
+        " split: {mode: random, n_train: 9}}\n"
+        "  - {name: alps5, kind: sky-mask, path: ../shared/data/alps5, optional: true,"
+        " split: {mode: all_test}}\n"
+    )
     monkeypatch.chdir(repo_root)
-    assert main(["datasets", "--config", "config.yaml", str(overlay), "--results", str(tmp_path)]) == 0
+    assert (
+        main(["datasets", "--config", "config.yaml", str(overlay), "--results", str(tmp_path)]) == 0
+    )
     out = capsys.readouterr().out
     assert "| basalt |" in out and "synthetic, not yet rendered" in out
     alps5 = next(line for line in out.splitlines() if line.startswith("| alps5 |"))
@@ -59,7 +65,7 @@ def test_a_command_runs_its_imports_without_the_collector(tmp_path, monkeypatch)
     monkeypatch.setattr(detection, "detect", spy)
 
     img = np.zeros((60, 120, 3), np.uint8)
-    img[:25] = (235, 200, 150)   # sky above row 25, ground below
+    img[:25] = (235, 200, 150)  # sky above row 25, ground below
     img[25:] = (40, 90, 50)
     paths = [tmp_path / "a.png", tmp_path / "b.png"]
     for p in paths:
@@ -80,13 +86,27 @@ def test_detect_reads_a_sideways_stored_phone_photo_upright(tmp_path):
     from skyline.data.io import read_detections
 
     shown = np.zeros((60, 120, 3), np.uint8)
-    shown[:25] = (235, 200, 150)   # sky above row 25, ground below
+    shown[:25] = (235, 200, 150)  # sky above row 25, ground below
     shown[25:] = (40, 90, 50)
     exif = Image.Exif()
     exif[0x0112] = 6
-    Image.fromarray(np.ascontiguousarray(np.rot90(shown, 1))).save(tmp_path / "p.jpg", exif=exif, quality=95)
-    assert main(["detect", str(tmp_path / "p.jpg"), "--out", str(tmp_path / "d.parquet"), "--quiet",
-                 "--method", "cnn-dcsi+msee"]) == 0
+    Image.fromarray(np.ascontiguousarray(np.rot90(shown, 1))).save(
+        tmp_path / "p.jpg", exif=exif, quality=95
+    )
+    assert (
+        main(
+            [
+                "detect",
+                str(tmp_path / "p.jpg"),
+                "--out",
+                str(tmp_path / "d.parquet"),
+                "--quiet",
+                "--method",
+                "cnn-dcsi+msee",
+            ]
+        )
+        == 0
+    )
     rows = np.asarray(read_detections(tmp_path / "d.parquet").iloc[0]["rows"], float)
     assert len(rows) == 120
     assert abs(np.nanmedian(rows) - 25) <= 2

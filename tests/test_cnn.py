@@ -38,6 +38,7 @@ def test_dense_equals_per_patch_reference(activation):
     np.testing.assert_allclose(dense[pts[:, 0], pts[:, 1]], ref, atol=1e-5, rtol=0)
     # banded evaluation (chunk_rows) gives the same answer
     from skyline.edgeless.patches import pad
+
     banded = cnn.dense_logits(net, 2 * pad(img / 255.0) - 1, chunk_rows=7)
     np.testing.assert_allclose(banded, dense, atol=1e-6)
 
@@ -59,8 +60,9 @@ def test_training_is_seeded_and_detects_constructed_skyline(tmp_path):
     cnn.save(a.model, tmp_path / "c.pt", meta={"epochs": 25})
     back, meta = dcsi.load_model(tmp_path / "c.pt")
     assert meta == {"epochs": 25}
-    np.testing.assert_array_equal(dcsi.decision_values(test_img, back),
-                                  dcsi.decision_values(test_img, a.model))
+    np.testing.assert_array_equal(
+        dcsi.decision_values(test_img, back), dcsi.decision_values(test_img, a.model)
+    )
     state = torch.load(tmp_path / "c.pt", weights_only=True)
     assert "conv1.weight" in state
 
@@ -72,9 +74,9 @@ def cloudy_ridge(rng):
     rgb, mask, rows = ridge_photo(rng)
     top = int(rng.integers(4, 10))
     rgb = rgb.copy()
-    rgb[top:top + 12, 30:290] = 250
+    rgb[top : top + 12, 30:290] = 250
     snow = int(rows.max()) + 12 + int(rng.integers(0, 6))
-    rgb[snow:snow + 10, 20:300] = 235
+    rgb[snow : snow + 10, 20:300] = 235
     return rgb, mask, rows
 
 
@@ -89,7 +91,7 @@ def test_keypoint_patches_of_photos():
     # 40 positives and 30 negatives (on the cloud's and the snow's MSEE edges) per photo
     assert y.sum() == 80 and (~y).sum() == 60
     neg = x[~y].reshape(-1, 16, 16)
-    assert (neg.max(axis=(1, 2)) > 0.8).all()      # every negative touches the cloud or the snow
+    assert (neg.max(axis=(1, 2)) > 0.8).all()  # every negative touches the cloud or the snow
     # a positive straddles the ridge: bright sky in its upper half, dark ground below
     pos = x[y].reshape(-1, 16, 16)
     assert (pos[:, :6].mean(axis=(1, 2)) > pos[:, 10:].mean(axis=(1, 2)) + 0.3).mean() > 0.9
@@ -107,17 +109,37 @@ def test_keypoint_patches_of_photos():
     xc, yc = keypoint_patches(images, truths, n_pos=40, n_neg=30, seed=1, clahe_clip=2.0)
     np.testing.assert_array_equal(yc, y)
     assert np.abs(xc - x).max() > 0.05
-    pts, _ = sample_keypoints(truths[0], msee(images[0]), n_pos=40, n_neg=30, margin=5, seed=1 * 1000003)
-    np.testing.assert_array_equal(xc[:70], extract_patches(clahe(to_gray(images[0]), 2.0), pts, "global"))
+    pts, _ = sample_keypoints(
+        truths[0], msee(images[0]), n_pos=40, n_neg=30, margin=5, seed=1 * 1000003
+    )
+    np.testing.assert_array_equal(
+        xc[:70], extract_patches(clahe(to_gray(images[0]), 2.0), pts, "global")
+    )
 
 
 def test_train_on_photos_learns_the_ridges():
     rng = np.random.default_rng(7)
     photos = [cloudy_ridge(rng) for _ in range(4)]
-    res = cnn.train_on_photos([p[0] for p in photos[:3]], [p[2] for p in photos[:3]], n_pos=120, n_neg=120,
-                              max_patches=500, epochs=15, seed=2, threads=1)
-    again = cnn.train_on_photos([p[0] for p in photos[:3]], [p[2] for p in photos[:3]], n_pos=120, n_neg=120,
-                                max_patches=500, epochs=15, seed=2, threads=1)
+    res = cnn.train_on_photos(
+        [p[0] for p in photos[:3]],
+        [p[2] for p in photos[:3]],
+        n_pos=120,
+        n_neg=120,
+        max_patches=500,
+        epochs=15,
+        seed=2,
+        threads=1,
+    )
+    again = cnn.train_on_photos(
+        [p[0] for p in photos[:3]],
+        [p[2] for p in photos[:3]],
+        n_pos=120,
+        n_neg=120,
+        max_patches=500,
+        epochs=15,
+        seed=2,
+        threads=1,
+    )
     for pa, pb in zip(res.model.parameters(), again.model.parameters()):
         torch.testing.assert_close(pa, pb, rtol=0, atol=0)
     assert res.train_accuracy > 0.9

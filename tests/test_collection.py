@@ -70,17 +70,22 @@ def _write(path, image):
 def test_find_photos_recursive_with_truth_layouts(tmp_path):
     img = np.full((20, 30, 3), 128, np.uint8)
     _write(tmp_path / "a.png", img)
-    _write(tmp_path / "a-mask.png", img[..., 0])           # CH1 truth of a.png
+    _write(tmp_path / "a-mask.png", img[..., 0])  # CH1 truth of a.png
     _write(tmp_path / "sub" / "b.JPG", img)
     _write(tmp_path / "sub" / "deep" / "c.tif", img)
     _write(tmp_path / "place" / "original.png", img)
-    _write(tmp_path / "place" / "mask.png", img[..., 0])   # sky-mask folder truth
-    _write(tmp_path / "lonely-mask.png", img)              # no photo beside it: a photo
+    _write(tmp_path / "place" / "mask.png", img[..., 0])  # sky-mask folder truth
+    _write(tmp_path / "lonely-mask.png", img)  # no photo beside it: a photo
     _write(tmp_path / ".hidden" / "d.png", img)
     _write(tmp_path / ".e.png", img)
     (tmp_path / "notes.txt").write_text("x")
-    assert find_photos(tmp_path) == ["a.png", "lonely-mask.png", "place/original.png", "sub/b.JPG",
-                                     "sub/deep/c.tif"]
+    assert find_photos(tmp_path) == [
+        "a.png",
+        "lonely-mask.png",
+        "place/original.png",
+        "sub/b.JPG",
+        "sub/deep/c.tif",
+    ]
     assert truth_file(tmp_path, "a.png") == "a-mask.png"
     assert truth_file(tmp_path, "place/original.png") == "place/mask.png"
     assert truth_file(tmp_path, "sub/b.JPG") is None
@@ -131,10 +136,28 @@ def test_detect_photos_scores_truth_and_lists_bad_photos(tmp_path):
 
 def test_collection_schema_round_trip_and_check(tmp_path):
     rec = {c: None for c in COLLECTION_COLUMNS}
-    rec.update(image_id="x", path="/c/x.png", method="m", rows=np.array([1.0, np.nan]), start_col=0,
-               end_col=1, cost_mean=0.1, cost_std=0.2, confidence=np.nan, verdict="horizon", seconds=0.5,
-               height=2, width=2, source_path="x.png", shard="s1", truth_path=None, error=np.nan)
-    df = pd.DataFrame([rec, dict(rec, image_id="y", source_path="y.png", truth_path="y-mask.png", error=1.5)])
+    rec.update(
+        image_id="x",
+        path="/c/x.png",
+        method="m",
+        rows=np.array([1.0, np.nan]),
+        start_col=0,
+        end_col=1,
+        cost_mean=0.1,
+        cost_std=0.2,
+        confidence=np.nan,
+        verdict="horizon",
+        seconds=0.5,
+        height=2,
+        width=2,
+        source_path="x.png",
+        shard="s1",
+        truth_path=None,
+        error=np.nan,
+    )
+    df = pd.DataFrame(
+        [rec, dict(rec, image_id="y", source_path="y.png", truth_path="y-mask.png", error=1.5)]
+    )
     write_collection(df, tmp_path / "c.parquet")
     back = read_collection(tmp_path / "c.parquet")
     assert pd.isna(back["truth_path"].iloc[0]) and back["truth_path"].iloc[1] == "y-mask.png"
@@ -143,6 +166,7 @@ def test_collection_schema_round_trip_and_check(tmp_path):
     # every photo without truth: the column is still text
     write_collection(df.iloc[:1], tmp_path / "one.parquet")
     import pyarrow.parquet as pq
+
     assert str(pq.read_schema(tmp_path / "one.parquet").field("truth_path").type) == "string"
     with pytest.raises(SchemaError, match="source_path"):
         write_collection(df.drop(columns=["source_path"]), tmp_path / "bad.parquet")
@@ -155,8 +179,15 @@ def test_least_confident_and_summary_figure():
     recs = []
     for k, conf in enumerate([0.9, np.nan, 0.2, 0.5, 0.2]):
         rgb, _, rows = ridge_photo(rng, 32, 64)
-        recs.append(dict(source_path=f"p{k}.png", confidence=conf, verdict="horizon", rows=rows,
-                         error=float(k) if k % 2 else np.nan))
+        recs.append(
+            dict(
+                source_path=f"p{k}.png",
+                confidence=conf,
+                verdict="horizon",
+                rows=rows,
+                error=float(k) if k % 2 else np.nan,
+            )
+        )
     df = pd.DataFrame(recs)
     sheet = least_confident(df, 3)
     assert sheet["source_path"].tolist() == ["p1.png", "p2.png", "p4.png"]

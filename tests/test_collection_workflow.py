@@ -42,7 +42,9 @@ def test_merged_table_and_bad_photo_listed(collection_run):
     shards = shard_photos(names + ["part00/broken.jpg"], SHARD)
     assert set(det["shard"]) <= set(shards) and len(shards) >= 2
     for name, members in shards.items():
-        assert set(det.loc[det["shard"] == name, "source_path"]) == set(members) - {"part00/broken.jpg"}
+        assert set(det.loc[det["shard"] == name, "source_path"]) == set(members) - {
+            "part00/broken.jpg"
+        }
     assert (det["truth_path"] == [n[:-4] + "-mask.png" for n in names]).all()
     assert (det["error"] < 3).all(), det["error"].tolist()
     assert (det["verdict"] == "horizon").all()
@@ -60,21 +62,39 @@ def test_adding_a_photo_reruns_only_its_shard(collection_run):
     workdir, photos, names = collection_run
     assert _planned(workdir, photos) == {}
     # a new photo that is not a shard boundary joins exactly one shard
-    new = next(f"part00/ridge_{k:04d}.png" for k in range(100, 200)
-               if not is_boundary(f"part00/ridge_{k:04d}.png", SHARD))
+    new = next(
+        f"part00/ridge_{k:04d}.png"
+        for k in range(100, 200)
+        if not is_boundary(f"part00/ridge_{k:04d}.png", SHARD)
+    )
     rgb, mask, _ = ridge_photo(np.random.default_rng(99), 64, 160)
     cv2.imwrite(str(photos / new), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
     try:
-        assert _planned(workdir, photos) == {"collection_shard": 1, "collection_merge": 1,
-                                             "collection_figure": 1, "detect_collection": 1}
+        assert _planned(workdir, photos) == {
+            "collection_shard": 1,
+            "collection_merge": 1,
+            "collection_figure": 1,
+            "detect_collection": 1,
+        }
     finally:
         (photos / new).unlink()
     assert _planned(workdir, photos) == {}
 
 
 def test_collection_key_missing_or_folder_absent(tmp_path):
-    cmd = [str(SNAKEMAKE), "detect_collection", "-s", str(REPO / "Snakefile"), "-d", str(tmp_path),
-           "--configfile", str(REPO / "config.yaml"), "--cores", "1", "-n"]
+    cmd = [
+        str(SNAKEMAKE),
+        "detect_collection",
+        "-s",
+        str(REPO / "Snakefile"),
+        "-d",
+        str(tmp_path),
+        "--configfile",
+        str(REPO / "config.yaml"),
+        "--cores",
+        "1",
+        "-n",
+    ]
     out = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert out.returncode != 0 and "config key 'collection' is not set" in out.stdout + out.stderr
     (tmp_path / "empty").mkdir()

@@ -36,10 +36,13 @@ def test_unknown_nested_key_is_named(config, repo_root):
         _validate(config, repo_root)
 
 
-@pytest.mark.parametrize("key,value,pattern", [
-    ("seed", "zero", "'seed'"),
-    ("on_bad_input", "ignore", "'on_bad_input'.*not one of"),
-])
+@pytest.mark.parametrize(
+    "key,value,pattern",
+    [
+        ("seed", "zero", "'seed'"),
+        ("on_bad_input", "ignore", "'on_bad_input'.*not one of"),
+    ],
+)
 def test_wrong_type_or_value_is_named(config, repo_root, key, value, pattern):
     config[key] = value
     with pytest.raises(ConfigError, match=pattern):
@@ -78,20 +81,35 @@ def test_snakemake_validate_accepts_schema(repo_root):
 def test_merge_config_merges_mappings_and_replaces_the_rest():
     from skyline.config import merge_config
 
-    base = {"seed": 0, "edges": {"sigma": 1.0, "high_max": 0.9}, "datasets": [{"name": "a"}, {"name": "b"}]}
+    base = {
+        "seed": 0,
+        "edges": {"sigma": 1.0, "high_max": 0.9},
+        "datasets": [{"name": "a"}, {"name": "b"}],
+    }
     overlay = {"edges": {"sigma": 2.0}, "datasets": [{"name": "c"}], "new": {"x": 1}}
     merged = merge_config(base, overlay)
-    assert merged == {"seed": 0, "edges": {"sigma": 2.0, "high_max": 0.9}, "datasets": [{"name": "c"}],
-                      "new": {"x": 1}}
-    assert base["edges"] == {"sigma": 1.0, "high_max": 0.9} and len(base["datasets"]) == 2  # inputs kept
+    assert merged == {
+        "seed": 0,
+        "edges": {"sigma": 2.0, "high_max": 0.9},
+        "datasets": [{"name": "c"}],
+        "new": {"x": 1},
+    }
+    assert (
+        base["edges"] == {"sigma": 1.0, "high_max": 0.9} and len(base["datasets"]) == 2
+    )  # inputs kept
 
 
 def test_schema_read_once_defaults_copied_and_an_edited_schema_read_again(tmp_path):
     # the schema is cached per process (by path and mtime): a default filled into one config
     # is that config's own object, and an edited schema file is read again
-    schema = {"$schema": "https://json-schema.org/draft/2020-12/schema", "type": "object",
-              "properties": {"datasets": {"type": "array"},
-                             "sizes": {"type": "array", "default": [1, 2]}}}
+    schema = {
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "type": "object",
+        "properties": {
+            "datasets": {"type": "array"},
+            "sizes": {"type": "array", "default": [1, 2]},
+        },
+    }
     path = tmp_path / "schema.yaml"
     path.write_text(yaml.safe_dump(schema))
     first = validate_config({"datasets": []}, path)

@@ -14,10 +14,10 @@ from skyline.edges.costs import (
 
 
 def _step_image():
-    img = np.full((40, 80), 0.8)          # bright sky
+    img = np.full((40, 80), 0.8)  # bright sky
     rows = (20 + 6 * np.sin(np.arange(80) / 9)).round().astype(int)
     for j, r in enumerate(rows):
-        img[r:, j] = 0.2                  # dark ground
+        img[r:, j] = 0.2  # dark ground
     return img, rows
 
 
@@ -37,9 +37,11 @@ def test_gradient_cost_weights():
     img, _ = _step_image()
     only_grad = gradient_cost(img, w1=0.0, sigma=1.0)
     only_diff = gradient_cost(img, w1=1.0, sigma=1.0)
-    np.testing.assert_allclose(0.5 * only_grad + 0.5 * only_diff, gradient_cost(img, w1=0.5, sigma=1.0))
-    assert only_grad.min() == 0.0                    # 1 - normalized max gradient
-    np.testing.assert_array_equal(only_diff[:, -1], 0.0)   # last stage has no next node
+    np.testing.assert_allclose(
+        0.5 * only_grad + 0.5 * only_diff, gradient_cost(img, w1=0.5, sigma=1.0)
+    )
+    assert only_grad.min() == 0.0  # 1 - normalized max gradient
+    np.testing.assert_array_equal(only_diff[:, -1], 0.0)  # last stage has no next node
 
 
 def test_normalize_scores_reversed_on_edges_only():
@@ -56,10 +58,10 @@ def test_classified_variants_prefer_scored_line_and_fill_gaps():
     ep = np.zeros((h, w), bool)
     ep[5, 1:-1] = True
     ep[12, 1:-1] = True
-    ep[12, 14:17] = False                 # a 3-column gap in the lower line
+    ep[12, 14:17] = False  # a 3-column gap in the lower line
     scores = np.full((h, w), np.nan)
-    scores[5] = 0.9                       # upper line: unlikely horizon
-    scores[12] = 0.05                     # lower line: likely horizon
+    scores[5] = 0.9  # upper line: unlikely horizon
+    scores[12] = 0.05  # lower line: likely horizon
     # binary edges: the gap-free upper line wins (no dummy nodes)
     r_bin = shortest_path(classified_edge_cost(ep, tog=4, dummy_cost=10.0), link_weight=1.0)
     np.testing.assert_array_equal(r_bin.rows[1:-1], 5)
@@ -68,17 +70,26 @@ def test_classified_variants_prefer_scored_line_and_fill_gaps():
     np.testing.assert_array_equal(r_sc.rows[1:-1], 12)
     assert r_sc.found
     gr = np.zeros((h, w))
-    r_mix = shortest_path(score_gradient_cost(ep, scores, gr, w2=0.5, tog=4, dummy_cost=1.0), link_weight=1.0)
+    r_mix = shortest_path(
+        score_gradient_cost(ep, scores, gr, w2=0.5, tog=4, dummy_cost=1.0), link_weight=1.0
+    )
     np.testing.assert_array_equal(r_mix.rows[1:-1], 12)
     # border columns are dummy nodes (Canny has no edges there)
     c = classified_edge_cost(ep, dummy_cost=7.0)
     assert np.all(c[:, 0] == 7.0) and np.all(c[:, -1] == 7.0)
 
 
-LIE = dict(delta=1, tog=4, edge_cost=1.0, dummy_cost=10.0, fallback_cost=1e6, canny_sigma=2 ** 0.5,
-           canny_percent_not_edges=0.7)
+LIE = dict(
+    delta=1,
+    tog=4,
+    edge_cost=1.0,
+    dummy_cost=10.0,
+    fallback_cost=1e6,
+    canny_sigma=2**0.5,
+    canny_percent_not_edges=0.7,
+)
 COSTS = dict(w1=0.5, w2=0.5, gradient_sigma=2.0, tog=4, edge_cost=1.0, dummy_cost=10.0)
-DP = dict(delta=1, link_weight=0.0, intra_stage=False)   # no smoothing: the paths follow the sine
+DP = dict(delta=1, link_weight=0.0, intra_stage=False)  # no smoothing: the paths follow the sine
 
 
 def test_edge_method_paths_follow_the_step_and_fall_back_without_edges():
@@ -87,7 +98,7 @@ def test_edge_method_paths_follow_the_step_and_fall_back_without_edges():
 
     img, rows = _step_image()
     eplus = np.zeros(img.shape, bool)
-    eplus[rows, np.arange(80)] = True                # the classified edges lie on the skyline
+    eplus[rows, np.arange(80)] = True  # the classified edges lie on the skyline
     scores = np.where(eplus, 1.0, 0.0)
     before = img.copy()
     out = edge_method_paths(img, eplus, scores, LIE, COSTS, DP)

@@ -16,12 +16,29 @@ from skyline.experiments.crossval import (
 def _records():
     rows = []
     for method, errs, full, verdicts in (
-            ("ctx", [0.5, 1.0, 3.0, np.nan], [0.5, 1.0, 2.0, 1.0], ["horizon", "horizon", "unreliable", "no_horizon"]),
-            ("base", [0.4, 8.0, 30.0, 2.0], [0.4, 8.0, 30.0, 2.0], ["horizon"] * 4)):
+        (
+            "ctx",
+            [0.5, 1.0, 3.0, np.nan],
+            [0.5, 1.0, 2.0, 1.0],
+            ["horizon", "horizon", "unreliable", "no_horizon"],
+        ),
+        ("base", [0.4, 8.0, 30.0, 2.0], [0.4, 8.0, 30.0, 2.0], ["horizon"] * 4),
+    ):
         for i, (e, f, v) in enumerate(zip(errs, full, verdicts)):
-            rows.append(dict(dataset="d", method=method, image_id=f"i{i}", height=100, rows=np.zeros(5),
-                             error=e, error_full=f, verdict=v, crop_sky="no_horizon" if i < 2 else "",
-                             crop_ground="horizon" if i == 0 else ""))
+            rows.append(
+                dict(
+                    dataset="d",
+                    method=method,
+                    image_id=f"i{i}",
+                    height=100,
+                    rows=np.zeros(5),
+                    error=e,
+                    error_full=f,
+                    verdict=v,
+                    crop_sky="no_horizon" if i < 2 else "",
+                    crop_ground="horizon" if i == 0 else "",
+                )
+            )
     return pd.DataFrame(rows)
 
 
@@ -41,7 +58,7 @@ def test_summary_table_counts_harm_and_rejections():
 def test_choose_default():
     t = summary_table(_records())
     won, why = choose_default(t, "ctx")
-    assert not won and "base" in why         # mean 13.6 px against 10.1 px: the baseline keeps it
+    assert not won and "base" in why  # mean 13.6 px against 10.1 px: the baseline keeps it
     t2 = t.copy()
     t2.loc[t2.method == "ctx", "mean_px"] = 1.0
     assert choose_default(t2, "ctx")[0]
@@ -50,7 +67,7 @@ def test_choose_default():
     two.loc[(two.dataset == "e") & (two.method == "ctx"), "mean_px"] = 20.0
     assert choose_default(two, "ctx")[0]
     t3 = t2.copy()
-    t3.loc[t3.method == "ctx", "share_5px"] = 0.25    # fewer photos within 5 px: no
+    t3.loc[t3.method == "ctx", "share_5px"] = 0.25  # fewer photos within 5 px: no
     assert not choose_default(t3, "ctx")[0]
     assert not choose_default(t[t.method == "ctx"], "ctx")[0]
 
@@ -71,10 +88,17 @@ def test_fit_real_verifier_separates_its_classes():
 
     rng = np.random.default_rng(0)
     n = 40
-    stats = pd.DataFrame({
-        "cost_mean": np.r_[rng.normal(0.3, 0.02, n), rng.normal(0.6, 0.03, n), rng.normal(0.9, 0.02, n)],
-        "cost_std": np.r_[rng.normal(0.1, 0.01, n), rng.normal(0.25, 0.02, n), rng.normal(0.05, 0.01, n)],
-        "label": ["good"] * n + ["faulty"] * n + ["no_horizon"] * n})
+    stats = pd.DataFrame(
+        {
+            "cost_mean": np.r_[
+                rng.normal(0.3, 0.02, n), rng.normal(0.6, 0.03, n), rng.normal(0.9, 0.02, n)
+            ],
+            "cost_std": np.r_[
+                rng.normal(0.1, 0.01, n), rng.normal(0.25, 0.02, n), rng.normal(0.05, 0.01, n)
+            ],
+            "label": ["good"] * n + ["faulty"] * n + ["no_horizon"] * n,
+        }
+    )
     clf = crossval.fit_real_verifier(stats)
     assert set(clf.classes) == {"good", "faulty", "no_horizon"}
     pred = verify.predict(clf, stats[["cost_mean", "cost_std"]].to_numpy())
@@ -96,8 +120,19 @@ def _photos():
         rows = (20 + 4 * np.sin(np.arange(w) / 7 + i)).round()
         sky = np.arange(h)[:, None] < rows[None, :]
         img = np.where(sky[..., None], [140, 180, 240], [80, 70, 50]) + rng.normal(0, 4, (h, w, 3))
-        out.append(RealPhoto("d", f"p{i}", np.clip(img, 0, 255).astype(np.uint8), rows.astype(np.float32),
-                             sky, np.ones_like(sky), np.nan, np.nan, group=i // 2))
+        out.append(
+            RealPhoto(
+                "d",
+                f"p{i}",
+                np.clip(img, 0, 255).astype(np.uint8),
+                rows.astype(np.float32),
+                sky,
+                np.ones_like(sky),
+                np.nan,
+                np.nan,
+                group=i // 2,
+            )
+        )
     return out
 
 
@@ -105,8 +140,9 @@ def test_fold_network_trains_on_the_other_folds_and_crossval_reuses_given_nets(m
     from skyline import context
 
     photos, folds = _photos(), np.array([0, 0, 1, 1])
-    params = context.ContextTrainParams(work_width=64, crop=(32, 48), batch_size=2, steps=2,
-                                        widths=(4, 4, 4, 4, 4), threads=1)
+    params = context.ContextTrainParams(
+        work_width=64, crop=(32, 48), batch_size=2, steps=2, widths=(4, 4, 4, 4, 4), threads=1
+    )
     seen = []
     real_train = context.train_context_net
 
@@ -116,7 +152,7 @@ def test_fold_network_trains_on_the_other_folds_and_crossval_reuses_given_nets(m
 
     monkeypatch.setattr(context, "train_context_net", spy)
     net = crossval.fold_network(photos, folds, 1, params)
-    assert seen == [[int(p.image[0, 0, 0]) for p in photos[:2]]]       # the photos of fold 0 only
+    assert seen == [[int(p.image[0, 0, 0]) for p in photos[:2]]]  # the photos of fold 0 only
     with pytest.raises(ValueError, match="fold 2 holds no photo"):
         crossval.fold_network(photos, folds, 2, params)
 
@@ -124,7 +160,9 @@ def test_fold_network_trains_on_the_other_folds_and_crossval_reuses_given_nets(m
         raise AssertionError("a given fold network was trained again")
 
     monkeypatch.setattr(context, "train_context_net", no_training)
-    recs, nets = crossval.context_crossval(photos, folds, params, method="ctx+bnd+canny", nets={0: net, 1: net})
+    recs, nets = crossval.context_crossval(
+        photos, folds, params, method="ctx+bnd+canny", nets={0: net, 1: net}
+    )
     assert nets[0] is net and nets[1] is net
     assert sorted(recs["image_id"]) == ["p0", "p1", "p2", "p3"]
     assert recs.set_index("image_id")["fold"].to_dict() == {"p0": 0, "p1": 0, "p2": 1, "p3": 1}
@@ -132,13 +170,27 @@ def test_fold_network_trains_on_the_other_folds_and_crossval_reuses_given_nets(m
 
 def _weight_records():
     # fold 0 photos favour weight 0.5, fold 1 and fold 2 photos weight 0.25
-    err = {(0, 0.25): [9.0, 1.0], (0, 0.5): [1.0, 1.0], (1, 0.25): [1.0, 2.0], (1, 0.5): [30.0, 2.0],
-           (2, 0.25): [0.5, 6.0], (2, 0.5): [0.5, 7.0]}
+    err = {
+        (0, 0.25): [9.0, 1.0],
+        (0, 0.5): [1.0, 1.0],
+        (1, 0.25): [1.0, 2.0],
+        (1, 0.5): [30.0, 2.0],
+        (2, 0.25): [0.5, 6.0],
+        (2, 0.5): [0.5, 7.0],
+    }
     rows = []
     for (k, w), es in err.items():
         for i, e in enumerate(es):
-            rows.append(dict(dataset="a" if i == 0 else "b", image_id=f"f{k}i{i}", group=k, fold=k,
-                             weight=w, error_full=e))
+            rows.append(
+                dict(
+                    dataset="a" if i == 0 else "b",
+                    image_id=f"f{k}i{i}",
+                    group=k,
+                    fold=k,
+                    weight=w,
+                    error_full=e,
+                )
+            )
     return pd.DataFrame(rows)
 
 
@@ -157,7 +209,7 @@ def test_weight_table_chooses_each_folds_weight_on_the_other_folds():
         crossval.weight_table(_weight_records().query("fold == 0"))
     fig = crossval.weight_figure(t)
     ax = fig.axes[0]
-    assert len(ax.lines) == 3 + 3          # data sets all / a / b, each with its nested level
+    assert len(ax.lines) == 3 + 3  # data sets all / a / b, each with its nested level
     (all_line,) = [ln for ln in ax.lines if ln.get_label().startswith("all")]
     np.testing.assert_allclose(all_line.get_ydata(), grid["mean_px"].to_numpy())
 
@@ -175,27 +227,44 @@ def test_weight_crossval_equals_the_crossval_full_width_path(monkeypatch):
         return (np.arange(image.shape[0])[:, None] < rows[None, :] + 12).astype(np.float32)
 
     monkeypatch.setattr(context, "sky_probability", wrong_by_12_rows)
-    params = context.ContextTrainParams(work_width=64, crop=(32, 48), batch_size=2, steps=2,
-                                        widths=(4, 4, 4, 4, 4), threads=1)
+    params = context.ContextTrainParams(
+        work_width=64, crop=(32, 48), batch_size=2, steps=2, widths=(4, 4, 4, 4, 4), threads=1
+    )
     nets = {k: crossval.fold_network(photos, folds, k, params) for k in (0, 1)}
-    w = crossval.weight_crossval(photos, folds, nets, [0.0, 0.5, 4.0], method="ctx+cnn-dcsi+msee",
-                                 params=DetectParams(ctx_work_width=64, ctx_weight=1.0))
+    w = crossval.weight_crossval(
+        photos,
+        folds,
+        nets,
+        [0.0, 0.5, 4.0],
+        method="ctx+cnn-dcsi+msee",
+        params=DetectParams(ctx_work_width=64, ctx_weight=1.0),
+    )
     assert len(w) == 12 and sorted(w["weight"].unique()) == [0.0, 0.5, 4.0]
     assert w.set_index("image_id")["fold"].to_dict() == {"p0": 0, "p1": 0, "p2": 1, "p3": 1}
     by = w.groupby("weight")["error_full"].mean()
-    assert by[0.0] < 1.5 and by[4.0] > 10    # the edges alone, the network's split alone
-    for wt in (0.0, 4.0):   # each weight's path is the crossval's full-width path at that weight
-        recs, _ = crossval.context_crossval(photos, folds, params, method="ctx+cnn-dcsi+msee",
-                                    params=DetectParams(ctx_work_width=64, ctx_weight=wt), nets=nets)
-        assert np.allclose(recs.sort_values("image_id")["error_full"],
-                           w[w["weight"] == wt].sort_values("image_id")["error_full"])
+    assert by[0.0] < 1.5 and by[4.0] > 10  # the edges alone, the network's split alone
+    for wt in (0.0, 4.0):  # each weight's path is the crossval's full-width path at that weight
+        recs, _ = crossval.context_crossval(
+            photos,
+            folds,
+            params,
+            method="ctx+cnn-dcsi+msee",
+            params=DetectParams(ctx_work_width=64, ctx_weight=wt),
+            nets=nets,
+        )
+        assert np.allclose(
+            recs.sort_values("image_id")["error_full"],
+            w[w["weight"] == wt].sort_values("image_id")["error_full"],
+        )
     with pytest.raises(ValueError, match="no network for fold"):
         crossval.weight_crossval(photos, folds, {0: nets[0]}, [0.5], method="ctx+cnn-dcsi+msee")
     with pytest.raises(ValueError, match="weights"):
         crossval.weight_crossval(photos, folds, nets, [], method="ctx+cnn-dcsi+msee")
 
 
-def test_fold_patch_cnn_trains_on_the_other_folds_and_crossval_never_uses_the_real_shipped_cnn(monkeypatch):
+def test_fold_patch_cnn_trains_on_the_other_folds_and_crossval_never_uses_the_real_shipped_cnn(
+    monkeypatch,
+):
     from skyline.detection import default_model
     from skyline.edgeless import cnn
 
@@ -207,12 +276,21 @@ def test_fold_patch_cnn_trains_on_the_other_folds_and_crossval_never_uses_the_re
         return "trained"
 
     monkeypatch.setattr(cnn, "train_on_photos", spy)
-    assert crossval.fold_patch_cnn(photos, folds, 0, sampling={"n_pos": 7, "n_neg": 5, "margin": 3},
-                                   cnn_params={"epochs": 2}, seed=4) == "trained"
+    assert (
+        crossval.fold_patch_cnn(
+            photos,
+            folds,
+            0,
+            sampling={"n_pos": 7, "n_neg": 5, "margin": 3},
+            cnn_params={"epochs": 2},
+            seed=4,
+        )
+        == "trained"
+    )
     images, kw = seen[-1]
-    assert images == [int(p.image[0, 0, 0]) for p in photos[2:]]     # fold 1's photos only
+    assert images == [int(p.image[0, 0, 0]) for p in photos[2:]]  # fold 1's photos only
     assert (kw["n_pos"], kw["n_neg"], kw["margin"], kw["epochs"], kw["seed"]) == (7, 5, 3, 2, 4)
-    crossval.fold_patch_cnn(photos, folds, None)                      # the shipped one: every photo
+    crossval.fold_patch_cnn(photos, folds, None)  # the shipped one: every photo
     assert len(seen[-1][0]) == 4
     with pytest.raises(ValueError, match="fold 3 holds no photo"):
         crossval.fold_patch_cnn(photos, folds, 3)

@@ -63,7 +63,7 @@ def test_thesis_gt_without_red_line_names_file(tmp_path):
 def test_bad_inputs_error_or_skip(tmp_path):
     _thesis_set(tmp_path, n=3)
     (tmp_path / "images" / "R_GImag0002.png").write_bytes(b"not an image")
-    truncated = (tmp_path / "images" / "R_GImag0003.png")
+    truncated = tmp_path / "images" / "R_GImag0003.png"
     truncated.write_bytes(truncated.read_bytes()[:200])
     ds = dict(name="t", kind="thesis-gt", path=str(tmp_path))
     with pytest.raises(BadInputError, match="R_GImag0002.png"):
@@ -92,7 +92,7 @@ def _mask_set(root, shapes=((20, 30), (24, 32))):
         photo = np.full((h, w, 3), 120, np.uint8)
         mask = np.full((h, w), 255, np.uint8)
         mask[: 8 + k, :] = 0  # sky on top
-        mask[:, -3:] = 0      # the last three columns are all sky: no skyline there
+        mask[:, -3:] = 0  # the last three columns are all sky: no skyline there
         _write(folder / "original.png", photo)
         cv2.imwrite(str(folder / "mask.png"), mask)
 
@@ -120,16 +120,25 @@ def test_mask_rows():
 def test_csv_adapter(tmp_path):
     for i in range(2):
         _write(tmp_path / "images" / f"p{i}.png", np.zeros((10, 6, 3), np.uint8))
-    pd.DataFrame({"image": ["p0.png"] * 4 + ["p1"] * 6, "col": [0, 1, 2, 3] + list(range(6)),
-                  "row": [1, 2, 3, 4] + [5] * 6}).to_csv(tmp_path / "ground_truth.csv", index=False)
+    pd.DataFrame(
+        {
+            "image": ["p0.png"] * 4 + ["p1"] * 6,
+            "col": [0, 1, 2, 3] + list(range(6)),
+            "row": [1, 2, 3, 4] + [5] * 6,
+        }
+    ).to_csv(tmp_path / "ground_truth.csv", index=False)
     df, _ = build_manifest(dict(name="c", kind="csv", path=str(tmp_path)), tmp_path / "o")
-    np.testing.assert_array_equal(df.iloc[0]["gt_rows"], np.array([1, 2, 3, 4, np.nan, np.nan], np.float32))
+    np.testing.assert_array_equal(
+        df.iloc[0]["gt_rows"], np.array([1, 2, 3, 4, np.nan, np.nan], np.float32)
+    )
     assert np.all(df.iloc[1]["gt_rows"] == 5)
 
 
 def test_geopose3k_adapter(tmp_path):
     _mask_set(tmp_path, shapes=((20, 30),))
-    (tmp_path / "scene0" / "info.txt").write_text("scene0\n46.5 7.9 3100.5\n1.5708 0.05 -0.01\n0.9\n")
+    (tmp_path / "scene0" / "info.txt").write_text(
+        "scene0\n46.5 7.9 3100.5\n1.5708 0.05 -0.01\n0.9\n"
+    )
     df, _ = build_manifest(dict(name="g", kind="geopose3k", path=str(tmp_path)), tmp_path / "o")
     rec = df.iloc[0]
     assert rec["lat"] == 46.5 and rec["alt_m"] == 3100.5
@@ -146,7 +155,11 @@ def test_split_rules():
     assert s.count("train") == 9
     assert s == assign_split(list(reversed(ids))[::-1], {"mode": "random", "n_train": 9}, seed=3)
     assert assign_split(ids, {"mode": "random", "fraction": 0.2}, seed=3).count("train") == 9
-    assert assign_split(ids[:3], {"mode": "list", "train_ids": ["i01"]}) == ["test", "train", "test"]
+    assert assign_split(ids[:3], {"mode": "list", "train_ids": ["i01"]}) == [
+        "test",
+        "train",
+        "test",
+    ]
     assert set(assign_split(ids, {"mode": "all_test"})) == {"test"}
     with pytest.raises(ConfigError, match="n_train"):
         assign_split(ids[:3], {"mode": "random", "n_train": 5})
@@ -162,9 +175,15 @@ def test_web_dev10_truth_on_red_line(shared_data, tmp_path):
     for rec in df.itertuples():
         n = int(rec.image_id[-3:])
         photo = load_image(rec.path)
-        marked = load_image(shared_data / "web-dev10" / "ground_truth" / f"GT_GoogleImage{n:03d}_Edge.png")
-        red = (marked[..., 0] == 255) & (marked[..., 1] == 0) & (marked[..., 2] == 0) & \
-            np.any(marked != photo, axis=2)
+        marked = load_image(
+            shared_data / "web-dev10" / "ground_truth" / f"GT_GoogleImage{n:03d}_Edge.png"
+        )
+        red = (
+            (marked[..., 0] == 255)
+            & (marked[..., 1] == 0)
+            & (marked[..., 2] == 0)
+            & np.any(marked != photo, axis=2)
+        )
         drawn = np.flatnonzero(red.any(axis=0))
         assert len(drawn) > 0.99 * rec.width
         for c in drawn:
@@ -174,7 +193,9 @@ def test_web_dev10_truth_on_red_line(shared_data, tmp_path):
 
 
 def test_alps5_masks(shared_data, tmp_path):
-    df, _ = build_manifest(dict(name="alps5", kind="sky-mask", path=str(shared_data / "alps5")), tmp_path)
+    df, _ = build_manifest(
+        dict(name="alps5", kind="sky-mask", path=str(shared_data / "alps5")), tmp_path
+    )
     assert len(df) == 5
     for rec in df.itertuples():
         assert len(rec.gt_rows) == rec.width and np.isfinite(rec.gt_rows).mean() > 0.9

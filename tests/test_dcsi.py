@@ -124,8 +124,9 @@ def test_mdcsi_keeps_m_highest_per_column():
 
 def test_scores_in_unit_interval():
     img, _ = scene(0)
-    model = dcsi.SVMModel(coef=np.random.default_rng(0).normal(size=256), intercept=0.1,
-                          platt_a=0.7, platt_b=-0.2)
+    model = dcsi.SVMModel(
+        coef=np.random.default_rng(0).normal(size=256), intercept=0.1, platt_a=0.7, platt_b=-0.2
+    )
     for norm in ("minmax", "sigmoid"):
         s = dcsi.dcsi(img, model, score_norm=norm)
         assert s.min() >= 0 and s.max() <= 1
@@ -137,8 +138,9 @@ def test_scores_in_unit_interval():
 def test_constructed_skyline_detected_within_1px(normalization):
     train_img, train_gt = scene(10)
     pts, labels = keypoints(train_gt, train_img.shape[0])
-    model = dcsi.train_svm(extract_patches(train_img, pts, normalization), labels,
-                           normalization=normalization)
+    model = dcsi.train_svm(
+        extract_patches(train_img, pts, normalization), labels, normalization=normalization
+    )
     img, gt = scene(11)
     score = dcsi.dcsi(img, model)
     for s in (score, dcsi.mdcsi(score, m=10, c=0.0)):
@@ -187,8 +189,8 @@ def test_region_values_equal_full_image():
 
 def test_windows_cover_the_block_spans():
     region = np.zeros((50, 300), bool)
-    region[10:20, :128] = True      # two blocks with one span: merged
-    region[0:50, 128:192] = True    # a tall block: its own window
+    region[10:20, :128] = True  # two blocks with one span: merged
+    region[0:50, 128:192] = True  # a tall block: its own window
     region[5:8, 256:] = True
     spans = dcsi.block_spans(region, 64)
     np.testing.assert_array_equal(spans, [[10, 20], [10, 20], [0, 50], [0, 0], [5, 8]])

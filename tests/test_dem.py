@@ -30,8 +30,10 @@ def _write_tile(path, data, south, west):
     only in the real SRTM sizes, GeoTIFFs in any."""
     n = data.shape[0]
     step = 1.0 / (n - 1)
-    write_geotiff(DEM(np.asarray(data, np.float32), x0=float(west), y0=float(south + 1),
-                      dx=step, dy=-step), path)
+    write_geotiff(
+        DEM(np.asarray(data, np.float32), x0=float(west), y0=float(south + 1), dx=step, dy=-step),
+        path,
+    )
 
 
 def test_read_hgt_with_voids(tmp_path):
@@ -69,8 +71,11 @@ def test_read_zipped_hgt(tmp_path):
     with zipfile.ZipFile(tmp_path / "N46E008.hgt.zip", "w", zipfile.ZIP_DEFLATED) as z:
         z.write(tmp_path / "N46E008.hgt", "N46E008.hgt")
     (tmp_path / "N46E008.hgt").unlink()
-    for name in (tmp_path / "N46E008.hgt.zip", f"/vsizip/{tmp_path}/N46E008.hgt.zip/N46E008.hgt",
-                 f"zip://{tmp_path}/N46E008.hgt.zip!N46E008.hgt"):
+    for name in (
+        tmp_path / "N46E008.hgt.zip",
+        f"/vsizip/{tmp_path}/N46E008.hgt.zip/N46E008.hgt",
+        f"zip://{tmp_path}/N46E008.hgt.zip!N46E008.hgt",
+    ):
         dem = read_dem(name)
         assert dem.shape == (n, n) and np.isclose(dem.x0, 8.0) and np.isclose(dem.y0, 47.0)
         assert np.isnan(dem.elevation[7, 9]) and dem.elevation[1200, 3] == data[1200, 3]
@@ -126,9 +131,18 @@ def test_projected_geotiff_is_warped_to_geographic(tmp_path):
     z = _utm32_plane(e[None, :], n[:, None]).astype(np.float32)
     z[100:120, 200:230] = -9999.0
     path = tmp_path / "utm.tif"
-    with rasterio.open(path, "w", driver="GTiff", height=size, width=size, count=1,
-                       dtype="float32", crs="EPSG:32632", nodata=-9999.0,
-                       transform=rasterio.Affine(cell, 0, e0, 0, -cell, n0)) as dst:
+    with rasterio.open(
+        path,
+        "w",
+        driver="GTiff",
+        height=size,
+        width=size,
+        count=1,
+        dtype="float32",
+        crs="EPSG:32632",
+        nodata=-9999.0,
+        transform=rasterio.Affine(cell, 0, e0, 0, -cell, n0),
+    ) as dst:
         dst.write(z, 1)
     dem = read_dem(path)
     assert dem.crs == "EPSG:4326" and dem.dy < 0 < dem.dx
@@ -136,8 +150,16 @@ def test_projected_geotiff_is_warped_to_geographic(tmp_path):
     to_utm = Transformer.from_crs("EPSG:4326", "EPSG:32632", always_xy=True)
     to_geo = Transformer.from_crs("EPSG:32632", "EPSG:4326", always_xy=True)
     rng = np.random.default_rng(1)
-    pe, pn = rng.uniform(e0 + 300, e0 + size * cell - 300, 200), rng.uniform(n0 - size * cell + 300, n0 - 300, 200)
-    keep = ~((pn < n0 - 90 * cell) & (pn > n0 - 130 * cell) & (pe > e0 + 190 * cell) & (pe < e0 + 240 * cell))
+    pe, pn = (
+        rng.uniform(e0 + 300, e0 + size * cell - 300, 200),
+        rng.uniform(n0 - size * cell + 300, n0 - 300, 200),
+    )
+    keep = ~(
+        (pn < n0 - 90 * cell)
+        & (pn > n0 - 130 * cell)
+        & (pe > e0 + 190 * cell)
+        & (pe < e0 + 240 * cell)
+    )
     lon, lat = to_geo.transform(pe[keep], pn[keep])
     got = dem.elevation_at(lon, lat)
     ue, un = to_utm.transform(lon, lat)
@@ -169,30 +191,62 @@ def test_geotiff_nodata_is_void_and_round_trips(tmp_path):
     v = read_dem(vrt)
     np.testing.assert_array_equal(v.elevation, back.elevation)
     # a south-up raster (positive y step) of the same grid is flipped to north-up
-    with rasterio.open(tmp_path / "south_up.tif", "w", driver="GTiff", height=12, width=15,
-                       count=1, dtype="float32", crs="EPSG:4326", nodata=-32768,
-                       transform=rasterio.Affine(0.01, 0, 7.495, 0, 0.01, 46.385)) as dst:
+    with rasterio.open(
+        tmp_path / "south_up.tif",
+        "w",
+        driver="GTiff",
+        height=12,
+        width=15,
+        count=1,
+        dtype="float32",
+        crs="EPSG:4326",
+        nodata=-32768,
+        transform=rasterio.Affine(0.01, 0, 7.495, 0, 0.01, 46.385),
+    ) as dst:
         dst.write(np.nan_to_num(data[::-1], nan=-32768), 1)
     up = read_dem(tmp_path / "south_up.tif")
     assert (up.x0, up.y0, up.dy) == pytest.approx((7.5, 46.5, -0.01))
     np.testing.assert_array_equal(up.elevation, back.elevation)
     # no CRS but a longitude / latitude extent (a bare world file): taken as WGS84
-    with rasterio.open(tmp_path / "bare_geo.tif", "w", driver="GTiff", height=12, width=15,
-                       count=1, dtype="float32",
-                       transform=rasterio.Affine(0.01, 0, 7.495, 0, -0.01, 46.505)) as dst:
+    with rasterio.open(
+        tmp_path / "bare_geo.tif",
+        "w",
+        driver="GTiff",
+        height=12,
+        width=15,
+        count=1,
+        dtype="float32",
+        transform=rasterio.Affine(0.01, 0, 7.495, 0, -0.01, 46.505),
+    ) as dst:
         dst.write(np.nan_to_num(data, nan=0.0), 1)
     bare = read_dem(tmp_path / "bare_geo.tif")
     assert bare.crs == "EPSG:4326" and bare.elevation[2, 3] == data[2, 3]
     # no CRS and metre coordinates: refused with the file named, nothing guessed
-    with rasterio.open(tmp_path / "bare.tif", "w", driver="GTiff", height=4, width=4, count=1,
-                       dtype="float32", transform=rasterio.Affine(30, 0, 376000, 0, -30, 3807000)) as dst:
+    with rasterio.open(
+        tmp_path / "bare.tif",
+        "w",
+        driver="GTiff",
+        height=4,
+        width=4,
+        count=1,
+        dtype="float32",
+        transform=rasterio.Affine(30, 0, 376000, 0, -30, 3807000),
+    ) as dst:
         dst.write(np.zeros((4, 4), np.float32), 1)
     with pytest.raises(BadInputError, match="bare.tif: .*coordinate reference system"):
         read_dem(tmp_path / "bare.tif")
     with pytest.raises(BadInputError, match="two.tif: .*2 bands"):
-        with rasterio.open(tmp_path / "two.tif", "w", driver="GTiff", height=4, width=4, count=2,
-                           dtype="float32", crs="EPSG:4326",
-                           transform=rasterio.Affine(0.1, 0, 8, 0, -0.1, 46)) as dst:
+        with rasterio.open(
+            tmp_path / "two.tif",
+            "w",
+            driver="GTiff",
+            height=4,
+            width=4,
+            count=2,
+            dtype="float32",
+            crs="EPSG:4326",
+            transform=rasterio.Affine(0.1, 0, 8, 0, -0.1, 46),
+        ) as dst:
             dst.write(np.zeros((2, 4, 4), np.float32))
         read_dem(tmp_path / "two.tif")
 
@@ -226,7 +280,7 @@ def test_local_frame_round_trip_and_resampling(tmp_path):
     # parallel of the target bends south of the camera's east axis)
     e2 = 1 / 298.257223563 * (2 - 1 / 298.257223563)
     w = np.sqrt(1 - e2 * np.sin(np.radians(36.505)) ** 2)
-    m = 6378137.0 * (1 - e2) / w ** 3 * np.radians(0.01)
+    m = 6378137.0 * (1 - e2) / w**3 * np.radians(0.01)
     n_par = 6378137.0 / w * np.cos(np.radians(36.51)) * np.radians(0.02)
     assert abs(nn - (m + 0.19)) < 0.3 and abs(e - n_par) < 0.5
     la, lo = local_to_latlon(e, nn, 36.5, 137.5)
@@ -242,6 +296,7 @@ def test_local_frame_round_trip_and_resampling(tmp_path):
 
 def test_real_srtm_tile_in_repo():
     from pathlib import Path
+
     path = Path(__file__).resolve().parents[1] / "data" / "dem" / "N36E137.hgt"
     dem = read_hgt(path)
     assert dem.shape == (1201, 1201)
@@ -299,10 +354,12 @@ def test_tiles_across_a_corner_give_the_known_horizon(tmp_path):
     dem = load_tiles(tmp_path, 46.0, 8.0, 35_000)
     assert dem.shape == (481, 481) and np.isclose(dem.x0, 7.0) and np.isclose(dem.y0, 47.0)
     pano = camera_panorama(dem, 46.0, 8.0, 1.7, radius_m=35_000, n_azimuths=720)
+
     # the ring's near top edge at 30 km (up to one 463 m tile cell plus one 322 m cell of
     # the resampled grid farther): curvature and refraction drop (1 - 0.13) d^2 / (2 R)
     def angle(d):
-        return np.degrees(np.arctan((2000 - 1.7 - 0.87 * d ** 2 / (2 * 6371000.0)) / d))
+        return np.degrees(np.arctan((2000 - 1.7 - 0.87 * d**2 / (2 * 6371000.0)) / d))
+
     assert np.all(pano.elevation_deg <= angle(30_000) + 0.005)
     assert np.all(pano.elevation_deg >= angle(30_850) - 0.005)
     assert 30_000 - 1 <= np.nanmin(pano.distance_m) and np.nanmax(pano.distance_m) < 30_850
@@ -332,8 +389,9 @@ def test_folder_of_mixed_rasters_is_placed_by_extent(tmp_path):
     # one geographic GeoTIFF, named like nothing, spanning 45.5-46.5 N, 7.5-8.5 E
     n = 121
     step = 1 / (n - 1)
-    write_geotiff(DEM(np.full((n, n), 700, np.float32), 7.5, 46.5, step, -step),
-                  tmp_path / "patch.tif")
+    write_geotiff(
+        DEM(np.full((n, n), 700, np.float32), 7.5, 46.5, step, -step), tmp_path / "patch.tif"
+    )
     dem = load_tiles(tmp_path, 46.0, 8.0, 10_000)
     assert dem.elevation_at(8.0, 46.0) == 700
     with pytest.raises(BadInputError, match="N46E008.hgt"):
@@ -345,9 +403,18 @@ def test_folder_of_mixed_rasters_is_placed_by_extent(tmp_path):
     e0, n1 = to_utm.transform(8.4, 46.8)
     e1, n0 = to_utm.transform(9.1, 46.2)
     cols, rows = int((e1 - e0) / 200), int((n1 - n0) / 200)
-    with rasterio.open(tmp_path / "utm.tif", "w", driver="GTiff", height=rows, width=cols, count=1,
-                       dtype="float32", crs="EPSG:32632", nodata=-9999.0,
-                       transform=rasterio.Affine(200.0, 0, e0, 0, -200.0, n1)) as dst:
+    with rasterio.open(
+        tmp_path / "utm.tif",
+        "w",
+        driver="GTiff",
+        height=rows,
+        width=cols,
+        count=1,
+        dtype="float32",
+        crs="EPSG:32632",
+        nodata=-9999.0,
+        transform=rasterio.Affine(200.0, 0, e0, 0, -200.0, n1),
+    ) as dst:
         dst.write(np.full((rows, cols), 1500, np.float32), 1)
     paths, missing = find_tiles(tmp_path, 46.45, 8.45, 5_000)
     assert missing == [] and sorted(p.name for p in paths) == ["patch.tif", "utm.tif"]

@@ -7,15 +7,23 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
-
-from skyline.edgeless import cnn, dcsi
-from skyline.cli import main
-from skyline.detection import (METHODS, THESIS_METHODS, PROBE_POINTS, DetectParams, default_model, detect, model_card,
-                               parse_method, probe_image)
-from skyline.data.metrics import mean_abs_error
-from skyline.edgeless.patches import extract_patches
-
 from test_dcsi import keypoints, scene
+
+from skyline.cli import main
+from skyline.data.metrics import mean_abs_error
+from skyline.detection import (
+    METHODS,
+    PROBE_POINTS,
+    THESIS_METHODS,
+    DetectParams,
+    default_model,
+    detect,
+    model_card,
+    parse_method,
+    probe_image,
+)
+from skyline.edgeless import cnn, dcsi
+from skyline.edgeless.patches import extract_patches
 
 torch.set_num_threads(1)
 
@@ -25,8 +33,10 @@ def models():
     img, gt = scene(10)
     pts, labels = keypoints(gt, img.shape[0], n_neg=200)
     x = extract_patches(img, pts)
-    return {"svm": dcsi.train_svm(x, labels),
-            "cnn": cnn.train(x, labels, epochs=25, seed=0, threads=1).model}
+    return {
+        "svm": dcsi.train_svm(x, labels),
+        "cnn": cnn.train(x, labels, epochs=25, seed=0, threads=1).model,
+    }
 
 
 @pytest.mark.parametrize("method", THESIS_METHODS)
@@ -68,18 +78,24 @@ def test_shipped_model_reproduces_recorded_scores():
 def test_cli_on_real_photo(shared_data, tmp_path):
     photo = shared_data / "web-dev10" / "images" / "R_GImag0001.png"
     out = tmp_path / "res.parquet"
-    assert main(["detect", str(photo), "--out", str(out), "--overlay", str(tmp_path / "ov"),
-                 "--quiet"]) == 0
+    assert (
+        main(
+            ["detect", str(photo), "--out", str(out), "--overlay", str(tmp_path / "ov"), "--quiet"]
+        )
+        == 0
+    )
     df = pd.read_parquet(out)
     assert len(df) == 1 and df["image_id"][0] == "R_GImag0001" and df["verdict"][0] == "horizon"
     assert len(df["rows"][0]) == df["width"][0] == 1388
     assert (tmp_path / "ov" / "R_GImag0001_skyline.png").is_file()
     # the truth of this photo: topmost pixel where the red-line copy differs
-    from skyline.data.thesis_gt import red_line_rows
     from skyline.data.image import load_image
+    from skyline.data.thesis_gt import red_line_rows
 
-    gt, _ = red_line_rows(load_image(photo), load_image(shared_data / "web-dev10" / "ground_truth"
-                                                         / "GT_GoogleImage001_Edge.png"))
+    gt, _ = red_line_rows(
+        load_image(photo),
+        load_image(shared_data / "web-dev10" / "ground_truth" / "GT_GoogleImage001_Edge.png"),
+    )
     assert mean_abs_error(np.asarray(df["rows"][0], np.float32), gt) < 10
 
 
@@ -91,8 +107,19 @@ def test_cli_names_unreadable_files(tmp_path, capsys):
     bad.write_bytes(b"\x89PNG not really")
     missing = tmp_path / "missing.jpg"
     out = tmp_path / "res.json"
-    status = main(["detect", str(good), str(bad), str(missing), "--out", str(out), "--quiet",
-                   "--method", "svm-mdcsi"])
+    status = main(
+        [
+            "detect",
+            str(good),
+            str(bad),
+            str(missing),
+            "--out",
+            str(out),
+            "--quiet",
+            "--method",
+            "svm-mdcsi",
+        ]
+    )
     assert status != 0
     err = capsys.readouterr().err
     assert "broken.png" in err and "missing.jpg" in err and "good.png" not in err
@@ -135,10 +162,13 @@ def test_shipped_verifiers_match_the_shipped_model():
     assert VERIFIERS.is_file() and VERIFIERS.stat().st_size < 100_000
     assert {default, "svm-dcsi+canny"} <= set(verifiers) == set(card["verifiers"]["methods"])
     for clf in verifiers.values():
-        assert clf.classes == ("faulty", "good", "no_horizon") and clf.features == ("cost_mean", "cost_std")
+        assert clf.classes == ("faulty", "good", "no_horizon") and clf.features == (
+            "cost_mean",
+            "cost_std",
+        )
     assert card["verifiers"]["good_error_px"] == 5.0 and card["verifiers"]["nohorizon_datasets"]
     assert card["verifiers"]["per_method"][default]["n_good"] > 0
-    with np.load(VERIFIERS, allow_pickle=False) as z:   # plain arrays only
+    with np.load(VERIFIERS, allow_pickle=False) as z:  # plain arrays only
         assert all(z[k].dtype != object for k in z.files)
 
 
@@ -156,7 +186,7 @@ def test_shipped_detect_rejects_images_without_a_horizon(kind):
     if kind == "featureless":
         img = np.full_like(img, 128)
     else:
-        r, c = np.mgrid[0:img.shape[0], 0:img.shape[1]]
+        r, c = np.mgrid[0 : img.shape[0], 0 : img.shape[1]]
         img = (255 * (0.35 + 0.1 * np.sin(1.3 * c + 0.7 * r) * np.cos(0.9 * r))).astype(np.uint8)
     for method in ("default", "svm-dcsi+canny"):
         det = detect(img, method=method)
@@ -167,7 +197,7 @@ def test_shipped_detect_rejects_images_without_a_horizon(kind):
 
 def test_unverified_results_have_nan_confidence(models):
     img, _ = scene(11)
-    det = detect(img, method="svm-dcsi+canny", model=models["svm"])   # not the shipped model
+    det = detect(img, method="svm-dcsi+canny", model=models["svm"])  # not the shipped model
     assert np.isnan(det.confidence) and det.verdict == "horizon"
     shipped = detect(img, method="svm-dcsi+canny", verifier=None)
     assert np.isnan(shipped.confidence) and shipped.verdict == "horizon"
@@ -185,8 +215,13 @@ def test_cli_writes_confidence_verdict_and_extent(tmp_path, capsys):
     for suffix in (".parquet", ".csv", ".json"):
         path = tmp_path / f"res{suffix}"
         assert main(["detect", str(good), str(flat), "--out", str(path), "--quiet"]) == 0
-        df = (pd.read_parquet(path) if suffix == ".parquet" else pd.read_csv(path) if suffix == ".csv"
-              else pd.DataFrame(json.loads(path.read_text())))
+        df = (
+            pd.read_parquet(path)
+            if suffix == ".parquet"
+            else pd.read_csv(path)
+            if suffix == ".csv"
+            else pd.DataFrame(json.loads(path.read_text()))
+        )
         assert {"confidence", "verdict", "start_col", "end_col"} <= set(df.columns)
         assert list(df["verdict"]) == ["horizon", "no_horizon"]
         assert df["confidence"][0] > 0.9 and df["confidence"][1] == 0
@@ -215,9 +250,12 @@ def test_detect_params_are_one_frozen_value():
     params = DetectParams(m=75)
     with pytest.raises(dataclasses.FrozenInstanceError):
         params.m = 10
-    assert params.overrides_cost() and not DetectParams(partial=False, threshold=0.9).overrides_cost()
+    assert (
+        params.overrides_cost() and not DetectParams(partial=False, threshold=0.9).overrides_cost()
+    )
     assert DetectParams.from_context({"weight": 0.25, "evidence_nats": None}) == DetectParams(
-        ctx_weight=0.25, evidence_nats=math.inf)
+        ctx_weight=0.25, evidence_nats=math.inf
+    )
     # a null basin_nats switches the basins off instead of taking the card's value
     assert DetectParams.from_context({"basin_nats": None}).basin_nats == 0.0
     assert DetectParams.from_context({"basin_nats": 8}).basin_nats == 8
@@ -235,11 +273,20 @@ def test_one_table_names_the_context_parameters_everywhere(repo_root):
     from dataclasses import fields
 
     from skyline.config import read_yaml
-    from skyline.detection import CONTEXT_PARAMETERS, THESIS_PARAMETERS, ResolvedParams, context_card, context_config
+    from skyline.detection import (
+        CONTEXT_PARAMETERS,
+        THESIS_PARAMETERS,
+        ResolvedParams,
+        context_card,
+        context_config,
+    )
 
     keys = [p.key for p in CONTEXT_PARAMETERS]
     own = {f.name for f in fields(DetectParams)}
-    assert len(set(keys)) == len(keys) and {p.field for p in CONTEXT_PARAMETERS + THESIS_PARAMETERS} <= own
+    assert (
+        len(set(keys)) == len(keys)
+        and {p.field for p in CONTEXT_PARAMETERS + THESIS_PARAMETERS} <= own
+    )
     assert set(DetectParams.COST_FIELDS) == {p.field for p in THESIS_PARAMETERS}
     assert own <= {f.name for f in fields(ResolvedParams)}
     if context_card():
@@ -247,9 +294,12 @@ def test_one_table_names_the_context_parameters_everywhere(repo_root):
     section = read_yaml(repo_root / "config.yaml")["context"]
     from_config = context_config(section)
     assert list(from_config) == [p.key for p in CONTEXT_PARAMETERS if p.config is not None]
-    assert "work_width" not in from_config and from_config["clahe_clip"] == section["patches"]["clahe_clip"]
+    assert (
+        "work_width" not in from_config
+        and from_config["clahe_clip"] == section["patches"]["clahe_clip"]
+    )
     assert all(from_config[k] == section[k] for k in from_config if k != "clahe_clip")
-    assert "context_config(config[\"context\"])" in (repo_root / "rules" / "common.smk").read_text()
+    assert 'context_config(config["context"])' in (repo_root / "rules" / "common.smk").read_text()
 
 
 def test_params_resolve_once_into_a_complete_value():
@@ -260,32 +310,76 @@ def test_params_resolve_once_into_a_complete_value():
 
     card = shipped_parameters()
     may_be_none = {"confident", "max_work_pixels", "classifier", "score_map", "fusion"}
-    for method in ("default", "svm-dcsi+canny", "cnn-mdcsi+gr", "ctx+cnn-dcsi+msee", "ctx+bnd+msee"):
+    for method in (
+        "default",
+        "svm-dcsi+canny",
+        "cnn-mdcsi+gr",
+        "ctx+cnn-dcsi+msee",
+        "ctx+bnd+msee",
+    ):
         r = DetectParams().resolve(method)
         assert isinstance(r, ResolvedParams) and r.method in METHODS
-        assert all(getattr(r, f.name) is not None for f in dataclasses.fields(r) if f.name not in may_be_none)
+        assert all(
+            getattr(r, f.name) is not None
+            for f in dataclasses.fields(r)
+            if f.name not in may_be_none
+        )
         with pytest.raises(dataclasses.FrozenInstanceError):
             r.m = 3
     assert DetectParams().resolve().method == card["method"]
     # the value set wins, then the card, then the fallback of a card without it
     r = DetectParams(ctx_weight=0.3, m=10).resolve("ctx+cnn-dcsi+msee")
-    assert (r.ctx_weight, r.m, r.context, r.base, r.classifier, r.fusion) == (0.3, 10, True, "cnn-dcsi+msee", "cnn", "msee")
+    assert (r.ctx_weight, r.m, r.context, r.base, r.classifier, r.fusion) == (
+        0.3,
+        10,
+        True,
+        "cnn-dcsi+msee",
+        "cnn",
+        "msee",
+    )
     if "context" in card:
-        assert r.ctx_tau == card["context"]["tau"] and r.ctx_work_width == card["context"]["work_width"]
+        assert (
+            r.ctx_tau == card["context"]["tau"]
+            and r.ctx_work_width == card["context"]["work_width"]
+        )
     old = DetectParams().resolve("ctx+svm-dcsi", {"method": "svm-dcsi"})
-    assert (old.ctx_weight, old.ctx_tau, old.ctx_margin, old.ctx_work_width, old.threshold) == (1.0, 4.0, 0.0, 256, 0.5)
-    assert (old.evidence_nats, old.basin_nats, old.confident, old.ctx_clahe_clip) == (math.inf, 0.0, None, 0.0)
-    assert (old.m, old.c, old.delta, old.score_norm, old.ctx_flip, old.ctx_intra_stage) == (75, 0.0, 1, "minmax", False, False)
+    assert (old.ctx_weight, old.ctx_tau, old.ctx_margin, old.ctx_work_width, old.threshold) == (
+        1.0,
+        4.0,
+        0.0,
+        256,
+        0.5,
+    )
+    assert (old.evidence_nats, old.basin_nats, old.confident, old.ctx_clahe_clip) == (
+        math.inf,
+        0.0,
+        None,
+        0.0,
+    )
+    assert (old.m, old.c, old.delta, old.score_norm, old.ctx_flip, old.ctx_intra_stage) == (
+        75,
+        0.0,
+        1,
+        "minmax",
+        False,
+        False,
+    )
     # a network of one's own runs at its width unless ctx_work_width says otherwise
     assert DetectParams().resolve("ctx+svm-dcsi", net_width=200).ctx_work_width == 200
-    assert DetectParams(ctx_work_width=300).resolve("ctx+svm-dcsi", net_width=200).ctx_work_width == 300
+    assert (
+        DetectParams(ctx_work_width=300).resolve("ctx+svm-dcsi", net_width=200).ctx_work_width
+        == 300
+    )
     # a thesis method's threshold is the shipped verifiers' (read only when it is verified)
     assert DetectParams().resolve("svm-dcsi").threshold == verifier_threshold()
     assert math.isnan(DetectParams().resolve("svm-dcsi", verified=False).threshold)
     assert DetectParams(threshold=0.7).resolve("svm-dcsi", verified=False).threshold == 0.7
     # score_norm by classifier
     by_kind = DetectParams(score_norm={"svm": "sigmoid"})
-    assert (by_kind.resolve("svm-dcsi").score_norm, by_kind.resolve("cnn-dcsi").score_norm) == ("sigmoid", "minmax")
+    assert (by_kind.resolve("svm-dcsi").score_norm, by_kind.resolve("cnn-dcsi").score_norm) == (
+        "sigmoid",
+        "minmax",
+    )
     with pytest.raises(ValueError, match="unknown method"):
         DetectParams().resolve("svm-foo")
 
@@ -301,9 +395,13 @@ def test_shipped_files_are_where_the_cards_say():
 def test_a_cost_override_drops_the_shipped_verifier():
     img, _ = clean_scene()
     shipped = detect(img, method="svm-dcsi+canny")
-    same_values = detect(img, "svm-dcsi+canny", DetectParams(boost=model_card()["parameters"]["boost"]))
+    same_values = detect(
+        img, "svm-dcsi+canny", DetectParams(boost=model_card()["parameters"]["boost"])
+    )
     assert np.isfinite(shipped.confidence) and np.isnan(same_values.confidence)
-    np.testing.assert_array_equal(same_values.rows[np.isfinite(shipped.rows)], shipped.rows[np.isfinite(shipped.rows)])
+    np.testing.assert_array_equal(
+        same_values.rows[np.isfinite(shipped.rows)], shipped.rows[np.isfinite(shipped.rows)]
+    )
 
 
 def test_a_large_photo_is_detected_at_the_bounded_working_size():
@@ -329,7 +427,9 @@ def test_a_large_photo_is_detected_at_the_bounded_working_size():
     own = detect(large, params=DetectParams(max_work_pixels=None))  # at the photo's own size
     assert mean_abs_error(det.rows, own.rows) <= 4.0
     with pytest.raises(ValueError, match="max_work_pixels"):
-        detect(large, "svm-dcsi", DetectParams(max_work_pixels=100 * 260), score=np.zeros(large.shape))
+        detect(
+            large, "svm-dcsi", DetectParams(max_work_pixels=100 * 260), score=np.zeros(large.shape)
+        )
 
 
 def test_cli_max_work_pixels(tmp_path, capsys):
@@ -338,7 +438,10 @@ def test_cli_max_work_pixels(tmp_path, capsys):
     photo = tmp_path / "large.png"
     cv2.imwrite(str(photo), large)
     out = tmp_path / "res.parquet"
-    assert main(["detect", str(photo), "--out", str(out), "--quiet", "--max-work-pixels", "26000"]) == 0
+    assert (
+        main(["detect", str(photo), "--out", str(out), "--quiet", "--max-work-pixels", "26000"])
+        == 0
+    )
     rows = pd.read_parquet(out)["rows"][0]
     lib = detect(large, params=DetectParams(max_work_pixels=26000))
     np.testing.assert_array_equal(np.asarray(rows, np.float32), lib.rows)

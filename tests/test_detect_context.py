@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from skyline import detection as D
-from skyline.detection import contextual, models
 from skyline.data.image import load_image
 from skyline.data.metrics import mean_abs_error
+from skyline.detection import contextual, models
 
 pytestmark = pytest.mark.skipif(not D.CONTEXT_CARD.is_file(), reason="no shipped context network")
 
@@ -28,7 +28,9 @@ def test_context_method_on_constructed_scene():
     rows = (90 + 25 * np.sin(np.arange(w) / 40)).round()
     ii = np.arange(h)[:, None]
     sky = ii < rows[None, :]
-    img = np.where(sky[..., None], [0.55, 0.7, 0.95], [0.25, 0.3, 0.2]) + rng.normal(0, 0.02, (h, w, 3))
+    img = np.where(sky[..., None], [0.55, 0.7, 0.95], [0.25, 0.3, 0.2]) + rng.normal(
+        0, 0.02, (h, w, 3)
+    )
     img = (np.clip(img, 0, 1) * 255).astype(np.uint8)
     res = D.detect(img, D.context_card()["method"])
     assert res.verdict == "horizon" and (res.start_col, res.end_col) == (0, w - 1)
@@ -38,9 +40,13 @@ def test_context_method_on_constructed_scene():
     np.testing.assert_array_equal(raw.rows, res.rows)
     # the fine evidence restricted to the network's band finds the same skyline here,
     # and an unbounded band is the full-image computation
-    full = D.detect(img, D.context_card()["method"], params=D.DetectParams.from_context({"evidence_nats": None}))
+    full = D.detect(
+        img, D.context_card()["method"], params=D.DetectParams.from_context({"evidence_nats": None})
+    )
     assert mean_abs_error(full.rows, rows) < 2.0
-    inf = D.detect(img, D.context_card()["method"], params=D.DetectParams(evidence_nats=float("inf")))
+    inf = D.detect(
+        img, D.context_card()["method"], params=D.DetectParams(evidence_nats=float("inf"))
+    )
     np.testing.assert_array_equal(inf.rows, full.rows)
     narrow = D.detect(img, D.context_card()["method"], params=D.DetectParams(evidence_nats=16.0))
     assert mean_abs_error(narrow.rows, rows) < 2.0
@@ -53,7 +59,9 @@ def test_intra_stage_links_follow_a_steep_slope():
     h, w = 200, 400
     rows = np.clip(130.0 - 2.0 * (np.arange(w) - 180), 70, 130)
     sky = np.arange(h)[:, None] < rows[None, :]
-    img = np.where(sky[..., None], [0.55, 0.7, 0.95], [0.25, 0.3, 0.2]) + rng.normal(0, 0.02, (h, w, 3))
+    img = np.where(sky[..., None], [0.55, 0.7, 0.95], [0.25, 0.3, 0.2]) + rng.normal(
+        0, 0.02, (h, w, 3)
+    )
     img = (np.clip(img, 0, 1) * 255).astype(np.uint8)
     method = D.context_card()["method"]
     climb = D.detect(img, method, D.DetectParams(ctx_intra_stage=True), verifier=None)
@@ -90,7 +98,7 @@ def test_dcsi_on_the_equalized_grey_as_the_card_says(monkeypatch):
     assert default.total_cost == explicit.total_cost and plain.total_cost != default.total_cost
     card = D.context_card()
     old = dict(card, parameters={k: v for k, v in card["parameters"].items() if k != "clahe_clip"})
-    monkeypatch.setattr(models, "context_card", lambda: old)   # the card shipped_parameters reads
+    monkeypatch.setattr(models, "context_card", lambda: old)  # the card shipped_parameters reads
     before = D.detect(img, method, verifier=None)
     np.testing.assert_array_equal(before.rows, plain.rows)
     assert before.total_cost == plain.total_cost
@@ -118,7 +126,9 @@ def test_ctx_methods_use_the_shipped_real_photo_patch_cnn():
     h, w = 160, 320
     rows = (70 + 20 * np.sin(np.arange(w) / 30)).round()
     sky = np.arange(h)[:, None] < rows[None, :]
-    img = np.where(sky[..., None], [0.6, 0.7, 0.9], [0.3, 0.25, 0.2]) + rng.normal(0, 0.03, (h, w, 3))
+    img = np.where(sky[..., None], [0.6, 0.7, 0.9], [0.3, 0.25, 0.2]) + rng.normal(
+        0, 0.03, (h, w, 3)
+    )
     img[40:55, 100:200] = [0.85, 0.85, 0.85]
     img = (np.clip(img, 0, 1) * 255).astype(np.uint8)
     # two different classifiers: their DCSIs differ
@@ -133,7 +143,10 @@ def test_ctx_methods_use_the_shipped_real_photo_patch_cnn():
     c = D.detect(img, "ctx+cnn-dcsi+msee", model=thesis, verifier=None)
     assert c.total_cost != a.total_cost
     # the thesis methods keep the thesis's CNN
-    t1, t2 = D.detect(img, "cnn-dcsi+msee", verifier=None), D.detect(img, "cnn-dcsi+msee", model=thesis, verifier=None)
+    t1, t2 = (
+        D.detect(img, "cnn-dcsi+msee", verifier=None),
+        D.detect(img, "cnn-dcsi+msee", model=thesis, verifier=None),
+    )
     assert t1.total_cost == t2.total_cost
 
 
@@ -144,11 +157,13 @@ def test_band_weights_equal_detect_at_each_weight():
     h, w = 160, 320
     rows = (70 + 20 * np.sin(np.arange(w) / 30)).round()
     sky = np.arange(h)[:, None] < rows[None, :]
-    img = np.where(sky[..., None], [0.6, 0.7, 0.9], [0.3, 0.25, 0.2]) + rng.normal(0, 0.03, (h, w, 3))
-    img[40:55, 100:200] = [0.85, 0.85, 0.85]          # a cloud: weights move the path differently
+    img = np.where(sky[..., None], [0.6, 0.7, 0.9], [0.3, 0.25, 0.2]) + rng.normal(
+        0, 0.03, (h, w, 3)
+    )
+    img[40:55, 100:200] = [0.85, 0.85, 0.85]  # a cloud: weights move the path differently
     img = (np.clip(img, 0, 1) * 255).astype(np.uint8)
     method = D.context_card()["method"]
-    params = D.DetectParams(max_work_pixels=20_000)    # also through the bounded working size
+    params = D.DetectParams(max_work_pixels=20_000)  # also through the bounded working size
     weights = [0.0, 0.25, 3.0]
     dets = D.detect_band_weights(img, weights, method, params)
     assert len(dets) == len(weights)
@@ -165,20 +180,23 @@ def test_band_weights_equal_detect_at_each_weight():
 
 
 def test_edge_thread_gives_the_serial_result_and_survives_errors(monkeypatch):
+    from dataclasses import asdict
+
     import torch
 
     from skyline.edgeless import fusion
-    from dataclasses import asdict
 
     rng = np.random.default_rng(2)
     h, w = 150, 300
     rows = (60 + 15 * np.cos(np.arange(w) / 25)).round()
     sky = np.arange(h)[:, None] < rows[None, :]
-    img = np.where(sky[..., None], [0.6, 0.7, 0.9], [0.3, 0.25, 0.2]) + rng.normal(0, 0.03, (h, w, 3))
+    img = np.where(sky[..., None], [0.6, 0.7, 0.9], [0.3, 0.25, 0.2]) + rng.normal(
+        0, 0.03, (h, w, 3)
+    )
     img = (np.clip(img, 0, 1) * 255).astype(np.uint8)
     method = D.context_card()["method"]
     old = torch.get_num_threads()
-    torch.set_num_threads(2)   # the edge thread runs only beside a 2-thread torch
+    torch.set_num_threads(2)  # the edge thread runs only beside a 2-thread torch
     try:
         monkeypatch.setenv("SKYLINE_EDGE_THREAD", "0")
         serial = asdict(D.detect(img, method))
@@ -189,8 +207,9 @@ def test_edge_thread_gives_the_serial_result_and_survives_errors(monkeypatch):
             if k != "seconds":
                 np.testing.assert_array_equal(np.asarray(threaded[k]), np.asarray(serial[k]))
 
-        def broken(*args, **kwargs):      # an error in the worker reaches the caller
+        def broken(*args, **kwargs):  # an error in the worker reaches the caller
             raise RuntimeError("broken gradients")
+
         with monkeypatch.context() as m:
             m.setattr(fusion, "edge_gradients", broken)
             with pytest.raises(RuntimeError, match="broken gradients"):
@@ -216,7 +235,9 @@ def test_edge_thread_in_a_forked_child():
     old = torch.get_num_threads()
     torch.set_num_threads(2)
     try:
-        assert contextual.edge_worker().submit(sum, [1, 2]).result(timeout=20) == 3   # the parent's thread runs
+        assert (
+            contextual.edge_worker().submit(sum, [1, 2]).result(timeout=20) == 3
+        )  # the parent's thread runs
         with multiprocessing.get_context("fork").Pool(1) as pool:
             assert pool.apply_async(_edge_job_in_child).get(timeout=60) == 7
     finally:

@@ -28,4 +28,6 @@ def test_docstring_examples(module, name):
     for t in examples:
         runner.run(t)
     result = runner.summarize(verbose=False)
-    assert result.failed == 0, f"{result.failed} of {result.attempted} examples of {module}.{name} failed"
+    assert result.failed == 0, (
+        f"{result.failed} of {result.attempted} examples of {module}.{name} failed"
+    )

@@ -76,7 +76,7 @@ def test_matches_brute_force(seed):
 
 
 @pytest.mark.parametrize("seed", range(4))
-@pytest.mark.parametrize("delta, lw", [(1, 1.0), (1, 0.0), (2, 0.5)])   # delta 1: the fused sweep
+@pytest.mark.parametrize("delta, lw", [(1, 1.0), (1, 0.0), (2, 0.5)])  # delta 1: the fused sweep
 def test_intra_stage_matches_dijkstra(seed, delta, lw):
     rng = np.random.default_rng(100 + seed)
     cost = rng.random((7, 6)) * 4
@@ -88,7 +88,10 @@ def test_intra_stage_matches_dijkstra(seed, delta, lw):
     else:
         assert res.total_cost == pytest.approx(ref, abs=1e-6)
         # the reported path reproduces the total cost
-        visited = sum(cost[min(a, b):max(a, b) + 1, j].sum() for j, (a, b) in enumerate(res.spans.astype(int)))
+        visited = sum(
+            cost[min(a, b) : max(a, b) + 1, j].sum()
+            for j, (a, b) in enumerate(res.spans.astype(int))
+        )
         links = sum(abs(b - a) for a, b in res.spans.astype(int))
         links += sum(abs(res.spans[j + 1, 0] - res.spans[j, 1]) for j in range(5))
         assert visited + lw * links == pytest.approx(res.total_cost)
@@ -104,10 +107,10 @@ def test_steep_peak_only_intra_stage_follows():
     cost[2, 3:] = 0.0
     plain = shortest_path(cost, delta=1, link_weight=1.0)
     intra = shortest_path(cost, delta=1, link_weight=1.0, intra_stage=True)
-    assert intra.total_cost == pytest.approx(6.0)       # only the 6 vertical links
+    assert intra.total_cost == pytest.approx(6.0)  # only the 6 vertical links
     np.testing.assert_array_equal(intra.rows, [8, 8, 8, 2, 2, 2, 2, 2])
-    assert intra.spans[3, 1] == 2 and intra.spans[3, 0] in (7, 8)   # equal-cost entries
-    assert plain.total_cost > intra.total_cost + 5       # it has to cut through costly nodes
+    assert intra.spans[3, 1] == 2 and intra.spans[3, 0] in (7, 8)  # equal-cost entries
+    assert plain.total_cost > intra.total_cost + 5  # it has to cut through costly nodes
     assert not np.array_equal(plain.rows, intra.rows)
 
 
@@ -143,8 +146,8 @@ def test_input_not_modified_and_ties_go_up():
 # ---------------------------------------------------------------- Lie et al. (2.1.1)
 def test_gap_is_filled_with_dummy_nodes():
     edges = np.zeros((9, 12), bool)
-    edges[4, :4] = True          # columns 0-3
-    edges[6, 7:] = True          # columns 7-11: a 3-column gap, 2 rows lower
+    edges[4, :4] = True  # columns 0-3
+    edges[6, 7:] = True  # columns 7-11: a 3-column gap, 2 rows lower
     dummy = fill_gaps(edges, delta=1, tog=4)
     # straight line from (4, 3) to (6, 7): rows round(4 + 2 t / 4), t = 1..3
     assert [tuple(map(int, p)) for p in zip(*np.nonzero(dummy))] == [(5, 4), (5, 5), (6, 6)]
@@ -160,7 +163,7 @@ def test_gap_is_filled_with_dummy_nodes():
 def test_gap_wider_than_tog_is_not_filled():
     edges = np.zeros((9, 14), bool)
     edges[4, :4] = True
-    edges[4, 10:] = True         # a 6-column gap
+    edges[4, 10:] = True  # a 6-column gap
     assert not fill_gaps(edges, delta=1, tog=4).any()
     assert not lie_path(edges, tog=4, top_bias=False, link_weight=1.0, fallback_cost=None).found
     res = lie_path(edges, tog=4, top_bias=False, link_weight=1.0, fallback_cost=1e6)
@@ -207,9 +210,17 @@ def test_one_link_weight_default_everywhere():
     from skyline.edges import lie
     from skyline.segment import dcsi_dp
 
-    funcs = [dp.shortest_path, dcsi.detect_path, partial.partial_path, confidence.verified_path,
-             lie.lie_path, dcsi_dp.segment_dcsi]
-    defaults = {f.__qualname__: inspect.signature(f).parameters["link_weight"].default for f in funcs}
+    funcs = [
+        dp.shortest_path,
+        dcsi.detect_path,
+        partial.partial_path,
+        confidence.verified_path,
+        lie.lie_path,
+        dcsi_dp.segment_dcsi,
+    ]
+    defaults = {
+        f.__qualname__: inspect.signature(f).parameters["link_weight"].default for f in funcs
+    }
     assert set(defaults.values()) == {0.0}, defaults
     cost = np.array([[0.0, 9.0, 9.0], [9.0, 0.0, 9.0], [9.0, 9.0, 0.0]])
     # free links follow the diagonal; |i - k| links pay 1 per step and still do (2 < 9)

@@ -18,11 +18,11 @@ def test_lbp_mapping_hand_cases():
     m = lbp_mapping()
     assert len(set(m.tolist())) == 58
     assert m[0x00] == 56 and m[0xFF] == 56
-    assert m[0b00000001] == 0                 # one 1 at bit 0: i=0, j=1
-    assert m[0b00000011] == 1                 # i=0, j=2
-    assert m[0b10000001] == 7 * 7 + 1         # run of two wrapping from bit 7
-    assert m[0b01111111] == 6                 # i=0, j=7
-    assert m[0b01010101] == 57                # not uniform
+    assert m[0b00000001] == 0  # one 1 at bit 0: i=0, j=1
+    assert m[0b00000011] == 1  # i=0, j=2
+    assert m[0b10000001] == 7 * 7 + 1  # run of two wrapping from bit 7
+    assert m[0b01111111] == 6  # i=0, j=7
+    assert m[0b01010101] == 57  # not uniform
 
 
 def test_lbp_constant_and_ramps():
@@ -44,10 +44,12 @@ def test_lbp_bilinear_cell_weights_and_sqrt_norm():
     # bilinear weights of columns 1..7 and 8..14 (vlfeat: (x + 0.5) / 16 - 0.5)
     img = np.tile(np.r_[np.arange(8.0), np.full(8, 8.0)], (16, 1))
     d = lbp_descriptor(img)[0]
-    w = np.array([((x + 0.5) / 16 + 0.5) if x < 8 else (1.5 - (x + 0.5) / 16) for x in range(1, 15)])
+    w = np.array(
+        [((x + 0.5) / 16 + 0.5) if x < 8 else (1.5 - (x + 0.5) / 16) for x in range(1, 15)]
+    )
     wy = w.sum()
-    h51 = wy * w[:7].sum()      # columns 1..7 have brighter E, NE, SE neighbours
-    h56 = wy * w[7:].sum()      # columns 8..14 see no brighter neighbour
+    h51 = wy * w[:7].sum()  # columns 1..7 have brighter E, NE, SE neighbours
+    h56 = wy * w[7:].sum()  # columns 8..14 see no brighter neighbour
     total = h51 + h56
     assert d[51] == pytest.approx(np.sqrt(h51) / np.sqrt(total), rel=1e-6)
     assert d[56] == pytest.approx(np.sqrt(h56) / np.sqrt(total), rel=1e-6)
@@ -64,7 +66,7 @@ def test_hog_ramp_hand_computed():
     want[18] = 0.4
     want[27:] = 0.2 / np.sqrt(18)
     np.testing.assert_allclose(d, want, atol=1e-12)
-    d = hog_descriptor(x[:, ::-1])[0]          # pointing left: directed bin 9
+    d = hog_descriptor(x[:, ::-1])[0]  # pointing left: directed bin 9
     assert d[9] == pytest.approx(0.4) and d[18] == pytest.approx(0.4) and d[0] == 0
 
 
@@ -72,9 +74,11 @@ def test_hog_weak_gradient_not_saturated():
     a = 3e-6
     x = np.tile(np.arange(16.0), (16, 1)) * a
     d = hog_descriptor(x)[0]
-    w = np.array([((i + 0.5) / 16 + 0.5) if i < 8 else (1.5 - (i + 0.5) / 16) for i in range(1, 15)])
+    w = np.array(
+        [((i + 0.5) / 16 + 0.5) if i < 8 else (1.5 - (i + 0.5) / 16) for i in range(1, 15)]
+    )
     h0 = 2 * a * w.sum() ** 2
-    f = 1 / np.sqrt(4 * h0 ** 2 + 1e-4)
+    f = 1 / np.sqrt(4 * h0**2 + 1e-4)
     v = min(0.2, f * h0)
     assert v < 0.2
     assert d[0] == pytest.approx(0.5 * 4 * v) and d[18] == pytest.approx(0.5 * 4 * v)
@@ -105,15 +109,23 @@ def test_sift_sees_the_window():
     img = np.zeros((64, 64))
     img[:, 32:] = 1.0
     f = descriptor(img, np.array([[32, 32], [32, 8]]), "sift")
-    assert f[0].sum() > 0           # an edge in the window
-    assert f[1].sum() == 0          # flat window (the edge is 24 px away)
+    assert f[0].sum() > 0  # an edge in the window
+    assert f[1].sum() == 0  # flat window (the edge is 24 px away)
 
 
 def test_hog_one_cell_shortcut_equals_block_normalization():
     from skyline.edges.features import _hog_cells_from_hist
-    hist = np.random.default_rng(5).random((7, 1, 1, 18)) * np.array([1e-3, 0.1, 5.0])[np.arange(7) % 3, None, None, None]
-    np.testing.assert_allclose(_hog_cells_from_hist(hist, 9), _hog_cells_from_hist(hist, 9, one_cell_shortcut=False),
-                               rtol=1e-12, atol=1e-15)
+
+    hist = (
+        np.random.default_rng(5).random((7, 1, 1, 18))
+        * np.array([1e-3, 0.1, 5.0])[np.arange(7) % 3, None, None, None]
+    )
+    np.testing.assert_allclose(
+        _hog_cells_from_hist(hist, 9),
+        _hog_cells_from_hist(hist, 9, one_cell_shortcut=False),
+        rtol=1e-12,
+        atol=1e-15,
+    )
 
 
 def test_multi_cell_dimensions():

@@ -16,7 +16,9 @@ def test_boost_equations():
     e = np.array([[True, False], [False, True]])
     before = s.copy()
     np.testing.assert_allclose(fusion.boosted_score(s, e, 0.3), [[0.5, 0.9], [0.5, 0.4]])
-    np.testing.assert_allclose(fusion.boosted_cost(s, e, 0.3), 1.3 - np.array([[0.5, 0.9], [0.5, 0.4]]))
+    np.testing.assert_allclose(
+        fusion.boosted_cost(s, e, 0.3), 1.3 - np.array([[0.5, 0.9], [0.5, 0.4]])
+    )
     np.testing.assert_array_equal(s, before)
     assert fusion.boosted_cost(s, e, 0.3).min() >= 0
     with pytest.raises(ValueError):
@@ -28,7 +30,9 @@ def test_gradient_fusion_is_eq_3_11():
     s, gr = rng.random((5, 6)), rng.random((5, 6))
     np.testing.assert_allclose(fusion.gradient_fused_cost(s, gr, 0.5), 0.5 * (1 - s) + 0.5 * gr)
     np.testing.assert_allclose(fusion.gradient_fused_cost(s, gr, 1.0), 1 - s)
-    np.testing.assert_allclose(fusion.fused_cost("gr", s, gr=gr, w2=0.25), 0.25 * (1 - s) + 0.75 * gr)
+    np.testing.assert_allclose(
+        fusion.fused_cost("gr", s, gr=gr, w2=0.25), 0.25 * (1 - s) + 0.75 * gr
+    )
     with pytest.raises(ValueError):
         fusion.fused_cost("canny", s)
 

@@ -27,8 +27,10 @@ def test_gray_weights():
     assert to_gray(img)[0, 0] == pytest.approx(0.587)
 
 
-@pytest.mark.parametrize("content,reason", [(None, "does not exist"), (b"", "empty"),
-                                            (b"garbage!", "not a readable image")])
+@pytest.mark.parametrize(
+    "content,reason",
+    [(None, "does not exist"), (b"", "empty"), (b"garbage!", "not a readable image")],
+)
 def test_bad_files_named(tmp_path, content, reason):
     p = tmp_path / "bad.png"
     if content is not None:
@@ -47,6 +49,7 @@ def test_truncated_png_detected(tmp_path):
 
 def _exif_file(path, rgb, orientation, **save):
     from PIL import Image
+
     im = Image.fromarray(rgb)
     exif = Image.Exif()
     exif[0x0112] = orientation
@@ -58,8 +61,9 @@ def test_exif_orientation_turns_photo_upright(tmp_path, orientation):
     """Every EXIF orientation gives the pixels a viewer shows: Pillow's exif_transpose is
     the independent reference (a lossless PNG, so equal to the bit)."""
     from PIL import Image, ImageOps
+
     rng = np.random.default_rng(orientation)
-    stored = rng.integers(0, 256, (6, 9, 3), dtype=np.uint8)   # not square: turns show
+    stored = rng.integers(0, 256, (6, 9, 3), dtype=np.uint8)  # not square: turns show
     path = tmp_path / f"o{orientation}.png"
     _exif_file(path, stored, orientation)
     with Image.open(path) as im:
@@ -75,9 +79,9 @@ def test_exif_orientation_of_a_phone_jpeg(tmp_path):
     """A photo stored sideways (orientation 6, as phones store portrait shots) is read
     upright: its sky, painted at the top of the upright photo, comes out at the top."""
     upright_rgb = np.zeros((60, 40, 3), np.uint8)
-    upright_rgb[:20] = (90, 150, 250)   # sky at the top
-    upright_rgb[20:] = (60, 70, 40)     # ground below
-    stored = np.rot90(upright_rgb, 1)   # the sensor's pixels: turned counter-clockwise
+    upright_rgb[:20] = (90, 150, 250)  # sky at the top
+    upright_rgb[20:] = (60, 70, 40)  # ground below
+    stored = np.rot90(upright_rgb, 1)  # the sensor's pixels: turned counter-clockwise
     path = tmp_path / "phone.jpg"
     _exif_file(path, np.ascontiguousarray(stored), 6, quality=95)
     got = load_image(path)
@@ -89,6 +93,7 @@ def test_exif_orientation_of_a_phone_jpeg(tmp_path):
 
 def test_unknown_or_missing_orientation_keeps_pixels(tmp_path):
     from skyline.data.image import exif_orientation, upright
+
     rgb = np.arange(2 * 3 * 3, dtype=np.uint8).reshape(2, 3, 3)
     cv2.imwrite(str(tmp_path / "plain.png"), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
     assert exif_orientation(tmp_path / "plain.png") == 1
@@ -106,8 +111,8 @@ def test_clahe_lifts_a_faint_step_and_keeps_flat_tiles_flat():
 
     rng = np.random.default_rng(0)
     g = np.full((64, 96), 150.0)
-    g[24:] = 145.0   # the faint far ridge
-    g[44:] = 40.0    # the dark near one
+    g[24:] = 145.0  # the faint far ridge
+    g[44:] = 40.0  # the dark near one
     g = (g + rng.normal(0, 1.5, g.shape)) / 255.0
     before = g.copy()
     out = clahe(g, 2.0)

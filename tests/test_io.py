@@ -27,7 +27,11 @@ def test_raster_round_trip(tmp_path, rng, dtype):
         r[2, 3] = np.nan
     else:
         info = np.iinfo(dtype)
-        lo, hi = (max(info.min, -30000), min(info.max, 30000)) if dtype == "int32" else (info.min, info.max)
+        lo, hi = (
+            (max(info.min, -30000), min(info.max, 30000))
+            if dtype == "int32"
+            else (info.min, info.max)
+        )
         r = rng.integers(lo, hi, (17, 23), endpoint=True).astype(dtype)
     before = r.copy()
     path = tmp_path / "r.parquet"
@@ -40,7 +44,9 @@ def test_raster_round_trip(tmp_path, rng, dtype):
         finite = np.isfinite(r)
         assert np.isnan(back["a"][2, 3])
         scale = (np.nanmax(r) - np.nanmin(r)) / 65534
-        assert np.max(np.abs(back["a"][finite] - r[finite])) <= scale / 2 + 1e-6 * abs(r[finite]).max()
+        assert (
+            np.max(np.abs(back["a"][finite] - r[finite])) <= scale / 2 + 1e-6 * abs(r[finite]).max()
+        )
     else:
         np.testing.assert_array_equal(back["a"], r)
     # Plain pandas reads it; the data column is a PNG.
@@ -66,12 +72,18 @@ def test_raster_rejects_inf_and_3d(tmp_path):
 
 
 def _manifest(n=3, w=5):
-    return pd.DataFrame(dict(
-        image_id=[f"im{i}" for i in range(n)], split=["train"] + ["test"] * (n - 1),
-        path=[f"x/im{i}.png" for i in range(n)], height=[4] * n, width=[w] * n,
-        has_horizon=[True] * n,
-        gt_rows=[np.array([1, 2, np.nan, 3, 1.5]) for _ in range(n)],
-        yaw_deg=[10.0, np.nan, 3.0][:n]))
+    return pd.DataFrame(
+        dict(
+            image_id=[f"im{i}" for i in range(n)],
+            split=["train"] + ["test"] * (n - 1),
+            path=[f"x/im{i}.png" for i in range(n)],
+            height=[4] * n,
+            width=[w] * n,
+            has_horizon=[True] * n,
+            gt_rows=[np.array([1, 2, np.nan, 3, 1.5]) for _ in range(n)],
+            yaw_deg=[10.0, np.nan, 3.0][:n],
+        )
+    )
 
 
 def test_manifest_round_trip(tmp_path):
@@ -79,7 +91,9 @@ def test_manifest_round_trip(tmp_path):
     write_manifest(m, tmp_path / "m.parquet")
     back = read_manifest(tmp_path / "m.parquet")
     assert back["gt_rows"].iloc[0].dtype == np.float32
-    np.testing.assert_array_equal(back["gt_rows"].iloc[1], np.array([1, 2, np.nan, 3, 1.5], np.float32))
+    np.testing.assert_array_equal(
+        back["gt_rows"].iloc[1], np.array([1, 2, np.nan, 3, 1.5], np.float32)
+    )
     assert back["yaw_deg"].iloc[0] == 10.0 and np.isnan(back["yaw_deg"].iloc[1])
     assert list(back["split"]) == ["train", "test", "test"]
     plain = pd.read_parquet(tmp_path / "m.parquet")
@@ -109,10 +123,19 @@ def test_manifest_read_checks_schema(tmp_path):
 
 
 def test_paths_round_trip(tmp_path):
-    df = pd.DataFrame(dict(image_id=["a", "b"], method=["dcsi", "dcsi"],
-                           rows=[np.array([1.0, np.nan, 2.0]), np.array([0.0, 1.0, 2.0])],
-                           start_col=[0, 0], end_col=[2, 2], cost_mean=[0.1, 0.2],
-                           cost_std=[0.01, 0.02], seconds=[0.5, 0.6], error=[1.0, 2.0]))
+    df = pd.DataFrame(
+        dict(
+            image_id=["a", "b"],
+            method=["dcsi", "dcsi"],
+            rows=[np.array([1.0, np.nan, 2.0]), np.array([0.0, 1.0, 2.0])],
+            start_col=[0, 0],
+            end_col=[2, 2],
+            cost_mean=[0.1, 0.2],
+            cost_std=[0.01, 0.02],
+            seconds=[0.5, 0.6],
+            error=[1.0, 2.0],
+        )
+    )
     write_paths(df, tmp_path / "p.parquet")
     back = read_paths(tmp_path / "p.parquet")
     assert back["rows"].iloc[0].dtype == np.float32 and np.isnan(back["rows"].iloc[0][1])
@@ -127,8 +150,15 @@ def test_paths_round_trip(tmp_path):
 def test_split_timings_moves_wall_clock_columns_out(tmp_path):
     from skyline.data.io import read_table, split_timings, write_timings
 
-    df = pd.DataFrame(dict(image_id=["a", "b"], method=["m", "m"], error=[1.0, 2.0],
-                           seconds=[0.5, 0.6], seconds_panorama=[1.0, 2.0]))
+    df = pd.DataFrame(
+        dict(
+            image_id=["a", "b"],
+            method=["m", "m"],
+            error=[1.0, 2.0],
+            seconds=[0.5, 0.6],
+            seconds_panorama=[1.0, 2.0],
+        )
+    )
     before = df.copy()
     result, timings = split_timings(df, ("image_id", "method", "absent"))
     pd.testing.assert_frame_equal(df, before)
@@ -174,8 +204,12 @@ def test_skops_bytes_are_the_same_for_the_same_model(tmp_path):
     # the same model written in a process that never imports torch (the ALE jobs): the
     # same bytes, read back by load_skops to the same probabilities
     child = tmp_path / "child.skops"
-    out = subprocess.run([sys.executable, "-c", _SKOPS_CHILD, str(child)], capture_output=True,
-                         text=True, timeout=120)
+    out = subprocess.run(
+        [sys.executable, "-c", _SKOPS_CHILD, str(child)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert out.returncode == 0, out.stderr[-2000:]
     assert out.stdout.split() == ["no", "torch"]
     assert child.read_bytes() == data
@@ -186,8 +220,13 @@ def test_skops_bytes_are_the_same_for_the_same_model(tmp_path):
 
 
 def test_table_round_trip_and_meta(tmp_path):
-    df = pd.DataFrame({"dataset": ["basalt", "web"], "reduction": [60.0, 40.0],
-                       "reduction_thesis": [66.37, 43.45]})
+    df = pd.DataFrame(
+        {
+            "dataset": ["basalt", "web"],
+            "reduction": [60.0, 40.0],
+            "reduction_thesis": [66.37, 43.45],
+        }
+    )
     write_table(df, tmp_path / "t.parquet", title="Importance of MSEE", thesis_section="4.2.1")
     pd.testing.assert_frame_equal(read_table(tmp_path / "t.parquet"), df)
     assert read_table_meta(tmp_path / "t.parquet")["thesis_section"] == "4.2.1"

@@ -45,7 +45,9 @@ def _write_tile(folder, n=601, seed=3):
         z = z + h * np.exp(-((e - d * np.sin(az)) ** 2 + (nn - d * np.cos(az)) ** 2) / (2 * s * s))
     # a GeoTIFF laid out like the SRTM tile (GDAL reads .hgt only in SRTM's own sizes)
     step = 1.0 / (n - 1)
-    write_geotiff(DEM(np.round(z).astype(np.float32), 8.0, 47.0, step, -step), folder / "N46E008.tif")
+    write_geotiff(
+        DEM(np.round(z).astype(np.float32), 8.0, 47.0, step, -step), folder / "N46E008.tif"
+    )
 
 
 @pytest.fixture(scope="module")
@@ -59,14 +61,19 @@ def tiles(tmp_path_factory):
 def pano(tiles):
     dem = load_tiles(tiles, LAT, LON, 30_000)
     z = camera_height(dem, LAT, LON)
-    return dem, camera_panorama(dem, LAT, LON, z, radius_m=30_000, n_azimuths=7200,
-                                       min_distance_m=geolocate.MIN_DISTANCE_M)
+    return dem, camera_panorama(
+        dem, LAT, LON, z, radius_m=30_000, n_azimuths=7200, min_distance_m=geolocate.MIN_DISTANCE_M
+    )
 
 
 def test_trimmed_distance_known_values():
     obs = np.array([10.0, 10.0, 10.0, 10.0, 10.0, np.nan])
-    rend = np.array([[11.0, 9.0, 10.0, 10.0, 60.0, 10.0],     # one outlier, trimmed
-                     [np.nan, np.nan, np.nan, np.nan, 12.0, 1.0]])  # covers 1 of 5 columns
+    rend = np.array(
+        [
+            [11.0, 9.0, 10.0, 10.0, 60.0, 10.0],  # one outlier, trimmed
+            [np.nan, np.nan, np.nan, np.nan, 12.0, 1.0],
+        ]
+    )  # covers 1 of 5 columns
     d, cov = trimmed_distance(rend, obs, trim=0.2)
     assert np.isclose(d[0], 0.5) and np.isclose(cov[0], 1.0)  # (1 + 1 + 0 + 0) / 4
     assert np.isinf(d[1]) and np.isclose(cov[1], 0.2)
@@ -97,9 +104,17 @@ def test_window_search_and_localize_from_tiles(tiles, pano):
     rows[(rows < 0) | (rows > H - 1)] = np.nan
     # a wrong-but-confident segment (a foreground object) on 10 % of the columns
     rows[100:164] = 40.0
-    res = geolocate.localize(np.zeros((H, W), np.uint8), LAT, LON, focal_px=FOCAL,
-                             dem_dir=tiles, radius_m=30_000, rows=rows,
-                             prior=(125.0, 2.0, 0.0), window_deg=(15.0, 6.0, 6.0))
+    res = geolocate.localize(
+        np.zeros((H, W), np.uint8),
+        LAT,
+        LON,
+        focal_px=FOCAL,
+        dem_dir=tiles,
+        radius_m=30_000,
+        rows=rows,
+        prior=(125.0, 2.0, 0.0),
+        window_deg=(15.0, 6.0, 6.0),
+    )
     err = np.abs((res.orientation - np.array(truth) + 180) % 360 - 180)
     assert err.max() < 0.1
     assert 115.0 - 1e-9 <= res.yaw_deg <= 140.0 + 1e-9
@@ -113,8 +128,15 @@ def test_window_search_and_localize_from_tiles(tiles, pano):
 
 def test_localize_names_a_missing_tile(tiles):
     with pytest.raises(BadInputError, match="N46E007.hgt"):
-        geolocate.localize(np.zeros((H, W)), LAT, 8.05, fov_deg=50.0, dem_dir=tiles,
-                           radius_m=30_000, rows=np.full(W, 100.0))
+        geolocate.localize(
+            np.zeros((H, W)),
+            LAT,
+            8.05,
+            fov_deg=50.0,
+            dem_dir=tiles,
+            radius_m=30_000,
+            rows=np.full(W, 100.0),
+        )
 
 
 def _scene_image(rows):
@@ -138,9 +160,27 @@ def test_cli_localize_writes_one_row_per_photo(tiles, pano, tmp_path):
     path = tmp_path / "photo.png"
     cv2.imwrite(str(path), _scene_image(rows)[..., ::-1])
     out = tmp_path / "pose.json"
-    code = main(["localize", str(path), "--lat", str(LAT), "--lon", str(LON), "--focal-px",
-                 str(FOCAL), "--dem-dir", str(tiles), "--radius-km", "30", "--out", str(out),
-                 "--overlay", str(tmp_path / "ov"), "--quiet"])
+    code = main(
+        [
+            "localize",
+            str(path),
+            "--lat",
+            str(LAT),
+            "--lon",
+            str(LON),
+            "--focal-px",
+            str(FOCAL),
+            "--dem-dir",
+            str(tiles),
+            "--radius-km",
+            "30",
+            "--out",
+            str(out),
+            "--overlay",
+            str(tmp_path / "ov"),
+            "--quiet",
+        ]
+    )
     assert code == 0
     rec = json.loads(out.read_text())
     assert len(rec) == 1 and rec[0]["image_id"] == "photo"
@@ -151,41 +191,176 @@ def test_cli_localize_writes_one_row_per_photo(tiles, pano, tmp_path):
     assert (tmp_path / "ov" / "photo_localized.png").is_file()
     # parquet too; a missing tile is one line naming it, exit status 1
     pq = tmp_path / "pose.parquet"
-    assert main(["localize", str(path), "--lat", str(LAT), "--lon", str(LON), "--fov-deg",
-                 str(fov), "--dem-dir", str(tiles), "--radius-km", "30", "--out", str(pq),
-                 "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "localize",
+                str(path),
+                "--lat",
+                str(LAT),
+                "--lon",
+                str(LON),
+                "--fov-deg",
+                str(fov),
+                "--dem-dir",
+                str(tiles),
+                "--radius-km",
+                "30",
+                "--out",
+                str(pq),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     import pandas as pd
+
     df = pd.read_parquet(pq)
-    assert list(df.columns[:9]) == ["image_id", "yaw_deg", "pitch_deg", "roll_deg", "rows",
-                                    "rendered_rows", "distance_px", "confidence", "seconds"]
-    assert main(["localize", str(path), "--lat", str(LAT), "--lon", "8.05", "--fov-deg", "50",
-                 "--dem-dir", str(tiles), "--radius-km", "30", "--quiet"]) == 1
+    assert list(df.columns[:9]) == [
+        "image_id",
+        "yaw_deg",
+        "pitch_deg",
+        "roll_deg",
+        "rows",
+        "rendered_rows",
+        "distance_px",
+        "confidence",
+        "seconds",
+    ]
+    assert (
+        main(
+            [
+                "localize",
+                str(path),
+                "--lat",
+                str(LAT),
+                "--lon",
+                "8.05",
+                "--fov-deg",
+                "50",
+                "--dem-dir",
+                str(tiles),
+                "--radius-km",
+                "30",
+                "--quiet",
+            ]
+        )
+        == 1
+    )
     # the trimmed distance instead of the capped one finds the same pose; a negative cap
     # is a bad argument
     pq0 = tmp_path / "pose0.parquet"
-    assert main(["localize", str(path), "--lat", str(LAT), "--lon", str(LON), "--fov-deg",
-                 str(fov), "--dem-dir", str(tiles), "--radius-km", "30", "--out", str(pq0),
-                 "--cap-px", "0", "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "localize",
+                str(path),
+                "--lat",
+                str(LAT),
+                "--lon",
+                str(LON),
+                "--fov-deg",
+                str(fov),
+                "--dem-dir",
+                str(tiles),
+                "--radius-km",
+                "30",
+                "--out",
+                str(pq0),
+                "--cap-px",
+                "0",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     r0 = pd.read_parquet(pq0).iloc[0]
     assert abs((r0["yaw_deg"] - df.loc[0, "yaw_deg"] + 180) % 360 - 180) < 0.1
     assert r0["trimmed_px"] != df.loc[0, "trimmed_px"]  # another distance was minimized
-    assert main(["localize", str(path), "--lat", str(LAT), "--lon", str(LON), "--fov-deg",
-                 str(fov), "--dem-dir", str(tiles), "--cap-px", "-3", "--quiet"]) == 2
+    assert (
+        main(
+            [
+                "localize",
+                str(path),
+                "--lat",
+                str(LAT),
+                "--lon",
+                str(LON),
+                "--fov-deg",
+                str(fov),
+                "--dem-dir",
+                str(tiles),
+                "--cap-px",
+                "-3",
+                "--quiet",
+            ]
+        )
+        == 2
+    )
     # a photo taken at 1.05x the focal length given: --focal-range finds it; a range of
     # 0.5 or more is a bad argument
     long = tmp_path / "long.png"
-    cv2.imwrite(str(long), _scene_image(skyline_rows(pan, truth, H, W, fov_from_focal(1.05 * FOCAL, W))
-                                        .astype(np.float64))[..., ::-1])
+    cv2.imwrite(
+        str(long),
+        _scene_image(
+            skyline_rows(pan, truth, H, W, fov_from_focal(1.05 * FOCAL, W)).astype(np.float64)
+        )[..., ::-1],
+    )
     pqf = tmp_path / "posef.parquet"
-    assert main(["localize", str(long), "--lat", str(LAT), "--lon", str(LON), "--focal-px",
-                 str(FOCAL), "--dem-dir", str(tiles), "--radius-km", "30", "--out", str(pqf),
-                 "--focal-range", "0.1", "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "localize",
+                str(long),
+                "--lat",
+                str(LAT),
+                "--lon",
+                str(LON),
+                "--focal-px",
+                str(FOCAL),
+                "--dem-dir",
+                str(tiles),
+                "--radius-km",
+                "30",
+                "--out",
+                str(pqf),
+                "--focal-range",
+                "0.1",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     rf = pd.read_parquet(pqf).iloc[0]
     assert abs(rf["focal_scale"] - 1.05) < 0.005 and df.loc[0, "focal_scale"] == 1.0
-    assert np.abs((np.array([rf["yaw_deg"], rf["pitch_deg"], rf["roll_deg"]]) - np.array(truth) + 180)
-                  % 360 - 180).max() < 0.1
-    assert main(["localize", str(path), "--lat", str(LAT), "--lon", str(LON), "--fov-deg",
-                 str(fov), "--dem-dir", str(tiles), "--focal-range", "0.7", "--quiet"]) == 2
+    assert (
+        np.abs(
+            (np.array([rf["yaw_deg"], rf["pitch_deg"], rf["roll_deg"]]) - np.array(truth) + 180)
+            % 360
+            - 180
+        ).max()
+        < 0.1
+    )
+    assert (
+        main(
+            [
+                "localize",
+                str(path),
+                "--lat",
+                str(LAT),
+                "--lon",
+                str(LON),
+                "--fov-deg",
+                str(fov),
+                "--dem-dir",
+                str(tiles),
+                "--focal-range",
+                "0.7",
+                "--quiet",
+            ]
+        )
+        == 2
+    )
 
 
 def test_lens_distortion_round_trip_and_recovery(pano):
@@ -233,7 +408,9 @@ def test_focal_length_fit_recovers_a_wrong_focal_length(pano):
     err = np.abs((res.orientation - np.array(truth) + 180) % 360 - 180)
     assert err.max() < 0.05, res.orientation
     assert plain.distance_px > 1.0 and res.distance_px < 0.1 * plain.distance_px, (
-        plain.distance_px, res.distance_px)
+        plain.distance_px,
+        res.distance_px,
+    )
     # the bound holds, and a photo at the stated focal length keeps it
     tight = orient_to_skyline(pan, photo, H, W, fov, focal_range=0.02)
     assert 1.0 < tight.focal_scale <= 1.02 + 1e-12
@@ -243,9 +420,13 @@ def test_focal_length_fit_recovers_a_wrong_focal_length(pano):
 
 def test_capped_distance_known_values():
     obs = np.array([10.0, 10.0, 10.0, 10.0, 10.0, np.nan])
-    rend = np.array([[11.0, 9.0, 10.0, 10.0, 60.0, 10.0],      # one outlier: counts the cap
-                     [np.nan, 10.0, 10.0, 10.0, 13.0, np.nan],  # one column unreached: the cap
-                     [np.nan, np.nan, np.nan, np.nan, 12.0, 1.0]])  # 1 of 5: too little
+    rend = np.array(
+        [
+            [11.0, 9.0, 10.0, 10.0, 60.0, 10.0],  # one outlier: counts the cap
+            [np.nan, 10.0, 10.0, 10.0, 13.0, np.nan],  # one column unreached: the cap
+            [np.nan, np.nan, np.nan, np.nan, 12.0, 1.0],
+        ]
+    )  # 1 of 5: too little
     d, cov = trimmed_distance(rend, obs, cap_px=8.0)
     assert np.isclose(d[0], (1 + 1 + 0 + 0 + 8) / 5) and np.isclose(cov[0], 1.0)
     assert np.isclose(d[1], (8 + 0 + 0 + 0 + 3) / 5) and np.isclose(cov[1], 0.8)
@@ -287,9 +468,18 @@ def test_real_photo_record_dcsi_fitness_and_timings(pano):
     rows[(rows < 0) | (rows > H - 1)] = np.nan
     obs = np.ceil(rows) - 0.5
     score = gaussian_band_score(obs, H, sigma=2.0)
-    rec = real_photo_record(pan, obs, obs, H, W, fov, (3.0, -1.0, 1.0), score=score,
-                                      pso=dict(n_particles=30, n_iterations=100, restarts=2,
-                                               patience=10, tol=1e-6), seed=5)
+    rec = real_photo_record(
+        pan,
+        obs,
+        obs,
+        H,
+        W,
+        fov,
+        (3.0, -1.0, 1.0),
+        score=score,
+        pso=dict(n_particles=30, n_iterations=100, restarts=2, patience=10, tol=1e-6),
+        seed=5,
+    )
     assert rec["reference"] and abs(rec["ref_yaw_deg"] - 37.0) < 0.1
     for s in ("full", "window", "dcsi"):
         assert rec[f"{s}_max_err"] < 0.15, (s, rec[f"{s}_max_err"])
@@ -299,8 +489,15 @@ def test_real_photo_record_dcsi_fitness_and_timings(pano):
     sol = pd.DataFrame([dict(rec, image_id="a", dataset="d", seconds_panorama=1.0)])
     res, timings = real_timings(sol)
     assert not [c for c in res.columns if "seconds" in c]
-    assert set(timings.columns) == {"image_id", "dataset", "seconds_panorama", "ref_seconds",
-                                    "full_seconds", "window_seconds", "dcsi_seconds"}
+    assert set(timings.columns) == {
+        "image_id",
+        "dataset",
+        "seconds_panorama",
+        "ref_seconds",
+        "full_seconds",
+        "window_seconds",
+        "dcsi_seconds",
+    }
     assert "full_seconds" in sol.columns  # the input is not modified
     from skyline.experiments.report.geoloc import real_tables
 
@@ -320,23 +517,40 @@ def test_the_package_exports_localize_and_detect():
 
 
 def test_experiment_setup_of_each_score():
-    reaches = {"max_distance_m": [20_000, 5_000, 90_000], "cap_px": 12, "polish_deg": [1.0, 0.5, 0.5]}
+    reaches = {
+        "max_distance_m": [20_000, 5_000, 90_000],
+        "cap_px": 12,
+        "polish_deg": [1.0, 0.5, 0.5],
+    }
     pso = {"n_particles": 10, "n_iterations": 5}
     method, search, reach = experiment_setup("dcsi", "svm", [5, 3, 2], pso, 8, 40_000, reaches)
     assert method == "svm-dcsi" and reach == [40_000.0]
     assert search == {"window_deg": (5, 3, 2), "n_particles": 10, "n_iterations": 5}
-    method, search, reach = experiment_setup("dcsi_contrast", "cnn", [5, 3, 2], pso, 6, 40_000, reaches)
-    assert method == "cnn-dcsi-contrast" and search["fitness"] == "contrast" and search["contrast_px"] == 6.0
-    method, search, reach = experiment_setup("dcsi_reaches", "svm", [5, 3, 2], pso, 8, 40_000, reaches)
+    method, search, reach = experiment_setup(
+        "dcsi_contrast", "cnn", [5, 3, 2], pso, 6, 40_000, reaches
+    )
+    assert (
+        method == "cnn-dcsi-contrast"
+        and search["fitness"] == "contrast"
+        and search["contrast_px"] == 6.0
+    )
+    method, search, reach = experiment_setup(
+        "dcsi_reaches", "svm", [5, 3, 2], pso, 8, 40_000, reaches
+    )
     # the full reach first, then the shorter ones only
     assert method == "svm-dcsi-reaches" and reach == [40_000.0, 20_000.0, 5_000.0]
-    assert (search["fitness"], search["cap_px"], search["polish_deg"]) == ("capped", 12.0, (1.0, 0.5, 0.5))
-    _, search, _ = experiment_setup("dcsi_reaches", "svm", [5, 3, 2], pso, 8, 40_000,
-                                           {**reaches, "polish_deg": None})
+    assert (search["fitness"], search["cap_px"], search["polish_deg"]) == (
+        "capped",
+        12.0,
+        (1.0, 0.5, 0.5),
+    )
+    _, search, _ = experiment_setup(
+        "dcsi_reaches", "svm", [5, 3, 2], pso, 8, 40_000, {**reaches, "polish_deg": None}
+    )
     assert search["polish_deg"] is None
     method, search, reach = experiment_setup("oracle", "svm", [5, 3, 2], pso, 8, 40_000, reaches)
     assert method == "oracle" and "fitness" not in search and reach == [40_000.0]
-    assert pso == {"n_particles": 10, "n_iterations": 5}           # not modified
+    assert pso == {"n_particles": 10, "n_iterations": 5}  # not modified
     with pytest.raises(ValueError, match="unknown geo-localization score"):
         experiment_setup("edges", "svm", [5, 3, 2], pso, 8, 40_000, reaches)
 
@@ -347,7 +561,9 @@ def test_oracle_score_peaks_half_a_row_above_the_first_terrain_row():
     assert s.shape == (20, 3) and (s[:, 1] == 0).all()
     # rows 9 and 10 are equally far from 9.5: the two maxima of the first column
     assert s[9, 0] == pytest.approx(s[10, 0]) and s[9, 0] == s[:, 0].max()
-    assert s[2, 2] == pytest.approx(s[3, 2]) and s[2, 2] == pytest.approx(np.exp(-0.5 * (0.5 / 1.5) ** 2))
+    assert s[2, 2] == pytest.approx(s[3, 2]) and s[2, 2] == pytest.approx(
+        np.exp(-0.5 * (0.5 / 1.5) ** 2)
+    )
 
 
 def test_localize_photo_renders_and_finds_the_oracle_pose(pano):
@@ -362,14 +578,21 @@ def test_localize_photo_renders_and_finds_the_oracle_pose(pano):
     from skyline.geoloc.projection import pixel_rows
 
     gt = pixel_rows(skyline_rows(pan, truth, H, W, fov), H)
-    Row = namedtuple("Row", "lat lon alt_m fov_deg yaw_deg pitch_deg roll_deg prior_yaw_deg prior_pitch_deg "
-                            "prior_roll_deg gt_rows")
+    Row = namedtuple(
+        "Row",
+        "lat lon alt_m fov_deg yaw_deg pitch_deg roll_deg prior_yaw_deg prior_pitch_deg "
+        "prior_roll_deg gt_rows",
+    )
     row = Row(LAT, LON, z, fov, *truth, *prior, gt)
     score = oracle_score(gt, H, 1.5)
     search = dict(window_deg=(3.0, 3.0, 3.0), n_particles=20, n_iterations=40)
     rec = localize_photo(row, score, dem, [30_000.0], search, seed=3, **kw)
     assert rec["seconds_panorama"] > 0 and rec["reach_index"] == 0
-    assert rec["max_err"] < 0.3 and rec["pixel_error"] < 1.0 and rec["prior_max_err"] == pytest.approx(1.0)
+    assert (
+        rec["max_err"] < 0.3
+        and rec["pixel_error"] < 1.0
+        and rec["prior_max_err"] == pytest.approx(1.0)
+    )
     # the same as rendering the panorama oneself and calling experiment_record
     ref = experiment_record(score, pan, fov, prior, truth, gt, seed=3, **search)
     assert rec["yaw_deg"] == ref["yaw_deg"] and rec["fitness"] == ref["fitness"]
@@ -390,11 +613,28 @@ def test_localize_real_photos_of_a_manifest(tiles, pano):
     for t in truths:
         rows = skyline_rows(pan, t, H, W, fov).astype(np.float64)
         rows[(rows < 0) | (rows > H - 1)] = np.nan
-        gts.append(np.ceil(rows).astype(np.float32))              # first ground row
-    man = pd.DataFrame(dict(image_id=["a", "nogps", "c"], path=["a.png", "b.png", "c.png"], height=H, width=W,
-                            gt_rows=gts, lat=[LAT, np.nan, LAT], lon=[LON, np.nan, LON], focal_px=FOCAL))
-    cv = pd.DataFrame(dict(dataset=["d", "d", "other"], method=["m", "x", "m"], image_id=["a", "c", "c"],
-                           group=["g1", "g2", "g3"], rows=[gts[0], gts[2], gts[2]]))  # as detected
+        gts.append(np.ceil(rows).astype(np.float32))  # first ground row
+    man = pd.DataFrame(
+        dict(
+            image_id=["a", "nogps", "c"],
+            path=["a.png", "b.png", "c.png"],
+            height=H,
+            width=W,
+            gt_rows=gts,
+            lat=[LAT, np.nan, LAT],
+            lon=[LON, np.nan, LON],
+            focal_px=FOCAL,
+        )
+    )
+    cv = pd.DataFrame(
+        dict(
+            dataset=["d", "d", "other"],
+            method=["m", "x", "m"],
+            image_id=["a", "c", "c"],
+            group=["g1", "g2", "g3"],
+            rows=[gts[0], gts[2], gts[2]],
+        )
+    )  # as detected
     kw = dict(dataset="d", radius_m=30_000, prior_sigma_deg=(1.0, 0.5, 0.5), seed=4)
     shapes = []
 
@@ -402,10 +642,18 @@ def test_localize_real_photos_of_a_manifest(tiles, pano):
         shapes.append(row.image_id)
         return gaussian_band_score(np.asarray(row.gt_rows, np.float64) - 0.5, H, sigma=2.0)
 
-    df = localize_real_photos(man, cv, "m", tiles, score_of=score_of,
-                                        pso=dict(n_particles=20, n_iterations=40), **kw)
-    assert list(df["image_id"]) == ["a", "c"] and list(df.columns[:3]) == ["image_id", "dataset", "group"]
-    assert list(df["group"]) == ["g1", ""] and shapes == ["a", "c"]   # "c" has no record of method "m" in "d"
+    df = localize_real_photos(
+        man, cv, "m", tiles, score_of=score_of, pso=dict(n_particles=20, n_iterations=40), **kw
+    )
+    assert list(df["image_id"]) == ["a", "c"] and list(df.columns[:3]) == [
+        "image_id",
+        "dataset",
+        "group",
+    ]
+    assert list(df["group"]) == ["g1", ""] and shapes == [
+        "a",
+        "c",
+    ]  # "c" has no record of method "m" in "d"
     assert list(df["detected"]) == [True, False] and np.isnan(df.loc[1, "detected_rows"]).all()
     for i, k in ((0, 0), (1, 2)):
         ref = np.array([df.loc[i, f"ref_{a}_deg"] for a in ("yaw", "pitch", "roll")])
@@ -421,17 +669,20 @@ def test_localize_real_photos_of_a_manifest(tiles, pano):
     assert np.allclose(df.loc[0, "detected_rows"], gts[0] - 0.5, equal_nan=True)
     assert np.isnan(df.loc[1, "full_max_err"]) and df.loc[0, "dcsi_max_err"] < 0.5
     assert df.loc[0, "fov_deg"] == pytest.approx(fov) and df.loc[0, "alt_m"] == df.loc[1, "alt_m"]
-    assert df.loc[0, "truth_rows"].dtype == np.float32 and np.allclose(df.loc[0, "truth_rows"], gts[0] - 0.5,
-                                                                       equal_nan=True)
+    assert df.loc[0, "truth_rows"].dtype == np.float32 and np.allclose(
+        df.loc[0, "truth_rows"], gts[0] - 0.5, equal_nan=True
+    )
     res, timings = real_timings(df)
     assert list(timings["image_id"]) == ["a", "c"] and "seconds_panorama" in timings
     # same inputs, same rows (timings aside)
     again, _ = real_timings(localize_real_photos(man, cv, "m", tiles, **kw))
-    pd.testing.assert_frame_equal(res.drop(columns=[c for c in res if c.startswith("dcsi_")]), again)
+    pd.testing.assert_frame_equal(
+        res.drop(columns=[c for c in res if c.startswith("dcsi_")]), again
+    )
     with pytest.raises(BadInputError, match="man.parquet.*GPS column 'lat'"):
         localize_real_photos(man.drop(columns="lat"), cv, "m", tiles, source="man.parquet", **kw)
     with pytest.raises(BadInputError, match="a.png.*image is \\(4, 4\\)"):
         localize_real_photos(man, cv, "m", tiles, score_of=lambda row: np.zeros((4, 4)), **kw)
-    half = man.iloc[[0, 2]].assign(lat=[LAT, np.nan], lon=[np.nan, LON])   # no photo has both
+    half = man.iloc[[0, 2]].assign(lat=[LAT, np.nan], lon=[np.nan, LON])  # no photo has both
     with pytest.raises(BadInputError, match="no photo with a GPS position"):
         localize_real_photos(half, cv, "m", tiles, **kw)

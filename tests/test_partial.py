@@ -46,7 +46,7 @@ def test_partial_path_follows_the_band_inside_the_extent_only(rng):
     res = partial.partial_path(mdcsi(score, m=12))
     assert abs(res.end_col - cols[1]) <= 6 and res.start_col <= 6
     inside = np.arange(res.start_col, res.end_col + 1)
-    assert np.isnan(res.rows[res.end_col + 1:]).all()
+    assert np.isnan(res.rows[res.end_col + 1 :]).all()
     assert np.nanmean(np.abs(res.rows[inside] - rows[inside])) < 1.0
     # the statistics over the extent are those of a clean path (eq. 4.4)
     full = partial.partial_path(mdcsi(score, m=12), min_contrast=2.0)  # forced full width
@@ -87,7 +87,7 @@ def test_evaluate_partial():
     assert r["found"] and r["end_error"] == 3.0 and r["start_error"] == 0.0
     assert r["error"] == pytest.approx(1.0) and r["missed_cols"] == 3 and r["extra_cols"] == 0
     rows[:22] = 20.0
-    assert not partial.evaluate_partial(rows, gt)["found"]          # too far off
+    assert not partial.evaluate_partial(rows, gt)["found"]  # too far off
     rows[:] = np.nan
     rows[20:40] = 10.0
     r = partial.evaluate_partial(rows, gt)
@@ -101,19 +101,19 @@ def test_horizon_ending_in_a_steep_rise_to_the_top_edge(rng):
     h, w, end = H, W, 60
     i = np.arange(h)[:, None]
     rows = np.full(w, 30.0)
-    rows[end - 6:end + 1] = np.linspace(30.0, 0.0, 7)       # climbs 30 rows in 6 columns
-    rows[end + 1:] = np.nan                                   # hill above the top edge
+    rows[end - 6 : end + 1] = np.linspace(30.0, 0.0, 7)  # climbs 30 rows in 6 columns
+    rows[end + 1 :] = np.nan  # hill above the top edge
     s = np.zeros((h, w))
     for j in range(w):
         if j <= end:
             lo = rows[j] if j == 0 else min(rows[j], rows[j - 1])
             hi = rows[j] if j == 0 else max(rows[j], rows[j - 1])
             d = np.where(i[:, 0] < lo, lo - i[:, 0], np.where(i[:, 0] > hi, i[:, 0] - hi, 0.0))
-            s[:, j] = np.exp(-d ** 2 / (2 * 1.5 ** 2))
+            s[:, j] = np.exp(-(d**2) / (2 * 1.5**2))
     s = np.clip(s + 0.3 * rng.random((h, w)), 0, 1)
     ms = mdcsi(s, m=12)
     prof = partial.smooth_profile(partial.column_profile(ms))
-    assert abs(int(np.argmax(prof)) - (end - 3)) <= 4          # the peak of Figure 5.3 (e)
+    assert abs(int(np.argmax(prof)) - (end - 3)) <= 4  # the peak of Figure 5.3 (e)
     st, en = partial.visible_extent(ms)
     assert st <= 3 and abs(en - end) <= 3
     res = partial.partial_path(ms)

@@ -18,19 +18,28 @@ def _synthetic_panorama(n=3600):
 
 
 def test_rotation_matrices_match_camera_module(rng):
-    ang = np.column_stack([rng.uniform(0, 360, 20), rng.uniform(-30, 30, 20), rng.uniform(-20, 20, 20)])
+    ang = np.column_stack(
+        [rng.uniform(0, 360, 20), rng.uniform(-30, 30, 20), rng.uniform(-20, 20, 20)]
+    )
     rots = projection.rotation_matrices(ang)
     for o, r in zip(ang, rots):
         np.testing.assert_allclose(r, camera.rotation_matrix(*o), atol=1e-12)
 
 
-@pytest.mark.parametrize("orientation", [(0.0, 0.0, 0.0), (123.4, 3.5, -6.0), (358.0, -4.0, 12.0),
-                                         (200.0, 40.0, 25.0)])
+@pytest.mark.parametrize(
+    "orientation", [(0.0, 0.0, 0.0), (123.4, 3.5, -6.0), (358.0, -4.0, 12.0), (200.0, 40.0, 25.0)]
+)
 def test_round_trip_through_camera_rays(orientation):
     """Back-projecting every rendered (row, col) gives a ray on the horizon profile."""
     pano = _synthetic_panorama()
-    cam = camera.Camera(height=120, width=200, fov_deg=50.0, yaw_deg=orientation[0],
-                        pitch_deg=orientation[1], roll_deg=orientation[2])
+    cam = camera.Camera(
+        height=120,
+        width=200,
+        fov_deg=50.0,
+        yaw_deg=orientation[0],
+        pitch_deg=orientation[1],
+        roll_deg=orientation[2],
+    )
     rows = projection.camera_skyline_rows(pano, cam)
     assert rows.dtype == np.float32 and rows.shape == (200,)
     assert np.isfinite(rows).all()
@@ -42,8 +51,17 @@ def test_round_trip_through_camera_rays(orientation):
 
 def test_matches_projecting_3d_horizon_points():
     pano = _synthetic_panorama()
-    cam = camera.Camera(height=100, width=160, fov_deg=40.0, yaw_deg=80.0, pitch_deg=1.0,
-                        roll_deg=4.0, x=10.0, y=-20.0, z=500.0)
+    cam = camera.Camera(
+        height=100,
+        width=160,
+        fov_deg=40.0,
+        yaw_deg=80.0,
+        pitch_deg=1.0,
+        roll_deg=4.0,
+        x=10.0,
+        y=-20.0,
+        z=500.0,
+    )
     d = projection.profile_directions(pano) * pano.distance_m[:, None]
     cols, rows3d, _ = camera.project_points(cam, cam.position + d)
     ok = np.isfinite(cols) & (cols > -5) & (cols < 165)
@@ -84,17 +102,21 @@ def test_batch_equals_single_and_profile_reach():
 
 def test_pixel_rows_follow_the_sky_mask_convention():
     rows = np.array([-0.5, 0.0, 0.2, 3.0, 3.01, 8.9, 9.0, 9.5, np.nan])
-    np.testing.assert_array_equal(projection.pixel_rows(rows, 10),
-                                  [np.nan, np.nan, 1, 3, 4, 9, 9, np.nan, np.nan])
+    np.testing.assert_array_equal(
+        projection.pixel_rows(rows, 10), [np.nan, np.nan, 1, 3, 4, 9, 9, np.nan, np.nan]
+    )
 
 
 def test_projector_fitness_equals_reference(rng):
 
     pano = _synthetic_panorama()
     score = rng.random((70, 110))
-    many = np.column_stack([rng.uniform(0, 360, 12), rng.uniform(-3, 8, 12), rng.uniform(-5, 5, 12)])
+    many = np.column_stack(
+        [rng.uniform(0, 360, 12), rng.uniform(-3, 8, 12), rng.uniform(-5, 5, 12)]
+    )
     proj = projection.ProfileProjector(pano, 70, 110, 50.0)
-    np.testing.assert_allclose(proj.rows(many), projection.skyline_rows(pano, many, 70, 110, 50.0),
-                               atol=1e-4)
+    np.testing.assert_allclose(
+        proj.rows(many), projection.skyline_rows(pano, many, 70, 110, 50.0), atol=1e-4
+    )
     ref = skyline_fitness(score, proj.rows(many))
     np.testing.assert_allclose(proj.fitness(many, score), ref, rtol=1e-12)

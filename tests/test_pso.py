@@ -34,8 +34,9 @@ def test_pso_finds_optimum_seeded_and_within_window():
 def test_pso_restarts_keep_best_and_patience_stops():
     # two peaks; the higher one is narrow
     def fitness(x):
-        return (np.exp(-np.sum((x - 2.0) ** 2, axis=1)) +
-                2.0 * np.exp(-np.sum((x + 2.0) ** 2, axis=1) / 0.05))
+        return np.exp(-np.sum((x - 2.0) ** 2, axis=1)) + 2.0 * np.exp(
+            -np.sum((x + 2.0) ** 2, axis=1) / 0.05
+        )
 
     lo, hi = [-3.0, -3.0], [3.0, 3.0]
     r = pso.pso_maximize(fitness, lo, hi, n_particles=8, n_iterations=40, restarts=4, seed=0)
@@ -61,28 +62,43 @@ def test_skyline_fitness_eq_7_1():
 
 
 def test_angle_errors_wrap():
-    np.testing.assert_allclose(angle_errors([359.0, 1.0, -179.0], [1.0, -1.0, 179.0]),
-                               [2.0, 2.0, 2.0])
+    np.testing.assert_allclose(
+        angle_errors([359.0, 1.0, -179.0], [1.0, -1.0, 179.0]), [2.0, 2.0, 2.0]
+    )
 
 
 def _panorama(n=7200):
     az = np.arange(n) * (360.0 / n)
     a = np.radians(az)
-    elev = (3.0 + 2.0 * np.sin(2 * a) + 1.2 * np.sin(7 * a + 0.4) + 0.6 * np.sin(17 * a + 2.0)
-            + 0.25 * np.cos(41 * a))
+    elev = (
+        3.0
+        + 2.0 * np.sin(2 * a)
+        + 1.2 * np.sin(7 * a + 0.4)
+        + 0.6 * np.sin(17 * a + 2.0)
+        + 0.25 * np.cos(41 * a)
+    )
     return render.Panorama(az, elev, np.full(n, 8000.0), (0.0, 0.0, 0.0))
 
 
-@pytest.mark.parametrize("truth,offset", [((37.0, 2.5, 1.5), (2.0, -1.5, 1.5)),
-                                          ((250.0, 4.0, -3.0), (-3.0, 2.0, -2.0))])
+@pytest.mark.parametrize(
+    "truth,offset", [((37.0, 2.5, 1.5), (2.0, -1.5, 1.5)), ((250.0, 4.0, -3.0), (-3.0, 2.0, -2.0))]
+)
 def test_localize_recovers_orientation_on_synthetic_score(truth, offset):
     pano = _panorama()
     h, w, fov = 96, 160, 50.0
     gt = projection.skyline_rows(pano, truth, h, w, fov)
     score = gaussian_band_score(gt, h, sigma=1.5)
     prior = np.asarray(truth) + np.asarray(offset)
-    res = geoloc.pso_orientation(score, pano, fov, prior, window_deg=(5.0, 5.0, 5.0), n_particles=30,
-                          n_iterations=100, seed=0)
+    res = geoloc.pso_orientation(
+        score,
+        pano,
+        fov,
+        prior,
+        window_deg=(5.0, 5.0, 5.0),
+        n_particles=30,
+        n_iterations=100,
+        seed=0,
+    )
     err = angle_errors(res.orientation, truth)
     assert np.all(err < 0.1), err
     assert res.fitness > 0.95
@@ -101,8 +117,16 @@ def test_coarse_sweep_seeds_the_swarm():
     best, n = geoloc.coarse_sweep(fit, lo, hi, 0.5, keep=4)
     assert best.shape == (4, 3) and n == 21 * 21
     assert abs(best[0, 0] - 100.0) <= 0.5 and abs(best[0, 1] - 3.0) <= 0.5
-    res = geoloc.pso_orientation(score, pano, 40.0, (103.0, 1.0, 0.0), sweep_step_deg=0.5,
-                          n_particles=20, n_iterations=60, seed=1)
+    res = geoloc.pso_orientation(
+        score,
+        pano,
+        40.0,
+        (103.0, 1.0, 0.0),
+        sweep_step_deg=0.5,
+        n_particles=20,
+        n_iterations=60,
+        seed=1,
+    )
     assert res.n_evaluations == n + 20 * 61
     assert np.all(angle_errors(res.orientation, truth) < 0.1)
 
@@ -110,21 +134,34 @@ def test_coarse_sweep_seeds_the_swarm():
 def test_experiment_record_finds_the_truth_of_a_band_score():
     pano = _panorama()
     h, w, fov = 64, 100, 45.0
-    for k, (truth, offset) in enumerate([((20.0, 3.0, 0.5), (1.0, -1.0, 1.0)),
-                                         ((140.0, 2.0, -1.0), (-2.0, 1.0, 0.5))]):
+    for k, (truth, offset) in enumerate(
+        [((20.0, 3.0, 0.5), (1.0, -1.0, 1.0)), ((140.0, 2.0, -1.0), (-2.0, 1.0, 0.5))]
+    ):
         line = projection.skyline_rows(pano, truth, h, w, fov)
         gt = projection.pixel_rows(line, h)  # the truth as first terrain rows
         score = gaussian_band_score(line, h, sigma=1.5)
-        rec = experiment_record(score, pano, fov, np.add(truth, offset), truth, gt,
-                                       seed=k, window_deg=(4, 4, 4), n_particles=20,
-                                       n_iterations=50)
+        rec = experiment_record(
+            score,
+            pano,
+            fov,
+            np.add(truth, offset),
+            truth,
+            gt,
+            seed=k,
+            window_deg=(4, 4, 4),
+            n_particles=20,
+            n_iterations=50,
+        )
         assert rec["render_floor_px"] == 0.0
         assert rec["prior_max_err"] == pytest.approx(np.abs(offset).max())
-        assert [rec[f"prior_{a}_deg"] - rec[f"true_{a}_deg"] for a in ANGLES] == pytest.approx(offset)
+        assert [rec[f"prior_{a}_deg"] - rec[f"true_{a}_deg"] for a in ANGLES] == pytest.approx(
+            offset
+        )
         assert rec["pixel_error"] < 0.5 and rec["max_err"] < 0.2
         assert rec["fitness"] >= rec["fitness_truth"] - 1e-3
         assert len(rec["history_yaw"]) == len(rec["history_fitness"]) == 51
     # the tables of such records: skyline.experiments.report.geoloc (tests/test_report_tables.py)
+
 
 def test_contrast_fitness_ignores_a_saturated_sky():
     pano = _panorama()
@@ -138,12 +175,24 @@ def test_contrast_fitness_ignores_a_saturated_sky():
     up = np.array([[60.0, 0.0, 0.0]])  # pitched down: the skyline rises into the sky
     assert thesis(up)[0] >= thesis(np.array([truth]))[0]  # eq. 7.1 cannot tell them apart
     assert contrast(np.array([truth]))[0] > 0.4 > 0.1 > contrast(up)[0]
-    res = geoloc.pso_orientation(score, pano, fov, (62.0, 4.5, 1.0), window_deg=(4, 4, 4), seed=0,
-                          n_particles=20, n_iterations=60, fitness="contrast", contrast_px=6.0)
+    res = geoloc.pso_orientation(
+        score,
+        pano,
+        fov,
+        (62.0, 4.5, 1.0),
+        window_deg=(4, 4, 4),
+        seed=0,
+        n_particles=20,
+        n_iterations=60,
+        fitness="contrast",
+        contrast_px=6.0,
+    )
     # on a step-shaped map the contrast is maximal on a plateau up to contrast_px above
     # the sky's lower edge: the solution lies there, not anywhere in the sky
     above = gt - res.rows
-    assert res.fitness > 0.9 and -1.0 <= np.nanmedian(above) <= 7.0 and np.nanmax(np.abs(above)) < 12
+    assert (
+        res.fitness > 0.9 and -1.0 <= np.nanmedian(above) <= 7.0 and np.nanmax(np.abs(above)) < 12
+    )
     with pytest.raises(ValueError):
         orientation_fitness(score, pano, fov, "other")
 
@@ -181,8 +230,11 @@ def _hazy_panoramas(pano, truth, h, w, fov):
     above it over part of the view (what haze hides)."""
     a = np.radians(pano.azimuth_deg)
     far_ridge = 8.0 + 1.5 * np.sin(3 * a + 1.0)
-    far = np.where((pano.azimuth_deg > 22.0) & (pano.azimuth_deg < 56.0),
-                   np.maximum(pano.elevation_deg, far_ridge), pano.elevation_deg)
+    far = np.where(
+        (pano.azimuth_deg > 22.0) & (pano.azimuth_deg < 56.0),
+        np.maximum(pano.elevation_deg, far_ridge),
+        pano.elevation_deg,
+    )
     full = render.Panorama(pano.azimuth_deg, far, pano.distance_m * 3, pano.viewpoint)
     return [full, pano]
 
@@ -206,8 +258,9 @@ def test_localize_reaches_finds_the_hazy_horizon():
     err = angle_errors(res.orientation, truth)
     assert np.all(err < 0.1), err
     assert res.n_evaluations > alone.n_evaluations
-    rec = experiment_record(score, panos, fov, prior, truth, projection.pixel_rows(seen, h),
-                                   cap_px=10.0, **kw)
+    rec = experiment_record(
+        score, panos, fov, prior, truth, projection.pixel_rows(seen, h), cap_px=10.0, **kw
+    )
     assert rec["reach_index"] == 1 and rec["max_err"] < 0.1
     # the truth's own render floor comes from the full reach, which the photo does not show
     assert rec["render_floor_px"] > 3.0

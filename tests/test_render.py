@@ -10,8 +10,9 @@ from skyline.geoloc.camera import curvature_drop
 from skyline.geoloc.panorama import camera_panorama, native_patch
 
 
-def _cone_grid(spacing=100.0, half=12_500.0, apex=(0.0, 10_000.0), height=1500.0,
-               base_radius=2000.0):
+def _cone_grid(
+    spacing=100.0, half=12_500.0, apex=(0.0, 10_000.0), height=1500.0, base_radius=2000.0
+):
     coords = np.arange(-half, half + spacing / 2, spacing)
     gx, gy = np.meshgrid(coords, coords)
     rho = np.hypot(gx - apex[0], gy - apex[1])
@@ -26,8 +27,9 @@ def test_cone_matches_analytic_elevation(refraction, method):
     z, tr = _cone_grid()
     eye = (0.0, 0.0, 100.0)
     kw = dict(earth_radius=1e30) if refraction is None else dict(refraction=refraction)
-    pano = render.panorama(z, tr, eye, n_azimuths=3600, step=10.0, max_distance=12_000.0,
-                           method=method, **kw)
+    pano = render.panorama(
+        z, tr, eye, n_azimuths=3600, step=10.0, max_distance=12_000.0, method=method, **kw
+    )
     drop = 0.0 if refraction is None else float(curvature_drop(10_000.0, refraction))
     apex = math.degrees(math.atan((1500.0 - 100.0 - drop) / 10_000.0))
     assert pano.elevation_deg[0] == pytest.approx(apex, abs=0.02)
@@ -42,7 +44,8 @@ def test_cone_matches_analytic_elevation(refraction, method):
     d_edge = pano.distance_m[1800]  # due south
     drop_edge = 0.0 if refraction is None else float(curvature_drop(d_edge, refraction))
     assert pano.elevation_deg[1800] == pytest.approx(
-        math.degrees(math.atan((-100.0 - drop_edge) / d_edge)), abs=0.005)
+        math.degrees(math.atan((-100.0 - drop_edge) / d_edge)), abs=0.005
+    )
     # the profile is symmetric about the apex
     e = pano.elevation_deg
     np.testing.assert_allclose(e[1:200], e[-1:-200:-1], atol=0.02)
@@ -51,20 +54,23 @@ def test_cone_matches_analytic_elevation(refraction, method):
 def test_cone_reference_raycast_matches_analytic():
     pytest.importorskip("open3d")
     z, tr = _cone_grid()
-    pano = render.panorama_raycast(z, tr, (0.0, 0.0, 100.0), n_azimuths=360,
-                                   max_distance=12_000.0, refraction=0.13)
+    pano = render.panorama_raycast(
+        z, tr, (0.0, 0.0, 100.0), n_azimuths=360, max_distance=12_000.0, refraction=0.13
+    )
     drop = float(curvature_drop(10_000.0, 0.13))
     apex = math.degrees(math.atan((1500.0 - 100.0 - drop) / 10_000.0))
     assert pano.elevation_deg[0] == pytest.approx(apex, abs=0.005)
 
 
 def _compare(elevation, transform, eye, max_distance):
-    ref = render.panorama_raycast(elevation, transform, eye, n_azimuths=720,
-                                  max_distance=max_distance, refraction=0.13)
+    ref = render.panorama_raycast(
+        elevation, transform, eye, n_azimuths=720, max_distance=max_distance, refraction=0.13
+    )
     kw = dict(n_azimuths=720, max_distance=max_distance, refraction=0.13)
     tri = render.panorama(elevation, transform, eye, interpolation="triangle", **kw)
-    tri_sampled = render.panorama(elevation, transform, eye, interpolation="triangle",
-                                  method="sampled", **kw)
+    tri_sampled = render.panorama(
+        elevation, transform, eye, interpolation="triangle", method="sampled", **kw
+    )
     bil = render.panorama(elevation, transform, eye, **kw)
     bil_sampled = render.panorama(elevation, transform, eye, method="sampled", **kw)
     assert np.isfinite(ref.elevation_deg).all() and np.isfinite(tri.elevation_deg).all()
@@ -152,8 +158,9 @@ def test_a_window_of_a_larger_grid_gives_the_panorama_of_its_copy(method):
 def test_horizon_elevation_interpolates_and_wraps():
     az = np.arange(4) * 90.0
     pano = render.Panorama(az, np.array([0.0, 1.0, 2.0, 3.0]), np.ones(4), (0, 0, 0))
-    np.testing.assert_allclose(render.horizon_elevation(pano, [45.0, 315.0, 360.0, -45.0]),
-                               [0.5, 1.5, 0.0, 1.5])
+    np.testing.assert_allclose(
+        render.horizon_elevation(pano, [45.0, 315.0, 360.0, -45.0]), [0.5, 1.5, 0.0, 1.5]
+    )
 
 
 def test_native_patch_approximates_the_tangent_frame(repo_root):
@@ -193,5 +200,6 @@ def test_curvature_and_refraction_by_hand():
         assert abs(pano.elevation_deg[0] - expected) < 2e-4
         assert abs(pano.distance_m[0] - 50_000.0) < 1.0
     from skyline.geoloc.camera import curvature_drop, fov_from_focal
+
     assert abs(curvature_drop(50_000.0) - 170.695) < 1e-3
     assert abs(fov_from_focal(1000.0, 1024) - 54.2249) < 1e-3  # 2 atan(0.512)

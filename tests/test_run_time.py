@@ -25,8 +25,19 @@ T0 = 1_800_000_000.0
 
 def _jobs(specs):
     """``specs``: (job, rule, start, end, inputs, outputs), times relative to T0."""
-    return pd.DataFrame([{"job": j, "rule": r, "start": T0 + s, "end": T0 + e,
-                          "inputs": list(i), "outputs": list(o)} for j, r, s, e, i, o in specs])
+    return pd.DataFrame(
+        [
+            {
+                "job": j,
+                "rule": r,
+                "start": T0 + s,
+                "end": T0 + e,
+                "inputs": list(i),
+                "outputs": list(o),
+            }
+            for j, r, s, e, i, o in specs
+        ]
+    )
 
 
 # A diamond with a tail: a -> (b, c) -> d, and e alone. On 2 cores:
@@ -76,7 +87,9 @@ def test_idle_core_time_per_run():
     # wall 45 s on 2 cores = 90 core seconds; jobs used 10 + 30 + 5 + 5 + 20 = 70
     assert wall == pytest.approx(45.0) and idle == pytest.approx(20.0)
     # a second run (4 cores) holding only a later job: the gap between runs is not wall time
-    later = pd.concat([jobs, _jobs([("f/x", "late", 1000, 1010, [], ["r/f.txt"])])], ignore_index=True)
+    later = pd.concat(
+        [jobs, _jobs([("f/x", "late", 1000, 1010, [], ["r/f.txt"])])], ignore_index=True
+    )
     runs2 = pd.DataFrame({"start": [T0 - 5.0, T0 + 999.0], "cores": [2, 4]})
     assert list(assign_runs(later, runs2)) == [0, 0, 0, 0, 0, 1]
     wall, idle = idle_core_seconds(later, runs2)
@@ -86,11 +99,15 @@ def test_idle_core_time_per_run():
 
 def test_run_time_table_per_rule_and_summary():
     jobs = _jobs(DIAMOND)
-    bench = pd.DataFrame({"rule": ["make", "slow", "fast", "merge", "alone", "alone"],
-                          "job": ["a/x", "b/x", "c/x", "d/x", "e/x", "e/y"],
-                          "seconds": [10.0, 30.0, 5.0, 5.0, 20.0, 4.0],
-                          "cpu_seconds": [9.0, 55.0, 4.0, 5.0, 19.0, 3.0],
-                          "max_rss_mb": [100.0, 900.0, 50.0, 60.0, 200.0, 300.0]})
+    bench = pd.DataFrame(
+        {
+            "rule": ["make", "slow", "fast", "merge", "alone", "alone"],
+            "job": ["a/x", "b/x", "c/x", "d/x", "e/x", "e/y"],
+            "seconds": [10.0, 30.0, 5.0, 5.0, 20.0, 4.0],
+            "cpu_seconds": [9.0, 55.0, 4.0, 5.0, 19.0, 3.0],
+            "max_rss_mb": [100.0, 900.0, 50.0, 60.0, 200.0, 300.0],
+        }
+    )
     t = run_time_table(bench, jobs, pd.DataFrame({"start": [T0], "cores": [2]}))
     rules = t[~t["rule"].isin(SUMMARY_ROWS)].set_index("rule")
     assert list(rules.index) == ["slow", "alone", "make", "fast", "merge"]  # most seconds first
@@ -101,11 +118,17 @@ def test_run_time_table_per_rule_and_summary():
     assert rules["share"].sum() == pytest.approx(1.0)
     assert rules.loc["slow", "share"] == pytest.approx(30.0 / 74.0)
     assert dict(rules["critical_seconds"]) == pytest.approx(
-        {"slow": 30.0, "make": 10.0, "merge": 5.0, "fast": 0.0, "alone": 0.0})
+        {"slow": 30.0, "make": 10.0, "merge": 5.0, "fast": 0.0, "alone": 0.0}
+    )
     s = t[t["rule"].isin(SUMMARY_ROWS)].set_index("rule")
     assert list(s.index) == list(SUMMARY_ROWS)
-    assert s.loc["(all rules)", "seconds"] == pytest.approx(74.0) and s.loc["(all rules)", "jobs"] == 6
-    assert s.loc["(critical path)", "seconds"] == pytest.approx(45.0) and s.loc["(critical path)", "jobs"] == 3
+    assert (
+        s.loc["(all rules)", "seconds"] == pytest.approx(74.0) and s.loc["(all rules)", "jobs"] == 6
+    )
+    assert (
+        s.loc["(critical path)", "seconds"] == pytest.approx(45.0)
+        and s.loc["(critical path)", "jobs"] == 3
+    )
     assert s.loc["(wall time)", "seconds"] == pytest.approx(45.0)
     assert s.loc["(idle core time)", "seconds"] == pytest.approx(20.0)
     # the table is a plain frame of str / numbers (a report table)
@@ -123,7 +146,8 @@ def test_readers_of_snakemake_files(tmp_path):
     (bench / "slow").mkdir(parents=True)
     (bench / "slow" / "x.tsv").write_text(
         "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
-        "30.5\t0:00:30\t900.1\t1\t1\t1\t0\t0\t95.0\t55.2\n")
+        "30.5\t0:00:30\t900.1\t1\t1\t1\t0\t0\t95.0\t55.2\n"
+    )
     (bench / "make").mkdir()
     (bench / "make" / "a.tsv").write_text("s\th:m:s\tmax_rss\tcpu_time\n10.0\t0:00:10\t-\t9.0\n")
     (bench / "tables").mkdir()
@@ -140,11 +164,18 @@ def test_readers_of_snakemake_files(tmp_path):
     meta.mkdir(parents=True)
 
     def record(out, rule, h, start, end, inputs, log, incomplete=False):
-        rec = {"rule": rule, "input": inputs, "log": [log], "job_hash": h, "starttime": start,
-               "endtime": end, "incomplete": incomplete}
+        rec = {
+            "rule": rule,
+            "input": inputs,
+            "log": [log],
+            "job_hash": h,
+            "starttime": start,
+            "endtime": end,
+            "incomplete": incomplete,
+        }
         key = _b64(out)
         if len(key) > 40:  # Snakemake splits long keys into '@'-prefixed folders
-            parts = [key[i:i + 20] for i in range(0, len(key), 20)]
+            parts = [key[i : i + 20] for i in range(0, len(key), 20)]
             path = meta.joinpath(*["@" + p for p in parts[:-1]], parts[-1])
             path.parent.mkdir(parents=True, exist_ok=True)
         else:
@@ -155,7 +186,9 @@ def test_readers_of_snakemake_files(tmp_path):
     record("r/a.txt", "make", 1, T0, T0 + 10, ["data/raw.txt"], "results/logs/make/a.log")
     record("r/b.txt", "slow", 2, T0 + 10, T0 + 39, ["r/a.txt"], "results/logs/slow/x.log")
     record(long_out, "slow", 2, T0 + 10, T0 + 40, ["r/a.txt"], "results/logs/slow/x.log")
-    record("r/z.txt", "slow", 3, T0 + 50, None, ["r/a.txt"], "results/logs/slow/z.log", incomplete=True)
+    record(
+        "r/z.txt", "slow", 3, T0 + 50, None, ["r/a.txt"], "results/logs/slow/z.log", incomplete=True
+    )
     jobs = read_job_records(meta)
     assert jobs["job"].tolist() == ["make/a", "slow/x"]
     assert jobs.loc[1, "outputs"] == sorted(["r/b.txt", long_out])
@@ -168,9 +201,15 @@ def test_readers_of_snakemake_files(tmp_path):
 
     logs = tmp_path / ".snakemake" / "log"
     logs.mkdir()
-    (logs / "2026-12-16T165706.446808.snakemake.log").write_text("Building DAG of jobs...\nProvided cores: 2\n")
-    (logs / "2026-12-16T171438.677662.snakemake.log").write_text("Building DAG of jobs...\nNothing to be done.\n")
-    (logs / "2026-12-16T180000.000001.snakemake.log").write_text("Provided cores: 8\nRules claiming\n")
+    (logs / "2026-12-16T165706.446808.snakemake.log").write_text(
+        "Building DAG of jobs...\nProvided cores: 2\n"
+    )
+    (logs / "2026-12-16T171438.677662.snakemake.log").write_text(
+        "Building DAG of jobs...\nNothing to be done.\n"
+    )
+    (logs / "2026-12-16T180000.000001.snakemake.log").write_text(
+        "Provided cores: 8\nRules claiming\n"
+    )
     runs = read_snakemake_runs(logs)
     assert runs["cores"].tolist() == [2, 8]
     assert runs["start"].iloc[1] - runs["start"].iloc[0] == pytest.approx(3773.553193, abs=1e-3)

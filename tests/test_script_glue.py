@@ -38,8 +38,12 @@ JOB = textwrap.dedent("""
 
 def _job(tmp_path, kind, fail=False):
     log = tmp_path / f"{kind}.log"
-    out = subprocess.run([sys.executable, "-c", JOB, str(log), kind, "fail" if fail else "ok"],
-                         capture_output=True, text=True, timeout=120)
+    out = subprocess.run(
+        [sys.executable, "-c", JOB, str(log), kind, "fail" if fail else "ok"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     return out, int(out.stdout.strip().splitlines()[-1]), log.read_text()
 
 
@@ -93,7 +97,9 @@ PAUSE = textwrap.dedent("""
 
 @pytest.mark.parametrize("kind", ["snakemake", "stand-in"])
 def test_a_jobs_imports_run_without_the_collector(kind):
-    out = subprocess.run([sys.executable, "-c", PAUSE, kind], capture_output=True, text=True, timeout=120)
+    out = subprocess.run(
+        [sys.executable, "-c", PAUSE, kind], capture_output=True, text=True, timeout=120
+    )
     assert out.returncode == 0, out.stderr
     during, inside, frozen = out.stdout.split()
     # a job: paused through the imports, running again (the imports frozen) in the script
@@ -118,6 +124,12 @@ def test_every_script_imports_the_workflow_glue_first(repo_root):
 
     for path in sorted((repo_root / "scripts").glob("*.py")):
         tree = ast.parse(path.read_text())
-        first = next(n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))
-                     and not set(_top_modules(n)) <= sys.stdlib_module_names)
-        assert isinstance(first, ast.ImportFrom) and first.module == "skyline.experiments.workflow", path.name
+        first = next(
+            n
+            for n in tree.body
+            if isinstance(n, (ast.Import, ast.ImportFrom))
+            and not set(_top_modules(n)) <= sys.stdlib_module_names
+        )
+        assert (
+            isinstance(first, ast.ImportFrom) and first.module == "skyline.experiments.workflow"
+        ), path.name

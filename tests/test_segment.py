@@ -27,9 +27,9 @@ def _monotone_mask(rng, h=40, w=60):
 # --------------------------------------------------------------------------- conversions
 def test_rows_from_sky_first_non_sky_pixel():
     sky = np.ones((5, 4), bool)
-    sky[2:, 0] = False          # skyline at row 2
-    sky[0:, 1] = False          # all ground -> row 0
-    sky[3, 2] = False           # a single ground pixel at row 3 (below is sky again)
+    sky[2:, 0] = False  # skyline at row 2
+    sky[0:, 1] = False  # all ground -> row 0
+    sky[3, 2] = False  # a single ground pixel at row 3 (below is sky again)
     # column 3 all sky -> NaN
     rows = rows_from_sky(sky)
     assert rows.dtype == np.float32
@@ -82,11 +82,11 @@ def test_resize_sky_nearest():
 def _scene():
     """20x30: sky above row 10, a sky hole in the ground, a flying object, a small hill."""
     sky = np.ones((20, 30), bool)
-    sky[10:, :] = False                 # main ground: 300 px
-    sky[14:17, 5:9] = True              # a hole: 12 px of sky surrounded by ground
-    sky[2:5, 20:24] = False             # a flying object: 12 px (< 50% of 300)
-    sky[18:, 0] = True                  # a sky region at the border: not a hole
-    sky[9, 25:27] = False               # a bump joined to the ground (8-connected): kept
+    sky[10:, :] = False  # main ground: 300 px
+    sky[14:17, 5:9] = True  # a hole: 12 px of sky surrounded by ground
+    sky[2:5, 20:24] = False  # a flying object: 12 px (< 50% of 300)
+    sky[18:, 0] = True  # a sky region at the border: not a hole
+    sky[9, 25:27] = False  # a bump joined to the ground (8-connected): kept
     return sky
 
 
@@ -94,18 +94,18 @@ def test_fill_holes_only_fills_enclosed_sky():
     sky = _scene()
     before = sky.copy()
     out = fill_holes(sky)
-    np.testing.assert_array_equal(sky, before)         # input not modified
-    assert not out[14:17, 5:9].any()                    # hole filled with non-sky
-    assert out[18:, 0].all()                            # sky touching the border stays
-    assert out[:9].sum() == before[:9].sum()            # nothing else changes
+    np.testing.assert_array_equal(sky, before)  # input not modified
+    assert not out[14:17, 5:9].any()  # hole filled with non-sky
+    assert out[18:, 0].all()  # sky touching the border stays
+    assert out[:9].sum() == before[:9].sum()  # nothing else changes
     np.testing.assert_array_equal(out[2:5, 20:24], before[2:5, 20:24])
 
 
 def test_fill_holes_connectivity_4_vs_8():
     sky = np.zeros((5, 5), bool)
     sky[2, 2] = True
-    sky[1, 1] = True                    # diagonal neighbour of the centre ...
-    sky[0, 0] = True                    # ... chained diagonally to the border
+    sky[1, 1] = True  # diagonal neighbour of the centre ...
+    sky[0, 0] = True  # ... chained diagonally to the border
     # 4-connected sky: the centre pixel cannot reach the border -> filled (MATLAB imfill)
     assert not fill_holes(sky, connectivity=4)[2, 2]
     assert fill_holes(sky, connectivity=8)[2, 2]
@@ -114,14 +114,14 @@ def test_fill_holes_connectivity_4_vs_8():
 def test_remove_small_objects_half_of_largest():
     sky = _scene()
     out = remove_small_objects(sky)
-    assert out[2:5, 20:24].all()                        # flying object becomes sky
-    assert not out[10:, 10:].any()                      # the ground stays
-    assert not out[9, 25:27].any()                      # the connected bump stays
+    assert out[2:5, 20:24].all()  # flying object becomes sky
+    assert not out[10:, 10:].any()  # the ground stays
+    assert not out[9, 25:27].any()  # the connected bump stays
     # exactly 50% is kept, below is removed
     m = np.ones((10, 20), bool)
-    m[0:4, 0:5] = False                                 # 20 px, the largest
-    m[6:8, 10:15] = False                               # 10 px = 50%: kept
-    m[6:9, 18:20] = False                               # 6 px: removed
+    m[0:4, 0:5] = False  # 20 px, the largest
+    m[6:8, 10:15] = False  # 10 px = 50%: kept
+    m[6:9, 18:20] = False  # 6 px: removed
     r = remove_small_objects(m)
     assert not r[6:8, 10:15].any() and r[6:9, 18:20].all()
     assert not remove_small_objects(m, min_ratio=0.6)[0:4, 0:5].any()
@@ -142,7 +142,7 @@ def test_postprocess_2_known_result():
     sky = _scene()
     out = postprocess_2(sky)
     expect = np.ones((20, 30), bool)
-    expect[10:, :] = False              # the hole and the border sky below row 10 vanish
+    expect[10:, :] = False  # the hole and the border sky below row 10 vanish
     expect[9:, 25:27] = False
     np.testing.assert_array_equal(out, expect)
     np.testing.assert_array_equal(column_horizon(out), out)  # idempotent
@@ -165,7 +165,7 @@ def test_score_segmentation_and_summary():
     # raw: 12 hole px + 12 flying px + 2 border px + 2 bump px are wrong
     assert by["raw"]["accuracy"] == pytest.approx(1 - 28 / n)
     assert by["pp1"]["accuracy"] == pytest.approx(1 - 4 / n)
-    assert by["pp2"]["accuracy"] == pytest.approx(1 - 2 / n)   # only the bump remains
+    assert by["pp2"]["accuracy"] == pytest.approx(1 - 2 / n)  # only the bump remains
     assert by["pp2"]["accuracy"] == pytest.approx(np.mean(masks["pp2"] == gt_sky))
     # raw skyline: 4 columns hit the flying object at row 2 (error 8), 2 columns at 9
     assert by["raw"]["pixel_distance"] == pytest.approx((4 * 8 + 2 * 1) / 30)
@@ -175,8 +175,13 @@ def test_score_segmentation_and_summary():
     recs, _ = score_segmentation(np.ones((20, 30), bool), gt_sky, gt_rows)
     assert recs[0]["pixel_distance"] == pytest.approx(10.0)
 
-    df = pd.DataFrame([dict(dataset="d", method="m", image_id=str(i), **r)
-                       for i, rr in enumerate([recs, recs]) for r in rr])
+    df = pd.DataFrame(
+        [
+            dict(dataset="d", method="m", image_id=str(i), **r)
+            for i, rr in enumerate([recs, recs])
+            for r in rr
+        ]
+    )
     s = summarize(df)
     assert len(s) == 3 and (s["n_images"] == 2).all()
     assert s.loc[s.postprocessing == "raw", "pd_mean"].item() == pytest.approx(10.0)

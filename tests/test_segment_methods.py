@@ -35,7 +35,9 @@ def _scenes(n, h=48, w=64, seed=0):
     images, skies, rows_all = [], [], []
     for _ in range(n):
         cols = np.arange(w)
-        rows = h * (0.45 + 0.15 * np.sin(cols / w * 2 * np.pi * rng.uniform(0.5, 1.5) + rng.uniform(0, 6)))
+        rows = h * (
+            0.45 + 0.15 * np.sin(cols / w * 2 * np.pi * rng.uniform(0.5, 1.5) + rng.uniform(0, 6))
+        )
         rows = np.round(rows).astype(np.float32)
         sky = sky_from_rows(rows, h)
         img = np.empty((h, w, 3), np.float64)
@@ -52,9 +54,9 @@ def _scenes(n, h=48, w=64, seed=0):
 
 def test_boundary_cost_data_term():
     p = np.full((6, 3), 0.1)
-    p[:2, 0] = 0.9     # column 0: sky above row 2
-    p[:4, 1] = 0.9     # column 1: sky above row 4
-    p[:, 2] = 0.9      # column 2: all sky
+    p[:2, 0] = 0.9  # column 0: sky above row 2
+    p[:4, 1] = 0.9  # column 1: sky above row 4
+    p[:, 2] = 0.9  # column 2: all sky
     c = ale.boundary_cost(p, grad_weight=0)
     assert c.shape == (7, 3)
     np.testing.assert_array_equal(np.argmin(c, axis=0), [2, 4, 6])
@@ -66,8 +68,9 @@ def test_boundary_cost_data_term():
 
 def test_ale_recovers_skyline():
     images, skies, rows = _scenes(5)
-    params = ale.ALEParams(work_width=64, n_rectangles=20, samples_per_image=400, n_trees=20,
-                           delta=4)
+    params = ale.ALEParams(
+        work_width=64, n_rectangles=20, samples_per_image=400, n_trees=20, delta=4
+    )
     clf, info = ale.train_classifier(images[:3], skies[:3], params)
     assert info["n_features"] == len(ale.feature_names(params))
     for image, sky, gt in zip(images[3:], skies[3:], rows[3:]):
@@ -81,7 +84,9 @@ def test_ale_recovers_skyline():
 
 def test_ale_full_size_rows_from_working_size():
     images, skies, rows = _scenes(3, h=60, w=80)
-    params = ale.ALEParams(work_width=40, n_rectangles=10, samples_per_image=300, n_trees=10, delta=4)
+    params = ale.ALEParams(
+        work_width=40, n_rectangles=10, samples_per_image=300, n_trees=10, delta=4
+    )
     clf, _ = ale.train_classifier(images[:2], skies[:2], params)
     pred, prow = ale.segment_ale(clf, images[2], params)
     assert pred.shape == (60, 80) and prow.shape == (80,)
@@ -106,7 +111,7 @@ def test_network_shapes(arch):
         net = build_network(arch, dict(widths=(4, 4, 8, 8, 8), head=8))
         assert net.fusion_stride == int(arch[3:-1])
     x = torch.rand(2, 3, 37, 50)
-    assert net(x).shape == (2, 2, 37, 50)          # FCN crops, SegNet unpools to odd sizes
+    assert net(x).shape == (2, 2, 37, 50)  # FCN crops, SegNet unpools to odd sizes
     if arch != "segnet":
         with pytest.raises(ValueError):
             build_network(arch, dict(fusion_stride=4))
@@ -176,7 +181,7 @@ def test_split_config_and_training_input_size():
     cfg = {"epochs": 3, "learning_rate": 0.01, "work_width": 64, "widths": [4, 8], "head": 8}
     params, net = split_config(cfg, seed=7)
     assert (params.epochs, params.learning_rate, params.seed) == (3, 0.01, 7)
-    assert params.batch_size == TrainParams().batch_size       # not in the config: the default
+    assert params.batch_size == TrainParams().batch_size  # not in the config: the default
     assert net == {"widths": [4, 8], "head": 8} and "epochs" in cfg
     # FCN: the median aspect (0.5, 0.5, 0.75 -> 0.5) at the work width
     assert training_input_size("fcn8s", cfg, [50, 100, 75], [100, 200, 100]) == ((32, 64), 64)
@@ -191,12 +196,29 @@ def test_training_card_records_the_final_epoch():
     from skyline.segment.training import training_card
 
     net = build_network("segnet", {"widths": [4], "convs": [1]})
-    hist = [dict(epoch=1, train_loss=0.9, val_loss=1.0, val_accuracy=0.5),
-            dict(epoch=2, train_loss=0.4, val_loss=0.6, val_accuracy=0.8)]
-    card = training_card(net, "segnet", {"widths": [4], "epochs": 2}, TrainParams(epochs=2), hist, "web", 5, (37, 50))
-    assert card["model"] == "segment_segnet" and card["method"] == "segnet" and card["train_dataset"] == "web"
-    assert (card["input_height"], card["input_width"], card["n_train_images"], card["epochs"]) == (37, 50, 5, 2)
-    assert (card["final_train_loss"], card["final_val_loss"], card["final_val_accuracy"]) == (0.4, 0.6, 0.8)
+    hist = [
+        dict(epoch=1, train_loss=0.9, val_loss=1.0, val_accuracy=0.5),
+        dict(epoch=2, train_loss=0.4, val_loss=0.6, val_accuracy=0.8),
+    ]
+    card = training_card(
+        net, "segnet", {"widths": [4], "epochs": 2}, TrainParams(epochs=2), hist, "web", 5, (37, 50)
+    )
+    assert (
+        card["model"] == "segment_segnet"
+        and card["method"] == "segnet"
+        and card["train_dataset"] == "web"
+    )
+    assert (card["input_height"], card["input_width"], card["n_train_images"], card["epochs"]) == (
+        37,
+        50,
+        5,
+        2,
+    )
+    assert (card["final_train_loss"], card["final_val_loss"], card["final_val_accuracy"]) == (
+        0.4,
+        0.6,
+        0.8,
+    )
     assert card["n_parameters"] == sum(p.numel() for p in net.parameters()) > 0
     assert card["params"] == '{"epochs": 2, "widths": [4]}' and card["pretrained"] is False
 
@@ -208,9 +230,11 @@ def test_read_truth_sky_prefers_the_mask_file(tmp_path):
 
     rows = np.array([2, np.nan, 0], np.float32)
     np.testing.assert_array_equal(read_truth_sky(rows, True, None, (4, 3)).sum(axis=0), [2, 4, 0])
-    np.testing.assert_array_equal(read_truth_sky(rows, False, float("nan"), (4, 3)).sum(axis=0), [2, 0, 0])
+    np.testing.assert_array_equal(
+        read_truth_sky(rows, False, float("nan"), (4, 3)).sum(axis=0), [2, 0, 0]
+    )
     labels = np.full((4, 3), 255, np.uint8)
-    labels[0, :] = 0                                            # 0 = sky: the top row
+    labels[0, :] = 0  # 0 = sky: the top row
     cv2.imwrite(str(tmp_path / "mask.png"), labels)
     sky = read_truth_sky(rows, True, str(tmp_path / "mask.png"), (4, 3, 3))
     assert sky.dtype == bool and sky.sum() == 3 and sky[0].all()
@@ -224,11 +248,20 @@ def test_figure_training_curve_draws_validation_only_when_measured():
 
     from skyline.experiments.report.segment import figure_training_curve
 
-    h = pd.DataFrame({"epoch": [1, 2], "train_loss": [0.9, 0.4], "val_loss": [1.0, 0.6], "val_accuracy": [0.5, 0.8]})
+    h = pd.DataFrame(
+        {
+            "epoch": [1, 2],
+            "train_loss": [0.9, 0.4],
+            "val_loss": [1.0, 0.6],
+            "val_accuracy": [0.5, 0.8],
+        }
+    )
     fig = figure_training_curve(h, "fcn8s", "web", 5, 2)
     assert len(fig.axes) == 2 and len(fig.axes[0].lines) == 2 and fig.axes[0].get_yscale() == "log"
     assert "fcn8s trained from scratch on web (5 images, 2 epochs)" == fig.axes[0].get_title()
-    fig2 = figure_training_curve(h.assign(val_loss=np.nan, val_accuracy=np.nan), "segnet", "web", 5, 2)
+    fig2 = figure_training_curve(
+        h.assign(val_loss=np.nan, val_accuracy=np.nan), "segnet", "web", 5, 2
+    )
     assert len(fig2.axes) == 1 and len(fig2.axes[0].lines) == 1
     plt.close("all")
 
@@ -253,4 +286,3 @@ def test_segment_sky_dispatches_to_each_method():
     np.testing.assert_array_equal(prow, rows_from_sky(sky).astype(np.float32))
     with pytest.raises(ValueError, match="unknown segmentation method"):
         segment_sky(images[3], "svm", clf)
-

@@ -49,8 +49,7 @@ def test_single_ridge_elevation_angle(curvature):
     ys = np.arange(-40, 121) * spacing
     prof = np.clip(1.0 - np.abs(ys - 3000.0) / 500.0, 0, None) * 800.0
     elev = np.repeat(prof[:, None], 401, axis=1).astype(np.float32)
-    field = HeightField(elev, spacing, x0=-200 * spacing, y0=ys[0], periodic=False,
-                        outside=0.0)
+    field = HeightField(elev, spacing, x0=-200 * spacing, y0=ys[0], periodic=False, outside=0.0)
     cam = Camera(96, 160, 50.0, yaw_deg=0.0, pitch_deg=0.0, z=200.0)
     hits = cast(field, cam, max_distance=8000.0, curvature=curvature, refraction=0.0)
     drop = curvature_drop(3000.0, refraction=0.0) if curvature else 0.0
@@ -61,8 +60,9 @@ def test_single_ridge_elevation_angle(curvature):
     # a straight ridge parallel to the image plane is a straight line in the image
     if not curvature:
         np.testing.assert_allclose(rows, expected_centre, atol=0.15)
-    M, _ = horizon_tangents(field, cam.position, np.array([0.0]), 8000.0,
-                            curvature=curvature, refraction=0.0)
+    M, _ = horizon_tangents(
+        field, cam.position, np.array([0.0]), 8000.0, curvature=curvature, refraction=0.0
+    )
     assert np.isclose(np.arctan(M[0, -1]), el, atol=1e-5)
 
 
@@ -70,8 +70,7 @@ def test_marcher_agrees_with_open3d_on_random_terrain():
     pytest.importorskip("open3d")
     rng = np.random.default_rng(3)
     elev = make_terrain(64, 60.0, rng, relief_m=600.0, base_m=0.0, ridged=0.5)
-    field = HeightField(elev, 60.0, x0=-32 * 60.0, y0=-32 * 60.0, periodic=False,
-                        outside=-1e4)
+    field = HeightField(elev, 60.0, x0=-32 * 60.0, y0=-32 * 60.0, periodic=False, outside=-1e4)
     z = 0.7 * float(elev.max())
     errs = []
     for yaw, pitch, roll in [(140.0, -2.0, 0.0), (200.0, -3.0, 4.0), (260.0, -2.0, -3.0)]:
@@ -109,6 +108,7 @@ def tiny_sets(tmp_path_factory):
 
 def test_mask_and_skyline_agree_everywhere(tiny_sets):
     import cv2
+
     for df, _ in tiny_sets.values():
         for rec in df.itertuples():
             mask = cv2.imread(rec.sky_mask_path, cv2.IMREAD_UNCHANGED)
@@ -137,8 +137,22 @@ def test_presets_play_their_roles(tiny_sets):
     for r in part["gt_rows"]:
         missing = 1 - np.isfinite(np.asarray(r)).mean()
         assert 0.15 <= missing <= 0.7
-    cols = {"image_id", "path", "height", "width", "has_horizon", "gt_rows", "sky_mask_path",
-            "yaw_deg", "pitch_deg", "roll_deg", "fov_deg", "alt_m", "source", "license"}
+    cols = {
+        "image_id",
+        "path",
+        "height",
+        "width",
+        "has_horizon",
+        "gt_rows",
+        "sky_mask_path",
+        "yaw_deg",
+        "pitch_deg",
+        "roll_deg",
+        "fov_deg",
+        "alt_m",
+        "source",
+        "license",
+    }
     assert cols <= set(web.columns) and "split" not in web.columns
 
 
@@ -157,11 +171,22 @@ def test_geoloc_scenes_from_the_srtm_tile(tmp_path):
     from pathlib import Path
 
     from skyline.geoloc.dem import read_hgt
+
     dem_path = Path(__file__).resolve().parents[1] / "data" / "dem" / "N36E137.hgt"
-    preset = merge_preset({"name": "geoloc", "kind": "geoloc",
-                           "terrain": {"source": "dem", "path": str(dem_path),
-                                       "radius_m": 8000.0, "spacing_m": 180.0},
-                           "camera": {"height_m": 1.7}, "render": {"max_distance_m": 8000.0}})
+    preset = merge_preset(
+        {
+            "name": "geoloc",
+            "kind": "geoloc",
+            "terrain": {
+                "source": "dem",
+                "path": str(dem_path),
+                "radius_m": 8000.0,
+                "spacing_m": 180.0,
+            },
+            "camera": {"height_m": 1.7},
+            "render": {"max_distance_m": 8000.0},
+        }
+    )
     df = generate_dataset(preset, 1, 48, 128, seed=1, out_dir=tmp_path, progress=False)
     rec = df.iloc[0]
     assert 36.0 < rec.lat < 37.0 and 137.0 < rec.lon < 138.0
@@ -178,6 +203,7 @@ def test_realism_statistics_on_a_known_image():
     import pandas as pd
 
     from skyline.experiments.realism import compare, image_statistics
+
     h, w = 64, 160
     img = np.zeros((h, w, 3), np.uint8)
     gt = (24 + 6 * np.sin(np.arange(w) / 15.0)).astype(np.float32)
@@ -189,11 +215,16 @@ def test_realism_statistics_on_a_known_image():
     st = image_statistics(img, np.ceil(gt))
     assert st["sky_b"] > 0.9 and st["sky_b"] > st["sky_r"]
     assert st["ground_r"] > st["ground_b"]
-    assert st["contrast"] > 0.2          # sky brighter than ground
-    assert st["grad_ratio"] > 3          # the boundary stands out
-    assert st["msee_on_skyline"] > 0.9   # MSEE finds the skyline
-    assert st["edges_sky"] == 0.0        # a clear sky has no edges
-    per = pd.DataFrame([dict(dataset="a", kind="synthetic", **st),
-                        dict(dataset="r", kind="real", **st), dict(dataset="r", kind="real", **st)])
+    assert st["contrast"] > 0.2  # sky brighter than ground
+    assert st["grad_ratio"] > 3  # the boundary stands out
+    assert st["msee_on_skyline"] > 0.9  # MSEE finds the skyline
+    assert st["edges_sky"] == 0.0  # a clear sky has no edges
+    per = pd.DataFrame(
+        [
+            dict(dataset="a", kind="synthetic", **st),
+            dict(dataset="r", kind="real", **st),
+            dict(dataset="r", kind="real", **st),
+        ]
+    )
     t = compare(per)
     assert list(t["dataset"]) == ["a", "r"] and t["n_images"].tolist() == [1, 2]

@@ -23,7 +23,7 @@ def test_1d_fit_matches_hand_estimates():
     g, f = clf.classes.index("good"), clf.classes.index("faulty")
     assert clf.means[g, 0] == pytest.approx(0.2)
     assert clf.means[f, 0] == pytest.approx(0.8)
-    assert clf.covariances[g, 0, 0] == pytest.approx(0.02 / 3)   # ML variance (1/n)
+    assert clf.covariances[g, 0, 0] == pytest.approx(0.02 / 3)  # ML variance (1/n)
     assert clf.covariances[f, 0, 0] == pytest.approx(0.05)
     assert clf.priors[g] == pytest.approx(3 / 7)
 
@@ -38,13 +38,22 @@ def test_1d_decisions_match_hand_computation():
     np.testing.assert_allclose(verify.probability_of(clf, xs[:, None]), pg / (pg + pf), rtol=1e-9)
     # hand result: good between the two crossings (-0.166, 0.382), faulty outside; the
     # broad faulty class wins the far cheap tail too (unequal variances)
-    assert list(expected) == ["faulty", "good", "good", "good", "faulty", "faulty", "faulty", "faulty"]
+    assert list(expected) == [
+        "faulty",
+        "good",
+        "good",
+        "good",
+        "faulty",
+        "faulty",
+        "faulty",
+        "faulty",
+    ]
 
 
 def test_equal_priors_and_pooled_covariance_by_hand():
     X = np.concatenate([GOOD_X, BAD_X])[:, None]
     y = np.array([True] * 3 + [False] * 4)
-    clf = verify.fit_gaussian(X, y, features=("cost_mean",))          # defaults: equal, full
+    clf = verify.fit_gaussian(X, y, features=("cost_mean",))  # defaults: equal, full
     np.testing.assert_allclose(clf.priors, [0.5, 0.5])
     xs = np.array([0.3, 0.38, 0.4, 0.6])
     pg = norm.pdf(xs, 0.2, np.sqrt(0.02 / 3))
@@ -90,8 +99,11 @@ def test_2d_decisions_match_scipy_multivariate_normal(rng):
     expected = np.where(scores["good"] > scores["faulty"], "good", "faulty")
     assert list(verify.predict(clf, pts)) == list(expected)
     assert "good" in expected and "faulty" in expected
-    np.testing.assert_allclose(verify.probability_of(clf, pts),
-                               scores["good"] / (scores["good"] + scores["faulty"]), rtol=1e-8)
+    np.testing.assert_allclose(
+        verify.probability_of(clf, pts),
+        scores["good"] / (scores["good"] + scores["faulty"]),
+        rtol=1e-8,
+    )
 
 
 def test_predict_from_a_table_and_nan_rows():
@@ -103,14 +115,20 @@ def test_predict_from_a_table_and_nan_rows():
 
 def test_fit_verifiers_gives_the_three_classifiers_of_table_4_7(rng):
     n = 30
-    df = pd.DataFrame({"cost_mean": np.r_[rng.normal(0.1, 0.02, n), rng.normal(0.3, 0.05, n), np.nan],
-                       "cost_std": np.r_[rng.normal(0.05, 0.01, n), rng.normal(0.2, 0.04, n), np.nan]})
+    df = pd.DataFrame(
+        {
+            "cost_mean": np.r_[rng.normal(0.1, 0.02, n), rng.normal(0.3, 0.05, n), np.nan],
+            "cost_std": np.r_[rng.normal(0.05, 0.01, n), rng.normal(0.2, 0.04, n), np.nan],
+        }
+    )
     good = np.r_[np.ones(n, bool), np.zeros(n, bool), False]
     clfs = verify.fit_verifiers(df, good)
     assert set(clfs) == {"1d_mean", "1d_std", "2d_mean_std"}
     assert clfs["1d_std"].features == ("cost_std",)
     assert clfs["2d_mean_std"].counts.sum() == 2 * n  # the NaN row is left out
-    rates = verify.confusion_rates(verify.predict(clfs["2d_mean_std"], df.iloc[:-1]) == "good", good[:-1])
+    rates = verify.confusion_rates(
+        verify.predict(clfs["2d_mean_std"], df.iloc[:-1]) == "good", good[:-1]
+    )
     assert rates["TP"] > 90 and rates["TN"] > 90
 
 
@@ -125,14 +143,18 @@ def test_confusion_rates_hand_counts():
 
 
 def test_label_good_threshold_is_inclusive():
-    np.testing.assert_array_equal(verify.label_good([0.0, 5.0, 5.01, np.nan]), [True, True, False, False])
+    np.testing.assert_array_equal(
+        verify.label_good([0.0, 5.0, 5.01, np.nan]), [True, True, False, False]
+    )
 
 
 def test_fit_rejects_nan_and_missing_class():
     with pytest.raises(ValueError, match="NaN"):
         verify.fit_gaussian([[np.nan], [1.0]], [True, False], features=("cost_mean",))
     with pytest.raises(ValueError, match="no training samples"):
-        verify.fit_gaussian([[0.0], [1.0]], [True, True], features=("cost_mean",), classes=("faulty", "good"))
+        verify.fit_gaussian(
+            [[0.0], [1.0]], [True, True], features=("cost_mean",), classes=("faulty", "good")
+        )
 
 
 def test_single_sample_class_stays_usable():
@@ -140,7 +162,9 @@ def test_single_sample_class_stays_usable():
     assert np.all(np.isfinite(verify.predict_proba(clf, [[0.1], [0.55]])))
     assert verify.predict(clf, [[0.1]])[0] == "good"
     # the lone good sample takes the variance of all the samples
-    assert clf.covariances[clf.classes.index("good"), 0, 0] == pytest.approx(np.var([0.1, 0.5, 0.6]))
+    assert clf.covariances[clf.classes.index("good"), 0, 0] == pytest.approx(
+        np.var([0.1, 0.5, 0.6])
+    )
 
 
 def test_clip_below_good_mean_fixes_the_cheap_tail():
@@ -164,13 +188,19 @@ def test_save_load_roundtrip_without_pickle(tmp_path, rng):
     clf1 = _clf_1d()
     clf2 = verify.fit_gaussian(rng.random((10, 2)), np.arange(10) % 3 == 0)
     path = tmp_path / "verifier.npz"
-    verify.save_classifiers({"1d_mean": clf1, "2d_mean_std": clf2}, path, meta={"method": "svm-mdcsi"})
+    verify.save_classifiers(
+        {"1d_mean": clf1, "2d_mean_std": clf2}, path, meta={"method": "svm-mdcsi"}
+    )
     loaded, meta = verify.load_classifiers(path)
     assert meta == {"method": "svm-mdcsi"}
-    assert loaded["1d_mean"].classes == clf1.classes and loaded["1d_mean"].features == ("cost_mean",)
+    assert loaded["1d_mean"].classes == clf1.classes and loaded["1d_mean"].features == (
+        "cost_mean",
+    )
     pts = rng.random((7, 2))
-    np.testing.assert_array_equal(verify.predict_proba(loaded["2d_mean_std"], pts), verify.predict_proba(clf2, pts))
-    with np.load(path, allow_pickle=False) as z:   # plain arrays only
+    np.testing.assert_array_equal(
+        verify.predict_proba(loaded["2d_mean_std"], pts), verify.predict_proba(clf2, pts)
+    )
+    with np.load(path, allow_pickle=False) as z:  # plain arrays only
         assert all(z[k].dtype != object for k in z.files)
 
 
@@ -184,11 +214,13 @@ def test_load_bad_files_name_the_file(tmp_path):
 
 
 def _stats_table(rng, n_good=30, n_bad=20):
-    return pd.DataFrame({
-        "image_id": [f"i{k}" for k in range(n_good + n_bad)],
-        "cost_mean": np.r_[rng.normal(0.1, 0.02, n_good), rng.normal(0.3, 0.05, n_bad)],
-        "cost_std": np.r_[rng.normal(0.05, 0.01, n_good), rng.normal(0.2, 0.04, n_bad)],
-    }), np.r_[np.ones(n_good, bool), np.zeros(n_bad, bool)]
+    return pd.DataFrame(
+        {
+            "image_id": [f"i{k}" for k in range(n_good + n_bad)],
+            "cost_mean": np.r_[rng.normal(0.1, 0.02, n_good), rng.normal(0.3, 0.05, n_bad)],
+            "cost_std": np.r_[rng.normal(0.05, 0.01, n_good), rng.normal(0.2, 0.04, n_bad)],
+        }
+    ), np.r_[np.ones(n_good, bool), np.zeros(n_bad, bool)]
 
 
 def test_cross_val_rates(rng):
@@ -198,35 +230,54 @@ def test_cross_val_rates(rng):
 
 
 def test_path_errors_from_rows_or_column():
-    man = pd.DataFrame({"image_id": ["a", "b"], "gt_rows": [np.array([1.0, 2.0]), np.array([np.nan, np.nan])]})
-    paths = pd.DataFrame({"image_id": ["b", "a"], "rows": [np.array([0.0, 0.0]), np.array([2.0, 4.0])]})
+    man = pd.DataFrame(
+        {"image_id": ["a", "b"], "gt_rows": [np.array([1.0, 2.0]), np.array([np.nan, np.nan])]}
+    )
+    paths = pd.DataFrame(
+        {"image_id": ["b", "a"], "rows": [np.array([0.0, 0.0]), np.array([2.0, 4.0])]}
+    )
     e = verify.path_errors(paths, man)
     assert np.isnan(e[0]) and e[1] == pytest.approx(1.5)
-    np.testing.assert_array_equal(verify.path_errors(paths.assign(error=[3.0, 4.0]), man), [3.0, 4.0])
+    np.testing.assert_array_equal(
+        verify.path_errors(paths.assign(error=[3.0, 4.0]), man), [3.0, 4.0]
+    )
     with pytest.raises(ValueError, match="not in the manifest"):
         verify.path_errors(paths.assign(image_id=["x", "a"]), man)
 
 
 def test_fit_rejects_labels_outside_the_classes():
     with pytest.raises(ValueError, match="not among the classes"):
-        verify.fit_gaussian([[0.0], [1.0], [2.0]], ["good", "faulty", "no_horizon"], features=("cost_mean",),
-                            classes=("faulty", "good"))
+        verify.fit_gaussian(
+            [[0.0], [1.0], [2.0]],
+            ["good", "faulty", "no_horizon"],
+            features=("cost_mean",),
+            classes=("faulty", "good"),
+        )
 
 
 def _three_class_paths(rng, n=20):
-    paths = pd.DataFrame({"method": ["svm-dcsi"] * (2 * n) + ["cnn-dcsi"] * 3,
-                          "error": np.r_[np.full(n, 1.0), np.full(n, 20.0), np.full(3, 1.0)],
-                          "cost_mean": np.r_[rng.normal(0.1, 0.01, n), rng.normal(0.5, 0.01, n), np.zeros(3)],
-                          "cost_std": np.r_[rng.normal(0.05, 0.005, n), rng.normal(0.1, 0.005, n), np.zeros(3)]})
-    nohorizon = pd.DataFrame({"method": ["svm-dcsi"] * (n + 1), "cost_mean": np.r_[rng.normal(0.9, 0.01, n), np.nan],
-                              "cost_std": np.r_[rng.normal(0.4, 0.01, n), np.nan]})
+    paths = pd.DataFrame(
+        {
+            "method": ["svm-dcsi"] * (2 * n) + ["cnn-dcsi"] * 3,
+            "error": np.r_[np.full(n, 1.0), np.full(n, 20.0), np.full(3, 1.0)],
+            "cost_mean": np.r_[rng.normal(0.1, 0.01, n), rng.normal(0.5, 0.01, n), np.zeros(3)],
+            "cost_std": np.r_[rng.normal(0.05, 0.005, n), rng.normal(0.1, 0.005, n), np.zeros(3)],
+        }
+    )
+    nohorizon = pd.DataFrame(
+        {
+            "method": ["svm-dcsi"] * (n + 1),
+            "cost_mean": np.r_[rng.normal(0.9, 0.01, n), np.nan],
+            "cost_std": np.r_[rng.normal(0.4, 0.01, n), np.nan],
+        }
+    )
     return paths, nohorizon
 
 
 def test_three_class_samples_labels_and_drops_missing_paths(rng):
     paths, nohorizon = _three_class_paths(rng)
     X, y = verify.three_class_samples([(paths, None)], nohorizon, "svm-dcsi", good_error_px=5.0)
-    assert X.shape == (60, 2) and np.isfinite(X).all()           # the NaN no-horizon path is left out
+    assert X.shape == (60, 2) and np.isfinite(X).all()  # the NaN no-horizon path is left out
     assert list(y) == [verify.GOOD] * 20 + [verify.FAULTY] * 20 + [verify.NO_HORIZON] * 20
     np.testing.assert_array_equal(X[:20, 0], paths["cost_mean"][:20])
     # the label follows the eq. 4.1 threshold
@@ -258,7 +309,10 @@ def test_fit_three_class_on_separated_classes(rng):
 
 def test_cross_val_predict_leaves_folds_without_a_class_unpredicted():
     jitter = np.r_[np.linspace(0, 0.1, 10), np.linspace(0, 0.1, 10), 0.0]
-    X = np.c_[np.r_[np.zeros(10), np.ones(10), 5.0] + jitter, np.r_[np.zeros(10), np.ones(10), 5.0] - jitter ** 2]
+    X = np.c_[
+        np.r_[np.zeros(10), np.ones(10), 5.0] + jitter,
+        np.r_[np.zeros(10), np.ones(10), 5.0] - jitter**2,
+    ]
     y = np.array(["a"] * 10 + ["b"] * 10 + ["c"], dtype=object)
     pred = verify.cross_val_predict(X[:20], y[:20], ("a", "b"), n_folds=5, seed=1)
     assert list(pred) == list(y[:20])

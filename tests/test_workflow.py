@@ -44,7 +44,9 @@ def test_full_run_produces_report(tiny_run):
     assert "fig_4_real_failures" in md
     # chapter 6 by grouped cross-validation on the (here synthetic) photos with sky masks
     t61 = pd.read_parquet(tiny_run / "results" / "tables" / "table_6_1_real.parquet")
-    assert set(t61["method"]) == {"dcsi", "fcn8s"} and {"accuracy", "accuracy_thesis"} <= set(t61.columns)
+    assert set(t61["method"]) == {"dcsi", "fcn8s"} and {"accuracy", "accuracy_thesis"} <= set(
+        t61.columns
+    )
     assert set(t61["postprocessing"]) == {"raw", "pp1", "pp2"}
 
 
@@ -83,8 +85,11 @@ def test_typo_in_config_key_fails_with_its_name(tmp_path):
 def _result_hashes(workdir, skip=("logs", "benchmarks")):
     """sha256 of every file under results/ except the folders ``skip``."""
     root = workdir / "results"
-    return {p.relative_to(root).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(root.rglob("*")) if p.is_file() and p.relative_to(root).parts[0] not in skip}
+    return {
+        p.relative_to(root).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(root.rglob("*"))
+        if p.is_file() and p.relative_to(root).parts[0] not in skip
+    }
 
 
 def test_timings_live_only_in_the_benchmark_files(tiny_run):
@@ -93,7 +98,9 @@ def test_timings_live_only_in_the_benchmark_files(tiny_run):
         cols = set(pd.read_parquet(path).columns)
         if rel.parts[0] == "benchmarks":
             continue
-        assert not cols & set(TIMING_COLUMNS), f"{rel} holds timing column(s) {cols & set(TIMING_COLUMNS)}"
+        assert not cols & set(TIMING_COLUMNS), (
+            f"{rel} holds timing column(s) {cols & set(TIMING_COLUMNS)}"
+        )
     speed = (tiny_run / "results" / "benchmarks" / "report" / "speed.md").read_text()
     assert "seconds_per_image" in speed and "msee_ms_mean" in speed
     t = pd.read_parquet(tiny_run / "results" / "benchmarks" / "edges_paths" / "web.timings.parquet")
@@ -128,5 +135,7 @@ def test_same_config_and_seed_give_byte_identical_results(tiny_run, tiny_run_aga
     assert len(first) > 100 and any(k.startswith("data/") for k in first)
     differ = sorted(k for k in first if first[k] != again[k])
     assert differ == [], f"{len(differ)} of {len(first)} result files differ: {differ[:10]}"
-    run_time = pd.read_parquet(tiny_run_again / "results" / "benchmarks" / "tables" / "run_time.parquet")
+    run_time = pd.read_parquet(
+        tiny_run_again / "results" / "benchmarks" / "tables" / "run_time.parquet"
+    )
     print("second tiny run:\n" + run_time.to_string())

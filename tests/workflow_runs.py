@@ -40,30 +40,65 @@ JOB_THREADS = ("--max-threads", "1")
 
 def tiny_command(workdir, *args):
     """``snakemake`` on the tiny config overlay ``workdir/tiny.yaml``, in ``workdir``."""
-    return [str(SNAKEMAKE), "-s", str(REPO / "Snakefile"), "-d", str(workdir),
-            "--configfile", str(REPO / "config.yaml"), str(Path(workdir) / "tiny.yaml"),
-            "--cores", "2", *JOB_THREADS, "--quiet", "rules", *args]
+    return [
+        str(SNAKEMAKE),
+        "-s",
+        str(REPO / "Snakefile"),
+        "-d",
+        str(workdir),
+        "--configfile",
+        str(REPO / "config.yaml"),
+        str(Path(workdir) / "tiny.yaml"),
+        "--cores",
+        "2",
+        *JOB_THREADS,
+        "--quiet",
+        "rules",
+        *args,
+    ]
 
 
 def collection_command(workdir, photos, *args, cores=2):
     """``snakemake detect_collection`` on the photos folder ``photos``, in ``workdir``."""
-    return [str(SNAKEMAKE), "detect_collection", "-s", str(REPO / "Snakefile"), "-d", str(workdir),
-            "--configfile", str(REPO / "config.yaml"), "--cores", str(cores), *JOB_THREADS, "--quiet",
-            "rules", "--config", f"collection={photos}", f"collection_shard={COLLECTION_SHARD}", *args]
+    return [
+        str(SNAKEMAKE),
+        "detect_collection",
+        "-s",
+        str(REPO / "Snakefile"),
+        "-d",
+        str(workdir),
+        "--configfile",
+        str(REPO / "config.yaml"),
+        "--cores",
+        str(cores),
+        *JOB_THREADS,
+        "--quiet",
+        "rules",
+        "--config",
+        f"collection={photos}",
+        f"collection_shard={COLLECTION_SHARD}",
+        *args,
+    ]
 
 
 def run(cmd, check=True, timeout=900):
     """Run ``cmd`` to its end; with ``check``, a failure raises with the output's tail."""
     out = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=timeout)
     if check and out.returncode != 0:
-        raise AssertionError(f"{' '.join(cmd[1:])} failed:\n{out.stdout[-4000:]}\n{out.stderr[-6000:]}")
+        raise AssertionError(
+            f"{' '.join(cmd[1:])} failed:\n{out.stdout[-4000:]}\n{out.stderr[-6000:]}"
+        )
     return out
 
 
 def planned_jobs(out):
     """``{rule: job count}`` of a dry run's job table (empty when nothing is planned)."""
     m = re.search(r"job\s+count\n[- ]+\n(.*?)\ntotal", out.stdout + out.stderr, re.S)
-    return {} if not m else {ln.split()[0]: int(ln.split()[1]) for ln in m.group(1).strip().splitlines()}
+    return (
+        {}
+        if not m
+        else {ln.split()[0]: int(ln.split()[1]) for ln in m.group(1).strip().splitlines()}
+    )
 
 
 def write_tiny_config(workdir):
@@ -96,7 +131,9 @@ def data_sets_rendered(run, tiny):
     numba kernels of the renderer (``cache=True``), which two runs starting together
     would each compile (about 30 CPU s of the 56 s a cold tiny run spends compiling).
     """
-    manifests = [run.workdir / "results" / "data" / d["name"] / "manifest.parquet" for d in tiny["datasets"]]
+    manifests = [
+        run.workdir / "results" / "data" / d["name"] / "manifest.parquet" for d in tiny["datasets"]
+    ]
     return lambda: run.done() or all(m.is_file() for m in manifests)
 
 
@@ -131,12 +168,15 @@ class BackgroundRun:
             self._launch(cmd)
             self._ended.set()
         else:
-            self._gate = threading.Thread(target=self._launch_when, args=(after, first), daemon=True)
+            self._gate = threading.Thread(
+                target=self._launch_when, args=(after, first), daemon=True
+            )
             self._gate.start()
 
     def _launch(self, cmd):
-        self.proc = subprocess.Popen(cmd, stdout=self._out, stderr=self._err, text=True, env=ENV,
-                                     start_new_session=True)
+        self.proc = subprocess.Popen(
+            cmd, stdout=self._out, stderr=self._err, text=True, env=ENV, start_new_session=True
+        )
 
     def _launch_when(self, ready, first):
         try:
@@ -163,7 +203,9 @@ class BackgroundRun:
             rc = self.proc.wait(timeout=self.timeout)
         except subprocess.TimeoutExpired:
             self.stop()
-            raise AssertionError(f"{' '.join(self.cmd[1:])} did not finish in {self.timeout} s") from None
+            raise AssertionError(
+                f"{' '.join(self.cmd[1:])} did not finish in {self.timeout} s"
+            ) from None
         finally:
             self._out.close()
             self._err.close()

@@ -37,15 +37,25 @@ def _datasets(args):
             missing[d["name"]] = f"folder {d['path']} is absent"
         else:
             try:
-                manifests[d["name"]], _ = build_manifest(d, built.parent, seed=config["seed"],
-                                                         on_bad_input="skip")
+                manifests[d["name"]], _ = build_manifest(
+                    d, built.parent, seed=config["seed"], on_bad_input="skip"
+                )
             except SkylineError as exc:
                 missing[d["name"]] = str(exc)
     table = summarize(manifests, None, missing)
     for name, n in pending:
-        table.loc[len(table)] = dict(dataset=name, status="synthetic, not yet rendered", images=n,
-                                     train=0, test=0, with_horizon=0, gt_coverage=np.nan,
-                                     gt_interpolated_columns=0, skipped=0, size="")
+        table.loc[len(table)] = dict(
+            dataset=name,
+            status="synthetic, not yet rendered",
+            images=n,
+            train=0,
+            test=0,
+            with_horizon=0,
+            gt_coverage=np.nan,
+            gt_interpolated_columns=0,
+            skipped=0,
+            size="",
+        )
     order = {d["name"]: i for i, d in enumerate(config["datasets"])}
     table = table.sort_values("dataset", key=lambda c: c.map(order)).reset_index(drop=True)
     print(table_markdown(table))
@@ -84,20 +94,38 @@ def build_parser():
     """
     parser = argparse.ArgumentParser(
         prog="skyline",
-        description="Mountainous skyline detection and visual geo-localization (Ahmad's thesis, reproduced).")
+        description="Mountainous skyline detection and visual geo-localization (Ahmad's thesis, reproduced).",
+    )
     parser.add_argument("--version", action="version", version=f"skyline {__version__}")
     sub = parser.add_subparsers(dest="command")
-    p = sub.add_parser("config", help="check workflow config files (YAML, schema, data set folders and sizes) "
-                       "the way the workflow's dry run does")
-    p.add_argument("files", nargs="*", default=["config.yaml"], metavar="FILE",
-                   help="the workflow config, then overlays in the order of snakemake --configfile "
-                        "(default: config.yaml)")
+    p = sub.add_parser(
+        "config",
+        help="check workflow config files (YAML, schema, data set folders and sizes) "
+        "the way the workflow's dry run does",
+    )
+    p.add_argument(
+        "files",
+        nargs="*",
+        default=["config.yaml"],
+        metavar="FILE",
+        help="the workflow config, then overlays in the order of snakemake --configfile "
+        "(default: config.yaml)",
+    )
     p.set_defaults(func=_config)
-    p = sub.add_parser("datasets", help="list the configured data sets, image counts and ground-truth coverage")
-    p.add_argument("--config", nargs="+", default=["config.yaml"], metavar="FILE",
-                   help="workflow config, then overlays merged over it as snakemake --configfile does "
-                        "(default: config.yaml)")
-    p.add_argument("--results", default="results", help="results folder of the workflow (default: results)")
+    p = sub.add_parser(
+        "datasets", help="list the configured data sets, image counts and ground-truth coverage"
+    )
+    p.add_argument(
+        "--config",
+        nargs="+",
+        default=["config.yaml"],
+        metavar="FILE",
+        help="workflow config, then overlays merged over it as snakemake --configfile does "
+        "(default: config.yaml)",
+    )
+    p.add_argument(
+        "--results", default="results", help="results folder of the workflow (default: results)"
+    )
     p.set_defaults(func=_datasets)
     try:
         from skyline.cli import detect as detect_cli

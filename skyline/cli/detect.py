@@ -62,19 +62,38 @@ def add_parser(subparsers):
     from skyline.detection import METHODS
 
     p = subparsers.add_parser(
-        "detect", help="detect the skyline of photos with the shipped model",
+        "detect",
+        help="detect the skyline of photos with the shipped model",
         description="Detect the skyline (per-column rows) of each image with the shipped default "
-                    "model (thesis 3.5 / 4.5.5).")
-    p.add_argument("images", nargs="+", metavar="IMG", help="image files (PNG, JPEG, BMP, TIFF; any bit depth)")
-    p.add_argument("--method", default="default", choices=("default",) + METHODS,
-                   help="detection method (default: the one in the shipped model card)")
+        "model (thesis 3.5 / 4.5.5).",
+    )
+    p.add_argument(
+        "images", nargs="+", metavar="IMG", help="image files (PNG, JPEG, BMP, TIFF; any bit depth)"
+    )
+    p.add_argument(
+        "--method",
+        default="default",
+        choices=("default",) + METHODS,
+        help="detection method (default: the one in the shipped model card)",
+    )
     p.add_argument("--out", type=Path, help="write the results to FILE.parquet, .csv or .json")
-    p.add_argument("--overlay", type=Path, metavar="DIR",
-                   help="write IMAGE_skyline.png overlays (skyline in red) into DIR")
-    p.add_argument("--model", type=Path, help="a model file (.npz SVM or .pt CNN) instead of the shipped one")
-    p.add_argument("--max-work-pixels", type=_work_pixels, default=None, metavar="N",
-                   help="detect a photo of more than N pixels at N pixels (aspect kept) and map the rows "
-                        "back to its size (default: 4000000; 0: always at the photo's own size)")
+    p.add_argument(
+        "--overlay",
+        type=Path,
+        metavar="DIR",
+        help="write IMAGE_skyline.png overlays (skyline in red) into DIR",
+    )
+    p.add_argument(
+        "--model", type=Path, help="a model file (.npz SVM or .pt CNN) instead of the shipped one"
+    )
+    p.add_argument(
+        "--max-work-pixels",
+        type=_work_pixels,
+        default=None,
+        metavar="N",
+        help="detect a photo of more than N pixels at N pixels (aspect kept) and map the rows "
+        "back to its size (default: 4000000; 0: always at the photo's own size)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
     return p
@@ -89,7 +108,9 @@ def _work_pixels(text):
     except ValueError:
         n = -1
     if n != 0 and n < 32 * 32:
-        raise argparse.ArgumentTypeError(f"expected 0 (no bound) or a pixel count >= {32 * 32}, got {text!r}")
+        raise argparse.ArgumentTypeError(
+            f"expected 0 (no bound) or a pixel count >= {32 * 32}, got {text!r}"
+        )
     return n
 
 
@@ -138,7 +159,9 @@ def check_outputs(out=None, overlay=None):
     if out is not None:
         out = Path(out)
         if out.is_dir():
-            problems.append(f"--out {out}: is a folder; give a file name ending in {', '.join(OUT_SUFFIXES)}")
+            problems.append(
+                f"--out {out}: is a folder; give a file name ending in {', '.join(OUT_SUFFIXES)}"
+            )
         elif out.suffix.lower() not in OUT_SUFFIXES:
             problems.append(f"--out must end in {', '.join(OUT_SUFFIXES)}: {out}")
         else:
@@ -229,12 +252,20 @@ def _write(records, out):
     if suffix == ".parquet":
         write_detections(df, out)
         return
+
     def finite(v):
         return float(v) if np.isfinite(v) else None
 
-    plain = [{**r, "rows": [finite(v) for v in r["rows"]], "cost_mean": finite(r["cost_mean"]),
-              "cost_std": finite(r["cost_std"]), "confidence": finite(r["confidence"])}
-             for r in records]
+    plain = [
+        {
+            **r,
+            "rows": [finite(v) for v in r["rows"]],
+            "cost_mean": finite(r["cost_mean"]),
+            "cost_std": finite(r["cost_std"]),
+            "confidence": finite(r["confidence"]),
+        }
+        for r in records
+    ]
     with atomic_path(out) as tmp:
         if suffix == ".json":
             tmp.write_text(json.dumps(plain, indent=1, allow_nan=False))
@@ -281,15 +312,25 @@ def run(args):
             print(f"skyline detect: {exc}", file=sys.stderr)
             return 2
     work = getattr(args, "max_work_pixels", None)
-    params = DetectParams(max_work_pixels=DEFAULT_MAX_WORK_PIXELS if work is None else (work or None))
+    params = DetectParams(
+        max_work_pixels=DEFAULT_MAX_WORK_PIXELS if work is None else (work or None)
+    )
     ids = image_ids(args.images)
     dup = sorted({Path(n).stem for i, n in zip(ids, args.images) if i != Path(n).stem})
     if dup:
-        print(f"skyline detect: file name(s) {', '.join(dup)} repeat in this batch; the repeats get "
-              "image_id NAME-2, NAME-3, ... (see the path column)", file=sys.stderr)
+        print(
+            f"skyline detect: file name(s) {', '.join(dup)} repeat in this batch; the repeats get "
+            "image_id NAME-2, NAME-3, ... (see the path column)",
+            file=sys.stderr,
+        )
     records, failed, interrupted, crashed = [], [], False, []
-    bar = tqdm(list(zip(args.images, ids)), desc="skyline detect", unit="img", file=sys.stderr,
-               disable=args.quiet or len(args.images) < 2)
+    bar = tqdm(
+        list(zip(args.images, ids)),
+        desc="skyline detect",
+        unit="img",
+        file=sys.stderr,
+        disable=args.quiet or len(args.images) < 2,
+    )
     stop, done = threading.Event(), threading.Event()
 
     def work():
@@ -332,10 +373,12 @@ def run(args):
                 tqdm.write(f"skyline detect: {msg}", file=sys.stderr)
         if args.out is None:
             r = det.rows[np.isfinite(det.rows)]
-            tqdm.write(f"{path}: {det.verdict} (confidence {det.confidence:.2f}), {det.method}, "
-                       f"columns {det.start_col}-{det.end_col}, mean row "
-                       f"{r.mean() if r.size else float('nan'):.1f}, cost mean {det.cost_mean:.4f} "
-                       f"sd {det.cost_std:.4f}, {det.seconds:.3f} s")
+            tqdm.write(
+                f"{path}: {det.verdict} (confidence {det.confidence:.2f}), {det.method}, "
+                f"columns {det.start_col}-{det.end_col}, mean row "
+                f"{r.mean() if r.size else float('nan'):.1f}, cost mean {det.cost_mean:.4f} "
+                f"sd {det.cost_std:.4f}, {det.seconds:.3f} s"
+            )
 
     # The images are processed in a worker thread so that Ctrl-C is handled at once: the
     # main thread waits in short, interruptible joins, while a long numpy / torch call of
@@ -365,8 +408,11 @@ def run(args):
                 _write(records, target)
                 written = target
             except OSError as exc:
-                print(f"skyline detect: cannot write {target} ({exc.strerror or exc}); "
-                      f"the results of {len(records)} image(s) are lost", file=sys.stderr)
+                print(
+                    f"skyline detect: cannot write {target} ({exc.strerror or exc}); "
+                    f"the results of {len(records)} image(s) are lost",
+                    file=sys.stderr,
+                )
                 if not interrupted:
                     return 1
     finally:
@@ -374,8 +420,10 @@ def run(args):
             signal.signal(signal.SIGINT, previous)
     if interrupted:
         where = f"; the finished results are in {written}" if written else ""
-        print(f"skyline detect: interrupted after {len(records)} of {len(args.images)} image(s){where}",
-              file=sys.stderr)
+        print(
+            f"skyline detect: interrupted after {len(records)} of {len(args.images)} image(s){where}",
+            file=sys.stderr,
+        )
         # End the process now, everything finished being written and flushed: the image in
         # progress may be deep in a native call (torch, numba), and a normal interpreter
         # shutdown takes seconds and can make C++ runtimes abort under a running thread.
@@ -386,7 +434,9 @@ def run(args):
         os._exit(130)
     if failed:
         if len(args.images) > 1:
-            print(f"skyline detect: {len(failed)} problem(s) in {len(args.images)} image(s), listed above",
-                  file=sys.stderr)
+            print(
+                f"skyline detect: {len(failed)} problem(s) in {len(args.images)} image(s), listed above",
+                file=sys.stderr,
+            )
         return 1
     return 0

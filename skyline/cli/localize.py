@@ -45,9 +45,24 @@ from pathlib import Path
 import numpy as np
 
 OUT_SUFFIXES = (".parquet", ".csv", ".json")
-COLUMNS = ["image_id", "yaw_deg", "pitch_deg", "roll_deg", "rows", "rendered_rows",
-           "distance_px", "confidence", "seconds", "trimmed_px", "coverage", "fov_deg",
-           "alt_m", "k1", "focal_scale", "path"]
+COLUMNS = [
+    "image_id",
+    "yaw_deg",
+    "pitch_deg",
+    "roll_deg",
+    "rows",
+    "rendered_rows",
+    "distance_px",
+    "confidence",
+    "seconds",
+    "trimmed_px",
+    "coverage",
+    "fov_deg",
+    "alt_m",
+    "k1",
+    "focal_scale",
+    "path",
+]
 
 
 def _triple(text):
@@ -79,43 +94,94 @@ def add_parser(subparsers):
     from skyline.geoloc.localize import MIN_DISTANCE_M, RADIUS_M
 
     p = subparsers.add_parser(
-        "localize", help="camera yaw / pitch / roll of photos against a DEM (chapter 7)",
+        "localize",
+        help="camera yaw / pitch / roll of photos against a DEM (chapter 7)",
         description="Orientation of each photo (yaw, pitch, roll) at which the DEM's skyline "
-                    "matches the photo's detected skyline (thesis chapter 7).")
+        "matches the photo's detected skyline (thesis chapter 7).",
+    )
     p.add_argument("images", nargs="+", metavar="PHOTO", help="photos taken at one position")
     p.add_argument("--lat", type=float, required=True, help="camera latitude (degrees WGS84)")
     p.add_argument("--lon", type=float, required=True, help="camera longitude (degrees WGS84)")
     lens = p.add_mutually_exclusive_group(required=True)
     lens.add_argument("--focal-px", type=float, help="focal length in pixels")
     lens.add_argument("--fov-deg", type=float, help="horizontal field of view in degrees")
-    p.add_argument("--dem-dir", type=Path, required=True,
-                   help="folder of DEM rasters: SRTM .hgt / .hgt.zip, GeoTIFF (any CRS), VRT")
+    p.add_argument(
+        "--dem-dir",
+        type=Path,
+        required=True,
+        help="folder of DEM rasters: SRTM .hgt / .hgt.zip, GeoTIFF (any CRS), VRT",
+    )
     height = p.add_mutually_exclusive_group()
-    height.add_argument("--height-m", type=float, default=EYE_HEIGHT_M,
-                        help=f"camera height above the DEM ground (default {EYE_HEIGHT_M} m)")
+    height.add_argument(
+        "--height-m",
+        type=float,
+        default=EYE_HEIGHT_M,
+        help=f"camera height above the DEM ground (default {EYE_HEIGHT_M} m)",
+    )
     height.add_argument("--alt-m", type=float, help="absolute camera height (m, the DEM's datum)")
-    p.add_argument("--prior", type=_triple, metavar="YAW,PITCH,ROLL",
-                   help="rough orientation (degrees); the search stays within --window of it")
-    p.add_argument("--window", type=_triple, default=(15.0, 6.0, 6.0), metavar="DYAW,DPITCH,DROLL",
-                   help="search window half-widths around --prior (default 15,6,6)")
-    p.add_argument("--radius-km", type=float, default=RADIUS_M / 1000.0,
-                   help=f"DEM reach around the camera (default {RADIUS_M / 1000:g} km)")
-    p.add_argument("--min-distance-m", type=float, default=MIN_DISTANCE_M,
-                   help=f"ignore terrain nearer than this (default {MIN_DISTANCE_M:g} m)")
-    p.add_argument("--missing-tiles", choices=("error", "void"), default="error",
-                   help="a needed tile absent from --dem-dir: stop (default) or treat as no terrain")
-    p.add_argument("--cap-px", type=float, default=None, metavar="PX",
-                   help="cap of the capped skyline distance the search minimizes (default "
-                        "25; 0: the 20 %% trimmed distance instead)")
-    p.add_argument("--lens-distortion", dest="distortion", action="store_true",
-                   help="also fit a radial lens distortion k1 (ours; default: the thesis's pinhole camera)")
-    p.add_argument("--focal-range", type=float, default=0.0, metavar="R",
-                   help="also fit the focal length within this relative change of the given one "
-                        "(ours, e.g. 0.1 for an EXIF or default focal length; default 0: as given)")
-    p.add_argument("--method", default="default", help="skyline detection method (skyline detect --method)")
+    p.add_argument(
+        "--prior",
+        type=_triple,
+        metavar="YAW,PITCH,ROLL",
+        help="rough orientation (degrees); the search stays within --window of it",
+    )
+    p.add_argument(
+        "--window",
+        type=_triple,
+        default=(15.0, 6.0, 6.0),
+        metavar="DYAW,DPITCH,DROLL",
+        help="search window half-widths around --prior (default 15,6,6)",
+    )
+    p.add_argument(
+        "--radius-km",
+        type=float,
+        default=RADIUS_M / 1000.0,
+        help=f"DEM reach around the camera (default {RADIUS_M / 1000:g} km)",
+    )
+    p.add_argument(
+        "--min-distance-m",
+        type=float,
+        default=MIN_DISTANCE_M,
+        help=f"ignore terrain nearer than this (default {MIN_DISTANCE_M:g} m)",
+    )
+    p.add_argument(
+        "--missing-tiles",
+        choices=("error", "void"),
+        default="error",
+        help="a needed tile absent from --dem-dir: stop (default) or treat as no terrain",
+    )
+    p.add_argument(
+        "--cap-px",
+        type=float,
+        default=None,
+        metavar="PX",
+        help="cap of the capped skyline distance the search minimizes (default "
+        "25; 0: the 20 %% trimmed distance instead)",
+    )
+    p.add_argument(
+        "--lens-distortion",
+        dest="distortion",
+        action="store_true",
+        help="also fit a radial lens distortion k1 (ours; default: the thesis's pinhole camera)",
+    )
+    p.add_argument(
+        "--focal-range",
+        type=float,
+        default=0.0,
+        metavar="R",
+        help="also fit the focal length within this relative change of the given one "
+        "(ours, e.g. 0.1 for an EXIF or default focal length; default 0: as given)",
+    )
+    p.add_argument(
+        "--method", default="default", help="skyline detection method (skyline detect --method)"
+    )
     p.add_argument("--out", type=Path, help="write the results to FILE.parquet, .csv or .json")
-    p.add_argument("--overlay", type=Path, metavar="DIR",
-                   help="write IMAGE_localized.png (detected skyline red, DEM skyline cyan) into DIR")
+    p.add_argument(
+        "--overlay",
+        type=Path,
+        metavar="DIR",
+        help="write IMAGE_localized.png (detected skyline red, DEM skyline cyan) into DIR",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
     return p
@@ -174,9 +240,19 @@ def write_localizations(records, out):
     def finite(v):
         return float(v) if np.isfinite(v) else None
 
-    plain = [{k: ([finite(v) for v in r[k]] if k in ("rows", "rendered_rows")
-                  else finite(r[k]) if isinstance(r[k], float) else r[k]) for k in COLUMNS}
-             for r in records]
+    plain = [
+        {
+            k: (
+                [finite(v) for v in r[k]]
+                if k in ("rows", "rendered_rows")
+                else finite(r[k])
+                if isinstance(r[k], float)
+                else r[k]
+            )
+            for k in COLUMNS
+        }
+        for r in records
+    ]
     with atomic_path(out) as tmp:
         if suffix == ".json":
             tmp.write_text(json.dumps(plain, indent=1, allow_nan=False))
@@ -210,21 +286,29 @@ def run(args):
     from skyline.geoloc.localize import CAP_PX, localize
 
     if args.out is not None and args.out.suffix.lower() not in OUT_SUFFIXES:
-        print(f"skyline localize: --out must end in {', '.join(OUT_SUFFIXES)}: {args.out}",
-              file=sys.stderr)
+        print(
+            f"skyline localize: --out must end in {', '.join(OUT_SUFFIXES)}: {args.out}",
+            file=sys.stderr,
+        )
         return 2
     for name, v in (("--focal-px", args.focal_px), ("--fov-deg", args.fov_deg)):
         if v is not None and not (v > 0 and (name == "--focal-px" or v < 180)):
-            print(f"skyline localize: {name} must be positive (and a field of view below 180): {v}",
-                  file=sys.stderr)
+            print(
+                f"skyline localize: {name} must be positive (and a field of view below 180): {v}",
+                file=sys.stderr,
+            )
             return 2
     if not 0.0 <= args.focal_range < 0.5:
-        print(f"skyline localize: --focal-range must be in [0, 0.5): {args.focal_range}",
-              file=sys.stderr)
+        print(
+            f"skyline localize: --focal-range must be in [0, 0.5): {args.focal_range}",
+            file=sys.stderr,
+        )
         return 2
     if args.cap_px is not None and not args.cap_px >= 0:
-        print(f"skyline localize: --cap-px must be 0 (trimmed) or positive: {args.cap_px}",
-              file=sys.stderr)
+        print(
+            f"skyline localize: --cap-px must be 0 (trimmed) or positive: {args.cap_px}",
+            file=sys.stderr,
+        )
         return 2
     radius_m = float(args.radius_km) * 1000.0
     try:  # the tiles once for every photo of the place
@@ -233,19 +317,36 @@ def run(args):
         print(f"skyline localize: {exc}", file=sys.stderr)
         return 1
     records, failed = [], []
-    bar = tqdm(args.images, desc="skyline localize", unit="img", file=sys.stderr,
-               disable=args.quiet or len(args.images) < 2)
+    bar = tqdm(
+        args.images,
+        desc="skyline localize",
+        unit="img",
+        file=sys.stderr,
+        disable=args.quiet or len(args.images) < 2,
+    )
     for name in bar:
         path = Path(name)
         try:
             image = load_image(path)
-            res = localize(image, args.lat, args.lon, focal_px=args.focal_px,
-                           fov_deg=args.fov_deg, dem=dem, height_m=args.height_m,
-                           alt_m=args.alt_m, prior=args.prior, window_deg=args.window,
-                           method=args.method, radius_m=radius_m,
-                           min_distance_m=args.min_distance_m, distortion=args.distortion,
-                           cap_px=(CAP_PX if args.cap_px is None else (args.cap_px or None)),
-                           focal_range=args.focal_range or None, image_id=path.stem)
+            res = localize(
+                image,
+                args.lat,
+                args.lon,
+                focal_px=args.focal_px,
+                fov_deg=args.fov_deg,
+                dem=dem,
+                height_m=args.height_m,
+                alt_m=args.alt_m,
+                prior=args.prior,
+                window_deg=args.window,
+                method=args.method,
+                radius_m=radius_m,
+                min_distance_m=args.min_distance_m,
+                distortion=args.distortion,
+                cap_px=(CAP_PX if args.cap_px is None else (args.cap_px or None)),
+                focal_range=args.focal_range or None,
+                image_id=path.stem,
+            )
         except (SkylineError, OSError, ValueError) as exc:
             msg = str(exc) if str(path) in str(exc) else f"{path}: {exc}"
             failed.append(msg)
@@ -257,16 +358,22 @@ def run(args):
         rec["path"] = str(path)
         records.append(rec)
         if args.overlay is not None:
-            _overlay(image, res.rows, res.rendered_rows, args.overlay / f"{path.stem}_localized.png")
+            _overlay(
+                image, res.rows, res.rendered_rows, args.overlay / f"{path.stem}_localized.png"
+            )
         if args.out is None:
-            tqdm.write(f"{path}: yaw {res.yaw_deg:.2f} pitch {res.pitch_deg:.2f} roll "
-                       f"{res.roll_deg:.2f} deg, distance {res.distance_px:.2f} px (trimmed "
-                       f"{res.trimmed_px:.2f}), confidence {res.confidence:.2f}, {res.seconds:.2f} s")
+            tqdm.write(
+                f"{path}: yaw {res.yaw_deg:.2f} pitch {res.pitch_deg:.2f} roll "
+                f"{res.roll_deg:.2f} deg, distance {res.distance_px:.2f} px (trimmed "
+                f"{res.trimmed_px:.2f}), confidence {res.confidence:.2f}, {res.seconds:.2f} s"
+            )
     if args.out is not None and records:
         write_localizations(records, args.out)
     if failed:
-        print(f"skyline localize: {len(failed)} of {len(args.images)} photo(s) could not be localized:",
-              file=sys.stderr)
+        print(
+            f"skyline localize: {len(failed)} of {len(args.images)} photo(s) could not be localized:",
+            file=sys.stderr,
+        )
         for msg in failed:
             print(f"  {msg}", file=sys.stderr)
         return 1

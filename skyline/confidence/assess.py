@@ -46,8 +46,17 @@ import numpy as np
 from skyline.confidence import partial as _partial
 from skyline.confidence import verify as _verify
 
-__all__ = ["Assessment", "VERDICTS", "assess", "apply_extent", "select_verifier", "verified_path",
-           "follows_border", "context_extent", "assess_context"]
+__all__ = [
+    "Assessment",
+    "VERDICTS",
+    "assess",
+    "apply_extent",
+    "select_verifier",
+    "verified_path",
+    "follows_border",
+    "context_extent",
+    "assess_context",
+]
 
 VERDICTS = ("horizon", "no_horizon", "unreliable")
 
@@ -98,7 +107,9 @@ def select_verifier(verifier, name=DEFAULT_CLASSIFIER):
         if len(verifier) == 1:
             return next(iter(verifier.values()))
         raise KeyError(f"verifier has no classifier {name!r} (has {sorted(verifier)})")
-    raise TypeError(f"verifier must be a GaussianClassifier or a dict of them, got {type(verifier).__name__}")
+    raise TypeError(
+        f"verifier must be a GaussianClassifier or a dict of them, got {type(verifier).__name__}"
+    )
 
 
 def _stats_over(result, start, end):
@@ -106,15 +117,28 @@ def _stats_over(result, start, end):
     nc = getattr(result, "node_costs", None)
     if nc is None:
         return float(result.cost_mean), float(result.cost_std)
-    vals = np.asarray(nc, dtype=np.float64)[start:end + 1]
+    vals = np.asarray(nc, dtype=np.float64)[start : end + 1]
     vals = vals[np.isfinite(vals)]
     if vals.size == 0:
         return float("nan"), float("nan")
     return float(vals.mean()), float(vals.std())
 
 
-def assess(score, result, verifier, *, threshold=0.5, extent=True, window=3, rel_level=0.5,
-           min_contrast=0.25, snap="peak", clip=True, classifier=DEFAULT_CLASSIFIER, typicality=0.999):
+def assess(
+    score,
+    result,
+    verifier,
+    *,
+    threshold=0.5,
+    extent=True,
+    window=3,
+    rel_level=0.5,
+    min_contrast=0.25,
+    snap="peak",
+    clip=True,
+    classifier=DEFAULT_CLASSIFIER,
+    typicality=0.999,
+):
     """Confidence, verdict and visible extent of a detected skyline (module docstring).
 
     Parameters
@@ -165,7 +189,9 @@ def assess(score, result, verifier, *, threshold=0.5, extent=True, window=3, rel
     if clip and _verify.GOOD in clf.classes:
         x = _verify.clip_below_class_mean(clf, x)
     proba = _verify.predict_proba(clf, x)[0]
-    confidence = float(proba[clf.classes.index(_verify.GOOD)]) if _verify.GOOD in clf.classes else 0.0
+    confidence = (
+        float(proba[clf.classes.index(_verify.GOOD)]) if _verify.GOOD in clf.classes else 0.0
+    )
     if typicality is not None and confidence > 0:
         confidence *= _typicality_factor(clf, x[0], float(typicality))
     best = clf.classes[int(np.argmax(proba))]
@@ -206,14 +232,29 @@ def apply_extent(rows, assessment):
     if not assessment.has_extent:
         out[:] = np.nan
         return out
-    out[:assessment.start_col] = np.nan
-    out[assessment.end_col + 1:] = np.nan
+    out[: assessment.start_col] = np.nan
+    out[assessment.end_col + 1 :] = np.nan
     return out
 
 
-def verified_path(score, cost, verifier, *, delta=1, link_weight=0.0, m=75, c=0.0, partial=True,
-                  window=3, rel_level=0.5, min_contrast=0.25, snap="peak", threshold=0.5, clip=True,
-                  classifier=DEFAULT_CLASSIFIER):
+def verified_path(
+    score,
+    cost,
+    verifier,
+    *,
+    delta=1,
+    link_weight=0.0,
+    m=75,
+    c=0.0,
+    partial=True,
+    window=3,
+    rel_level=0.5,
+    min_contrast=0.25,
+    snap="peak",
+    threshold=0.5,
+    clip=True,
+    classifier=DEFAULT_CLASSIFIER,
+):
     """The skyline of one image with its assessment (4.5.7, 5.2).
 
     With ``partial`` the visible extent comes from the mDCSI (``m``, ``c``, eq. 3.13) of
@@ -262,9 +303,19 @@ def verified_path(score, cost, verifier, *, delta=1, link_weight=0.0, m=75, c=0.
         if vs >= 0:
             start, end = vs, ve
     res = shortest_path(cost, delta=delta, link_weight=link_weight, start_col=start, end_col=end)
-    a = assess(ms, res, verifier, threshold=threshold, extent=partial, window=window,
-               rel_level=rel_level, min_contrast=min_contrast, snap=snap, clip=clip,
-               classifier=classifier)
+    a = assess(
+        ms,
+        res,
+        verifier,
+        threshold=threshold,
+        extent=partial,
+        window=window,
+        rel_level=rel_level,
+        min_contrast=min_contrast,
+        snap=snap,
+        clip=clip,
+        classifier=classifier,
+    )
     return replace(res, rows=apply_extent(res.rows, a)), a
 
 
@@ -331,8 +382,18 @@ def context_extent(evidence, min_run=0.05):
     return start, end
 
 
-def assess_context(evidence, rows, height, *, threshold=0.5, no_horizon_share=0.9, min_run=0.05,
-                   agreement_floor=0.85, border_tol=1.5, border_share=0.8):
+def assess_context(
+    evidence,
+    rows,
+    height,
+    *,
+    threshold=0.5,
+    no_horizon_share=0.9,
+    min_run=0.05,
+    agreement_floor=0.85,
+    border_tol=1.5,
+    border_share=0.8,
+):
     """Confidence, verdict and visible extent of a path from the context network (ours).
 
     The extent is cut and ``no_horizon`` answered only on strong evidence, so that a
@@ -375,12 +436,14 @@ def assess_context(evidence, rows, height, *, threshold=0.5, no_horizon_share=0.
     if not np.isfinite(rows).any():
         return Assessment(0.0, "no_horizon", -1, -1)
     no_skyline = ~np.asarray(evidence.skyline_col, bool)
-    if no_skyline.mean() >= no_horizon_share or follows_border(rows, height, border_tol, border_share):
+    if no_skyline.mean() >= no_horizon_share or follows_border(
+        rows, height, border_tol, border_share
+    ):
         return Assessment(0.0, "no_horizon", -1, -1)
     start, end = context_extent(evidence, min_run)
     if start < 0:
         return Assessment(0.0, "no_horizon", -1, -1)
-    agree = np.asarray(evidence.agreement, dtype=np.float64)[start:end + 1]
+    agree = np.asarray(evidence.agreement, dtype=np.float64)[start : end + 1]
     agree = agree[np.isfinite(agree)]
     a = float(agree.mean()) if agree.size else 0.0
     conf = float(np.clip((a - agreement_floor) / (1.0 - agreement_floor), 0.0, 1.0))

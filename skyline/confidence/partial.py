@@ -172,8 +172,16 @@ def visible_extent(score, window=3, rel_level=0.5, min_contrast=0.25, snap="peak
     return start, end
 
 
-def partial_path(score, delta=1, link_weight=0.0, window=3, rel_level=0.5, min_contrast=0.25,
-                 snap="peak", cost=None):
+def partial_path(
+    score,
+    delta=1,
+    link_weight=0.0,
+    window=3,
+    rel_level=0.5,
+    min_contrast=0.25,
+    snap="peak",
+    cost=None,
+):
     """The partial horizon of an mDCSI ``score`` (thesis 5.2): the DP shortest path
     (3.5.3) from the start to the end column of :func:`visible_extent`.
 
@@ -205,8 +213,16 @@ def partial_path(score, delta=1, link_weight=0.0, window=3, rel_level=0.5, min_c
     start, end = visible_extent(score, window, rel_level, min_contrast, snap)
     if start < 0:
         w = score.shape[1]
-        return DPResult(np.full(w, np.nan, np.float32), np.full(w, np.nan), float("inf"),
-                        float("nan"), float("nan"), -1, -1, np.full((w, 2), np.nan, np.float32))
+        return DPResult(
+            np.full(w, np.nan, np.float32),
+            np.full(w, np.nan),
+            float("inf"),
+            float("nan"),
+            float("nan"),
+            -1,
+            -1,
+            np.full((w, 2), np.nan, np.float32),
+        )
     return shortest_path(cost, delta=delta, link_weight=link_weight, start_col=start, end_col=end)
 
 
@@ -297,6 +313,16 @@ def evaluate_partial(rows, gt_rows, good_error_px=5.0, min_overlap=0.5):
     se, ee = endpoint_errors(ext, gt_ext)
     extra, missed = extent_errors(rows, gt_rows)
     found = bool(overlap >= min_overlap and np.isfinite(err) and err <= good_error_px)
-    return dict(found=found, overlap=float(overlap), error=float(err), start_error=se, end_error=ee,
-                start_col=ext[0], end_col=ext[1], gt_start_col=gt_ext[0], gt_end_col=gt_ext[1],
-                extra_cols=extra, missed_cols=missed)
+    return dict(
+        found=found,
+        overlap=float(overlap),
+        error=float(err),
+        start_error=se,
+        end_error=ee,
+        start_col=ext[0],
+        end_col=ext[1],
+        gt_start_col=gt_ext[0],
+        gt_end_col=gt_ext[1],
+        extra_cols=extra,
+        missed_cols=missed,
+    )

@@ -91,7 +91,11 @@ CLASSIFIERS = {
 }
 
 #: Row labels of Table 4.7 for the classifiers of ``CLASSIFIERS``.
-LABELS = {"1d_mean": "1D : mu vector", "1d_std": "1D : sigma vector", "2d_mean_std": "2D : mu & sigma vectors"}
+LABELS = {
+    "1d_mean": "1D : mu vector",
+    "1d_std": "1D : sigma vector",
+    "2d_mean_std": "2D : mu & sigma vectors",
+}
 
 _LOG_2PI = float(np.log(2.0 * np.pi))
 
@@ -134,8 +138,9 @@ def _class_names(y):
     return y.astype(str).astype(object)
 
 
-def fit_gaussian(X, y, features=FEATURES, classes=None, priors="equal", covariance="full",
-                 min_var=1e-12):
+def fit_gaussian(
+    X, y, features=FEATURES, classes=None, priors="equal", covariance="full", min_var=1e-12
+):
     """Fit a :class:`GaussianClassifier` to samples ``X`` ``(n, d)`` with labels ``y``.
 
     ``y``: class names, or booleans (True = ``"good"``, False = ``"faulty"``).
@@ -283,8 +288,14 @@ def fit_verifiers(table, good, priors="equal", classifiers=None, covariance="ful
     out = {}
     for name, feats in classifiers.items():
         Xf = feature_matrix(table, feats)[ok]
-        out[name] = fit_gaussian(Xf, good[ok], features=feats, classes=(FAULTY, GOOD), priors=priors,
-                                 covariance=covariance)
+        out[name] = fit_gaussian(
+            Xf,
+            good[ok],
+            features=feats,
+            classes=(FAULTY, GOOD),
+            priors=priors,
+            covariance=covariance,
+        )
     return out
 
 
@@ -469,8 +480,14 @@ def thresholds_1d(clf, positive=GOOD, negative=FAULTY):
     a = -0.5 / v1 + 0.5 / v2
     b = m1 / v1 - m2 / v2
     with np.errstate(divide="ignore"):
-        c = (-0.5 * m1 ** 2 / v1 + 0.5 * m2 ** 2 / v2 - 0.5 * np.log(v1) + 0.5 * np.log(v2)
-             + np.log(p1) - np.log(p2))
+        c = (
+            -0.5 * m1**2 / v1
+            + 0.5 * m2**2 / v2
+            - 0.5 * np.log(v1)
+            + 0.5 * np.log(v2)
+            + np.log(p1)
+            - np.log(p2)
+        )
     if abs(a) < 1e-12 * max(abs(b), 1e-300):
         return np.array([-c / b]) if b != 0 else np.array([])
     disc = b * b - 4 * a * c
@@ -599,7 +616,9 @@ def path_errors(paths, manifest):
     return np.array([mean_abs_error(r, gt[i]) for i, r in zip(paths["image_id"], paths["rows"])])
 
 
-def cross_val_rates(table, good, n_folds=5, seed=0, priors="equal", classifiers=None, covariance="full"):
+def cross_val_rates(
+    table, good, n_folds=5, seed=0, priors="equal", classifiers=None, covariance="full"
+):
     """Stratified ``n_folds``-fold cross-validated :func:`confusion_rates` of the
     classifiers of :func:`fit_verifiers` on one data set (for the model card):
     ``{name: rates}``. Folds too small to hold both classes are merged by the split.
@@ -638,9 +657,17 @@ def cross_val_rates(table, good, n_folds=5, seed=0, priors="equal", classifiers=
             if not test.any():
                 continue
             if good[train].all() or not good[train].any():
-                raise ValueError("cross-validation needs good and faulty paths in every training fold")
-            clf = fit_gaussian(Xf[train], good[train], features=feats, classes=(FAULTY, GOOD), priors=priors,
-                               covariance=covariance)
+                raise ValueError(
+                    "cross-validation needs good and faulty paths in every training fold"
+                )
+            clf = fit_gaussian(
+                Xf[train],
+                good[train],
+                features=feats,
+                classes=(FAULTY, GOOD),
+                priors=priors,
+                covariance=covariance,
+            )
             pred[test] = predict(clf, Xf[test]) == GOOD
         out[name] = confusion_rates(pred, good)
     return out
@@ -765,8 +792,10 @@ def _header(classifiers, meta):
     return {
         "kind": "skyline.verify.GaussianClassifier",
         "version": 1,
-        "classifiers": {n: {"features": list(c.features), "classes": list(c.classes)}
-                        for n, c in classifiers.items()},
+        "classifiers": {
+            n: {"features": list(c.features), "classes": list(c.classes)}
+            for n, c in classifiers.items()
+        },
         "meta": meta or {},
     }
 
@@ -826,19 +855,28 @@ def classifiers_from_bytes(data, source="<bytes>"):
             raise ValueError("not an .npz archive")
         with np.load(io.BytesIO(data), allow_pickle=False) as z:
             header = json.loads(bytes(z["header"]).decode())
-            if not isinstance(header, dict) or header.get("kind") != "skyline.verify.GaussianClassifier":
+            if (
+                not isinstance(header, dict)
+                or header.get("kind") != "skyline.verify.GaussianClassifier"
+            ):
                 raise ValueError("not a verification model")
             out = {}
             for n, h in header["classifiers"].items():
                 out[n] = GaussianClassifier(
-                    features=tuple(h["features"]), classes=tuple(h["classes"]),
-                    means=z[f"{n}/means"], covariances=z[f"{n}/covariances"],
-                    priors=z[f"{n}/priors"], counts=z[f"{n}/counts"])
+                    features=tuple(h["features"]),
+                    classes=tuple(h["classes"]),
+                    means=z[f"{n}/means"],
+                    covariances=z[f"{n}/covariances"],
+                    priors=z[f"{n}/priors"],
+                    counts=z[f"{n}/counts"],
+                )
                 k, d = len(out[n].classes), len(out[n].features)
                 if out[n].means.shape != (k, d) or out[n].covariances.shape != (k, d, d):
                     raise ValueError(f"classifier {n!r} has inconsistent array shapes")
-                if not all(np.isfinite(np.asarray(a, np.float64)).all()
-                           for a in (out[n].means, out[n].covariances, out[n].priors)):
+                if not all(
+                    np.isfinite(np.asarray(a, np.float64)).all()
+                    for a in (out[n].means, out[n].covariances, out[n].priors)
+                ):
                     raise ValueError(f"classifier {n!r} has NaN or infinite values")
     except BadInputError:
         raise
@@ -864,7 +902,9 @@ def save_classifiers(classifiers, path, meta=None):
     from skyline.data.io import atomic_path
 
     if isinstance(classifiers, (str, os.PathLike)):  # the argument order before (path, classifiers)
-        raise TypeError("save_classifiers(classifiers, path): the classifiers come first, then the path")
+        raise TypeError(
+            "save_classifiers(classifiers, path): the classifiers come first, then the path"
+        )
 
     with atomic_path(path) as tmp:
         Path(tmp).write_bytes(classifiers_to_bytes(classifiers, meta))

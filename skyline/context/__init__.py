@@ -36,14 +36,47 @@ The modules, each re-exported here:
   column evidence of the verdict.
 """
 
-from skyline.context.cost import (ColumnEvidence, band_cost, column_evidence, context_cost, evidence_region,
-                                  relative_split_cost, split_cost)
-from skyline.context.network import (SkyContextNet, from_bytes, load, normalize_rgb, save, sky_probability,
-                                     to_bytes, work_shape)
+from skyline.context.cost import (
+    ColumnEvidence,
+    band_cost,
+    column_evidence,
+    context_cost,
+    evidence_region,
+    relative_split_cost,
+    split_cost,
+)
+from skyline.context.network import (
+    SkyContextNet,
+    from_bytes,
+    load,
+    normalize_rgb,
+    save,
+    sky_probability,
+    to_bytes,
+    work_shape,
+)
 from skyline.context.training import ContextTrainParams, train_context_net
 from skyline.context.weather import augment_weather, paint_clouds, paint_haze
 
-__all__ = ["SkyContextNet", "ContextTrainParams", "work_shape", "sky_probability",
-           "split_cost", "relative_split_cost", "band_cost", "context_cost", "evidence_region", "column_evidence",
-           "ColumnEvidence", "train_context_net", "paint_clouds", "paint_haze", "augment_weather", "normalize_rgb",
-           "save", "load", "to_bytes", "from_bytes"]
+__all__ = [
+    "SkyContextNet",
+    "ContextTrainParams",
+    "work_shape",
+    "sky_probability",
+    "split_cost",
+    "relative_split_cost",
+    "band_cost",
+    "context_cost",
+    "evidence_region",
+    "column_evidence",
+    "ColumnEvidence",
+    "train_context_net",
+    "paint_clouds",
+    "paint_haze",
+    "augment_weather",
+    "normalize_rgb",
+    "save",
+    "load",
+    "to_bytes",
+    "from_bytes",
+]

@@ -27,8 +27,15 @@ import cv2
 import numba
 import numpy as np
 
-__all__ = ["split_cost", "relative_split_cost", "band_cost", "context_cost", "evidence_region", "ColumnEvidence",
-           "column_evidence"]
+__all__ = [
+    "split_cost",
+    "relative_split_cost",
+    "band_cost",
+    "context_cost",
+    "evidence_region",
+    "ColumnEvidence",
+    "column_evidence",
+]
 
 _EPS = 1e-4
 
@@ -51,8 +58,8 @@ def split_cost(p_sky):
     p = np.clip(np.asarray(p_sky, dtype=np.float64), _EPS, 1.0 - _EPS)
     ls = -np.log(p)
     lg = -np.log1p(-p)
-    above = np.cumsum(ls, axis=0) - ls                 # sum_{i<r}
-    below = np.cumsum(lg[::-1], axis=0)[::-1]          # sum_{i>=r}
+    above = np.cumsum(ls, axis=0) - ls  # sum_{i<r}
+    below = np.cumsum(lg[::-1], axis=0)[::-1]  # sum_{i>=r}
     return above + below
 
 
@@ -73,7 +80,7 @@ def relative_split_cost(p_sky, rows_per_unit=1.0):
         ``(S - min_r S) / rows_per_unit`` (:func:`split_cost`), 0 at each column's most
         likely split.
     """
-    p = np.array(p_sky, dtype=np.float64)   # a copy: clipped and logged in place below
+    p = np.array(p_sky, dtype=np.float64)  # a copy: clipped and logged in place below
     np.clip(p, _EPS, 1.0 - _EPS, out=p)
     log_sky = np.log(p)
     log_ground = np.log1p(np.negative(p, out=p), out=p)
@@ -126,9 +133,9 @@ def band_cost(split, tau=8.0, margin=0.0):
     ndarray of float64 (H, W)
         In [0, 1].
     """
-    out = np.subtract(np.asarray(split, dtype=np.float64), float(margin))   # one new array,
-    out /= float(tau)                                                     # scaled and clipped
-    return np.clip(out, 0.0, 1.0, out=out)                                # in place
+    out = np.subtract(np.asarray(split, dtype=np.float64), float(margin))  # one new array,
+    out /= float(tau)  # scaled and clipped
+    return np.clip(out, 0.0, 1.0, out=out)  # in place
 
 
 def context_cost(p_sky, tau=8.0, rows_per_unit=1.0, margin=0.0):
@@ -215,9 +222,11 @@ def evidence_region(split, nats=64.0, block=64, pad=8, basin_nats=None):
         inside[:, ::4] |= (sub - low < float(basin_nats)) & (sub < 8.0 * float(nats))
     region = np.zeros((H, W), dtype=bool)
     for c0 in range(0, W, int(block)):
-        rows = np.flatnonzero(inside[:, c0:c0 + int(block)].any(axis=1))
+        rows = np.flatnonzero(inside[:, c0 : c0 + int(block)].any(axis=1))
         if rows.size:
-            region[max(0, rows[0] - int(pad)):rows[-1] + int(pad) + 1, c0:c0 + int(block)] = True
+            region[max(0, rows[0] - int(pad)) : rows[-1] + int(pad) + 1, c0 : c0 + int(block)] = (
+                True
+            )
     return region
 
 
@@ -248,15 +257,15 @@ def _threshold(dtype, value, op):
     t = np.float32(v)
     if op == "ge":
         return t if np.float64(t) >= v else np.nextafter(t, np.float32(np.inf))
-    return t if np.float64(t) <= v else np.nextafter(t, np.float32(-np.inf))   # "gt", "le"
+    return t if np.float64(t) <= v else np.nextafter(t, np.float32(-np.inf))  # "gt", "le"
 
 
 def _top_sky_counts(sky, k):
     """Per column, the pixels of ``sky`` connected (4-neighbours) to a sky pixel of the top
     row: how many lie in the first ``k[j]`` rows of column ``j``, and how many in all."""
     n, labels = cv2.connectedComponents(sky.view(np.uint8), connectivity=4)
-    keep = np.zeros(n, dtype=np.bool_)   # by label: the components that reach the top row
-    keep[labels[0][sky[0]]] = True       # (label 0 is the background, never sky)
+    keep = np.zeros(n, dtype=np.bool_)  # by label: the components that reach the top row
+    keep[labels[0][sky[0]]] = True  # (label 0 is the background, never sky)
     return _count_kept(labels, keep, np.asarray(k, dtype=np.int64))
 
 
@@ -312,7 +321,7 @@ def column_evidence(p_sky, rows=None, level=0.5, share=0.97, confident=None):
     ColumnEvidence
     """
     p = np.asarray(p_sky)
-    if p.dtype != np.float32:   # a network map is float32: compared as it is (below)
+    if p.dtype != np.float32:  # a network map is float32: compared as it is (below)
         p = p.astype(np.float64)
     H, W = p.shape
     # shares as counts / H: the same values as the means of the boolean maps, fewer passes
@@ -337,4 +346,6 @@ def column_evidence(p_sky, rows=None, level=0.5, share=0.97, confident=None):
         n_sky = np.count_nonzero(p >= _threshold(p.dtype, confident, "ge"), axis=0)
         n_ground = np.count_nonzero(p <= _threshold(p.dtype, 1.0 - confident, "le"), axis=0)
         skyline_col = (n_sky / H >= need) & (n_ground / H >= need)
-    return ColumnEvidence(sky_col=sky_col, ground_col=ground_col, agreement=agreement, skyline_col=skyline_col)
+    return ColumnEvidence(
+        sky_col=sky_col, ground_col=ground_col, agreement=agreement, skyline_col=skyline_col
+    )

@@ -21,16 +21,26 @@ from torch import nn
 
 from skyline.data.image import to_rgb8
 
-__all__ = ["SkyContextNet", "work_shape", "normalize_rgb", "sky_probability", "save", "load", "to_bytes",
-           "from_bytes"]
+__all__ = [
+    "SkyContextNet",
+    "work_shape",
+    "normalize_rgb",
+    "sky_probability",
+    "save",
+    "load",
+    "to_bytes",
+    "from_bytes",
+]
 
-_STRIDE = 32          # the network downsamples 5 times: inputs are padded to a multiple
+_STRIDE = 32  # the network downsamples 5 times: inputs are padded to a multiple
 
 
 def _block(cin, cout, stride=1, dilation=1):
     return nn.Sequential(
         nn.Conv2d(cin, cout, 3, stride=stride, padding=dilation, dilation=dilation, bias=False),
-        nn.BatchNorm2d(cout), nn.ReLU(inplace=True))
+        nn.BatchNorm2d(cout),
+        nn.ReLU(inplace=True),
+    )
 
 
 class SkyContextNet(nn.Module):
@@ -60,14 +70,17 @@ class SkyContextNet(nn.Module):
         if work_width is not None and int(work_width) < 32:
             raise ValueError(f"work_width must be at least 32, got {work_width}")
         self.work_width = None if work_width is None else int(work_width)
-        self.config = dict(widths=list(w), **({} if work_width is None else {"work_width": self.work_width}))
+        self.config = dict(
+            widths=list(w), **({} if work_width is None else {"work_width": self.work_width})
+        )
         self.enc0 = nn.Sequential(_block(3, w[0], 2), _block(w[0], w[0]))
         self.enc1 = nn.Sequential(_block(w[0], w[1], 2), _block(w[1], w[1]))
         self.enc2 = nn.Sequential(_block(w[1], w[2], 2), _block(w[2], w[2]))
         self.enc3 = nn.Sequential(_block(w[2], w[3], 2), _block(w[3], w[3]))
-        self.enc4 = nn.Sequential(_block(w[3], w[4], 2), _block(w[4], w[4], dilation=2),
-                                  _block(w[4], w[4], dilation=4))
-        self.glob = nn.Linear(w[4], w[4])   # image-level context, added to every position
+        self.enc4 = nn.Sequential(
+            _block(w[3], w[4], 2), _block(w[4], w[4], dilation=2), _block(w[4], w[4], dilation=4)
+        )
+        self.glob = nn.Linear(w[4], w[4])  # image-level context, added to every position
         self.dec3 = _block(w[4] + w[3], w[3])
         self.dec2 = _block(w[3] + w[2], w[2])
         self.dec1 = _block(w[2] + w[1], w[1])
@@ -101,7 +114,9 @@ class SkyContextNet(nn.Module):
         d = self.dec2(torch.cat([self._up(d, e2), e2], 1))
         d = self.dec1(torch.cat([self._up(d, e1), e1], 1))
         d = self.dec0(torch.cat([self._up(d, e0), e0], 1))
-        return F.interpolate(self.head(d), size=x.shape[-2:], mode="bilinear", align_corners=False)[:, 0]
+        return F.interpolate(self.head(d), size=x.shape[-2:], mode="bilinear", align_corners=False)[
+            :, 0
+        ]
 
 
 def work_shape(shape, work_width=320):
@@ -122,7 +137,6 @@ def work_shape(shape, work_width=320):
     w = int(work_width)
     h = max(16, int(round(H * w / float(W))))
     return h, w
-
 
 
 def normalize_rgb(rgb_float):
@@ -204,8 +218,9 @@ def to_bytes(model, meta=None):
     """
     from skyline.data.io import state_dict_to_bytes
 
-    return state_dict_to_bytes(model.state_dict(), {"kind": "sky-context-net", "config": model.config,
-                                                    "meta": meta or {}})
+    return state_dict_to_bytes(
+        model.state_dict(), {"kind": "sky-context-net", "config": model.config, "meta": meta or {}}
+    )
 
 
 def from_bytes(data, source="<bytes>"):
@@ -227,8 +242,8 @@ def from_bytes(data, source="<bytes>"):
     ValueError
         Naming ``source`` when the data is not a context network's.
     """
-    from skyline.errors import SchemaError
     from skyline.data.io import state_dict_from_bytes
+    from skyline.errors import SchemaError
 
     try:
         state, header = state_dict_from_bytes(data)
@@ -236,7 +251,9 @@ def from_bytes(data, source="<bytes>"):
         why = str(exc) if isinstance(exc, SchemaError) else type(exc).__name__
         raise ValueError(f"{source}: not a sky context network file ({why})") from None
     if header.get("kind") != "sky-context-net":
-        raise ValueError(f"{source}: not a sky context network file (header kind {header.get('kind')!r})")
+        raise ValueError(
+            f"{source}: not a sky context network file (header kind {header.get('kind')!r})"
+        )
     try:
         model = SkyContextNet(**header["config"])
     except (KeyError, TypeError, ValueError) as exc:
@@ -244,7 +261,9 @@ def from_bytes(data, source="<bytes>"):
     try:
         model.load_state_dict(state)
     except RuntimeError:
-        raise ValueError(f"{source}: weights do not fit a SkyContextNet{tuple(header['config']['widths'])}") from None
+        raise ValueError(
+            f"{source}: weights do not fit a SkyContextNet{tuple(header['config']['widths'])}"
+        ) from None
     model.eval()
     return model, header.get("meta", {})
 

@@ -109,7 +109,7 @@ def _sample_pure(images, bands, params, rng):
     cw = int(rng.integers(max(8, W // 3), W + 1))
     c0 = int(rng.integers(0, W - cw + 1))
     ch, cwo = params.crop
-    small = cv2.resize(rgb[:, c0:c0 + cw], (cwo, ch), interpolation=cv2.INTER_AREA)
+    small = cv2.resize(rgb[:, c0 : c0 + cw], (cwo, ch), interpolation=cv2.INTER_AREA)
     if rng.random() < 0.5:
         small = small[:, ::-1]
     x = normalize_rgb(_augment_colour(small, rng)).transpose(2, 0, 1)
@@ -139,13 +139,18 @@ def _sample(images, skies, valid, params, rng, bands=None):
         h, w = small.shape[:2]
     r0 = int(rng.integers(0, h - ch + 1))
     c0 = int(rng.integers(0, w - cw + 1))
-    small = small[r0:r0 + ch, c0:c0 + cw]
-    s = s[r0:r0 + ch, c0:c0 + cw]
-    v = v[r0:r0 + ch, c0:c0 + cw]
+    small = small[r0 : r0 + ch, c0 : c0 + cw]
+    s = s[r0 : r0 + ch, c0 : c0 + cw]
+    v = v[r0 : r0 + ch, c0 : c0 + cw]
     if rng.random() < 0.5:
         small, s, v = small[:, ::-1], s[:, ::-1], v[:, ::-1]
-    small = augment_weather(np.ascontiguousarray(small), np.ascontiguousarray(s), rng, params.cloud_share,
-                            params.haze_share)
+    small = augment_weather(
+        np.ascontiguousarray(small),
+        np.ascontiguousarray(s),
+        rng,
+        params.cloud_share,
+        params.haze_share,
+    )
     x = normalize_rgb(_augment_colour(small, rng)).transpose(2, 0, 1)
     return np.ascontiguousarray(x), np.ascontiguousarray(s), np.ascontiguousarray(v)
 
@@ -175,10 +180,16 @@ def train_context_net(images, skies, valid=None, params=ContextTrainParams(), lo
         raise ValueError("images and skies must be non-empty and of equal length")
     rgbs = [to_rgb8(im) for im in images]
     skies = [np.asarray(s, dtype=bool) for s in skies]
-    valid = [np.ones(s.shape, bool) for s in skies] if valid is None else [np.asarray(v, bool) for v in valid]
+    valid = (
+        [np.ones(s.shape, bool) for s in skies]
+        if valid is None
+        else [np.asarray(v, bool) for v in valid]
+    )
     for k, (im, s, v) in enumerate(zip(rgbs, skies, valid)):
         if s.shape != im.shape[:2] or v.shape != im.shape[:2]:
-            raise ValueError(f"image {k}: mask shape {s.shape} differs from the photo's {im.shape[:2]}")
+            raise ValueError(
+                f"image {k}: mask shape {s.shape} differs from the photo's {im.shape[:2]}"
+            )
     # photos are shrunk once to the largest training width (resizing full photos per crop
     # would cost more than the network's step)
     top = int(np.ceil(params.work_width * params.scale_range[1]))
@@ -188,30 +199,44 @@ def train_context_net(images, skies, valid=None, params=ContextTrainParams(), lo
             h, w = work_shape((H, W), top)
             rgbs[k] = cv2.resize(im, (w, h), interpolation=cv2.INTER_AREA)
             skies[k] = cv2.resize(skies[k].astype(np.float32), (w, h), interpolation=cv2.INTER_AREA)
-            valid[k] = cv2.resize(valid[k].astype(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST) > 0
+            valid[k] = (
+                cv2.resize(valid[k].astype(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST) > 0
+            )
     old_threads = torch.get_num_threads()
     if params.threads:
         torch.set_num_threads(int(params.threads))
     rng = np.random.default_rng(int(params.seed))
     torch.manual_seed(int(params.seed))
     # channels-last convolutions train ~1.8x faster on the CPU than the default layout
-    model = SkyContextNet(params.widths, work_width=params.work_width).to(memory_format=torch.channels_last)
-    opt = torch.optim.AdamW(model.parameters(), lr=params.learning_rate, weight_decay=params.weight_decay)
-    sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=params.learning_rate, total_steps=int(params.steps),
-                                                pct_start=0.15)
+    model = SkyContextNet(params.widths, work_width=params.work_width).to(
+        memory_format=torch.channels_last
+    )
+    opt = torch.optim.AdamW(
+        model.parameters(), lr=params.learning_rate, weight_decay=params.weight_decay
+    )
+    sched = torch.optim.lr_scheduler.OneCycleLR(
+        opt, max_lr=params.learning_rate, total_steps=int(params.steps), pct_start=0.15
+    )
     bands = [_pure_bands(s, v) for s, v in zip(skies, valid)]
     bf16 = params.precision == "bfloat16"
     history, running, t0 = [], 0.0, time.perf_counter()
     try:
         model.train()
         for step in range(int(params.steps)):
-            batch = [_sample(rgbs, skies, valid, params, rng, bands) for _ in range(int(params.batch_size))]
-            x = torch.from_numpy(np.stack([b[0] for b in batch])).contiguous(memory_format=torch.channels_last)
+            batch = [
+                _sample(rgbs, skies, valid, params, rng, bands)
+                for _ in range(int(params.batch_size))
+            ]
+            x = torch.from_numpy(np.stack([b[0] for b in batch])).contiguous(
+                memory_format=torch.channels_last
+            )
             y = torch.from_numpy(np.stack([b[1] for b in batch]))
             wt = torch.from_numpy(np.stack([b[2] for b in batch]))
             with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
                 logits = model(x)
-            loss = (F.binary_cross_entropy_with_logits(logits.float(), y, reduction="none") * wt).sum() / wt.sum().clamp(min=1.0)
+            loss = (
+                F.binary_cross_entropy_with_logits(logits.float(), y, reduction="none") * wt
+            ).sum() / wt.sum().clamp(min=1.0)
             opt.zero_grad()
             loss.backward()
             opt.step()
@@ -227,4 +252,3 @@ def train_context_net(images, skies, valid=None, params=ContextTrainParams(), lo
         torch.set_num_threads(old_threads)
     model = model.to(memory_format=torch.contiguous_format).eval()
     return model, history
-

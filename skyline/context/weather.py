@@ -23,7 +23,7 @@ def _fractal_noise(shape, rng, base=3, octaves=5, persistence=0.55):
     f = np.zeros((h, w), np.float32)
     amp = 1.0
     for o in range(octaves):
-        gh = base * 2 ** o
+        gh = base * 2**o
         gw = int(gh * w / h) + 1
         grid = rng.random((gh + 1, gw + 1)).astype(np.float32)
         f += amp * cv2.resize(grid, (w, h), interpolation=cv2.INTER_CUBIC)
@@ -65,8 +65,9 @@ def paint_clouds(rgb, sky, rng):
         above = rows_from_sky(s >= 0.5, all_sky=h)[None] - np.arange(h, dtype=np.float32)[:, None]
         alpha = alpha * np.clip(1.0 - above / rng.uniform(20.0, 80.0), 0.2, 1.0)
     shade = 0.75 + 0.25 * _fractal_noise((h, w), rng, base=4)
-    colour = rng.uniform(0.72, 1.0) * np.array([1.0, rng.uniform(0.985, 1.0), rng.uniform(0.99, 1.04)],
-                                                np.float32)
+    colour = rng.uniform(0.72, 1.0) * np.array(
+        [1.0, rng.uniform(0.985, 1.0), rng.uniform(0.99, 1.04)], np.float32
+    )
     cloud = np.clip(shade[..., None] * colour[None, None], 0.0, 1.0)
     a = (alpha * s)[..., None].astype(np.float32)
     return np.clip(x * (1.0 - a) + cloud * a, 0.0, 1.0).astype(np.float32)
@@ -102,11 +103,12 @@ def paint_haze(rgb, sky, rng):
         colour = x[is_sky].mean(axis=0)
     else:
         colour = np.array([0.8, 0.85, 0.9], np.float32) * rng.uniform(0.8, 1.1)
-    below = np.clip(np.arange(h, dtype=np.float32)[:, None] - rows_from_sky(is_sky, all_sky=h)[None], 0.0, None)
+    below = np.clip(
+        np.arange(h, dtype=np.float32)[:, None] - rows_from_sky(is_sky, all_sky=h)[None], 0.0, None
+    )
     haze = rng.uniform(0.3, 0.85) * np.exp(-below / rng.uniform(8.0, 60.0)) * (1.0 - s)
     a = haze[..., None].astype(np.float32)
     return np.clip(x * (1.0 - a) + colour[None, None] * a, 0.0, 1.0).astype(np.float32)
-
 
 
 def augment_weather(rgb8, sky, rng, cloud_share=0.0, haze_share=0.0):

@@ -23,4 +23,11 @@ from skyline.data.build import (
 )
 from skyline.data.split import assign_split
 
-__all__ = ["build_manifest", "finish_manifest", "count_images", "dataset_problems", "assign_split", "BadItem"]
+__all__ = [
+    "build_manifest",
+    "finish_manifest",
+    "count_images",
+    "dataset_problems",
+    "assign_split",
+    "BadItem",
+]

@@ -84,9 +84,11 @@ def dataset_problems(datasets):
             continue
         if not d.get("path") or not Path(d["path"]).is_dir():
             if not d.get("optional", False):
-                out.append(f"config key 'datasets[{i}].path': folder {d.get('path')} of data set "
-                           f"{d.get('name')!r} does not exist or is not a folder (set optional: "
-                           "true to skip the data set when it is absent)")
+                out.append(
+                    f"config key 'datasets[{i}].path': folder {d.get('path')} of data set "
+                    f"{d.get('name')!r} does not exist or is not a folder (set optional: "
+                    "true to skip the data set when it is absent)"
+                )
             continue
         split = d.get("split") or {}
         if "n_train" not in split:
@@ -97,8 +99,10 @@ def dataset_problems(datasets):
             out.append(f"config key 'datasets[{i}].path': {exc}")
             continue
         if split["n_train"] > n:
-            out.append(f"config key 'datasets[{i}].split.n_train': {split['n_train']} exceeds the {n} "
-                       f"images of data set {d.get('name')!r} in {d['path']}")
+            out.append(
+                f"config key 'datasets[{i}].split.n_train': {split['n_train']} exceeds the {n} "
+                f"images of data set {d.get('name')!r} in {d['path']}"
+            )
     return out
 
 
@@ -159,8 +163,10 @@ def build_manifest(dataset, out_dir, seed=0, on_bad_input="error"):
     >>> tmp.cleanup()
     """
     if dataset["kind"] == "synthetic":
-        raise ConfigError(f"config key 'datasets.{dataset['name']}.kind': synthetic sets are rendered "
-                          "by skyline.synth.synthetic_manifest")
+        raise ConfigError(
+            f"config key 'datasets.{dataset['name']}.kind': synthetic sets are rendered "
+            "by skyline.synth.synthetic_manifest"
+        )
     rows, bad_pairs = _adapter(dataset["kind"]).read(dataset, Path("."), on_bad_input=on_bad_input)
     df = finish_manifest(pd.DataFrame.from_records(rows), dataset, out_dir, seed=seed)
     return df, [BadItem(p, r) for p, r in bad_pairs]
@@ -199,6 +205,10 @@ def finish_manifest(df, dataset, out_dir, seed=0):
     if "source" not in df.columns:
         df["source"] = dataset.get("source", name)
     if "license" not in df.columns:
-        df["license"] = dataset.get("license", "synthetic (CC0)" if dataset["kind"] == "synthetic"
-                                    else "owners' rights; research use only")
+        df["license"] = dataset.get(
+            "license",
+            "synthetic (CC0)"
+            if dataset["kind"] == "synthetic"
+            else "owners' rights; research use only",
+        )
     return df

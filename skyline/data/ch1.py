@@ -75,8 +75,9 @@ def read_meta(path):
     try:
         focal, lat, lon = (float(v) for v in lines[:3])
     except ValueError:  # a non-number, or fewer than three lines
-        raise BadInputError(path, "expected focal length, latitude and longitude on the first "
-                            "three lines") from None
+        raise BadInputError(
+            path, "expected focal length, latitude and longitude on the first three lines"
+        ) from None
     if not (math.isfinite(focal) and focal > 0):
         raise BadInputError(path, f"focal length {focal} is not positive")
     if not (-90 <= lat <= 90 and -180 <= lon <= 360):
@@ -119,8 +120,13 @@ def list_items(dataset):
     root = Path(dataset["path"])
     if not root.is_dir():
         raise BadInputError(root, "folder does not exist")
-    return sorted(p for p in root.iterdir() if p.is_file() and p.suffix.lower() in (".png", ".jpg", ".jpeg")
-                  and not p.name.endswith(MASK_SUFFIX))
+    return sorted(
+        p
+        for p in root.iterdir()
+        if p.is_file()
+        and p.suffix.lower() in (".png", ".jpg", ".jpeg")
+        and not p.name.endswith(MASK_SUFFIX)
+    )
 
 
 def read(dataset, repo_root, on_bad_input="error"):
@@ -160,8 +166,11 @@ def read(dataset, repo_root, on_bad_input="error"):
                 raise BadInputError(mask_path, "mask of the photo does not exist")
             mask = load_image(mask_path)
             if mask.shape[:2] != photo.shape[:2]:
-                raise BadInputError(mask_path, f"mask size {mask.shape[1]}x{mask.shape[0]} differs "
-                                    f"from its photo's {photo.shape[1]}x{photo.shape[0]}")
+                raise BadInputError(
+                    mask_path,
+                    f"mask size {mask.shape[1]}x{mask.shape[0]} differs "
+                    f"from its photo's {photo.shape[1]}x{photo.shape[0]}",
+                )
             meta = read_meta(meta_path)
         except BadInputError as exc:
             if on_bad_input == "skip":
@@ -170,8 +179,20 @@ def read(dataset, repo_root, on_bad_input="error"):
             raise
         gt, sky = mask_truth(mask, threshold)
         h, w = photo.shape[:2]
-        rows.append(dict(image_id=stem, path=str(photo_path), height=h, width=w,
-                         has_horizon=bool(np.isfinite(gt).any() and sky.any()), gt_rows=gt,
-                         gt_gaps=0, sky_mask_path=str(mask_path), lat=meta["lat"], lon=meta["lon"],
-                         focal_px=meta["focal_px"], fov_deg=fov_from_focal(meta["focal_px"], w)))
+        rows.append(
+            dict(
+                image_id=stem,
+                path=str(photo_path),
+                height=h,
+                width=w,
+                has_horizon=bool(np.isfinite(gt).any() and sky.any()),
+                gt_rows=gt,
+                gt_gaps=0,
+                sky_mask_path=str(mask_path),
+                lat=meta["lat"],
+                lon=meta["lon"],
+                focal_px=meta["focal_px"],
+                fov_deg=fov_from_focal(meta["focal_px"], w),
+            )
+        )
     return rows, bad

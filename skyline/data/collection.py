@@ -22,8 +22,24 @@ from skyline.errors import BadInputError
 __all__ = ["PHOTO_SUFFIXES", "find_photos", "truth_file", "BAD_COLUMNS"]
 
 #: image formats OpenCV reads (what ``skyline detect`` accepts)
-PHOTO_SUFFIXES = (".png", ".jpg", ".jpeg", ".jpe", ".bmp", ".dib", ".tif", ".tiff", ".webp",
-                  ".pgm", ".ppm", ".pbm", ".pnm", ".jp2", ".sr", ".ras")
+PHOTO_SUFFIXES = (
+    ".png",
+    ".jpg",
+    ".jpeg",
+    ".jpe",
+    ".bmp",
+    ".dib",
+    ".tif",
+    ".tiff",
+    ".webp",
+    ".pgm",
+    ".ppm",
+    ".pbm",
+    ".pnm",
+    ".jp2",
+    ".sr",
+    ".ras",
+)
 _CH1_MASK = "-mask"
 _FOLDER_MASK = "mask.png"
 #: columns of the list of photos that could not be processed
@@ -97,7 +113,11 @@ def find_photos(root):
     found = []
     for path in root.rglob("*"):
         rel = path.relative_to(root)
-        if any(part.startswith(".") for part in rel.parts) or not _is_photo(path) or not path.is_file():
+        if (
+            any(part.startswith(".") for part in rel.parts)
+            or not _is_photo(path)
+            or not path.is_file()
+        ):
             continue
         found.append(rel.as_posix())
     return sorted(r for r in found if not _is_truth(root, r))

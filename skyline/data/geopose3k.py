@@ -50,7 +50,9 @@ def parse_info(path):
         if all(_NUMBER.fullmatch(t) for t in tokens):
             numbers.extend(float(t) for t in tokens)
     if len(numbers) < 7:
-        raise BadInputError(path, f"expected lat lon elevation yaw pitch roll fov, found {len(numbers)} numbers")
+        raise BadInputError(
+            path, f"expected lat lon elevation yaw pitch roll fov, found {len(numbers)} numbers"
+        )
     lat, lon, alt, yaw, pitch, roll, fov = numbers[:7]
     angles = [yaw, pitch, roll, fov]
     if all(abs(a) <= 2 * math.pi for a in angles):
@@ -58,7 +60,9 @@ def parse_info(path):
     yaw, pitch, roll, fov = angles
     if not (-90 <= lat <= 90 and -180 <= lon <= 180):
         raise BadInputError(path, f"latitude/longitude {lat}, {lon} out of range")
-    return dict(lat=lat, lon=lon, alt_m=alt, yaw_deg=yaw, pitch_deg=pitch, roll_deg=roll, fov_deg=fov)
+    return dict(
+        lat=lat, lon=lon, alt_m=alt, yaw_deg=yaw, pitch_deg=pitch, roll_deg=roll, fov_deg=fov
+    )
 
 
 def read(dataset, repo_root, on_bad_input="error"):
@@ -109,6 +113,17 @@ def read(dataset, repo_root, on_bad_input="error"):
                 bad.append((str(exc.path), exc.reason))
                 continue
             raise
-        rows.append(dict(image_id=folder.name, path=str(photo_path), height=h, width=w,
-                         has_horizon=has, gt_rows=gt, gt_gaps=0, sky_mask_path=mask_str, **camera))
+        rows.append(
+            dict(
+                image_id=folder.name,
+                path=str(photo_path),
+                height=h,
+                width=w,
+                has_horizon=has,
+                gt_rows=gt,
+                gt_gaps=0,
+                sky_mask_path=mask_str,
+                **camera,
+            )
+        )
     return rows, bad

@@ -48,20 +48,28 @@ def check_image(image, source="image", min_size=MIN_SIZE, max_pixels=MAX_PIXELS)
         except (ValueError, TypeError) as exc:
             raise BadInputError(source, f"not an image array ({exc})") from None
     if image.dtype.name not in IMAGE_DTYPES:
-        raise BadInputError(source, f"image dtype {image.dtype} is not supported "
-                                    f"(use one of {', '.join(IMAGE_DTYPES)})")
+        raise BadInputError(
+            source,
+            f"image dtype {image.dtype} is not supported (use one of {', '.join(IMAGE_DTYPES)})",
+        )
     if image.ndim not in (2, 3) or (image.ndim == 3 and image.shape[2] not in (1, 3, 4)):
-        raise BadInputError(source, f"image shape {image.shape} is not (H, W) grey or (H, W, C) "
-                                    "with 1, 3 or 4 channels")
+        raise BadInputError(
+            source,
+            f"image shape {image.shape} is not (H, W) grey or (H, W, C) with 1, 3 or 4 channels",
+        )
     h, w = image.shape[:2]
     if h * w == 0:
         raise BadInputError(source, f"image is empty (shape {image.shape})")
     if h < min_size[0] or w < min_size[1]:
-        raise BadInputError(source, f"image is {h}x{w} pixels, smaller than the minimum "
-                                    f"{min_size[0]}x{min_size[1]} (height x width)")
+        raise BadInputError(
+            source,
+            f"image is {h}x{w} pixels, smaller than the minimum "
+            f"{min_size[0]}x{min_size[1]} (height x width)",
+        )
     if h * w > max_pixels:
-        raise BadInputError(source, f"image has {h * w} pixels ({h}x{w}), more than the maximum "
-                                    f"{max_pixels}")
+        raise BadInputError(
+            source, f"image has {h * w} pixels ({h}x{w}), more than the maximum {max_pixels}"
+        )
     if image.dtype.kind == "f" and not np.isfinite(image).all():
         raise BadInputError(source, "image has NaN or infinite values")
     return image
@@ -72,13 +80,13 @@ def check_image(image, source="image", min_size=MIN_SIZE, max_pixels=MAX_PIXELS)
 #: mapping as Pillow's ``ImageOps.exif_transpose``). ``np.rot90`` turns counter-clockwise.
 _ORIENTATION_TAG = 0x0112
 _UPRIGHT = {
-    2: lambda a: a[:, ::-1],                  # mirrored left-right
-    3: lambda a: a[::-1, ::-1],               # turned 180 degrees
-    4: lambda a: a[::-1],                     # mirrored top-bottom
-    5: lambda a: np.swapaxes(a, 0, 1),        # mirrored along the main diagonal
-    6: lambda a: np.rot90(a, -1),             # stored turned 90 degrees counter-clockwise
+    2: lambda a: a[:, ::-1],  # mirrored left-right
+    3: lambda a: a[::-1, ::-1],  # turned 180 degrees
+    4: lambda a: a[::-1],  # mirrored top-bottom
+    5: lambda a: np.swapaxes(a, 0, 1),  # mirrored along the main diagonal
+    6: lambda a: np.rot90(a, -1),  # stored turned 90 degrees counter-clockwise
     7: lambda a: np.swapaxes(a, 0, 1)[::-1, ::-1],
-    8: lambda a: np.rot90(a, 1),              # stored turned 90 degrees clockwise
+    8: lambda a: np.rot90(a, 1),  # stored turned 90 degrees clockwise
 }
 
 
@@ -94,7 +102,7 @@ def _exif_value(im):
             return 1
         exif = Image.Exif()
         exif.load(raw)
-    else:   # JPEG, TIFF, ...: the tags come with the header
+    else:  # JPEG, TIFF, ...: the tags come with the header
         exif = im.getexif()
     try:
         value = int(exif.get(_ORIENTATION_TAG, 1))
@@ -195,8 +203,11 @@ def load_image(path, max_pixels=None, orient=True):
     size, orientation = _header(path) if (max_pixels is not None or orient) else (None, 1)
     if max_pixels is not None:
         if size is not None and size[0] * size[1] > max_pixels:
-            raise BadInputError(path, f"image has {size[0] * size[1]} pixels ({size[1]}x{size[0]}), "
-                                      f"more than the maximum {max_pixels}")
+            raise BadInputError(
+                path,
+                f"image has {size[0] * size[1]} pixels ({size[1]}x{size[0]}), "
+                f"more than the maximum {max_pixels}",
+            )
     try:
         data = np.fromfile(path, dtype=np.uint8)
     except OSError as exc:
@@ -300,8 +311,10 @@ def clahe(gray, clip_limit=2.0, tiles=8):
     g = np.asarray(gray, dtype=np.float64)
     if g.ndim != 2:
         raise ValueError(f"expected a grey (H, W) image, got shape {g.shape}")
-    g8 = np.clip(g * 255.0 + 0.5, 0, 255).astype(np.uint8)   # rounded to the nearest level
-    out = cv2.createCLAHE(clipLimit=float(clip_limit), tileGridSize=(int(tiles), int(tiles))).apply(g8)
+    g8 = np.clip(g * 255.0 + 0.5, 0, 255).astype(np.uint8)  # rounded to the nearest level
+    out = cv2.createCLAHE(clipLimit=float(clip_limit), tileGridSize=(int(tiles), int(tiles))).apply(
+        g8
+    )
     return out.astype(np.float64) / 255.0
 
 
@@ -320,7 +333,9 @@ def to_rgb8(image):
     """
     image = np.asarray(image)
     if np.issubdtype(image.dtype, np.integer) and image.dtype != np.uint8:
-        image = (image.astype(np.float64) / np.iinfo(image.dtype).max * 255.0).round().astype(np.uint8)
+        image = (
+            (image.astype(np.float64) / np.iinfo(image.dtype).max * 255.0).round().astype(np.uint8)
+        )
     elif np.issubdtype(image.dtype, np.floating):
         image = (np.clip(image, 0.0, 1.0) * 255.0).round().astype(np.uint8)
     if image.ndim == 2:

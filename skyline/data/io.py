@@ -168,8 +168,15 @@ COLLECTION_COLUMNS = {
 }
 #: Wall-clock columns: they go into timing files (:func:`write_timings`), never into
 #: result files, so that the same config and seed give the same bytes.
-TIMING_COLUMNS = ("seconds", "train_seconds", "predict_seconds", "seconds_search", "seconds_panorama",
-                  "seconds_per_image", "msee_ms_mean")
+TIMING_COLUMNS = (
+    "seconds",
+    "train_seconds",
+    "predict_seconds",
+    "seconds_search",
+    "seconds_panorama",
+    "seconds_per_image",
+    "msee_ms_mean",
+)
 
 
 # --------------------------------------------------------------------------- atomic I/O
@@ -423,8 +430,9 @@ def _write_parquet(df, path, metadata=None):
 def _kind_ok(series, kind):
     if kind == "str":
         # a missing value is None, or NaN in pandas' str dtype
-        return series.map(lambda v: v is None or isinstance(v, str)
-                          or (isinstance(v, float) and np.isnan(v))).all()
+        return series.map(
+            lambda v: v is None or isinstance(v, str) or (isinstance(v, float) and np.isnan(v))
+        ).all()
     if kind == "int":
         return pd.api.types.is_integer_dtype(series)
     if kind == "float":
@@ -570,8 +578,17 @@ def write_rasters(rasters, path, **metadata):
     for image_id, raster in items:
         data, dtype, scale, offset = encode_raster(raster)
         h, w = np.asarray(raster).shape
-        records.append(dict(image_id=str(image_id), height=h, width=w, dtype=dtype,
-                            scale=scale, offset=offset, data=data))
+        records.append(
+            dict(
+                image_id=str(image_id),
+                height=h,
+                width=w,
+                dtype=dtype,
+                scale=scale,
+                offset=offset,
+                data=data,
+            )
+        )
     df = pd.DataFrame.from_records(records, columns=list(RASTER_COLUMNS))
     df = df.astype({"height": "int32", "width": "int32", "scale": "float64", "offset": "float64"})
     _check(df, RASTER_COLUMNS, {}, "raster table")
@@ -608,8 +625,10 @@ def read_rasters(path, image_ids=None):
     for rec in df.itertuples(index=False):
         raster = decode_raster(rec.data, rec.dtype, rec.scale, rec.offset)
         if raster.shape != (rec.height, rec.width):
-            raise SchemaError(f"{path}: raster {rec.image_id} has shape {raster.shape}, "
-                              f"recorded {(rec.height, rec.width)}")
+            raise SchemaError(
+                f"{path}: raster {rec.image_id} has shape {raster.shape}, "
+                f"recorded {(rec.height, rec.width)}"
+            )
         out[rec.image_id] = raster
     return out
 
@@ -667,8 +686,10 @@ def write_manifest(df, path):
         raise SchemaError(f"manifest split must be 'train' or 'test', got {sorted(bad_split)}")
     for rec in df.itertuples(index=False):
         if len(rec.gt_rows) != rec.width:
-            raise SchemaError(f"manifest row {rec.image_id}: gt_rows has {len(rec.gt_rows)} "
-                              f"values for width {rec.width}")
+            raise SchemaError(
+                f"manifest row {rec.image_id}: gt_rows has {len(rec.gt_rows)} "
+                f"values for width {rec.width}"
+            )
     df["gt_rows"] = _float32_lists(df["gt_rows"])
     df = df.astype({"height": "int32", "width": "int32"})
     if "gt_gaps" in df.columns:
@@ -678,7 +699,11 @@ def write_manifest(df, path):
         if col == "gt_rows":
             schema_fields.append(pa.field(col, pa.list_(pa.float32())))
         else:
-            schema_fields.append(pa.field(col, pa.Schema.from_pandas(df[[col]], preserve_index=False).field(col).type))
+            schema_fields.append(
+                pa.field(
+                    col, pa.Schema.from_pandas(df[[col]], preserve_index=False).field(col).type
+                )
+            )
     table = pa.Table.from_pandas(df, schema=pa.schema(schema_fields), preserve_index=False)
     with atomic_path(path) as tmp:
         pq.write_table(table, tmp)
@@ -722,17 +747,26 @@ def _write_rows_table(df, path, columns, what, optional=None):
     df = df.copy()
     # object dtype also when empty (a shard whose every photo was bad)
     df["rows"] = pd.Series(_float32_lists(df["rows"]), index=df.index, dtype=object)
-    df = df.astype({"start_col": "int32", "end_col": "int32", "cost_mean": "float64",
-                    "cost_std": "float64"})
-    df = df.astype({c: {"int": "int32", "float": "float64"}[k]
-                    for c, k in {**columns, **(optional or {})}.items()
-                    if c in df.columns and k in ("int", "float") and c not in PATH_COLUMNS})
+    df = df.astype(
+        {"start_col": "int32", "end_col": "int32", "cost_mean": "float64", "cost_std": "float64"}
+    )
+    df = df.astype(
+        {
+            c: {"int": "int32", "float": "float64"}[k]
+            for c, k in {**columns, **(optional or {})}.items()
+            if c in df.columns and k in ("int", "float") and c not in PATH_COLUMNS
+        }
+    )
     # a nullable text column (e.g. truth_path) stays text when every value is missing
     text = {c for c, k in columns.items() if k == "str" and c not in PATH_COLUMNS}
-    fields = [pa.field(c, pa.list_(pa.float32())) if c == "rows"
-              else pa.field(c, pa.string()) if c in text
-              else pa.Schema.from_pandas(df[[c]], preserve_index=False).field(c)
-              for c in df.columns]
+    fields = [
+        pa.field(c, pa.list_(pa.float32()))
+        if c == "rows"
+        else pa.field(c, pa.string())
+        if c in text
+        else pa.Schema.from_pandas(df[[c]], preserve_index=False).field(c)
+        for c in df.columns
+    ]
     table = pa.Table.from_pandas(df, schema=pa.schema(fields), preserve_index=False)
     with atomic_path(path) as tmp:
         pq.write_table(table, tmp)
@@ -853,14 +887,21 @@ def write_table(df, path, title="", thesis_section="", notes=""):
         raise SchemaError(f"table columns must be unique strings, got {list(df.columns)}")
     for col in df.columns:
         s = df[col]
-        if not (pd.api.types.is_numeric_dtype(s) or pd.api.types.is_bool_dtype(s)
-                or s.map(lambda v: v is None or isinstance(v, str)).all()):
+        if not (
+            pd.api.types.is_numeric_dtype(s)
+            or pd.api.types.is_bool_dtype(s)
+            or s.map(lambda v: v is None or isinstance(v, str)).all()
+        ):
             raise SchemaError(f"table column {col!r} must hold str, numeric or bool values")
         if col.endswith("_thesis") and col[: -len("_thesis")] not in df.columns:
-            raise SchemaError(f"table column {col!r} has no measured column "
-                              f"{col[: -len('_thesis')]!r} beside it")
-    _write_parquet(df.reset_index(drop=True), path,
-                   {"title": title, "thesis_section": thesis_section, "notes": notes})
+            raise SchemaError(
+                f"table column {col!r} has no measured column {col[: -len('_thesis')]!r} beside it"
+            )
+    _write_parquet(
+        df.reset_index(drop=True),
+        path,
+        {"title": title, "thesis_section": thesis_section, "notes": notes},
+    )
 
 
 def read_table(path):
@@ -939,8 +980,12 @@ def write_timings(df, path, title=""):
         raise SchemaError(f"timings must be a pandas DataFrame, got {type(df).__name__}")
     if df.shape[1] == 0:
         df = pd.DataFrame({"seconds": pd.Series(dtype="float64")})
-    write_table(df.reset_index(drop=True), path, title=title,
-                notes="wall-clock times: they differ from run to run")
+    write_table(
+        df.reset_index(drop=True),
+        path,
+        title=title,
+        notes="wall-clock times: they differ from run to run",
+    )
 
 
 # --------------------------------------------------------------------------- figures

@@ -22,8 +22,15 @@ rows in ``[0, H)``.
 
 import numpy as np
 
-__all__ = ["sky_from_labels", "labels_from_sky", "rows_from_sky", "sky_from_rows",
-           "resize_sky", "truth_sky", "as_mask"]
+__all__ = [
+    "sky_from_labels",
+    "labels_from_sky",
+    "rows_from_sky",
+    "sky_from_rows",
+    "resize_sky",
+    "truth_sky",
+    "as_mask",
+]
 
 
 def sky_from_labels(labels, sky_value=0):

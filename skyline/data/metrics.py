@@ -64,8 +64,10 @@ def extent_errors(rows, gt_rows):
     """
     rows = np.asarray(rows, dtype=np.float64)
     gt_rows = np.asarray(gt_rows, dtype=np.float64)
-    return (int(np.sum(np.isfinite(rows) & ~np.isfinite(gt_rows))),
-            int(np.sum(~np.isfinite(rows) & np.isfinite(gt_rows))))
+    return (
+        int(np.sum(np.isfinite(rows) & ~np.isfinite(gt_rows))),
+        int(np.sum(~np.isfinite(rows) & np.isfinite(gt_rows))),
+    )
 
 
 def pixel_accuracy(pred_mask, gt_mask):

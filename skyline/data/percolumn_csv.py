@@ -93,7 +93,16 @@ def read(dataset, repo_root, on_bad_input="error"):
                 bad.append((str(exc.path), exc.reason))
                 continue
             raise
-        rows.append(dict(image_id=img_path.stem, path=str(img_path), height=h, width=w,
-                         has_horizon=bool(np.isfinite(gt).any()), gt_rows=gt, gt_gaps=0,
-                         sky_mask_path=None))
+        rows.append(
+            dict(
+                image_id=img_path.stem,
+                path=str(img_path),
+                height=h,
+                width=w,
+                has_horizon=bool(np.isfinite(gt).any()),
+                gt_rows=gt,
+                gt_gaps=0,
+                sky_mask_path=None,
+            )
+        )
     return rows, bad

@@ -91,10 +91,20 @@ def photo_set(manifests, radius_m=2000.0, exclude_prefixes=("eth_ch1_",), load=T
                 continue
             seen.add(key)
             items.append((name, rec))
-    lat = np.array([float(getattr(r, "lat", np.nan)) if getattr(r, "lat", None) is not None else np.nan
-                    for _, r in items], dtype=np.float64)
-    lon = np.array([float(getattr(r, "lon", np.nan)) if getattr(r, "lon", None) is not None else np.nan
-                    for _, r in items], dtype=np.float64)
+    lat = np.array(
+        [
+            float(getattr(r, "lat", np.nan)) if getattr(r, "lat", None) is not None else np.nan
+            for _, r in items
+        ],
+        dtype=np.float64,
+    )
+    lon = np.array(
+        [
+            float(getattr(r, "lon", np.nan)) if getattr(r, "lon", None) is not None else np.nan
+            for _, r in items
+        ],
+        dtype=np.float64,
+    )
     groups = location_groups(lat, lon, radius_m) if items else np.zeros(0, int)
     out = []
     for (name, rec), la, lo, g in zip(items, lat, lon, groups):
@@ -107,6 +117,17 @@ def photo_set(manifests, radius_m=2000.0, exclude_prefixes=("eth_ch1_",), load=T
             ok = np.isfinite(gt)
             sky = ii < np.where(ok, gt, 0)[None, :]
             valid = np.broadcast_to(ok[None, :], (h, len(gt))).copy()
-        out.append(RealPhoto(dataset=name, image_id=str(rec.image_id), image=image, gt_rows=gt,
-                             sky=sky, valid=valid, lat=float(la), lon=float(lo), group=int(g)))
+        out.append(
+            RealPhoto(
+                dataset=name,
+                image_id=str(rec.image_id),
+                image=image,
+                gt_rows=gt,
+                sky=sky,
+                valid=valid,
+                lat=float(la),
+                lon=float(lo),
+                group=int(g),
+            )
+        )
     return out

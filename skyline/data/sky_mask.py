@@ -62,8 +62,11 @@ def read_mask(path, shape, sky_value=0):
     if mask.ndim == 3:
         mask = mask[..., 0]
     if mask.shape != tuple(shape):
-        raise BadInputError(path, f"mask size {mask.shape[1]}x{mask.shape[0]} differs from its "
-                            f"photo's {shape[1]}x{shape[0]}")
+        raise BadInputError(
+            path,
+            f"mask size {mask.shape[1]}x{mask.shape[0]} differs from its "
+            f"photo's {shape[1]}x{shape[0]}",
+        )
     return mask == sky_value
 
 
@@ -179,7 +182,16 @@ def read(dataset, repo_root, on_bad_input="error"):
             raise
         gt = mask_rows(sky)
         h, w = photo.shape[:2]
-        rows.append(dict(image_id=folder.name, path=str(photo_path), height=h, width=w,
-                         has_horizon=bool(np.isfinite(gt).any() and sky.any()), gt_rows=gt,
-                         gt_gaps=0, sky_mask_path=str(mask_path)))
+        rows.append(
+            dict(
+                image_id=folder.name,
+                path=str(photo_path),
+                height=h,
+                width=w,
+                has_horizon=bool(np.isfinite(gt).any() and sky.any()),
+                gt_rows=gt,
+                gt_gaps=0,
+                sky_mask_path=str(mask_path),
+            )
+        )
     return rows, bad

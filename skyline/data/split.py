@@ -46,7 +46,9 @@ def assign_split(image_ids, rule, seed=0):
         else:
             raise ConfigError("config key 'split': mode random needs n_train or fraction")
         if n_train > len(ids):
-            raise ConfigError(f"config key 'split.n_train': {n_train} exceeds the {len(ids)} images")
+            raise ConfigError(
+                f"config key 'split.n_train': {n_train} exceeds the {len(ids)} images"
+            )
         order = sorted(ids)
         rng = np.random.default_rng(seed)
         train = set(np.asarray(order)[rng.permutation(len(order))[:n_train]].tolist())
@@ -77,7 +79,7 @@ def location_groups(lat, lon, radius_m=2000.0):
     dlon = lon[:, None] - lon[None, :]
     a = np.sin(dlat / 2) ** 2 + np.cos(lat[:, None]) * np.cos(lat[None, :]) * np.sin(dlon / 2) ** 2
     dist = 2.0 * 6371000.0 * np.arcsin(np.sqrt(np.clip(a, 0.0, 1.0)))
-    near = dist <= float(radius_m)          # NaN compares False: unknown places stand alone
+    near = dist <= float(radius_m)  # NaN compares False: unknown places stand alone
     label = np.full(n, -1, dtype=np.int64)
     k = 0
     for i in range(n):

@@ -27,18 +27,37 @@ def summarize(manifests, bad=None, missing=None):
     bad = bad or {}
     records = []
     for name, m in manifests.items():
-        coverage = [float(np.isfinite(np.asarray(r, dtype=np.float64)).mean()) for r in m["gt_rows"]]
+        coverage = [
+            float(np.isfinite(np.asarray(r, dtype=np.float64)).mean()) for r in m["gt_rows"]
+        ]
         skipped = bad.get(name)
-        records.append(dict(
-            dataset=name, status="ok", images=int(len(m)),
-            train=int((m["split"] == "train").sum()), test=int((m["split"] == "test").sum()),
-            with_horizon=int(m["has_horizon"].sum()),
-            gt_coverage=float(np.mean(coverage)) if coverage else float("nan"),
-            gt_interpolated_columns=int(m["gt_gaps"].sum()) if "gt_gaps" in m else 0,
-            skipped=int(0 if skipped is None else len(skipped)),
-            size=", ".join(sorted({f"{w}x{h}" for h, w in zip(m["height"], m["width"])}))))
+        records.append(
+            dict(
+                dataset=name,
+                status="ok",
+                images=int(len(m)),
+                train=int((m["split"] == "train").sum()),
+                test=int((m["split"] == "test").sum()),
+                with_horizon=int(m["has_horizon"].sum()),
+                gt_coverage=float(np.mean(coverage)) if coverage else float("nan"),
+                gt_interpolated_columns=int(m["gt_gaps"].sum()) if "gt_gaps" in m else 0,
+                skipped=int(0 if skipped is None else len(skipped)),
+                size=", ".join(sorted({f"{w}x{h}" for h, w in zip(m["height"], m["width"])})),
+            )
+        )
     for name, reason in (missing or {}).items():
-        records.append(dict(dataset=name, status=f"missing: {reason}", images=0, train=0, test=0,
-                            with_horizon=0, gt_coverage=float("nan"), gt_interpolated_columns=0,
-                            skipped=0, size=""))
+        records.append(
+            dict(
+                dataset=name,
+                status=f"missing: {reason}",
+                images=0,
+                train=0,
+                test=0,
+                with_horizon=0,
+                gt_coverage=float("nan"),
+                gt_interpolated_columns=0,
+                skipped=0,
+                size="",
+            )
+        )
     return pd.DataFrame.from_records(records)

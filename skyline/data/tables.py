@@ -89,8 +89,10 @@ def table_markdown(df):
     str
     """
     cols = ordered_columns(df)
-    lines = ["| " + " | ".join(column_header(c, df) for c in cols) + " |",
-             "|" + "|".join("---" for _ in cols) + "|"]
+    lines = [
+        "| " + " | ".join(column_header(c, df) for c in cols) + " |",
+        "|" + "|".join("---" for _ in cols) + "|",
+    ]
     for rec in df[cols].itertuples(index=False):
         lines.append("| " + " | ".join(cell_text(v).replace("|", "/") for v in rec) + " |")
     return "\n".join(lines)

@@ -71,10 +71,15 @@ def red_line_rows(photo, marked, gt_path="ground truth"):
     photo = np.asarray(photo)
     marked = np.asarray(marked)
     if photo.shape[:2] != marked.shape[:2]:
-        raise BadInputError(gt_path, f"size {marked.shape[1]}x{marked.shape[0]} differs from "
-                            f"its photo's {photo.shape[1]}x{photo.shape[0]}")
+        raise BadInputError(
+            gt_path,
+            f"size {marked.shape[1]}x{marked.shape[0]} differs from "
+            f"its photo's {photo.shape[1]}x{photo.shape[0]}",
+        )
     if marked.ndim != 3 or marked.shape[2] < 3:
-        raise BadInputError(gt_path, "ground-truth image must be colour (the skyline is drawn in red)")
+        raise BadInputError(
+            gt_path, "ground-truth image must be colour (the skyline is drawn in red)"
+        )
     rgb = marked[..., :3].astype(np.int64)
     top = np.iinfo(marked.dtype).max if np.issubdtype(marked.dtype, np.integer) else 1.0
     red = (rgb[..., 0] == top) & (rgb[..., 1] == 0) & (rgb[..., 2] == 0)
@@ -157,6 +162,16 @@ def read(dataset, repo_root, on_bad_input="error"):
                 continue
             raise
         h, w = photo.shape[:2]
-        rows.append(dict(image_id=img_path.stem, path=str(img_path), height=h, width=w,
-                         has_horizon=True, gt_rows=gt_rows, gt_gaps=gaps, sky_mask_path=None))
+        rows.append(
+            dict(
+                image_id=img_path.stem,
+                path=str(img_path),
+                height=h,
+                width=w,
+                has_horizon=True,
+                gt_rows=gt_rows,
+                gt_gaps=gaps,
+                sky_mask_path=None,
+            )
+        )
     return rows, bad

@@ -71,22 +71,80 @@ first ``ctx+`` detection.
 
 from skyline.detection.api import detect, detect_band_weights
 from skyline.detection.contextual import boundary_score
-from skyline.detection.methods import (BOUNDARY_METHODS, CONTEXT_METHODS, FALLBACK_METHOD, METHODS, THESIS_METHODS,
-                                       parse_context, parse_method, resolve_method)
-from skyline.detection.models import (CARD, CONTEXT_CARD, MODELS_DIR, PROBE_POINTS, VERIFIERS, context_card,
-                                      default_context_model, default_context_patches, default_model, model_card,
-                                      probe_image, shipped_files, shipped_parameters, shipped_verifiers,
-                                      verifier_threshold)
-from skyline.detection.params import (CONTEXT_PARAMETERS, THESIS_PARAMETERS, DetectParams, Parameter,
-                                      ResolvedParams, context_config)
+from skyline.detection.methods import (
+    BOUNDARY_METHODS,
+    CONTEXT_METHODS,
+    FALLBACK_METHOD,
+    METHODS,
+    THESIS_METHODS,
+    parse_context,
+    parse_method,
+    resolve_method,
+)
+from skyline.detection.models import (
+    CARD,
+    CONTEXT_CARD,
+    MODELS_DIR,
+    PROBE_POINTS,
+    VERIFIERS,
+    context_card,
+    default_context_model,
+    default_context_patches,
+    default_model,
+    model_card,
+    probe_image,
+    shipped_files,
+    shipped_parameters,
+    shipped_verifiers,
+    verifier_threshold,
+)
+from skyline.detection.params import (
+    CONTEXT_PARAMETERS,
+    THESIS_PARAMETERS,
+    DetectParams,
+    Parameter,
+    ResolvedParams,
+    context_config,
+)
 from skyline.detection.resize import DEFAULT_MAX_WORK_PIXELS, working_shape
 from skyline.detection.result import Detection
 from skyline.detection.thesis import thesis_cost
 
-__all__ = ["Detection", "DetectParams", "ResolvedParams", "Parameter", "CONTEXT_PARAMETERS", "THESIS_PARAMETERS",
-           "context_config", "DEFAULT_MAX_WORK_PIXELS", "detect", "detect_band_weights", "thesis_cost",
-           "shipped_parameters", "working_shape", "parse_method", "parse_context", "resolve_method",
-           "default_context_model", "default_context_patches", "boundary_score", "default_model", "model_card",
-           "context_card", "METHODS", "THESIS_METHODS", "CONTEXT_METHODS", "BOUNDARY_METHODS", "FALLBACK_METHOD",
-           "MODELS_DIR", "CARD", "CONTEXT_CARD", "VERIFIERS", "shipped_verifiers", "verifier_threshold",
-           "shipped_files", "probe_image", "PROBE_POINTS"]
+__all__ = [
+    "Detection",
+    "DetectParams",
+    "ResolvedParams",
+    "Parameter",
+    "CONTEXT_PARAMETERS",
+    "THESIS_PARAMETERS",
+    "context_config",
+    "DEFAULT_MAX_WORK_PIXELS",
+    "detect",
+    "detect_band_weights",
+    "thesis_cost",
+    "shipped_parameters",
+    "working_shape",
+    "parse_method",
+    "parse_context",
+    "resolve_method",
+    "default_context_model",
+    "default_context_patches",
+    "boundary_score",
+    "default_model",
+    "model_card",
+    "context_card",
+    "METHODS",
+    "THESIS_METHODS",
+    "CONTEXT_METHODS",
+    "BOUNDARY_METHODS",
+    "FALLBACK_METHOD",
+    "MODELS_DIR",
+    "CARD",
+    "CONTEXT_CARD",
+    "VERIFIERS",
+    "shipped_verifiers",
+    "verifier_threshold",
+    "shipped_files",
+    "probe_image",
+    "PROBE_POINTS",
+]

@@ -26,8 +26,18 @@ from skyline.edgeless import dcsi as _dcsi
 __all__ = ["detect", "detect_band_weights"]
 
 
-def detect(image, method="default", params=None, *, model=None, context_model=None, verifier="shipped",
-           score=None, edges=None, gr=None):
+def detect(
+    image,
+    method="default",
+    params=None,
+    *,
+    model=None,
+    context_model=None,
+    verifier="shipped",
+    score=None,
+    edges=None,
+    gr=None,
+):
     """Detect the skyline of ``image`` (array of any layout / dtype, or a file path).
 
     Parameters
@@ -91,29 +101,49 @@ def detect(image, method="default", params=None, *, model=None, context_model=No
     t0 = time.perf_counter()
     card = shipped_parameters()
     # "default" with a model of one's own: the shipped thesis method with its classifier
-    kind = ("cnn" if _dcsi.is_cnn(model) else "svm") if model is not None and method == "default" else None
+    kind = (
+        ("cnn" if _dcsi.is_cnn(model) else "svm")
+        if model is not None and method == "default"
+        else None
+    )
     method = resolve_method(method, card, kind)
-    resolved = params.resolve(method, card, net_width=_own_width(context_model), verified=verifier is not None)
+    resolved = params.resolve(
+        method, card, net_width=_own_width(context_model), verified=verifier is not None
+    )
     shape = image.shape[:2]
     small = working_shape(shape, resolved.max_work_pixels)
     if small != shape:
         if score is not None or edges is not None or gr is not None:
-            raise ValueError(f"{source}: score / edges / gr are given at {shape[0]}x{shape[1]}, but the photo is "
-                             f"detected at {small[0]}x{small[1]} (max_work_pixels={params.max_work_pixels}); "
-                             "pass params=DetectParams(max_work_pixels=None)")
+            raise ValueError(
+                f"{source}: score / edges / gr are given at {shape[0]}x{shape[1]}, but the photo is "
+                f"detected at {small[0]}x{small[1]} (max_work_pixels={params.max_work_pixels}); "
+                "pass params=DetectParams(max_work_pixels=None)"
+            )
         image = to_work_size(image, small)
     gray = to_gray(image)  # the one grey conversion of the call: every stage takes it
     if resolved.context:
-        det = detect_context(image, gray, resolved, model, edges=edges, score=score, context_model=context_model,
-                             verifier=verifier)
+        det = detect_context(
+            image,
+            gray,
+            resolved,
+            model,
+            edges=edges,
+            score=score,
+            context_model=context_model,
+            verifier=verifier,
+        )
     else:
-        det = detect_thesis(gray, resolved, model, score=score, edges=edges, gr=gr, verifier=verifier)
+        det = detect_thesis(
+            gray, resolved, model, score=score, edges=edges, gr=gr, verifier=verifier
+        )
     if small != shape:
         det = to_photo_size(det, small, shape)
     return replace(det, seconds=time.perf_counter() - t0)
 
 
-def detect_band_weights(image, weights, method="default", params=None, *, model=None, context_model=None):
+def detect_band_weights(
+    image, weights, method="default", params=None, *, model=None, context_model=None
+):
     """Full-width detections of a ``ctx+`` method at several band weights (ours).
 
     The same as ``detect(image, method, replace(params, ctx_weight=w),

@@ -77,16 +77,22 @@ def context_costs(image, gray, params, model=None, *, edges=None, score=None, co
     """
     import cv2
 
-    from skyline import context as _context   # torch: only when a ctx+ method runs
+    from skyline import context as _context  # torch: only when a ctx+ method runs
 
     net = context_model if context_model is not None else default_context_model()[0]
     H, W = gray.shape
     fusion = params.fusion
-    p_small = _context.sky_probability(image, net, params.ctx_work_width, full_size=False, flip=params.ctx_flip)
+    p_small = _context.sky_probability(
+        image, net, params.ctx_work_width, full_size=False, flip=params.ctx_flip
+    )
     # the MSEE's gradients need only the photo: a worker computes them while this thread
     # computes the band cost and the evidence region (no torch running: no contention)
     worker = edge_worker() if fusion == "msee" and edges is None else None
-    gradients = worker.submit(_fusion.edge_gradients, gray, fusion, params.edge_params) if worker is not None else None
+    gradients = (
+        worker.submit(_fusion.edge_gradients, gray, fusion, params.edge_params)
+        if worker is not None
+        else None
+    )
     # the DCSI of a ctx+cnn method sees the equalized grey its patch CNN was trained on (a
     # faint far ridge gets the contrast of a near one; docs/context-detector.md); the edges
     # keep the plain grey. 0 (a card written before it existed): the plain grey
@@ -95,7 +101,11 @@ def context_costs(image, gray, params, model=None, *, edges=None, score=None, co
     equalize = score is None and clf == "cnn" and clip > 0
     # queued behind the gradients, it too overlaps the band cost (OpenCV releases the GIL)
     equalized = worker.submit(clahe, gray, clip) if equalize and worker is not None else None
-    p_sky = cv2.resize(p_small, (W, H), interpolation=cv2.INTER_LINEAR) if p_small.shape != (H, W) else p_small
+    p_sky = (
+        cv2.resize(p_small, (W, H), interpolation=cv2.INTER_LINEAR)
+        if p_small.shape != (H, W)
+        else p_small
+    )
     split = _context.relative_split_cost(p_sky, rows_per_unit=H / p_small.shape[0])
     band = _context.band_cost(split, tau=params.ctx_tau, margin=params.ctx_margin)
     # the fine evidence only where the band leaves the decision to it (evidence_region);
@@ -108,13 +118,19 @@ def context_costs(image, gray, params, model=None, *, edges=None, score=None, co
     if gradients is not None:
         # the sweep here, not in the worker beside the DCSI: with torch on both cores that
         # measured no faster (median) and 5 % more CPU (docs/performance.md)
-        edges = _fusion.edge_map(gray, fusion, params.edge_params, region=region, gradients=gradients.result())
-    if clf is None:   # bnd+: the network's boundary score fused with edges
-        e = _fusion.edge_map(gray, fusion, params.edge_params, region=region) if edges is None else edges
+        edges = _fusion.edge_map(
+            gray, fusion, params.edge_params, region=region, gradients=gradients.result()
+        )
+    if clf is None:  # bnd+: the network's boundary score fused with edges
+        e = (
+            _fusion.edge_map(gray, fusion, params.edge_params, region=region)
+            if edges is None
+            else edges
+        )
         cost = _fusion.boosted_cost(boundary_score(p_sky), e, params.boost)
     else:
         if model is None and score is None and clf == "cnn":
-            model = default_context_patches()   # trained on real photos; None: the thesis's
+            model = default_context_patches()  # trained on real photos; None: the thesis's
         if equalize:
             eq = equalized.result() if equalized is not None else clahe(gray, clip)
             score = thesis_dcsi(eq, params, model, region)
@@ -149,25 +165,54 @@ def context_path(cost, p_sky, params, *, verifier="shipped"):
     H, W = cost.shape
     # intra-stage links (thesis 4.4.2) follow cliffs steeper than delta rows per column; a
     # card written before they existed: the plain multi-stage graph
-    res = shortest_path(cost, delta=params.delta, link_weight=params.link_weight,
-                        intra_stage=params.ctx_intra_stage)
+    res = shortest_path(
+        cost, delta=params.delta, link_weight=params.link_weight, intra_stage=params.ctx_intra_stage
+    )
     # the card of a network exported before `confident` existed: the old rule (None)
     ev = _context.column_evidence(p_sky, res.rows, confident=params.confident)
     if verifier is None:
-        a = _confidence.Assessment(float("nan"), "horizon" if res.found else "no_horizon",
-                                   0 if res.found else -1, W - 1 if res.found else -1)
+        a = _confidence.Assessment(
+            float("nan"),
+            "horizon" if res.found else "no_horizon",
+            0 if res.found else -1,
+            W - 1 if res.found else -1,
+        )
     else:
-        a = _confidence.assess_context(ev, res.rows, H, threshold=params.threshold,
-                                       no_horizon_share=params.no_horizon_share, min_run=params.min_run,
-                                       agreement_floor=params.agreement_floor)
+        a = _confidence.assess_context(
+            ev,
+            res.rows,
+            H,
+            threshold=params.threshold,
+            no_horizon_share=params.no_horizon_share,
+            min_run=params.min_run,
+            agreement_floor=params.agreement_floor,
+        )
     rows = _confidence.apply_extent(res.rows, a)
-    return Detection(rows=rows, method=params.method, cost_mean=res.cost_mean, cost_std=res.cost_std,
-                     total_cost=res.total_cost, start_col=a.start_col, end_col=a.end_col,
-                     seconds=0.0, confidence=a.confidence, verdict=a.verdict)
+    return Detection(
+        rows=rows,
+        method=params.method,
+        cost_mean=res.cost_mean,
+        cost_std=res.cost_std,
+        total_cost=res.total_cost,
+        start_col=a.start_col,
+        end_col=a.end_col,
+        seconds=0.0,
+        confidence=a.confidence,
+        verdict=a.verdict,
+    )
 
 
-def detect_context(image, gray, params, model=None, *, edges=None, score=None, context_model=None,
-                   verifier="shipped"):
+def detect_context(
+    image,
+    gray,
+    params,
+    model=None,
+    *,
+    edges=None,
+    score=None,
+    context_model=None,
+    verifier="shipped",
+):
     """:func:`skyline.detection.detect` for a ``ctx+`` method (its docstring):
     :func:`context_costs`, the base cost plus ``ctx_weight`` times the band cost, then
     :func:`context_path`.
@@ -191,14 +236,15 @@ def detect_context(image, gray, params, model=None, *, edges=None, score=None, c
     Detection
         ``seconds`` left 0.
     """
-    cost, band, p_sky = context_costs(image, gray, params, model, edges=edges, score=score,
-                                      context_model=context_model)
+    cost, band, p_sky = context_costs(
+        image, gray, params, model, edges=edges, score=score, context_model=context_model
+    )
     # cost + weight * band, in place (both are this call's own arrays)
     cost = np.add(cost, np.multiply(band, params.ctx_weight, out=band), out=cost)
     return context_path(cost, p_sky, params, verifier=verifier)
 
 
-_EDGE_WORKER = {}   # process id -> the one worker thread of edge_worker, created on first use
+_EDGE_WORKER = {}  # process id -> the one worker thread of edge_worker, created on first use
 
 
 def edge_worker():

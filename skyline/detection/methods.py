@@ -15,18 +15,32 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["THESIS_METHODS", "BOUNDARY_METHODS", "CONTEXT_METHODS", "METHODS", "FALLBACK_METHOD", "parse_method", "parse_context",
-           "resolve_method"]
+__all__ = [
+    "THESIS_METHODS",
+    "BOUNDARY_METHODS",
+    "CONTEXT_METHODS",
+    "METHODS",
+    "FALLBACK_METHOD",
+    "parse_method",
+    "parse_context",
+    "resolve_method",
+]
 
 _METHOD_RE = re.compile(r"^(svm|cnn)-(dcsi|mdcsi)(?:\+(canny|msee|gr))?$")
-THESIS_METHODS = tuple(f"{c}-{m}{'+' + f if f else ''}" for c in ("svm", "cnn") for m in ("dcsi", "mdcsi")
-                       for f in ("", "canny", "msee", "gr"))
+THESIS_METHODS = tuple(
+    f"{c}-{m}{'+' + f if f else ''}"
+    for c in ("svm", "cnn")
+    for m in ("dcsi", "mdcsi")
+    for f in ("", "canny", "msee", "gr")
+)
 #: The base methods of ``ctx+`` that are no thesis method: the context network's boundary
 #: score (:func:`skyline.detection.boundary_score`) fused with edges.
 BOUNDARY_METHODS = ("bnd+canny", "bnd+msee")
 #: Context-aware methods (ours): ``ctx+`` a thesis method, or the network's boundary score
 #: fused with edges.
-CONTEXT_METHODS = tuple(f"ctx+{b}" for b in BOUNDARY_METHODS) + tuple(f"ctx+{m}" for m in THESIS_METHODS)
+CONTEXT_METHODS = tuple(f"ctx+{b}" for b in BOUNDARY_METHODS) + tuple(
+    f"ctx+{m}" for m in THESIS_METHODS
+)
 METHODS = THESIS_METHODS + CONTEXT_METHODS
 #: The method of ``"default"`` when the model card names none (the thesis's best fusion,
 #: Table 4.6).

@@ -29,9 +29,23 @@ import numpy as np
 from skyline.confidence import verify as _verify
 from skyline.edgeless import dcsi as _dcsi
 
-__all__ = ["MODELS_DIR", "CARD", "VERIFIERS", "CONTEXT_CARD", "PROBE_POINTS", "probe_image", "model_card",
-           "default_model", "shipped_verifiers", "verifier_threshold", "context_card", "shipped_parameters",
-           "default_context_model", "default_context_patches", "shipped_files"]
+__all__ = [
+    "MODELS_DIR",
+    "CARD",
+    "VERIFIERS",
+    "CONTEXT_CARD",
+    "PROBE_POINTS",
+    "probe_image",
+    "model_card",
+    "default_model",
+    "shipped_verifiers",
+    "verifier_threshold",
+    "context_card",
+    "shipped_parameters",
+    "default_context_model",
+    "default_context_patches",
+    "shipped_files",
+]
 
 MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
 CARD = MODELS_DIR / "model_card.json"
@@ -78,8 +92,10 @@ def model_card():
         When the card is missing.
     """
     if not CARD.is_file():
-        raise FileNotFoundError(f"{CARD}: the shipped model card is missing "
-                                "(the workflow rule `export_model` writes it)")
+        raise FileNotFoundError(
+            f"{CARD}: the shipped model card is missing "
+            "(the workflow rule `export_model` writes it)"
+        )
     return json.loads(CARD.read_text())
 
 
@@ -199,12 +215,14 @@ def default_context_model():
     ValueError
         When no context network ships.
     """
-    from skyline import context as _context   # torch: only when a ctx+ method runs
+    from skyline import context as _context  # torch: only when a ctx+ method runs
 
     card = context_card()
     if not card:
-        raise ValueError(f"no shipped context network ({CONTEXT_CARD} is missing; the workflow "
-                         "rule `export_context` writes it)")
+        raise ValueError(
+            f"no shipped context network ({CONTEXT_CARD} is missing; the workflow "
+            "rule `export_context` writes it)"
+        )
     return _context.load(MODELS_DIR / card["file"])
 
 
@@ -242,7 +260,12 @@ def shipped_files():
     """
     files = {"model_card": CARD, "verifiers": VERIFIERS, "context_card": CONTEXT_CARD}
     try:
-        files.update({kind: MODELS_DIR / entry["file"] for kind, entry in model_card().get("models", {}).items()})
+        files.update(
+            {
+                kind: MODELS_DIR / entry["file"]
+                for kind, entry in model_card().get("models", {}).items()
+            }
+        )
     except FileNotFoundError:
         pass
     cc = context_card()

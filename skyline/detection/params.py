@@ -17,17 +17,23 @@ from __future__ import annotations
 
 import inspect
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Callable, Mapping
 
 from skyline.confidence.assess import assess_context
 from skyline.detection.methods import parse_context, parse_method, resolve_method
 from skyline.detection.models import shipped_parameters, verifier_threshold
 from skyline.detection.resize import DEFAULT_MAX_WORK_PIXELS
 
-__all__ = ["DetectParams", "ResolvedParams", "Parameter", "CONTEXT_PARAMETERS", "THESIS_PARAMETERS",
-           "context_config"]
+__all__ = [
+    "DetectParams",
+    "ResolvedParams",
+    "Parameter",
+    "CONTEXT_PARAMETERS",
+    "THESIS_PARAMETERS",
+    "context_config",
+]
 
 
 def _optional_float(value):
@@ -74,8 +80,20 @@ CONTEXT_PARAMETERS = (
     Parameter("flip", "ctx_flip", False, bool, ("flip",)),
     Parameter("work_width", "ctx_work_width", 256, int, None),
     Parameter("threshold", "threshold", 0.5, float, ("threshold",)),
-    Parameter("agreement_floor", "agreement_floor", _ASSESS["agreement_floor"], float, ("agreement_floor",)),
-    Parameter("no_horizon_share", "no_horizon_share", _ASSESS["no_horizon_share"], float, ("no_horizon_share",)),
+    Parameter(
+        "agreement_floor",
+        "agreement_floor",
+        _ASSESS["agreement_floor"],
+        float,
+        ("agreement_floor",),
+    ),
+    Parameter(
+        "no_horizon_share",
+        "no_horizon_share",
+        _ASSESS["no_horizon_share"],
+        float,
+        ("no_horizon_share",),
+    ),
     Parameter("confident", "confident", None, _optional_float, ("confident",)),
     Parameter("min_run", "min_run", _ASSESS["min_run"], float, ("min_run",)),
     Parameter("evidence_nats", "evidence_nats", math.inf, float, ("evidence_nats",)),
@@ -195,9 +213,13 @@ class DetectParams:
 
     def __post_init__(self):
         if self.max_work_pixels is not None and not int(self.max_work_pixels) >= 32 * 32:
-            raise ValueError(f"max_work_pixels must be None or at least {32 * 32}, got {self.max_work_pixels}")
+            raise ValueError(
+                f"max_work_pixels must be None or at least {32 * 32}, got {self.max_work_pixels}"
+            )
         if self.ctx_clahe_clip is not None and not float(self.ctx_clahe_clip) >= 0:
-            raise ValueError(f"ctx_clahe_clip must be None, 0 (the plain grey) or a clip limit > 0, got {self.ctx_clahe_clip}")
+            raise ValueError(
+                f"ctx_clahe_clip must be None, 0 (the plain grey) or a clip limit > 0, got {self.ctx_clahe_clip}"
+            )
 
     def overrides_cost(self):
         """Whether a field of :attr:`COST_FIELDS` is set: the nodal costs then differ from
@@ -237,13 +259,14 @@ class DetectParams:
         """
         unknown = sorted(set(context) - set(_BY_KEY))
         if unknown:
-            raise ValueError(f"unknown context parameter(s) {', '.join(unknown)}; "
-                             f"known: {', '.join(_BY_KEY)}")
+            raise ValueError(
+                f"unknown context parameter(s) {', '.join(unknown)}; known: {', '.join(_BY_KEY)}"
+            )
         kw = {_BY_KEY[k].field: v for k, v in context.items() if v is not None}
         if "evidence_nats" in context and context["evidence_nats"] is None:
             kw["evidence_nats"] = math.inf
         if "basin_nats" in context and context["basin_nats"] is None:
-            kw["basin_nats"] = 0.0   # the config's null: no basins (None would take the card's)
+            kw["basin_nats"] = 0.0  # the config's null: no basins (None would take the card's)
         return cls(**kw, **kwargs)
 
     def resolve(self, method="default", card=None, *, net_width=None, verified=True):
@@ -279,30 +302,43 @@ class DetectParams:
         card = shipped_parameters() if card is None else card
         method = resolve_method(method, card)
         context, base = parse_context(method)
-        classifier, score_map, fusion = (None, None, base[4:]) if base.startswith("bnd+") else parse_method(base)
+        classifier, score_map, fusion = (
+            (None, None, base[4:]) if base.startswith("bnd+") else parse_method(base)
+        )
         values = {}
         for p in THESIS_PARAMETERS:
             v = getattr(self, p.field)
             v = card.get(p.key) if v is None else v
             values[p.field] = p.convert(p.fallback if v is None else v)
-        if isinstance(values["score_norm"], dict):   # by classifier
+        if isinstance(values["score_norm"], dict):  # by classifier
             values["score_norm"] = values["score_norm"].get(classifier, "minmax")
         shipped = card.get("context", {})
         for p in CONTEXT_PARAMETERS:
             v = getattr(self, p.field)
             if p.key == "work_width" and v is None:
-                v = net_width   # a network of one's own runs at the width it was trained at
+                v = net_width  # a network of one's own runs at the width it was trained at
             v = shipped.get(p.key) if v is None else v
             values[p.field] = p.convert(p.fallback if v is None else v)
-        if not context:   # the thesis's verdict threshold is the verifiers', not the context card's
+        if not context:  # the thesis's verdict threshold is the verifiers', not the context card's
             t = self.threshold
             if t is None:
                 t = verifier_threshold() if verified else math.nan
             values["threshold"] = float(t)
         return ResolvedParams(
-            method=method, context=context, base=base, classifier=classifier, score_map=score_map, fusion=fusion,
-            partial=bool(self.partial), max_work_pixels=self.max_work_pixels, overrides_cost=self.overrides_cost(),
-            edge_params=MappingProxyType({k: card[k] for k in ("canny", "msee", "gr") if k in card}), **values)
+            method=method,
+            context=context,
+            base=base,
+            classifier=classifier,
+            score_map=score_map,
+            fusion=fusion,
+            partial=bool(self.partial),
+            max_work_pixels=self.max_work_pixels,
+            overrides_cost=self.overrides_cost(),
+            edge_params=MappingProxyType(
+                {k: card[k] for k in ("canny", "msee", "gr") if k in card}
+            ),
+            **values,
+        )
 
 
 @dataclass(frozen=True)

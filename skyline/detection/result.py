@@ -8,6 +8,7 @@ import numpy as np
 
 __all__ = ["Detection"]
 
+
 @dataclass(frozen=True)
 class Detection:
     """A detected skyline.
@@ -48,8 +49,15 @@ class Detection:
             ``image_id``, ``method``, ``rows`` float32 (W,), ``start_col``, ``end_col``,
             ``cost_mean``, ``cost_std``, ``seconds``, ``confidence``, ``verdict``.
         """
-        return dict(image_id=str(image_id), method=self.method, rows=self.rows,
-                    start_col=self.start_col, end_col=self.end_col, cost_mean=self.cost_mean,
-                    cost_std=self.cost_std, seconds=self.seconds, confidence=self.confidence,
-                    verdict=self.verdict)
-
+        return dict(
+            image_id=str(image_id),
+            method=self.method,
+            rows=self.rows,
+            start_col=self.start_col,
+            end_col=self.end_col,
+            cost_mean=self.cost_mean,
+            cost_std=self.cost_std,
+            seconds=self.seconds,
+            confidence=self.confidence,
+            verdict=self.verdict,
+        )

@@ -21,7 +21,9 @@ from skyline.edgeless import fusion as _fusion
 __all__ = ["thesis_cost", "score_and_cost", "thesis_dcsi", "detect_thesis"]
 
 
-def thesis_cost(gray, method, model=None, p=None, params=None, *, score=None, edges=None, gr=None, region=None):
+def thesis_cost(
+    gray, method, model=None, p=None, params=None, *, score=None, edges=None, gr=None, region=None
+):
     """Score map and DP nodal cost of a thesis method on a grey image.
 
     Parameters
@@ -51,7 +53,7 @@ def thesis_cost(gray, method, model=None, p=None, params=None, *, score=None, ed
     """
     p = shipped_parameters() if p is None else p
     params = DetectParams() if params is None else params
-    parse_method(method)   # a thesis method: a ctx+ name is refused here
+    parse_method(method)  # a thesis method: a ctx+ name is refused here
     resolved = params.resolve(method, p, verified=False)
     return score_and_cost(gray, resolved, model, score=score, edges=edges, gr=gr, region=region)
 
@@ -93,10 +95,15 @@ def score_and_cost(gray, params, model=None, *, score=None, edges=None, gr=None,
     if params.fusion is None:
         cost = _dcsi.score_to_cost(score)
     elif params.fusion == "gr":
-        cost = _fusion.gradient_fused_cost(score, _fusion.gr_map(gray, params.edge_params) if gr is None else gr,
-                                           params.w2)
+        cost = _fusion.gradient_fused_cost(
+            score, _fusion.gr_map(gray, params.edge_params) if gr is None else gr, params.w2
+        )
     else:
-        e = _fusion.edge_map(gray, params.fusion, params.edge_params, region=region) if edges is None else edges
+        e = (
+            _fusion.edge_map(gray, params.fusion, params.edge_params, region=region)
+            if edges is None
+            else edges
+        )
         cost = _fusion.boosted_cost(score, e, params.boost)
     return score, cost
 
@@ -161,7 +168,13 @@ def detect_thesis(gray, params, model=None, *, score=None, edges=None, gr=None, 
     """
     from skyline.dp import shortest_path
 
-    shipped_cost = model is None and score is None and edges is None and gr is None and not params.overrides_cost
+    shipped_cost = (
+        model is None
+        and score is None
+        and edges is None
+        and gr is None
+        and not params.overrides_cost
+    )
     score, cost = score_and_cost(gray, params, model, score=score, edges=edges, gr=gr)
 
     # visible extent from the mDCSI's column means (5.2); the DP runs between its columns
@@ -171,7 +184,9 @@ def detect_thesis(gray, params, model=None, *, score=None, edges=None, gr=None, 
         vs, ve = _partial.visible_extent(ms)
         if vs >= 0:
             start, end = vs, ve
-    res = shortest_path(cost, delta=params.delta, link_weight=params.link_weight, start_col=start, end_col=end)
+    res = shortest_path(
+        cost, delta=params.delta, link_weight=params.link_weight, start_col=start, end_col=end
+    )
     clf = _verifier_for(verifier, params.method, shipped_cost)
     if not np.ptp(score) > 1e-12:  # featureless: every patch scored alike, no horizon evidence
         a = _confidence.Assessment(0.0 if clf is not None else float("nan"), "no_horizon", -1, -1)
@@ -179,12 +194,25 @@ def detect_thesis(gray, params, model=None, *, score=None, edges=None, gr=None, 
         a = _confidence.assess(ms, res, clf, threshold=params.threshold, extent=False)
     else:  # unverified: the no-path check alone
         found = res.start_col >= 0 and np.isfinite(res.cost_mean)
-        a = _confidence.Assessment(float("nan"), "horizon" if found else "no_horizon",
-                                   res.start_col if found else -1, res.end_col if found else -1)
+        a = _confidence.Assessment(
+            float("nan"),
+            "horizon" if found else "no_horizon",
+            res.start_col if found else -1,
+            res.end_col if found else -1,
+        )
     if a.verdict != "no_horizon" and _confidence.follows_border(res.rows, score.shape[0]):
         # a path along the top or bottom border is not a horizon (ours)
         a = _confidence.Assessment(0.0 if clf is not None else float("nan"), "no_horizon", -1, -1)
     rows = _confidence.apply_extent(res.rows, a)
-    return Detection(rows=rows, method=params.method, cost_mean=res.cost_mean, cost_std=res.cost_std,
-                     total_cost=res.total_cost, start_col=a.start_col, end_col=a.end_col,
-                     seconds=0.0, confidence=a.confidence, verdict=a.verdict)
+    return Detection(
+        rows=rows,
+        method=params.method,
+        cost_mean=res.cost_mean,
+        cost_std=res.cost_std,
+        total_cost=res.total_cost,
+        start_col=a.start_col,
+        end_col=a.end_col,
+        seconds=0.0,
+        confidence=a.confidence,
+        verdict=a.verdict,
+    )

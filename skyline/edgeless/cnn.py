@@ -36,8 +36,18 @@ from torch import nn
 
 from skyline.edgeless.patches import PATCH_SIZE
 
-__all__ = ["PatchCNN", "TrainResult", "train", "train_on_photos", "patch_logits", "dense_logits", "save", "load",
-           "to_bytes", "from_bytes"]
+__all__ = [
+    "PatchCNN",
+    "TrainResult",
+    "train",
+    "train_on_photos",
+    "patch_logits",
+    "dense_logits",
+    "save",
+    "load",
+    "to_bytes",
+    "from_bytes",
+]
 
 log = logging.getLogger(__name__)
 
@@ -51,11 +61,16 @@ class PatchCNN(nn.Module):
         super().__init__()
         if activation not in _ACTS:
             raise ValueError(f"activation must be one of {sorted(_ACTS)}, got {activation!r}")
-        self.config = dict(maps1=int(maps1), kernel1=int(kernel1), maps2=int(maps2),
-                           kernel2=int(kernel2), activation=activation)
+        self.config = dict(
+            maps1=int(maps1),
+            kernel1=int(kernel1),
+            maps2=int(maps2),
+            kernel2=int(kernel2),
+            activation=activation,
+        )
         self.conv1 = nn.Conv2d(1, maps1, kernel1)
         self.conv2 = nn.Conv2d(maps1, maps2, kernel2)
-        s1 = (PATCH_SIZE - kernel1 + 1)
+        s1 = PATCH_SIZE - kernel1 + 1
         if s1 % 2:
             raise ValueError("conv1 output must have an even size for the 2x2 sub-sampling")
         s2 = s1 // 2 - kernel2 + 1
@@ -130,8 +145,10 @@ def dense_logits(model, padded, chunk_rows=256):
     out = np.empty((h, w), dtype=np.float64)
     for r0 in range(0, h, chunk_rows):
         r1 = min(h, r0 + chunk_rows)
-        band = torch.from_numpy(np.ascontiguousarray(padded[r0:r1 + PATCH_SIZE - 1]))[None, None]
-        x = _pool_dilated(model.act(model.conv1(band)), 1).contiguous(memory_format=torch.channels_last)
+        band = torch.from_numpy(np.ascontiguousarray(padded[r0 : r1 + PATCH_SIZE - 1]))[None, None]
+        x = _pool_dilated(model.act(model.conv1(band)), 1).contiguous(
+            memory_format=torch.channels_last
+        )
         x = _pool_dilated(model.act(F.conv2d(x, w2, model.conv2.bias, dilation=2)), 2)
         x = F.conv2d(x, fc_w, model.fc.bias, dilation=4)
         out[r0:r1] = x[0, 0].double().numpy()
@@ -158,7 +175,7 @@ def patch_logits(model, patches, batch=8192):
     patches = np.asarray(patches, dtype=np.float32).reshape(-1, 1, PATCH_SIZE, PATCH_SIZE)
     out = np.empty(len(patches), dtype=np.float64)
     for i in range(0, len(patches), batch):
-        out[i:i + batch] = model(torch.from_numpy(patches[i:i + batch])).double().numpy()
+        out[i : i + batch] = model(torch.from_numpy(patches[i : i + batch])).double().numpy()
     return out
 
 
@@ -173,8 +190,18 @@ class TrainResult:
     seed: int
 
 
-def train(patches, labels, *, epochs=60, batch_size=64, lr=0.01, weight_decay=0.0,
-          activation="sigmoid", seed=0, threads=None):
+def train(
+    patches,
+    labels,
+    *,
+    epochs=60,
+    batch_size=64,
+    lr=0.01,
+    weight_decay=0.0,
+    activation="sigmoid",
+    seed=0,
+    threads=None,
+):
     """Train the 3.4.1 CNN on normalized patches (``(n, 256)``) and bool labels.
 
     Mini-batch Adam on the logistic loss, a fixed number of ``epochs``. Seeded: the same
@@ -205,7 +232,9 @@ def train(patches, labels, *, epochs=60, batch_size=64, lr=0.01, weight_decay=0.
     ValueError
         When patches and labels are empty or of different lengths.
     """
-    x = torch.from_numpy(np.asarray(patches, dtype=np.float32).reshape(-1, 1, PATCH_SIZE, PATCH_SIZE))
+    x = torch.from_numpy(
+        np.asarray(patches, dtype=np.float32).reshape(-1, 1, PATCH_SIZE, PATCH_SIZE)
+    )
     y = torch.from_numpy(np.asarray(labels, dtype=np.float32).reshape(-1))
     if len(x) != len(y) or len(x) == 0:
         raise ValueError("patches and labels must be non-empty and of equal length")
@@ -225,7 +254,7 @@ def train(patches, labels, *, epochs=60, batch_size=64, lr=0.01, weight_decay=0.
             perm = torch.randperm(n, generator=gen)
             total = 0.0
             for i in range(0, n, batch_size):
-                idx = perm[i:i + batch_size]
+                idx = perm[i : i + batch_size]
                 opt.zero_grad()
                 loss = F.binary_cross_entropy_with_logits(model(x[idx]), y[idx])
                 loss.backward()
@@ -238,15 +267,37 @@ def train(patches, labels, *, epochs=60, batch_size=64, lr=0.01, weight_decay=0.
     finally:
         torch.set_num_threads(old_threads)
     seconds = time.perf_counter() - t0
-    log.info("CNN trained: %d patches, %d epochs, loss %.4f, train accuracy %.4f, %.1f s",
-             len(x), epochs, losses[-1] if losses else float("nan"), acc, seconds)
-    return TrainResult(model=model, train_accuracy=acc, losses=tuple(losses), seconds=seconds,
-                       seed=int(seed))
+    log.info(
+        "CNN trained: %d patches, %d epochs, loss %.4f, train accuracy %.4f, %.1f s",
+        len(x),
+        epochs,
+        losses[-1] if losses else float("nan"),
+        acc,
+        seconds,
+    )
+    return TrainResult(
+        model=model, train_accuracy=acc, losses=tuple(losses), seconds=seconds, seed=int(seed)
+    )
 
 
-def train_on_photos(images, gt_rows, *, n_pos=343, n_neg=343, margin=5, max_patches=0, epochs=40,
-                    batch_size=64, lr=0.01, weight_decay=0.0, activation="sigmoid", msee_params=None,
-                    seed=0, threads=None, clahe_clip=None):
+def train_on_photos(
+    images,
+    gt_rows,
+    *,
+    n_pos=343,
+    n_neg=343,
+    margin=5,
+    max_patches=0,
+    epochs=40,
+    batch_size=64,
+    lr=0.01,
+    weight_decay=0.0,
+    activation="sigmoid",
+    msee_params=None,
+    seed=0,
+    threads=None,
+    clahe_clip=None,
+):
     """Train the 3.4.1 CNN on the key points of photos with a known skyline (ours: the
     thesis trains it on 9 rendered images; here on real photos).
 
@@ -280,14 +331,33 @@ def train_on_photos(images, gt_rows, *, n_pos=343, n_neg=343, margin=5, max_patc
     """
     from skyline.edgeless.patches import keypoint_patches
 
-    x, y = keypoint_patches(images, gt_rows, n_pos=n_pos, n_neg=n_neg, margin=margin,
-                            normalization="global", msee_params=msee_params, seed=seed,
-                            clahe_clip=clahe_clip)
+    x, y = keypoint_patches(
+        images,
+        gt_rows,
+        n_pos=n_pos,
+        n_neg=n_neg,
+        margin=margin,
+        normalization="global",
+        msee_params=msee_params,
+        seed=seed,
+        clahe_clip=clahe_clip,
+    )
     if max_patches and len(y) > int(max_patches):
-        keep = np.sort(np.random.default_rng(int(seed)).choice(len(y), size=int(max_patches), replace=False))
+        keep = np.sort(
+            np.random.default_rng(int(seed)).choice(len(y), size=int(max_patches), replace=False)
+        )
         x, y = x[keep], y[keep]
-    return train(x, y, epochs=epochs, batch_size=batch_size, lr=lr, weight_decay=weight_decay,
-                 activation=activation, seed=seed, threads=threads)
+    return train(
+        x,
+        y,
+        epochs=epochs,
+        batch_size=batch_size,
+        lr=lr,
+        weight_decay=weight_decay,
+        activation=activation,
+        seed=seed,
+        threads=threads,
+    )
 
 
 def to_bytes(model, meta=None):
@@ -374,4 +444,3 @@ def load(path):
     from pathlib import Path
 
     return from_bytes(Path(path).read_bytes())
-

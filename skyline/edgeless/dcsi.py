@@ -147,10 +147,14 @@ def train_svm(patches, labels, *, C=1.0, normalization="global", seed=0, max_ite
     d = svc.decision_function(x)
     lr = LogisticRegression(C=1.0).fit(d[:, None], y)
     acc = float(((d > 0) == y).mean())
-    return SVMModel(coef=svc.coef_[0].astype(np.float64).copy(),
-                    intercept=float(svc.intercept_[0]), normalization=normalization,
-                    platt_a=float(lr.coef_[0, 0]), platt_b=float(lr.intercept_[0]),
-                    meta={"train_accuracy": acc, "n_train": int(len(y)), "C": float(C)})
+    return SVMModel(
+        coef=svc.coef_[0].astype(np.float64).copy(),
+        intercept=float(svc.intercept_[0]),
+        normalization=normalization,
+        platt_a=float(lr.coef_[0, 0]),
+        platt_b=float(lr.intercept_[0]),
+        meta={"train_accuracy": acc, "n_train": int(len(y)), "C": float(C)},
+    )
 
 
 def _svm_dense(gray, model):
@@ -159,8 +163,9 @@ def _svm_dense(gray, model):
     h, w = gray.shape
     kernel = model.coef.reshape(PATCH_SIZE, PATCH_SIZE)
     sw = float(model.coef.sum())
-    corr = cv2.filter2D(padded, cv2.CV_64F, kernel, anchor=(0, 0),
-                        borderType=cv2.BORDER_CONSTANT)[:h, :w]
+    corr = cv2.filter2D(padded, cv2.CV_64F, kernel, anchor=(0, 0), borderType=cv2.BORDER_CONSTANT)[
+        :h, :w
+    ]
     if model.normalization == "global":
         return 2.0 * corr - sw + model.intercept
     window = np.ones((PATCH_SIZE, PATCH_SIZE), np.uint8)
@@ -172,10 +177,22 @@ def _svm_dense(gray, model):
         d = 2.0 * (corr - lo * sw) / np.where(flat, 1.0, rng) - sw + model.intercept
     elif model.normalization == "zscore":
         n = float(PATCH_SIZE * PATCH_SIZE)
-        s1 = cv2.boxFilter(padded, cv2.CV_64F, (PATCH_SIZE, PATCH_SIZE), anchor=(0, 0),
-                           normalize=False, borderType=cv2.BORDER_CONSTANT)[:h, :w]
-        s2 = cv2.boxFilter(padded * padded, cv2.CV_64F, (PATCH_SIZE, PATCH_SIZE), anchor=(0, 0),
-                           normalize=False, borderType=cv2.BORDER_CONSTANT)[:h, :w]
+        s1 = cv2.boxFilter(
+            padded,
+            cv2.CV_64F,
+            (PATCH_SIZE, PATCH_SIZE),
+            anchor=(0, 0),
+            normalize=False,
+            borderType=cv2.BORDER_CONSTANT,
+        )[:h, :w]
+        s2 = cv2.boxFilter(
+            padded * padded,
+            cv2.CV_64F,
+            (PATCH_SIZE, PATCH_SIZE),
+            anchor=(0, 0),
+            normalize=False,
+            borderType=cv2.BORDER_CONSTANT,
+        )[:h, :w]
         mean = s1 / n
         std = np.sqrt(np.maximum(s2 / n - mean * mean, 0.0))
         flat = std <= FLAT_EPS
@@ -233,7 +250,7 @@ def block_spans(region, block=64):
     w = region.shape[1]
     spans = np.zeros(((w + block - 1) // block, 2), dtype=np.int64)
     for b, c0 in enumerate(range(0, w, block)):
-        rows = np.flatnonzero(region[:, c0:c0 + block].any(axis=1))
+        rows = np.flatnonzero(region[:, c0 : c0 + block].any(axis=1))
         if rows.size:
             spans[b] = rows[0], rows[-1] + 1
     return spans
@@ -290,7 +307,8 @@ def decision_values(image, model, region=None):
         out = np.full(gray.shape, np.nan)
         for r0, r1, c0, c1 in _windows(block_spans(region, 64), 64, gray.shape[1]):
             out[r0:r1, c0:c1] = _cnn().dense_logits(
-                model, padded[r0:r1 + PATCH_SIZE - 1, c0:c1 + PATCH_SIZE - 1])
+                model, padded[r0 : r1 + PATCH_SIZE - 1, c0 : c1 + PATCH_SIZE - 1]
+            )
     if region is not None:
         out[~region] = np.nan
     return out
@@ -493,11 +511,20 @@ def model_to_bytes(model, meta=None):
     if is_cnn(model):
         return _cnn().to_bytes(model, meta)
     buf = io.BytesIO()
-    header = json.dumps({"kind": "svm", "normalization": model.normalization,
-                         "meta": {**model.meta, **(meta or {})}})
-    np.savez(buf, coef=model.coef, intercept=np.float64(model.intercept),
-             platt=np.array([model.platt_a, model.platt_b]),
-             header=np.frombuffer(header.encode(), dtype=np.uint8))
+    header = json.dumps(
+        {
+            "kind": "svm",
+            "normalization": model.normalization,
+            "meta": {**model.meta, **(meta or {})},
+        }
+    )
+    np.savez(
+        buf,
+        coef=model.coef,
+        intercept=np.float64(model.intercept),
+        platt=np.array([model.platt_a, model.platt_b]),
+        header=np.frombuffer(header.encode(), dtype=np.uint8),
+    )
     return buf.getvalue()
 
 
@@ -528,16 +555,25 @@ def _svm_from_npz(data):
         intercept, platt = np.asarray(z["intercept"]), np.asarray(z["platt"])
     n = PATCH_SIZE * PATCH_SIZE
     if coef.shape != (n,) or intercept.size != 1 or platt.shape != (2,):
-        raise ValueError(f"SVM arrays have shapes coef {coef.shape}, intercept {intercept.shape}, "
-                         f"platt {platt.shape}; expected ({n},), (), (2,) for {PATCH_SIZE}x{PATCH_SIZE} patches")
+        raise ValueError(
+            f"SVM arrays have shapes coef {coef.shape}, intercept {intercept.shape}, "
+            f"platt {platt.shape}; expected ({n},), (), (2,) for {PATCH_SIZE}x{PATCH_SIZE} patches"
+        )
     for name, a in (("coef", coef), ("intercept", intercept), ("platt", platt)):
         if not np.issubdtype(a.dtype, np.number) or not np.isfinite(a).all():
             raise ValueError(f"SVM array {name!r} is not all finite numbers")
     if header.get("normalization") not in NORMALIZATIONS:
-        raise ValueError(f"SVM normalization {header.get('normalization')!r} is not one of {NORMALIZATIONS}")
-    model = SVMModel(coef=coef.astype(np.float64), intercept=float(intercept.reshape(())),
-                     normalization=header["normalization"], platt_a=float(platt[0]),
-                     platt_b=float(platt[1]), meta=header.get("meta", {}))
+        raise ValueError(
+            f"SVM normalization {header.get('normalization')!r} is not one of {NORMALIZATIONS}"
+        )
+    model = SVMModel(
+        coef=coef.astype(np.float64),
+        intercept=float(intercept.reshape(())),
+        normalization=header["normalization"],
+        platt_a=float(platt[0]),
+        platt_b=float(platt[1]),
+        meta=header.get("meta", {}),
+    )
     return model, model.meta
 
 
@@ -570,8 +606,9 @@ def model_from_bytes(data):
     if any(m.endswith(".npy") for m in members):
         missing = [k[:-4] for k in SVM_KEYS if k not in members]
         if missing:
-            raise ValueError(f".npz without the SVM array(s) {missing} "
-                             f"(has {sorted(m[:-4] for m in members)})")
+            raise ValueError(
+                f".npz without the SVM array(s) {missing} (has {sorted(m[:-4] for m in members)})"
+            )
         return _svm_from_npz(data)
     raise ValueError("a zip archive that is neither an .npz SVM nor a torch state_dict")
 

@@ -23,8 +23,16 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["boosted_score", "boosted_cost", "gradient_fused_cost", "fused_cost", "edge_map", "edge_gradients",
-           "gr_map", "FUSIONS"]
+__all__ = [
+    "boosted_score",
+    "boosted_cost",
+    "gradient_fused_cost",
+    "fused_cost",
+    "edge_map",
+    "edge_gradients",
+    "gr_map",
+    "FUSIONS",
+]
 
 FUSIONS = ("gr", "msee", "canny")
 
@@ -53,8 +61,8 @@ def boosted_score(score, edges, boost=0.5):
     score = np.asarray(score, dtype=np.float64)
     edges = np.asarray(edges, dtype=bool)
     _check_same_shape(score, edges, "edges")
-    out = np.multiply(edges, float(boost), dtype=np.float64)   # b E, then + S in place (the
-    return np.add(out, score, out=out)                          # same sum: IEEE + commutes)
+    out = np.multiply(edges, float(boost), dtype=np.float64)  # b E, then + S in place (the
+    return np.add(out, score, out=out)  # same sum: IEEE + commutes)
 
 
 def boosted_cost(score, edges, boost=0.5):
@@ -74,7 +82,7 @@ def boosted_cost(score, edges, boost=0.5):
     ndarray of float64 (H, W)
         Lower = more horizon-like.
     """
-    fused = boosted_score(score, edges, boost)              # a new array: subtracted in place
+    fused = boosted_score(score, edges, boost)  # a new array: subtracted in place
     return np.subtract(1.0 + float(boost), fused, out=fused)
 
 

@@ -50,7 +50,7 @@ __all__ = [
 ]
 
 PATCH_SIZE = 16
-PAD_BEFORE = PATCH_SIZE // 2          # 8 rows/cols above/left of the pixel
+PAD_BEFORE = PATCH_SIZE // 2  # 8 rows/cols above/left of the pixel
 PAD_AFTER = PATCH_SIZE - PAD_BEFORE - 1  # 7 rows/cols below/right of the pixel
 NORMALIZATIONS = ("global", "minmax", "zscore")
 # a patch whose range (or std) is below this (grey levels) is treated as flat (all zeros);
@@ -139,8 +139,12 @@ def extract_patches(image, points, normalization="global"):
     gray = to_gray(image)
     points = np.asarray(points, dtype=np.int64).reshape(-1, 2)
     h, w = gray.shape
-    if len(points) and (points[:, 0].min() < 0 or points[:, 0].max() >= h
-                        or points[:, 1].min() < 0 or points[:, 1].max() >= w):
+    if len(points) and (
+        points[:, 0].min() < 0
+        or points[:, 0].max() >= h
+        or points[:, 1].min() < 0
+        or points[:, 1].max() >= w
+    ):
         raise ValueError(f"points must lie inside the {h}x{w} image")
     padded = pad(gray)
     offs = np.arange(PATCH_SIZE)
@@ -168,14 +172,24 @@ def patches_at_row(padded, row, normalization="global"):
     -------
     ndarray of float64 (W, 256)
     """
-    band = padded[row:row + PATCH_SIZE]
+    band = padded[row : row + PATCH_SIZE]
     width = padded.shape[1] - PATCH_SIZE + 1
     win = np.lib.stride_tricks.sliding_window_view(band, (PATCH_SIZE, PATCH_SIZE))[0]
     return normalize_patches(win.reshape(width, PATCH_SIZE * PATCH_SIZE), normalization)
 
 
-def keypoint_patches(images, gt_rows, *, n_pos=343, n_neg=343, margin=5, normalization="global",
-                     msee_params=None, seed=0, clahe_clip=None):
+def keypoint_patches(
+    images,
+    gt_rows,
+    *,
+    n_pos=343,
+    n_neg=343,
+    margin=5,
+    normalization="global",
+    msee_params=None,
+    seed=0,
+    clahe_clip=None,
+):
     """The training patches of photos with a known skyline (thesis 3.1.2, 3.4.1).
 
     For photo ``i``: ``n_pos`` positives uniformly along its truth and ``n_neg`` negatives
@@ -218,12 +232,15 @@ def keypoint_patches(images, gt_rows, *, n_pos=343, n_neg=343, margin=5, normali
     from skyline.edges.sampling import sample_keypoints
 
     if len(images) != len(gt_rows) or len(images) == 0:
-        raise ValueError(f"{len(images)} images and {len(gt_rows)} truths: need as many, at least one")
+        raise ValueError(
+            f"{len(images)} images and {len(gt_rows)} truths: need as many, at least one"
+        )
     xs, ys = [], []
     for i, (image, gt) in enumerate(zip(images, gt_rows)):
         edges = msee(image, **(msee_params or {}))
-        pts, lab = sample_keypoints(gt, edges, n_pos=n_pos, n_neg=n_neg, margin=margin,
-                                    seed=int(seed) * 1000003 + i)
+        pts, lab = sample_keypoints(
+            gt, edges, n_pos=n_pos, n_neg=n_neg, margin=margin, seed=int(seed) * 1000003 + i
+        )
         if clahe_clip is not None:
             image = clahe(to_gray(image), clahe_clip)
         xs.append(extract_patches(image, pts, normalization))

@@ -23,8 +23,15 @@ import numpy as np
 from skyline.edges.features import descriptor, parse_kind
 from skyline.edges.sampling import sample_keypoints
 
-__all__ = ["train_svm", "cv_folds", "fn_fp", "label_edges", "classify_edges", "crossval_descriptors",
-           "LinearEdgeSVM"]
+__all__ = [
+    "train_svm",
+    "cv_folds",
+    "fn_fp",
+    "label_edges",
+    "classify_edges",
+    "crossval_descriptors",
+    "LinearEdgeSVM",
+]
 
 
 def train_svm(features, labels, C=1.0, max_iter=20000, seed=0):
@@ -64,8 +71,9 @@ def train_svm(features, labels, C=1.0, max_iter=20000, seed=0):
     from sklearn.preprocessing import StandardScaler
     from sklearn.svm import LinearSVC
 
-    model = make_pipeline(StandardScaler(),
-                          LinearSVC(C=C, max_iter=max_iter, random_state=seed, dual="auto"))
+    model = make_pipeline(
+        StandardScaler(), LinearSVC(C=C, max_iter=max_iter, random_state=seed, dual="auto")
+    )
     model.fit(features, labels)
     return model
 
@@ -238,8 +246,13 @@ class LinearEdgeSVM:
         dict of str to ndarray
             ``mean``, ``scale``, ``coef``, ``intercept``, ``kind``.
         """
-        return {"mean": self.mean, "scale": self.scale, "coef": self.coef,
-                "intercept": np.array([self.intercept]), "kind": np.array(self.kind)}
+        return {
+            "mean": self.mean,
+            "scale": self.scale,
+            "coef": self.coef,
+            "intercept": np.array([self.intercept]),
+            "kind": np.array(self.kind),
+        }
 
     @classmethod
     def from_arrays(cls, arrays):
@@ -253,8 +266,13 @@ class LinearEdgeSVM:
         -------
         LinearEdgeSVM
         """
-        return cls(arrays["mean"], arrays["scale"], arrays["coef"], arrays["intercept"],
-                   str(np.asarray(arrays["kind"])))
+        return cls(
+            arrays["mean"],
+            arrays["scale"],
+            arrays["coef"],
+            arrays["intercept"],
+            str(np.asarray(arrays["kind"])),
+        )
 
     def decision_function(self, features):
         """Signed distances to the SVM's hyperplane (higher = horizon).
@@ -284,8 +302,19 @@ class LinearEdgeSVM:
         return self.decision_function(features) > 0
 
 
-def crossval_descriptors(samples, kinds, n_folds=5, n_pos=343, n_neg=343, margin=5, tolerance=2, max_neg=None,
-                         C=1.0, max_iter=20000, seed=0):
+def crossval_descriptors(
+    samples,
+    kinds,
+    n_folds=5,
+    n_pos=343,
+    n_neg=343,
+    margin=5,
+    tolerance=2,
+    max_neg=None,
+    C=1.0,
+    max_iter=20000,
+    seed=0,
+):
     """The cross validation of the edge classifiers of thesis 4.2.2 (Table 4.2).
 
     Every fold trains one SVM per descriptor on the key points (3.1.2) of its training
@@ -330,7 +359,9 @@ def crossval_descriptors(samples, kinds, n_folds=5, n_pos=343, n_neg=343, margin
         ids.append(image_id)
 
     def stack(store, fold_ids, kind):
-        return np.concatenate([np.hstack([store[i][d] for d in parse_kind(kind)]) for i in fold_ids])
+        return np.concatenate(
+            [np.hstack([store[i][d] for d in parse_kind(kind)]) for i in fold_ids]
+        )
 
     folds = cv_folds(ids, n_folds, seed=seed)
     results = []
@@ -340,6 +371,14 @@ def crossval_descriptors(samples, kinds, n_folds=5, n_pos=343, n_neg=343, margin
         for kind in kinds:
             model = train_svm(stack(train_f, tr, kind), ytr, C=C, max_iter=max_iter, seed=seed)
             fn, fp = fn_fp(yte, model.predict(stack(test_f, te, kind)))
-            results.append(dict(fold=f, feature=kind, fn_pct=fn, fp_pct=fp,
-                                n_pos=int(yte.sum()), n_neg=int((~yte).sum())))
+            results.append(
+                dict(
+                    fold=f,
+                    feature=kind,
+                    fn_pct=fn,
+                    fp_pct=fp,
+                    n_pos=int(yte.sum()),
+                    n_neg=int((~yte).sum()),
+                )
+            )
     return folds, results

@@ -30,8 +30,15 @@ from skyline.data.image import to_gray
 from skyline.edges.lie import lie_cost
 from skyline.edges.msee import gradient_magnitude
 
-__all__ = ["normalize01", "gradient_cost", "normalize_scores", "classified_edge_cost",
-           "score_cost", "score_gradient_cost", "COST_METHODS"]
+__all__ = [
+    "normalize01",
+    "gradient_cost",
+    "normalize_scores",
+    "classified_edge_cost",
+    "score_cost",
+    "score_gradient_cost",
+    "COST_METHODS",
+]
 
 #: Method names of the nodal-cost variants (Table 4.3 rows).
 COST_METHODS = ("lie", "gr", "cls_edges", "cls_scores", "cls_scores_gr")
@@ -72,11 +79,11 @@ def gradient_cost(image, w1=0.5, sigma=2.0):
     ndarray of float64 (H, W)
         In [0, 1], lower = more horizon-like.
     """
-    grad = normalize01(gradient_magnitude(to_gray(image), sigma))        # eq. 3.6
+    grad = normalize01(gradient_magnitude(to_gray(image), sigma))  # eq. 3.6
     diff = np.zeros_like(grad)
-    diff[:, :-1] = np.abs(grad[:, :-1] - grad[:, 1:])                    # eq. 3.7
+    diff[:, :-1] = np.abs(grad[:, :-1] - grad[:, 1:])  # eq. 3.7
     diff = normalize01(diff)
-    return w1 * diff + (1.0 - w1) * (1.0 - grad)                          # eq. 3.8
+    return w1 * diff + (1.0 - w1) * (1.0 - grad)  # eq. 3.8
 
 
 def normalize_scores(decision, edges):
@@ -131,8 +138,17 @@ def classified_edge_cost(edges_plus, delta=1, tog=4, edge_cost=1.0, dummy_cost=1
     ndarray of float64 (H, W)
         ``inf`` off the nodes.
     """
-    return _border_dummies(lie_cost(edges_plus, delta=delta, tog=tog, edge_cost=edge_cost,
-                                    dummy_cost=dummy_cost, top_bias=False), dummy_cost)
+    return _border_dummies(
+        lie_cost(
+            edges_plus,
+            delta=delta,
+            tog=tog,
+            edge_cost=edge_cost,
+            dummy_cost=dummy_cost,
+            top_bias=False,
+        ),
+        dummy_cost,
+    )
 
 
 def score_cost(edges_plus, scores, delta=1, tog=4, dummy_cost=10.0):
@@ -154,8 +170,12 @@ def score_cost(edges_plus, scores, delta=1, tog=4, dummy_cost=10.0):
     ndarray of float64 (H, W)
     """
     s = np.nan_to_num(np.asarray(scores, dtype=np.float64), nan=1.0)
-    return _border_dummies(lie_cost(edges_plus, delta=delta, tog=tog, dummy_cost=dummy_cost,
-                                    top_bias=False, node_cost=s), dummy_cost)
+    return _border_dummies(
+        lie_cost(
+            edges_plus, delta=delta, tog=tog, dummy_cost=dummy_cost, top_bias=False, node_cost=s
+        ),
+        dummy_cost,
+    )
 
 
 def score_gradient_cost(edges_plus, scores, gr, w2=0.5, delta=1, tog=4, dummy_cost=10.0):
@@ -182,5 +202,9 @@ def score_gradient_cost(edges_plus, scores, gr, w2=0.5, delta=1, tog=4, dummy_co
     """
     s = np.nan_to_num(np.asarray(scores, dtype=np.float64), nan=1.0)
     node = w2 * s + (1.0 - w2) * np.asarray(gr, dtype=np.float64)
-    return _border_dummies(lie_cost(edges_plus, delta=delta, tog=tog, dummy_cost=dummy_cost,
-                                    top_bias=False, node_cost=node), dummy_cost)
+    return _border_dummies(
+        lie_cost(
+            edges_plus, delta=delta, tog=tog, dummy_cost=dummy_cost, top_bias=False, node_cost=node
+        ),
+        dummy_cost,
+    )

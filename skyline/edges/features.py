@@ -56,8 +56,15 @@ __all__ = [
 
 DESCRIPTORS = ("sift", "lbp", "hog")
 #: Dimension of each descriptor and of the thesis's concatenations (3.1.3).
-DIMENSIONS = {"sift": 128, "lbp": 58, "hog": 31, "sift-lbp": 186, "sift-hog": 159,
-              "lbp-hog": 89, "sift-lbp-hog": 217}
+DIMENSIONS = {
+    "sift": 128,
+    "lbp": 58,
+    "hog": 31,
+    "sift-lbp": 186,
+    "sift-hog": 159,
+    "lbp-hog": 89,
+    "sift-lbp-hog": 217,
+}
 
 WINDOW = 16
 
@@ -158,7 +165,9 @@ def _accumulate(bins, values, wy, wx, nbins):
     for a in range(wy.shape[0]):
         for b in range(wx.shape[0]):
             wgt = (values * (wy[a][:, None] * wx[b][None, :])).reshape(n, -1).ravel()
-            out[:, a, b] = np.bincount(flat_bins, weights=wgt, minlength=n * nbins).reshape(n, nbins)
+            out[:, a, b] = np.bincount(flat_bins, weights=wgt, minlength=n * nbins).reshape(
+                n, nbins
+            )
     return out
 
 
@@ -195,7 +204,7 @@ def _lbp_bins(a):
     centre = a[..., 1:-1, 1:-1]
     code = np.zeros(centre.shape, dtype=np.int64)
     for bit, (dr, dc) in enumerate(_LBP_NEIGHBOURS):
-        nb = a[..., 1 + dr:h - 1 + dr, 1 + dc:w - 1 + dc]
+        nb = a[..., 1 + dr : h - 1 + dr, 1 + dc : w - 1 + dc]
         code |= (nb > centre).astype(np.int64) << bit
     return _LBP_MAP[code]
 
@@ -203,9 +212,9 @@ def _lbp_bins(a):
 def _lbp_hist(bins, h, w, cell_size):
     n = bins.shape[0]
     cy, cx = h // cell_size, w // cell_size
-    wy = _cell_weights(h, cell_size, cy)[:, 1:-1]                # (cy, h-2)
+    wy = _cell_weights(h, cell_size, cy)[:, 1:-1]  # (cy, h-2)
     wx = _cell_weights(w, cell_size, cx)[:, 1:-1]
-    hist = _accumulate(bins, np.ones(bins.shape), wy, wx, 58)     # (n, cy, cx, 58)
+    hist = _accumulate(bins, np.ones(bins.shape), wy, wx, 58)  # (n, cy, cx, 58)
     norm = np.sqrt(hist.sum(axis=-1, keepdims=True)) + 1e-10
     return (np.sqrt(hist) / norm).reshape(n, -1)
 
@@ -287,7 +296,7 @@ def _hog_cells(obin, grad, h, w, cell_size, no):
     hh, hw = (h + cell_size // 2) // cell_size, (w + cell_size // 2) // cell_size
     wy = _cell_weights(h, cell_size, hh)[:, 1:-1]
     wx = _cell_weights(w, cell_size, hw)[:, 1:-1]
-    hist = _accumulate(obin, grad, wy, wx, 2 * no)                       # (n, hh, hw, 2O)
+    hist = _accumulate(obin, grad, wy, wx, 2 * no)  # (n, hh, hw, 2O)
     return _hog_cells_from_hist(hist, no).reshape(n, -1)
 
 
@@ -298,14 +307,20 @@ def _hog_cells_from_hist(hist, no, one_cell_shortcut=True):
         # one cell: the four blocks are the cell itself, all factors are equal
         h = hist[:, 0, 0]
         und = h[:, :no] + h[:, no:]
-        f = (1.0 / np.sqrt(4.0 * (und ** 2).sum(axis=-1) + 1e-4))[:, None]
+        f = (1.0 / np.sqrt(4.0 * (und**2).sum(axis=-1) + 1e-4))[:, None]
         hc = np.minimum(0.2, f * und)
-        out = np.concatenate([2.0 * np.minimum(0.2, f * h[:, :no]), 2.0 * np.minimum(0.2, f * h[:, no:]),
-                              2.0 * hc, np.repeat(hc.sum(axis=-1, keepdims=True), 4, axis=1) / np.sqrt(18.0)],
-                             axis=-1)
+        out = np.concatenate(
+            [
+                2.0 * np.minimum(0.2, f * h[:, :no]),
+                2.0 * np.minimum(0.2, f * h[:, no:]),
+                2.0 * hc,
+                np.repeat(hc.sum(axis=-1, keepdims=True), 4, axis=1) / np.sqrt(18.0),
+            ],
+            axis=-1,
+        )
         return out[:, None, None, :]
     und = hist[..., :no] + hist[..., no:]
-    energy = (und ** 2).sum(axis=-1)                                     # (n, hh, hw)
+    energy = (und**2).sum(axis=-1)  # (n, hh, hw)
     ym = np.maximum(np.arange(hh) - 1, 0)
     yp = np.minimum(np.arange(hh) + 1, hh - 1)
     xm = np.maximum(np.arange(hw) - 1, 0)
@@ -315,10 +330,12 @@ def _hog_cells_from_hist(hist, no, one_cell_shortcut=True):
     def e(ys, xs):
         return energy[:, ys][:, :, xs]
 
-    factors = [1.0 / np.sqrt(e(ym, xm) + e(ym, x0) + e(y0, xm) + e(y0, x0) + 1e-4),
-               1.0 / np.sqrt(e(ym, x0) + e(ym, xp) + e(y0, x0) + e(y0, xp) + 1e-4),
-               1.0 / np.sqrt(e(y0, xm) + e(y0, x0) + e(yp, xm) + e(yp, x0) + 1e-4),
-               1.0 / np.sqrt(e(y0, x0) + e(y0, xp) + e(yp, x0) + e(yp, xp) + 1e-4)]
+    factors = [
+        1.0 / np.sqrt(e(ym, xm) + e(ym, x0) + e(y0, xm) + e(y0, x0) + 1e-4),
+        1.0 / np.sqrt(e(ym, x0) + e(ym, xp) + e(y0, x0) + e(y0, xp) + 1e-4),
+        1.0 / np.sqrt(e(y0, xm) + e(y0, x0) + e(yp, xm) + e(yp, x0) + 1e-4),
+        1.0 / np.sqrt(e(y0, x0) + e(y0, xp) + e(yp, x0) + e(yp, xp) + 1e-4),
+    ]
     ha = hist[..., :no]
     hb = hist[..., no:]
     out_a = np.zeros_like(ha)
@@ -332,8 +349,9 @@ def _hog_cells_from_hist(hist, no, one_cell_shortcut=True):
         hc = np.minimum(0.2, f * (ha + hb))
         out_c += hc
         texture.append(hc.sum(axis=-1))
-    return np.concatenate([0.5 * out_a, 0.5 * out_b, 0.5 * out_c,
-                           np.stack(texture, axis=-1) / np.sqrt(18.0)], axis=-1)
+    return np.concatenate(
+        [0.5 * out_a, 0.5 * out_b, 0.5 * out_c, np.stack(texture, axis=-1) / np.sqrt(18.0)], axis=-1
+    )
 
 
 # --------------------------------------------------------------------------- SIFT
@@ -358,12 +376,14 @@ def sift_descriptor(gray, points, window=WINDOW):
     if len(points) == 0:
         return np.zeros((0, 128))
     img8 = np.clip(np.round(gray * 255.0), 0, 255).astype(np.uint8)
-    size = window / 6.0           # OpenCV: descriptor side = 4 bins * 3 * size / 2
+    size = window / 6.0  # OpenCV: descriptor side = 4 bins * 3 * size / 2
     kps = [cv2.KeyPoint(float(c), float(r), size, 0.0) for r, c in points]
     sift = cv2.SIFT_create()
     out_kps, desc = sift.compute(img8, kps)
     if desc is None or len(out_kps) != len(kps):
-        raise RuntimeError(f"SIFT returned {0 if desc is None else len(out_kps)} of {len(kps)} descriptors")
+        raise RuntimeError(
+            f"SIFT returned {0 if desc is None else len(out_kps)} of {len(kps)} descriptors"
+        )
     return desc.astype(np.float64)
 
 
@@ -411,15 +431,17 @@ def descriptor(image, points, kind="sift-hog"):
     for p in parts:
         d = DIMENSIONS[p]
         if p == "sift":
-            out[:, col:col + d] = sift_descriptor(gray, points)
+            out[:, col : col + d] = sift_descriptor(gray, points)
         elif p == "lbp":
             bins = maps["lbp"][0].astype(np.int16)
             hist = _gather_hist(bins, np.ones(bins.shape, np.float32), r, c, w, 58)
             norm = np.sqrt(hist.sum(axis=-1, keepdims=True)) + 1e-10
-            out[:, col:col + d] = np.sqrt(hist) / norm
+            out[:, col : col + d] = np.sqrt(hist) / norm
         else:
             hist = _gather_hist(maps["hog"][0].astype(np.int16), maps["hog"][1], r, c, w, 18)
-            out[:, col:col + d] = _hog_cells_from_hist(hist[:, None, None, :], 9).reshape(len(points), -1)
+            out[:, col : col + d] = _hog_cells_from_hist(hist[:, None, None, :], 9).reshape(
+                len(points), -1
+            )
         col += d
     return out
 

@@ -96,8 +96,16 @@ def fill_gaps(edges, delta=1, tog=4):
     return _fill_gaps(edges, int(delta), int(tog))
 
 
-def lie_cost(edges, delta=1, tog=4, edge_cost=1.0, dummy_cost=10.0, nonedge_cost=np.inf,
-             top_bias=True, node_cost=None):
+def lie_cost(
+    edges,
+    delta=1,
+    tog=4,
+    edge_cost=1.0,
+    dummy_cost=10.0,
+    nonedge_cost=np.inf,
+    top_bias=True,
+    node_cost=None,
+):
     """Nodal-cost map Psi of Lie et al. (eqs. 2.2 and 2.4) with gap filling.
 
     Parameters
@@ -143,8 +151,18 @@ def lie_cost(edges, delta=1, tog=4, edge_cost=1.0, dummy_cost=10.0, nonedge_cost
     return cost
 
 
-def lie_path(edges, delta=1, tog=4, edge_cost=1.0, dummy_cost=10.0, nonedge_cost=np.inf,
-             top_bias=True, link_weight=0.0, fallback_cost=1e6, node_cost=None):
+def lie_path(
+    edges,
+    delta=1,
+    tog=4,
+    edge_cost=1.0,
+    dummy_cost=10.0,
+    nonedge_cost=np.inf,
+    top_bias=True,
+    link_weight=0.0,
+    fallback_cost=1e6,
+    node_cost=None,
+):
     """Horizon of Lie et al. [3] (thesis 2.1.1): gap filling, eq. 2.4 bias, DP.
 
     When no finite path exists (a gap wider than ``tog`` stages, or a stage without
@@ -177,11 +195,19 @@ def lie_path(edges, delta=1, tog=4, edge_cost=1.0, dummy_cost=10.0, nonedge_cost
     -------
     skyline.dp.DPResult
     """
-    kw = dict(delta=delta, tog=tog, edge_cost=edge_cost, dummy_cost=dummy_cost,
-              top_bias=top_bias, node_cost=node_cost)
-    res = shortest_path(lie_cost(edges, nonedge_cost=nonedge_cost, **kw), delta=delta,
-                        link_weight=link_weight)
+    kw = dict(
+        delta=delta,
+        tog=tog,
+        edge_cost=edge_cost,
+        dummy_cost=dummy_cost,
+        top_bias=top_bias,
+        node_cost=node_cost,
+    )
+    res = shortest_path(
+        lie_cost(edges, nonedge_cost=nonedge_cost, **kw), delta=delta, link_weight=link_weight
+    )
     if not res.found and fallback_cost is not None and np.isfinite(fallback_cost):
-        res = shortest_path(lie_cost(edges, nonedge_cost=fallback_cost, **kw), delta=delta,
-                            link_weight=link_weight)
+        res = shortest_path(
+            lie_cost(edges, nonedge_cost=fallback_cost, **kw), delta=delta, link_weight=link_weight
+        )
     return res

@@ -87,9 +87,13 @@ def msee_kwargs(edges):
     -------
     dict
     """
-    return dict(sigma=float(edges["sigma"]), k=int(edges["k"]),
-                highs=tuple(sweep_highs(edges["high_min"], edges["high_max"], edges["high_step"])),
-                ratio=float(edges["low_ratio"]), variant=edges.get("msee_variant", "thesis"))
+    return dict(
+        sigma=float(edges["sigma"]),
+        k=int(edges["k"]),
+        highs=tuple(sweep_highs(edges["high_min"], edges["high_max"], edges["high_step"])),
+        ratio=float(edges["low_ratio"]),
+        variant=edges.get("msee_variant", "thesis"),
+    )
 
 
 def gaussian_kernels(sigma):
@@ -116,9 +120,9 @@ def gaussian_kernels(sigma):
         raise ValueError(f"sigma must be > 0, got {sigma}")
     ext = int(np.ceil(4 * sigma))
     x = np.arange(-ext, ext + 1, dtype=np.float64)
-    g = np.exp(-(x ** 2) / (2 * sigma ** 2)) / (np.sqrt(2 * np.pi) * sigma)
+    g = np.exp(-(x**2) / (2 * sigma**2)) / (np.sqrt(2 * np.pi) * sigma)
     g /= g.sum()
-    dg = np.gradient(g)                      # MATLAB gradient(): central, one-sided at ends
+    dg = np.gradient(g)  # MATLAB gradient(): central, one-sided at ends
     pos, neg = dg > 0, dg < 0
     dg[pos] /= dg[pos].sum()
     dg[neg] /= abs(dg[neg].sum())
@@ -172,7 +176,9 @@ def gradient_magnitude(gray, sigma=2.0):
 
 
 def _magnitude(dx, dy):
-    mag, m = _hypot_max(np.ascontiguousarray(dx, dtype=np.float64), np.ascontiguousarray(dy, dtype=np.float64))
+    mag, m = _hypot_max(
+        np.ascontiguousarray(dx, dtype=np.float64), np.ascontiguousarray(dy, dtype=np.float64)
+    )
     if m > 0:
         mag /= m
     return mag
@@ -464,7 +470,7 @@ def _sweep_count(mag, maxima, lows, highs):
     parent = np.full(h * w, -1, np.int64)
     compmax = np.zeros(h * w)
     count = np.zeros(h * w, np.uint8)
-    pending = np.empty(order.shape[0], np.int64)   # added pixels that are not edges yet
+    pending = np.empty(order.shape[0], np.int64)  # added pixels that are not edges yet
     n_pend = 0
     for n in range(levels):
         for ptr in range(starts[n], starts[n + 1]):
@@ -554,8 +560,12 @@ def canny_sweep(image, sigma=2.0, highs=THESIS_HIGH_THRESHOLDS, ratio=0.4, stack
         if region.shape != maxima.shape:
             raise ValueError(f"region has shape {region.shape}, the image {maxima.shape}")
         maxima = maxima & region
-    return _sweep_count(np.ascontiguousarray(stack.magnitude), np.ascontiguousarray(maxima),
-                        lows[order], highs[order])
+    return _sweep_count(
+        np.ascontiguousarray(stack.magnitude),
+        np.ascontiguousarray(maxima),
+        lows[order],
+        highs[order],
+    )
 
 
 def msee_from_count(count, k=3, variant="thesis"):
@@ -585,8 +595,16 @@ def msee_from_count(count, k=3, variant="thesis"):
     raise ValueError(f"variant must be 'thesis' or 'consecutive', got {variant!r}")
 
 
-def msee(image, sigma=2.0, k=3, highs=THESIS_HIGH_THRESHOLDS, ratio=0.4, variant="thesis", region=None,
-         gradients=None):
+def msee(
+    image,
+    sigma=2.0,
+    k=3,
+    highs=THESIS_HIGH_THRESHOLDS,
+    ratio=0.4,
+    variant="thesis",
+    region=None,
+    gradients=None,
+):
     """Maximally Stable Extremal Edges of an image (thesis eq. 3.1), bool (H, W).
 
     ``region``: restrict the sweep to these pixels (:func:`canny_sweep`).
@@ -616,4 +634,6 @@ def msee(image, sigma=2.0, k=3, highs=THESIS_HIGH_THRESHOLDS, ratio=0.4, variant
         The MSEE map.
     """
     stack = None if gradients is None else canny_stack(image, sigma, region, gradients)
-    return msee_from_count(canny_sweep(image, sigma, highs, ratio, stack=stack, region=region), k, variant)
+    return msee_from_count(
+        canny_sweep(image, sigma, highs, ratio, stack=stack, region=region), k, variant
+    )

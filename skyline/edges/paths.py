@@ -55,16 +55,28 @@ def edge_method_paths(image, edges_plus, scores, lie, costs, dp):
     out = {}
     t0 = time.perf_counter()
     edges = canny(image, sigma=lie["canny_sigma"], percent_not_edges=lie["canny_percent_not_edges"])
-    res = lie_path(edges, delta=lie["delta"], tog=lie["tog"], edge_cost=lie["edge_cost"],
-                   dummy_cost=lie["dummy_cost"], top_bias=True, link_weight=dp["link_weight"],
-                   fallback_cost=lie["fallback_cost"])
+    res = lie_path(
+        edges,
+        delta=lie["delta"],
+        tog=lie["tog"],
+        edge_cost=lie["edge_cost"],
+        dummy_cost=lie["dummy_cost"],
+        top_bias=True,
+        link_weight=dp["link_weight"],
+        fallback_cost=lie["fallback_cost"],
+    )
     out["lie"] = (res, time.perf_counter() - t0, bool(res.total_cost >= lie["fallback_cost"]))
     t0 = time.perf_counter()
     gr = gradient_cost(image, w1=costs["w1"], sigma=costs["gradient_sigma"])
     t_gr = time.perf_counter() - t0
     t0 = time.perf_counter()
-    out["gr"] = (shortest_path(gr, delta=dp["delta"], link_weight=dp["link_weight"], intra_stage=dp["intra_stage"]),
-                 t_gr + time.perf_counter() - t0, False)
+    out["gr"] = (
+        shortest_path(
+            gr, delta=dp["delta"], link_weight=dp["link_weight"], intra_stage=dp["intra_stage"]
+        ),
+        t_gr + time.perf_counter() - t0,
+        False,
+    )
     kw = dict(delta=dp["delta"], tog=costs["tog"], dummy_cost=costs["dummy_cost"])
     variants = {
         "cls_edges": lambda: classified_edge_cost(edges_plus, edge_cost=costs["edge_cost"], **kw),
@@ -76,8 +88,12 @@ def edge_method_paths(image, edges_plus, scores, lie, costs, dp):
         cost = make()
         r = shortest_path(cost, delta=dp["delta"], link_weight=dp["link_weight"])
         fell_back = not r.found
-        if fell_back:      # no classified edge path: cross the gaps at the fallback cost
+        if fell_back:  # no classified edge path: cross the gaps at the fallback cost
             cost = np.where(np.isinf(cost), lie["fallback_cost"], cost)
             r = shortest_path(cost, delta=dp["delta"], link_weight=dp["link_weight"])
-        out[name] = (r, time.perf_counter() - t0 + (t_gr if name == "cls_scores_gr" else 0.0), fell_back)
+        out[name] = (
+            r,
+            time.perf_counter() - t0 + (t_gr if name == "cls_scores_gr" else 0.0),
+            fell_back,
+        )
     return out

@@ -25,8 +25,23 @@ import pandas as pd
 from skyline import context as _context
 from skyline.data.metrics import mean_abs_error
 
-__all__ = ["crop_sky_ground", "crossval", "fold_network", "fold_patch_cnn", "path_statistics", "fit_real_verifier", "verifier_crossval",
-           "weight_crossval", "weight_table", "weight_figure", "summary_table", "failure_gallery", "error_figure", "choose_default", "HARM_TOLERANCE_PX"]
+__all__ = [
+    "crop_sky_ground",
+    "context_crossval",
+    "fold_network",
+    "fold_patch_cnn",
+    "path_statistics",
+    "fit_real_verifier",
+    "verifier_crossval",
+    "weight_crossval",
+    "weight_table",
+    "weight_figure",
+    "summary_table",
+    "failure_gallery",
+    "error_figure",
+    "choose_default",
+    "HARM_TOLERANCE_PX",
+]
 
 #: A photo is harmed by the confidence layer when its error with verdict and extent is
 #: worse than the full-width path's by more than this (or a true horizon is rejected).
@@ -66,13 +81,28 @@ def crop_sky_ground(image, gt_rows, margin=3, min_rows=32):
 
 def _record(p, fold, method, res, full, crops):
     err = mean_abs_error(res.rows, p.gt_rows) if np.isfinite(res.rows).any() else float("nan")
-    return dict(dataset=p.dataset, image_id=p.image_id, group=int(p.group), fold=int(fold),
-                height=int(p.image.shape[0]), width=int(p.image.shape[1]), method=method,
-                rows=res.rows, start_col=int(res.start_col), end_col=int(res.end_col),
-                cost_mean=float(res.cost_mean), cost_std=float(res.cost_std),
-                confidence=float(res.confidence), verdict=res.verdict, error=float(err),
-                rows_full=full.rows, error_full=float(mean_abs_error(full.rows, p.gt_rows)),
-                seconds=float(res.seconds), crop_sky=crops[0], crop_ground=crops[1])
+    return dict(
+        dataset=p.dataset,
+        image_id=p.image_id,
+        group=int(p.group),
+        fold=int(fold),
+        height=int(p.image.shape[0]),
+        width=int(p.image.shape[1]),
+        method=method,
+        rows=res.rows,
+        start_col=int(res.start_col),
+        end_col=int(res.end_col),
+        cost_mean=float(res.cost_mean),
+        cost_std=float(res.cost_std),
+        confidence=float(res.confidence),
+        verdict=res.verdict,
+        error=float(err),
+        rows_full=full.rows,
+        error_full=float(mean_abs_error(full.rows, p.gt_rows)),
+        seconds=float(res.seconds),
+        crop_sky=crops[0],
+        crop_ground=crops[1],
+    )
 
 
 def _evaluate(p, fold, method, detect_one):
@@ -80,13 +110,24 @@ def _evaluate(p, fold, method, detect_one):
     them, and the verdicts on its sky-only and ground-only crops."""
     res = detect_one(p.image, verified=True)
     full = detect_one(p.image, verified=False)
-    crops = tuple(detect_one(c, verified=True).verdict if c is not None else ""
-                  for c in crop_sky_ground(p.image, p.gt_rows))
+    crops = tuple(
+        detect_one(c, verified=True).verdict if c is not None else ""
+        for c in crop_sky_ground(p.image, p.gt_rows)
+    )
     return _record(p, fold, method, res, full, crops)
 
 
-def context_crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", params=None, baseline=None,
-             progress=None, nets=None, patch_models=None):
+def context_crossval(
+    photos,
+    folds,
+    train_params,
+    method="ctx+cnn-dcsi+msee",
+    params=None,
+    baseline=None,
+    progress=None,
+    nets=None,
+    patch_models=None,
+):
     """Grouped cross-validation of a context-aware detector (module docstring).
 
     Parameters
@@ -143,14 +184,21 @@ def context_crossval(photos, folds, train_params, method="ctx+cnn-dcsi+msee", pa
         patches = _fold_patches(patch_models, k, method)
 
         def ctx_one(image, verified, net=net, patches=patches):
-            return detect(image, method, params, model=patches, context_model=net,
-                          verifier="shipped" if verified else None)
+            return detect(
+                image,
+                method,
+                params,
+                model=patches,
+                context_model=net,
+                verifier="shipped" if verified else None,
+            )
 
         for p in (p for p, f in zip(photos, folds) if f == k):
             recs.append(_evaluate(p, k, method, ctx_one))
         if progress:
             progress(f"fold {k}: done in {time.perf_counter() - t0:.0f} s")
     if baseline:
+
         def base_one(image, verified):
             if verified:
                 return detect(image, baseline)
@@ -200,14 +248,30 @@ def fold_network(photos, folds, fold, train_params, progress=None, log=None):
         raise ValueError(f"fold {fold} holds no photo (folds {sorted(set(folds.tolist()))})")
     train = [p for p, f in zip(photos, folds) if f != fold]
     if progress:
-        progress(f"fold {fold}: training on {len(train)} photos, testing on {int((folds == fold).sum())}")
-    net, _ = _context.train_context_net([p.image for p in train], [p.sky for p in train],
-                                        [p.valid for p in train], train_params, log=log)
+        progress(
+            f"fold {fold}: training on {len(train)} photos, testing on {int((folds == fold).sum())}"
+        )
+    net, _ = _context.train_context_net(
+        [p.image for p in train],
+        [p.sky for p in train],
+        [p.valid for p in train],
+        train_params,
+        log=log,
+    )
     return net
 
 
-def fold_patch_cnn(photos, folds, fold, sampling=None, cnn_params=None, msee_params=None, seed=0, threads=None,
-                   progress=None):
+def fold_patch_cnn(
+    photos,
+    folds,
+    fold,
+    sampling=None,
+    cnn_params=None,
+    msee_params=None,
+    seed=0,
+    threads=None,
+    progress=None,
+):
     """The DCSI's patch CNN of one fold of :func:`context_crossval`: trained on the key points of
     the photos of every other fold (ours; :func:`skyline.edgeless.cnn.train_on_photos`).
 
@@ -243,10 +307,17 @@ def fold_patch_cnn(photos, folds, fold, sampling=None, cnn_params=None, msee_par
     if progress:
         progress(f"patch CNN of fold {fold}: key points of {len(train)} photos")
     s = dict(sampling or {})
-    return train_on_photos([p.image for p in train], [p.gt_rows for p in train],
-                           n_pos=int(s.get("n_pos", 343)), n_neg=int(s.get("n_neg", 343)),
-                           margin=s.get("margin", 5), msee_params=msee_params, seed=seed, threads=threads,
-                           **(cnn_params or {}))
+    return train_on_photos(
+        [p.image for p in train],
+        [p.gt_rows for p in train],
+        n_pos=int(s.get("n_pos", 343)),
+        n_neg=int(s.get("n_neg", 343)),
+        margin=s.get("margin", 5),
+        msee_params=msee_params,
+        seed=seed,
+        threads=threads,
+        **(cnn_params or {}),
+    )
 
 
 def path_statistics(photos, method, good_error_px=5.0):
@@ -280,14 +351,31 @@ def path_statistics(photos, method, good_error_px=5.0):
     for p in photos:
         res = detect(p.image, method, verifier=None)
         err = mean_abs_error(res.rows, p.gt_rows) if np.isfinite(res.rows).any() else float("inf")
-        recs.append(dict(image_id=p.image_id, group=int(p.group), kind="photo", cost_mean=float(res.cost_mean),
-                         cost_std=float(res.cost_std), error=float(err),
-                         label=GOOD if err <= good_error_px else FAULTY))
+        recs.append(
+            dict(
+                image_id=p.image_id,
+                group=int(p.group),
+                kind="photo",
+                cost_mean=float(res.cost_mean),
+                cost_std=float(res.cost_std),
+                error=float(err),
+                label=GOOD if err <= good_error_px else FAULTY,
+            )
+        )
         for kind, crop in zip(("crop_sky", "crop_ground"), crop_sky_ground(p.image, p.gt_rows)):
             if crop is not None:
                 r = detect(crop, method, verifier=None)
-                recs.append(dict(image_id=p.image_id, group=int(p.group), kind=kind, cost_mean=float(r.cost_mean),
-                                 cost_std=float(r.cost_std), error=float("nan"), label=NO_HORIZON))
+                recs.append(
+                    dict(
+                        image_id=p.image_id,
+                        group=int(p.group),
+                        kind=kind,
+                        cost_mean=float(r.cost_mean),
+                        cost_std=float(r.cost_std),
+                        error=float("nan"),
+                        label=NO_HORIZON,
+                    )
+                )
     return pd.DataFrame.from_records(recs)
 
 
@@ -320,12 +408,26 @@ def fit_real_verifier(stats, priors="equal", covariance="full"):
     if GOOD not in classes:
         raise ValueError("too few good paths to fit a verifier")
     s = s[s["label"].isin(classes)]
-    return fit_gaussian(s[list(FEATURES)].to_numpy(dtype=np.float64), s["label"].to_numpy(),
-                        features=FEATURES, classes=classes, priors=priors, covariance=covariance)
+    return fit_gaussian(
+        s[list(FEATURES)].to_numpy(dtype=np.float64),
+        s["label"].to_numpy(),
+        features=FEATURES,
+        classes=classes,
+        priors=priors,
+        covariance=covariance,
+    )
 
 
-def verifier_crossval(photos, folds, method, good_error_px=5.0, priors="equal", covariance="full",
-                      stats=None, progress=None):
+def verifier_crossval(
+    photos,
+    folds,
+    method,
+    good_error_px=5.0,
+    priors="equal",
+    covariance="full",
+    stats=None,
+    progress=None,
+):
     """Grouped cross-validation of verifiers trained on real paths (ours; 4.5.7 on real data).
 
     For each fold a verifier (:func:`fit_real_verifier`) is fitted to the path statistics
@@ -373,7 +475,9 @@ def verifier_crossval(photos, folds, method, good_error_px=5.0, priors="equal", 
                 progress(f"fold {k}: no verifier ({exc}); unverified paths")
         else:
             if progress:
-                progress(f"fold {k}: verifier classes {clf.classes} from {int((fold_of != k).sum())} paths")
+                progress(
+                    f"fold {k}: verifier classes {clf.classes} from {int((fold_of != k).sum())} paths"
+                )
 
         def one(image, verified, clf=clf):
             if verified and clf is not None:
@@ -386,8 +490,16 @@ def verifier_crossval(photos, folds, method, good_error_px=5.0, priors="equal", 
     return pd.DataFrame.from_records(recs), stats
 
 
-def weight_crossval(photos, folds, nets, weights, method="ctx+cnn-dcsi+msee", params=None, progress=None,
-                    patch_models=None):
+def weight_crossval(
+    photos,
+    folds,
+    nets,
+    weights,
+    method="ctx+cnn-dcsi+msee",
+    params=None,
+    progress=None,
+    patch_models=None,
+):
     """Out-of-fold full-width error of a context method for every band weight (ours).
 
     The weight of the band cost against the thesis cost (``context.weight``) decides how
@@ -435,11 +547,25 @@ def weight_crossval(photos, folds, nets, weights, method="ctx+cnn-dcsi+msee", pa
     recs = []
     for p, k in zip(photos, folds):
         # the costs once per photo, the DP per weight (equal to detect at each weight)
-        dets = detect_band_weights(p.image, weights, method, base, model=_fold_patches(patch_models, k, method),
-                                   context_model=nets[int(k)])
+        dets = detect_band_weights(
+            p.image,
+            weights,
+            method,
+            base,
+            model=_fold_patches(patch_models, k, method),
+            context_model=nets[int(k)],
+        )
         for w, res in zip(weights, dets):
-            recs.append(dict(dataset=p.dataset, image_id=p.image_id, group=int(p.group), fold=int(k),
-                             weight=w, error_full=float(mean_abs_error(res.rows, p.gt_rows))))
+            recs.append(
+                dict(
+                    dataset=p.dataset,
+                    image_id=p.image_id,
+                    group=int(p.group),
+                    fold=int(k),
+                    weight=w,
+                    error_full=float(mean_abs_error(res.rows, p.gt_rows)),
+                )
+            )
     if progress:
         progress(f"band weights {weights}: {len(photos)} photos each")
     return pd.DataFrame.from_records(recs)
@@ -472,23 +598,42 @@ def weight_table(records):
         other = r[r["fold"] != k].groupby("weight")["error_full"].mean()
         if other.empty:
             raise ValueError(f"fold {k} is the only fold: no other fold to choose its weight on")
-        chosen[int(k)] = float(other.idxmin())   # idxmin: the smallest weight on a tie (sorted)
+        chosen[int(k)] = float(other.idxmin())  # idxmin: the smallest weight on a tie (sorted)
     nested = r[r["weight"] == r["fold"].map(chosen)]
 
     def figures(g):
         e = g["error_full"].to_numpy(dtype=np.float64)
-        return dict(n_images=int(len(e)), mean_px=float(np.mean(e)), median_px=float(np.median(e)),
-                    share_1_5px=float(np.mean(e < 1.5)), share_5px=float(np.mean(e < 5.0)))
+        return dict(
+            n_images=int(len(e)),
+            mean_px=float(np.mean(e)),
+            median_px=float(np.median(e)),
+            share_1_5px=float(np.mean(e < 1.5)),
+            share_5px=float(np.mean(e < 5.0)),
+        )
 
     rows = []
     votes = pd.Series(list(chosen.values())).value_counts()
     for w, g in r.groupby("weight", sort=True):
         for ds, h in [("all", g)] + list(g.groupby("dataset", sort=True)):
-            rows.append(dict(selection="grid", weight=float(w), dataset=ds, **figures(h),
-                             folds_choosing=int(votes.get(float(w), 0))))
+            rows.append(
+                dict(
+                    selection="grid",
+                    weight=float(w),
+                    dataset=ds,
+                    **figures(h),
+                    folds_choosing=int(votes.get(float(w), 0)),
+                )
+            )
     for ds, h in [("all", nested)] + list(nested.groupby("dataset", sort=True)):
-        rows.append(dict(selection="nested", weight=float("nan"), dataset=ds, **figures(h),
-                         folds_choosing=len(chosen)))
+        rows.append(
+            dict(
+                selection="nested",
+                weight=float("nan"),
+                dataset=ds,
+                **figures(h),
+                folds_choosing=len(chosen),
+            )
+        )
     return pd.DataFrame.from_records(rows)
 
 
@@ -513,7 +658,9 @@ def weight_figure(table):
     for ds, g in grid.groupby("dataset", sort=True):
         g = g.sort_values("weight")
         for ax, col in zip(axes, ("mean_px", "share_5px")):
-            line, = ax.plot(g["weight"], g[col], marker="o", ms=3, label=f"{ds} ({int(g['n_images'].iloc[0])})")
+            (line,) = ax.plot(
+                g["weight"], g[col], marker="o", ms=3, label=f"{ds} ({int(g['n_images'].iloc[0])})"
+            )
             if ds in nested.index:
                 ax.axhline(nested.loc[ds, col], color=line.get_color(), ls="--", lw=0.7)
     axes[0].set_ylabel("mean error (px, eq. 4.1)")
@@ -524,8 +671,11 @@ def weight_figure(table):
         ax.set_xlabel("band weight (context.weight)")
         ax.grid(alpha=0.3)
     axes[1].legend(fontsize=7, loc="lower right")
-    fig.suptitle("Band weight by grouped CV (full-width paths; dashed: each fold at the weight best on the "
-                 "other folds)", fontsize=8)
+    fig.suptitle(
+        "Band weight by grouped CV (full-width paths; dashed: each fold at the weight best on the "
+        "other folds)",
+        fontsize=8,
+    )
     fig.tight_layout()
     return fig
 
@@ -561,14 +711,27 @@ def summary_table(records):
         harmed = (~np.isfinite(e)) | (e > ef + HARM_TOLERANCE_PX)
         crops = pd.concat([g["crop_sky"], g["crop_ground"]])
         crops = crops[crops != ""]
-        rows.append(dict(dataset=ds, method=method, n_images=int(len(g)),
-                         mean_px=float(np.mean(e_eff)), median_px=float(np.median(e_eff)),
-                         share_1_5px=float(np.mean(e_eff < 1.5)), share_5px=float(np.mean(e_eff < 5.0)),
-                         mean_px_full=float(np.mean(ef)), median_px_full=float(np.median(ef)),
-                         share_1_5px_full=float(np.mean(ef < 1.5)), share_5px_full=float(np.mean(ef < 5.0)),
-                         horizon_share=float(np.mean(g["verdict"] == "horizon")), harmed=int(harmed.sum()),
-                         nohorizon_crops=float(np.mean(crops == "no_horizon")) if len(crops) else float("nan"),
-                         n_crops=int(len(crops))))
+        rows.append(
+            dict(
+                dataset=ds,
+                method=method,
+                n_images=int(len(g)),
+                mean_px=float(np.mean(e_eff)),
+                median_px=float(np.median(e_eff)),
+                share_1_5px=float(np.mean(e_eff < 1.5)),
+                share_5px=float(np.mean(e_eff < 5.0)),
+                mean_px_full=float(np.mean(ef)),
+                median_px_full=float(np.median(ef)),
+                share_1_5px_full=float(np.mean(ef < 1.5)),
+                share_5px_full=float(np.mean(ef < 5.0)),
+                horizon_share=float(np.mean(g["verdict"] == "horizon")),
+                harmed=int(harmed.sum()),
+                nohorizon_crops=float(np.mean(crops == "no_horizon"))
+                if len(crops)
+                else float("nan"),
+                n_crops=int(len(crops)),
+            )
+        )
     return pd.DataFrame.from_records(rows)
 
 
@@ -608,9 +771,14 @@ def failure_gallery(records, images, method, n=6):
         ax.plot(x, gt, color="red", lw=0.8)
         ax.plot(x, np.asarray(rec.rows, dtype=float), color="yellow", lw=0.8)
         err = "no_horizon" if not np.isfinite(rec.error) else f"{rec.error:.1f} px"
-        ax.set_title(f"{rec.dataset} / {rec.image_id}: {err}, {rec.verdict} ({rec.confidence:.2f})", fontsize=7)
-    fig.suptitle(f"Worst real photos of {method} (grouped cross-validation): truth red, detection yellow",
-                 fontsize=9)
+        ax.set_title(
+            f"{rec.dataset} / {rec.image_id}: {err}, {rec.verdict} ({rec.confidence:.2f})",
+            fontsize=7,
+        )
+    fig.suptitle(
+        f"Worst real photos of {method} (grouped cross-validation): truth red, detection yellow",
+        fontsize=9,
+    )
     fig.tight_layout()
     return fig
 
@@ -687,7 +855,11 @@ def choose_default(table, method):
     mean_a, mean_b = pooled(a, "mean_px"), pooled(b, "mean_px")
     share_a, share_b = pooled(a, "share_5px"), pooled(b, "share_5px")
     won = mean_a < mean_b and share_a >= share_b
-    why = (f"{method} against {base} over {int(n.sum())} photos of {', '.join(sets)}: mean error "
-           f"{mean_a:.2f} vs {mean_b:.2f} px, share < 5 px {share_a:.3f} vs {share_b:.3f}; per set "
-           + ", ".join(f"{ds} {a.loc[ds, 'mean_px']:.2f} vs {b.loc[ds, 'mean_px']:.2f} px" for ds in sets))
+    why = (
+        f"{method} against {base} over {int(n.sum())} photos of {', '.join(sets)}: mean error "
+        f"{mean_a:.2f} vs {mean_b:.2f} px, share < 5 px {share_a:.3f} vs {share_b:.3f}; per set "
+        + ", ".join(
+            f"{ds} {a.loc[ds, 'mean_px']:.2f} vs {b.loc[ds, 'mean_px']:.2f} px" for ds in sets
+        )
+    )
     return won, why

@@ -22,8 +22,17 @@ from skyline.geoloc.panorama import camera_height, camera_panorama, photo_panora
 from skyline.geoloc.projection import pixel_rows, skyline_rows
 from skyline.geoloc.search import Localization, pso_orientation, pso_orientation_reaches
 
-__all__ = ["SCORES", "gaussian_band_score", "oracle_score", "experiment_setup", "experiment_record",
-           "localize_photo", "real_photo_record", "localize_real_photos", "real_timings"]
+__all__ = [
+    "SCORES",
+    "gaussian_band_score",
+    "oracle_score",
+    "experiment_setup",
+    "experiment_record",
+    "localize_photo",
+    "real_photo_record",
+    "localize_real_photos",
+    "real_timings",
+]
 
 
 def gaussian_band_score(gt_rows, height, sigma=2.0):
@@ -109,9 +118,14 @@ def experiment_record(score, pano, fov_deg, prior, truth, gt_rows, seed=0, **sea
     err = angle_errors(res.orientation, truth)
     if floor_pano is not pano:
         # eq. 7.3 of the full reach's skyline at the estimate, as for a single panorama
-        res = Localization(orientation=res.orientation, fitness=res.fitness,
-                           rows=skyline_rows(floor_pano, res.orientation, h, w, fov_deg),
-                           pso=res.pso, n_evaluations=res.n_evaluations, seconds=res.seconds)
+        res = Localization(
+            orientation=res.orientation,
+            fitness=res.fitness,
+            rows=skyline_rows(floor_pano, res.orientation, h, w, fov_deg),
+            pso=res.pso,
+            n_evaluations=res.n_evaluations,
+            seconds=res.seconds,
+        )
     true_rows = skyline_rows(floor_pano, truth, h, w, fov_deg)
     rec = {}
     for k, name in enumerate(ANGLES):
@@ -126,9 +140,16 @@ def experiment_record(score, pano, fov_deg, prior, truth, gt_rows, seed=0, **sea
         pixel_error=mean_abs_error(pixel_rows(res.rows, h), gt_rows),
         render_floor_px=mean_abs_error(pixel_rows(true_rows, h), gt_rows),
         fitness=float(res.fitness),
-        fitness_truth=float(orientation_fitness(score, pano, fov_deg, search.get("fitness", "thesis"),
-                                                search.get("contrast_px", 8.0),
-                                                search.get("cap_px", CAP_PX))(truth[None])[0]),
+        fitness_truth=float(
+            orientation_fitness(
+                score,
+                pano,
+                fov_deg,
+                search.get("fitness", "thesis"),
+                search.get("contrast_px", 8.0),
+                search.get("cap_px", CAP_PX),
+            )(truth[None])[0]
+        ),
         seconds=float(res.seconds),
         n_evaluations=int(res.n_evaluations),
         reach_index=int(reach) if reach is not None else 0,
@@ -181,8 +202,12 @@ def experiment_setup(score, model, window_deg, pso, contrast_px, max_distance_m,
     """
     if score not in SCORES:
         raise ValueError(f"unknown geo-localization score {score!r}; choose one of {list(SCORES)}")
-    method = {"dcsi": f"{model}-dcsi", "dcsi_contrast": f"{model}-dcsi-contrast",
-              "dcsi_reaches": f"{model}-dcsi-reaches", "oracle": "oracle"}[score]
+    method = {
+        "dcsi": f"{model}-dcsi",
+        "dcsi_contrast": f"{model}-dcsi-contrast",
+        "dcsi_reaches": f"{model}-dcsi-reaches",
+        "oracle": "oracle",
+    }[score]
     search = dict(window_deg=tuple(window_deg), **pso)
     if score == "dcsi_contrast":
         search.update(fitness="contrast", contrast_px=float(contrast_px))
@@ -190,8 +215,11 @@ def experiment_setup(score, model, window_deg, pso, contrast_px, max_distance_m,
     if score == "dcsi_reaches":
         reach_m += [float(r) for r in reaches["max_distance_m"] if float(r) < float(max_distance_m)]
         polish = reaches["polish_deg"]
-        search.update(fitness="capped", cap_px=float(reaches["cap_px"]),
-                      polish_deg=tuple(polish) if polish is not None else None)
+        search.update(
+            fitness="capped",
+            cap_px=float(reaches["cap_px"]),
+            polish_deg=tuple(polish) if polish is not None else None,
+        )
     return method, search, reach_m
 
 
@@ -253,8 +281,16 @@ def localize_photo(row, score, dem, reach_m, search, seed=0, several=False, **pa
     t_pano = time.perf_counter() - t0
     truth = (row.yaw_deg, row.pitch_deg, row.roll_deg)
     prior = (row.prior_yaw_deg, row.prior_pitch_deg, row.prior_roll_deg)
-    rec = experiment_record(score, panos if several else panos[0], row.fov_deg, prior, truth, row.gt_rows,
-                            seed=seed, **search)
+    rec = experiment_record(
+        score,
+        panos if several else panos[0],
+        row.fov_deg,
+        prior,
+        truth,
+        row.gt_rows,
+        seed=seed,
+        **search,
+    )
     rec["seconds_panorama"] = t_pano
     return rec
 
@@ -274,16 +310,35 @@ def _view_crosses(lat, lon, azimuths_deg, radius_m, tiles, step_m=1000.0):
     names = {t.split(".")[0].upper() for t in tiles}
     if not names:
         return False
-    d, a = np.meshgrid(np.arange(step_m, radius_m + 1.0, step_m),
-                       np.asarray(azimuths_deg, np.float64))
+    d, a = np.meshgrid(
+        np.arange(step_m, radius_m + 1.0, step_m), np.asarray(azimuths_deg, np.float64)
+    )
     lo, la, _ = geod().fwd(np.full(d.shape, float(lon)), np.full(d.shape, float(lat)), a, d)
     return any(tile_name(x, y) in names for x, y in zip(np.ravel(la), np.ravel(lo)))
 
 
-def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, prior_noise,
-                      window_deg=(15.0, 6.0, 6.0), reference_max_px=3.0, trim=TRIM,
-                      missing_tiles=(), lat=None, lon=None, radius_m=RADIUS_M, distortion=False,
-                      score=None, pso=None, seed=0, cap_px=CAP_PX, focal_range=None):
+def real_photo_record(
+    pano,
+    truth_rows,
+    detected_rows,
+    height,
+    width,
+    fov_deg,
+    prior_noise,
+    window_deg=(15.0, 6.0, 6.0),
+    reference_max_px=3.0,
+    trim=TRIM,
+    missing_tiles=(),
+    lat=None,
+    lon=None,
+    radius_m=RADIUS_M,
+    distortion=False,
+    score=None,
+    pso=None,
+    seed=0,
+    cap_px=CAP_PX,
+    focal_range=None,
+):
     """Chapter 7 on one real photo (7.2): reference orientation, then localization
     from the photo alone.
 
@@ -366,19 +421,38 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
     detected_rows = np.asarray(detected_rows, np.float64)
     rec = {}
     # the reference criterion is the trimmed residual (``reference_max_px``), so trimmed
-    ref = orient_to_skyline(pano, truth_rows, height, width, fov_deg, trim=trim, distortion=distortion,
-                            cap_px=None, focal_range=focal_range)
+    ref = orient_to_skyline(
+        pano,
+        truth_rows,
+        height,
+        width,
+        fov_deg,
+        trim=trim,
+        distortion=distortion,
+        cap_px=None,
+        focal_range=focal_range,
+    )
     near = float(np.nan)
-    az = (ref.yaw_deg + np.degrees(np.arctan((np.arange(width) - (width - 1) / 2.0)
-                                             / (0.5 * width / math.tan(math.radians(fov_deg) / 2.0)))))
-    idx = np.round(np.mod(az, 360.0) / (360.0 / pano.azimuth_deg.size)).astype(int) % pano.azimuth_deg.size
+    az = ref.yaw_deg + np.degrees(
+        np.arctan(
+            (np.arange(width) - (width - 1) / 2.0)
+            / (0.5 * width / math.tan(math.radians(fov_deg) / 2.0))
+        )
+    )
+    idx = (
+        np.round(np.mod(az, 360.0) / (360.0 / pano.azimuth_deg.size)).astype(int)
+        % pano.azimuth_deg.size
+    )
     dist = pano.distance_m[idx]
     if np.isfinite(dist).any():
         near = float(np.nanmedian(dist))
     reason = ""
     if not (ref.trimmed_px <= reference_max_px and ref.coverage >= 0.8):
-        if missing_tiles and lat is not None and _view_crosses(lat, lon, az[::16], radius_m,
-                                                               missing_tiles):
+        if (
+            missing_tiles
+            and lat is not None
+            and _view_crosses(lat, lon, az[::16], radius_m, missing_tiles)
+        ):
             reason = "terrain outside the tiles"
         elif ref.coverage < 0.8:
             reason = "no terrain in view"
@@ -387,23 +461,46 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
         else:
             reason = "skyline unlike the DEM"
     kept = reason == ""
-    rec.update(ref_yaw_deg=ref.yaw_deg, ref_pitch_deg=ref.pitch_deg, ref_roll_deg=ref.roll_deg,
-               ref_px=ref.trimmed_px, ref_mean_px=ref.distance_px, ref_coverage=ref.coverage,
-               ref_confidence=ref.confidence, ref_seconds=ref.seconds_search, ref_k1=ref.k1,
-               horizon_distance_m=near, reference=kept, reason=reason,
-               missing_tiles=";".join(missing_tiles), ref_rows=ref.rendered_rows,
-               ref_focal_scale=ref.focal_scale)
+    rec.update(
+        ref_yaw_deg=ref.yaw_deg,
+        ref_pitch_deg=ref.pitch_deg,
+        ref_roll_deg=ref.roll_deg,
+        ref_px=ref.trimmed_px,
+        ref_mean_px=ref.distance_px,
+        ref_coverage=ref.coverage,
+        ref_confidence=ref.confidence,
+        ref_seconds=ref.seconds_search,
+        ref_k1=ref.k1,
+        horizon_distance_m=near,
+        reference=kept,
+        reason=reason,
+        missing_tiles=";".join(missing_tiles),
+        ref_rows=ref.rendered_rows,
+        ref_focal_scale=ref.focal_scale,
+    )
     detected = int(np.isfinite(detected_rows).sum()) >= 8
     rec["detected"] = detected
     prior = ref.orientation + np.asarray(prior_noise, np.float64)
-    rec.update(prior_yaw_deg=float(prior[0]), prior_pitch_deg=float(prior[1]),
-               prior_roll_deg=float(prior[2]))
+    rec.update(
+        prior_yaw_deg=float(prior[0]),
+        prior_pitch_deg=float(prior[1]),
+        prior_roll_deg=float(prior[2]),
+    )
     for name, kw in (("full", {}), ("window", dict(prior=prior, window_deg=window_deg))):
         if detected:
             try:
-                res = orient_to_skyline(pano, detected_rows, height, width, fov_deg, trim=trim,
-                                        distortion=distortion, cap_px=cap_px,
-                                        focal_range=focal_range, **kw)
+                res = orient_to_skyline(
+                    pano,
+                    detected_rows,
+                    height,
+                    width,
+                    fov_deg,
+                    trim=trim,
+                    distortion=distortion,
+                    cap_px=cap_px,
+                    focal_range=focal_range,
+                    **kw,
+                )
             except ValueError:
                 res = None
         else:
@@ -411,23 +508,70 @@ def real_photo_record(pano, truth_rows, detected_rows, height, width, fov_deg, p
         if res is None:
             _no_result(rec, name, width)
             continue
-        _search_columns(rec, name, res.orientation, res.rendered_rows, ref.orientation, kept,
-                        truth_rows, detected_rows, res.confidence, res.seconds_search, res.k1,
-                        res.focal_scale)
+        _search_columns(
+            rec,
+            name,
+            res.orientation,
+            res.rendered_rows,
+            ref.orientation,
+            kept,
+            truth_rows,
+            detected_rows,
+            res.confidence,
+            res.seconds_search,
+            res.k1,
+            res.focal_scale,
+        )
     if score is not None:
-        sol = pso_orientation(np.asarray(score, np.float64), pano, fov_deg, prior, seed=int(seed),
-                           **{"window_deg": window_deg, **(pso or {})})
-        _search_columns(rec, "dcsi", sol.orientation, sol.rows, ref.orientation, kept, truth_rows,
-                        detected_rows, float(sol.fitness), sol.seconds, 0.0, 1.0)
+        sol = pso_orientation(
+            np.asarray(score, np.float64),
+            pano,
+            fov_deg,
+            prior,
+            seed=int(seed),
+            **{"window_deg": window_deg, **(pso or {})},
+        )
+        _search_columns(
+            rec,
+            "dcsi",
+            sol.orientation,
+            sol.rows,
+            ref.orientation,
+            kept,
+            truth_rows,
+            detected_rows,
+            float(sol.fitness),
+            sol.seconds,
+            0.0,
+            1.0,
+        )
     return rec
 
 
-def localize_real_photos(manifest, crossval, method, dem_dir, *, dataset="", source="manifest",
-                         radius_m=RADIUS_M, missing_tiles="error", eye_height_m=EYE_HEIGHT_M,
-                         refraction=REFRACTION, min_distance_m=MIN_DISTANCE_M,
-                         prior_sigma_deg=(0.0, 0.0, 0.0), seed=0, window_deg=(15.0, 6.0, 6.0),
-                         reference_max_px=3.0, trim=TRIM, distortion=False, cap_px=CAP_PX,
-                         score_of=None, pso=None, focal_range=None):
+def localize_real_photos(
+    manifest,
+    crossval,
+    method,
+    dem_dir,
+    *,
+    dataset="",
+    source="manifest",
+    radius_m=RADIUS_M,
+    missing_tiles="error",
+    eye_height_m=EYE_HEIGHT_M,
+    refraction=REFRACTION,
+    min_distance_m=MIN_DISTANCE_M,
+    prior_sigma_deg=(0.0, 0.0, 0.0),
+    seed=0,
+    window_deg=(15.0, 6.0, 6.0),
+    reference_max_px=3.0,
+    trim=TRIM,
+    distortion=False,
+    cap_px=CAP_PX,
+    score_of=None,
+    pso=None,
+    focal_range=None,
+):
     """Chapter 7 on the real photos of a data set with GPS and focal length (thesis 7.2):
     :func:`real_photo_record` of every photo against the DEM tiles of ``dem_dir``.
 
@@ -503,7 +647,9 @@ def localize_real_photos(manifest, crossval, method, dem_dir, *, dataset="", sou
     for col in ("lat", "lon"):
         if col not in manifest.columns or manifest[col].isna().all():
             raise BadInputError(source, f"chapter 7 on real photos needs GPS column {col!r}")
-    cv = crossval[(crossval["dataset"] == dataset) & (crossval["method"] == method)].set_index("image_id")
+    cv = crossval[(crossval["dataset"] == dataset) & (crossval["method"] == method)].set_index(
+        "image_id"
+    )
     sigma = np.asarray(prior_sigma_deg, np.float64)
     dems, panos, recs = {}, {}, []
     for k, row in enumerate(manifest.itertuples(index=False)):
@@ -523,43 +669,90 @@ def localize_real_photos(manifest, crossval, method, dem_dir, *, dataset="", sou
         pkey = (round(float(row.lat), 7), round(float(row.lon), 7), n_az)
         if pkey not in panos:
             z = camera_height(dem, row.lat, row.lon, eye_height_m)
-            panos[pkey] = (z, camera_panorama(dem, row.lat, row.lon, z, radius_m=radius_m,
-                                                     n_azimuths=n_az, refraction=refraction,
-                                                     min_distance_m=min_distance_m))
+            panos[pkey] = (
+                z,
+                camera_panorama(
+                    dem,
+                    row.lat,
+                    row.lon,
+                    z,
+                    radius_m=radius_m,
+                    n_azimuths=n_az,
+                    refraction=refraction,
+                    min_distance_m=min_distance_m,
+                ),
+            )
         z, pano = panos[pkey]
         t_pano = time.perf_counter() - t0
         truth = boundary_rows(row.gt_rows)
         known = row.image_id in cv.index
         # ch1-dev: the out-of-fold detections lie a median 0.50 px below the truth boundary
         # when left as first ground rows
-        detected = (boundary_rows(cv.loc[row.image_id, "rows"]) if known
-                    else np.full(row.width, np.nan))
+        detected = (
+            boundary_rows(cv.loc[row.image_id, "rows"]) if known else np.full(row.width, np.nan)
+        )
         noise = np.random.default_rng([int(seed), k]).normal(0.0, sigma)
         score = None
         if score_of is not None:
             score = score_of(row)
             if np.shape(score) != (row.height, row.width):
-                raise BadInputError(row.path, f"image is {np.shape(score)}, the manifest says "
-                                              f"{(row.height, row.width)}")
-        rec = real_photo_record(pano, truth, detected, row.height, row.width, fov, noise,
-                                window_deg=tuple(window_deg), reference_max_px=reference_max_px,
-                                trim=trim, missing_tiles=tuple(missing), lat=row.lat, lon=row.lon,
-                                radius_m=radius_m, distortion=bool(distortion), score=score,
-                                pso=dict(pso or {}), seed=int(seed) * 100_003 + k, cap_px=cap_px,
-                                focal_range=focal_range)
-        rec.update(image_id=row.image_id, dataset=dataset,
-                   group=str(cv.loc[row.image_id, "group"]) if known else "",
-                   lat=float(row.lat), lon=float(row.lon), fov_deg=fov, alt_m=z,
-                   seconds_panorama=t_pano, truth_rows=truth.astype(np.float32),
-                   detected_rows=detected.astype(np.float32))
+                raise BadInputError(
+                    row.path,
+                    f"image is {np.shape(score)}, the manifest says {(row.height, row.width)}",
+                )
+        rec = real_photo_record(
+            pano,
+            truth,
+            detected,
+            row.height,
+            row.width,
+            fov,
+            noise,
+            window_deg=tuple(window_deg),
+            reference_max_px=reference_max_px,
+            trim=trim,
+            missing_tiles=tuple(missing),
+            lat=row.lat,
+            lon=row.lon,
+            radius_m=radius_m,
+            distortion=bool(distortion),
+            score=score,
+            pso=dict(pso or {}),
+            seed=int(seed) * 100_003 + k,
+            cap_px=cap_px,
+            focal_range=focal_range,
+        )
+        rec.update(
+            image_id=row.image_id,
+            dataset=dataset,
+            group=str(cv.loc[row.image_id, "group"]) if known else "",
+            lat=float(row.lat),
+            lon=float(row.lon),
+            fov_deg=fov,
+            alt_m=z,
+            seconds_panorama=t_pano,
+            truth_rows=truth.astype(np.float32),
+            detected_rows=detected.astype(np.float32),
+        )
         recs.append(rec)
-        log.info("%s: reference %.2f px (%s); full circle %.2f px to truth, errors %.2f deg; "
-                 "window %.2f px, %.2f deg; DCSI window %.2f px, %.2f deg; panorama %.2f s, "
-                 "searches %.2f / %.2f / %.2f s",
-                 row.image_id, rec["ref_px"], rec["reason"] or "kept", rec["full_truth_px"],
-                 rec["full_max_err"], rec["window_truth_px"], rec["window_max_err"],
-                 rec.get("dcsi_truth_px", np.nan), rec.get("dcsi_max_err", np.nan), t_pano,
-                 rec["full_seconds"], rec["window_seconds"], rec.get("dcsi_seconds", np.nan))
+        log.info(
+            "%s: reference %.2f px (%s); full circle %.2f px to truth, errors %.2f deg; "
+            "window %.2f px, %.2f deg; DCSI window %.2f px, %.2f deg; panorama %.2f s, "
+            "searches %.2f / %.2f / %.2f s",
+            row.image_id,
+            rec["ref_px"],
+            rec["reason"] or "kept",
+            rec["full_truth_px"],
+            rec["full_max_err"],
+            rec["window_truth_px"],
+            rec["window_max_err"],
+            rec.get("dcsi_truth_px", np.nan),
+            rec.get("dcsi_max_err", np.nan),
+            t_pano,
+            rec["full_seconds"],
+            rec["window_seconds"],
+            rec.get("dcsi_seconds", np.nan),
+        )
     if not recs:
         raise BadInputError(source, "no photo with a GPS position to localize")
     df = pd.DataFrame(recs)
@@ -567,9 +760,14 @@ def localize_real_photos(manifest, crossval, method, dem_dir, *, dataset="", sou
         df[c] = [np.asarray(v, np.float32) for v in df[c]]
     first = ["image_id", "dataset", "group"]
     df = df[first + [c for c in df.columns if c not in first]]
-    log.info("%s: %d photos, %d references; full circle: median %.2f px to truth, %.0f %% within 6 px",
-             dataset, len(df), int(df["reference"].sum()), float(df["full_truth_px"].median()),
-             100 * float((df["full_truth_px"] <= 6).mean()))
+    log.info(
+        "%s: %d photos, %d references; full circle: median %.2f px to truth, %.0f %% within 6 px",
+        dataset,
+        len(df),
+        int(df["reference"].sum()),
+        float(df["full_truth_px"].median()),
+        100 * float((df["full_truth_px"] <= 6).mean()),
+    )
     return df
 
 
@@ -578,25 +776,52 @@ def _no_result(rec, name, width):
     for k in ("yaw", "pitch", "roll"):
         rec[f"{name}_{k}_deg"] = np.nan
         rec[f"{name}_{k}_err"] = np.nan
-    rec.update({f"{name}_px": np.nan, f"{name}_truth_px": np.nan, f"{name}_max_err": np.nan,
-                f"{name}_k1": np.nan, f"{name}_focal_scale": np.nan, f"{name}_confidence": 0.0, f"{name}_seconds": 0.0,
-                f"{name}_rows": np.full(width, np.nan, np.float32)})
+    rec.update(
+        {
+            f"{name}_px": np.nan,
+            f"{name}_truth_px": np.nan,
+            f"{name}_max_err": np.nan,
+            f"{name}_k1": np.nan,
+            f"{name}_focal_scale": np.nan,
+            f"{name}_confidence": 0.0,
+            f"{name}_seconds": 0.0,
+            f"{name}_rows": np.full(width, np.nan, np.float32),
+        }
+    )
 
 
-def _search_columns(rec, name, orientation, rendered, reference, kept, truth_rows, detected_rows,
-                    confidence, seconds, k1, focal_scale):
+def _search_columns(
+    rec,
+    name,
+    orientation,
+    rendered,
+    reference,
+    kept,
+    truth_rows,
+    detected_rows,
+    confidence,
+    seconds,
+    k1,
+    focal_scale,
+):
     """The columns of one search of :func:`real_photo_record` (``{name}_*``)."""
     err = _angle_err(orientation, reference)
     for k, key in enumerate(("yaw", "pitch", "roll")):
         rec[f"{name}_{key}_deg"] = float(orientation[k])
         rec[f"{name}_{key}_err"] = float(err[k]) if kept else np.nan
     rendered = np.asarray(rendered, np.float32)
-    rec.update({f"{name}_px": mean_row_distance(rendered, detected_rows),
-                f"{name}_truth_px": mean_row_distance(rendered, truth_rows),
-                f"{name}_max_err": float(err.max()) if kept else np.nan,
-                f"{name}_confidence": float(confidence), f"{name}_seconds": float(seconds),
-                f"{name}_k1": float(k1), f"{name}_focal_scale": float(focal_scale),
-                f"{name}_rows": rendered})
+    rec.update(
+        {
+            f"{name}_px": mean_row_distance(rendered, detected_rows),
+            f"{name}_truth_px": mean_row_distance(rendered, truth_rows),
+            f"{name}_max_err": float(err.max()) if kept else np.nan,
+            f"{name}_confidence": float(confidence),
+            f"{name}_seconds": float(seconds),
+            f"{name}_k1": float(k1),
+            f"{name}_focal_scale": float(focal_scale),
+            f"{name}_rows": rendered,
+        }
+    )
 
 
 def real_timings(solutions):

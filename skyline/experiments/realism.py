@@ -33,9 +33,27 @@ from skyline.edges.msee import canny, gradient_magnitude, msee
 
 __all__ = ["STATS", "image_statistics", "compare"]
 
-STATS = ["sky_r", "sky_g", "sky_b", "sky_sat", "sky_val", "ground_r", "ground_g", "ground_b",
-         "ground_sat", "ground_val", "contrast", "grad_skyline", "grad_elsewhere", "grad_ratio",
-         "edges_sky", "edges_ground", "msee_fraction", "msee_on_skyline", "patch_std"]
+STATS = [
+    "sky_r",
+    "sky_g",
+    "sky_b",
+    "sky_sat",
+    "sky_val",
+    "ground_r",
+    "ground_g",
+    "ground_b",
+    "ground_sat",
+    "ground_val",
+    "contrast",
+    "grad_skyline",
+    "grad_elsewhere",
+    "grad_ratio",
+    "edges_sky",
+    "edges_ground",
+    "msee_fraction",
+    "msee_on_skyline",
+    "patch_std",
+]
 
 
 def _band_masks(gt_rows, shape, gap, width):
@@ -88,12 +106,21 @@ def image_statistics(image, gt_rows, band_px=12, gap_px=3, max_width=700):
     hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV).astype(np.float64) / 255.0
     gray = to_gray(rgb)
     if above.any():
-        out.update(sky_r=f[above, 0].mean(), sky_g=f[above, 1].mean(), sky_b=f[above, 2].mean(),
-                   sky_sat=hsv[above, 1].mean(), sky_val=hsv[above, 2].mean())
+        out.update(
+            sky_r=f[above, 0].mean(),
+            sky_g=f[above, 1].mean(),
+            sky_b=f[above, 2].mean(),
+            sky_sat=hsv[above, 1].mean(),
+            sky_val=hsv[above, 2].mean(),
+        )
     if below.any():
-        out.update(ground_r=f[below, 0].mean(), ground_g=f[below, 1].mean(),
-                   ground_b=f[below, 2].mean(), ground_sat=hsv[below, 1].mean(),
-                   ground_val=hsv[below, 2].mean())
+        out.update(
+            ground_r=f[below, 0].mean(),
+            ground_g=f[below, 1].mean(),
+            ground_b=f[below, 2].mean(),
+            ground_sat=hsv[below, 1].mean(),
+            ground_val=hsv[below, 2].mean(),
+        )
     if above.any() and below.any():
         out["contrast"] = gray[above].mean() - gray[below].mean()
     mag = gradient_magnitude(gray, 2.0)
@@ -118,7 +145,7 @@ def image_statistics(image, gt_rows, band_px=12, gap_px=3, max_width=700):
     stds = []
     for c in cols[8:-8:16]:
         rr = int(np.clip(round(gt[c]), 8, h - 8))
-        stds.append(gray[rr - 8:rr + 8, c - 8:c + 8].std())
+        stds.append(gray[rr - 8 : rr + 8, c - 8 : c + 8].std())
     if stds:
         out["patch_std"] = float(np.mean(stds))
     return {k: float(v) for k, v in out.items()}

@@ -36,8 +36,10 @@ def job_graph(jobs):
     for job, outputs in zip(jobs["job"], jobs["outputs"]):
         for path in outputs:
             maker[str(path)] = job
-    return {job: {maker[str(p)] for p in inputs if str(p) in maker and maker[str(p)] != job}
-            for job, inputs in zip(jobs["job"], jobs["inputs"])}
+    return {
+        job: {maker[str(p)] for p in inputs if str(p) in maker and maker[str(p)] != job}
+        for job, inputs in zip(jobs["job"], jobs["inputs"])
+    }
 
 
 def critical_path(jobs):
@@ -105,8 +107,9 @@ def assign_runs(jobs, runs):
     starts = np.sort(np.asarray(runs["start"], dtype=float))
     if starts.size == 0:
         return np.zeros(len(jobs), dtype=int)
-    return np.clip(np.searchsorted(starts, np.asarray(jobs["start"], dtype=float), side="right") - 1,
-                   0, None)
+    return np.clip(
+        np.searchsorted(starts, np.asarray(jobs["start"], dtype=float), side="right") - 1, 0, None
+    )
 
 
 def idle_core_seconds(jobs, runs):
@@ -174,16 +177,21 @@ def run_time_table(benchmarks, jobs, runs):
     """
     path, path_seconds = critical_path(jobs)
     on_path = jobs[jobs["job"].isin(path)] if len(jobs) else jobs
-    crit = ((on_path["end"] - on_path["start"]).clip(lower=0.0).groupby(on_path["rule"]).sum()
-            if len(on_path) else pd.Series(dtype=float))
+    crit = (
+        (on_path["end"] - on_path["start"]).clip(lower=0.0).groupby(on_path["rule"]).sum()
+        if len(on_path)
+        else pd.Series(dtype=float)
+    )
     g = benchmarks.groupby("rule")
-    table = pd.DataFrame({
-        "jobs": g.size(),
-        "seconds": g["seconds"].sum(),
-        "seconds_max": g["seconds"].max(),
-        "cpu_seconds": g["cpu_seconds"].sum(),
-        "max_rss_mb": g["max_rss_mb"].max(),
-    }).reset_index()
+    table = pd.DataFrame(
+        {
+            "jobs": g.size(),
+            "seconds": g["seconds"].sum(),
+            "seconds_max": g["seconds"].max(),
+            "cpu_seconds": g["cpu_seconds"].sum(),
+            "max_rss_mb": g["max_rss_mb"].max(),
+        }
+    ).reset_index()
     table["jobs"] = table["jobs"].astype("int64")
     total = float(table["seconds"].sum())
     table["share"] = table["seconds"] / total if total > 0 else 0.0
@@ -191,14 +199,23 @@ def run_time_table(benchmarks, jobs, runs):
     table = table.sort_values(["seconds", "rule"], ascending=[False, True], ignore_index=True)
     wall, idle = idle_core_seconds(jobs, runs)
     nan = float("nan")
-    summary = pd.DataFrame({
-        "rule": list(SUMMARY_ROWS),
-        "jobs": np.array([int(table["jobs"].sum()), len(path), len(jobs), len(jobs)], dtype="int64"),
-        "seconds": [total, path_seconds, wall, idle],
-        "seconds_max": [float(table["seconds_max"].max()) if len(table) else nan, nan, nan, nan],
-        "cpu_seconds": [float(table["cpu_seconds"].sum()), nan, nan, nan],
-        "max_rss_mb": [float(table["max_rss_mb"].max()) if len(table) else nan, nan, nan, nan],
-        "share": [1.0 if total > 0 else 0.0, nan, nan, nan],
-        "critical_seconds": [float(table["critical_seconds"].sum()), path_seconds, nan, nan],
-    })
+    summary = pd.DataFrame(
+        {
+            "rule": list(SUMMARY_ROWS),
+            "jobs": np.array(
+                [int(table["jobs"].sum()), len(path), len(jobs), len(jobs)], dtype="int64"
+            ),
+            "seconds": [total, path_seconds, wall, idle],
+            "seconds_max": [
+                float(table["seconds_max"].max()) if len(table) else nan,
+                nan,
+                nan,
+                nan,
+            ],
+            "cpu_seconds": [float(table["cpu_seconds"].sum()), nan, nan, nan],
+            "max_rss_mb": [float(table["max_rss_mb"].max()) if len(table) else nan, nan, nan, nan],
+            "share": [1.0 if total > 0 else 0.0, nan, nan, nan],
+            "critical_seconds": [float(table["critical_seconds"].sum()), path_seconds, nan, nan],
+        }
+    )
     return pd.concat([table, summary], ignore_index=True)

@@ -36,11 +36,19 @@ from skyline.segment.training import (
     train_network,
 )
 
-__all__ = ["train_segmenter", "crossval", "crossval_table", "SCORE_COLUMNS"]
+__all__ = ["train_segmenter", "segmentation_crossval", "crossval_table", "SCORE_COLUMNS"]
 
 #: Columns of the per-photo score table :func:`segmentation_crossval` returns.
-SCORE_COLUMNS = ("dataset", "image_id", "group", "fold", "method", "postprocessing", "accuracy",
-                 "pixel_distance")
+SCORE_COLUMNS = (
+    "dataset",
+    "image_id",
+    "group",
+    "fold",
+    "method",
+    "postprocessing",
+    "accuracy",
+    "pixel_distance",
+)
 
 _TRAIN_KEYS = ("epochs", "batch_size", "learning_rate", "weight_decay", "val_fraction")
 
@@ -57,17 +65,27 @@ def _train_dcsi(images, gt_rows, settings, seed):
         if not np.isfinite(rows).any():
             continue
         gray = to_gray(image)
-        points, labels = sample_keypoints(rows, canny(gray), n_pos=settings["n_pos"],
-                                          n_neg=settings["n_neg"], seed=seed + k)
+        points, labels = sample_keypoints(
+            rows, canny(gray), n_pos=settings["n_pos"], n_neg=settings["n_neg"], seed=seed + k
+        )
         xs.append(extract_patches(gray, points, settings["normalization"]))
         ys.append(labels)
     if not xs:
         raise ValueError("no training photo with a skyline")
-    model = train_svm(np.concatenate(xs), np.concatenate(ys), C=settings["C"],
-                      normalization=settings["normalization"], seed=seed)
-    return lambda image: segment_dcsi(image, model, delta=settings["delta"],
-                                      link_weight=settings["link_weight"],
-                                      score_norm=settings["score_norm"])
+    model = train_svm(
+        np.concatenate(xs),
+        np.concatenate(ys),
+        C=settings["C"],
+        normalization=settings["normalization"],
+        seed=seed,
+    )
+    return lambda image: segment_dcsi(
+        image,
+        model,
+        delta=settings["delta"],
+        link_weight=settings["link_weight"],
+        score_norm=settings["score_norm"],
+    )
 
 
 def _train_ale(images, skies, settings, seed):
@@ -87,7 +105,7 @@ def _train_net(arch, images, skies, settings, seed):
     net_cfg = {k: v for k, v in cfg.items() if k not in _TRAIN_KEYS + ("work_width",)}
     if arch == "segnet":  # one fixed input size (6.2.4)
         input_size, work_width = tuple(int(v) for v in cfg["input_size"]), None
-    else:                 # FCN: any size, trained at `work_width` with the median aspect
+    else:  # FCN: any size, trained at `work_width` with the median aspect
         work_width = int(cfg["work_width"])
         aspect = float(np.median([im.shape[0] / im.shape[1] for im in images]))
         input_size = (max(32, int(round(aspect * work_width))), work_width)
@@ -99,6 +117,7 @@ def _train_net(arch, images, skies, settings, seed):
     def run(image):
         sky = predict_sky(model, image, work_width=work_width)
         return sky, rows_from_sky(sky)
+
     return run
 
 
@@ -165,23 +184,45 @@ def segmentation_crossval(photos, folds, methods, settings, postprocessing, seed
         test = [p for p, f in zip(photos, folds) if f == k]
         for method in methods:
             t0 = time.perf_counter()
-            segment = train_segmenter(method, [p.image for p in train], [p.sky for p in train],
-                                      [p.gt_rows for p in train], settings[method], seed=seed)
+            segment = train_segmenter(
+                method,
+                [p.image for p in train],
+                [p.sky for p in train],
+                [p.gt_rows for p in train],
+                settings[method],
+                seed=seed,
+            )
             t1 = time.perf_counter()
             for p in test:
                 sky, _ = segment(p.image)
-                scores, _ = score_segmentation(sky, p.sky, p.gt_rows,
-                                               min_ratio=postprocessing["min_object_ratio"],
-                                               hole_connectivity=postprocessing["hole_connectivity"],
-                                               object_connectivity=postprocessing["object_connectivity"])
+                scores, _ = score_segmentation(
+                    sky,
+                    p.sky,
+                    p.gt_rows,
+                    min_ratio=postprocessing["min_object_ratio"],
+                    hole_connectivity=postprocessing["hole_connectivity"],
+                    object_connectivity=postprocessing["object_connectivity"],
+                )
                 for s in scores:
-                    recs.append(dict(dataset=p.dataset, image_id=p.image_id, group=int(p.group),
-                                     fold=int(k), method=method, **s))
+                    recs.append(
+                        dict(
+                            dataset=p.dataset,
+                            image_id=p.image_id,
+                            group=int(p.group),
+                            fold=int(k),
+                            method=method,
+                            **s,
+                        )
+                    )
             t2 = time.perf_counter()
-            times.append(dict(method=method, fold=int(k), train_seconds=t1 - t0, predict_seconds=t2 - t1))
+            times.append(
+                dict(method=method, fold=int(k), train_seconds=t1 - t0, predict_seconds=t2 - t1)
+            )
             if progress:
-                progress(f"fold {k}: {method} trained on {len(train)} photos in {t1 - t0:.0f} s, "
-                         f"{len(test)} tested in {t2 - t1:.0f} s")
+                progress(
+                    f"fold {k}: {method} trained on {len(train)} photos in {t1 - t0:.0f} s, "
+                    f"{len(test)} tested in {t2 - t1:.0f} s"
+                )
     return pd.DataFrame.from_records(recs, columns=list(SCORE_COLUMNS)), pd.DataFrame(times)
 
 
@@ -210,14 +251,28 @@ def crossval_table(scores):
         parts.append(scores.assign(dataset="all"))
     summary = summarize(pd.concat(parts, ignore_index=True))
     order = {"raw": 0, "pp1": 1, "pp2": 2}
-    summary = summary.sort_values(["dataset", "postprocessing", "method"],
-                                  key=lambda c: c.map(order) if c.name == "postprocessing" else c)
+    summary = summary.sort_values(
+        ["dataset", "postprocessing", "method"],
+        key=lambda c: c.map(order) if c.name == "postprocessing" else c,
+    )
     out = []
     for rec in summary.itertuples(index=False):
         approach = SEGMENT_THESIS_ROW[rec.method]
         ta, tm, ts = TABLE_6[rec.postprocessing][approach]
-        out.append(dict(dataset=rec.dataset, method=rec.method, postprocessing=rec.postprocessing,
-                        thesis_approach=approach, n_images=int(rec.n_images), accuracy=rec.accuracy,
-                        accuracy_thesis=ta, pd_mean=rec.pd_mean, pd_mean_thesis=tm, pd_std=rec.pd_std,
-                        pd_std_thesis=ts, pd_missing=int(rec.pd_missing)))
+        out.append(
+            dict(
+                dataset=rec.dataset,
+                method=rec.method,
+                postprocessing=rec.postprocessing,
+                thesis_approach=approach,
+                n_images=int(rec.n_images),
+                accuracy=rec.accuracy,
+                accuracy_thesis=ta,
+                pd_mean=rec.pd_mean,
+                pd_mean_thesis=tm,
+                pd_std=rec.pd_std,
+                pd_std_thesis=ts,
+                pd_missing=int(rec.pd_missing),
+            )
+        )
     return pd.DataFrame(out)

@@ -23,8 +23,14 @@ from skyline.detection import PROBE_POINTS, DetectParams, detect, parse_method, 
 from skyline.dp import shortest_path
 from skyline.edgeless import dcsi, fusion
 
-__all__ = ["candidate_errors", "selection_table", "model_entry", "shipped_card", "card_params",
-           "verifier_paths"]
+__all__ = [
+    "candidate_errors",
+    "selection_table",
+    "model_entry",
+    "shipped_card",
+    "card_params",
+    "verifier_paths",
+]
 
 
 def candidate_errors(gray, gt_rows, models, methods, dcsi_params, fusion_params):
@@ -70,12 +76,22 @@ def candidate_errors(gray, gt_rows, models, methods, dcsi_params, fusion_params)
             if fu is None:
                 cost = dcsi.score_to_cost(s)
             elif fu == "gr":
-                cost = fusion.gradient_fused_cost(s, fusion.gr_map(gray, fusion_params), fusion_params["w2"])
+                cost = fusion.gradient_fused_cost(
+                    s, fusion.gr_map(gray, fusion_params), fusion_params["w2"]
+                )
             else:
                 cost = fusion.boosted_cost(s, edge[fu], fusion_params["boost"])
-            res = shortest_path(cost, delta=dcsi_params["delta"], link_weight=dcsi_params["link_weight"])
-            out.append(dict(train_set=train_set, method=method, error=mean_abs_error(res.rows, gt_rows),
-                            seconds=t_map + time.perf_counter() - t1))
+            res = shortest_path(
+                cost, delta=dcsi_params["delta"], link_weight=dcsi_params["link_weight"]
+            )
+            out.append(
+                dict(
+                    train_set=train_set,
+                    method=method,
+                    error=mean_abs_error(res.rows, gt_rows),
+                    seconds=t_map + time.perf_counter() - t1,
+                )
+            )
     return out
 
 
@@ -102,14 +118,24 @@ def selection_table(per_image):
         When ``per_image`` is empty (no selection image).
     """
     if per_image.empty:
-        raise ValueError("no selection images: none of detect.select_on / fallback_select is available")
-    per_ds = per_image.groupby(["train_set", "method", "dataset"]).agg(mean_error=("error", "mean")).reset_index()
+        raise ValueError(
+            "no selection images: none of detect.select_on / fallback_select is available"
+        )
+    per_ds = (
+        per_image.groupby(["train_set", "method", "dataset"])
+        .agg(mean_error=("error", "mean"))
+        .reset_index()
+    )
     wide = per_ds.pivot(index=["train_set", "method"], columns="dataset", values="mean_error")
     wide.columns = [f"{c}_mean_error" for c in wide.columns]
     table = wide.reset_index()
     table["score"] = wide.mean(axis=1).to_numpy()
-    table["seconds"] = per_image.groupby(["train_set", "method"])["seconds"].mean().reindex(
-        pd.MultiIndex.from_frame(table[["train_set", "method"]])).to_numpy()
+    table["seconds"] = (
+        per_image.groupby(["train_set", "method"])["seconds"]
+        .mean()
+        .reindex(pd.MultiIndex.from_frame(table[["train_set", "method"]]))
+        .to_numpy()
+    )
     return table.sort_values(["score", "train_set", "method"]).reset_index(drop=True)
 
 
@@ -133,7 +159,11 @@ def model_entry(model, file, training):
         so that a test can check that the shipped file reproduces them.
     """
     raw = dcsi.decision_values(probe_image(), model)
-    return {"file": file, "training": training, "probe_raw_scores": [float(raw[r, c]) for r, c in PROBE_POINTS]}
+    return {
+        "file": file,
+        "training": training,
+        "probe_raw_scores": [float(raw[r, c]) for r, c in PROBE_POINTS],
+    }
 
 
 def shipped_card(table, entries, dcsi_params, fusion_params, select_on, version):
@@ -163,17 +193,25 @@ def shipped_card(table, entries, dcsi_params, fusion_params, select_on, version)
     return {
         "skyline_version": version,
         "description": "Default models of `skyline detect`: a linear SVM and the CNN of thesis 3.4.1 on "
-                       "16x16 intensity patches normalized to [-1, 1], trained on the key points (343 + 343 "
-                       "per image, 3.4.1) of the training splits of the default synthetic data sets named in "
-                       "train_set; the training set and the method were chosen by measured accuracy on real "
-                       "photos (selection).",
+        "16x16 intensity patches normalized to [-1, 1], trained on the key points (343 + 343 "
+        "per image, 3.4.1) of the training splits of the default synthetic data sets named in "
+        "train_set; the training set and the method were chosen by measured accuracy on real "
+        "photos (selection).",
         "train_set": str(best["train_set"]),
         "models": dict(entries),
-        "parameters": {"method": str(best["method"]), "score_norm": dcsi_params["score_norm"],
-                       "m": dcsi_params["m"], "c": dcsi_params["c"], "delta": dcsi_params["delta"],
-                       "link_weight": dcsi_params["link_weight"], "boost": fusion_params["boost"],
-                       "w2": fusion_params["w2"], "canny": fusion_params["canny"], "msee": fusion_params["msee"],
-                       "gr": fusion_params["gr"]},
+        "parameters": {
+            "method": str(best["method"]),
+            "score_norm": dcsi_params["score_norm"],
+            "m": dcsi_params["m"],
+            "c": dcsi_params["c"],
+            "delta": dcsi_params["delta"],
+            "link_weight": dcsi_params["link_weight"],
+            "boost": fusion_params["boost"],
+            "w2": fusion_params["w2"],
+            "canny": fusion_params["canny"],
+            "msee": fusion_params["msee"],
+            "gr": fusion_params["gr"],
+        },
         "selection_datasets": list(select_on),
         "selection": table.to_dict(orient="records"),
     }
@@ -197,8 +235,17 @@ def card_params(parameters, partial):
         at the photo's size).
     """
     par = parameters
-    return DetectParams(score_norm=par["score_norm"], m=par["m"], c=par["c"], boost=par["boost"], w2=par["w2"],
-                        delta=par["delta"], link_weight=par["link_weight"], partial=partial, max_work_pixels=None)
+    return DetectParams(
+        score_norm=par["score_norm"],
+        m=par["m"],
+        c=par["c"],
+        boost=par["boost"],
+        w2=par["w2"],
+        delta=par["delta"],
+        link_weight=par["link_weight"],
+        partial=partial,
+        max_work_pixels=None,
+    )
 
 
 def verifier_paths(image, gt_rows, methods, models, parameters, params, image_id="", labels=None):
@@ -240,8 +287,20 @@ def verifier_paths(image, gt_rows, methods, models, parameters, params, image_id
             scores[clf] = dcsi.dcsi(gray, models[clf], parameters["score_norm"])
         if fu in ("canny", "msee") and fu not in edges:
             edges[fu] = fusion.edge_map(gray, fu, parameters)
-        det = detect(image, method, params, model=models[clf], score=scores[clf], edges=edges.get(fu),
-                     verifier=None)
-        out.append(dict(det.as_record(image_id), **(labels or {}),
-                        error=mean_abs_error(det.rows, gt) if has_gt else float("nan")))
+        det = detect(
+            image,
+            method,
+            params,
+            model=models[clf],
+            score=scores[clf],
+            edges=edges.get(fu),
+            verifier=None,
+        )
+        out.append(
+            dict(
+                det.as_record(image_id),
+                **(labels or {}),
+                error=mean_abs_error(det.rows, gt) if has_gt else float("nan"),
+            )
+        )
     return out

@@ -84,12 +84,18 @@ def script_logging(smk):
     handlers = [logging.StreamHandler(sys.stderr)]
     if log_path:
         handlers.append(logging.FileHandler(log_path, mode="w"))
-    logging.basicConfig(level=logging.INFO, handlers=handlers, force=True,
-                        format="%(asctime)s %(levelname)s %(name)s: %(message)s")
+    logging.basicConfig(
+        level=logging.INFO,
+        handlers=handlers,
+        force=True,
+        format="%(asctime)s %(levelname)s %(name)s: %(message)s",
+    )
     try:
         yield logging.getLogger(f"skyline.rule.{smk.rule}")
     except BaseException as exc:
-        logging.getLogger("skyline").error("%s failed: %s\n%s", smk.rule, exc, traceback.format_exc())
+        logging.getLogger("skyline").error(
+            "%s failed: %s\n%s", smk.rule, exc, traceback.format_exc()
+        )
         raise
     finally:
         if ends_with_script(smk):
@@ -113,6 +119,7 @@ def threads(smk, default=1):
     n = int(getattr(smk, "threads", default) or default)
     try:
         import threadpoolctl
+
         threadpoolctl.threadpool_limits(n)
     except ImportError:  # pragma: no cover - threadpoolctl ships with scikit-learn
         pass
@@ -157,14 +164,21 @@ def read_benchmarks(root):
         try:
             df = pd.read_csv(path, sep="\t", na_values=["-", "NA"])
         except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as exc:
-            raise BadInputError(path, f"not a Snakemake benchmark file ({type(exc).__name__})") from None
+            raise BadInputError(
+                path, f"not a Snakemake benchmark file ({type(exc).__name__})"
+            ) from None
         if "s" not in df.columns or len(df) == 0:
             raise BadInputError(path, "not a Snakemake benchmark file (no 's' column or no row)")
         num = df.apply(pd.to_numeric, errors="coerce")
-        rows.append({"rule": rel.parts[0], "job": rel.with_suffix("").as_posix(),
-                     "seconds": float(num["s"].mean()),
-                     "cpu_seconds": float(num["cpu_time"].mean()) if "cpu_time" in num else np.nan,
-                     "max_rss_mb": float(num["max_rss"].max()) if "max_rss" in num else np.nan})
+        rows.append(
+            {
+                "rule": rel.parts[0],
+                "job": rel.with_suffix("").as_posix(),
+                "seconds": float(num["s"].mean()),
+                "cpu_seconds": float(num["cpu_time"].mean()) if "cpu_time" in num else np.nan,
+                "max_rss_mb": float(num["max_rss"].max()) if "max_rss" in num else np.nan,
+            }
+        )
     df = pd.DataFrame(rows, columns=list(BENCHMARK_COLUMNS))
     return df.astype({"seconds": float, "cpu_seconds": float, "max_rss_mb": float})
 
@@ -211,12 +225,22 @@ def read_job_records(metadata_dir):
             rec = json.loads(path.read_text())
             out = _metadata_key(path, root)
         except (ValueError, UnicodeDecodeError) as exc:
-            raise BadInputError(path, f"not a Snakemake metadata record ({type(exc).__name__})") from None
+            raise BadInputError(
+                path, f"not a Snakemake metadata record ({type(exc).__name__})"
+            ) from None
         if rec.get("incomplete") or rec.get("starttime") is None or rec.get("endtime") is None:
             continue
-        g = groups.setdefault((rec.get("rule"), rec.get("job_hash")), {
-            "rule": rec.get("rule"), "start": [], "end": [], "inputs": set(), "outputs": [],
-            "log": list(rec.get("log") or [])})
+        g = groups.setdefault(
+            (rec.get("rule"), rec.get("job_hash")),
+            {
+                "rule": rec.get("rule"),
+                "start": [],
+                "end": [],
+                "inputs": set(),
+                "outputs": [],
+                "log": list(rec.get("log") or []),
+            },
+        )
         g["start"].append(float(rec["starttime"]))
         g["end"].append(float(rec["endtime"]))
         g["inputs"].update(rec.get("input") or [])
@@ -226,11 +250,19 @@ def read_job_records(metadata_dir):
         outputs = sorted(g["outputs"])
         logs = [str(p) for p in g["log"]]
         if logs and logs[0].startswith("results/logs/"):
-            job = logs[0][len("results/logs/"):].removesuffix(".log")
+            job = logs[0][len("results/logs/") :].removesuffix(".log")
         else:
             job = outputs[0]
-        rows.append({"job": job, "rule": g["rule"], "start": min(g["start"]), "end": max(g["end"]),
-                     "inputs": sorted(g["inputs"]), "outputs": outputs})
+        rows.append(
+            {
+                "job": job,
+                "rule": g["rule"],
+                "start": min(g["start"]),
+                "end": max(g["end"]),
+                "inputs": sorted(g["inputs"]),
+                "outputs": outputs,
+            }
+        )
     df = pd.DataFrame(rows, columns=["job", "rule", "start", "end", "inputs", "outputs"])
     return df.sort_values(["start", "job"], ignore_index=True)
 
@@ -267,4 +299,6 @@ def read_snakemake_runs(log_dir):
         if cores:
             start = datetime.strptime(m.group(1), "%Y-%m-%dT%H%M%S.%f").timestamp()
             rows.append({"start": start, "cores": int(cores.group(1)), "log": path.name})
-    return pd.DataFrame(rows, columns=["start", "cores", "log"]).astype({"start": float, "cores": "int64"})
+    return pd.DataFrame(rows, columns=["start", "cores", "log"]).astype(
+        {"start": float, "cores": "int64"}
+    )

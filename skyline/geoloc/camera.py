@@ -218,8 +218,11 @@ def pixel_rays(camera: Camera, rows=None, cols=None) -> np.ndarray:
         ``(H, W, 3)`` by default, else ``broadcast(rows, cols).shape + (3,)``: unit vectors.
     """
     if rows is None and cols is None:
-        rows, cols = np.meshgrid(np.arange(camera.height, dtype=np.float64),
-                                 np.arange(camera.width, dtype=np.float64), indexing="ij")
+        rows, cols = np.meshgrid(
+            np.arange(camera.height, dtype=np.float64),
+            np.arange(camera.width, dtype=np.float64),
+            indexing="ij",
+        )
     rows, cols = np.broadcast_arrays(np.asarray(rows, np.float64), np.asarray(cols, np.float64))
     f = camera.focal_px
     cx, cy = camera.principal_point

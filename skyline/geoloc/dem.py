@@ -117,8 +117,10 @@ class DEM:
         row, col : ndarray of float64
             Fractional row and column (pixel centres at integers).
         """
-        return ((np.asarray(y, np.float64) - self.y0) / self.dy,
-                (np.asarray(x, np.float64) - self.x0) / self.dx)
+        return (
+            (np.asarray(y, np.float64) - self.y0) / self.dy,
+            (np.asarray(x, np.float64) - self.x0) / self.dx,
+        )
 
     def elevation_at(self, x, y):
         """Bilinear elevation at coordinates (:func:`bilinear`).
@@ -193,7 +195,9 @@ def bilinear(grid, rows, cols):
     rows, cols = np.broadcast_arrays(np.asarray(rows, np.float64), np.asarray(cols, np.float64))
     shape = rows.shape
     g = np.ascontiguousarray(grid, dtype=np.float64 if grid.dtype == np.float64 else np.float32)
-    out = _bilinear_kernel(g, np.ascontiguousarray(rows).ravel(), np.ascontiguousarray(cols).ravel())
+    out = _bilinear_kernel(
+        g, np.ascontiguousarray(rows).ravel(), np.ascontiguousarray(cols).ravel()
+    )
     return out.reshape(shape)
 
 
@@ -214,8 +218,9 @@ def _bilinear_kernel(g, rows, cols):
         c1 = min(c0 + 1, w - 1)
         fr = r - r0
         fc = c - c0
-        out[i] = ((1.0 - fr) * ((1.0 - fc) * g[r0, c0] + fc * g[r0, c1])
-                  + fr * ((1.0 - fc) * g[r1, c0] + fc * g[r1, c1]))
+        out[i] = (1.0 - fr) * ((1.0 - fc) * g[r0, c0] + fc * g[r0, c1]) + fr * (
+            (1.0 - fc) * g[r1, c0] + fc * g[r1, c1]
+        )
     return out
 
 
@@ -298,20 +303,36 @@ def read_dem(path) -> DEM:
     try:
         with rasterio.open(name) as src:
             if src.count != 1:
-                raise BadInputError(path, f"expected a single-band elevation raster, got {src.count} bands")
+                raise BadInputError(
+                    path, f"expected a single-band elevation raster, got {src.count} bands"
+                )
             crs, transform, bounds = src.crs, src.transform, src.bounds
             if crs is None:
                 # GDAL reads a .tfw but no CRS: accept it only where it can only be lon/lat
-                if not (abs(transform.a) < 0.1 and -180.5 <= bounds.left and bounds.right <= 360.5
-                        and -90.5 <= bounds.bottom and bounds.top <= 90.5):
-                    raise BadInputError(path, "the raster has no coordinate reference system "
-                                        "(add a .prj or set one with gdal_edit.py -a_srs)")
+                if not (
+                    abs(transform.a) < 0.1
+                    and -180.5 <= bounds.left
+                    and bounds.right <= 360.5
+                    and -90.5 <= bounds.bottom
+                    and bounds.top <= 90.5
+                ):
+                    raise BadInputError(
+                        path,
+                        "the raster has no coordinate reference system "
+                        "(add a .prj or set one with gdal_edit.py -a_srs)",
+                    )
             elif not _is_wgs84_geographic(crs) or not transform.is_rectilinear:
                 # tolerance 0: GDAL's default approximate transformer (0.125 px) shifts
                 # the warped grid by up to 4 m on 30 m cells, a 0.17 m height error on
                 # a 4 % slope
-                with WarpedVRT(src, crs="EPSG:4326", resampling=Resampling.bilinear,
-                               tolerance=0.0, nodata=np.nan, dtype="float32") as vrt:
+                with WarpedVRT(
+                    src,
+                    crs="EPSG:4326",
+                    resampling=Resampling.bilinear,
+                    tolerance=0.0,
+                    nodata=np.nan,
+                    dtype="float32",
+                ) as vrt:
                     data, transform = vrt.read(1, masked=True), vrt.transform
             if crs is None or (_is_wgs84_geographic(crs) and transform.is_rectilinear):
                 data = src.read(1, masked=True)
@@ -321,10 +342,18 @@ def read_dem(path) -> DEM:
     elev[~np.isfinite(elev)] = np.nan
     if transform.e > 0:  # south-up rasters: flip to the north-up convention
         elev = elev[::-1].copy()
-        transform = transform @ rasterio.Affine.translation(0, elev.shape[0]) @ rasterio.Affine.scale(1, -1)
-    return DEM(elev, x0=float(transform.c + 0.5 * transform.a),
-               y0=float(transform.f + 0.5 * transform.e), dx=float(transform.a),
-               dy=float(transform.e), crs=GEOGRAPHIC, source=str(path))
+        transform = (
+            transform @ rasterio.Affine.translation(0, elev.shape[0]) @ rasterio.Affine.scale(1, -1)
+        )
+    return DEM(
+        elev,
+        x0=float(transform.c + 0.5 * transform.a),
+        y0=float(transform.f + 0.5 * transform.e),
+        dx=float(transform.a),
+        dy=float(transform.e),
+        crs=GEOGRAPHIC,
+        source=str(path),
+    )
 
 
 def read_hgt(path) -> DEM:
@@ -380,9 +409,19 @@ def write_geotiff(dem: DEM, path, nodata=-32768.0):
     elev = np.where(np.isnan(dem.elevation), np.float32(nodata), dem.elevation).astype(np.float32)
     transform = _affine(dem.x0, dem.y0, dem.dx, dem.dy)
     with atomic_path(path) as tmp:
-        with rasterio.open(tmp, "w", driver="GTiff", height=elev.shape[0], width=elev.shape[1],
-                           count=1, dtype="float32", crs=dem.crs, transform=transform,
-                           nodata=nodata, compress="deflate") as dst:
+        with rasterio.open(
+            tmp,
+            "w",
+            driver="GTiff",
+            height=elev.shape[0],
+            width=elev.shape[1],
+            count=1,
+            dtype="float32",
+            crs=dem.crs,
+            transform=transform,
+            nodata=nodata,
+            compress="deflate",
+        ) as dst:
             dst.write(elev, 1)
 
 
@@ -464,7 +503,9 @@ def stitch(dems) -> DEM:
     ref = dems[0]
     for d in dems[1:]:
         if not (np.isclose(d.dx, ref.dx, rtol=1e-6) and np.isclose(d.dy, ref.dy, rtol=1e-6)):
-            raise ValueError(f"cannot stitch DEMs with different spacing: {d.source} vs {ref.source}")
+            raise ValueError(
+                f"cannot stitch DEMs with different spacing: {d.source} vs {ref.source}"
+            )
         if d.crs != ref.crs:
             raise ValueError(f"cannot stitch DEMs in different CRS: {d.source} vs {ref.source}")
     offs = []
@@ -478,11 +519,18 @@ def stitch(dems) -> DEM:
     j_max = max(o[1] + d.shape[1] for o, d in zip(offs, dems))
     out = np.full((i_max - i_min, j_max - j_min), np.nan, dtype=np.float32)
     for (oi, oj), d in zip(offs, dems):
-        win = out[oi - i_min: oi - i_min + d.shape[0], oj - j_min: oj - j_min + d.shape[1]]
+        win = out[oi - i_min : oi - i_min + d.shape[0], oj - j_min : oj - j_min + d.shape[1]]
         take = np.isnan(win) & np.isfinite(d.elevation)
         win[take] = d.elevation[take]
-    return DEM(out, x0=ref.x0 + j_min * ref.dx, y0=ref.y0 + i_min * ref.dy, dx=ref.dx,
-               dy=ref.dy, crs=ref.crs, source=";".join(d.source for d in dems))
+    return DEM(
+        out,
+        x0=ref.x0 + j_min * ref.dx,
+        y0=ref.y0 + i_min * ref.dy,
+        dx=ref.dx,
+        dy=ref.dy,
+        crs=ref.crs,
+        source=";".join(d.source for d in dems),
+    )
 
 
 # --------------------------------------------------------------------------- local frame
@@ -514,7 +562,8 @@ def _enu_transformer(lat0, lon0):
     return Transformer.from_pipeline(
         "+proj=pipeline +step +proj=unitconvert +xy_in=deg +xy_out=rad "
         "+step +proj=cart +ellps=WGS84 "
-        f"+step +proj=topocentric +ellps=WGS84 +lat_0={lat0!r} +lon_0={lon0!r} +h_0=0")
+        f"+step +proj=topocentric +ellps=WGS84 +lat_0={lat0!r} +lon_0={lon0!r} +h_0=0"
+    )
 
 
 def degree_lengths(lat):
@@ -532,8 +581,7 @@ def degree_lengths(lat):
     """
     la = np.radians(lat)
     w = np.sqrt(1.0 - _E2 * np.sin(la) ** 2)
-    return (np.pi / 180.0 * WGS84_A * (1.0 - _E2) / w ** 3,
-            np.pi / 180.0 * WGS84_A * np.cos(la) / w)
+    return (np.pi / 180.0 * WGS84_A * (1.0 - _E2) / w**3, np.pi / 180.0 * WGS84_A * np.cos(la) / w)
 
 
 def latlon_to_local(lat, lon, lat0, lon0):
@@ -584,7 +632,7 @@ def local_to_latlon(east, north, lat0, lon0):
     tr = _enu_transformer(float(lat0), float(lon0))
     d2 = east * east + north * north
     up = -d2 / (2.0 * WGS84_A)
-    cos_t = 1.0 - d2 / (2.0 * WGS84_A ** 2)
+    cos_t = 1.0 - d2 / (2.0 * WGS84_A**2)
     for _ in range(2):
         lon, lat, h = tr.transform(east, north, up, direction="INVERSE")
         up = up - np.asarray(h) / cos_t
@@ -650,8 +698,9 @@ def local_dem(dem: DEM, lat0, lon0, radius_m=30_000.0, spacing_m=None, fill=True
         east, north = np.meshgrid(coords, coords)
         r, c = (north + lat0 - dem.y0) / dem.dy, (east + lon0 - dem.x0) / dem.dx
     grid = bilinear(elev, r, c).astype(np.float32)
-    return LocalDEM(grid, coords.copy(), coords.copy(), lat0=float(lat0), lon0=float(lon0),
-                    source=dem.source)
+    return LocalDEM(
+        grid, coords.copy(), coords.copy(), lat0=float(lat0), lon0=float(lon0), source=dem.source
+    )
 
 
 def ground_height(dem: DEM, lat, lon):
@@ -675,8 +724,10 @@ def ground_height(dem: DEM, lat, lon):
     """
     h = float(dem.elevation_at(lon, lat))
     if not np.isfinite(h):
-        raise BadInputError(dem.source.split(";")[0] or "DEM",
-                            f"no elevation at lat {lat:.5f}, lon {lon:.5f} (outside the tiles or a void)")
+        raise BadInputError(
+            dem.source.split(";")[0] or "DEM",
+            f"no elevation at lat {lat:.5f}, lon {lon:.5f} (outside the tiles or a void)",
+        )
     return h
 
 
@@ -825,10 +876,16 @@ def find_tiles(folder, lat, lon, radius_m):
         ys = np.linspace(max(s, bs), min(s + 1, bn), 5)
         # files sharing more than an edge with the tile's part of the reach (an SRTM
         # tile's last row and column repeat its neighbours' first ones)
-        hit = [p for p, (x0, y0, x1, y1) in index
-               if x0 < xs[-1] and x1 > xs[0] and y0 < ys[-1] and y1 > ys[0]]
-        covered = all(any(x0 <= x <= x1 and y0 <= y <= y1 for _, (x0, y0, x1, y1) in index)
-                      for x in xs for y in ys)
+        hit = [
+            p
+            for p, (x0, y0, x1, y1) in index
+            if x0 < xs[-1] and x1 > xs[0] and y0 < ys[-1] and y1 > ys[0]
+        ]
+        covered = all(
+            any(x0 <= x <= x1 and y0 <= y <= y1 for _, (x0, y0, x1, y1) in index)
+            for x in xs
+            for y in ys
+        )
         if hit and covered:
             paths.extend(p for p in hit if p not in paths)
         else:
@@ -850,11 +907,17 @@ def _on_grid(dem: DEM, ref: DEM) -> DEM:
     i1 = int(np.floor((min(dem.y0, ye) - ref.y0) / ref.dy + 1e-9))
     x0, y0 = ref.x0 + j0 * ref.dx, ref.y0 + i0 * ref.dy
     out = np.full((i1 - i0 + 1, j1 - j0 + 1), np.nan, np.float32)
-    reproject(dem.elevation, out,
-              src_transform=_affine(dem.x0, dem.y0, dem.dx, dem.dy),
-              src_crs=dem.crs, src_nodata=np.nan,
-              dst_transform=_affine(x0, y0, ref.dx, ref.dy),
-              dst_crs=ref.crs, dst_nodata=np.nan, resampling=Resampling.bilinear)
+    reproject(
+        dem.elevation,
+        out,
+        src_transform=_affine(dem.x0, dem.y0, dem.dx, dem.dy),
+        src_crs=dem.crs,
+        src_nodata=np.nan,
+        dst_transform=_affine(x0, y0, ref.dx, ref.dy),
+        dst_crs=ref.crs,
+        dst_nodata=np.nan,
+        resampling=Resampling.bilinear,
+    )
     return DEM(out, x0, y0, ref.dx, ref.dy, ref.crs, dem.source)
 
 
@@ -890,11 +953,13 @@ def load_tiles(folder, lat, lon, radius_m, missing="error"):
         raise ValueError(f"missing must be 'error' or 'void', got {missing!r}")
     paths, absent = find_tiles(folder, lat, lon, radius_m)
     if absent and missing == "error":
-        raise BadInputError(Path(folder) / absent[0],
-                            f"DEM tile missing (no .hgt / .hgt.zip / GeoTIFF / VRT in the "
-                            f"folder covers it; needed within {radius_m / 1000:g} km of "
-                            f"lat {lat:.4f}, lon {lon:.4f}; also missing: "
-                            f"{', '.join(absent[1:]) or 'none'})")
+        raise BadInputError(
+            Path(folder) / absent[0],
+            f"DEM tile missing (no .hgt / .hgt.zip / GeoTIFF / VRT in the "
+            f"folder covers it; needed within {radius_m / 1000:g} km of "
+            f"lat {lat:.4f}, lon {lon:.4f}; also missing: "
+            f"{', '.join(absent[1:]) or 'none'})",
+        )
     if not paths:
         raise BadInputError(folder, f"no DEM tile covers lat {lat:.4f}, lon {lon:.4f}")
     dems = []

@@ -19,9 +19,15 @@ from skyline.dp import shortest_path
 from skyline.edgeless.dcsi import score_to_cost
 from skyline.geoloc.projection import ProfileProjector
 
-__all__ = ["TRIM", "CAP_PX", "trimmed_distance", "mean_row_distance", "skyline_fitness", "orientation_fitness",
-           "dcsi_skyline"]
-
+__all__ = [
+    "TRIM",
+    "CAP_PX",
+    "trimmed_distance",
+    "mean_row_distance",
+    "skyline_fitness",
+    "orientation_fitness",
+    "dcsi_skyline",
+]
 
 
 #: Share of the worst columns left out of the skyline distance.
@@ -176,8 +182,9 @@ def dcsi_skyline(score, delta=1, link_weight=0.0):
     return np.asarray(res.rows, dtype=np.float64)
 
 
-def orientation_fitness(score, pano, fov_deg, variant="thesis", contrast_px=8.0,
-                        cap_px=CAP_PX, detected=None):
+def orientation_fitness(
+    score, pano, fov_deg, variant="thesis", contrast_px=8.0, cap_px=CAP_PX, detected=None
+):
     """The fitness of orientations ``(P, 3)`` -> ``(P,)`` for one image (eqs. 7.1, 7.2).
 
     ``variant="thesis"``: eq. 7.1, the mean score along the rendered skyline.
@@ -224,7 +231,9 @@ def orientation_fitness(score, pano, fov_deg, variant="thesis", contrast_px=8.0,
         An unknown variant, or a capped one without a positive cap.
     """
     if variant not in ("thesis", "contrast", "capped"):
-        raise ValueError(f"fitness variant must be 'thesis', 'contrast' or 'capped', got {variant!r}")
+        raise ValueError(
+            f"fitness variant must be 'thesis', 'contrast' or 'capped', got {variant!r}"
+        )
     score = np.ascontiguousarray(score, dtype=np.float64)
     h, w = score.shape
     proj = ProfileProjector(pano, h, w, fov_deg)
@@ -235,8 +244,9 @@ def orientation_fitness(score, pano, fov_deg, variant="thesis", contrast_px=8.0,
         cap = float(cap_px)
 
         def capped(orientations):
-            d, _ = trimmed_distance(proj.rows(np.atleast_2d(orientations)), det, cap_px=cap,
-                                    min_coverage=0.0)
+            d, _ = trimmed_distance(
+                proj.rows(np.atleast_2d(orientations)), det, cap_px=cap, min_coverage=0.0
+            )
             return -d
 
         return capped

@@ -62,11 +62,32 @@ MIN_DISTANCE_M = 300.0
 
 
 # --------------------------------------------------------------------------- the photo
-def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=None,
-             height_m=EYE_HEIGHT_M, alt_m=None, prior=None, window_deg=(15.0, 6.0, 6.0),
-             rows=None, method="default", radius_m=RADIUS_M, min_distance_m=MIN_DISTANCE_M,
-             refraction=REFRACTION, n_azimuths=None, missing="error", trim=TRIM,
-             distortion=False, image_id=None, cap_px=CAP_PX, focal_range=None):
+def localize(
+    image,
+    lat,
+    lon,
+    *,
+    focal_px=None,
+    fov_deg=None,
+    dem_dir=None,
+    dem=None,
+    height_m=EYE_HEIGHT_M,
+    alt_m=None,
+    prior=None,
+    window_deg=(15.0, 6.0, 6.0),
+    rows=None,
+    method="default",
+    radius_m=RADIUS_M,
+    min_distance_m=MIN_DISTANCE_M,
+    refraction=REFRACTION,
+    n_azimuths=None,
+    missing="error",
+    trim=TRIM,
+    distortion=False,
+    image_id=None,
+    cap_px=CAP_PX,
+    focal_range=None,
+):
     """Camera orientation of a photo from its GPS position and the DEM (thesis ch. 7).
 
     Parameters
@@ -162,15 +183,35 @@ def localize(image, lat, lon, *, focal_px=None, fov_deg=None, dem_dir=None, dem=
     f = 0.5 * w / math.tan(math.radians(fov) / 2.0)
     if n_azimuths is None:
         n_azimuths = azimuth_samples(f)
-    pano = camera_panorama(dem, lat, lon, z, radius_m=radius_m, n_azimuths=n_azimuths,
-                                  refraction=refraction, min_distance_m=min_distance_m)
+    pano = camera_panorama(
+        dem,
+        lat,
+        lon,
+        z,
+        radius_m=radius_m,
+        n_azimuths=n_azimuths,
+        refraction=refraction,
+        min_distance_m=min_distance_m,
+    )
     t_pano = time.perf_counter() - t1
-    res = orient_to_skyline(pano, rows, h, w, fov, prior=prior,
-                            window_deg=window_deg if prior is not None else None, trim=trim,
-                            cap_px=cap_px,
-                            image_id=image_id or "", distortion=distortion,
-                            focal_range=focal_range)
-    return replace(res, seconds=time.perf_counter() - t0, seconds_panorama=t_pano,
-                   seconds_detect=t_det, alt_m=z)
-
-
+    res = orient_to_skyline(
+        pano,
+        rows,
+        h,
+        w,
+        fov,
+        prior=prior,
+        window_deg=window_deg if prior is not None else None,
+        trim=trim,
+        cap_px=cap_px,
+        image_id=image_id or "",
+        distortion=distortion,
+        focal_range=focal_range,
+    )
+    return replace(
+        res,
+        seconds=time.perf_counter() - t0,
+        seconds_panorama=t_pano,
+        seconds_detect=t_det,
+        alt_m=z,
+    )

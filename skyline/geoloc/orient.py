@@ -43,7 +43,6 @@ __all__ = [
 ]
 
 
-
 @dataclass(frozen=True)
 class PhotoLocalization:
     """Result of :func:`localize` / :func:`orient_to_skyline` for one photo.
@@ -100,13 +99,23 @@ class PhotoLocalization:
             ``distance_px``, ``confidence``, ``seconds``, ``trimmed_px``, ``coverage``,
             ``fov_deg``, ``alt_m``, ``k1`` and ``focal_scale``.
         """
-        return dict(image_id=self.image_id, yaw_deg=self.yaw_deg, pitch_deg=self.pitch_deg,
-                    roll_deg=self.roll_deg, rows=self.rows.astype(np.float32),
-                    rendered_rows=self.rendered_rows.astype(np.float32),
-                    distance_px=self.distance_px, confidence=self.confidence,
-                    seconds=self.seconds, trimmed_px=self.trimmed_px, coverage=self.coverage,
-                    fov_deg=self.fov_deg, alt_m=self.alt_m, k1=self.k1,
-                    focal_scale=self.focal_scale)
+        return dict(
+            image_id=self.image_id,
+            yaw_deg=self.yaw_deg,
+            pitch_deg=self.pitch_deg,
+            roll_deg=self.roll_deg,
+            rows=self.rows.astype(np.float32),
+            rendered_rows=self.rendered_rows.astype(np.float32),
+            distance_px=self.distance_px,
+            confidence=self.confidence,
+            seconds=self.seconds,
+            trimmed_px=self.trimmed_px,
+            coverage=self.coverage,
+            fov_deg=self.fov_deg,
+            alt_m=self.alt_m,
+            k1=self.k1,
+            focal_scale=self.focal_scale,
+        )
 
 
 def azimuth_samples(focal_px):
@@ -239,10 +248,23 @@ def _angles_of_pixels(cols, rows, height, width, fov_deg, pitch_deg):
     return np.arctan2(x, fwd), np.arctan2(up, np.hypot(x, fwd))
 
 
-def coarse_orientations(pano, rows, height, width, fov_deg, yaw_range=None,
-                        pitch_range=(-30.0, 30.0), pitch_step_deg=4.0, yaw_step_deg=None,
-                        n_columns=96, trim=TRIM, max_roll_deg=10.0, keep=4,
-                        separation_deg=3.0, cap_px=None):
+def coarse_orientations(
+    pano,
+    rows,
+    height,
+    width,
+    fov_deg,
+    yaw_range=None,
+    pitch_range=(-30.0, 30.0),
+    pitch_step_deg=4.0,
+    yaw_step_deg=None,
+    n_columns=96,
+    trim=TRIM,
+    max_roll_deg=10.0,
+    keep=4,
+    separation_deg=3.0,
+    cap_px=None,
+):
     """Best distinct yaw basins of the whole circle (or of ``yaw_range``) for a photo's
     skyline ``rows`` (module docstring, step 2).
 
@@ -297,7 +319,9 @@ def coarse_orientations(pano, rows, height, width, fov_deg, yaw_range=None,
     cols = np.flatnonzero(np.isfinite(rows))
     if cols.size < 8:
         raise ValueError("the photo's skyline has fewer than 8 columns: nothing to align")
-    sel = cols[np.unique(np.linspace(0, cols.size - 1, min(int(n_columns), cols.size)).round().astype(int))]
+    sel = cols[
+        np.unique(np.linspace(0, cols.size - 1, min(int(n_columns), cols.size)).round().astype(int))
+    ]
     f = 0.5 * width / math.tan(math.radians(fov_deg) / 2.0)
     if yaw_step_deg is None:
         yaw_step_deg = float(np.clip(math.degrees(3.0 / f), 0.05, 0.25))
@@ -317,10 +341,17 @@ def coarse_orientations(pano, rows, height, width, fov_deg, yaw_range=None,
     best_r = np.zeros(yaws.size)
     for p in pitches:
         az_off, el = _angles_of_pixels(sel, rows[sel], height, width, fov_deg, p)
-        cost, off, slope = _coarse_kernel(prof, float(n_az), np.degrees(az_off) / step,
-                                          el, yaws / step, float(trim), max_slope,
-                                          max(8, sel.size // 2),
-                                          float(cap_px) / f if cap_px else np.inf)
+        cost, off, slope = _coarse_kernel(
+            prof,
+            float(n_az),
+            np.degrees(az_off) / step,
+            el,
+            yaws / step,
+            float(trim),
+            max_slope,
+            max(8, sel.size // 2),
+            float(cap_px) / f if cap_px else np.inf,
+        )
         better = cost < best
         best[better] = cost[better]
         # the offset lifts the profile: the camera looks higher by it
@@ -336,18 +367,32 @@ def coarse_orientations(pano, rows, height, width, fov_deg, yaw_range=None,
         if not np.isfinite(cost_px[t]):
             break
         y = yaws[t]
-        if all(abs(((y - yaws[u]) + 180.0) % 360.0 - 180.0 if circular else y - yaws[u]) >= separation_deg
-               for u in picked):
+        if all(
+            abs(((y - yaws[u]) + 180.0) % 360.0 - 180.0 if circular else y - yaws[u])
+            >= separation_deg
+            for u in picked
+        ):
             picked.append(t)
         if len(picked) >= keep:
             break
-    cand = np.array([[yaws[t] % 360.0 if circular else yaws[t], best_p[t], best_r[t]] for t in picked])
+    cand = np.array(
+        [[yaws[t] % 360.0 if circular else yaws[t], best_p[t], best_r[t]] for t in picked]
+    )
     return cand.reshape(-1, 3), cost_px[picked]
 
 
 # --------------------------------------------------------------------------- refinement
-def refine_orientation(projector, rows, start, trim=TRIM, step=(0.4, 0.4, 1.2), bounds=None,
-                       min_step=(0.002, 0.002, 0.01), max_iterations=60, cap_px=None):
+def refine_orientation(
+    projector,
+    rows,
+    start,
+    trim=TRIM,
+    step=(0.4, 0.4, 1.2),
+    bounds=None,
+    min_step=(0.002, 0.002, 0.01),
+    max_iterations=60,
+    cap_px=None,
+):
     """Pattern search from ``start`` (yaw, pitch, roll) minimizing
     :func:`trimmed_distance` of the exact projection
     (:class:`skyline.geoloc.projection.ProfileProjector`, eq. 7.2) to ``rows``.
@@ -398,8 +443,9 @@ def _pattern_search(cost, start, step, min_step, bounds, max_iterations):
     lo = hi = None
     if bounds is not None:
         lo, hi = (np.asarray(b, np.float64) for b in bounds)
-    offsets = np.stack(np.meshgrid(*([[-1.0, 0.0, 1.0]] * n), indexing="ij"),
-                       axis=-1).reshape(-1, n)
+    offsets = np.stack(np.meshgrid(*([[-1.0, 0.0, 1.0]] * n), indexing="ij"), axis=-1).reshape(
+        -1, n
+    )
     centre = int(np.flatnonzero((offsets == 0).all(axis=1))[0])
     x = np.asarray(start, np.float64).copy()
     if lo is not None:
@@ -425,9 +471,18 @@ def _pattern_search(cost, start, step, min_step, bounds, max_iterations):
     return x, best, evals
 
 
-def refine_focal(projector, rows, start, focal_range=0.1, trim=TRIM, step=(0.1, 0.1, 0.3, 0.02),
-                 bounds=None, min_step=(0.002, 0.002, 0.01, 0.0002), max_iterations=60,
-                 cap_px=None):
+def refine_focal(
+    projector,
+    rows,
+    start,
+    focal_range=0.1,
+    trim=TRIM,
+    step=(0.1, 0.1, 0.3, 0.02),
+    bounds=None,
+    min_step=(0.002, 0.002, 0.01, 0.0002),
+    max_iterations=60,
+    cap_px=None,
+):
     """:func:`refine_orientation` with the focal length as a fourth unknown (ours): the
     pattern search over yaw, pitch, roll and the focal length's multiple ``s`` of the
     projector's, ``|s - 1| <= focal_range``.
@@ -475,11 +530,16 @@ def refine_focal(projector, rows, start, focal_range=0.1, trim=TRIM, step=(0.1, 
     hi = np.r_[bounds[1], 1.0 + r] if bounds is not None else np.array([np.inf] * 3 + [1.0 + r])
 
     def cost(pts):
-        return trimmed_distance(projector.rows(pts[:, :3], pts[:, 3]), rows, trim,
-                                cap_px=cap_px)[0]
+        return trimmed_distance(projector.rows(pts[:, :3], pts[:, 3]), rows, trim, cap_px=cap_px)[0]
 
-    x, d, n = _pattern_search(cost, np.r_[np.asarray(start, np.float64)[:3], 1.0], step,
-                              min_step, (lo, hi), max_iterations)
+    x, d, n = _pattern_search(
+        cost,
+        np.r_[np.asarray(start, np.float64)[:3], 1.0],
+        step,
+        min_step,
+        (lo, hi),
+        max_iterations,
+    )
     return x[:3], float(x[3]), d, n
 
 
@@ -587,14 +647,30 @@ def _resample_columns(x, y, out):
     o = np.argsort(x, kind="stable")
     inside = (cols >= x.min()) & (cols <= x.max())
     out[inside] = np.interp(cols[inside], x[o], y[o])
-    gap = np.interp(cols[inside], x[o][:-1], np.diff(x[o])) if o.size > 1 else np.zeros(inside.sum())
+    gap = (
+        np.interp(cols[inside], x[o][:-1], np.diff(x[o])) if o.size > 1 else np.zeros(inside.sum())
+    )
     out[np.flatnonzero(inside)[gap > 3.0]] = np.nan
     return out
 
 
-def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg=None,
-                      pitch_range=(-30.0, 30.0), max_roll_deg=10.0, trim=TRIM, keep=4,
-                      image_id="", distortion=False, cap_px=CAP_PX, focal_range=None):
+def orient_to_skyline(
+    pano,
+    rows,
+    height,
+    width,
+    fov_deg,
+    prior=None,
+    window_deg=None,
+    pitch_range=(-30.0, 30.0),
+    max_roll_deg=10.0,
+    trim=TRIM,
+    keep=4,
+    image_id="",
+    distortion=False,
+    cap_px=CAP_PX,
+    focal_range=None,
+):
     """Orientation at which the panorama's skyline best matches the photo's ``rows``.
 
     Without ``prior`` the yaw search covers the full circle, pitch ``pitch_range``,
@@ -661,22 +737,44 @@ def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg
     bounds = None
     if prior is not None:
         prior = np.asarray(prior, np.float64)
-        win = np.broadcast_to(np.asarray(window_deg if window_deg is not None else (15.0, 6.0, 6.0),
-                                         np.float64), (3,))
+        win = np.broadcast_to(
+            np.asarray(window_deg if window_deg is not None else (15.0, 6.0, 6.0), np.float64), (3,)
+        )
         bounds = (prior - win, prior + win)
         cand, costs = coarse_orientations(
-            pano, rows, height, width, fov_deg, yaw_range=(prior[0] - win[0], prior[0] + win[0]),
-            pitch_range=(prior[1] - win[1], prior[1] + win[1]), trim=trim,
-            max_roll_deg=max(abs(prior[2]) + win[2], 1e-3), keep=keep, cap_px=cap_px)
+            pano,
+            rows,
+            height,
+            width,
+            fov_deg,
+            yaw_range=(prior[0] - win[0], prior[0] + win[0]),
+            pitch_range=(prior[1] - win[1], prior[1] + win[1]),
+            trim=trim,
+            max_roll_deg=max(abs(prior[2]) + win[2], 1e-3),
+            keep=keep,
+            cap_px=cap_px,
+        )
     else:
-        bounds = (np.array([-np.inf, pitch_range[0], -max_roll_deg]),
-                  np.array([np.inf, pitch_range[1], max_roll_deg]))
-        cand, costs = coarse_orientations(pano, rows, height, width, fov_deg,
-                                          pitch_range=pitch_range, trim=trim,
-                                          max_roll_deg=max_roll_deg, keep=keep, cap_px=cap_px)
+        bounds = (
+            np.array([-np.inf, pitch_range[0], -max_roll_deg]),
+            np.array([np.inf, pitch_range[1], max_roll_deg]),
+        )
+        cand, costs = coarse_orientations(
+            pano,
+            rows,
+            height,
+            width,
+            fov_deg,
+            pitch_range=pitch_range,
+            trim=trim,
+            max_roll_deg=max_roll_deg,
+            keep=keep,
+            cap_px=cap_px,
+        )
     if cand.shape[0] == 0:
-        raise ValueError("the DEM renders no skyline where the photo has one (no terrain "
-                         "in view for any yaw)")
+        raise ValueError(
+            "the DEM renders no skyline where the photo has one (no terrain in view for any yaw)"
+        )
     refined, evals = [], 0
     for c in cand:
         x, d, n = refine_orientation(proj, rows, c, trim=trim, bounds=bounds, cap_px=cap_px)
@@ -685,14 +783,18 @@ def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg
     order = sorted(range(len(refined)), key=lambda i: refined[i][0])
     best_d, best_x = refined[order[0]]
     # the best other basin (refined candidates that fell into the best one do not count)
-    others = [refined[i][0] for i in order[1:]
-              if abs((refined[i][1][0] - best_x[0] + 180.0) % 360.0 - 180.0) >= 1.0]
+    others = [
+        refined[i][0]
+        for i in order[1:]
+        if abs((refined[i][1][0] - best_x[0] + 180.0) % 360.0 - 180.0) >= 1.0
+    ]
     second = others[0] if others else float("nan")
     best_x = best_x.copy()
     scale = 1.0
     if focal_range:
-        x, sc, d, n = refine_focal(proj, rows, best_x, float(focal_range), trim=trim,
-                                   bounds=bounds, cap_px=cap_px)
+        x, sc, d, n = refine_focal(
+            proj, rows, best_x, float(focal_range), trim=trim, bounds=bounds, cap_px=cap_px
+        )
         evals += n
         if d < best_d - 1e-6:
             best_d, best_x, scale = d, x.copy(), sc
@@ -702,26 +804,44 @@ def orient_to_skyline(pano, rows, height, width, fov_deg, prior=None, window_deg
     if distortion:
         for k in DISTORTION_GRID:
             u = undistort_rows(rows, height, width, fov_deg, k)
-            x, d, n = refine_orientation(proj, u, best_x, trim=trim, bounds=bounds,
-                                         step=(0.1, 0.1, 0.3), cap_px=cap_px)
+            x, d, n = refine_orientation(
+                proj, u, best_x, trim=trim, bounds=bounds, step=(0.1, 0.1, 0.3), cap_px=cap_px
+            )
             evals += n
             if d < best_d - 1e-6:
                 best_d, best_x, k1 = d, x.copy(), float(k)
     best_x[0] = best_x[0] % 360.0
-    rendered = distort_rows(proj.rows(best_x[None])[0], height, width, fov_deg, k1).astype(np.float32)
+    rendered = distort_rows(proj.rows(best_x[None])[0], height, width, fov_deg, k1).astype(
+        np.float32
+    )
     _, cov = trimmed_distance(rendered, rows, trim)
     cov = float(cov[0])
     if np.isfinite(second) and second > 0:
         uniq = float(np.clip(1.0 - best_d / second, 0.0, 1.0))
     else:
         uniq = 1.0 if np.isfinite(best_d) else 0.0
-    table = np.array([[refined[i][1][0] % 360.0, refined[i][1][1], refined[i][1][2], refined[i][0]]
-                      for i in order])
+    table = np.array(
+        [
+            [refined[i][1][0] % 360.0, refined[i][1][1], refined[i][1][2], refined[i][0]]
+            for i in order
+        ]
+    )
     return PhotoLocalization(
-        yaw_deg=float(best_x[0]), pitch_deg=float(best_x[1]), roll_deg=float(best_x[2]),
-        rows=rows.astype(np.float32), rendered_rows=rendered,
-        distance_px=mean_row_distance(rendered, rows), trimmed_px=float(best_d), coverage=cov,
-        confidence=uniq * min(cov, 1.0), second_px=float(second),
-        seconds_search=time.perf_counter() - t0, n_evaluations=int(evals),
-        fov_deg=float(fov_deg), image_id=str(image_id), candidates=table, k1=k1,
-        focal_scale=float(scale))
+        yaw_deg=float(best_x[0]),
+        pitch_deg=float(best_x[1]),
+        roll_deg=float(best_x[2]),
+        rows=rows.astype(np.float32),
+        rendered_rows=rendered,
+        distance_px=mean_row_distance(rendered, rows),
+        trimmed_px=float(best_d),
+        coverage=cov,
+        confidence=uniq * min(cov, 1.0),
+        second_px=float(second),
+        seconds_search=time.perf_counter() - t0,
+        n_evaluations=int(evals),
+        fov_deg=float(fov_deg),
+        image_id=str(image_id),
+        candidates=table,
+        k1=k1,
+        focal_scale=float(scale),
+    )

@@ -73,7 +73,6 @@ __all__ = [
 ]
 
 
-
 @dataclass(frozen=True)
 class Panorama:
     """The terrain horizon around a viewpoint.
@@ -157,7 +156,9 @@ def _distances(step, max_distance, min_distance=None, relative_step=0.002):
     out = []
     d = d0
     if d < d_switch:
-        ks = np.arange(int(math.log(min(d_switch, max_distance) / d0) / math.log1p(relative_step)) + 1)
+        ks = np.arange(
+            int(math.log(min(d_switch, max_distance) / d0) / math.log1p(relative_step)) + 1
+        )
         geo = d0 * (1.0 + relative_step) ** ks
         geo = np.maximum(geo, d0 + fine * ks)  # the lower bound of the step
         geo = geo[geo <= min(d_switch, max_distance)]
@@ -215,8 +216,12 @@ if njit is not None:
                     else:
                         z = z00 + v * (z10 - z00) + u * (z11 - z10)
                 else:
-                    z = (z00 * (1 - u) * (1 - v) + z01 * u * (1 - v)
-                         + z10 * (1 - u) * v + z11 * u * v)
+                    z = (
+                        z00 * (1 - u) * (1 - v)
+                        + z01 * u * (1 - v)
+                        + z10 * (1 - u) * v
+                        + z11 * u * v
+                    )
                 if z != z:  # void
                     continue
                 t = (z - drops[k] - vz) / d
@@ -249,8 +254,7 @@ if njit is not None:
             if u >= v:
                 return z00 + u * (z01 - z00) + v * (z11 - z01)
             return z00 + v * (z10 - z00) + u * (z11 - z10)
-        return (z00 * (1 - u) * (1 - v) + z01 * u * (1 - v)
-                + z10 * (1 - u) * v + z11 * u * v)
+        return z00 * (1 - u) * (1 - v) + z01 * u * (1 - v) + z10 * (1 - u) * v + z11 * u * v
 
     @njit(cache=True, nogil=True, inline="always")
     def _piece(elev, i, j, pu, qu, pv, qv, a, b, vz, kappa, triangles, best, bestd):
@@ -284,8 +288,9 @@ if njit is not None:
         return best, bestd
 
     @njit(cache=True, nogil=True)
-    def _traverse(elev, x0, dx, y0, dy, vx, vy, vz, sin_a, cos_a, d_min, d_max, kappa,
-                  hmax, triangles):
+    def _traverse(
+        elev, x0, dx, y0, dy, vx, vy, vz, sin_a, cos_a, d_min, d_max, kappa, hmax, triangles
+    ):
         h, w = elev.shape
         n = sin_a.size
         out_t = np.full(n, np.nan)
@@ -326,16 +331,20 @@ if njit is not None:
                 if triangles and qj != qi:
                     dd = -(pu - pv) / (qj - qi)  # the diagonal u = v
                     if d < dd < d_next:
-                        best, bestd = _piece(elev, i, j, pu, qj, pv, qi, d, dd, vz, kappa,
-                                             True, best, bestd)
-                        best, bestd = _piece(elev, i, j, pu, qj, pv, qi, dd, d_next, vz,
-                                             kappa, True, best, bestd)
+                        best, bestd = _piece(
+                            elev, i, j, pu, qj, pv, qi, d, dd, vz, kappa, True, best, bestd
+                        )
+                        best, bestd = _piece(
+                            elev, i, j, pu, qj, pv, qi, dd, d_next, vz, kappa, True, best, bestd
+                        )
                     else:
-                        best, bestd = _piece(elev, i, j, pu, qj, pv, qi, d, d_next, vz,
-                                             kappa, True, best, bestd)
+                        best, bestd = _piece(
+                            elev, i, j, pu, qj, pv, qi, d, d_next, vz, kappa, True, best, bestd
+                        )
                 else:
-                    best, bestd = _piece(elev, i, j, pu, qj, pv, qi, d, d_next, vz, kappa,
-                                         triangles, best, bestd)
+                    best, bestd = _piece(
+                        elev, i, j, pu, qj, pv, qi, d, d_next, vz, kappa, triangles, best, bestd
+                    )
                 d = d_next
                 if dj <= di:
                     j += step_j
@@ -347,9 +356,20 @@ if njit is not None:
         return out_t, out_d
 
 
-def panorama(elevation, transform, viewpoint, n_azimuths=3600, max_distance=None,
-             step=None, refraction=REFRACTION, earth_radius=EARTH_RADIUS_M, min_distance=None,
-             interpolation="bilinear", relative_step=0.002, method="exact"):
+def panorama(
+    elevation,
+    transform,
+    viewpoint,
+    n_azimuths=3600,
+    max_distance=None,
+    step=None,
+    refraction=REFRACTION,
+    earth_radius=EARTH_RADIUS_M,
+    min_distance=None,
+    interpolation="bilinear",
+    relative_step=0.002,
+    method="exact",
+):
     """Horizon elevation angle for every azimuth by a height-field march (thesis 7.1.3).
 
     Parameters
@@ -393,27 +413,55 @@ def panorama(elevation, transform, viewpoint, n_azimuths=3600, max_distance=None
     if max_distance is None:
         max_distance = _default_max_distance(elevation, transform, (vx, vy))
     dists = _distances(step, float(max_distance), min_distance, relative_step)
-    drops = dists ** 2 / (2.0 * earth_radius) * (1.0 - refraction)
+    drops = dists**2 / (2.0 * earth_radius) * (1.0 - refraction)
     az = _azimuths(n_azimuths)
     rad = np.deg2rad(az)
     finite = np.isfinite(elevation)
     hmax = float(elevation[finite].max()) if finite.any() else -np.inf
     if method == "exact":
         kappa = (1.0 - refraction) / (2.0 * earth_radius)
-        t, d = _traverse(elevation, *transform, vx, vy, vz, np.sin(rad), np.cos(rad),
-                         float(dists[0]), float(max_distance), kappa, hmax,
-                         interpolation == "triangle")
+        t, d = _traverse(
+            elevation,
+            *transform,
+            vx,
+            vy,
+            vz,
+            np.sin(rad),
+            np.cos(rad),
+            float(dists[0]),
+            float(max_distance),
+            kappa,
+            hmax,
+            interpolation == "triangle",
+        )
     elif method == "sampled":
-        t, d = _march(elevation, *transform, vx, vy, vz, np.sin(rad), np.cos(rad),
-                      dists, drops, hmax, interpolation == "triangle")
+        t, d = _march(
+            elevation,
+            *transform,
+            vx,
+            vy,
+            vz,
+            np.sin(rad),
+            np.cos(rad),
+            dists,
+            drops,
+            hmax,
+            interpolation == "triangle",
+        )
     else:
         raise ValueError(f"method must be 'exact' or 'sampled', got {method!r}")
     return Panorama(az, np.rad2deg(np.arctan(t)), d, (vx, vy, vz), float(refraction))
 
 
 # --------------------------------------------------------------------------- reference
-def terrain_mesh(elevation, transform, viewpoint, max_distance=None, refraction=REFRACTION,
-                 earth_radius=EARTH_RADIUS_M):
+def terrain_mesh(
+    elevation,
+    transform,
+    viewpoint,
+    max_distance=None,
+    refraction=REFRACTION,
+    earth_radius=EARTH_RADIUS_M,
+):
     """The terrain as triangles, for the ray-casting reference (:func:`panorama_raycast`).
 
     Vertices are relative to the viewpoint (so the eye is the origin), lowered by the
@@ -454,13 +502,14 @@ def terrain_mesh(elevation, transform, viewpoint, max_distance=None, refraction=
     xs = x0 + dx * np.arange(j0, j1) - vx
     ys = y0 + dy * np.arange(i0, i1) - vy
     gx, gy = np.meshgrid(xs, ys)
-    drop = (gx ** 2 + gy ** 2) / (2.0 * earth_radius) * (1.0 - refraction)
+    drop = (gx**2 + gy**2) / (2.0 * earth_radius) * (1.0 - refraction)
     verts = np.stack([gx, gy, sub - drop - vz], axis=-1).reshape(-1, 3)
     idx = np.arange(hh * ww).reshape(hh, ww)
     a, b = idx[:-1, :-1], idx[:-1, 1:]
     c, d = idx[1:, :-1], idx[1:, 1:]
-    tris = np.concatenate([np.stack([a, b, d], -1).reshape(-1, 3),
-                           np.stack([a, d, c], -1).reshape(-1, 3)])
+    tris = np.concatenate(
+        [np.stack([a, b, d], -1).reshape(-1, 3), np.stack([a, d, c], -1).reshape(-1, 3)]
+    )
     valid = np.isfinite(verts[:, 2])
     tris = tris[valid[tris].all(axis=1)]
     verts = np.where(valid[:, None], verts, 0.0)
@@ -471,8 +520,10 @@ def _scene(vertices, triangles):
     import open3d as o3d
 
     scene = o3d.t.geometry.RaycastingScene()
-    scene.add_triangles(o3d.core.Tensor(np.ascontiguousarray(vertices, dtype=np.float32)),
-                        o3d.core.Tensor(np.ascontiguousarray(triangles, dtype=np.uint32)))
+    scene.add_triangles(
+        o3d.core.Tensor(np.ascontiguousarray(vertices, dtype=np.float32)),
+        o3d.core.Tensor(np.ascontiguousarray(triangles, dtype=np.uint32)),
+    )
     return scene
 
 
@@ -485,9 +536,17 @@ def _cast(scene, directions):
     return scene.cast_rays(o3d.core.Tensor(rays))["t_hit"].numpy().astype(np.float64)
 
 
-def panorama_raycast(elevation, transform, viewpoint, n_azimuths=3600, max_distance=None,
-                     refraction=REFRACTION, earth_radius=EARTH_RADIUS_M, tolerance_deg=1e-4,
-                     scene=None):
+def panorama_raycast(
+    elevation,
+    transform,
+    viewpoint,
+    n_azimuths=3600,
+    max_distance=None,
+    refraction=REFRACTION,
+    earth_radius=EARTH_RADIUS_M,
+    tolerance_deg=1e-4,
+    scene=None,
+):
     """Reference horizon profile by ray casting against the terrain mesh (open3d).
 
     For every bearing, rays from the eye at elevation angles in [-89.9, 89.9] degrees are
@@ -514,8 +573,9 @@ def panorama_raycast(elevation, transform, viewpoint, n_azimuths=3600, max_dista
     if max_distance is None:
         max_distance = _default_max_distance(elevation, transform, (vx, vy))
     if scene is None:
-        verts, tris = terrain_mesh(elevation, transform, (vx, vy, vz), max_distance,
-                                   refraction, earth_radius)
+        verts, tris = terrain_mesh(
+            elevation, transform, (vx, vy, vz), max_distance, refraction, earth_radius
+        )
         scene = _scene(verts, tris)
     az = _azimuths(n_azimuths)
     rad = np.deg2rad(az)
@@ -629,9 +689,21 @@ def native_patch(dem: DEM, lat, lon, radius_m):
     return dem.elevation[i0:i1, j0:j1], (x0 + j0 * dx, dx, y0 + i0 * dy, dy)
 
 
-def camera_panorama(dem: DEM, lat, lon, alt_m, radius_m=40_000.0, n_azimuths=7200,
-                    refraction=REFRACTION, spacing_m=None, interpolation="bilinear",
-                    max_distance_m=None, resample=True, method="exact", min_distance_m=None):
+def camera_panorama(
+    dem: DEM,
+    lat,
+    lon,
+    alt_m,
+    radius_m=40_000.0,
+    n_azimuths=7200,
+    refraction=REFRACTION,
+    spacing_m=None,
+    interpolation="bilinear",
+    max_distance_m=None,
+    resample=True,
+    method="exact",
+    min_distance_m=None,
+):
     """Panoramic horizon profile seen from a GPS position (thesis 7.1.3).
 
     The restricted DEM patch ``P`` of 7.1.3 -- half-width ``radius_m`` around the camera
@@ -683,10 +755,17 @@ def camera_panorama(dem: DEM, lat, lon, alt_m, radius_m=40_000.0, n_azimuths=720
         ldem = local_dem(dem, lat, lon, radius_m=radius_m, spacing_m=spacing_m, fill=False)
         patch = grid_of(ldem)
     elevation, transform = patch
-    return panorama(elevation, transform, (0.0, 0.0, float(alt_m)),
-                           n_azimuths=n_azimuths, max_distance=max_distance_m,
-                           refraction=refraction, interpolation=interpolation,
-                           method=method, min_distance=min_distance_m)
+    return panorama(
+        elevation,
+        transform,
+        (0.0, 0.0, float(alt_m)),
+        n_azimuths=n_azimuths,
+        max_distance=max_distance_m,
+        refraction=refraction,
+        interpolation=interpolation,
+        method=method,
+        min_distance=min_distance_m,
+    )
 
 
 def camera_height(dem: DEM, lat, lon, eye_height_m=EYE_HEIGHT_M):

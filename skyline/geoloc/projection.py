@@ -27,8 +27,14 @@ from numba import njit
 
 from skyline.geoloc.camera import Camera
 
-__all__ = ["profile_directions", "rotation_matrices", "skyline_rows", "camera_skyline_rows",
-           "pixel_rows", "ProfileProjector"]
+__all__ = [
+    "profile_directions",
+    "rotation_matrices",
+    "skyline_rows",
+    "camera_skyline_rows",
+    "pixel_rows",
+    "ProfileProjector",
+]
 
 
 def profile_directions(pano):
@@ -124,10 +130,17 @@ def _azimuth_spans(rots, n, height, width, f, cx, cy, samples=12, margin_deg=1.0
     sample either side keep the segments that cross the image edges). The whole profile
     when the view contains a pole."""
     t = np.linspace(0.0, 1.0, samples)
-    xs = np.concatenate([t * (width - 1), np.full(samples, width - 1.0), t[::-1] * (width - 1),
-                         np.zeros(samples)])
-    ys = np.concatenate([np.zeros(samples), t * (height - 1), np.full(samples, height - 1.0),
-                         t[::-1] * (height - 1)])
+    xs = np.concatenate(
+        [t * (width - 1), np.full(samples, width - 1.0), t[::-1] * (width - 1), np.zeros(samples)]
+    )
+    ys = np.concatenate(
+        [
+            np.zeros(samples),
+            t * (height - 1),
+            np.full(samples, height - 1.0),
+            t[::-1] * (height - 1),
+        ]
+    )
     d_cam = np.stack([(xs - cx) / f, (ys - cy) / f, np.ones_like(xs)], axis=1)
     d = np.einsum("pij,kj->pki", rots, d_cam)  # (P, K, 3) world directions
     az = np.degrees(np.arctan2(d[..., 0], d[..., 1]))
@@ -172,8 +185,18 @@ def skyline_rows(pano, orientations, height, width, fov_deg, directions=None):
     rots = rotation_matrices(o)
     k_first, k_count = _azimuth_spans(rots, dirs.shape[0], int(height), int(width), f, cx, cy)
     out = np.full((rots.shape[0], int(width)), np.nan)
-    _rasterize(np.ascontiguousarray(dirs), valid, np.ascontiguousarray(rots), k_first,
-               k_count, int(width), np.full(rots.shape[0], float(f)), float(cx), float(cy), out)
+    _rasterize(
+        np.ascontiguousarray(dirs),
+        valid,
+        np.ascontiguousarray(rots),
+        k_first,
+        k_count,
+        int(width),
+        np.full(rots.shape[0], float(f)),
+        float(cx),
+        float(cy),
+        out,
+    )
     out = out.astype(np.float32)
     return out[0] if single else out
 
@@ -192,9 +215,13 @@ def camera_skyline_rows(pano, camera):
     ndarray of float32 (W,)
         The rendered skyline row per column (NaN where no terrain).
     """
-    return skyline_rows(pano, (camera.yaw_deg, camera.pitch_deg, camera.roll_deg),
-                        camera.height, camera.width, camera.fov_deg)
-
+    return skyline_rows(
+        pano,
+        (camera.yaw_deg, camera.pitch_deg, camera.roll_deg),
+        camera.height,
+        camera.width,
+        camera.fov_deg,
+    )
 
 
 def pixel_rows(rows, height):
@@ -293,15 +320,27 @@ class ProfileProjector:
             column (rows outside the image are kept).
         """
         rots = np.ascontiguousarray(rotation_matrices(orientations))
-        fs = np.broadcast_to(self.f * (1.0 if focal_scale is None else
-                                       np.asarray(focal_scale, np.float64)),
-                             (rots.shape[0],)).astype(np.float64)
+        fs = np.broadcast_to(
+            self.f * (1.0 if focal_scale is None else np.asarray(focal_scale, np.float64)),
+            (rots.shape[0],),
+        ).astype(np.float64)
         # the shortest focal length sees the widest span of azimuths: one span for all
-        k_first, k_count = _azimuth_spans(rots, self.dirs.shape[0], self.height, self.width,
-                                          float(fs.min()), self.cx, self.cy)
+        k_first, k_count = _azimuth_spans(
+            rots, self.dirs.shape[0], self.height, self.width, float(fs.min()), self.cx, self.cy
+        )
         out = np.full((rots.shape[0], self.width), np.nan)
-        _rasterize(self.dirs, self.valid, rots, k_first, k_count, self.width,
-                   np.ascontiguousarray(fs), self.cx, self.cy, out)
+        _rasterize(
+            self.dirs,
+            self.valid,
+            rots,
+            k_first,
+            k_count,
+            self.width,
+            np.ascontiguousarray(fs),
+            self.cx,
+            self.cy,
+            out,
+        )
         return out
 
     def fitness(self, orientations, score, below_px=0.0):

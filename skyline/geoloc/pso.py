@@ -75,8 +75,21 @@ def window_bounds(center, half_width):
     return c - h, c + h
 
 
-def _run(fitness, lower, upper, n_particles, n_iterations, inertia, cognitive, social,
-         max_velocity, rng, init, patience, tol):
+def _run(
+    fitness,
+    lower,
+    upper,
+    n_particles,
+    n_iterations,
+    inertia,
+    cognitive,
+    social,
+    max_velocity,
+    rng,
+    init,
+    patience,
+    tol,
+):
     span = upper - lower
     d = lower.size
     x = lower + rng.random((n_particles, d)) * span
@@ -121,9 +134,22 @@ def _run(fitness, lower, upper, n_particles, n_iterations, inertia, cognitive, s
     return gbest, gbest_f, np.array(hist_f), np.array(hist_x), evals
 
 
-def pso_maximize(fitness, lower, upper, n_particles=30, n_iterations=100, inertia=0.7298,
-                 cognitive=1.49618, social=1.49618, max_velocity=0.2, restarts=1, seed=0,
-                 init=None, patience=0, tol=0.0):
+def pso_maximize(
+    fitness,
+    lower,
+    upper,
+    n_particles=30,
+    n_iterations=100,
+    inertia=0.7298,
+    cognitive=1.49618,
+    social=1.49618,
+    max_velocity=0.2,
+    restarts=1,
+    seed=0,
+    init=None,
+    patience=0,
+    tol=0.0,
+):
     """Maximize ``fitness`` over the box ``[lower, upper]`` with a particle swarm.
 
     Parameters
@@ -157,9 +183,21 @@ def pso_maximize(fitness, lower, upper, n_particles=30, n_iterations=100, inerti
     evals = 0
     for s in seeds:
         rng = np.random.default_rng(s)
-        x, fx, hf, hx, ev = _run(fitness, lower, upper, int(n_particles), int(n_iterations),
-                                 float(inertia), float(cognitive), float(social),
-                                 float(max_velocity), rng, init, int(patience), float(tol))
+        x, fx, hf, hx, ev = _run(
+            fitness,
+            lower,
+            upper,
+            int(n_particles),
+            int(n_iterations),
+            float(inertia),
+            float(cognitive),
+            float(social),
+            float(max_velocity),
+            rng,
+            init,
+            int(patience),
+            float(tol),
+        )
         evals += ev
         run_best.append(float(fx))
         if best is not None:  # the history carries the overall best so far
@@ -170,6 +208,12 @@ def pso_maximize(fitness, lower, upper, n_particles=30, n_iterations=100, inerti
         hist_x.append(hx)
         if best is None or fx > best[1]:
             best = (x, fx)
-    return PSOResult(x=best[0], fitness=float(best[1]), history_fitness=np.concatenate(hist_f),
-                     history_x=np.concatenate(hist_x), n_evaluations=evals,
-                     restart_fitness=tuple(run_best), seconds=time.perf_counter() - t0)
+    return PSOResult(
+        x=best[0],
+        fitness=float(best[1]),
+        history_fitness=np.concatenate(hist_f),
+        history_x=np.concatenate(hist_x),
+        n_evaluations=evals,
+        restart_fitness=tuple(run_best),
+        seconds=time.perf_counter() - t0,
+    )

@@ -97,10 +97,28 @@ class Localization:
     seconds: float
 
 
-def pso_orientation(score, pano, fov_deg, prior, window_deg=(5.0, 5.0, 5.0), n_particles=30,
-             n_iterations=100, inertia=0.7298, cognitive=1.49618, social=1.49618,
-             max_velocity=0.2, restarts=1, sweep_step_deg=0.0, sweep_keep=8, patience=0,
-             tol=0.0, seed=0, fitness="thesis", contrast_px=8.0, cap_px=CAP_PX):
+def pso_orientation(
+    score,
+    pano,
+    fov_deg,
+    prior,
+    window_deg=(5.0, 5.0, 5.0),
+    n_particles=30,
+    n_iterations=100,
+    inertia=0.7298,
+    cognitive=1.49618,
+    social=1.49618,
+    max_velocity=0.2,
+    restarts=1,
+    sweep_step_deg=0.0,
+    sweep_keep=8,
+    patience=0,
+    tol=0.0,
+    seed=0,
+    fitness="thesis",
+    contrast_px=8.0,
+    cap_px=CAP_PX,
+):
     """Camera orientation maximizing the DCSI fitness (thesis 7.1: eqs. 7.1, 7.2, PSO).
 
     Parameters
@@ -134,27 +152,54 @@ def pso_orientation(score, pano, fov_deg, prior, window_deg=(5.0, 5.0, 5.0), n_p
     fit = orientation_fitness(score, pano, fov_deg, fitness, contrast_px, cap_px, detected)
     init, sweep_evals = None, 0
     if sweep_step_deg and sweep_step_deg > 0:
-        init, sweep_evals = coarse_sweep(fit, lower, upper, sweep_step_deg,
-                                         roll=prior[2], keep=sweep_keep)
+        init, sweep_evals = coarse_sweep(
+            fit, lower, upper, sweep_step_deg, roll=prior[2], keep=sweep_keep
+        )
     if fitness == "capped":
         basins, _ = coarse_orientations(
-            pano, detected, h, w, fov_deg, yaw_range=(lower[0], upper[0]),
-            pitch_range=(lower[1], upper[1]), keep=int(sweep_keep), cap_px=float(cap_px),
-            max_roll_deg=max(abs(lower[2]), abs(upper[2]), 1e-3))
+            pano,
+            detected,
+            h,
+            w,
+            fov_deg,
+            yaw_range=(lower[0], upper[0]),
+            pitch_range=(lower[1], upper[1]),
+            keep=int(sweep_keep),
+            cap_px=float(cap_px),
+            max_roll_deg=max(abs(lower[2]), abs(upper[2]), 1e-3),
+        )
         basins = np.clip(basins, lower, upper)
         init = basins if init is None else np.concatenate([basins, init])[: int(n_particles)]
-    res = pso_maximize(fit, lower, upper, n_particles=n_particles,
-                       n_iterations=n_iterations, inertia=inertia, cognitive=cognitive,
-                       social=social, max_velocity=max_velocity, restarts=restarts,
-                       seed=seed, init=init, patience=patience, tol=tol)
+    res = pso_maximize(
+        fit,
+        lower,
+        upper,
+        n_particles=n_particles,
+        n_iterations=n_iterations,
+        inertia=inertia,
+        cognitive=cognitive,
+        social=social,
+        max_velocity=max_velocity,
+        restarts=restarts,
+        seed=seed,
+        init=init,
+        patience=patience,
+        tol=tol,
+    )
     rows = skyline_rows(pano, res.x, h, w, fov_deg)
-    return Localization(orientation=res.x.copy(), fitness=res.fitness, rows=rows, pso=res,
-                        n_evaluations=res.n_evaluations + sweep_evals,
-                        seconds=time.perf_counter() - t0)
+    return Localization(
+        orientation=res.x.copy(),
+        fitness=res.fitness,
+        rows=rows,
+        pso=res,
+        n_evaluations=res.n_evaluations + sweep_evals,
+        seconds=time.perf_counter() - t0,
+    )
 
 
-def pso_orientation_reaches(score, panos, fov_deg, prior, fitness="capped", cap_px=CAP_PX,
-                     polish_deg=None, **search):
+def pso_orientation_reaches(
+    score, panos, fov_deg, prior, fitness="capped", cap_px=CAP_PX, polish_deg=None, **search
+):
     """Ours (thesis 7.2.3's failures): :func:`pso_orientation` against several horizons of one
     camera, the best kept; optionally polished on eq. 7.1.
 
@@ -201,8 +246,10 @@ def pso_orientation_reaches(score, panos, fov_deg, prior, fitness="capped", cap_
     panos = list(panos)
     if not panos:
         raise ValueError("pso_orientation_reaches needs at least one panorama")
-    runs = [pso_orientation(score, pano, fov_deg, prior, fitness=fitness, cap_px=cap_px, **search)
-            for pano in panos]
+    runs = [
+        pso_orientation(score, pano, fov_deg, prior, fitness=fitness, cap_px=cap_px, **search)
+        for pano in panos
+    ]
     best = int(np.argmax([r.fitness for r in runs]))
     res = runs[best]
     seconds = sum(r.seconds for r in runs)
@@ -210,15 +257,22 @@ def pso_orientation_reaches(score, panos, fov_deg, prior, fitness="capped", cap_
     if polish_deg is not None and np.any(np.asarray(polish_deg, np.float64) > 0):
         window = np.asarray(polish_deg, np.float64)
         # the polish stays inside the original search window
-        lo, hi = window_bounds(np.asarray(prior, np.float64), search.get("window_deg", (5.0, 5.0, 5.0)))
+        lo, hi = window_bounds(
+            np.asarray(prior, np.float64), search.get("window_deg", (5.0, 5.0, 5.0))
+        )
         centre = np.clip(res.orientation, lo + window, hi - window)
         kw = {k: v for k, v in search.items() if k not in ("window_deg", "sweep_step_deg")}
-        pol = pso_orientation(score, panos[best], fov_deg, centre, window_deg=tuple(window),
-                       fitness="thesis", **kw)
+        pol = pso_orientation(
+            score, panos[best], fov_deg, centre, window_deg=tuple(window), fitness="thesis", **kw
+        )
         seconds += pol.seconds
         evals += pol.n_evaluations
         res = pol
-    return Localization(orientation=res.orientation, fitness=res.fitness, rows=res.rows,
-                        pso=res.pso, n_evaluations=int(evals), seconds=float(seconds)), best
-
-
+    return Localization(
+        orientation=res.orientation,
+        fitness=res.fitness,
+        rows=res.rows,
+        pso=res.pso,
+        n_evaluations=int(evals),
+        seconds=float(seconds),
+    ), best

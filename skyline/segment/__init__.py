@@ -16,21 +16,31 @@ evaluate    accuracy (eq. 6.3) and pixel distance (eq. 4.1), Tables 6.1 - 6.3
 """
 
 from skyline.data.masks import (
-                          labels_from_sky,
-                          resize_sky,
-                          rows_from_sky,
-                          sky_from_labels,
-                          sky_from_rows,
+    labels_from_sky,
+    resize_sky,
+    rows_from_sky,
+    sky_from_labels,
+    sky_from_rows,
 )
 from skyline.segment.postprocess import (
-                          column_horizon,
-                          fill_holes,
-                          postprocess,
-                          postprocess_1,
-                          postprocess_2,
-                          remove_small_objects,
+    column_horizon,
+    fill_holes,
+    postprocess,
+    postprocess_1,
+    postprocess_2,
+    remove_small_objects,
 )
 
-__all__ = ["labels_from_sky", "resize_sky", "rows_from_sky", "sky_from_labels", "sky_from_rows",
-           "column_horizon", "fill_holes", "postprocess", "postprocess_1", "postprocess_2",
-           "remove_small_objects"]
+__all__ = [
+    "labels_from_sky",
+    "resize_sky",
+    "rows_from_sky",
+    "sky_from_labels",
+    "sky_from_rows",
+    "column_horizon",
+    "fill_holes",
+    "postprocess",
+    "postprocess_1",
+    "postprocess_2",
+    "remove_small_objects",
+]

@@ -41,8 +41,18 @@ from sklearn.ensemble import ExtraTreesClassifier
 from skyline.data.image import to_rgb8
 from skyline.data.masks import as_mask, resize_sky, sky_from_rows
 
-__all__ = ["ALEParams", "pixel_features", "feature_names", "sample_pixels", "train_classifier",
-           "sky_probability", "boundary_cost", "segment_ale", "work_shape", "resize_image"]
+__all__ = [
+    "ALEParams",
+    "pixel_features",
+    "feature_names",
+    "sample_pixels",
+    "train_classifier",
+    "sky_probability",
+    "boundary_cost",
+    "segment_ale",
+    "work_shape",
+    "resize_image",
+]
 
 _EPS = 1e-4
 
@@ -51,17 +61,17 @@ _EPS = 1e-4
 class ALEParams:
     """Parameters of the ALE-style method (defaults: ours; the thesis gives 200 rectangles)."""
 
-    work_width: int = 320          # images are resized to this width (aspect kept)
-    n_rectangles: int = 200        # random context rectangles (thesis 6.2.2: 200)
-    rect_max_frac: float = 0.25    # rectangle sides / offsets up to this share of the image
+    work_width: int = 320  # images are resized to this width (aspect kept)
+    n_rectangles: int = 200  # random context rectangles (thesis 6.2.2: 200)
+    rect_max_frac: float = 0.25  # rectangle sides / offsets up to this share of the image
     sigmas: tuple = (1.0, 2.0, 4.0)
     samples_per_image: int = 1000  # training pixels per image (half sky, half ground)
-    n_trees: int = 50              # trees of the pixel classifier
+    n_trees: int = 50  # trees of the pixel classifier
     max_depth: int = 16
     min_samples_leaf: int = 5
-    delta: int = 12                # DP neighbourhood in working-resolution rows
-    link_weight: float = 0.5       # smoothness: cost per row of jump between columns
-    grad_weight: float = 5.0       # smoothness: reward for gradient orthogonal to the skyline
+    delta: int = 12  # DP neighbourhood in working-resolution rows
+    link_weight: float = 0.5  # smoothness: cost per row of jump between columns
+    grad_weight: float = 5.0  # smoothness: reward for gradient orthogonal to the skyline
     seed: int = 0
 
 
@@ -160,9 +170,17 @@ def pixel_features(image, params=ALEParams()):
     hsv = cv2.cvtColor(f, cv2.COLOR_RGB2HSV)
     total = f.sum(axis=2) + 1e-3
     gray = lab[..., 0]
-    feats = [lab[..., 0], lab[..., 1], lab[..., 2], hsv[..., 1], hsv[..., 2],
-             f[..., 0] / total, f[..., 1] / total, f[..., 2] - f[..., 0],
-             np.broadcast_to(((np.arange(h, dtype=np.float32) + 0.5) / h)[:, None], (h, w))]
+    feats = [
+        lab[..., 0],
+        lab[..., 1],
+        lab[..., 2],
+        hsv[..., 1],
+        hsv[..., 2],
+        f[..., 0] / total,
+        f[..., 1] / total,
+        f[..., 2] - f[..., 0],
+        np.broadcast_to(((np.arange(h, dtype=np.float32) + 0.5) / h)[:, None], (h, w)),
+    ]
     for s in params.sigmas:
         g = cv2.GaussianBlur(gray, (0, 0), s)
         gx = cv2.Sobel(g, cv2.CV_32F, 1, 0, ksize=3) / 8.0
@@ -175,7 +193,10 @@ def pixel_features(image, params=ALEParams()):
     # ALE-style context: mean colour in random rectangles around each pixel, via an
     # integral image (box sums with replicated borders), never by patch extraction.
     rects = _rectangles(params.n_rectangles, params.rect_max_frac, params.seed)
-    pad_y, pad_x = int(np.ceil(1.5 * params.rect_max_frac * h)) + 2, int(np.ceil(1.5 * params.rect_max_frac * w)) + 2
+    pad_y, pad_x = (
+        int(np.ceil(1.5 * params.rect_max_frac * h)) + 2,
+        int(np.ceil(1.5 * params.rect_max_frac * w)) + 2,
+    )
     padded = cv2.copyMakeBorder(lab, pad_y, pad_y, pad_x, pad_x, cv2.BORDER_REPLICATE)
     integral = cv2.integral(padded, sdepth=cv2.CV_64F)  # (h+2py+1, w+2px+1, 3)
     ii = np.arange(h)[:, None] + pad_y
@@ -186,8 +207,9 @@ def pixel_features(image, params=ALEParams()):
         y0, y1 = ii + cy - ry, ii + cy + ry + 1
         x0, x1 = jj + cx - rx, jj + cx + rx + 1
         c = int(ch)
-        s = (integral[y1, x1, c] - integral[y0, x1, c] - integral[y1, x0, c]
-             + integral[y0, x0, c]) / float((2 * ry + 1) * (2 * rx + 1))
+        s = (
+            integral[y1, x1, c] - integral[y0, x1, c] - integral[y1, x0, c] + integral[y0, x0, c]
+        ) / float((2 * ry + 1) * (2 * rx + 1))
         feats.append(s)
     return np.stack([np.asarray(x, dtype=np.float32) for x in feats], axis=2)
 
@@ -257,12 +279,20 @@ def train_classifier(images, skies, params=ALEParams()):
     y = np.concatenate(ys)
     if np.unique(y).size < 2:
         raise ValueError("the ALE classifier needs both sky and ground training pixels")
-    clf = ExtraTreesClassifier(n_estimators=params.n_trees, max_depth=params.max_depth,
-                               min_samples_leaf=params.min_samples_leaf, max_features="sqrt",
-                               random_state=params.seed, n_jobs=1)
+    clf = ExtraTreesClassifier(
+        n_estimators=params.n_trees,
+        max_depth=params.max_depth,
+        min_samples_leaf=params.min_samples_leaf,
+        max_features="sqrt",
+        random_state=params.seed,
+        n_jobs=1,
+    )
     clf.fit(x, y)
-    info = {"n_samples": int(len(y)), "n_features": int(x.shape[1]),
-            "train_accuracy": float(clf.score(x, y))}
+    info = {
+        "n_samples": int(len(y)),
+        "n_features": int(x.shape[1]),
+        "train_accuracy": float(clf.score(x, y)),
+    }
     return clf, info
 
 
@@ -311,15 +341,17 @@ def boundary_cost(p_sky, gray=None, grad_weight=5.0):
     h, w = p.shape
     cost_sky = -np.log(p)
     cost_ground = -np.log1p(-p)
-    above = np.vstack([np.zeros((1, w)), np.cumsum(cost_sky, axis=0)])          # sum_{i<r}
+    above = np.vstack([np.zeros((1, w)), np.cumsum(cost_sky, axis=0)])  # sum_{i<r}
     below_total = cost_ground.sum(axis=0, keepdims=True)
-    below = below_total - np.vstack([np.zeros((1, w)), np.cumsum(cost_ground, axis=0)])  # sum_{i>=r}
+    below = below_total - np.vstack(
+        [np.zeros((1, w)), np.cumsum(cost_ground, axis=0)]
+    )  # sum_{i>=r}
     cost = above + below
     if gray is not None and grad_weight:
         g = np.asarray(gray, dtype=np.float64)
         if g.shape != (h, w):
             raise ValueError(f"gray {g.shape} and p_sky {(h, w)} differ in shape")
-        dy = np.abs(np.diff(g, axis=0))                   # between rows r-1 and r, r = 1..h-1
+        dy = np.abs(np.diff(g, axis=0))  # between rows r-1 and r, r = 1..h-1
         scale = dy.max()
         if scale > 0:
             cost[1:h] -= grad_weight * dy / scale

@@ -32,8 +32,15 @@ __all__ = ["score_segmentation", "summarize", "SCORE_COLUMNS"]
 SCORE_COLUMNS = ("postprocessing", "accuracy", "pixel_distance")
 
 
-def score_segmentation(sky, gt_sky, gt_rows, min_ratio=0.5, hole_connectivity=4,
-                       object_connectivity=8, kinds=POSTPROCESSING):
+def score_segmentation(
+    sky,
+    gt_sky,
+    gt_rows,
+    min_ratio=0.5,
+    hole_connectivity=4,
+    object_connectivity=8,
+    kinds=POSTPROCESSING,
+):
     """Scores of one raw segmentation, raw and after each post-processing.
 
     Parameters
@@ -60,8 +67,13 @@ def score_segmentation(sky, gt_sky, gt_rows, min_ratio=0.5, hole_connectivity=4,
         m = postprocess(sky, kind, min_ratio, hole_connectivity, object_connectivity)
         masks[kind] = m
         rows = rows_from_sky(m, all_sky=h)
-        records.append(dict(postprocessing=kind, accuracy=pixel_accuracy(m, gt_sky),
-                            pixel_distance=mean_abs_error(rows, gt_rows)))
+        records.append(
+            dict(
+                postprocessing=kind,
+                accuracy=pixel_accuracy(m, gt_sky),
+                pixel_distance=mean_abs_error(rows, gt_rows),
+            )
+        )
     return records, masks
 
 
@@ -87,13 +99,15 @@ def summarize(scores):
     def agg(g):
         pdist = g["pixel_distance"].to_numpy(dtype=np.float64)
         ok = np.isfinite(pdist)
-        return pd.Series({
-            "n_images": int(len(g)),
-            "accuracy": float(g["accuracy"].mean()),
-            "pd_mean": float(pdist[ok].mean()) if ok.any() else float("nan"),
-            "pd_std": float(pdist[ok].std()) if ok.any() else float("nan"),
-            "pd_missing": int((~ok).sum()),
-        })
+        return pd.Series(
+            {
+                "n_images": int(len(g)),
+                "accuracy": float(g["accuracy"].mean()),
+                "pd_mean": float(pdist[ok].mean()) if ok.any() else float("nan"),
+                "pd_std": float(pdist[ok].std()) if ok.any() else float("nan"),
+                "pd_missing": int((~ok).sum()),
+            }
+        )
 
     out = scores.groupby(keys, sort=False).apply(agg, include_groups=False).reset_index()
     out["n_images"] = out["n_images"].astype("int64")

@@ -22,7 +22,6 @@ downloaded here, so the thesis's transfer learning cannot be reproduced):
 Class 1 is sky, class 0 non-sky.
 """
 
-
 import numpy as np
 import torch
 import torch.nn.functional as F
@@ -80,33 +79,50 @@ class FCN(nn.Module):
     STRIDE = 32
     CONVS = (2, 2, 3, 3, 3)
 
-    def __init__(self, widths=(16, 32, 48, 64, 96), head=128, n_classes=2, dropout=0.5,
-                 batch_norm=True, fusion_stride=8):
+    def __init__(
+        self,
+        widths=(16, 32, 48, 64, 96),
+        head=128,
+        n_classes=2,
+        dropout=0.5,
+        batch_norm=True,
+        fusion_stride=8,
+    ):
         super().__init__()
         if fusion_stride not in (8, 16, 32):
             raise ValueError(f"fusion_stride must be 8, 16 or 32, got {fusion_stride!r}")
         self.fusion_stride = int(fusion_stride)
-        self.config = dict(widths=list(widths), head=int(head), n_classes=int(n_classes),
-                           dropout=float(dropout), batch_norm=bool(batch_norm),
-                           fusion_stride=self.fusion_stride)
+        self.config = dict(
+            widths=list(widths),
+            head=int(head),
+            n_classes=int(n_classes),
+            dropout=float(dropout),
+            batch_norm=bool(batch_norm),
+            fusion_stride=self.fusion_stride,
+        )
         cin = 3
         self.blocks = nn.ModuleList()
         for w, n in zip(widths, self.CONVS):
             self.blocks.append(_module(cin, w, n, batch_norm))
             cin = w
-        self.conv6 = nn.Sequential(nn.Conv2d(widths[4], head, 3, padding=1), nn.ReLU(inplace=True),
-                                   nn.Dropout2d(dropout))
-        self.conv7 = nn.Sequential(nn.Conv2d(head, head, 1), nn.ReLU(inplace=True),
-                                   nn.Dropout2d(dropout))
+        self.conv6 = nn.Sequential(
+            nn.Conv2d(widths[4], head, 3, padding=1), nn.ReLU(inplace=True), nn.Dropout2d(dropout)
+        )
+        self.conv7 = nn.Sequential(
+            nn.Conv2d(head, head, 1), nn.ReLU(inplace=True), nn.Dropout2d(dropout)
+        )
         self.score_fr = nn.Conv2d(head, n_classes, 1)
         self.score_pool4 = nn.Conv2d(widths[3], n_classes, 1)
         self.score_pool3 = nn.Conv2d(widths[2], n_classes, 1)
         self.upscore2 = nn.ConvTranspose2d(n_classes, n_classes, 4, stride=2, padding=1, bias=False)
-        self.upscore_pool4 = nn.ConvTranspose2d(n_classes, n_classes, 4, stride=2, padding=1, bias=False)
+        self.upscore_pool4 = nn.ConvTranspose2d(
+            n_classes, n_classes, 4, stride=2, padding=1, bias=False
+        )
         # final upsampling to the input: kernel 2 x stride, padding stride / 2 (eq. 6.2)
         f = self.fusion_stride
-        self.upscore_final = nn.ConvTranspose2d(n_classes, n_classes, 2 * f, stride=f,
-                                                padding=f // 2, bias=False)
+        self.upscore_final = nn.ConvTranspose2d(
+            n_classes, n_classes, 2 * f, stride=f, padding=f // 2, bias=False
+        )
         for up in (self.upscore2, self.upscore_pool4, self.upscore_final):
             with torch.no_grad():
                 up.weight.copy_(bilinear_kernel(n_classes, up.kernel_size[0]))
@@ -140,13 +156,13 @@ class FCN(nn.Module):
             x = F.max_pool2d(block(x), 2, 2)
             feats.append(x)
         pool3, pool4, pool5 = feats[2], feats[3], feats[4]
-        s = self.score_fr(self.conv7(self.conv6(pool5)))            # stride 32
+        s = self.score_fr(self.conv7(self.conv6(pool5)))  # stride 32
         if self.fusion_stride <= 16:
-            s = self.upscore2(s) + self.score_pool4(pool4)          # stride 16
+            s = self.upscore2(s) + self.score_pool4(pool4)  # stride 16
         if self.fusion_stride == 8:
-            s = self.upscore_pool4(s) + self.score_pool3(pool3)     # stride 8
-        s = self.upscore_final(s)                                   # stride 1
-        return s[..., :h, :w]                                       # crop layer
+            s = self.upscore_pool4(s) + self.score_pool3(pool3)  # stride 8
+        s = self.upscore_final(s)  # stride 1
+        return s[..., :h, :w]  # crop layer
 
 
 class FCN8s(FCN):

@@ -24,8 +24,15 @@ from scipy import ndimage
 
 from skyline.data.masks import as_mask, rows_from_sky, sky_from_rows
 
-__all__ = ["fill_holes", "remove_small_objects", "column_horizon", "postprocess_1",
-           "postprocess_2", "postprocess", "POSTPROCESSING"]
+__all__ = [
+    "fill_holes",
+    "remove_small_objects",
+    "column_horizon",
+    "postprocess_1",
+    "postprocess_2",
+    "postprocess",
+    "POSTPROCESSING",
+]
 
 POSTPROCESSING = ("raw", "pp1", "pp2")
 

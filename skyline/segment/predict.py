@@ -55,8 +55,13 @@ def segment_sky(image, method, model, settings=None, seed=0, work_width=None):
     if method == "dcsi":
         from skyline.segment.dcsi_dp import segment_dcsi
 
-        sky, rows = segment_dcsi(image, model, delta=settings["delta"], link_weight=settings["link_weight"],
-                                 score_norm=settings["score_norm"])
+        sky, rows = segment_dcsi(
+            image,
+            model,
+            delta=settings["delta"],
+            link_weight=settings["link_weight"],
+            score_norm=settings["score_norm"],
+        )
     elif method == "ale":
         from skyline.segment import ale
 
@@ -67,7 +72,9 @@ def segment_sky(image, method, model, settings=None, seed=0, work_width=None):
         sky = predict_sky(model, image, work_width=work_width)
         rows = rows_from_sky(sky)
     else:
-        raise ValueError(f"unknown segmentation method {method!r}; choose one of {list(SEGMENT_METHODS)}")
+        raise ValueError(
+            f"unknown segmentation method {method!r}; choose one of {list(SEGMENT_METHODS)}"
+        )
     if sky.shape != image.shape[:2]:
         raise ValueError(f"{method} returned a {sky.shape} mask for a {image.shape[:2]} image")
     rows = np.where(np.asarray(rows) >= sky.shape[0], np.nan, rows).astype(np.float32)

@@ -24,8 +24,11 @@ __all__ = ["SegNet"]
 def _convs(cin, cout, n):
     layers = []
     for k in range(n):
-        layers += [nn.Conv2d(cin if k == 0 else cout, cout, 3, padding=1, bias=False),
-                   nn.BatchNorm2d(cout), nn.ReLU(inplace=True)]
+        layers += [
+            nn.Conv2d(cin if k == 0 else cout, cout, 3, padding=1, bias=False),
+            nn.BatchNorm2d(cout),
+            nn.ReLU(inplace=True),
+        ]
     return nn.Sequential(*layers)
 
 
@@ -40,13 +43,18 @@ class SegNet(nn.Module):
     input_size : the fixed ``(height, width)`` the network is used at.
     """
 
-    def __init__(self, widths=(16, 32, 64, 64), convs=(2, 2, 3, 3), n_classes=2,
-                 input_size=(120, 160)):
+    def __init__(
+        self, widths=(16, 32, 64, 64), convs=(2, 2, 3, 3), n_classes=2, input_size=(120, 160)
+    ):
         super().__init__()
         if len(widths) != len(convs):
             raise ValueError("widths and convs must have the same length")
-        self.config = dict(widths=list(widths), convs=list(convs), n_classes=int(n_classes),
-                           input_size=[int(input_size[0]), int(input_size[1])])
+        self.config = dict(
+            widths=list(widths),
+            convs=list(convs),
+            n_classes=int(n_classes),
+            input_size=[int(input_size[0]), int(input_size[1])],
+        )
         self.encoders = nn.ModuleList()
         cin = 3
         for w, n in zip(widths, convs):
@@ -60,8 +68,11 @@ class SegNet(nn.Module):
             layers = []
             for i in range(n):
                 last = i == n - 1
-                layers += [nn.Conv2d(w, cout if last else w, 3, padding=1, bias=False),
-                           nn.BatchNorm2d(cout if last else w), nn.ReLU(inplace=True)]
+                layers += [
+                    nn.Conv2d(w, cout if last else w, 3, padding=1, bias=False),
+                    nn.BatchNorm2d(cout if last else w),
+                    nn.ReLU(inplace=True),
+                ]
             self.decoders.append(nn.Sequential(*layers))
         self.classifier = nn.Conv2d(widths[0], n_classes, 1)
         self.register_buffer("mean", torch.full((1, 3, 1, 1), 0.5))

@@ -23,9 +23,22 @@ from skyline.data.masks import resize_sky
 from skyline.segment.fcn import FCN
 from skyline.segment.segnet import SegNet
 
-__all__ = ["TrainParams", "ARCHITECTURES", "build_network", "prepare_batch", "train_network",
-           "predict_sky_probability", "predict_sky", "save_network", "load_network",
-           "network_input_shape", "TRAIN_KEYS", "split_config", "training_input_size", "training_card"]
+__all__ = [
+    "TrainParams",
+    "ARCHITECTURES",
+    "build_network",
+    "prepare_batch",
+    "train_network",
+    "predict_sky_probability",
+    "predict_sky",
+    "save_network",
+    "load_network",
+    "network_input_shape",
+    "TRAIN_KEYS",
+    "split_config",
+    "training_input_size",
+    "training_card",
+]
 
 ARCHITECTURES = {"fcn8s": FCN, "fcn16s": FCN, "fcn32s": FCN, "segnet": SegNet}
 _FCN_STRIDE = {"fcn8s": 8, "fcn16s": 16, "fcn32s": 32}
@@ -132,15 +145,20 @@ def training_card(model, arch, config, params, history, train_dataset, n_train_i
     """
     last = history[-1]
     return {
-        "model": f"segment_{arch}", "method": arch, "train_dataset": train_dataset,
-        "n_train_images": int(n_train_images), "input_height": int(input_size[0]),
+        "model": f"segment_{arch}",
+        "method": arch,
+        "train_dataset": train_dataset,
+        "n_train_images": int(n_train_images),
+        "input_height": int(input_size[0]),
         "input_width": int(input_size[1]),
         "n_parameters": int(sum(p.numel() for p in model.parameters())),
-        "epochs": int(params.epochs), "final_train_loss": float(last["train_loss"]),
+        "epochs": int(params.epochs),
+        "final_train_loss": float(last["train_loss"]),
         "final_val_loss": float(last["val_loss"]),
         "final_val_accuracy": float(last["val_accuracy"]),
         "pretrained": False,
-        "params": json.dumps(config, sort_keys=True)}
+        "params": json.dumps(config, sort_keys=True),
+    }
 
 
 def build_network(arch, config=None):
@@ -260,8 +278,9 @@ def train_network(model, x, y, params=TrainParams(), log=None):
     with torch.no_grad():
         model.mean.copy_(xt.mean(dim=(0, 2, 3), keepdim=True))
         model.std.copy_(xt.std(dim=(0, 2, 3), keepdim=True).clamp_min(1e-3))
-    opt = torch.optim.Adam(model.parameters(), lr=params.learning_rate,
-                           weight_decay=params.weight_decay)
+    opt = torch.optim.Adam(
+        model.parameters(), lr=params.learning_rate, weight_decay=params.weight_decay
+    )
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=max(1, params.epochs))
     history = []
     t0 = time.perf_counter()
@@ -270,7 +289,7 @@ def train_network(model, x, y, params=TrainParams(), log=None):
         order = torch.randperm(len(train_idx), generator=gen)
         total, count = 0.0, 0
         for start in range(0, len(order), params.batch_size):
-            b = order[start:start + params.batch_size]
+            b = order[start : start + params.batch_size]
             xb, yb = xt[b], yt[b]
             if params.flip:
                 flip = torch.rand(len(b), generator=gen) < 0.5
@@ -290,8 +309,13 @@ def train_network(model, x, y, params=TrainParams(), log=None):
                 out = model(x[val_idx])
                 val_loss = float(F.cross_entropy(out, y[val_idx]))
                 val_acc = float((out.argmax(1) == y[val_idx]).float().mean())
-        rec = dict(epoch=epoch, train_loss=total / max(count, 1), val_loss=val_loss,
-                   val_accuracy=val_acc, seconds=time.perf_counter() - t0)
+        rec = dict(
+            epoch=epoch,
+            train_loss=total / max(count, 1),
+            val_loss=val_loss,
+            val_accuracy=val_acc,
+            seconds=time.perf_counter() - t0,
+        )
         history.append(rec)
         if log is not None:
             log(rec)
@@ -369,8 +393,13 @@ def save_network(model, path, arch, history=None, extra=None):
     if isinstance(model, (str, os.PathLike)):  # the argument order before (path, arch, model)
         raise TypeError("save_network(model, path, arch): the network comes first, then the path")
 
-    blob = {"arch": arch, "config": model.config, "state_dict": model.state_dict(),
-            "history": list(history or []), "extra": dict(extra or {})}
+    blob = {
+        "arch": arch,
+        "config": model.config,
+        "state_dict": model.state_dict(),
+        "history": list(history or []),
+        "extra": dict(extra or {}),
+    }
     buf = io.BytesIO()  # not torch.save(tmp): the archive would be named after the temporary file
     torch.save(blob, buf)
     with atomic_path(path) as tmp:

@@ -8,19 +8,29 @@ manifest rows; :func:`synthetic_manifest` makes them the manifest of a configure
 """
 
 from skyline.synth.dataset import (
-           DEFAULTS,
-           generate_dataset,
-           merge_preset,
-           render_one,
-           synthetic_manifest,
+    DEFAULTS,
+    generate_dataset,
+    merge_preset,
+    render_one,
+    synthetic_manifest,
 )
 from skyline.synth.raycast import (
-           HeightField,
-           cast,
-           horizon_tangents,
-           skyline_rows,
-           subpixel_skyline,
+    HeightField,
+    cast,
+    horizon_tangents,
+    skyline_rows,
+    subpixel_skyline,
 )
 
-__all__ = ["generate_dataset", "synthetic_manifest", "merge_preset", "render_one", "DEFAULTS", "HeightField", "cast",
-           "horizon_tangents", "skyline_rows", "subpixel_skyline"]
+__all__ = [
+    "generate_dataset",
+    "synthetic_manifest",
+    "merge_preset",
+    "render_one",
+    "DEFAULTS",
+    "HeightField",
+    "cast",
+    "horizon_tangents",
+    "skyline_rows",
+    "subpixel_skyline",
+]

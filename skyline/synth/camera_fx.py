@@ -91,7 +91,7 @@ def apply_camera(linear, fx):
         xx = ((np.arange(w, dtype=np.float32) - (w - 1) / 2) ** 2)[None, :]
         yy = ((np.arange(h, dtype=np.float32) - (h - 1) / 2) ** 2)[:, None]
         r2 = (xx + yy) / np.float32((w / 2) ** 2 + (h / 2) ** 2)
-        img *= (1.0 - np.float32(fx["vignette"]) * r2 ** 1.5)[..., None]
+        img *= (1.0 - np.float32(fx["vignette"]) * r2**1.5)[..., None]
     img *= np.asarray(fx["wb"], np.float32)
     lum = img.reshape(-1, 3)[::7] @ np.array([0.2126, 0.7152, 0.0722], np.float32)
     med = float(np.median(lum))
@@ -116,7 +116,8 @@ def apply_camera(linear, fx):
         out = out + fx["sharpen"] * (out - soft)
     u8 = np.clip(np.rint(out * 255.0), 0, 255).astype(np.uint8)
     if fx["jpeg"]:
-        ok, buf = cv2.imencode(".jpg", cv2.cvtColor(u8, cv2.COLOR_RGB2BGR),
-                               [cv2.IMWRITE_JPEG_QUALITY, int(fx["jpeg"])])
+        ok, buf = cv2.imencode(
+            ".jpg", cv2.cvtColor(u8, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, int(fx["jpeg"])]
+        )
         u8 = cv2.cvtColor(cv2.imdecode(buf, cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
     return u8

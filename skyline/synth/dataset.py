@@ -59,23 +59,54 @@ _log = logging.getLogger(__name__)
 DEFAULTS = {
     "name": "synth",
     "kind": "normal",
-    "terrain": {"source": "procedural", "size": 1024, "spacing_m": 40.0,
-                "relief_m": [800.0, 2000.0], "base_m": [300.0, 900.0], "ridged": [0.3, 0.8],
-                "roughness": [0.3, 0.7], "warp": [0.05, 0.2], "terraces": 0,
-                "images_per_terrain": 4, "feature_m": 12000.0, "path": None, "radius_m": 40000.0,
-                "lat_range": None, "lon_range": None},
-    "camera": {"height_m": [1.6, 25.0], "fov_deg": [45.0, 70.0], "roll_sigma_deg": 1.5,
-               "skyline_at": [0.18, 0.55], "pitch_limit_deg": 20.0, "viewpoint": [0.45, 0.95], "openness": 1.0,
-               "nohorizon_margin_deg": [2.0, 20.0], "partial_fraction": [0.15, 0.7]},
+    "terrain": {
+        "source": "procedural",
+        "size": 1024,
+        "spacing_m": 40.0,
+        "relief_m": [800.0, 2000.0],
+        "base_m": [300.0, 900.0],
+        "ridged": [0.3, 0.8],
+        "roughness": [0.3, 0.7],
+        "warp": [0.05, 0.2],
+        "terraces": 0,
+        "images_per_terrain": 4,
+        "feature_m": 12000.0,
+        "path": None,
+        "radius_m": 40000.0,
+        "lat_range": None,
+        "lon_range": None,
+    },
+    "camera": {
+        "height_m": [1.6, 25.0],
+        "fov_deg": [45.0, 70.0],
+        "roll_sigma_deg": 1.5,
+        "skyline_at": [0.18, 0.55],
+        "pitch_limit_deg": 20.0,
+        "viewpoint": [0.45, 0.95],
+        "openness": 1.0,
+        "nohorizon_margin_deg": [2.0, 20.0],
+        "partial_fraction": [0.15, 0.7],
+    },
     "prior_sigma_deg": {"yaw": 5.0, "pitch": 2.0, "roll": 2.0},
     "biomes": {"alpine": 1, "meadow": 1, "arid": 1, "autumn": 0.5, "desert": 0.5},
     "skies": {"clear": 2, "deep": 1, "pale": 2, "hazy": 1, "sunset": 0.5, "overcast": 0.5},
-    "treeline": [0.3, 0.6], "snowline": [0.75, 1.1], "snow_slope": [38.0, 50.0],
+    "treeline": [0.3, 0.6],
+    "snowline": [0.75, 1.1],
+    "snow_slope": [38.0, 50.0],
     "rock_slope": [25.0, 33.0],
-    "forest_density": [0.3, 0.9], "tree_height_m": [6.0, 16.0], "dryness": [0.0, 0.7],
-    "weather": {"cloud_prob": 0.6, "cloud_cover": [0.1, 0.6], "cirrus_prob": 0.3,
-                "ridge_cloud_prob": 0.2, "fog_prob": 0.15, "fog_density": [2e-4, 1e-3],
-                "visibility_km": [25.0, 150.0], "sun_el_deg": [8.0, 60.0]},
+    "forest_density": [0.3, 0.9],
+    "tree_height_m": [6.0, 16.0],
+    "dryness": [0.0, 0.7],
+    "weather": {
+        "cloud_prob": 0.6,
+        "cloud_cover": [0.1, 0.6],
+        "cirrus_prob": 0.3,
+        "ridge_cloud_prob": 0.2,
+        "fog_prob": 0.15,
+        "fog_density": [2e-4, 1e-3],
+        "visibility_km": [25.0, 150.0],
+        "sun_el_deg": [8.0, 60.0],
+    },
     "camera_fx": {"strength": 0.8},
     "render": {"max_distance_m": 45000.0, "refraction": 0.13},
 }
@@ -141,11 +172,18 @@ class _Terrain:
 def _procedural_terrain(p, rng):
     t = p["terrain"]
     size = int(t["size"])
-    elev = make_terrain(size, float(t["spacing_m"]), rng, relief_m=_u(rng, t["relief_m"]),
-                        base_m=_u(rng, t["base_m"]), ridged=_u(rng, t["ridged"]),
-                        roughness=_u(rng, t["roughness"]), warp=_u(rng, t["warp"]),
-                        terraces=int(round(_u(rng, t["terraces"]))),
-                        feature_m=_u(rng, t.get("feature_m", 12_000.0)))
+    elev = make_terrain(
+        size,
+        float(t["spacing_m"]),
+        rng,
+        relief_m=_u(rng, t["relief_m"]),
+        base_m=_u(rng, t["base_m"]),
+        ridged=_u(rng, t["ridged"]),
+        roughness=_u(rng, t["roughness"]),
+        warp=_u(rng, t["warp"]),
+        terraces=int(round(_u(rng, t["terraces"]))),
+        feature_m=_u(rng, t.get("feature_m", 12_000.0)),
+    )
     half = size * float(t["spacing_m"]) / 2
     return _Terrain(elev, float(t["spacing_m"]), -half, -half, True, 0.0)
 
@@ -158,8 +196,9 @@ def _load_dem(path):
     if key not in _DEM_CACHE:
         dem = read_dem(path)
         if dem.has_voids:
-            dem = type(dem)(fill_voids(dem.elevation), dem.x0, dem.y0, dem.dx, dem.dy,
-                            dem.crs, dem.source)
+            dem = type(dem)(
+                fill_voids(dem.elevation), dem.x0, dem.y0, dem.dx, dem.dy, dem.crs, dem.source
+            )
         _DEM_CACHE[key] = dem
     return _DEM_CACHE[key]
 
@@ -171,10 +210,16 @@ def _style(p, rng, terr, kind):
     w = p["weather"]
     rngz = max(terr.zmax - terr.zmin, 1.0)
     # absolute lines (treeline_m / snowline_m) win over fractions of the relief
-    treeline = (_u(rng, p["treeline_m"]) if p.get("treeline_m") is not None
-                else terr.zmin + _u(rng, p["treeline"]) * rngz)
-    snowline = (_u(rng, p["snowline_m"]) if p.get("snowline_m") is not None
-                else terr.zmin + _u(rng, p["snowline"]) * rngz)
+    treeline = (
+        _u(rng, p["treeline_m"])
+        if p.get("treeline_m") is not None
+        else terr.zmin + _u(rng, p["treeline"]) * rngz
+    )
+    snowline = (
+        _u(rng, p["snowline_m"])
+        if p.get("snowline_m") is not None
+        else terr.zmin + _u(rng, p["snowline"]) * rngz
+    )
     if biome_name in ("desert", "arid"):
         snowline = max(snowline, terr.zmax + 500.0) if rng.uniform() < 0.85 else snowline
     overcast = sky_name == "overcast"
@@ -187,24 +232,36 @@ def _style(p, rng, terr, kind):
         vis *= 0.45
     fog = None
     if rng.uniform() < w["fog_prob"]:
-        fog = {"density": _u(rng, w["fog_density"]),
-               "top": terr.zmin + rng.uniform(0.1, 0.45) * rngz,
-               "scale": rng.uniform(60.0, 250.0)}
+        fog = {
+            "density": _u(rng, w["fog_density"]),
+            "top": terr.zmin + rng.uniform(0.1, 0.45) * rngz,
+            "scale": rng.uniform(60.0, 250.0),
+        }
     tint = np.exp(rng.normal(0, 0.08, 3)).astype(np.float32)
     return dict(
-        biome_name=biome_name, sky_name=sky_name,
-        biome=BIOMES[biome_name], sky=SKIES[sky_name],
-        sun_az=float(rng.uniform(0, 2 * np.pi)), sun_el=float(sun_el),
+        biome_name=biome_name,
+        sky_name=sky_name,
+        biome=BIOMES[biome_name],
+        sky=SKIES[sky_name],
+        sun_az=float(rng.uniform(0, 2 * np.pi)),
+        sun_el=float(sun_el),
         sun_strength=0.35 if overcast else float(rng.uniform(2.2, 3.2)),
         ambient=float(rng.uniform(0.7, 1.0)) if not overcast else 1.4,
-        visibility_m=vis, haze_base=terr.zmin, airlight=float(rng.uniform(0.85, 1.05)),
+        visibility_m=vis,
+        haze_base=terr.zmin,
+        airlight=float(rng.uniform(0.85, 1.05)),
         fog=fog,
-        cloud_cover=(float(rng.uniform(0.75, 1.0)) if overcast else
-                     (_u(rng, w["cloud_cover"]) if clouds else 0.0)),
+        cloud_cover=(
+            float(rng.uniform(0.75, 1.0))
+            if overcast
+            else (_u(rng, w["cloud_cover"]) if clouds else 0.0)
+        ),
         cloud_height=float(rng.uniform(1200.0, 5000.0)),
         cloud_size=float(rng.uniform(800.0, 3500.0)),
         cirrus=float(rng.uniform(0.2, 0.6)) if rng.uniform() < w["cirrus_prob"] else 0.0,
-        cloud_colour=tuple(np.clip(rng.normal(0.95, 0.05, 3) * (0.75 if overcast else 1.0), 0.5, 1.2)),
+        cloud_colour=tuple(
+            np.clip(rng.normal(0.95, 0.05, 3) * (0.75 if overcast else 1.0), 0.5, 1.2)
+        ),
         ridge_cloud=float(rng.uniform(0.25, 0.7)) if rng.uniform() < w["ridge_cloud_prob"] else 0.0,
         ridge_cloud_px=float(rng.uniform(4.0, 20.0)),
         horizon_band=float(rng.uniform(0.0, 0.3)) * (0.3 if sky_name == "deep" else 1.0),
@@ -212,12 +269,18 @@ def _style(p, rng, terr, kind):
         cloud_fade_m=float(rng.uniform(40_000.0, 150_000.0)),
         cloud_bright=float(rng.uniform(1.3, 2.2)) if not overcast else 0.9,
         sky_tint=np.exp(rng.normal(0, 0.06, 3)).astype(np.float32),
-        sky_falloff=float(rng.uniform(2.5, 7.0)), glow=float(rng.uniform(0.2, 0.8)),
-        albedo_tint=tint, snowline_m=snowline, treeline_m=treeline,
-        snow_slope=_u(rng, p["snow_slope"]), tex=float(rng.uniform(0.9, 2.0)),
-        rock_slope=_u(rng, p["rock_slope"]), bump=float(rng.uniform(0.1, 0.4)),
+        sky_falloff=float(rng.uniform(2.5, 7.0)),
+        glow=float(rng.uniform(0.2, 0.8)),
+        albedo_tint=tint,
+        snowline_m=snowline,
+        treeline_m=treeline,
+        snow_slope=_u(rng, p["snow_slope"]),
+        tex=float(rng.uniform(0.9, 2.0)),
+        rock_slope=_u(rng, p["rock_slope"]),
+        bump=float(rng.uniform(0.1, 0.4)),
         clearing_m=float(rng.uniform(350.0, 800.0)),
-        dryness=_u(rng, p["dryness"]), forest_density=_u(rng, p["forest_density"]),
+        dryness=_u(rng, p["dryness"]),
+        forest_density=_u(rng, p["forest_density"]),
         tree_height=_u(rng, p["tree_height_m"]),
         forest_variety=float(rng.uniform(0.3, 0.9)) if biome_name == "autumn" else 0.0,
         max_distance=float(p["render"]["max_distance_m"]),
@@ -242,22 +305,25 @@ def _cover_noise(terr):
         else:
             ch = max(2, int(h * terr.spacing / 900.0))
             cw = max(2, int(w * terr.spacing / 900.0))
-            n = cv2.resize(rng.uniform(-1, 1, (ch, cw)).astype(np.float32), (w, h),
-                           interpolation=cv2.INTER_CUBIC)
+            n = cv2.resize(
+                rng.uniform(-1, 1, (ch, cw)).astype(np.float32),
+                (w, h),
+                interpolation=cv2.INTER_CUBIC,
+            )
         terr._cover_noise = np.clip(n / 1.2, -1, 1).astype(np.float32)
     return terr._cover_noise
 
 
 def _bare_field(terr):
     """The terrain without trees (enough to place a camera)."""
-    return HeightField(terr.elevation, terr.spacing, terr.x0, terr.y0, terr.periodic,
-                       terr.outside)
+    return HeightField(terr.elevation, terr.spacing, terr.x0, terr.y0, terr.periodic, terr.outside)
 
 
 def _field(terr, style, seed, cam=None):
     noise = _cover_noise(terr)
-    cover = forest_cover(terr.elevation, terr.slope, style["treeline_m"],
-                         style["forest_density"], noise)
+    cover = forest_cover(
+        terr.elevation, terr.slope, style["treeline_m"], style["forest_density"], noise
+    )
     if cam is not None:  # no trees right in front of the lens: a clearing around the camera
         h, w = cover.shape
         jj = terr.x0 + np.arange(w) * terr.spacing - cam.x
@@ -276,8 +342,18 @@ def _field(terr, style, seed, cam=None):
             sub = np.ix_(rows, cols)
             cover = cover.copy()
             cover[sub] = cover[sub] * np.clip((r - clear) / clear, 0, 1).astype(np.float32)
-    return HeightField(terr.elevation, terr.spacing, terr.x0, terr.y0, terr.periodic,
-                       terr.outside, cover, style["tree_height"], 6.0, seed % 100000)
+    return HeightField(
+        terr.elevation,
+        terr.spacing,
+        terr.x0,
+        terr.y0,
+        terr.periodic,
+        terr.outside,
+        cover,
+        style["tree_height"],
+        6.0,
+        seed % 100000,
+    )
 
 
 # --------------------------------------------------------------------------- cameras
@@ -302,8 +378,7 @@ def _pick_position(terr, rng, viewpoint, n_cand=16):
 
 def _skyline_stats(field, pos, yaw, hfov, style):
     az = np.radians(yaw) + np.radians(np.linspace(-hfov / 2, hfov / 2, 48))
-    M, _ = horizon_tangents(field, pos, az, style["max_distance"],
-                            refraction=style["refraction"])
+    M, _ = horizon_tangents(field, pos, az, style["max_distance"], refraction=style["refraction"])
     el = np.degrees(np.arctan(M[:, -1]))
     return float(np.median(el)), float(el.min()), float(el.max())
 
@@ -330,7 +405,11 @@ def _camera(p, rng, field, terr, style, h, w, kind, pos_xy=None):
     ground = float(field.elevation_at(x, y))
     z = ground + _u(rng, c["height_m"])
     yaw = _choose_yaw(field, (x, y, z), fov, style, rng, openness=float(c.get("openness", 1.0)))
-    roll = float(np.clip(rng.normal(0, c["roll_sigma_deg"]), -3 * c["roll_sigma_deg"], 3 * c["roll_sigma_deg"]))
+    roll = float(
+        np.clip(
+            rng.normal(0, c["roll_sigma_deg"]), -3 * c["roll_sigma_deg"], 3 * c["roll_sigma_deg"]
+        )
+    )
     cam = Camera(h, w, fov, yaw, 0.0, roll, x, y, z)
     med, lo, hi = _skyline_stats(field, (x, y, z), yaw, fov, style)
     f = cam.focal_px
@@ -395,18 +474,22 @@ def _add_mound(terr, cam, rng):
     u = dx[None, :] * np.cos(th) + dy[:, None] * np.sin(th)
     v = -dx[None, :] * np.sin(th) + dy[:, None] * np.cos(th)
     elong = rng.uniform(1.0, 2.5)
-    bump = height * np.exp(-(u ** 2 / elong + v ** 2 * elong) / (2 * sigma ** 2))
+    bump = height * np.exp(-(u**2 / elong + v**2 * elong) / (2 * sigma**2))
     if h == w and h % 64 == 0:
         rough = value_noise(h, h // 8, rng) * 0.6 + value_noise(h, h // 2, rng) * 0.25
         bump = bump * (1.0 + 0.35 * rough) + 12.0 * rough * (bump > 1.0)
     elev = np.maximum(terr.elevation, terr.elevation + bump.astype(np.float32))
-    return _Terrain(elev.astype(np.float32), terr.spacing, terr.x0, terr.y0, terr.periodic,
-                    terr.outside)
+    return _Terrain(
+        elev.astype(np.float32), terr.spacing, terr.x0, terr.y0, terr.periodic, terr.outside
+    )
 
 
 def _terr_height(terr, x, y):
-    return float(HeightField(terr.elevation, terr.spacing, terr.x0, terr.y0, terr.periodic,
-                             terr.outside).elevation_at(x, y))
+    return float(
+        HeightField(
+            terr.elevation, terr.spacing, terr.x0, terr.y0, terr.periodic, terr.outside
+        ).elevation_at(x, y)
+    )
 
 
 # --------------------------------------------------------------------------- one image
@@ -436,8 +519,17 @@ def render_one(p, terr, h, w, seed, pos_xy=None, max_tries=8):
     for attempt in range(max_tries):
         style = _style(p, rng, terr, kind)
         field = _bare_field(terr)
-        cam = _camera(p, rng, field, terr, style, h, w, kind,
-                      pos_xy if (pos_xy is not None and attempt == 0) else None)
+        cam = _camera(
+            p,
+            rng,
+            field,
+            terr,
+            style,
+            h,
+            w,
+            kind,
+            pos_xy if (pos_xy is not None and attempt == 0) else None,
+        )
         if kind == "nohorizon" and attempt:  # look further down after a failed try
             cam = cam.with_pose(pitch_deg=max(cam.pitch_deg - 6.0 * attempt, -85.0))
         t_used = terr
@@ -446,29 +538,44 @@ def render_one(p, terr, h, w, seed, pos_xy=None, max_tries=8):
         field = _field(t_used, style, seed, cam)
         if kind == "nohorizon" and rng.uniform() < 0.35:
             # fog hides the terrain (thesis 5.1: no visible skyline)
-            style["fog"] = {"density": float(rng.uniform(2e-3, 6e-3)),
-                            "top": t_used.zmax + 500.0, "scale": 400.0}
+            style["fog"] = {
+                "density": float(rng.uniform(2e-3, 6e-3)),
+                "top": t_used.zmax + 500.0,
+                "scale": 400.0,
+            }
         last = attempt == max_tries - 1
         if not last and kind in ("partial", "nohorizon"):
             # cheap check of the scene's role on a quarter-resolution image first (these
             # kinds fail more often; normal scenes rarely do, thanks to the pitch choice)
             small = cam.with_pose(height=max(h // 4, 8), width=max(w // 4, 16))
-            if not _valid(kind, _filled_rows(cast(field, small, style["max_distance"],
-                                                  refraction=style["refraction"])), p):
+            if not _valid(
+                kind,
+                _filled_rows(
+                    cast(field, small, style["max_distance"], refraction=style["refraction"])
+                ),
+                p,
+            ):
                 continue
-        hits = cast(field, cam, max_distance=style["max_distance"],
-                    refraction=style["refraction"])
+        hits = cast(field, cam, max_distance=style["max_distance"], refraction=style["refraction"])
         if not last and not _valid(kind, _filled_rows(hits), p):
             continue
         stride = 4 if field.periodic else 6  # shadow map every ~160-540 m
         sm = shadow_map(field, style["sun_az"], style["sun_el"], stride=stride)
-        linear, terrain, gt_rows = render(field, cam, style, seed % 1000003,
-                                          shadows=(sm, stride), hits=hits)
+        linear, terrain, gt_rows = render(
+            field, cam, style, seed % 1000003, shadows=(sm, stride), hits=hits
+        )
         fx = sample_camera_fx(rng, p["camera_fx"]["strength"])
         image = apply_camera(linear, fx)
         mask = np.where(terrain, 255, 0).astype(np.uint8)
-        return dict(image=image, mask=mask, gt_rows=gt_rows, camera=cam, style=style,
-                    attempts=attempt + 1, valid=_valid(kind, gt_rows, p))
+        return dict(
+            image=image,
+            mask=mask,
+            gt_rows=gt_rows,
+            camera=cam,
+            style=style,
+            attempts=attempt + 1,
+            valid=_valid(kind, gt_rows, p),
+        )
     raise AssertionError("unreachable")
 
 
@@ -509,6 +616,7 @@ def generate_dataset(preset, n_images, height, width, seed, out_dir, progress=Tr
     if progress:
         try:
             from tqdm import tqdm
+
             it = tqdm(it, desc=f"synth {name}", unit="img")
         except ImportError:  # pragma: no cover
             pass
@@ -524,52 +632,84 @@ def generate_dataset(preset, n_images, height, width, seed, out_dir, progress=Tr
             dem = _load_dem(dem_path)
             rng = np.random.default_rng(_seed_int(int(seed), name, idx, "pos"))
             lat0, lon0 = _pick_geo_position(dem, p, rng)
-            loc = local_dem(dem, lat0, lon0, radius_m=float(p["terrain"]["radius_m"]),
-                            spacing_m=p["terrain"].get("spacing_m"), fill=False)
+            loc = local_dem(
+                dem,
+                lat0,
+                lon0,
+                radius_m=float(p["terrain"]["radius_m"]),
+                spacing_m=p["terrain"].get("spacing_m"),
+                fill=False,
+            )
             elev = loc.elevation
             outside = float(np.nanmin(elev)) if np.isfinite(elev).any() else 0.0
             elev = np.where(np.isfinite(elev), elev, outside).astype(np.float32)
-            terr = _Terrain(elev, loc.spacing, float(loc.x[0]), float(loc.y[0]), False,
-                            outside, lat0, lon0)
+            terr = _Terrain(
+                elev, loc.spacing, float(loc.x[0]), float(loc.y[0]), False, outside, lat0, lon0
+            )
             terr_id = f"{Path(dem_path).stem}@{lat0:.5f},{lon0:.5f}"
             pos_xy = (0.0, 0.0)
             extra["dem_path"] = str(dem_path)
         else:
             tid = idx // per_terrain
             if tid != terr_id:
-                terr = _procedural_terrain(p, np.random.default_rng(_seed_int(int(seed), name, "terrain", tid)))
+                terr = _procedural_terrain(
+                    p, np.random.default_rng(_seed_int(int(seed), name, "terrain", tid))
+                )
                 terr_id = tid
         res = render_one(p, terr, int(height), int(width), img_seed, pos_xy=pos_xy)
         if not res["valid"]:
-            _log.warning("%s_%04d does not fully play the role of preset kind %r "
-                         "(its ground truth is exact all the same)", name, idx, kind)
+            _log.warning(
+                "%s_%04d does not fully play the role of preset kind %r "
+                "(its ground truth is exact all the same)",
+                name,
+                idx,
+                kind,
+            )
         image_id = f"{name}_{idx:04d}"
         img_path = out_dir / "images" / f"{image_id}.png"
         mask_path = out_dir / "masks" / f"{image_id}.png"
-        cv2.imwrite(str(img_path), cv2.cvtColor(res["image"], cv2.COLOR_RGB2BGR),
-                    [cv2.IMWRITE_PNG_COMPRESSION, 1])
+        cv2.imwrite(
+            str(img_path),
+            cv2.cvtColor(res["image"], cv2.COLOR_RGB2BGR),
+            [cv2.IMWRITE_PNG_COMPRESSION, 1],
+        )
         cv2.imwrite(str(mask_path), res["mask"], [cv2.IMWRITE_PNG_COMPRESSION, 3])
         cam = res["camera"]
         gt = res["gt_rows"]
-        row = dict(image_id=image_id, path=str(img_path), height=int(height), width=int(width),
-                   has_horizon=bool(np.isfinite(gt).any()), gt_rows=gt.astype(np.float32),
-                   sky_mask_path=str(mask_path), lat=np.nan, lon=np.nan, alt_m=float(cam.z),
-                   yaw_deg=float(cam.yaw_deg), pitch_deg=float(cam.pitch_deg),
-                   roll_deg=float(cam.roll_deg), fov_deg=float(cam.fov_deg),
-                   source=f"synthetic:{name}",
-                   license="CC0-1.0 (rendered by skyline.synth)" + (
-                       "; terrain: SRTM, public domain" if kind == "geoloc" else ""),
-                   gt_gaps=0, synth_biome=res["style"]["biome_name"],
-                   synth_sky=res["style"]["sky_name"], terrain_id=str(terr_id),
-                   refraction=float(res["style"]["refraction"]))
+        row = dict(
+            image_id=image_id,
+            path=str(img_path),
+            height=int(height),
+            width=int(width),
+            has_horizon=bool(np.isfinite(gt).any()),
+            gt_rows=gt.astype(np.float32),
+            sky_mask_path=str(mask_path),
+            lat=np.nan,
+            lon=np.nan,
+            alt_m=float(cam.z),
+            yaw_deg=float(cam.yaw_deg),
+            pitch_deg=float(cam.pitch_deg),
+            roll_deg=float(cam.roll_deg),
+            fov_deg=float(cam.fov_deg),
+            source=f"synthetic:{name}",
+            license="CC0-1.0 (rendered by skyline.synth)"
+            + ("; terrain: SRTM, public domain" if kind == "geoloc" else ""),
+            gt_gaps=0,
+            synth_biome=res["style"]["biome_name"],
+            synth_sky=res["style"]["sky_name"],
+            terrain_id=str(terr_id),
+            refraction=float(res["style"]["refraction"]),
+        )
         if p["terrain"]["source"] == "dem":
             lat, lon = local_to_latlon(cam.x, cam.y, terr.lat0, terr.lon0)
             row.update(lat=float(lat), lon=float(lon))
             prng = np.random.default_rng(_seed_int(int(seed), name, idx, "prior"))
             s = p["prior_sigma_deg"]
-            row.update(prior_yaw_deg=float((cam.yaw_deg + prng.normal(0, s["yaw"])) % 360.0),
-                       prior_pitch_deg=float(cam.pitch_deg + prng.normal(0, s["pitch"])),
-                       prior_roll_deg=float(cam.roll_deg + prng.normal(0, s["roll"])))
+            row.update(
+                prior_yaw_deg=float((cam.yaw_deg + prng.normal(0, s["yaw"])) % 360.0),
+                prior_pitch_deg=float(cam.pitch_deg + prng.normal(0, s["pitch"])),
+                prior_roll_deg=float(cam.roll_deg + prng.normal(0, s["roll"])),
+            )
             row.update(extra)
         rows.append(row)
     df = pd.DataFrame(rows)
@@ -639,8 +779,16 @@ def synthetic_manifest(dataset, out_dir, seed=0, synth=None, progress=False):
     synth = synth or {}
     presets = synth.get("presets", {})
     if dataset["preset"] not in presets:
-        raise ConfigError(f"config key 'datasets.{dataset['name']}.preset': unknown preset {dataset['preset']!r}")
-    df = generate_dataset(presets[dataset["preset"]], n_images=int(dataset["n_images"]),
-                          height=int(synth.get("height", 519)), width=int(synth.get("width", 1388)),
-                          seed=int(seed), out_dir=Path(out_dir), progress=progress)
+        raise ConfigError(
+            f"config key 'datasets.{dataset['name']}.preset': unknown preset {dataset['preset']!r}"
+        )
+    df = generate_dataset(
+        presets[dataset["preset"]],
+        n_images=int(dataset["n_images"]),
+        height=int(synth.get("height", 519)),
+        width=int(synth.get("width", 1388)),
+        seed=int(seed),
+        out_dir=Path(out_dir),
+        progress=progress,
+    )
     return finish_manifest(df, dataset, out_dir, seed=seed), []

@@ -97,12 +97,20 @@ class HeightField:
         ndarray of float32 (n, 5)
         """
         cover, th = self._cover()
-        return _surface_info(np.ascontiguousarray(self.elevation, np.float32), cover,
-                             float(self.x0), float(self.y0), float(self.spacing),
-                             bool(self.periodic), float(self.outside), th,
-                             float(self.tree_cell), int(self.seed),
-                             np.ascontiguousarray(x, np.float64),
-                             np.ascontiguousarray(y, np.float64))
+        return _surface_info(
+            np.ascontiguousarray(self.elevation, np.float32),
+            cover,
+            float(self.x0),
+            float(self.y0),
+            float(self.spacing),
+            bool(self.periodic),
+            float(self.outside),
+            th,
+            float(self.tree_cell),
+            int(self.seed),
+            np.ascontiguousarray(x, np.float64),
+            np.ascontiguousarray(y, np.float64),
+        )
 
     def elevation_at(self, x, y, trees=True):
         """Height at east / north coordinates, trees included when ``trees``.
@@ -123,11 +131,20 @@ class HeightField:
         shape = np.broadcast(x, y).shape
         xb, yb = np.broadcast_to(x, shape).ravel(), np.broadcast_to(y, shape).ravel()
         cover, th = self._cover()
-        out = _surface_heights(np.ascontiguousarray(self.elevation, np.float32), cover,
-                               float(self.x0), float(self.y0), float(self.spacing),
-                               bool(self.periodic), float(self.outside),
-                               th if trees else 0.0, float(self.tree_cell), int(self.seed),
-                               np.ascontiguousarray(xb), np.ascontiguousarray(yb))
+        out = _surface_heights(
+            np.ascontiguousarray(self.elevation, np.float32),
+            cover,
+            float(self.x0),
+            float(self.y0),
+            float(self.spacing),
+            bool(self.periodic),
+            float(self.outside),
+            th if trees else 0.0,
+            float(self.tree_cell),
+            int(self.seed),
+            np.ascontiguousarray(xb),
+            np.ascontiguousarray(yb),
+        )
         return out.reshape(shape)
 
 
@@ -208,8 +225,9 @@ def bilinear_at(grid, gx0, gy0, inv_s, periodic, outside, x, y):
         r1 = r0 + 1
     fc = c - c0
     fr = r - r0
-    return ((1.0 - fr) * ((1.0 - fc) * grid[r0, c0] + fc * grid[r0, c1])
-            + fr * ((1.0 - fc) * grid[r1, c0] + fc * grid[r1, c1]))
+    return (1.0 - fr) * ((1.0 - fc) * grid[r0, c0] + fc * grid[r0, c1]) + fr * (
+        (1.0 - fc) * grid[r1, c0] + fc * grid[r1, c1]
+    )
 
 
 @numba.njit(cache=True)
@@ -260,8 +278,7 @@ def _tree(x, y, cover_val, tree_h, cell, seed):
 
 
 @numba.njit(cache=True)
-def _surface_heights(grid, cover, gx0, gy0, spacing, periodic, outside, tree_h, cell, seed,
-                     xs, ys):
+def _surface_heights(grid, cover, gx0, gy0, spacing, periodic, outside, tree_h, cell, seed, xs, ys):
     inv_s = 1.0 / spacing
     out = np.empty(xs.shape[0], np.float64)
     for i in range(xs.shape[0]):
@@ -274,8 +291,7 @@ def _surface_heights(grid, cover, gx0, gy0, spacing, periodic, outside, tree_h, 
 
 
 @numba.njit(cache=True, parallel=True)
-def _surface_info(grid, cover, gx0, gy0, spacing, periodic, outside, tree_h, cell, seed,
-                  xs, ys):
+def _surface_info(grid, cover, gx0, gy0, spacing, periodic, outside, tree_h, cell, seed, xs, ys):
     """Per point: terrain height, terrain gradient (central differences over half a
     cell), tree height and tree-crown gradient. Returns float32 (n, 5)."""
     inv_s = 1.0 / spacing
@@ -287,24 +303,37 @@ def _surface_info(grid, cover, gx0, gy0, spacing, periodic, outside, tree_h, cel
         x = xs[i]
         y = ys[i]
         out[i, 0] = bilinear_at(grid, gx0, gy0, inv_s, periodic, outside, x, y)
-        out[i, 1] = (bilinear_at(grid, gx0, gy0, inv_s, periodic, outside, x + e, y)
-                     - bilinear_at(grid, gx0, gy0, inv_s, periodic, outside, x - e, y)) / (2 * e)
-        out[i, 2] = (bilinear_at(grid, gx0, gy0, inv_s, periodic, outside, x, y + e)
-                     - bilinear_at(grid, gx0, gy0, inv_s, periodic, outside, x, y - e)) / (2 * e)
+        out[i, 1] = (
+            bilinear_at(grid, gx0, gy0, inv_s, periodic, outside, x + e, y)
+            - bilinear_at(grid, gx0, gy0, inv_s, periodic, outside, x - e, y)
+        ) / (2 * e)
+        out[i, 2] = (
+            bilinear_at(grid, gx0, gy0, inv_s, periodic, outside, x, y + e)
+            - bilinear_at(grid, gx0, gy0, inv_s, periodic, outside, x, y - e)
+        ) / (2 * e)
         if tree_h > 0.0:
             cv = bilinear_at(cover, gx0, gy0, inv_s, periodic, 0.0, x, y)
             if cv > 0.0:
                 t = _tree(x, y, cv, tree_h, cell, seed)
                 if t > 0.0:
                     out[i, 3] = t
-                    out[i, 4] = (abs(_tree(x + et, y, cv, tree_h, cell, seed) - _tree(x - et, y, cv, tree_h, cell, seed))
-                                 + abs(_tree(x, y + et, cv, tree_h, cell, seed) - _tree(x, y - et, cv, tree_h, cell, seed))) / (2 * et)
+                    out[i, 4] = (
+                        abs(
+                            _tree(x + et, y, cv, tree_h, cell, seed)
+                            - _tree(x - et, y, cv, tree_h, cell, seed)
+                        )
+                        + abs(
+                            _tree(x, y + et, cv, tree_h, cell, seed)
+                            - _tree(x, y - et, cv, tree_h, cell, seed)
+                        )
+                    ) / (2 * et)
     return out
 
 
 @numba.njit(cache=True)
-def _tan_at(grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h, cell, seed,
-            cx, cy, cz, sa, ca, d, curv):
+def _tan_at(
+    grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h, cell, seed, cx, cy, cz, sa, ca, d, curv
+):
     x = cx + d * sa
     y = cy + d * ca
     h = bilinear_at(grid, gx0, gy0, inv_s, periodic, outside, x, y)
@@ -316,8 +345,9 @@ def _tan_at(grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h, cell, seed,
 
 
 @numba.njit(cache=True, inline="always")
-def _tan_at2(grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h, cell, seed,
-             cx, cy, cz, sa, ca, d, curv):
+def _tan_at2(
+    grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h, cell, seed, cx, cy, cz, sa, ca, d, curv
+):
     """:func:`_tan_at` with the terrain and cover lookups sharing one cell index
     computation (the same arithmetic, so bit-identical results)."""
     x = cx + d * sa
@@ -357,19 +387,37 @@ def _tan_at2(grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h, cell, seed
     if inside:
         fc = c - c0
         fr = r - r0
-        h = ((1.0 - fr) * ((1.0 - fc) * grid[r0, c0] + fc * grid[r0, c1])
-             + fr * ((1.0 - fc) * grid[r1, c0] + fc * grid[r1, c1]))
+        h = (1.0 - fr) * ((1.0 - fc) * grid[r0, c0] + fc * grid[r0, c1]) + fr * (
+            (1.0 - fc) * grid[r1, c0] + fc * grid[r1, c1]
+        )
         if tree_h > 0.0:
-            cv = ((1.0 - fr) * ((1.0 - fc) * cover[r0, c0] + fc * cover[r0, c1])
-                  + fr * ((1.0 - fc) * cover[r1, c0] + fc * cover[r1, c1]))
+            cv = (1.0 - fr) * ((1.0 - fc) * cover[r0, c0] + fc * cover[r0, c1]) + fr * (
+                (1.0 - fc) * cover[r1, c0] + fc * cover[r1, c1]
+            )
             if cv > 0.0:
                 h += _tree(x, y, cv, tree_h, cell, seed)
     return (h - cz - curv * d * d) / d
 
 
 @numba.njit(cache=True, parallel=True)
-def _profiles(grid, cover, gx0, gy0, spacing, periodic, outside, tree_h, cell, seed,
-              cx, cy, cz, azs, dists, curv):
+def _profiles(
+    grid,
+    cover,
+    gx0,
+    gy0,
+    spacing,
+    periodic,
+    outside,
+    tree_h,
+    cell,
+    seed,
+    cx,
+    cy,
+    cz,
+    azs,
+    dists,
+    curv,
+):
     """Running max of elevation tangents along each azimuth. Besides the stored
     distances, the terrain is also sampled where the ray crosses grid lines (the kinks
     of the bilinear surface, where its ridges and peaks are), folded into the next
@@ -379,8 +427,8 @@ def _profiles(grid, cover, gx0, gy0, spacing, periodic, outside, tree_h, cell, s
     n_d = dists.shape[0]
     out = np.empty((n_az, n_d), np.float32)
     mid_len = 0.3 * spacing  # segments longer than this get a midpoint sample ...
-    mid_max = 8000.0         # ... within this distance (farther, the error is < 0.5 px)
-    cross_max = 20000.0      # grid-line crossings are sampled up to this distance; beyond,
+    mid_max = 8000.0  # ... within this distance (farther, the error is < 0.5 px)
+    cross_max = 20000.0  # grid-line crossings are sampled up to this distance; beyond,
     # the stored samples (``far_ratio`` apart) alone, which may clip a sharp peak by
     # up to slope * far_ratio / 2 radians (the image and its ground truth are rendered
     # from the same samples, so they stay consistent exactly)
@@ -428,23 +476,91 @@ def _profiles(grid, cover, gx0, gy0, spacing, periodic, outside, tree_h, cell, s
                 if dc > prev:
                     # the crossing, and the middle of the segment since the last sample
                     # (bilinear cells are quadratic along a ray: interior maxima)
-                    t = _tan_at2(grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h,
-                                cell, seed, cx, cy, cz, sa, ca, dc, curv)
+                    t = _tan_at2(
+                        grid,
+                        cover,
+                        gx0,
+                        gy0,
+                        inv_s,
+                        periodic,
+                        outside,
+                        tree_h,
+                        cell,
+                        seed,
+                        cx,
+                        cy,
+                        cz,
+                        sa,
+                        ca,
+                        dc,
+                        curv,
+                    )
                     if t > m:
                         m = t
                     if dc - prev > mid_len and dc < mid_max:
-                        t = _tan_at2(grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h,
-                                    cell, seed, cx, cy, cz, sa, ca, 0.5 * (prev + dc), curv)
+                        t = _tan_at2(
+                            grid,
+                            cover,
+                            gx0,
+                            gy0,
+                            inv_s,
+                            periodic,
+                            outside,
+                            tree_h,
+                            cell,
+                            seed,
+                            cx,
+                            cy,
+                            cz,
+                            sa,
+                            ca,
+                            0.5 * (prev + dc),
+                            curv,
+                        )
                         if t > m:
                             m = t
                     prev = dc
             if d - prev > mid_len and d < mid_max:
-                t = _tan_at2(grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h, cell,
-                            seed, cx, cy, cz, sa, ca, 0.5 * (prev + d), curv)
+                t = _tan_at2(
+                    grid,
+                    cover,
+                    gx0,
+                    gy0,
+                    inv_s,
+                    periodic,
+                    outside,
+                    tree_h,
+                    cell,
+                    seed,
+                    cx,
+                    cy,
+                    cz,
+                    sa,
+                    ca,
+                    0.5 * (prev + d),
+                    curv,
+                )
                 if t > m:
                     m = t
-            t = _tan_at2(grid, cover, gx0, gy0, inv_s, periodic, outside, tree_h, cell,
-                        seed, cx, cy, cz, sa, ca, d, curv)
+            t = _tan_at2(
+                grid,
+                cover,
+                gx0,
+                gy0,
+                inv_s,
+                periodic,
+                outside,
+                tree_h,
+                cell,
+                seed,
+                cx,
+                cy,
+                cz,
+                sa,
+                ca,
+                d,
+                curv,
+            )
             if t > m:
                 m = t
             prev = d
@@ -506,8 +622,7 @@ def _lookup(M, dists, az_pos, tan_el, el, f_px):
 
 
 # --------------------------------------------------------------------------- public API
-def sample_distances(spacing, max_distance, min_distance=0.5, near_ratio=0.02,
-                     far_ratio=0.003):
+def sample_distances(spacing, max_distance, min_distance=0.5, near_ratio=0.02, far_ratio=0.003):
     """Sample distances along a horizontal ray: geometric with ``near_ratio`` near the
     camera, at most ``spacing/4`` apart at medium range, and geometric with
     ``far_ratio`` far away (there the grid-line crossings, which :func:`horizon_tangents`
@@ -529,8 +644,7 @@ def sample_distances(spacing, max_distance, min_distance=0.5, near_ratio=0.02,
     """
     # (cached: every cast and horizon query of a data set asks for the same samples;
     # typed, so the arithmetic stays that of the argument types)
-    return _sample_distances(spacing, max_distance, min_distance, near_ratio,
-                             far_ratio).copy()
+    return _sample_distances(spacing, max_distance, min_distance, near_ratio, far_ratio).copy()
 
 
 @functools.lru_cache(maxsize=64, typed=True)
@@ -543,8 +657,15 @@ def _sample_distances(spacing, max_distance, min_distance, near_ratio, far_ratio
     return np.asarray(d, np.float64)
 
 
-def horizon_tangents(field: HeightField, position, azimuths, max_distance=60_000.0,
-                     curvature=True, refraction=0.13, distances=None):
+def horizon_tangents(
+    field: HeightField,
+    position,
+    azimuths,
+    max_distance=60_000.0,
+    curvature=True,
+    refraction=0.13,
+    distances=None,
+):
     """Running-maximum elevation tangents ``M`` (float32 ``(n_az, n_d)``) and the sample
     distances ``d`` (float64 ``(n_d,)``) seen from ``position`` (x, y, z) along each
     azimuth (radians, clockwise from north). ``np.arctan(M[:, -1])`` is the panoramic
@@ -577,10 +698,24 @@ def horizon_tangents(field: HeightField, position, azimuths, max_distance=60_000
     curv = float(curvature_drop(1.0, refraction)) if curvature else 0.0
     cover, th = field._cover()
     cx, cy, cz = (float(v) for v in position)
-    M = _profiles(np.ascontiguousarray(field.elevation, np.float32), cover, float(field.x0),
-                  float(field.y0), float(field.spacing), bool(field.periodic),
-                  float(field.outside), th, float(field.tree_cell), int(field.seed),
-                  cx, cy, cz, np.ascontiguousarray(azimuths, np.float64), distances, curv)
+    M = _profiles(
+        np.ascontiguousarray(field.elevation, np.float32),
+        cover,
+        float(field.x0),
+        float(field.y0),
+        float(field.spacing),
+        bool(field.periodic),
+        float(field.outside),
+        th,
+        float(field.tree_cell),
+        int(field.seed),
+        cx,
+        cy,
+        cz,
+        np.ascontiguousarray(azimuths, np.float64),
+        distances,
+        curv,
+    )
     return M, distances
 
 
@@ -604,8 +739,14 @@ def _pixel_rays(camera: Camera):
     return d
 
 
-def cast(field: HeightField, camera: Camera, max_distance=60_000.0, curvature=True,
-         refraction=0.13, oversample=1.2):
+def cast(
+    field: HeightField,
+    camera: Camera,
+    max_distance=60_000.0,
+    curvature=True,
+    refraction=0.13,
+    oversample=1.2,
+):
     """Ray-cast every pixel of ``camera`` against ``field``; returns :class:`RayHits`.
 
     Exact up to the sampling of the terrain profiles (module docstring): a pixel is
@@ -635,20 +776,28 @@ def cast(field: HeightField, camera: Camera, max_distance=60_000.0, curvature=Tr
     step = 1.0 / (camera.focal_px * oversample)
     n_az = int(min(max(np.ceil((hi - lo) / step) + 3, 4), 8000))
     az_samples = yaw + np.linspace(lo - step, hi + step, n_az)
-    M, dists = horizon_tangents(field, camera.position, az_samples, max_distance,
-                                curvature, refraction)
+    M, dists = horizon_tangents(
+        field, camera.position, az_samples, max_distance, curvature, refraction
+    )
     az_pos = (rel - (lo - step)) / (az_samples[1] - az_samples[0])
     tan_el = np.tan(np.clip(el, -1.5, 1.5))
-    margin, dist = _lookup(M, dists, az_pos.ravel(), tan_el.ravel(), el.ravel(),
-                           float(camera.focal_px))
+    margin, dist = _lookup(
+        M, dists, az_pos.ravel(), tan_el.ravel(), el.ravel(), float(camera.focal_px)
+    )
     shape = (camera.height, camera.width)
     margin = margin.reshape(shape)
     dist = dist.reshape(shape)
     x = camera.x + dist * np.sin(az)
     y = camera.y + dist * np.cos(az)
-    return RayHits(margin=margin, distance=dist, x=x, y=y,
-                   azimuth=az.astype(np.float32), elevation=el.astype(np.float32),
-                   rays=rays.astype(np.float32))
+    return RayHits(
+        margin=margin,
+        distance=dist,
+        x=x,
+        y=y,
+        azimuth=az.astype(np.float32),
+        elevation=el.astype(np.float32),
+        rays=rays.astype(np.float32),
+    )
 
 
 def skyline_rows(terrain):
@@ -731,11 +880,13 @@ def raycast_open3d(field: HeightField, camera: Camera, rows=None, cols=None, sub
     spacing = field.spacing / k
     h, w = elev.shape
     jj, ii = np.meshgrid(np.arange(w), np.arange(h))
-    verts = np.stack([field.x0 + jj * spacing, field.y0 + ii * spacing, elev],
-                     axis=-1).reshape(-1, 3)
+    verts = np.stack([field.x0 + jj * spacing, field.y0 + ii * spacing, elev], axis=-1).reshape(
+        -1, 3
+    )
     idx = (ii * w + jj)[:-1, :-1].ravel()
-    tri = np.concatenate([np.stack([idx, idx + 1, idx + w + 1], 1),
-                          np.stack([idx, idx + w + 1, idx + w], 1)])
+    tri = np.concatenate(
+        [np.stack([idx, idx + 1, idx + w + 1], 1), np.stack([idx, idx + w + 1, idx + w], 1)]
+    )
     scene = o3d.t.geometry.RaycastingScene()
     mesh = o3d.t.geometry.TriangleMesh()
     mesh.vertex.positions = o3d.core.Tensor(verts.astype(np.float32))

@@ -37,18 +37,54 @@ __all__ = ["render", "shadow_map", "world_noise", "forest_cover", "BIOMES", "SKI
 
 # linear-RGB albedos per biome
 BIOMES = {
-    "alpine": dict(rock=(0.17, 0.16, 0.15), scree=(0.28, 0.26, 0.23), grass=(0.075, 0.10, 0.04),
-                   dry=(0.18, 0.15, 0.08), forest=(0.025, 0.045, 0.022), snow=(0.86, 0.89, 0.94)),
-    "arid": dict(rock=(0.10, 0.08, 0.065), scree=(0.24, 0.18, 0.12), grass=(0.24, 0.19, 0.11),
-                 dry=(0.30, 0.24, 0.15), forest=(0.07, 0.075, 0.04), snow=(0.8, 0.82, 0.86)),
-    "desert": dict(rock=(0.36, 0.21, 0.12), scree=(0.50, 0.36, 0.22), grass=(0.46, 0.35, 0.21),
-                   dry=(0.55, 0.42, 0.27), forest=(0.12, 0.12, 0.06), snow=(0.8, 0.82, 0.86)),
-    "meadow": dict(rock=(0.20, 0.19, 0.17), scree=(0.26, 0.24, 0.2), grass=(0.075, 0.11, 0.04),
-                   dry=(0.17, 0.15, 0.07), forest=(0.03, 0.06, 0.025), snow=(0.85, 0.88, 0.92)),
-    "autumn": dict(rock=(0.2, 0.18, 0.16), scree=(0.26, 0.23, 0.19), grass=(0.16, 0.13, 0.05),
-                   dry=(0.22, 0.14, 0.05), forest=(0.16, 0.06, 0.02), snow=(0.85, 0.88, 0.92)),
-    "japan": dict(rock=(0.13, 0.125, 0.115), scree=(0.22, 0.21, 0.19), grass=(0.05, 0.085, 0.03),
-                  dry=(0.13, 0.12, 0.06), forest=(0.028, 0.055, 0.025), snow=(0.86, 0.89, 0.94)),
+    "alpine": dict(
+        rock=(0.17, 0.16, 0.15),
+        scree=(0.28, 0.26, 0.23),
+        grass=(0.075, 0.10, 0.04),
+        dry=(0.18, 0.15, 0.08),
+        forest=(0.025, 0.045, 0.022),
+        snow=(0.86, 0.89, 0.94),
+    ),
+    "arid": dict(
+        rock=(0.10, 0.08, 0.065),
+        scree=(0.24, 0.18, 0.12),
+        grass=(0.24, 0.19, 0.11),
+        dry=(0.30, 0.24, 0.15),
+        forest=(0.07, 0.075, 0.04),
+        snow=(0.8, 0.82, 0.86),
+    ),
+    "desert": dict(
+        rock=(0.36, 0.21, 0.12),
+        scree=(0.50, 0.36, 0.22),
+        grass=(0.46, 0.35, 0.21),
+        dry=(0.55, 0.42, 0.27),
+        forest=(0.12, 0.12, 0.06),
+        snow=(0.8, 0.82, 0.86),
+    ),
+    "meadow": dict(
+        rock=(0.20, 0.19, 0.17),
+        scree=(0.26, 0.24, 0.2),
+        grass=(0.075, 0.11, 0.04),
+        dry=(0.17, 0.15, 0.07),
+        forest=(0.03, 0.06, 0.025),
+        snow=(0.85, 0.88, 0.92),
+    ),
+    "autumn": dict(
+        rock=(0.2, 0.18, 0.16),
+        scree=(0.26, 0.23, 0.19),
+        grass=(0.16, 0.13, 0.05),
+        dry=(0.22, 0.14, 0.05),
+        forest=(0.16, 0.06, 0.02),
+        snow=(0.85, 0.88, 0.92),
+    ),
+    "japan": dict(
+        rock=(0.13, 0.125, 0.115),
+        scree=(0.22, 0.21, 0.19),
+        grass=(0.05, 0.085, 0.03),
+        dry=(0.13, 0.12, 0.06),
+        forest=(0.028, 0.055, 0.025),
+        snow=(0.86, 0.89, 0.94),
+    ),
 }
 
 # linear-RGB zenith / horizon colours and sun colour per sky type
@@ -125,9 +161,15 @@ def world_noise(x, y, cell, seed, octaves=3, gain=0.5, stretch=1.0):
     """
     x = np.asarray(x, np.float64)
     shape = x.shape
-    out = _fbm_points(np.ascontiguousarray(x.ravel()),
-                      np.ascontiguousarray(np.asarray(y, np.float64).ravel()),
-                      float(cell), int(seed), int(octaves), float(gain), float(stretch))
+    out = _fbm_points(
+        np.ascontiguousarray(x.ravel()),
+        np.ascontiguousarray(np.asarray(y, np.float64).ravel()),
+        float(cell),
+        int(seed),
+        int(octaves),
+        float(gain),
+        float(stretch),
+    )
     return out.reshape(shape)
 
 
@@ -181,10 +223,18 @@ def shadow_map(field: HeightField, sun_az, sun_el, stride=4, max_dist=12_000.0):
     ndarray of float32
         The coarse grid of lit shares.
     """
-    sm = _shadow_kernel(np.ascontiguousarray(field.elevation, np.float32), float(field.spacing),
-                        float(field.x0), float(field.y0), bool(field.periodic),
-                        float(field.outside), int(stride), float(sun_az),
-                        float(max(sun_el, 0.01)), float(max_dist))
+    sm = _shadow_kernel(
+        np.ascontiguousarray(field.elevation, np.float32),
+        float(field.spacing),
+        float(field.x0),
+        float(field.y0),
+        bool(field.periodic),
+        float(field.outside),
+        int(stride),
+        float(sun_az),
+        float(max(sun_el, 0.01)),
+        float(max_dist),
+    )
     return cv2.GaussianBlur(sm, (0, 0), 0.7)
 
 
@@ -253,14 +303,17 @@ def _clouds(rays, el, cosang, glow, sky, style, cam_pos, seed):
             thr = 0.9 - 1.6 * cover
             a = _smoothstep(thr - 0.05, thr + style["cloud_softness"], nz)
         if style["cirrus"] > 0:
-            c = world_noise(ux, uy, style["cloud_size"] * 2.5, seed + 23, octaves=4,
-                            gain=0.6, stretch=6.0)
+            c = world_noise(
+                ux, uy, style["cloud_size"] * 2.5, seed + 23, octaves=4, gain=0.6, stretch=6.0
+            )
             a = np.maximum(a, style["cirrus"] * _smoothstep(0.05, 0.6, c))
         alpha[up] = a * np.exp(-t / style["cloud_fade_m"])
     lit = (0.6 + 0.4 * np.clip(cosang, 0, 1) ** 3)[:, None]
     base = np.asarray(style["cloud_colour"], np.float32)
     shade = (0.72 + 0.28 * np.clip(el / 0.25, 0, 1))[:, None]
-    rgb = base * lit * shade * style["cloud_bright"] + 0.4 * glow * np.asarray(sky["sun"], np.float32)
+    rgb = base * lit * shade * style["cloud_bright"] + 0.4 * glow * np.asarray(
+        sky["sun"], np.float32
+    )
     return rgb.astype(np.float32), alpha
 
 
@@ -283,8 +336,11 @@ def _fog_transmittance(dist3d, z0, z1, density, top, scale):
         expo = scale * (np.exp(-(a2 - top) / scale) - np.exp(-(b2 - top) / scale))
         return flat + expo
 
-    mean = np.where(dz > 1e-3, integral(lo, hi) / np.maximum(dz, 1e-3),
-                    np.minimum(1.0, np.exp(-(lo - top) / scale)))
+    mean = np.where(
+        dz > 1e-3,
+        integral(lo, hi) / np.maximum(dz, 1e-3),
+        np.minimum(1.0, np.exp(-(lo - top) / scale)),
+    )
     return np.exp(-density * np.asarray(dist3d, np.float64) * mean).astype(np.float32)
 
 
@@ -315,13 +371,36 @@ def _fbm1(x, y, cell, seed, octaves):
 
 
 @numba.njit(cache=True, parallel=True)
-def _shade_kernel(xs, ys, info, dist, airlight, cols, sun_col, amb, par, sm, sx0, sy0,
-                  s_sp, periodic, use_sh, seed):
+def _shade_kernel(
+    xs,
+    ys,
+    info,
+    dist,
+    airlight,
+    cols,
+    sun_col,
+    amb,
+    par,
+    sm,
+    sx0,
+    sy0,
+    s_sp,
+    periodic,
+    use_sh,
+    seed,
+):
     """Terrain radiance per point: materials by elevation / slope / noise, crown
     normals, Lambert sun with shadow map, sky ambient, aerial perspective, fog."""
     n = xs.shape[0]
     out = np.empty((n, 3), np.float32)
-    snowline, snow_slope, treeline, dryness, tex, variety = par[0], par[1], par[2], par[3], par[4], par[5]
+    snowline, snow_slope, treeline, dryness, tex, variety = (
+        par[0],
+        par[1],
+        par[2],
+        par[3],
+        par[4],
+        par[5],
+    )
     cam_z, haze_base, vis, air_k = par[6], par[7], par[8], par[9]
     lx, ly, lz, f_px = par[10], par[11], par[12], par[13]
     fog_on, fog_d, fog_top, fog_sc = par[14], par[15], par[16], par[17]
@@ -356,8 +435,11 @@ def _shade_kernel(xs, ys, info, dist, airlight, cols, sun_col, amb, par, sm, sx0
         rock_w = _sstep(rock_slope, rock_slope + 15.0, slope + 12.0 * n_mid + 8.0 * n_big)
         snow_w = _sstep(snowline - 100.0, snowline + 100.0, zz + 300.0 * n_big + 80.0 * n_mid)
         snow_w *= 1.0 - _sstep(snow_slope - 5.0, snow_slope + 5.0, slope + 10.0 * n_mid)
-        scree_w = _sstep(treeline - 50.0, treeline + 350.0, zz + 150.0 * n_big) * (1.0 - rock_w) \
+        scree_w = (
+            _sstep(treeline - 50.0, treeline + 350.0, zz + 150.0 * n_big)
+            * (1.0 - rock_w)
             * _sstep(-0.4, 0.5, n_mid)
+        )
         dry_w = _sstep(-0.3, 0.6, n_big + 0.4 * n_mid) * dryness
         tree_w = min(max(tree / 1.5, 0.0), 1.0)
         sw = snow_w * (1.0 - 0.75 * tree_w)
@@ -366,8 +448,9 @@ def _shade_kernel(xs, ys, info, dist, airlight, cols, sun_col, amb, par, sm, sx0
         if variety > 0.0 and is_tree:
             hue = variety * min(max(_fbm1(x, y, 20.0, seed + 6, 2), 0.0), 1.0)
         strata = 0.8 + 0.2 * (1.0 + math.sin(zz / 6.0 + 5.0 * n_mid))
-        texm = 1.0 + tex * (0.3 * n_fine + 0.15 * n_mid + 0.35 * n_micro
-                            + 0.2 * _vn(x / 12.0, y / 12.0, seed + 12))
+        texm = 1.0 + tex * (
+            0.3 * n_fine + 0.15 * n_mid + 0.35 * n_micro + 0.2 * _vn(x / 12.0, y / 12.0, seed + 12)
+        )
         # light
         ndl = nx * lx + ny * ly + nz * lz
         if ndl < 0.0:
@@ -385,15 +468,17 @@ def _shade_kernel(xs, ys, info, dist, airlight, cols, sun_col, amb, par, sm, sx0
                 r1 = (r0 + 1) % hs
                 fc = c - math.floor(c)
                 fr = r - math.floor(r)
-                sh = ((1 - fr) * ((1 - fc) * sm[r0, c0] + fc * sm[r0, c1])
-                      + fr * ((1 - fc) * sm[r1, c0] + fc * sm[r1, c1]))
+                sh = (1 - fr) * ((1 - fc) * sm[r0, c0] + fc * sm[r0, c1]) + fr * (
+                    (1 - fc) * sm[r1, c0] + fc * sm[r1, c1]
+                )
             elif 0.0 <= c <= ws - 1 and 0.0 <= r <= hs - 1:
                 c0 = min(int(c), ws - 2)
                 r0 = min(int(r), hs - 2)
                 fc = c - c0
                 fr = r - r0
-                sh = ((1 - fr) * ((1 - fc) * sm[r0, c0] + fc * sm[r0, c0 + 1])
-                      + fr * ((1 - fc) * sm[r0 + 1, c0] + fc * sm[r0 + 1, c0 + 1]))
+                sh = (1 - fr) * ((1 - fc) * sm[r0, c0] + fc * sm[r0, c0 + 1]) + fr * (
+                    (1 - fc) * sm[r0 + 1, c0] + fc * sm[r0 + 1, c0 + 1]
+                )
         occl = 0.55 + 0.45 * min(max(tree / 8.0, 0.0), 1.0) if is_tree else 1.0
         direct = ndl * sh * occl
         ambf = (0.5 + 0.5 * nz) * occl
@@ -411,8 +496,9 @@ def _shade_kernel(xs, ys, info, dist, airlight, cols, sun_col, amb, par, sm, sx0
                 b1 = min(hi, fog_top)
                 a2 = max(lo, fog_top)
                 b2 = max(hi, fog_top)
-                integ = max(b1 - a1, 0.0) + fog_sc * (math.exp(-(a2 - fog_top) / fog_sc)
-                                                      - math.exp(-(b2 - fog_top) / fog_sc))
+                integ = max(b1 - a1, 0.0) + fog_sc * (
+                    math.exp(-(a2 - fog_top) / fog_sc) - math.exp(-(b2 - fog_top) / fog_sc)
+                )
                 mean = integ / dz
             else:
                 mean = min(1.0, math.exp(-(lo - fog_top) / fog_sc))
@@ -421,7 +507,10 @@ def _shade_kernel(xs, ys, info, dist, airlight, cols, sun_col, amb, par, sm, sx0
         for k in range(3):
             a = cols[0, k] * (1.0 - dry_w) + cols[1, k] * dry_w
             a = a * (1.0 - scree_w) + cols[2, k] * scree_w
-            a = a * (1.0 - rock_w) + cols[3, k] * (1.0 + 0.4 * n_mid + 0.3 * n_fine) * strata * rock_w
+            a = (
+                a * (1.0 - rock_w)
+                + cols[3, k] * (1.0 + 0.4 * n_mid + 0.3 * n_fine) * strata * rock_w
+            )
             fo = cols[4, k] * f_noise
             fo = fo + hue * (cols[6, k] - fo)
             a = a * (1.0 - tree_w) + fo * tree_w
@@ -440,8 +529,14 @@ def _shade_kernel(xs, ys, info, dist, airlight, cols, sun_col, amb, par, sm, sx0
 
 
 # --------------------------------------------------------------------------- render
-def render(field: HeightField, camera: Camera, style: dict, seed: int, shadows=None,
-           hits: RayHits | None = None):
+def render(
+    field: HeightField,
+    camera: Camera,
+    style: dict,
+    seed: int,
+    shadows=None,
+    hits: RayHits | None = None,
+):
     """Render one scene. Returns ``(image_linear float32 (H, W, 3), terrain bool (H, W),
     gt_rows float32 (W,))`` -- the image before the camera model (see
     :func:`skyline.synth.camera_fx.apply_camera`).
@@ -472,8 +567,9 @@ def render(field: HeightField, camera: Camera, style: dict, seed: int, shadows=N
     from skyline.geoloc.camera import pixel_rays
 
     if hits is None:
-        hits = cast(field, camera, max_distance=style["max_distance"],
-                    refraction=style["refraction"])
+        hits = cast(
+            field, camera, max_distance=style["max_distance"], refraction=style["refraction"]
+        )
     h, w = camera.height, camera.width
     terrain_c = hits.terrain
     any_t = terrain_c.any(axis=0)
@@ -484,8 +580,10 @@ def render(field: HeightField, camera: Camera, style: dict, seed: int, shadows=N
     cov = np.where(terrain, np.maximum(cov, 0.5), np.minimum(cov, 0.4999)).ravel()
 
     sun_az, sun_el = style["sun_az"], style["sun_el"]
-    sun_dir = np.array([np.sin(sun_az) * np.cos(sun_el), np.cos(sun_az) * np.cos(sun_el),
-                        np.sin(sun_el)], np.float32)
+    sun_dir = np.array(
+        [np.sin(sun_az) * np.cos(sun_el), np.cos(sun_az) * np.cos(sun_el), np.sin(sun_el)],
+        np.float32,
+    )
     rays = np.asarray(hits.rays if hits.rays is not None else pixel_rays(camera), np.float32)
     rays = rays.reshape(-1, 3)
     sky = style["sky"]
@@ -493,8 +591,9 @@ def render(field: HeightField, camera: Camera, style: dict, seed: int, shadows=N
     fog = style.get("fog")
     fog_col = None
     if fog:
-        fog_col = np.asarray(fog.get("colour", (0.8, 0.82, 0.85)), np.float32) * \
-            (0.55 + 0.25 * min(style["sun_strength"], 3.0))
+        fog_col = np.asarray(fog.get("colour", (0.8, 0.82, 0.85)), np.float32) * (
+            0.55 + 0.25 * min(style["sun_strength"], 3.0)
+        )
 
     # ------------------------------------------------------------------ sky pixels
     s_idx = np.nonzero(cov < 1.0)[0]
@@ -507,15 +606,22 @@ def render(field: HeightField, camera: Camera, style: dict, seed: int, shadows=N
         if rc > 0:
             mg = hits.margin.ravel()[s_idx]
             band = np.exp(-np.maximum(-mg, 0) / style["ridge_cloud_px"])
-            wn = world_noise(hits.azimuth.ravel()[s_idx] * 300.0,
-                             hits.elevation.ravel()[s_idx] * 300.0, 5.0, seed + 31, 4, 0.6,
-                             stretch=4.0)
+            wn = world_noise(
+                hits.azimuth.ravel()[s_idx] * 300.0,
+                hits.elevation.ravel()[s_idx] * 300.0,
+                5.0,
+                seed + 31,
+                4,
+                0.6,
+                stretch=4.0,
+            )
             ca = np.maximum(ca, rc * band * _smoothstep(-0.3, 0.5, wn))
         sky_px = srgb * (1 - ca[:, None]) + crgb * ca[:, None]
         if fog:
             zs = camera.z + 30_000.0 * r[:, 2]
-            tfs = _fog_transmittance(30_000.0, camera.z, zs, fog["density"], fog["top"],
-                                     fog["scale"])
+            tfs = _fog_transmittance(
+                30_000.0, camera.z, zs, fog["density"], fog["top"], fog["scale"]
+            )
             sky_px = sky_px * tfs[:, None] + fog_col * (1 - tfs[:, None])
         img[s_idx] = sky_px * (1 - cov[s_idx, None])
 
@@ -532,33 +638,70 @@ def render(field: HeightField, camera: Camera, style: dict, seed: int, shadows=N
         coarse /= np.linalg.norm(coarse, axis=-1, keepdims=True)
         air_c, _, _, _ = _sky_base(coarse, sun_dir, sky, dict(style, horizon_band=0.0))
         hc, wc = (h + 7) // 8, (w + 7) // 8
-        air_full = cv2.resize(air_c.reshape(hc, wc, 3).astype(np.float32), (wc * 8, hc * 8),
-                              interpolation=cv2.INTER_LINEAR)[:h, :w].reshape(-1, 3)
+        air_full = cv2.resize(
+            air_c.reshape(hc, wc, 3).astype(np.float32),
+            (wc * 8, hc * 8),
+            interpolation=cv2.INTER_LINEAR,
+        )[:h, :w].reshape(-1, 3)
         airlight = np.ascontiguousarray(air_full[g_idx])
         biome = style["biome"]
         tint = np.asarray(style["albedo_tint"], np.float32)
-        cols = np.array([biome[k] for k in ("grass", "dry", "scree", "rock", "forest", "snow")]
-                        + [(0.22, 0.13, 0.03)], np.float32)
+        cols = np.array(
+            [biome[k] for k in ("grass", "dry", "scree", "rock", "forest", "snow")]
+            + [(0.22, 0.13, 0.03)],
+            np.float32,
+        )
         cols[:6] *= tint
         sun_col = np.asarray(sky["sun"], np.float32) * style["sun_strength"]
-        amb = (0.6 * np.asarray(sky["zenith"], np.float32)
-               + 0.4 * np.asarray(sky["horizon"], np.float32)) * style["ambient"]
+        amb = (
+            0.6 * np.asarray(sky["zenith"], np.float32)
+            + 0.4 * np.asarray(sky["horizon"], np.float32)
+        ) * style["ambient"]
         if shadows is not None and sun_el > 0:
             sm, stride = shadows
             use_sh = True
         else:
             sm, stride, use_sh = np.ones((2, 2), np.float32), 1, False
         fogp = (1.0, fog["density"], fog["top"], fog["scale"], *fog_col) if fog else (0.0,) * 7
-        par = np.array([style["snowline_m"], style["snow_slope"], style["treeline_m"],
-                        style["dryness"], style["tex"], style.get("forest_variety", 0.0),
-                        camera.z, style["haze_base"], style["visibility_m"], style["airlight"],
-                        sun_dir[0], sun_dir[1], sun_dir[2], camera.focal_px, *fogp,
-                        style.get("rock_slope", 27.0), style.get("bump", 0.25)],
-                       np.float64)
-        rad = _shade_kernel(np.ascontiguousarray(x, np.float64),
-                            np.ascontiguousarray(y, np.float64), info, dist, airlight, cols,
-                            sun_col, amb.astype(np.float32), par, sm,
-                            float(field.x0), float(field.y0), float(field.spacing * stride),
-                            bool(field.periodic), use_sh, int(seed))
+        par = np.array(
+            [
+                style["snowline_m"],
+                style["snow_slope"],
+                style["treeline_m"],
+                style["dryness"],
+                style["tex"],
+                style.get("forest_variety", 0.0),
+                camera.z,
+                style["haze_base"],
+                style["visibility_m"],
+                style["airlight"],
+                sun_dir[0],
+                sun_dir[1],
+                sun_dir[2],
+                camera.focal_px,
+                *fogp,
+                style.get("rock_slope", 27.0),
+                style.get("bump", 0.25),
+            ],
+            np.float64,
+        )
+        rad = _shade_kernel(
+            np.ascontiguousarray(x, np.float64),
+            np.ascontiguousarray(y, np.float64),
+            info,
+            dist,
+            airlight,
+            cols,
+            sun_col,
+            amb.astype(np.float32),
+            par,
+            sm,
+            float(field.x0),
+            float(field.y0),
+            float(field.spacing * stride),
+            bool(field.periodic),
+            use_sh,
+            int(seed),
+        )
         img[g_idx] += rad * cov[g_idx, None]
     return img.reshape(h, w, 3), terrain, gt_rows

@@ -40,10 +40,11 @@ def value_noise(size, cells, rng):
     pad = 2
     padded = np.pad(lattice, pad, mode="wrap")
     scale = size / cells
-    big = cv2.resize(padded, (int(round((cells + 2 * pad) * scale)),) * 2,
-                     interpolation=cv2.INTER_CUBIC)
+    big = cv2.resize(
+        padded, (int(round((cells + 2 * pad) * scale)),) * 2, interpolation=cv2.INTER_CUBIC
+    )
     o = int(round(pad * scale))
-    return np.ascontiguousarray(big[o:o + size, o:o + size])
+    return np.ascontiguousarray(big[o : o + size, o : o + size])
 
 
 def _warp(field, amount_px, rng):
@@ -119,8 +120,19 @@ def ridged_multifractal(size, rng, base_cells=4, octaves=7, gain=2.0, offset=1.0
     return (result / max(result.max(), 1e-9)).astype(np.float32)
 
 
-def make_terrain(size, spacing, rng, relief_m=1500.0, base_m=500.0, ridged=0.6,
-                 roughness=0.5, warp=0.15, terraces=0, valley_power=1.3, feature_m=12_000.0):
+def make_terrain(
+    size,
+    spacing,
+    rng,
+    relief_m=1500.0,
+    base_m=500.0,
+    ridged=0.6,
+    roughness=0.5,
+    warp=0.15,
+    terraces=0,
+    valley_power=1.3,
+    feature_m=12_000.0,
+):
     """A periodic height field (float32 metres, ``size x size`` at ``spacing`` m).
 
     ``ridged`` in [0, 1] mixes ridged multifractal with fBm; ``roughness`` in [0, 1]
@@ -153,19 +165,18 @@ def make_terrain(size, spacing, rng, relief_m=1500.0, base_m=500.0, ridged=0.6,
     octaves = int(np.clip(np.log2(size / base_cells), 3, 9))
     h = np.zeros((size, size), np.float32)
     if ridged > 0:
-        h += ridged * ridged_multifractal(size, rng, base_cells, octaves,
-                                          H=1.2 - 0.5 * roughness)
+        h += ridged * ridged_multifractal(size, rng, base_cells, octaves, H=1.2 - 0.5 * roughness)
     if ridged < 1:
         h += (1 - ridged) * fbm(size, rng, base_cells, octaves, gain=0.35 + 0.3 * roughness)
     if warp > 0:
         h = _warp(h, warp * size, rng)
     h -= h.min()
     h /= max(h.max(), 1e-9)
-    h = h ** valley_power
+    h = h**valley_power
     if terraces:
         t = h * terraces
         frac = t - np.floor(t)
-        h = (np.floor(t) + frac ** 4) / terraces
+        h = (np.floor(t) + frac**4) / terraces
     return (base_m + relief_m * h).astype(np.float32)
 
 

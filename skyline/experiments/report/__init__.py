@@ -60,14 +60,16 @@ class Table:
         path : str or Path
             The ``.parquet`` file.
         """
-        write_table(self.df, path, title=self.title, thesis_section=self.thesis_section, notes=self.notes)
+        write_table(
+            self.df, path, title=self.title, thesis_section=self.thesis_section, notes=self.notes
+        )
 
 
 @dataclass(frozen=True)
 class Item:
     """A thesis table or figure the report expects."""
 
-    name: str      # e.g. "table_4_1" or "fig_3_1"
+    name: str  # e.g. "table_4_1" or "fig_3_1"
     chapter: str
     title: str
 
@@ -123,7 +125,13 @@ EXTRA_TITLES = {
 }
 
 # Tables of our own: chapter by name prefix.
-PREFIX_CHAPTERS = {"segment_": "6", "synth_": "data", "geoloc_": "7", "verify_": "5", "detect_": "4"}
+PREFIX_CHAPTERS = {
+    "segment_": "6",
+    "synth_": "data",
+    "geoloc_": "7",
+    "verify_": "5",
+    "detect_": "4",
+}
 # A figure's chapter is in its name: fig_<chapter>_<number>_<what> or fig_<chapter>_<what>.
 _FIG_CHAPTER = re.compile(r"^fig_(\d+|data)_")
 
@@ -166,12 +174,16 @@ def table_html(df):
     str
     """
     cols = ordered_columns(df)
-    head = "".join(f'<th class="{"thesis" if c.endswith("_thesis") else ""}">{html.escape(column_header(c, df))}</th>'
-                   for c in cols)
+    head = "".join(
+        f'<th class="{"thesis" if c.endswith("_thesis") else ""}">{html.escape(column_header(c, df))}</th>'
+        for c in cols
+    )
     body = []
     for rec in df[cols].itertuples(index=False):
-        cells = "".join(f'<td class="{"thesis" if c.endswith("_thesis") else ""}">{html.escape(cell_text(v))}</td>'
-                        for c, v in zip(cols, rec))
+        cells = "".join(
+            f'<td class="{"thesis" if c.endswith("_thesis") else ""}">{html.escape(cell_text(v))}</td>'
+            for c, v in zip(cols, rec)
+        )
         body.append(f"<tr>{cells}</tr>")
     return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
 
@@ -222,8 +234,12 @@ def collect(tables_dir, figures_dir, extra_tables=(), extra_figures=()):
         if key:
             have_figures.add(key)
         chapter = _chapter_of(p.stem)
-        title = expected_titles.get(key) or EXTRA_TITLES.get(key) or EXTRA_TITLES.get(p.stem) \
+        title = (
+            expected_titles.get(key)
+            or EXTRA_TITLES.get(key)
+            or EXTRA_TITLES.get(p.stem)
             or p.stem.replace("_", " ")
+        )
         sections[chapter].append(("figure", p.stem, title, p))
     missing = [(i.chapter, i.name, i.title) for i in THESIS_TABLES if i.name not in have_tables]
     missing += [(i.chapter, i.name, i.title) for i in THESIS_FIGURES if i.name not in have_figures]
@@ -251,8 +267,14 @@ def _text(v):
 
 
 def _headline(result, table, approach, value, approach_thesis="", value_thesis=float("nan")):
-    return {"result": result, "table": table, "approach": _text(approach),
-            "approach_thesis": _text(approach_thesis), "value": _num(value), "value_thesis": _num(value_thesis)}
+    return {
+        "result": result,
+        "table": table,
+        "approach": _text(approach),
+        "approach_thesis": _text(approach_thesis),
+        "value": _num(value),
+        "value_thesis": _num(value_thesis),
+    }
 
 
 def _best(df, table, result, col, label, rows=None, lower=True):
@@ -273,7 +295,9 @@ def _best(df, table, result, col, label, rows=None, lower=True):
     return [_headline(result, table, approach, value, approach_t, value_t)]
 
 
-def _each(df, table, result, col, label=None, rows=None, thesis_label=None, scale=1.0, same_approach=True):
+def _each(
+    df, table, result, col, label=None, rows=None, thesis_label=None, scale=1.0, same_approach=True
+):
     """A headline per row of ``df`` (``rows``: a mask): ours ``col``, the thesis's
     ``col_thesis``; ``result`` makes the row's text from the row. The thesis's approach is
     its ``thesis_label``, else ours where the thesis has a value (``same_approach``)."""
@@ -299,71 +323,137 @@ def _has(df, *cols):
 def _datasets(df, suffix):
     """The data sets of the column groups ``{ds}_{suffix}`` of ``df``, in order: those with
     a thesis column if any has one, else all."""
-    found = [c[: -len(suffix) - 1] for c in df.columns if c.endswith(f"_{suffix}") and c != f"_{suffix}"]
+    found = [
+        c[: -len(suffix) - 1] for c in df.columns if c.endswith(f"_{suffix}") and c != f"_{suffix}"
+    ]
     paired = [ds for ds in found if f"{ds}_{suffix}_thesis" in df.columns]
     return paired or found
 
 
 def _contains(df, col, text):
-    return df[col].astype(str).str.contains(text, regex=False) if col in df.columns else pd.Series(False, df.index)
+    return (
+        df[col].astype(str).str.contains(text, regex=False)
+        if col in df.columns
+        else pd.Series(False, df.index)
+    )
 
 
 def _h_4_1(df):
-    return _each(df, "table_4_1", lambda r: f"MSEE, {r.get('dataset', '')}: edges removed against Canny (%)",
-                 "reduction_pct")
+    return _each(
+        df,
+        "table_4_1",
+        lambda r: f"MSEE, {r.get('dataset', '')}: edges removed against Canny (%)",
+        "reduction_pct",
+    )
 
 
 def _h_4_3(df):
-    return [h for ds in _datasets(df, "mean")
-            for h in _best(df, "table_4_3", f"Edge-based (nodal costs), {ds}: best mean error (px)",
-                           f"{ds}_mean", "nodal_cost")]
+    return [
+        h
+        for ds in _datasets(df, "mean")
+        for h in _best(
+            df,
+            "table_4_3",
+            f"Edge-based (nodal costs), {ds}: best mean error (px)",
+            f"{ds}_mean",
+            "nodal_cost",
+        )
+    ]
 
 
 def _h_4_4(df):
     rows = _contains(df, "method", "dcsi")
-    return [h for ds in _datasets(df, "mu")
-            for h in _best(df, "table_4_4", f"Edge-less (DCSI / mDCSI), {ds}: best mean error (px)",
-                           f"{ds}_mu", "approach", rows)]
+    return [
+        h
+        for ds in _datasets(df, "mu")
+        for h in _best(
+            df,
+            "table_4_4",
+            f"Edge-less (DCSI / mDCSI), {ds}: best mean error (px)",
+            f"{ds}_mu",
+            "approach",
+            rows,
+        )
+    ]
 
 
 def _h_4_6(df):
     rows = _contains(df, "method", "+")
-    return [h for ds in _datasets(df, "mu")
-            for h in _best(df, "table_4_6", f"Fusion (DCSI + edges), {ds}: best mean error (px)",
-                           f"{ds}_mu", "approach", rows)]
+    return [
+        h
+        for ds in _datasets(df, "mu")
+        for h in _best(
+            df,
+            "table_4_6",
+            f"Fusion (DCSI + edges), {ds}: best mean error (px)",
+            f"{ds}_mu",
+            "approach",
+            rows,
+        )
+    ]
 
 
-_FIGURE_4_12_MEASURES = {"share_subpixel_pct": "images with a sub-pixel error (%)",
-                         "share_below_5px_pct": "images with an error under 5 px (%)"}
+_FIGURE_4_12_MEASURES = {
+    "share_subpixel_pct": "images with a sub-pixel error (%)",
+    "share_below_5px_pct": "images with an error under 5 px (%)",
+}
 
 
 def _h_4_12(df):
     if not _has(df, "measure"):
         return []
     rows = df["measure"].isin(list(_FIGURE_4_12_MEASURES))
-    return _each(df, "figure_4_12", lambda r: f"Fusion, error distribution: {_FIGURE_4_12_MEASURES[r['measure']]}",
-                 "value", rows=rows, same_approach=False)
+    return _each(
+        df,
+        "figure_4_12",
+        lambda r: f"Fusion, error distribution: {_FIGURE_4_12_MEASURES[r['measure']]}",
+        "value",
+        rows=rows,
+        same_approach=False,
+    )
 
 
 def _h_4_7(df):
     if not _has(df, "TP", "TN"):
         return []
-    df = df.assign(tp_tn=(pd.to_numeric(df["TP"], errors="coerce") + pd.to_numeric(df["TN"], errors="coerce")) / 2)
+    df = df.assign(
+        tp_tn=(pd.to_numeric(df["TP"], errors="coerce") + pd.to_numeric(df["TN"], errors="coerce"))
+        / 2
+    )
     if _has(df, "TP_thesis", "TN_thesis"):
-        df = df.assign(tp_tn_thesis=(pd.to_numeric(df["TP_thesis"], errors="coerce")
-                                     + pd.to_numeric(df["TN_thesis"], errors="coerce")) / 2)
-    return _best(df, "table_4_7", "Verification of the paths: best mean of the TP and TN rates (%)",
-                 "tp_tn", "classifier", lower=False)
+        df = df.assign(
+            tp_tn_thesis=(
+                pd.to_numeric(df["TP_thesis"], errors="coerce")
+                + pd.to_numeric(df["TN_thesis"], errors="coerce")
+            )
+            / 2
+        )
+    return _best(
+        df,
+        "table_4_7",
+        "Verification of the paths: best mean of the TP and TN rates (%)",
+        "tp_tn",
+        "classifier",
+        lower=False,
+    )
 
 
 def _h_5_1(df):
-    return _best(df, "table_5_1", "Images without a horizon rejected: best verifier (%)",
-                 "no_horizon_rejected_pct", "classifier", lower=False)
+    return _best(
+        df,
+        "table_5_1",
+        "Images without a horizon rejected: best verifier (%)",
+        "no_horizon_rejected_pct",
+        "classifier",
+        lower=False,
+    )
 
 
 def _h_5_2(df):
     rows = df["found_pct_thesis"].notna() if _has(df, "found_pct_thesis") else None
-    return _each(df, "table_5_2", lambda r: "Partial horizons found (%)", "found_pct", "approach", rows)
+    return _each(
+        df, "table_5_2", lambda r: "Partial horizons found (%)", "found_pct", "approach", rows
+    )
 
 
 def _segmentation(table, where):
@@ -373,8 +463,16 @@ def _segmentation(table, where):
         rows = df["method"] == "dcsi"
         if _has(df, "postprocessing"):
             rows &= df["postprocessing"] == "raw"
-        return _each(df, table, lambda r: f"Sky segmentation{where}, {r.get('dataset', '')}: accuracy of the DCSI",
-                     "accuracy", "method", rows, thesis_label="thesis_approach")
+        return _each(
+            df,
+            table,
+            lambda r: f"Sky segmentation{where}, {r.get('dataset', '')}: accuracy of the DCSI",
+            "accuracy",
+            "method",
+            rows,
+            thesis_label="thesis_approach",
+        )
+
     return headlines
 
 
@@ -396,9 +494,19 @@ def _h_7_1(table, real=False):
         rows = _geoloc_rows(df, real)
         if rows is None:
             return []
-        return _each(df, table, lambda r: f"Geo-localization{where}, {r.get('dataset', '')}: vertical distance "
-                                          "between the skylines, mean (px)",
-                     "mean", "search" if real else "method", rows, same_approach=not real)
+        return _each(
+            df,
+            table,
+            lambda r: (
+                f"Geo-localization{where}, {r.get('dataset', '')}: vertical distance "
+                "between the skylines, mean (px)"
+            ),
+            "mean",
+            "search" if real else "method",
+            rows,
+            same_approach=not real,
+        )
+
     return headlines
 
 
@@ -413,7 +521,11 @@ def _h_7_2(table, real=False):
         def result(r):
             angle = r["angle"] + (f" ({r['thesis_angle']})" if _text(r.get("thesis_angle")) else "")
             return f"Geo-localization{where}, {r.get('dataset', '')}: {angle} error, mean (deg)"
-        return _each(df, table, result, "mean", "search" if real else "method", rows, same_approach=not real)
+
+        return _each(
+            df, table, result, "mean", "search" if real else "method", rows, same_approach=not real
+        )
+
     return headlines
 
 
@@ -423,27 +535,49 @@ def _h_context(df):
     rows = _contains(df, "method", "ctx+") & ~_contains(df, "method", "(")
     out = []
     for _, g in df[rows].groupby("dataset", sort=False):
-        for col, what, scale in (("mean_px", "mean error (px)", 1.0), ("share_5px", "images within 5 px (%)", 100.0)):
-            out += _each(g, "table_context_cv", lambda r, what=what: "Context-aware detector on real photos "
-                         f"(grouped CV), {r['dataset']}: {what}", col, "method", scale=scale)
+        for col, what, scale in (
+            ("mean_px", "mean error (px)", 1.0),
+            ("share_5px", "images within 5 px (%)", 100.0),
+        ):
+            out += _each(
+                g,
+                "table_context_cv",
+                lambda r, what=what: (
+                    f"Context-aware detector on real photos (grouped CV), {r['dataset']}: {what}"
+                ),
+                col,
+                "method",
+                scale=scale,
+            )
     return out
 
 
 #: Table -> the builder of its headlines (a frame -> a list of rows), in report order.
 HEADLINES = {
-    "table_4_1": _h_4_1, "table_4_3": _h_4_3, "table_4_4": _h_4_4, "table_4_6": _h_4_6,
-    "figure_4_12": _h_4_12, "table_4_7": _h_4_7, "table_context_cv": _h_context,
-    "table_5_1": _h_5_1, "table_5_2": _h_5_2,
-    "table_6_1": _segmentation("table_6_1", ""), "table_6_1_real": _segmentation("table_6_1_real", " on real photos"),
-    "table_7_1": _h_7_1("table_7_1"), "table_7_2": _h_7_2("table_7_2"),
-    "table_7_1_real": _h_7_1("table_7_1_real", real=True), "table_7_2_real": _h_7_2("table_7_2_real", real=True),
+    "table_4_1": _h_4_1,
+    "table_4_3": _h_4_3,
+    "table_4_4": _h_4_4,
+    "table_4_6": _h_4_6,
+    "figure_4_12": _h_4_12,
+    "table_4_7": _h_4_7,
+    "table_context_cv": _h_context,
+    "table_5_1": _h_5_1,
+    "table_5_2": _h_5_2,
+    "table_6_1": _segmentation("table_6_1", ""),
+    "table_6_1_real": _segmentation("table_6_1_real", " on real photos"),
+    "table_7_1": _h_7_1("table_7_1"),
+    "table_7_2": _h_7_2("table_7_2"),
+    "table_7_1_real": _h_7_1("table_7_1_real", real=True),
+    "table_7_2_real": _h_7_2("table_7_2_real", real=True),
 }
 
 #: How the rows of the headline table are chosen (shown above it in the report).
-HEADLINE_NOTE = ("One row per headline figure, computed from the table it names (a table this run did not "
-                 "produce has no row). A *best* row sets our best approach of that table beside the "
-                 "thesis's best, each named; the other rows compare the same approach. Verification: the "
-                 "mean of the TP and TN rates of Table 4.7. A blank thesis cell: the thesis gives no value.")
+HEADLINE_NOTE = (
+    "One row per headline figure, computed from the table it names (a table this run did not "
+    "produce has no row). A *best* row sets our best approach of that table beside the "
+    "thesis's best, each named; the other rows compare the same approach. Verification: the "
+    "mean of the TP and TN rates of Table 4.7. A blank thesis cell: the thesis gives no value."
+)
 
 
 def headline_table(tables):
@@ -514,8 +648,10 @@ th{background:#f0f0f0} td:first-child,th:first-child{text-align:left}
 
 
 #: Where the report sends its reader for run times (kept out of the report, see speed_markdown).
-SPEED_NOTE = ("Run times are in results/benchmarks/report/speed.md: wall-clock seconds differ "
-              "from run to run, and this report is byte-identical for the same config and seed.")
+SPEED_NOTE = (
+    "Run times are in results/benchmarks/report/speed.md: wall-clock seconds differ "
+    "from run to run, and this report is byte-identical for the same config and seed."
+)
 
 
 def speed_markdown(paths, title):
@@ -536,9 +672,13 @@ def speed_markdown(paths, title):
     str
         The Markdown page.
     """
-    md = [f"# {title}: run times", "",
-          "Wall-clock seconds measured by this run (they differ from run to run). Snakemake's "
-          "benchmark file of every job is in results/benchmarks/RULE/.", ""]
+    md = [
+        f"# {title}: run times",
+        "",
+        "Wall-clock seconds measured by this run (they differ from run to run). Snakemake's "
+        "benchmark file of every job is in results/benchmarks/RULE/.",
+        "",
+    ]
     for path in paths:
         meta = read_table_meta(path)
         md += [f"## {Path(path).stem}: {meta.get('title') or ''}".rstrip(": "), ""]
@@ -571,28 +711,50 @@ def render(sections, missing, title, skipped=None, md_dir=None, headline=None):
     -------
     markdown, html : str
     """
-    skipped = skipped if skipped is not None else pd.DataFrame(columns=["dataset", "path", "reason"])
+    skipped = (
+        skipped if skipped is not None else pd.DataFrame(columns=["dataset", "path", "reason"])
+    )
     if headline is None:
-        headline = headline_table({it[1]: it[4] for items in sections.values() for it in items if it[0] == "table"})
+        headline = headline_table(
+            {it[1]: it[4] for items in sections.values() for it in items if it[0] == "table"}
+        )
     order = ["data"] + [k for k in CHAPTERS if k != "data"]
     present = [k for k in order if sections.get(k) or any(m[0] == k for m in missing)]
-    md = [f"# {title}", "",
-          "Every table is recomputed by the pipeline; where the thesis gives a value it is "
-          "shown beside ours as `(thesis)`. " + SPEED_NOTE, ""]
-    h = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
-         f"<style>{_CSS}</style></head><body><h1>{html.escape(title)}</h1>",
-         "<p>Every table is recomputed by the pipeline; where the thesis gives a value it is "
-         f"shown beside ours, shaded, as <i>(thesis)</i>. {html.escape(SPEED_NOTE)}</p>"]
+    md = [
+        f"# {title}",
+        "",
+        "Every table is recomputed by the pipeline; where the thesis gives a value it is "
+        "shown beside ours as `(thesis)`. " + SPEED_NOTE,
+        "",
+    ]
+    h = [
+        f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
+        f"<style>{_CSS}</style></head><body><h1>{html.escape(title)}</h1>",
+        "<p>Every table is recomputed by the pipeline; where the thesis gives a value it is "
+        f"shown beside ours, shaded, as <i>(thesis)</i>. {html.escape(SPEED_NOTE)}</p>",
+    ]
     # ------------------------------------------------------------ summary
     toc = [("headline-results", "Headline results")] + [(_anchor(k), CHAPTERS[k]) for k in present]
     if len(skipped):
         toc.append(("skipped-inputs", "Skipped inputs"))
     md += ['<a id="summary"></a>', "", "## Summary", "", "### Contents", ""]
     md += [f"- [{text}](#{ref})" for ref, text in toc] + [""]
-    md += ['<a id="headline-results"></a>', "", "### Headline results", "", f"_{HEADLINE_NOTE}_", ""]
-    h.append("<h2 id='summary'>Summary</h2><h3>Contents</h3><ul class='toc'>"
-             + "".join(f"<li><a href='#{ref}'>{html.escape(text)}</a></li>" for ref, text in toc) + "</ul>")
-    h.append(f"<h3 id='headline-results'>Headline results</h3><p class='notes'>{html.escape(HEADLINE_NOTE)}</p>")
+    md += [
+        '<a id="headline-results"></a>',
+        "",
+        "### Headline results",
+        "",
+        f"_{HEADLINE_NOTE}_",
+        "",
+    ]
+    h.append(
+        "<h2 id='summary'>Summary</h2><h3>Contents</h3><ul class='toc'>"
+        + "".join(f"<li><a href='#{ref}'>{html.escape(text)}</a></li>" for ref, text in toc)
+        + "</ul>"
+    )
+    h.append(
+        f"<h3 id='headline-results'>Headline results</h3><p class='notes'>{html.escape(HEADLINE_NOTE)}</p>"
+    )
     if len(headline):
         md += [table_markdown(headline), ""]
         h.append(table_html(headline))
@@ -618,17 +780,36 @@ def render(sections, missing, title, skipped=None, md_dir=None, headline=None):
                 h.append(table_html(df))
             else:
                 _, name, ttl, path = it
-                rel = Path(os.path.relpath(Path(path).resolve(), Path(md_dir).resolve())) if md_dir else Path(path)
+                rel = (
+                    Path(os.path.relpath(Path(path).resolve(), Path(md_dir).resolve()))
+                    if md_dir
+                    else Path(path)
+                )
                 md += [f"### {name}: {ttl}", "", f"![{name}]({rel.as_posix()})", ""]
-                h.append(f"<h3>{html.escape(name)}: {html.escape(ttl)}</h3>"
-                         f"<img alt='{html.escape(name)}' src='{_data_uri(path)}'>")
+                h.append(
+                    f"<h3>{html.escape(name)}: {html.escape(ttl)}</h3>"
+                    f"<img alt='{html.escape(name)}' src='{_data_uri(path)}'>"
+                )
         if miss:
-            md += ["**Not produced by this run:**", ""] + [f"- `{n}`: {t}" for _, n, t in miss] + [""]
-            h.append("<p class='missing'><b>Not produced by this run:</b></p><ul class='missing'>"
-                     + "".join(f"<li><code>{html.escape(n)}</code>: {html.escape(t)}</li>" for _, n, t in miss)
-                     + "</ul>")
+            md += (
+                ["**Not produced by this run:**", ""] + [f"- `{n}`: {t}" for _, n, t in miss] + [""]
+            )
+            h.append(
+                "<p class='missing'><b>Not produced by this run:</b></p><ul class='missing'>"
+                + "".join(
+                    f"<li><code>{html.escape(n)}</code>: {html.escape(t)}</li>" for _, n, t in miss
+                )
+                + "</ul>"
+            )
     if len(skipped):
-        md += ['<a id="skipped-inputs"></a>', "", "## Skipped inputs", "", table_markdown(skipped), ""]
+        md += [
+            '<a id="skipped-inputs"></a>',
+            "",
+            "## Skipped inputs",
+            "",
+            table_markdown(skipped),
+            "",
+        ]
         h.append("<h2 id='skipped-inputs'>Skipped inputs</h2>" + table_html(skipped))
     h.append("</body></html>")
     return "\n".join(md), "\n".join(h)

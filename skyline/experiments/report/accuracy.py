@@ -16,9 +16,15 @@ __all__ = ["error_table", "figure_4_12", "ERROR_TABLE_TITLES", "FIGURE_4_12_BINS
 #: Table name -> (title, thesis section) of :func:`error_table`.
 ERROR_TABLE_TITLES = {
     "table_4_4": ("Edge-less approach: average absolute errors (px)", "4.3.1"),
-    "table_4_5": ("Edge-based (with classification) and edge-less approaches: average absolute errors (px)", "4.5.1"),
-    "table_4_6": ("Fusion of edge-based (no classification) and edge-less information: "
-                  "average absolute errors (px)", "4.5.5"),
+    "table_4_5": (
+        "Edge-based (with classification) and edge-less approaches: average absolute errors (px)",
+        "4.5.1",
+    ),
+    "table_4_6": (
+        "Fusion of edge-based (no classification) and edge-less information: "
+        "average absolute errors (px)",
+        "4.5.5",
+    ),
 }
 
 # Where the thesis's (mu, sigma) of a data set role sit in its rows (Basalt Hills, Web).
@@ -64,17 +70,25 @@ def error_table(table, errors, rows, datasets):
             e = e[np.isfinite(e)]
             row[f"{ds}_mu"] = float(e.mean()) if e.size else np.nan
             if ds in _THESIS_COLUMNS:
-                row[f"{ds}_mu_thesis"] = values[label][_THESIS_COLUMNS[ds][0]] if label in values else np.nan
+                row[f"{ds}_mu_thesis"] = (
+                    values[label][_THESIS_COLUMNS[ds][0]] if label in values else np.nan
+                )
             row[f"{ds}_sigma"] = float(e.std()) if e.size else np.nan
             if ds in _THESIS_COLUMNS:
-                row[f"{ds}_sigma_thesis"] = values[label][_THESIS_COLUMNS[ds][1]] if label in values else np.nan
+                row[f"{ds}_sigma_thesis"] = (
+                    values[label][_THESIS_COLUMNS[ds][1]] if label in values else np.nan
+                )
             row[f"{ds}_n"] = int(e.size)
         records.append(row)
     title, section = ERROR_TABLE_TITLES[table]
-    return Table(pd.DataFrame(records), title, section,
-                 "Errors over each data set's test images (eq. 4.1); sigma is the standard "
-                 "deviation across images. basalt / web are the synthetic sets in the roles "
-                 "of Basalt Hills / Web; web-dev10 and alps5 are real photos (no thesis values).")
+    return Table(
+        pd.DataFrame(records),
+        title,
+        section,
+        "Errors over each data set's test images (eq. 4.1); sigma is the standard "
+        "deviation across images. basalt / web are the synthetic sets in the roles "
+        "of Basalt Hills / Web; web-dev10 and alps5 are real photos (no thesis values).",
+    )
 
 
 def figure_4_12(errors, dataset, method):
@@ -109,12 +123,24 @@ def figure_4_12(errors, dataset, method):
     ax.set_xlabel("average absolute error (px)")
     ax.set_ylabel("% of images")
     sub1, sub5 = 100 * share_below(all_err, 1.0), 100 * share_below(all_err, 5.0)
-    ax.set_title(f"Figure 4.12 ({dataset}, {method}, {len(all_err)} images): "
-                 f"{sub1:.0f}% sub-pixel, {sub5:.0f}% < 5 px "
-                 f"(thesis {ref['share_subpixel_pct']:.0f}% / {ref['share_below_5px_pct']:.0f}%)", fontsize=8)
+    ax.set_title(
+        f"Figure 4.12 ({dataset}, {method}, {len(all_err)} images): "
+        f"{sub1:.0f}% sub-pixel, {sub5:.0f}% < 5 px "
+        f"(thesis {ref['share_subpixel_pct']:.0f}% / {ref['share_below_5px_pct']:.0f}%)",
+        fontsize=8,
+    )
     fig.tight_layout()
     measures = ["share_subpixel_pct", "share_below_5px_pct", "images"]
-    table = pd.DataFrame({"measure": measures, "value": [sub1, sub5, float(len(all_err))],
-                          "value_thesis": [ref[m] for m in measures]})
-    return fig, Table(table, f"Figure 4.12: error distribution on {dataset}", "4.5.6",
-                      f"method {method}; test images of {dataset}")
+    table = pd.DataFrame(
+        {
+            "measure": measures,
+            "value": [sub1, sub5, float(len(all_err))],
+            "value_thesis": [ref[m] for m in measures],
+        }
+    )
+    return fig, Table(
+        table,
+        f"Figure 4.12: error distribution on {dataset}",
+        "4.5.6",
+        f"method {method}; test images of {dataset}",
+    )

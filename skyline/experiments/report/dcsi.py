@@ -112,7 +112,9 @@ def figure_4_11(examples, boost, dataset):
     """
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(len(examples), 5, figsize=(16, 1.9 * len(examples) + 0.4), squeeze=False)
+    fig, axes = plt.subplots(
+        len(examples), 5, figsize=(16, 1.9 * len(examples) + 0.4), squeeze=False
+    )
     for i, ex in enumerate(examples):
         axes[i, 0].imshow(ex["rgb"])
         axes[i, 1].imshow(ex["score"], cmap="gray", vmin=0, vmax=1)
@@ -121,11 +123,15 @@ def figure_4_11(examples, boost, dataset):
         axes[i, 4].imshow(ex["rgb"])
         axes[i, 4].plot(np.arange(len(ex["rows"])), ex["rows"], color="red", lw=0.8)
         axes[i, 0].set_ylabel(ex["image_id"], fontsize=6)
-    for ax, t in zip(axes[0], ["(a) query image", "(b) DCSI", "(c) MSEE edges", "(d) fused DCSI",
-                               "(e) detected skyline"]):
+    for ax, t in zip(
+        axes[0],
+        ["(a) query image", "(b) DCSI", "(c) MSEE edges", "(d) fused DCSI", "(e) detected skyline"],
+    ):
         ax.set_title(t, fontsize=8)
     for ax in axes.ravel():
         ax.set_xticks([]), ax.set_yticks([])
-    fig.suptitle(f"Figure 4.11: fusion based skyline detection ({dataset}, b = {boost})", fontsize=9)
+    fig.suptitle(
+        f"Figure 4.11: fusion based skyline detection ({dataset}, b = {boost})", fontsize=9
+    )
     fig.tight_layout()
     return fig

@@ -14,16 +14,40 @@ import pandas as pd
 from skyline.experiments import thesis
 from skyline.experiments.report import Table
 
-__all__ = ["table_4_1", "table_4_2", "table_4_3", "figure_4_1", "figure_3_1", "figure_3_3", "figure_3_6",
-           "figure_3_7", "lie_failures", "figure_lie_failures", "NODAL_COST_LABELS", "FEATURE_LABELS"]
+__all__ = [
+    "table_4_1",
+    "table_4_2",
+    "table_4_3",
+    "figure_4_1",
+    "figure_3_1",
+    "figure_3_3",
+    "figure_3_6",
+    "figure_3_7",
+    "lie_failures",
+    "figure_lie_failures",
+    "NODAL_COST_LABELS",
+    "FEATURE_LABELS",
+]
 
 #: Row labels of Table 4.3 (``{d}``: the descriptor of the edge classifier, "SIFT+HOG").
-NODAL_COST_LABELS = {"lie": "Lie et al. [3]", "gr": "G_r", "cls_edges": "{d} Edges", "cls_scores": "{d} Scores",
-                     "cls_scores_gr": "{d} Scores + G_r"}
+NODAL_COST_LABELS = {
+    "lie": "Lie et al. [3]",
+    "gr": "G_r",
+    "cls_edges": "{d} Edges",
+    "cls_scores": "{d} Scores",
+    "cls_scores_gr": "{d} Scores + G_r",
+}
 
 #: Row labels of Table 4.2.
-FEATURE_LABELS = {"sift": "SIFT", "lbp": "LBP", "hog": "HOG", "sift-lbp": "SIFT+LBP", "sift-hog": "SIFT+HOG",
-                  "lbp-hog": "LBP+HOG", "sift-lbp-hog": "SIFT+LBP+HOG"}
+FEATURE_LABELS = {
+    "sift": "SIFT",
+    "lbp": "LBP",
+    "hog": "HOG",
+    "sift-lbp": "SIFT+LBP",
+    "sift-hog": "SIFT+HOG",
+    "lbp-hog": "LBP+HOG",
+    "sift-lbp-hog": "SIFT+LBP+HOG",
+}
 
 # The Basalt Hills / Web columns of the thesis's tables (the synthetic sets play them).
 _THESIS_COLUMN = {"basalt": 0, "web": 2}
@@ -60,23 +84,45 @@ def table_4_1(stats, seconds):
     """
     rows, speed = [], []
     for ds, st in stats.items():
-        speed.append({"dataset": ds, "n_images": int(len(st)),
-                      "msee_ms_mean": float(1e3 * np.mean(np.asarray(seconds[ds], dtype=float)))})
+        speed.append(
+            {
+                "dataset": ds,
+                "n_images": int(len(st)),
+                "msee_ms_mean": float(1e3 * np.mean(np.asarray(seconds[ds], dtype=float))),
+            }
+        )
         red = 100.0 * (st["n_canny"] - st["n_msee"]) / st["n_canny"].where(st["n_canny"] > 0)
-        red1 = 100.0 * (st["n_canny_first"] - st["n_msee"]) / st["n_canny_first"].where(st["n_canny_first"] > 0)
-        rows.append({"dataset": ds, "n_images": int(len(st)),
-                     "reduction_pct": float(red.mean()),
-                     "reduction_pct_thesis": thesis.TABLE_4_1.get(ds, np.nan),
-                     "reduction_vs_sweep_first_pct": float(red1.mean()),
-                     "canny_edges_mean": float(st["n_canny"].mean()),
-                     "msee_edges_mean": float(st["n_msee"].mean())})
+        red1 = (
+            100.0
+            * (st["n_canny_first"] - st["n_msee"])
+            / st["n_canny_first"].where(st["n_canny_first"] > 0)
+        )
+        rows.append(
+            {
+                "dataset": ds,
+                "n_images": int(len(st)),
+                "reduction_pct": float(red.mean()),
+                "reduction_pct_thesis": thesis.TABLE_4_1.get(ds, np.nan),
+                "reduction_vs_sweep_first_pct": float(red1.mean()),
+                "canny_edges_mean": float(st["n_canny"].mean()),
+                "msee_edges_mean": float(st["n_msee"].mean()),
+            }
+        )
     section = "Table 4.1 (4.2.1)"
-    table = Table(pd.DataFrame(rows), "Importance of MSEE: average % reduction in edges", section,
-                  "reduction_pct: MSEE (sigma 2, 19 thresholds, k = 3) against MATLAB's default "
-                  "edge(I, 'canny') (sigma sqrt 2, automatic thresholds); reduction_vs_sweep_first_pct: "
-                  "against the sweep's own Canny map at T_h = 0.05.")
-    timing = Table(pd.DataFrame(speed), "Run time of the MSEE sweep (Table 4.1)", section,
-                   "msee_ms_mean: milliseconds per image, 19 thresholds")
+    table = Table(
+        pd.DataFrame(rows),
+        "Importance of MSEE: average % reduction in edges",
+        section,
+        "reduction_pct: MSEE (sigma 2, 19 thresholds, k = 3) against MATLAB's default "
+        "edge(I, 'canny') (sigma sqrt 2, automatic thresholds); reduction_vs_sweep_first_pct: "
+        "against the sweep's own Canny map at T_h = 0.05.",
+    )
+    timing = Table(
+        pd.DataFrame(speed),
+        "Run time of the MSEE sweep (Table 4.1)",
+        section,
+        "msee_ms_mean: milliseconds per image, 19 thresholds",
+    )
     return table, timing
 
 
@@ -110,12 +156,23 @@ def table_4_2(results, kinds, dimensions, notes=""):
     for kind in kinds:
         r = results[results["feature"] == kind]
         t = thesis.TABLE_4_2.get(kind, (np.nan,) * 4)
-        rows.append({"feature": FEATURE_LABELS.get(kind, kind), "dimension": dimensions[kind],
-                     "fn_mean": r["fn_pct"].mean(), "fn_mean_thesis": t[0],
-                     "fn_std": r["fn_pct"].std(ddof=1), "fn_std_thesis": t[1],
-                     "fp_mean": r["fp_pct"].mean(), "fp_mean_thesis": t[2],
-                     "fp_std": r["fp_pct"].std(ddof=1), "fp_std_thesis": t[3]})
-    return Table(pd.DataFrame(rows), "% FP and % FN errors for various features", "Table 4.2 (4.2.2)", notes)
+        rows.append(
+            {
+                "feature": FEATURE_LABELS.get(kind, kind),
+                "dimension": dimensions[kind],
+                "fn_mean": r["fn_pct"].mean(),
+                "fn_mean_thesis": t[0],
+                "fn_std": r["fn_pct"].std(ddof=1),
+                "fn_std_thesis": t[1],
+                "fp_mean": r["fp_pct"].mean(),
+                "fp_mean_thesis": t[2],
+                "fp_std": r["fp_pct"].std(ddof=1),
+                "fp_std_thesis": t[3],
+            }
+        )
+    return Table(
+        pd.DataFrame(rows), "% FP and % FN errors for various features", "Table 4.2 (4.2.2)", notes
+    )
 
 
 def figure_4_1(table):
@@ -136,10 +193,38 @@ def figure_4_1(table):
     fig, ax = plt.subplots(figsize=(9, 4))
     x = np.arange(len(table))
     wdt = 0.2
-    ax.bar(x - 1.5 * wdt, table["fp_mean"], wdt, yerr=table["fp_std"], label="%FP (ours)", color="tab:blue")
-    ax.bar(x - 0.5 * wdt, table["fp_mean_thesis"], wdt, label="%FP (thesis)", color="tab:blue", alpha=0.4)
-    ax.bar(x + 0.5 * wdt, table["fn_mean"], wdt, yerr=table["fn_std"], label="%FN (ours)", color="tab:red")
-    ax.bar(x + 1.5 * wdt, table["fn_mean_thesis"], wdt, label="%FN (thesis)", color="tab:red", alpha=0.4)
+    ax.bar(
+        x - 1.5 * wdt,
+        table["fp_mean"],
+        wdt,
+        yerr=table["fp_std"],
+        label="%FP (ours)",
+        color="tab:blue",
+    )
+    ax.bar(
+        x - 0.5 * wdt,
+        table["fp_mean_thesis"],
+        wdt,
+        label="%FP (thesis)",
+        color="tab:blue",
+        alpha=0.4,
+    )
+    ax.bar(
+        x + 0.5 * wdt,
+        table["fn_mean"],
+        wdt,
+        yerr=table["fn_std"],
+        label="%FN (ours)",
+        color="tab:red",
+    )
+    ax.bar(
+        x + 1.5 * wdt,
+        table["fn_mean_thesis"],
+        wdt,
+        label="%FN (thesis)",
+        color="tab:red",
+        alpha=0.4,
+    )
     ax.set_xticks(x, table["feature"], rotation=20)
     ax.set_ylabel("% error (mean over folds)")
     ax.set_title("Figure 4.1: % false positive and false negative errors per feature")
@@ -189,18 +274,35 @@ def table_4_3(errors, fallbacks, datasets, methods, descriptor):
                 rows[m][f"{_col(ds)}_mean_thesis"] = t[k]
                 rows[m][f"{_col(ds)}_std_thesis"] = t[k + 1]
     table = pd.DataFrame(list(rows.values()))
-    order = ["nodal_cost"] + [c for ds in datasets for c in
-                              (f"{_col(ds)}_mean", f"{_col(ds)}_mean_thesis", f"{_col(ds)}_std",
-                               f"{_col(ds)}_std_thesis")
-                              if c in table.columns]
-    counts = (f"{ds} {n_images[ds]}" + (f" ({n_nan[ds]} without overlap)" if n_nan[ds] else "")
-              for ds in datasets)
-    notes = ("Test images: " + ", ".join(counts)
-             + f". Classified edges: {d} SVM trained on the basalt training split. "
-             + "Lie et al. without a finite path (gaps wider than tog; crossed at the fallback cost): "
-             + ", ".join(f"{ds} {n}" for ds, n in fallbacks.items()) + ".")
-    return Table(table[order], "Edge-based approach: average absolute errors (eq. 4.1, pixels)",
-                 "Table 4.3 (4.2.3)", notes)
+    order = ["nodal_cost"] + [
+        c
+        for ds in datasets
+        for c in (
+            f"{_col(ds)}_mean",
+            f"{_col(ds)}_mean_thesis",
+            f"{_col(ds)}_std",
+            f"{_col(ds)}_std_thesis",
+        )
+        if c in table.columns
+    ]
+    counts = (
+        f"{ds} {n_images[ds]}" + (f" ({n_nan[ds]} without overlap)" if n_nan[ds] else "")
+        for ds in datasets
+    )
+    notes = (
+        "Test images: "
+        + ", ".join(counts)
+        + f". Classified edges: {d} SVM trained on the basalt training split. "
+        + "Lie et al. without a finite path (gaps wider than tog; crossed at the fallback cost): "
+        + ", ".join(f"{ds} {n}" for ds, n in fallbacks.items())
+        + "."
+    )
+    return Table(
+        table[order],
+        "Edge-based approach: average absolute errors (eq. 4.1, pixels)",
+        "Table 4.3 (4.2.3)",
+        notes,
+    )
 
 
 # --------------------------------------------------------------------------- figures
@@ -216,7 +318,10 @@ def _thick_cost(cost):
     import cv2
 
     c = np.nan_to_num(cost, nan=np.inf)
-    return np.minimum(cv2.erode(np.where(np.isfinite(c), c, 1.0).astype(np.float32), np.ones((3, 3), np.uint8)), 1.0)
+    return np.minimum(
+        cv2.erode(np.where(np.isfinite(c), c, 1.0).astype(np.float32), np.ones((3, 3), np.uint8)),
+        1.0,
+    )
 
 
 def _show(ax, img, title, cmap=None):
@@ -248,8 +353,13 @@ def figure_3_1(rgb, canny_edges, msee, image_id, k):
     _show(axes[0], rgb, f"{image_id}: input image")
     _show(axes[1], ~plain, f"Canny (MATLAB defaults): {plain.sum()} edge pixels", "gray")
     _show(axes[2], ~(plain & ~m), f"discarded by MSEE: {(plain & ~m).sum()}", "gray")
-    _show(axes[3], ~m, f"MSEE (eq. 3.1, k = {k}): {m.sum()} "
-                       f"({100 * (1 - m.sum() / max(plain.sum(), 1)):.1f} % fewer)", "gray")
+    _show(
+        axes[3],
+        ~m,
+        f"MSEE (eq. 3.1, k = {k}): {m.sum()} "
+        f"({100 * (1 - m.sum() / max(plain.sum(), 1)):.1f} % fewer)",
+        "gray",
+    )
     return fig
 
 
@@ -271,7 +381,11 @@ def figure_3_3(rgb, keypoints, image_id):
 
     k = keypoints
     fig, ax = plt.subplots(figsize=(9, 3.6))
-    _show(ax, rgb, f"{image_id}: {k['label'].sum()} positive (red), {(~k['label']).sum()} negative (blue) key points")
+    _show(
+        ax,
+        rgb,
+        f"{image_id}: {k['label'].sum()} positive (red), {(~k['label']).sum()} negative (blue) key points",
+    )
     ax.scatter(k.loc[k["label"], "col"], k.loc[k["label"], "row"], s=4, c="red")
     ax.scatter(k.loc[~k["label"], "col"], k.loc[~k["label"], "row"], s=4, c="blue")
     return fig
@@ -300,7 +414,9 @@ def figure_3_6(rgb, msee, eplus, image_id, descriptor):
     fig, axes = plt.subplots(3, 1, figsize=(8, 7.5))
     _show(axes[0], rgb, f"{image_id}: input image")
     _show(axes[1], ~_thick(m), f"MSEE: {m.sum()} edge pixels (drawn 3 px thick)", "gray")
-    _show(axes[2], ~_thick(eplus), f"MSEE+ ({descriptor} classified horizon): {eplus.sum()}", "gray")
+    _show(
+        axes[2], ~_thick(eplus), f"MSEE+ ({descriptor} classified horizon): {eplus.sum()}", "gray"
+    )
     return fig
 
 
@@ -328,7 +444,12 @@ def figure_3_7(gr, scores, eplus, w2):
     mix = np.where(eplus, w2 * scores + (1 - w2) * gr, np.nan)
     fig, axes = plt.subplots(3, 1, figsize=(8, 7.5))
     _show(axes[0], gr, "G_r (eq. 3.8), dark = low cost", "gray")
-    _show(axes[1], _thick_cost(s_map), "classified edge scores S on MSEE+ (eq. 3.10), drawn 3 px thick", "gray")
+    _show(
+        axes[1],
+        _thick_cost(s_map),
+        "classified edge scores S on MSEE+ (eq. 3.10), drawn 3 px thick",
+        "gray",
+    )
     _show(axes[2], _thick_cost(mix), "S + G_r on MSEE+ (eq. 3.11)", "gray")
     return fig
 
@@ -373,8 +494,9 @@ def figure_lie_failures(picks, images, title):
     fig, axes = plt.subplots(2, n, figsize=(4.2 * n, 4), squeeze=False)
     for j, (c, im) in enumerate(zip(picks, images)):
         x = np.arange(im.shape[1])
-        for i, (rows, lab) in enumerate(((c["lie"], f"Lie et al.: {c['err']:.1f} px"),
-                                         (c["dcsi"], "edge-less (SVM-DCSI)"))):
+        for i, (rows, lab) in enumerate(
+            ((c["lie"], f"Lie et al.: {c['err']:.1f} px"), (c["dcsi"], "edge-less (SVM-DCSI)"))
+        ):
             ax = axes[i, j]
             _show(ax, im, f"{c['ds']}/{c['image_id']}: {lab}")
             ax.plot(x, c["gt"], color="lime", lw=0.6)

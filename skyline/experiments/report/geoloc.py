@@ -16,9 +16,23 @@ import numpy as np
 from skyline.experiments import thesis
 from skyline.geoloc.camera import ANGLES, angle_errors
 
-__all__ = ["table_7_1", "method_is_thesis", "table_7_2", "summary_table", "experiment_tables", "ablation_table",
-           "REAL_SEARCHES", "real_tables", "thesis_solutions", "spread", "figure_7_2",
-           "figure_7_5", "figure_pso_convergence", "real_examples", "figure_real_skylines"]
+__all__ = [
+    "table_7_1",
+    "method_is_thesis",
+    "table_7_2",
+    "summary_table",
+    "experiment_tables",
+    "ablation_table",
+    "REAL_SEARCHES",
+    "real_tables",
+    "thesis_solutions",
+    "spread",
+    "figure_7_2",
+    "figure_7_5",
+    "figure_pso_convergence",
+    "real_examples",
+    "figure_real_skylines",
+]
 
 
 # --------------------------------------------------------------------------- synthetic experiment
@@ -63,11 +77,18 @@ def table_7_1(solutions):
     for method, g in solutions.groupby("method", sort=False):
         e = g["pixel_error"].astype(float)
         ours = not method_is_thesis(method)
-        out.append({"method": method, "n_images": int(len(g)),
-                    "mean": float(e.mean()), "mean_thesis": np.nan if ours else thesis.TABLE_7_1["mean"],
-                    "std": float(e.std(ddof=0)), "std_thesis": np.nan if ours else thesis.TABLE_7_1["std"],
-                    "median": float(e.median()),
-                    "render_floor_px": float(g["render_floor_px"].mean())})
+        out.append(
+            {
+                "method": method,
+                "n_images": int(len(g)),
+                "mean": float(e.mean()),
+                "mean_thesis": np.nan if ours else thesis.TABLE_7_1["mean"],
+                "std": float(e.std(ddof=0)),
+                "std_thesis": np.nan if ours else thesis.TABLE_7_1["std"],
+                "median": float(e.median()),
+                "render_floor_px": float(g["render_floor_px"].mean()),
+            }
+        )
     return pd.DataFrame(out)
 
 
@@ -101,11 +122,19 @@ def table_7_2(solutions, thresholds=(0.5, 1.0)):
         for name in ANGLES:
             e = g[f"{name}_err"].astype(float)
             label, m, s = thesis.TABLE_7_2[name]
-            rec = {"method": method, "angle": name, "thesis_angle": label,
-                   "mean": float(e.mean()), "mean_thesis": np.nan if ours else m,
-                   "std": float(e.std(ddof=0)), "std_thesis": np.nan if ours else s,
-                   "median": float(e.median()),
-                   "prior_mean": float(angle_errors(g[f"prior_{name}_deg"], g[f"true_{name}_deg"]).mean())}
+            rec = {
+                "method": method,
+                "angle": name,
+                "thesis_angle": label,
+                "mean": float(e.mean()),
+                "mean_thesis": np.nan if ours else m,
+                "std": float(e.std(ddof=0)),
+                "std_thesis": np.nan if ours else s,
+                "median": float(e.median()),
+                "prior_mean": float(
+                    angle_errors(g[f"prior_{name}_deg"], g[f"true_{name}_deg"]).mean()
+                ),
+            }
             for t in thresholds:
                 rec[f"within_{t:g}".replace(".", "_")] = float(np.mean(e <= t))
             out.append(rec)
@@ -146,7 +175,9 @@ def summary_table(solutions, thresholds=(0.5, 1.0)):
         rec.update(
             prior_all_within_1=float(np.mean(g["prior_max_err"] <= 1.0)),
             seconds_search=float(g["seconds"].mean()),
-            seconds_panorama=float(g["seconds_panorama"].mean()) if "seconds_panorama" in g else np.nan,
+            seconds_panorama=float(g["seconds_panorama"].mean())
+            if "seconds_panorama" in g
+            else np.nan,
             seconds_per_image=float((g["seconds"] + g.get("seconds_panorama", 0.0)).mean()),
             n_evaluations=float(g["n_evaluations"].mean()),
             search_reached_truth=float(np.mean(g["fitness"] >= g["fitness_truth"] - 1e-9)),
@@ -177,7 +208,11 @@ def experiment_tables(solutions, thresholds=(0.5, 1.0)):
     import pandas as pd
 
     thresholds = tuple(thresholds)
-    builders = (table_7_1, lambda g: table_7_2(g, thresholds), lambda g: summary_table(g, thresholds))
+    builders = (
+        table_7_1,
+        lambda g: table_7_2(g, thresholds),
+        lambda g: summary_table(g, thresholds),
+    )
     parts = ([], [], [])
     for ds, g in solutions.groupby("dataset", sort=False):
         for out, build in zip(parts, builders):
@@ -216,10 +251,12 @@ def ablation_table(records, thresholds=(0.5, 1.0)):
         r = {"method": method, "variant": name, "n_images": int(len(g))}
         for t in thresholds:
             r[f"all_within_{t:g}".replace(".", "_")] = float(np.mean(g["max_err"] <= t))
-        r.update(all_within_0_1=float(np.mean(g["max_err"] <= 0.1)),
-                 search_reached_truth=float(g["reached"].mean()),
-                 n_evaluations=float(g["n_evaluations"].mean()),
-                 seconds_search=float(g["seconds"].mean()))
+        r.update(
+            all_within_0_1=float(np.mean(g["max_err"] <= 0.1)),
+            search_reached_truth=float(g["reached"].mean()),
+            n_evaluations=float(g["n_evaluations"].mean()),
+            seconds_search=float(g["seconds"].mean()),
+        )
         out.append(r)
     return pd.DataFrame(out)
 
@@ -277,30 +314,58 @@ def real_tables(solutions, thresholds=(0.5, 1.0, 2.0), good_px=(4.0, 6.0)):
             what = REAL_SEARCHES[search]
             for subset, h in (("all photos", g), ("reference photos", ref)):
                 e = h[f"{search}_truth_px"].astype(float)
-                t1.append({"dataset": ds, "search": search, **what, "photos": subset, "n_images": int(e.notna().sum()),
-                           "mean": float(e.mean()), "mean_thesis": thesis.TABLE_7_1["mean"],
-                           "std": float(e.std(ddof=0)), "std_thesis": thesis.TABLE_7_1["std"],
-                           "median": float(e.median()),
-                           **{f"within_{t:g}px": float((e <= t).mean()) for t in good_px}})
+                t1.append(
+                    {
+                        "dataset": ds,
+                        "search": search,
+                        **what,
+                        "photos": subset,
+                        "n_images": int(e.notna().sum()),
+                        "mean": float(e.mean()),
+                        "mean_thesis": thesis.TABLE_7_1["mean"],
+                        "std": float(e.std(ddof=0)),
+                        "std_thesis": thesis.TABLE_7_1["std"],
+                        "median": float(e.median()),
+                        **{f"within_{t:g}px": float((e <= t).mean()) for t in good_px},
+                    }
+                )
             for k in ("yaw", "pitch", "roll"):
                 e = ref[f"{search}_{k}_err"].astype(float)
-                rec = {"dataset": ds, "search": search, **what, "angle": k,
-                       "n_images": int(e.notna().sum()),
-                       "thesis_angle": thesis.TABLE_7_2[k][0],
-                       "mean": float(e.mean()), "mean_thesis": thesis.TABLE_7_2[k][1],
-                       "std": float(e.std(ddof=0)), "std_thesis": thesis.TABLE_7_2[k][2],
-                       "median": float(e.median())}
+                rec = {
+                    "dataset": ds,
+                    "search": search,
+                    **what,
+                    "angle": k,
+                    "n_images": int(e.notna().sum()),
+                    "thesis_angle": thesis.TABLE_7_2[k][0],
+                    "mean": float(e.mean()),
+                    "mean_thesis": thesis.TABLE_7_2[k][1],
+                    "std": float(e.std(ddof=0)),
+                    "std_thesis": thesis.TABLE_7_2[k][2],
+                    "median": float(e.median()),
+                }
                 for t in thresholds:
-                    rec[f"within_{t:g}".replace(".", "_")] = float((e <= t).mean()) if len(e) else np.nan
+                    rec[f"within_{t:g}".replace(".", "_")] = (
+                        float((e <= t).mean()) if len(e) else np.nan
+                    )
                 t2.append(rec)
             m = ref[f"{search}_max_err"].astype(float)
             e = g[f"{search}_truth_px"].astype(float)
-            rec = {"dataset": ds, "search": search, **what, "n_images": int(len(g)),
-                   "n_reference": int(len(ref)),
-                   "median_truth_px": float(e.median()), "median_truth_px_target": 4.0,
-                   "within_6px": float((e <= 6.0).mean()), "within_6px_target": 0.7}
+            rec = {
+                "dataset": ds,
+                "search": search,
+                **what,
+                "n_images": int(len(g)),
+                "n_reference": int(len(ref)),
+                "median_truth_px": float(e.median()),
+                "median_truth_px_target": 4.0,
+                "within_6px": float((e <= 6.0).mean()),
+                "within_6px_target": 0.7,
+            }
             for t in thresholds:
-                rec[f"all_angles_within_{t:g}".replace(".", "_")] = float((m <= t).mean()) if len(m) else np.nan
+                rec[f"all_angles_within_{t:g}".replace(".", "_")] = (
+                    float((m <= t).mean()) if len(m) else np.nan
+                )
             rec["seconds_search"] = float(g[f"{search}_seconds"].mean())
             rec["seconds_panorama"] = float(g["seconds_panorama"].mean())
             rec["seconds_per_image"] = rec["seconds_search"] + rec["seconds_panorama"]
@@ -354,8 +419,11 @@ def spread(n_rows, n):
         At most ``n`` distinct indices, ascending; all rows when there are two or fewer.
     """
     n = min(int(n), n_rows)
-    return (np.unique(np.linspace(0, n_rows - 1, n + 2)[1:-1].round().astype(int)) if n_rows > 2
-            else np.arange(n_rows))
+    return (
+        np.unique(np.linspace(0, n_rows - 1, n + 2)[1:-1].round().astype(int))
+        if n_rows > 2
+        else np.arange(n_rows)
+    )
 
 
 def figure_7_2(picks, truths, scores):
@@ -388,13 +456,19 @@ def figure_7_2(picks, truths, scores):
         rendered[np.isfinite(rows)[None, :] & (rr >= rows[None, :])] = 0.35
         axes[r, 0].imshow(rendered, cmap="gray", vmin=0, vmax=1)
         axes[r, 0].plot(np.arange(w), rows, color="black", lw=0.8)
-        axes[r, 0].set_title(f"rendered at yaw {rec['yaw_deg']:.2f}, pitch {rec['pitch_deg']:.2f}, "
-                             f"roll {rec['roll_deg']:.2f}", fontsize=7)
+        axes[r, 0].set_title(
+            f"rendered at yaw {rec['yaw_deg']:.2f}, pitch {rec['pitch_deg']:.2f}, "
+            f"roll {rec['roll_deg']:.2f}",
+            fontsize=7,
+        )
         axes[r, 1].imshow(score, cmap="gray", vmin=0, vmax=1)
         axes[r, 1].plot(np.arange(w), rows, color="red", lw=0.9, label="PSO solution")
         axes[r, 1].plot(np.arange(w), m["gt_rows"], color="lime", lw=0.6, ls="--", label="truth")
-        axes[r, 1].set_title(f"{rec['image_id']}: {rec['pixel_error']:.2f} px, max angle error "
-                             f"{rec['max_err']:.2f} deg", fontsize=7)
+        axes[r, 1].set_title(
+            f"{rec['image_id']}: {rec['pixel_error']:.2f} px, max angle error "
+            f"{rec['max_err']:.2f} deg",
+            fontsize=7,
+        )
         for ax in axes[r]:
             ax.set_xticks([])
             ax.set_yticks([])
@@ -432,9 +506,12 @@ def figure_7_5(worst, truths, images):
         axes[r, 1].imshow(img)
         axes[r, 1].plot(np.arange(w), rec["rows"], color="red", lw=0.9, label="PSO solution")
         axes[r, 1].plot(np.arange(w), m["gt_rows"], color="lime", lw=0.6, ls="--", label="truth")
-        axes[r, 1].set_title(f"{rec['pixel_error']:.1f} px; errors yaw {rec['yaw_err']:.2f}, pitch "
-                             f"{rec['pitch_err']:.2f}, roll {rec['roll_err']:.2f} deg; fitness "
-                             f"{rec['fitness']:.3f} vs {rec['fitness_truth']:.3f} at truth", fontsize=6)
+        axes[r, 1].set_title(
+            f"{rec['pixel_error']:.1f} px; errors yaw {rec['yaw_err']:.2f}, pitch "
+            f"{rec['pitch_err']:.2f}, roll {rec['roll_err']:.2f} deg; fitness "
+            f"{rec['fitness']:.3f} vs {rec['fitness_truth']:.3f} at truth",
+            fontsize=6,
+        )
         for ax in axes[r]:
             ax.set_xticks([])
             ax.set_yticks([])
@@ -515,7 +592,9 @@ def real_examples(solutions, n):
     pandas.DataFrame
         The picked rows (photos whose search found nothing left out), best first.
     """
-    ok = solutions[np.isfinite(solutions["full_truth_px"])].sort_values("full_truth_px", kind="stable")
+    ok = solutions[np.isfinite(solutions["full_truth_px"])].sort_values(
+        "full_truth_px", kind="stable"
+    )
     n = min(int(n), len(ok))
     picks = np.unique(np.linspace(0, len(ok) - 1, n).round().astype(int)) if n else []
     return ok.iloc[picks]
@@ -552,10 +631,12 @@ def figure_real_skylines(picks, images):
         ax.plot(cols, rec["full_rows"], color="cyan", lw=1.0, label="DEM at the found orientation")
         ax.set_xlim(0, w - 1)
         ax.set_ylim(h - 1, 0)
-        ax.set_title(f"{rec['image_id']}: {rec['full_truth_px']:.1f} px to the truth, yaw "
-                     f"{rec['full_yaw_deg']:.1f} deg" + ("" if rec["reference"] else
-                                                         f" (no reference: {rec['reason']})"),
-                     fontsize=8)
+        ax.set_title(
+            f"{rec['image_id']}: {rec['full_truth_px']:.1f} px to the truth, yaw "
+            f"{rec['full_yaw_deg']:.1f} deg"
+            + ("" if rec["reference"] else f" (no reference: {rec['reason']})"),
+            fontsize=8,
+        )
         ax.axis("off")
     if len(picks):
         axes[0, 0].legend(loc="lower left", fontsize=7)

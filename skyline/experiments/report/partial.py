@@ -57,15 +57,21 @@ def table_5_2(partial_ev, full_ev, found_min_overlap, good_error_px, m, window, 
         Two rows; ``found`` / ``found_pct`` beside the thesis's 35 of 40
         (:data:`skyline.experiments.thesis.PARTIAL_5_2`) on the first.
     """
-    df = pd.DataFrame([
-        _summary("partial: start / end from the mDCSI column means (5.2)", partial_ev, True),
-        _summary("full width (source / sink at the borders)", full_ev, False),
-    ])
-    return Table(df, "Thesis 5.2: partial horizon line detection", "5.2",
-                 f"Found: detected and true column extents overlap by IoU >= {found_min_overlap} "
-                 f"and the eq. 4.1 error on the common columns is <= {good_error_px} px (the thesis "
-                 "gives no rule). End-point errors in columns. mDCSI m = "
-                 f"{m}; smoothing 1x{window}; level {rel_level}; snap {snap}.")
+    df = pd.DataFrame(
+        [
+            _summary("partial: start / end from the mDCSI column means (5.2)", partial_ev, True),
+            _summary("full width (source / sink at the borders)", full_ev, False),
+        ]
+    )
+    return Table(
+        df,
+        "Thesis 5.2: partial horizon line detection",
+        "5.2",
+        f"Found: detected and true column extents overlap by IoU >= {found_min_overlap} "
+        f"and the eq. 4.1 error on the common columns is <= {good_error_px} px (the thesis "
+        "gives no rule). End-point errors in columns. mDCSI m = "
+        f"{m}; smoothing 1x{window}; level {rel_level}; snap {snap}.",
+    )
 
 
 def figure_picks(paths, n):
@@ -82,10 +88,16 @@ def figure_picks(paths, n):
     -------
     list of str
     """
-    ranked = paths.assign(width=paths["gt_end_col"] - paths["gt_start_col"]).sort_values(["width", "image_id"])
+    ranked = paths.assign(width=paths["gt_end_col"] - paths["gt_start_col"]).sort_values(
+        ["width", "image_id"]
+    )
     ids = ranked["image_id"].tolist()
     n = min(int(n), len(ids))
-    return [ids[i] for i in np.unique(np.linspace(0, len(ids) - 1, n).round().astype(int))] if n else []
+    return (
+        [ids[i] for i in np.unique(np.linspace(0, len(ids) - 1, n).round().astype(int))]
+        if n
+        else []
+    )
 
 
 def _show(ax, im, title=""):
@@ -124,7 +136,9 @@ def figure_5_3(score, path, image_id, m, c, window, rel_level, min_contrast, sna
     prof = partial.column_profile(ms)
     sm = partial.smooth_profile(prof, window)
     peaks = partial.local_maxima(sm)
-    st, en = partial.visible_extent(ms, window=window, rel_level=rel_level, min_contrast=min_contrast, snap=snap)
+    st, en = partial.visible_extent(
+        ms, window=window, rel_level=rel_level, min_contrast=min_contrast, snap=snap
+    )
     hi, lo = np.percentile(sm, 95), np.percentile(sm, 5)
     level = lo + rel_level * (hi - lo)
     fig, axes = plt.subplots(2, 3, figsize=(11, 5.2))
@@ -148,7 +162,9 @@ def figure_5_3(score, path, image_id, m, c, window, rel_level, min_contrast, sna
     for col in (path["gt_start_col"], path["gt_end_col"]):
         if col >= 0:
             axes[1, 2].axvline(col, color="tab:green", lw=1, ls="--")
-    fig.suptitle("Figure 5.3: start / end points of a partial horizon (green dashed: truth)", fontsize=9)
+    fig.suptitle(
+        "Figure 5.3: start / end points of a partial horizon (green dashed: truth)", fontsize=9
+    )
     fig.tight_layout()
     return fig
 
@@ -185,14 +201,24 @@ def figure_5_4(images, scores, paths, dataset, m, c):
         rec = paths.loc[image_id]
         _show(axes[i, 0], img, f"{dataset}/{image_id}")
         _show(axes[i, 1], s, "DCSI")
-        _show(axes[i, 2], ms, f"mDCSI, start / end {rec['start_col']} / {rec['end_col']} "
-                              f"(truth {rec['gt_start_col']} / {rec['gt_end_col']})")
+        _show(
+            axes[i, 2],
+            ms,
+            f"mDCSI, start / end {rec['start_col']} / {rec['end_col']} "
+            f"(truth {rec['gt_start_col']} / {rec['gt_end_col']})",
+        )
         for col in (rec["start_col"], rec["end_col"]):
             if col >= 0:
                 axes[i, 2].axvline(col, color="red", lw=2)
-        _show(axes[i, 3], img, f"partial horizon: {'found' if rec['found'] else 'missed'}, "
-                               f"error {rec['error']:.2f} px")
+        _show(
+            axes[i, 3],
+            img,
+            f"partial horizon: {'found' if rec['found'] else 'missed'}, "
+            f"error {rec['error']:.2f} px",
+        )
         axes[i, 3].plot(np.arange(len(rec["rows"])), rec["rows"], color="red", lw=0.9)
-    fig.suptitle("Figure 5.4: partial horizon line detection (red bars: start / end points)", fontsize=9)
+    fig.suptitle(
+        "Figure 5.4: partial horizon line detection (red bars: start / end points)", fontsize=9
+    )
     fig.tight_layout()
     return fig
