@@ -123,7 +123,8 @@ def main(argv=None):
             r = json.loads(out.stdout.strip().splitlines()[-1])
             rows.append(r)
             print(
-                f"{mode:<8} {mp:6.2f} {r['height']:>5}x{r['width']:<5} {r['wall_s']:8.3f} {r['cpu_s']:8.3f} "
+                f"{mode:<8} {mp:6.2f} {r['height']:>5}x{r['width']:<5} {r['wall_s']:8.3f} "
+                f"{r['cpu_s']:8.3f} "
                 f"{r['peak_mb']:8.0f} {r['peak_above_warmup_mb']:7.0f}"
             )
     df = pd.DataFrame(rows)
@@ -133,7 +134,8 @@ def main(argv=None):
         print(
             f"\nfull size: cost ~ pixels^k, k = {exponent(full.pixels, full.cpu_s):.2f} (CPU s), "
             f"{exponent(full.pixels, full.wall_s):.2f} (wall s), "
-            f"{exponent(full.pixels, full.peak_above_warmup_mb.clip(lower=1.0)):.2f} (memory above warm-up)"
+            f"{exponent(full.pixels, full.peak_above_warmup_mb.clip(lower=1.0)):.2f} (memory above "
+            "warm-up)"
         )
         per_mp = full.cpu_s / (full.pixels / 1e6)
         print(f"CPU s per megapixel: {per_mp.min():.3f} - {per_mp.max():.3f}")

@@ -7,7 +7,8 @@ Prints, measured in this run, the seconds of
 * the per-patch reference of thesis 3.5.1 batched by image row (all patches of a row are
   extracted, normalized and classified in one call: ``decision_reference``),
 * the literal per-pixel reference (one patch sliced from the once-padded image,
-  normalized and classified per pixel), timed on a random sample of pixels and scaled to the whole image,
+  normalized and classified per pixel), timed on a random sample of pixels and scaled to the whole
+  image,
 and the speed ratios. Threads: OMP / torch as set by the environment (default 2 here).
 Default image: a web-dev10 photo of the real-data folder (``SKYLINE_SHARED_DATA``, see
 docs/testing.md, "Development data") when present, else a textured random image.
@@ -59,10 +60,12 @@ def main(path=None):
     net = cnn.PatchCNN()
     sample = np.stack([rng.integers(0, h, 2000), rng.integers(0, w, 2000)], axis=1)
     print(
-        f"image {h}x{w} ({path if os.path.exists(path) else 'random'}), torch threads {torch.get_num_threads()}"
+        f"image {h}x{w} ({path if os.path.exists(path) else 'random'}), torch threads "
+        f"{torch.get_num_threads()}"
     )
     print(
-        f"{'classifier':<14}{'fast s':>9}{'row-ref s':>11}{'pixel-ref s':>13}{'x row-ref':>11}{'x pixel-ref':>13}"
+        f"{'classifier':<14}{'fast s':>9}{'row-ref s':>11}{'pixel-ref s':>13}"
+        f"{'x row-ref':>11}{'x pixel-ref':>13}"
     )
     for name, model, n_pix in [
         ("svm global", svm["global"], 2000),

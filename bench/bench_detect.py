@@ -8,9 +8,10 @@ of 3 passes), the wall and the CPU seconds (``time.process_time``: all threads o
 process; on a machine shared with other work the CPU time is the steadier figure) of the
 default and of every method with the shipped models, load included; then the default
 method stage by stage as :func:`skyline.detection.detect` runs it (load, grey, sky net,
-band cost + evidence region, DCSI, edges, fusion + DP, verdict); then the fast paths of this release against their references, measured in
-the same run, as ratios; the default without the edge thread (``SKYLINE_EDGE_THREAD=0``). torch threads: ``OMP_NUM_THREADS`` (default 2). The target of
-the default is <= 0.1 s per 519x1388 photo on 2 cores.
+band cost + evidence region, DCSI, edges, fusion + DP, verdict); then the fast paths of this release
+against their references, measured in the same run, as ratios; the default without the edge thread
+(``SKYLINE_EDGE_THREAD=0``). torch threads: ``OMP_NUM_THREADS`` (default 2). The target of the
+default is <= 0.1 s per 519x1388 photo on 2 cores.
 """
 
 import glob
@@ -84,7 +85,8 @@ def breakdown(paths, method):
         stages["band cost + region"] = _best(band, range(len(paths)))
         psky, bands, regions = zip(*[band(i) for i in range(len(paths))])
         print(
-            f"evidence region: {100 * np.mean([g.mean() for g in regions if g is not None]):.0f} % of the pixels"
+            f"evidence region: {100 * np.mean([g.mean() for g in regions if g is not None]):.0f} % "
+            "of the pixels"
         )
     fusion, clf = r.fusion, r.classifier
     dgrays = grays
@@ -281,7 +283,8 @@ def main(paths):
         print(f"  {stage:<24} {w:7.4f} {c:7.4f}")
     print("\nfast paths against their references (same run), s / image:")
     print(
-        f"  {'':<28} {'fast wall':>9} {'ref wall':>9} {'ratio':>6} {'fast CPU':>9} {'ref CPU':>9} {'ratio':>6}"
+        f"  {'':<28} {'fast wall':>9} {'ref wall':>9} {'ratio':>6} {'fast CPU':>9} {'ref CPU':>9} "
+        f"{'ratio':>6}"
     )
     for name, ((fw, fc), (rw, rc)) in ratios(paths).items():
         print(f"  {name:<28} {fw:9.4f} {rw:9.4f} {rw / fw:6.2f} {fc:9.4f} {rc:9.4f} {rc / fc:6.2f}")

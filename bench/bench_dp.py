@@ -76,7 +76,8 @@ def main():
         f"ratio {t_py_small / t_small:.0f}x (same cost: {ours:.6f})"
     )
     print(
-        f"pure-Python DP extrapolated to 519x1388: {t_py_big / 1e3:.2f} s; ratio {t_py_big / t_big:.0f}x"
+        f"pure-Python DP extrapolated to 519x1388: {t_py_big / 1e3:.2f} s; ratio "
+        f"{t_py_big / t_big:.0f}x"
     )
 
 

@@ -155,7 +155,8 @@ def main():
         t_win.append(time.perf_counter() - t0)
         print(
             f"{name}: panorama {t_pano[-1]:.2f} s; full circle {t_fast[-1]:.2f} s "
-            f"({fast.trimmed_px:.2f} px at yaw {fast.yaw_deg:.2f}); brute force {t_brute[-1]:.1f} s "
+            f"({fast.trimmed_px:.2f} px at yaw {fast.yaw_deg:.2f}); brute force {t_brute[-1]:.1f} "
+            "s "
             f"({bd:.2f} px at yaw {bx[0]:.2f}); window {t_win[-1]:.2f} s "
             f"(yaw {win.yaw_deg:.2f})"
         )
@@ -176,7 +177,8 @@ def main():
         prior = (row["yaw_deg"] + 5.0, row["pitch_deg"] + 2.0, row["roll_deg"] + 1.0)
         window.append(cli_seconds(name, f, lat, lon, prior)[:2])
         print(
-            f"{name}: skyline localize no prior {full[-1][0]:.2f} s wall / {full[-1][1]:.2f} s CPU; "
+            f"{name}: skyline localize no prior {full[-1][0]:.2f} s wall / {full[-1][1]:.2f} s "
+            "CPU; "
             f"window {window[-1][0]:.2f} s wall / {window[-1][1]:.2f} s CPU"
         )
     full, window = np.array(full), np.array(window)

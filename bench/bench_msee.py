@@ -9,8 +9,8 @@ Prints, measured in this run (best of 5, after compiling):
   its own smoothing, NMS and connected-components hysteresis, and their sum;
 * the ratio, and a check that both give the same MSEE image.
 The target is <= 150 ms for the fast path. Default image: a web-dev10 photo of the
-real-data folder (``SKYLINE_SHARED_DATA``, see docs/testing.md, "Development data") when present, else
-a synthetic scene.
+real-data folder (``SKYLINE_SHARED_DATA``, see docs/testing.md, "Development data") when present,
+else a synthetic scene.
 """
 
 import os
@@ -71,7 +71,8 @@ def main():
         f"= gradients + NMS {t_stack:.1f} ms + all hystereses {t_sweep:.1f} ms"
     )
     print(
-        f"19 separate Canny runs:         {ref:8.1f} ms; ratio {ref / fast:.1f}x; identical MSEE: {same}"
+        f"19 separate Canny runs:         {ref:8.1f} ms; ratio {ref / fast:.1f}x; identical MSEE: "
+        f"{same}"
     )
 
 

@@ -3,8 +3,8 @@
 Renders a few full-size images of every preset of config.yaml, prints seconds per image
 (wall and CPU) and the extrapolated time of all data sets (the budget: ~460 images at
 519x1388 within 5 minutes on 2 cores; the numba kernels use both cores, the rest of a
-job runs on one, and independent data-set jobs can run side by side), and the speed ratio of the height-field marcher to the open3d RaycastingScene
-reference on the same terrain and camera.
+job runs on one, and independent data-set jobs can run side by side), and the speed ratio of the
+height-field marcher to the open3d RaycastingScene reference on the same terrain and camera.
 
     .venv/bin/python bench/bench_synth.py [--per-preset 3]        # both cores
     NUMBA_NUM_THREADS=1 .venv/bin/python bench/bench_synth.py      # one core

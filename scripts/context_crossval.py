@@ -1,5 +1,6 @@
 """Rule `context_crossval`: grouped cross-validation of the context-aware detector on the
-real photos (skyline.experiments.crossval) with the fold networks of rule `context_fold_net`, beside the shipped thesis method on the same photos. The
+real photos (skyline.experiments.crossval) with the fold networks of rule `context_fold_net`, beside
+the shipped thesis method on the same photos. The
 seconds of each detection go to ``timings`` (dataset, image_id, method, fold, seconds)."""
 
 # first: a job's imports run without the garbage collector (skyline.experiments.workflow)
@@ -118,9 +119,11 @@ with script_logging(snakemake) as log:
         title="Real photos: grouped cross-validation",
         thesis_section="4.5.6, 4.5.7 (ours: context-aware detection)",
         notes=f"{p.method}: one sky network and one patch CNN per fold, trained on the other folds "
-        f"(places within {p.radius_m:g} m share a fold); {baseline}: the shipped thesis models (trained on "
+        f"(places within {p.radius_m:g} m share a fold); {baseline}: the shipped thesis models "
+        "(trained on "
         "synthetic scenes only); '(real verifier)': the same paths judged by a 2-D Gaussian "
-        "verifier (good / faulty / no_horizon) fitted to the real paths of the other folds. Errors by eq. 4.1; a rejected true horizon counts as "
+        "verifier (good / faulty / no_horizon) fitted to the real paths of the other folds. Errors "
+        "by eq. 4.1; a rejected true horizon counts as "
         "half the image height.",
     )
     images = {ph.image_id: (ph.image, ph.gt_rows) for ph in photos}
@@ -131,7 +134,8 @@ with script_logging(snakemake) as log:
     write_figure(crossval.error_figure(records), snakemake.output.errors)
     for rec in table.itertuples(index=False):
         log.info(
-            "%s %s: mean %.2f px, median %.2f, < 1.5 px %.0f%%, < 5 px %.0f%%, horizon %.0f%%, harmed %d",
+            "%s %s: mean %.2f px, median %.2f, < 1.5 px %.0f%%, < 5 px %.0f%%, horizon %.0f%%, "
+            "harmed %d",
             rec.dataset,
             rec.method,
             rec.mean_px,

@@ -24,9 +24,11 @@ with script_logging(snakemake) as log:
     card = {
         "file": snakemake.output.net.split("/")[-1],
         "patch_file": snakemake.output.cnn.split("/")[-1],
-        "description": "Sky context network of the ctx+ methods of `skyline detect` (skyline.context) "
+        "description": "Sky context network of the ctx+ methods of `skyline detect` "
+        "(skyline.context) "
         "and the patch CNN of their DCSI (patch_file): both trained from scratch on every "
-        "real photo of train_datasets (photos of the held-out CH1 places excluded); the figures are from grouped cross-validation "
+        "real photo of train_datasets (photos of the held-out CH1 places excluded); the figures "
+        "are from grouped cross-validation "
         "(one network and one patch CNN per fold, never tested on a place it trained on).",
         "method": p.method,
         "default": bool(default),

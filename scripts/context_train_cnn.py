@@ -1,7 +1,8 @@
 """Rules `context_cnn` and `context_fold_cnn`: train the DCSI's patch CNN (thesis 3.4.1) of
 the context method on the key points of every real photo (photos of the held-out CH1
 places excluded, skyline.data.real), or, for one fold of the grouped cross-validation
-(params.fold), on those of the other folds' photos (skyline.experiments.crossval.fold_patch_cnn). The
+(params.fold), on those of the other folds' photos (skyline.experiments.crossval.fold_patch_cnn).
+The
 negatives lie on the MSEE edges of the config's `edges` section."""
 
 # first: a job's imports run without the garbage collector (skyline.experiments.workflow)

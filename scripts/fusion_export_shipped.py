@@ -40,7 +40,8 @@ with script_logging(snakemake) as log:
         }
     card["verifiers"] = {
         "file": out.verifiers.split("/")[-1],
-        "description": "Path verifiers of `skyline detect` (skyline.confidence.assess.assess): per method a "
+        "description": "Path verifiers of `skyline detect` (skyline.confidence.assess.assess): per "
+        "method a "
         "2-D Gaussian classifier on the mean and standard deviation of the nodal costs "
         "along the path over the visible extent (eqs. 4.4 / 4.5, 4.5.7), classes good / "
         "faulty (eq. 4.1 error <= good_error_px) from the selected model's paths on "

@@ -3,8 +3,8 @@ coarse yaw/pitch sweep needed (7.1.2)? Every search variant of ``geoloc.ablation
 (overrides of ``geoloc.pso``) runs on every photo, on the DCSI and on the oracle band,
 from the same panorama; one row per (score, variant): share of images with every angle
 within each threshold, share where the swarm reached the fitness of the true
-orientation and fitness evaluations per image (:func:`skyline.experiments.report.geoloc.ablation_table`);
-the seconds per image go to ``speed``.
+orientation and fitness evaluations per image
+(:func:`skyline.experiments.report.geoloc.ablation_table`); the seconds per image go to ``speed``.
 """
 
 # first: a job's imports run without the garbage collector (skyline.experiments.workflow)

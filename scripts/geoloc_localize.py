@@ -5,13 +5,13 @@ For each manifest row (camera ``lat``/``lon``/``alt_m``/``fov_deg``, true
 the panoramic horizon is rendered once from the DEM (7.1.3), then the swarm searches the
 window around the prior for the orientation whose rendered skyline has the highest mean
 score (eq. 7.1) on either the image's DCSI (``score = dcsi``, the thesis), the DCSI
-contrast across the skyline (``dcsi_contrast``, ours: :func:`skyline.geoloc.fitness.orientation_fitness`)
-a Gaussian band around the true skyline (``score = oracle``: isolates the search from
-the classifier), or (``dcsi_reaches``, ours: :func:`skyline.geoloc.search.pso_orientation_reaches`) the
-capped distance to the DCSI's skyline against horizons marched to ``max_distance_m`` and
-to each shorter ``reaches.max_distance_m`` (haze hides far ridges), the best polished on
-eq. 7.1; its panorama seconds cover every reach, ``reach_index`` (0 = the full reach)
-says which won.
+contrast across the skyline (``dcsi_contrast``, ours:
+:func:`skyline.geoloc.fitness.orientation_fitness`) a Gaussian band around the true skyline (``score
+= oracle``: isolates the search from the classifier), or (``dcsi_reaches``, ours:
+:func:`skyline.geoloc.search.pso_orientation_reaches`) the capped distance to the DCSI's skyline
+against horizons marched to ``max_distance_m`` and to each shorter ``reaches.max_distance_m`` (haze
+hides far ridges), the best polished on eq. 7.1; its panorama seconds cover every reach,
+``reach_index`` (0 = the full reach) says which won.
 
 Writes ``results/geoloc/{dataset}/{score}.parquet``, one row per image:
     image_id str, method str, dataset str; yaw_deg, pitch_deg, roll_deg (estimate),

@@ -1,7 +1,9 @@
 """Rule `geoloc_real_report`: Tables 7.1 and 7.2 on real photos beside the thesis's values,
 a summary (references kept and why the others were rejected, the share of photos within
 4 / 6 px) and a figure of rendered against photographed skylines
-(:func:`skyline.experiments.report.geoloc.real_tables`, :func:`skyline.experiments.report.geoloc.figure_real_skylines`). The seconds per photo (read from the timings of
+(:func:`skyline.experiments.report.geoloc.real_tables`,
+:func:`skyline.experiments.report.geoloc.figure_real_skylines`). The seconds per photo (read from
+the timings of
 rule geoloc_real) go to ``speed`` (``results/benchmarks/tables/``), not into a table."""
 
 # first: a job's imports run without the garbage collector (skyline.experiments.workflow)

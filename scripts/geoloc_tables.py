@@ -32,8 +32,10 @@ with script_logging(snakemake) as log:
         "<model>-dcsi-contrast (ours) scores the DCSI on the skyline minus the DCSI "
         "contrast_px rows below it. <model>-dcsi-reaches (ours) minimizes the capped distance "
         "to the DCSI's shortest-path skyline against horizons of several reaches (haze hides "
-        "far ridges, 7.2.3), the best polished on eq. 7.1 (geoloc.reaches). Oracle rows score a Gaussian band around the true "
-        "skyline instead of the DCSI: they measure the search alone. render_floor_px is eq. 7.3 for the skyline "
+        "far ridges, 7.2.3), the best polished on eq. 7.1 (geoloc.reaches). Oracle rows score a "
+        "Gaussian band around the true "
+        "skyline instead of the DCSI: they measure the search alone. render_floor_px is eq. 7.3 "
+        "for the skyline "
         "rendered at the true pose (renderer and ground-truth rasterization alone)."
     )
     write_table(

@@ -12,7 +12,8 @@ import os
 # OpenMP (scikit-learn, torch) must not spin more threads than the job was given
 os.environ.setdefault("OMP_NUM_THREADS", str(snakemake.threads))
 
-# then, before the library: a job's imports run without the garbage collector (skyline.experiments.workflow)
+# then, before the library: a job's imports run without the garbage collector
+# (skyline.experiments.workflow)
 from skyline.experiments.workflow import script_logging, threads
 
 

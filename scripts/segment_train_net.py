@@ -1,4 +1,5 @@
-"""Rule `segment_train_net`: train the FCN-8s- or SegNet-style network from scratch (thesis 6.2.3/4).
+"""Rule `segment_train_net`: train the FCN-8s- or SegNet-style network from scratch (thesis
+6.2.3/4).
 
 Writes the model (torch state_dict, weights_only), a model card and the training curve.
 """
@@ -8,7 +9,8 @@ import os
 # OpenMP (scikit-learn, torch) must not spin more threads than the job was given
 os.environ.setdefault("OMP_NUM_THREADS", str(snakemake.threads))
 
-# then, before the library: a job's imports run without the garbage collector (skyline.experiments.workflow)
+# then, before the library: a job's imports run without the garbage collector
+# (skyline.experiments.workflow)
 from skyline.experiments.workflow import script_logging, threads
 
 import time

@@ -74,8 +74,8 @@ def shard_photos(photos, size=200):
     Parameters
     ----------
     photos : iterable of str
-        Photo paths (relative to the collection folder, as :func:`skyline.data.collection.find_photos`
-        gives them); duplicates are dropped.
+        Photo paths (relative to the collection folder, as
+        :func:`skyline.data.collection.find_photos` gives them); duplicates are dropped.
     size : int
         The mean shard size; no shard holds more than ``2 * size`` photos.
 

@@ -1,4 +1,5 @@
-"""Every bad or odd input (docs/own-data.md, "Bad input") gets a correct result or exactly one line of error
+"""Every bad or odd input (docs/own-data.md, "Bad input") gets a correct result or exactly one line
+of error
 naming the file or config key: checked for the exit status, the message, the absence of
 a traceback and of any half-written output file."""
 
@@ -372,7 +373,8 @@ def test_a_pickle_payload_is_refused_without_running(tmp_path):
     path.write_bytes(buf.getvalue())
     with pytest.raises(
         BadInputError,
-        match=r"evil.pt: not a skyline model file \(not a torch state_dict file \(UnpicklingError\)\)",
+        match=r"evil.pt: not a skyline model file \(not a torch state_dict file "
+        r"\(UnpicklingError\)\)",
     ):
         load_model(path)
     assert not marker.exists()
@@ -564,7 +566,8 @@ def test_n_train_of_a_real_set_is_checked_by_counting_its_folder(tmp_path, kind)
     too_many = dict(d, split={"mode": "random", "n_train": 4})
     assert dataset_problems([fits]) == []
     assert dataset_problems([fits, too_many]) == [
-        f"config key 'datasets[1].split.n_train': 4 exceeds the 3 images of data set 'mine' in {d['path']}"
+        "config key 'datasets[1].split.n_train': 4 exceeds the 3 images of data set 'mine' in "
+        f"{d['path']}"
     ]
 
 

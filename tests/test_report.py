@@ -294,8 +294,8 @@ def test_summary_opens_the_report(tmp_path):
         in head
     )
     assert (
-        "| Sky segmentation, alps: accuracy of the DCSI | table_6_1 | dcsi | Horizon-DCSI-CH1 | 0.91 | 0.8756 |"
-        in head
+        "| Sky segmentation, alps: accuracy of the DCSI | table_6_1 | dcsi | Horizon-DCSI-CH1 | "
+        "0.91 | 0.8756 |" in head
     )
     summary_html = html[html.index("<h3 id='headline-results'>") : html.index("<h2 id='section-")]
     assert (

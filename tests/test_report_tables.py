@@ -1,4 +1,6 @@
-"""Table and figure builders of skyline.experiments.report on constructed inputs with known answers."""
+"""Table and figure builders of skyline.experiments.report on constructed inputs with known
+answers.
+"""
 
 import matplotlib
 

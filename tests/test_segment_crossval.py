@@ -1,4 +1,6 @@
-"""Chapter 6 by grouped cross-validation (skyline.experiments.segment_crossval) on constructed photos."""
+"""Chapter 6 by grouped cross-validation (skyline.experiments.segment_crossval) on constructed
+photos.
+"""
 
 import numpy as np
 import pytest

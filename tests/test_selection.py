@@ -73,7 +73,8 @@ def test_selection_table_ranks_by_the_unweighted_mean_over_data_sets():
             dict(train_set=ts, method=method, dataset="ds2", image_id="y", error=e2, seconds=5.0)
         )
     t = selection.selection_table(pd.DataFrame(rows))
-    # scores: a/svm (2 + 10) / 2 = 6, a/cnn (4 + 2) / 2 = 3, b/svm (5 + 1) / 2 = 3: tie broken by train set
+    # scores: a/svm (2 + 10) / 2 = 6, a/cnn (4 + 2) / 2 = 3, b/svm (5 + 1) / 2 = 3: tie broken by
+    # train set
     assert list(zip(t["train_set"], t["method"])) == [
         ("a", "cnn-dcsi"),
         ("b", "svm-dcsi"),

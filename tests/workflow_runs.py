@@ -6,8 +6,8 @@ it waits for it (:meth:`BackgroundRun.wait`). The tiny config is run twice, in t
 fresh folders: the first renders its first data set alone before the rest (so the
 renderer's numba kernels are compiled once, not by two jobs at once), the second starts
 once the first has rendered all its data sets (every kernel of the renderer cached); the
-second run is the byte-identity check of test_workflow.py. The collection target runs once on constructed photos
-(test_collection_workflow.py).
+second run is the byte-identity check of test_workflow.py. The collection target runs once on
+constructed photos (test_collection_workflow.py).
 """
 
 import os

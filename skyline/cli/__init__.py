@@ -94,7 +94,8 @@ def build_parser():
     """
     parser = argparse.ArgumentParser(
         prog="skyline",
-        description="Mountainous skyline detection and visual geo-localization (Ahmad's thesis, reproduced).",
+        description="Mountainous skyline detection and visual geo-localization (Ahmad's thesis, "
+        "reproduced).",
     )
     parser.add_argument("--version", action="version", version=f"skyline {__version__}")
     sub = parser.add_subparsers(dest="command")

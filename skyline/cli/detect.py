@@ -421,7 +421,8 @@ def run(args):
     if interrupted:
         where = f"; the finished results are in {written}" if written else ""
         print(
-            f"skyline detect: interrupted after {len(records)} of {len(args.images)} image(s){where}",
+            f"skyline detect: interrupted after {len(records)} of {len(args.images)} "
+            f"image(s){where}",
             file=sys.stderr,
         )
         # End the process now, everything finished being written and flushed: the image in
@@ -435,7 +436,8 @@ def run(args):
     if failed:
         if len(args.images) > 1:
             print(
-                f"skyline detect: {len(failed)} problem(s) in {len(args.images)} image(s), listed above",
+                f"skyline detect: {len(failed)} problem(s) in {len(args.images)} image(s), listed "
+                "above",
                 file=sys.stderr,
             )
         return 1

@@ -17,8 +17,8 @@ stops with one line naming it (``N45E008.hgt``) unless ``--missing-tiles void``.
 
 Output (one row per photo): ``image_id`` (file stem), ``yaw_deg``, ``pitch_deg``,
 ``roll_deg`` (:mod:`skyline.geoloc.camera` conventions: yaw clockwise from north, pitch up,
-roll clockwise seen from behind), ``rows`` (the detected skyline as the continuous boundary: the detector's first ground
-row - 0.5, one float per column,
+roll clockwise seen from behind), ``rows`` (the detected skyline as the continuous boundary: the
+detector's first ground row - 0.5, one float per column,
 NaN where none), ``rendered_rows`` (the DEM skyline at the found orientation, NaN where
 the DEM shows no terrain), ``distance_px`` (eq. 7.3: mean absolute row distance between
 the two over the columns where both exist), ``confidence`` (in [0, 1], see
@@ -26,8 +26,8 @@ the two over the columns where both exist), ``confidence`` (in [0, 1], see
 search minimized), ``coverage`` (share of the detected columns the DEM renders),
 ``fov_deg``, ``alt_m`` (camera height used), ``k1`` (radial lens distortion found,
 division model; 0 without ``--lens-distortion``), ``focal_scale`` (the focal length
-found as a multiple of the given one; 1 without ``--focal-range``), ``path``. Parquet keeps the row lists as
-``list<float32>``; CSV holds them as JSON lists, JSON with ``null`` for NaN. Without
+found as a multiple of the given one; 1 without ``--focal-range``), ``path``. Parquet keeps the row
+lists as ``list<float32>``; CSV holds them as JSON lists, JSON with ``null`` for NaN. Without
 ``--out`` one summary line per photo is printed. ``trimmed_px`` is the distance the
 search minimized: capped at ``--cap-px`` (default 25 px) per column, or with
 ``--cap-px 0`` the 20 % trimmed mean. ``--overlay DIR`` writes
@@ -371,7 +371,8 @@ def run(args):
         write_localizations(records, args.out)
     if failed:
         print(
-            f"skyline localize: {len(failed)} of {len(args.images)} photo(s) could not be localized:",
+            f"skyline localize: {len(failed)} of {len(args.images)} photo(s) could not be "
+            "localized:",
             file=sys.stderr,
         )
         for msg in failed:

@@ -90,8 +90,8 @@ def select_verifier(verifier, name=DEFAULT_CLASSIFIER):
     Parameters
     ----------
     verifier : GaussianClassifier or dict
-        A classifier, or ``{name: classifier}`` as :func:`skyline.confidence.verify.load_classifiers`
-        returns.
+        A classifier, or ``{name: classifier}`` as
+        :func:`skyline.confidence.verify.load_classifiers` returns.
     name : str
         The classifier of a dict to use.
 

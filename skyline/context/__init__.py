@@ -15,10 +15,10 @@ from ``r`` ground) has the negative log-likelihood
 
 (the column-split cost, as the ALE-style boundary cost of chapter 6,
 :func:`skyline.segment.ale.boundary_cost`). :func:`context_cost` turns it into a band
-cost in [0, 1], ``clip((S - min_r S - margin) / tau, 0, 1)`` in units of work-resolution pixels: 0 at
-the network's best split, 1 where the split is ``tau`` nats worse. Added to the DCSI /
-edge fusion cost (4.5.5) it keeps the DP on the ridge the whole image supports (with a flat ``margin`` around the best split), while
-the DCSI and edges place it to the pixel inside that band
+cost in [0, 1], ``clip((S - min_r S - margin) / tau, 0, 1)`` in units of work-resolution pixels: 0
+at the network's best split, 1 where the split is ``tau`` nats worse. Added to the DCSI /
+edge fusion cost (4.5.5) it keeps the DP on the ridge the whole image supports (with a flat
+``margin`` around the best split), while the DCSI and edges place it to the pixel inside that band
 (:func:`skyline.detection.detect` with a method ``ctx+...``).
 
 The network's map also gives evidence for the verdict (:func:`column_evidence`): a

@@ -8,10 +8,10 @@ sky, rows from ``r`` ground) has the negative log-likelihood
 
 (the column-split cost, as the ALE-style boundary cost of chapter 6,
 :func:`skyline.segment.ale.boundary_cost`). :func:`context_cost` turns it into a band
-cost in [0, 1], ``clip((S - min_r S - margin) / tau, 0, 1)`` in units of work-resolution pixels: 0 at
-the network's best split, 1 where the split is ``tau`` nats worse. Added to the DCSI /
-edge fusion cost (4.5.5) it keeps the DP on the ridge the whole image supports (with a flat ``margin`` around the best split), while
-the DCSI and edges place it to the pixel inside that band
+cost in [0, 1], ``clip((S - min_r S - margin) / tau, 0, 1)`` in units of work-resolution pixels: 0
+at the network's best split, 1 where the split is ``tau`` nats worse. Added to the DCSI /
+edge fusion cost (4.5.5) it keeps the DP on the ridge the whole image supports (with a flat
+``margin`` around the best split), while the DCSI and edges place it to the pixel inside that band
 (:func:`skyline.detection.detect` with a method ``ctx+...``). :func:`evidence_region`
 says where that fine evidence is worth computing.
 
@@ -306,7 +306,8 @@ def column_evidence(p_sky, rows=None, level=0.5, share=0.97, confident=None):
         image's top row. Sky-like blobs that the ground encloses (bright snow in the
         foreground, a lake) lie below any skyline and do not count against a right path:
         on the cross-validated real photos the confidence's AUC of paths within 5 px rose
-        from 0.81 to 0.86 and correct paths answered ``horizon`` from 94 to 99 % (docs/experiments.md).
+        from 0.81 to 0.86 and correct paths answered ``horizon`` from 94 to 99 %
+        (docs/experiments.md).
     level : float
         Sky above this probability.
     share : float

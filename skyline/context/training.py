@@ -24,18 +24,18 @@ class ContextTrainParams:
 
     ``steps`` Adam steps of ``batch_size`` random crops of ``crop`` (h, w) pixels, taken
     from the photo resized to a random width in ``work_widths`` (so the network sees the
-    scale of :func:`skyline.context.network.sky_probability` and some zoom); horizontal flips, brightness /
-    contrast / gamma / saturation changes, grey photos and blur at random. A share
+    scale of :func:`skyline.context.network.sky_probability` and some zoom); horizontal flips,
+    brightness / contrast / gamma / saturation changes, grey photos and blur at random. A share
     ``pure_share`` of the crops is cut from the band of a photo above its highest or
     below its lowest skyline row (all sky or all ground) and stretched to the crop size,
     so that the network also learns photos without a horizon (5.1), as thin crops look
     at the working width.
 
     Weather, painted on the photo's own sky and ground so that the labels stay exact
-    (:func:`skyline.context.weather.paint_clouds`, :func:`skyline.context.weather.paint_haze`): a share ``cloud_share`` of the crops gets
-    bright fractal clouds in its sky, often banked on the ridge, and a share
-    ``haze_share`` gets aerial haze that fades the ground below the skyline towards the
-    sky's colour. They teach the network what the real-photo failures were made of: the
+    (:func:`skyline.context.weather.paint_clouds`, :func:`skyline.context.weather.paint_haze`): a
+    share ``cloud_share`` of the crops gets bright fractal clouds in its sky, often banked on the
+    ridge, and a share ``haze_share`` gets aerial haze that fades the ground below the skyline
+    towards the sky's colour. They teach the network what the real-photo failures were made of: the
     bright top of a cloud bank is not a ridge, and a pale far ridge is ground (grouped
     cross-validation on the largest real fold, docs/experiments.md).
 

@@ -152,12 +152,17 @@ def build_manifest(dataset, out_dir, seed=0, on_bad_input="error"):
     >>> photo = np.full((40, 64, 3), 200, np.uint8)
     >>> photo[25:] = 60
     >>> mask = np.where(np.arange(40)[:, None] >= 25, 255, 0).astype(np.uint8).repeat(64, 1)
-    >>> cv2.imwrite(str(folder / "IMG_1.png"), photo), cv2.imwrite(str(folder / "IMG_1-mask.png"), mask)
-    (True, True)
+    >>> cv2.imwrite(str(folder / "IMG_1.png"), photo)
+    True
+    >>> cv2.imwrite(str(folder / "IMG_1-mask.png"), mask)
+    True
     >>> _ = (folder / "IMG_1.png.txt").write_text("700\\n46.5\\n8.5\\n")
-    >>> manifest, skipped = build_manifest({"name": "mine", "kind": "ch1", "path": str(folder)}, folder)
-    >>> manifest[["image_id", "split", "width", "height", "has_horizon", "lat"]].to_dict("records")
-    [{'image_id': 'IMG_1', 'split': 'test', 'width': 64, 'height': 40, 'has_horizon': True, 'lat': 46.5}]
+    >>> dataset = {"name": "mine", "kind": "ch1", "path": str(folder)}
+    >>> manifest, skipped = build_manifest(dataset, folder)
+    >>> manifest[["image_id", "split", "width", "height", "has_horizon"]].to_dict("records")
+    [{'image_id': 'IMG_1', 'split': 'test', 'width': 64, 'height': 40, 'has_horizon': True}]
+    >>> float(manifest.loc[0, "lat"]), float(manifest.loc[0, "focal_px"])
+    (46.5, 700.0)
     >>> float(manifest.loc[0, "gt_rows"][0]), skipped
     (25.0, [])
     >>> tmp.cleanup()

@@ -130,7 +130,8 @@ def list_items(dataset):
 
 
 def read(dataset, repo_root, on_bad_input="error"):
-    """Manifest rows of a CH1 folder (photo, sky mask and metadata per image; module docstring) (thesis 4.1's data sets read where they lie).
+    """Manifest rows of a CH1 folder (photo, sky mask and metadata per image; module docstring)
+    (thesis 4.1's data sets read where they lie).
 
     Parameters
     ----------

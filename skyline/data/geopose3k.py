@@ -66,7 +66,8 @@ def parse_info(path):
 
 
 def read(dataset, repo_root, on_bad_input="error"):
-    """Manifest rows of a GeoPose3K data set (a folder per photo with its sky mask and ``info.txt``) (thesis 4.1's data sets read where they lie).
+    """Manifest rows of a GeoPose3K data set (a folder per photo with its sky mask and
+    ``info.txt``) (thesis 4.1's data sets read where they lie).
 
     Parameters
     ----------

@@ -37,7 +37,8 @@ def list_items(dataset):
 
 
 def read(dataset, repo_root, on_bad_input="error"):
-    """Manifest rows of a per-column CSV data set (photos and a CSV of ``image``, ``col``, ``row``) (thesis 4.1's data sets read where they lie).
+    """Manifest rows of a per-column CSV data set (photos and a CSV of ``image``, ``col``, ``row``)
+    (thesis 4.1's data sets read where they lie).
 
     Parameters
     ----------

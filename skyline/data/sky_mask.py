@@ -142,7 +142,8 @@ def list_items(dataset):
 
 
 def read(dataset, repo_root, on_bad_input="error"):
-    """Manifest rows of a sky-mask data set (a folder per photo with its mask) (thesis 4.1's data sets read where they lie).
+    """Manifest rows of a sky-mask data set (a folder per photo with its mask) (thesis 4.1's data
+    sets read where they lie).
 
     Parameters
     ----------

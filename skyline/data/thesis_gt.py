@@ -123,7 +123,8 @@ def list_items(dataset):
 
 
 def read(dataset, repo_root, on_bad_input="error"):
-    """Manifest rows of a thesis-layout data set (photos and red-line ground-truth images) (thesis 4.1's data sets read where they lie).
+    """Manifest rows of a thesis-layout data set (photos and red-line ground-truth images) (thesis
+    4.1's data sets read where they lie).
 
     Parameters
     ----------

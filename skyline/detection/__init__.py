@@ -18,8 +18,9 @@ context network's own boundary score fused with edges): the nodal cost is the ba
 method's plus ``ctx_weight`` times the context band cost of the sky network run on the
 downscaled photo, the path runs over the whole width, and the verdict, confidence and
 extent come from the network's segmentation (:func:`skyline.confidence.assess.assess_context`:
-the extent is cut, or ``no_horizon`` answered, only on strong evidence). ``"default"`` is the method recorded in the shipped model card
-(chosen by measured accuracy on real photos, see ``skyline/models/model_card.json``).
+the extent is cut, or ``no_horizon`` answered, only on strong evidence). ``"default"`` is the method
+recorded in the shipped model card (chosen by measured accuracy on real photos, see
+``skyline/models/model_card.json``).
 
 The result is a :class:`Detection`: per-column rows (float32, NaN where no skyline),
 the method, the path cost statistics of the DP (eqs. 4.4 / 4.5: mean and standard
@@ -42,11 +43,11 @@ deviation of the nodal costs along the path), the **visible extent**, the
 
 A shipped verifier only fits the cost scale of the shipped model and parameters. When
 there is none for the result (a method without a shipped verifier, ``model=`` given, or a
-cost parameter overridden, :meth:`DetectParams.overrides_cost`), ``confidence`` is NaN and the verdict comes from the no-path check
-alone: ``no_horizon`` when the DP found no path, else ``horizon`` (unverified). Pass
-``verifier=`` (a :class:`skyline.verify.GaussianClassifier`, a dict of them or an
-``.npz`` of :func:`skyline.confidence.verify.save_classifiers`) to judge such results yourself, or
-``verifier=None`` to skip the verification.
+cost parameter overridden, :meth:`DetectParams.overrides_cost`), ``confidence`` is NaN and the
+verdict comes from the no-path check alone: ``no_horizon`` when the DP found no path, else
+``horizon`` (unverified). Pass ``verifier=`` (a :class:`skyline.verify.GaussianClassifier`, a dict
+of them or an ``.npz`` of :func:`skyline.confidence.verify.save_classifiers`) to judge such results
+yourself, or ``verifier=None`` to skip the verification.
 
 The package's modules, each name re-exported here:
 

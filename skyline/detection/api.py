@@ -115,7 +115,8 @@ def detect(
     if small != shape:
         if score is not None or edges is not None or gr is not None:
             raise ValueError(
-                f"{source}: score / edges / gr are given at {shape[0]}x{shape[1]}, but the photo is "
+                f"{source}: score / edges / gr are given at {shape[0]}x{shape[1]}, but the photo "
+                "is "
                 f"detected at {small[0]}x{small[1]} (max_work_pixels={params.max_work_pixels}); "
                 "pass params=DetectParams(max_work_pixels=None)"
             )
@@ -147,8 +148,8 @@ def detect_band_weights(
     """Full-width detections of a ``ctx+`` method at several band weights (ours).
 
     The same as ``detect(image, method, replace(params, ctx_weight=w),
-    model=model, context_model=context_model, verifier=None)`` for each ``w`` in ``weights``, bit for
-    bit, but the sky network, the DCSI and the edges (everything but the DP and the
+    model=model, context_model=context_model, verifier=None)`` for each ``w`` in ``weights``, bit
+    for bit, but the sky network, the DCSI and the edges (everything but the DP and the
     verdict) are computed once: the band weight's grouped cross-validation
     (:func:`skyline.experiments.crossval.weight_crossval`) runs each photo at every weight of
     ``context.weight_grid``.

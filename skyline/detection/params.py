@@ -218,7 +218,8 @@ class DetectParams:
             )
         if self.ctx_clahe_clip is not None and not float(self.ctx_clahe_clip) >= 0:
             raise ValueError(
-                f"ctx_clahe_clip must be None, 0 (the plain grey) or a clip limit > 0, got {self.ctx_clahe_clip}"
+                "ctx_clahe_clip must be None, 0 (the plain grey) or a clip limit > 0, got "
+                f"{self.ctx_clahe_clip}"
             )
 
     def overrides_cost(self):

@@ -476,7 +476,8 @@ def verifier_crossval(
         else:
             if progress:
                 progress(
-                    f"fold {k}: verifier classes {clf.classes} from {int((fold_of != k).sum())} paths"
+                    f"fold {k}: verifier classes {clf.classes} from {int((fold_of != k).sum())} "
+                    "paths"
                 )
 
         def one(image, verified, clf=clf):

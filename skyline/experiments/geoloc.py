@@ -63,15 +63,15 @@ def gaussian_band_score(gt_rows, height, sigma=2.0):
 def experiment_record(score, pano, fov_deg, prior, truth, gt_rows, seed=0, **search):
     """Localize one image and measure it against its true pose (thesis 7.2.2).
 
-    ``search`` holds the :func:`skyline.geoloc.search.pso_orientation` keywords; ``pano`` a list of panoramas (ours):
-    :func:`skyline.geoloc.search.pso_orientation_reaches` over them (``search`` then also takes its ``fitness``,
-    ``cap_px``, ``polish_deg``), ``pixel_error``, ``rows`` and ``render_floor_px`` from
-    the first (the full reach) at the estimate and the truth, ``reach_index`` the winner. Returns a flat dict: the estimated,
-    true and prior angles (``yaw_deg`` ... ``prior_roll_deg``), their absolute errors
-    (``yaw_err`` ...), ``pixel_error`` (eq. 7.3 between the PSO skyline, as pixels
-    like the truth: :func:`skyline.geoloc.projection.pixel_rows`, and ``gt_rows``; columns
-    where either has no skyline are left out), ``render_floor_px`` (eq. 7.3 for the
-    skyline rendered at the *true*
+    ``search`` holds the :func:`skyline.geoloc.search.pso_orientation` keywords; ``pano`` a list of
+    panoramas (ours): :func:`skyline.geoloc.search.pso_orientation_reaches` over them (``search``
+    then also takes its ``fitness``, ``cap_px``, ``polish_deg``), ``pixel_error``, ``rows`` and
+    ``render_floor_px`` from the first (the full reach) at the estimate and the truth,
+    ``reach_index`` the winner. Returns a flat dict: the estimated, true and prior angles
+    (``yaw_deg`` ... ``prior_roll_deg``), their absolute errors (``yaw_err`` ...), ``pixel_error``
+    (eq. 7.3 between the PSO skyline, as pixels like the truth:
+    :func:`skyline.geoloc.projection.pixel_rows`, and ``gt_rows``; columns where either has no
+    skyline are left out), ``render_floor_px`` (eq. 7.3 for the skyline rendered at the *true*
     orientation: what the renderer alone contributes), ``fitness`` and
     ``fitness_truth`` (eq. 7.1 at the estimate and at the truth: an estimate that beats
     the truth is a failure of the score map, not of the search), ``seconds``,
@@ -93,7 +93,8 @@ def experiment_record(score, pano, fov_deg, prior, truth, gt_rows, seed=0, **sea
     seed : int
         The swarm's seed.
     **search
-        :func:`skyline.geoloc.search.pso_orientation` (or :func:`skyline.geoloc.search.pso_orientation_reaches`) keywords.
+        :func:`skyline.geoloc.search.pso_orientation` (or
+        :func:`skyline.geoloc.search.pso_orientation_reaches`) keywords.
 
     Returns
     -------
@@ -181,14 +182,16 @@ def experiment_setup(score, model, window_deg, pso, contrast_px, max_distance_m,
     window_deg : sequence of float
         The search window around the prior (yaw, pitch, roll; 7.1.2).
     pso : dict
-        The :func:`skyline.geoloc.search.pso_orientation` keywords of the swarm (``n_particles``, ``n_iterations`` ...).
+        The :func:`skyline.geoloc.search.pso_orientation` keywords of the swarm (``n_particles``,
+        ``n_iterations`` ...).
     contrast_px : float
         The contrast band of ``"dcsi_contrast"`` (:func:`orientation_fitness`).
     max_distance_m : float
         The reach of the rendered horizon (7.1.3).
     reaches : dict
         ``max_distance_m`` (the shorter reaches searched by ``"dcsi_reaches"``; longer ones
-        are dropped), ``cap_px`` and ``polish_deg`` (:func:`skyline.geoloc.search.pso_orientation_reaches`).
+        are dropped), ``cap_px`` and ``polish_deg``
+        (:func:`skyline.geoloc.search.pso_orientation_reaches`).
 
     Returns
     -------
@@ -265,7 +268,8 @@ def localize_photo(row, score, dem, reach_m, search, seed=0, several=False, **pa
     seed : int
         The swarm's seed.
     several : bool
-        Search every reach (:func:`skyline.geoloc.search.pso_orientation_reaches`) rather than the first only.
+        Search every reach (:func:`skyline.geoloc.search.pso_orientation_reaches`) rather than the
+        first only.
     **panorama
         The keywords of :func:`camera_panorama` (``refraction``, ``radius_m``,
         ``n_azimuths``, ``interpolation``, ``resample``).
@@ -295,7 +299,8 @@ def localize_photo(row, score, dem, reach_m, search, seed=0, several=False, **pa
     return rec
 
 
-# --------------------------------------------------------------------------- chapter 7 on real photos
+# --------------------------------------------------------------------------- chapter 7 on real
+# photos
 def _angle_err(a, b):
     d = (np.asarray(a, np.float64) - np.asarray(b, np.float64) + 180.0) % 360.0 - 180.0
     return np.abs(d)
@@ -362,8 +367,9 @@ def real_photo_record(
        a prior = reference + ``prior_noise`` (sensor noise, 7.1.2); ``cap_px`` the
        capped distance of :func:`trimmed_distance` for both.
     3. **The thesis's fitness** (with ``score``, the photo's DCSI (H, W)): (c) the PSO on
-       eq. 7.1 in the same window around the same prior (:func:`skyline.geoloc.search.pso_orientation`
-       with the ``pso`` keywords and ``seed``): search ``dcsi``.
+       eq. 7.1 in the same window around the same prior
+       (:func:`skyline.geoloc.search.pso_orientation` with the ``pso`` keywords and ``seed``):
+       search ``dcsi``.
 
     Returns a flat dict: ``ref_{yaw,pitch,roll}_deg``, ``ref_px`` (trimmed), ``ref_mean_px``
     (eq. 7.3), ``ref_coverage``, ``ref_confidence``, ``reference`` (bool), ``reason``; per
@@ -581,11 +587,12 @@ def localize_real_photos(
     (:func:`skyline.geoloc.panorama.camera_panorama`, one sample per image pixel of
     azimuth: :func:`azimuth_samples`; rendered once per position), the truth skyline
     as the continuous boundary (first ground row - 0.5), the photo's detected skyline
-    from ``crossval`` (the detector's rows, in the ``gt_rows`` convention, likewise - 0.5; out of fold, so no photo is localized by a detector trained on
-    it; all NaN when the photo has no record there) and the sensor noise of the prior,
-    ``normal(0, prior_sigma_deg)`` drawn from ``default_rng([seed, k])`` for the photo's
-    manifest position ``k``; the PSO's seed is ``seed * 100003 + k``. Photos without a
-    GPS position are skipped (logged). Deterministic: same inputs, same rows.
+    from ``crossval`` (the detector's rows, in the ``gt_rows`` convention, likewise - 0.5; out of
+    fold, so no photo is localized by a detector trained on it; all NaN when the photo has no record
+    there) and the sensor noise of the prior, ``normal(0, prior_sigma_deg)`` drawn from
+    ``default_rng([seed, k])`` for the photo's manifest position ``k``; the PSO's seed is ``seed *
+    100003 + k``. Photos without a GPS position are skipped (logged). Deterministic: same inputs,
+    same rows.
 
     Parameters
     ----------

@@ -2,10 +2,11 @@
 the job graph and the idle core time (a full default run within
 15 minutes on 2 cores needs to know which jobs bound it).
 
-The inputs are plain tables, read by :func:`skyline.experiments.workflow.read_benchmarks` (Snakemake's
-benchmark files), :func:`skyline.experiments.workflow.read_job_records` (start / end / input / output of
-every job, from Snakemake's metadata) and :func:`skyline.experiments.workflow.read_snakemake_runs` (the
-start and core count of every ``snakemake`` invocation).
+The inputs are plain tables, read by :func:`skyline.experiments.workflow.read_benchmarks`
+(Snakemake's benchmark files), :func:`skyline.experiments.workflow.read_job_records` (start / end /
+input / output of every job, from Snakemake's metadata) and
+:func:`skyline.experiments.workflow.read_snakemake_runs` (the start and core count of every
+``snakemake`` invocation).
 """
 
 import graphlib
@@ -158,8 +159,8 @@ def run_time_table(benchmarks, jobs, runs):
         ``max_rss_mb`` (see :func:`skyline.experiments.workflow.read_benchmarks`).
     jobs : pandas.DataFrame
         One row per job: ``job``, ``rule``, ``start``, ``end``, ``inputs``, ``outputs``
-        (see :func:`skyline.experiments.workflow.read_job_records`); may be empty, then the critical path
-        and the idle time are 0 / NaN.
+        (see :func:`skyline.experiments.workflow.read_job_records`); may be empty, then the critical
+        path and the idle time are 0 / NaN.
     runs : pandas.DataFrame
         ``start`` and ``cores`` of each ``snakemake`` invocation
         (:func:`skyline.experiments.workflow.read_snakemake_runs`).

@@ -192,7 +192,8 @@ def shipped_card(table, entries, dcsi_params, fusion_params, select_on, version)
     best = table.iloc[0]
     return {
         "skyline_version": version,
-        "description": "Default models of `skyline detect`: a linear SVM and the CNN of thesis 3.4.1 on "
+        "description": "Default models of `skyline detect`: a linear SVM and the CNN of thesis "
+        "3.4.1 on "
         "16x16 intensity patches normalized to [-1, 1], trained on the key points (343 + 343 "
         "per image, 3.4.1) of the training splits of the default synthetic data sets named in "
         "train_set; the training set and the method were chosen by measured accuracy on real "
@@ -274,8 +275,9 @@ def verifier_paths(image, gt_rows, methods, models, parameters, params, image_id
     Returns
     -------
     list of dict
-        Per method, :meth:`skyline.detection.Detection.as_record`, ``labels`` and ``error`` (eq. 4.1, NaN without a horizon). The DCSI of a classifier and an
-        edge map are computed once for every method that uses them.
+        Per method, :meth:`skyline.detection.Detection.as_record`, ``labels`` and ``error`` (eq.
+        4.1, NaN without a horizon). The DCSI of a classifier and an edge map are computed once for
+        every method that uses them.
     """
     gray = to_gray(image)
     gt = np.asarray(gt_rows, dtype=np.float64) if gt_rows is not None else None

@@ -723,8 +723,8 @@ def orient_to_skyline(
     -------
     PhotoLocalization
         ``seconds_search`` set; ``focal_scale`` the focal length found as a multiple of
-        the stated one (1 without ``focal_range``); ``candidates`` the refined basins (yaw, pitch, roll,
-        distance), best first.
+        the stated one (1 without ``focal_range``); ``candidates`` the refined basins (yaw, pitch,
+        roll, distance), best first.
 
     Raises
     ------

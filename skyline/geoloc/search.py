@@ -208,8 +208,8 @@ def pso_orientation_reaches(
     of the full reach (the topmost silhouette) hides under the far one -- eq. 7.1 then
     fits the far horizon to the near ridge's columns at a wrong orientation. ``panos``
     are :class:`skyline.geoloc.panorama.Panorama` of the same camera marched to different
-    farthest distances (:func:`skyline.geoloc.panorama.camera_panorama` ``max_distance_m``); each is searched
-    with ``fitness`` (default the capped distance to the DCSI's skyline, which scores
+    farthest distances (:func:`skyline.geoloc.panorama.camera_panorama` ``max_distance_m``); each is
+    searched with ``fitness`` (default the capped distance to the DCSI's skyline, which scores
     every candidate horizon on the same columns, one without terrain counting the cap)
     and the highest fitness wins. ``polish_deg`` (half-widths) > 0: a second swarm on
     eq. 7.1 in that small window around the winner (the DCSI is sub-pixel where the DP

@@ -50,7 +50,8 @@ def score_segmentation(
     gt_rows : float (W,), the true skyline (NaN where a column has none).
     min_ratio, hole_connectivity, object_connectivity : the post-processings' parameters
         (:func:`skyline.segment.postprocess.postprocess`).
-    kinds : the post-processings scored (default :data:`skyline.segment.postprocess.POSTPROCESSING`).
+    kinds : the post-processings scored (default
+        :data:`skyline.segment.postprocess.POSTPROCESSING`).
 
     Returns
     -------

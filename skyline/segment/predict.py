@@ -27,7 +27,8 @@ def segment_sky(image, method, model, settings=None, seed=0, work_width=None):
         One of :data:`SEGMENT_METHODS`.
     model : object
         The method's model: the patch classifier of the DCSI (``dcsi``), the trained
-        ExtraTreesClassifier (``ale``) or the network (:func:`skyline.segment.training.load_network`).
+        ExtraTreesClassifier (``ale``) or the network
+        (:func:`skyline.segment.training.load_network`).
     settings : dict, optional
         ``dcsi``: ``delta``, ``link_weight``, ``score_norm``
         (:func:`skyline.segment.dcsi_dp.segment_dcsi`); ``ale``: the fields of

@@ -10,12 +10,13 @@ but the run did not produce is listed as missing, by name.
 
 The tables and figures themselves are built by the chapter modules, which the rules'
 scripts call: :mod:`skyline.experiments.report.edges` (Tables 4.1-4.3, Figures 3.1-3.7, 4.1, 4.3,
-4.5), :mod:`skyline.experiments.report.dcsi` (Figures 3.9, 4.2, 4.11), :mod:`skyline.experiments.report.accuracy`
-(Tables 4.4-4.6, Figure 4.12), :mod:`skyline.experiments.report.confidence` (Table 4.7, Table 5.1,
-Figures 5.1 / 5.2), :mod:`skyline.experiments.report.partial` (Table 5.2, Figures 5.3 / 5.4),
-:mod:`skyline.experiments.report.segment` (Tables 6.1-6.3) and :mod:`skyline.experiments.report.geoloc` (Figures
-7.2, 7.5). A table builder returns a :class:`Table`; its thesis values come from
-:mod:`skyline.experiments.thesis`.
+4.5), :mod:`skyline.experiments.report.dcsi` (Figures 3.9, 4.2, 4.11),
+:mod:`skyline.experiments.report.accuracy` (Tables 4.4-4.6, Figure 4.12),
+:mod:`skyline.experiments.report.confidence` (Table 4.7, Table 5.1, Figures 5.1 / 5.2),
+:mod:`skyline.experiments.report.partial` (Table 5.2, Figures 5.3 / 5.4),
+:mod:`skyline.experiments.report.segment` (Tables 6.1-6.3) and
+:mod:`skyline.experiments.report.geoloc` (Figures 7.2, 7.5). A table builder returns a
+:class:`Table`; its thesis values come from :mod:`skyline.experiments.thesis`.
 """
 
 from __future__ import annotations
@@ -113,9 +114,12 @@ EXTRA_TITLES = {
     "fig_4_3": "Failure examples of Lie et al. (4.4)",
     "fig_4_5": "Failure examples of the edge-based nodal costs (4.4)",
     "fig_7_5": "Geo-localization failures (7.5)",
-    "fig_4_verification": "Verification: good and faulty paths in the (mean, std) plane with the decision boundaries",
-    "fig_4_real_failures": "Real photos: the worst failures of the context-aware detector (grouped cross-validation)",
-    "fig_4_real_errors": "Real photos: error distributions of the context-aware detector and the shipped thesis method",
+    "fig_4_verification": "Verification: good and faulty paths in the (mean, std) plane with the "
+    "decision boundaries",
+    "fig_4_real_failures": "Real photos: the worst failures of the context-aware detector (grouped "
+    "cross-validation)",
+    "fig_4_real_errors": "Real photos: error distributions of the context-aware detector and the "
+    "shipped thesis method",
     "fig_7_pso_convergence": "PSO convergence: best fitness per iteration",
     "fig_6_fcn8s_training": "FCN-8s training curve (from scratch)",
     "fig_6_fcn32s_training": "FCN-32s training curve (from scratch)",
@@ -174,15 +178,12 @@ def table_html(df):
     str
     """
     cols = ordered_columns(df)
-    head = "".join(
-        f'<th class="{"thesis" if c.endswith("_thesis") else ""}">{html.escape(column_header(c, df))}</th>'
-        for c in cols
-    )
+    shade = {c: "thesis" if c.endswith("_thesis") else "" for c in cols}
+    head = "".join(f'<th class="{shade[c]}">{html.escape(column_header(c, df))}</th>' for c in cols)
     body = []
     for rec in df[cols].itertuples(index=False):
         cells = "".join(
-            f'<td class="{"thesis" if c.endswith("_thesis") else ""}">{html.escape(cell_text(v))}</td>'
-            for c, v in zip(cols, rec)
+            f'<td class="{shade[c]}">{html.escape(cell_text(v))}</td>' for c, v in zip(cols, rec)
         )
         body.append(f"<tr>{cells}</tr>")
     return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
@@ -753,7 +754,8 @@ def render(sections, missing, title, skipped=None, md_dir=None, headline=None):
         + "</ul>"
     )
     h.append(
-        f"<h3 id='headline-results'>Headline results</h3><p class='notes'>{html.escape(HEADLINE_NOTE)}</p>"
+        "<h3 id='headline-results'>Headline results</h3><p "
+        f"class='notes'>{html.escape(HEADLINE_NOTE)}</p>"
     )
     if len(headline):
         md += [table_markdown(headline), ""]

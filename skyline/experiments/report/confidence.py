@@ -30,7 +30,8 @@ _TWO_D = "2d_mean_std"
 def verification_rates(classifiers, paths, good):
     """The rates of Table 4.7 (thesis 4.5.7): TP / TN / FP / FN (per cent,
     :func:`skyline.confidence.verify.confusion_rates`) of every verifier on ``paths``,
-    each beside the thesis's value (``<rate>_thesis``, :data:`skyline.experiments.thesis.TABLE_4_7`).
+    each beside the thesis's value (``<rate>_thesis``,
+    :data:`skyline.experiments.thesis.TABLE_4_7`).
 
     Parameters
     ----------
@@ -71,8 +72,9 @@ def verification_rates(classifiers, paths, good):
 
 def rejection_rates(classifiers, nohorizon, reference, reference_good):
     """The shares of Table 5.1 (thesis 5.1): per verifier, the paths of images without a
-    horizon rejected as faulty (beside the thesis's, :data:`skyline.experiments.thesis.NO_HORIZON_5_1`)
-    and the true-horizon paths of ``reference`` wrongly rejected.
+    horizon rejected as faulty (beside the thesis's,
+    :data:`skyline.experiments.thesis.NO_HORIZON_5_1`) and the true-horizon paths of ``reference``
+    wrongly rejected.
 
     Parameters
     ----------

@@ -384,7 +384,8 @@ def figure_3_3(rgb, keypoints, image_id):
     _show(
         ax,
         rgb,
-        f"{image_id}: {k['label'].sum()} positive (red), {(~k['label']).sum()} negative (blue) key points",
+        f"{image_id}: {k['label'].sum()} positive (red), {(~k['label']).sum()} negative (blue) key "
+        "points",
     )
     ax.scatter(k.loc[k["label"], "col"], k.loc[k["label"], "row"], s=4, c="red")
     ax.scatter(k.loc[~k["label"], "col"], k.loc[~k["label"], "row"], s=4, c="blue")

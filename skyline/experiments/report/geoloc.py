@@ -110,9 +110,10 @@ def table_7_2(solutions, thresholds=(0.5, 1.0)):
     pandas.DataFrame
         One row per method and angle: ``method``, ``angle``, ``thesis_angle`` (the
         thesis's label, X- / Y- / Z-angle), ``mean`` / ``std`` (population) / ``median`` of
-        the error beside ``mean_thesis`` / ``std_thesis`` (:data:`skyline.experiments.thesis.TABLE_7_2`,
-        NaN on our methods), ``prior_mean`` (the prior's mean error) and ``within_<t>``
-        (share of images with an error of at most ``t``; ``0.5`` is written ``0_5``).
+        the error beside ``mean_thesis`` / ``std_thesis``
+        (:data:`skyline.experiments.thesis.TABLE_7_2`, NaN on our methods), ``prior_mean`` (the
+        prior's mean error) and ``within_<t>`` (share of images with an error of at most ``t``;
+        ``0.5`` is written ``0_5``).
     """
     import pandas as pd
 
