@@ -10,7 +10,7 @@ segmentation and camera orientation by PSO against a DEM.
 :func:`skyline.geoloc.localize.localize` (chapter 7).
 """
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 # Imported on first use, so that `import skyline` does not import torch and the models.
 _LAZY = {
