@@ -7,7 +7,8 @@ segmentation and camera orientation by PSO against a DEM.
 
 ``skyline.detect(image, method=..., params=skyline.DetectParams(...))`` is
 :func:`skyline.detection.detect`; ``skyline.localize(photo, lat, lon, ...)`` is
-:func:`skyline.geoloc.localize.localize` (chapter 7).
+:func:`skyline.geoloc.localize.localize` (chapter 7); ``skyline.locate(photo, focal_px=...,
+near=(lat, lon), dem_dir=...)`` is :func:`skyline.geoloc.locate.locate` (the position).
 """
 
 __version__ = "0.2.0"
@@ -18,6 +19,7 @@ _LAZY = {
     "DetectParams": ("detection", "DetectParams"),
     "Detection": ("detection", "Detection"),
     "localize": ("geoloc.localize", "localize"),
+    "locate": ("geoloc.locate", "locate"),
 }
 
 

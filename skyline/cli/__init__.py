@@ -1,4 +1,5 @@
-"""The ``skyline`` command: ``--version``, ``config``, ``datasets``, ``detect`` and ``localize``."""
+"""The ``skyline`` command: ``--version``, ``config``, ``datasets``, ``detect``, ``localize``
+and ``locate``."""
 
 from __future__ import annotations
 
@@ -135,8 +136,10 @@ def build_parser():
     if detect_cli is not None:
         detect_cli.add_parser(sub)
     from skyline.cli import localize as localize_cli
+    from skyline.cli import locate as locate_cli
 
     localize_cli.add_parser(sub)
+    locate_cli.add_parser(sub)
     return parser
 
 

@@ -187,7 +187,17 @@ def add_parser(subparsers):
     return p
 
 
-def _overlay(image, rows, rendered, path):
+def write_overlay(image, rows, rendered, path):
+    """The photo with its detected skyline (red) and the DEM's (cyan), as a PNG written
+    atomically.
+
+    Parameters
+    ----------
+    image : ndarray
+    rows, rendered : (W,) array_like
+        The detected and the rendered skyline (rows per column, NaN where none).
+    path : str or Path
+    """
     import cv2
 
     from skyline.data.image import to_rgb8
@@ -358,7 +368,7 @@ def run(args):
         rec["path"] = str(path)
         records.append(rec)
         if args.overlay is not None:
-            _overlay(
+            write_overlay(
                 image, res.rows, res.rendered_rows, args.overlay / f"{path.stem}_localized.png"
             )
         if args.out is None:

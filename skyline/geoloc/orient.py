@@ -40,6 +40,7 @@ __all__ = [
     "undistort_rows",
     "distort_rows",
     "boundary_rows",
+    "pixel_angles",
 ]
 
 
@@ -235,9 +236,26 @@ def _coarse_kernel(prof, n_az, az_off, el_obs, yaws_idx_f, trim, max_slope, min_
     return cost, off, slope
 
 
-def _angles_of_pixels(cols, rows, height, width, fov_deg, pitch_deg):
+def pixel_angles(cols, rows, height, width, fov_deg, pitch_deg=0.0):
     """Azimuth offset from the yaw and elevation (radians) of pixels seen by a camera of
-    pitch ``pitch_deg`` and no roll (:mod:`skyline.geoloc.camera` conventions)."""
+    pitch ``pitch_deg`` and no roll (:mod:`skyline.geoloc.camera` conventions).
+
+    Parameters
+    ----------
+    cols, rows : array_like
+        Pixel positions (continuous; the image centre is ``((W - 1) / 2, (H - 1) / 2)``).
+    height, width : int
+        The image size.
+    fov_deg : float
+        Horizontal field of view.
+    pitch_deg : float
+        Camera pitch (up positive).
+
+    Returns
+    -------
+    azimuth_offset, elevation : ndarray of float64
+        Radians; the offset is clockwise from the camera's yaw.
+    """
     f = 0.5 * width / math.tan(math.radians(fov_deg) / 2.0)
     cx, cy = (width - 1) / 2.0, (height - 1) / 2.0
     x = (np.asarray(cols, np.float64) - cx) / f
@@ -340,7 +358,7 @@ def coarse_orientations(
     best_p = np.zeros(yaws.size)
     best_r = np.zeros(yaws.size)
     for p in pitches:
-        az_off, el = _angles_of_pixels(sel, rows[sel], height, width, fov_deg, p)
+        az_off, el = pixel_angles(sel, rows[sel], height, width, fov_deg, p)
         cost, off, slope = _coarse_kernel(
             prof,
             float(n_az),

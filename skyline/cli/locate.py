@@ -1,0 +1,254 @@
+"""``skyline locate``: where was this photo taken? The camera position and orientation from
+the photo's skyline and a DEM (:func:`skyline.geoloc.locate.locate`).
+
+``skyline locate PHOTO... --dem-dir DIR (--focal-px F | --fov-deg D) --near LAT,LON
+[--radius-km R] [--missing-tiles {error,void}] [--out FILE] [--overlay DIR] [--quiet]``
+
+One record per photo: ``image_id``, ``lat``, ``lon``, ``alt_m``, ``yaw_deg``, ``pitch_deg``,
+``roll_deg``, ``distance_px`` (eq. 7.3 between the photo's and the DEM's skyline at the
+answer), ``verdict`` (``located`` / ``unsure``), ``confidence``, ``candidates`` (the best
+verified positions: lat, lon, distance_px), ``n_retrieved`` (positions scored), ``seconds``,
+``path``. ``--out`` writes them as ``.parquet``, ``.csv`` (``candidates`` as JSON) or
+``.json``; without it a line per photo is printed. ``--overlay DIR`` writes
+``IMAGE_located.png``: the detected skyline in red, the DEM's at the answer in cyan.
+
+The search covers the disc of ``--radius-km`` around ``--near``; the whole extent of a DEM
+folder (no ``--near``) needs the horizon index, which this version does not build yet.
+Exit status: 0 all located (``unsure`` included), 1 a photo failed, 2 bad arguments.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["add_parser", "run", "write_locations", "COLUMNS", "OUT_SUFFIXES"]
+
+#: Columns of ``skyline locate --out``.
+COLUMNS = [
+    "image_id",
+    "lat",
+    "lon",
+    "alt_m",
+    "yaw_deg",
+    "pitch_deg",
+    "roll_deg",
+    "distance_px",
+    "verdict",
+    "confidence",
+    "candidates",
+    "n_retrieved",
+    "seconds",
+    "path",
+]
+OUT_SUFFIXES = (".parquet", ".csv", ".json")
+
+
+def _pair(text):
+    import argparse
+
+    try:
+        vals = [float(v) for v in str(text).split(",")]
+    except ValueError:
+        vals = []
+    if len(vals) != 2 or not all(np.isfinite(vals)) or not -90 <= vals[0] <= 90:
+        raise argparse.ArgumentTypeError(f"expected LAT,LON in degrees, got {text!r}")
+    return tuple(vals)
+
+
+def add_parser(subparsers):
+    """Register ``locate`` on the command's sub-parsers.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``skyline`` command's sub-parsers (:func:`skyline.cli.build_parser`).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``locate`` parser (its ``func`` is :func:`run`).
+    """
+    p = subparsers.add_parser(
+        "locate",
+        help="camera position and orientation of photos from their skyline and a DEM",
+        description="Where each photo was taken: the position (and yaw / pitch / roll) whose "
+        "DEM skyline matches the photo's detected skyline, searched around --near.",
+    )
+    p.add_argument("images", nargs="+", metavar="PHOTO")
+    lens = p.add_mutually_exclusive_group(required=True)
+    lens.add_argument("--focal-px", type=float, help="focal length in pixels")
+    lens.add_argument("--fov-deg", type=float, help="horizontal field of view in degrees")
+    p.add_argument(
+        "--dem-dir",
+        type=Path,
+        required=True,
+        help="folder of DEM rasters: SRTM .hgt / .hgt.zip, GeoTIFF (any CRS), VRT",
+    )
+    p.add_argument(
+        "--near",
+        type=_pair,
+        required=True,
+        metavar="LAT,LON",
+        help="centre of the search area (degrees WGS84)",
+    )
+    p.add_argument(
+        "--radius-km", type=float, default=10.0, help="radius of the search area (default 10 km)"
+    )
+    p.add_argument(
+        "--missing-tiles",
+        choices=("error", "void"),
+        default="error",
+        help="a needed tile absent from --dem-dir: stop (default) or treat as no terrain",
+    )
+    p.add_argument(
+        "--method", default="default", help="skyline detection method (skyline detect --method)"
+    )
+    p.add_argument("--out", type=Path, help="write the results to FILE.parquet, .csv or .json")
+    p.add_argument(
+        "--overlay",
+        type=Path,
+        metavar="DIR",
+        help="write IMAGE_located.png (detected skyline red, DEM skyline cyan) into DIR",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+    return p
+
+
+def write_locations(records, out):
+    """Write ``skyline locate`` records to ``.parquet`` / ``.csv`` / ``.json``, atomically.
+
+    Parameters
+    ----------
+    records : sequence of dict
+        :meth:`skyline.geoloc.locate.PhotoLocation.as_record` rows with ``path``.
+    out : str or Path
+        The file; its suffix chooses the format.
+    """
+    import pandas as pd
+
+    from skyline.data.io import atomic_path
+
+    out = Path(out)
+    df = pd.DataFrame(records, columns=COLUMNS)
+    with atomic_path(out) as tmp:
+        if out.suffix.lower() == ".parquet":
+            df.to_parquet(tmp, index=False)
+        elif out.suffix.lower() == ".json":
+            tmp.write_text(json.dumps(df.to_dict("records"), indent=1))
+        else:
+            flat = df.copy()
+            flat["candidates"] = [json.dumps(c) for c in flat["candidates"]]
+            flat.to_csv(tmp, index=False)
+
+
+def run(args):
+    """Run ``skyline locate`` on every photo of the arguments.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed ``locate`` arguments.
+
+    Returns
+    -------
+    int
+        The exit status: 0 every photo answered, 1 a photo failed or the DEM is unusable,
+        2 bad arguments.
+    """
+    from tqdm import tqdm
+
+    from skyline.cli.localize import write_overlay
+    from skyline.cli.startup import imports_done
+    from skyline.data.image import load_image
+    from skyline.errors import SkylineError
+    from skyline.geoloc.dem import load_tiles
+    from skyline.geoloc.locate import locate
+
+    if args.out is not None and args.out.suffix.lower() not in OUT_SUFFIXES:
+        print(
+            f"skyline locate: --out must end in {', '.join(OUT_SUFFIXES)}: {args.out}",
+            file=sys.stderr,
+        )
+        return 2
+    if not 0 < args.radius_km <= 100:
+        print(f"skyline locate: --radius-km must be in (0, 100]: {args.radius_km}", file=sys.stderr)
+        return 2
+    for name, v in (("--focal-px", args.focal_px), ("--fov-deg", args.fov_deg)):
+        if v is not None and not (v > 0 and (name == "--focal-px" or v < 180)):
+            print(
+                f"skyline locate: {name} must be positive (and a field of view below 180): {v}",
+                file=sys.stderr,
+            )
+            return 2
+    reach_m = 40_000.0
+    try:  # the tiles once for every photo of the area
+        dem = load_tiles(
+            args.dem_dir,
+            args.near[0],
+            args.near[1],
+            args.radius_km * 1000.0 + reach_m,
+            missing=args.missing_tiles,
+        )
+    except SkylineError as exc:
+        print(f"skyline locate: {exc}", file=sys.stderr)
+        return 1
+    records, failed = [], []
+    bar = tqdm(
+        args.images,
+        desc="skyline locate",
+        unit="img",
+        file=sys.stderr,
+        disable=args.quiet or len(args.images) < 2,
+    )
+    for name in bar:
+        path = Path(name)
+        try:
+            image = load_image(path)
+            res = locate(
+                image,
+                focal_px=args.focal_px,
+                fov_deg=args.fov_deg,
+                dem=dem,
+                near=args.near,
+                radius_km=args.radius_km,
+                method=args.method,
+                reach_m=reach_m,
+                image_id=path.stem,
+            )
+        except (SkylineError, OSError, ValueError) as exc:
+            msg = str(exc) if str(path) in str(exc) or path.stem in str(exc) else f"{path}: {exc}"
+            failed.append(msg)
+            tqdm.write(f"skyline locate: cannot process {msg}", file=sys.stderr)
+            continue
+        finally:
+            imports_done()
+        rec = res.as_record()
+        rec["path"] = str(path)
+        records.append(rec)
+        if args.overlay is not None:
+            write_overlay(
+                image, res.rows, res.rendered_rows, args.overlay / f"{path.stem}_located.png"
+            )
+        if args.out is None:
+            tqdm.write(
+                f"{path}: {res.verdict} at {res.lat:.5f}, {res.lon:.5f} (alt {res.alt_m:.0f} m), "
+                f"yaw {res.yaw_deg:.2f} pitch {res.pitch_deg:.2f} roll {res.roll_deg:.2f} deg, "
+                f"distance {res.distance_px:.2f} px, confidence {res.confidence:.2f}, "
+                f"{res.seconds:.1f} s"
+            )
+    if args.out is not None and records:
+        write_locations(records, args.out)
+    if failed:
+        print(
+            f"skyline locate: {len(failed)} of {len(args.images)} photo(s) could not be located:",
+            file=sys.stderr,
+        )
+        for msg in failed:
+            print(f"  {msg}", file=sys.stderr)
+        return 1
+    return 0
