@@ -2,7 +2,8 @@
 the photo's skyline and a DEM (:func:`skyline.geoloc.locate.locate`).
 
 ``skyline locate PHOTO... --dem-dir DIR (--focal-px F | --fov-deg D) --near LAT,LON
-[--radius-km R] [--missing-tiles {error,void}] [--out FILE] [--overlay DIR] [--quiet]``
+[--radius-km R] [--focal-range R] [--missing-tiles {error,void}] [--out FILE] [--overlay DIR]
+[--quiet]``
 
 One record per photo: ``image_id``, ``lat``, ``lon``, ``alt_m``, ``yaw_deg``, ``pitch_deg``,
 ``roll_deg``, ``distance_px`` (eq. 7.3 between the photo's and the DEM's skyline at the
@@ -107,6 +108,14 @@ def add_parser(subparsers):
     p.add_argument(
         "--method", default="default", help="skyline detection method (skyline detect --method)"
     )
+    p.add_argument(
+        "--focal-range",
+        type=float,
+        default=0.1,
+        metavar="R",
+        help="fit the focal length within this relative change of the given one (default 0.1; "
+        "0: as given)",
+    )
     p.add_argument("--out", type=Path, help="write the results to FILE.parquet, .csv or .json")
     p.add_argument(
         "--overlay",
@@ -175,6 +184,12 @@ def run(args):
             file=sys.stderr,
         )
         return 2
+    if not 0.0 <= args.focal_range < 0.5:
+        print(
+            f"skyline locate: --focal-range must be in [0, 0.5): {args.focal_range}",
+            file=sys.stderr,
+        )
+        return 2
     if not 0 < args.radius_km <= 100:
         print(f"skyline locate: --radius-km must be in (0, 100]: {args.radius_km}", file=sys.stderr)
         return 2
@@ -216,6 +231,7 @@ def run(args):
                 dem=dem,
                 near=args.near,
                 radius_km=args.radius_km,
+                focal_range=args.focal_range or None,
                 method=args.method,
                 reach_m=reach_m,
                 image_id=path.stem,

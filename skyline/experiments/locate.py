@@ -16,7 +16,7 @@ import pandas as pd
 
 from skyline.errors import SkylineError
 from skyline.geoloc.dem import degree_lengths, geod, load_tiles
-from skyline.geoloc.locate import locate
+from skyline.geoloc.locate import FOCAL_RANGE, SHORTLIST, locate
 
 __all__ = ["prior_centre", "locate_photos", "position_table", "RESULT_COLUMNS"]
 
@@ -80,6 +80,8 @@ def locate_photos(
     seed=0,
     spacing_m=250.0,
     reach_m=40_000.0,
+    shortlist=SHORTLIST,
+    focal_range=FOCAL_RANGE,
     progress=None,
 ):
     """Locate every photo of ``manifest`` with a GPS position in a prior around its truth.
@@ -94,7 +96,7 @@ def locate_photos(
         The skyline of each photo (first ground rows; detected, or the truth).
     radius_km, max_offset_km, seed : float, float, int
         The search area (:func:`prior_centre`).
-    spacing_m, reach_m : float
+    spacing_m, reach_m, shortlist, focal_range : float, float, int, float or None
         :func:`skyline.geoloc.locate.locate`.
     progress : callable, optional
         Called with a message after each photo.
@@ -135,6 +137,8 @@ def locate_photos(
                 rows=rows_of[name],
                 spacing_m=spacing_m,
                 reach_m=reach_m,
+                shortlist=shortlist,
+                focal_range=focal_range,
                 image_id=name,
             )
         except (SkylineError, ValueError) as exc:

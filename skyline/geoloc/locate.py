@@ -13,7 +13,7 @@ skylines).
    (:func:`skyline.geoloc.panorama.camera_panorama`) and the orientation search of
    ``skyline localize`` in a window around the retrieved yaw
    (:func:`skyline.geoloc.orient.orient_to_skyline`): the eq. 7.3 distance in pixels
-   ranks them.
+   ranks them; the focal length is fitted within :data:`FOCAL_RANGE`.
 3. **Refinement.** Around the best, a grid of half the spacing is verified likewise, twice.
 
 The answer is ``unsure`` when a verified candidate at least :data:`UNSURE_DISTANCE_M`
@@ -47,10 +47,12 @@ __all__ = [
     "UNSURE_DISTANCE_M",
     "UNSURE_RATIO",
     "MAX_DISTANCE_PX",
+    "FOCAL_RANGE",
 ]
 
-#: Candidates verified by the full panorama and orientation search.
-SHORTLIST = 12
+#: Candidates verified by the full panorama and orientation search (30 against 12 on CH1:
+#: within 1 km 63 -> 66 %, 1.5 s more a photo; docs/geolocalization.md).
+SHORTLIST = 30
 #: Two shortlisted candidates lie at least this far apart (m).
 SUPPRESS_M = 600.0
 #: A rival this far from the answer (m) that scores nearly as well makes it ``unsure``.
@@ -59,6 +61,9 @@ UNSURE_DISTANCE_M = 2000.0
 UNSURE_RATIO = 1.25
 #: A best eq. 7.3 distance above this (pixels) is ``unsure`` whatever the rivals.
 MAX_DISTANCE_PX = 8.0
+#: The verification fits the focal length within this relative change: on CH1 it lowers the
+#: render floor (docs/geolocalization.md) and halves the wrong-but-located answers.
+FOCAL_RANGE = 0.1
 
 
 @dataclass(frozen=True)
@@ -248,6 +253,8 @@ def locate(
     spacing_m=250.0,
     reach_m=40_000.0,
     missing="error",
+    shortlist=SHORTLIST,
+    focal_range=FOCAL_RANGE,
     image_id=None,
 ):
     """The camera position and orientation of a photo from its skyline and a DEM (module
@@ -274,6 +281,11 @@ def locate(
         How far the horizons are marched (m).
     missing : {"error", "void"}
         A DEM tile the reach needs but the folder lacks: raise naming it, or no terrain.
+    shortlist : int
+        Retrieved candidates verified (:data:`SHORTLIST`).
+    focal_range : float or None
+        The verification also fits the focal length within this relative change
+        (:func:`skyline.geoloc.orient.refine_focal`; :data:`FOCAL_RANGE`; None: as given).
     image_id : str, optional
         The photo's name in the result.
 
@@ -329,7 +341,7 @@ def locate(
     la, lo = la[valid], lo[valid]
     best_yaw = scores.argmin(axis=1)
     best = scores[np.arange(scores.shape[0]), best_yaw]
-    short = _suppressed(np.argsort(best, kind="stable"), la, lo, SHORTLIST, SUPPRESS_M)
+    short = _suppressed(np.argsort(best, kind="stable"), la, lo, int(shortlist), SUPPRESS_M)
     step = 360.0 / grid.n_azimuths
     verified = {}
 
@@ -341,7 +353,14 @@ def locate(
                 dem, lat, lon, z, radius_m=reach_m, n_azimuths=3600, min_distance_m=300.0
             )
             res = orient_to_skyline(
-                pano, b_rows, h, w, fov, prior=(yaw, 0.0, 0.0), window_deg=(8.0, 15.0, 10.0)
+                pano,
+                b_rows,
+                h,
+                w,
+                fov,
+                prior=(yaw, 0.0, 0.0),
+                window_deg=(8.0, 15.0, 10.0),
+                focal_range=focal_range,
             )
             verified[key] = (res, z)
         return verified[key][0]
