@@ -1,4 +1,5 @@
-"""Constructed score maps with a known horizon, shared by the confidence and partial tests."""
+"""Constructed inputs with a known answer shared by several tests: score maps with a known
+horizon (confidence, partial), ridge photos (collections), a DEM of peaks (localize, locate)."""
 
 import numpy as np
 
@@ -78,3 +79,23 @@ def write_ridge_collection(folder, n, seed=0, h=128, w=320, start=0):
         cv2.imwrite(str(folder / rel.with_name(rel.stem + "-mask.png")), mask)
         out.append(rel.as_posix())
     return out
+
+
+def peaks_dem(lat0=46.5, lon0=8.5, n=601, seed=3):
+    """N46E008 at 6 arc-second cells: low hills and a ring of 70 Gaussian peaks 9 to 28 km
+    from ``(lat0, lon0)`` at every bearing, 700 to 1800 m high (a geographic DEM)."""
+    from skyline.geoloc.dem import DEM, latlon_to_local
+
+    rng = np.random.default_rng(seed)
+    lat = 47.0 - np.arange(n)[:, None] / (n - 1)
+    lon = 8.0 + np.arange(n)[None, :] / (n - 1)
+    e, nn = latlon_to_local(lat, lon, lat0, lon0)
+    z = 400.0 + 80.0 * np.sin(e / 1500.0) * np.cos(nn / 1900.0)
+    for _ in range(70):
+        az = rng.uniform(0, 2 * np.pi)
+        d = rng.uniform(9_000, 28_000)
+        h = rng.uniform(700, 1800)
+        s = rng.uniform(800, 3000)
+        z = z + h * np.exp(-((e - d * np.sin(az)) ** 2 + (nn - d * np.cos(az)) ** 2) / (2 * s * s))
+    step = 1.0 / (n - 1)
+    return DEM(np.round(z).astype(np.float32), 8.0, 47.0, step, -step)

@@ -5,6 +5,7 @@ import json
 
 import numpy as np
 import pytest
+from constructed import peaks_dem
 
 from skyline.errors import BadInputError
 from skyline.experiments.geoloc import (
@@ -19,7 +20,7 @@ from skyline.experiments.geoloc import (
 )
 from skyline.geoloc import localize as geolocate
 from skyline.geoloc.camera import fov_from_focal
-from skyline.geoloc.dem import DEM, latlon_to_local, load_tiles, write_geotiff
+from skyline.geoloc.dem import load_tiles, write_geotiff
 from skyline.geoloc.fitness import trimmed_distance
 from skyline.geoloc.orient import distort_rows, orient_to_skyline, undistort_rows
 from skyline.geoloc.panorama import camera_height, camera_panorama
@@ -29,25 +30,10 @@ LAT, LON = 46.5, 8.5
 H, W, FOCAL = 480, 640, 700.0
 
 
-def _write_tile(folder, n=601, seed=3):
-    """N46E008 (6 arc-second cells): low hills and a ring of Gaussian peaks 9 to 28 km
-    from (46.5 N, 8.5 E) at every bearing, 700 to 1800 m high."""
-    rng = np.random.default_rng(seed)
-    lat = 47.0 - np.arange(n)[:, None] / (n - 1)
-    lon = 8.0 + np.arange(n)[None, :] / (n - 1)
-    e, nn = latlon_to_local(lat, lon, LAT, LON)
-    z = 400.0 + 80.0 * np.sin(e / 1500.0) * np.cos(nn / 1900.0)
-    for _ in range(70):
-        az = rng.uniform(0, 2 * np.pi)
-        d = rng.uniform(9_000, 28_000)
-        h = rng.uniform(700, 1800)
-        s = rng.uniform(800, 3000)
-        z = z + h * np.exp(-((e - d * np.sin(az)) ** 2 + (nn - d * np.cos(az)) ** 2) / (2 * s * s))
-    # a GeoTIFF laid out like the SRTM tile (GDAL reads .hgt only in SRTM's own sizes)
-    step = 1.0 / (n - 1)
-    write_geotiff(
-        DEM(np.round(z).astype(np.float32), 8.0, 47.0, step, -step), folder / "N46E008.tif"
-    )
+def _write_tile(folder):
+    """N46E008, the peaks DEM of tests/constructed.py, as a GeoTIFF laid out like the SRTM
+    tile (GDAL reads .hgt only in SRTM's own sizes)."""
+    write_geotiff(peaks_dem(LAT, LON), folder / "N46E008.tif")
 
 
 @pytest.fixture(scope="module")

@@ -5,9 +5,10 @@ import math
 
 import numpy as np
 import pytest
+from constructed import peaks_dem
 
 from skyline.errors import BadInputError
-from skyline.geoloc.dem import DEM, geod, latlon_to_local, local_to_latlon
+from skyline.geoloc.dem import geod, latlon_to_local, local_to_latlon
 from skyline.geoloc.horizon import grid_positions, grid_profiles, march_distances
 from skyline.geoloc.locate import locate, photo_profile, profile_scores
 from skyline.geoloc.panorama import camera_height, camera_panorama
@@ -19,20 +20,8 @@ H, W, FOV = 480, 640, 50.0
 
 @pytest.fixture(scope="module")
 def dem():
-    """N46E008 at 6 arc-seconds: low hills and 70 Gaussian peaks 9 to 28 km from (46.5 N,
-    8.5 E) at every bearing, 700 to 1800 m high."""
-    rng = np.random.default_rng(3)
-    n = 601
-    lat = 47.0 - np.arange(n)[:, None] / (n - 1)
-    lon = 8.0 + np.arange(n)[None, :] / (n - 1)
-    e, nn = latlon_to_local(lat, lon, LAT, LON)
-    z = 400.0 + 80.0 * np.sin(e / 1500.0) * np.cos(nn / 1900.0)
-    for _ in range(70):
-        az, d = rng.uniform(0, 2 * np.pi), rng.uniform(9_000, 28_000)
-        h, s = rng.uniform(700, 1800), rng.uniform(800, 3000)
-        z = z + h * np.exp(-((e - d * np.sin(az)) ** 2 + (nn - d * np.cos(az)) ** 2) / (2 * s * s))
-    step = 1.0 / (n - 1)
-    return DEM(np.round(z).astype(np.float32), 8.0, 47.0, step, -step)
+    """The peaks DEM around (46.5 N, 8.5 E) of tests/constructed.py."""
+    return peaks_dem(LAT, LON)
 
 
 def test_grid_positions_and_distances():

@@ -187,38 +187,6 @@ def add_parser(subparsers):
     return p
 
 
-def write_overlay(image, rows, rendered, path):
-    """The photo with its detected skyline (red) and the DEM's (cyan), as a PNG written
-    atomically.
-
-    Parameters
-    ----------
-    image : ndarray
-    rows, rendered : (W,) array_like
-        The detected and the rendered skyline (rows per column, NaN where none).
-    path : str or Path
-    """
-    import cv2
-
-    from skyline.data.image import to_rgb8
-    from skyline.data.io import atomic_path
-
-    rgb = to_rgb8(image).copy()
-    thick = max(1, int(round(rgb.shape[0] / 400)))
-    for r, colour in ((rendered, (0, 255, 255)), (rows, (255, 0, 0))):
-        r = np.asarray(r, np.float64)
-        ok = np.isfinite(r) & (r > -1e4) & (r < 1e4)
-        # one polyline per run of finite columns
-        edges = np.flatnonzero(np.diff(np.r_[0, ok.astype(np.int8), 0]))
-        for a, b in zip(edges[::2], edges[1::2]):
-            cols = np.arange(a, b)
-            pts = np.stack([cols, np.round(r[cols])], axis=1).astype(np.int32)
-            cv2.polylines(rgb, [pts.reshape(-1, 1, 2)], False, colour, thick)
-    ok, buf = cv2.imencode(".png", cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
-    with atomic_path(path) as tmp:
-        tmp.write_bytes(buf.tobytes())
-
-
 def write_localizations(records, out):
     """Write ``skyline localize`` records (module docstring) to ``.parquet`` / ``.csv`` /
     ``.json``, atomically.
@@ -287,10 +255,7 @@ def run(args):
         The exit status: 0 all localized, 1 a photo failed or the results could not be
         written, 2 bad arguments.
     """
-    from tqdm import tqdm
-
-    from skyline.cli.startup import imports_done
-    from skyline.data.image import load_image
+    from skyline.cli.photos import lens_problem, run_photos
     from skyline.errors import SkylineError
     from skyline.geoloc.dem import load_tiles
     from skyline.geoloc.localize import CAP_PX, localize
@@ -301,13 +266,10 @@ def run(args):
             file=sys.stderr,
         )
         return 2
-    for name, v in (("--focal-px", args.focal_px), ("--fov-deg", args.fov_deg)):
-        if v is not None and not (v > 0 and (name == "--focal-px" or v < 180)):
-            print(
-                f"skyline localize: {name} must be positive (and a field of view below 180): {v}",
-                file=sys.stderr,
-            )
-            return 2
+    problem = lens_problem("localize", args.focal_px, args.fov_deg)
+    if problem:
+        print(problem, file=sys.stderr)
+        return 2
     if not 0.0 <= args.focal_range < 0.5:
         print(
             f"skyline localize: --focal-range must be in [0, 0.5): {args.focal_range}",
@@ -326,66 +288,48 @@ def run(args):
     except SkylineError as exc:
         print(f"skyline localize: {exc}", file=sys.stderr)
         return 1
-    records, failed = [], []
-    bar = tqdm(
+
+    def process(image, path):
+        return localize(
+            image,
+            args.lat,
+            args.lon,
+            focal_px=args.focal_px,
+            fov_deg=args.fov_deg,
+            dem=dem,
+            height_m=args.height_m,
+            alt_m=args.alt_m,
+            prior=args.prior,
+            window_deg=args.window,
+            method=args.method,
+            radius_m=radius_m,
+            min_distance_m=args.min_distance_m,
+            distortion=args.distortion,
+            cap_px=(CAP_PX if args.cap_px is None else (args.cap_px or None)),
+            focal_range=args.focal_range or None,
+            image_id=path.stem,
+        )
+
+    def describe(path, res):
+        if args.out is not None:
+            return None
+        return (
+            f"{path}: yaw {res.yaw_deg:.2f} pitch {res.pitch_deg:.2f} roll "
+            f"{res.roll_deg:.2f} deg, distance {res.distance_px:.2f} px (trimmed "
+            f"{res.trimmed_px:.2f}), confidence {res.confidence:.2f}, {res.seconds:.2f} s"
+        )
+
+    records, failed = run_photos(
+        "localize",
         args.images,
-        desc="skyline localize",
-        unit="img",
-        file=sys.stderr,
-        disable=args.quiet or len(args.images) < 2,
+        process,
+        describe=describe,
+        quiet=args.quiet,
+        overlay=args.overlay,
+        overlay_suffix="_localized",
     )
-    for name in bar:
-        path = Path(name)
-        try:
-            image = load_image(path)
-            res = localize(
-                image,
-                args.lat,
-                args.lon,
-                focal_px=args.focal_px,
-                fov_deg=args.fov_deg,
-                dem=dem,
-                height_m=args.height_m,
-                alt_m=args.alt_m,
-                prior=args.prior,
-                window_deg=args.window,
-                method=args.method,
-                radius_m=radius_m,
-                min_distance_m=args.min_distance_m,
-                distortion=args.distortion,
-                cap_px=(CAP_PX if args.cap_px is None else (args.cap_px or None)),
-                focal_range=args.focal_range or None,
-                image_id=path.stem,
-            )
-        except (SkylineError, OSError, ValueError) as exc:
-            msg = str(exc) if str(path) in str(exc) else f"{path}: {exc}"
-            failed.append(msg)
-            tqdm.write(f"skyline localize: cannot process {msg}", file=sys.stderr)
-            continue
-        finally:
-            imports_done()
-        rec = res.as_record()
-        rec["path"] = str(path)
-        records.append(rec)
-        if args.overlay is not None:
-            write_overlay(
-                image, res.rows, res.rendered_rows, args.overlay / f"{path.stem}_localized.png"
-            )
-        if args.out is None:
-            tqdm.write(
-                f"{path}: yaw {res.yaw_deg:.2f} pitch {res.pitch_deg:.2f} roll "
-                f"{res.roll_deg:.2f} deg, distance {res.distance_px:.2f} px (trimmed "
-                f"{res.trimmed_px:.2f}), confidence {res.confidence:.2f}, {res.seconds:.2f} s"
-            )
     if args.out is not None and records:
         write_localizations(records, args.out)
     if failed:
-        print(
-            f"skyline localize: {len(failed)} of {len(args.images)} photo(s) could not be "
-            "localized:",
-            file=sys.stderr,
-        )
-        for msg in failed:
-            print(f"  {msg}", file=sys.stderr)
         return 1
     return 0

@@ -169,11 +169,7 @@ def run(args):
         The exit status: 0 every photo answered, 1 a photo failed or the DEM is unusable,
         2 bad arguments.
     """
-    from tqdm import tqdm
-
-    from skyline.cli.localize import write_overlay
-    from skyline.cli.startup import imports_done
-    from skyline.data.image import load_image
+    from skyline.cli.photos import lens_problem, run_photos
     from skyline.errors import SkylineError
     from skyline.geoloc.dem import load_tiles
     from skyline.geoloc.locate import locate
@@ -193,13 +189,10 @@ def run(args):
     if not 0 < args.radius_km <= 100:
         print(f"skyline locate: --radius-km must be in (0, 100]: {args.radius_km}", file=sys.stderr)
         return 2
-    for name, v in (("--focal-px", args.focal_px), ("--fov-deg", args.fov_deg)):
-        if v is not None and not (v > 0 and (name == "--focal-px" or v < 180)):
-            print(
-                f"skyline locate: {name} must be positive (and a field of view below 180): {v}",
-                file=sys.stderr,
-            )
-            return 2
+    problem = lens_problem("locate", args.focal_px, args.fov_deg)
+    if problem:
+        print(problem, file=sys.stderr)
+        return 2
     reach_m = 40_000.0
     try:  # the tiles once for every photo of the area
         dem = load_tiles(
@@ -212,59 +205,42 @@ def run(args):
     except SkylineError as exc:
         print(f"skyline locate: {exc}", file=sys.stderr)
         return 1
-    records, failed = [], []
-    bar = tqdm(
+
+    def process(image, path):
+        return locate(
+            image,
+            focal_px=args.focal_px,
+            fov_deg=args.fov_deg,
+            dem=dem,
+            near=args.near,
+            radius_km=args.radius_km,
+            focal_range=args.focal_range or None,
+            method=args.method,
+            reach_m=reach_m,
+            image_id=path.stem,
+        )
+
+    def describe(path, res):
+        if args.out is not None:
+            return None
+        return (
+            f"{path}: {res.verdict} at {res.lat:.5f}, {res.lon:.5f} (alt {res.alt_m:.0f} m), "
+            f"yaw {res.yaw_deg:.2f} pitch {res.pitch_deg:.2f} roll {res.roll_deg:.2f} deg, "
+            f"distance {res.distance_px:.2f} px, confidence {res.confidence:.2f}, "
+            f"{res.seconds:.1f} s"
+        )
+
+    records, failed = run_photos(
+        "locate",
         args.images,
-        desc="skyline locate",
-        unit="img",
-        file=sys.stderr,
-        disable=args.quiet or len(args.images) < 2,
+        process,
+        describe=describe,
+        quiet=args.quiet,
+        overlay=args.overlay,
+        overlay_suffix="_located",
     )
-    for name in bar:
-        path = Path(name)
-        try:
-            image = load_image(path)
-            res = locate(
-                image,
-                focal_px=args.focal_px,
-                fov_deg=args.fov_deg,
-                dem=dem,
-                near=args.near,
-                radius_km=args.radius_km,
-                focal_range=args.focal_range or None,
-                method=args.method,
-                reach_m=reach_m,
-                image_id=path.stem,
-            )
-        except (SkylineError, OSError, ValueError) as exc:
-            msg = str(exc) if str(path) in str(exc) or path.stem in str(exc) else f"{path}: {exc}"
-            failed.append(msg)
-            tqdm.write(f"skyline locate: cannot process {msg}", file=sys.stderr)
-            continue
-        finally:
-            imports_done()
-        rec = res.as_record()
-        rec["path"] = str(path)
-        records.append(rec)
-        if args.overlay is not None:
-            write_overlay(
-                image, res.rows, res.rendered_rows, args.overlay / f"{path.stem}_located.png"
-            )
-        if args.out is None:
-            tqdm.write(
-                f"{path}: {res.verdict} at {res.lat:.5f}, {res.lon:.5f} (alt {res.alt_m:.0f} m), "
-                f"yaw {res.yaw_deg:.2f} pitch {res.pitch_deg:.2f} roll {res.roll_deg:.2f} deg, "
-                f"distance {res.distance_px:.2f} px, confidence {res.confidence:.2f}, "
-                f"{res.seconds:.1f} s"
-            )
     if args.out is not None and records:
         write_locations(records, args.out)
     if failed:
-        print(
-            f"skyline locate: {len(failed)} of {len(args.images)} photo(s) could not be located:",
-            file=sys.stderr,
-        )
-        for msg in failed:
-            print(f"  {msg}", file=sys.stderr)
         return 1
     return 0

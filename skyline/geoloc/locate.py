@@ -207,15 +207,12 @@ def profile_scores(profiles, offsets, elevation_deg):
     np.add.at(pw, j % n_az, p)
     np.add.at(jw, j % n_az, jc)
 
-    def corr(a):  # sum_j a_j q_{s + j} for every shift s
-        return np.fft.irfft(np.conj(np.fft.rfft(a))[None, :] * fq, n=n_az, axis=1)
+    def corr(a, f_profiles):  # sum_j a_j x_{s + j} for every shift s, f_profiles = rfft(x)
+        return np.fft.irfft(np.conj(np.fft.rfft(a))[None, :] * f_profiles, n=n_az, axis=1)
 
     fq = np.fft.rfft(q, axis=1)
-    s_pq = corr(pw)
-    s_q = corr(w)
-    s_jq = corr(jw)
-    fq = np.fft.rfft(q * q, axis=1)
-    s_qq = corr(w)
+    s_pq, s_q, s_jq = corr(pw, fq), corr(w, fq), corr(jw, fq)
+    s_qq = corr(w, np.fft.rfft(q * q, axis=1))
     # residual r = p - q_shift over the photo's samples; remove its mean and its slope in j
     sum_r2 = float((p * p).sum()) - 2.0 * s_pq + s_qq
     sum_r = float(p.sum()) - s_q
