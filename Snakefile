@@ -37,6 +37,7 @@ include: "rules/verify.smk"
 include: "rules/context.smk"
 include: "rules/segment.smk"
 include: "rules/geoloc.smk"
+include: "rules/locate.smk"
 include: "rules/report.smk"
 include: "rules/collection.smk"
 

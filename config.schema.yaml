@@ -642,6 +642,37 @@ properties:
             maxItems: 3
           thresholds_deg: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
           figure_examples: {type: integer, minimum: 1, maximum: 20}
+  locate:
+    type: object
+    additionalProperties: false
+    required: [dem_dir, index, datasets, skylines, areas, shortlist, focal_range]
+    properties:
+      dem_dir: {type: string}
+      index:
+        type: object
+        additionalProperties: false
+        required: [spacing_m, reach_m, n_azimuths, eye_height_m, refraction]
+        properties:
+          spacing_m: {type: number, minimum: 10, maximum: 10000}
+          reach_m: {type: number, minimum: 1000, maximum: 200000}
+          n_azimuths: {type: integer, minimum: 8, maximum: 3600}
+          eye_height_m: {type: number, minimum: 0}
+          refraction: {type: number, minimum: 0, maximum: 1}
+      datasets: {type: array, items: {type: string}}
+      skylines: {type: array, items: {enum: [truth, detected]}, minItems: 1}
+      areas:
+        type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[a-z0-9_]+$"}
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [radius_km, offset_km]
+          properties:
+            radius_km: {type: [number, "null"], exclusiveMinimum: 0, maximum: 100}
+            offset_km: {type: number, minimum: 0}
+      shortlist: {type: integer, minimum: 1, maximum: 1000}
+      focal_range: {type: [number, "null"], minimum: 0, exclusiveMaximum: 0.5}
   report:
     type: object
     additionalProperties: false

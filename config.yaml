@@ -555,6 +555,30 @@ geoloc:                       # camera orientation by PSO against a DEM (thesis 
     thresholds_deg: [0.5, 1.0, 2.0]   # shares of reference photos within these angle errors, deg
     figure_examples: 6        # rows of the rendered-against-photographed figure (count)
 
+# section: locate
+locate:                       # the camera position from the skyline alone (ours; skyline locate,
+                              #   rules/locate.smk; docs/geolocalization.md, "Where was it taken?")
+  dem_dir: ../shared/data/dem/alps  # the region: the horizon index covers every 1x1 degree tile
+                              #   of this folder (the stage runs when it exists)
+  index:                      # the horizon index (skyline.geoloc.index; skyline index)
+    spacing_m: 250.0          # grid spacing, m (ours: a 500 m grid steps over the narrow minima
+                              #   of near ridges on CH1)
+    reach_m: 40000.0          # how far each horizon is marched, m (ours: ranks CH1 candidates as
+                              #   80 km does at half the cost)
+    n_azimuths: 360           # azimuths over the circle (count; one a degree)
+    eye_height_m: 1.7         # observer above the DEM ground, m (as geoloc.real.eye_height_m)
+    refraction: 0.13          # refraction coefficient k of the curvature drop (as geoloc.refraction)
+  datasets: [ch1-dev]         # photos with GPS and focal length located (when present)
+  skylines: [truth, detected] # truth: the sky mask's skyline; detected: the out-of-fold skyline of
+                              #   the context cross-validation (context.method, never trained on it)
+  areas:                      # search areas of table_7_position: a prior of radius_km whose centre
+                              #   lies up to offset_km from the GPS position (seeded), or the region
+    prior_10km: {radius_km: 10.0, offset_km: 5.0}
+    prior_30km: {radius_km: 30.0, offset_km: 15.0}
+    region: {radius_km: null, offset_km: 0.0}
+  shortlist: 30               # retrieved candidates verified (skyline.geoloc.locate.SHORTLIST)
+  focal_range: 0.1            # the verification fits the focal length within +-this share (null: as given)
+
 report:
   title: "skyline: reproduction of Ahmad, Machine Learning based Mountainous Skyline Detection and Visual Geo-Localization"
   examples: 4           # example images per figure grid (count)

@@ -150,3 +150,39 @@ assert bad_a.equals(bad_b) and len(bad_a) == 1, (bad_a, bad_b)
 print(f"slurm-ci: identical tables ({len(a)} photos, {a['shard'].nunique()} shards, "
       f"{len(bad_a)} bad input listed, median error {a['error'].median():.2f} px)", file=sys.stderr)
 EOF
+
+# ------------------------------------------------------------- the horizon index, by tile
+# a constructed two-tile region (tests/constructed.py), one job a tile, locally and on the
+# cluster: the shards and the manifest must be the same bytes
+DEMDIR=$WORK/dem
+"$PY" - "$DEMDIR" <<'PYEOF'
+import sys
+sys.path.insert(0, "tests")
+from constructed import write_peaks_folder
+write_peaks_folder(sys.argv[1])
+PYEOF
+cat > "$WORK/index.yaml" <<YAMLEOF
+locate:
+  dem_dir: $DEMDIR
+  datasets: []
+  index: {spacing_m: 3000.0, reach_m: 30000.0, n_azimuths: 360, eye_height_m: 1.7, refraction: 0.13}
+YAMLEOF
+IARGS=(results/locate/index/manifest.parquet -s "$REPO/Snakefile" --configfile "$REPO/config.yaml"
+       "$WORK/index.yaml")
+t0=$(date +%s)
+"$SMK" "${IARGS[@]}" -d "$WORK/index-local" --cores 2 --quiet rules >"$WORK/index-local.log" 2>&1 \
+  || { tail -n 40 "$WORK/index-local.log" >&2; exit 1; }
+t1=$(date +%s)
+( cd "$WORK" && "$SMK" "${IARGS[@]}" -d "$WORK/index-slurm" --profile "$REPO/profiles/slurm" \
+    --slurm-status-command squeue --slurm-init-seconds-before-status-checks 5 \
+    --seconds-between-status-checks 5 >"$WORK/index-slurm.log" 2>&1 ) \
+  || { tail -n 60 "$WORK/index-slurm.log" >&2; exit 1; }
+t2=$(date +%s)
+n=0
+for f in "$WORK"/index-local/results/locate/index/*.parquet; do
+  cmp "$f" "$WORK/index-slurm/results/locate/index/$(basename "$f")" \
+    || { log "horizon index: $(basename "$f") differs between the local and the SLURM run"; exit 1; }
+  n=$((n + 1))
+done
+[ "$n" -ge 3 ] || { log "horizon index: expected 2 shards and a manifest, got $n files"; exit 1; }
+log "horizon index: local run $((t1 - t0)) s, SLURM run $((t2 - t1)) s; $n files byte-identical"

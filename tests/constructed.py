@@ -99,3 +99,19 @@ def peaks_dem(lat0=46.5, lon0=8.5, n=601, seed=3):
         z = z + h * np.exp(-((e - d * np.sin(az)) ** 2 + (nn - d * np.cos(az)) ** 2) / (2 * s * s))
     step = 1.0 / (n - 1)
     return DEM(np.round(z).astype(np.float32), 8.0, 47.0, step, -step)
+
+
+def write_peaks_folder(folder):
+    """A DEM folder of two GeoTIFF tiles: the peaks DEM (:func:`peaks_dem`, N46E008) and a
+    second draw of it moved one degree east (N46E009)."""
+    from pathlib import Path
+
+    from skyline.geoloc.dem import DEM, write_geotiff
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    a = peaks_dem()
+    b = peaks_dem(seed=4)
+    write_geotiff(a, folder / "N46E008.tif")
+    write_geotiff(DEM(b.elevation, a.x0 + 1.0, a.y0, a.dx, a.dy), folder / "N46E009.tif")
+    return folder

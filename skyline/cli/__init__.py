@@ -1,15 +1,28 @@
-"""The ``skyline`` command: ``--version``, ``config``, ``datasets``, ``detect``, ``localize``
-and ``locate``."""
+"""The ``skyline`` command: ``--version``, ``config``, ``datasets`` and the sub-commands of
+:data:`COMMANDS` (``detect``, ``localize``, ``locate``, ``index``).
+
+A command answers in a second only if it imports no more than its work needs: building the
+parser imports the standard library and the sub-commands' module tops, which import the
+standard library only (``tests/test_cli.py`` checks that ``skyline --help`` imports neither
+numpy nor the library); each ``run`` imports what it needs when it runs.
+"""
 
 from __future__ import annotations
 
 import argparse
 import gc
+import importlib
 import sys
 from pathlib import Path
 
 from skyline import __version__
 from skyline.cli.startup import imports_done
+
+#: The sub-commands with a module of their own, ``skyline.cli.NAME``, in the order of
+#: ``skyline --help``: each module has ``add_parser(subparsers)`` (registering the
+#: sub-command, whose ``func`` is the module's ``run(args)``) and imports at its top the
+#: standard library only. A module that does not exist (yet) is left out.
+COMMANDS = ("detect", "localize", "locate", "index")
 
 
 def _datasets(args):
@@ -86,8 +99,8 @@ def _config(args):
 
 def build_parser():
     """The ``skyline`` command's argument parser: ``--version`` and the sub-commands
-    ``config``, ``datasets``, ``detect`` (:mod:`skyline.cli.detect`) and ``localize``
-    (:mod:`skyline.cli.localize`).
+    ``config``, ``datasets`` and those of :data:`COMMANDS` (:mod:`skyline.cli.detect`,
+    :mod:`skyline.cli.localize`, ...), without importing the library.
 
     Returns
     -------
@@ -129,17 +142,15 @@ def build_parser():
         "--results", default="results", help="results folder of the workflow (default: results)"
     )
     p.set_defaults(func=_datasets)
-    try:
-        from skyline.cli import detect as detect_cli
-    except ImportError:  # the detect command ships with skyline.cli.detect
-        detect_cli = None
-    if detect_cli is not None:
-        detect_cli.add_parser(sub)
-    from skyline.cli import localize as localize_cli
-    from skyline.cli import locate as locate_cli
-
-    localize_cli.add_parser(sub)
-    locate_cli.add_parser(sub)
+    for name in COMMANDS:
+        module = f"{__name__}.{name}"
+        try:
+            command = importlib.import_module(module)
+        except ModuleNotFoundError as exc:
+            if exc.name != module:  # the module is there but imports something absent
+                raise
+            continue
+        command.add_parser(sub)
     return parser
 
 

@@ -1,9 +1,9 @@
 """``skyline locate``: where was this photo taken? The camera position and orientation from
 the photo's skyline and a DEM (:func:`skyline.geoloc.locate.locate`).
 
-``skyline locate PHOTO... --dem-dir DIR (--focal-px F | --fov-deg D) --near LAT,LON
-[--radius-km R] [--focal-range R] [--missing-tiles {error,void}] [--out FILE] [--overlay DIR]
-[--quiet]``
+``skyline locate PHOTO... --dem-dir DIR (--focal-px F | --fov-deg D) [--near LAT,LON
+[--radius-km R]] [--index INDEX] [--focal-range R] [--missing-tiles {error,void}] [--out FILE]
+[--overlay DIR] [--quiet]``
 
 One record per photo: ``image_id``, ``lat``, ``lon``, ``alt_m``, ``yaw_deg``, ``pitch_deg``,
 ``roll_deg``, ``distance_px`` (eq. 7.3 between the photo's and the DEM's skyline at the
@@ -13,18 +13,19 @@ verified positions: lat, lon, distance_px), ``n_retrieved`` (positions scored), 
 ``.json``; without it a line per photo is printed. ``--overlay DIR`` writes
 ``IMAGE_located.png``: the detected skyline in red, the DEM's at the answer in cyan.
 
-The search covers the disc of ``--radius-km`` around ``--near``; the whole extent of a DEM
-folder (no ``--near``) needs the horizon index, which this version does not build yet.
+The search covers the disc of ``--radius-km`` around ``--near``, or without ``--near`` the
+whole region of the horizon index (``--index``, built once by ``skyline index``) or, with no
+index, of the DEM folder (its horizons are then computed first, about two minutes a 1x1
+degree tile).
 Exit status: 0 all located (``unsure`` included), 1 a photo failed, 2 bad arguments.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path
-
-import numpy as np
 
 __all__ = ["add_parser", "run", "write_locations", "COLUMNS", "OUT_SUFFIXES"]
 
@@ -55,7 +56,7 @@ def _pair(text):
         vals = [float(v) for v in str(text).split(",")]
     except ValueError:
         vals = []
-    if len(vals) != 2 or not all(np.isfinite(vals)) or not -90 <= vals[0] <= 90:
+    if len(vals) != 2 or not all(math.isfinite(v) for v in vals) or not -90 <= vals[0] <= 90:
         raise argparse.ArgumentTypeError(f"expected LAT,LON in degrees, got {text!r}")
     return tuple(vals)
 
@@ -92,9 +93,14 @@ def add_parser(subparsers):
     p.add_argument(
         "--near",
         type=_pair,
-        required=True,
         metavar="LAT,LON",
-        help="centre of the search area (degrees WGS84)",
+        help="centre of the search area (degrees WGS84; default: the whole region)",
+    )
+    p.add_argument(
+        "--index",
+        type=Path,
+        metavar="INDEX",
+        help="the horizon index of --dem-dir (skyline index): its positions are searched",
     )
     p.add_argument(
         "--radius-km", type=float, default=10.0, help="radius of the search area (default 10 km)"
@@ -171,8 +177,8 @@ def run(args):
     """
     from skyline.cli.photos import lens_problem, run_photos
     from skyline.errors import SkylineError
-    from skyline.geoloc.dem import load_tiles
-    from skyline.geoloc.locate import locate
+    from skyline.geoloc.index import folder_index, load_index
+    from skyline.geoloc.locate import locate, search_dem
 
     if args.out is not None and args.out.suffix.lower() not in OUT_SUFFIXES:
         print(
@@ -194,13 +200,23 @@ def run(args):
         print(problem, file=sys.stderr)
         return 2
     reach_m = 40_000.0
-    try:  # the tiles once for every photo of the area
-        dem = load_tiles(
-            args.dem_dir,
-            args.near[0],
-            args.near[1],
-            args.radius_km * 1000.0 + reach_m,
-            missing=args.missing_tiles,
+    radius_m = args.radius_km * 1000.0 if args.near is not None else None
+    index = None
+    try:  # the index and the tiles once for every photo of the area
+        if args.index is not None:
+            index = load_index(args.index, args.near, radius_m)
+        elif args.near is None:
+            if not args.quiet:
+                print(
+                    f"skyline locate: no --index: computing the horizons of every tile of "
+                    f"{args.dem_dir} first (build them once with skyline index)",
+                    file=sys.stderr,
+                )
+            index = folder_index(args.dem_dir)
+        if index is not None:
+            reach_m = float(index.parameters["reach_m"])
+        dem = search_dem(
+            args.dem_dir, args.near, radius_m, reach_m, index=index, missing=args.missing_tiles
         )
     except SkylineError as exc:
         print(f"skyline locate: {exc}", file=sys.stderr)
@@ -214,6 +230,7 @@ def run(args):
             dem=dem,
             near=args.near,
             radius_km=args.radius_km,
+            index=index,
             focal_range=args.focal_range or None,
             method=args.method,
             reach_m=reach_m,

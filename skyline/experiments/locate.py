@@ -16,7 +16,7 @@ import pandas as pd
 
 from skyline.errors import SkylineError
 from skyline.geoloc.dem import degree_lengths, geod, load_tiles
-from skyline.geoloc.locate import FOCAL_RANGE, SHORTLIST, locate
+from skyline.geoloc.locate import FOCAL_RANGE, SHORTLIST, locate, search_dem
 
 __all__ = ["prior_centre", "locate_photos", "position_table", "RESULT_COLUMNS"]
 
@@ -71,6 +71,14 @@ def prior_centre(lat, lon, max_offset_km, seed, image_id):
     return float(lat + r * math.cos(a) / m_lat), float(lon + r * math.sin(a) / m_lon)
 
 
+def _lens(rec):
+    """The photo's focal length in pixels, or its field of view when it has none."""
+    focal = float(getattr(rec, "focal_px", np.nan))
+    if np.isfinite(focal):
+        return dict(focal_px=focal)
+    return dict(fov_deg=float(rec.fov_deg))
+
+
 def locate_photos(
     manifest,
     dem_dir,
@@ -82,9 +90,11 @@ def locate_photos(
     reach_m=40_000.0,
     shortlist=SHORTLIST,
     focal_range=FOCAL_RANGE,
+    index=None,
     progress=None,
 ):
-    """Locate every photo of ``manifest`` with a GPS position in a prior around its truth.
+    """Locate every photo of ``manifest`` with a GPS position in a prior around its truth,
+    or over the whole region of an index.
 
     Parameters
     ----------
@@ -94,10 +104,14 @@ def locate_photos(
         The DEM tiles.
     rows_of : dict of str to (W,) array
         The skyline of each photo (first ground rows; detected, or the truth).
-    radius_km, max_offset_km, seed : float, float, int
-        The search area (:func:`prior_centre`).
+    radius_km, max_offset_km, seed : float or None, float, int
+        The search area (:func:`prior_centre`); ``radius_km`` None: the whole region of
+        ``index``.
     spacing_m, reach_m, shortlist, focal_range : float, float, int, float or None
         :func:`skyline.geoloc.locate.locate`.
+    index : skyline.geoloc.index.HorizonIndex, optional
+        The horizon index: its positions are the candidates (and its spacing and reach
+        the search's), and the region's DEM is read once for every photo.
     progress : callable, optional
         Called with a message after each photo.
 
@@ -109,9 +123,18 @@ def locate_photos(
     """
     out = []
     tiles = {}
+    region = radius_km is None
+    if region and index is None:
+        raise ValueError("a search of the whole region needs its index")
+    if index is not None:
+        reach_m = float(index.parameters["reach_m"])
+        tiles["region"] = search_dem(dem_dir, None, None, reach_m, index=index)
     for rec in manifest.itertuples():
         name = str(rec.image_id)
-        plat, plon = prior_centre(float(rec.lat), float(rec.lon), max_offset_km, seed, name)
+        if region:
+            plat, plon = float("nan"), float("nan")
+        else:
+            plat, plon = prior_centre(float(rec.lat), float(rec.lon), max_offset_km, seed, name)
         row = dict(
             image_id=name,
             true_lat=float(rec.lat),
@@ -122,7 +145,7 @@ def locate_photos(
         )
         t0 = time.perf_counter()
         try:
-            key = (round(plat, 1), round(plon, 1))
+            key = "region" if index is not None else (round(plat, 1), round(plon, 1))
             if key not in tiles:
                 tiles.clear()
                 tiles[key] = load_tiles(
@@ -130,10 +153,11 @@ def locate_photos(
                 )
             res = locate(
                 np.zeros((int(rec.height), int(rec.width)), np.uint8),
-                focal_px=float(rec.focal_px),
+                **_lens(rec),
                 dem=tiles[key],
-                near=(plat, plon),
+                near=None if region else (plat, plon),
                 radius_km=radius_km,
+                index=index,
                 rows=rows_of[name],
                 spacing_m=spacing_m,
                 reach_m=reach_m,
@@ -188,8 +212,9 @@ def position_table(results, area):
     dict
     """
     n = len(results)
-    err = results["error_m"].to_numpy(np.float64)
-    top10 = results["top10_error_m"].to_numpy(np.float64)
+    # a photo with no answer (its prior off the tiles, no skyline) is a miss at any distance
+    err = np.nan_to_num(results["error_m"].to_numpy(np.float64), nan=np.inf)
+    top10 = np.nan_to_num(results["top10_error_m"].to_numpy(np.float64), nan=np.inf)
     located = (results["verdict"] == "located").to_numpy()
     return dict(
         area=area,
@@ -198,7 +223,7 @@ def position_table(results, area):
         within_1km=float(np.mean(err <= 1000.0)),
         within_5km=float(np.mean(err <= 5000.0)),
         top10_within_1km=float(np.mean(top10 <= 1000.0)),
-        median_error_m=float(np.nanmedian(err)) if n else float("nan"),
+        median_error_m=float(np.median(err)) if n else float("nan"),
         wrong_but_located=float(np.mean(located & ~(err <= 1000.0))),
         unsure=float(np.mean(results["verdict"] == "unsure")),
         seconds_per_photo=float(results["seconds"].mean()) if n else float("nan"),

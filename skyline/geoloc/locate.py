@@ -34,6 +34,7 @@ from skyline.errors import BadInputError
 from skyline.geoloc.camera import EYE_HEIGHT_M, fov_from_focal
 from skyline.geoloc.dem import degree_lengths, geod, ground_height
 from skyline.geoloc.horizon import grid_positions, grid_profiles
+from skyline.geoloc.index import HorizonIndex, folder_index, load_index
 from skyline.geoloc.orient import boundary_rows, orient_to_skyline, pixel_angles
 from skyline.geoloc.panorama import camera_panorama
 
@@ -48,6 +49,7 @@ __all__ = [
     "UNSURE_RATIO",
     "MAX_DISTANCE_PX",
     "FOCAL_RANGE",
+    "search_dem",
 ]
 
 #: Candidates verified by the full panorama and orientation search (30 against 12 on CH1:
@@ -221,6 +223,60 @@ def profile_scores(profiles, offsets, elevation_deg):
     return np.sqrt(np.maximum(ssd, 0.0) / k)
 
 
+def _best_scores(elevation_of, n, offsets, elevation_deg, chunk=16384):
+    """The best score of each of ``n`` candidates over every yaw, and that yaw's step:
+    :func:`profile_scores` over chunks of ``chunk`` candidates (``elevation_of(slice)`` their
+    horizons), so that a whole region's index is scored in bounded memory."""
+    best = np.empty(n, np.float64)
+    yaw = np.empty(n, np.int64)
+    for a in range(0, n, chunk):
+        part = slice(a, min(a + chunk, n))
+        scores = profile_scores(elevation_of(part), offsets, elevation_deg)
+        yaw[part] = scores.argmin(axis=1)
+        best[part] = scores[np.arange(scores.shape[0]), yaw[part]]
+    return best, yaw
+
+
+def _subset(index, keep):
+    return HorizonIndex(
+        index.lat[keep],
+        index.lon[keep],
+        index.ground_m[keep],
+        index.horizon_cdeg[keep],
+        index.parameters,
+    )
+
+
+def search_dem(dem_dir, near, radius_m, reach_m, index=None, missing="error"):
+    """The DEM a search verifies its candidates on: the tiles within ``radius_m`` plus the
+    reach around ``near``, or (no ``near``) those of the whole indexed region (a tile the
+    reach needs beyond the folder is no terrain).
+
+    Parameters
+    ----------
+    dem_dir : str or Path
+    near : (lat, lon) or None
+    radius_m, reach_m : float
+    index : HorizonIndex, optional
+        The region (when ``near`` is None).
+    missing : {"error", "void"}
+        A tile missing within the search area and reach (:func:`skyline.geoloc.dem.load_tiles`).
+
+    Returns
+    -------
+    skyline.geoloc.dem.DEM
+    """
+    from skyline.geoloc.dem import load_tiles
+
+    if near is not None:
+        return load_tiles(dem_dir, float(near[0]), float(near[1]), radius_m + reach_m, missing)
+    lat0 = 0.5 * (float(index.lat.min()) + float(index.lat.max()))
+    lon0 = 0.5 * (float(index.lon.min()) + float(index.lon.max()))
+    m_lat, m_lon = degree_lengths(lat0)
+    half = float(np.max(np.hypot((index.lat - lat0) * m_lat, (index.lon - lon0) * m_lon * 1.02)))
+    return load_tiles(dem_dir, lat0, lon0, half + reach_m, missing="void")
+
+
 def _suppressed(order, lat, lon, n, radius_m):
     """The first ``n`` of ``order`` at least ``radius_m`` apart (greedy)."""
     m_lat, m_lon = degree_lengths(float(np.mean(lat)))
@@ -245,6 +301,7 @@ def locate(
     dem=None,
     near=None,
     radius_km=10.0,
+    index=None,
     rows=None,
     method="default",
     spacing_m=250.0,
@@ -265,10 +322,16 @@ def locate(
     dem_dir : folder of DEM rasters (:func:`skyline.geoloc.dem.load_tiles` picks what the
         search area and the reach need), or ``dem`` a ready geographic
         :class:`skyline.geoloc.dem.DEM` covering them.
-    near : (lat, lon)
-        The centre of the search area (degrees).
+    near : (lat, lon), optional
+        The centre of the search area (degrees); None: the whole region of ``index`` (or,
+        without one, of ``dem_dir``, whose horizons are then computed first:
+        :func:`skyline.geoloc.index.folder_index`, minutes a tile).
     radius_km : float
         Its radius.
+    index : str, Path or HorizonIndex, optional
+        The horizon index (:mod:`skyline.geoloc.index`): its positions are the candidates,
+        its spacing and reach the search's. Without one the horizons of a grid over the
+        search area are computed (about 1 ms a position).
     rows : (W,) array_like, optional
         The photo's skyline as first ground rows per column (default:
         :func:`skyline.detection.detect` with ``method``).
@@ -295,8 +358,6 @@ def locate(
     BadInputError
         A centre outside the DEM, a missing tile, or a photo with no skyline.
     """
-    from skyline.geoloc.dem import load_tiles
-
     t0 = time.perf_counter()
     if isinstance(image, (str, Path)):
         from skyline.data.image import load_image
@@ -307,8 +368,8 @@ def locate(
     h, w = image.shape[:2]
     if (focal_px is None) == (fov_deg is None):
         raise ValueError("give exactly one of focal_px and fov_deg")
-    if near is None:
-        raise ValueError("give near=(lat, lon), the centre of the search area")
+    if near is None and index is None and dem_dir is None:
+        raise ValueError("give near=(lat, lon), an index or dem_dir: the search area")
     fov = fov_from_focal(focal_px, w) if focal_px is not None else float(fov_deg)
     if rows is None:
         from skyline.detection import detect
@@ -320,26 +381,49 @@ def locate(
             )
         rows = det.rows
     rows = np.asarray(rows, np.float64)
-    lat0, lon0 = float(near[0]), float(near[1])
-    radius_m = float(radius_km) * 1000.0
-    if dem is None:
-        if dem_dir is None:
-            raise ValueError("give dem_dir (a folder of DEM tiles) or dem")
-        dem = load_tiles(dem_dir, lat0, lon0, radius_m + reach_m, missing=missing)
-    ground_height(dem, lat0, lon0)  # the centre must lie on the DEM (names it otherwise)
+    radius_m = float(radius_km) * 1000.0 if near is not None else None
     b_rows = boundary_rows(rows)
     offsets, elev = photo_profile(b_rows, h, w, fov)
     if np.isfinite(elev).sum() < 3:
         raise BadInputError(image_id or "photo", "the skyline is too short to locate the photo")
-    la, lo = grid_positions(lat0, lon0, radius_m, spacing_m)
-    grid = grid_profiles(dem, la, lo, max_distance_m=reach_m, spacing_m=spacing_m)
-    valid = np.isfinite(grid.ground_m)
-    scores = profile_scores(grid.elevation_deg[valid], offsets, elev)
-    la, lo = la[valid], lo[valid]
-    best_yaw = scores.argmin(axis=1)
-    best = scores[np.arange(scores.shape[0]), best_yaw]
+    if isinstance(index, (str, Path)):
+        index = load_index(index, near, radius_m)
+    elif index is None and near is None:
+        index = folder_index(dem_dir, spacing_m=spacing_m, reach_m=reach_m)
+    if index is not None:
+        reach_m = float(index.parameters["reach_m"])
+        spacing_m = float(index.parameters["spacing_m"])
+        if int(index.parameters["n_azimuths"]) != 360:
+            offsets, elev = photo_profile(b_rows, h, w, fov, int(index.parameters["n_azimuths"]))
+    if dem is None:
+        if dem_dir is None:
+            raise ValueError("give dem_dir (a folder of DEM tiles) or dem")
+        dem = search_dem(dem_dir, near, radius_m, reach_m, index=index, missing=missing)
+    if near is not None:
+        ground_height(dem, float(near[0]), float(near[1]))  # the centre must lie on the DEM
+    if index is None:
+        la, lo = grid_positions(float(near[0]), float(near[1]), radius_m, spacing_m)
+        grid = grid_profiles(dem, la, lo, max_distance_m=reach_m, spacing_m=spacing_m)
+        valid = np.isfinite(grid.ground_m)
+        la, lo = la[valid], lo[valid]
+        best, best_yaw = _best_scores(
+            lambda r: grid.elevation_deg[valid][r], la.size, offsets, elev
+        )
+        n_az = grid.n_azimuths
+    else:
+        if near is not None:
+            m_lat, m_lon = degree_lengths(float(near[0]))
+            d = np.hypot((index.lat - near[0]) * m_lat, (index.lon - near[1]) * m_lon)
+            index = _subset(index, d <= radius_m)
+            if len(index) == 0:
+                raise BadInputError(
+                    "index", f"no indexed position within {radius_km:g} km of {near}"
+                )
+        la, lo = index.lat, index.lon
+        best, best_yaw = _best_scores(index.elevation_deg, la.size, offsets, elev)
+        n_az = int(index.parameters["n_azimuths"])
     short = _suppressed(np.argsort(best, kind="stable"), la, lo, int(shortlist), SUPPRESS_M)
-    step = 360.0 / grid.n_azimuths
+    step = 360.0 / n_az
     verified = {}
 
     def verify(lat, lon, yaw):
