@@ -110,3 +110,58 @@ def test_detect_reads_a_sideways_stored_phone_photo_upright(tmp_path):
     rows = np.asarray(read_detections(tmp_path / "d.parquet").iloc[0]["rows"], float)
     assert len(rows) == 120
     assert abs(np.nanmedian(rows) - 25) <= 2
+
+
+def test_help_and_the_parser_import_no_library():
+    """``skyline --help`` and every sub-command's parser are built from the standard library
+    and the command's module tops: no numpy, torch, pandas, OpenCV, numba or scipy, and of
+    the package only skyline.cli, its light helpers and the method grammar. Checked in a
+    fresh interpreter (this one has imported everything already)."""
+    import json
+
+    code = (
+        "import contextlib, io, json, sys\n"
+        "from skyline.cli import COMMANDS, build_parser, main\n"
+        "parser = build_parser()\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n"
+        "    for argv in (['--help'], *([c, '--help'] for c in COMMANDS)):\n"
+        "        try:\n"
+        "            main(argv)\n"
+        "        except SystemExit:\n"
+        "            pass\n"
+        "print(json.dumps(sorted(sys.modules)))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    loaded = json.loads(out.stdout)
+    heavy = {"numpy", "torch", "pandas", "pyarrow", "cv2", "numba", "scipy", "PIL", "rasterio"}
+    assert sorted(m for m in loaded if m.split(".")[0] in heavy) == []
+    light = ("skyline.cli", "skyline.detection.methods", "skyline.geoloc.constants")
+    ours = [m for m in loaded if m.startswith("skyline.")]
+    assert [m for m in ours if not m.startswith(light)] == ["skyline.detection", "skyline.geoloc"]
+
+
+def test_a_thesis_method_does_not_import_torch(tmp_path):
+    """A thesis method (an SVM) runs without torch; the default ``ctx+`` method imports it
+    (the context network)."""
+    import cv2
+    import numpy as np
+
+    img = np.zeros((60, 120, 3), np.uint8)
+    img[:25] = (235, 200, 150)
+    img[25:] = (40, 90, 50)
+    cv2.imwrite(str(tmp_path / "a.png"), img)
+    code = (
+        "import sys\n"
+        "from skyline.cli import main\n"
+        "status = main(sys.argv[1:])\n"
+        "print(status, 'torch' in sys.modules)\n"
+    )
+    for argv, torch in (
+        (["detect", str(tmp_path / "a.png"), "--method", "svm-dcsi+canny"], False),
+        (["detect", str(tmp_path / "a.png")], True),
+    ):
+        out = subprocess.run(
+            [sys.executable, "-c", code, *argv], capture_output=True, text=True, timeout=120
+        )
+        assert out.stdout.split()[-2:] == ["0", str(torch)], (argv, out.stderr)

@@ -14,6 +14,7 @@ ENTRY_POINTS = [
     ("skyline.dp", "shortest_path"),
     ("skyline.data.tables", "cell_text"),
     ("skyline.geoloc.fitness", "mean_row_distance"),
+    ("skyline.data.exif", "camera_from_exif"),
 ]
 
 

@@ -41,7 +41,8 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
+# The module top imports the standard library only: the command's parser is built from it
+# (skyline.cli.build_parser); numpy and the detector are imported by run().
 
 OUT_SUFFIXES = (".parquet", ".csv", ".json")
 
@@ -59,7 +60,7 @@ def add_parser(subparsers):
     argparse.ArgumentParser
         The ``detect`` parser (its ``func`` is :func:`run`).
     """
-    from skyline.detection import METHODS
+    from skyline.detection.methods import METHODS
 
     p = subparsers.add_parser(
         "detect",
@@ -227,9 +228,10 @@ def partial_path(out):
 
 def _overlay(image, rows, path):
     import cv2
+    import numpy as np
 
+    from skyline.data.files import atomic_path
     from skyline.data.image import to_rgb8
-    from skyline.data.io import atomic_path
 
     rgb = to_rgb8(image).copy()
     cols = np.flatnonzero(np.isfinite(rows))
@@ -243,6 +245,7 @@ def _overlay(image, rows, path):
 
 
 def _write(records, out):
+    import numpy as np
     import pandas as pd
 
     from skyline.data.io import DETECT_COLUMNS, atomic_path, write_detections
@@ -291,6 +294,7 @@ def run(args):
     import signal
     import threading
 
+    import numpy as np
     from tqdm import tqdm
 
     from skyline.cli.startup import imports_done

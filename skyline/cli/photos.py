@@ -125,8 +125,8 @@ def write_overlay(image, rows, rendered, path):
     """
     import cv2
 
+    from skyline.data.files import atomic_path
     from skyline.data.image import to_rgb8
-    from skyline.data.io import atomic_path
 
     rgb = to_rgb8(image).copy()
     thick = max(1, int(round(rgb.shape[0] / 400)))

@@ -899,7 +899,7 @@ def save_classifiers(classifiers, path, meta=None):
     """
     import os
 
-    from skyline.data.io import atomic_path
+    from skyline.data.files import atomic_path
 
     if isinstance(classifiers, (str, os.PathLike)):  # the argument order before (path, classifiers)
         raise TypeError(

@@ -216,7 +216,7 @@ def to_bytes(model, meta=None):
     -------
     bytes
     """
-    from skyline.data.io import state_dict_to_bytes
+    from skyline.data.files import state_dict_to_bytes
 
     return state_dict_to_bytes(
         model.state_dict(), {"kind": "sky-context-net", "config": model.config, "meta": meta or {}}
@@ -242,7 +242,7 @@ def from_bytes(data, source="<bytes>"):
     ValueError
         Naming ``source`` when the data is not a context network's.
     """
-    from skyline.data.io import state_dict_from_bytes
+    from skyline.data.files import state_dict_from_bytes
     from skyline.errors import SchemaError
 
     try:
@@ -277,7 +277,7 @@ def save(model, path, meta=None):
     path : str or Path
     meta : dict, optional
     """
-    from skyline.data.io import atomic_path
+    from skyline.data.files import atomic_path
 
     with atomic_path(path) as tmp:
         tmp.write_bytes(to_bytes(model, meta))

@@ -14,14 +14,16 @@
 - ``geopose3k``: GeoPose3K folders with ``info.txt`` camera data (:mod:`.geopose3k`).
 """
 
-from skyline.data.build import (
-    BadItem,
-    build_manifest,
-    count_images,
-    dataset_problems,
-    finish_manifest,
-)
-from skyline.data.split import assign_split
+# Imported on first use (PEP 562): the light modules of this package (image, exif) are
+# imported by the command and the detector, which need neither pandas nor the adapters.
+_LAZY = {
+    "build_manifest": "build",
+    "finish_manifest": "build",
+    "count_images": "build",
+    "dataset_problems": "build",
+    "BadItem": "build",
+    "assign_split": "split",
+}
 
 __all__ = [
     "build_manifest",
@@ -31,3 +33,18 @@ __all__ = [
     "assign_split",
     "BadItem",
 ]
+
+
+def __getattr__(name):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'skyline.data' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value  # later look-ups skip this hook
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))

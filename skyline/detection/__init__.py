@@ -66,50 +66,52 @@ The package's modules, each name re-exported here:
   edge worker thread);
 - :mod:`~skyline.detection.api`: :func:`detect`, :func:`detect_band_weights`.
 
-``import skyline.detection`` does not import torch: the context network is loaded on the
-first ``ctx+`` detection.
+``import skyline.detection`` imports none of them: each name is imported from its module on
+first use, torch and the context network on the first ``ctx+`` detection.
 """
 
-from skyline.detection.api import detect, detect_band_weights
-from skyline.detection.contextual import boundary_score
-from skyline.detection.methods import (
-    BOUNDARY_METHODS,
-    CONTEXT_METHODS,
-    FALLBACK_METHOD,
-    METHODS,
-    THESIS_METHODS,
-    parse_context,
-    parse_method,
-    resolve_method,
-)
-from skyline.detection.models import (
-    CARD,
-    CONTEXT_CARD,
-    MODELS_DIR,
-    PROBE_POINTS,
-    VERIFIERS,
-    context_card,
-    default_context_model,
-    default_context_patches,
-    default_model,
-    model_card,
-    probe_image,
-    shipped_files,
-    shipped_parameters,
-    shipped_verifiers,
-    verifier_threshold,
-)
-from skyline.detection.params import (
-    CONTEXT_PARAMETERS,
-    THESIS_PARAMETERS,
-    DetectParams,
-    Parameter,
-    ResolvedParams,
-    context_config,
-)
-from skyline.detection.resize import DEFAULT_MAX_WORK_PIXELS, working_shape
-from skyline.detection.result import Detection
-from skyline.detection.thesis import thesis_cost
+# Each name is imported from its module on first use (PEP 562), so that importing one light
+# module of the package (the method grammar for the command's parser, `skyline detect --help`)
+# does not import the detector, numpy, OpenCV and numba with it.
+_LAZY = {
+    "detect": "api",
+    "detect_band_weights": "api",
+    "boundary_score": "contextual",
+    "BOUNDARY_METHODS": "methods",
+    "CONTEXT_METHODS": "methods",
+    "FALLBACK_METHOD": "methods",
+    "METHODS": "methods",
+    "THESIS_METHODS": "methods",
+    "parse_context": "methods",
+    "parse_method": "methods",
+    "resolve_method": "methods",
+    "CARD": "models",
+    "CONTEXT_CARD": "models",
+    "MODELS_DIR": "models",
+    "PROBE_POINTS": "models",
+    "VERIFIERS": "models",
+    "context_card": "models",
+    "default_context_model": "models",
+    "default_context_patches": "models",
+    "default_model": "models",
+    "model_card": "models",
+    "probe_image": "models",
+    "shipped_files": "models",
+    "shipped_parameters": "models",
+    "shipped_verifiers": "models",
+    "verifier_threshold": "models",
+    "CONTEXT_PARAMETERS": "params",
+    "THESIS_PARAMETERS": "params",
+    "DetectParams": "params",
+    "Parameter": "params",
+    "ResolvedParams": "params",
+    "context_config": "params",
+    "DEFAULT_MAX_WORK_PIXELS": "resize",
+    "working_shape": "resize",
+    "Detection": "result",
+    "thesis_cost": "thesis",
+}
+
 
 __all__ = [
     "Detection",
@@ -149,3 +151,18 @@ __all__ = [
     "probe_image",
     "PROBE_POINTS",
 ]
+
+
+def __getattr__(name):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'skyline.detection' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value  # later look-ups skip this hook
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))

@@ -374,7 +374,7 @@ def to_bytes(model, meta=None):
     -------
     bytes
     """
-    from skyline.data.io import state_dict_to_bytes
+    from skyline.data.files import state_dict_to_bytes
 
     return state_dict_to_bytes(model.state_dict(), {"config": model.config, "meta": meta or {}})
 
@@ -396,7 +396,7 @@ def from_bytes(data):
     ValueError
         When the data is not a patch CNN's.
     """
-    from skyline.data.io import state_dict_from_bytes
+    from skyline.data.files import state_dict_from_bytes
 
     state, header = state_dict_from_bytes(data)
     if header.get("kind") not in (None, "patch-cnn"):
@@ -423,7 +423,7 @@ def save(model, path, meta=None):
     path : str or Path
     meta : dict, optional
     """
-    from skyline.data.io import atomic_path
+    from skyline.data.files import atomic_path
 
     with atomic_path(path) as tmp:
         tmp.write_bytes(to_bytes(model, meta))

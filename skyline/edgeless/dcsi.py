@@ -623,7 +623,7 @@ def save_model(model, path, meta=None):
     meta : dict, optional
         JSON-serializable training information (:func:`model_to_bytes`).
     """
-    from skyline.data.io import atomic_path
+    from skyline.data.files import atomic_path
 
     with atomic_path(path) as tmp:
         Path(tmp).write_bytes(model_to_bytes(model, meta))

@@ -52,6 +52,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from skyline.geoloc.constants import EYE_HEIGHT_M
+
 __all__ = [
     "EARTH_RADIUS_M",
     "Camera",
@@ -68,8 +70,6 @@ __all__ = [
 EARTH_RADIUS_M = 6_371_000.0
 #: Standard terrestrial refraction coefficient, the one default of every renderer.
 REFRACTION = 0.13
-#: Default camera height above the ground (m): a standing person's eyes.
-EYE_HEIGHT_M = 1.7
 
 #: The orientation angles of a camera pose, in the order of an orientation vector (7.1.3).
 ANGLES = ("yaw", "pitch", "roll")

@@ -404,7 +404,7 @@ def write_geotiff(dem: DEM, path, nodata=-32768.0):
     """
     import rasterio
 
-    from skyline.data.io import atomic_path
+    from skyline.data.files import atomic_path
 
     elev = np.where(np.isnan(dem.elevation), np.float32(nodata), dem.elevation).astype(np.float32)
     transform = _affine(dem.x0, dem.y0, dem.dx, dem.dy)

@@ -17,6 +17,7 @@ import numpy as np
 
 from skyline.dp import shortest_path
 from skyline.edgeless.dcsi import score_to_cost
+from skyline.geoloc.constants import CAP_PX
 from skyline.geoloc.projection import ProfileProjector
 
 __all__ = [
@@ -32,13 +33,6 @@ __all__ = [
 
 #: Share of the worst columns left out of the skyline distance.
 TRIM = 0.2
-
-
-#: The cap of the capped skyline distance (pixels) the searches use by default
-#: (:func:`trimmed_distance`). Chosen on ch1-dev by grouped cross-validation among
-#: none (the trimmed distance) / 10 / 15 / 25 px: every fold picked 25; out of fold the
-#: no-prior search then lies a median 4.76 px from the truth skyline (trimmed: 4.97 px).
-CAP_PX = 25.0
 
 
 # --------------------------------------------------------------------------- distance

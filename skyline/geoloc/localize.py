@@ -43,6 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from skyline.geoloc.camera import EYE_HEIGHT_M, REFRACTION, fov_from_focal
+from skyline.geoloc.constants import MIN_DISTANCE_M, RADIUS_M
 from skyline.geoloc.fitness import CAP_PX, TRIM
 from skyline.geoloc.orient import (
     PhotoLocalization,
@@ -53,12 +54,6 @@ from skyline.geoloc.orient import (
 from skyline.geoloc.panorama import camera_height, camera_panorama
 
 __all__ = ["localize", "PhotoLocalization", "RADIUS_M", "MIN_DISTANCE_M"]
-
-#: DEM reach around the camera (m): CH1 skylines lie up to ~80 km away.
-RADIUS_M = 80_000.0
-#: Terrain nearer than this is ignored (m): a coarse DEM cell next to a camera on a
-#: slope stands too high and hides the view (found when checking real CH1 photos).
-MIN_DISTANCE_M = 300.0
 
 
 # --------------------------------------------------------------------------- the photo

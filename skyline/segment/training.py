@@ -388,7 +388,7 @@ def save_network(model, path, arch, history=None, extra=None):
     import io
     import os
 
-    from skyline.data.io import atomic_path
+    from skyline.data.files import atomic_path
 
     if isinstance(model, (str, os.PathLike)):  # the argument order before (path, arch, model)
         raise TypeError("save_network(model, path, arch): the network comes first, then the path")
