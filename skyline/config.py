@@ -15,8 +15,24 @@ __all__ = [
     "read_yaml",
     "validate_config",
     "cross_field_problems",
+    "dataset_name_problems",
+    "DATASET_KEYS",
+    "REQUIRED_LISTS",
     "dataset_config",
 ]
+
+#: The config keys that name data sets (``datasets[].name``) without saying so in their
+#: name; every key called ``datasets``, ``*_dataset`` or ``*_datasets`` below the top level
+#: names them too (:func:`dataset_name_problems`).
+DATASET_KEYS = (
+    "detect.train_sets",
+    "detect.select_on",
+    "detect.fallback_select",
+    "verify.nohorizon_reference",
+)
+#: The keys of lists whose every name is required (the other lists name the data sets to
+#: use when present); in ``detect.train_sets`` a ``+`` joins the training splits of several.
+REQUIRED_LISTS = ("detect.train_sets",)
 
 
 def _key_path(error):
@@ -84,7 +100,71 @@ def validate_config(config, schema_path):
     if messages:
         raise ConfigError("invalid configuration:\n  " + "\n  ".join(messages))
     _fill_defaults(config, schema)
+    # after the defaults: a default may name a data set the config no longer has
+    messages = dataset_name_problems(config)
+    if messages:
+        raise ConfigError("invalid configuration:\n  " + "\n  ".join(messages))
     return config
+
+
+def _named_sets(tree, key=""):
+    """``(key, value)`` of every key below ``tree`` that names data sets
+    (:data:`DATASET_KEYS`, and the keys called ``datasets``, ``*_dataset``,
+    ``*_datasets`` below the top level)."""
+    if not isinstance(tree, dict):
+        return
+    for k, v in tree.items():
+        here = f"{key}.{k}" if key else str(k)
+        named = here in DATASET_KEYS or (
+            key and (k == "datasets" or str(k).endswith(("_dataset", "_datasets")))
+        )
+        if named:
+            yield here, v
+        elif isinstance(v, dict):
+            yield from _named_sets(v, here)
+
+
+def dataset_name_problems(config):
+    """Every config key naming a data set the config does not define, with the data sets
+    it defines, checked in one place before any job: a typo (``dcsi.train_dataset:
+    basalts``) would otherwise end in a missing input file of some rule, far from its cause.
+
+    A key holding one name (``dcsi.train_dataset``, ``verify.nohorizon_dataset``) and every
+    name of a list of :data:`REQUIRED_LISTS` must name a defined data set. The other lists
+    (``dcsi.table_datasets``, ``segment.test_datasets``, ...) name the data sets to use when
+    present: a name the config does not define is skipped there as a set without its folder
+    is (a small config that drops the real sets keeps the shipped lists).
+
+    Parameters
+    ----------
+    config : dict
+        A config whose ``datasets`` passed the schema.
+
+    Returns
+    -------
+    list of str
+        One line per unknown name, e.g. ``config key 'dcsi.train_dataset': no data set
+        named 'basalts' (the data sets: basalt, web, ...)``; empty when every name is
+        defined.
+    """
+    defined = [d["name"] for d in config.get("datasets") or [] if isinstance(d, dict)]
+    known = set(defined)
+    out = []
+    for key, value in _named_sets(config):
+        if isinstance(value, str):
+            names = [(key, value)]
+        elif isinstance(value, list) and key in REQUIRED_LISTS:
+            names = [(f"{key}[{i}]", v) for i, v in enumerate(value) if isinstance(v, str)]
+        else:
+            continue  # a list of names to use when present, a count or null
+        for where, v in names:
+            for name in v.split("+") if key == "detect.train_sets" else [v]:
+                if name not in known:
+                    out.append(
+                        f"config key {where!r}: no data set named {name!r} (the data sets: "
+                        f"{', '.join(defined)})"
+                    )
+    return out
 
 
 def _ranges(tree, key):

@@ -225,6 +225,54 @@ def test_pixel_limit_is_checked_from_the_header(tmp_path, monkeypatch):
     assert image_mod.MAX_PIXELS == 100_000_000
 
 
+def _png_header_only(path, width, height):
+    """A PNG whose header declares ``width`` x ``height`` grey pixels, with a few bytes of
+    image data: a decoder that trusts the header allocates the declared size."""
+    import struct
+    import zlib
+
+    def chunk(kind, data):
+        crc = zlib.crc32(kind + data) & 0xFFFFFFFF
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", crc)
+
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
+    Path(path).write_bytes(
+        b"\x89PNG\r\n\x1a\n"
+        + chunk(b"IHDR", ihdr)
+        + chunk(b"IDAT", zlib.compress(b"\x00" * 64))
+        + chunk(b"IEND", b"")
+    )
+    return path
+
+
+def test_a_header_declaring_a_huge_size_is_refused_before_decoding(capsys, tmp_path):
+    from skyline.data.image import load_image
+
+    huge = _png_header_only(tmp_path / "huge.png", 100_000, 100_000)
+    # without a limit of one's own: OpenCV's (2^30 pixels), not its assertion
+    with pytest.raises(
+        BadInputError,
+        match=r"huge.png: image has 10000000000 pixels, more than the maximum 1073741824",
+    ):
+        load_image(huge)
+    with pytest.raises(BadInputError, match="huge.png: image has 10000000000 pixels"):
+        detect(huge)
+    out = tmp_path / "d.parquet"
+    status, _, err = run_cli(capsys, "detect", huge, photo_file(tmp_path), "--out", out, "--quiet")
+    assert status == 1 and err == [
+        f"skyline detect: cannot process {huge}: image has 10000000000 pixels, more than the "
+        "maximum 100000000",
+        "skyline detect: 1 problem(s) in 2 image(s), listed above",
+    ]
+    assert len(pd.read_parquet(out)) == 1 and leftovers(tmp_path) == []  # the other photo
+
+
+def photo_file(folder):
+    path = Path(folder) / "photo.png"
+    cv2.imwrite(str(path), scene())
+    return path
+
+
 @pytest.mark.parametrize(
     "array,reason",
     [
@@ -337,6 +385,25 @@ def test_models_are_validated_by_content_at_load(capsys, tmp_path, photo, name, 
     status, _, err = run_cli(capsys, "detect", photo, "--model", path, "--quiet")
     assert status == 2 and len(err) == 1 and str(path) in err[0]
     assert "weights_only" not in err[0] and "pickle" not in err[0].lower()
+
+
+def test_a_model_of_the_wrong_kind_is_reported_once_naming_the_file(capsys, tmp_path, photo):
+    from skyline.detection import model_problem
+
+    svm = tmp_path / "mine.npz"
+    svm.write_bytes(_svm_npz())
+    model, _ = load_model(svm)
+    assert model_problem(model, "svm-dcsi+canny") is None
+    assert model_problem(model, "default") is not None  # the shipped ctx+cnn-... default
+    for method in ("cnn-dcsi", "ctx+cnn-dcsi+msee"):
+        out = tmp_path / "d.json"
+        status, stdout, err = run_cli(
+            capsys, "detect", photo, photo, "--model", svm, "--method", method, "--out", out
+        )
+        assert status == 2 and stdout == "" and not out.exists()
+        assert err == [
+            f"skyline detect: --model {svm}: an SVM model, but method {method!r} needs a CNN model"
+        ]
 
 
 def _zip_bytes():
@@ -480,6 +547,33 @@ def test_cross_field_checks(changes, keys):
     msg = str(exc.value)
     assert all(k in msg for k in keys), msg
     validate_config(_config(), SCHEMA)  # the shipped config passes
+
+
+def test_a_key_naming_an_unknown_data_set_names_the_key_and_the_sets(capsys, tmp_path):
+    config = _config()
+    names = ", ".join(d["name"] for d in config["datasets"])
+    for key, value, where in (
+        ("dcsi.train_dataset", "basalts", "dcsi.train_dataset"),
+        ("verify.nohorizon_dataset", "no-horizon", "verify.nohorizon_dataset"),
+        ("detect.train_sets", ["basalt", "basalt+alp"], "detect.train_sets[1]"),
+    ):
+        with pytest.raises(ConfigError) as exc:
+            validate_config(_config(**{key: value}), SCHEMA)
+        bad = value if isinstance(value, str) else "alp"
+        assert f"config key '{where}': no data set named '{bad}' (the data sets: {names})" in str(
+            exc.value
+        )
+    # a list of data sets to use when present skips a name the config does not define
+    validate_config(_config(**{"segment.test_datasets": ["alps", "mine"]}), SCHEMA)
+    overlay = tmp_path / "overlay.yaml"
+    overlay.write_text("edge_svm: {cv_dataset: basalt-hills}\n")
+    status, out, err = run_cli(capsys, "config", REPO / "config.yaml", overlay)
+    assert status == 2 and out == "" and len(err) == 2
+    assert (
+        err[1]
+        .strip()
+        .startswith("config key 'edge_svm.cv_dataset': no data set named 'basalt-hills'")
+    )
 
 
 def test_yaml_syntax_error_names_file_and_line(capsys, tmp_path):
@@ -638,6 +732,12 @@ def test_dry_run_names_yaml_line_and_required_missing_folders(tmp_path):
     out = _dry_run(tmp_path, text, overlay={"edges": {"high_min": 0.5, "high_max": 0.2}})
     msg = out.stdout + out.stderr
     assert out.returncode != 0 and "'edges.high_min'" in msg and "Traceback" not in msg
+    # a key naming a data set the config does not define: the key and the sets, not a
+    # missing input of some rule
+    out = _dry_run(tmp_path, text, overlay={"dcsi": {"train_dataset": "basalts"}})
+    msg = out.stdout + out.stderr
+    assert out.returncode != 0 and "Traceback" not in msg and "MissingInput" not in msg, msg
+    assert "config key 'dcsi.train_dataset': no data set named 'basalts' (the data sets: " in msg
     # n_train above the images of a real set: known from listing its folder at the dry run
     small = dict(
         small_real_set(tmp_path / "small", "ch1", 3), split={"mode": "random", "n_train": 5}

@@ -299,7 +299,7 @@ def run(args):
 
     from skyline.cli.startup import imports_done
     from skyline.data.image import MAX_PIXELS, check_image, load_image
-    from skyline.detection import DEFAULT_MAX_WORK_PIXELS, DetectParams, detect
+    from skyline.detection import DEFAULT_MAX_WORK_PIXELS, DetectParams, detect, model_problem
     from skyline.edgeless.dcsi import load_model
     from skyline.errors import SkylineError
 
@@ -314,6 +314,10 @@ def run(args):
             model, _ = load_model(args.model)
         except SkylineError as exc:
             print(f"skyline detect: {exc}", file=sys.stderr)
+            return 2
+        problem = model_problem(model, args.method)
+        if problem:  # once, naming the file, rather than once per photo
+            print(f"skyline detect: --model {args.model}: {problem}", file=sys.stderr)
             return 2
     work = getattr(args, "max_work_pixels", None)
     params = DetectParams(

@@ -1,5 +1,8 @@
 """Image loading, checking and conversion for any bit depth and channel layout."""
 
+import os
+import re
+import warnings
 from pathlib import Path
 
 import cv2
@@ -112,23 +115,42 @@ def _exif_value(im):
 
 
 def _header(path):
-    """``((width, height), orientation)`` from one read of the file header, without
+    """``((width, height), orientation, pixels)`` from one read of the file header, without
     decoding the pixels: the size refuses a decompression bomb before it is decoded, the
-    orientation turns the photo upright after. ``(None, 1)`` when Pillow cannot tell."""
+    orientation turns the photo upright after. When Pillow refuses the file as a
+    decompression bomb (more than twice ``PIL.Image.MAX_IMAGE_PIXELS``), the size is None and
+    ``pixels`` the count its message gives (else None); ``(None, 1, None)`` when Pillow cannot
+    tell."""
     try:
         from PIL import Image
     except ImportError:  # Pillow comes with matplotlib; without it: decoded size, as stored
-        return None, 1
+        return None, 1, None
     try:
-        with Image.open(path) as im:
+        with warnings.catch_warnings():  # the size is checked against our own limit
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            im = Image.open(path)
+        with im:
             size = im.size
             try:
                 orientation = _exif_value(im)
             except Exception:  # noqa: BLE001 - unreadable EXIF: the pixels as stored
                 orientation = 1
-            return size, orientation
+            return size, orientation, size[0] * size[1]
+    except Image.DecompressionBombError as exc:
+        # "Image size (N pixels) exceeds limit of M pixels, ...": Pillow read the header
+        found = re.search(r"\((\d+) pixels\)", str(exc))
+        return None, 1, int(found.group(1)) if found else None
     except Exception:  # noqa: BLE001 - not readable by Pillow: OpenCV decides below
-        return None, 1
+        return None, 1, None
+
+
+def _opencv_max_pixels():
+    """The most pixels OpenCV's decoders accept (``OPENCV_IO_MAX_IMAGE_PIXELS``, default
+    2^30): above it ``cv2.imdecode`` fails with an assertion instead of decoding."""
+    try:
+        return int(os.environ.get("OPENCV_IO_MAX_IMAGE_PIXELS", 1 << 30))
+    except ValueError:
+        return 1 << 30
 
 
 def exif_orientation(path):
@@ -199,20 +221,26 @@ def load_image(path, max_pixels=None, orient=True):
         raise BadInputError(path, "file does not exist")
     if path.stat().st_size == 0:
         raise BadInputError(path, "file is empty")
-    # one header read for both the size check and the orientation
-    size, orientation = _header(path) if (max_pixels is not None or orient) else (None, 1)
-    if max_pixels is not None:
-        if size is not None and size[0] * size[1] > max_pixels:
-            raise BadInputError(
-                path,
-                f"image has {size[0] * size[1]} pixels ({size[1]}x{size[0]}), "
-                f"more than the maximum {max_pixels}",
-            )
+    # one header read for both the size check and the orientation: a size OpenCV would
+    # refuse (a header declaring 100000 x 100000) is refused here, before any decoding
+    size, orientation, pixels = _header(path)
+    limit = _opencv_max_pixels() if max_pixels is None else min(max_pixels, _opencv_max_pixels())
+    if pixels is not None and pixels > limit:
+        shape = f" ({size[1]}x{size[0]})" if size is not None else ""
+        raise BadInputError(
+            path,
+            f"image has {pixels} pixels{shape}, more than the maximum {limit}"
+            + ("" if max_pixels is not None and limit == max_pixels else " OpenCV decodes"),
+        )
     try:
         data = np.fromfile(path, dtype=np.uint8)
     except OSError as exc:
         raise BadInputError(path, f"cannot be read ({exc.strerror or exc})") from None
-    image = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
+    try:
+        image = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
+    except cv2.error as exc:  # a header Pillow cannot read that OpenCV's decoder refuses
+        what = str(exc).strip().splitlines()[-1] if str(exc).strip() else type(exc).__name__
+        raise BadInputError(path, f"not a readable image (OpenCV: {what})") from None
     if image is None or image.size == 0:
         raise BadInputError(path, "not a readable image (corrupt or unsupported format)")
     if _looks_truncated(path, data):

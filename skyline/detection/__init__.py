@@ -76,6 +76,7 @@ first use, torch and the context network on the first ``ctx+`` detection.
 _LAZY = {
     "detect": "api",
     "detect_band_weights": "api",
+    "model_problem": "api",
     "boundary_score": "contextual",
     "BOUNDARY_METHODS": "methods",
     "CONTEXT_METHODS": "methods",
@@ -124,6 +125,7 @@ __all__ = [
     "DEFAULT_MAX_WORK_PIXELS",
     "detect",
     "detect_band_weights",
+    "model_problem",
     "thesis_cost",
     "shipped_parameters",
     "working_shape",

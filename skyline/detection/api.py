@@ -23,7 +23,7 @@ from skyline.detection.resize import to_photo_size, to_work_size, working_shape
 from skyline.detection.thesis import detect_thesis
 from skyline.edgeless import dcsi as _dcsi
 
-__all__ = ["detect", "detect_band_weights"]
+__all__ = ["detect", "detect_band_weights", "model_problem"]
 
 
 def detect(
@@ -193,6 +193,35 @@ def detect_band_weights(
         det = context_path(cost + w * band, p_sky, resolved, verifier=None)
         out.append(to_photo_size(det, small, shape) if small != shape else det)
     return out
+
+
+def model_problem(model, method="default"):
+    """Why a patch ``model`` of one's own cannot serve ``method``, or None when it can: an
+    SVM for a CNN method (``"cnn-dcsi"``, ``"ctx+cnn-dcsi+msee"``) or the other way round.
+    Checked once for a batch, before any photo (``skyline detect --model``), instead of
+    failing on each.
+
+    Parameters
+    ----------
+    model : SVMModel or PatchCNN
+        As :func:`detect` takes it (:func:`skyline.edgeless.dcsi.load_model`).
+    method : str
+        As :func:`detect` takes it; ``"default"`` with a model: the shipped thesis method
+        with the model's classifier (its ``ctx+`` default keeps its own).
+
+    Returns
+    -------
+    str or None
+        One line, e.g. ``"an SVM model, but method 'cnn-dcsi' needs a CNN model"``.
+    """
+    kind = "cnn" if _dcsi.is_cnn(model) else "svm"
+    card = shipped_parameters()
+    resolved = DetectParams().resolve(resolve_method(method, card, kind), card, verified=False)
+    if resolved.classifier is None or resolved.classifier == kind:
+        return None  # a bnd+ method has no patch classifier: the model is not used
+    name = {"svm": "an SVM", "cnn": "a CNN"}
+    needs = name[resolved.classifier]
+    return f"{name[kind]} model, but method {resolved.method!r} needs {needs} model"
 
 
 def _own_width(context_model):
