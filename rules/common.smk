@@ -5,7 +5,7 @@ import os
 import re
 from pathlib import Path
 
-from skyline.config import validate_config
+from skyline.config import dataset_name_problems, validate_config
 from skyline.data import dataset_problems
 from skyline.errors import ConfigError
 
@@ -15,9 +15,10 @@ try:
 except ConfigError as _exc:
     raise WorkflowError(str(_exc)) from None
 
-# A required real data set must be there already at the dry run, and its split must fit
-# the images its folder holds (counted by listing, no decoding), not fail later.
-_problems = dataset_problems(config["datasets"])
+# A key naming a data set the config does not define, a required real data set absent at the
+# dry run, a split larger than the images its folder holds (counted by listing, no decoding):
+# each named here, before any job, not as a missing input of some rule later.
+_problems = dataset_name_problems(config) + dataset_problems(config["datasets"])
 if _problems:
     raise WorkflowError("invalid configuration:\n  " + "\n  ".join(_problems))
 

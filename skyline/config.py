@@ -17,7 +17,7 @@ __all__ = [
     "cross_field_problems",
     "dataset_name_problems",
     "DATASET_KEYS",
-    "REQUIRED_LISTS",
+    "REQUIRED_DATASET_KEYS",
     "dataset_config",
 ]
 
@@ -30,9 +30,18 @@ DATASET_KEYS = (
     "detect.fallback_select",
     "verify.nohorizon_reference",
 )
-#: The keys of lists whose every name is required (the other lists name the data sets to
-#: use when present); in ``detect.train_sets`` a ``+`` joins the training splits of several.
-REQUIRED_LISTS = ("detect.train_sets",)
+#: Of those, the keys whose data sets a stage of the workflow cannot run without (every name
+#: of the list ``detect.train_sets``, where a ``+`` joins the training splits of several).
+#: The others name the data sets to use when present: a stage whose set the config does not
+#: define is left out, as one whose optional folder is absent.
+REQUIRED_DATASET_KEYS = (
+    "edges.figure_dataset",
+    "edge_svm.train_dataset",
+    "edge_svm.cv_dataset",
+    "dcsi.train_dataset",
+    "segment.train_dataset",
+    "detect.train_sets",
+)
 
 
 def _key_path(error):
@@ -100,10 +109,6 @@ def validate_config(config, schema_path):
     if messages:
         raise ConfigError("invalid configuration:\n  " + "\n  ".join(messages))
     _fill_defaults(config, schema)
-    # after the defaults: a default may name a data set the config no longer has
-    messages = dataset_name_problems(config)
-    if messages:
-        raise ConfigError("invalid configuration:\n  " + "\n  ".join(messages))
     return config
 
 
@@ -125,15 +130,18 @@ def _named_sets(tree, key=""):
 
 
 def dataset_name_problems(config):
-    """Every config key naming a data set the config does not define, with the data sets
-    it defines, checked in one place before any job: a typo (``dcsi.train_dataset:
-    basalts``) would otherwise end in a missing input file of some rule, far from its cause.
+    """The config keys naming a data set the config does not define, with the data sets it
+    defines: every key that names data sets (:data:`DATASET_KEYS` and the keys called
+    ``datasets``, ``*_dataset``, ``*_datasets``) is looked at here, in one place, and those a
+    stage cannot run without (:data:`REQUIRED_DATASET_KEYS`) must name defined ones. A typo
+    there (``dcsi.train_dataset: basalts``) would otherwise end in a missing input file of
+    some rule, far from its cause. Checked by the workflow before any job and by ``skyline
+    config``, with the real data sets' folders (:func:`skyline.data.dataset_problems`).
 
-    A key holding one name (``dcsi.train_dataset``, ``verify.nohorizon_dataset``) and every
-    name of a list of :data:`REQUIRED_LISTS` must name a defined data set. The other lists
-    (``dcsi.table_datasets``, ``segment.test_datasets``, ...) name the data sets to use when
-    present: a name the config does not define is skipped there as a set without its folder
-    is (a small config that drops the real sets keeps the shipped lists).
+    The other keys name the data sets to use when present (``dcsi.table_datasets``,
+    ``verify.partial_dataset``, ...): a name the config does not define leaves its table or
+    stage out, as an optional set without its folder does, so that a config of one's own
+    data sets need not rewrite them.
 
     Parameters
     ----------
@@ -144,21 +152,23 @@ def dataset_name_problems(config):
     -------
     list of str
         One line per unknown name, e.g. ``config key 'dcsi.train_dataset': no data set
-        named 'basalts' (the data sets: basalt, web, ...)``; empty when every name is
-        defined.
+        named 'basalts' (the data sets: basalt, web, ...)``; empty when every required name
+        is defined.
     """
     defined = [d["name"] for d in config.get("datasets") or [] if isinstance(d, dict)]
     known = set(defined)
     out = []
     for key, value in _named_sets(config):
+        if key not in REQUIRED_DATASET_KEYS:
+            continue  # the data sets to use when present
         if isinstance(value, str):
             names = [(key, value)]
-        elif isinstance(value, list) and key in REQUIRED_LISTS:
+        elif isinstance(value, list):
             names = [(f"{key}[{i}]", v) for i, v in enumerate(value) if isinstance(v, str)]
         else:
-            continue  # a list of names to use when present, a count or null
+            continue
         for where, v in names:
-            for name in v.split("+") if key == "detect.train_sets" else [v]:
+            for name in v.split("+"):
                 if name not in known:
                     out.append(
                         f"config key {where!r}: no data set named {name!r} (the data sets: "

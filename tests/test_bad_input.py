@@ -550,21 +550,21 @@ def test_cross_field_checks(changes, keys):
 
 
 def test_a_key_naming_an_unknown_data_set_names_the_key_and_the_sets(capsys, tmp_path):
-    config = _config()
-    names = ", ".join(d["name"] for d in config["datasets"])
-    for key, value, where in (
-        ("dcsi.train_dataset", "basalts", "dcsi.train_dataset"),
-        ("verify.nohorizon_dataset", "no-horizon", "verify.nohorizon_dataset"),
-        ("detect.train_sets", ["basalt", "basalt+alp"], "detect.train_sets[1]"),
+    from skyline.config import dataset_name_problems
+
+    names = ", ".join(d["name"] for d in _config()["datasets"])
+    for key, value, where, bad in (
+        ("dcsi.train_dataset", "basalts", "dcsi.train_dataset", "basalts"),
+        ("segment.train_dataset", "alp", "segment.train_dataset", "alp"),
+        ("detect.train_sets", ["basalt", "basalt+alp"], "detect.train_sets[1]", "alp"),
     ):
-        with pytest.raises(ConfigError) as exc:
-            validate_config(_config(**{key: value}), SCHEMA)
-        bad = value if isinstance(value, str) else "alp"
-        assert f"config key '{where}': no data set named '{bad}' (the data sets: {names})" in str(
-            exc.value
-        )
-    # a list of data sets to use when present skips a name the config does not define
-    validate_config(_config(**{"segment.test_datasets": ["alps", "mine"]}), SCHEMA)
+        config = validate_config(_config(**{key: value}), SCHEMA)
+        assert dataset_name_problems(config) == [
+            f"config key '{where}': no data set named '{bad}' (the data sets: {names})"
+        ]
+    # the data sets to use when present: a name the config does not define leaves it out
+    changes = {"segment.test_datasets": ["alps", "mine"], "verify.partial_dataset": "mine"}
+    assert dataset_name_problems(validate_config(_config(**changes), SCHEMA)) == []
     overlay = tmp_path / "overlay.yaml"
     overlay.write_text("edge_svm: {cv_dataset: basalt-hills}\n")
     status, out, err = run_cli(capsys, "config", REPO / "config.yaml", overlay)
@@ -572,7 +572,9 @@ def test_a_key_naming_an_unknown_data_set_names_the_key_and_the_sets(capsys, tmp
     assert (
         err[1]
         .strip()
-        .startswith("config key 'edge_svm.cv_dataset': no data set named 'basalt-hills'")
+        .startswith(
+            "config key 'edge_svm.cv_dataset': no data set named 'basalt-hills' (the data sets: "
+        )
     )
 
 

@@ -80,7 +80,7 @@ def _config(args):
     """Check config files the way the workflow's dry run does, without Snakemake: YAML
     syntax (file, line, column), the schema and cross-field checks, and the real data
     sets (required folders present, ``n_train`` within the images their folders hold)."""
-    from skyline.config import load_config
+    from skyline.config import dataset_name_problems, load_config
     from skyline.data import dataset_problems
     from skyline.errors import SkylineError
 
@@ -89,7 +89,7 @@ def _config(args):
     except SkylineError as exc:
         print(f"skyline: {exc}", file=sys.stderr)
         return 2
-    problems = dataset_problems(config["datasets"])
+    problems = dataset_name_problems(config) + dataset_problems(config["datasets"])
     if problems:
         print("skyline: invalid configuration:\n  " + "\n  ".join(problems), file=sys.stderr)
         return 2
