@@ -167,7 +167,7 @@ def photo_profile(rows, height, width, fov_deg, n_azimuths=360):
     return offsets, out
 
 
-def profile_scores(profiles, offsets, elevation_deg):
+def profile_scores(profiles, offsets, elevation_deg, dtype=np.float64):
     """The residual of the photo's profile against every candidate horizon at every yaw,
     after the best pitch offset and roll slope (least squares), by FFT correlation.
 
@@ -180,19 +180,24 @@ def profile_scores(profiles, offsets, elevation_deg):
         Azimuth steps of the photo's samples from its yaw (:func:`photo_profile`).
     elevation_deg : (K,) array_like
         The photo's elevation angles there (NaN: no skyline, left out).
+    dtype : numpy dtype
+        The arithmetic: float64 (exact to 1e-9 deg), or float32 for a whole region's
+        retrieval (4-6x faster; the residuals within about 0.01 deg).
 
     Returns
     -------
-    rms_deg : (N, A) ndarray of float64
+    rms_deg : (N, A) ndarray of ``dtype``
         The RMS residual (degrees) of candidate ``n`` at yaw step ``a``.
     """
-    q = np.asarray(profiles, np.float64)
-    q = np.where(
-        np.isfinite(q),
-        q,
-        np.nanmin(np.where(np.isfinite(q), q, np.inf), axis=1, keepdims=True) - 2.0,
-    )
-    q = np.where(np.isfinite(q), q, 0.0)  # a candidate without any terrain
+    import scipy.fft as sfft
+
+    dtype = np.dtype(dtype)
+    q = np.array(profiles, dtype=dtype)  # a copy: the input is never modified
+    bad = ~np.isfinite(q)
+    if bad.any():
+        low = np.min(np.where(bad, np.inf, q), axis=1, keepdims=True) - 2.0
+        low[~np.isfinite(low)] = 0.0  # a candidate without any terrain
+        np.copyto(q, np.broadcast_to(low, q.shape).astype(dtype), where=bad)
     n_az = q.shape[1]
     e = np.asarray(elevation_deg, np.float64)
     ok = np.isfinite(e)
@@ -201,6 +206,11 @@ def profile_scores(profiles, offsets, elevation_deg):
         raise ValueError("the photo's skyline spans fewer than 3 azimuth steps")
     j = np.asarray(offsets)[ok]
     p = e[ok]
+    # the photo's mean elevation is removed from both sides (the pitch offset absorbs it):
+    # smaller sums, so float32 loses less to cancellation
+    centre = float(p.mean())
+    p = p - centre
+    q -= dtype.type(centre)
     jc = j - j.mean()
     w = np.zeros(n_az)
     pw = np.zeros(n_az)
@@ -208,19 +218,29 @@ def profile_scores(profiles, offsets, elevation_deg):
     np.add.at(w, j % n_az, 1.0)
     np.add.at(pw, j % n_az, p)
     np.add.at(jw, j % n_az, jc)
+    cdtype = np.result_type(dtype, np.complex64)
 
     def corr(a, f_profiles):  # sum_j a_j x_{s + j} for every shift s, f_profiles = rfft(x)
-        return np.fft.irfft(np.conj(np.fft.rfft(a))[None, :] * f_profiles, n=n_az, axis=1)
+        fa = np.conj(sfft.rfft(a)).astype(cdtype)
+        return sfft.irfft(fa[None, :] * f_profiles, n=n_az, axis=1, workers=-1)
 
-    fq = np.fft.rfft(q, axis=1)
+    fq = sfft.rfft(q, axis=1, workers=-1)
     s_pq, s_q, s_jq = corr(pw, fq), corr(w, fq), corr(jw, fq)
-    s_qq = corr(w, np.fft.rfft(q * q, axis=1))
+    del fq
+    np.multiply(q, q, out=q)
+    s_qq = corr(w, sfft.rfft(q, axis=1, workers=-1))
+    del q
     # residual r = p - q_shift over the photo's samples; remove its mean and its slope in j
-    sum_r2 = float((p * p).sum()) - 2.0 * s_pq + s_qq
-    sum_r = float(p.sum()) - s_q
-    sum_jr = float((jc * p).sum()) - s_jq
-    ssd = sum_r2 - sum_r**2 / k - sum_jr**2 / float((jc * jc).sum())
-    return np.sqrt(np.maximum(ssd, 0.0) / k)
+    ssd = s_qq
+    ssd -= 2.0 * s_pq
+    ssd += dtype.type((p * p).sum())
+    sum_r = dtype.type(p.sum()) - s_q
+    sum_jr = dtype.type((jc * p).sum()) - s_jq
+    ssd -= sum_r * sum_r / dtype.type(k)
+    ssd -= sum_jr * sum_jr / dtype.type((jc * jc).sum())
+    np.maximum(ssd, 0.0, out=ssd)
+    ssd /= dtype.type(k)
+    return np.sqrt(ssd, out=ssd)
 
 
 def _best_scores(elevation_of, n, offsets, elevation_deg, chunk=16384):
@@ -231,7 +251,7 @@ def _best_scores(elevation_of, n, offsets, elevation_deg, chunk=16384):
     yaw = np.empty(n, np.int64)
     for a in range(0, n, chunk):
         part = slice(a, min(a + chunk, n))
-        scores = profile_scores(elevation_of(part), offsets, elevation_deg)
+        scores = profile_scores(elevation_of(part), offsets, elevation_deg, np.float32)
         yaw[part] = scores.argmin(axis=1)
         best[part] = scores[np.arange(scores.shape[0]), yaw[part]]
     return best, yaw
@@ -428,7 +448,9 @@ def locate(
 
     def verify(lat, lon, yaw):
         key = (round(lat, 7), round(lon, 7))
-        if key not in verified:
+        if key in verified or key in unusable:
+            return
+        try:
             z = ground_height(dem, lat, lon) + EYE_HEIGHT_M
             pano = camera_panorama(
                 dem, lat, lon, z, radius_m=reach_m, n_azimuths=3600, min_distance_m=300.0
@@ -443,11 +465,22 @@ def locate(
                 window_deg=(8.0, 15.0, 10.0),
                 focal_range=focal_range,
             )
-            verified[key] = (res, z)
-        return verified[key][0]
+        except (BadInputError, ValueError):
+            # off the DEM, or no terrain in view at any yaw (a coast, the region's edge):
+            # not this candidate, whatever the others show
+            unusable.add(key)
+            return
+        verified[key] = (res, z)
 
+    unusable = set()
     for i in short:
         verify(float(la[i]), float(lo[i]), float(best_yaw[i]) * step)
+    if not verified:
+        raise BadInputError(
+            image_id or "photo",
+            f"none of the {len(short)} best retrieved positions shows terrain where the photo "
+            "has a skyline",
+        )
     s = spacing_m
     for _ in range(2):  # refine: the neighbours at half the spacing around the best
         s /= 2.0

@@ -46,3 +46,11 @@ context:
   weight_grid: [0.25, 0.5]
   patches: {epochs: 1, max_patches: 2000}
   train: {steps: 10, batch_size: 2, crop: [48, 96], work_width: 128, widths: [4, 8, 8, 8, 8]}
+locate:
+  # the position stage on the two synthetic geoloc photos over a coarse index of the committed
+  # tile (the plumbing of index, locate_real and table_7_position, not its accuracy)
+  dem_dir: data/dem
+  datasets: [geoloc]
+  skylines: [truth]
+  index: {spacing_m: 5000.0, reach_m: 10000.0, n_azimuths: 360, eye_height_m: 1.7, refraction: 0.13}
+  shortlist: 4

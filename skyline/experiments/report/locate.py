@@ -89,7 +89,7 @@ def position_tables(results, areas):
             within_1km=anchor["within_1km"],
         )
         table.loc[len(table)] = extra
-    table["photos"] = table["photos"].fillna(0).astype(np.int64)
+    table["photos"] = table["photos"].astype("Int64")  # the anchors: not stated here
     return table, pd.DataFrame(speed)
 
 
