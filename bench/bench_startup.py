@@ -4,8 +4,8 @@ default method), each in a new interpreter, against another checkout in the same
 
 Photos: a 480x640 photo of the constructed peaks DEM of ``tests/constructed.py`` (its skyline
 rendered at a known orientation; the DEM written as a GeoTIFF tile into a temporary folder)
-and, when the real-data folder is there (``SKYLINE_SHARED_DATA``, default
-``../shared/data``), the CH1 photo ``DSCF3452_01024.png`` of the README with its GPS, focal
+and, when the real-data folder is there (``SKYLINE_SHARED_DATA``, see docs/testing.md,
+"Development data"), the CH1 photo ``DSCF3452_01024.png`` of the README with its GPS, focal
 length and the Alpine SRTM tiles.
 
 Each command runs ``--repeat`` times per checkout, the checkouts taking turns (the machine
