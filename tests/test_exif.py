@@ -191,8 +191,9 @@ def test_localize_without_exif_says_what_is_missing(scene, tmp_path, capsys):
         "length (FocalLength with FocalPlaneXResolution, or FocalLengthIn35mmFilm) in its EXIF; "
         "give --lat and --lon, and --focal-px or --fov-deg"
     )
-    assert err[1].startswith(f"skyline localize: {half}: no focal length") and "--focal-px" in err[1]
-    # the flags give what the EXIF lacks; the GPS altitude is not used with a typed position
+    assert err[1].startswith(f"skyline localize: {half}: no focal length")
+    assert err[1].endswith("give --focal-px or --fov-deg")
+    # a flag gives what the EXIF lacks; what it does not give is still named
     status, err = _localize(capsys, plain, "--dem-dir", tiles, "--lat", LAT, "--lon", LON)
     assert status == 2 and err == [
         f"skyline localize: {plain}: no focal length (FocalLength with FocalPlaneXResolution, or "
