@@ -60,13 +60,15 @@ def test_grid_horizons_agree_with_the_panorama_engine(dem):
     assert np.isnan(off.elevation_deg).all() and np.isnan(off.ground_m).all()
 
 
-def test_profile_scores_equal_the_direct_least_squares():
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_profile_scores_equal_the_direct_least_squares(dtype):
     rng = np.random.default_rng(0)
     q = rng.normal(size=(4, 36)).cumsum(axis=1)
     offsets = np.arange(-4, 5)
     e = rng.normal(size=offsets.size)
     e[2] = np.nan
-    got = profile_scores(q, offsets, e)
+    got = profile_scores(q, offsets, e, dtype)
+    assert got.dtype == dtype
     ok = np.isfinite(e)
     for n in range(4):
         for s in (0, 7, 33):
@@ -74,7 +76,8 @@ def test_profile_scores_equal_the_direct_least_squares():
             a = np.stack([np.ones(ok.sum()), offsets[ok]], axis=1)
             r = e[ok] - qs
             res = r - a @ np.linalg.lstsq(a, r, rcond=None)[0]
-            assert np.isclose(got[n, s], math.sqrt((res**2).mean()), atol=1e-9)
+            tol = 1e-9 if dtype == np.float64 else 2e-3
+            assert np.isclose(got[n, s], math.sqrt((res**2).mean()), atol=tol)
     # the photo's own profile, shifted: zero residual at the true shift, whatever offset and slope
     target = q[2, (11 + offsets) % 36] + 3.0 + 0.1 * offsets
     assert got.shape == (4, 36) and profile_scores(q, offsets, target)[2].argmin() == 11

@@ -72,6 +72,7 @@ __all__ = [
     "ground_height",
     "degree_lengths",
     "DEM_SUFFIXES",
+    "is_dem_file",
     "WGS84_A",
     "WGS84_F",
 ]
@@ -783,7 +784,17 @@ def tiles_for(lat, lon, radius_m):
     return [tile_name(a + 0.5, ((b + 180) % 360) - 180 + 0.5) for a in lats for b in lons]
 
 
-def _is_dem_file(path):
+def is_dem_file(path):
+    """Whether ``path`` is a DEM raster the tile readers consider (:data:`DEM_SUFFIXES`).
+
+    Parameters
+    ----------
+    path : Path
+
+    Returns
+    -------
+    bool
+    """
     name = path.name.lower()
     return path.is_file() and any(name.endswith(s) for s in DEM_SUFFIXES)
 
@@ -865,7 +876,7 @@ def find_tiles(folder, lat, lon, radius_m):
     folder = Path(folder)
     if not folder.is_dir():
         raise BadInputError(folder, "DEM folder does not exist")
-    index = [(p, dem_extent(p)) for p in sorted(folder.iterdir()) if _is_dem_file(p)]
+    index = [(p, dem_extent(p)) for p in sorted(folder.iterdir()) if is_dem_file(p)]
     bs, bn, bw, be = _reach_box(lat, lon, radius_m)
     paths, missing = [], []
     for name in tiles_for(lat, lon, radius_m):

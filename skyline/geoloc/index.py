@@ -149,13 +149,13 @@ def index_tiles(dem_dir):
     BadInputError
         When the folder does not exist or holds no DEM raster.
     """
-    from skyline.geoloc.dem import _is_dem_file, dem_extent, tile_name
+    from skyline.geoloc.dem import dem_extent, is_dem_file, tile_name
 
     folder = Path(dem_dir)
     if not folder.is_dir():
         raise BadInputError(folder, "DEM folder does not exist")
     tiles = set()
-    files = [p for p in sorted(folder.iterdir()) if _is_dem_file(p)]
+    files = [p for p in sorted(folder.iterdir()) if is_dem_file(p)]
     if not files:
         raise BadInputError(folder, "no DEM raster (.hgt, .hgt.zip, GeoTIFF, VRT) in the folder")
     for p in files:
