@@ -406,6 +406,7 @@ properties:
       no_horizon_share: {type: number, exclusiveMinimum: 0, maximum: 1}
       confident: {type: [number, "null"], minimum: 0.5, exclusiveMaximum: 1, description: "network probability of confident sky (1 - it: ground) for a column to hold a skyline; null = 0.5 level"}
       min_run: {type: number, minimum: 0, maximum: 1}
+      edge_cost: {type: number, description: "largest mean nodal cost of a path that keeps a thin sky's horizon and a side run's extent; negative = never"}
       evidence_nats: {type: [number, "null"], exclusiveMinimum: 0, description: "fine evidence only within this many nats of the network's best split; null = whole photo"}
       basin_nats: {type: [number, "null"], exclusiveMinimum: 0, description: "and within this many nats of the network's other local splits; null = the best split's band only"}
       intra_stage: {type: boolean, description: "the DP may walk up or down inside a column (thesis 4.4.2), following cliffs steeper than one row per column"}

@@ -354,6 +354,9 @@ context:                # context-aware detector (ours, beyond the thesis; skyli
                         #   level (docs/context-detector.md, "The method")
   min_run: 0.05         # the extent is cut only at side runs of skyline-less columns of at least this
                         #   share of the width
+  edge_cost: 0.5        # a thin sky the network is unsure of keeps its horizon, and a side run its
+                        #   extent, where the path's mean nodal cost is at most this (a clear ridge;
+                        #   negative: never; docs/context-detector.md, "Thin skies")
   evidence_nats: 128   # the DCSI and MSEE are computed only within this many nats of the network's
                         #   best split (skyline.context.evidence_region; null: the whole photo)
   basin_nats: 8         # ... and within this many nats of the split cost's other local minima (the

@@ -348,13 +348,18 @@ def follows_border(rows, height, tol=1.5, share=0.8):
     return bool(max(top, bottom) >= share)
 
 
-def context_extent(evidence, min_run=0.05):
+def context_extent(evidence, min_run=0.05, path_cost=None, edge_cost=None):
     """Visible extent from the context network's column evidence (ours).
 
     Only runs of columns *at the image's left or right edge* that the network finds all
     sky or all ground, at least ``min_run`` of the width long, are cut (strong evidence:
     a skyline that leaves the frame at a side); gaps inside the photo are bridged by the
-    path.
+    path. With ``path_cost`` and ``edge_cost``, a side run along which the path's mean
+    nodal cost is at most ``edge_cost`` is kept: the DCSI and the edges find a clear ridge
+    there, and the network, not the skyline, is what is missing (a thin band of sky
+    above the skyline's highest point, where the network sees no sky at all;
+    docs/context-detector.md, "Thin skies"). A run where a slope rises above the top edge
+    holds no ridge for the path to follow, and is still cut.
 
     Parameters
     ----------
@@ -362,6 +367,10 @@ def context_extent(evidence, min_run=0.05):
         :func:`skyline.context.column_evidence` of the photo.
     min_run : float
         Shortest run cut, as a share of the width.
+    path_cost : array_like (W,), optional
+        The path's mean nodal cost in each column (NaN where it has none).
+    edge_cost : float, optional
+        The largest mean nodal cost of a run that is kept; None: every run is cut.
 
     Returns
     -------
@@ -375,11 +384,21 @@ def context_extent(evidence, min_run=0.05):
         return -1, -1
     start, end = int(has[0]), int(has[-1])
     run = max(1, int(np.ceil(min_run * w)))
-    if start < run:
+    if start < run or _clear_ridge(path_cost, 0, start, edge_cost):
         start = 0
-    if w - 1 - end < run:
+    if w - 1 - end < run or _clear_ridge(path_cost, end + 1, w, edge_cost):
         end = w - 1
     return start, end
+
+
+def _clear_ridge(path_cost, lo, hi, edge_cost):
+    """Whether the path's mean nodal cost over columns ``lo .. hi - 1`` is at most
+    ``edge_cost`` (False without a cost, a limit or a finite cost there)."""
+    if path_cost is None or edge_cost is None:
+        return False
+    c = np.asarray(path_cost, dtype=np.float64)[lo:hi]
+    c = c[np.isfinite(c)]
+    return bool(c.size) and float(c.mean()) <= float(edge_cost)
 
 
 def assess_context(
@@ -393,6 +412,8 @@ def assess_context(
     agreement_floor=0.85,
     border_tol=1.5,
     border_share=0.8,
+    path_cost=None,
+    edge_cost=0.5,
 ):
     """Confidence, verdict and visible extent of a path from the context network (ours).
 
@@ -403,7 +424,16 @@ def assess_context(
       the network (``evidence.skyline_col`` False: no confident sky or no confident
       ground in them, :func:`skyline.context.column_evidence`), or the path follows the
       top or bottom border (:func:`follows_border`);
-    * the extent is cut only at runs at the image's sides (:func:`context_extent`);
+    * but not when the sky is only thin: more than ``1 - no_horizon_share`` of the columns
+      hold confident ground and, above the path, sky the network is not sure of
+      (``evidence.weak_col``), and the path's mean nodal cost (``path_cost``, the DCSI and
+      edge fusion with the band) is at most ``edge_cost``, a clear ridge. A band of sky a
+      few dozen rows high at the photo's top is where the network stays between 0.5 and
+      ``confident`` although the skyline below it is plain; the sky-only and ground-only
+      crops it stays unsure on (a hazy far ridge at a ground-only crop's top) have paths
+      of higher cost (docs/context-detector.md, "Thin skies");
+    * the extent is cut only at runs at the image's sides, and not where the path follows
+      a clear ridge (:func:`context_extent`);
     * ``confidence`` is the mean agreement between the path and the network's
       segmentation over the extent, mapped linearly from ``agreement_floor`` (0) to 1
       (1); ``horizon`` when ``confidence >= threshold``, else ``unreliable``.
@@ -427,6 +457,13 @@ def assess_context(
         The agreement mapped to confidence 0.
     border_tol, border_share : float
         :func:`follows_border`'s ``tol`` and ``share``.
+    path_cost : array_like (W,), optional
+        The path's mean nodal cost in each column (NaN where it has none); None: the
+        verdict and the extent from the network alone.
+    edge_cost : float or None
+        The largest mean nodal cost of a clear ridge (0.5: the 95th percentile of the
+        real photos' paths is 0.58, the 5th of their ground-only crops' 0.57); None: the
+        network alone.
 
     Returns
     -------
@@ -435,12 +472,20 @@ def assess_context(
     rows = np.asarray(rows, dtype=np.float64)
     if not np.isfinite(rows).any():
         return Assessment(0.0, "no_horizon", -1, -1)
+    if follows_border(rows, height, border_tol, border_share):
+        return Assessment(0.0, "no_horizon", -1, -1)
     no_skyline = ~np.asarray(evidence.skyline_col, bool)
-    if no_skyline.mean() >= no_horizon_share or follows_border(
-        rows, height, border_tol, border_share
+    ridge = path_cost is not None and edge_cost is not None
+    if no_skyline.mean() >= no_horizon_share and not (
+        ridge
+        and evidence.weak_col is not None
+        and np.mean(evidence.weak_col) > 1.0 - no_horizon_share
+        and _clear_ridge(path_cost, 0, rows.size, edge_cost)
     ):
         return Assessment(0.0, "no_horizon", -1, -1)
-    start, end = context_extent(evidence, min_run)
+    start, end = context_extent(
+        evidence, min_run, path_cost if ridge else None, edge_cost if ridge else None
+    )
     if start < 0:
         return Assessment(0.0, "no_horizon", -1, -1)
     agree = np.asarray(evidence.agreement, dtype=np.float64)[start : end + 1]

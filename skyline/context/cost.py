@@ -236,12 +236,17 @@ class ColumnEvidence:
     column is all sky / all ground (no skyline in it), ``skyline_col`` True where it holds
     both confident sky and confident ground (a skyline in it, :func:`column_evidence`),
     and the share of pixels on the path's side that agree with the network
-    (``agreement``, NaN without a path)."""
+    (``agreement``, NaN without a path). ``weak_col`` True where the column holds
+    confident ground and sky the skyline bounds above the path, but not confident sky:
+    a thin band of sky, where the network stays between 0.5 and ``confident``
+    (:func:`skyline.confidence.assess.assess_context` accepts it on the path's own
+    evidence); None without a path or ``confident``."""
 
     sky_col: np.ndarray
     ground_col: np.ndarray
     agreement: np.ndarray
     skyline_col: np.ndarray
+    weak_col: np.ndarray | None = None
 
 
 def _threshold(dtype, value, op):
@@ -315,7 +320,10 @@ def column_evidence(p_sky, rows=None, level=0.5, share=0.97, confident=None):
     confident : float, optional
         Probability of confident sky (``1 - confident``: of confident ground) for
         ``skyline_col``; None: ``level``, a column holds a skyline when it is neither all
-        sky nor all ground.
+        sky nor all ground. With ``rows``, ``weak_col`` marks the columns with as much
+        confident ground and at least one pixel of the sky the skyline bounds (above
+        ``level``) above the path: a band of sky too thin for the network to be sure
+        of, a few of its rows at the photo's top (docs/context-detector.md, "Thin skies").
 
     Returns
     -------
@@ -329,6 +337,7 @@ def column_evidence(p_sky, rows=None, level=0.5, share=0.97, confident=None):
     sky = p > _threshold(p.dtype, level, "gt")
     frac = np.count_nonzero(sky, axis=0) / H
     agreement = np.full(W, np.nan)
+    above_sky = None
     if rows is not None:
         r = np.asarray(rows, dtype=np.float64)
         ok = np.isfinite(r)
@@ -338,6 +347,7 @@ def column_evidence(p_sky, rows=None, level=0.5, share=0.97, confident=None):
         above_sky, all_sky = _top_sky_counts(sky, k)
         agreement = np.where(ok, (2 * above_sky + (H - k) - all_sky) / H, np.nan)
     sky_col, ground_col = frac >= share, frac <= 1.0 - share
+    weak_col = None
     if confident is None:
         skyline_col = ~(sky_col | ground_col)
     else:
@@ -347,6 +357,12 @@ def column_evidence(p_sky, rows=None, level=0.5, share=0.97, confident=None):
         n_sky = np.count_nonzero(p >= _threshold(p.dtype, confident, "ge"), axis=0)
         n_ground = np.count_nonzero(p <= _threshold(p.dtype, 1.0 - confident, "le"), axis=0)
         skyline_col = (n_sky / H >= need) & (n_ground / H >= need)
+        if above_sky is not None:
+            weak_col = ~skyline_col & (above_sky > 0) & (n_ground / H >= need)
     return ColumnEvidence(
-        sky_col=sky_col, ground_col=ground_col, agreement=agreement, skyline_col=skyline_col
+        sky_col=sky_col,
+        ground_col=ground_col,
+        agreement=agreement,
+        skyline_col=skyline_col,
+        weak_col=weak_col,
     )

@@ -178,6 +178,10 @@ def context_path(cost, p_sky, params, *, verifier="shipped"):
             W - 1 if res.found else -1,
         )
     else:
+        # the path's own evidence per column, the mean over the nodes it visits there (one
+        # without intra-stage links): a thin sky the network is unsure of keeps its verdict
+        # and extent where the DCSI and edges find a clear ridge
+        visited = 1.0 if res.spans is None else np.abs(res.spans[:, 1] - res.spans[:, 0]) + 1.0
         a = _confidence.assess_context(
             ev,
             res.rows,
@@ -186,6 +190,8 @@ def context_path(cost, p_sky, params, *, verifier="shipped"):
             no_horizon_share=params.no_horizon_share,
             min_run=params.min_run,
             agreement_floor=params.agreement_floor,
+            path_cost=res.node_costs / visited,
+            edge_cost=params.edge_cost,
         )
     rows = _confidence.apply_extent(res.rows, a)
     return Detection(

@@ -64,7 +64,7 @@ _ASSESS = {k: v.default for k, v in inspect.signature(assess_context).parameters
 #: ``flip`` (test-time mirroring), ``work_width`` (the width the network sees; not in the
 #: config's ``context`` section: its ``train.work_width`` reaches the card through the
 #: trained network), the verdict (``threshold``, ``agreement_floor``,
-#: ``no_horizon_share``, ``confident``, ``min_run``:
+#: ``no_horizon_share``, ``confident``, ``min_run``, ``edge_cost``:
 #: :func:`skyline.confidence.assess.assess_context`), the evidence region
 #: (``evidence_nats``, ``basin_nats``: :func:`skyline.context.evidence_region`), the DP's
 #: ``intra_stage`` links and the DCSI's ``clahe_clip`` (config ``context.patches``: it
@@ -96,6 +96,7 @@ CONTEXT_PARAMETERS = (
     ),
     Parameter("confident", "confident", None, _optional_float, ("confident",)),
     Parameter("min_run", "min_run", _ASSESS["min_run"], float, ("min_run",)),
+    Parameter("edge_cost", "edge_cost", _ASSESS["edge_cost"], float, ("edge_cost",)),
     Parameter("evidence_nats", "evidence_nats", math.inf, float, ("evidence_nats",)),
     Parameter("basin_nats", "basin_nats", 0.0, float, ("basin_nats",)),
     Parameter("intra_stage", "ctx_intra_stage", False, bool, ("intra_stage",)),
@@ -166,9 +167,11 @@ class DetectParams:
     keys): ``ctx_weight`` / ``ctx_tau`` / ``ctx_margin``: weight, band width and free
     margin of the band cost (:func:`skyline.context.band_cost`); ``ctx_flip``: test-time
     mirroring; ``ctx_work_width``: width the network sees; ``agreement_floor`` /
-    ``no_horizon_share`` / ``confident`` / ``min_run``: the verdict
-    (:func:`skyline.confidence.assess.assess_context`); ``evidence_nats``: the DCSI and edges
-    are computed only within that many nats of the network's best split
+    ``no_horizon_share`` / ``confident`` / ``min_run`` / ``edge_cost``: the verdict
+    (:func:`skyline.confidence.assess.assess_context`; ``edge_cost``: the largest mean nodal
+    cost of a path that keeps a thin sky's horizon and extent, a negative value: never);
+    ``evidence_nats``: the DCSI and edges are computed only within that many nats of the
+    network's best split
     (:func:`skyline.context.evidence_region`; ``math.inf``: the whole image);
     ``basin_nats``: and within that many nats of the network's other local splits (0: none);
     ``ctx_intra_stage``: the DP may also walk up or down inside a column (thesis 4.4.2's
@@ -202,6 +205,7 @@ class DetectParams:
     no_horizon_share: float | None = None
     confident: float | None = None
     min_run: float | None = None
+    edge_cost: float | None = None
     evidence_nats: float | None = None
     basin_nats: float | None = None
     ctx_intra_stage: bool | None = None
@@ -237,7 +241,8 @@ class DetectParams:
         """Parameters from a dict keyed like the context card's ``parameters``
         (the keys of :data:`CONTEXT_PARAMETERS`: ``weight``, ``tau``, ``margin``, ``flip``,
         ``work_width``, ``threshold``, ``agreement_floor``, ``no_horizon_share``,
-        ``confident``, ``min_run``, ``evidence_nats``, ``basin_nats``, ``intra_stage``,
+        ``confident``, ``min_run``, ``edge_cost``, ``evidence_nats``, ``basin_nats``,
+        ``intra_stage``,
         ``clahe_clip``; None values keep the shipped one, except ``evidence_nats: None``,
         the whole image, and ``basin_nats: None``, no basins), plus further fields as
         keywords.
@@ -386,6 +391,7 @@ class ResolvedParams:
     no_horizon_share: float
     confident: float | None
     min_run: float
+    edge_cost: float
     evidence_nats: float
     basin_nats: float
     ctx_intra_stage: bool
