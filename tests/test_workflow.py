@@ -117,9 +117,10 @@ def test_run_time_table_covers_every_job(tiny_run):
     assert set(t.index) == {p.parent.name for p in tsv} | set(summary)
     assert t.loc["(all rules)", "jobs"] == len(tsv) == t.drop(summary)["jobs"].sum()
     path, wall = t.loc["(critical path)", "seconds"], t.loc["(wall time)", "seconds"]
-    # every chain starts at a data set: at least a manifest and the job that reads it
+    # every chain starts at a data set or at the DEM's horizon index: at least a manifest or
+    # an index shard and the job that reads it
     assert 0 < path <= wall + 1e-6 and t.loc["(critical path)", "jobs"] >= 2
-    assert t.loc["manifest_synthetic", "critical_seconds"] > 0
+    assert t.loc[["manifest_synthetic", "locate_index_tile"], "critical_seconds"].max() > 0
     assert t.loc["(all rules)", "critical_seconds"] == pytest.approx(path)
     assert t.loc["(idle core time)", "seconds"] >= -1e-6
     speed = (bench / "report" / "speed.md").read_text()
