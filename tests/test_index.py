@@ -264,3 +264,45 @@ def test_bad_index_files(dem_dir, index_dir, tmp_path, capsys):
     assert "no DEM raster" in capsys.readouterr().err
     with pytest.raises(BadInputError, match="missing"):
         build_tile_index(dem_dir, "N40E002", **SMALL)
+
+
+def test_locate_reads_the_focal_length_from_exif(dem_dir, index_dir, tmp_path, capsys):
+    """Without --focal-px / --fov-deg the EXIF's focal length is used (focal_source exif); a
+    photo without one is one line naming the flags, before any work."""
+    from PIL import Image
+
+    index = load_index(index_dir)
+    i = int(np.argmin(np.hypot(index.lat - 46.45, index.lon - 8.55)))
+    dem = peaks_dem(LAT, LON)
+    lat, lon = float(index.lat[i]), float(index.lon[i])
+    pano = camera_panorama(
+        dem,
+        lat,
+        lon,
+        camera_height(dem, lat, lon),
+        radius_m=30_000.0,
+        n_azimuths=3600,
+        min_distance_m=300.0,
+        max_distance_m=30_000.0,
+    )
+    rows = skyline_rows(pano, (250.0, 0.0, 0.0), H, W, FOV)
+    img = np.full((H, W, 3), 200, np.uint8)
+    for c in range(W):
+        if np.isfinite(rows[c]):
+            img[int(np.ceil(rows[c])) :, c] = 40
+    focal_35 = 0.5 * 36.0 / np.tan(np.radians(FOV / 2))  # 35 mm equivalent of 50 deg
+    exif = Image.Exif()
+    exif.get_ifd(0x8769)[0xA405] = int(round(focal_35))  # FocalLengthIn35mmFilm
+    Image.fromarray(img).save(tmp_path / "tagged.jpg", exif=exif, quality=95)
+    Image.fromarray(img).save(tmp_path / "plain.jpg", quality=95)
+    out = tmp_path / "where.parquet"
+    args = ["--dem-dir", str(dem_dir), "--index", str(index_dir), "--out", str(out), "--quiet"]
+    assert main(["locate", str(tmp_path / "plain.jpg"), *args]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "plain.jpg" in err[0] and "--focal-px or --fov-deg" in err[0]
+    assert not out.exists()
+    assert main(["locate", str(tmp_path / "tagged.jpg"), *args, "--focal-range", "0"]) == 0
+    df = pd.read_parquet(out)
+    assert df.focal_source.tolist() == ["exif"]
+    e, n = latlon_to_local(df.lat.iloc[0], df.lon.iloc[0], lat, lon)
+    assert np.hypot(e, n) <= SMALL["spacing_m"]

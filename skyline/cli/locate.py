@@ -44,6 +44,7 @@ COLUMNS = [
     "candidates",
     "n_retrieved",
     "seconds",
+    "focal_source",
     "path",
 ]
 OUT_SUFFIXES = (".parquet", ".csv", ".json")
@@ -81,8 +82,10 @@ def add_parser(subparsers):
         "DEM skyline matches the photo's detected skyline, searched around --near.",
     )
     p.add_argument("images", nargs="+", metavar="PHOTO")
-    lens = p.add_mutually_exclusive_group(required=True)
-    lens.add_argument("--focal-px", type=float, help="focal length in pixels")
+    lens = p.add_mutually_exclusive_group()
+    lens.add_argument(
+        "--focal-px", type=float, help="focal length in pixels (default: the photo's EXIF)"
+    )
     lens.add_argument("--fov-deg", type=float, help="horizontal field of view in degrees")
     p.add_argument(
         "--dem-dir",
@@ -132,6 +135,30 @@ def add_parser(subparsers):
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
     return p
+
+
+def _lenses(args):
+    """Each photo's focal length: the flag's, else its EXIF's
+    (:func:`skyline.data.exif.camera_from_exif`); the lines for photos that have neither."""
+    if args.focal_px is not None or args.fov_deg is not None:
+        return {}, []
+    from skyline.data.exif import camera_from_exif
+    from skyline.errors import SkylineError
+
+    lenses, problems = {}, []
+    for name in args.images:
+        try:
+            focal = camera_from_exif(name)["focal_px"]
+        except SkylineError:
+            continue  # unreadable: the photo loop names it
+        if focal is None:
+            problems.append(
+                f"{name}: no focal length (FocalLength with FocalPlaneXResolution, or "
+                "FocalLengthIn35mmFilm) in its EXIF; give --focal-px or --fov-deg"
+            )
+        else:
+            lenses[str(Path(name))] = dict(focal_px=focal, fov_deg=None, focal_source="exif")
+    return lenses, problems
 
 
 def write_locations(records, out):
@@ -199,6 +226,10 @@ def run(args):
     if problem:
         print(problem, file=sys.stderr)
         return 2
+    lenses, problems = _lenses(args)
+    if problems:
+        print("\n".join(f"skyline locate: {m}" for m in problems), file=sys.stderr)
+        return 2
     reach_m = 40_000.0
     radius_m = args.radius_km * 1000.0 if args.near is not None else None
     index = None
@@ -223,10 +254,11 @@ def run(args):
         return 1
 
     def process(image, path):
+        lens = lenses.get(str(path), dict(focal_px=args.focal_px, fov_deg=args.fov_deg))
         return locate(
             image,
-            focal_px=args.focal_px,
-            fov_deg=args.fov_deg,
+            focal_px=lens["focal_px"],
+            fov_deg=lens["fov_deg"],
             dem=dem,
             near=args.near,
             radius_km=args.radius_km,
@@ -256,6 +288,8 @@ def run(args):
         overlay=args.overlay,
         overlay_suffix="_located",
     )
+    for r in records:
+        r["focal_source"] = lenses.get(str(r.get("path")), {}).get("focal_source", "flag")
     if args.out is not None and records:
         write_locations(records, args.out)
     if failed:
