@@ -120,7 +120,8 @@ def test_run_time_table_covers_every_job(tiny_run):
     # every chain starts at a data set or at the DEM's horizon index: at least a manifest or
     # an index shard and the job that reads it
     assert 0 < path <= wall + 1e-6 and t.loc["(critical path)", "jobs"] >= 2
-    assert t.loc[["manifest_synthetic", "locate_index_tile"], "critical_seconds"].max() > 0
+    starts = [r for r in ("manifest_synthetic", "locate_index_tile") if r in t.index]
+    assert t.loc[starts, "critical_seconds"].max() > 0
     assert t.loc["(all rules)", "critical_seconds"] == pytest.approx(path)
     assert t.loc["(idle core time)", "seconds"] >= -1e-6
     speed = (bench / "report" / "speed.md").read_text()
