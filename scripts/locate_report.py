@@ -73,8 +73,8 @@ with script_logging(snakemake) as log:
         n,
         s,
         answer,
-        title=f"{dataset} {pick.image_id}: retrieval residual of every indexed position "
-        f"within 15 km (truth skyline)",
+        title=f"{dataset} {pick.image_id} (truth skyline):\nthe retrieval residual of every "
+        "indexed position within 15 km",
     )
     write_figure(fig, snakemake.output.landscape, tight=True)
     log.info("table_7_position: %d rows; landscape of %s", len(table), pick.image_id)
