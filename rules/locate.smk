@@ -32,9 +32,9 @@ rule locate_index_tile:
         dem_dir=lambda wc, input: os.path.dirname(input.tiles[0]),
         index=LOCATE.get("index", {}),
     log:
-        "results/logs/locate_index/{tile}.log",
+        "results/logs/locate_index_tile/{tile}.log",
     benchmark:
-        "results/benchmarks/locate_index/{tile}.tsv"
+        "results/benchmarks/locate_index_tile/{tile}.tsv"
     conda:
         ENV
     threads: 2

@@ -117,10 +117,11 @@ def test_run_time_table_covers_every_job(tiny_run):
     assert set(t.index) == {p.parent.name for p in tsv} | set(summary)
     assert t.loc["(all rules)", "jobs"] == len(tsv) == t.drop(summary)["jobs"].sum()
     path, wall = t.loc["(critical path)", "seconds"], t.loc["(wall time)", "seconds"]
-    # a chain of at least two jobs (a data set or the DEM's index and the job that reads it;
-    # which one depends on what ran before the run-time rule), whose rules' jobs carry it
+    # every chain starts at a data set or at the DEM's horizon index: at least a manifest or
+    # an index shard and the job that reads it
     assert 0 < path <= wall + 1e-6 and t.loc["(critical path)", "jobs"] >= 2
-    assert t.drop(summary)["critical_seconds"].max() > 0
+    starts = [r for r in ("manifest_synthetic", "locate_index_tile") if r in t.index]
+    assert t.loc[starts, "critical_seconds"].max() > 0
     assert t.loc["(all rules)", "critical_seconds"] == pytest.approx(path)
     assert t.loc["(idle core time)", "seconds"] >= -1e-6
     speed = (bench / "report" / "speed.md").read_text()
