@@ -169,26 +169,31 @@ def test_locate_over_the_whole_index(dem, dem_dir, index_dir):
     assert res.n_retrieved == len(index)
 
 
-def test_locate_cli_with_an_index(dem, dem_dir, index_dir, tmp_path):
-    index = load_index(index_dir)
-    i = int(np.argmin(np.hypot(index.lat - 46.45, index.lon - 8.55)))
+def rendered_view(dem, index, near, yaw_deg):
+    """The indexed position nearest ``near`` and a photo of the DEM's skyline from it at
+    ``yaw_deg`` (sky light, ground dark)."""
+    i = int(np.argmin(np.hypot(index.lat - near[0], index.lon - near[1])))
     lat, lon = float(index.lat[i]), float(index.lon[i])
-    z = camera_height(dem, lat, lon)
     pano = camera_panorama(
         dem,
         lat,
         lon,
-        z,
+        camera_height(dem, lat, lon),
         radius_m=30_000.0,
         n_azimuths=3600,
         min_distance_m=300.0,
         max_distance_m=30_000.0,
     )
-    rows = skyline_rows(pano, (250.0, 0.0, 0.0), H, W, FOV)
+    rows = skyline_rows(pano, (yaw_deg, 0.0, 0.0), H, W, FOV)
     img = np.full((H, W, 3), 200, np.uint8)
     for c in range(W):
         if np.isfinite(rows[c]):
             img[int(np.ceil(rows[c])) :, c] = 40
+    return lat, lon, img
+
+
+def test_locate_cli_with_an_index(dem, dem_dir, index_dir, tmp_path):
+    lat, lon, img = rendered_view(dem, load_index(index_dir), (46.45, 8.55), 250.0)
     import cv2
 
     cv2.imwrite(str(tmp_path / "view.png"), img)
@@ -266,30 +271,12 @@ def test_bad_index_files(dem_dir, index_dir, tmp_path, capsys):
         build_tile_index(dem_dir, "N40E002", **SMALL)
 
 
-def test_locate_reads_the_focal_length_from_exif(dem_dir, index_dir, tmp_path, capsys):
+def test_locate_reads_the_focal_length_from_exif(dem, dem_dir, index_dir, tmp_path, capsys):
     """Without --focal-px / --fov-deg the EXIF's focal length is used (focal_source exif); a
     photo without one is one line naming the flags, before any work."""
     from PIL import Image
 
-    index = load_index(index_dir)
-    i = int(np.argmin(np.hypot(index.lat - 46.45, index.lon - 8.55)))
-    dem = peaks_dem(LAT, LON)
-    lat, lon = float(index.lat[i]), float(index.lon[i])
-    pano = camera_panorama(
-        dem,
-        lat,
-        lon,
-        camera_height(dem, lat, lon),
-        radius_m=30_000.0,
-        n_azimuths=3600,
-        min_distance_m=300.0,
-        max_distance_m=30_000.0,
-    )
-    rows = skyline_rows(pano, (250.0, 0.0, 0.0), H, W, FOV)
-    img = np.full((H, W, 3), 200, np.uint8)
-    for c in range(W):
-        if np.isfinite(rows[c]):
-            img[int(np.ceil(rows[c])) :, c] = 40
+    lat, lon, img = rendered_view(dem, load_index(index_dir), (46.45, 8.55), 250.0)
     focal_35 = 0.5 * 36.0 / np.tan(np.radians(FOV / 2))  # 35 mm equivalent of 50 deg
     exif = Image.Exif()
     exif.get_ifd(0x8769)[0xA405] = int(round(focal_35))  # FocalLengthIn35mmFilm
