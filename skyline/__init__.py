@@ -13,7 +13,7 @@ near=(lat, lon), dem_dir=...)`` is :func:`skyline.geoloc.locate.locate` (the pos
 
 __version__ = "0.2.0"
 
-# Imported on first use, so that `import skyline` does not import torch and the models.
+# Imported on first use, so that `import skyline` loads neither the models nor numba.
 _LAZY = {
     "detect": ("detection", "detect"),
     "DetectParams": ("detection", "DetectParams"),

@@ -294,7 +294,7 @@ def detect_photos(root, photos, method="default", shard="", progress=None):
     bad : DataFrame
         ``path`` (relative to ``root``), ``reason``: what could not be processed.
     """
-    from skyline.detection import detect  # torch and the models: only when photos are detected
+    from skyline.detection import detect  # the models: only when photos are detected
 
     root = Path(root)
     records, bad = [], []

@@ -440,8 +440,7 @@ def test_a_pickle_payload_is_refused_without_running(tmp_path):
     path.write_bytes(buf.getvalue())
     with pytest.raises(
         BadInputError,
-        match=r"evil.pt: not a skyline model file \(not a torch state_dict file "
-        r"\(UnpicklingError\)\)",
+        match=r"evil.pt: not a skyline model file \(not a plain state_dict \(it pickles ",
     ):
         load_model(path)
     assert not marker.exists()

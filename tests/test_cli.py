@@ -141,9 +141,9 @@ def test_help_and_the_parser_import_no_library():
     assert [m for m in ours if not m.startswith(light)] == ["skyline.detection", "skyline.geoloc"]
 
 
-def test_a_thesis_method_does_not_import_torch(tmp_path):
-    """A thesis method (an SVM) runs without torch; the default ``ctx+`` method imports it
-    (the context network)."""
+def test_detection_does_not_import_torch(tmp_path):
+    """Neither a thesis method (an SVM) nor the default ``ctx+cnn`` method imports torch:
+    the shipped networks run in numpy (skyline.context.forward, skyline.edgeless.patch_net)."""
     import cv2
     import numpy as np
 
@@ -159,7 +159,7 @@ def test_a_thesis_method_does_not_import_torch(tmp_path):
     )
     for argv, torch in (
         (["detect", str(tmp_path / "a.png"), "--method", "svm-dcsi+canny"], False),
-        (["detect", str(tmp_path / "a.png")], True),
+        (["detect", str(tmp_path / "a.png")], False),
     ):
         out = subprocess.run(
             [sys.executable, "-c", code, *argv], capture_output=True, text=True, timeout=120

@@ -58,10 +58,15 @@ def test_training_is_seeded_and_detects_constructed_skyline(tmp_path):
         assert mean_abs_error(dcsi.detect_path(s).rows, test_gt) <= 1.0
     # state_dict round trip, weights_only loading
     cnn.save(a.model, tmp_path / "c.pt", meta={"epochs": 25})
-    back, meta = dcsi.load_model(tmp_path / "c.pt")
-    assert meta == {"epochs": 25}
+    same, _ = cnn.load(tmp_path / "c.pt")
     np.testing.assert_array_equal(
-        dcsi.decision_values(test_img, back), dcsi.decision_values(test_img, a.model)
+        dcsi.decision_values(test_img, same), dcsi.decision_values(test_img, a.model)
+    )
+    # read for inference: the numpy network (skyline.edgeless.patch_net), to float32 rounding
+    back, meta = dcsi.load_model(tmp_path / "c.pt")
+    assert meta == {"epochs": 25} and dcsi.is_cnn(back)
+    np.testing.assert_allclose(
+        dcsi.decision_values(test_img, back), dcsi.decision_values(test_img, a.model), atol=1e-4
     )
     state = torch.load(tmp_path / "c.pt", weights_only=True)
     assert "conv1.weight" in state

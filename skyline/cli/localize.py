@@ -56,6 +56,7 @@ from pathlib import Path
 # (skyline.cli.build_parser); numpy, the DEM and the detector are imported by run().
 
 OUT_SUFFIXES = (".parquet", ".csv", ".json")
+_STRING_COLUMNS = ("image_id", "position_source", "focal_source", "alt_source", "path")
 COLUMNS = [
     "image_id",
     "yaw_deg",
@@ -230,6 +231,53 @@ class _Sourced:
         return {**self.result.as_record(), **self.sources}
 
 
+def _arrow_table(records):
+    """The records as an Arrow table (strings ``large_string``, ``rows`` / ``rendered_rows``
+    ``list<float>``, the rest ``double``; the schema pandas gave them), built from buffers:
+    ``pyarrow.array`` imports pandas, a third of a second of a one-photo command."""
+    import numpy as np
+    import pyarrow as pa
+
+    def buffer(a):
+        return pa.py_buffer(np.ascontiguousarray(a).tobytes())
+
+    def strings(values):
+        valid = np.array([v is not None for v in values], bool)
+        data = [str(v).encode() if v is not None else b"" for v in values]
+        offsets = np.concatenate([[0], np.cumsum([len(d) for d in data])]).astype(np.int64)
+        bitmap = None if valid.all() else buffer(np.packbits(valid, bitorder="little"))
+        return pa.Array.from_buffers(
+            pa.large_string(), len(values), [bitmap, buffer(offsets), buffer(b"".join(data))]
+        )
+
+    def lists(values):
+        parts = [np.asarray(v, np.float32).reshape(-1) for v in values]
+        flat = np.concatenate(parts) if parts else np.zeros(0, np.float32)
+        offsets = np.concatenate([[0], np.cumsum([len(p) for p in parts])]).astype(np.int32)
+        child = pa.Array.from_buffers(pa.float32(), len(flat), [None, buffer(flat)])
+        return pa.Array.from_buffers(
+            pa.list_(pa.field("element", pa.float32())),
+            len(parts),
+            [None, buffer(offsets)],
+            children=[child],
+        )
+
+    def floats(values):
+        a = np.array([np.nan if v is None else float(v) for v in values], np.float64)
+        return pa.Array.from_buffers(pa.float64(), len(a), [None, buffer(a)])
+
+    columns = []
+    for name in COLUMNS:
+        values = [r[name] for r in records]
+        if name in _STRING_COLUMNS:
+            columns.append(strings(values))
+        elif name in ("rows", "rendered_rows"):
+            columns.append(lists(values))
+        else:
+            columns.append(floats(values))
+    return pa.Table.from_arrays(columns, names=list(COLUMNS))
+
+
 def write_localizations(records, out):
     """Write ``skyline localize`` records (module docstring) to ``.parquet`` / ``.csv`` /
     ``.json``, atomically.
@@ -242,22 +290,20 @@ def write_localizations(records, out):
         The file; its suffix chooses the format.
     """
     import numpy as np
-    import pandas as pd
-    import pyarrow as pa
-    import pyarrow.parquet as pq
 
     from skyline.data.files import atomic_path
 
     out = Path(out)
     suffix = out.suffix.lower()
-    df = pd.DataFrame(records, columns=COLUMNS)
     if suffix == ".parquet":
-        for c in ("rows", "rendered_rows"):
-            df[c] = [np.asarray(v, np.float32) for v in df[c]]
-        table = pa.Table.from_pandas(df, preserve_index=False)
+        import pyarrow.parquet as pq
+
+        table = _arrow_table(records)
         with atomic_path(out) as tmp:
             pq.write_table(table, tmp)
         return
+
+    import pandas as pd
 
     def finite(v):
         return float(v) if np.isfinite(v) else None

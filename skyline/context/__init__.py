@@ -24,12 +24,14 @@ edge fusion cost (4.5.5) it keeps the DP on the ridge the whole image supports (
 The network's map also gives evidence for the verdict (:func:`column_evidence`): a
 column whose pixels are all sky (or all ground) to the network has no skyline.
 
-Models are saved as a ``state_dict`` with a JSON header (:func:`save` / :func:`load`,
-loaded with ``weights_only=True``).
+Models are saved as a ``state_dict`` with a JSON header (:func:`save` / :func:`load`);
+:func:`load_arrays` reads one for the numpy forward pass without torch (what
+:func:`skyline.detection.detect` runs).
 
 The modules, each re-exported here:
 
-- :mod:`skyline.context.network`: the network, ``p_sky`` of a photo, its files;
+- :mod:`skyline.context.network`: the network in torch and its files;
+- :mod:`skyline.context.forward`: its forward pass in numpy (no torch), ``p_sky`` of a photo;
 - :mod:`skyline.context.training`: its training (:class:`ContextTrainParams`);
 - :mod:`skyline.context.weather`: clouds and haze painted on training crops;
 - :mod:`skyline.context.cost`: the split and band costs, the evidence region, the
@@ -45,21 +47,49 @@ from skyline.context.cost import (
     relative_split_cost,
     split_cost,
 )
-from skyline.context.network import (
-    SkyContextNet,
-    from_bytes,
-    load,
+from skyline.context.forward import (
+    ContextNet,
+    load_arrays,
     normalize_rgb,
-    save,
     sky_probability,
-    to_bytes,
     work_shape,
 )
-from skyline.context.training import ContextTrainParams, train_context_net
 from skyline.context.weather import augment_weather, paint_clouds, paint_haze
+
+# the torch side (the network's training and its torch files), imported on first use: a
+# detection runs the shipped network in numpy (skyline.context.forward) and imports no torch
+_LAZY = {
+    "SkyContextNet": "network",
+    "from_bytes": "network",
+    "load": "network",
+    "save": "network",
+    "to_bytes": "network",
+    "torch_sky_probability": "network",
+    "ContextTrainParams": "training",
+    "train_context_net": "training",
+}
+
+
+def __getattr__(name):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'skyline.context' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value  # later look-ups skip this hook
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __all__ = [
     "SkyContextNet",
+    "ContextNet",
+    "load_arrays",
+    "torch_sky_probability",
     "ContextTrainParams",
     "work_shape",
     "sky_probability",

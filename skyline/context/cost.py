@@ -206,8 +206,6 @@ def evidence_region(split, nats=64.0, block=64, pad=8, basin_nats=None):
     -------
     region : ndarray of bool (H, W)
     """
-    from scipy.ndimage import minimum_filter1d
-
     split = np.asarray(split)
     H, W = split.shape
     if not np.isfinite(nats):
@@ -218,7 +216,11 @@ def evidence_region(split, nats=64.0, block=64, pad=8, basin_nats=None):
         # of an upsampled network map varies slowly along the row (4x less work)
         k = max(3, H // 16)
         sub = split[:, ::4]
-        low = minimum_filter1d(sub, size=2 * k + 1, axis=0, mode="nearest")
+        # the running minimum over 2k + 1 rows: an erosion by a column of ones, whose
+        # border (outside: +inf) gives the minimum of the rows inside, as scipy's
+        # minimum_filter1d(mode="nearest") does; OpenCV's spares a scipy.ndimage import
+        # (0.1-0.2 s of a one-photo command)
+        low = cv2.erode(np.ascontiguousarray(sub), np.ones((2 * k + 1, 1), np.uint8))
         inside[:, ::4] |= (sub - low < float(basin_nats)) & (sub < 8.0 * float(nats))
     region = np.zeros((H, W), dtype=bool)
     for c0 in range(0, W, int(block)):

@@ -1,5 +1,5 @@
-"""The sky context network (ours, beyond the thesis): :class:`SkyContextNet`, the sky
-probability of every pixel of a photo (:func:`sky_probability`) and its files.
+"""The sky context network (ours, beyond the thesis) in torch: :class:`SkyContextNet`, its
+files, and the sky probability by a torch network (:func:`torch_sky_probability`).
 
 A 16x16 patch cannot tell the bright top of a cloud from a snowy ridge; the whole image
 can. :class:`SkyContextNet` is a small encoder-decoder (U-Net style, with dilated
@@ -7,32 +7,32 @@ convolutions and an image-level pooled feature at the bottom, so every output pi
 the whole photo) that predicts the sky probability ``p_sky`` of every pixel of the photo
 downscaled to ``work_width`` columns (:func:`work_shape`).
 
-Models are saved as a ``state_dict`` with a JSON header (:func:`save` / :func:`load`,
-loaded with ``weights_only=True``).
+Models are saved as a ``state_dict`` with a JSON header (:func:`save` / :func:`load`; read
+by :func:`skyline.data.files.state_arrays_from_bytes`, which runs no pickled code). A photo is
+classified by the same network in numpy (:mod:`skyline.context.forward`), without torch.
 """
 
 from __future__ import annotations
 
-import cv2
 import numpy as np
 import torch
 import torch.nn.functional as F
 from torch import nn
 
-from skyline.data.image import to_rgb8
+from skyline.context.forward import STRIDE as _STRIDE
+from skyline.context.forward import normalize_rgb, sky_probability, work_shape
 
 __all__ = [
     "SkyContextNet",
     "work_shape",
     "normalize_rgb",
     "sky_probability",
+    "torch_sky_probability",
     "save",
     "load",
     "to_bytes",
     "from_bytes",
 ]
-
-_STRIDE = 32  # the network downsamples 5 times: inputs are padded to a multiple
 
 
 def _block(cin, cout, stride=1, dilation=1):
@@ -87,6 +87,21 @@ class SkyContextNet(nn.Module):
         self.dec0 = _block(w[1] + w[0], w[0])
         self.head = nn.Conv2d(w[0], 1, 1)
 
+    def sky_probability_small(self, small, flip=False):
+        """``p_sky`` of a photo already at the work size (:func:`torch_sky_probability`;
+        what :func:`skyline.context.forward.sky_probability` calls for a torch network).
+
+        Parameters
+        ----------
+        small : ndarray of uint8 (h, w, 3)
+        flip : bool
+
+        Returns
+        -------
+        ndarray of float32 (h, w)
+        """
+        return torch_sky_probability(small, self, flip)
+
     @staticmethod
     def _up(x, ref):
         return F.interpolate(x, size=ref.shape[-2:], mode="bilinear", align_corners=False)
@@ -119,42 +134,6 @@ class SkyContextNet(nn.Module):
         ]
 
 
-def work_shape(shape, work_width=320):
-    """The size a photo is classified at by the context network: width ``work_width``, aspect
-    kept (at least 16 rows).
-
-    Parameters
-    ----------
-    shape : tuple of int
-        ``(H, W[, C])`` of the photo.
-    work_width : int
-
-    Returns
-    -------
-    h, w : int
-    """
-    H, W = int(shape[0]), int(shape[1])
-    w = int(work_width)
-    h = max(16, int(round(H * w / float(W))))
-    return h, w
-
-
-def normalize_rgb(rgb_float):
-    """The network's input scaling, in training and in :func:`sky_probability` alike.
-
-    Parameters
-    ----------
-    rgb_float : ndarray of float (..., 3)
-        RGB in [0, 1].
-
-    Returns
-    -------
-    ndarray
-        Roughly zero mean and unit spread: ``(rgb - 0.45) / 0.25``.
-    """
-    return (rgb_float - 0.45) / 0.25
-
-
 def _to_input(rgb_small):
     x = torch.from_numpy(normalize_rgb(rgb_small.astype(np.float32) / 255.0)).permute(2, 0, 1)[None]
     h, w = x.shape[-2:]
@@ -164,32 +143,23 @@ def _to_input(rgb_small):
     return x, h, w
 
 
-def sky_probability(image, model, work_width=320, full_size=True, flip=False):
-    """``p_sky`` of every pixel of ``image``.
+def torch_sky_probability(small, model, flip=False):
+    """``p_sky`` of a photo already at the work size by a torch :class:`SkyContextNet`
+    (:func:`skyline.context.forward.sky_probability` with a network being trained or
+    evaluated; the shipped one runs in numpy).
 
     Parameters
     ----------
-    image : ndarray
-        A photo of any layout and dtype (:func:`skyline.data.image.to_rgb8`).
+    small : ndarray of uint8 (h, w, 3)
+        The photo at the work size.
     model : SkyContextNet
-    work_width : int
-        The photo is resized to this width (aspect kept) before the network.
-    full_size : bool
-        True: the map is resized back bilinearly to the photo's size; False: the map at
-        the working size.
     flip : bool
-        Also classify the mirrored photo and average the two maps (test-time
-        augmentation; measured on the largest cross-validation fold: mean error 8.5 ->
-        8.0 px).
+        Average with the mirrored photo's map.
 
     Returns
     -------
-    p_sky : ndarray of float32, (H, W) or the working size
+    ndarray of float32 (h, w)
     """
-    rgb = to_rgb8(image)
-    H, W = rgb.shape[:2]
-    h, w = work_shape((H, W), work_width)
-    small = cv2.resize(rgb, (w, h), interpolation=cv2.INTER_AREA)
     x, h, w = _to_input(small)
     model.eval()
     with torch.no_grad():
@@ -198,8 +168,6 @@ def sky_probability(image, model, work_width=320, full_size=True, flip=False):
             xf, _, _ = _to_input(np.ascontiguousarray(small[:, ::-1]))
             pf = torch.sigmoid(model(xf))[0, :h, :w].numpy().astype(np.float32)
             p = 0.5 * (p + pf[:, ::-1])
-    if full_size and p.shape != (H, W):
-        p = cv2.resize(p, (W, H), interpolation=cv2.INTER_LINEAR)
     return p
 
 

@@ -67,7 +67,7 @@ The package's modules, each name re-exported here:
 - :mod:`~skyline.detection.api`: :func:`detect`, :func:`detect_band_weights`.
 
 ``import skyline.detection`` imports none of them: each name is imported from its module on
-first use, torch and the context network on the first ``ctx+`` detection.
+first use, the context network (in numpy: no torch) on the first ``ctx+`` detection.
 """
 
 # Each name is imported from its module on first use (PEP 562), so that importing one light

@@ -12,6 +12,7 @@ beside the band cost (:func:`edge_worker`)."""
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 
@@ -250,6 +251,30 @@ def detect_context(
     return context_path(cost, p_sky, params, verifier=verifier)
 
 
+def compute_threads():
+    """The threads this process computes with: torch's count when torch is loaded (it
+    follows ``OMP_NUM_THREADS`` and ``torch.set_num_threads``), else the least of
+    ``OMP_NUM_THREADS`` (when set) and OpenCV's thread count
+    (:func:`skyline.experiments.workflow.threads` sets it to a job's ``threads:``).
+
+    Returns
+    -------
+    int
+    """
+    import os
+
+    torch = sys.modules.get("torch")
+    if torch is not None:
+        return max(1, torch.get_num_threads())
+    import cv2
+
+    n = max(1, cv2.getNumThreads())
+    env = os.environ.get("OMP_NUM_THREADS", "")
+    if env.strip().isdigit():
+        n = min(n, max(1, int(env)))
+    return n
+
+
 _EDGE_WORKER = {}  # process id -> the one worker thread of edge_worker, created on first use
 
 
@@ -257,10 +282,11 @@ def edge_worker():
     """A thread for the edges beside the torch stages, or None.
 
     The MSEE's gradients need only the photo: they are computed while the band cost and
-    the evidence region are (serial numpy / numba work, no torch running beside it). The
-    numba / OpenCV kernels release the GIL, and the results are those of the serial order
-    bit for bit. Used when torch has at least 2 threads (a job given one core runs
-    serially) and not switched off by ``SKYLINE_EDGE_THREAD=0``.
+    the evidence region are (serial numpy / numba work, no network running beside it).
+    The numba / OpenCV kernels release the GIL, and the results are those of the serial
+    order bit for bit. Used when the process computes with at least 2 threads
+    (:func:`compute_threads`: a job given one core runs serially) and not switched off by
+    ``SKYLINE_EDGE_THREAD=0``.
 
     Returns
     -------
@@ -269,9 +295,7 @@ def edge_worker():
     """
     import os
 
-    import torch
-
-    if os.environ.get("SKYLINE_EDGE_THREAD", "1") == "0" or torch.get_num_threads() < 2:
+    if os.environ.get("SKYLINE_EDGE_THREAD", "1") == "0" or compute_threads() < 2:
         return None
     pid = os.getpid()
     if pid not in _EDGE_WORKER:

@@ -215,7 +215,7 @@ def default_context_model():
     ValueError
         When no context network ships.
     """
-    from skyline import context as _context  # torch: only when a ctx+ method runs
+    from skyline.context.forward import load_arrays  # numpy: no torch to import
 
     card = context_card()
     if not card:
@@ -223,7 +223,7 @@ def default_context_model():
             f"no shipped context network ({CONTEXT_CARD} is missing; the workflow "
             "rule `export_context` writes it)"
         )
-    return _context.load(MODELS_DIR / card["file"])
+    return load_arrays(MODELS_DIR / card["file"])
 
 
 @functools.lru_cache(maxsize=1)

@@ -205,16 +205,25 @@ def _svm_dense(gray, model):
 
 # --------------------------------------------------------------------------- dispatch
 def _cnn():
-    # torch is imported only when a CNN is used: it costs ~2 s per process, and most
-    # jobs of the workflow need only the SVM.
+    # torch is imported only when a torch CNN is used (training, a network just trained):
+    # it costs ~1.2 s per process; a CNN read from a file is a numpy PatchNet
     from skyline.edgeless import cnn
 
     return cnn
 
 
+def _net(model):
+    """The module whose ``dense_logits`` / ``patch_logits`` evaluate a CNN ``model``."""
+    from skyline.edgeless import patch_net
+
+    return patch_net if isinstance(model, patch_net.PatchNet) else _cnn()
+
+
 def is_cnn(model):
-    """Whether a patch classifier is a :class:`skyline.edgeless.cnn.PatchCNN` (thesis 3.4.1),
-    without importing torch when no CNN was ever loaded (then it cannot be one).
+    """Whether a patch classifier is a CNN (thesis 3.4.1): a numpy
+    :class:`skyline.edgeless.patch_net.PatchNet` (a file read by :func:`load_model`) or a
+    torch :class:`skyline.edgeless.cnn.PatchCNN`, without importing torch when no torch CNN
+    was ever made (then it cannot be one).
 
     Parameters
     ----------
@@ -224,6 +233,10 @@ def is_cnn(model):
     -------
     bool
     """
+    from skyline.edgeless.patch_net import PatchNet
+
+    if isinstance(model, PatchNet):
+        return True
     cnn = sys.modules.get(f"{__package__}.cnn")  # not imported -> model cannot be a CNN
     return cnn is not None and isinstance(model, cnn.PatchCNN)
 
@@ -301,12 +314,12 @@ def decision_values(image, model, region=None):
     if not is_cnn(model):
         out = _svm_dense(gray, model)  # one correlation: cheap enough for the full image
     elif region is None:
-        return _cnn().dense_logits(model, 2.0 * pad(gray) - 1.0)
+        return _net(model).dense_logits(model, 2.0 * pad(gray) - 1.0)
     else:
         padded = 2.0 * pad(gray) - 1.0
         out = np.full(gray.shape, np.nan)
         for r0, r1, c0, c1 in _windows(block_spans(region, 64), 64, gray.shape[1]):
-            out[r0:r1, c0:c1] = _cnn().dense_logits(
+            out[r0:r1, c0:c1] = _net(model).dense_logits(
                 model, padded[r0 : r1 + PATCH_SIZE - 1, c0 : c1 + PATCH_SIZE - 1]
             )
     if region is not None:
@@ -336,7 +349,7 @@ def decision_reference(image, model, points=None):
     norm = _normalization(model)
 
     def classify(p):
-        return _cnn().patch_logits(model, p) if is_cnn(model) else model.decision(p)
+        return _net(model).patch_logits(model, p) if is_cnn(model) else model.decision(p)
 
     if points is not None:
         return classify(extract_patches(gray, points, norm))
@@ -509,7 +522,7 @@ def model_to_bytes(model, meta=None):
     bytes
     """
     if is_cnn(model):
-        return _cnn().to_bytes(model, meta)
+        return _net(model).to_bytes(model, meta)
     buf = io.BytesIO()
     header = json.dumps(
         {
@@ -602,7 +615,9 @@ def model_from_bytes(data):
     if members is None:
         raise ValueError("neither an .npz SVM nor a torch state_dict (not a zip archive)")
     if any(m.endswith("/data.pkl") for m in members):
-        return _cnn().from_bytes(data)
+        from skyline.edgeless import patch_net  # no torch: a file is read for inference
+
+        return patch_net.from_bytes(data)
     if any(m.endswith(".npy") for m in members):
         missing = [k[:-4] for k in SVM_KEYS if k not in members]
         if missing:

@@ -103,7 +103,7 @@ def script_logging(smk):
 
 
 def threads(smk, default=1):
-    """Limit numpy / torch threads to the job's ``threads:``.
+    """Limit numpy's (BLAS) and OpenCV's threads to the job's ``threads:``.
 
     Parameters
     ----------
@@ -117,6 +117,9 @@ def threads(smk, default=1):
         The thread count set.
     """
     n = int(getattr(smk, "threads", default) or default)
+    import cv2  # its kernels (filters, resizes, the patch CNN's correlations) too
+
+    cv2.setNumThreads(n)
     try:
         import threadpoolctl
 

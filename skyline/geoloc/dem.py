@@ -47,7 +47,6 @@ from pathlib import Path
 
 import numba
 import numpy as np
-from scipy import ndimage
 
 from skyline.errors import BadInputError
 
@@ -202,7 +201,7 @@ def bilinear(grid, rows, cols):
     return out.reshape(shape)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)  # nogil: it runs beside the photo's detection
 def _bilinear_kernel(g, rows, cols):
     h, w = g.shape
     n = rows.shape[0]
@@ -457,6 +456,8 @@ def fill_voids(elevation, iterations=None):
         return elev
     if void.all():
         raise ValueError("cannot fill an elevation grid that is entirely void")
+    from scipy import ndimage  # only for a DEM with voids: 0.2 s of every command's start
+
     _, (ri, ci) = ndimage.distance_transform_edt(void, return_indices=True)
     elev = elev[ri, ci].astype(np.float64)
     # relax only within the bounding box of the voids (plus a margin)

@@ -161,14 +161,23 @@ def localize(
         raise ValueError("give exactly one of focal_px and fov_deg")
     fov = fov_from_focal(focal_px, w) if focal_px is not None else float(fov_deg)
     t_det = 0.0
+    detection = None
     if rows is None:
+        # the photo's skyline does not need the DEM nor the DEM the skyline: the detection
+        # runs in a worker thread while this one reads the tiles and computes the
+        # panorama (their kernels release the GIL; the results are those of the serial
+        # order), 0.3-0.5 s of a one-photo command
+        from concurrent.futures import ThreadPoolExecutor
+
         from skyline.detection import detect
 
-        det = detect(image, method=method)
-        rows, t_det = boundary_rows(det.rows), det.seconds
-    rows = np.asarray(rows, np.float64)
-    if rows.shape != (w,):
-        raise ValueError(f"rows have {rows.shape} entries, the image {w} columns")
+        worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="skyline-detect")
+        detection = worker.submit(detect, image, method=method)
+        worker.shutdown(wait=False)
+    else:
+        rows = np.asarray(rows, np.float64)
+        if rows.shape != (w,):
+            raise ValueError(f"rows have {rows.shape} entries, the image {w} columns")
     t1 = time.perf_counter()
     if dem is None:
         if dem_dir is None:
@@ -189,6 +198,9 @@ def localize(
         min_distance_m=min_distance_m,
     )
     t_pano = time.perf_counter() - t1
+    if detection is not None:
+        det = detection.result()
+        rows, t_det = np.asarray(boundary_rows(det.rows), np.float64), det.seconds
     res = orient_to_skyline(
         pano,
         rows,
