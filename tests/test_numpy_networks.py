@@ -71,6 +71,28 @@ def test_context_forward_equals_torch(flip):
     assert full.shape == photo.shape[:2]
 
 
+def test_dnn_graph_equals_the_numpy_reference_and_torch():
+    """The ONNX graph written by skyline.context.dnn, run by OpenCV, against the numpy
+    definition and torch, at several sizes and as a batch."""
+    net = _randomized(network.SkyContextNet(widths=(8, 12, 16, 20, 24)), 6)
+    model, _ = forward.from_bytes(network.to_bytes(net))
+    rng = np.random.default_rng(7)
+    batch = rng.standard_normal((2, 64, 96, 3)).astype(np.float32)
+    ours = forward.logits(model, batch)
+    assert ours.shape == (2, 64, 96) and ours.dtype == np.float32
+    with torch.no_grad():
+        theirs = net(torch.from_numpy(batch.transpose(0, 3, 1, 2).copy())).numpy()
+    assert np.ptp(theirs) > 1.0
+    for k in range(2):
+        ref = forward.reference_forward(model, batch[k])
+        np.testing.assert_allclose(ref, theirs[k], atol=1e-4, rtol=0)
+        np.testing.assert_allclose(ours[k], theirs[k], atol=1e-4, rtol=0)
+    tall = rng.standard_normal((1, 96, 32, 3)).astype(np.float32)  # another size, same net
+    np.testing.assert_allclose(
+        forward.logits(model, tall)[0], forward.reference_forward(model, tall[0]), atol=1e-4
+    )
+
+
 def test_context_files_are_checked_without_torch(tmp_path):
     net = network.SkyContextNet(widths=(4, 6, 8, 10, 12))
     path = tmp_path / "net.pt"

@@ -295,9 +295,8 @@ def run(args):
     import threading
 
     import numpy as np
-    from tqdm import tqdm
 
-    from skyline.cli.startup import imports_done
+    from skyline.cli.startup import imports_done, progress
     from skyline.data.image import MAX_PIXELS, check_image, load_image
     from skyline.detection import DEFAULT_MAX_WORK_PIXELS, DetectParams, detect, model_problem
     from skyline.edgeless.dcsi import load_model
@@ -332,11 +331,10 @@ def run(args):
             file=sys.stderr,
         )
     records, failed, interrupted, crashed = [], [], False, []
-    bar = tqdm(
+    bar = progress(
         list(zip(args.images, ids)),
         desc="skyline detect",
         unit="img",
-        file=sys.stderr,
         disable=args.quiet or len(args.images) < 2,
     )
     stop, done = threading.Event(), threading.Event()
@@ -362,7 +360,7 @@ def run(args):
         except (SkylineError, OSError, ValueError) as exc:
             msg = str(exc) if str(path) in str(exc) else f"{path}: {exc}"
             failed.append(msg)
-            tqdm.write(f"skyline detect: cannot process {msg}", file=sys.stderr)
+            bar.write(f"skyline detect: cannot process {msg}", file=sys.stderr)
             return
         finally:
             imports_done()
@@ -378,10 +376,10 @@ def run(args):
             except OSError as exc:  # the batch goes on; the image is listed as failed
                 msg = f"{target}: cannot write the overlay ({exc.strerror or exc})"
                 failed.append(msg)
-                tqdm.write(f"skyline detect: {msg}", file=sys.stderr)
+                bar.write(f"skyline detect: {msg}", file=sys.stderr)
         if args.out is None:
             r = det.rows[np.isfinite(det.rows)]
-            tqdm.write(
+            bar.write(
                 f"{path}: {det.verdict} (confidence {det.confidence:.2f}), {det.method}, "
                 f"columns {det.start_col}-{det.end_col}, mean row "
                 f"{r.mean() if r.size else float('nan'):.1f}, cost mean {det.cost_mean:.4f} "

@@ -63,20 +63,12 @@ def run_photos(command, images, process, *, describe, quiet=False, overlay=None,
     failed : list of str
         One message per photo that failed.
     """
-    from tqdm import tqdm
-
-    from skyline.cli.startup import imports_done
+    from skyline.cli.startup import imports_done, progress
     from skyline.data.image import load_image
     from skyline.errors import SkylineError
 
     records, failed = [], []
-    bar = tqdm(
-        images,
-        desc=f"skyline {command}",
-        unit="img",
-        file=sys.stderr,
-        disable=quiet or len(images) < 2,
-    )
+    bar = progress(images, desc=f"skyline {command}", unit="img", disable=quiet or len(images) < 2)
     for name in bar:
         path = Path(name)
         try:
@@ -85,7 +77,7 @@ def run_photos(command, images, process, *, describe, quiet=False, overlay=None,
         except (SkylineError, OSError, ValueError) as exc:
             msg = str(exc) if str(path) in str(exc) or path.stem in str(exc) else f"{path}: {exc}"
             failed.append(msg)
-            tqdm.write(f"skyline {command}: cannot process {msg}", file=sys.stderr)
+            bar.write(f"skyline {command}: cannot process {msg}", file=sys.stderr)
             continue
         finally:
             imports_done()
@@ -101,7 +93,7 @@ def run_photos(command, images, process, *, describe, quiet=False, overlay=None,
             )
         line = describe(path, res)
         if line is not None:
-            tqdm.write(line)
+            bar.write(line)
     if failed:
         print(
             f"skyline {command}: {len(failed)} of {len(images)} photo(s) could not be {command}d:",

@@ -1,13 +1,16 @@
-"""The sky context network's forward pass in numpy and OpenCV, without torch.
+"""The sky context network's forward pass without torch (OpenCV's DNN module; numpy).
 
 :class:`SkyContextNet` (:mod:`skyline.context.network`) is trained in torch; to classify a
 photo it needs none. :func:`load_arrays` reads a network file into a :class:`ContextNet`
-(its convolutions with their batch normalizations folded in, as float32 arrays) and
-:func:`forward` evaluates it: each 3x3 convolution one matrix product of its im2col
-columns (channels-last), the bilinear upsamplings OpenCV's ``resize`` (the half-pixel
-convention of torch's ``align_corners=False``). The logits equal torch's to float32
-rounding (tested to 1e-4). Importing torch costs about 1.2 s, ten times a photo's
-detection: :func:`skyline.detection.default_context_model` uses this one.
+(its convolutions with their batch normalizations folded in, as float32 arrays), and
+:func:`logits` evaluates it on OpenCV's DNN module (the graph written as ONNX by
+:mod:`skyline.context.dnn`): a photo and its mirror image in 20 ms, where torch took 47 ms.
+:func:`reference_forward` is the same network in numpy (each 3x3 convolution a sum over its
+nine taps of one matrix product, the bilinear upsamplings OpenCV's ``resize`` with the
+half-pixel convention of torch's ``align_corners=False``): the definition the DNN graph is
+tested against, itself tested against torch to 1e-4. Importing torch costs about 1.2 s,
+ten times a photo's detection: :func:`skyline.detection.default_context_model` loads the
+shipped network with :func:`load_arrays`.
 
 :func:`work_shape`, :func:`normalize_rgb` and :func:`sky_probability` live here so that a
 detection imports no torch; :mod:`skyline.context.network` re-exports them.
@@ -15,6 +18,7 @@ detection imports no torch; :mod:`skyline.context.network` re-exports them.
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass, field
 
 import cv2
@@ -27,7 +31,8 @@ __all__ = [
     "from_arrays",
     "from_bytes",
     "load_arrays",
-    "forward",
+    "logits",
+    "reference_forward",
     "work_shape",
     "normalize_rgb",
     "sky_probability",
@@ -55,14 +60,15 @@ _DECODER = ("dec3", "dec2", "dec1", "dec0")
 
 @dataclass(frozen=True, eq=False)
 class ContextNet:
-    """A :class:`~skyline.context.network.SkyContextNet`'s weights for :func:`forward`.
+    """A :class:`~skyline.context.network.SkyContextNet`'s weights for :func:`logits`.
 
     Attributes
     ----------
     blocks : dict of str to (ndarray, ndarray, int, int)
-        Per block (``enc0.0`` ... ``enc4.2``, ``dec3`` ... ``dec0``): the convolution as a
-        ``(9 * c_in, c_out)`` matrix over (tap row, tap column, channel) with its batch
-        normalization folded in, the folded bias, the stride and the dilation.
+        Per block (``enc0.0`` ... ``enc4.2``, ``dec3`` ... ``dec0``): the convolution's
+        kernels ``(3, 3, c_in, c_out)`` with its batch normalization folded in (a decoder
+        block's split in two: the upsampled map's channels and the skip's), the folded
+        bias, the stride and the dilation.
     glob : (ndarray, ndarray)
         The image-level linear layer ``(c, c)`` (transposed) and its bias.
     head : (ndarray, float)
@@ -78,6 +84,10 @@ class ContextNet:
     head: tuple
     config: dict = field(default_factory=dict)
     meta: dict = field(default_factory=dict)
+    # the OpenCV DNN network of the graph, made on first use (:func:`logits`), and the lock
+    # that lets one run at a time (a cv2.dnn.Net holds its buffers between calls)
+    _dnn: dict = field(default_factory=dict, repr=False)
+    _lock: object = field(default_factory=threading.Lock, repr=False)
 
     @property
     def work_width(self):
@@ -87,17 +97,16 @@ class ContextNet:
 
 
 def _fold(arrays, name):
-    """The ``(9 c_in, c_out)`` matrix and bias of block ``name``'s convolution with its batch
-    normalization (eval mode: running statistics) folded in, computed in float64."""
+    """The ``(3, 3, c_in, c_out)`` kernels and the bias of block ``name``'s convolution with its
+    batch normalization (eval mode: running statistics) folded in, computed in float64."""
     w = np.asarray(arrays[f"{name}.0.weight"], dtype=np.float64)  # (out, in, 3, 3)
     gamma = np.asarray(arrays[f"{name}.1.weight"], dtype=np.float64)
     beta = np.asarray(arrays[f"{name}.1.bias"], dtype=np.float64)
     mean = np.asarray(arrays[f"{name}.1.running_mean"], dtype=np.float64)
     var = np.asarray(arrays[f"{name}.1.running_var"], dtype=np.float64)
     scale = gamma / np.sqrt(var + _BN_EPS)
-    k = w.shape[2]
-    matrix = (w * scale[:, None, None, None]).transpose(2, 3, 1, 0).reshape(k * k * w.shape[1], -1)
-    return np.ascontiguousarray(matrix, dtype=np.float32), (beta - mean * scale).astype(np.float32)
+    kernels = (w * scale[:, None, None, None]).transpose(2, 3, 1, 0)
+    return np.ascontiguousarray(kernels, dtype=np.float32), (beta - mean * scale).astype(np.float32)
 
 
 def from_arrays(arrays, config, meta=None):
@@ -157,9 +166,14 @@ def from_arrays(arrays, config, meta=None):
             raise ValueError(f"weights do not fit a SkyContextNet{w} ({key})")
     blocks = {}
     for name, stride, dilation in _ENCODER:
-        blocks[name] = (*_fold(arrays, name), stride, dilation)
-    for name in _DECODER:
-        blocks[name] = (*_fold(arrays, name), 1, 1)
+        kernels, bias = _fold(arrays, name)
+        blocks[name] = ((kernels,), bias, stride, dilation)
+    for name, up in zip(_DECODER, (w[4], w[3], w[2], w[1])):
+        # the block sees cat([upsampled, skip]): its kernels split by those channels, so
+        # that the two maps are convolved where they are, never concatenated
+        kernels, bias = _fold(arrays, name)
+        split = (np.ascontiguousarray(kernels[:, :, :up]), np.ascontiguousarray(kernels[:, :, up:]))
+        blocks[name] = (split, bias, 1, 1)
     glob = (
         np.ascontiguousarray(np.asarray(arrays["glob.weight"], dtype=np.float32).T),
         np.asarray(arrays["glob.bias"], dtype=np.float32),
@@ -214,7 +228,7 @@ def from_bytes(data, source="<bytes>"):
 
 def load_arrays(path):
     """Read a context network file (:func:`skyline.context.network.save`) for
-    :func:`forward`, without torch.
+    :func:`logits`, without torch.
 
     Parameters
     ----------
@@ -230,23 +244,43 @@ def load_arrays(path):
     return from_bytes(Path(path).read_bytes(), source=str(path))
 
 
-def _conv(x, matrix, bias, stride=1, dilation=1):
-    """A 3x3 convolution (zero padding ``dilation``, as torch's ``padding=dilation``) of a
-    channels-last ``(h, w, c)`` map: one product of its im2col columns, ReLU applied."""
-    h, w, c = x.shape
+def _conv(maps, kernels, bias, stride=1, dilation=1):
+    """A 3x3 convolution (zero padding ``dilation``, as torch's ``padding=dilation``) of the
+    channel-wise concatenation of channels-last ``(h, w, c_k)`` maps, ReLU applied.
+
+    Each tap is one matrix product of a whole zero-padded map, ``(pixels, c) @ (c, c_out)``,
+    added to the output at the tap's offset: no im2col copies (whose small, strided inner
+    rows cost three times the products). A stride-2 convolution takes the padded map's four
+    phases (even / odd rows and columns), each tap a product of one phase.
+    """
+    h, w = maps[0].shape[:2]
     d, s = dilation, stride
-    xp = np.zeros((h + 2 * d, w + 2 * d, c), dtype=np.float32)
-    xp[d : d + h, d : d + w] = x
     ho, wo = (h - 1) // s + 1, (w - 1) // s + 1
-    cols = np.empty((ho, wo, 3, 3, c), dtype=np.float32)
-    for i in range(3):
-        for j in range(3):
-            r0, c0 = i * d, j * d
-            cols[:, :, i, j] = xp[r0 : r0 + s * (ho - 1) + 1 : s, c0 : c0 + s * (wo - 1) + 1 : s]
-    out = cols.reshape(ho * wo, 9 * c) @ matrix
-    out += bias
-    np.maximum(out, 0.0, out=out)
-    return out.reshape(ho, wo, -1)
+    out = np.empty((ho, wo, bias.shape[0]), dtype=np.float32)
+    out[...] = bias
+    for x, k in zip(maps, kernels):
+        c = x.shape[2]
+        xp = np.zeros((h + 2 * d, w + 2 * d, c), dtype=np.float32)
+        xp[d : d + h, d : d + w] = x
+        if s == 1:
+            flat = xp.reshape(-1, c)
+            for i in range(3):
+                for j in range(3):
+                    y = (flat @ k[i, j]).reshape(h + 2 * d, w + 2 * d, -1)
+                    out += y[i * d : i * d + ho, j * d : j * d + wo]
+            continue
+        if s != 2 or d != 1:
+            raise ValueError(f"stride {s} with dilation {d} is not a SkyContextNet layer")
+        for pi in (0, 1):
+            for pj in (0, 1):
+                phase = np.ascontiguousarray(xp[pi::2, pj::2])
+                hp, wp = phase.shape[:2]
+                flat = phase.reshape(-1, c)
+                for i in range(pi, 3, 2):
+                    for j in range(pj, 3, 2):
+                        y = (flat @ k[i, j]).reshape(hp, wp, -1)
+                        out += y[i // 2 : i // 2 + ho, j // 2 : j // 2 + wo]
+    return np.maximum(out, 0.0, out=out)
 
 
 def _resize(x, shape):
@@ -259,8 +293,36 @@ def _resize(x, shape):
     return out.reshape(h, w, -1)
 
 
-def forward(model, x):
-    """Sky logits of one photo at the work resolution (``SkyContextNet.forward``).
+def logits(model, batch):
+    """Sky logits of photos at the work resolution (``SkyContextNet.forward``), by OpenCV's
+    DNN module (:mod:`skyline.context.dnn`; equal to :func:`reference_forward` to float32
+    rounding, about 4x faster).
+
+    Parameters
+    ----------
+    model : ContextNet
+    batch : ndarray of float32 (n, h, w, 3)
+        Normalized photos (:func:`normalize_rgb`), ``h`` and ``w`` multiples of 32.
+
+    Returns
+    -------
+    ndarray of float32 (n, h, w)
+    """
+    blob = np.ascontiguousarray(np.asarray(batch, np.float32).transpose(0, 3, 1, 2))
+    with model._lock:
+        if "net" not in model._dnn:
+            from skyline.context.dnn import dnn_net
+
+            model._dnn["net"] = dnn_net(model)
+        net = model._dnn["net"]
+        net.setInput(blob)
+        out = net.forward()
+    return np.array(out[:, 0], dtype=np.float32)
+
+
+def reference_forward(model, x):
+    """Sky logits of one photo at the work resolution (``SkyContextNet.forward``) in numpy:
+    the definition :func:`logits` is tested against.
 
     Parameters
     ----------
@@ -277,16 +339,15 @@ def forward(model, x):
     shape = x.shape[:2]
     skips = []
     for name, stride, dilation in _ENCODER:
-        matrix, bias, _, _ = model.blocks[name]
+        kernels, bias, _, _ = model.blocks[name]
         if stride == 2 and name != "enc0.0":
             skips.append(x)  # the last map of each stride: the decoder's skip connection
-        x = _conv(x, matrix, bias, stride, dilation)
+        x = _conv((x,), kernels, bias, stride, dilation)
     g_w, g_b = model.glob
     x = x + np.maximum(x.mean(axis=(0, 1)) @ g_w + g_b, 0.0)
     for name, skip in zip(_DECODER, reversed(skips)):
-        matrix, bias, _, _ = model.blocks[name]
-        up = _resize(x, skip.shape[:2])
-        x = _conv(np.concatenate([up, skip], axis=2), matrix, bias)
+        kernels, bias, _, _ = model.blocks[name]
+        x = _conv((_resize(x, skip.shape[:2]), skip), kernels, bias)
     head_w, head_b = model.head
     logits = x @ head_w + head_b
     return _resize(np.ascontiguousarray(logits[:, :, None]), shape)[:, :, 0]
@@ -372,11 +433,10 @@ def sky_probability(image, model, work_width=320, full_size=True, flip=False):
     small = cv2.resize(rgb, (w, h), interpolation=cv2.INTER_AREA)
     if isinstance(model, ContextNet):
         x, h, w = _padded_input(small)
-        p = _sigmoid(forward(model, x))[:h, :w].astype(np.float32)
-        if flip:
-            xf, _, _ = _padded_input(np.ascontiguousarray(small[:, ::-1]))
-            pf = _sigmoid(forward(model, xf))[:h, :w].astype(np.float32)
-            p = 0.5 * (p + pf[:, ::-1])
+        # the mirrored photo (padded on its own right, as it is alone) in the same pass
+        batch = np.stack([x, _padded_input(small[:, ::-1])[0]]) if flip else x[None]
+        out = _sigmoid(logits(model, batch))[:, :h, :w].astype(np.float32)
+        p = 0.5 * (out[0] + out[1][:, ::-1]) if flip else out[0]
     else:  # a torch SkyContextNet: its own method (this module imports no torch)
         p = model.sky_probability_small(small, flip)
     if full_size and p.shape != (H, W):
