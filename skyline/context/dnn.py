@@ -119,8 +119,6 @@ def onnx_bytes(model):
         A ModelProto: one graph, input ``x`` (n, 3, h, w) of normalized photos, output
         ``logits`` (n, 1, h, w); ``h``, ``w`` multiples of 32.
     """
-    from skyline.context.forward import _DECODER, _ENCODER
-
     nodes, inits = [], []
 
     def weight(name, array):
@@ -160,10 +158,12 @@ def onnx_bytes(model):
         )
         return name
 
+    # the blocks in the network's order: the encoder's (enc0.0 ... enc4.2), the decoder's
+    encoder = [(k, v) for k, v in model.blocks.items() if k.startswith("enc")]
+    decoder = [(k, v) for k, v in model.blocks.items() if k.startswith("dec")]
     x, skips = "x", []
-    for name, *_ in _ENCODER:
-        kernels, bias, s, d = model.blocks[name]
-        if s == 2 and name != "enc0.0":
+    for i, (name, (kernels, bias, s, d)) in enumerate(encoder):
+        if s == 2 and i > 0:
             skips.append(x)
         x = conv(name, x, kernels, bias, s, d)
     g_w, g_b = model.glob  # (c, c) transposed: out = mean @ g_w + g_b
@@ -174,8 +174,7 @@ def onnx_bytes(model):
     nodes.append(_node("Relu", ["glob.lin"], ["glob.relu"]))
     nodes.append(_node("Add", [x, "glob.relu"], ["glob"]))
     x = "glob"
-    for name, skip in zip(_DECODER, reversed(skips)):
-        kernels, bias, _, _ = model.blocks[name]
+    for (name, (kernels, bias, _, _)), skip in zip(decoder, reversed(skips)):
         nodes.append(_node("Concat", [up(f"{name}.up", x), skip], [f"{name}.cat"], axis=1))
         x = conv(name, f"{name}.cat", kernels, bias)
     head_w, head_b = model.head

@@ -201,12 +201,13 @@ def bilinear(grid, rows, cols):
     return out.reshape(shape)
 
 
-@numba.njit(cache=True, nogil=True)  # nogil: it runs beside the photo's detection
+# nogil: it runs beside the photo's detection; parallel: a camera's local grid is millions
+@numba.njit(cache=True, nogil=True, parallel=True)
 def _bilinear_kernel(g, rows, cols):
     h, w = g.shape
     n = rows.shape[0]
     out = np.empty(n, np.float64)
-    for i in range(n):
+    for i in numba.prange(n):
         r = rows[i]
         c = cols[i]
         if not (r >= 0.0 and c >= 0.0 and r <= h - 1 and c <= w - 1):

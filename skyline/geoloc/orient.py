@@ -23,7 +23,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from skyline.geoloc.camera import fov_from_focal
 from skyline.geoloc.fitness import CAP_PX, TRIM, mean_row_distance, trimmed_distance
@@ -136,7 +136,7 @@ def azimuth_samples(focal_px):
 
 
 # --------------------------------------------------------------------------- coarse search
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, parallel=True)  # the yaws on every core, each its own scratch
 def _coarse_kernel(prof, n_az, az_off, el_obs, yaws_idx_f, trim, max_slope, min_valid, cap):
     """For every yaw (as a fractional profile index of the image centre) the robust
     offset + slope fit of ``el_obs - profile(yaw + az_off)``; returns cost, offset,
@@ -149,10 +149,10 @@ def _coarse_kernel(prof, n_az, az_off, el_obs, yaws_idx_f, trim, max_slope, min_
     cost = np.full(n_y, np.inf)
     off = np.zeros(n_y)
     slope = np.zeros(n_y)
-    res = np.empty(k)
-    xs = np.empty(k)
-    absr = np.empty(k)
-    for t in range(n_y):
+    for t in prange(n_y):
+        res = np.empty(k)
+        xs = np.empty(k)
+        absr = np.empty(k)
         m = 0
         for q in range(k):
             f = yaws_idx_f[t] + az_off[q]

@@ -53,7 +53,7 @@ from skyline.geoloc.camera import EARTH_RADIUS_M, EYE_HEIGHT_M, REFRACTION
 from skyline.geoloc.dem import DEM, degree_lengths, fill_voids, ground_height, local_dem, stitch
 
 try:  # numba is a hard dependency of the fast path; keep import errors readable
-    from numba import njit
+    from numba import njit, prange
 except ImportError:  # pragma: no cover
     njit = None
 
@@ -287,7 +287,7 @@ if njit is not None:
                         best, bestd = ts, ds
         return best, bestd
 
-    @njit(cache=True, nogil=True)
+    @njit(cache=True, nogil=True, parallel=True)  # the azimuths on every core
     def _traverse(
         elev, x0, dx, y0, dy, vx, vy, vz, sin_a, cos_a, d_min, d_max, kappa, hmax, triangles
     ):
@@ -297,7 +297,7 @@ if njit is not None:
         out_d = np.full(n, np.nan)
         pj = (vx - x0) / dx
         pi = (vy - y0) / dy
-        for a_idx in range(n):
+        for a_idx in prange(n):
             qj = sin_a[a_idx] / dx
             qi = cos_a[a_idx] / dy
             best = -np.inf
