@@ -109,6 +109,36 @@ if CONTEXT_SETS:
         script:
             "../scripts/context_crossval.py"
 
+    # Thin skies (ours): the photos cut to 10-80 rows of sky above the skyline, each detected with
+    # its fold's networks (skyline.experiments.thin_sky; docs/context-detector.md, "Thin skies")
+    rule context_thin_sky:
+        input:
+            manifests=[manifest_path(ds) for ds in CONTEXT_SETS],
+            nets=expand("results/models/context/folds/fold_{fold}.pt", fold=range(CONTEXT["n_folds"])),
+            cnns=expand("results/models/context/folds/cnn_fold_{fold}.pt", fold=range(CONTEXT["n_folds"])),
+        output:
+            records="results/context/thin_sky.parquet",
+            table="results/tables/table_context_thin_sky.parquet",
+        params:
+            datasets=CONTEXT_SETS,
+            method=CONTEXT["method"],
+            detect=context_params(),
+            radius_m=CONTEXT["radius_m"],
+            n_folds=CONTEXT["n_folds"],
+            seed=config["seed"],
+        log:
+            "results/logs/context_thin_sky/all.log",
+        benchmark:
+            "results/benchmarks/context_thin_sky/all.tsv"
+        conda:
+            ENV
+        threads: 2
+        message:
+            "Thin skies by grouped cross-validation on the real photos of {params.datasets}"
+        script:
+            "../scripts/context_thin_sky.py"
+
+    REPORT_TABLES.extend(str_outputs(rules.context_thin_sky.output.table))
     REPORT_TABLES.extend(str_outputs(rules.context_crossval.output.table, rules.context_crossval.output.weights))
     REPORT_FIGURES.extend(str_outputs(rules.context_crossval.output.figure, rules.context_crossval.output.errors,
                                       rules.context_crossval.output.weight_figure))

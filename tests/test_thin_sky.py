@@ -127,3 +127,43 @@ def test_thin_sky_of_a_real_photo(shared_data):
     full = skyline.detect(c.image, verifier=None)
     assert d.verdict == "horizon"
     assert mean_abs_error(d.rows, c.gt_rows) <= mean_abs_error(full.rows, c.gt_rows) + 0.5
+
+
+def test_thin_sky_crossval_detects_each_photo_with_its_folds_networks():
+    """Each photo and its crops go to the networks of the photo's fold (a network that would
+    answer differently shows it), and a fold without networks is refused."""
+    from skyline.context import forward, network
+    from skyline.data.real import RealPhoto
+    from skyline.detection import default_context_model, default_context_patches
+    from skyline.experiments.thin_sky import thin_sky_crossval, thin_sky_summary
+
+    photos = []
+    for i in range(3):
+        img, gt = _scene(h=160, w=200, sky=60, seed=i)
+        sky = np.arange(img.shape[0])[:, None] < gt[None, :]
+        photos.append(RealPhoto("set", f"p{i}", img, gt, sky, np.ones_like(sky), 0.0, 0.0, i))
+    folds = np.array([0, 1, 0])
+    shipped, patches = default_context_model()[0], default_context_patches()
+    # fold 1's sky network calls every pixel ground: its photo cannot be answered `horizon`
+    blind = network.SkyContextNet(widths=(4, 4, 4, 4, 4))
+    import torch
+
+    with torch.no_grad():
+        for p in blind.parameters():
+            p.zero_()
+        blind.head.bias.fill_(-20.0)
+    blind, _ = forward.from_bytes(network.to_bytes(blind.eval()))
+    nets, models = {0: shipped, 1: blind}, {0: patches, 1: patches}
+    recs = thin_sky_crossval(photos, folds, nets, models, "ctx+cnn-dcsi+msee")
+    assert list(recs.columns[:4]) == ["dataset", "image_id", "group", "fold"]
+    by_photo = recs.groupby("image_id")["fold"].unique()
+    assert {k: list(v) for k, v in by_photo.items()} == {"p0": [0], "p1": [1], "p2": [0]}
+    thin = recs[recs["kind"] == "thin"]
+    assert sorted(thin["sky_rows"].unique()) == [10, 20, 40]  # 60 rows of sky: no 80-row crop
+    ok = recs[(recs["fold"] == 0) & recs["kind"].isin(["photo", "thin"])]
+    assert (ok["verdict"] == "horizon").all() and (ok["error"] < 1.5).all()
+    assert (recs[(recs["fold"] == 1) & (recs["kind"] == "photo")]["verdict"] != "horizon").all()
+    summary = thin_sky_summary(recs)
+    assert set(summary["sky_rows"]) == {0, 10, 20, 40}
+    with pytest.raises(ValueError, match=r"fold\(s\) \[1\]"):
+        thin_sky_crossval(photos, folds, {0: shipped}, {0: patches}, "ctx+cnn-dcsi+msee")

@@ -35,6 +35,7 @@ __all__ = [
     "synthetic_photos",
     "shipped_detector",
     "thin_sky_records",
+    "thin_sky_crossval",
     "thin_sky_summary",
 ]
 
@@ -269,6 +270,62 @@ def thin_sky_records(photos, detect_one, sky_rows=THIN_SKY_ROWS, crops=True, pro
         if progress:
             progress(f"{p.dataset} {p.image_id}: {i + 1}/{len(photos)}")
     return pd.DataFrame.from_records(recs)
+
+
+def thin_sky_crossval(photos, folds, nets, patch_models, method, params=None, progress=None):
+    """:func:`thin_sky_records` by grouped cross-validation: each photo, its thin crops and
+    its sky-only / ground-only crops detected with the network and the patch CNN of its
+    fold (trained on the other folds' places: rules `context_fold_net`,
+    `context_fold_cnn`), verdict and extent as :func:`skyline.experiments.crossval.
+    context_crossval` gives them.
+
+    Parameters
+    ----------
+    photos : list of skyline.data.real.RealPhoto
+    folds : ndarray of int
+        Fold of each photo (:func:`skyline.data.split.group_folds`).
+    nets, patch_models : dict of int
+        The sky network and the patch classifier of each fold.
+    method : str
+        A ``ctx+`` method.
+    params : skyline.detection.DetectParams, optional
+    progress : callable, optional
+
+    Returns
+    -------
+    DataFrame
+        :func:`thin_sky_records`' columns and ``fold``.
+
+    Raises
+    ------
+    ValueError
+        When a fold has no network or no patch classifier.
+    """
+    from skyline.detection import detect
+
+    folds = np.asarray(folds)
+    missing = sorted({int(k) for k in folds} - (set(nets) & set(patch_models)))
+    if missing:
+        raise ValueError(f"no fold network or patch CNN for fold(s) {missing}")
+    parts = []
+    for k in np.unique(folds):
+        net, model = nets[int(k)], patch_models[int(k)]
+
+        def detect_one(image, verified, net=net, model=model):
+            return detect(
+                image,
+                method,
+                params,
+                model=model,
+                context_model=net,
+                verifier="shipped" if verified else None,
+            )
+
+        mine = [p for p, f in zip(photos, folds) if f == k]
+        recs = thin_sky_records(mine, detect_one, progress=progress)
+        recs.insert(3, "fold", int(k))
+        parts.append(recs)
+    return pd.concat(parts, ignore_index=True)
 
 
 def _harmed(g):
