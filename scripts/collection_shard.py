@@ -5,14 +5,12 @@ per photo go to ``timings`` (source_path, seconds), not into the detections."""
 # first: a job's imports run without the garbage collector (skyline.experiments.workflow)
 from skyline.experiments.workflow import script_logging, threads
 
-import torch
-
 from skyline.collection import detect_photos
 from skyline.data.io import split_timings, write_collection, write_table, write_timings
 
 with script_logging(snakemake) as log:
     p = snakemake.params
-    torch.set_num_threads(threads(snakemake, 2))
+    threads(snakemake, 2)  # the detection runs in numpy and OpenCV: no torch
     shard = snakemake.wildcards.shard
     detections, bad = detect_photos(
         p.root, p.photos, method=p.method, shard=shard, progress=log.info

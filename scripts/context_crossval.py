@@ -7,7 +7,6 @@ seconds of each detection go to ``timings`` (dataset, image_id, method, fold, se
 from skyline.experiments.workflow import script_logging, threads
 
 import pandas as pd
-import torch
 
 from skyline import context
 from skyline.experiments import crossval
@@ -26,7 +25,7 @@ from skyline.data.io import (
 
 with script_logging(snakemake) as log:
     p = snakemake.params
-    torch.set_num_threads(threads(snakemake, 2))
+    threads(snakemake, 2)  # numpy's and OpenCV's threads: the fold networks run in OpenCV
     manifests = {ds: read_manifest(f) for ds, f in zip(p.datasets, snakemake.input.manifests)}
     photos = photo_set(manifests, radius_m=p.radius_m)
     folds = group_folds([ph.group for ph in photos], p.n_folds, seed=p.seed)
@@ -44,7 +43,7 @@ with script_logging(snakemake) as log:
     # the fold networks of rule context_fold_net (same photos, groups, seed and training)
     nets = {}
     for f in snakemake.input.nets:
-        net, meta = context.load(f)
+        net, meta = context.load_arrays(f)  # as the shipped one runs: no torch
         nets[int(meta["fold"])] = net
     if sorted(nets) != sorted(set(folds.tolist())):
         raise ValueError(

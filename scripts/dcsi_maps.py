@@ -23,12 +23,8 @@ from skyline.data.io import read_manifest, split_timings, write_paths, write_ras
 from skyline.data.metrics import mean_abs_error
 
 with script_logging(snakemake) as log:
-    n = threads(snakemake)
+    threads(snakemake)  # numpy's and OpenCV's threads (a CNN file runs in OpenCV)
     p = snakemake.params
-    if p.model.startswith("cnn"):
-        import torch
-
-        torch.set_num_threads(n)
     model, _ = dcsi.load_model(snakemake.input.model)
     manifest = read_manifest(snakemake.input.manifest)
     recs = {"dcsi": [], "mdcsi": []}

@@ -22,9 +22,7 @@ from skyline.data.image import load_image
 from skyline.data.io import read_manifest, write_paths
 
 with script_logging(snakemake) as log:
-    import torch
-
-    torch.set_num_threads(threads(snakemake))
+    threads(snakemake)  # numpy's and OpenCV's threads (the CNN files run in OpenCV)
     p = snakemake.params
     card = json.loads(open(snakemake.input.card).read())
     par = card["parameters"]

@@ -28,10 +28,7 @@ from skyline.data.image import load_image, to_gray
 from skyline.data.io import atomic_path, read_manifest, split_timings, write_table, write_timings
 
 with script_logging(snakemake) as log:
-    n = threads(snakemake)
-    import torch
-
-    torch.set_num_threads(n)
+    threads(snakemake)  # numpy's and OpenCV's threads (the CNN files run in OpenCV)
     p = snakemake.params
     models, trained = {}, {}
     for (trainset, kind), path, card_path in zip(

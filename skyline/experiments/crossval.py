@@ -146,7 +146,7 @@ def context_crossval(
         the same photos, with its shipped verifier and extent (5.2).
     progress : callable, optional
         Called with a message string.
-    nets : dict of int -> SkyContextNet, optional
+    nets : dict of int -> ContextNet or SkyContextNet, optional
         The network of each fold, already trained on the photos of the other folds with
         ``train_params`` (the workflow trains them in jobs of their own, rule
         `context_fold_net`); a fold missing from it is trained here.
@@ -166,7 +166,7 @@ def context_crossval(
         ``error_full`` (the full-width path without verification), ``seconds``,
         ``crop_sky`` / ``crop_ground`` (the verdict on that crop; empty when the photo
         has none).
-    nets : dict of int -> SkyContextNet
+    nets : dict of int -> ContextNet or SkyContextNet
         The network of each fold.
     """
     from skyline.detection import DetectParams, detect
@@ -516,7 +516,7 @@ def weight_crossval(
     photos : list of skyline.data.real.RealPhoto
     folds : ndarray of int
         Fold of each photo (:func:`context_crossval`).
-    nets : dict of int -> SkyContextNet
+    nets : dict of int -> ContextNet or SkyContextNet
         The network of each fold (trained without that fold's photos).
     weights : sequence of float
         Band weights tried.
