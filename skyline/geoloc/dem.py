@@ -201,27 +201,46 @@ def bilinear(grid, rows, cols):
     return out.reshape(shape)
 
 
+@numba.njit(cache=True, nogil=True, inline="always")
+def _bilinear_at(g, r, c):
+    """The bilinear value of grid ``g`` at fractional ``(r, c)``; NaN outside it."""
+    h, w = g.shape
+    if not (r >= 0.0 and c >= 0.0 and r <= h - 1 and c <= w - 1):
+        return np.nan
+    r0 = min(int(r), max(h - 2, 0))
+    c0 = min(int(c), max(w - 2, 0))
+    r1 = min(r0 + 1, h - 1)
+    c1 = min(c0 + 1, w - 1)
+    fr = r - r0
+    fc = c - c0
+    return (1.0 - fr) * ((1.0 - fc) * g[r0, c0] + fc * g[r0, c1]) + fr * (
+        (1.0 - fc) * g[r1, c0] + fc * g[r1, c1]
+    )
+
+
 # nogil: it runs beside the photo's detection; parallel: a camera's local grid is millions
 @numba.njit(cache=True, nogil=True, parallel=True)
 def _bilinear_kernel(g, rows, cols):
-    h, w = g.shape
     n = rows.shape[0]
     out = np.empty(n, np.float64)
     for i in numba.prange(n):
-        r = rows[i]
-        c = cols[i]
-        if not (r >= 0.0 and c >= 0.0 and r <= h - 1 and c <= w - 1):
-            out[i] = np.nan
-            continue
-        r0 = min(int(r), max(h - 2, 0))
-        c0 = min(int(c), max(w - 2, 0))
-        r1 = min(r0 + 1, h - 1)
-        c1 = min(c0 + 1, w - 1)
-        fr = r - r0
-        fc = c - c0
-        out[i] = (1.0 - fr) * ((1.0 - fc) * g[r0, c0] + fc * g[r0, c1]) + fr * (
-            (1.0 - fc) * g[r1, c0] + fc * g[r1, c1]
-        )
+        out[i] = _bilinear_at(g, rows[i], cols[i])
+    return out
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def _resample_kernel(elev, r_coarse, c_coarse, f):
+    """The DEM at every node of the square grid ``f x f``: each node's DEM position
+    interpolated among the coarse nodes' (``r_coarse``, ``c_coarse`` at the fractional
+    coarse indices ``f``), then the DEM there, in one pass (no grid-sized temporaries; the
+    arithmetic of :func:`bilinear` three times)."""
+    n = f.size
+    out = np.empty((n, n), np.float32)
+    for i in numba.prange(n):
+        for j in range(n):
+            r = _bilinear_at(r_coarse, f[i], f[j])
+            c = _bilinear_at(c_coarse, f[i], f[j])
+            out[i, j] = _bilinear_at(elev, r, c)
     return out
 
 
@@ -643,20 +662,35 @@ def local_to_latlon(east, north, lat0, lon0):
     return np.asarray(lat, np.float64), np.asarray(lon, np.float64)
 
 
-def _grid_indices(dem, coords, lat0, lon0, every=8):
-    """Fractional DEM ``(row, col)`` of the square tangent-plane grid ``coords x coords``.
+def _coarse_indices(dem, coords, lat0, lon0, every=8):
+    """Fractional DEM ``(row, col)`` of every ``every``-th node of the square tangent-plane
+    grid ``coords x coords``, and each node's fractional index among them.
 
     :func:`local_to_latlon` runs on every ``every``-th node only and is interpolated
     bilinearly in between: the map's curvature is ~1/R, so over 8 cells of 90 m the
-    interpolation is off by ~(720 m)^2 / (8 R) = 1 cm, for an eighth of the cost."""
+    interpolation is off by ~(720 m)^2 / (8 R) = 1 cm, for an eighth of the cost.
+
+    Returns
+    -------
+    r_c, c_c : ndarray of float64 (m, m)
+        The coarse nodes' DEM row and column.
+    f : ndarray of float64 (n,)
+        Fractional position of every node of ``coords`` among the coarse ones.
+    """
     n = coords.size
     idx = np.unique(np.r_[np.arange(0, n, every), n - 1])
     ce, cn = np.meshgrid(coords[idx], coords[idx])
     lat, lon = local_to_latlon(ce, cn, lat0, lon0)
     r_c = (lat - dem.y0) / dem.dy
     c_c = (lon - dem.x0) / dem.dx
-    # fractional position of every fine node among the coarse ones
     f = np.interp(np.arange(n), idx, np.arange(idx.size, dtype=np.float64))
+    return np.ascontiguousarray(r_c), np.ascontiguousarray(c_c), f
+
+
+def _grid_indices(dem, coords, lat0, lon0, every=8):
+    """Fractional DEM ``(row, col)`` of the square tangent-plane grid ``coords x coords``
+    (:func:`_coarse_indices`, interpolated to every node)."""
+    r_c, c_c, f = _coarse_indices(dem, coords, lat0, lon0, every)
     fr, fc = np.meshgrid(f, f, indexing="ij")
     return bilinear(r_c, fr, fc), bilinear(c_c, fr, fc)
 
@@ -696,11 +730,16 @@ def local_dem(dem: DEM, lat0, lon0, radius_m=30_000.0, spacing_m=None, fill=True
     n = int(np.floor(radius_m / spacing_m))
     coords = np.arange(-n, n + 1, dtype=np.float64) * spacing_m
     if geographic:
-        r, c = _grid_indices(dem, coords, lat0, lon0)
+        # the positions and the DEM at them in one compiled pass: the values of
+        # bilinear(elev, *_grid_indices(...)) bit for bit, without its four grid-sized
+        # temporaries (0.3 s of a one-photo localization at 80 km)
+        r_c, c_c, f = _coarse_indices(dem, coords, lat0, lon0)
+        g = np.ascontiguousarray(elev, dtype=np.float64 if elev.dtype == np.float64 else np.float32)
+        grid = _resample_kernel(g, r_c, c_c, f)
     else:
         east, north = np.meshgrid(coords, coords)
         r, c = (north + lat0 - dem.y0) / dem.dy, (east + lon0 - dem.x0) / dem.dx
-    grid = bilinear(elev, r, c).astype(np.float32)
+        grid = bilinear(elev, r, c).astype(np.float32)
     return LocalDEM(
         grid, coords.copy(), coords.copy(), lat0=float(lat0), lon0=float(lon0), source=dem.source
     )
