@@ -213,6 +213,13 @@ def test_cli_localize_writes_one_row_per_photo(tiles, pano, tmp_path):
         "confidence",
         "seconds",
     ]
+    # the Parquet table (built from Arrow buffers, no pandas) holds the JSON run's values
+    row = df.iloc[0]
+    assert row["rows"].dtype == np.float32 and len(row["rows"]) == W
+    np.testing.assert_array_equal(row["rendered_rows"], np.float32(rec[0]["rendered_rows"]))
+    for k, v in rec[0].items():
+        if k not in ("rows", "rendered_rows", "seconds"):
+            assert row[k] == v or (v is None and pd.isna(row[k])), k
     assert (
         main(
             [
