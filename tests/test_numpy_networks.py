@@ -91,6 +91,13 @@ def test_dnn_graph_equals_the_numpy_reference_and_torch():
     np.testing.assert_allclose(
         forward.logits(model, tall)[0], forward.reference_forward(model, tall[0]), atol=1e-4
     )
+    # a pickled or copied network builds its own DNN network and gives the same logits
+    import copy
+    import pickle
+
+    for other in (pickle.loads(pickle.dumps(model)), copy.deepcopy(model)):
+        assert other._dnn == {} and other._lock is not model._lock
+        np.testing.assert_array_equal(forward.logits(other, batch), ours)
 
 
 def test_context_files_are_checked_without_torch(tmp_path):

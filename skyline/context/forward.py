@@ -89,6 +89,17 @@ class ContextNet:
     _dnn: dict = field(default_factory=dict, repr=False)
     _lock: object = field(default_factory=threading.Lock, repr=False)
 
+    def __getstate__(self):
+        # the DNN network and the lock are a process's own: a copy or a pickle makes its own
+        state = dict(self.__dict__)
+        state.update(_dnn={}, _lock=None)
+        return state
+
+    def __setstate__(self, state):
+        state = dict(state, _dnn={}, _lock=threading.Lock())
+        for k, v in state.items():
+            object.__setattr__(self, k, v)
+
     @property
     def work_width(self):
         """The width it was trained at (None: a file from before it was stored)."""
