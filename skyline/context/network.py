@@ -192,7 +192,8 @@ def to_bytes(model, meta=None):
 
 
 def from_bytes(data, source="<bytes>"):
-    """Inverse of :func:`to_bytes`; loads with ``weights_only=True``.
+    """Inverse of :func:`to_bytes`, checked as :func:`skyline.context.forward.from_bytes`
+    checks a file (no pickled code runs).
 
     Parameters
     ----------
@@ -210,30 +211,25 @@ def from_bytes(data, source="<bytes>"):
     ValueError
         Naming ``source`` when the data is not a context network's.
     """
-    from skyline.data.files import state_dict_from_bytes
-    from skyline.errors import SchemaError
+    from skyline.context.forward import from_bytes as arrays_from_bytes
+    from skyline.data.files import state_arrays_from_bytes
 
+    # the checks of the file (header, kind, config, every weight's shape) are the numpy
+    # reader's, one place for both; the file is then read again as the state_dict to load
+    net, meta = arrays_from_bytes(data, source=source)
+    state, _ = state_arrays_from_bytes(data)
     try:
-        state, header = state_dict_from_bytes(data)
-    except Exception as exc:  # noqa: BLE001 - any failure means: not a context-net file
-        why = str(exc) if isinstance(exc, SchemaError) else type(exc).__name__
-        raise ValueError(f"{source}: not a sky context network file ({why})") from None
-    if header.get("kind") != "sky-context-net":
-        raise ValueError(
-            f"{source}: not a sky context network file (header kind {header.get('kind')!r})"
-        )
-    try:
-        model = SkyContextNet(**header["config"])
-    except (KeyError, TypeError, ValueError) as exc:
+        model = SkyContextNet(**net.config)
+    except (TypeError, ValueError) as exc:
         raise ValueError(f"{source}: header config is not a SkyContextNet ({exc})") from None
     try:
-        model.load_state_dict(state)
+        model.load_state_dict({k: torch.from_numpy(v) for k, v in state.items()})
     except RuntimeError:
         raise ValueError(
-            f"{source}: weights do not fit a SkyContextNet{tuple(header['config']['widths'])}"
+            f"{source}: weights do not fit a SkyContextNet{tuple(net.config['widths'])}"
         ) from None
     model.eval()
-    return model, header.get("meta", {})
+    return model, meta
 
 
 def save(model, path, meta=None):

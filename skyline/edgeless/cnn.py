@@ -380,7 +380,8 @@ def to_bytes(model, meta=None):
 
 
 def from_bytes(data):
-    """Inverse of :func:`to_bytes`; loads with ``weights_only=True``.
+    """Inverse of :func:`to_bytes`, checked as :func:`skyline.edgeless.patch_net.from_bytes`
+    checks a file (no pickled code runs).
 
     Parameters
     ----------
@@ -396,22 +397,22 @@ def from_bytes(data):
     ValueError
         When the data is not a patch CNN's.
     """
-    from skyline.data.files import state_dict_from_bytes
+    from skyline.edgeless import patch_net
 
-    state, header = state_dict_from_bytes(data)
-    if header.get("kind") not in (None, "patch-cnn"):
-        raise ValueError(f"a {header['kind']} file, not a patch CNN")
-    config = header.get("config")
+    # the checks of the file (header, kind, config, every weight's shape) are the numpy
+    # reader's, one place for both
+    net, meta = patch_net.from_bytes(data)
     try:
-        model = PatchCNN(**config)
+        model = PatchCNN(**net.config)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"header config {config!r} is not a PatchCNN ({exc})") from None
+        raise ValueError(f"header config {net.config!r} is not a PatchCNN ({exc})") from None
     try:
-        model.load_state_dict(state)
+        model.load_state_dict({k: torch.from_numpy(np.array(v)) for k, v in net.state.items()})
     except RuntimeError:
-        raise ValueError(f"weights {sorted(state)} do not fit a PatchCNN({config})") from None
+        names = sorted(net.state)
+        raise ValueError(f"weights {names} do not fit a PatchCNN({net.config})") from None
     model.eval()
-    return model, header.get("meta", {})
+    return model, meta
 
 
 def save(model, path, meta=None):
