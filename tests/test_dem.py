@@ -294,13 +294,15 @@ def test_local_frame_round_trip_and_resampling(tmp_path):
     assert np.isnan(loc.elevation_at(1e6, 0.0))
     # the one-pass resampling equals the positions and the bilinear DEM step by step, bit
     # for bit (a void corner, a grid reaching off the DEM)
-    from skyline.geoloc.dem import _grid_indices, bilinear
+    from skyline.geoloc.dem import _coarse_indices, bilinear
 
     holed = DEM(dem.elevation.copy(), dem.x0, dem.y0, dem.dx, dem.dy)
     holed.elevation[40:43, 50:52] = np.nan
     for radius, spacing in ((3000.0, 100.0), (40_000.0, 700.0)):
         loc = local_dem(holed, 36.5, 137.5, radius_m=radius, spacing_m=spacing, fill=False)
-        ref = bilinear(holed.elevation, *_grid_indices(holed, loc.x, 36.5, 137.5))
+        r_c, c_c, f = _coarse_indices(holed, loc.x, 36.5, 137.5)
+        fr, fc = np.meshgrid(f, f, indexing="ij")
+        ref = bilinear(holed.elevation, bilinear(r_c, fr, fc), bilinear(c_c, fr, fc))
         np.testing.assert_array_equal(loc.elevation, ref.astype(np.float32))
     assert np.isnan(loc.elevation).any() and np.isfinite(loc.elevation).any()
 

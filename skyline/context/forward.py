@@ -29,6 +29,8 @@ from skyline.data.image import to_rgb8
 __all__ = [
     "ContextNet",
     "from_arrays",
+    "check_state",
+    "read_state",
     "from_bytes",
     "load_arrays",
     "logits",
@@ -120,25 +122,26 @@ def _fold(arrays, name):
     return np.ascontiguousarray(kernels, dtype=np.float32), (beta - mean * scale).astype(np.float32)
 
 
-def from_arrays(arrays, config, meta=None):
-    """A :class:`ContextNet` from a SkyContextNet ``state_dict``'s arrays and its config.
+def check_state(arrays, config):
+    """Raise unless ``arrays`` are the ``state_dict`` of a SkyContextNet of ``config``:
+    the widths, the work width and every weight's shape (what :func:`from_arrays` and
+    :func:`skyline.context.network.from_bytes` both rely on).
 
     Parameters
     ----------
     arrays : dict of str to ndarray
-        The ``state_dict`` (:func:`skyline.data.files.state_arrays_from_bytes`).
     config : dict
-        The file header's ``config`` (``widths``, optionally ``work_width``).
-    meta : dict, optional
+        ``widths`` (5 entries), optionally ``work_width``.
 
     Returns
     -------
-    ContextNet
+    tuple of 5 int
+        The widths.
 
     Raises
     ------
     ValueError
-        When the arrays are not those of a network with these widths.
+        Naming the first weight that does not fit.
     """
     widths = tuple(int(v) for v in config.get("widths", ()))
     if len(widths) != 5:
@@ -175,6 +178,30 @@ def from_arrays(arrays, config, meta=None):
     for key, shape in expected.items():
         if key not in arrays or tuple(np.shape(arrays[key])) != shape:
             raise ValueError(f"weights do not fit a SkyContextNet{w} ({key})")
+    return w
+
+
+def from_arrays(arrays, config, meta=None):
+    """A :class:`ContextNet` from a SkyContextNet ``state_dict``'s arrays and its config.
+
+    Parameters
+    ----------
+    arrays : dict of str to ndarray
+        The ``state_dict`` (:func:`skyline.data.files.state_arrays_from_bytes`).
+    config : dict
+        The file header's ``config`` (``widths``, optionally ``work_width``).
+    meta : dict, optional
+
+    Returns
+    -------
+    ContextNet
+
+    Raises
+    ------
+    ValueError
+        When the arrays are not those of a network with these widths.
+    """
+    w = check_state(arrays, config)
     blocks = {}
     for name, stride, dilation in _ENCODER:
         kernels, bias = _fold(arrays, name)
@@ -196,9 +223,10 @@ def from_arrays(arrays, config, meta=None):
     return ContextNet(blocks, glob, head, config=dict(config), meta=dict(meta or {}))
 
 
-def from_bytes(data, source="<bytes>"):
-    """A :class:`ContextNet` from the bytes of a network file
-    (:func:`skyline.context.network.to_bytes`), without torch.
+def read_state(data, source="<bytes>"):
+    """The arrays, config and meta of a context network file (:func:`skyline.context.
+    network.to_bytes`), read without torch and checked (:func:`check_state`): what
+    :func:`from_bytes` and :func:`skyline.context.network.from_bytes` build on.
 
     Parameters
     ----------
@@ -208,7 +236,8 @@ def from_bytes(data, source="<bytes>"):
 
     Returns
     -------
-    model : ContextNet
+    arrays : dict of str to ndarray
+    config : dict
     meta : dict
 
     Raises
@@ -231,9 +260,33 @@ def from_bytes(data, source="<bytes>"):
     if not isinstance(config, dict):
         raise ValueError(f"{source}: header config is not a SkyContextNet ({config!r})")
     try:
-        model = from_arrays(arrays, config, header.get("meta", {}))
+        check_state(arrays, config)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{source}: {exc}") from None
+    return arrays, config, header.get("meta", {})
+
+
+def from_bytes(data, source="<bytes>"):
+    """A :class:`ContextNet` from the bytes of a network file
+    (:func:`skyline.context.network.to_bytes`), without torch (:func:`read_state`).
+
+    Parameters
+    ----------
+    data : bytes
+    source : str
+        What an error names (the file).
+
+    Returns
+    -------
+    model : ContextNet
+    meta : dict
+
+    Raises
+    ------
+    ValueError
+        Naming ``source`` when the data is not a context network's.
+    """
+    model = from_arrays(*read_state(data, source))
     return model, model.meta
 
 

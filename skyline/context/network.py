@@ -192,8 +192,8 @@ def to_bytes(model, meta=None):
 
 
 def from_bytes(data, source="<bytes>"):
-    """Inverse of :func:`to_bytes`, checked as :func:`skyline.context.forward.from_bytes`
-    checks a file (no pickled code runs).
+    """Inverse of :func:`to_bytes`, read and checked by
+    :func:`skyline.context.forward.read_state` (no pickled code runs).
 
     Parameters
     ----------
@@ -211,22 +211,19 @@ def from_bytes(data, source="<bytes>"):
     ValueError
         Naming ``source`` when the data is not a context network's.
     """
-    from skyline.context.forward import from_bytes as arrays_from_bytes
-    from skyline.data.files import state_arrays_from_bytes
+    from skyline.context.forward import read_state
 
-    # the checks of the file (header, kind, config, every weight's shape) are the numpy
-    # reader's, one place for both; the file is then read again as the state_dict to load
-    net, meta = arrays_from_bytes(data, source=source)
-    state, _ = state_arrays_from_bytes(data)
+    # the file's checks (header, kind, config, every weight's shape) are the numpy reader's
+    state, config, meta = read_state(data, source=source)
     try:
-        model = SkyContextNet(**net.config)
+        model = SkyContextNet(**config)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{source}: header config is not a SkyContextNet ({exc})") from None
     try:
         model.load_state_dict({k: torch.from_numpy(v) for k, v in state.items()})
     except RuntimeError:
         raise ValueError(
-            f"{source}: weights do not fit a SkyContextNet{tuple(net.config['widths'])}"
+            f"{source}: weights do not fit a SkyContextNet{tuple(config['widths'])}"
         ) from None
     model.eval()
     return model, meta

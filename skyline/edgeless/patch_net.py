@@ -64,6 +64,11 @@ class PatchNet:
         The file's training facts.
     state : dict of str to ndarray
         The ``state_dict`` it was built from (to write it again, :func:`to_bytes`).
+    dense2 : tuple of tuple of ndarray
+        ``conv2`` for :func:`dense_logits`, per output and input map a kernel with its taps
+        2 apart (made once here, not per window of an image).
+    dense3 : tuple of ndarray
+        ``fc`` for :func:`dense_logits`, per map a kernel with its taps 4 apart.
     """
 
     conv1: np.ndarray
@@ -76,6 +81,8 @@ class PatchNet:
     config: dict = field(default_factory=dict)
     meta: dict = field(default_factory=dict)
     state: dict = field(default_factory=dict, repr=False)
+    dense2: tuple = field(default=(), repr=False)
+    dense3: tuple = field(default=(), repr=False)
 
     @property
     def final(self):
@@ -130,13 +137,18 @@ def from_arrays(arrays, config, meta=None):
             raise ValueError(f"weights {sorted(arrays)} do not fit a PatchCNN({cfg})")
     f32 = {k: np.asarray(arrays[k], dtype=np.float32) for k in shapes}
     w2 = 0.25 * f32["conv2.weight"].transpose(2, 3, 1, 0).reshape(k2 * k2 * m1, m2)
-    fc = 0.25 * f32["fc.weight"].reshape(m2, final, final).transpose(1, 2, 0)
+    fc = np.ascontiguousarray(
+        0.25 * f32["fc.weight"].reshape(m2, final, final).transpose(1, 2, 0), dtype=np.float32
+    )
+    w4 = w2.reshape(k2, k2, m1, m2)
     return PatchNet(
         conv1=np.ascontiguousarray(f32["conv1.weight"][:, 0].transpose(1, 2, 0)),
         bias1=f32["conv1.bias"].copy(),
         conv2=np.ascontiguousarray(w2, dtype=np.float32),
         bias2=f32["conv2.bias"].copy(),
-        fc=np.ascontiguousarray(fc, dtype=np.float32),
+        fc=fc,
+        dense2=tuple(tuple(_dilated(w4[:, :, i, o], 2) for i in range(m1)) for o in range(m2)),
+        dense3=tuple(_dilated(np.ascontiguousarray(fc[:, :, o]), 4) for o in range(m2)),
         fc_bias=float(f32["fc.bias"][0]),
         activation=act,
         config=cfg,
@@ -262,11 +274,9 @@ def dense_logits(model, padded, chunk_rows=256):
         raise ValueError("padded image is smaller than one patch")
     act = _ACTS[model.activation]
     k1, m1 = model.conv1.shape[0], model.conv1.shape[2]
-    k2 = int(round((model.conv2.shape[0] / m1) ** 0.5))
+    k2 = (model.dense2[0][0].shape[0] + 1) // 2  # taps 2 apart: 2 (k2 - 1) + 1 wide
     m2 = model.conv2.shape[1]
-    w2 = model.conv2.reshape(k2, k2, m1, m2)
-    kernels2 = [[_dilated(w2[:, :, i, o], 2) for i in range(m1)] for o in range(m2)]
-    kernels3 = [_dilated(np.ascontiguousarray(model.fc[:, :, o]), 4) for o in range(m2)]
+    kernels2, kernels3 = model.dense2, model.dense3
     out = np.empty((h, w), dtype=np.float64)
     for r0 in range(0, h, int(chunk_rows)):
         r1 = min(h, r0 + int(chunk_rows))

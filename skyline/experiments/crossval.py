@@ -29,6 +29,7 @@ __all__ = [
     "crop_sky_ground",
     "context_crossval",
     "fold_network",
+    "fold_detector",
     "fold_patch_cnn",
     "path_statistics",
     "fit_real_verifier",
@@ -181,18 +182,7 @@ def context_crossval(
             net = fold_network(photos, folds, k, train_params, progress=progress)
         nets[int(k)] = net
 
-        patches = _fold_patches(patch_models, k, method)
-
-        def ctx_one(image, verified, net=net, patches=patches):
-            return detect(
-                image,
-                method,
-                params,
-                model=patches,
-                context_model=net,
-                verifier="shipped" if verified else None,
-            )
-
+        ctx_one = fold_detector(net, _fold_patches(patch_models, k, method), method, params)
         for p in (p for p, f in zip(photos, folds) if f == k):
             recs.append(_evaluate(p, k, method, ctx_one))
         if progress:
@@ -207,6 +197,38 @@ def context_crossval(
         for p, k in zip(photos, folds):
             recs.append(_evaluate(p, k, baseline, base_one))
     return pd.DataFrame.from_records(recs), nets
+
+
+def fold_detector(net, patches, method, params=None):
+    """``detect_one(image, verified)`` of one fold: ``method`` with the fold's sky network
+    and patch classifier, with its verdict and extent (``verified``) or as the full-width
+    path.
+
+    Parameters
+    ----------
+    net : ContextNet or SkyContextNet
+    patches : SVMModel or PatchNet or PatchCNN or None
+    method : str
+        A ``ctx+`` method.
+    params : skyline.detection.DetectParams, optional
+
+    Returns
+    -------
+    callable
+    """
+    from skyline.detection import detect
+
+    def detect_one(image, verified):
+        return detect(
+            image,
+            method,
+            params,
+            model=patches,
+            context_model=net,
+            verifier="shipped" if verified else None,
+        )
+
+    return detect_one
 
 
 def _fold_patches(patch_models, fold, method):

@@ -301,7 +301,7 @@ def thin_sky_crossval(photos, folds, nets, patch_models, method, params=None, pr
     ValueError
         When a fold has no network or no patch classifier.
     """
-    from skyline.detection import detect
+    from skyline.experiments.crossval import fold_detector
 
     folds = np.asarray(folds)
     missing = sorted({int(k) for k in folds} - (set(nets) & set(patch_models)))
@@ -309,18 +309,7 @@ def thin_sky_crossval(photos, folds, nets, patch_models, method, params=None, pr
         raise ValueError(f"no fold network or patch CNN for fold(s) {missing}")
     parts = []
     for k in np.unique(folds):
-        net, model = nets[int(k)], patch_models[int(k)]
-
-        def detect_one(image, verified, net=net, model=model):
-            return detect(
-                image,
-                method,
-                params,
-                model=model,
-                context_model=net,
-                verifier="shipped" if verified else None,
-            )
-
+        detect_one = fold_detector(nets[int(k)], patch_models[int(k)], method, params)
         mine = [p for p, f in zip(photos, folds) if f == k]
         recs = thin_sky_records(mine, detect_one, progress=progress)
         recs.insert(3, "fold", int(k))

@@ -687,14 +687,6 @@ def _coarse_indices(dem, coords, lat0, lon0, every=8):
     return np.ascontiguousarray(r_c), np.ascontiguousarray(c_c), f
 
 
-def _grid_indices(dem, coords, lat0, lon0, every=8):
-    """Fractional DEM ``(row, col)`` of the square tangent-plane grid ``coords x coords``
-    (:func:`_coarse_indices`, interpolated to every node)."""
-    r_c, c_c, f = _coarse_indices(dem, coords, lat0, lon0, every)
-    fr, fc = np.meshgrid(f, f, indexing="ij")
-    return bilinear(r_c, fr, fc), bilinear(c_c, fr, fc)
-
-
 def local_dem(dem: DEM, lat0, lon0, radius_m=30_000.0, spacing_m=None, fill=True) -> LocalDEM:
     """Resample a DEM onto a square east / north grid around a camera (thesis 7.1.3's patch).
 
@@ -731,8 +723,9 @@ def local_dem(dem: DEM, lat0, lon0, radius_m=30_000.0, spacing_m=None, fill=True
     coords = np.arange(-n, n + 1, dtype=np.float64) * spacing_m
     if geographic:
         # the positions and the DEM at them in one compiled pass: the values of
-        # bilinear(elev, *_grid_indices(...)) bit for bit, without its four grid-sized
-        # temporaries (0.3 s of a one-photo localization at 80 km)
+        # bilinear(elev, bilinear(r_c, fr, fc), bilinear(c_c, fr, fc)) on the meshgrid of f
+        # bit for bit, without its four grid-sized temporaries (0.3 s of a one-photo
+        # localization at 80 km)
         r_c, c_c, f = _coarse_indices(dem, coords, lat0, lon0)
         g = np.ascontiguousarray(elev, dtype=np.float64 if elev.dtype == np.float64 else np.float32)
         grid = _resample_kernel(g, r_c, c_c, f)
