@@ -46,6 +46,7 @@ with script_logging(snakemake) as log:
         snakemake.output.table,
         title="Thin skies by grouped cross-validation: the default detector on crops leaving "
         "10-80 rows of sky above the skyline",
+        thesis_section="5.1 (ours: the verdict on thin skies, context-aware detection)",
         notes=f"{p.method}, each photo with its fold's sky network and patch CNN (places within "
         f"{p.radius_m:g} m share a fold). sky_rows 0: the uncropped photos (nohorizon_crops: "
         "the share of their sky-only and ground-only crops answered no_horizon). harmed: "

@@ -42,6 +42,11 @@ def test_full_run_produces_report(tiny_run):
     rec = pd.read_parquet(tiny_run / "results" / "context" / "crossval.parquet")
     assert set(rec["fold"]) == {0, 1} and rec.groupby("image_id")["fold"].nunique().max() == 1
     assert "fig_4_real_failures" in md
+    # the thin-sky measure by the same folds, in the report's chapter 5
+    thin = pd.read_parquet(tiny_run / "results" / "tables" / "table_context_thin_sky.parquet")
+    assert set(thin["dataset"]) == {"alps", "web"} and 0 in set(thin["sky_rows"])
+    chapter5 = md.split("## Chapter 5", 1)[1].split("\n## ", 1)[0]
+    assert "table_context_thin_sky" in chapter5
     # chapter 6 by grouped cross-validation on the (here synthetic) photos with sky masks
     t61 = pd.read_parquet(tiny_run / "results" / "tables" / "table_6_1_real.parquet")
     assert set(t61["method"]) == {"dcsi", "fcn8s"} and {"accuracy", "accuracy_thesis"} <= set(
