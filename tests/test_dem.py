@@ -61,6 +61,27 @@ def test_read_hgt_with_voids(tmp_path):
     assert np.isclose(d2.x0, -71.0) and np.isclose(d2.y0, -4.0)
 
 
+def test_srtm_tiles_read_without_gdal_as_gdal_reads_them(tmp_path):
+    from skyline.geoloc import dem as dem_mod
+
+    rng = np.random.default_rng(3)
+    for name, n in (("N46E008.hgt", 1201), ("s05w071.hgt", 1201), ("N36E137.hgt", 3601)):
+        data = rng.integers(-500, 4800, (n, n)).astype(np.int16)
+        data[rng.random((n, n)) < 1e-3] = -32768
+        path = tmp_path / name
+        _write_hgt(path, data)
+        native, gdal = dem_mod._read_srtm(path), dem_mod._read_gdal(path)
+        assert native is not None
+        np.testing.assert_array_equal(native.elevation, gdal.elevation)  # voids NaN in both
+        assert native.elevation.dtype == gdal.elevation.dtype == np.float32
+        assert (native.x0, native.y0, native.dx, native.dy) == (gdal.x0, gdal.y0, gdal.dx, gdal.dy)
+        assert (native.crs, native.source) == (gdal.crs, gdal.source)
+    # not a plain SRTM tile: left to GDAL
+    odd = tmp_path / "N10E010.hgt"
+    _write_hgt(odd, np.zeros((100, 100)))
+    assert dem_mod._read_srtm(odd) is None and dem_mod._read_srtm(tmp_path / "N11E010.hgt") is None
+
+
 def test_read_zipped_hgt(tmp_path):
     import zipfile
 

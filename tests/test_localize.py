@@ -679,3 +679,18 @@ def test_localize_real_photos_of_a_manifest(tiles, pano):
     half = man.iloc[[0, 2]].assign(lat=[LAT, np.nan], lon=[np.nan, LON])  # no photo has both
     with pytest.raises(BadInputError, match="no photo with a GPS position"):
         localize_real_photos(half, cv, "m", tiles, **kw)
+
+
+def test_coarse_sweep_selection_is_the_sorted_order_statistic():
+    # the coarse sweep's trimming threshold: the k-th smallest by quickselect, in place,
+    # equals the sorted array's k-th entry, with ties, repeats and a single element
+    from skyline.geoloc.orient import _select
+
+    rng = np.random.default_rng(5)
+    for m in (1, 2, 3, 7, 96, 97):
+        for a in (rng.random(m + 5), rng.integers(0, 4, m + 5).astype(float)):
+            for k in {0, m // 2, m - 1, max(m - 3, 0)}:
+                scratch = a.copy()
+                assert _select(scratch, m, k) == np.sort(a[:m])[k]
+                assert sorted(scratch[:m]) == sorted(a[:m])  # only reordered
+                np.testing.assert_array_equal(scratch[m:], a[m:])

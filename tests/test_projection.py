@@ -100,6 +100,40 @@ def test_batch_equals_single_and_profile_reach():
     assert np.isfinite(rows[:55]).all() and np.isnan(rows[65:]).all()
 
 
+def _spans_reference(rots, n, height, width, f, cx, cy, margin_deg=1.0):
+    """The azimuth spans in NumPy, step by step: every border direction's azimuth
+    relative to the yaw, the extremes widened by the margin and one sample."""
+    d = np.einsum("pij,kj->pki", rots, projection._border_directions(height, width, f, cx, cy))
+    az = np.degrees(np.arctan2(d[..., 0], d[..., 1]))
+    yaw = np.degrees(np.arctan2(rots[:, 0, 2], rots[:, 1, 2]))
+    rel = (az - yaw[:, None] + 180.0) % 360.0 - 180.0
+    lo, hi = rel.min(axis=1) - margin_deg, rel.max(axis=1) + margin_deg
+    full = (hi - lo >= 300.0) | (np.hypot(d[..., 0], d[..., 1]).min(axis=1) < 1e-3)
+    full |= np.abs(rots[:, 2, 2]) > 0.999
+    step = 360.0 / n
+    first = np.floor((yaw + lo) / step).astype(np.int64) - 1
+    count = np.ceil((hi - lo) / step).astype(np.int64) + 3
+    return np.where(full, 0, first % n), np.where(full, n + 1, np.minimum(count, n + 1))
+
+
+def test_azimuth_spans_compiled_match_numpy(rng):
+    # every yaw (the wrap at north), steep pitches, rolls, narrow and wide lenses
+    for fov in (20.0, 60.0, 120.0):
+        many = np.column_stack(
+            [rng.uniform(0, 360, 60), rng.uniform(-80, 80, 60), rng.uniform(-30, 30, 60)]
+        )
+        many[:3] = [[0.0, 0.0, 0.0], [359.99, 89.5, 0.0], [180.0, -89.9, 10.0]]
+        rots = np.ascontiguousarray(projection.rotation_matrices(many))
+        cam = camera.Camera(height=90, width=160, fov_deg=fov)
+        f, (cx, cy) = cam.focal_px, cam.principal_point
+        first, count = projection._azimuth_spans(rots, 7200, 90, 160, f, cx, cy)
+        ref_first, ref_count = _spans_reference(rots, 7200, 90, 160, f, cx, cy)
+        np.testing.assert_array_equal(first, ref_first)
+        np.testing.assert_array_equal(count, ref_count)
+        assert (count[1:3] == 7201).all()  # a view holding a pole: the whole profile
+        assert (count[3:] < 7201).any()
+
+
 def test_pixel_rows_follow_the_sky_mask_convention():
     rows = np.array([-0.5, 0.0, 0.2, 3.0, 3.01, 8.9, 9.0, 9.5, np.nan])
     np.testing.assert_array_equal(

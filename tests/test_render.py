@@ -7,6 +7,7 @@ import pytest
 
 from skyline.geoloc import panorama as render
 from skyline.geoloc.camera import curvature_drop
+from skyline.geoloc.dem import bilinear
 from skyline.geoloc.panorama import camera_panorama, native_patch
 
 
@@ -49,6 +50,44 @@ def test_cone_matches_analytic_elevation(refraction, method):
     # the profile is symmetric about the apex
     e = pano.elevation_deg
     np.testing.assert_allclose(e[1:200], e[-1:-200:-1], atol=0.02)
+
+
+def test_exact_walk_stops_only_where_no_terrain_could_rise_higher():
+    # the march stops a bearing once the highest terrain ahead of it (per sector and ring,
+    # _polar_bound) cannot rise above its current maximum: the answers are those of the
+    # walk that never stops, bit for bit, for an eye in a valley, on a peak, beside voids
+    # and off the grid's centre, bilinear and triangles
+    rng = np.random.default_rng(7)
+    n, spacing = 401, 90.0
+    coords = (np.arange(n) - n // 2) * spacing
+    gx, gy = np.meshgrid(coords, coords)
+    z = np.zeros((n, n))
+    for _ in range(30):
+        cx, cy = rng.uniform(-18e3, 18e3, 2)
+        z += rng.uniform(200, 2500) * np.exp(
+            -((gx - cx) ** 2 + (gy - cy) ** 2) / rng.uniform(1e6, 2e7)
+        )
+    z += rng.normal(0, 5, z.shape)
+    z[150:170, 250:300] = np.nan  # a void
+    tr = (coords[0], spacing, coords[-1], -spacing)
+    elev = np.ascontiguousarray(z[::-1])
+    az = np.radians(np.arange(3000) * 360.0 / 3000)
+    kappa = (1.0 - 0.13) / (2.0 * 6371e3)
+    for x, y, above in [(0.0, 0.0, 2.0), (6000.0, -8000.0, 30.0), (-17000.0, 9000.0, 2.0)]:
+        ground = bilinear(elev, (y - tr[2]) / tr[3], (x - tr[0]) / tr[1])
+        eye = (x, y, float(ground) + above)
+        for tri in (False, True):
+            bound = render._polar_bound(elev, *tr, eye[0], eye[1], 8, 1440, 1000.0, 60)
+            sector = np.floor(az / (2 * math.pi / 1440)).astype(np.int64) % 1440
+            args = (elev, *tr, *eye, np.sin(az), np.cos(az), 1.0, 60_000.0, kappa)
+            fast = render._traverse(*args, bound, sector, 1000.0, tri)
+            never = render._traverse(*args, np.full_like(bound, np.inf), sector, 1000.0, tri)
+            np.testing.assert_array_equal(fast[0], never[0])
+            np.testing.assert_array_equal(fast[1], never[1])
+            assert np.isfinite(fast[0]).all()
+            # and the bound does stop bearings: a bound 50 m too low changes answers
+            low = render._traverse(*args, bound - 50.0, sector, 1000.0, tri)
+            assert np.any(low[0] != never[0])
 
 
 def test_cone_reference_raycast_matches_analytic():

@@ -278,7 +278,9 @@ def read_dem(path) -> DEM:
     (:func:`rasterio.warp.calculate_default_transform` picks its spacing; cells outside
     the source are voids), so every DEM is geographic (``crs == "EPSG:4326"``, the frame
     of thesis 7.1.3's GPS positions). A raster without any CRS (a bare world file) is
-    taken as WGS84 when its extent is a longitude / latitude one, else refused.
+    taken as WGS84 when its extent is a longitude / latitude one, else refused. A plain
+    SRTM ``.hgt`` tile is read without GDAL (:func:`_read_srtm`), into the same array and
+    grid.
 
     Parameters
     ----------
@@ -315,6 +317,51 @@ def read_dem(path) -> DEM:
     11.0
     >>> folder.cleanup()
     """
+    srtm = _read_srtm(path)
+    return srtm if srtm is not None else _read_gdal(path)
+
+
+#: the sizes of the SRTM1 and SRTM3 tiles (samples along a side)
+_SRTM_SIDES = (3601, 1201)
+
+
+def _read_srtm(path):
+    """A plain SRTM ``.hgt`` tile read as GDAL's SRTM driver reads it, without GDAL:
+    big-endian int16 heights on a square of 3601 or 1201 samples, the south-west
+    corner from the name, -32768 a void. None for anything else (``.hgt.zip``, another
+    size, another name), which :func:`_read_gdal` reads. The same array and grid as
+    GDAL's, bit for bit (tested), without importing rasterio (0.1-0.2 s of a one-photo
+    ``skyline localize``)."""
+    p = Path(path)
+    m = _HGT_NAME.match(p.name[:-4]) if p.name.lower().endswith(".hgt") else None
+    if m is None or not p.is_file():
+        return None
+    size = p.stat().st_size
+    n = next((k for k in _SRTM_SIDES if size == 2 * k * k), None)
+    if n is None:
+        return None
+    raw = np.fromfile(p, dtype=">i2").reshape(n, n)
+    elev = raw.astype(np.float32)
+    elev[raw == -32768] = np.nan
+    s = int(m.group(2)) * (1 if m.group(1).upper() == "N" else -1)
+    w = int(m.group(4)) * (1 if m.group(3).upper() == "E" else -1)
+    step = 1.0 / (n - 1)
+    # GDAL's geotransform (pixel corners) and read_dem's centres from it, the same
+    # floating-point operations
+    c, f = w - 0.5 * step, (s + 1) + 0.5 * step
+    return DEM(
+        elev,
+        x0=float(c + 0.5 * step),
+        y0=float(f + 0.5 * -step),
+        dx=float(step),
+        dy=float(-step),
+        crs=GEOGRAPHIC,
+        source=str(path),
+    )
+
+
+def _read_gdal(path) -> DEM:
+    """:func:`read_dem` through rasterio (every format GDAL reads)."""
     import rasterio
     from rasterio.vrt import WarpedVRT
     from rasterio.warp import Resampling
@@ -855,15 +902,14 @@ def dem_extent(path):
     BadInputError
         Naming the file when it cannot be read.
     """
-    import rasterio
-    from rasterio.warp import transform_bounds
-
     name = Path(path).name.lower()
     m = _HGT_NAME.match(Path(path).name.split(".")[0])
     if m and (name.endswith(".hgt") or name.endswith(".hgt.zip")):
         s = int(m.group(2)) * (1 if m.group(1).upper() == "N" else -1)
         w = int(m.group(4)) * (1 if m.group(3).upper() == "E" else -1)
         return (float(w), float(s), float(w + 1), float(s + 1))
+    import rasterio
+    from rasterio.warp import transform_bounds
 
     try:
         with rasterio.open(_dataset_name(path)) as src:

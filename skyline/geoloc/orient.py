@@ -136,6 +136,32 @@ def azimuth_samples(focal_px):
 
 
 # --------------------------------------------------------------------------- coarse search
+@njit(cache=True, nogil=True)
+def _select(a, m, k):
+    """The ``k``-th smallest (0-based) of ``a[:m]``, by quickselect (Hoare's partition,
+    the middle element as the pivot); reorders ``a[:m]``."""
+    lo, hi = 0, m - 1
+    while lo < hi:
+        pivot = a[(lo + hi) // 2]
+        i, j = lo, hi
+        while i <= j:
+            while a[i] < pivot:
+                i += 1
+            while a[j] > pivot:
+                j -= 1
+            if i <= j:
+                a[i], a[j] = a[j], a[i]
+                i += 1
+                j -= 1
+        if k <= j:
+            hi = j
+        elif k >= i:
+            lo = i
+        else:
+            return a[k]
+    return a[k]
+
+
 @njit(cache=True, nogil=True, parallel=True)  # the yaws on every core, each its own scratch
 def _coarse_kernel(prof, n_az, az_off, el_obs, yaws_idx_f, trim, max_slope, min_valid, cap):
     """For every yaw (as a fractional profile index of the image centre) the robust
@@ -189,8 +215,9 @@ def _coarse_kernel(prof, n_az, az_off, el_obs, yaws_idx_f, trim, max_slope, min_
             elif it == 1:
                 for q in range(m):
                     absr[q] = abs(res[q] - a - b * xs[q])
-                srt = np.sort(absr[:m])
-                thr = srt[max(int(math.ceil((1.0 - trim) * m)) - 1, 0)]
+                # the k-th smallest by selection in the scratch, not a sorted copy: an
+                # allocation and a sort per yaw were most of the sweep
+                thr = _select(absr, m, max(int(math.ceil((1.0 - trim) * m)) - 1, 0))
             else:
                 thr = cap
                 n_in = 0

@@ -139,6 +139,13 @@ def _azimuths(n_azimuths):
     return np.arange(n, dtype=np.float64) * (360.0 / n)
 
 
+# the stopping bound of the exact march (_polar_bound): blocks of 8 x 8 cells, sectors of
+# a quarter degree, rings of 1 km
+_BOUND_BLOCK = 8
+_BOUND_SECTORS = 1440
+_BOUND_RING_M = 1000.0
+
+
 def _default_step(transform):
     return 0.5 * min(abs(transform[1]), abs(transform[3]))
 
@@ -287,12 +294,88 @@ if njit is not None:
                         best, bestd = ts, ds
         return best, bestd
 
+    @njit(cache=True, nogil=True)
+    def _polar_bound(elev, x0, dx, y0, dy, vx, vy, block, n_sectors, ring_m, n_rings):
+        """``bound[s, r]``: an upper bound of the terrain any bearing of sector ``s``
+        (``[s, s + 1) * 2 pi / n_sectors`` from north) crosses at distances from ring
+        ``r`` (``r * ring_m``) on.
+
+        The grid is cut into blocks of ``block`` x ``block`` cells; a block's highest
+        node bounds its bilinear and triangle surfaces (both interpolate the corners).
+        A bearing crossing the block passes within its circumscribed circle (centre
+        ``c``, radius ``rho``), so at a distance of at most ``|c| + rho`` and at an angle
+        of at most ``asin(rho / |c|)`` from ``c``'s bearing: the block's height enters
+        every sector that angle reaches, in the ring of ``|c| + rho``, and the rings are
+        then maximized outwards. Blocks around the eye (``|c| <= rho``) enter every
+        sector.
+        """
+        h, w = elev.shape
+        bound = np.full((n_sectors, n_rings), -np.inf)
+        sector = 2.0 * math.pi / n_sectors
+        for bi in range(0, h - 1, block):
+            i1 = min(bi + block, h - 1)
+            for bj in range(0, w - 1, block):
+                j1 = min(bj + block, w - 1)
+                zmax = -np.inf
+                for i in range(bi, i1 + 1):
+                    for j in range(bj, j1 + 1):
+                        z = elev[i, j]
+                        if z > zmax:  # (False for a void)
+                            zmax = z
+                if zmax == -np.inf:
+                    continue
+                cx = x0 + 0.5 * (bj + j1) * dx - vx
+                cy = y0 + 0.5 * (bi + i1) * dy - vy
+                # the circumscribed radius, widened against rounding at the sectors' edges
+                rho = 0.5 * math.hypot((j1 - bj) * dx, (i1 - bi) * dy) * 1.001 + 1e-6
+                dc = math.hypot(cx, cy)
+                r = min(int((dc + rho) / ring_m), n_rings - 1)
+                if dc <= rho:
+                    for s in range(n_sectors):
+                        if zmax > bound[s, r]:
+                            bound[s, r] = zmax
+                    continue
+                half = math.asin(rho / dc)
+                az = math.atan2(cx, cy)
+                s0 = int(math.floor((az - half) / sector))
+                s1 = int(math.floor((az + half) / sector))
+                if s1 - s0 >= n_sectors:
+                    s0, s1 = 0, n_sectors - 1
+                for s in range(s0, s1 + 1):
+                    k = s % n_sectors
+                    if k < 0:
+                        k += n_sectors
+                    if zmax > bound[k, r]:
+                        bound[k, r] = zmax
+        for s in range(n_sectors):
+            for r in range(n_rings - 2, -1, -1):
+                if bound[s, r + 1] > bound[s, r]:
+                    bound[s, r] = bound[s, r + 1]
+        return bound
+
     @njit(cache=True, nogil=True, parallel=True)  # the azimuths on every core
     def _traverse(
-        elev, x0, dx, y0, dy, vx, vy, vz, sin_a, cos_a, d_min, d_max, kappa, hmax, triangles
+        elev,
+        x0,
+        dx,
+        y0,
+        dy,
+        vx,
+        vy,
+        vz,
+        sin_a,
+        cos_a,
+        d_min,
+        d_max,
+        kappa,
+        bound,
+        sector_of,
+        ring_m,
+        triangles,
     ):
         h, w = elev.shape
         n = sin_a.size
+        n_rings = bound.shape[1]
         out_t = np.full(n, np.nan)
         out_d = np.full(n, np.nan)
         pj = (vx - x0) / dx
@@ -300,6 +383,7 @@ if njit is not None:
         for a_idx in prange(n):
             qj = sin_a[a_idx] / dx
             qi = cos_a[a_idx] / dy
+            far = bound[sector_of[a_idx]]
             best = -np.inf
             bestd = np.nan
             d = d_min
@@ -312,7 +396,11 @@ if njit is not None:
             while d < d_max:
                 if j < 0 or i < 0 or j > w - 2 or i > h - 2:
                     break
-                if (hmax - vz - kappa * d * d) / d <= best:
+                # no terrain ahead can rise above the current maximum: the elevation
+                # tangent (H - vz) / d' - kappa d' of the highest terrain H ahead is at
+                # most this for every d' in [d, d_max]
+                rise = far[min(int(d / ring_m), n_rings - 1)] - vz
+                if (rise / d if rise >= 0.0 else rise / d_max) - kappa * d <= best:
                     break
                 # distance to the next grid line in j and in i
                 if qj != 0.0:
@@ -416,10 +504,22 @@ def panorama(
     drops = dists**2 / (2.0 * earth_radius) * (1.0 - refraction)
     az = _azimuths(n_azimuths)
     rad = np.deg2rad(az)
-    finite = np.isfinite(elevation)
-    hmax = float(elevation[finite].max()) if finite.any() else -np.inf
     if method == "exact":
         kappa = (1.0 - refraction) / (2.0 * earth_radius)
+        # where each bearing may stop: the highest terrain ahead of it, per sector of
+        # bearings and ring of distances (a global maximum would march nearly every
+        # bearing of an Alpine panorama out to the patch's edge)
+        bound = _polar_bound(
+            elevation,
+            *transform,
+            vx,
+            vy,
+            _BOUND_BLOCK,
+            _BOUND_SECTORS,
+            _BOUND_RING_M,
+            int(max_distance / _BOUND_RING_M) + 1,
+        )
+        sector_of = np.floor(rad / (2.0 * math.pi / _BOUND_SECTORS)).astype(np.int64)
         t, d = _traverse(
             elevation,
             *transform,
@@ -431,10 +531,14 @@ def panorama(
             float(dists[0]),
             float(max_distance),
             kappa,
-            hmax,
+            bound,
+            sector_of % _BOUND_SECTORS,
+            _BOUND_RING_M,
             interpolation == "triangle",
         )
     elif method == "sampled":
+        finite = np.isfinite(elevation)
+        hmax = float(elevation[finite].max()) if finite.any() else -np.inf
         t, d = _march(
             elevation,
             *transform,

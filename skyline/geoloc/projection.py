@@ -22,8 +22,10 @@ camera, or no terrain along those bearings). Rows outside ``[0, height-1]`` are 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from skyline.geoloc.camera import Camera
 
@@ -79,10 +81,10 @@ def rotation_matrices(orientations):
     return np.stack([right, -up, fwd], axis=2)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, parallel=True)  # the orientations on every core
 def _rasterize(dirs, valid, rots, k_first, k_count, width, fs, cx, cy, out):
     n = dirs.shape[0]
-    for p in range(rots.shape[0]):
+    for p in prange(rots.shape[0]):
         r = rots[p]
         f = fs[p]
         prev_ok = False
@@ -124,11 +126,8 @@ def _rasterize(dirs, valid, rots, k_first, k_count, width, fs, cx, cy, out):
             pr = rw
 
 
-def _azimuth_spans(rots, n, height, width, f, cx, cy, samples=12, margin_deg=1.0):
-    """Profile index ranges ``(first, count)`` per orientation covering every azimuth
-    the image sees (the extremes lie on the image border; a margin of 1 degree and one
-    sample either side keep the segments that cross the image edges). The whole profile
-    when the view contains a pole."""
+def _border_directions(height, width, f, cx, cy, samples=12):
+    """Camera-frame directions ``(K, 3)`` of ``samples`` points along each image side."""
     t = np.linspace(0.0, 1.0, samples)
     xs = np.concatenate(
         [t * (width - 1), np.full(samples, width - 1.0), t[::-1] * (width - 1), np.zeros(samples)]
@@ -141,20 +140,48 @@ def _azimuth_spans(rots, n, height, width, f, cx, cy, samples=12, margin_deg=1.0
             t[::-1] * (height - 1),
         ]
     )
-    d_cam = np.stack([(xs - cx) / f, (ys - cy) / f, np.ones_like(xs)], axis=1)
-    d = np.einsum("pij,kj->pki", rots, d_cam)  # (P, K, 3) world directions
-    az = np.degrees(np.arctan2(d[..., 0], d[..., 1]))
-    yaw = np.degrees(np.arctan2(rots[:, 0, 2], rots[:, 1, 2]))
-    rel = (az - yaw[:, None] + 180.0) % 360.0 - 180.0
-    lo = rel.min(axis=1) - margin_deg
-    hi = rel.max(axis=1) + margin_deg
-    horiz = np.hypot(d[..., 0], d[..., 1]).min(axis=1)
-    full = (hi - lo >= 300.0) | (horiz < 1e-3) | (np.abs(rots[:, 2, 2]) > 0.999)
+    return np.stack([(xs - cx) / f, (ys - cy) / f, np.ones_like(xs)], axis=1)
+
+
+def _azimuth_spans(rots, n, height, width, f, cx, cy, samples=12, margin_deg=1.0):
+    """Profile index ranges ``(first, count)`` per orientation covering every azimuth
+    the image sees (the extremes lie on the image border; a margin of 1 degree and one
+    sample either side keep the segments that cross the image edges). The whole profile
+    when the view contains a pole. A span only bounds the work of :func:`_rasterize`:
+    any span covering the view draws the same skyline."""
+    d_cam = _border_directions(height, width, f, cx, cy, samples)
+    return _spans_kernel(np.ascontiguousarray(rots), d_cam, int(n), float(margin_deg))
+
+
+@njit(cache=True, nogil=True)
+def _spans_kernel(rots, d_cam, n, margin_deg):
+    # compiled: in the refinement's pattern search it ran once per batch of 27 points,
+    # a third of each batch's time as NumPy temporaries
+    n_p, n_k = rots.shape[0], d_cam.shape[0]
+    first = np.empty(n_p, np.int64)
+    count = np.empty(n_p, np.int64)
     step = 360.0 / n
-    first = np.floor((yaw + lo) / step).astype(np.int64) - 1
-    count = np.ceil((hi - lo) / step).astype(np.int64) + 3
-    first = np.where(full, 0, first % n)
-    count = np.where(full, n + 1, np.minimum(count, n + 1))
+    for p in range(n_p):
+        r = rots[p]
+        yaw = math.degrees(math.atan2(r[0, 2], r[1, 2]))
+        lo = np.inf
+        hi = -np.inf
+        horiz = np.inf
+        for k in range(n_k):
+            ex = r[0, 0] * d_cam[k, 0] + r[0, 1] * d_cam[k, 1] + r[0, 2] * d_cam[k, 2]
+            ny = r[1, 0] * d_cam[k, 0] + r[1, 1] * d_cam[k, 1] + r[1, 2] * d_cam[k, 2]
+            rel = (math.degrees(math.atan2(ex, ny)) - yaw + 180.0) % 360.0 - 180.0
+            lo = min(lo, rel)
+            hi = max(hi, rel)
+            horiz = min(horiz, math.hypot(ex, ny))
+        lo -= margin_deg
+        hi += margin_deg
+        if hi - lo >= 300.0 or horiz < 1e-3 or abs(r[2, 2]) > 0.999:
+            first[p] = 0
+            count[p] = n + 1
+        else:
+            first[p] = (int(math.floor((yaw + lo) / step)) - 1) % n
+            count[p] = min(int(math.ceil((hi - lo) / step)) + 3, n + 1)
     return first, count
 
 
