@@ -31,7 +31,10 @@ Two implementations, which the tests require to agree within 0.1 degree:
   the linear pieces of the mesh's two triangles) and so is the curvature drop, so the
   largest elevation angle in the cell has a closed form: no sampling error and one step
   per cell. ``method="sampled"`` samples every ``step`` metres instead (finer near the
-  eye). Both stop early once no terrain could rise above the current maximum.
+  eye). Both stop early once no terrain could rise above the current maximum; the exact
+  walk knows the highest terrain ahead per quarter degree of bearing and kilometre of
+  distance (:func:`_polar_bound`), so a bearing over low ground stops where it leaves
+  the last ridge that could matter, not at the patch's edge.
 * :func:`panorama_raycast` -- the reference: the terrain as a triangle mesh (with the
   curvature drop applied to its vertices) in an open3d ``RaycastingScene``; for every
   bearing the horizon angle is the supremum of the elevation angles whose rays hit the
