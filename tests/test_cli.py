@@ -1,3 +1,4 @@
+import os
 import subprocess
 import sys
 
@@ -41,6 +42,19 @@ def test_datasets_bad_config(tmp_path, capsys):
     cfg.write_text("seed: 0\ndatasets: []\n")
     assert main(["datasets", "--config", str(cfg)]) == 2
     assert "datasets" in capsys.readouterr().err
+
+
+def test_command_lets_idle_kernel_threads_sleep(tmp_path, monkeypatch):
+    # a command sets OpenMP's passive wait for the compiled kernels' threads, unless the
+    # user chose a policy
+    cfg = tmp_path / "config.yaml"
+    cfg.write_text("seed: 0\ndatasets: []\n")
+    monkeypatch.delenv("OMP_WAIT_POLICY", raising=False)
+    main(["datasets", "--config", str(cfg)])
+    assert os.environ["OMP_WAIT_POLICY"] == "PASSIVE"
+    monkeypatch.setenv("OMP_WAIT_POLICY", "ACTIVE")
+    main(["datasets", "--config", str(cfg)])
+    assert os.environ["OMP_WAIT_POLICY"] == "ACTIVE"
 
 
 def test_a_command_runs_its_imports_without_the_collector(tmp_path, monkeypatch):

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import gc
 import importlib
+import os
 import sys
 from pathlib import Path
 
@@ -173,6 +174,11 @@ def main(argv=None):
     if not getattr(args, "func", None):
         parser.print_help()
         return 0
+    # the compiled kernels' OpenMP workers sleep between parallel loops instead of spinning
+    # (GNU OpenMP's default): a command runs the photo's detection beside the panorama, and
+    # spinning workers took a core from it (one-photo CH1 `skyline localize` 1.97 -> 1.78 s,
+    # CPU -11 %, docs/performance.md). Read when numba first starts its threads, after this.
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     paused = gc.isenabled()
     if paused:
         gc.disable()  # until the command's first image is done (imports_done)
