@@ -308,9 +308,9 @@ if njit is not None:
         A bearing crossing the block passes within its circumscribed circle (centre
         ``c``, radius ``rho``), so at a distance of at most ``|c| + rho`` and at an angle
         of at most ``asin(rho / |c|)`` from ``c``'s bearing: the block's height enters
-        every sector that angle reaches, in the ring of ``|c| + rho``, and the rings are
-        then maximized outwards. Blocks around the eye (``|c| <= rho``) enter every
-        sector.
+        every sector that angle reaches, in the ring of ``|c| + rho``; each ring then
+        holds the highest of itself and every farther ring. Blocks around the eye
+        (``|c| <= rho``) enter every sector.
         """
         h, w = elev.shape
         bound = np.full((n_sectors, n_rings), -np.inf)
