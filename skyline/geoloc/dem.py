@@ -246,6 +246,15 @@ def _resample_kernel(elev, r_coarse, c_coarse, f):
 
 # --------------------------------------------------------------------------- readers
 _HGT_NAME = re.compile(r"^([NS])(\d{1,2})([EW])(\d{1,3})$", re.IGNORECASE)
+
+
+def _tile_corner(match):
+    """The south-west corner ``(south, west)`` (whole degrees) of an :data:`_HGT_NAME` match."""
+    s = int(match.group(2)) * (1 if match.group(1).upper() == "N" else -1)
+    w = int(match.group(4)) * (1 if match.group(3).upper() == "E" else -1)
+    return s, w
+
+
 #: suffixes of the files :func:`find_tiles` looks at in a DEM folder
 DEM_SUFFIXES = (".hgt", ".hgt.zip", ".tif", ".tiff", ".vrt")
 GEOGRAPHIC = "EPSG:4326"
@@ -343,8 +352,7 @@ def _read_srtm(path):
     raw = np.fromfile(p, dtype=">i2").reshape(n, n)
     elev = raw.astype(np.float32)
     elev[raw == -32768] = np.nan
-    s = int(m.group(2)) * (1 if m.group(1).upper() == "N" else -1)
-    w = int(m.group(4)) * (1 if m.group(3).upper() == "E" else -1)
+    s, w = _tile_corner(m)
     step = 1.0 / (n - 1)
     # GDAL's geotransform (pixel corners) and read_dem's centres from it, the same
     # floating-point operations
@@ -905,8 +913,7 @@ def dem_extent(path):
     name = Path(path).name.lower()
     m = _HGT_NAME.match(Path(path).name.split(".")[0])
     if m and (name.endswith(".hgt") or name.endswith(".hgt.zip")):
-        s = int(m.group(2)) * (1 if m.group(1).upper() == "N" else -1)
-        w = int(m.group(4)) * (1 if m.group(3).upper() == "E" else -1)
+        s, w = _tile_corner(m)
         return (float(w), float(s), float(w + 1), float(s + 1))
     import rasterio
     from rasterio.warp import transform_bounds
@@ -961,8 +968,7 @@ def find_tiles(folder, lat, lon, radius_m):
     paths, missing = [], []
     for name in tiles_for(lat, lon, radius_m):
         m = _HGT_NAME.match(name)
-        s = int(m.group(2)) * (1 if m.group(1) == "N" else -1)
-        w = int(m.group(4)) * (1 if m.group(3) == "E" else -1)
+        s, w = _tile_corner(m)
         xs = np.linspace(max(w, bw), min(w + 1, be), 5)
         ys = np.linspace(max(s, bs), min(s + 1, bn), 5)
         # files sharing more than an edge with the tile's part of the reach (an SRTM
